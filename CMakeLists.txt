@@ -1,0 +1,41 @@
+cmake_minimum_required(VERSION 3.16)
+project(reconf VERSION 0.1.0 DESCRIPTION "Predictive reconfiguration by MCTSUP" LANGUAGES C)
+
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+option(RECONF_SANITIZE "Build everything with AddressSanitizer and UBSan" OFF)
+if(RECONF_SANITIZE)
+  set(RECONF_SANITIZER_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=all
+                             -fno-omit-frame-pointer)
+  add_compile_options(${RECONF_SANITIZER_FLAGS})
+  add_link_options(${RECONF_SANITIZER_FLAGS})
+endif()
+
+find_package(SUNDIALS 6 REQUIRED CONFIG)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)
+pkg_check_modules(CMOCKA REQUIRED IMPORTED_TARGET cmocka)
+
+# The project's own code is strict; generated code gets its own flags.
+function(reconf_strict target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Werror)
+endfunction()
+
+enable_testing()
+add_subdirectory(lib)
+add_subdirectory(apps)
+add_subdirectory(tests)
+
+find_program(CLANG_FORMAT clang-format)
+if(CLANG_FORMAT)
+  file(GLOB_RECURSE RECONF_SOURCES CONFIGURE_DEPENDS
+       ${PROJECT_SOURCE_DIR}/lib/*.[ch] ${PROJECT_SOURCE_DIR}/apps/*.[ch]
+       ${PROJECT_SOURCE_DIR}/tests/*.[ch])
+  add_custom_target(format COMMAND ${CLANG_FORMAT} -i ${RECONF_SOURCES}
+                    COMMENT "clang-format over lib/, apps/ and tests/")
+endif()

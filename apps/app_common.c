@@ -1,0 +1,107 @@
+#include "app_common.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+int app_parse_u64(const char *text, uint64_t min, uint64_t max, uint64_t *out, const char **why) {
+  if (text == NULL || *text == '\0' || *text == '-' || *text == '+' || *text == ' ') {
+    *why = "expected an unsigned integer";
+    return -1;
+  }
+  errno = 0;
+  char *end = NULL;
+  unsigned long long v = strtoull(text, &end, 10);
+  if (*end != '\0') {
+    *why = "expected an unsigned integer";
+    return -1;
+  }
+  if (errno == ERANGE || v < min || v > max) {
+    *why = "out of range";
+    return -1;
+  }
+  *out = (uint64_t)v;
+  return 0;
+}
+
+int app_parse_double(const char *text, double min, double max, double *out, const char **why) {
+  if (text == NULL || *text == '\0') {
+    *why = "expected a number";
+    return -1;
+  }
+  char *end = NULL;
+  double v = strtod(text, &end);
+  if (*end != '\0' || end == text) {
+    *why = "expected a number";
+    return -1;
+  }
+  if (!isfinite(v)) {
+    *why = "NaN and infinity are not allowed";
+    return -1;
+  }
+  if (v < min || v > max) {
+    *why = "out of range";
+    return -1;
+  }
+  *out = v;
+  return 0;
+}
+
+char *app_read_file(const char *path, size_t max_bytes, const char **why) {
+  FILE *f = fopen(path, "rb");
+  if (f == NULL) {
+    *why = strerror(errno);
+    return NULL;
+  }
+  char *buf = malloc(max_bytes + 1);
+  size_t n = buf ? fread(buf, 1, max_bytes + 1, f) : 0;
+  int failed = buf == NULL || ferror(f);
+  fclose(f);
+  if (failed) {
+    *why = buf ? "read error (is it a directory?)" : "out of memory";
+    free(buf);
+    return NULL;
+  }
+  if (n > max_bytes) {
+    *why = "file too large";
+    free(buf);
+    return NULL;
+  }
+  if (memchr(buf, '\0', n) != NULL) {
+    *why = "file contains NUL bytes (not a text file)";
+    free(buf);
+    return NULL;
+  }
+  buf[n] = '\0';
+  return buf;
+}
+
+int app_load_scenario(const char *prog, const char *path, rc_scenario_t *scenario) {
+  rc_scenario_default(scenario);
+  if (path == NULL) {
+    return 0;
+  }
+  const char *why = NULL;
+  char *text = app_read_file(path, 1u << 20, &why);
+  if (text == NULL) {
+    fprintf(stderr, "%s: %s: cannot read scenario: %s\n", prog, path, why);
+    return -1;
+  }
+  rc_scenario_error_t err;
+  rc_status_t st = rc_scenario_parse(scenario, text, &err);
+  free(text);
+  if (st != RC_OK) {
+    fprintf(stderr, "%s: %s", prog, path);
+    if (err.line > 0) {
+      fprintf(stderr, ":%d", err.line);
+    }
+    if (err.section[0] || err.key[0]) {
+      fprintf(stderr, ": [%s] %s", err.section, err.key);
+    }
+    fprintf(stderr, ": %s\n", err.message);
+    return -1;
+  }
+  return 0;
+}

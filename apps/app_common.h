@@ -1,0 +1,31 @@
+/* Helpers shared by the command-line applications: strict number parsing,
+ * whole-file reading, and one way to report bad input. */
+#ifndef RECONF_APP_COMMON_H
+#define RECONF_APP_COMMON_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "reconf/reconf.h"
+
+/* Exit status for bad input (flags, files, values). */
+#define APP_EXIT_USAGE 2
+/* Exit status for a failure while running (solver, I/O). */
+#define APP_EXIT_FAILURE 1
+
+/* Parse a whole unsigned decimal integer in [min, max]. 0 on success, -1 with
+ * a message in `why` otherwise. */
+int app_parse_u64(const char *text, uint64_t min, uint64_t max, uint64_t *out, const char **why);
+
+/* Parse a whole finite double in [min, max]. */
+int app_parse_double(const char *text, double min, double max, double *out, const char **why);
+
+/* Read the whole file into a NUL-terminated buffer from malloc (at most
+ * `max_bytes`). NULL with errno-style message in `why` on failure. */
+char *app_read_file(const char *path, size_t max_bytes, const char **why);
+
+/* Load the default scenario with `path` (may be NULL) applied on top. On
+ * error print "prog: path:line: [section] key: message" and return -1. */
+int app_load_scenario(const char *prog, const char *path, rc_scenario_t *scenario);
+
+#endif

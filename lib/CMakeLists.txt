@@ -1,0 +1,17 @@
+add_library(reconf STATIC
+  src/engine.c
+  src/mission.c
+  src/motor.c
+  src/particles.c
+  src/propulsion.c
+  src/rng.c
+  src/scenario.c
+  src/status.c
+  src/vessel.c
+)
+target_include_directories(reconf PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(reconf
+  PUBLIC m
+  PRIVATE SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
+          SUNDIALS::sunnonlinsolfixedpoint_shared PkgConfig::INIH)
+reconf_strict(reconf)

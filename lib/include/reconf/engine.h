@@ -1,0 +1,86 @@
+/* Diesel engine surrogate with the boost-leak failure mode (paper Eq. 16,
+ * Tables 2-4, and the reference scenario's surrogate of the Simulink model),
+ * and the CVODE integrator of the leak growth ODE. */
+#ifndef RECONF_ENGINE_H
+#define RECONF_ENGINE_H
+
+#include <stddef.h>
+
+#include "reconf/status.h"
+
+#define RC_MAX_VIBRATION_POINTS 16
+
+typedef struct {
+  double rated_power_kw;        /* P_rated */
+  double min_power_fraction;    /* f: share of P_rated left with no boost at all */
+  double critical_leak_area_m2; /* A_c in g(A) = 1 / (1 + A / A_c) */
+  double max_leak_area_m2;      /* A_L,max: the leak stops growing there */
+  double boost_pressure_pa;     /* dp_rated: boost at full load, no leak */
+  double ambient_pressure_pa;   /* p_amb */
+  double idle_speed_rpm;        /* N at zero load */
+  double speed_range_rpm;       /* N rises by this much from zero to full load */
+  size_t vibration_points;      /* rows of Table 3 in use */
+  double vibration_speed_rpm[RC_MAX_VIBRATION_POINTS]; /* strictly increasing */
+  double vibration_factor[RC_MAX_VIBRATION_POINTS];    /* f_N at each speed */
+  double operating_hours;       /* hours of operation integrated per step */
+  double rel_tol;               /* CVODE relative tolerance */
+  double abs_tol_m2;            /* CVODE absolute tolerance on leak area */
+} rc_engine_params_t;
+
+/* The reference scenario's values. */
+void rc_engine_params_default(rc_engine_params_t *params);
+
+/* --- Surrogate engine, one engine with leak area `leak_m2` --- */
+
+/* Boost retention g(A) in (0, 1]. */
+double rc_engine_boost_retention(const rc_engine_params_t *p, double leak_m2);
+
+/* Available power P_max(A) in kW. */
+double rc_engine_max_power_kw(const rc_engine_params_t *p, double leak_m2);
+
+/* Load fraction u = min(P_e / P_max(A), 1) for a power share P_e >= 0. */
+double rc_engine_load_fraction(const rc_engine_params_t *p, double leak_m2, double share_kw);
+
+/* Vibration factor f_N(N) by linear interpolation of Table 3; clamped to the
+ * first and last rows outside the table. */
+double rc_engine_vibration_factor(const rc_engine_params_t *p, double speed_rpm);
+
+/* Right-hand side of the leak ODE, dA/dt in m^2/s, for a running engine with
+ * power share `share_kw` and parameters C_P (m^2/(Pa s)) and C_N (m^2/s).
+ * Zero once A >= A_L,max. */
+double rc_engine_leak_rate(const rc_engine_params_t *p, double leak_m2, double share_kw,
+                           double c_p, double c_n);
+
+/* --- Integrator: CVODE over a vector of leak areas --- */
+
+/* Opaque: SUNDIALS context, CVODE memory, state vector, parameter arrays,
+ * all allocated once at create for a fixed vector length. */
+typedef struct rc_engine_integrator rc_engine_integrator_t;
+
+/* Create an integrator for vectors of exactly `length` leak areas (length >= 1).
+ * Allocates everything it will ever need; NULL on allocation or CVODE
+ * set-up failure. `params` is copied. */
+rc_engine_integrator_t *rc_engine_integrator_create(const rc_engine_params_t *params,
+                                                    size_t length);
+
+/* Free everything; NULL is accepted. */
+void rc_engine_integrator_destroy(rc_engine_integrator_t *integ);
+
+/* Vector length fixed at create. */
+size_t rc_engine_integrator_length(const rc_engine_integrator_t *integ);
+
+/* Integrate every entry k of `leak_m2` (in place) over `duration_s` seconds of
+ * operation as one CVODE system. Entry k uses c_p[k], c_n[k] and share_kw[k];
+ * an entry with running[k] == 0 is an engine that is off and stays unchanged.
+ * Results are clamped to [0, A_L,max]. Arrays have the integrator's length.
+ * Returns RC_E_SOLVER (with the CVODE flag in *cvode_flag if not NULL) when
+ * CVODE fails; the input is then left unchanged. */
+rc_status_t rc_engine_integrate(rc_engine_integrator_t *integ, double *leak_m2,
+                                const double *c_p, const double *c_n, const double *share_kw,
+                                const unsigned char *running, double duration_s,
+                                int *cvode_flag);
+
+/* Number of internal CVODE steps taken by the last successful integration. */
+long rc_engine_integrator_last_steps(const rc_engine_integrator_t *integ);
+
+#endif

@@ -1,0 +1,16 @@
+/* reconf: predictive reconfiguration by MCTS with Uncertainty Propagation.
+ * The one header an application includes. */
+#ifndef RECONF_RECONF_H
+#define RECONF_RECONF_H
+
+#include "reconf/engine.h"
+#include "reconf/mission.h"
+#include "reconf/motor.h"
+#include "reconf/particles.h"
+#include "reconf/propulsion.h"
+#include "reconf/rng.h"
+#include "reconf/scenario.h"
+#include "reconf/status.h"
+#include "reconf/vessel.h"
+
+#endif

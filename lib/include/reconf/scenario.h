@@ -1,0 +1,68 @@
+/* Scenarios: every parameter of a run. The reference scenario
+ * (shared/docs/reference-scenario.md) is built in; an INI text can override
+ * any key. Every key is listed in docs/scenario.md. */
+#ifndef RECONF_SCENARIO_H
+#define RECONF_SCENARIO_H
+
+#include <stddef.h>
+
+#include "reconf/mission.h"
+#include "reconf/particles.h"
+#include "reconf/propulsion.h"
+#include "reconf/status.h"
+#include "reconf/vessel.h"
+
+typedef struct {
+  rc_vessel_params_t vessel;
+  rc_propulsion_params_t propulsion;
+  rc_priors_t priors;
+  double initial_state[RC_STATE_DIM]; /* Eq. 19 */
+  size_t steps;
+  double speed_mps[RC_MAX_STEPS];
+} rc_scenario_t;
+
+/* Where and why a scenario text was rejected. */
+typedef struct {
+  int line;          /* 1-based line of the offending entry, 0 when none applies */
+  char section[32];  /* "" when none applies */
+  char key[48];      /* "" when none applies */
+  char message[200]; /* always set on error */
+} rc_scenario_error_t;
+
+/* The reference scenario. */
+void rc_scenario_default(rc_scenario_t *scenario);
+
+/* Apply the INI `text` on top of *scenario. Keys may appear once each; a
+ * list value may continue on indented lines when a line ends with ','. On
+ * any error *scenario is left unchanged, *err (if not NULL) says where and
+ * why, and the return is RC_E_PARSE, RC_E_UNKNOWN_KEY or RC_E_INVALID_ARG
+ * (a value out of range, or scenario-wide checks). */
+rc_status_t rc_scenario_parse(rc_scenario_t *scenario, const char *text,
+                              rc_scenario_error_t *err);
+
+/* Checks that involve several keys (list lengths that must agree, ordered
+ * tables, a mission the vessel model can solve). */
+rc_status_t rc_scenario_validate(const rc_scenario_t *scenario, rc_scenario_error_t *err);
+
+/* Write the whole scenario as INI text that rc_scenario_parse reads back to
+ * an identical scenario. Returns the length the full text needs (excluding
+ * the terminating NUL), like snprintf; the text is complete when that is
+ * below `size`. */
+size_t rc_scenario_dump(const rc_scenario_t *scenario, char *buf, size_t size);
+
+/* Build the mission (powers and demands per step) of a scenario. */
+rc_status_t rc_scenario_mission(const rc_scenario_t *scenario, rc_mission_t *mission);
+
+/* One documented key, for docs and tests. */
+typedef struct {
+  const char *section;
+  const char *key;
+  const char *unit;
+  const char *meaning;
+} rc_scenario_key_info_t;
+
+/* The number of keys, and key number `i` (NULL when out of range). */
+size_t rc_scenario_key_count(void);
+const rc_scenario_key_info_t *rc_scenario_key_info(size_t i);
+
+#endif

@@ -1,0 +1,258 @@
+#include "reconf/engine.h"
+
+#include <assert.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cvode/cvode.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
+
+void rc_engine_params_default(rc_engine_params_t *p) {
+  assert(p != NULL);
+  static const double speed_rpm[] = {0.0, 800.0, 1000.0, 1800.0, 2000.0, 2500.0};
+  static const double factor[] = {0.0, 0.1, 0.3, 0.1, 0.5, 1.0}; /* Table 3 */
+  *p = (rc_engine_params_t){
+      .rated_power_kw = 108.0,
+      .min_power_fraction = 0.25,
+      .critical_leak_area_m2 = 0.002,
+      .max_leak_area_m2 = 0.01,
+      .boost_pressure_pa = 1.0e5,
+      .ambient_pressure_pa = 1.01325e5,
+      .idle_speed_rpm = 1000.0,
+      .speed_range_rpm = 800.0,
+      .vibration_points = 6,
+      .operating_hours = 3.5,
+      .rel_tol = 1e-6,
+      .abs_tol_m2 = 1e-10,
+  };
+  memcpy(p->vibration_speed_rpm, speed_rpm, sizeof speed_rpm);
+  memcpy(p->vibration_factor, factor, sizeof factor);
+}
+
+double rc_engine_boost_retention(const rc_engine_params_t *p, double leak_m2) {
+  assert(p != NULL && p->critical_leak_area_m2 > 0.0);
+  return 1.0 / (1.0 + leak_m2 / p->critical_leak_area_m2);
+}
+
+double rc_engine_max_power_kw(const rc_engine_params_t *p, double leak_m2) {
+  const double f = p->min_power_fraction;
+  return p->rated_power_kw * (f + (1.0 - f) * rc_engine_boost_retention(p, leak_m2));
+}
+
+double rc_engine_load_fraction(const rc_engine_params_t *p, double leak_m2, double share_kw) {
+  assert(share_kw >= 0.0);
+  const double u = share_kw / rc_engine_max_power_kw(p, leak_m2);
+  return u < 1.0 ? u : 1.0;
+}
+
+double rc_engine_vibration_factor(const rc_engine_params_t *p, double speed_rpm) {
+  assert(p != NULL && p->vibration_points >= 1);
+  const size_t last = p->vibration_points - 1;
+  const double *x = p->vibration_speed_rpm;
+  const double *y = p->vibration_factor;
+  if (speed_rpm <= x[0]) {
+    return y[0];
+  }
+  if (speed_rpm >= x[last]) {
+    return y[last];
+  }
+  size_t i = 1;
+  while (i < last && speed_rpm > x[i]) {
+    i++;
+  }
+  const double t = (speed_rpm - x[i - 1]) / (x[i] - x[i - 1]);
+  return y[i - 1] + t * (y[i] - y[i - 1]);
+}
+
+double rc_engine_leak_rate(const rc_engine_params_t *p, double leak_m2, double share_kw,
+                           double c_p, double c_n) {
+  if (leak_m2 >= p->max_leak_area_m2) {
+    return 0.0; /* Eq. 16's min(.., A_L,max): held once reached */
+  }
+  const double g = rc_engine_boost_retention(p, leak_m2);
+  const double u = rc_engine_load_fraction(p, leak_m2, share_kw);
+  const double p_amb = p->ambient_pressure_pa;
+  const double p_int = p_amb + p->boost_pressure_pa * u * g;
+  const double speed_rpm = p->idle_speed_rpm + p->speed_range_rpm * u;
+  const double pressure_term = (p_int * p_int - p_amb * p_amb) / p_amb;
+  /* Eq. 16 integrand */
+  return c_p * (pressure_term > 0.0 ? pressure_term : 0.0) +
+         c_n * rc_engine_vibration_factor(p, speed_rpm);
+}
+
+struct rc_engine_integrator {
+  rc_engine_params_t params;
+  size_t length;
+  SUNContext ctx;
+  void *cvode;
+  N_Vector y;
+  SUNNonlinearSolver nls;
+  /* Per-entry inputs of the current call, copied so the RHS sees one struct. */
+  double *c_p;
+  double *c_n;
+  double *share_kw;
+  unsigned char *running;
+  long last_steps;
+};
+
+/* CVODE right-hand side: one independent leak ODE per entry. */
+static int leak_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *user_data) {
+  (void)t;
+  const rc_engine_integrator_t *integ = user_data;
+  const double *a = N_VGetArrayPointer(y);
+  double *da = N_VGetArrayPointer(ydot);
+  for (size_t k = 0; k < integ->length; k++) {
+    da[k] = integ->running[k]
+                ? rc_engine_leak_rate(&integ->params, a[k], integ->share_kw[k], integ->c_p[k],
+                                      integ->c_n[k])
+                : 0.0;
+  }
+  return 0;
+}
+
+/* The library prints nothing: failures come back as flags. */
+static void silent_error_handler(int code, const char *module, const char *function, char *msg,
+                                 void *data) {
+  (void)code, (void)module, (void)function, (void)msg, (void)data;
+}
+
+static int setup_cvode(rc_engine_integrator_t *integ) {
+  integ->cvode = CVodeCreate(CV_ADAMS, integ->ctx); /* the leak ODE is not stiff */
+  if (integ->cvode == NULL) {
+    return -1;
+  }
+  int flag = CVodeInit(integ->cvode, leak_rhs, 0.0, integ->y);
+  flag = flag ? flag : CVodeSetUserData(integ->cvode, integ);
+  flag = flag ? flag : CVodeSetErrHandlerFn(integ->cvode, silent_error_handler, NULL);
+  flag = flag ? flag : CVodeSStolerances(integ->cvode, integ->params.rel_tol,
+                                         integ->params.abs_tol_m2);
+  flag = flag ? flag : CVodeSetMaxNumSteps(integ->cvode, 20000);
+  if (flag == 0) {
+    integ->nls = SUNNonlinSol_FixedPoint(integ->y, 0, integ->ctx);
+    flag = integ->nls ? CVodeSetNonlinearSolver(integ->cvode, integ->nls) : -1;
+  }
+  return flag;
+}
+
+rc_engine_integrator_t *rc_engine_integrator_create(const rc_engine_params_t *params,
+                                                    size_t length) {
+  if (params == NULL || length == 0) {
+    return NULL;
+  }
+  rc_engine_integrator_t *integ = calloc(1, sizeof *integ);
+  if (integ == NULL) {
+    return NULL;
+  }
+  integ->params = *params;
+  integ->length = length;
+  integ->c_p = calloc(length, sizeof(double));
+  integ->c_n = calloc(length, sizeof(double));
+  integ->share_kw = calloc(length, sizeof(double));
+  integ->running = calloc(length, 1);
+  int ok = integ->c_p && integ->c_n && integ->share_kw && integ->running &&
+           SUNContext_Create(NULL, &integ->ctx) == 0;
+  if (ok) {
+    integ->y = N_VNew_Serial((sunindextype)length, integ->ctx);
+    ok = integ->y != NULL;
+  }
+  if (ok) {
+    N_VConst(0.0, integ->y);
+    ok = setup_cvode(integ) == 0;
+  }
+  if (!ok) {
+    rc_engine_integrator_destroy(integ);
+    return NULL;
+  }
+  return integ;
+}
+
+void rc_engine_integrator_destroy(rc_engine_integrator_t *integ) {
+  if (integ == NULL) {
+    return;
+  }
+  if (integ->cvode) {
+    CVodeFree(&integ->cvode);
+  }
+  if (integ->nls) {
+    SUNNonlinSolFree(integ->nls);
+  }
+  if (integ->y) {
+    N_VDestroy(integ->y);
+  }
+  if (integ->ctx) {
+    SUNContext_Free(&integ->ctx);
+  }
+  free(integ->c_p);
+  free(integ->c_n);
+  free(integ->share_kw);
+  free(integ->running);
+  free(integ);
+}
+
+size_t rc_engine_integrator_length(const rc_engine_integrator_t *integ) {
+  assert(integ != NULL);
+  return integ->length;
+}
+
+long rc_engine_integrator_last_steps(const rc_engine_integrator_t *integ) {
+  assert(integ != NULL);
+  return integ->last_steps;
+}
+
+/* Entries of engines that are off have zero error and would dilute CVODE's
+ * weighted RMS norm by sqrt(active / length); scaling both tolerances by that
+ * factor gives exactly the norm over the running entries. */
+static int set_tolerances(rc_engine_integrator_t *integ, size_t active) {
+  const double scale = sqrt((double)active / (double)integ->length);
+  return CVodeSStolerances(integ->cvode, integ->params.rel_tol * scale,
+                           integ->params.abs_tol_m2 * scale);
+}
+
+rc_status_t rc_engine_integrate(rc_engine_integrator_t *integ, double *leak_m2,
+                                const double *c_p, const double *c_n, const double *share_kw,
+                                const unsigned char *running, double duration_s,
+                                int *cvode_flag) {
+  if (integ == NULL || leak_m2 == NULL || c_p == NULL || c_n == NULL || share_kw == NULL ||
+      running == NULL || !(duration_s >= 0.0) || !isfinite(duration_s)) {
+    return RC_E_INVALID_ARG;
+  }
+  const size_t n = integ->length;
+  size_t active = 0;
+  for (size_t k = 0; k < n; k++) {
+    integ->running[k] = running[k] ? 1 : 0;
+    active += integ->running[k];
+  }
+  integ->last_steps = 0;
+  if (active == 0 || duration_s == 0.0) {
+    return RC_OK;
+  }
+  memcpy(integ->c_p, c_p, n * sizeof(double));
+  memcpy(integ->c_n, c_n, n * sizeof(double));
+  memcpy(integ->share_kw, share_kw, n * sizeof(double));
+  double *y = N_VGetArrayPointer(integ->y);
+  memcpy(y, leak_m2, n * sizeof(double));
+
+  sunrealtype t = 0.0;
+  int flag = CVodeReInit(integ->cvode, 0.0, integ->y);
+  flag = flag ? flag : set_tolerances(integ, active);
+  flag = flag ? flag : CVodeSetStopTime(integ->cvode, duration_s);
+  flag = flag ? flag : CVode(integ->cvode, duration_s, integ->y, &t, CV_NORMAL);
+  if (cvode_flag != NULL) {
+    *cvode_flag = flag;
+  }
+  if (flag < 0) {
+    return RC_E_SOLVER;
+  }
+  CVodeGetNumSteps(integ->cvode, &integ->last_steps);
+  const double cap = integ->params.max_leak_area_m2;
+  for (size_t k = 0; k < n; k++) {
+    if (integ->running[k]) { /* entries of engines that are off stay exact */
+      double a = y[k];
+      leak_m2[k] = a < 0.0 ? 0.0 : (a > cap ? cap : a);
+    }
+  }
+  return RC_OK;
+}

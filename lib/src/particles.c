@@ -1,0 +1,136 @@
+#include "reconf/particles.h"
+
+#include <assert.h>
+#include <math.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define RC_PARTICLE_ALIGN 64
+#define RC_ARRAYS (RC_STATE_DIM + RC_PARAM_DIM + 1)
+
+static size_t array_bytes(size_t capacity) {
+  size_t raw = capacity * sizeof(double);
+  return (raw + RC_PARTICLE_ALIGN - 1) / RC_PARTICLE_ALIGN * RC_PARTICLE_ALIGN;
+}
+
+size_t rc_particles_bytes(size_t capacity) {
+  /* One extra alignment unit absorbs a misaligned caller buffer. */
+  return RC_ARRAYS * array_bytes(capacity) + RC_PARTICLE_ALIGN;
+}
+
+rc_status_t rc_particles_init(rc_particles_t *set, size_t capacity, void *mem, size_t mem_size) {
+  if (set == NULL || mem == NULL || capacity == 0 || capacity > SIZE_MAX / (4 * RC_ARRAYS * sizeof(double))) {
+    return RC_E_INVALID_ARG;
+  }
+  if (mem_size < rc_particles_bytes(capacity)) {
+    return RC_E_NO_MEMORY;
+  }
+  uintptr_t base = (uintptr_t)mem;
+  base = (base + RC_PARTICLE_ALIGN - 1) / RC_PARTICLE_ALIGN * RC_PARTICLE_ALIGN;
+  char *p = (char *)mem + (base - (uintptr_t)mem);
+  const size_t stride = array_bytes(capacity);
+  set->count = 0;
+  set->capacity = capacity;
+  for (int d = 0; d < RC_STATE_DIM; d++, p += stride) {
+    set->state[d] = (double *)(void *)p;
+  }
+  for (int d = 0; d < RC_PARAM_DIM; d++, p += stride) {
+    set->param[d] = (double *)(void *)p;
+  }
+  set->weight = (double *)(void *)p;
+  return RC_OK;
+}
+
+rc_status_t rc_particles_copy(rc_particles_t *dst, const rc_particles_t *src) {
+  if (dst == NULL || src == NULL) {
+    return RC_E_INVALID_ARG;
+  }
+  if (src->count > dst->capacity) {
+    return RC_E_CAPACITY;
+  }
+  if (dst == src) {
+    return RC_OK;
+  }
+  const size_t bytes = src->count * sizeof(double);
+  for (int d = 0; d < RC_STATE_DIM; d++) {
+    memcpy(dst->state[d], src->state[d], bytes);
+  }
+  for (int d = 0; d < RC_PARAM_DIM; d++) {
+    memcpy(dst->param[d], src->param[d], bytes);
+  }
+  memcpy(dst->weight, src->weight, bytes);
+  dst->count = src->count;
+  return RC_OK;
+}
+
+void rc_particles_set_uniform_weights(rc_particles_t *set) {
+  assert(set != NULL);
+  const double w = set->count ? 1.0 / (double)set->count : 0.0;
+  for (size_t i = 0; i < set->count; i++) {
+    set->weight[i] = w;
+  }
+}
+
+static double draw_nonnegative(rc_rng_t *rng, const rc_normal_prior_t *prior) {
+  double x = rc_rng_normal(rng, prior->mean, prior->sd);
+  return x > 0.0 ? x : 0.0;
+}
+
+rc_status_t rc_particles_sample_prior(rc_particles_t *set, size_t count,
+                                      const double initial_state[RC_STATE_DIM],
+                                      const rc_priors_t *priors, rc_rng_t *rng) {
+  if (set == NULL || initial_state == NULL || priors == NULL || rng == NULL || count == 0) {
+    return RC_E_INVALID_ARG;
+  }
+  if (count > set->capacity) {
+    return RC_E_CAPACITY;
+  }
+  set->count = count;
+  /* Particle-major order: particle i's draws do not depend on the set size,
+   * so a larger set extends a smaller one drawn with the same seed. */
+  for (size_t i = 0; i < count; i++) {
+    for (int d = 0; d < RC_STATE_DIM; d++) {
+      set->state[d][i] = initial_state[d];
+    }
+    set->param[RC_CP1][i] = draw_nonnegative(rng, &priors->c_p);
+    set->param[RC_CN1][i] = draw_nonnegative(rng, &priors->c_n);
+    set->param[RC_CP2][i] = draw_nonnegative(rng, &priors->c_p);
+    set->param[RC_CN2][i] = draw_nonnegative(rng, &priors->c_n);
+    set->param[RC_ALPHA1][i] = draw_nonnegative(rng, &priors->alpha);
+    set->param[RC_ALPHA2][i] = draw_nonnegative(rng, &priors->alpha);
+  }
+  rc_particles_set_uniform_weights(set);
+  return RC_OK;
+}
+
+static int compare_doubles(const void *a, const void *b) {
+  double x = *(const double *)a;
+  double y = *(const double *)b;
+  return (x > y) - (x < y);
+}
+
+double rc_particles_state_quantile(const rc_particles_t *set, rc_state_dim_t dim, double q,
+                                   double *scratch) {
+  assert(set != NULL && scratch != NULL && dim < RC_STATE_DIM);
+  assert(q >= 0.0 && q <= 1.0);
+  const size_t n = set->count;
+  if (n == 0) {
+    return NAN;
+  }
+  memcpy(scratch, set->state[dim], n * sizeof(double));
+  qsort(scratch, n, sizeof(double), compare_doubles);
+  const double h = q * (double)(n - 1);
+  const size_t lo = (size_t)floor(h);
+  const size_t hi = lo + 1 < n ? lo + 1 : lo;
+  return scratch[lo] + (h - (double)lo) * (scratch[hi] - scratch[lo]);
+}
+
+double rc_particles_state_mean(const rc_particles_t *set, rc_state_dim_t dim) {
+  assert(set != NULL && dim < RC_STATE_DIM);
+  double sum = 0.0;
+  for (size_t i = 0; i < set->count; i++) {
+    sum += set->weight[i] * set->state[dim][i];
+  }
+  return sum;
+}

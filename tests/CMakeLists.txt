@@ -1,0 +1,22 @@
+# One cmocka test program per library module (tests/test_<module>.c), plus
+# command-line tests of the applications (tests/cli/*.sh).
+function(reconf_unit_test module)
+  add_executable(test_${module} test_${module}.c)
+  target_link_libraries(test_${module} PRIVATE reconf PkgConfig::CMOCKA)
+  reconf_strict(test_${module})
+  add_test(NAME unit.${module} COMMAND test_${module})
+endfunction()
+
+file(GLOB RECONF_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.c)
+foreach(source ${RECONF_UNIT_TESTS})
+  get_filename_component(name ${source} NAME_WE)
+  string(REGEX REPLACE "^test_" "" module ${name})
+  reconf_unit_test(${module})
+endforeach()
+
+file(GLOB RECONF_CLI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.sh)
+foreach(script ${RECONF_CLI_TESTS})
+  get_filename_component(name ${script} NAME_WE)
+  add_test(NAME cli.${name} COMMAND bash ${script} $<TARGET_FILE_DIR:reconf-sim>
+           ${PROJECT_SOURCE_DIR})
+endforeach()
