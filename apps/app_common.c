@@ -98,7 +98,7 @@ int app_load_scenario(const char *prog, const char *path, rc_scenario_t *scenari
       fprintf(stderr, ":%d", err.line);
     }
     if (err.section[0] || err.key[0]) {
-      fprintf(stderr, ": [%s] %s", err.section, err.key);
+      fprintf(stderr, ": [%s]%s%s", err.section, err.key[0] ? " " : "", err.key);
     }
     fprintf(stderr, ": %s\n", err.message);
     return -1;

@@ -1,5 +1,6 @@
 /* reconf-sim: closed-loop mission simulator. Each step it asks a policy for
  * a configuration, applies it, advances the vehicle and reports the risk. */
+#include <errno.h>
 #include <getopt.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -10,7 +11,8 @@
 
 static const char *prog = "reconf-sim";
 
-typedef enum { POLICY_STANDARD } policy_t;
+typedef enum { POLICY_STANDARD, POLICY_GREEDY, POLICY_MCTSUP } policy_t;
+static const char *const policy_names[] = {"standard", "greedy", "mctsup"};
 typedef enum { MONITOR_NONE } monitor_t;
 
 typedef struct {
@@ -21,6 +23,11 @@ typedef struct {
   monitor_t monitor;
   size_t particles;
   uint64_t seed;
+  rc_planner_config_t planner;
+  int rollout_particles_given;
+  double memory_mib;
+  rc_integrator_kind_t rollout_integrator;
+  unsigned rk4_substeps;
 } options_t;
 
 static void usage(FILE *out) {
@@ -30,12 +37,25 @@ static void usage(FILE *out) {
           "\n"
           "  --scenario FILE    override the built-in reference scenario (docs/scenario.md)\n"
           "  --dump-scenario    print the effective scenario as a scenario file and exit\n"
-          "  --policy NAME      standard: (E12, M12) every step   [standard]\n"
+          "  --policy NAME      standard: (E12, M12) every step;\n"
+          "                     greedy: least step risk, then least added degradation;\n"
+          "                     mctsup: plan every step with the MCTSUP planner   [standard]\n"
           "  --monitor NAME     none: the next estimate is the current particle set\n"
           "                     propagated under the applied configuration   [none]\n"
           "  --particles N      particles in the estimate, 1..%d   [100]\n"
           "  --seed S           seed of every random draw   [1]\n"
           "  --csv FILE         also write one CSV row per step to FILE\n"
+          "planner (mctsup; docs/planner.md):\n"
+          "  --iterations N     iterations per decision, 0 = deadline only   [10000]\n"
+          "  --deadline-ms MS   wall-clock budget per decision, 0 = none   [0]\n"
+          "  --rollout NAME     uniform, feasible, standard or balanced   [feasible]\n"
+          "  --rollout-particles N  particles in rollouts   [min(20, particles)]\n"
+          "  --exploration C    UCT constant relative to the return range   [0.5]\n"
+          "  --objective NAME   summed-risk or mission-success   [summed-risk]\n"
+          "  --change-penalty X reward penalty per configuration change   [0]\n"
+          "  --memory-mib M     planner arena size in MiB   [64]\n"
+          "  --rollout-integrator NAME  leak ODE in rollouts: cvode or rk4   [rk4]\n"
+          "  --rk4-substeps N   RK4 steps per mission step   [4]\n"
           "  --help             this text\n"
           "\n"
           "Exit status: 0 done, 1 failure while running, 2 bad input.\n",
@@ -49,7 +69,11 @@ static int bad_option(const char *flag, const char *value, const char *why) {
 
 /* Returns -1 to go on, or an exit status. */
 static int parse_args(int argc, char **argv, options_t *o) {
-  enum { OPT_SCENARIO = 256, OPT_DUMP, OPT_POLICY, OPT_MONITOR, OPT_PARTICLES, OPT_SEED, OPT_CSV };
+  enum {
+    OPT_SCENARIO = 256, OPT_DUMP, OPT_POLICY, OPT_MONITOR, OPT_PARTICLES, OPT_SEED, OPT_CSV,
+    OPT_ITERATIONS, OPT_DEADLINE, OPT_ROLLOUT, OPT_ROLLOUT_PARTICLES, OPT_EXPLORATION,
+    OPT_OBJECTIVE, OPT_CHANGE_PENALTY, OPT_MEMORY, OPT_ROLLOUT_INTEGRATOR, OPT_RK4_SUBSTEPS
+  };
   static const struct option long_opts[] = {
       {"scenario", required_argument, NULL, OPT_SCENARIO},
       {"dump-scenario", no_argument, NULL, OPT_DUMP},
@@ -58,13 +82,28 @@ static int parse_args(int argc, char **argv, options_t *o) {
       {"particles", required_argument, NULL, OPT_PARTICLES},
       {"seed", required_argument, NULL, OPT_SEED},
       {"csv", required_argument, NULL, OPT_CSV},
+      {"iterations", required_argument, NULL, OPT_ITERATIONS},
+      {"deadline-ms", required_argument, NULL, OPT_DEADLINE},
+      {"rollout", required_argument, NULL, OPT_ROLLOUT},
+      {"rollout-particles", required_argument, NULL, OPT_ROLLOUT_PARTICLES},
+      {"exploration", required_argument, NULL, OPT_EXPLORATION},
+      {"objective", required_argument, NULL, OPT_OBJECTIVE},
+      {"change-penalty", required_argument, NULL, OPT_CHANGE_PENALTY},
+      {"memory-mib", required_argument, NULL, OPT_MEMORY},
+      {"rollout-integrator", required_argument, NULL, OPT_ROLLOUT_INTEGRATOR},
+      {"rk4-substeps", required_argument, NULL, OPT_RK4_SUBSTEPS},
       {"help", no_argument, NULL, 'h'},
       {NULL, 0, NULL, 0},
   };
-  *o = (options_t){.policy = POLICY_STANDARD, .monitor = MONITOR_NONE, .particles = 100, .seed = 1};
+  *o = (options_t){.policy = POLICY_STANDARD, .monitor = MONITOR_NONE, .particles = 100, .seed = 1,
+                   .memory_mib = 64.0, .rollout_integrator = RC_INTEGRATOR_RK4,
+                   .rk4_substeps = 4};
+  rc_planner_config_default(&o->planner, o->particles);
   opterr = 0;
   int c;
-  while ((c = getopt_long(argc, argv, "h", long_opts, NULL)) != -1) {
+  /* The leading ':' makes getopt tell a missing value (':') from an unknown
+   * option ('?'). */
+  while ((c = getopt_long(argc, argv, ":h", long_opts, NULL)) != -1) {
     const char *why = NULL;
     uint64_t u = 0;
     switch (c) {
@@ -74,11 +113,80 @@ static int parse_args(int argc, char **argv, options_t *o) {
     case OPT_DUMP:
       o->dump_scenario = 1;
       break;
-    case OPT_POLICY:
-      if (strcmp(optarg, "standard") != 0) {
-        return bad_option("--policy", optarg, "unknown policy (known: standard)");
+    case OPT_POLICY: {
+      int found = -1;
+      for (int i = 0; i < 3; i++) {
+        found = strcmp(optarg, policy_names[i]) == 0 ? i : found;
       }
-      o->policy = POLICY_STANDARD;
+      if (found < 0) {
+        return bad_option("--policy", optarg, "unknown policy (known: standard, greedy, mctsup)");
+      }
+      o->policy = (policy_t)found;
+      break;
+    }
+    case OPT_ITERATIONS:
+      if (app_parse_u64(optarg, 0, UINT32_MAX, &u, &why) != 0) {
+        return bad_option("--iterations", optarg, why);
+      }
+      o->planner.iterations = u;
+      break;
+    case OPT_DEADLINE:
+      if (app_parse_double(optarg, 0.0, 1e9, &o->planner.deadline_ms, &why) != 0) {
+        return bad_option("--deadline-ms", optarg, why);
+      }
+      break;
+    case OPT_ROLLOUT:
+      if (rc_rollout_policy_parse(optarg, &o->planner.rollout) != RC_OK) {
+        return bad_option("--rollout", optarg,
+                          "unknown rollout policy (known: uniform, feasible, standard, balanced)");
+      }
+      break;
+    case OPT_ROLLOUT_PARTICLES:
+      if (app_parse_u64(optarg, 1, RC_MAX_PARTICLES, &u, &why) != 0) {
+        return bad_option("--rollout-particles", optarg, why);
+      }
+      o->planner.rollout_particles = (size_t)u;
+      o->rollout_particles_given = 1;
+      break;
+    case OPT_EXPLORATION:
+      if (app_parse_double(optarg, 0.0, 1e6, &o->planner.exploration, &why) != 0) {
+        return bad_option("--exploration", optarg, why);
+      }
+      break;
+    case OPT_OBJECTIVE:
+      if (strcmp(optarg, "summed-risk") == 0) {
+        o->planner.objective = RC_OBJECTIVE_SUMMED_RISK;
+      } else if (strcmp(optarg, "mission-success") == 0) {
+        o->planner.objective = RC_OBJECTIVE_MISSION_SUCCESS;
+      } else {
+        return bad_option("--objective", optarg,
+                          "unknown objective (known: summed-risk, mission-success)");
+      }
+      break;
+    case OPT_CHANGE_PENALTY:
+      if (app_parse_double(optarg, 0.0, 1e6, &o->planner.change_penalty, &why) != 0) {
+        return bad_option("--change-penalty", optarg, why);
+      }
+      break;
+    case OPT_ROLLOUT_INTEGRATOR:
+      if (strcmp(optarg, "cvode") == 0) {
+        o->rollout_integrator = RC_INTEGRATOR_CVODE;
+      } else if (strcmp(optarg, "rk4") == 0) {
+        o->rollout_integrator = RC_INTEGRATOR_RK4;
+      } else {
+        return bad_option("--rollout-integrator", optarg, "unknown integrator (known: cvode, rk4)");
+      }
+      break;
+    case OPT_RK4_SUBSTEPS:
+      if (app_parse_u64(optarg, 1, 1000, &u, &why) != 0) {
+        return bad_option("--rk4-substeps", optarg, why);
+      }
+      o->rk4_substeps = (unsigned)u;
+      break;
+    case OPT_MEMORY:
+      if (app_parse_double(optarg, 0.001, 1e6, &o->memory_mib, &why) != 0) {
+        return bad_option("--memory-mib", optarg, why);
+      }
       break;
     case OPT_MONITOR:
       if (strcmp(optarg, "none") != 0) {
@@ -88,8 +196,9 @@ static int parse_args(int argc, char **argv, options_t *o) {
       break;
     case OPT_PARTICLES:
       if (app_parse_u64(optarg, 1, RC_MAX_PARTICLES, &u, &why) != 0) {
-        return bad_option("--particles", optarg,
-                          strcmp(why, "out of range") == 0 ? "must be 1.." "100000" : why);
+        char range[32];
+        snprintf(range, sizeof range, "must be 1..%d", RC_MAX_PARTICLES);
+        return bad_option("--particles", optarg, strcmp(why, "out of range") == 0 ? range : why);
       }
       o->particles = (size_t)u;
       break;
@@ -105,10 +214,17 @@ static int parse_args(int argc, char **argv, options_t *o) {
     case 'h':
       usage(stdout);
       return 0;
+    case ':':
+      fprintf(stderr, "%s: option '%s' needs a value (see --help)\n", prog, argv[optind - 1]);
+      return APP_EXIT_USAGE;
     default:
-      if (optopt) {
-        fprintf(stderr, "%s: option '%s' needs a value or takes none (see --help)\n", prog,
-                argv[optind - 1]);
+      if (optopt && strncmp(argv[optind - 1], "--", 2) == 0) {
+        /* a known long option that takes no value, given one with '=' */
+        const char *arg = argv[optind - 1];
+        fprintf(stderr, "%s: option '%.*s' takes no value (see --help)\n", prog,
+                (int)strcspn(arg, "="), arg);
+      } else if (optopt) {
+        fprintf(stderr, "%s: unknown option '-%c' (see --help)\n", prog, optopt);
       } else {
         fprintf(stderr, "%s: unknown option '%s' (see --help)\n", prog, argv[optind - 1]);
       }
@@ -117,6 +233,15 @@ static int parse_args(int argc, char **argv, options_t *o) {
   }
   if (optind < argc) {
     fprintf(stderr, "%s: unexpected argument '%s' (see --help)\n", prog, argv[optind]);
+    return APP_EXIT_USAGE;
+  }
+  o->planner.particles = o->particles;
+  if (!o->rollout_particles_given) {
+    o->planner.rollout_particles = o->particles < 20 ? o->particles : 20;
+  }
+  const char *why = NULL;
+  if (rc_planner_config_check(&o->planner, &why) != RC_OK) {
+    fprintf(stderr, "%s: planner settings: %s (see --help)\n", prog, why);
     return APP_EXIT_USAGE;
   }
   return -1;
@@ -137,18 +262,18 @@ static void compute_quartiles(const rc_particles_t *set, double *scratch, quarti
 }
 
 static void print_header(void) {
-  printf("%4s %9s %9s %-10s %6s %10s %10s %10s %10s\n", "step", "speed_mps", "power_kw",
-         "config", "risk", "l1_med_m2", "l2_med_m2", "e1_median", "e2_median");
+  printf("%4s %9s %9s %-10s %6s %10s %10s %10s %10s %10s\n", "step", "speed_mps", "power_kw",
+         "config", "risk", "l1_med_m2", "l2_med_m2", "e1_median", "e2_median", "decision_s");
 }
 
 static void print_row(size_t step, const rc_mission_t *m, rc_configuration_t cfg, double risk,
-                      const quartiles_t *q) {
+                      const quartiles_t *q, double decision_s) {
   char cfg_text[16];
   snprintf(cfg_text, sizeof cfg_text, "(%s,%s)", rc_engines_name(cfg.engines),
            rc_motors_name(cfg.motors));
-  printf("%4zu %9.2f %9.2f %-10s %6.3f %10.3e %10.3e %10.3e %10.3e\n", step + 1,
+  printf("%4zu %9.2f %9.2f %-10s %6.3f %10.3e %10.3e %10.3e %10.3e %10.4f\n", step + 1,
          m->speed_mps[step], m->demand[step].motor_power_kw, cfg_text, risk, q->q[RC_L1][1],
-         q->q[RC_L2][1], q->q[RC_E1][1], q->q[RC_E2][1]);
+         q->q[RC_L2][1], q->q[RC_E1][1], q->q[RC_E2][1], decision_s);
 }
 
 static void csv_header(FILE *f) {
@@ -169,16 +294,6 @@ static void csv_row(FILE *f, size_t step, const rc_mission_t *m, rc_configuratio
   fprintf(f, ",%.6g\n", decision_s);
 }
 
-/* The configuration the policy applies at `step`. */
-static rc_configuration_t choose(const options_t *o, size_t step) {
-  (void)step;
-  switch (o->policy) {
-  case POLICY_STANDARD:
-    break;
-  }
-  return rc_configuration_standard();
-}
-
 static int dump_scenario(const rc_scenario_t *scenario) {
   size_t need = rc_scenario_dump(scenario, NULL, 0);
   char *text = malloc(need + 1);
@@ -193,19 +308,98 @@ static int dump_scenario(const rc_scenario_t *scenario) {
 }
 
 typedef struct {
-  void *particle_mem;
-  double *scratch;
+  void *particle_mem;  /* the estimate */
+  void *scratch_mem;   /* greedy's candidate set */
+  double *scratch;     /* quantiles */
   rc_propulsion_t *propulsion;
+  rc_propulsion_t *rollout; /* NULL when it would equal `propulsion` */
+  void *arena;
+  rc_planner_t *planner;
   FILE *csv;
 } resources_t;
 
-static void release(resources_t *r) {
+/* Returns APP_EXIT_FAILURE when the CSV file could not be completed. */
+static int release(resources_t *r) {
   rc_propulsion_destroy(r->propulsion);
+  rc_propulsion_destroy(r->rollout);
   free(r->particle_mem);
+  free(r->scratch_mem);
   free(r->scratch);
+  free(r->arena);
   if (r->csv && fclose(r->csv) != 0) {
-    fprintf(stderr, "%s: error closing the CSV file\n", prog);
+    fprintf(stderr, "%s: error writing the CSV file: %s\n", prog, strerror(errno));
+    return APP_EXIT_FAILURE;
   }
+  return 0;
+}
+
+/* Everything a run needs, reserved before the mission starts. */
+static int reserve(const options_t *o, const rc_scenario_t *scenario, resources_t *r) {
+  const size_t n = o->particles;
+  r->particle_mem = malloc(rc_particles_bytes(n));
+  r->scratch_mem = malloc(rc_particles_bytes(n));
+  r->scratch = malloc(n * sizeof(double));
+  r->propulsion = rc_propulsion_create(&scenario->propulsion, n);
+  if (!r->particle_mem || !r->scratch_mem || !r->scratch || !r->propulsion) {
+    fprintf(stderr, "%s: cannot reserve memory for %zu particles\n", prog, n);
+    return APP_EXIT_FAILURE;
+  }
+  if (o->policy != POLICY_MCTSUP) {
+    return 0;
+  }
+  /* Rollouts get their own workspace unless it would be the tree's twin. */
+  if (o->planner.rollout_particles != n || o->rollout_integrator != RC_INTEGRATOR_CVODE) {
+    r->rollout = rc_propulsion_create(&scenario->propulsion, o->planner.rollout_particles);
+    if (r->rollout == NULL ||
+        rc_propulsion_set_integrator(r->rollout, o->rollout_integrator, o->rk4_substeps) !=
+            RC_OK) {
+      fprintf(stderr, "%s: cannot reserve the rollout workspace\n", prog);
+      return APP_EXIT_FAILURE;
+    }
+  }
+  const size_t bytes = (size_t)(o->memory_mib * 1024.0 * 1024.0);
+  r->arena = malloc(bytes);
+  if (r->arena == NULL) {
+    fprintf(stderr, "%s: cannot reserve a %.1f MiB planner arena\n", prog, o->memory_mib);
+    return APP_EXIT_FAILURE;
+  }
+  rc_status_t st = RC_OK;
+  r->planner = rc_planner_create(&o->planner, r->propulsion,
+                                 r->rollout ? r->rollout : r->propulsion, r->arena, bytes, &st);
+  if (r->planner == NULL) {
+    fprintf(stderr, "%s: --memory-mib %g: %s (this configuration needs at least %zu bytes)\n",
+            prog, o->memory_mib, rc_strerror(st), rc_planner_min_bytes(&o->planner));
+    return APP_EXIT_USAGE;
+  }
+  return 0;
+}
+
+/* The configuration the policy applies at step t, and its decision time. */
+static rc_status_t choose(const options_t *o, resources_t *r, const rc_particles_t *estimate,
+                          const rc_mission_t *mission, size_t t, rc_configuration_t previous,
+                          rc_rng_t *rng, rc_configuration_t *cfg, double *decision_s) {
+  *decision_s = 0.0;
+  switch (o->policy) {
+  case POLICY_GREEDY: {
+    rc_particles_t candidate;
+    rc_status_t st = rc_particles_init(&candidate, o->particles, r->scratch_mem,
+                                       rc_particles_bytes(o->particles));
+    return st ? st
+              : rc_greedy_choose(r->propulsion, estimate, &mission->demand[t], &candidate, cfg,
+                                 NULL);
+  }
+  case POLICY_MCTSUP: {
+    static rc_plan_t plan; /* large; one per process, only used here */
+    rc_status_t st = rc_planner_plan(r->planner, estimate, mission, t, previous, rng, &plan);
+    *decision_s = plan.stats.seconds;
+    *cfg = plan.chosen;
+    return st;
+  }
+  case POLICY_STANDARD:
+    break;
+  }
+  *cfg = rc_configuration_standard();
+  return RC_OK;
 }
 
 static int run(const options_t *o, const rc_scenario_t *scenario, const rc_mission_t *mission,
@@ -222,16 +416,23 @@ static int run(const options_t *o, const rc_scenario_t *scenario, const rc_missi
     fprintf(stderr, "%s: sampling the initial particle set: %s\n", prog, rc_strerror(st));
     return APP_EXIT_FAILURE;
   }
-  printf("reconf-sim: %zu steps, %zu particles, seed %llu, policy standard, monitor none\n",
-         mission->steps, o->particles, (unsigned long long)o->seed);
+  printf("reconf-sim: %zu steps, %zu particles, seed %llu, policy %s, monitor none\n",
+         mission->steps, o->particles, (unsigned long long)o->seed, policy_names[o->policy]);
   print_header();
   if (r->csv) {
     csv_header(r->csv);
   }
-  double summed_risk = 0.0;
-  double last_risk = 0.0;
+  double summed_risk = 0.0, last_risk = 0.0, decision_total_s = 0.0;
+  rc_configuration_t previous = rc_configuration_standard();
   for (size_t t = 0; t < mission->steps; t++) {
-    rc_configuration_t cfg = choose(o, t);
+    rc_configuration_t cfg;
+    double decision_s;
+    st = choose(o, r, &estimate, mission, t, previous, &rng, &cfg, &decision_s);
+    if (st != RC_OK) {
+      fprintf(stderr, "%s: step %zu: %s failed: %s\n", prog, t + 1, policy_names[o->policy],
+              rc_strerror(st));
+      return APP_EXIT_FAILURE;
+    }
     st = rc_propulsion_transition(r->propulsion, &estimate, &estimate, cfg, &mission->demand[t]);
     if (st != RC_OK) {
       fprintf(stderr, "%s: step %zu: transition failed: %s\n", prog, t + 1, rc_strerror(st));
@@ -239,15 +440,17 @@ static int run(const options_t *o, const rc_scenario_t *scenario, const rc_missi
     }
     last_risk = rc_propulsion_risk(&scenario->propulsion, &estimate, cfg, &mission->demand[t]);
     summed_risk += last_risk;
+    decision_total_s += decision_s;
+    previous = cfg;
     quartiles_t q;
     compute_quartiles(&estimate, r->scratch, &q);
-    print_row(t, mission, cfg, last_risk, &q);
+    print_row(t, mission, cfg, last_risk, &q, decision_s);
     if (r->csv) {
-      csv_row(r->csv, t, mission, cfg, last_risk, &q, 0.0);
+      csv_row(r->csv, t, mission, cfg, last_risk, &q, decision_s);
     }
   }
-  printf("summary: summed risk %.4f, last-step risk %.4f over %zu steps\n", summed_risk,
-         last_risk, mission->steps);
+  printf("summary: summed risk %.4f, last-step risk %.4f over %zu steps, decisions %.3f s\n",
+         summed_risk, last_risk, mission->steps, decision_total_s);
   return 0;
 }
 
@@ -270,19 +473,18 @@ int main(int argc, char **argv) {
     return APP_EXIT_USAGE;
   }
   resources_t r = {0};
+  rc = reserve(&o, &scenario, &r);
+  if (rc != 0) {
+    release(&r);
+    return rc;
+  }
   if (o.csv_path && (r.csv = fopen(o.csv_path, "w")) == NULL) {
-    fprintf(stderr, "%s: --csv '%s': cannot open for writing\n", prog, o.csv_path);
+    fprintf(stderr, "%s: --csv '%s': cannot open for writing: %s\n", prog, o.csv_path,
+            strerror(errno));
+    release(&r);
     return APP_EXIT_USAGE;
   }
-  r.particle_mem = malloc(rc_particles_bytes(o.particles));
-  r.scratch = malloc(o.particles * sizeof(double));
-  r.propulsion = rc_propulsion_create(&scenario.propulsion, o.particles);
-  if (!r.particle_mem || !r.scratch || !r.propulsion) {
-    fprintf(stderr, "%s: cannot reserve memory for %zu particles\n", prog, o.particles);
-    release(&r);
-    return APP_EXIT_FAILURE;
-  }
   rc = run(&o, &scenario, &mission, &r);
-  release(&r);
-  return rc;
+  int release_rc = release(&r);
+  return rc ? rc : release_rc;
 }

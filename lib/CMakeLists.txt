@@ -1,8 +1,11 @@
 add_library(reconf STATIC
+  src/arena.c
   src/engine.c
+  src/greedy.c
   src/mission.c
   src/motor.c
   src/particles.c
+  src/planner.c
   src/propulsion.c
   src/rng.c
   src/scenario.c

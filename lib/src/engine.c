@@ -256,3 +256,30 @@ rc_status_t rc_engine_integrate(rc_engine_integrator_t *integ, double *leak_m2,
   }
   return RC_OK;
 }
+
+rc_status_t rc_engine_integrate_rk4(const rc_engine_params_t *params, double *leak_m2,
+                                    const double *c_p, const double *c_n, const double *share_kw,
+                                    const unsigned char *running, size_t n, double duration_s,
+                                    unsigned substeps) {
+  if (params == NULL || leak_m2 == NULL || c_p == NULL || c_n == NULL || share_kw == NULL ||
+      running == NULL || substeps == 0 || !(duration_s >= 0.0) || !isfinite(duration_s)) {
+    return RC_E_INVALID_ARG;
+  }
+  const double h = duration_s / substeps;
+  const double cap = params->max_leak_area_m2;
+  for (size_t k = 0; k < n; k++) {
+    if (!running[k]) {
+      continue;
+    }
+    double a = leak_m2[k];
+    for (unsigned s = 0; s < substeps && a < cap; s++) {
+      const double k1 = rc_engine_leak_rate(params, a, share_kw[k], c_p[k], c_n[k]);
+      const double k2 = rc_engine_leak_rate(params, a + 0.5 * h * k1, share_kw[k], c_p[k], c_n[k]);
+      const double k3 = rc_engine_leak_rate(params, a + 0.5 * h * k2, share_kw[k], c_p[k], c_n[k]);
+      const double k4 = rc_engine_leak_rate(params, a + h * k3, share_kw[k], c_p[k], c_n[k]);
+      a += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+    }
+    leak_m2[k] = a < 0.0 ? 0.0 : (a > cap ? cap : a);
+  }
+  return RC_OK;
+}

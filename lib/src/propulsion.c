@@ -145,6 +145,8 @@ struct rc_propulsion {
   double *c_n;
   double *share_kw;
   unsigned char *running;
+  rc_integrator_kind_t integrator_kind;
+  unsigned rk4_substeps;
 };
 
 rc_propulsion_t *rc_propulsion_create(const rc_propulsion_params_t *params,
@@ -159,6 +161,8 @@ rc_propulsion_t *rc_propulsion_create(const rc_propulsion_params_t *params,
   const size_t len = 2 * particle_count;
   prop->params = *params;
   prop->count = particle_count;
+  prop->integrator_kind = RC_INTEGRATOR_CVODE;
+  prop->rk4_substeps = 8;
   prop->integrator = rc_engine_integrator_create(&params->engine, len);
   prop->leak_m2 = calloc(len, sizeof(double));
   prop->c_p = calloc(len, sizeof(double));
@@ -184,6 +188,16 @@ void rc_propulsion_destroy(rc_propulsion_t *prop) {
   free(prop->share_kw);
   free(prop->running);
   free(prop);
+}
+
+rc_status_t rc_propulsion_set_integrator(rc_propulsion_t *prop, rc_integrator_kind_t kind,
+                                         unsigned rk4_substeps) {
+  if (prop == NULL || kind > RC_INTEGRATOR_RK4 || rk4_substeps == 0) {
+    return RC_E_INVALID_ARG;
+  }
+  prop->integrator_kind = kind;
+  prop->rk4_substeps = rk4_substeps;
+  return RC_OK;
 }
 
 size_t rc_propulsion_particle_count(const rc_propulsion_t *prop) {
@@ -213,6 +227,11 @@ static rc_status_t step_engines(rc_propulsion_t *prop, const rc_particles_t *in,
     }
   }
   const double duration_s = prop->params.engine.operating_hours * 3600.0;
+  if (prop->integrator_kind == RC_INTEGRATOR_RK4) {
+    return rc_engine_integrate_rk4(&prop->params.engine, prop->leak_m2, prop->c_p, prop->c_n,
+                                   prop->share_kw, prop->running, 2 * n, duration_s,
+                                   prop->rk4_substeps);
+  }
   return rc_engine_integrate(prop->integrator, prop->leak_m2, prop->c_p, prop->c_n,
                              prop->share_kw, prop->running, duration_s, NULL);
 }

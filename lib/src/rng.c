@@ -2,6 +2,7 @@
 
 #include <assert.h>
 #include <math.h>
+#include <stddef.h>
 
 /* splitmix64 spreads any seed over the 256-bit state, as xoshiro's authors
  * recommend, so that nearby seeds give unrelated streams. */

@@ -209,6 +209,7 @@ typedef struct {
   int failed;
   rc_status_t status;          /* the first error's code */
   size_t given_len[KEY_COUNT]; /* values parsed per key; 0 = key not given */
+  int given_line[KEY_COUNT];   /* line where the key was given, for later length checks */
   size_t continuing;           /* key whose last line ended with ',', or KEY_COUNT */
 } parse_ctx_t;
 
@@ -283,8 +284,12 @@ static int parse_number(const char *start, const char *end, double *out, const c
     *why = "not a number";
     return 0;
   }
-  if (!isfinite(x)) {
+  if (isnan(x) || (isinf(x) && strpbrk(token, "iI") != NULL)) {
     *why = "NaN and infinity are not allowed";
+    return 0;
+  }
+  if (!isfinite(x)) {
+    *why = "number too large";
     return 0;
   }
   *out = x;
@@ -292,11 +297,27 @@ static int parse_number(const char *start, const char *end, double *out, const c
 }
 
 /* Parse a comma-separated list, appending to the key's values. */
-static int parse_values(parse_ctx_t *ctx, const key_def_t *k, size_t index, const char *value) {
+static int parse_values(parse_ctx_t *ctx, const key_def_t *k, size_t index, const char *raw) {
   double *dst = values_of(&ctx->work, k);
+  /* inih strips an inline " ; comment" only on a key's own line, not on the
+   * indented lines that continue it, so cut it here as inih would. */
+  char value[256];
+  snprintf(value, sizeof value, "%s", raw);
+  for (char *c = value + 1; *c; c++) {
+    if (*c == ';' && (c[-1] == ' ' || c[-1] == '\t')) {
+      *c = '\0';
+      break;
+    }
+  }
+  for (size_t end = strlen(value); end > 0 && (value[end - 1] == ' ' || value[end - 1] == '\t');) {
+    value[--end] = '\0';
+  }
   const char *p = value;
   size_t n = ctx->given_len[index];
   const char *why = NULL;
+  if (n == 0) {
+    ctx->given_line[index] = ctx->stream.line;
+  }
   ctx->continuing = KEY_COUNT;
   for (;;) {
     const char *comma = strchr(p, ',');
@@ -310,6 +331,7 @@ static int parse_values(parse_ctx_t *ctx, const key_def_t *k, size_t index, cons
     if (n >= k->max_len) {
       set_error(&ctx->error, ctx->stream.line, k->info.section, k->info.key,
                 "more than %zu value%s", k->max_len, k->max_len == 1 ? "" : "s");
+      ctx->status = RC_E_INVALID_ARG; /* a wrong length, as when too few are given */
       return 0;
     }
     if (!parse_number(p, end, &x, &why)) {
@@ -347,7 +369,10 @@ static int ini_handler_fn(void *user, const char *section, const char *name, con
     ctx->status = RC_E_UNKNOWN_KEY;
   } else {
     size_t index = (size_t)(k - keys);
-    if (ctx->given_len[index] > 0 && ctx->continuing != index) {
+    if (ctx->continuing != KEY_COUNT && ctx->continuing != index) {
+      set_error(&ctx->error, ctx->stream.line, section, name,
+                "the list before this line ends with ',' but does not continue");
+    } else if (ctx->given_len[index] > 0 && ctx->continuing != index) {
       set_error(&ctx->error, ctx->stream.line, section, name, "key given twice");
     } else {
       ok = parse_values(ctx, k, index, value);
@@ -388,7 +413,8 @@ static int check_list_lengths(parse_ctx_t *ctx, const rc_scenario_t *before) {
       continue;
     }
     if (n < k->min_len) {
-      set_error(&ctx->error, 0, k->info.section, k->info.key, "%zu value%s given, %s%zu needed",
+      set_error(&ctx->error, ctx->given_line[i], k->info.section, k->info.key,
+                "%zu value%s given, %s%zu needed",
                 n, n == 1 ? "" : "s", k->min_len == k->max_len ? "" : "at least ", k->min_len);
       return 0;
     }
@@ -401,7 +427,7 @@ static int check_list_lengths(parse_ctx_t *ctx, const rc_scenario_t *before) {
       }
       size_t other = ctx->given_len[j] ? ctx->given_len[j] : length_of(before, &keys[j]);
       if (other != n) {
-        set_error(&ctx->error, 0, k->info.section, k->info.key,
+        set_error(&ctx->error, ctx->given_line[i], k->info.section, k->info.key,
                   "%zu values, but %s.%s has %zu; they must have the same length", n,
                   keys[j].info.section, keys[j].info.key, other);
         return 0;
@@ -432,14 +458,20 @@ rc_status_t rc_scenario_parse(rc_scenario_t *scenario, const char *text,
   int line = ini_parse_stream(read_line, &ctx.stream, ini_handler_fn, &ctx);
   if (line != 0) {
     /* inih returns the first error's line: ours, or a syntax error before it */
-    if (!ctx.failed || line < ctx.error.line) {
+    const int ours = ctx.failed && line == ctx.error.line;
+    if (!ours) {
       set_error(&ctx.error, line, "", "",
                 "syntax error: expected '[section]', 'key = value' or a comment");
     }
     if (err) {
       *err = ctx.error;
     }
-    return ctx.failed && line == ctx.error.line ? ctx.status : RC_E_PARSE;
+    return ours ? ctx.status : RC_E_PARSE;
+  }
+  if (ctx.continuing != KEY_COUNT) {
+    const key_def_t *k = &keys[ctx.continuing];
+    set_error(err, 0, k->info.section, k->info.key, "the list ends with ','");
+    return RC_E_PARSE;
   }
   if (!check_list_lengths(&ctx, scenario)) {
     if (err) {
@@ -534,7 +566,7 @@ size_t rc_scenario_dump(const rc_scenario_t *s, char *buf, size_t size) {
       section = k->info.section;
       put(&w, "%s[%s]\n", i ? "\n" : "", section);
     }
-    put(&w, "%s = ", k->info.key);
+    put(&w, "; %s [%s]\n%s = ", k->info.meaning, k->info.unit, k->info.key);
     const double *v = values_of((rc_scenario_t *)(uintptr_t)s, k);
     const size_t n = length_of(s, k);
     for (size_t j = 0; j < n; j++) {
@@ -542,7 +574,7 @@ size_t rc_scenario_dump(const rc_scenario_t *s, char *buf, size_t size) {
       /* Eight values per line keeps every line within inih's limit. */
       put(&w, "%s", j + 1 == n ? "" : ((j + 1) % 8 == 0 ? ",\n    " : ", "));
     }
-    put(&w, "  ; %s\n", k->info.unit);
+    put(&w, "\n");
   }
   return w.len;
 }

@@ -22,6 +22,8 @@ const char *rc_strerror(rc_status_t status) {
     return "unknown name";
   case RC_E_STATE:
     return "call not valid in the current state";
+  case RC_E_DEADLINE:
+    return "deadline passed before any answer existed";
   }
   return "unknown status code";
 }

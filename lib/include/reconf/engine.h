@@ -80,6 +80,15 @@ rc_status_t rc_engine_integrate(rc_engine_integrator_t *integ, double *leak_m2,
                                 const unsigned char *running, double duration_s,
                                 int *cvode_flag);
 
+/* The same integration with the classical fixed-step Runge-Kutta method
+ * (RK4, `substeps` equal steps of duration_s / substeps, substeps >= 1):
+ * a cheaper integrator for rollouts, accurate where the ODE is smooth (see
+ * docs/performance.md for its measured error). `n` entries, no solver state. */
+rc_status_t rc_engine_integrate_rk4(const rc_engine_params_t *params, double *leak_m2,
+                                    const double *c_p, const double *c_n, const double *share_kw,
+                                    const unsigned char *running, size_t n, double duration_s,
+                                    unsigned substeps);
+
 /* Number of internal CVODE steps taken by the last successful integration. */
 long rc_engine_integrator_last_steps(const rc_engine_integrator_t *integ);
 

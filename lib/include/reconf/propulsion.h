@@ -88,6 +88,16 @@ rc_propulsion_t *rc_propulsion_create(const rc_propulsion_params_t *params,
 
 void rc_propulsion_destroy(rc_propulsion_t *prop);
 
+/* Which integrator the workspace uses for the leak ODE. */
+typedef enum {
+  RC_INTEGRATOR_CVODE, /* adaptive, tolerances from the engine parameters (default) */
+  RC_INTEGRATOR_RK4,   /* fixed-step Runge-Kutta, for cheap rollouts */
+} rc_integrator_kind_t;
+
+/* Switch the workspace's integrator; `rk4_substeps` >= 1 is used by RK4. */
+rc_status_t rc_propulsion_set_integrator(rc_propulsion_t *prop, rc_integrator_kind_t kind,
+                                         unsigned rk4_substeps);
+
 /* Particle count fixed at create. */
 size_t rc_propulsion_particle_count(const rc_propulsion_t *prop);
 

@@ -3,10 +3,13 @@
 #ifndef RECONF_RECONF_H
 #define RECONF_RECONF_H
 
+#include "reconf/arena.h"
 #include "reconf/engine.h"
+#include "reconf/greedy.h"
 #include "reconf/mission.h"
 #include "reconf/motor.h"
 #include "reconf/particles.h"
+#include "reconf/planner.h"
 #include "reconf/propulsion.h"
 #include "reconf/rng.h"
 #include "reconf/scenario.h"

@@ -1,0 +1,165 @@
+#!/usr/bin/env bash
+# Bad input to reconf-sim (flags, scenario files, values) is refused with exit
+# status 2 and exactly one line on stderr that names the flag or the file, the
+# line and the key where there is one; nothing is printed on stdout and
+# nothing crashes.
+#
+# usage: bash bad_input.sh DIR_WITH_RECONF_SIM PROJECT_SOURCE_DIR
+set -euo pipefail
+
+if [ $# -ne 2 ]; then
+  echo "usage: $0 DIR_WITH_RECONF_SIM PROJECT_SOURCE_DIR" >&2
+  exit 2
+fi
+sim="$(cd "$1" && pwd)/reconf-sim"
+work="$(mktemp -d)"
+trap 'rm -rf "$work"' EXIT
+cd "$work"
+
+fail() {
+  echo "FAIL: $*" >&2
+  exit 1
+}
+
+[ -x "$sim" ] || fail "no executable reconf-sim in $1"
+
+# expect_bad WHAT NEEDLE... -- ARG...
+# Runs reconf-sim with ARG... and checks status 2, one stderr line containing
+# every NEEDLE (fixed strings), and an empty stdout.
+expect_bad() {
+  local what="$1"
+  shift
+  local needles=()
+  while [ "$1" != "--" ]; do
+    needles+=("$1")
+    shift
+  done
+  shift
+  echo "check: $what: reconf-sim $*"
+  local status=0
+  "$sim" "$@" >out.txt 2>err.txt || status=$?
+  if [ "$status" -ge 128 ]; then
+    fail "$what: reconf-sim crashed (status $status, signal $((status - 128)))"
+  fi
+  [ "$status" -eq 2 ] || fail "$what: exit status $status, expected 2; stderr: $(cat err.txt)"
+  local lines
+  lines="$(wc -l <err.txt)"
+  if [ "$lines" -ne 1 ] || [ "$(wc -c <err.txt)" -le 1 ]; then
+    fail "$what: expected exactly one line on stderr, got $lines:"$'\n'"$(cat err.txt)"
+  fi
+  grep -q '^reconf-sim: ' err.txt || fail "$what: message does not start with 'reconf-sim: ': $(cat err.txt)"
+  local n
+  for n in "${needles[@]}"; do
+    grep -qF -- "$n" err.txt || fail "$what: message lacks '$n': $(cat err.txt)"
+  done
+  [ ! -s out.txt ] || fail "$what: unexpected output on stdout: $(head -c 300 out.txt)"
+  echo "  ok: $(cat err.txt)"
+}
+
+# --- Flags ---
+expect_bad "unknown flag" "'--bogus'" "unknown option" -- --bogus
+expect_bad "unknown short flag" "'-x'" "unknown option" -- -x
+expect_bad "flag missing its value" "'--particles'" "needs a value" -- --particles
+expect_bad "flag missing its value" "'--scenario'" "needs a value" -- --dump-scenario --scenario
+expect_bad "value given to a flag that takes none" "'--dump-scenario'" "takes no value" \
+  -- --dump-scenario=yes
+expect_bad "unexpected positional argument" "'extra.ini'" "unexpected argument" -- extra.ini
+
+max="$("$sim" --help | sed -n 's/.*--particles N.* 1\.\.\([0-9][0-9]*\).*/\1/p')"
+[ -n "$max" ] || fail "cannot read the particle maximum from --help"
+echo "check: --help gives the compiled particle maximum: $max"
+[ "$max" -eq 100000 ] || fail "--help says at most $max particles, expected 100000"
+expect_bad "--particles above the maximum" "--particles" "'$((max + 1))'" "1..$max" \
+  -- --particles "$((max + 1))"
+expect_bad "--particles 0" "--particles" "'0'" -- --particles 0
+expect_bad "--particles not a number" "--particles" "'many'" -- --particles many
+expect_bad "--seed negative" "--seed" "'-1'" -- --seed -1
+expect_bad "--policy unknown" "--policy" "'nosuch'" "unknown policy" -- --policy nosuch
+expect_bad "--monitor unknown" "--monitor" "'nosuch'" "unknown monitor" -- --monitor nosuch
+expect_bad "--csv into a missing directory" "--csv" "no_such_dir/out.csv" \
+  -- --particles 5 --csv no_such_dir/out.csv
+[ ! -e no_such_dir ] || fail "--csv into a missing directory: the directory was created"
+
+# --- Scenario files that cannot be read ---
+expect_bad "missing scenario file" "missing.ini" "cannot read" -- --scenario missing.ini
+mkdir a_directory.ini
+expect_bad "scenario is a directory" "a_directory.ini" "cannot read" -- --scenario a_directory.ini
+printf '[vessel]\nmass_kg = 1\0\n' >nul_byte.ini
+expect_bad "scenario file with a NUL byte" "nul_byte.ini" "NUL" -- --scenario nul_byte.ini
+printf '[vessel]\nmass_kg = 1\n' >mode_000.ini
+chmod 000 mode_000.ini
+if [ -r mode_000.ini ]; then
+  echo "check: unreadable (mode 000) scenario file: skipped, mode 000 is readable (root)"
+else
+  expect_bad "unreadable (mode 000) scenario file" "mode_000.ini" "cannot read" \
+    -- --scenario mode_000.ini
+fi
+chmod 600 mode_000.ini
+
+# --- Scenario files with bad content ---
+# scenario NAME TEXT: write NAME.ini (TEXT through printf %b).
+scenario() {
+  printf '%b' "$2" >"$1.ini"
+}
+
+scenario unknown_section '; a comment\n[vessel]\nmass_kg = 145000\n[nosuch]\nx = 1\n'
+expect_bad "unknown section" "unknown_section.ini:5" "[nosuch] x" "unknown section" \
+  -- --scenario unknown_section.ini
+
+scenario unknown_key '[vessel]\nmass_kg = 145000\nno_such_key = 1\n'
+expect_bad "unknown key" "unknown_key.ini:3" "[vessel] no_such_key" "unknown key" \
+  -- --scenario unknown_key.ini
+
+scenario malformed '[vessel]\n\nmass_kg = 14x5\n'
+expect_bad "malformed number" "malformed.ini:3" "[vessel] mass_kg" "not a number" \
+  -- --scenario malformed.ini
+
+scenario not_a_number '[engine]\nrated_power_kw = nan\n'
+expect_bad "NaN" "not_a_number.ini:2" "[engine] rated_power_kw" "NaN" \
+  -- --scenario not_a_number.ini
+
+scenario infinite '[engine]\nrated_power_kw = inf\n'
+expect_bad "inf" "infinite.ini:2" "[engine] rated_power_kw" "infinity" \
+  -- --scenario infinite.ini
+
+scenario negative '[vessel]\nwetted_area_m2 = -1\n'
+expect_bad "negative physical quantity" "negative.ini:2" "[vessel] wetted_area_m2" ">= 0" \
+  -- --scenario negative.ini
+
+scenario too_many '[initial]\neccentricity = 0, 0\nleak_area_m2 = 0, 0, 0\n'
+expect_bad "list longer than its fixed length" "too_many.ini:3" "[initial] leak_area_m2" \
+  "more than 2" -- --scenario too_many.ini
+
+scenario too_few '[initial]\nleak_area_m2 = 0\n'
+expect_bad "list shorter than its fixed length" "too_few.ini" "[initial] leak_area_m2" \
+  "2 needed" -- --scenario too_few.ini
+
+scenario vibration_length '[engine]\nvibration_factor = 0, 0.5, 1\n'
+expect_bad "vibration_factor longer than vibration_speed_rpm" "vibration_length.ini" \
+  "[engine] vibration_factor" "vibration_speed_rpm" "same length" \
+  -- --scenario vibration_length.ini
+
+scenario vibration_both '[engine]\nvibration_speed_rpm = 0, 1000, 2000\nvibration_factor = 0, 1\n'
+expect_bad "vibration lists of different lengths" "vibration_both.ini" "vibration_speed_rpm" \
+  "vibration_factor" "same length" -- --scenario vibration_both.ini
+
+scenario twice '[vessel]\nmass_kg = 145000\nkt_slope = 0.364\nmass_kg = 145000\n'
+expect_bad "key given twice" "twice.ini:4" "[vessel] mass_kg" "twice" -- --scenario twice.ini
+
+scenario twice_sections '[vessel]\nmass_kg = 1\n[motor]\ngrowth_base = 0.6\n[vessel]\nmass_kg = 2\n'
+expect_bad "key given twice in a repeated section" "twice_sections.ini:6" "[vessel] mass_kg" \
+  "twice" -- --scenario twice_sections.ini
+
+scenario scalar_list '[vessel]\nmass_kg = 1, 2\n'
+expect_bad "a list for a single value" "scalar_list.ini:2" "[vessel] mass_kg" "more than 1" \
+  -- --scenario scalar_list.ini
+
+long_line="speeds_mps = 4.4$(printf ', 4.4%.0s' $(seq 1 40))"
+scenario long_line "[mission]\n$long_line\n"
+expect_bad "line over the length limit" "long_line.ini:2" "longer than" \
+  -- --scenario long_line.ini
+
+scenario syntax '[vessel]\nmass_kg = 1\nthis line has no equals sign\n'
+expect_bad "syntax error" "syntax.ini:3" "syntax error" -- --scenario syntax.ini
+
+echo "bad_input: all checks passed"

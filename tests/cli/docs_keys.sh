@@ -1,0 +1,88 @@
+#!/usr/bin/env bash
+# docs/scenario.md documents every scenario key: each `key = value` of
+# `reconf-sim --dump-scenario` has a row `key` in the table under its section's
+# heading (### [section]), and the row's Default column (the third) holds the
+# same numbers (compared as numbers, so 1e+02 and 100 agree). The doc must not
+# document keys the program does not know either.
+#
+# usage: bash docs_keys.sh DIR_WITH_RECONF_SIM PROJECT_SOURCE_DIR
+set -euo pipefail
+
+if [ $# -ne 2 ]; then
+  echo "usage: $0 DIR_WITH_RECONF_SIM PROJECT_SOURCE_DIR" >&2
+  exit 2
+fi
+sim="$(cd "$1" && pwd)/reconf-sim"
+doc="$(cd "$2" && pwd)/docs/scenario.md"
+work="$(mktemp -d)"
+trap 'rm -rf "$work"' EXIT
+cd "$work"
+
+fail() {
+  echo "FAIL: $*" >&2
+  exit 1
+}
+
+[ -x "$sim" ] || fail "no executable reconf-sim in $1"
+[ -f "$doc" ] || fail "$doc does not exist"
+
+echo "check: reconf-sim --dump-scenario succeeds"
+"$sim" --dump-scenario >dump.ini 2>dump.err || fail "--dump-scenario failed: $(cat dump.err)"
+
+# dump.ini -> "section.key<TAB>v1,v2,..." (continuation lines joined, unit
+# comments dropped).
+awk '
+  function flush() { if (name != "") print name "\t" values; name = "" }
+  function take(text) {
+    sub(/;.*/, "", text); gsub(/[ \t]/, "", text); values = values text
+    continuing = (text ~ /,$/)
+  }
+  /^[ \t]*[;#]/ || /^[ \t]*$/ { next }
+  /^\[/ { flush(); section = substr($0, 2, index($0, "]") - 2); continuing = 0; next }
+  /^[ \t]/ && continuing { take($0); next }
+  /=/ {
+    flush(); key = $0; sub(/[ \t]*=.*/, "", key); name = section "." key; values = ""
+    text = $0; sub(/^[^=]*=/, "", text); take(text); next
+  }
+  { print "unparsed dump line: " $0 > "/dev/stderr"; bad = 1 }
+  END { flush(); exit bad }
+' dump.ini >dump.keys || fail "cannot parse the --dump-scenario output"
+count="$(wc -l <dump.keys)"
+[ "$count" -gt 0 ] || fail "no keys in the --dump-scenario output"
+
+# scenario.md -> "section.key<TAB>default" from table rows under "### [section]".
+awk '
+  /^#+[ \t]+\[[a-z_]+\][ \t]*$/ { section = $0; sub(/^#+[ \t]+\[/, "", section); sub(/\].*/, "", section); next }
+  /^#/ { section = ""; next }
+  section != "" && /^\|[ \t]*`[^`]+`[ \t]*\|/ {
+    n = split($0, cell, "|")
+    key = cell[2]; gsub(/[ \t`]/, "", key)
+    def = (n >= 4) ? cell[4] : ""; gsub(/[ \t`]/, "", def)
+    print section "." key "\t" def
+  }
+' "$doc" >doc.keys
+
+echo "check: each of the $count keys of --dump-scenario is in $doc with the same default"
+awk -F'\t' '
+  NR == FNR { doc[$1] = $2; seen[$1]++; next }
+  {
+    dumped[$1] = 1
+    if (!($1 in doc)) { missing = missing "\n  " $1 " (default " $2 ")"; next }
+    if (seen[$1] > 1) { wrong = wrong "\n  " $1 ": documented " seen[$1] " times"; next }
+    n = split($2, want, ","); m = split(doc[$1], got, ",")
+    same = (n == m)
+    for (i = 1; same && i <= n; i++) {
+      if (got[i] !~ /^-?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][-+]?[0-9]+)?$/ || got[i] + 0 != want[i] + 0) same = 0
+    }
+    if (!same) wrong = wrong "\n  " $1 ": doc default \"" doc[$1] "\", --dump-scenario \"" $2 "\""
+  }
+  END {
+    for (k in doc) if (!(k in dumped)) extra = extra "\n  " k
+    if (missing != "") printf "keys missing from the doc (section.key):%s\n", missing
+    if (wrong != "") printf "keys whose documented default is wrong:%s\n", wrong
+    if (extra != "") printf "keys in the doc that --dump-scenario does not know:%s\n", extra
+    exit (missing != "" || wrong != "" || extra != "")
+  }
+' doc.keys dump.keys >report.txt || fail "docs/scenario.md is out of date:"$'\n'"$(cat report.txt)"
+
+echo "docs_keys: all $count keys documented with their defaults"

@@ -1,0 +1,394 @@
+/* MCTSUP planner: exhaustive search is the oracle on short missions; the
+ * search is reproducible, lives in its arena, keeps its deadline and rejects
+ * bad settings. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cmocka.h>
+
+#include "reconf/reconf.h"
+
+#define PARTICLES 40
+
+typedef struct {
+  rc_scenario_t scenario;
+  rc_mission_t mission;
+  rc_propulsion_t *prop;
+  void *root_mem;
+  rc_particles_t root;
+  void *arena;
+  size_t arena_size;
+} fixture_t;
+
+/* The default scenario's particles after `steps` steps of the standard
+ * configuration: degraded enough that the last steps carry real risk. */
+static int setup(void **state) {
+  fixture_t *f = calloc(1, sizeof *f);
+  assert_non_null(f);
+  rc_scenario_default(&f->scenario);
+  assert_int_equal(rc_scenario_mission(&f->scenario, &f->mission), RC_OK);
+  f->prop = rc_propulsion_create(&f->scenario.propulsion, PARTICLES);
+  assert_non_null(f->prop);
+  f->root_mem = malloc(rc_particles_bytes(PARTICLES));
+  assert_int_equal(rc_particles_init(&f->root, PARTICLES, f->root_mem,
+                                     rc_particles_bytes(PARTICLES)),
+                   RC_OK);
+  rc_rng_t rng;
+  rc_rng_seed(&rng, 11);
+  assert_int_equal(rc_particles_sample_prior(&f->root, PARTICLES, f->scenario.initial_state,
+                                             &f->scenario.priors, &rng),
+                   RC_OK);
+  f->arena_size = 16u << 20;
+  f->arena = malloc(f->arena_size);
+  assert_non_null(f->arena);
+  *state = f;
+  return 0;
+}
+
+static int teardown(void **state) {
+  fixture_t *f = *state;
+  rc_propulsion_destroy(f->prop);
+  free(f->root_mem);
+  free(f->arena);
+  free(f);
+  return 0;
+}
+
+static void advance_standard(fixture_t *f, size_t steps) {
+  for (size_t t = 0; t < steps; t++) {
+    assert_int_equal(rc_propulsion_transition(f->prop, &f->root, &f->root,
+                                              rc_configuration_standard(), &f->mission.demand[t]),
+                     RC_OK);
+  }
+}
+
+/* Exhaustive search over every configuration sequence from `step` to the
+ * end: the best summed risk (or failure probability) by depth-first search. */
+typedef struct {
+  fixture_t *f;
+  rc_particles_t level[RC_MAX_STEPS + 1];
+  unsigned char short_flags[RC_MAX_STEPS + 1][PARTICLES];
+  int mission_success;
+} oracle_t;
+
+static double oracle_best(oracle_t *o, size_t depth, size_t t) {
+  fixture_t *f = o->f;
+  if (t >= f->mission.steps) {
+    return 0.0;
+  }
+  double best = 1e300;
+  for (int a = 0; a < RC_CONFIGURATIONS; a++) {
+    rc_configuration_t cfg = rc_configuration_at(a);
+    rc_particles_t *next = &o->level[depth + 1];
+    assert_int_equal(
+        rc_propulsion_transition(f->prop, &o->level[depth], next, cfg, &f->mission.demand[t]),
+        RC_OK);
+    double loss = 0.0;
+    for (size_t i = 0; i < PARTICLES; i++) {
+      int is_short = rc_propulsion_is_short(&f->scenario.propulsion, next, i, cfg,
+                                            &f->mission.demand[t]);
+      int was_short = o->short_flags[depth][i];
+      o->short_flags[depth + 1][i] = (unsigned char)(was_short || is_short);
+      loss += (o->mission_success ? (is_short && !was_short) : is_short) * next->weight[i];
+    }
+    double total = loss + oracle_best(o, depth + 1, t + 1);
+    best = total < best ? total : best;
+  }
+  return best;
+}
+
+static double exhaustive_optimum(fixture_t *f, size_t step, int mission_success) {
+  oracle_t *o = calloc(1, sizeof *o);
+  assert_non_null(o);
+  o->f = f;
+  o->mission_success = mission_success;
+  void *mem[RC_MAX_STEPS + 1] = {0};
+  size_t levels = f->mission.steps - step + 1;
+  for (size_t d = 0; d < levels; d++) {
+    mem[d] = malloc(rc_particles_bytes(PARTICLES));
+    assert_int_equal(
+        rc_particles_init(&o->level[d], PARTICLES, mem[d], rc_particles_bytes(PARTICLES)), RC_OK);
+  }
+  assert_int_equal(rc_particles_copy(&o->level[0], &f->root), RC_OK);
+  double best = oracle_best(o, 0, step);
+  for (size_t d = 0; d < levels; d++) {
+    free(mem[d]);
+  }
+  free(o);
+  return best;
+}
+
+static rc_planner_t *make_planner(fixture_t *f, rc_planner_config_t *cfg, size_t arena_size) {
+  rc_status_t st;
+  rc_planner_t *p = rc_planner_create(cfg, f->prop, f->prop, f->arena, arena_size, &st);
+  assert_int_equal(st, RC_OK);
+  assert_non_null(p);
+  return p;
+}
+
+static void full_particle_config(rc_planner_config_t *cfg, uint64_t iterations) {
+  rc_planner_config_default(cfg, PARTICLES);
+  cfg->rollout_particles = PARTICLES; /* rollouts on the tree's workspace */
+  cfg->iterations = iterations;
+}
+
+static void check_planner_matches_oracle(void **state, size_t start, uint64_t iterations,
+                                         rc_objective_t objective) {
+  fixture_t *f = *state;
+  advance_standard(f, start);
+  int success = objective == RC_OBJECTIVE_MISSION_SUCCESS;
+  double optimum = exhaustive_optimum(f, start, success);
+  rc_planner_config_t cfg;
+  full_particle_config(&cfg, iterations);
+  cfg.objective = objective;
+  rc_planner_t *p = make_planner(f, &cfg, f->arena_size);
+  static rc_plan_t plan;
+  rc_rng_t rng;
+  rc_rng_seed(&rng, 5);
+  assert_int_equal(
+      rc_planner_plan(p, &f->root, &f->mission, start, rc_configuration_standard(), &rng, &plan),
+      RC_OK);
+  assert_int_equal(plan.steps, f->mission.steps - start);
+  double achieved = success ? 1.0 - plan.predicted_success : plan.predicted_summed_risk;
+  /* The oracle has real risk to minimise, and the planner finds its optimum. */
+  assert_true(optimum > 0.0);
+  assert_true(achieved <= optimum + 1e-9);
+  assert_true(achieved >= optimum - 1e-9);
+}
+
+static void test_three_step_plan_is_optimal(void **state) {
+  check_planner_matches_oracle(state, 13, 3000, RC_OBJECTIVE_SUMMED_RISK);
+}
+
+static void test_four_step_plan_is_optimal(void **state) {
+  check_planner_matches_oracle(state, 12, 20000, RC_OBJECTIVE_SUMMED_RISK);
+}
+
+static void test_mission_success_plan_is_optimal(void **state) {
+  check_planner_matches_oracle(state, 13, 3000, RC_OBJECTIVE_MISSION_SUCCESS);
+}
+
+static void test_better_than_standard_on_the_whole_mission(void **state) {
+  fixture_t *f = *state;
+  rc_planner_config_t cfg;
+  rc_planner_config_default(&cfg, PARTICLES);
+  cfg.rollout_particles = PARTICLES;
+  cfg.iterations = 2000;
+  rc_planner_t *p = make_planner(f, &cfg, f->arena_size);
+  static rc_plan_t plan;
+  rc_rng_t rng;
+  rc_rng_seed(&rng, 2);
+  assert_int_equal(
+      rc_planner_plan(p, &f->root, &f->mission, 0, rc_configuration_standard(), &rng, &plan),
+      RC_OK);
+  /* the standard plan's risk, computed directly */
+  double standard = 0.0;
+  for (size_t t = 0; t < f->mission.steps; t++) {
+    advance_standard(f, 0);
+    assert_int_equal(rc_propulsion_transition(f->prop, &f->root, &f->root,
+                                              rc_configuration_standard(), &f->mission.demand[t]),
+                     RC_OK);
+    standard += rc_propulsion_risk(&f->scenario.propulsion, &f->root,
+                                   rc_configuration_standard(), &f->mission.demand[t]);
+  }
+  print_message("standard %g planned %g\n", standard, plan.predicted_summed_risk);
+  assert_true(standard > 0.5);
+  assert_true(plan.predicted_summed_risk < standard / 2);
+  assert_int_equal(plan.steps, f->mission.steps);
+  assert_true(plan.tree_depth >= 1);
+  assert_true(plan.stats.nodes > 1 && plan.stats.nodes <= plan.stats.node_capacity);
+}
+
+static void plan_once(fixture_t *f, const rc_planner_config_t *cfg, size_t arena_size,
+                      uint64_t seed, rc_plan_t *plan) {
+  rc_planner_config_t c = *cfg;
+  rc_planner_t *p = make_planner(f, &c, arena_size);
+  rc_rng_t rng;
+  rc_rng_seed(&rng, seed);
+  assert_int_equal(
+      rc_planner_plan(p, &f->root, &f->mission, 8, rc_configuration_standard(), &rng, plan),
+      RC_OK);
+}
+
+static void assert_same_plan(const rc_plan_t *a, const rc_plan_t *b) {
+  assert_int_equal(rc_configuration_index(a->chosen), rc_configuration_index(b->chosen));
+  assert_int_equal(a->steps, b->steps);
+  for (size_t k = 0; k < a->steps; k++) {
+    assert_int_equal(rc_configuration_index(a->plan[k]), rc_configuration_index(b->plan[k]));
+    assert_true(a->predicted_risk[k] == b->predicted_risk[k]);
+  }
+  assert_int_equal(a->stats.iterations, b->stats.iterations);
+  assert_int_equal(a->stats.nodes, b->stats.nodes);
+}
+
+static void test_same_seed_same_plan(void **state) {
+  fixture_t *f = *state;
+  advance_standard(f, 8);
+  rc_planner_config_t cfg;
+  rc_planner_config_default(&cfg, PARTICLES);
+  cfg.iterations = 1500;
+  rc_propulsion_t *roll = rc_propulsion_create(&f->scenario.propulsion, cfg.rollout_particles);
+  assert_non_null(roll);
+  assert_int_equal(rc_propulsion_set_integrator(roll, RC_INTEGRATOR_RK4, 4), RC_OK);
+  static rc_plan_t a, b;
+  for (int run = 0; run < 2; run++) {
+    rc_status_t st;
+    rc_planner_t *p = rc_planner_create(&cfg, f->prop, roll, f->arena, f->arena_size, &st);
+    assert_non_null(p);
+    rc_rng_t rng;
+    rc_rng_seed(&rng, 42);
+    assert_int_equal(rc_planner_plan(p, &f->root, &f->mission, 8, rc_configuration_standard(),
+                                     &rng, run ? &b : &a),
+                     RC_OK);
+  }
+  assert_same_plan(&a, &b);
+  rc_propulsion_destroy(roll);
+}
+
+/* Nodes that recompute their states from an ancestor see exactly what a
+ * stored set would give them: the search is the same either way. */
+static void test_recomputed_states_equal_stored_states(void **state) {
+  fixture_t *f = *state;
+  advance_standard(f, 8);
+  rc_planner_config_t cfg;
+  full_particle_config(&cfg, 800);
+  static rc_plan_t stored, recomputed;
+  plan_once(f, &cfg, f->arena_size, 9, &stored);
+  assert_true(stored.stats.stored_sets > 100);
+  cfg.max_stored_sets = 0;
+  plan_once(f, &cfg, f->arena_size, 9, &recomputed);
+  assert_int_equal(recomputed.stats.stored_sets, 0);
+  assert_same_plan(&stored, &recomputed);
+}
+
+static void test_tiny_arena_still_answers(void **state) {
+  fixture_t *f = *state;
+  advance_standard(f, 8);
+  rc_planner_config_t cfg;
+  full_particle_config(&cfg, 500);
+  size_t tiny = rc_planner_min_bytes(&cfg);
+  assert_true(tiny > 0);
+  static rc_plan_t plan;
+  plan_once(f, &cfg, tiny, 3, &plan);
+  assert_true(rc_configuration_index(plan.chosen) >= 0);
+  assert_int_equal(plan.stats.iterations, 500);
+  assert_true(plan.stats.arena_full);
+  assert_true(plan.stats.nodes <= plan.stats.node_capacity);
+  assert_true(plan.stats.arena_bytes <= tiny);
+  for (size_t k = 0; k < plan.steps; k++) {
+    assert_true(rc_configuration_index(plan.plan[k]) >= 0);
+    assert_true(plan.predicted_risk[k] >= 0.0 && plan.predicted_risk[k] <= 1.0);
+  }
+  /* one byte less is refused */
+  rc_status_t st;
+  assert_null(rc_planner_create(&cfg, f->prop, f->prop, f->arena, tiny - 1, &st));
+  assert_int_equal(st, RC_E_NO_MEMORY);
+}
+
+static void test_deadline_is_respected(void **state) {
+  fixture_t *f = *state;
+  rc_planner_config_t cfg;
+  rc_planner_config_default(&cfg, PARTICLES);
+  cfg.rollout_particles = PARTICLES;
+  cfg.iterations = 0;
+  cfg.deadline_ms = 250.0;
+  static rc_plan_t plan;
+  plan_once(f, &cfg, f->arena_size, 1, &plan);
+  assert_true(plan.stats.deadline_hit);
+  assert_true(plan.stats.iterations >= RC_CONFIGURATIONS);
+  /* generous: the machine is shared, and the plan's tail is computed after */
+  assert_true(plan.stats.seconds >= 0.250);
+  assert_true(plan.stats.seconds < 0.250 + 1.0);
+  assert_true(rc_configuration_index(plan.chosen) >= 0);
+}
+
+static void test_change_penalty_keeps_configuration(void **state) {
+  fixture_t *f = *state;
+  rc_mission_t short_mission = f->mission;
+  short_mission.steps = 3; /* no risk in the first steps: only the penalty matters */
+  rc_planner_config_t cfg;
+  full_particle_config(&cfg, 2000);
+  cfg.change_penalty = 1.0;
+  rc_planner_t *p = make_planner(f, &cfg, f->arena_size);
+  static rc_plan_t plan;
+  rc_rng_t rng;
+  rc_rng_seed(&rng, 4);
+  rc_configuration_t previous = {.engines = RC_UNIT1, .motors = RC_UNITS_BOTH};
+  assert_int_equal(rc_planner_plan(p, &f->root, &short_mission, 0, previous, &rng, &plan), RC_OK);
+  for (size_t k = 0; k < plan.steps; k++) {
+    assert_int_equal(rc_configuration_index(plan.plan[k]), rc_configuration_index(previous));
+  }
+}
+
+static void test_bad_settings_are_rejected(void **state) {
+  fixture_t *f = *state;
+  rc_planner_config_t good, cfg;
+  rc_planner_config_default(&good, PARTICLES);
+  const char *why = NULL;
+  assert_int_equal(rc_planner_config_check(&good, &why), RC_OK);
+
+  cfg = good, cfg.iterations = 0, cfg.deadline_ms = 0.0;
+  assert_int_equal(rc_planner_config_check(&cfg, &why), RC_E_INVALID_ARG);
+  assert_non_null(why);
+  cfg = good, cfg.deadline_ms = -1.0;
+  assert_int_equal(rc_planner_config_check(&cfg, &why), RC_E_INVALID_ARG);
+  cfg = good, cfg.rollout_particles = PARTICLES + 1;
+  assert_int_equal(rc_planner_config_check(&cfg, &why), RC_E_INVALID_ARG);
+  cfg = good, cfg.particles = RC_MAX_PARTICLES + 1;
+  assert_int_equal(rc_planner_config_check(&cfg, &why), RC_E_INVALID_ARG);
+  cfg = good, cfg.exploration = 0.0 / 0.0;
+  assert_int_equal(rc_planner_config_check(&cfg, &why), RC_E_INVALID_ARG);
+  cfg = good, cfg.change_penalty = -0.5;
+  assert_int_equal(rc_planner_config_check(&cfg, &why), RC_E_INVALID_ARG);
+
+  rc_rollout_policy_t policy;
+  assert_int_equal(rc_rollout_policy_parse("bogus", &policy), RC_E_NOT_FOUND);
+  assert_int_equal(rc_rollout_policy_parse("feasible", &policy), RC_OK);
+  assert_int_equal(policy, RC_ROLLOUT_FEASIBLE);
+
+  rc_status_t st;
+  cfg = good, cfg.iterations = 0, cfg.deadline_ms = 0.0;
+  assert_null(rc_planner_create(&cfg, f->prop, f->prop, f->arena, f->arena_size, &st));
+  assert_int_equal(st, RC_E_INVALID_ARG);
+  /* the rollout workspace must match rollout_particles (20 by default) */
+  assert_null(rc_planner_create(&good, f->prop, f->prop, f->arena, f->arena_size, &st));
+  assert_int_equal(st, RC_E_SIZE_MISMATCH);
+
+  full_particle_config(&cfg, 100);
+  rc_planner_t *p = make_planner(f, &cfg, f->arena_size);
+  static rc_plan_t plan;
+  rc_rng_t rng;
+  rc_rng_seed(&rng, 1);
+  assert_int_equal(rc_planner_plan(p, &f->root, &f->mission, f->mission.steps,
+                                   rc_configuration_standard(), &rng, &plan),
+                   RC_E_INVALID_ARG);
+  rc_configuration_t invalid = {.engines = 0, .motors = RC_UNIT1};
+  assert_int_equal(rc_planner_plan(p, &f->root, &f->mission, 0, invalid, &rng, &plan),
+                   RC_E_INVALID_ARG);
+}
+
+int main(void) {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test_setup_teardown(test_three_step_plan_is_optimal, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_four_step_plan_is_optimal, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_mission_success_plan_is_optimal, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_better_than_standard_on_the_whole_mission, setup,
+                                      teardown),
+      cmocka_unit_test_setup_teardown(test_same_seed_same_plan, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_recomputed_states_equal_stored_states, setup,
+                                      teardown),
+      cmocka_unit_test_setup_teardown(test_tiny_arena_still_answers, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_deadline_is_respected, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_change_penalty_keeps_configuration, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_bad_settings_are_rejected, setup, teardown),
+  };
+  const char *only = getenv("RECONF_TEST_FILTER"); /* e.g. "*oracle*", for debugging */
+  if (only != NULL) {
+    cmocka_set_test_filter(only);
+  }
+  return cmocka_run_group_tests(tests, NULL, NULL);
+}

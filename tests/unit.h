@@ -1,0 +1,33 @@
+/* Shared by the cmocka unit tests (tests/test_<module>.c): the includes
+ * cmocka needs, and a tolerance check that reports both numbers. */
+#ifndef RECONF_TESTS_UNIT_H
+#define RECONF_TESTS_UNIT_H
+
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include <cmocka.h>
+
+#include <math.h>
+
+/* M_PI is POSIX, not C11. */
+#define UNIT_PI 3.14159265358979323846
+
+/* Fails unless |actual - expected| <= abs_tol + rel_tol * |expected|. */
+#define assert_close(actual, expected, rel_tol, abs_tol)                                       \
+  unit_assert_close((actual), (expected), (rel_tol), (abs_tol), #actual, __FILE__, __LINE__)
+
+static inline void unit_assert_close(double actual, double expected, double rel_tol,
+                                     double abs_tol, const char *what, const char *file,
+                                     int line) {
+  const double err = fabs(actual - expected);
+  if (!(err <= abs_tol + rel_tol * fabs(expected))) {
+    print_error("%s = %.17g, expected %.17g (error %.3g, allowed %.3g + %.3g relative)\n", what,
+                actual, expected, err, abs_tol, rel_tol);
+    _fail(file, line);
+  }
+}
+
+#endif
