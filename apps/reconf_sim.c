@@ -315,6 +315,7 @@ typedef struct {
   rc_propulsion_t *rollout; /* NULL when it would equal `propulsion` */
   void *arena;
   rc_planner_t *planner;
+  rc_plan_t *plan;     /* the planner's answer, reused every step */
   FILE *csv;
 } resources_t;
 
@@ -326,6 +327,7 @@ static int release(resources_t *r) {
   free(r->scratch_mem);
   free(r->scratch);
   free(r->arena);
+  free(r->plan);
   if (r->csv && fclose(r->csv) != 0) {
     fprintf(stderr, "%s: error writing the CSV file: %s\n", prog, strerror(errno));
     return APP_EXIT_FAILURE;
@@ -359,7 +361,8 @@ static int reserve(const options_t *o, const rc_scenario_t *scenario, resources_
   }
   const size_t bytes = (size_t)(o->memory_mib * 1024.0 * 1024.0);
   r->arena = malloc(bytes);
-  if (r->arena == NULL) {
+  r->plan = malloc(sizeof *r->plan);
+  if (r->arena == NULL || r->plan == NULL) {
     fprintf(stderr, "%s: cannot reserve a %.1f MiB planner arena\n", prog, o->memory_mib);
     return APP_EXIT_FAILURE;
   }
@@ -389,10 +392,9 @@ static rc_status_t choose(const options_t *o, resources_t *r, const rc_particles
                                  NULL);
   }
   case POLICY_MCTSUP: {
-    static rc_plan_t plan; /* large; one per process, only used here */
-    rc_status_t st = rc_planner_plan(r->planner, estimate, mission, t, previous, rng, &plan);
-    *decision_s = plan.stats.seconds;
-    *cfg = plan.chosen;
+    rc_status_t st = rc_planner_plan(r->planner, estimate, mission, t, previous, rng, r->plan);
+    *decision_s = r->plan->stats.seconds;
+    *cfg = r->plan->chosen;
     return st;
   }
   case POLICY_STANDARD:

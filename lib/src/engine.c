@@ -90,11 +90,12 @@ struct rc_engine_integrator {
   void *cvode;
   N_Vector y;
   SUNNonlinearSolver nls;
-  /* Per-entry inputs of the current call, copied so the RHS sees one struct. */
-  double *c_p;
-  double *c_n;
-  double *share_kw;
-  unsigned char *running;
+  /* Per-entry inputs of the current call (the caller's arrays, valid only
+   * during rc_engine_integrate), so the RHS sees them through user data. */
+  const double *c_p;
+  const double *c_n;
+  const double *share_kw;
+  const unsigned char *running;
   long last_steps;
 };
 
@@ -148,12 +149,7 @@ rc_engine_integrator_t *rc_engine_integrator_create(const rc_engine_params_t *pa
   }
   integ->params = *params;
   integ->length = length;
-  integ->c_p = calloc(length, sizeof(double));
-  integ->c_n = calloc(length, sizeof(double));
-  integ->share_kw = calloc(length, sizeof(double));
-  integ->running = calloc(length, 1);
-  int ok = integ->c_p && integ->c_n && integ->share_kw && integ->running &&
-           SUNContext_Create(NULL, &integ->ctx) == 0;
+  int ok = SUNContext_Create(NULL, &integ->ctx) == 0;
   if (ok) {
     integ->y = N_VNew_Serial((sunindextype)length, integ->ctx);
     ok = integ->y != NULL;
@@ -185,10 +181,6 @@ void rc_engine_integrator_destroy(rc_engine_integrator_t *integ) {
   if (integ->ctx) {
     SUNContext_Free(&integ->ctx);
   }
-  free(integ->c_p);
-  free(integ->c_n);
-  free(integ->share_kw);
-  free(integ->running);
   free(integ);
 }
 
@@ -222,16 +214,16 @@ rc_status_t rc_engine_integrate(rc_engine_integrator_t *integ, double *leak_m2,
   const size_t n = integ->length;
   size_t active = 0;
   for (size_t k = 0; k < n; k++) {
-    integ->running[k] = running[k] ? 1 : 0;
-    active += integ->running[k];
+    active += running[k] ? 1 : 0;
   }
   integ->last_steps = 0;
   if (active == 0 || duration_s == 0.0) {
     return RC_OK;
   }
-  memcpy(integ->c_p, c_p, n * sizeof(double));
-  memcpy(integ->c_n, c_n, n * sizeof(double));
-  memcpy(integ->share_kw, share_kw, n * sizeof(double));
+  integ->c_p = c_p;
+  integ->c_n = c_n;
+  integ->share_kw = share_kw;
+  integ->running = running;
   double *y = N_VGetArrayPointer(integ->y);
   memcpy(y, leak_m2, n * sizeof(double));
 
@@ -240,6 +232,8 @@ rc_status_t rc_engine_integrate(rc_engine_integrator_t *integ, double *leak_m2,
   flag = flag ? flag : set_tolerances(integ, active);
   flag = flag ? flag : CVodeSetStopTime(integ->cvode, duration_s);
   flag = flag ? flag : CVode(integ->cvode, duration_s, integ->y, &t, CV_NORMAL);
+  integ->c_p = integ->c_n = integ->share_kw = NULL;
+  integ->running = NULL;
   if (cvode_flag != NULL) {
     *cvode_flag = flag;
   }
@@ -249,7 +243,7 @@ rc_status_t rc_engine_integrate(rc_engine_integrator_t *integ, double *leak_m2,
   CVodeGetNumSteps(integ->cvode, &integ->last_steps);
   const double cap = integ->params.max_leak_area_m2;
   for (size_t k = 0; k < n; k++) {
-    if (integ->running[k]) { /* entries of engines that are off stay exact */
+    if (running[k]) { /* entries of engines that are off stay exact */
       double a = y[k];
       leak_m2[k] = a < 0.0 ? 0.0 : (a > cap ? cap : a);
     }

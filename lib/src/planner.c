@@ -42,6 +42,7 @@ struct rc_planner {
   rc_particles_t roll;      /* rollout particles */
   unsigned char *work_short; /* per particle: short on some step so far */
   unsigned char *roll_short;
+  double roll_alpha_mean[2]; /* mean alpha of each motor over the rollout set */
   node_t *nodes;
   size_t node_cap;
   size_t node_count;
@@ -378,7 +379,6 @@ static rc_status_t expand(rc_planner_t *p, int32_t node, int32_t *child_out) {
     return st;
   }
   int32_t id = new_node(p, node, action);
-  n = &p->nodes[node]; /* same array; re-read for clarity */
   n->child[action] = id;
   n->expanded++;
   node_t *c = &p->nodes[id];
@@ -425,13 +425,10 @@ static int balanced_action(const rc_planner_t *p, size_t t) {
   const rc_particles_t *set = &p->roll;
   const rc_motor_params_t *mp = &rc_propulsion_params(p->rollout)->motor;
   const double need_kw = p->mission->demand[t].motor_power_kw;
-  double e[2], alpha[2];
+  const double *alpha = p->roll_alpha_mean;
+  double e[2];
   for (int u = 0; u < 2; u++) {
     e[u] = rc_particles_state_mean(set, (rc_state_dim_t)(RC_E1 + u));
-    alpha[u] = 0.0;
-    for (size_t i = 0; i < set->count; i++) {
-      alpha[u] += set->weight[i] * set->param[RC_ALPHA1 + u][i];
-    }
   }
   unsigned best_motors = RC_UNITS_BOTH;
   double best_worst = INFINITY;
@@ -503,6 +500,14 @@ static void draw_rollout_particles(rc_planner_t *p) {
   }
   dst->count = r;
   rc_particles_set_uniform_weights(dst);
+  /* Parameters do not change along a rollout (Eq. 8): average them once. */
+  for (int u = 0; u < 2; u++) {
+    double sum = 0.0;
+    for (size_t k = 0; k < r; k++) {
+      sum += dst->param[RC_ALPHA1 + u][k];
+    }
+    p->roll_alpha_mean[u] = sum / (double)r;
+  }
 }
 
 /* Return of the rollout policy from p->work (the state after `depth` steps,

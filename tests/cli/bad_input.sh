@@ -7,21 +7,7 @@
 # usage: bash bad_input.sh DIR_WITH_RECONF_SIM PROJECT_SOURCE_DIR
 set -euo pipefail
 
-if [ $# -ne 2 ]; then
-  echo "usage: $0 DIR_WITH_RECONF_SIM PROJECT_SOURCE_DIR" >&2
-  exit 2
-fi
-sim="$(cd "$1" && pwd)/reconf-sim"
-work="$(mktemp -d)"
-trap 'rm -rf "$work"' EXIT
-cd "$work"
-
-fail() {
-  echo "FAIL: $*" >&2
-  exit 1
-}
-
-[ -x "$sim" ] || fail "no executable reconf-sim in $1"
+source "$(dirname "$0")/common.bash" "$@"
 
 # expect_bad WHAT NEEDLE... -- ARG...
 # Runs reconf-sim with ARG... and checks status 2, one stderr line containing

@@ -8,31 +8,8 @@
 # usage: bash csv_output.sh DIR_WITH_RECONF_SIM PROJECT_SOURCE_DIR
 set -euo pipefail
 
-if [ $# -ne 2 ]; then
-  echo "usage: $0 DIR_WITH_RECONF_SIM PROJECT_SOURCE_DIR" >&2
-  exit 2
-fi
-sim="$(cd "$1" && pwd)/reconf-sim"
-work="$(mktemp -d)"
-trap 'rm -rf "$work"' EXIT
-cd "$work"
+source "$(dirname "$0")/common.bash" "$@"
 
-fail() {
-  echo "FAIL: $*" >&2
-  exit 1
-}
-
-[ -x "$sim" ] || fail "no executable reconf-sim in $1"
-
-# sim_ok WHAT ARG...: run reconf-sim, which must succeed.
-sim_ok() {
-  local what="$1"
-  shift
-  local status=0
-  "$sim" "$@" >"$what.out" 2>"$what.err" || status=$?
-  [ "$status" -eq 0 ] || fail "$what: reconf-sim $* exited with $status: $(cat "$what.err")"
-  [ ! -s "$what.err" ] || fail "$what: reconf-sim $* wrote on stderr: $(cat "$what.err")"
-}
 
 header='step,speed_mps,power_kw,engines,motors,risk,l1_q25,l1_q50,l1_q75,l2_q25,l2_q50,l2_q75,e1_q25,e1_q50,e1_q75,e2_q25,e2_q50,e2_q75,decision_s'
 steps=16

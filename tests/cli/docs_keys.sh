@@ -8,22 +8,8 @@
 # usage: bash docs_keys.sh DIR_WITH_RECONF_SIM PROJECT_SOURCE_DIR
 set -euo pipefail
 
-if [ $# -ne 2 ]; then
-  echo "usage: $0 DIR_WITH_RECONF_SIM PROJECT_SOURCE_DIR" >&2
-  exit 2
-fi
-sim="$(cd "$1" && pwd)/reconf-sim"
-doc="$(cd "$2" && pwd)/docs/scenario.md"
-work="$(mktemp -d)"
-trap 'rm -rf "$work"' EXIT
-cd "$work"
-
-fail() {
-  echo "FAIL: $*" >&2
-  exit 1
-}
-
-[ -x "$sim" ] || fail "no executable reconf-sim in $1"
+source "$(dirname "$0")/common.bash" "$@"
+doc="$src/docs/scenario.md"
 [ -f "$doc" ] || fail "$doc does not exist"
 
 echo "check: reconf-sim --dump-scenario succeeds"

@@ -7,33 +7,10 @@
 # usage: bash scenario_roundtrip.sh DIR_WITH_RECONF_SIM PROJECT_SOURCE_DIR
 set -euo pipefail
 
-if [ $# -ne 2 ]; then
-  echo "usage: $0 DIR_WITH_RECONF_SIM PROJECT_SOURCE_DIR" >&2
-  exit 2
-fi
-sim="$(cd "$1" && pwd)/reconf-sim"
-work="$(mktemp -d)"
-trap 'rm -rf "$work"' EXIT
-cd "$work"
-
-fail() {
-  echo "FAIL: $*" >&2
-  exit 1
-}
-
-[ -x "$sim" ] || fail "no executable reconf-sim in $1"
+source "$(dirname "$0")/common.bash" "$@"
 
 run_args=(--particles 200 --seed 3)
 
-# sim_ok WHAT ARG...: run reconf-sim, which must succeed; stdout to
-# WHAT.out, stderr to WHAT.err.
-sim_ok() {
-  local what="$1"
-  shift
-  local status=0
-  "$sim" "$@" >"$what.out" 2>"$what.err" || status=$?
-  [ "$status" -eq 0 ] || fail "$what: reconf-sim $* exited with $status: $(cat "$what.err")"
-}
 
 # speeds_of DUMP: the [mission] speeds_mps values of a dump, one per line
 # (continuation lines joined, the unit comment dropped).
