@@ -48,8 +48,8 @@ static void usage(FILE *out) {
           "planner (mctsup; docs/planner.md):\n"
           "  --iterations N     iterations per decision, 0 = deadline only   [10000]\n"
           "  --deadline-ms MS   wall-clock budget per decision, 0 = none   [0]\n"
-          "  --rollout NAME     uniform, feasible, standard or balanced   [balanced]\n"
-          "  --rollout-particles N  particles in rollouts   [min(20, particles)]\n"
+          "  --rollout NAME     uniform, feasible, standard, balanced or lifetime   [balanced]\n"
+          "  --rollout-particles N  particles in rollouts   [all: --particles]\n"
           "  --exploration C    UCT constant relative to the return range   [0.1]\n"
           "  --objective NAME   summed-risk or mission-success   [summed-risk]\n"
           "  --change-penalty X reward penalty per configuration change   [0]\n"
@@ -138,7 +138,7 @@ static int parse_args(int argc, char **argv, options_t *o) {
     case OPT_ROLLOUT:
       if (rc_rollout_policy_parse(optarg, &o->planner.rollout) != RC_OK) {
         return bad_option("--rollout", optarg,
-                          "unknown rollout policy (known: uniform, feasible, standard, balanced)");
+                          "unknown rollout policy (known: uniform, feasible, standard, balanced, lifetime)");
       }
       break;
     case OPT_ROLLOUT_PARTICLES:
@@ -237,7 +237,7 @@ static int parse_args(int argc, char **argv, options_t *o) {
   }
   o->planner.particles = o->particles;
   if (!o->rollout_particles_given) {
-    o->planner.rollout_particles = o->particles < 20 ? o->particles : 20;
+    o->planner.rollout_particles = o->particles;
   }
   const char *why = NULL;
   if (rc_planner_config_check(&o->planner, &why) != RC_OK) {

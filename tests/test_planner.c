@@ -6,6 +6,7 @@
 #include <stddef.h>
 #include <stdint.h>
 #include <stdlib.h>
+#include <math.h>
 #include <string.h>
 
 #include <cmocka.h>
@@ -137,7 +138,7 @@ static void full_particle_config(rc_planner_config_t *cfg, uint64_t iterations) 
 }
 
 static void check_planner_matches_oracle(void **state, size_t start, uint64_t iterations,
-                                         rc_objective_t objective) {
+                                         rc_objective_t objective, rc_answer_t answer) {
   fixture_t *f = *state;
   advance_standard(f, start);
   int success = objective == RC_OBJECTIVE_MISSION_SUCCESS;
@@ -145,6 +146,7 @@ static void check_planner_matches_oracle(void **state, size_t start, uint64_t it
   rc_planner_config_t cfg;
   full_particle_config(&cfg, iterations);
   cfg.objective = objective;
+  cfg.answer = answer;
   rc_planner_t *p = make_planner(f, &cfg, f->arena_size);
   static rc_plan_t plan;
   rc_rng_t rng;
@@ -154,6 +156,11 @@ static void check_planner_matches_oracle(void **state, size_t start, uint64_t it
       RC_OK);
   assert_int_equal(plan.steps, f->mission.steps - start);
   double achieved = success ? 1.0 - plan.predicted_success : plan.predicted_summed_risk;
+  /* Rollouts ran on the tree's workspace with every particle, so the search's
+   * own value of the best sequence is exactly the replayed plan's. */
+  if (answer == RC_ANSWER_BEST_SEQUENCE) {
+    assert_true(fabs(plan.search_return + achieved) < 1e-12);
+  }
   /* The oracle has real risk to minimise, and the planner finds its optimum. */
   assert_true(optimum > 0.0);
   assert_true(achieved <= optimum + 1e-9);
@@ -161,15 +168,23 @@ static void check_planner_matches_oracle(void **state, size_t start, uint64_t it
 }
 
 static void test_three_step_plan_is_optimal(void **state) {
-  check_planner_matches_oracle(state, 13, 3000, RC_OBJECTIVE_SUMMED_RISK);
+  check_planner_matches_oracle(state, 13, 3000, RC_OBJECTIVE_SUMMED_RISK,
+                              RC_ANSWER_BEST_SEQUENCE);
+}
+
+static void test_most_visited_answer_is_optimal_on_three_steps(void **state) {
+  check_planner_matches_oracle(state, 13, 3000, RC_OBJECTIVE_SUMMED_RISK,
+                              RC_ANSWER_MOST_VISITED);
 }
 
 static void test_four_step_plan_is_optimal(void **state) {
-  check_planner_matches_oracle(state, 12, 20000, RC_OBJECTIVE_SUMMED_RISK);
+  check_planner_matches_oracle(state, 12, 20000, RC_OBJECTIVE_SUMMED_RISK,
+                              RC_ANSWER_BEST_SEQUENCE);
 }
 
 static void test_mission_success_plan_is_optimal(void **state) {
-  check_planner_matches_oracle(state, 13, 3000, RC_OBJECTIVE_MISSION_SUCCESS);
+  check_planner_matches_oracle(state, 13, 3000, RC_OBJECTIVE_MISSION_SUCCESS,
+                              RC_ANSWER_BEST_SEQUENCE);
 }
 
 static void test_better_than_standard_on_the_whole_mission(void **state) {
@@ -354,8 +369,9 @@ static void test_bad_settings_are_rejected(void **state) {
   cfg = good, cfg.iterations = 0, cfg.deadline_ms = 0.0;
   assert_null(rc_planner_create(&cfg, f->prop, f->prop, f->arena, f->arena_size, &st));
   assert_int_equal(st, RC_E_INVALID_ARG);
-  /* the rollout workspace must match rollout_particles (20 by default) */
-  assert_null(rc_planner_create(&good, f->prop, f->prop, f->arena, f->arena_size, &st));
+  /* the rollout workspace must match rollout_particles */
+  cfg = good, cfg.rollout_particles = 20;
+  assert_null(rc_planner_create(&cfg, f->prop, f->prop, f->arena, f->arena_size, &st));
   assert_int_equal(st, RC_E_SIZE_MISMATCH);
 
   full_particle_config(&cfg, 100);
@@ -374,6 +390,8 @@ static void test_bad_settings_are_rejected(void **state) {
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_three_step_plan_is_optimal, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_most_visited_answer_is_optimal_on_three_steps, setup,
+                                      teardown),
       cmocka_unit_test_setup_teardown(test_four_step_plan_is_optimal, setup, teardown),
       cmocka_unit_test_setup_teardown(test_mission_success_plan_is_optimal, setup, teardown),
       cmocka_unit_test_setup_teardown(test_better_than_standard_on_the_whole_mission, setup,

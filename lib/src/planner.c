@@ -29,6 +29,7 @@ typedef struct {
   uint8_t depth;                    /* steps applied since the root */
   uint8_t expanded;                 /* children created so far */
   double value_sum;                 /* sum of returns from this node on, its reward included */
+  double best_return;               /* best of those returns */
   double reward;                    /* reward of the step into this node */
   double risk;                      /* step risk at this node, full particle set */
 } node_t;
@@ -43,6 +44,9 @@ struct rc_planner {
   unsigned char *work_short; /* per particle: short on some step so far */
   unsigned char *roll_short;
   double roll_alpha_mean[2]; /* mean alpha of each motor over the rollout set */
+  /* Lifetime rollouts: per motor, the log-growth of eccentricity that the
+   * steps from t on force on it (steps only both motors together can meet). */
+  double forced_log_growth[2][RC_MAX_STEPS + 1];
   node_t *nodes;
   size_t node_cap;
   size_t node_count;
@@ -62,6 +66,12 @@ struct rc_planner {
   rc_rng_t *rng;
   double return_min;
   double return_max;
+  /* The best whole sequence evaluated so far: every transition is
+   * deterministic given the root particles, so it is a real plan. */
+  double best_total;
+  uint8_t best_actions[RC_MAX_STEPS];
+  size_t best_tree_depth;
+  uint8_t rollout_actions[RC_MAX_STEPS]; /* the last rollout's, by depth */
   uint64_t transitions;
   uint64_t particle_steps;
 };
@@ -72,7 +82,7 @@ void rc_planner_config_default(rc_planner_config_t *cfg, size_t particles) {
   assert(cfg != NULL);
   *cfg = (rc_planner_config_t){
       .particles = particles,
-      .rollout_particles = particles < 20 ? particles : 20,
+      .rollout_particles = particles,
       .iterations = 10000,
       .deadline_ms = 0.0,
       .exploration = 0.1,
@@ -80,6 +90,7 @@ void rc_planner_config_default(rc_planner_config_t *cfg, size_t particles) {
       .objective = RC_OBJECTIVE_SUMMED_RISK,
       .change_penalty = 0.0,
       .max_stored_sets = SIZE_MAX,
+      .answer = RC_ANSWER_BEST_SEQUENCE,
   };
 }
 
@@ -99,8 +110,10 @@ rc_status_t rc_planner_config_check(const rc_planner_config_t *cfg, const char *
     problem = "exploration must be finite and >= 0";
   } else if (!isfinite(cfg->change_penalty) || cfg->change_penalty < 0.0) {
     problem = "change penalty must be finite and >= 0";
-  } else if (cfg->rollout > RC_ROLLOUT_BALANCED) {
+  } else if (cfg->rollout >= RC_ROLLOUT_POLICIES) {
     problem = "unknown rollout policy";
+  } else if (cfg->answer > RC_ANSWER_MOST_VISITED) {
+    problem = "unknown answer rule";
   } else if (cfg->objective > RC_OBJECTIVE_MISSION_SUCCESS) {
     problem = "unknown objective";
   }
@@ -110,13 +123,14 @@ rc_status_t rc_planner_config_check(const rc_planner_config_t *cfg, const char *
   return problem ? RC_E_INVALID_ARG : RC_OK;
 }
 
-static const char *const rollout_names[] = {"uniform", "feasible", "standard", "balanced"};
+static const char *const rollout_names[RC_ROLLOUT_POLICIES] = {"uniform", "feasible", "standard",
+                                                               "balanced", "lifetime"};
 
 rc_status_t rc_rollout_policy_parse(const char *name, rc_rollout_policy_t *out) {
   if (name == NULL || out == NULL) {
     return RC_E_INVALID_ARG;
   }
-  for (int i = 0; i <= RC_ROLLOUT_BALANCED; i++) {
+  for (int i = 0; i < RC_ROLLOUT_POLICIES; i++) {
     if (strcmp(name, rollout_names[i]) == 0) {
       *out = (rc_rollout_policy_t)i;
       return RC_OK;
@@ -126,7 +140,7 @@ rc_status_t rc_rollout_policy_parse(const char *name, rc_rollout_policy_t *out) 
 }
 
 const char *rc_rollout_policy_name(rc_rollout_policy_t policy) {
-  return policy <= RC_ROLLOUT_BALANCED ? rollout_names[policy] : "?";
+  return policy < RC_ROLLOUT_POLICIES ? rollout_names[policy] : "?";
 }
 
 /* --- Layout --- */
@@ -348,6 +362,7 @@ static int32_t new_node(rc_planner_t *p, int32_t parent, int action) {
   memset(n, 0, sizeof *n);
   n->parent = parent;
   n->slot = NO_NODE;
+  n->best_return = -INFINITY;
   n->action = (uint8_t)(action < 0 ? 0 : action);
   n->depth = parent == NO_NODE ? 0 : (uint8_t)(p->nodes[parent].depth + 1);
   for (int a = 0; a < RC_CONFIGURATIONS; a++) {
@@ -388,6 +403,27 @@ static rc_status_t expand(rc_planner_t *p, int32_t node, int32_t *child_out) {
   p->work_node = id;
   *child_out = id;
   return RC_OK;
+}
+
+/* Eq. 17's log-growth factor of a motor with mean alpha `alpha` sharing
+ * `need_kw` with `running` motors in all. */
+static double log_growth(const rc_motor_params_t *mp, double alpha, double need_kw, int running) {
+  double grown = rc_motor_next_eccentricity(mp, 1.0, alpha, need_kw / running, 1.0 / running);
+  return log(grown);
+}
+
+static void compute_forced_growth(rc_planner_t *p) {
+  const rc_motor_params_t *mp = &rc_propulsion_params(p->rollout)->motor;
+  const size_t end = p->mission->steps;
+  for (int u = 0; u < 2; u++) {
+    p->forced_log_growth[u][end] = 0.0;
+    for (size_t t = end; t-- > p->step0;) {
+      double need_kw = p->mission->demand[t].motor_power_kw;
+      double forced = need_kw > mp->rated_power_kw ? log_growth(mp, p->roll_alpha_mean[u], need_kw, 2)
+                                                   : 0.0;
+      p->forced_log_growth[u][t] = p->forced_log_growth[u][t + 1] + forced;
+    }
+  }
 }
 
 /* Configurations whose commanded units meet step t for the set's mean state. */
@@ -453,6 +489,46 @@ static int balanced_action(const rc_planner_t *p, size_t t) {
   return rc_configuration_index((rc_configuration_t){.engines = RC_UNITS_BOTH, .motors = best_motors});
 }
 
+/* The motor set that meets step t and costs the motors the least fraction
+ * of the life they have left, all on the mean state: a motor's life left is
+ * the log-distance of its eccentricity to failure minus the growth that later
+ * steps force on it; the cost of a choice is the sum over motors of the
+ * step's log-growth divided by that life. It spends a motor where running it
+ * is cheap (low power, or a motor far from failure), as good plans do. */
+static int lifetime_action(const rc_planner_t *p, size_t t) {
+  const rc_particles_t *set = &p->roll;
+  const rc_motor_params_t *mp = &rc_propulsion_params(p->rollout)->motor;
+  const double need_kw = p->mission->demand[t].motor_power_kw;
+  const double tiny = 1e-12;
+  double e[2], life[2];
+  for (int u = 0; u < 2; u++) {
+    e[u] = rc_particles_state_mean(set, (rc_state_dim_t)(RC_E1 + u));
+    life[u] = log(mp->failure_eccentricity) - log(e[u] > tiny ? e[u] : tiny) -
+              p->forced_log_growth[u][t + 1];
+    life[u] = life[u] > 1e-3 ? life[u] : 1e-3; /* beyond saving: avoid using it */
+  }
+  unsigned best_motors = RC_UNITS_BOTH;
+  double best_cost = INFINITY;
+  for (unsigned motors = RC_UNIT1; motors <= RC_UNITS_BOTH; motors++) {
+    int on[2] = {(motors & RC_UNIT1) && !rc_motor_failed(mp, e[0]),
+                 (motors & RC_UNIT2) && !rc_motor_failed(mp, e[1])};
+    int running = on[0] + on[1];
+    if (running == 0 || running * mp->rated_power_kw < need_kw) {
+      continue;
+    }
+    double cost = 0.0;
+    for (int u = 0; u < 2; u++) {
+      cost += on[u] ? log_growth(mp, p->roll_alpha_mean[u], need_kw, running) / life[u] : 0.0;
+    }
+    if (cost < best_cost) {
+      best_cost = cost;
+      best_motors = motors;
+    }
+  }
+  return rc_configuration_index(
+      (rc_configuration_t){.engines = RC_UNITS_BOTH, .motors = best_motors});
+}
+
 static int rollout_action(rc_planner_t *p, size_t t) {
   switch (p->cfg.rollout) {
   case RC_ROLLOUT_UNIFORM:
@@ -467,6 +543,10 @@ static int rollout_action(rc_planner_t *p, size_t t) {
   }
   case RC_ROLLOUT_BALANCED:
     return balanced_action(p, t);
+  case RC_ROLLOUT_LIFETIME:
+    return lifetime_action(p, t);
+  case RC_ROLLOUT_POLICIES:
+    break;
   case RC_ROLLOUT_STANDARD:
     break;
   }
@@ -508,6 +588,9 @@ static void draw_rollout_particles(rc_planner_t *p) {
     }
     p->roll_alpha_mean[u] = sum / (double)r;
   }
+  if (p->cfg.rollout == RC_ROLLOUT_LIFETIME) {
+    compute_forced_growth(p);
+  }
 }
 
 /* Return of the rollout policy from p->work (the state after `depth` steps,
@@ -520,6 +603,7 @@ static rc_status_t rollout(rc_planner_t *p, size_t depth, int last, double *ret)
   draw_rollout_particles(p);
   for (size_t d = depth; d < p->horizon; d++) {
     int action = rollout_action(p, p->step0 + d);
+    p->rollout_actions[d] = (uint8_t)action;
     step_outcome_t o;
     rc_status_t st = step_set(p, p->rollout, &p->roll, p->roll_short, action, p->step0 + d, &o);
     if (st != RC_OK) {
@@ -564,10 +648,31 @@ static void backpropagate(rc_planner_t *p, const int32_t *path, size_t len, doub
     g += n->reward;
     n->visits++;
     n->value_sum += g;
+    n->best_return = g > n->best_return ? g : n->best_return;
     if (k == 1) {
       p->return_min = g < p->return_min ? g : p->return_min;
       p->return_max = g > p->return_max ? g : p->return_max;
     }
+  }
+}
+
+/* Keep the iteration's whole sequence (the tree path, then the rollout
+ * from its leaf) if its return is the best so far. */
+static void record_sequence(rc_planner_t *p, const int32_t *path, size_t len, double ret) {
+  double total = ret;
+  for (size_t k = 1; k < len; k++) {
+    total += p->nodes[path[k]].reward;
+  }
+  if (!(total > p->best_total)) {
+    return;
+  }
+  p->best_total = total;
+  p->best_tree_depth = len - 1;
+  for (size_t k = 1; k < len; k++) {
+    p->best_actions[k - 1] = p->nodes[path[k]].action;
+  }
+  for (size_t d = len - 1; d < p->horizon; d++) {
+    p->best_actions[d] = p->rollout_actions[d];
   }
 }
 
@@ -602,6 +707,7 @@ static rc_status_t iterate(rc_planner_t *p) {
   if (st != RC_OK) {
     return st;
   }
+  record_sequence(p, path, len, ret);
   backpropagate(p, path, len, ret);
   return RC_OK;
 }
@@ -628,19 +734,29 @@ static int32_t most_visited_child(const rc_planner_t *p, const node_t *n) {
 /* The most visited path through the tree, then the greedy policy from the
  * last node to the mission's end, all on the full particle set. */
 static rc_status_t extract_plan(rc_planner_t *p, rc_plan_t *out) {
-  int32_t node = ROOT;
-  size_t k = 0;
-  for (int32_t next; (next = most_visited_child(p, &p->nodes[node])) != NO_NODE; node = next) {
-    out->plan[k] = rc_configuration_at(p->nodes[next].action);
-    k++;
+  if (p->cfg.answer == RC_ANSWER_BEST_SEQUENCE) {
+    for (size_t d = 0; d < p->horizon; d++) {
+      out->plan[d] = rc_configuration_at(p->best_actions[d]);
+    }
+    out->tree_depth = p->best_tree_depth;
+    out->search_return = p->best_total;
+  } else {
+    int32_t node = ROOT;
+    size_t k = 0;
+    for (int32_t next; (next = most_visited_child(p, &p->nodes[node])) != NO_NODE; node = next) {
+      out->plan[k] = rc_configuration_at(p->nodes[next].action);
+      k++;
+    }
+    out->tree_depth = k;
+    const node_t *first = &p->nodes[p->nodes[ROOT].child[rc_configuration_index(out->plan[0])]];
+    out->search_return = first->value_sum / first->visits;
   }
-  out->tree_depth = k;
   rc_status_t st = materialize(p, ROOT);
   /* Replay the whole plan from the root so risk and success are consistent. */
   double success_loss = 0.0;
   for (size_t d = 0; st == RC_OK && d < p->horizon; d++) {
     const rc_demand_t *demand = &p->mission->demand[p->step0 + d];
-    if (d >= out->tree_depth) {
+    if (p->cfg.answer == RC_ANSWER_MOST_VISITED && d >= out->tree_depth) {
       st = rc_greedy_choose(p->tree, &p->work, demand, &p->scratch, &out->plan[d], NULL);
     }
     step_outcome_t o = {0.0, 0.0};
@@ -681,6 +797,8 @@ static void reset_search(rc_planner_t *p, const rc_particles_t *root, const rc_m
   p->slot_count = 0;
   p->return_min = INFINITY;
   p->return_max = -INFINITY;
+  p->best_total = -INFINITY;
+  p->best_tree_depth = 0;
   p->transitions = 0;
   p->particle_steps = 0;
   rc_status_t st = rc_particles_copy(&p->work, root); /* parameters once per search */

@@ -21,7 +21,16 @@ typedef enum {
   RC_ROLLOUT_STANDARD, /* (E12, M12) */
   RC_ROLLOUT_BALANCED, /* both engines; the feasible motor set that keeps the worse
                           motor's mean eccentricity lowest after the step */
+  RC_ROLLOUT_LIFETIME, /* both engines; the feasible motor set that uses the least
+                          fraction of the motors' remaining life (docs/planner.md) */
+  RC_ROLLOUT_POLICIES  /* count, not a policy */
 } rc_rollout_policy_t;
+
+/* How the answer is read off the search. */
+typedef enum {
+  RC_ANSWER_BEST_SEQUENCE, /* the best whole sequence (tree path + rollout) evaluated */
+  RC_ANSWER_MOST_VISITED,  /* the classic MCTS answer: the most visited path */
+} rc_answer_t;
 
 /* What the search maximises. */
 typedef enum {
@@ -40,6 +49,7 @@ typedef struct {
   double change_penalty;    /* subtracted from the reward per configuration change; 0 = off */
   size_t max_stored_sets;   /* nodes that may keep their particle states; the others
                                recompute them from an ancestor. SIZE_MAX = as many as fit */
+  rc_answer_t answer;
 } rc_planner_config_t;
 
 /* The defaults of docs/planner.md for a root set of `particles`. */
@@ -48,7 +58,8 @@ void rc_planner_config_default(rc_planner_config_t *cfg, size_t particles);
 /* Check a configuration; on error *why (if not NULL) names the problem. */
 rc_status_t rc_planner_config_check(const rc_planner_config_t *cfg, const char **why);
 
-/* Parse a rollout policy name ("uniform", "feasible", "standard", "balanced"). */
+/* Parse a rollout policy name ("uniform", "feasible", "standard", "balanced",
+ * "lifetime"). */
 rc_status_t rc_rollout_policy_parse(const char *name, rc_rollout_policy_t *out);
 const char *rc_rollout_policy_name(rc_rollout_policy_t policy);
 
@@ -87,11 +98,14 @@ typedef struct {
 typedef struct {
   rc_configuration_t chosen;            /* configuration to apply now */
   size_t steps;                         /* remaining steps, the current one included */
-  rc_configuration_t plan[RC_MAX_STEPS]; /* most visited path, then a greedy tail */
+  rc_configuration_t plan[RC_MAX_STEPS]; /* see rc_answer_t; with MOST_VISITED the
+                                           path is continued by the greedy policy */
   double predicted_risk[RC_MAX_STEPS];  /* step risk along the plan, full particle set */
   double predicted_summed_risk;
   double predicted_success;             /* fraction of particles never short on the plan */
-  size_t tree_depth;                    /* plan steps taken from the tree */
+  size_t tree_depth;                    /* plan steps taken from tree nodes */
+  double search_return;                 /* the search's return for the answer's sequence
+                                           (rollout particles and integrator) */
   rc_planner_stats_t stats;
 } rc_plan_t;
 
