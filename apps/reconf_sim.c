@@ -48,7 +48,7 @@ static void usage(FILE *out) {
           "planner (mctsup; docs/planner.md):\n"
           "  --iterations N     iterations per decision, 0 = deadline only   [10000]\n"
           "  --deadline-ms MS   wall-clock budget per decision, 0 = none   [0]\n"
-          "  --rollout NAME     uniform, feasible, standard, balanced or lifetime   [balanced]\n"
+          "  --rollout NAME     uniform, feasible, standard or balanced   [balanced]\n"
           "  --rollout-particles N  particles in rollouts   [all: --particles]\n"
           "  --exploration C    UCT constant relative to the return range   [0.1]\n"
           "  --objective NAME   summed-risk or mission-success   [summed-risk]\n"
@@ -138,7 +138,7 @@ static int parse_args(int argc, char **argv, options_t *o) {
     case OPT_ROLLOUT:
       if (rc_rollout_policy_parse(optarg, &o->planner.rollout) != RC_OK) {
         return bad_option("--rollout", optarg,
-                          "unknown rollout policy (known: uniform, feasible, standard, balanced, lifetime)");
+                          "unknown rollout policy (known: uniform, feasible, standard, balanced)");
       }
       break;
     case OPT_ROLLOUT_PARTICLES:

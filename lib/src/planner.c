@@ -44,9 +44,6 @@ struct rc_planner {
   unsigned char *work_short; /* per particle: short on some step so far */
   unsigned char *roll_short;
   double roll_alpha_mean[2]; /* mean alpha of each motor over the rollout set */
-  /* Lifetime rollouts: per motor, the log-growth of eccentricity that the
-   * steps from t on force on it (steps only both motors together can meet). */
-  double forced_log_growth[2][RC_MAX_STEPS + 1];
   node_t *nodes;
   size_t node_cap;
   size_t node_count;
@@ -124,7 +121,7 @@ rc_status_t rc_planner_config_check(const rc_planner_config_t *cfg, const char *
 }
 
 static const char *const rollout_names[RC_ROLLOUT_POLICIES] = {"uniform", "feasible", "standard",
-                                                               "balanced", "lifetime"};
+                                                               "balanced"};
 
 rc_status_t rc_rollout_policy_parse(const char *name, rc_rollout_policy_t *out) {
   if (name == NULL || out == NULL) {
@@ -405,27 +402,6 @@ static rc_status_t expand(rc_planner_t *p, int32_t node, int32_t *child_out) {
   return RC_OK;
 }
 
-/* Eq. 17's log-growth factor of a motor with mean alpha `alpha` sharing
- * `need_kw` with `running` motors in all. */
-static double log_growth(const rc_motor_params_t *mp, double alpha, double need_kw, int running) {
-  double grown = rc_motor_next_eccentricity(mp, 1.0, alpha, need_kw / running, 1.0 / running);
-  return log(grown);
-}
-
-static void compute_forced_growth(rc_planner_t *p) {
-  const rc_motor_params_t *mp = &rc_propulsion_params(p->rollout)->motor;
-  const size_t end = p->mission->steps;
-  for (int u = 0; u < 2; u++) {
-    p->forced_log_growth[u][end] = 0.0;
-    for (size_t t = end; t-- > p->step0;) {
-      double need_kw = p->mission->demand[t].motor_power_kw;
-      double forced = need_kw > mp->rated_power_kw ? log_growth(mp, p->roll_alpha_mean[u], need_kw, 2)
-                                                   : 0.0;
-      p->forced_log_growth[u][t] = p->forced_log_growth[u][t + 1] + forced;
-    }
-  }
-}
-
 /* Configurations whose commanded units meet step t for the set's mean state. */
 static int feasible_for_mean(const rc_planner_t *p, const rc_particles_t *set, size_t t,
                              int feasible[RC_CONFIGURATIONS]) {
@@ -489,46 +465,6 @@ static int balanced_action(const rc_planner_t *p, size_t t) {
   return rc_configuration_index((rc_configuration_t){.engines = RC_UNITS_BOTH, .motors = best_motors});
 }
 
-/* The motor set that meets step t and costs the motors the least fraction
- * of the life they have left, all on the mean state: a motor's life left is
- * the log-distance of its eccentricity to failure minus the growth that later
- * steps force on it; the cost of a choice is the sum over motors of the
- * step's log-growth divided by that life. It spends a motor where running it
- * is cheap (low power, or a motor far from failure), as good plans do. */
-static int lifetime_action(const rc_planner_t *p, size_t t) {
-  const rc_particles_t *set = &p->roll;
-  const rc_motor_params_t *mp = &rc_propulsion_params(p->rollout)->motor;
-  const double need_kw = p->mission->demand[t].motor_power_kw;
-  const double tiny = 1e-12;
-  double e[2], life[2];
-  for (int u = 0; u < 2; u++) {
-    e[u] = rc_particles_state_mean(set, (rc_state_dim_t)(RC_E1 + u));
-    life[u] = log(mp->failure_eccentricity) - log(e[u] > tiny ? e[u] : tiny) -
-              p->forced_log_growth[u][t + 1];
-    life[u] = life[u] > 1e-3 ? life[u] : 1e-3; /* beyond saving: avoid using it */
-  }
-  unsigned best_motors = RC_UNITS_BOTH;
-  double best_cost = INFINITY;
-  for (unsigned motors = RC_UNIT1; motors <= RC_UNITS_BOTH; motors++) {
-    int on[2] = {(motors & RC_UNIT1) && !rc_motor_failed(mp, e[0]),
-                 (motors & RC_UNIT2) && !rc_motor_failed(mp, e[1])};
-    int running = on[0] + on[1];
-    if (running == 0 || running * mp->rated_power_kw < need_kw) {
-      continue;
-    }
-    double cost = 0.0;
-    for (int u = 0; u < 2; u++) {
-      cost += on[u] ? log_growth(mp, p->roll_alpha_mean[u], need_kw, running) / life[u] : 0.0;
-    }
-    if (cost < best_cost) {
-      best_cost = cost;
-      best_motors = motors;
-    }
-  }
-  return rc_configuration_index(
-      (rc_configuration_t){.engines = RC_UNITS_BOTH, .motors = best_motors});
-}
-
 static int rollout_action(rc_planner_t *p, size_t t) {
   switch (p->cfg.rollout) {
   case RC_ROLLOUT_UNIFORM:
@@ -543,8 +479,6 @@ static int rollout_action(rc_planner_t *p, size_t t) {
   }
   case RC_ROLLOUT_BALANCED:
     return balanced_action(p, t);
-  case RC_ROLLOUT_LIFETIME:
-    return lifetime_action(p, t);
   case RC_ROLLOUT_POLICIES:
     break;
   case RC_ROLLOUT_STANDARD:
@@ -587,9 +521,6 @@ static void draw_rollout_particles(rc_planner_t *p) {
       sum += dst->param[RC_ALPHA1 + u][k];
     }
     p->roll_alpha_mean[u] = sum / (double)r;
-  }
-  if (p->cfg.rollout == RC_ROLLOUT_LIFETIME) {
-    compute_forced_growth(p);
   }
 }
 

@@ -21,8 +21,6 @@ typedef enum {
   RC_ROLLOUT_STANDARD, /* (E12, M12) */
   RC_ROLLOUT_BALANCED, /* both engines; the feasible motor set that keeps the worse
                           motor's mean eccentricity lowest after the step */
-  RC_ROLLOUT_LIFETIME, /* both engines; the feasible motor set that uses the least
-                          fraction of the motors' remaining life (docs/planner.md) */
   RC_ROLLOUT_POLICIES  /* count, not a policy */
 } rc_rollout_policy_t;
 
@@ -58,8 +56,7 @@ void rc_planner_config_default(rc_planner_config_t *cfg, size_t particles);
 /* Check a configuration; on error *why (if not NULL) names the problem. */
 rc_status_t rc_planner_config_check(const rc_planner_config_t *cfg, const char **why);
 
-/* Parse a rollout policy name ("uniform", "feasible", "standard", "balanced",
- * "lifetime"). */
+/* Parse a rollout policy name ("uniform", "feasible", "standard", "balanced"). */
 rc_status_t rc_rollout_policy_parse(const char *name, rc_rollout_policy_t *out);
 const char *rc_rollout_policy_name(rc_rollout_policy_t policy);
 
