@@ -24,6 +24,7 @@ typedef struct {
   int32_t parent;
   int32_t child[RC_CONFIGURATIONS]; /* NO_NODE until expanded */
   int32_t slot;                     /* stored states, or NO_NODE: recompute on demand */
+  uint64_t engine_key;              /* the engine sets applied since the root (see leak table) */
   uint32_t visits;
   uint8_t action;                   /* configuration index applied from the parent */
   uint8_t depth;                    /* steps applied since the root */
@@ -47,6 +48,12 @@ struct rc_planner {
   node_t *nodes;
   size_t node_cap;
   size_t node_count;
+  /* Leak table: the leak areas after a sequence of steps depend only on the
+   * engine sets applied, not on the motors, so nodes with the same engine
+   * history share them. Open addressing from engine_key to a node that keeps
+   * its states; table_cap is a power of two (0: no table). */
+  int32_t *leak_table;
+  size_t table_cap;
   unsigned char *slots;
   size_t slot_bytes;
   size_t slot_cap;
@@ -71,6 +78,11 @@ struct rc_planner {
   uint8_t rollout_actions[RC_MAX_STEPS]; /* the last rollout's, by depth */
   uint64_t transitions;
   uint64_t particle_steps;
+  uint64_t reused_engine_steps; /* tree steps that took stored leak areas (leak table) */
+  /* Rollouts may skip the leak ODE when it cannot matter: the policy runs both
+   * engines and never looks at leaks, and both engines at A_L,max still cover
+   * every remaining step's demand (P_max falls with A, so any leak does). */
+  int rollout_skips_engines;
 };
 
 /* --- Configuration --- */
@@ -179,6 +191,12 @@ static void carve_tree(rc_planner_t *p, rc_arena_t *arena) {
   p->node_cap = p->node_cap > INT32_MAX ? INT32_MAX : p->node_cap;
   p->nodes = rc_arena_alloc(arena, p->node_cap * sizeof(node_t), ALIGN);
   assert(p->nodes != NULL); /* guaranteed by the min_bytes check */
+  size_t cap = 1;
+  while (cap < 2 * p->node_cap && cap < (SIZE_MAX >> 2)) {
+    cap <<= 1;
+  }
+  p->leak_table = rc_arena_alloc(arena, cap * sizeof(int32_t), ALIGN);
+  p->table_cap = p->leak_table ? cap : 0;
   p->slot_bytes = slot_bytes_for(p->cfg.particles);
   size_t slots = rc_arena_remaining(arena, ALIGN) / p->slot_bytes;
   p->slot_cap = slots < p->node_cap ? slots : p->node_cap;
@@ -247,20 +265,13 @@ static double objective_loss(const rc_planner_t *p, const step_outcome_t *o) {
   return p->cfg.objective == RC_OBJECTIVE_MISSION_SUCCESS ? o->first_short : o->risk;
 }
 
-/* Advance `set` one step in place under configuration `action` and mark the
- * particles that are short in `ever_short`. */
-static rc_status_t step_set(rc_planner_t *p, rc_propulsion_t *prop, rc_particles_t *set,
-                            unsigned char *ever_short, int action, size_t t,
-                            step_outcome_t *out) {
+/* Score `set` at the end of step t under configuration `action`: its risk,
+ * and the particles short for the first time (marked in `ever_short`). */
+static step_outcome_t score_step(const rc_planner_t *p, const rc_particles_t *set,
+                                 unsigned char *ever_short, int action, size_t t) {
   const rc_configuration_t cfg = rc_configuration_at(action);
   const rc_demand_t *demand = &p->mission->demand[t];
-  rc_status_t st = rc_propulsion_transition(prop, set, set, cfg, demand);
-  if (st != RC_OK) {
-    return st;
-  }
-  p->transitions++;
-  p->particle_steps += set->count;
-  const rc_propulsion_params_t *params = rc_propulsion_params(prop);
+  const rc_propulsion_params_t *params = rc_propulsion_params(p->tree);
   double short_w = 0.0, first_w = 0.0, total_w = 0.0;
   for (size_t i = 0; i < set->count; i++) {
     total_w += set->weight[i];
@@ -270,8 +281,22 @@ static rc_status_t step_set(rc_planner_t *p, rc_propulsion_t *prop, rc_particles
       ever_short[i] = 1;
     }
   }
-  out->risk = total_w > 0.0 ? short_w / total_w : 0.0;
-  out->first_short = total_w > 0.0 ? first_w / total_w : 0.0;
+  return (step_outcome_t){.risk = total_w > 0.0 ? short_w / total_w : 0.0,
+                          .first_short = total_w > 0.0 ? first_w / total_w : 0.0};
+}
+
+/* Advance `set` one step in place under configuration `action` and score it. */
+static rc_status_t step_set(rc_planner_t *p, rc_propulsion_t *prop, rc_particles_t *set,
+                            unsigned char *ever_short, int action, size_t t,
+                            step_outcome_t *out) {
+  rc_status_t st =
+      rc_propulsion_transition(prop, set, set, rc_configuration_at(action), &p->mission->demand[t]);
+  if (st != RC_OK) {
+    return st;
+  }
+  p->transitions++;
+  p->particle_steps += set->count;
+  *out = score_step(p, set, ever_short, action, t);
   return RC_OK;
 }
 
@@ -368,6 +393,73 @@ static int32_t new_node(rc_planner_t *p, int32_t parent, int action) {
   return id;
 }
 
+/* Engine histories as keys: each step appends its engine set (1..3) as a
+ * base-4 digit, so every history has its own key up to this depth. */
+#define KEYED_DEPTH 31
+
+static uint64_t child_engine_key(uint64_t parent_key, unsigned engines) {
+  return parent_key * 4u + engines;
+}
+
+static size_t table_slot(const rc_planner_t *p, uint64_t key) {
+  uint64_t h = key * 0x9E3779B97F4A7C15ULL; /* Fibonacci hashing */
+  return (size_t)(h >> 32) & (p->table_cap - 1);
+}
+
+/* The node with this engine history that keeps its states, or NO_NODE. */
+static int32_t table_find(const rc_planner_t *p, uint64_t key) {
+  for (size_t i = table_slot(p, key), probes = 0; probes < p->table_cap;
+       i = (i + 1) & (p->table_cap - 1), probes++) {
+    int32_t id = p->leak_table[i];
+    if (id == NO_NODE || p->nodes[id].engine_key == key) {
+      return id;
+    }
+  }
+  return NO_NODE;
+}
+
+static void table_insert(rc_planner_t *p, int32_t id) {
+  const node_t *n = &p->nodes[id];
+  if (p->table_cap == 0 || n->slot == NO_NODE || n->depth > KEYED_DEPTH) {
+    return;
+  }
+  for (size_t i = table_slot(p, n->engine_key), probes = 0; probes < p->table_cap;
+       i = (i + 1) & (p->table_cap - 1), probes++) {
+    int32_t other = p->leak_table[i];
+    if (other == NO_NODE) {
+      p->leak_table[i] = id;
+      return;
+    }
+    if (p->nodes[other].engine_key == n->engine_key) {
+      return; /* already known */
+    }
+  }
+}
+
+/* If a node with the child's engine history keeps its states, take its leak
+ * areas (bit for bit what CVODE would give again) and step only the motors
+ * of p->work (the parent's states). Returns 0 when there is none. */
+static int reuse_leak_areas(rc_planner_t *p, const node_t *parent, int action, size_t t,
+                            step_outcome_t *o) {
+  const rc_configuration_t cfg = rc_configuration_at(action);
+  if (p->table_cap == 0 || parent->depth + 1 > KEYED_DEPTH) {
+    return 0;
+  }
+  int32_t id = table_find(p, child_engine_key(parent->engine_key, cfg.engines));
+  if (id == NO_NODE) {
+    return 0;
+  }
+  const unsigned char *src = slot_at(p, p->nodes[id].slot);
+  const size_t bytes = p->cfg.particles * sizeof(double);
+  memcpy(p->work.state[RC_L1], src + (size_t)RC_L1 * bytes, bytes);
+  memcpy(p->work.state[RC_L2], src + (size_t)RC_L2 * bytes, bytes);
+  rc_propulsion_step_motors(rc_propulsion_params(p->tree), &p->work, cfg.motors,
+                            &p->mission->demand[t]);
+  p->reused_engine_steps++;
+  *o = score_step(p, &p->work, p->work_short, action, t);
+  return 1;
+}
+
 /* Pick an untried configuration uniformly, expand it, and leave the child's
  * states in p->work. */
 static rc_status_t expand(rc_planner_t *p, int32_t node, int32_t *child_out) {
@@ -385,7 +477,10 @@ static rc_status_t expand(rc_planner_t *p, int32_t node, int32_t *child_out) {
     }
   }
   step_outcome_t o;
-  st = step_set(p, p->tree, &p->work, p->work_short, action, p->step0 + n->depth, &o);
+  const size_t t = p->step0 + n->depth;
+  if (!reuse_leak_areas(p, n, action, t, &o)) {
+    st = step_set(p, p->tree, &p->work, p->work_short, action, t, &o);
+  }
   if (st != RC_OK) {
     p->work_node = NO_NODE;
     return st;
@@ -396,7 +491,9 @@ static rc_status_t expand(rc_planner_t *p, int32_t node, int32_t *child_out) {
   node_t *c = &p->nodes[id];
   c->risk = o.risk;
   c->reward = -objective_loss(p, &o) - change_cost(p, previous_action(p, n), action);
+  c->engine_key = child_engine_key(n->engine_key, rc_configuration_at(action).engines);
   save_states(p, c);
+  table_insert(p, id);
   p->work_node = id;
   *child_out = id;
   return RC_OK;
@@ -533,12 +630,20 @@ static rc_status_t rollout(rc_planner_t *p, size_t depth, int last, double *ret)
   }
   draw_rollout_particles(p);
   for (size_t d = depth; d < p->horizon; d++) {
-    int action = rollout_action(p, p->step0 + d);
+    const size_t t = p->step0 + d;
+    int action = rollout_action(p, t);
     p->rollout_actions[d] = (uint8_t)action;
     step_outcome_t o;
-    rc_status_t st = step_set(p, p->rollout, &p->roll, p->roll_short, action, p->step0 + d, &o);
-    if (st != RC_OK) {
-      return st;
+    if (p->rollout_skips_engines) {
+      rc_propulsion_step_motors(rc_propulsion_params(p->rollout), &p->roll,
+                                rc_configuration_at(action).motors, &p->mission->demand[t]);
+      p->particle_steps += p->roll.count;
+      o = score_step(p, &p->roll, p->roll_short, action, t);
+    } else {
+      rc_status_t st = step_set(p, p->rollout, &p->roll, p->roll_short, action, t, &o);
+      if (st != RC_OK) {
+        return st;
+      }
     }
     *ret += -objective_loss(p, &o) - change_cost(p, last, action);
     last = action;
@@ -716,6 +821,20 @@ static int budget_left(const rc_planner_t *p, uint64_t done, double start_s, int
   return 1;
 }
 
+static int rollout_may_skip_engines(const rc_planner_t *p) {
+  if (p->cfg.rollout != RC_ROLLOUT_BALANCED && p->cfg.rollout != RC_ROLLOUT_STANDARD) {
+    return 0;
+  }
+  const rc_engine_params_t *e = &rc_propulsion_params(p->rollout)->engine;
+  const double worst_kw = 2.0 * rc_engine_max_power_kw(e, e->max_leak_area_m2);
+  for (size_t t = p->step0; t < p->mission->steps; t++) {
+    if (worst_kw < p->mission->demand[t].engine_demand_kw) {
+      return 0;
+    }
+  }
+  return 1;
+}
+
 static void reset_search(rc_planner_t *p, const rc_particles_t *root, const rc_mission_t *mission,
                          size_t step, rc_configuration_t previous, rc_rng_t *rng) {
   p->root = root;
@@ -732,6 +851,11 @@ static void reset_search(rc_planner_t *p, const rc_particles_t *root, const rc_m
   p->best_tree_depth = 0;
   p->transitions = 0;
   p->particle_steps = 0;
+  p->reused_engine_steps = 0;
+  for (size_t i = 0; i < p->table_cap; i++) {
+    p->leak_table[i] = NO_NODE;
+  }
+  p->rollout_skips_engines = rollout_may_skip_engines(p);
   rc_status_t st = rc_particles_copy(&p->work, root); /* parameters once per search */
   assert(st == RC_OK);
   (void)st;
@@ -782,6 +906,8 @@ rc_status_t rc_planner_plan(rc_planner_t *p, const rc_particles_t *root,
       .arena_bytes = p->arena_used,
       .arena_size = p->arena_size,
       .transitions = p->transitions,
+      .reused_engine_steps = p->reused_engine_steps,
+      .rollouts_skipped_engines = p->rollout_skips_engines,
       .particle_steps = p->particle_steps,
       .seconds = now_s() - start_s,
       .arena_full = p->node_count >= p->node_cap,

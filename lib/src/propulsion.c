@@ -238,8 +238,9 @@ static rc_status_t step_engines(rc_propulsion_t *prop, const rc_particles_t *in,
 
 /* Eq. 17 for both motors of every particle: the commanded motors that have
  * not failed share P_m,t equally; the others do not degrade. */
-static void step_motors(const rc_propulsion_params_t *params, rc_particles_t *set,
-                        unsigned motors, const rc_demand_t *demand) {
+void rc_propulsion_step_motors(const rc_propulsion_params_t *params, rc_particles_t *set,
+                               unsigned motors, const rc_demand_t *demand) {
+  assert(params != NULL && set != NULL && demand != NULL);
   const rc_motor_params_t *mp = &params->motor;
   double *e1 = set->state[RC_E1];
   double *e2 = set->state[RC_E2];
@@ -278,6 +279,6 @@ rc_status_t rc_propulsion_transition(rc_propulsion_t *prop, const rc_particles_t
   assert(st == RC_OK);
   memcpy(out->state[RC_L1], prop->leak_m2, n * sizeof(double));
   memcpy(out->state[RC_L2], prop->leak_m2 + n, n * sizeof(double));
-  step_motors(&prop->params, out, cfg.motors, demand);
+  rc_propulsion_step_motors(&prop->params, out, cfg.motors, demand);
   return RC_OK;
 }

@@ -85,7 +85,10 @@ typedef struct {
   size_t set_capacity;   /* particle-state slots the arena holds */
   size_t arena_bytes;    /* bytes of the arena in use (fixed at create) */
   size_t arena_size;     /* bytes given */
-  uint64_t transitions;  /* particle-set transitions computed (tree + rollout) */
+  uint64_t transitions;  /* particle-set transitions with the leak ODE (tree + rollout) */
+  uint64_t reused_engine_steps; /* tree steps that reused the leak areas of a node with the
+                                   same engine history instead of integrating */
+  int rollouts_skipped_engines; /* rollouts stepped only the motors (docs/planner.md) */
   uint64_t particle_steps; /* particles times steps propagated */
   double seconds;        /* wall-clock planning time */
   int arena_full;        /* the search stopped expanding for lack of nodes */

@@ -115,4 +115,12 @@ rc_status_t rc_propulsion_transition(rc_propulsion_t *prop, const rc_particles_t
                                      rc_particles_t *out, rc_configuration_t cfg,
                                      const rc_demand_t *demand);
 
+/* The motors' half of a transition, in place (Eq. 17 for every particle):
+ * the commanded motors that have not failed share P_m,t equally, the others
+ * do not degrade. Leak areas are left alone. For callers that already have
+ * the step's leak areas (they depend on the engine set, not on the motors)
+ * or that can show they do not need them. */
+void rc_propulsion_step_motors(const rc_propulsion_params_t *params, rc_particles_t *set,
+                               unsigned motors, const rc_demand_t *demand);
+
 #endif
