@@ -105,3 +105,41 @@ int app_load_scenario(const char *prog, const char *path, rc_scenario_t *scenari
   }
   return 0;
 }
+
+int app_planner_open(app_planner_t *ap, const char *prog, const rc_scenario_t *scenario,
+                     const rc_planner_config_t *cfg, rc_propulsion_t *tree,
+                     rc_integrator_kind_t rollout_integrator, unsigned rk4_substeps,
+                     double memory_mib) {
+  memset(ap, 0, sizeof *ap);
+  if (cfg->rollout_particles != cfg->particles || rollout_integrator != RC_INTEGRATOR_CVODE) {
+    ap->rollout = rc_propulsion_create(&scenario->propulsion, cfg->rollout_particles);
+    if (ap->rollout == NULL ||
+        rc_propulsion_set_integrator(ap->rollout, rollout_integrator, rk4_substeps) != RC_OK) {
+      fprintf(stderr, "%s: cannot reserve the rollout workspace\n", prog);
+      return APP_EXIT_FAILURE;
+    }
+  }
+  ap->arena_bytes = (size_t)(memory_mib * 1024.0 * 1024.0);
+  ap->arena = malloc(ap->arena_bytes);
+  ap->plan = malloc(sizeof *ap->plan);
+  if (ap->arena == NULL || ap->plan == NULL) {
+    fprintf(stderr, "%s: cannot reserve a %.1f MiB planner arena\n", prog, memory_mib);
+    return APP_EXIT_FAILURE;
+  }
+  rc_status_t st = RC_OK;
+  ap->planner = rc_planner_create(cfg, tree, ap->rollout ? ap->rollout : tree, ap->arena,
+                                  ap->arena_bytes, &st);
+  if (ap->planner == NULL) {
+    fprintf(stderr, "%s: --memory-mib %g: %s (this configuration needs at least %zu bytes)\n",
+            prog, memory_mib, rc_strerror(st), rc_planner_min_bytes(cfg));
+    return APP_EXIT_USAGE;
+  }
+  return 0;
+}
+
+void app_planner_close(app_planner_t *ap) {
+  rc_propulsion_destroy(ap->rollout);
+  free(ap->arena);
+  free(ap->plan);
+  memset(ap, 0, sizeof *ap);
+}

@@ -28,4 +28,25 @@ char *app_read_file(const char *path, size_t max_bytes, const char **why);
  * error print "prog: path:line: [section] key: message" and return -1. */
 int app_load_scenario(const char *prog, const char *path, rc_scenario_t *scenario);
 
+/* A planner with everything it needs: the rollout workspace (its own when
+ * the rollouts differ from the tree in particle count or integrator), the
+ * arena and the answer buffer. The tree workspace belongs to the caller. */
+typedef struct {
+  rc_propulsion_t *rollout; /* NULL when the rollouts use the tree's workspace */
+  void *arena;
+  size_t arena_bytes;
+  rc_planner_t *planner;
+  rc_plan_t *plan;
+} app_planner_t;
+
+/* Reserve and create it. On error print why (prefixed with prog) and return
+ * APP_EXIT_USAGE for settings the arena cannot hold, APP_EXIT_FAILURE when
+ * memory is short; *ap is then still safe to close. */
+int app_planner_open(app_planner_t *ap, const char *prog, const rc_scenario_t *scenario,
+                     const rc_planner_config_t *cfg, rc_propulsion_t *tree,
+                     rc_integrator_kind_t rollout_integrator, unsigned rk4_substeps,
+                     double memory_mib);
+
+void app_planner_close(app_planner_t *ap);
+
 #endif

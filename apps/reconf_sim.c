@@ -312,22 +312,17 @@ typedef struct {
   void *scratch_mem;   /* greedy's candidate set */
   double *scratch;     /* quantiles */
   rc_propulsion_t *propulsion;
-  rc_propulsion_t *rollout; /* NULL when it would equal `propulsion` */
-  void *arena;
-  rc_planner_t *planner;
-  rc_plan_t *plan;     /* the planner's answer, reused every step */
+  app_planner_t planner; /* only for --policy mctsup */
   FILE *csv;
 } resources_t;
 
 /* Returns APP_EXIT_FAILURE when the CSV file could not be completed. */
 static int release(resources_t *r) {
+  app_planner_close(&r->planner);
   rc_propulsion_destroy(r->propulsion);
-  rc_propulsion_destroy(r->rollout);
   free(r->particle_mem);
   free(r->scratch_mem);
   free(r->scratch);
-  free(r->arena);
-  free(r->plan);
   if (r->csv && fclose(r->csv) != 0) {
     fprintf(stderr, "%s: error writing the CSV file: %s\n", prog, strerror(errno));
     return APP_EXIT_FAILURE;
@@ -349,32 +344,8 @@ static int reserve(const options_t *o, const rc_scenario_t *scenario, resources_
   if (o->policy != POLICY_MCTSUP) {
     return 0;
   }
-  /* Rollouts get their own workspace unless it would be the tree's twin. */
-  if (o->planner.rollout_particles != n || o->rollout_integrator != RC_INTEGRATOR_CVODE) {
-    r->rollout = rc_propulsion_create(&scenario->propulsion, o->planner.rollout_particles);
-    if (r->rollout == NULL ||
-        rc_propulsion_set_integrator(r->rollout, o->rollout_integrator, o->rk4_substeps) !=
-            RC_OK) {
-      fprintf(stderr, "%s: cannot reserve the rollout workspace\n", prog);
-      return APP_EXIT_FAILURE;
-    }
-  }
-  const size_t bytes = (size_t)(o->memory_mib * 1024.0 * 1024.0);
-  r->arena = malloc(bytes);
-  r->plan = malloc(sizeof *r->plan);
-  if (r->arena == NULL || r->plan == NULL) {
-    fprintf(stderr, "%s: cannot reserve a %.1f MiB planner arena\n", prog, o->memory_mib);
-    return APP_EXIT_FAILURE;
-  }
-  rc_status_t st = RC_OK;
-  r->planner = rc_planner_create(&o->planner, r->propulsion,
-                                 r->rollout ? r->rollout : r->propulsion, r->arena, bytes, &st);
-  if (r->planner == NULL) {
-    fprintf(stderr, "%s: --memory-mib %g: %s (this configuration needs at least %zu bytes)\n",
-            prog, o->memory_mib, rc_strerror(st), rc_planner_min_bytes(&o->planner));
-    return APP_EXIT_USAGE;
-  }
-  return 0;
+  return app_planner_open(&r->planner, prog, scenario, &o->planner, r->propulsion,
+                          o->rollout_integrator, o->rk4_substeps, o->memory_mib);
 }
 
 /* The configuration the policy applies at step t, and its decision time. */
@@ -392,9 +363,10 @@ static rc_status_t choose(const options_t *o, resources_t *r, const rc_particles
                                  NULL);
   }
   case POLICY_MCTSUP: {
-    rc_status_t st = rc_planner_plan(r->planner, estimate, mission, t, previous, rng, r->plan);
-    *decision_s = r->plan->stats.seconds;
-    *cfg = r->plan->chosen;
+    rc_plan_t *plan = r->planner.plan;
+    rc_status_t st = rc_planner_plan(r->planner.planner, estimate, mission, t, previous, rng, plan);
+    *decision_s = plan->stats.seconds;
+    *cfg = plan->chosen;
     return st;
   }
   case POLICY_STANDARD:
