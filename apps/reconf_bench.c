@@ -18,6 +18,17 @@ static const char *prog = "reconf-bench";
 #define MAX_CASES 8
 #define MAX_REPEATS 100
 
+/* One way of running the planner, for the ablation. */
+typedef struct {
+  const char *name;
+  int share_leak_areas;
+  int skip_irrelevant_engines;
+  rc_integrator_kind_t rollout_integrator;
+  size_t rollout_particles; /* 0: all */
+} variant_t;
+
+static const variant_t default_variant = {"defaults", 1, 1, RC_INTEGRATOR_RK4, 0};
+
 typedef struct {
   size_t particles[MAX_CASES];
   size_t cases;
@@ -28,6 +39,7 @@ typedef struct {
   double memory_mib;
   uint64_t seed;
   int json;
+  int ablation;
 } options_t;
 
 typedef struct {
@@ -39,6 +51,9 @@ typedef struct {
   double per_step_min_s;    /* mission only */
   uint64_t iterations;      /* per repeat */
   uint64_t particle_steps;  /* per repeat */
+  uint64_t leak_transitions; /* per repeat: set transitions that integrated the leak ODE */
+  uint64_t reused_leak_steps; /* per repeat: tree steps that reused stored leak areas */
+  size_t stored_sets, nodes;
   size_t arena_used, arena_size;
   long peak_rss_bytes;
   double summed_risk; /* mission only */
@@ -58,6 +73,8 @@ static void usage(FILE *out) {
           "  --memory-mib M     planner arena per case   [64]\n"
           "  --seed S           seed of the particle sets and the search   [1]\n"
           "  --json             print one JSON array instead of the table\n"
+          "  --ablation         instead: the first decision at the first particle count with\n"
+          "                     each speed-up switched off in turn, as ratios in one run\n"
           "  --help             this text\n",
           prog, MAX_REPEATS);
 }
@@ -87,7 +104,7 @@ static int parse_list(const char *text, options_t *o) {
 
 static int parse_args(int argc, char **argv, options_t *o) {
   enum { OPT_PARTICLES = 256, OPT_ITER, OPT_REPEATS, OPT_WARMUP, OPT_MISSION, OPT_MEM, OPT_SEED,
-         OPT_JSON };
+         OPT_JSON, OPT_ABLATION };
   static const struct option opts[] = {
       {"particles", required_argument, NULL, OPT_PARTICLES},
       {"iterations", required_argument, NULL, OPT_ITER},
@@ -97,6 +114,7 @@ static int parse_args(int argc, char **argv, options_t *o) {
       {"memory-mib", required_argument, NULL, OPT_MEM},
       {"seed", required_argument, NULL, OPT_SEED},
       {"json", no_argument, NULL, OPT_JSON},
+      {"ablation", no_argument, NULL, OPT_ABLATION},
       {"help", no_argument, NULL, 'h'},
       {NULL, 0, NULL, 0},
   };
@@ -148,6 +166,9 @@ static int parse_args(int argc, char **argv, options_t *o) {
       break;
     case OPT_JSON:
       o->json = 1;
+      break;
+    case OPT_ABLATION:
+      o->ablation = 1;
       break;
     case 'h':
       usage(stdout);
@@ -201,11 +222,16 @@ static void bench_close(bench_t *b) {
   free(b->estimate_mem);
 }
 
-static int bench_open(bench_t *b, const options_t *o, const rc_scenario_t *s, size_t n) {
+static int bench_open(bench_t *b, const options_t *o, const rc_scenario_t *s, size_t n,
+                      const variant_t *v) {
   memset(b, 0, sizeof *b);
   rc_planner_config_t cfg;
   rc_planner_config_default(&cfg, n);
   cfg.iterations = o->iterations;
+  cfg.share_leak_areas = v->share_leak_areas;
+  cfg.skip_irrelevant_engines = v->skip_irrelevant_engines;
+  cfg.rollout_particles = v->rollout_particles && v->rollout_particles < n ? v->rollout_particles
+                                                                            : n;
   b->tree = rc_propulsion_create(&s->propulsion, n);
   b->root_mem = malloc(rc_particles_bytes(n));
   b->estimate_mem = malloc(rc_particles_bytes(n));
@@ -218,7 +244,8 @@ static int bench_open(bench_t *b, const options_t *o, const rc_scenario_t *s, si
   rc_particles_init(&b->root, n, b->root_mem, rc_particles_bytes(n));
   rc_particles_init(&b->estimate, n, b->estimate_mem, rc_particles_bytes(n));
   rc_particles_sample_prior(&b->root, n, s->initial_state, &s->priors, &rng);
-  return app_planner_open(&b->ap, prog, s, &cfg, b->tree, RC_INTEGRATOR_RK4, 4, o->memory_mib);
+  return app_planner_open(&b->ap, prog, s, &cfg, b->tree, v->rollout_integrator, 4,
+                          o->memory_mib);
 }
 
 /* One decision at the first step; the same seed every time, so the same work. */
@@ -261,15 +288,19 @@ static rc_status_t whole_mission(bench_t *b, const options_t *o, const rc_missio
 
 static void fill_stats(result_t *r, const char *kind, size_t n, const rc_plan_t *plan) {
   r->kind = kind;
+  r->leak_transitions = plan->stats.transitions;
+  r->reused_leak_steps = plan->stats.reused_engine_steps;
+  r->stored_sets = plan->stats.stored_sets;
+  r->nodes = plan->stats.nodes;
   r->particles = n;
   r->arena_used = plan->stats.arena_bytes;
   r->arena_size = plan->stats.arena_size;
 }
 
 static int run_first_step(const options_t *o, const rc_scenario_t *s, const rc_mission_t *m,
-                          size_t n, result_t *r) {
+                          size_t n, const variant_t *v, result_t *r) {
   bench_t b;
-  int rc = bench_open(&b, o, s, n);
+  int rc = bench_open(&b, o, s, n, v);
   rc_status_t st = RC_OK;
   for (unsigned k = 0; rc == 0 && st == RC_OK && k < o->warmup + o->repeats; k++) {
     st = first_decision(&b, o, m);
@@ -285,6 +316,7 @@ static int run_first_step(const options_t *o, const rc_scenario_t *s, const rc_m
     fill_stats(r, "first_step", n, b.ap.plan);
     r->iterations = b.ap.plan->stats.iterations;
     r->particle_steps = b.ap.plan->stats.particle_steps;
+    r->summed_risk = b.ap.plan->predicted_summed_risk;
     summarise(r, o->repeats);
   }
   bench_close(&b);
@@ -296,7 +328,7 @@ static int run_mission(const options_t *o, const rc_scenario_t *s, const rc_miss
                        result_t *r) {
   bench_t b;
   const size_t n = o->mission_particles;
-  int rc = bench_open(&b, o, s, n);
+  int rc = bench_open(&b, o, s, n, &default_variant);
   double step_s[RC_MAX_STEPS];
   double all_steps[MAX_REPEATS * RC_MAX_STEPS];
   size_t steps_seen = 0;
@@ -348,6 +380,10 @@ static void print_table(const options_t *o, const result_t *r, size_t count) {
            first ? PAPER_FIRST_DECISION_S / r[i].median_s : 0.0, per_s,
            (double)r[i].arena_used / (1 << 20), (double)r[i].peak_rss_bytes / (1 << 20),
            first ? ratio_to_100(&r[i], r, count) : 0.0);
+    printf("%-10s %s: %zu nodes, %zu with stored states, %llu leak-ODE transitions, %llu "
+           "reused\n",
+           "", first ? "decision" : "last decision", r[i].nodes, r[i].stored_sets,
+           (unsigned long long)r[i].leak_transitions, (unsigned long long)r[i].reused_leak_steps);
     if (!first) {
       printf("%-10s summed risk %.4f, median decision %.4f s\n", "", r[i].summed_risk,
              r[i].per_step_median_s);
@@ -369,6 +405,10 @@ static void print_json(const options_t *o, const result_t *r, size_t count) {
            first ? r[i].median_s : r[i].per_step_median_s, first ? r[i].min_s : r[i].per_step_min_s,
            (double)r[i].iterations / r[i].median_s, (double)r[i].particle_steps / r[i].median_s,
            r[i].arena_used, r[i].arena_size, r[i].peak_rss_bytes);
+    printf(", \"nodes\": %zu, \"stored_sets\": %zu, \"leak_transitions\": %llu, "
+           "\"reused_leak_steps\": %llu",
+           r[i].nodes, r[i].stored_sets, (unsigned long long)r[i].leak_transitions,
+           (unsigned long long)r[i].reused_leak_steps);
     if (first) {
       printf(", \"paper_s\": %.1f, \"speedup_vs_paper\": %.6g, \"time_vs_100_particles\": %.6g",
              PAPER_FIRST_DECISION_S, PAPER_FIRST_DECISION_S / r[i].median_s,
@@ -380,6 +420,37 @@ static void print_json(const options_t *o, const result_t *r, size_t count) {
     printf("}%s\n", i + 1 < count ? "," : "");
   }
   printf("]\n");
+}
+
+/* Each speed-up off in turn, same particles, same seed, one run: the time
+ * ratios say what each bought; the plan's predicted risk shows that the
+ * exact ones change nothing and what the inexact ones cost. */
+static int run_ablation(const options_t *o, const rc_scenario_t *s, const rc_mission_t *m) {
+  static const variant_t variants[] = {
+      {"defaults", 1, 1, RC_INTEGRATOR_RK4, 0},
+      {"no leak-area sharing", 0, 1, RC_INTEGRATOR_RK4, 0},
+      {"rollouts integrate leaks (RK4)", 1, 0, RC_INTEGRATOR_RK4, 0},
+      {"rollouts integrate leaks (CVODE)", 1, 0, RC_INTEGRATOR_CVODE, 0},
+      {"neither shortcut (RK4 rollouts)", 0, 0, RC_INTEGRATOR_RK4, 0},
+      {"defaults, 20 rollout particles", 1, 1, RC_INTEGRATOR_RK4, 20},
+  };
+  const size_t n = o->particles[0];
+  result_t r[sizeof variants / sizeof variants[0]];
+  printf("reconf-bench --ablation: first decision, %zu particles, %llu iterations, median of %u\n",
+         n, (unsigned long long)o->iterations, o->repeats);
+  printf("%-34s %10s %10s %14s %12s\n", "variant", "median_s", "x_defaults", "leak_ODE_sets",
+         "plan_risk");
+  for (size_t i = 0; i < sizeof variants / sizeof variants[0]; i++) {
+    memset(&r[i], 0, sizeof r[i]);
+    int rc = run_first_step(o, s, m, n, &variants[i], &r[i]);
+    if (rc != 0) {
+      return rc;
+    }
+    printf("%-34s %10.4f %10.2f %14llu %12.4f\n", variants[i].name, r[i].median_s,
+           r[i].median_s / r[0].median_s, (unsigned long long)r[i].leak_transitions,
+           r[i].summed_risk);
+  }
+  return 0;
 }
 
 int main(int argc, char **argv) {
@@ -395,10 +466,14 @@ int main(int argc, char **argv) {
     fprintf(stderr, "%s: the reference mission cannot be built\n", prog);
     return APP_EXIT_FAILURE;
   }
+  if (o.ablation) {
+    return run_ablation(&o, &scenario, &mission);
+  }
   static result_t results[MAX_CASES + 1];
   size_t count = 0;
   for (size_t i = 0; i < o.cases && rc < 0; i++) {
-    int st = run_first_step(&o, &scenario, &mission, o.particles[i], &results[count]);
+    int st = run_first_step(&o, &scenario, &mission, o.particles[i], &default_variant,
+                            &results[count]);
     rc = st ? st : rc;
     count += st == 0;
   }

@@ -100,6 +100,8 @@ void rc_planner_config_default(rc_planner_config_t *cfg, size_t particles) {
       .change_penalty = 0.0,
       .max_stored_sets = SIZE_MAX,
       .answer = RC_ANSWER_BEST_SEQUENCE,
+      .share_leak_areas = 1,
+      .skip_irrelevant_engines = 1,
   };
 }
 
@@ -195,7 +197,8 @@ static void carve_tree(rc_planner_t *p, rc_arena_t *arena) {
   while (cap < 2 * p->node_cap && cap < (SIZE_MAX >> 2)) {
     cap <<= 1;
   }
-  p->leak_table = rc_arena_alloc(arena, cap * sizeof(int32_t), ALIGN);
+  p->leak_table =
+      p->cfg.share_leak_areas ? rc_arena_alloc(arena, cap * sizeof(int32_t), ALIGN) : NULL;
   p->table_cap = p->leak_table ? cap : 0;
   p->slot_bytes = slot_bytes_for(p->cfg.particles);
   size_t slots = rc_arena_remaining(arena, ALIGN) / p->slot_bytes;
@@ -822,7 +825,8 @@ static int budget_left(const rc_planner_t *p, uint64_t done, double start_s, int
 }
 
 static int rollout_may_skip_engines(const rc_planner_t *p) {
-  if (p->cfg.rollout != RC_ROLLOUT_BALANCED && p->cfg.rollout != RC_ROLLOUT_STANDARD) {
+  if (!p->cfg.skip_irrelevant_engines ||
+      (p->cfg.rollout != RC_ROLLOUT_BALANCED && p->cfg.rollout != RC_ROLLOUT_STANDARD)) {
     return 0;
   }
   const rc_engine_params_t *e = &rc_propulsion_params(p->rollout)->engine;

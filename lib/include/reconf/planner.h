@@ -48,6 +48,9 @@ typedef struct {
   size_t max_stored_sets;   /* nodes that may keep their particle states; the others
                                recompute them from an ancestor. SIZE_MAX = as many as fit */
   rc_answer_t answer;
+  /* Exact shortcuts (docs/planner.md), on by default; off only to measure them. */
+  int share_leak_areas;        /* nodes with the same engine history share leak areas */
+  int skip_irrelevant_engines; /* rollouts skip the leak ODE where it cannot matter */
 } rc_planner_config_t;
 
 /* The defaults of docs/planner.md for a root set of `particles`. */
