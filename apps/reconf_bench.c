@@ -3,10 +3,12 @@
 #define _POSIX_C_SOURCE 200809L /* getrusage */
 
 #include <getopt.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/resource.h>
+#include <time.h>
 
 #include "app_common.h"
 #include "reconf/reconf.h"
@@ -40,6 +42,7 @@ typedef struct {
   uint64_t seed;
   int json;
   int ablation;
+  int integrators;
 } options_t;
 
 typedef struct {
@@ -75,6 +78,8 @@ static void usage(FILE *out) {
           "  --json             print one JSON array instead of the table\n"
           "  --ablation         instead: the first decision at the first particle count with\n"
           "                     each speed-up switched off in turn, as ratios in one run\n"
+          "  --integrators      instead: leak-ODE integrators against a tight CVODE reference\n"
+          "                     over whole missions (error and time per transition)\n"
           "  --help             this text\n",
           prog, MAX_REPEATS);
 }
@@ -104,7 +109,7 @@ static int parse_list(const char *text, options_t *o) {
 
 static int parse_args(int argc, char **argv, options_t *o) {
   enum { OPT_PARTICLES = 256, OPT_ITER, OPT_REPEATS, OPT_WARMUP, OPT_MISSION, OPT_MEM, OPT_SEED,
-         OPT_JSON, OPT_ABLATION };
+         OPT_JSON, OPT_ABLATION, OPT_INTEGRATORS };
   static const struct option opts[] = {
       {"particles", required_argument, NULL, OPT_PARTICLES},
       {"iterations", required_argument, NULL, OPT_ITER},
@@ -115,6 +120,7 @@ static int parse_args(int argc, char **argv, options_t *o) {
       {"seed", required_argument, NULL, OPT_SEED},
       {"json", no_argument, NULL, OPT_JSON},
       {"ablation", no_argument, NULL, OPT_ABLATION},
+      {"integrators", no_argument, NULL, OPT_INTEGRATORS},
       {"help", no_argument, NULL, 'h'},
       {NULL, 0, NULL, 0},
   };
@@ -169,6 +175,9 @@ static int parse_args(int argc, char **argv, options_t *o) {
       break;
     case OPT_ABLATION:
       o->ablation = 1;
+      break;
+    case OPT_INTEGRATORS:
+      o->integrators = 1;
       break;
     case 'h':
       usage(stdout);
@@ -422,6 +431,95 @@ static void print_json(const options_t *o, const result_t *r, size_t count) {
   printf("]\n");
 }
 
+static double now_s(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* The configuration of step t in mission pattern `k`: pattern 0 is the
+ * standard configuration; the others cycle through all 9 from different
+ * offsets, so single-engine high-demand steps (the hardest for the
+ * integrators: the load saturates mid-step) are included. */
+static rc_configuration_t pattern_config(int k, size_t t) {
+  return k == 0 ? rc_configuration_standard() : rc_configuration_at((int)((t * 7 + (size_t)k) % 9));
+}
+
+typedef struct {
+  const char *name;
+  rc_integrator_kind_t kind;
+  unsigned substeps;
+} integrator_case_t;
+
+/* Whole missions of every pattern for all particles, each integrator free
+ * running (errors compound as they would in a rollout), compared with CVODE
+ * at rel 1e-10 / abs 1e-14. */
+static int run_integrators(const options_t *o, const rc_scenario_t *s, const rc_mission_t *m) {
+  static const integrator_case_t cases[] = {
+      {"CVODE (defaults)", RC_INTEGRATOR_CVODE, 1}, {"RK4, 2 steps", RC_INTEGRATOR_RK4, 2},
+      {"RK4, 4 steps (rollout default)", RC_INTEGRATOR_RK4, 4},
+      {"RK4, 8 steps", RC_INTEGRATOR_RK4, 8},       {"RK4, 16 steps", RC_INTEGRATOR_RK4, 16},
+  };
+  const size_t n = o->particles[0];
+  rc_propulsion_params_t tight = s->propulsion;
+  tight.engine.rel_tol = 1e-10;
+  tight.engine.abs_tol_m2 = 1e-14;
+  rc_propulsion_t *ref = rc_propulsion_create(&tight, n);
+  rc_propulsion_t *prop = rc_propulsion_create(&s->propulsion, n);
+  void *mem[3] = {malloc(rc_particles_bytes(n)), malloc(rc_particles_bytes(n)),
+                  malloc(rc_particles_bytes(n))};
+  if (!ref || !prop || !mem[0] || !mem[1] || !mem[2]) {
+    fprintf(stderr, "%s: cannot reserve memory for %zu particles\n", prog, n);
+    return APP_EXIT_FAILURE;
+  }
+  rc_particles_t root, a, b;
+  rc_particles_init(&root, n, mem[0], rc_particles_bytes(n));
+  rc_particles_init(&a, n, mem[1], rc_particles_bytes(n));
+  rc_particles_init(&b, n, mem[2], rc_particles_bytes(n));
+  rc_rng_t rng;
+  rc_rng_seed(&rng, o->seed);
+  rc_particles_sample_prior(&root, n, s->initial_state, &s->priors, &rng);
+  printf("reconf-bench --integrators: %zu particles, 10 missions of %zu steps (standard and 9 "
+         "cycles through all configurations)\n",
+         n, m->steps);
+  printf("%-32s %18s %16s %14s\n", "integrator", "max_leak_error_m2", "of_A_max", "us/transition");
+  for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+    rc_propulsion_set_integrator(prop, cases[c].kind, cases[c].substeps);
+    double worst = 0.0, seconds = 0.0;
+    size_t transitions = 0;
+    for (int k = 0; k < 10; k++) {
+      rc_particles_copy(&a, &root);
+      rc_particles_copy(&b, &root);
+      for (size_t t = 0; t < m->steps; t++) {
+        rc_configuration_t cfg = pattern_config(k, t);
+        rc_propulsion_transition(ref, &a, &a, cfg, &m->demand[t]);
+        double t0 = now_s();
+        rc_status_t st = rc_propulsion_transition(prop, &b, &b, cfg, &m->demand[t]);
+        seconds += now_s() - t0;
+        transitions++;
+        if (st != RC_OK) {
+          fprintf(stderr, "%s: %s failed: %s\n", prog, cases[c].name, rc_strerror(st));
+          return APP_EXIT_FAILURE;
+        }
+        for (size_t i = 0; i < n; i++) {
+          for (int d = RC_L1; d <= RC_L2; d++) {
+            double e = fabs(b.state[d][i] - a.state[d][i]);
+            worst = e > worst ? e : worst;
+          }
+        }
+      }
+    }
+    printf("%-32s %18.3e %16.2e %14.1f\n", cases[c].name, worst,
+           worst / s->propulsion.engine.max_leak_area_m2, 1e6 * seconds / (double)transitions);
+  }
+  rc_propulsion_destroy(ref);
+  rc_propulsion_destroy(prop);
+  free(mem[0]);
+  free(mem[1]);
+  free(mem[2]);
+  return 0;
+}
+
 /* Each speed-up off in turn, same particles, same seed, one run: the time
  * ratios say what each bought; the plan's predicted risk shows that the
  * exact ones change nothing and what the inexact ones cost. */
@@ -468,6 +566,9 @@ int main(int argc, char **argv) {
   }
   if (o.ablation) {
     return run_ablation(&o, &scenario, &mission);
+  }
+  if (o.integrators) {
+    return run_integrators(&o, &scenario, &mission);
   }
   static result_t results[MAX_CASES + 1];
   size_t count = 0;
