@@ -23,8 +23,8 @@
 typedef struct {
   int32_t parent;
   int32_t child[RC_CONFIGURATIONS]; /* NO_NODE until expanded */
-  int32_t slot;                     /* stored states, or NO_NODE: recompute on demand */
-  uint64_t engine_key;              /* the engine sets applied since the root (see leak table) */
+  int32_t slot;                     /* stored motor states, or NO_NODE: recompute on demand */
+  uint64_t leak_key;                /* names the node's leak areas in the leak pool */
   uint32_t visits;
   uint8_t action;                   /* configuration index applied from the parent */
   uint8_t depth;                    /* steps applied since the root */
@@ -48,13 +48,20 @@ struct rc_planner {
   node_t *nodes;
   size_t node_cap;
   size_t node_count;
-  /* Leak table: the leak areas after a sequence of steps depend only on the
-   * engine sets applied, not on the motors, so nodes with the same engine
-   * history share them. Open addressing from engine_key to a node that keeps
-   * its states; table_cap is a power of two (0: no table). */
+  /* Leak areas and motor states are kept apart. The leak areas after a
+   * sequence of steps depend only on the engine sets applied, not on the
+   * motors, so nodes with the same engine history share one entry of the
+   * leak pool, found through an open-addressing table from leak_key to the
+   * entry (table_cap a power of two). Motor eccentricities and the
+   * "already short" flags are per node, in motor slots while they last. */
+  unsigned char *leaks;  /* leak_cap entries of leak_bytes: l1 then l2 */
+  uint64_t *leak_keys;
+  size_t leak_bytes;
+  size_t leak_cap;
+  size_t leak_count;
   int32_t *leak_table;
   size_t table_cap;
-  unsigned char *slots;
+  unsigned char *slots;  /* slot_cap motor slots of slot_bytes: e1, e2, flags */
   size_t slot_bytes;
   size_t slot_cap;
   size_t slot_count;
@@ -159,8 +166,10 @@ const char *rc_rollout_policy_name(rc_rollout_policy_t policy) {
 static size_t align_up(size_t x) { return (x + ALIGN - 1) / ALIGN * ALIGN; }
 
 static size_t slot_bytes_for(size_t particles) {
-  return align_up(RC_STATE_DIM * particles * sizeof(double) + particles);
+  return align_up(2 * particles * sizeof(double) + particles);
 }
+
+static size_t leak_bytes_for(size_t particles) { return align_up(2 * particles * sizeof(double)); }
 
 static size_t fixed_bytes(const rc_planner_config_t *cfg) {
   return align_up(sizeof(struct rc_planner)) + 2 * rc_particles_bytes(cfg->particles) +
@@ -182,7 +191,8 @@ static int carve_set(rc_arena_t *arena, rc_particles_t *set, size_t count) {
 }
 
 /* Nodes first (as many as the iteration budget can create, at most half of
- * what is left), then particle-state slots in the rest, at most one a node. */
+ * what is left), then half the rest for leak-pool entries (with their table),
+ * then motor slots; neither pool needs more entries than there are nodes. */
 static void carve_tree(rc_planner_t *p, rc_arena_t *arena) {
   size_t left = rc_arena_remaining(arena, ALIGN);
   size_t want = p->cfg.iterations ? (size_t)p->cfg.iterations + 1 : SIZE_MAX / sizeof(node_t);
@@ -193,13 +203,23 @@ static void carve_tree(rc_planner_t *p, rc_arena_t *arena) {
   p->node_cap = p->node_cap > INT32_MAX ? INT32_MAX : p->node_cap;
   p->nodes = rc_arena_alloc(arena, p->node_cap * sizeof(node_t), ALIGN);
   assert(p->nodes != NULL); /* guaranteed by the min_bytes check */
+
+  p->leak_bytes = leak_bytes_for(p->cfg.particles);
+  const size_t per_leak = p->leak_bytes + sizeof(uint64_t) + 2 * sizeof(int32_t);
+  size_t leaks = rc_arena_remaining(arena, ALIGN) / 2 / per_leak;
+  p->leak_cap = leaks < p->node_cap ? leaks : p->node_cap;
   size_t cap = 1;
-  while (cap < 2 * p->node_cap && cap < (SIZE_MAX >> 2)) {
+  while (cap < 2 * p->leak_cap) {
     cap <<= 1;
   }
-  p->leak_table =
-      p->cfg.share_leak_areas ? rc_arena_alloc(arena, cap * sizeof(int32_t), ALIGN) : NULL;
-  p->table_cap = p->leak_table ? cap : 0;
+  p->leak_table = p->leak_cap ? rc_arena_alloc(arena, cap * sizeof(int32_t), ALIGN) : NULL;
+  p->leak_keys = p->leak_cap ? rc_arena_alloc(arena, p->leak_cap * sizeof(uint64_t), ALIGN) : NULL;
+  p->leaks = p->leak_cap ? rc_arena_alloc(arena, p->leak_cap * p->leak_bytes, ALIGN) : NULL;
+  if (p->leak_table == NULL || p->leak_keys == NULL || p->leaks == NULL) {
+    p->leak_cap = 0;
+  }
+  p->table_cap = p->leak_cap ? cap : 0;
+
   p->slot_bytes = slot_bytes_for(p->cfg.particles);
   size_t slots = rc_arena_remaining(arena, ALIGN) / p->slot_bytes;
   p->slot_cap = slots < p->node_cap ? slots : p->node_cap;
@@ -313,11 +333,70 @@ static int previous_action(const rc_planner_t *p, const node_t *n) {
 
 /* --- States of nodes --- */
 
+/* Leak keys: with sharing, a node's engine history, each step appending its
+ * engine set (1..3) as a base-4 digit, unique up to KEYED_DEPTH steps; else
+ * (or deeper) a key of the node's own. */
+#define KEYED_DEPTH 31
+#define OWN_KEY (1ULL << 63)
+
+static uint64_t leak_key_for(const rc_planner_t *p, int32_t parent, int action, int32_t id) {
+  const node_t *n = &p->nodes[parent];
+  if (!p->cfg.share_leak_areas || n->depth + 1 > KEYED_DEPTH || (n->leak_key & OWN_KEY)) {
+    return OWN_KEY | (uint64_t)id;
+  }
+  return n->leak_key * 4u + rc_configuration_at(action).engines;
+}
+
+static size_t table_start(const rc_planner_t *p, uint64_t key) {
+  uint64_t h = key * 0x9E3779B97F4A7C15ULL; /* Fibonacci hashing */
+  return (size_t)(h >> 32) & (p->table_cap - 1);
+}
+
+/* The leak-pool entry holding `key`, or -1. */
+static int32_t leak_find(const rc_planner_t *p, uint64_t key) {
+  if (p->table_cap == 0) {
+    return -1;
+  }
+  for (size_t i = table_start(p, key), probes = 0; probes < p->table_cap;
+       i = (i + 1) & (p->table_cap - 1), probes++) {
+    int32_t e = p->leak_table[i];
+    if (e < 0 || p->leak_keys[e] == key) {
+      return e;
+    }
+  }
+  return -1;
+}
+
+static double *leak_entry(const rc_planner_t *p, int32_t e) {
+  return (double *)(void *)(p->leaks + (size_t)e * p->leak_bytes);
+}
+
+/* Keep p->work's leak areas under `key` while the pool has room. */
+static void leak_store(rc_planner_t *p, uint64_t key) {
+  if (p->leak_count >= p->leak_cap) {
+    return;
+  }
+  for (size_t i = table_start(p, key), probes = 0; probes < p->table_cap;
+       i = (i + 1) & (p->table_cap - 1), probes++) {
+    if (p->leak_table[i] >= 0) {
+      continue;
+    }
+    int32_t e = (int32_t)p->leak_count++;
+    p->leak_table[i] = e;
+    p->leak_keys[e] = key;
+    double *dst = leak_entry(p, e);
+    memcpy(dst, p->work.state[RC_L1], p->cfg.particles * sizeof(double));
+    memcpy(dst + p->cfg.particles, p->work.state[RC_L2], p->cfg.particles * sizeof(double));
+    return;
+  }
+}
+
 static unsigned char *slot_at(const rc_planner_t *p, int32_t slot) {
   return p->slots + (size_t)slot * p->slot_bytes;
 }
 
-static void save_states(rc_planner_t *p, node_t *n) {
+/* Keep p->work's motor states and flags in a motor slot while there is one. */
+static void save_motors(rc_planner_t *p, node_t *n) {
   if (p->slot_count >= p->slot_cap) {
     n->slot = NO_NODE;
     return;
@@ -325,31 +404,61 @@ static void save_states(rc_planner_t *p, node_t *n) {
   n->slot = (int32_t)p->slot_count++;
   unsigned char *dst = slot_at(p, n->slot);
   const size_t bytes = p->cfg.particles * sizeof(double);
-  for (int d = 0; d < RC_STATE_DIM; d++) {
-    memcpy(dst + (size_t)d * bytes, p->work.state[d], bytes);
-  }
-  memcpy(dst + RC_STATE_DIM * bytes, p->work_short, p->cfg.particles);
+  memcpy(dst, p->work.state[RC_E1], bytes);
+  memcpy(dst + bytes, p->work.state[RC_E2], bytes);
+  memcpy(dst + 2 * bytes, p->work_short, p->cfg.particles);
 }
 
-static void load_states(rc_planner_t *p, int32_t node) {
-  const size_t bytes = p->cfg.particles * sizeof(double);
+/* A node whose states can be loaded without stepping: the root, or one with
+ * a motor slot whose leak areas are in the pool. -1 if not loadable. */
+static int32_t loadable_leaks(const rc_planner_t *p, int32_t node) {
+  return node == ROOT ? 0 : (p->nodes[node].slot == NO_NODE ? -1 : leak_find(p, p->nodes[node].leak_key));
+}
+
+static void load_states(rc_planner_t *p, int32_t node, int32_t leak) {
+  const size_t n = p->cfg.particles;
+  const size_t bytes = n * sizeof(double);
   if (node == ROOT) {
     for (int d = 0; d < RC_STATE_DIM; d++) {
       memcpy(p->work.state[d], p->root->state[d], bytes);
     }
-    memset(p->work_short, 0, p->cfg.particles);
-  } else {
-    const unsigned char *src = slot_at(p, p->nodes[node].slot);
-    for (int d = 0; d < RC_STATE_DIM; d++) {
-      memcpy(p->work.state[d], src + (size_t)d * bytes, bytes);
-    }
-    memcpy(p->work_short, src + RC_STATE_DIM * bytes, p->cfg.particles);
+    memset(p->work_short, 0, n);
+    return;
   }
+  const unsigned char *src = slot_at(p, p->nodes[node].slot);
+  memcpy(p->work.state[RC_E1], src, bytes);
+  memcpy(p->work.state[RC_E2], src + bytes, bytes);
+  memcpy(p->work_short, src + 2 * bytes, n);
+  memcpy(p->work.state[RC_L1], leak_entry(p, leak), bytes);
+  memcpy(p->work.state[RC_L2], leak_entry(p, leak) + n, bytes);
 }
 
-/* Put the states of `node` into p->work: from the deepest ancestor that
- * stores its states, replay the transitions below it (they are
- * deterministic given the root particles). */
+/* Step p->work (a parent's states) into the child named by `key` under
+ * `action` at step t. When the child's leak areas are in the pool they are
+ * copied (bit for bit what CVODE would give again) and only the motors are
+ * stepped; otherwise the full transition runs and its leak areas are kept. */
+static rc_status_t advance(rc_planner_t *p, uint64_t key, int action, size_t t,
+                           step_outcome_t *o) {
+  int32_t e = leak_find(p, key);
+  if (e >= 0) {
+    const size_t n = p->cfg.particles;
+    memcpy(p->work.state[RC_L1], leak_entry(p, e), n * sizeof(double));
+    memcpy(p->work.state[RC_L2], leak_entry(p, e) + n, n * sizeof(double));
+    rc_propulsion_step_motors(rc_propulsion_params(p->tree), &p->work,
+                              rc_configuration_at(action).motors, &p->mission->demand[t]);
+    p->reused_engine_steps++;
+    *o = score_step(p, &p->work, p->work_short, action, t);
+    return RC_OK;
+  }
+  rc_status_t st = step_set(p, p->tree, &p->work, p->work_short, action, t, o);
+  if (st == RC_OK) {
+    leak_store(p, key);
+  }
+  return st;
+}
+
+/* Put the states of `node` into p->work: from the deepest loadable ancestor,
+ * step down the path (transitions are deterministic given the root). */
 static rc_status_t materialize(rc_planner_t *p, int32_t node) {
   if (p->work_node == node) {
     return RC_OK;
@@ -357,18 +466,18 @@ static rc_status_t materialize(rc_planner_t *p, int32_t node) {
   int32_t chain[RC_MAX_STEPS + 1];
   size_t len = 0;
   int32_t at = node;
-  while (at != ROOT && p->nodes[at].slot == NO_NODE) {
+  int32_t leak;
+  while ((leak = loadable_leaks(p, at)) < 0) {
     assert(len < RC_MAX_STEPS);
     chain[len++] = at;
     at = p->nodes[at].parent;
   }
-  load_states(p, at);
+  load_states(p, at, leak);
   p->work_node = at;
   while (len > 0) {
     const node_t *n = &p->nodes[chain[--len]];
     step_outcome_t o;
-    rc_status_t st =
-        step_set(p, p->tree, &p->work, p->work_short, n->action, p->step0 + n->depth - 1, &o);
+    rc_status_t st = advance(p, n->leak_key, n->action, p->step0 + n->depth - 1, &o);
     if (st != RC_OK) {
       p->work_node = NO_NODE;
       return st;
@@ -380,13 +489,14 @@ static rc_status_t materialize(rc_planner_t *p, int32_t node) {
 
 /* --- Search --- */
 
-static int32_t new_node(rc_planner_t *p, int32_t parent, int action) {
+static int32_t new_node(rc_planner_t *p, int32_t parent, int action, uint64_t leak_key) {
   assert(p->node_count < p->node_cap);
   int32_t id = (int32_t)p->node_count++;
   node_t *n = &p->nodes[id];
   memset(n, 0, sizeof *n);
   n->parent = parent;
   n->slot = NO_NODE;
+  n->leak_key = leak_key;
   n->best_return = -INFINITY;
   n->action = (uint8_t)(action < 0 ? 0 : action);
   n->depth = parent == NO_NODE ? 0 : (uint8_t)(p->nodes[parent].depth + 1);
@@ -394,73 +504,6 @@ static int32_t new_node(rc_planner_t *p, int32_t parent, int action) {
     n->child[a] = NO_NODE;
   }
   return id;
-}
-
-/* Engine histories as keys: each step appends its engine set (1..3) as a
- * base-4 digit, so every history has its own key up to this depth. */
-#define KEYED_DEPTH 31
-
-static uint64_t child_engine_key(uint64_t parent_key, unsigned engines) {
-  return parent_key * 4u + engines;
-}
-
-static size_t table_slot(const rc_planner_t *p, uint64_t key) {
-  uint64_t h = key * 0x9E3779B97F4A7C15ULL; /* Fibonacci hashing */
-  return (size_t)(h >> 32) & (p->table_cap - 1);
-}
-
-/* The node with this engine history that keeps its states, or NO_NODE. */
-static int32_t table_find(const rc_planner_t *p, uint64_t key) {
-  for (size_t i = table_slot(p, key), probes = 0; probes < p->table_cap;
-       i = (i + 1) & (p->table_cap - 1), probes++) {
-    int32_t id = p->leak_table[i];
-    if (id == NO_NODE || p->nodes[id].engine_key == key) {
-      return id;
-    }
-  }
-  return NO_NODE;
-}
-
-static void table_insert(rc_planner_t *p, int32_t id) {
-  const node_t *n = &p->nodes[id];
-  if (p->table_cap == 0 || n->slot == NO_NODE || n->depth > KEYED_DEPTH) {
-    return;
-  }
-  for (size_t i = table_slot(p, n->engine_key), probes = 0; probes < p->table_cap;
-       i = (i + 1) & (p->table_cap - 1), probes++) {
-    int32_t other = p->leak_table[i];
-    if (other == NO_NODE) {
-      p->leak_table[i] = id;
-      return;
-    }
-    if (p->nodes[other].engine_key == n->engine_key) {
-      return; /* already known */
-    }
-  }
-}
-
-/* If a node with the child's engine history keeps its states, take its leak
- * areas (bit for bit what CVODE would give again) and step only the motors
- * of p->work (the parent's states). Returns 0 when there is none. */
-static int reuse_leak_areas(rc_planner_t *p, const node_t *parent, int action, size_t t,
-                            step_outcome_t *o) {
-  const rc_configuration_t cfg = rc_configuration_at(action);
-  if (p->table_cap == 0 || parent->depth + 1 > KEYED_DEPTH) {
-    return 0;
-  }
-  int32_t id = table_find(p, child_engine_key(parent->engine_key, cfg.engines));
-  if (id == NO_NODE) {
-    return 0;
-  }
-  const unsigned char *src = slot_at(p, p->nodes[id].slot);
-  const size_t bytes = p->cfg.particles * sizeof(double);
-  memcpy(p->work.state[RC_L1], src + (size_t)RC_L1 * bytes, bytes);
-  memcpy(p->work.state[RC_L2], src + (size_t)RC_L2 * bytes, bytes);
-  rc_propulsion_step_motors(rc_propulsion_params(p->tree), &p->work, cfg.motors,
-                            &p->mission->demand[t]);
-  p->reused_engine_steps++;
-  *o = score_step(p, &p->work, p->work_short, action, t);
-  return 1;
 }
 
 /* Pick an untried configuration uniformly, expand it, and leave the child's
@@ -480,23 +523,19 @@ static rc_status_t expand(rc_planner_t *p, int32_t node, int32_t *child_out) {
     }
   }
   step_outcome_t o;
-  const size_t t = p->step0 + n->depth;
-  if (!reuse_leak_areas(p, n, action, t, &o)) {
-    st = step_set(p, p->tree, &p->work, p->work_short, action, t, &o);
-  }
+  const uint64_t key = leak_key_for(p, node, action, (int32_t)p->node_count);
+  st = advance(p, key, action, p->step0 + n->depth, &o);
   if (st != RC_OK) {
     p->work_node = NO_NODE;
     return st;
   }
-  int32_t id = new_node(p, node, action);
+  int32_t id = new_node(p, node, action, key);
   n->child[action] = id;
   n->expanded++;
   node_t *c = &p->nodes[id];
   c->risk = o.risk;
   c->reward = -objective_loss(p, &o) - change_cost(p, previous_action(p, n), action);
-  c->engine_key = child_engine_key(n->engine_key, rc_configuration_at(action).engines);
-  save_states(p, c);
-  table_insert(p, id);
+  save_motors(p, c);
   p->work_node = id;
   *child_out = id;
   return RC_OK;
@@ -856,8 +895,9 @@ static void reset_search(rc_planner_t *p, const rc_particles_t *root, const rc_m
   p->transitions = 0;
   p->particle_steps = 0;
   p->reused_engine_steps = 0;
+  p->leak_count = 0;
   for (size_t i = 0; i < p->table_cap; i++) {
-    p->leak_table[i] = NO_NODE;
+    p->leak_table[i] = -1;
   }
   p->rollout_skips_engines = rollout_may_skip_engines(p);
   rc_status_t st = rc_particles_copy(&p->work, root); /* parameters once per search */
@@ -865,7 +905,7 @@ static void reset_search(rc_planner_t *p, const rc_particles_t *root, const rc_m
   (void)st;
   memset(p->work_short, 0, p->cfg.particles);
   p->work_node = NO_NODE;
-  new_node(p, NO_NODE, -1);
+  new_node(p, NO_NODE, -1, 0);
 }
 
 rc_status_t rc_planner_plan(rc_planner_t *p, const rc_particles_t *root,
@@ -907,6 +947,8 @@ rc_status_t rc_planner_plan(rc_planner_t *p, const rc_particles_t *root,
       .node_capacity = p->node_cap,
       .stored_sets = p->slot_count,
       .set_capacity = p->slot_cap,
+      .leak_sets = p->leak_count,
+      .leak_capacity = p->leak_cap,
       .arena_bytes = p->arena_used,
       .arena_size = p->arena_size,
       .transitions = p->transitions,

@@ -84,8 +84,10 @@ typedef struct {
   uint64_t iterations;   /* iterations run */
   size_t nodes;          /* tree nodes created, root included */
   size_t node_capacity;  /* nodes the arena holds */
-  size_t stored_sets;    /* nodes that keep their own particle states */
-  size_t set_capacity;   /* particle-state slots the arena holds */
+  size_t stored_sets;    /* nodes that keep their own motor states */
+  size_t set_capacity;   /* motor-state slots the arena holds */
+  size_t leak_sets;      /* leak-pool entries in use (one per engine history kept) */
+  size_t leak_capacity;  /* leak-pool entries the arena holds */
   size_t arena_bytes;    /* bytes of the arena in use (fixed at create) */
   size_t arena_size;     /* bytes given */
   uint64_t transitions;  /* particle-set transitions with the leak ODE (tree + rollout) */

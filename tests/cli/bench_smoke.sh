@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# reconf-bench runs end to end with tiny settings: the table and the JSON
+# carry every case and field the benchmark promises, with plausible values,
+# and bad flags are refused with status 2.
+#
+# usage: bash bench_smoke.sh DIR_WITH_RECONF_SIM PROJECT_SOURCE_DIR
+set -euo pipefail
+
+source "$(dirname "$0")/common.bash" "$@"
+bench="$(dirname "$sim")/reconf-bench"
+[ -x "$bench" ] || fail "no executable reconf-bench next to reconf-sim"
+
+tiny=(--particles 5,20 --iterations 30 --repeats 2 --warmup 1 --mission-particles 5)
+
+echo "check: the table names both first-step cases and the mission"
+"$bench" "${tiny[@]}" >table.out 2>table.err || fail "reconf-bench failed: $(cat table.err)"
+for want in "first_step         5" "first_step        20" "mission            5" "summed risk"; do
+  grep -q "$want" table.out || fail "table lacks '$want': $(cat table.out)"
+done
+
+echo "check: --json is one array with one object per case and every field"
+"$bench" "${tiny[@]}" --json >bench.json 2>json.err || fail "--json failed: $(cat json.err)"
+[ "$(head -c1 bench.json)" = "[" ] || fail "JSON does not start with ["
+[ "$(tail -n1 bench.json)" = "]" ] || fail "JSON does not end with ]"
+objects=$(grep -c '^  {' bench.json)
+[ "$objects" -eq 3 ] || fail "expected 3 case objects, got $objects"
+for field in particles iterations repeats decision_s_median decision_s_min iterations_per_s \
+             particle_steps_per_s arena_bytes peak_rss_bytes; do
+  n=$(grep -c "\"$field\": " bench.json)
+  [ "$n" -eq 3 ] || fail "field $field in $n of 3 objects"
+done
+for field in paper_s speedup_vs_paper; do
+  n=$(grep -c "\"$field\": " bench.json)
+  [ "$n" -eq 2 ] || fail "field $field in $n of the 2 first-step objects"
+done
+grep -q '"paper_s": 1303.4' bench.json || fail "paper_s is not 1303.4"
+
+echo "check: values are positive where they must be"
+awk -F'"decision_s_median": ' 'NF > 1 { split($2, a, ","); if (!(a[1] > 0)) bad = 1 }
+  END { exit bad }' bench.json || fail "a decision time is not positive"
+awk -F'"iterations": ' 'NF > 1 { split($2, a, ","); if (a[1] != 30) bad = 1 } END { exit bad }' \
+  bench.json || fail "iterations is not 30 in every object"
+
+echo "check: bad flags are refused with status 2"
+for args in "--particles 0" "--repeats 0" "--iterations x" "--bogus"; do
+  status=0
+  # shellcheck disable=SC2086
+  "$bench" $args >/dev/null 2>err.txt || status=$?
+  [ "$status" -eq 2 ] || fail "reconf-bench $args exited $status, not 2"
+  [ -s err.txt ] || fail "reconf-bench $args said nothing on stderr"
+done
+echo "bench_smoke: all checks passed"
