@@ -27,6 +27,7 @@ function(reconf_strict target)
 endfunction()
 
 enable_testing()
+add_subdirectory(lcmtypes)
 add_subdirectory(lib)
 add_subdirectory(apps)
 add_subdirectory(tests)

@@ -2,7 +2,7 @@
 # command-line tests of the applications (tests/cli/*.sh).
 function(reconf_unit_test module)
   add_executable(test_${module} test_${module}.c)
-  target_link_libraries(test_${module} PRIVATE reconf PkgConfig::CMOCKA)
+  target_link_libraries(test_${module} PRIVATE reconf reconf_lcmtypes PkgConfig::CMOCKA)
   reconf_strict(test_${module})
   add_test(NAME unit.${module} COMMAND test_${module})
 endfunction()
