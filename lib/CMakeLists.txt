@@ -2,6 +2,7 @@ add_library(reconf STATIC
   src/arena.c
   src/engine.c
   src/greedy.c
+  src/messages.c
   src/mission.c
   src/motor.c
   src/particles.c
@@ -14,7 +15,7 @@ add_library(reconf STATIC
 )
 target_include_directories(reconf PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(reconf
-  PUBLIC m
+  PUBLIC m reconf_lcmtypes
   PRIVATE SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
           SUNDIALS::sunnonlinsolfixedpoint_shared PkgConfig::INIH)
 reconf_strict(reconf)
