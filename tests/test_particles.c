@@ -372,6 +372,80 @@ static void mean_uses_the_weights(void **state) {
   free(o.mem);
 }
 
+/* A set whose particle i carries the value i in every array. */
+static void numbered_set(owned_set_t *o, size_t n) {
+  make_set(o, n);
+  o->set.count = n;
+  for (int a = 0; a < ARRAYS - 1; a++) {
+    for (size_t i = 0; i < n; i++) {
+      array_at(&o->set, a)[i] = (double)i;
+    }
+  }
+  rc_particles_set_uniform_weights(&o->set);
+}
+
+static void resample_of_equal_weights_keeps_every_particle_once(void **state) {
+  (void)state;
+  owned_set_t src, dst;
+  numbered_set(&src, 10);
+  make_set(&dst, 10);
+  rc_rng_t rng;
+  rc_rng_seed(&rng, 3);
+  size_t picked[10];
+  assert_int_equal(rc_particles_resample(&dst.set, &src.set, 10, &rng, picked), RC_OK);
+  assert_int_equal(dst.set.count, 10);
+  for (size_t k = 0; k < 10; k++) {
+    assert_int_equal(picked[k], k);
+    for (int a = 0; a < ARRAYS - 1; a++) {
+      assert_true(array_at(&dst.set, a)[k] == (double)k);
+    }
+    assert_true(dst.set.weight[k] == 0.1);
+  }
+  free(src.mem);
+  free(dst.mem);
+}
+
+static void resample_follows_the_weights(void **state) {
+  (void)state;
+  owned_set_t src, dst;
+  numbered_set(&src, 4);
+  make_set(&dst, 1000);
+  const double w[4] = {0.5, 0.0, 0.25, 0.25};
+  memcpy(src.set.weight, w, sizeof w);
+  rc_rng_t rng;
+  rc_rng_seed(&rng, 8);
+  size_t picked[1000];
+  assert_int_equal(rc_particles_resample(&dst.set, &src.set, 1000, &rng, picked), RC_OK);
+  size_t counts[4] = {0};
+  for (size_t k = 0; k < 1000; k++) {
+    counts[picked[k]]++;
+    assert_true(dst.set.state[RC_L1][k] == (double)picked[k]);
+  }
+  /* systematic resampling is exact to one particle per source */
+  assert_true(counts[0] >= 499 && counts[0] <= 501);
+  assert_int_equal(counts[1], 0);
+  assert_true(counts[2] >= 249 && counts[2] <= 251);
+  assert_true(counts[3] >= 249 && counts[3] <= 251);
+  free(src.mem);
+  free(dst.mem);
+}
+
+static void resample_rejects_bad_requests(void **state) {
+  (void)state;
+  owned_set_t src, dst;
+  numbered_set(&src, 4);
+  make_set(&dst, 3);
+  rc_rng_t rng;
+  rc_rng_seed(&rng, 1);
+  assert_int_equal(rc_particles_resample(&dst.set, &src.set, 4, &rng, NULL), RC_E_CAPACITY);
+  assert_int_equal(rc_particles_resample(&dst.set, &src.set, 0, &rng, NULL), RC_E_INVALID_ARG);
+  assert_int_equal(rc_particles_resample(&src.set, &src.set, 2, &rng, NULL), RC_E_INVALID_ARG);
+  memset(src.set.weight, 0, 4 * sizeof(double));
+  assert_int_equal(rc_particles_resample(&dst.set, &src.set, 2, &rng, NULL), RC_E_INVALID_ARG);
+  free(src.mem);
+  free(dst.mem);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(init_aligns_every_array_to_64_bytes_inside_the_buffer),
@@ -387,6 +461,9 @@ int main(void) {
       cmocka_unit_test(prior_sample_rejects_bad_count_and_null),
       cmocka_unit_test(quantile_interpolates_between_order_statistics),
       cmocka_unit_test(mean_uses_the_weights),
+      cmocka_unit_test(resample_of_equal_weights_keeps_every_particle_once),
+      cmocka_unit_test(resample_follows_the_weights),
+      cmocka_unit_test(resample_rejects_bad_requests),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -72,6 +72,44 @@ void rc_particles_set_uniform_weights(rc_particles_t *set) {
   }
 }
 
+rc_status_t rc_particles_resample(rc_particles_t *dst, const rc_particles_t *src, size_t count,
+                                  rc_rng_t *rng, size_t *picked) {
+  if (dst == NULL || src == NULL || rng == NULL || dst == src || src->count == 0 || count == 0) {
+    return RC_E_INVALID_ARG;
+  }
+  if (count > dst->capacity) {
+    return RC_E_CAPACITY;
+  }
+  double total = 0.0;
+  for (size_t i = 0; i < src->count; i++) {
+    total += src->weight[i];
+  }
+  if (!(total > 0.0)) {
+    return RC_E_INVALID_ARG;
+  }
+  const double spacing = total / (double)count;
+  double target = spacing * rc_rng_uniform(rng);
+  double cumulative = src->weight[0];
+  size_t i = 0;
+  for (size_t k = 0; k < count; k++, target += spacing) {
+    while (cumulative < target && i + 1 < src->count) {
+      cumulative += src->weight[++i];
+    }
+    for (int d = 0; d < RC_STATE_DIM; d++) {
+      dst->state[d][k] = src->state[d][i];
+    }
+    for (int d = 0; d < RC_PARAM_DIM; d++) {
+      dst->param[d][k] = src->param[d][i];
+    }
+    if (picked != NULL) {
+      picked[k] = i;
+    }
+  }
+  dst->count = count;
+  rc_particles_set_uniform_weights(dst);
+  return RC_OK;
+}
+
 static double draw_nonnegative(rc_rng_t *rng, const rc_normal_prior_t *prior) {
   double x = rc_rng_normal(rng, prior->mean, prior->sd);
   return x > 0.0 ? x : 0.0;

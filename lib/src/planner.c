@@ -44,6 +44,7 @@ struct rc_planner {
   rc_particles_t roll;      /* rollout particles */
   unsigned char *work_short; /* per particle: short on some step so far */
   unsigned char *roll_short;
+  size_t *roll_picked;       /* source particle of each rollout particle */
   double roll_alpha_mean[2]; /* mean alpha of each motor over the rollout set */
   node_t *nodes;
   size_t node_cap;
@@ -174,7 +175,8 @@ static size_t leak_bytes_for(size_t particles) { return align_up(2 * particles *
 static size_t fixed_bytes(const rc_planner_config_t *cfg) {
   return align_up(sizeof(struct rc_planner)) + 2 * rc_particles_bytes(cfg->particles) +
          rc_particles_bytes(cfg->rollout_particles) + align_up(cfg->particles) +
-         align_up(cfg->rollout_particles) + 6 * ALIGN;
+         align_up(cfg->rollout_particles) + align_up(cfg->rollout_particles * sizeof(size_t)) +
+         7 * ALIGN;
 }
 
 size_t rc_planner_min_bytes(const rc_planner_config_t *cfg) {
@@ -259,7 +261,8 @@ rc_planner_t *rc_planner_create(const rc_planner_config_t *cfg, rc_propulsion_t 
            carve_set(&arena, &p->roll, cfg->rollout_particles);
   p->work_short = rc_arena_alloc(&arena, cfg->particles, ALIGN);
   p->roll_short = rc_arena_alloc(&arena, cfg->rollout_particles, ALIGN);
-  assert(ok && p->work_short && p->roll_short); /* guaranteed by the min_bytes check */
+  p->roll_picked = rc_arena_alloc(&arena, cfg->rollout_particles * sizeof(size_t), ALIGN);
+  assert(ok && p->work_short && p->roll_short && p->roll_picked); /* min_bytes ensures it */
   (void)ok;
   carve_tree(p, &arena);
   p->arena_used = arena.used;
@@ -628,31 +631,14 @@ static int rollout_action(rc_planner_t *p, size_t t) {
 
 /* Systematic resampling of p->work into the rollout set (equal weights). */
 static void draw_rollout_particles(rc_planner_t *p) {
-  const rc_particles_t *src = &p->work;
-  rc_particles_t *dst = &p->roll;
   const size_t r = p->cfg.rollout_particles;
-  double total = 0.0;
-  for (size_t i = 0; i < src->count; i++) {
-    total += src->weight[i];
+  rc_particles_t *dst = &p->roll;
+  rc_status_t st = rc_particles_resample(dst, &p->work, r, p->rng, p->roll_picked);
+  assert(st == RC_OK); /* sizes fixed at create, weights validated on input */
+  (void)st;
+  for (size_t k = 0; k < r; k++) {
+    p->roll_short[k] = p->work_short[p->roll_picked[k]];
   }
-  const double spacing = total / (double)r;
-  double target = spacing * rc_rng_uniform(p->rng);
-  double cumulative = src->weight[0];
-  size_t i = 0;
-  for (size_t k = 0; k < r; k++, target += spacing) {
-    while (cumulative < target && i + 1 < src->count) {
-      cumulative += src->weight[++i];
-    }
-    for (int d = 0; d < RC_STATE_DIM; d++) {
-      dst->state[d][k] = src->state[d][i];
-    }
-    for (int d = 0; d < RC_PARAM_DIM; d++) {
-      dst->param[d][k] = src->param[d][i];
-    }
-    p->roll_short[k] = p->work_short[i];
-  }
-  dst->count = r;
-  rc_particles_set_uniform_weights(dst);
   /* Parameters do not change along a rollout (Eq. 8): average them once. */
   for (int u = 0; u < 2; u++) {
     double sum = 0.0;

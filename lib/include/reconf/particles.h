@@ -68,6 +68,16 @@ rc_status_t rc_particles_sample_prior(rc_particles_t *set, size_t count,
                                       const double initial_state[RC_STATE_DIM],
                                       const rc_priors_t *priors, rc_rng_t *rng);
 
+/* Systematic resampling: `count` particles drawn from `src` in proportion to
+ * its weights with one uniform draw from `rng`, copied (states and
+ * parameters) into `dst` with equal weights. With equal source weights and
+ * count == src->count every particle is taken once, in order. When `picked`
+ * is not NULL, picked[k] is the source index of dst particle k. Errors:
+ * RC_E_INVALID_ARG (NULL, dst == src, empty source, count 0, weights that do
+ * not sum to a positive number), RC_E_CAPACITY (count > dst->capacity). */
+rc_status_t rc_particles_resample(rc_particles_t *dst, const rc_particles_t *src, size_t count,
+                                  rc_rng_t *rng, size_t *picked);
+
 /* Set all weights to 1 / count. */
 void rc_particles_set_uniform_weights(rc_particles_t *set);
 
