@@ -9,3 +9,8 @@ reconf_strict(reconf-sim)
 add_executable(reconf-bench reconf_bench.c)
 target_link_libraries(reconf-bench PRIVATE reconf_app_common)
 reconf_strict(reconf-bench)
+
+# reconfd's core, a library so that tests can drive it in-process (memq://).
+add_library(reconf_daemon STATIC daemon.c)
+target_link_libraries(reconf_daemon PUBLIC reconf_app_common reconf_lcmtypes)
+reconf_strict(reconf_daemon)

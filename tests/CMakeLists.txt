@@ -3,6 +3,10 @@
 function(reconf_unit_test module)
   add_executable(test_${module} test_${module}.c)
   target_link_libraries(test_${module} PRIVATE reconf reconf_lcmtypes PkgConfig::CMOCKA)
+  if(TARGET reconf_${module}) # an application's core, e.g. reconf_daemon
+    target_link_libraries(test_${module} PRIVATE reconf_${module})
+    target_include_directories(test_${module} PRIVATE ${PROJECT_SOURCE_DIR}/apps)
+  endif()
   reconf_strict(test_${module})
   add_test(NAME unit.${module} COMMAND test_${module})
 endfunction()
