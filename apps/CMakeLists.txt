@@ -14,3 +14,7 @@ reconf_strict(reconf-bench)
 add_library(reconf_daemon STATIC daemon.c)
 target_link_libraries(reconf_daemon PUBLIC reconf_app_common reconf_lcmtypes)
 reconf_strict(reconf_daemon)
+
+add_executable(reconfd reconfd.c)
+target_link_libraries(reconfd PRIVATE reconf_daemon PkgConfig::INIH)
+reconf_strict(reconfd)

@@ -1,0 +1,74 @@
+#!/usr/bin/env bash
+# reconfd's command line and life cycle, without any network (LCM's memq://
+# provider is in-process): --help, bad flags and bad config files exit 2 with
+# a message naming the setting; it runs and stops by itself after
+# --run-seconds; SIGTERM and SIGINT end it cleanly and promptly.
+#
+# usage: bash reconfd_cli.sh DIR_WITH_RECONF_SIM PROJECT_SOURCE_DIR
+set -euo pipefail
+
+source "$(dirname "$0")/common.bash" "$@"
+daemon="$(dirname "$sim")/reconfd"
+[ -x "$daemon" ] || fail "no executable reconfd next to reconf-sim"
+
+echo "check: --help lists every setting"
+"$daemon" --help >help.txt || fail "--help failed"
+for flag in --config --lcm-url --health-channel --mission-channel --decision-channel \
+            --status-channel --scenario --particles --max-particles --iterations --deadline-ms \
+            --memory-mib --seed --run-seconds; do
+  grep -q -- "$flag" help.txt || fail "--help does not mention $flag"
+done
+
+expect_status2() { # NEEDLE ARG...
+  local needle="$1"
+  shift
+  local status=0
+  "$daemon" "$@" >out.txt 2>err.txt || status=$?
+  [ "$status" -eq 2 ] || fail "reconfd $* exited $status, not 2"
+  grep -qF -- "$needle" err.txt || fail "reconfd $*: stderr lacks '$needle': $(cat err.txt)"
+}
+
+echo "check: bad flags and files exit 2 naming the setting"
+expect_status2 "unknown option" --bogus
+expect_status2 "--particles" --particles 0
+expect_status2 "--max-particles" --max-particles 100001
+expect_status2 "--deadline-ms" --deadline-ms nan
+expect_status2 "above --max-particles" --particles 500 --max-particles 100
+expect_status2 "needs a --deadline-ms" --iterations 0
+expect_status2 "missing value" --seed
+expect_status2 "nosuch.ini" --config nosuch.ini
+printf '[reconfd]\nparticles = 50\nbogus_key = 1\n' >bad_key.ini
+expect_status2 "bad_key.ini: [reconfd] bogus_key" --config bad_key.ini
+printf '[other]\nparticles = 50\n' >bad_section.ini
+expect_status2 "unknown section" --config bad_section.ini
+printf '[reconfd]\nseed = -3\n' >bad_value.ini
+expect_status2 "seed = '-3'" --config bad_value.ini
+printf '[vessel]\nwetted_area_m2 = -1\n' >bad_scenario.ini
+expect_status2 "wetted_area_m2" --scenario bad_scenario.ini
+
+echo "check: a config file is read and flags win over it"
+printf '[reconfd]\nparticles = 20\nmax_particles = 40\niterations = 50\nlcm_url = memq://\n' \
+  >good.ini
+"$daemon" --config good.ini --iterations 60 --run-seconds 0.5 >run.out 2>run.err \
+  || fail "reconfd with good.ini failed: $(cat run.err)"
+grep -q "20 particles, 60 iterations" run.err || fail "settings not applied: $(cat run.err)"
+grep -q "listening on memq://" run.err || fail "lcm_url from the file not used: $(cat run.err)"
+grep -q "stopping:" run.err || fail "no clean stop after --run-seconds: $(cat run.err)"
+
+for sig in TERM INT; do
+  echo "check: SIG$sig ends it cleanly within a second"
+  "$daemon" --lcm-url memq:// --iterations 50 >sig.out 2>sig.err &
+  pid=$!
+  sleep 0.5
+  kill -s "$sig" "$pid"
+  status=0
+  for _ in 1 2 3 4 5 6 7 8 9 10; do
+    kill -0 "$pid" 2>/dev/null || break
+    sleep 0.1
+  done
+  kill -0 "$pid" 2>/dev/null && { kill -9 "$pid"; fail "still running 1 s after SIG$sig"; }
+  wait "$pid" || status=$?
+  [ "$status" -eq 0 ] || fail "exit status $status after SIG$sig"
+  grep -q "stopping:" sig.err || fail "no stop message after SIG$sig: $(cat sig.err)"
+done
+echo "reconfd_cli: all checks passed"
