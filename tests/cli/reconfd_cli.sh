@@ -55,6 +55,10 @@ grep -q "20 particles, 60 iterations" run.err || fail "settings not applied: $(c
 grep -q "listening on memq://" run.err || fail "lcm_url from the file not used: $(cat run.err)"
 grep -q "stopping:" run.err || fail "no clean stop after --run-seconds: $(cat run.err)"
 
+echo "check: the shipped example config is valid"
+"$daemon" --config "$src/tools/deploy/reconfd.ini" --lcm-url memq:// --run-seconds 0.3 \
+  >example.out 2>example.err || fail "tools/deploy/reconfd.ini rejected: $(cat example.err)"
+
 for sig in TERM INT; do
   echo "check: SIG$sig ends it cleanly within a second"
   "$daemon" --lcm-url memq:// --iterations 50 >sig.out 2>sig.err &
