@@ -11,10 +11,12 @@ target_link_libraries(reconf-bench PRIVATE reconf_app_common)
 reconf_strict(reconf-bench)
 
 # reconfd's core, a library so that tests can drive it in-process (memq://).
-add_library(reconf_daemon STATIC daemon.c)
+add_library(reconf_daemon STATIC daemon.c daemon_link.c)
 target_link_libraries(reconf_daemon PUBLIC reconf_app_common reconf_lcmtypes)
 reconf_strict(reconf_daemon)
 
 add_executable(reconfd reconfd.c)
 target_link_libraries(reconfd PRIVATE reconf_daemon PkgConfig::INIH)
 reconf_strict(reconfd)
+
+target_link_libraries(reconf-sim PRIVATE reconf_daemon)

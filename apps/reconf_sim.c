@@ -7,12 +7,14 @@
 #include <string.h>
 
 #include "app_common.h"
+#include "daemon_link.h"
 #include "reconf/reconf.h"
 
 static const char *prog = "reconf-sim";
 
-typedef enum { POLICY_STANDARD, POLICY_GREEDY, POLICY_MCTSUP } policy_t;
-static const char *const policy_names[] = {"standard", "greedy", "mctsup"};
+typedef enum { POLICY_STANDARD, POLICY_GREEDY, POLICY_MCTSUP, POLICY_DAEMON } policy_t;
+static const char *const policy_names[] = {"standard", "greedy", "mctsup", "daemon"};
+#define POLICY_COUNT 4
 typedef enum { MONITOR_NONE } monitor_t;
 
 typedef struct {
@@ -28,6 +30,8 @@ typedef struct {
   double memory_mib;
   rc_integrator_kind_t rollout_integrator;
   unsigned rk4_substeps;
+  const char *lcm_url;
+  double daemon_timeout_ms;
 } options_t;
 
 static void usage(FILE *out) {
@@ -39,7 +43,8 @@ static void usage(FILE *out) {
           "  --dump-scenario    print the effective scenario as a scenario file and exit\n"
           "  --policy NAME      standard: (E12, M12) every step;\n"
           "                     greedy: least step risk, then least added degradation;\n"
-          "                     mctsup: plan every step with the MCTSUP planner   [standard]\n"
+          "                     mctsup: plan every step with the MCTSUP planner;\n"
+          "                     daemon: ask reconfd over LCM each step   [standard]\n"
           "  --monitor NAME     none: the next estimate is the current particle set\n"
           "                     propagated under the applied configuration   [none]\n"
           "  --particles N      particles in the estimate, 1..%d   [100]\n"
@@ -56,6 +61,10 @@ static void usage(FILE *out) {
           "  --memory-mib M     planner arena size in MiB   [64]\n"
           "  --rollout-integrator NAME  leak ODE in rollouts: cvode or rk4   [rk4]\n"
           "  --rk4-substeps N   RK4 steps per mission step   [4]\n"
+          "daemon (reconfd with its default channels; docs/deployment.md):\n"
+          "  --lcm-url URL      LCM provider   [udpm://239.255.76.67:7667?ttl=0]\n"
+          "  --daemon-timeout-ms MS  wait for each answer, then fall back to (E12,M12)\n"
+          "                     with a warning   [60000]\n"
           "  --help             this text\n"
           "\n"
           "Exit status: 0 done, 1 failure while running, 2 bad input.\n",
@@ -72,7 +81,8 @@ static int parse_args(int argc, char **argv, options_t *o) {
   enum {
     OPT_SCENARIO = 256, OPT_DUMP, OPT_POLICY, OPT_MONITOR, OPT_PARTICLES, OPT_SEED, OPT_CSV,
     OPT_ITERATIONS, OPT_DEADLINE, OPT_ROLLOUT, OPT_ROLLOUT_PARTICLES, OPT_EXPLORATION,
-    OPT_OBJECTIVE, OPT_CHANGE_PENALTY, OPT_MEMORY, OPT_ROLLOUT_INTEGRATOR, OPT_RK4_SUBSTEPS
+    OPT_OBJECTIVE, OPT_CHANGE_PENALTY, OPT_MEMORY, OPT_ROLLOUT_INTEGRATOR, OPT_RK4_SUBSTEPS,
+    OPT_LCM_URL, OPT_DAEMON_TIMEOUT
   };
   static const struct option long_opts[] = {
       {"scenario", required_argument, NULL, OPT_SCENARIO},
@@ -92,12 +102,15 @@ static int parse_args(int argc, char **argv, options_t *o) {
       {"memory-mib", required_argument, NULL, OPT_MEMORY},
       {"rollout-integrator", required_argument, NULL, OPT_ROLLOUT_INTEGRATOR},
       {"rk4-substeps", required_argument, NULL, OPT_RK4_SUBSTEPS},
+      {"lcm-url", required_argument, NULL, OPT_LCM_URL},
+      {"daemon-timeout-ms", required_argument, NULL, OPT_DAEMON_TIMEOUT},
       {"help", no_argument, NULL, 'h'},
       {NULL, 0, NULL, 0},
   };
   *o = (options_t){.policy = POLICY_STANDARD, .monitor = MONITOR_NONE, .particles = 100, .seed = 1,
                    .memory_mib = 64.0, .rollout_integrator = RC_INTEGRATOR_RK4,
-                   .rk4_substeps = 4};
+                   .rk4_substeps = 4, .lcm_url = "udpm://239.255.76.67:7667?ttl=0",
+                   .daemon_timeout_ms = 60000.0};
   rc_planner_config_default(&o->planner, o->particles);
   opterr = 0;
   int c;
@@ -115,11 +128,12 @@ static int parse_args(int argc, char **argv, options_t *o) {
       break;
     case OPT_POLICY: {
       int found = -1;
-      for (int i = 0; i < 3; i++) {
+      for (int i = 0; i < POLICY_COUNT; i++) {
         found = strcmp(optarg, policy_names[i]) == 0 ? i : found;
       }
       if (found < 0) {
-        return bad_option("--policy", optarg, "unknown policy (known: standard, greedy, mctsup)");
+        return bad_option("--policy", optarg,
+                          "unknown policy (known: standard, greedy, mctsup, daemon)");
       }
       o->policy = (policy_t)found;
       break;
@@ -182,6 +196,14 @@ static int parse_args(int argc, char **argv, options_t *o) {
         return bad_option("--rk4-substeps", optarg, why);
       }
       o->rk4_substeps = (unsigned)u;
+      break;
+    case OPT_LCM_URL:
+      o->lcm_url = optarg;
+      break;
+    case OPT_DAEMON_TIMEOUT:
+      if (app_parse_double(optarg, 1.0, 1e9, &o->daemon_timeout_ms, &why) != 0) {
+        return bad_option("--daemon-timeout-ms", optarg, why);
+      }
       break;
     case OPT_MEMORY:
       if (app_parse_double(optarg, 0.001, 1e6, &o->memory_mib, &why) != 0) {
@@ -313,12 +335,15 @@ typedef struct {
   double *scratch;     /* quantiles */
   rc_propulsion_t *propulsion;
   app_planner_t planner; /* only for --policy mctsup */
+  daemon_link_t *link;   /* only for --policy daemon */
+  char mission_id[40];
   FILE *csv;
 } resources_t;
 
 /* Returns APP_EXIT_FAILURE when the CSV file could not be completed. */
 static int release(resources_t *r) {
   app_planner_close(&r->planner);
+  daemon_link_close(r->link);
   rc_propulsion_destroy(r->propulsion);
   free(r->particle_mem);
   free(r->scratch_mem);
@@ -340,6 +365,18 @@ static int reserve(const options_t *o, const rc_scenario_t *scenario, resources_
   if (!r->particle_mem || !r->scratch_mem || !r->scratch || !r->propulsion) {
     fprintf(stderr, "%s: cannot reserve memory for %zu particles\n", prog, n);
     return APP_EXIT_FAILURE;
+  }
+  if (o->policy == POLICY_DAEMON) {
+    char why[256];
+    snprintf(r->mission_id, sizeof r->mission_id, "reconf-sim-%llu", (unsigned long long)o->seed);
+    r->link = daemon_link_open(o->lcm_url, o->daemon_timeout_ms, why, sizeof why);
+    if (r->link == NULL ||
+        daemon_link_send_mission(r->link, r->mission_id, scenario->speed_mps, scenario->steps, 0,
+                                 why, sizeof why) != 0) {
+      fprintf(stderr, "%s: --policy daemon: %s\n", prog, why);
+      return APP_EXIT_FAILURE;
+    }
+    return 0;
   }
   if (o->policy != POLICY_MCTSUP) {
     return 0;
@@ -369,6 +406,20 @@ static rc_status_t choose(const options_t *o, resources_t *r, const rc_particles
     *cfg = plan->chosen;
     return st;
   }
+  case POLICY_DAEMON: {
+    char why[256];
+    int code = 0;
+    if (daemon_link_decide(r->link, r->mission_id, estimate, t, cfg, &code, decision_s, why,
+                           sizeof why) != 0) {
+      fprintf(stderr, "%s: warning: step %zu: %s; applying (E12,M12)\n", prog, t + 1, why);
+      *cfg = rc_configuration_standard();
+    } else if (code != 0) {
+      fprintf(stderr, "%s: warning: step %zu: reconfd fell back (status %d)\n", prog, t + 1,
+              code);
+    }
+    (void)previous, (void)rng;
+    return RC_OK;
+  }
   case POLICY_STANDARD:
     break;
   }
@@ -381,6 +432,11 @@ static int run(const options_t *o, const rc_scenario_t *scenario, const rc_missi
   rc_particles_t estimate;
   rc_rng_t rng;
   rc_rng_seed(&rng, o->seed);
+  /* The planner draws from a stream of its own, seeded like reconfd's
+   * (--seed), so --policy mctsup and a reconfd started with the same seed
+   * make the same decisions. */
+  rc_rng_t plan_rng;
+  rc_rng_seed(&plan_rng, o->seed);
   rc_status_t st = rc_particles_init(&estimate, o->particles, r->particle_mem,
                                      rc_particles_bytes(o->particles));
   st = st ? st
@@ -401,7 +457,7 @@ static int run(const options_t *o, const rc_scenario_t *scenario, const rc_missi
   for (size_t t = 0; t < mission->steps; t++) {
     rc_configuration_t cfg;
     double decision_s;
-    st = choose(o, r, &estimate, mission, t, previous, &rng, &cfg, &decision_s);
+    st = choose(o, r, &estimate, mission, t, previous, &plan_rng, &cfg, &decision_s);
     if (st != RC_OK) {
       fprintf(stderr, "%s: step %zu: %s failed: %s\n", prog, t + 1, policy_names[o->policy],
               rc_strerror(st));
