@@ -15,7 +15,7 @@ static const char *prog = "reconf-sim";
 typedef enum { POLICY_STANDARD, POLICY_GREEDY, POLICY_MCTSUP, POLICY_DAEMON } policy_t;
 static const char *const policy_names[] = {"standard", "greedy", "mctsup", "daemon"};
 #define POLICY_COUNT 4
-typedef enum { MONITOR_NONE } monitor_t;
+typedef enum { MONITOR_NONE, MONITOR_PF } monitor_t;
 
 typedef struct {
   const char *scenario_path;
@@ -45,8 +45,11 @@ static void usage(FILE *out) {
           "                     greedy: least step risk, then least added degradation;\n"
           "                     mctsup: plan every step with the MCTSUP planner;\n"
           "                     daemon: ask reconfd over LCM each step   [standard]\n"
-          "  --monitor NAME     none: the next estimate is the current particle set\n"
-          "                     propagated under the applied configuration   [none]\n"
+          "  --monitor NAME     pf: a true vehicle drawn from the priors degrades under the\n"
+          "                     applied configuration, is read with noise, and a particle\n"
+          "                     filter's particles are the estimate (docs/monitor.md);\n"
+          "                     none: the next estimate is the current particle set\n"
+          "                     propagated under the applied configuration   [pf]\n"
           "  --particles N      particles in the estimate, 1..%d   [100]\n"
           "  --seed S           seed of every random draw   [1]\n"
           "  --csv FILE         also write one CSV row per step to FILE\n"
@@ -107,7 +110,7 @@ static int parse_args(int argc, char **argv, options_t *o) {
       {"help", no_argument, NULL, 'h'},
       {NULL, 0, NULL, 0},
   };
-  *o = (options_t){.policy = POLICY_STANDARD, .monitor = MONITOR_NONE, .particles = 100, .seed = 1,
+  *o = (options_t){.policy = POLICY_STANDARD, .monitor = MONITOR_PF, .particles = 100, .seed = 1,
                    .memory_mib = 64.0, .rollout_integrator = RC_INTEGRATOR_RK4,
                    .rk4_substeps = 4, .lcm_url = "udpm://239.255.76.67:7667?ttl=0",
                    .daemon_timeout_ms = 60000.0};
@@ -211,10 +214,13 @@ static int parse_args(int argc, char **argv, options_t *o) {
       }
       break;
     case OPT_MONITOR:
-      if (strcmp(optarg, "none") != 0) {
-        return bad_option("--monitor", optarg, "unknown monitor (known: none)");
+      if (strcmp(optarg, "none") == 0) {
+        o->monitor = MONITOR_NONE;
+      } else if (strcmp(optarg, "pf") == 0) {
+        o->monitor = MONITOR_PF;
+      } else {
+        return bad_option("--monitor", optarg, "unknown monitor (known: pf, none)");
       }
-      o->monitor = MONITOR_NONE;
       break;
     case OPT_PARTICLES:
       if (app_parse_u64(optarg, 1, RC_MAX_PARTICLES, &u, &why) != 0) {
@@ -284,18 +290,21 @@ static void compute_quartiles(const rc_particles_t *set, double *scratch, quarti
 }
 
 static void print_header(void) {
-  printf("%4s %9s %9s %-10s %6s %10s %10s %10s %10s %10s\n", "step", "speed_mps", "power_kw",
-         "config", "risk", "l1_med_m2", "l2_med_m2", "e1_median", "e2_median", "decision_s");
+  printf("%4s %9s %9s %-10s %6s %10s %10s %10s %10s %10s %5s\n", "step", "speed_mps",
+         "power_kw", "config", "risk", "l1_med_m2", "l2_med_m2", "e1_median", "e2_median",
+         "decision_s", "short");
 }
 
+/* `true_short`: 1 or 0 for the true vehicle, -1 when there is none. */
 static void print_row(size_t step, const rc_mission_t *m, rc_configuration_t cfg, double risk,
-                      const quartiles_t *q, double decision_s) {
+                      const quartiles_t *q, double decision_s, int true_short) {
   char cfg_text[16];
   snprintf(cfg_text, sizeof cfg_text, "(%s,%s)", rc_engines_name(cfg.engines),
            rc_motors_name(cfg.motors));
-  printf("%4zu %9.2f %9.2f %-10s %6.3f %10.3e %10.3e %10.3e %10.3e %10.4f\n", step + 1,
+  printf("%4zu %9.2f %9.2f %-10s %6.3f %10.3e %10.3e %10.3e %10.3e %10.4f %5s\n", step + 1,
          m->speed_mps[step], m->demand[step].motor_power_kw, cfg_text, risk, q->q[RC_L1][1],
-         q->q[RC_L2][1], q->q[RC_E1][1], q->q[RC_E2][1], decision_s);
+         q->q[RC_L2][1], q->q[RC_E1][1], q->q[RC_E2][1], decision_s,
+         true_short < 0 ? "-" : (true_short ? "YES" : "no"));
 }
 
 static void csv_header(FILE *f) {
@@ -336,6 +345,11 @@ typedef struct {
   rc_propulsion_t *propulsion;
   app_planner_t planner; /* only for --policy mctsup */
   daemon_link_t *link;   /* only for --policy daemon */
+  /* --monitor pf: the true vehicle (one particle) and the filter */
+  void *truth_mem;
+  rc_particles_t truth;
+  rc_propulsion_t *truth_propulsion;
+  rc_filter_t *filter;
   char mission_id[40];
   FILE *csv;
 } resources_t;
@@ -344,6 +358,9 @@ typedef struct {
 static int release(resources_t *r) {
   app_planner_close(&r->planner);
   daemon_link_close(r->link);
+  rc_filter_destroy(r->filter);
+  rc_propulsion_destroy(r->truth_propulsion);
+  free(r->truth_mem);
   rc_propulsion_destroy(r->propulsion);
   free(r->particle_mem);
   free(r->scratch_mem);
@@ -365,6 +382,18 @@ static int reserve(const options_t *o, const rc_scenario_t *scenario, resources_
   if (!r->particle_mem || !r->scratch_mem || !r->scratch || !r->propulsion) {
     fprintf(stderr, "%s: cannot reserve memory for %zu particles\n", prog, n);
     return APP_EXIT_FAILURE;
+  }
+  if (o->monitor == MONITOR_PF) {
+    rc_monitor_params_t mp;
+    rc_monitor_params_default(&mp);
+    r->truth_mem = malloc(rc_particles_bytes(1));
+    r->truth_propulsion = rc_propulsion_create(&scenario->propulsion, 1);
+    r->filter = rc_filter_create(&mp, &scenario->priors, r->propulsion, n);
+    if (!r->truth_mem || !r->truth_propulsion || !r->filter ||
+        rc_particles_init(&r->truth, 1, r->truth_mem, rc_particles_bytes(1)) != RC_OK) {
+      fprintf(stderr, "%s: cannot reserve the health monitor\n", prog);
+      return APP_EXIT_FAILURE;
+    }
   }
   if (o->policy == POLICY_DAEMON) {
     char why[256];
@@ -427,11 +456,40 @@ static rc_status_t choose(const options_t *o, resources_t *r, const rc_particles
   return RC_OK;
 }
 
+/* Streams of their own for the true vehicle and the monitor, so that the
+ * estimate's prior draws and the planner's stream do not depend on them. */
+#define TRUTH_STREAM 0x7472756576656869ULL   /* "truevehi" */
+#define MONITOR_STREAM 0x6d6f6e69746f7273ULL /* "monitors" */
+
+/* Advance the estimate (and the true vehicle) through step t under cfg. */
+static rc_status_t advance(const options_t *o, const rc_scenario_t *scenario,
+                           const rc_mission_t *mission, resources_t *r, rc_particles_t *estimate,
+                           size_t t, rc_configuration_t cfg, rc_rng_t *truth_rng,
+                           rc_rng_t *monitor_rng, int *true_short) {
+  const rc_demand_t *demand = &mission->demand[t];
+  *true_short = -1;
+  if (o->monitor == MONITOR_NONE) {
+    return rc_propulsion_transition(r->propulsion, estimate, estimate, cfg, demand);
+  }
+  rc_status_t st = rc_propulsion_transition(r->truth_propulsion, &r->truth, &r->truth, cfg, demand);
+  if (st != RC_OK) {
+    return st;
+  }
+  *true_short = rc_propulsion_is_short(&scenario->propulsion, &r->truth, 0, cfg, demand);
+  rc_monitor_params_t mp;
+  rc_monitor_params_default(&mp);
+  double reading[RC_STATE_DIM];
+  rc_monitor_read(&mp, &r->truth, 0, truth_rng, reading);
+  return rc_filter_step(r->filter, estimate, cfg, demand, reading, monitor_rng);
+}
+
 static int run(const options_t *o, const rc_scenario_t *scenario, const rc_mission_t *mission,
                resources_t *r) {
   rc_particles_t estimate;
-  rc_rng_t rng;
+  rc_rng_t rng, truth_rng, monitor_rng;
   rc_rng_seed(&rng, o->seed);
+  rc_rng_seed(&truth_rng, o->seed ^ TRUTH_STREAM);
+  rc_rng_seed(&monitor_rng, o->seed ^ MONITOR_STREAM);
   /* The planner draws from a stream of its own, seeded like reconfd's
    * (--seed), so --policy mctsup and a reconfd started with the same seed
    * make the same decisions. */
@@ -442,17 +500,24 @@ static int run(const options_t *o, const rc_scenario_t *scenario, const rc_missi
   st = st ? st
           : rc_particles_sample_prior(&estimate, o->particles, scenario->initial_state,
                                       &scenario->priors, &rng);
+  if (st == RC_OK && o->monitor == MONITOR_PF) {
+    st = rc_particles_sample_prior(&r->truth, 1, scenario->initial_state, &scenario->priors,
+                                   &truth_rng);
+    st = st ? st : rc_filter_start(r->filter, &estimate);
+  }
   if (st != RC_OK) {
     fprintf(stderr, "%s: sampling the initial particle set: %s\n", prog, rc_strerror(st));
     return APP_EXIT_FAILURE;
   }
-  printf("reconf-sim: %zu steps, %zu particles, seed %llu, policy %s, monitor none\n",
-         mission->steps, o->particles, (unsigned long long)o->seed, policy_names[o->policy]);
+  printf("reconf-sim: %zu steps, %zu particles, seed %llu, policy %s, monitor %s\n",
+         mission->steps, o->particles, (unsigned long long)o->seed, policy_names[o->policy],
+         o->monitor == MONITOR_PF ? "pf" : "none");
   print_header();
   if (r->csv) {
     csv_header(r->csv);
   }
   double summed_risk = 0.0, last_risk = 0.0, decision_total_s = 0.0;
+  size_t short_steps = 0, first_short = 0;
   rc_configuration_t previous = rc_configuration_standard();
   for (size_t t = 0; t < mission->steps; t++) {
     rc_configuration_t cfg;
@@ -463,10 +528,15 @@ static int run(const options_t *o, const rc_scenario_t *scenario, const rc_missi
               rc_strerror(st));
       return APP_EXIT_FAILURE;
     }
-    st = rc_propulsion_transition(r->propulsion, &estimate, &estimate, cfg, &mission->demand[t]);
+    int true_short;
+    st = advance(o, scenario, mission, r, &estimate, t, cfg, &truth_rng, &monitor_rng,
+                 &true_short);
     if (st != RC_OK) {
       fprintf(stderr, "%s: step %zu: transition failed: %s\n", prog, t + 1, rc_strerror(st));
       return APP_EXIT_FAILURE;
+    }
+    if (true_short > 0) {
+      first_short = short_steps++ ? first_short : t + 1;
     }
     last_risk = rc_propulsion_risk(&scenario->propulsion, &estimate, cfg, &mission->demand[t]);
     summed_risk += last_risk;
@@ -474,13 +544,21 @@ static int run(const options_t *o, const rc_scenario_t *scenario, const rc_missi
     previous = cfg;
     quartiles_t q;
     compute_quartiles(&estimate, r->scratch, &q);
-    print_row(t, mission, cfg, last_risk, &q, decision_s);
+    print_row(t, mission, cfg, last_risk, &q, decision_s, true_short);
     if (r->csv) {
       csv_row(r->csv, t, mission, cfg, last_risk, &q, decision_s);
     }
   }
   printf("summary: summed risk %.4f, last-step risk %.4f over %zu steps, decisions %.3f s\n",
          summed_risk, last_risk, mission->steps, decision_total_s);
+  if (o->monitor == MONITOR_PF) {
+    if (short_steps) {
+      printf("true vehicle: short on %zu step%s, first on step %zu\n", short_steps,
+             short_steps == 1 ? "" : "s", first_short);
+    } else {
+      printf("true vehicle: never short, mission accomplished\n");
+    }
+  }
   return 0;
 }
 

@@ -4,6 +4,7 @@ add_library(reconf STATIC
   src/greedy.c
   src/messages.c
   src/mission.c
+  src/monitor.c
   src/motor.c
   src/particles.c
   src/planner.c

@@ -7,6 +7,7 @@
 #include "reconf/engine.h"
 #include "reconf/greedy.h"
 #include "reconf/mission.h"
+#include "reconf/monitor.h"
 #include "reconf/motor.h"
 #include "reconf/particles.h"
 #include "reconf/planner.h"

@@ -1,0 +1,288 @@
+#include "reconf/monitor.h"
+
+#include <assert.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* Eccentricities are positive; this floor keeps their logarithm finite. */
+#define ECC_FLOOR 1e-300
+
+void rc_monitor_params_default(rc_monitor_params_t *params) {
+  assert(params != NULL);
+  *params = (rc_monitor_params_t){
+      .leak_sd_m2 = 1e-4, .ecc_log_sd = 0.05, .move_scale = 0.5, .moves = 3};
+}
+
+void rc_monitor_read(const rc_monitor_params_t *params, const rc_particles_t *truth, size_t i,
+                     rc_rng_t *rng, double reading[RC_STATE_DIM]) {
+  assert(params != NULL && truth != NULL && rng != NULL && i < truth->count);
+  for (int d = RC_L1; d <= RC_L2; d++) {
+    reading[d] = rc_rng_normal(rng, truth->state[d][i], params->leak_sd_m2);
+  }
+  for (int d = RC_E1; d <= RC_E2; d++) {
+    const double e = truth->state[d][i] > ECC_FLOOR ? truth->state[d][i] : ECC_FLOOR;
+    reading[d] = e * exp(rc_rng_normal(rng, 0.0, params->ecc_log_sd));
+  }
+}
+
+struct rc_filter {
+  rc_monitor_params_t params;
+  rc_priors_t priors;
+  rc_propulsion_t *prop;
+  size_t n;
+  size_t steps;
+  rc_configuration_t cfg[RC_MAX_STEPS];
+  rc_demand_t demand[RC_MAX_STEPS];
+  double reading[RC_MAX_STEPS][RC_STATE_DIM];
+  double *loglik;   /* per particle: log-likelihood of all readings so far */
+  double *recent;   /* per particle: the same since the last resampling (its weight) */
+  double *proposal_loglik;
+  size_t *picked;
+  void *mem[3];
+  rc_particles_t start;    /* initial states of every particle */
+  rc_particles_t proposal; /* re-simulated proposals */
+  rc_particles_t scratch;  /* resampling target */
+  size_t resamplings, accepted, proposed;
+  double last_ess;
+};
+
+static double reading_loglik(const rc_monitor_params_t *p, const rc_particles_t *set, size_t i,
+                             const double reading[RC_STATE_DIM]) {
+  double ll = 0.0;
+  for (int d = RC_L1; d <= RC_L2; d++) {
+    const double z = (reading[d] - set->state[d][i]) / p->leak_sd_m2;
+    ll -= 0.5 * z * z;
+  }
+  for (int d = RC_E1; d <= RC_E2; d++) {
+    const double e = set->state[d][i] > ECC_FLOOR ? set->state[d][i] : ECC_FLOOR;
+    const double z = (log(reading[d]) - log(e)) / p->ecc_log_sd;
+    ll -= 0.5 * z * z;
+  }
+  return ll;
+}
+
+/* Log prior density of particle i's parameters (Eq. 21, up to a constant). */
+static double prior_logpdf(const rc_priors_t *pr, const rc_particles_t *set, size_t i) {
+  const rc_normal_prior_t *of[RC_PARAM_DIM] = {&pr->c_p, &pr->c_n, &pr->c_p,
+                                               &pr->c_n, &pr->alpha, &pr->alpha};
+  double lp = 0.0;
+  for (int d = 0; d < RC_PARAM_DIM; d++) {
+    if (!(of[d]->sd > 0.0)) {
+      continue; /* a fixed parameter: proposals keep it (zero spread) */
+    }
+    const double z = (set->param[d][i] - of[d]->mean) / of[d]->sd;
+    lp -= 0.5 * z * z;
+  }
+  return lp;
+}
+
+rc_filter_t *rc_filter_create(const rc_monitor_params_t *params, const rc_priors_t *priors,
+                              rc_propulsion_t *prop, size_t particles) {
+  if (params == NULL || priors == NULL || prop == NULL || particles == 0 ||
+      rc_propulsion_particle_count(prop) != particles) {
+    return NULL;
+  }
+  rc_filter_t *f = calloc(1, sizeof *f);
+  if (f == NULL) {
+    return NULL;
+  }
+  f->params = *params;
+  f->priors = *priors;
+  f->prop = prop;
+  f->n = particles;
+  f->loglik = calloc(particles, sizeof(double));
+  f->recent = calloc(particles, sizeof(double));
+  f->proposal_loglik = calloc(particles, sizeof(double));
+  f->picked = calloc(particles, sizeof(size_t));
+  rc_particles_t *sets[3] = {&f->start, &f->proposal, &f->scratch};
+  int ok = f->loglik && f->recent && f->proposal_loglik && f->picked;
+  for (int k = 0; k < 3 && ok; k++) {
+    f->mem[k] = malloc(rc_particles_bytes(particles));
+    ok = f->mem[k] &&
+         rc_particles_init(sets[k], particles, f->mem[k], rc_particles_bytes(particles)) == RC_OK;
+  }
+  if (!ok) {
+    rc_filter_destroy(f);
+    return NULL;
+  }
+  return f;
+}
+
+void rc_filter_destroy(rc_filter_t *f) {
+  if (f == NULL) {
+    return;
+  }
+  free(f->loglik);
+  free(f->recent);
+  free(f->proposal_loglik);
+  free(f->picked);
+  for (int k = 0; k < 3; k++) {
+    free(f->mem[k]);
+  }
+  free(f);
+}
+
+rc_status_t rc_filter_start(rc_filter_t *f, const rc_particles_t *set) {
+  if (f == NULL || set == NULL || set->count != f->n) {
+    return RC_E_INVALID_ARG;
+  }
+  f->steps = 0;
+  f->resamplings = f->accepted = f->proposed = 0;
+  memset(f->loglik, 0, f->n * sizeof(double));
+  memset(f->recent, 0, f->n * sizeof(double));
+  return rc_particles_copy(&f->start, set);
+}
+
+/* Weights from the log-likelihoods, shifted by the largest so none
+ * underflows; returns the effective sample size. */
+static double set_weights(rc_particles_t *set, const double *loglik) {
+  double max_ll = -INFINITY;
+  for (size_t i = 0; i < set->count; i++) {
+    max_ll = loglik[i] > max_ll ? loglik[i] : max_ll;
+  }
+  double total = 0.0, square = 0.0;
+  for (size_t i = 0; i < set->count; i++) {
+    set->weight[i] = exp(loglik[i] - max_ll);
+    total += set->weight[i];
+  }
+  for (size_t i = 0; i < set->count; i++) {
+    set->weight[i] /= total;
+    square += set->weight[i] * set->weight[i];
+  }
+  return 1.0 / square;
+}
+
+/* Re-simulate the proposal set from the start through every step so far,
+ * accumulating each particle's log-likelihood. */
+static rc_status_t simulate_proposals(rc_filter_t *f) {
+  for (int d = 0; d < RC_STATE_DIM; d++) {
+    memcpy(f->proposal.state[d], f->start.state[d], f->n * sizeof(double));
+  }
+  memset(f->proposal_loglik, 0, f->n * sizeof(double));
+  for (size_t t = 0; t < f->steps; t++) {
+    rc_status_t st =
+        rc_propulsion_transition(f->prop, &f->proposal, &f->proposal, f->cfg[t], &f->demand[t]);
+    if (st != RC_OK) {
+      return st;
+    }
+    for (size_t i = 0; i < f->n; i++) {
+      f->proposal_loglik[i] += reading_loglik(&f->params, &f->proposal, i, f->reading[t]);
+    }
+  }
+  return RC_OK;
+}
+
+/* One Metropolis-Hastings move of every particle's parameters: a Gaussian
+ * random walk scaled to the posterior spread, accepted against prior times
+ * the likelihood of all readings. */
+static rc_status_t move(rc_filter_t *f, rc_particles_t *set, rc_rng_t *rng) {
+  double sd[RC_PARAM_DIM];
+  for (int d = 0; d < RC_PARAM_DIM; d++) {
+    double mean = 0.0, var = 0.0;
+    for (size_t i = 0; i < f->n; i++) {
+      mean += set->param[d][i];
+    }
+    mean /= (double)f->n;
+    for (size_t i = 0; i < f->n; i++) {
+      var += (set->param[d][i] - mean) * (set->param[d][i] - mean);
+    }
+    sd[d] = f->params.move_scale * sqrt(var / (double)f->n);
+  }
+  f->proposal.count = f->n;
+  for (size_t i = 0; i < f->n; i++) {
+    for (int d = 0; d < RC_PARAM_DIM; d++) {
+      f->proposal.param[d][i] = set->param[d][i] + rc_rng_normal(rng, 0.0, sd[d]);
+    }
+  }
+  rc_particles_set_uniform_weights(&f->proposal);
+  rc_status_t st = simulate_proposals(f);
+  if (st != RC_OK) {
+    return st;
+  }
+  for (size_t i = 0; i < f->n; i++) {
+    int valid = 1;
+    for (int d = 0; d < RC_PARAM_DIM; d++) {
+      valid = valid && f->proposal.param[d][i] >= 0.0;
+    }
+    f->proposed++;
+    if (!valid) {
+      continue; /* outside the prior's support */
+    }
+    const double log_ratio = prior_logpdf(&f->priors, &f->proposal, i) + f->proposal_loglik[i] -
+                             prior_logpdf(&f->priors, set, i) - f->loglik[i];
+    if (log(rc_rng_uniform(rng) + 1e-300) < log_ratio) {
+      for (int d = 0; d < RC_STATE_DIM; d++) {
+        set->state[d][i] = f->proposal.state[d][i];
+      }
+      for (int d = 0; d < RC_PARAM_DIM; d++) {
+        set->param[d][i] = f->proposal.param[d][i];
+      }
+      f->loglik[i] = f->proposal_loglik[i];
+      f->accepted++;
+    }
+  }
+  return RC_OK;
+}
+
+static rc_status_t resample_and_move(rc_filter_t *f, rc_particles_t *set, rc_rng_t *rng) {
+  rc_status_t st = rc_particles_resample(&f->scratch, set, f->n, rng, f->picked);
+  if (st != RC_OK) {
+    return st;
+  }
+  for (size_t i = 0; i < f->n; i++) {
+    f->proposal_loglik[i] = f->loglik[f->picked[i]];
+  }
+  memcpy(f->loglik, f->proposal_loglik, f->n * sizeof(double));
+  memset(f->recent, 0, f->n * sizeof(double)); /* equal weights from here */
+  st = rc_particles_copy(set, &f->scratch);
+  for (unsigned k = 0; st == RC_OK && k < f->params.moves; k++) {
+    st = move(f, set, rng);
+  }
+  f->resamplings++;
+  rc_particles_set_uniform_weights(set);
+  return st;
+}
+
+rc_status_t rc_filter_step(rc_filter_t *f, rc_particles_t *set, rc_configuration_t cfg,
+                           const rc_demand_t *demand, const double reading[RC_STATE_DIM],
+                           rc_rng_t *rng) {
+  if (f == NULL || set == NULL || demand == NULL || reading == NULL || rng == NULL ||
+      set->count != f->n) {
+    return RC_E_INVALID_ARG;
+  }
+  for (int d = 0; d < RC_STATE_DIM; d++) {
+    if (!isfinite(reading[d]) || (d >= RC_E1 && !(reading[d] > 0.0))) {
+      return RC_E_INVALID_ARG;
+    }
+  }
+  if (f->steps >= RC_MAX_STEPS) {
+    return RC_E_CAPACITY;
+  }
+  rc_status_t st = rc_propulsion_transition(f->prop, set, set, cfg, demand);
+  if (st != RC_OK) {
+    return st;
+  }
+  f->cfg[f->steps] = cfg;
+  f->demand[f->steps] = *demand;
+  memcpy(f->reading[f->steps], reading, sizeof f->reading[0]);
+  f->steps++;
+  for (size_t i = 0; i < f->n; i++) {
+    const double ll = reading_loglik(&f->params, set, i, reading);
+    f->loglik[i] += ll;
+    f->recent[i] += ll;
+  }
+  const double ess = set_weights(set, f->recent);
+  f->last_ess = ess;
+  /* Resample and move every step: the estimate handed on is then equally
+   * weighted (as the planner, the display and the daemon link assume), and
+   * the moves keep it from collapsing. */
+  return resample_and_move(f, set, rng);
+}
+
+void rc_filter_counts(const rc_filter_t *f, size_t *resamplings, size_t *accepted,
+                      size_t *proposed) {
+  *resamplings = f->resamplings;
+  *accepted = f->accepted;
+  *proposed = f->proposed;
+}
