@@ -1,5 +1,7 @@
 /* reconf-sim: closed-loop mission simulator. Each step it asks a policy for
  * a configuration, applies it, advances the vehicle and reports the risk. */
+#define _POSIX_C_SOURCE 200809L /* strtok_r */
+
 #include <errno.h>
 #include <getopt.h>
 #include <stdio.h>
@@ -32,6 +34,10 @@ typedef struct {
   unsigned rk4_substeps;
   const char *lcm_url;
   double daemon_timeout_ms;
+  const char *mission_update; /* STEP:SPEEDS, checked against the scenario in main */
+  size_t update_step;         /* 1-based; 0 = no update */
+  size_t update_count;
+  double update_speeds[RC_MAX_STEPS];
 } options_t;
 
 static void usage(FILE *out) {
@@ -53,6 +59,9 @@ static void usage(FILE *out) {
           "  --particles N      particles in the estimate, 1..%d   [100]\n"
           "  --seed S           seed of every random draw   [1]\n"
           "  --csv FILE         also write one CSV row per step to FILE\n"
+          "  --mission-update STEP:SPEEDS  from step STEP (1-based) on, the mission's speeds\n"
+          "                     become SPEEDS (m/s, comma-separated, one per step to the\n"
+          "                     end); sent to reconfd with --policy daemon\n"
           "planner (mctsup; docs/planner.md):\n"
           "  --iterations N     iterations per decision, 0 = deadline only   [10000]\n"
           "  --deadline-ms MS   wall-clock budget per decision, 0 = none   [0]\n"
@@ -79,13 +88,52 @@ static int bad_option(const char *flag, const char *value, const char *why) {
   return APP_EXIT_USAGE;
 }
 
+/* "STEP:S1,S2,...": the step and the speeds, each checked; the count is
+ * checked against the mission once the scenario is known. */
+static int parse_mission_update(const char *text, options_t *o, const char **why) {
+  char buf[2048];
+  if (strlen(text) >= sizeof buf) {
+    *why = "too long";
+    return -1;
+  }
+  snprintf(buf, sizeof buf, "%s", text);
+  char *colon = strchr(buf, ':');
+  uint64_t step;
+  if (colon == NULL) {
+    *why = "expected STEP:SPEEDS, e.g. 10:6.1,6.1";
+    return -1;
+  }
+  *colon = '\0';
+  if (app_parse_u64(buf, 1, RC_MAX_STEPS, &step, why) != 0) {
+    return -1;
+  }
+  o->update_count = 0;
+  for (char *save = NULL, *tok = strtok_r(colon + 1, ",", &save); tok;
+       tok = strtok_r(NULL, ",", &save)) {
+    if (o->update_count == RC_MAX_STEPS) {
+      *why = "more speeds than the longest mission";
+      return -1;
+    }
+    if (app_parse_double(tok, 0.0, 1e3, &o->update_speeds[o->update_count++], why) != 0) {
+      return -1;
+    }
+  }
+  if (o->update_count == 0) {
+    *why = "no speeds";
+    return -1;
+  }
+  o->update_step = (size_t)step;
+  o->mission_update = text;
+  return 0;
+}
+
 /* Returns -1 to go on, or an exit status. */
 static int parse_args(int argc, char **argv, options_t *o) {
   enum {
     OPT_SCENARIO = 256, OPT_DUMP, OPT_POLICY, OPT_MONITOR, OPT_PARTICLES, OPT_SEED, OPT_CSV,
     OPT_ITERATIONS, OPT_DEADLINE, OPT_ROLLOUT, OPT_ROLLOUT_PARTICLES, OPT_EXPLORATION,
     OPT_OBJECTIVE, OPT_CHANGE_PENALTY, OPT_MEMORY, OPT_ROLLOUT_INTEGRATOR, OPT_RK4_SUBSTEPS,
-    OPT_LCM_URL, OPT_DAEMON_TIMEOUT
+    OPT_LCM_URL, OPT_DAEMON_TIMEOUT, OPT_MISSION_UPDATE
   };
   static const struct option long_opts[] = {
       {"scenario", required_argument, NULL, OPT_SCENARIO},
@@ -107,6 +155,7 @@ static int parse_args(int argc, char **argv, options_t *o) {
       {"rk4-substeps", required_argument, NULL, OPT_RK4_SUBSTEPS},
       {"lcm-url", required_argument, NULL, OPT_LCM_URL},
       {"daemon-timeout-ms", required_argument, NULL, OPT_DAEMON_TIMEOUT},
+      {"mission-update", required_argument, NULL, OPT_MISSION_UPDATE},
       {"help", no_argument, NULL, 'h'},
       {NULL, 0, NULL, 0},
   };
@@ -199,6 +248,11 @@ static int parse_args(int argc, char **argv, options_t *o) {
         return bad_option("--rk4-substeps", optarg, why);
       }
       o->rk4_substeps = (unsigned)u;
+      break;
+    case OPT_MISSION_UPDATE:
+      if (parse_mission_update(optarg, o, &why) != 0) {
+        return bad_option("--mission-update", optarg, why);
+      }
       break;
     case OPT_LCM_URL:
       o->lcm_url = optarg;
@@ -483,8 +537,35 @@ static rc_status_t advance(const options_t *o, const rc_scenario_t *scenario,
   return rc_filter_step(r->filter, estimate, cfg, demand, reading, monitor_rng);
 }
 
-static int run(const options_t *o, const rc_scenario_t *scenario, const rc_mission_t *mission,
+/* The mission update at the start of its step: the simulator's mission
+ * changes, and reconfd is told with --policy daemon. */
+static int apply_mission_update(const options_t *o, const rc_scenario_t *scenario,
+                                rc_mission_t *mission, resources_t *r) {
+  double speeds[RC_MAX_STEPS];
+  memcpy(speeds, mission->speed_mps, sizeof speeds);
+  memcpy(speeds + o->update_step - 1, o->update_speeds, o->update_count * sizeof(double));
+  rc_mission_t updated;
+  if (rc_mission_build(&updated, &scenario->vessel, &scenario->propulsion, speeds,
+                       mission->steps) != RC_OK) {
+    fprintf(stderr, "%s: --mission-update: the vessel model has no solution\n", prog);
+    return APP_EXIT_USAGE;
+  }
+  *mission = updated;
+  printf("mission update: from step %zu on, %zu new speeds\n", o->update_step, o->update_count);
+  if (o->policy == POLICY_DAEMON) {
+    char why[256];
+    if (daemon_link_send_mission(r->link, r->mission_id, speeds, mission->steps,
+                                 o->update_step - 1, why, sizeof why) != 0) {
+      fprintf(stderr, "%s: warning: mission update: %s\n", prog, why);
+    }
+  }
+  return 0;
+}
+
+static int run(const options_t *o, const rc_scenario_t *scenario, const rc_mission_t *planned,
                resources_t *r) {
+  rc_mission_t live = *planned; /* the mission as known at each step */
+  rc_mission_t *mission = &live;
   rc_particles_t estimate;
   rc_rng_t rng, truth_rng, monitor_rng;
   rc_rng_seed(&rng, o->seed);
@@ -522,6 +603,12 @@ static int run(const options_t *o, const rc_scenario_t *scenario, const rc_missi
   for (size_t t = 0; t < mission->steps; t++) {
     rc_configuration_t cfg;
     double decision_s;
+    if (o->update_step == t + 1) {
+      int rc = apply_mission_update(o, scenario, mission, r);
+      if (rc != 0) {
+        return rc;
+      }
+    }
     st = choose(o, r, &estimate, mission, t, previous, &plan_rng, &cfg, &decision_s);
     if (st != RC_OK) {
       fprintf(stderr, "%s: step %zu: %s failed: %s\n", prog, t + 1, policy_names[o->policy],
@@ -578,6 +665,16 @@ int main(int argc, char **argv) {
   rc_mission_t mission;
   if (rc_scenario_mission(&scenario, &mission) != RC_OK) {
     fprintf(stderr, "%s: the scenario's mission cannot be built\n", prog);
+    return APP_EXIT_USAGE;
+  }
+  if (o.update_step && (o.update_step > mission.steps ||
+                        o.update_count != mission.steps - o.update_step + 1)) {
+    fprintf(stderr,
+            "%s: --mission-update '%s': step %zu of a %zu-step mission needs %zu speeds, "
+            "got %zu\n",
+            prog, o.mission_update, o.update_step, mission.steps,
+            o.update_step <= mission.steps ? mission.steps - o.update_step + 1 : 0,
+            o.update_count);
     return APP_EXIT_USAGE;
   }
   resources_t r = {0};

@@ -2,7 +2,7 @@
 # The closed loop over LCM's udpm:// inside a private network namespace
 # (tools/netns): reconfd and reconf-sim --policy daemon make, for the same
 # seed, exactly the decisions of the in-process planner (--policy mctsup),
-# every step answered with status 0.
+# every step answered with status 0, a mission update mid-mission included.
 #
 # usage: bash daemon_loop.sh DIR_WITH_RECONF_SIM PROJECT_SOURCE_DIR
 set -euo pipefail
@@ -12,7 +12,7 @@ daemon="$(dirname "$sim")/reconfd"
 [ -x "$daemon" ] || fail "no executable reconfd next to reconf-sim"
 
 seed=3
-common=(--particles 40 --iterations 1500 --seed "$seed")
+common=(--particles 40 --iterations 1500 --seed "$seed" --mission-update 12:6.1,4.2,6.1,4.2,6.1)
 
 echo "check: in-process planner"
 "$sim" --policy mctsup "${common[@]}" --csv inproc.csv >inproc.out 2>inproc.err \
@@ -37,6 +37,11 @@ if grep -q "warning" sim.err; then
   fail "the simulator warned: $(cat sim.err)"
 fi
 grep -qF "(0 fallbacks)" daemon.err || fail "daemon fell back: $(cat daemon.err)"
+
+echo "check: the mission update reached the daemon and changed the mission"
+grep -q "mission update: from step 12" sim.out || fail "no mission update in: $(cat sim.out)"
+grep -q "^12,6.1," daemon.csv || fail "step 12 is not at 6.1 m/s: $(sed -n 13p daemon.csv)"
+grep -qF "18 accepted" daemon.err || fail "daemon did not accept mission, update and 16 estimates: $(cat daemon.err)"
 
 echo "check: the same configurations and risks as in-process"
 cut -d, -f1-6 inproc.csv >inproc.cols
