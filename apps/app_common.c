@@ -1,3 +1,5 @@
+#define _POSIX_C_SOURCE 200809L /* clock_gettime */
+
 #include "app_common.h"
 
 #include <errno.h>
@@ -5,6 +7,13 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
+
+double app_monotonic_s(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
 
 int app_parse_u64(const char *text, uint64_t min, uint64_t max, uint64_t *out, const char **why) {
   if (text == NULL || *text == '\0' || *text == '-' || *text == '+' || *text == ' ') {

@@ -13,6 +13,9 @@
 /* Exit status for a failure while running (solver, I/O). */
 #define APP_EXIT_FAILURE 1
 
+/* Seconds on the monotonic clock (for timing and timeouts). */
+double app_monotonic_s(void);
+
 /* Parse a whole unsigned decimal integer in [min, max]. 0 on success, -1 with
  * a message in `why` otherwise. */
 int app_parse_u64(const char *text, uint64_t min, uint64_t max, uint64_t *out, const char **why);

@@ -2,6 +2,8 @@
 
 #include "daemon_link.h"
 
+#include "app_common.h"
+
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -31,12 +33,6 @@ struct daemon_link {
   reconf_status_t_subscription_t *status_sub;
 };
 
-static double now_s(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 static void on_decision(const lcm_recv_buf_t *rbuf, const char *channel,
                         const reconf_decision_t *msg, void *user) {
   (void)rbuf, (void)channel;
@@ -58,9 +54,9 @@ static void on_status(const lcm_recv_buf_t *rbuf, const char *channel, const rec
 /* Handle messages until done(link) or the timeout; 0 when done. */
 static int wait_for(daemon_link_t *link, int (*done)(const daemon_link_t *, const void *),
                     const void *arg) {
-  const double end = now_s() + link->timeout_ms / 1000.0;
+  const double end = app_monotonic_s() + link->timeout_ms / 1000.0;
   while (!done(link, arg)) {
-    const double left_ms = (end - now_s()) * 1000.0;
+    const double left_ms = (end - app_monotonic_s()) * 1000.0;
     if (left_ms <= 0.0) {
       return -1;
     }
@@ -174,7 +170,7 @@ int daemon_link_decide(daemon_link_t *link, const char *mission_id, const rc_par
       .alpha_2 = set->param[RC_ALPHA2],
       .weight_count = 0, /* the simulator's sets are equally weighted */
   };
-  const double start = now_s();
+  const double start = app_monotonic_s();
   if (reconf_health_estimate_t_publish(link->lcm, link->channels.health_channel, &h) != 0) {
     snprintf(why, why_size, "publishing the estimate failed");
     return -1;
@@ -184,7 +180,7 @@ int daemon_link_decide(daemon_link_t *link, const char *mission_id, const rc_par
              link->timeout_ms, link->last_error[0] ? link->last_error : "none");
     return -1;
   }
-  *round_trip_s = now_s() - start;
+  *round_trip_s = app_monotonic_s() - start;
   cfg->engines = (unsigned)link->decision.engines;
   cfg->motors = (unsigned)link->decision.motors;
   *status_code = link->decision.status_code;

@@ -431,12 +431,6 @@ static void print_json(const options_t *o, const result_t *r, size_t count) {
   printf("]\n");
 }
 
-static double now_s(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 /* The configuration of step t in mission pattern `k`: pattern 0 is the
  * standard configuration; the others cycle through all 9 from different
  * offsets, so single-engine high-demand steps (the hardest for the
@@ -493,9 +487,9 @@ static int run_integrators(const options_t *o, const rc_scenario_t *s, const rc_
       for (size_t t = 0; t < m->steps; t++) {
         rc_configuration_t cfg = pattern_config(k, t);
         rc_propulsion_transition(ref, &a, &a, cfg, &m->demand[t]);
-        double t0 = now_s();
+        double t0 = app_monotonic_s();
         rc_status_t st = rc_propulsion_transition(prop, &b, &b, cfg, &m->demand[t]);
-        seconds += now_s() - t0;
+        seconds += app_monotonic_s() - t0;
         transitions++;
         if (st != RC_OK) {
           fprintf(stderr, "%s: %s failed: %s\n", prog, cases[c].name, rc_strerror(st));

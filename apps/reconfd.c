@@ -238,12 +238,6 @@ static int parse_args(int argc, char **argv, options_t *o) {
   return -1;
 }
 
-static double monotonic_s(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 int main(int argc, char **argv) {
   options_t o;
   int rc = parse_args(argc, argv, &o);
@@ -276,10 +270,10 @@ int main(int argc, char **argv) {
   fprintf(stderr, "%s: listening on %s (%s, %s), %zu particles, %llu iterations\n", prog,
           o.lcm_url, o.daemon.health_channel, o.daemon.mission_channel, o.daemon.particles,
           (unsigned long long)o.daemon.iterations);
-  const double start = monotonic_s();
+  const double start = app_monotonic_s();
   double last_beat = -1.0;
   while (!stop_requested) {
-    const double now = monotonic_s();
+    const double now = app_monotonic_s();
     if (o.run_seconds > 0.0 && now - start >= o.run_seconds) {
       break;
     }
