@@ -4,6 +4,7 @@
 
 #include <errno.h>
 #include <getopt.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -34,6 +35,12 @@ typedef struct {
   unsigned rk4_substeps;
   const char *lcm_url;
   double daemon_timeout_ms;
+  policy_t policies[POLICY_COUNT]; /* --policy a,b,...: the evaluation's policies */
+  size_t policy_count;
+  uint64_t runs;               /* --runs N: a Monte Carlo evaluation; 0 = one mission */
+  uint64_t shard_index;        /* --shard K/M: runs with index % M == K - 1 */
+  uint64_t shard_count;
+  int quiet;                   /* no per-step table (evaluations) */
   const char *mission_update; /* STEP:SPEEDS, checked against the scenario in main */
   size_t update_step;         /* 1-based; 0 = no update */
   size_t update_count;
@@ -59,6 +66,12 @@ static void usage(FILE *out) {
           "  --particles N      particles in the estimate, 1..%d   [100]\n"
           "  --seed S           seed of every random draw   [1]\n"
           "  --csv FILE         also write one CSV row per step to FILE\n"
+          "evaluation (docs/results.md):\n"
+          "  --runs N           N closed-loop missions, seeds S..S+N-1, each with its own\n"
+          "                     true vehicle, for every policy of --policy a,b,...; --csv\n"
+          "                     then gets one row per run and policy\n"
+          "  --shard K/M        only the runs whose index modulo M is K-1 (merge the CSVs\n"
+          "                     with tools/merge_eval)\n"
           "  --mission-update STEP:SPEEDS  from step STEP (1-based) on, the mission's speeds\n"
           "                     become SPEEDS (m/s, comma-separated, one per step to the\n"
           "                     end); sent to reconfd with --policy daemon\n"
@@ -86,6 +99,50 @@ static void usage(FILE *out) {
 static int bad_option(const char *flag, const char *value, const char *why) {
   fprintf(stderr, "%s: %s '%s': %s (see --help)\n", prog, flag, value, why);
   return APP_EXIT_USAGE;
+}
+
+/* "a,b,c": known, distinct policy names. */
+static int parse_policies(const char *text, options_t *o) {
+  char buf[128];
+  snprintf(buf, sizeof buf, "%s", text);
+  o->policy_count = 0;
+  for (char *save = NULL, *tok = strtok_r(buf, ",", &save); tok;
+       tok = strtok_r(NULL, ",", &save)) {
+    int found = -1;
+    for (int i = 0; i < POLICY_COUNT; i++) {
+      found = strcmp(tok, policy_names[i]) == 0 ? i : found;
+    }
+    for (size_t k = 0; found >= 0 && k < o->policy_count; k++) {
+      found = o->policies[k] == (policy_t)found ? -1 : found;
+    }
+    if (found < 0 || o->policy_count == POLICY_COUNT) {
+      return -1;
+    }
+    o->policies[o->policy_count++] = (policy_t)found;
+  }
+  if (o->policy_count == 0) {
+    return -1;
+  }
+  o->policy = o->policies[0];
+  return 0;
+}
+
+/* "K/M" with 1 <= K <= M. */
+static int parse_shard(const char *text, options_t *o) {
+  char buf[64];
+  snprintf(buf, sizeof buf, "%s", text);
+  char *slash = strchr(buf, '/');
+  const char *why;
+  if (slash == NULL) {
+    return -1;
+  }
+  *slash = '\0';
+  if (app_parse_u64(buf, 1, 1000000, &o->shard_index, &why) != 0 ||
+      app_parse_u64(slash + 1, 1, 1000000, &o->shard_count, &why) != 0 ||
+      o->shard_index > o->shard_count) {
+    return -1;
+  }
+  return 0;
 }
 
 /* "STEP:S1,S2,...": the step and the speeds, each checked; the count is
@@ -133,7 +190,7 @@ static int parse_args(int argc, char **argv, options_t *o) {
     OPT_SCENARIO = 256, OPT_DUMP, OPT_POLICY, OPT_MONITOR, OPT_PARTICLES, OPT_SEED, OPT_CSV,
     OPT_ITERATIONS, OPT_DEADLINE, OPT_ROLLOUT, OPT_ROLLOUT_PARTICLES, OPT_EXPLORATION,
     OPT_OBJECTIVE, OPT_CHANGE_PENALTY, OPT_MEMORY, OPT_ROLLOUT_INTEGRATOR, OPT_RK4_SUBSTEPS,
-    OPT_LCM_URL, OPT_DAEMON_TIMEOUT, OPT_MISSION_UPDATE
+    OPT_LCM_URL, OPT_DAEMON_TIMEOUT, OPT_MISSION_UPDATE, OPT_RUNS, OPT_SHARD
   };
   static const struct option long_opts[] = {
       {"scenario", required_argument, NULL, OPT_SCENARIO},
@@ -156,10 +213,13 @@ static int parse_args(int argc, char **argv, options_t *o) {
       {"lcm-url", required_argument, NULL, OPT_LCM_URL},
       {"daemon-timeout-ms", required_argument, NULL, OPT_DAEMON_TIMEOUT},
       {"mission-update", required_argument, NULL, OPT_MISSION_UPDATE},
+      {"runs", required_argument, NULL, OPT_RUNS},
+      {"shard", required_argument, NULL, OPT_SHARD},
       {"help", no_argument, NULL, 'h'},
       {NULL, 0, NULL, 0},
   };
-  *o = (options_t){.policy = POLICY_STANDARD, .monitor = MONITOR_PF, .particles = 100, .seed = 1,
+  *o = (options_t){.policy = POLICY_STANDARD, .policies = {POLICY_STANDARD}, .policy_count = 1,
+                   .shard_index = 1, .shard_count = 1, .monitor = MONITOR_PF, .particles = 100, .seed = 1,
                    .memory_mib = 64.0, .rollout_integrator = RC_INTEGRATOR_RK4,
                    .rk4_substeps = 4, .lcm_url = "udpm://239.255.76.67:7667?ttl=0",
                    .daemon_timeout_ms = 60000.0};
@@ -178,18 +238,23 @@ static int parse_args(int argc, char **argv, options_t *o) {
     case OPT_DUMP:
       o->dump_scenario = 1;
       break;
-    case OPT_POLICY: {
-      int found = -1;
-      for (int i = 0; i < POLICY_COUNT; i++) {
-        found = strcmp(optarg, policy_names[i]) == 0 ? i : found;
-      }
-      if (found < 0) {
+    case OPT_POLICY:
+      if (parse_policies(optarg, o) != 0) {
         return bad_option("--policy", optarg,
-                          "unknown policy (known: standard, greedy, mctsup, daemon)");
+                          "unknown or repeated policy (known: standard, greedy, mctsup, daemon; "
+                          "a comma-separated list with --runs)");
       }
-      o->policy = (policy_t)found;
       break;
-    }
+    case OPT_RUNS:
+      if (app_parse_u64(optarg, 1, 1000000, &o->runs, &why) != 0) {
+        return bad_option("--runs", optarg, why);
+      }
+      break;
+    case OPT_SHARD:
+      if (parse_shard(optarg, o) != 0) {
+        return bad_option("--shard", optarg, "expected K/M with 1 <= K <= M");
+      }
+      break;
     case OPT_ITERATIONS:
       if (app_parse_u64(optarg, 0, UINT32_MAX, &u, &why) != 0) {
         return bad_option("--iterations", optarg, why);
@@ -315,6 +380,20 @@ static int parse_args(int argc, char **argv, options_t *o) {
   }
   if (optind < argc) {
     fprintf(stderr, "%s: unexpected argument '%s' (see --help)\n", prog, argv[optind]);
+    return APP_EXIT_USAGE;
+  }
+  if (o->policy_count > 1 && o->runs == 0) {
+    fprintf(stderr, "%s: several policies need --runs N (see --help)\n", prog);
+    return APP_EXIT_USAGE;
+  }
+  for (size_t k = 0; o->runs && k < o->policy_count; k++) {
+    if (o->policies[k] == POLICY_DAEMON) {
+      fprintf(stderr, "%s: --runs evaluates in-process policies, not daemon\n", prog);
+      return APP_EXIT_USAGE;
+    }
+  }
+  if (o->runs && (o->csv_path == NULL)) {
+    fprintf(stderr, "%s: --runs needs --csv FILE for the per-run results\n", prog);
     return APP_EXIT_USAGE;
   }
   o->planner.particles = o->particles;
@@ -461,7 +540,11 @@ static int reserve(const options_t *o, const rc_scenario_t *scenario, resources_
     }
     return 0;
   }
-  if (o->policy != POLICY_MCTSUP) {
+  int wants_planner = 0;
+  for (size_t k = 0; k < o->policy_count; k++) {
+    wants_planner = wants_planner || o->policies[k] == POLICY_MCTSUP;
+  }
+  if (!wants_planner) {
     return 0;
   }
   return app_planner_open(&r->planner, prog, scenario, &o->planner, r->propulsion,
@@ -562,8 +645,16 @@ static int apply_mission_update(const options_t *o, const rc_scenario_t *scenari
   return 0;
 }
 
+/* What one mission came to. */
+typedef struct {
+  int success;          /* the true vehicle was never short (pf), or no step had risk */
+  size_t first_short;   /* 1-based step the true vehicle first fell short, 0 = never */
+  double summed_risk;
+  double decision_s_mean;
+} run_result_t;
+
 static int run(const options_t *o, const rc_scenario_t *scenario, const rc_mission_t *planned,
-               resources_t *r) {
+               resources_t *r, run_result_t *res) {
   rc_mission_t live = *planned; /* the mission as known at each step */
   rc_mission_t *mission = &live;
   rc_particles_t estimate;
@@ -590,11 +681,14 @@ static int run(const options_t *o, const rc_scenario_t *scenario, const rc_missi
     fprintf(stderr, "%s: sampling the initial particle set: %s\n", prog, rc_strerror(st));
     return APP_EXIT_FAILURE;
   }
-  printf("reconf-sim: %zu steps, %zu particles, seed %llu, policy %s, monitor %s\n",
-         mission->steps, o->particles, (unsigned long long)o->seed, policy_names[o->policy],
-         o->monitor == MONITOR_PF ? "pf" : "none");
-  print_header();
-  if (r->csv) {
+  const int table = !o->quiet;
+  if (table) {
+    printf("reconf-sim: %zu steps, %zu particles, seed %llu, policy %s, monitor %s\n",
+           mission->steps, o->particles, (unsigned long long)o->seed, policy_names[o->policy],
+           o->monitor == MONITOR_PF ? "pf" : "none");
+    print_header();
+  }
+  if (r->csv && table) {
     csv_header(r->csv);
   }
   double summed_risk = 0.0, last_risk = 0.0, decision_total_s = 0.0;
@@ -629,12 +723,23 @@ static int run(const options_t *o, const rc_scenario_t *scenario, const rc_missi
     summed_risk += last_risk;
     decision_total_s += decision_s;
     previous = cfg;
-    quartiles_t q;
-    compute_quartiles(&estimate, r->scratch, &q);
-    print_row(t, mission, cfg, last_risk, &q, decision_s, true_short);
-    if (r->csv) {
-      csv_row(r->csv, t, mission, cfg, last_risk, &q, decision_s);
+    if (table) {
+      quartiles_t q;
+      compute_quartiles(&estimate, r->scratch, &q);
+      print_row(t, mission, cfg, last_risk, &q, decision_s, true_short);
+      if (r->csv) {
+        csv_row(r->csv, t, mission, cfg, last_risk, &q, decision_s);
+      }
     }
+  }
+  *res = (run_result_t){
+      .success = o->monitor == MONITOR_PF ? short_steps == 0 : summed_risk == 0.0,
+      .first_short = short_steps ? first_short : 0,
+      .summed_risk = summed_risk,
+      .decision_s_mean = decision_total_s / (double)mission->steps,
+  };
+  if (!table) {
+    return 0;
   }
   printf("summary: summed risk %.4f, last-step risk %.4f over %zu steps, decisions %.3f s\n",
          summed_risk, last_risk, mission->steps, decision_total_s);
@@ -645,6 +750,73 @@ static int run(const options_t *o, const rc_scenario_t *scenario, const rc_missi
     } else {
       printf("true vehicle: never short, mission accomplished\n");
     }
+  }
+  return 0;
+}
+
+/* Wilson score interval for k successes in n trials, 95%. */
+static void wilson(size_t k, size_t n, double *lo, double *hi) {
+  const double z = 1.959963984540054;
+  const double p = (double)k / (double)n, z2n = z * z / (double)n;
+  const double centre = (p + z2n / 2.0) / (1.0 + z2n);
+  const double half = z * sqrt(p * (1.0 - p) / (double)n + z2n / (4.0 * (double)n)) / (1.0 + z2n);
+  *lo = centre - half;
+  *hi = centre + half;
+}
+
+/* --runs: every run of this shard for every policy, one CSV row each, a
+ * summary per policy, and progress on stderr. */
+static int evaluate(const options_t *o, const rc_scenario_t *scenario, const rc_mission_t *mission,
+                    resources_t *r) {
+  fprintf(r->csv, "run,seed,policy,success,first_short_step,summed_risk,decision_s_mean\n");
+  size_t successes[POLICY_COUNT] = {0}, count[POLICY_COUNT] = {0};
+  double risk_sum[POLICY_COUNT] = {0}, decision_sum[POLICY_COUNT] = {0};
+  const uint64_t mine = (o->runs + o->shard_count - o->shard_index) / o->shard_count;
+  const double start = app_monotonic_s();
+  uint64_t done = 0;
+  for (uint64_t k = o->shard_index - 1; k < o->runs; k += o->shard_count) {
+    for (size_t p = 0; p < o->policy_count; p++) {
+      options_t ro = *o;
+      ro.seed = o->seed + k;
+      ro.policy = o->policies[p];
+      ro.quiet = 1;
+      run_result_t res;
+      int rc = run(&ro, scenario, mission, r, &res);
+      if (rc != 0) {
+        return rc;
+      }
+      fprintf(r->csv, "%llu,%llu,%s,%d,", (unsigned long long)k + 1,
+              (unsigned long long)ro.seed, policy_names[ro.policy], res.success);
+      if (res.first_short) {
+        fprintf(r->csv, "%zu", res.first_short);
+      }
+      fprintf(r->csv, ",%.6g,%.6g\n", res.summed_risk, res.decision_s_mean);
+      successes[p] += (size_t)res.success;
+      count[p]++;
+      risk_sum[p] += res.summed_risk;
+      decision_sum[p] += res.decision_s_mean;
+    }
+    done++;
+    const double elapsed = app_monotonic_s() - start;
+    if (done == mine || done % (mine < 20 ? 1 : mine / 20) == 0) {
+      fprintf(stderr, "%s: %llu/%llu runs, %.2f runs/s, about %.0f s left\n", prog,
+              (unsigned long long)done, (unsigned long long)mine, (double)done / elapsed,
+              elapsed / (double)done * (double)(mine - done));
+    }
+  }
+  printf("reconf-sim evaluation: %llu runs (shard %llu/%llu), seeds from %llu, %zu particles, "
+         "monitor %s\n",
+         (unsigned long long)mine, (unsigned long long)o->shard_index,
+         (unsigned long long)o->shard_count, (unsigned long long)o->seed, o->particles,
+         o->monitor == MONITOR_PF ? "pf" : "none");
+  printf("%-10s %6s %9s %17s %13s %16s\n", "policy", "runs", "success", "95% interval",
+         "mean_risk", "mean_decision_s");
+  for (size_t p = 0; p < o->policy_count; p++) {
+    double lo, hi;
+    wilson(successes[p], count[p], &lo, &hi);
+    printf("%-10s %6zu %9.3f   [%.3f, %.3f] %13.4f %16.4f\n", policy_names[o->policies[p]],
+           count[p], (double)successes[p] / (double)count[p], lo, hi,
+           risk_sum[p] / (double)count[p], decision_sum[p] / (double)count[p]);
   }
   return 0;
 }
@@ -689,7 +861,12 @@ int main(int argc, char **argv) {
     release(&r);
     return APP_EXIT_USAGE;
   }
-  rc = run(&o, &scenario, &mission, &r);
+  if (o.runs) {
+    rc = evaluate(&o, &scenario, &mission, &r);
+  } else {
+    run_result_t res;
+    rc = run(&o, &scenario, &mission, &r, &res);
+  }
   int release_rc = release(&r);
   return rc ? rc : release_rc;
 }

@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# reconf-sim --runs: one CSV row per run and policy with the promised
+# columns, success exactly when the true vehicle never fell short, progress
+# on stderr, shards that merge (tools/merge_eval) into the unsharded result,
+# and bad evaluation flags refused with status 2.
+#
+# usage: bash evaluation.sh DIR_WITH_RECONF_SIM PROJECT_SOURCE_DIR
+set -euo pipefail
+
+source "$(dirname "$0")/common.bash" "$@"
+args=(--runs 6 --policy standard,greedy --particles 20 --seed 11)
+
+echo "check: one row per run and policy, with the columns"
+"$sim" "${args[@]}" --csv all.csv >all.out 2>all.err || fail "evaluation failed: $(cat all.err)"
+[ "$(head -n1 all.csv)" = "run,seed,policy,success,first_short_step,summed_risk,decision_s_mean" ] \
+  || fail "header: $(head -n1 all.csv)"
+[ "$(tail -n +2 all.csv | wc -l)" -eq 12 ] || fail "expected 12 rows: $(cat all.csv)"
+awk -F, 'NR > 1 {
+    if ($4 != 0 && $4 != 1) exit 1
+    if (($4 == 1) != ($5 == "")) exit 1
+    if ($5 != "" && ($5 < 1 || $5 > 16)) exit 1
+    if ($6 < 0 || $6 > 16) exit 1
+    if ($2 != 10 + $1) exit 1
+  }' all.csv || fail "a row breaks success/first_short_step/risk/seed rules: $(cat all.csv)"
+grep -q "6/6 runs" all.err || fail "no progress on stderr: $(cat all.err)"
+grep -q "95% interval" all.out || fail "no summary: $(cat all.out)"
+
+echo "check: two shards merge into the same result"
+"$sim" "${args[@]}" --shard 1/2 --csv s1.csv >/dev/null 2>&1 || fail "shard 1/2 failed"
+"$sim" "${args[@]}" --shard 2/2 --csv s2.csv >/dev/null 2>&1 || fail "shard 2/2 failed"
+"$src/tools/merge_eval" merged.csv s1.csv s2.csv >merged.out || fail "merge_eval failed"
+cmp -s <(sort all.csv) <(sort merged.csv) || fail "merged shards differ from one run"
+grep -A3 "95% interval" all.out | tail -2 >a.sum
+grep -A3 "95% interval" merged.out | tail -2 >m.sum
+cmp -s a.sum m.sum || fail "summaries differ: $(cat a.sum m.sum)"
+
+echo "check: bad evaluation flags exit 2"
+for bad in "--runs 3" "--runs 0 --csv x.csv" "--policy standard,greedy" "--runs 2 --policy daemon --csv x.csv" \
+           "--runs 2 --shard 3/2 --csv x.csv" "--runs 2 --policy standard,standard --csv x.csv"; do
+  status=0
+  # shellcheck disable=SC2086
+  "$sim" $bad >/dev/null 2>err.txt || status=$?
+  [ "$status" -eq 2 ] || fail "reconf-sim $bad exited $status"
+  [ -s err.txt ] || fail "reconf-sim $bad said nothing"
+done
+echo "evaluation: all checks passed"
