@@ -241,7 +241,8 @@ static int parse_args(int argc, char **argv, options_t *o) {
     case OPT_POLICY:
       if (parse_policies(optarg, o) != 0) {
         return bad_option("--policy", optarg,
-                          "unknown or repeated policy (known: standard, greedy, mctsup, daemon; "
+                          "unknown policy, or one named twice (known: standard, greedy, mctsup, "
+                          "daemon; "
                           "a comma-separated list with --runs)");
       }
       break;
