@@ -16,6 +16,15 @@ if(RECONF_SANITIZE)
   add_link_options(${RECONF_SANITIZER_FLAGS})
 endif()
 
+# Link-time optimisation in optimised builds: the per-particle model functions
+# live in their own modules (engine, motor, propulsion) and are called in the
+# planner's inner loops; LTO inlines them across those files.
+include(CheckIPOSupported)
+check_ipo_supported(RESULT RECONF_IPO_SUPPORTED OUTPUT RECONF_IPO_ERROR LANGUAGES C)
+if(RECONF_IPO_SUPPORTED AND NOT RECONF_SANITIZE AND NOT CMAKE_BUILD_TYPE STREQUAL "Debug")
+  set(CMAKE_INTERPROCEDURAL_OPTIMIZATION ON)
+endif()
+
 find_package(SUNDIALS 6 REQUIRED CONFIG)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)

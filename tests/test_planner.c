@@ -280,6 +280,25 @@ static void test_recomputed_states_equal_stored_states(void **state) {
   assert_same_plan(&stored, &recomputed);
 }
 
+/* The leak shortcuts (skip_irrelevant_engines) are exact: with them off the
+ * search takes the same path and gives the same plan, only with more leak-ODE
+ * transitions. */
+static void test_leak_shortcuts_change_no_plan(void **state) {
+  fixture_t *f = *state;
+  advance_standard(f, 8);
+  rc_planner_config_t cfg;
+  full_particle_config(&cfg, 800);
+  static rc_plan_t fast, slow;
+  plan_once(f, &cfg, f->arena_size, 5, &fast);
+  assert_true(fast.stats.rollouts_skipped_engines);
+  cfg.skip_irrelevant_engines = 0;
+  plan_once(f, &cfg, f->arena_size, 5, &slow);
+  assert_false(slow.stats.rollouts_skipped_engines);
+  assert_same_plan(&fast, &slow);
+  assert_true(fast.search_return == slow.search_return);
+  assert_true(fast.stats.transitions < slow.stats.transitions);
+}
+
 static void test_tiny_arena_still_answers(void **state) {
   fixture_t *f = *state;
   advance_standard(f, 8);
@@ -399,6 +418,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_same_seed_same_plan, setup, teardown),
       cmocka_unit_test_setup_teardown(test_recomputed_states_equal_stored_states, setup,
                                       teardown),
+      cmocka_unit_test_setup_teardown(test_leak_shortcuts_change_no_plan, setup, teardown),
       cmocka_unit_test_setup_teardown(test_tiny_arena_still_answers, setup, teardown),
       cmocka_unit_test_setup_teardown(test_deadline_is_respected, setup, teardown),
       cmocka_unit_test_setup_teardown(test_change_penalty_keeps_configuration, setup, teardown),

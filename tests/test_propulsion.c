@@ -250,6 +250,58 @@ static void motor_shortfall_with_one_failed_motor(void **state) {
   free(o.mem);
 }
 
+/* The engine half of the check can be skipped exactly when the commanded
+ * engines meet D_t at A_L,max: P_max(0.01) = 108 (0.25 + 0.75 / 6) = 40.5 kW. */
+static void engines_always_meet_exactly_up_to_their_worst_power(void **state) {
+  (void)state;
+  rc_propulsion_params_t p = defaults();
+  assert_close(ref_pmax(0.01), 40.5, 1e-14, 0.0);
+  rc_demand_t d = {.motor_power_kw = 0.0, .engine_demand_kw = 40.5};
+  assert_true(rc_propulsion_engines_always_meet(&p, RC_UNIT1, &d));
+  assert_true(rc_propulsion_engines_always_meet(&p, RC_UNIT2, &d));
+  d.engine_demand_kw = 40.5 + 1e-9;
+  assert_false(rc_propulsion_engines_always_meet(&p, RC_UNIT1, &d));
+  assert_true(rc_propulsion_engines_always_meet(&p, RC_UNITS_BOTH, &d));
+  d.engine_demand_kw = 81.0 + 1e-9;
+  assert_false(rc_propulsion_engines_always_meet(&p, RC_UNITS_BOTH, &d));
+  /* Where it holds, no leak up to A_L,max makes the engines short. */
+  owned_set_t o;
+  make_set(&o, 1, 1);
+  d.engine_demand_kw = 81.0;
+  o.set.state[RC_L1][0] = o.set.state[RC_L2][0] = 0.01;
+  assert_false(rc_propulsion_is_short(&p, &o.set, 0, rc_configuration_standard(), &d));
+  free(o.mem);
+}
+
+/* rc_propulsion_motors_short is the motor half of rc_propulsion_is_short:
+ * with engines that cannot be short, the two agree on every configuration. */
+static void motors_short_is_the_motor_half_of_is_short(void **state) {
+  (void)state;
+  rc_propulsion_params_t p = defaults();
+  owned_set_t o;
+  make_set(&o, 3, 3);
+  const double e1[] = {10.0, 1e-3, 12.0}, e2[] = {1e-3, 10.5, 11.0};
+  for (size_t i = 0; i < 3; i++) {
+    o.set.state[RC_E1][i] = e1[i];
+    o.set.state[RC_E2][i] = e2[i];
+  }
+  for (double need = 0.0; need <= 70.0; need += 5.0) {
+    rc_demand_t d = {.motor_power_kw = need, .engine_demand_kw = 0.0};
+    for (int a = 0; a < RC_CONFIGURATIONS; a++) {
+      rc_configuration_t cfg = rc_configuration_at(a);
+      for (size_t i = 0; i < 3; i++) {
+        assert_int_equal(rc_propulsion_motors_short(&p, &o.set, i, cfg.motors, &d),
+                         rc_propulsion_is_short(&p, &o.set, i, cfg, &d));
+      }
+    }
+  }
+  /* Particle 2 has lost both motors: short for any positive demand. */
+  rc_demand_t d = {.motor_power_kw = 1.0, .engine_demand_kw = 0.0};
+  assert_true(rc_propulsion_motors_short(&p, &o.set, 2, RC_UNITS_BOTH, &d));
+  assert_false(rc_propulsion_motors_short(&p, &o.set, 0, RC_UNIT2, &d));
+  free(o.mem);
+}
+
 static void risk_is_the_weighted_fraction_of_short_particles(void **state) {
   (void)state;
   rc_propulsion_params_t p = defaults();
@@ -546,6 +598,8 @@ int main(void) {
       cmocka_unit_test(demand_is_power_over_efficiency_plus_hotel_load),
       cmocka_unit_test(engine_shortfall_with_one_engine_degraded),
       cmocka_unit_test(motor_shortfall_with_one_failed_motor),
+      cmocka_unit_test(engines_always_meet_exactly_up_to_their_worst_power),
+      cmocka_unit_test(motors_short_is_the_motor_half_of_is_short),
       cmocka_unit_test(risk_is_the_weighted_fraction_of_short_particles),
       cmocka_unit_test(risk_is_zero_when_every_particle_copes),
       cmocka_unit_test(transition_copies_parameters_and_weights_unchanged),

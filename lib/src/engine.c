@@ -32,24 +32,25 @@ void rc_engine_params_default(rc_engine_params_t *p) {
   memcpy(p->vibration_factor, factor, sizeof factor);
 }
 
-double rc_engine_boost_retention(const rc_engine_params_t *p, double leak_m2) {
-  assert(p != NULL && p->critical_leak_area_m2 > 0.0);
+/* The model's formulas, inline so that CVODE's right-hand side (one call per
+ * particle and engine, dozens of times a step) compiles to one loop. The
+ * public functions below are these, so every caller sees the same numbers. */
+static inline double boost_retention(const rc_engine_params_t *p, double leak_m2) {
   return 1.0 / (1.0 + leak_m2 / p->critical_leak_area_m2);
 }
 
-double rc_engine_max_power_kw(const rc_engine_params_t *p, double leak_m2) {
+static inline double max_power_kw(const rc_engine_params_t *p, double leak_m2) {
   const double f = p->min_power_fraction;
-  return p->rated_power_kw * (f + (1.0 - f) * rc_engine_boost_retention(p, leak_m2));
+  return p->rated_power_kw * (f + (1.0 - f) * boost_retention(p, leak_m2));
 }
 
-double rc_engine_load_fraction(const rc_engine_params_t *p, double leak_m2, double share_kw) {
-  assert(share_kw >= 0.0);
-  const double u = share_kw / rc_engine_max_power_kw(p, leak_m2);
+static inline double load_fraction(const rc_engine_params_t *p, double leak_m2,
+                                   double share_kw) {
+  const double u = share_kw / max_power_kw(p, leak_m2);
   return u < 1.0 ? u : 1.0;
 }
 
-double rc_engine_vibration_factor(const rc_engine_params_t *p, double speed_rpm) {
-  assert(p != NULL && p->vibration_points >= 1);
+static inline double vibration_factor(const rc_engine_params_t *p, double speed_rpm) {
   const size_t last = p->vibration_points - 1;
   const double *x = p->vibration_speed_rpm;
   const double *y = p->vibration_factor;
@@ -67,20 +68,44 @@ double rc_engine_vibration_factor(const rc_engine_params_t *p, double speed_rpm)
   return y[i - 1] + t * (y[i] - y[i - 1]);
 }
 
-double rc_engine_leak_rate(const rc_engine_params_t *p, double leak_m2, double share_kw,
-                           double c_p, double c_n) {
+static inline double leak_rate(const rc_engine_params_t *p, double leak_m2, double share_kw,
+                               double c_p, double c_n) {
   if (leak_m2 >= p->max_leak_area_m2) {
     return 0.0; /* Eq. 16's min(.., A_L,max): held once reached */
   }
-  const double g = rc_engine_boost_retention(p, leak_m2);
-  const double u = rc_engine_load_fraction(p, leak_m2, share_kw);
+  const double g = boost_retention(p, leak_m2);
+  const double u = load_fraction(p, leak_m2, share_kw);
   const double p_amb = p->ambient_pressure_pa;
   const double p_int = p_amb + p->boost_pressure_pa * u * g;
   const double speed_rpm = p->idle_speed_rpm + p->speed_range_rpm * u;
   const double pressure_term = (p_int * p_int - p_amb * p_amb) / p_amb;
   /* Eq. 16 integrand */
   return c_p * (pressure_term > 0.0 ? pressure_term : 0.0) +
-         c_n * rc_engine_vibration_factor(p, speed_rpm);
+         c_n * vibration_factor(p, speed_rpm);
+}
+
+double rc_engine_boost_retention(const rc_engine_params_t *p, double leak_m2) {
+  assert(p != NULL && p->critical_leak_area_m2 > 0.0);
+  return boost_retention(p, leak_m2);
+}
+
+double rc_engine_max_power_kw(const rc_engine_params_t *p, double leak_m2) {
+  return max_power_kw(p, leak_m2);
+}
+
+double rc_engine_load_fraction(const rc_engine_params_t *p, double leak_m2, double share_kw) {
+  assert(share_kw >= 0.0);
+  return load_fraction(p, leak_m2, share_kw);
+}
+
+double rc_engine_vibration_factor(const rc_engine_params_t *p, double speed_rpm) {
+  assert(p != NULL && p->vibration_points >= 1);
+  return vibration_factor(p, speed_rpm);
+}
+
+double rc_engine_leak_rate(const rc_engine_params_t *p, double leak_m2, double share_kw,
+                           double c_p, double c_n) {
+  return leak_rate(p, leak_m2, share_kw, c_p, c_n);
 }
 
 struct rc_engine_integrator {
@@ -103,12 +128,12 @@ struct rc_engine_integrator {
 static int leak_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *user_data) {
   (void)t;
   const rc_engine_integrator_t *integ = user_data;
+  const rc_engine_params_t *p = &integ->params;
   const double *a = N_VGetArrayPointer(y);
   double *da = N_VGetArrayPointer(ydot);
   for (size_t k = 0; k < integ->length; k++) {
     da[k] = integ->running[k]
-                ? rc_engine_leak_rate(&integ->params, a[k], integ->share_kw[k], integ->c_p[k],
-                                      integ->c_n[k])
+                ? leak_rate(p, a[k], integ->share_kw[k], integ->c_p[k], integ->c_n[k])
                 : 0.0;
   }
   return 0;
@@ -120,7 +145,32 @@ static void silent_error_handler(int code, const char *module, const char *funct
   (void)code, (void)module, (void)function, (void)msg, (void)data;
 }
 
+/* CVODE's error and convergence tests take the weighted RMS norm of the whole
+ * vector several times per internal step, and that norm is the integrator's
+ * largest cost at large particle counts. The serial vector's version sums in
+ * one dependent chain; four partial sums let the additions overlap. Same
+ * definition: sqrt(sum((x_i w_i)^2) / n). */
+static sunrealtype wrms_norm(N_Vector x, N_Vector w) {
+  const size_t n = (size_t)N_VGetLength(x);
+  const double *xd = N_VGetArrayPointer(x);
+  const double *wd = N_VGetArrayPointer(w);
+  double sum[4] = {0.0, 0.0, 0.0, 0.0};
+  size_t i = 0;
+  for (; i + 4 <= n; i += 4) {
+    for (size_t k = 0; k < 4; k++) {
+      const double v = xd[i + k] * wd[i + k];
+      sum[k] += v * v;
+    }
+  }
+  for (; i < n; i++) {
+    sum[0] += (xd[i] * wd[i]) * (xd[i] * wd[i]);
+  }
+  return sqrt(((sum[0] + sum[1]) + (sum[2] + sum[3])) / (double)n);
+}
+
 static int setup_cvode(rc_engine_integrator_t *integ) {
+  /* Before CVodeInit: CVODE and the nonlinear solver clone y, ops included. */
+  integ->y->ops->nvwrmsnorm = wrms_norm;
   integ->cvode = CVodeCreate(CV_ADAMS, integ->ctx); /* the leak ODE is not stiff */
   if (integ->cvode == NULL) {
     return -1;
@@ -267,10 +317,10 @@ rc_status_t rc_engine_integrate_rk4(const rc_engine_params_t *params, double *le
     }
     double a = leak_m2[k];
     for (unsigned s = 0; s < substeps && a < cap; s++) {
-      const double k1 = rc_engine_leak_rate(params, a, share_kw[k], c_p[k], c_n[k]);
-      const double k2 = rc_engine_leak_rate(params, a + 0.5 * h * k1, share_kw[k], c_p[k], c_n[k]);
-      const double k3 = rc_engine_leak_rate(params, a + 0.5 * h * k2, share_kw[k], c_p[k], c_n[k]);
-      const double k4 = rc_engine_leak_rate(params, a + h * k3, share_kw[k], c_p[k], c_n[k]);
+      const double k1 = leak_rate(params, a, share_kw[k], c_p[k], c_n[k]);
+      const double k2 = leak_rate(params, a + 0.5 * h * k1, share_kw[k], c_p[k], c_n[k]);
+      const double k3 = leak_rate(params, a + 0.5 * h * k2, share_kw[k], c_p[k], c_n[k]);
+      const double k4 = leak_rate(params, a + h * k3, share_kw[k], c_p[k], c_n[k]);
       a += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
     }
     leak_m2[k] = a < 0.0 ? 0.0 : (a > cap ? cap : a);

@@ -91,6 +91,9 @@ struct rc_planner {
    * engines and never looks at leaks, and both engines at A_L,max still cover
    * every remaining step's demand (P_max falls with A, so any leak does). */
   int rollout_skips_engines;
+  /* Every root leak area is at most A_L,max, so every leak in the search is
+   * (running engines are held there): the bound behind both engine shortcuts. */
+  int leaks_capped;
 };
 
 /* --- Configuration --- */
@@ -298,10 +301,17 @@ static step_outcome_t score_step(const rc_planner_t *p, const rc_particles_t *se
   const rc_configuration_t cfg = rc_configuration_at(action);
   const rc_demand_t *demand = &p->mission->demand[t];
   const rc_propulsion_params_t *params = rc_propulsion_params(p->tree);
+  /* Exact shortcut: when the engines meet D_t even at A_L,max, only the
+   * motors can be short, and P_max need not be evaluated per particle. */
+  const int motors_only = p->cfg.skip_irrelevant_engines && p->leaks_capped &&
+                          rc_propulsion_engines_always_meet(params, cfg.engines, demand);
   double short_w = 0.0, first_w = 0.0, total_w = 0.0;
   for (size_t i = 0; i < set->count; i++) {
     total_w += set->weight[i];
-    if (rc_propulsion_is_short(params, set, i, cfg, demand)) {
+    const int is_short = motors_only
+                             ? rc_propulsion_motors_short(params, set, i, cfg.motors, demand)
+                             : rc_propulsion_is_short(params, set, i, cfg, demand);
+    if (is_short) {
       short_w += set->weight[i];
       first_w += ever_short[i] ? 0.0 : set->weight[i];
       ever_short[i] = 1;
@@ -849,15 +859,23 @@ static int budget_left(const rc_planner_t *p, uint64_t done, double start_s, int
   return 1;
 }
 
+static int leaks_at_most_max(const rc_particles_t *root, double max_leak_m2) {
+  for (size_t i = 0; i < root->count; i++) {
+    if (!(root->state[RC_L1][i] <= max_leak_m2 && root->state[RC_L2][i] <= max_leak_m2)) {
+      return 0;
+    }
+  }
+  return 1;
+}
+
 static int rollout_may_skip_engines(const rc_planner_t *p) {
-  if (!p->cfg.skip_irrelevant_engines ||
+  if (!p->cfg.skip_irrelevant_engines || !p->leaks_capped ||
       (p->cfg.rollout != RC_ROLLOUT_BALANCED && p->cfg.rollout != RC_ROLLOUT_STANDARD)) {
     return 0;
   }
-  const rc_engine_params_t *e = &rc_propulsion_params(p->rollout)->engine;
-  const double worst_kw = 2.0 * rc_engine_max_power_kw(e, e->max_leak_area_m2);
+  const rc_propulsion_params_t *params = rc_propulsion_params(p->rollout);
   for (size_t t = p->step0; t < p->mission->steps; t++) {
-    if (worst_kw < p->mission->demand[t].engine_demand_kw) {
+    if (!rc_propulsion_engines_always_meet(params, RC_UNITS_BOTH, &p->mission->demand[t])) {
       return 0;
     }
   }
@@ -885,6 +903,8 @@ static void reset_search(rc_planner_t *p, const rc_particles_t *root, const rc_m
   for (size_t i = 0; i < p->table_cap; i++) {
     p->leak_table[i] = -1;
   }
+  p->leaks_capped =
+      leaks_at_most_max(root, rc_propulsion_params(p->tree)->engine.max_leak_area_m2);
   p->rollout_skips_engines = rollout_may_skip_engines(p);
   rc_status_t st = rc_particles_copy(&p->work, root); /* parameters once per search */
   assert(st == RC_OK);

@@ -105,21 +105,38 @@ rc_demand_t rc_propulsion_demand(const rc_propulsion_params_t *params, double mo
 
 static unsigned unit_count(unsigned units) { return (units & 1u) + ((units >> 1) & 1u); }
 
-int rc_propulsion_is_short(const rc_propulsion_params_t *params, const rc_particles_t *set,
-                           size_t i, rc_configuration_t cfg, const rc_demand_t *demand) {
+int rc_propulsion_motors_short(const rc_propulsion_params_t *params, const rc_particles_t *set,
+                               size_t i, unsigned motors, const rc_demand_t *demand) {
   assert(params != NULL && set != NULL && demand != NULL && i < set->count);
-  double engine_kw = 0.0;
   double motor_kw = 0.0;
   for (unsigned unit = 0; unit < 2; unit++) {
-    if (cfg.engines & (1u << unit)) {
-      engine_kw += rc_engine_max_power_kw(&params->engine, set->state[RC_L1 + unit][i]);
-    }
-    if ((cfg.motors & (1u << unit)) &&
+    if ((motors & (1u << unit)) &&
         !rc_motor_failed(&params->motor, set->state[RC_E1 + unit][i])) {
       motor_kw += params->motor.rated_power_kw;
     }
   }
-  return engine_kw < demand->engine_demand_kw || motor_kw < demand->motor_power_kw;
+  return motor_kw < demand->motor_power_kw;
+}
+
+int rc_propulsion_is_short(const rc_propulsion_params_t *params, const rc_particles_t *set,
+                           size_t i, rc_configuration_t cfg, const rc_demand_t *demand) {
+  assert(params != NULL && set != NULL && demand != NULL && i < set->count);
+  double engine_kw = 0.0;
+  for (unsigned unit = 0; unit < 2; unit++) {
+    if (cfg.engines & (1u << unit)) {
+      engine_kw += rc_engine_max_power_kw(&params->engine, set->state[RC_L1 + unit][i]);
+    }
+  }
+  return engine_kw < demand->engine_demand_kw ||
+         rc_propulsion_motors_short(params, set, i, cfg.motors, demand);
+}
+
+int rc_propulsion_engines_always_meet(const rc_propulsion_params_t *params, unsigned engines,
+                                      const rc_demand_t *demand) {
+  assert(params != NULL && demand != NULL);
+  const double worst_kw =
+      rc_engine_max_power_kw(&params->engine, params->engine.max_leak_area_m2);
+  return (double)unit_count(engines) * worst_kw >= demand->engine_demand_kw;
 }
 
 double rc_propulsion_risk(const rc_propulsion_params_t *params, const rc_particles_t *set,

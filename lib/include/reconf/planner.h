@@ -50,7 +50,8 @@ typedef struct {
   rc_answer_t answer;
   /* Exact shortcuts (docs/planner.md), on by default; off only to measure them. */
   int share_leak_areas;        /* nodes with the same engine history share leak areas */
-  int skip_irrelevant_engines; /* rollouts skip the leak ODE where it cannot matter */
+  int skip_irrelevant_engines; /* skip leak work that cannot matter: the leak ODE in rollouts,
+                                  P_max in steps whose engines meet D_t at A_L,max */
 } rc_planner_config_t;
 
 /* The defaults of docs/planner.md for a root set of `particles`. */

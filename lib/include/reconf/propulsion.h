@@ -72,6 +72,17 @@ rc_demand_t rc_propulsion_demand(const rc_propulsion_params_t *params, double mo
 int rc_propulsion_is_short(const rc_propulsion_params_t *params, const rc_particles_t *set,
                            size_t i, rc_configuration_t cfg, const rc_demand_t *demand);
 
+/* Non-zero when the commanded `engines` meet D_t even with every leak at
+ * A_L,max: P_max falls with A and A never exceeds A_L,max, so then no particle
+ * can be short on the engine side and a caller may check only the motors. */
+int rc_propulsion_engines_always_meet(const rc_propulsion_params_t *params, unsigned engines,
+                                      const rc_demand_t *demand);
+
+/* Non-zero when the commanded `motors` of particle `i` that have not failed
+ * have a combined rating below P_m,t: the motor half of rc_propulsion_is_short. */
+int rc_propulsion_motors_short(const rc_propulsion_params_t *params, const rc_particles_t *set,
+                               size_t i, unsigned motors, const rc_demand_t *demand);
+
 /* Step risk: weighted fraction of particles that are short (Eq. 9 with the
  * mean as point estimate); reward is its negative. 0 for an empty set. */
 double rc_propulsion_risk(const rc_propulsion_params_t *params, const rc_particles_t *set,
