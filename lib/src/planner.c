@@ -67,6 +67,10 @@ struct rc_planner {
   size_t slot_cap;
   size_t slot_count;
   int32_t work_node;
+  /* Whether work's leak areas are work_node's. With lazy leaks a step whose
+   * engines meet D_t even at A_L,max steps only the motors, and the leak ODE
+   * runs later, down from the nearest known ancestor, only if a step needs it. */
+  int work_leaks_valid;
   size_t arena_used;
   size_t arena_size;
   /* per-search context */
@@ -94,6 +98,7 @@ struct rc_planner {
   /* Every root leak area is at most A_L,max, so every leak in the search is
    * (running engines are held there): the bound behind both engine shortcuts. */
   int leaks_capped;
+  int lazy_leaks;
 };
 
 /* --- Configuration --- */
@@ -423,9 +428,28 @@ static void save_motors(rc_planner_t *p, node_t *n) {
 }
 
 /* A node whose states can be loaded without stepping: the root, or one with
- * a motor slot whose leak areas are in the pool. -1 if not loadable. */
+ * a motor slot whose leak areas are in the pool (with lazy leaks, any node
+ * with a motor slot: missing leaks are integrated when a step needs them).
+ * Returns its leak-pool entry, 0 for the root, -2 for a slot without leaks,
+ * -1 if not loadable. */
 static int32_t loadable_leaks(const rc_planner_t *p, int32_t node) {
-  return node == ROOT ? 0 : (p->nodes[node].slot == NO_NODE ? -1 : leak_find(p, p->nodes[node].leak_key));
+  if (node == ROOT) {
+    return 0;
+  }
+  if (p->nodes[node].slot == NO_NODE) {
+    return -1;
+  }
+  int32_t e = leak_find(p, p->nodes[node].leak_key);
+  return e >= 0 ? e : (p->lazy_leaks ? -2 : -1);
+}
+
+static void load_leaks_of(rc_planner_t *p, int32_t node, int32_t leak) {
+  const size_t bytes = p->cfg.particles * sizeof(double);
+  const double *l1 = node == ROOT ? p->root->state[RC_L1] : leak_entry(p, leak);
+  const double *l2 = node == ROOT ? p->root->state[RC_L2] : leak_entry(p, leak) + p->cfg.particles;
+  memcpy(p->work.state[RC_L1], l1, bytes);
+  memcpy(p->work.state[RC_L2], l2, bytes);
+  p->work_leaks_valid = 1;
 }
 
 static void load_states(rc_planner_t *p, int32_t node, int32_t leak) {
@@ -436,14 +460,51 @@ static void load_states(rc_planner_t *p, int32_t node, int32_t leak) {
       memcpy(p->work.state[d], p->root->state[d], bytes);
     }
     memset(p->work_short, 0, n);
+    p->work_leaks_valid = 1;
     return;
   }
   const unsigned char *src = slot_at(p, p->nodes[node].slot);
   memcpy(p->work.state[RC_E1], src, bytes);
   memcpy(p->work.state[RC_E2], src + bytes, bytes);
   memcpy(p->work_short, src + 2 * bytes, n);
-  memcpy(p->work.state[RC_L1], leak_entry(p, leak), bytes);
-  memcpy(p->work.state[RC_L2], leak_entry(p, leak) + n, bytes);
+  if (leak >= 0) {
+    load_leaks_of(p, node, leak);
+  } else {
+    p->work_leaks_valid = 0;
+  }
+}
+
+/* Make work's leak areas those of p->work_node without touching its motors:
+ * from the nearest ancestor whose leaks are known, the leak ODE down the
+ * path, each result kept in the pool. */
+static rc_status_t complete_leaks(rc_planner_t *p) {
+  if (p->work_leaks_valid) {
+    return RC_OK;
+  }
+  int32_t chain[RC_MAX_STEPS + 1];
+  size_t len = 0;
+  int32_t at = p->work_node;
+  int32_t e = -1;
+  while (at != ROOT && (e = leak_find(p, p->nodes[at].leak_key)) < 0) {
+    assert(len <= RC_MAX_STEPS);
+    chain[len++] = at;
+    at = p->nodes[at].parent;
+  }
+  load_leaks_of(p, at, at == ROOT ? 0 : e);
+  while (len > 0) {
+    const node_t *n = &p->nodes[chain[--len]];
+    const size_t t = p->step0 + n->depth - 1;
+    rc_status_t st = rc_propulsion_step_engines(p->tree, &p->work,
+                                                rc_configuration_at(n->action).engines,
+                                                &p->mission->demand[t]);
+    if (st != RC_OK) {
+      p->work_leaks_valid = 0;
+      return st;
+    }
+    p->transitions++;
+    leak_store(p, n->leak_key);
+  }
+  return RC_OK;
 }
 
 /* Step p->work (a parent's states) into the child named by `key` under
@@ -452,20 +513,29 @@ static void load_states(rc_planner_t *p, int32_t node, int32_t leak) {
  * stepped; otherwise the full transition runs and its leak areas are kept. */
 static rc_status_t advance(rc_planner_t *p, uint64_t key, int action, size_t t,
                            step_outcome_t *o) {
+  const rc_configuration_t cfg = rc_configuration_at(action);
+  const rc_demand_t *demand = &p->mission->demand[t];
+  const rc_propulsion_params_t *params = rc_propulsion_params(p->tree);
   int32_t e = leak_find(p, key);
-  if (e >= 0) {
-    const size_t n = p->cfg.particles;
-    memcpy(p->work.state[RC_L1], leak_entry(p, e), n * sizeof(double));
-    memcpy(p->work.state[RC_L2], leak_entry(p, e) + n, n * sizeof(double));
-    rc_propulsion_step_motors(rc_propulsion_params(p->tree), &p->work,
-                              rc_configuration_at(action).motors, &p->mission->demand[t]);
-    p->reused_engine_steps++;
+  const int defer = e < 0 && p->lazy_leaks &&
+                    rc_propulsion_engines_always_meet(params, cfg.engines, demand);
+  if (e >= 0 || defer) {
+    if (e >= 0) {
+      const size_t n = p->cfg.particles;
+      memcpy(p->work.state[RC_L1], leak_entry(p, e), n * sizeof(double));
+      memcpy(p->work.state[RC_L2], leak_entry(p, e) + n, n * sizeof(double));
+      p->reused_engine_steps++;
+    }
+    p->work_leaks_valid = e >= 0;
+    rc_propulsion_step_motors(params, &p->work, cfg.motors, demand);
     *o = score_step(p, &p->work, p->work_short, action, t);
     return RC_OK;
   }
-  rc_status_t st = step_set(p, p->tree, &p->work, p->work_short, action, t, o);
+  rc_status_t st = complete_leaks(p);
+  st = st ? st : step_set(p, p->tree, &p->work, p->work_short, action, t, o);
   if (st == RC_OK) {
     leak_store(p, key);
+    p->work_leaks_valid = 1;
   }
   return st;
 }
@@ -480,7 +550,7 @@ static rc_status_t materialize(rc_planner_t *p, int32_t node) {
   size_t len = 0;
   int32_t at = node;
   int32_t leak;
-  while ((leak = loadable_leaks(p, at)) < 0) {
+  while ((leak = loadable_leaks(p, at)) == -1) {
     assert(len < RC_MAX_STEPS);
     chain[len++] = at;
     at = p->nodes[at].parent;
@@ -665,6 +735,12 @@ static rc_status_t rollout(rc_planner_t *p, size_t depth, int last, double *ret)
   *ret = 0.0;
   if (depth >= p->horizon) {
     return RC_OK;
+  }
+  if (!p->rollout_skips_engines) { /* the rollout integrates leaks: it needs them now */
+    rc_status_t st = complete_leaks(p);
+    if (st != RC_OK) {
+      return st;
+    }
   }
   draw_rollout_particles(p);
   for (size_t d = depth; d < p->horizon; d++) {
@@ -905,12 +981,14 @@ static void reset_search(rc_planner_t *p, const rc_particles_t *root, const rc_m
   }
   p->leaks_capped =
       leaks_at_most_max(root, rc_propulsion_params(p->tree)->engine.max_leak_area_m2);
+  p->lazy_leaks = p->cfg.skip_irrelevant_engines && p->leaks_capped;
   p->rollout_skips_engines = rollout_may_skip_engines(p);
   rc_status_t st = rc_particles_copy(&p->work, root); /* parameters once per search */
   assert(st == RC_OK);
   (void)st;
   memset(p->work_short, 0, p->cfg.particles);
   p->work_node = NO_NODE;
+  p->work_leaks_valid = 0;
   new_node(p, NO_NODE, -1, 0);
 }
 

@@ -274,6 +274,24 @@ void rc_propulsion_step_motors(const rc_propulsion_params_t *params, rc_particle
   }
 }
 
+rc_status_t rc_propulsion_step_engines(rc_propulsion_t *prop, rc_particles_t *set,
+                                       unsigned engines, const rc_demand_t *demand) {
+  if (prop == NULL || set == NULL || demand == NULL || !valid_units(engines) ||
+      !isfinite(demand->engine_demand_kw) || demand->engine_demand_kw < 0.0) {
+    return RC_E_INVALID_ARG;
+  }
+  if (set->count != prop->count) {
+    return RC_E_SIZE_MISMATCH;
+  }
+  rc_status_t st = step_engines(prop, set, engines, demand);
+  if (st != RC_OK) {
+    return st;
+  }
+  memcpy(set->state[RC_L1], prop->leak_m2, prop->count * sizeof(double));
+  memcpy(set->state[RC_L2], prop->leak_m2 + prop->count, prop->count * sizeof(double));
+  return RC_OK;
+}
+
 rc_status_t rc_propulsion_transition(rc_propulsion_t *prop, const rc_particles_t *in,
                                      rc_particles_t *out, rc_configuration_t cfg,
                                      const rc_demand_t *demand) {

@@ -126,6 +126,14 @@ rc_status_t rc_propulsion_transition(rc_propulsion_t *prop, const rc_particles_t
                                      rc_particles_t *out, rc_configuration_t cfg,
                                      const rc_demand_t *demand);
 
+/* The engines' half of a transition, in place: the leak ODE over all
+ * particles of the running engines as one vector, exactly the leak areas
+ * rc_propulsion_transition would give. Motors are left alone. For callers
+ * that stepped the motors earlier and find later that they need the leaks.
+ * Errors as rc_propulsion_transition; on error `set` is unchanged. */
+rc_status_t rc_propulsion_step_engines(rc_propulsion_t *prop, rc_particles_t *set,
+                                       unsigned engines, const rc_demand_t *demand);
+
 /* The motors' half of a transition, in place (Eq. 17 for every particle):
  * the commanded motors that have not failed share P_m,t equally, the others
  * do not degrade. Leak areas are left alone. For callers that already have
