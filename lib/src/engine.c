@@ -68,20 +68,69 @@ static inline double vibration_factor(const rc_engine_params_t *p, double speed_
   return y[i - 1] + t * (y[i] - y[i - 1]);
 }
 
-static inline double leak_rate(const rc_engine_params_t *p, double leak_m2, double share_kw,
-                               double c_p, double c_n) {
+/* The leak ODE's right-hand side runs for every particle and engine dozens of
+ * times a step, so its constants are derived once (per integrator, or per
+ * call of the public function): the reciprocals of A_c and p_amb and the
+ * slopes of Table 3, and it divides only once per entry. */
+typedef struct {
+  const rc_engine_params_t *p;
+  double inv_critical_leak_m2;
+  double inv_ambient_pa;
+  double slope[RC_MAX_VIBRATION_POINTS]; /* slope[i]: Table 3 between rows i-1 and i */
+} leak_kernel_t;
+
+static void leak_kernel_init(leak_kernel_t *k, const rc_engine_params_t *p) {
+  k->p = p;
+  k->inv_critical_leak_m2 = 1.0 / p->critical_leak_area_m2;
+  k->inv_ambient_pa = 1.0 / p->ambient_pressure_pa;
+  k->slope[0] = 0.0;
+  for (size_t i = 1; i < p->vibration_points; i++) {
+    k->slope[i] = (p->vibration_factor[i] - p->vibration_factor[i - 1]) /
+                  (p->vibration_speed_rpm[i] - p->vibration_speed_rpm[i - 1]);
+  }
+}
+
+static inline double kernel_vibration(const leak_kernel_t *k, double speed_rpm) {
+  const rc_engine_params_t *p = k->p;
+  const size_t last = p->vibration_points - 1;
+  const double *x = p->vibration_speed_rpm;
+  if (speed_rpm <= x[0]) {
+    return p->vibration_factor[0];
+  }
+  if (speed_rpm >= x[last]) {
+    return p->vibration_factor[last];
+  }
+  size_t i = 1;
+  while (i < last && speed_rpm > x[i]) {
+    i++;
+  }
+  return p->vibration_factor[i - 1] + (speed_rpm - x[i - 1]) * k->slope[i];
+}
+
+/* Eq. 16's integrand. With s = 1 + A / A_c = 1 / g(A) and
+ * w = P_rated (f s + 1 - f) = P_max(A) s, one reciprocal 1 / (s w) gives
+ * u = P_e / P_max = P_e s^2 / (s w), g = w / (s w) and u g = P_e s / (s w). */
+static inline double kernel_leak_rate(const leak_kernel_t *k, double leak_m2, double share_kw,
+                                      double c_p, double c_n) {
+  const rc_engine_params_t *p = k->p;
   if (leak_m2 >= p->max_leak_area_m2) {
     return 0.0; /* Eq. 16's min(.., A_L,max): held once reached */
   }
-  const double g = boost_retention(p, leak_m2);
-  const double u = load_fraction(p, leak_m2, share_kw);
-  const double p_amb = p->ambient_pressure_pa;
-  const double p_int = p_amb + p->boost_pressure_pa * u * g;
+  const double f = p->min_power_fraction;
+  const double s = 1.0 + leak_m2 * k->inv_critical_leak_m2;
+  const double w = p->rated_power_kw * (f * s + (1.0 - f));
+  const double inv = 1.0 / (s * w);
+  const double u_free = share_kw * s * s * inv;
+  const int saturated = !(u_free < 1.0);
+  const double u = saturated ? 1.0 : u_free;
+  const double u_g = saturated ? w * inv : share_kw * s * inv;
+  const double boost_pa = p->boost_pressure_pa * u_g; /* p_int - p_amb */
+  /* (p_int^2 - p_amb^2) / p_amb, never negative */
+  const double pressure_term = boost_pa * (2.0 * p->ambient_pressure_pa + boost_pa) *
+                               k->inv_ambient_pa;
   const double speed_rpm = p->idle_speed_rpm + p->speed_range_rpm * u;
-  const double pressure_term = (p_int * p_int - p_amb * p_amb) / p_amb;
-  /* Eq. 16 integrand */
   return c_p * (pressure_term > 0.0 ? pressure_term : 0.0) +
-         c_n * vibration_factor(p, speed_rpm);
+         c_n * kernel_vibration(k, speed_rpm);
 }
 
 double rc_engine_boost_retention(const rc_engine_params_t *p, double leak_m2) {
@@ -105,11 +154,15 @@ double rc_engine_vibration_factor(const rc_engine_params_t *p, double speed_rpm)
 
 double rc_engine_leak_rate(const rc_engine_params_t *p, double leak_m2, double share_kw,
                            double c_p, double c_n) {
-  return leak_rate(p, leak_m2, share_kw, c_p, c_n);
+  assert(p != NULL && p->vibration_points >= 1);
+  leak_kernel_t k;
+  leak_kernel_init(&k, p);
+  return kernel_leak_rate(&k, leak_m2, share_kw, c_p, c_n);
 }
 
 struct rc_engine_integrator {
   rc_engine_params_t params;
+  leak_kernel_t kernel; /* of params */
   size_t length;
   SUNContext ctx;
   void *cvode;
@@ -128,12 +181,12 @@ struct rc_engine_integrator {
 static int leak_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *user_data) {
   (void)t;
   const rc_engine_integrator_t *integ = user_data;
-  const rc_engine_params_t *p = &integ->params;
+  const leak_kernel_t *kernel = &integ->kernel;
   const double *a = N_VGetArrayPointer(y);
   double *da = N_VGetArrayPointer(ydot);
   for (size_t k = 0; k < integ->length; k++) {
     da[k] = integ->running[k]
-                ? leak_rate(p, a[k], integ->share_kw[k], integ->c_p[k], integ->c_n[k])
+                ? kernel_leak_rate(kernel, a[k], integ->share_kw[k], integ->c_p[k], integ->c_n[k])
                 : 0.0;
   }
   return 0;
@@ -198,6 +251,7 @@ rc_engine_integrator_t *rc_engine_integrator_create(const rc_engine_params_t *pa
     return NULL;
   }
   integ->params = *params;
+  leak_kernel_init(&integ->kernel, &integ->params);
   integ->length = length;
   int ok = SUNContext_Create(NULL, &integ->ctx) == 0;
   if (ok) {
@@ -311,16 +365,18 @@ rc_status_t rc_engine_integrate_rk4(const rc_engine_params_t *params, double *le
   }
   const double h = duration_s / substeps;
   const double cap = params->max_leak_area_m2;
+  leak_kernel_t kernel;
+  leak_kernel_init(&kernel, params);
   for (size_t k = 0; k < n; k++) {
     if (!running[k]) {
       continue;
     }
     double a = leak_m2[k];
     for (unsigned s = 0; s < substeps && a < cap; s++) {
-      const double k1 = leak_rate(params, a, share_kw[k], c_p[k], c_n[k]);
-      const double k2 = leak_rate(params, a + 0.5 * h * k1, share_kw[k], c_p[k], c_n[k]);
-      const double k3 = leak_rate(params, a + 0.5 * h * k2, share_kw[k], c_p[k], c_n[k]);
-      const double k4 = leak_rate(params, a + h * k3, share_kw[k], c_p[k], c_n[k]);
+      const double k1 = kernel_leak_rate(&kernel, a, share_kw[k], c_p[k], c_n[k]);
+      const double k2 = kernel_leak_rate(&kernel, a + 0.5 * h * k1, share_kw[k], c_p[k], c_n[k]);
+      const double k3 = kernel_leak_rate(&kernel, a + 0.5 * h * k2, share_kw[k], c_p[k], c_n[k]);
+      const double k4 = kernel_leak_rate(&kernel, a + h * k3, share_kw[k], c_p[k], c_n[k]);
       a += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
     }
     leak_m2[k] = a < 0.0 ? 0.0 : (a > cap ? cap : a);
