@@ -413,6 +413,37 @@ static void integrate_caps_leak_area_at_the_maximum(void **state) {
   }
 }
 
+/* The integrator solves the ODE without the hold and clamps the result (the
+ * held solution is the free one clamped). Just before the cap is reached the
+ * result must still be the held reference, and just after it exactly A_max. */
+static void integrate_around_the_moment_the_cap_is_reached(void **state) {
+  (void)state;
+  /* A load that never saturates (P_max(A_max) = 40.5 kW), so the solution is
+   * smooth up to the cap and the reference converges there. */
+  const entry_t e = {0.0, 2e-10, 1.2e-8, 26.5, 1};
+  assert_true(ref_rk4(e.a0, e.share_kw, e.c_p, e.c_n, 0.5 * STEP_S, 20000) == A_MAX);
+  /* Bisect for the time t_cap at which the leak reaches A_max. */
+  double lo = 0.0, hi = 0.5 * STEP_S;
+  for (int i = 0; i < 30; i++) {
+    const double mid = 0.5 * (lo + hi);
+    if (ref_rk4(e.a0, e.share_kw, e.c_p, e.c_n, mid, 20000) < A_MAX) {
+      lo = mid;
+    } else {
+      hi = mid;
+    }
+  }
+  const double t_cap = hi;
+  rc_engine_params_t p = tight();
+  double a[16];
+  const double before = 0.98 * t_cap;
+  const double ref_before = ref_leak(e.a0, e.share_kw, e.c_p, e.c_n, before);
+  assert_true(ref_before > 0.95 * A_MAX && ref_before < A_MAX);
+  assert_int_equal(integrate_all(&p, &e, 1, before, a), RC_OK);
+  assert_close(a[0], ref_before, 1e-8, 1e-14);
+  assert_int_equal(integrate_all(&p, &e, 1, 1.02 * t_cap, a), RC_OK);
+  assert_true(a[0] == A_MAX);
+}
+
 static void integrate_in_two_halves_equals_one_full_step(void **state) {
   (void)state;
   /* The ODE is autonomous, so two calls of T/2 on one reused integrator
@@ -628,6 +659,7 @@ int main(void) {
       cmocka_unit_test(integrate_with_default_tolerances_stays_close_to_reference),
       cmocka_unit_test(integrate_leaves_entries_that_are_off_exactly_unchanged),
       cmocka_unit_test(integrate_caps_leak_area_at_the_maximum),
+      cmocka_unit_test(integrate_around_the_moment_the_cap_is_reached),
       cmocka_unit_test(integrate_in_two_halves_equals_one_full_step),
       cmocka_unit_test(integrate_result_does_not_depend_on_off_entries_in_the_vector),
       cmocka_unit_test(integrate_zero_duration_changes_nothing),

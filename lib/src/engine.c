@@ -107,15 +107,13 @@ static inline double kernel_vibration(const leak_kernel_t *k, double speed_rpm) 
   return p->vibration_factor[i - 1] + (speed_rpm - x[i - 1]) * k->slope[i];
 }
 
-/* Eq. 16's integrand. With s = 1 + A / A_c = 1 / g(A) and
- * w = P_rated (f s + 1 - f) = P_max(A) s, one reciprocal 1 / (s w) gives
- * u = P_e / P_max = P_e s^2 / (s w), g = w / (s w) and u g = P_e s / (s w). */
-static inline double kernel_leak_rate(const leak_kernel_t *k, double leak_m2, double share_kw,
+/* Eq. 16's integrand without the hold at A_L,max. With s = 1 + A / A_c =
+ * 1 / g(A) and w = P_rated (f s + 1 - f) = P_max(A) s, one reciprocal
+ * 1 / (s w) gives u = P_e / P_max = P_e s^2 / (s w), g = w / (s w) and
+ * u g = P_e s / (s w). */
+static inline double kernel_free_rate(const leak_kernel_t *k, double leak_m2, double share_kw,
                                       double c_p, double c_n) {
   const rc_engine_params_t *p = k->p;
-  if (leak_m2 >= p->max_leak_area_m2) {
-    return 0.0; /* Eq. 16's min(.., A_L,max): held once reached */
-  }
   const double f = p->min_power_fraction;
   const double s = 1.0 + leak_m2 * k->inv_critical_leak_m2;
   const double w = p->rated_power_kw * (f * s + (1.0 - f));
@@ -131,6 +129,14 @@ static inline double kernel_leak_rate(const leak_kernel_t *k, double leak_m2, do
   const double speed_rpm = p->idle_speed_rpm + p->speed_range_rpm * u;
   return c_p * (pressure_term > 0.0 ? pressure_term : 0.0) +
          c_n * kernel_vibration(k, speed_rpm);
+}
+
+static inline double kernel_leak_rate(const leak_kernel_t *k, double leak_m2, double share_kw,
+                                      double c_p, double c_n) {
+  if (leak_m2 >= k->p->max_leak_area_m2) {
+    return 0.0; /* Eq. 16's min(.., A_L,max): held once reached */
+  }
+  return kernel_free_rate(k, leak_m2, share_kw, c_p, c_n);
 }
 
 double rc_engine_boost_retention(const rc_engine_params_t *p, double leak_m2) {
@@ -174,10 +180,18 @@ struct rc_engine_integrator {
   const double *c_n;
   const double *share_kw;
   const unsigned char *running;
+  /* Entries integrated in the current call: running and below A_L,max. */
+  unsigned char *moving;
   long last_steps;
 };
 
-/* CVODE right-hand side: one independent leak ODE per entry. */
+/* CVODE right-hand side: one independent leak ODE per entry, without the
+ * hold at A_L,max. The hold would make the right-hand side jump to zero
+ * where a leak reaches A_L,max, and every such jump, at another time for
+ * each particle, costs CVODE failed steps. The held solution is the free one
+ * clamped at A_L,max (a scalar autonomous ODE's solution is monotone, so once
+ * above A_L,max it never comes back), so rc_engine_integrate integrates the
+ * free ODE for the entries below A_L,max and clamps the result. */
 static int leak_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *user_data) {
   (void)t;
   const rc_engine_integrator_t *integ = user_data;
@@ -185,8 +199,8 @@ static int leak_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *user_data) {
   const double *a = N_VGetArrayPointer(y);
   double *da = N_VGetArrayPointer(ydot);
   for (size_t k = 0; k < integ->length; k++) {
-    da[k] = integ->running[k]
-                ? kernel_leak_rate(kernel, a[k], integ->share_kw[k], integ->c_p[k], integ->c_n[k])
+    da[k] = integ->moving[k]
+                ? kernel_free_rate(kernel, a[k], integ->share_kw[k], integ->c_p[k], integ->c_n[k])
                 : 0.0;
   }
   return 0;
@@ -255,8 +269,9 @@ rc_engine_integrator_t *rc_engine_integrator_create(const rc_engine_params_t *pa
   integ->length = length;
   int ok = SUNContext_Create(NULL, &integ->ctx) == 0;
   if (ok) {
+    integ->moving = calloc(length, 1);
     integ->y = N_VNew_Serial((sunindextype)length, integ->ctx);
-    ok = integ->y != NULL;
+    ok = integ->y != NULL && integ->moving != NULL;
   }
   if (ok) {
     N_VConst(0.0, integ->y);
@@ -285,6 +300,7 @@ void rc_engine_integrator_destroy(rc_engine_integrator_t *integ) {
   if (integ->ctx) {
     SUNContext_Free(&integ->ctx);
   }
+  free(integ->moving);
   free(integ);
 }
 
@@ -296,6 +312,17 @@ size_t rc_engine_integrator_length(const rc_engine_integrator_t *integ) {
 long rc_engine_integrator_last_steps(const rc_engine_integrator_t *integ) {
   assert(integ != NULL);
   return integ->last_steps;
+}
+
+/* The hold at A_L,max (and no negative area) for the entries of running
+ * engines; entries of engines that are off stay exact. */
+static void clamp_running(double *leak_m2, const unsigned char *running, size_t n, double cap) {
+  for (size_t k = 0; k < n; k++) {
+    if (running[k]) {
+      const double a = leak_m2[k];
+      leak_m2[k] = a < 0.0 ? 0.0 : (a > cap ? cap : a);
+    }
+  }
 }
 
 /* Entries of engines that are off have zero error and would dilute CVODE's
@@ -316,12 +343,15 @@ rc_status_t rc_engine_integrate(rc_engine_integrator_t *integ, double *leak_m2,
     return RC_E_INVALID_ARG;
   }
   const size_t n = integ->length;
+  const double cap = integ->params.max_leak_area_m2;
   size_t active = 0;
   for (size_t k = 0; k < n; k++) {
-    active += running[k] ? 1 : 0;
+    integ->moving[k] = running[k] && leak_m2[k] < cap;
+    active += integ->moving[k];
   }
   integ->last_steps = 0;
   if (active == 0 || duration_s == 0.0) {
+    clamp_running(leak_m2, running, n, cap);
     return RC_OK;
   }
   integ->c_p = c_p;
@@ -345,13 +375,10 @@ rc_status_t rc_engine_integrate(rc_engine_integrator_t *integ, double *leak_m2,
     return RC_E_SOLVER;
   }
   CVodeGetNumSteps(integ->cvode, &integ->last_steps);
-  const double cap = integ->params.max_leak_area_m2;
   for (size_t k = 0; k < n; k++) {
-    if (running[k]) { /* entries of engines that are off stay exact */
-      double a = y[k];
-      leak_m2[k] = a < 0.0 ? 0.0 : (a > cap ? cap : a);
-    }
+    leak_m2[k] = integ->moving[k] ? y[k] : leak_m2[k];
   }
+  clamp_running(leak_m2, running, n, cap);
   return RC_OK;
 }
 
@@ -373,10 +400,10 @@ rc_status_t rc_engine_integrate_rk4(const rc_engine_params_t *params, double *le
     }
     double a = leak_m2[k];
     for (unsigned s = 0; s < substeps && a < cap; s++) {
-      const double k1 = kernel_leak_rate(&kernel, a, share_kw[k], c_p[k], c_n[k]);
-      const double k2 = kernel_leak_rate(&kernel, a + 0.5 * h * k1, share_kw[k], c_p[k], c_n[k]);
-      const double k3 = kernel_leak_rate(&kernel, a + 0.5 * h * k2, share_kw[k], c_p[k], c_n[k]);
-      const double k4 = kernel_leak_rate(&kernel, a + h * k3, share_kw[k], c_p[k], c_n[k]);
+      const double k1 = kernel_free_rate(&kernel, a, share_kw[k], c_p[k], c_n[k]);
+      const double k2 = kernel_free_rate(&kernel, a + 0.5 * h * k1, share_kw[k], c_p[k], c_n[k]);
+      const double k3 = kernel_free_rate(&kernel, a + 0.5 * h * k2, share_kw[k], c_p[k], c_n[k]);
+      const double k4 = kernel_free_rate(&kernel, a + h * k3, share_kw[k], c_p[k], c_n[k]);
       a += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
     }
     leak_m2[k] = a < 0.0 ? 0.0 : (a > cap ? cap : a);
