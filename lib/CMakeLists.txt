@@ -1,6 +1,7 @@
 add_library(reconf STATIC
   src/arena.c
   src/engine.c
+  src/engine_vector.c
   src/greedy.c
   src/messages.c
   src/mission.c

@@ -7,6 +7,11 @@ function(reconf_unit_test module)
     target_link_libraries(test_${module} PRIVATE reconf_${module})
     target_include_directories(test_${module} PRIVATE ${PROJECT_SOURCE_DIR}/apps)
   endif()
+  if(EXISTS ${PROJECT_SOURCE_DIR}/lib/src/${module}.h) # a library-internal module
+    target_include_directories(test_${module} PRIVATE ${PROJECT_SOURCE_DIR}/lib/src)
+    target_link_libraries(test_${module} PRIVATE SUNDIALS::cvode_shared
+                                                 SUNDIALS::nvecserial_shared)
+  endif()
   reconf_strict(test_${module})
   add_test(NAME unit.${module} COMMAND test_${module})
 endfunction()

@@ -10,6 +10,8 @@
 #include <sundials/sundials_context.h>
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
+#include "engine_vector.h"
+
 void rc_engine_params_default(rc_engine_params_t *p) {
   assert(p != NULL);
   static const double speed_rpm[] = {0.0, 800.0, 1000.0, 1800.0, 2000.0, 2500.0};
@@ -212,32 +214,9 @@ static void silent_error_handler(int code, const char *module, const char *funct
   (void)code, (void)module, (void)function, (void)msg, (void)data;
 }
 
-/* CVODE's error and convergence tests take the weighted RMS norm of the whole
- * vector several times per internal step, and that norm is the integrator's
- * largest cost at large particle counts. The serial vector's version sums in
- * one dependent chain; four partial sums let the additions overlap. Same
- * definition: sqrt(sum((x_i w_i)^2) / n). */
-static sunrealtype wrms_norm(N_Vector x, N_Vector w) {
-  const size_t n = (size_t)N_VGetLength(x);
-  const double *xd = N_VGetArrayPointer(x);
-  const double *wd = N_VGetArrayPointer(w);
-  double sum[4] = {0.0, 0.0, 0.0, 0.0};
-  size_t i = 0;
-  for (; i + 4 <= n; i += 4) {
-    for (size_t k = 0; k < 4; k++) {
-      const double v = xd[i + k] * wd[i + k];
-      sum[k] += v * v;
-    }
-  }
-  for (; i < n; i++) {
-    sum[0] += (xd[i] * wd[i]) * (xd[i] * wd[i]);
-  }
-  return sqrt(((sum[0] + sum[1]) + (sum[2] + sum[3])) / (double)n);
-}
-
 static int setup_cvode(rc_engine_integrator_t *integ) {
   /* Before CVodeInit: CVODE and the nonlinear solver clone y, ops included. */
-  integ->y->ops->nvwrmsnorm = wrms_norm;
+  rc_engine_vector_install(integ->y);
   integ->cvode = CVodeCreate(CV_ADAMS, integ->ctx); /* the leak ODE is not stiff */
   if (integ->cvode == NULL) {
     return -1;
