@@ -29,7 +29,7 @@ typedef struct {
   size_t rollout_particles; /* 0: all */
 } variant_t;
 
-static const variant_t default_variant = {"defaults", 1, 1, RC_INTEGRATOR_RK4, 0};
+static const variant_t default_variant = {"defaults", 1, 1, RC_INTEGRATOR_CVODE, 0};
 
 typedef struct {
   size_t particles[MAX_CASES];
@@ -451,7 +451,7 @@ typedef struct {
 static int run_integrators(const options_t *o, const rc_scenario_t *s, const rc_mission_t *m) {
   static const integrator_case_t cases[] = {
       {"CVODE (defaults)", RC_INTEGRATOR_CVODE, 1}, {"RK4, 2 steps", RC_INTEGRATOR_RK4, 2},
-      {"RK4, 4 steps (rollout default)", RC_INTEGRATOR_RK4, 4},
+      {"RK4, 4 steps", RC_INTEGRATOR_RK4, 4},
       {"RK4, 8 steps", RC_INTEGRATOR_RK4, 8},       {"RK4, 16 steps", RC_INTEGRATOR_RK4, 16},
   };
   const size_t n = o->particles[0];
@@ -519,12 +519,12 @@ static int run_integrators(const options_t *o, const rc_scenario_t *s, const rc_
  * exact ones change nothing and what the inexact ones cost. */
 static int run_ablation(const options_t *o, const rc_scenario_t *s, const rc_mission_t *m) {
   static const variant_t variants[] = {
-      {"defaults", 1, 1, RC_INTEGRATOR_RK4, 0},
-      {"no leak-area sharing", 0, 1, RC_INTEGRATOR_RK4, 0},
+      {"defaults", 1, 1, RC_INTEGRATOR_CVODE, 0},
+      {"no leak-area sharing", 0, 1, RC_INTEGRATOR_CVODE, 0},
       {"rollouts integrate leaks (RK4)", 1, 0, RC_INTEGRATOR_RK4, 0},
       {"rollouts integrate leaks (CVODE)", 1, 0, RC_INTEGRATOR_CVODE, 0},
-      {"neither shortcut (RK4 rollouts)", 0, 0, RC_INTEGRATOR_RK4, 0},
-      {"defaults, 20 rollout particles", 1, 1, RC_INTEGRATOR_RK4, 20},
+      {"neither shortcut (CVODE rollouts)", 0, 0, RC_INTEGRATOR_CVODE, 0},
+      {"defaults, 20 rollout particles", 1, 1, RC_INTEGRATOR_CVODE, 20},
   };
   const size_t n = o->particles[0];
   result_t r[sizeof variants / sizeof variants[0]];

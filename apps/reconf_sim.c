@@ -84,7 +84,7 @@ static void usage(FILE *out) {
           "  --objective NAME   summed-risk or mission-success   [summed-risk]\n"
           "  --change-penalty X reward penalty per configuration change   [0]\n"
           "  --memory-mib M     planner arena size in MiB   [64]\n"
-          "  --rollout-integrator NAME  leak ODE in rollouts: cvode or rk4   [rk4]\n"
+          "  --rollout-integrator NAME  leak ODE in rollouts: cvode or rk4   [cvode]\n"
           "  --rk4-substeps N   RK4 steps per mission step   [4]\n"
           "daemon (reconfd with its default channels; docs/deployment.md):\n"
           "  --lcm-url URL      LCM provider   [udpm://239.255.76.67:7667?ttl=0]\n"
@@ -220,7 +220,7 @@ static int parse_args(int argc, char **argv, options_t *o) {
   };
   *o = (options_t){.policy = POLICY_STANDARD, .policies = {POLICY_STANDARD}, .policy_count = 1,
                    .shard_index = 1, .shard_count = 1, .monitor = MONITOR_PF, .particles = 100, .seed = 1,
-                   .memory_mib = 64.0, .rollout_integrator = RC_INTEGRATOR_RK4,
+                   .memory_mib = 64.0, .rollout_integrator = RC_INTEGRATOR_CVODE,
                    .rk4_substeps = 4, .lcm_url = "udpm://239.255.76.67:7667?ttl=0",
                    .daemon_timeout_ms = 60000.0};
   rc_planner_config_default(&o->planner, o->particles);
