@@ -72,7 +72,10 @@ size_t rc_engine_integrator_length(const rc_engine_integrator_t *integ);
 /* Integrate every entry k of `leak_m2` (in place) over `duration_s` seconds of
  * operation as one CVODE system. Entry k uses c_p[k], c_n[k] and share_kw[k];
  * an entry with running[k] == 0 is an engine that is off and stays unchanged.
- * Results are clamped to [0, A_L,max]. Arrays have the integrator's length.
+ * Results are clamped to [0, A_L,max]: the entries below A_L,max are
+ * integrated without the hold and then clamped, which is the held solution
+ * (the solution of a scalar autonomous ODE is monotone) without the jump in
+ * the right-hand side. Arrays have the integrator's length.
  * Returns RC_E_SOLVER (with the CVODE flag in *cvode_flag if not NULL) when
  * CVODE fails; the input is then left unchanged. */
 rc_status_t rc_engine_integrate(rc_engine_integrator_t *integ, double *leak_m2,
