@@ -33,12 +33,15 @@ int app_load_scenario(const char *prog, const char *path, rc_scenario_t *scenari
 
 /* A planner with everything it needs: the rollout workspace (its own when
  * the rollouts differ from the tree in particle count or integrator), the
- * arena and the answer buffer. The tree workspace belongs to the caller. */
+ * arena and the answer buffer. The tree workspace belongs to the caller. With
+ * more than one thread it is a root-parallel planner (reconf/parallel.h),
+ * which has workspaces of its own and splits the arena between its threads. */
 typedef struct {
   rc_propulsion_t *rollout; /* NULL when the rollouts use the tree's workspace */
   void *arena;
   size_t arena_bytes;
-  rc_planner_t *planner;
+  rc_planner_t *planner;    /* one thread */
+  rc_parallel_t *parallel;  /* more than one */
   rc_plan_t *plan;
 } app_planner_t;
 
@@ -48,7 +51,12 @@ typedef struct {
 int app_planner_open(app_planner_t *ap, const char *prog, const rc_scenario_t *scenario,
                      const rc_planner_config_t *cfg, rc_propulsion_t *tree,
                      rc_integrator_kind_t rollout_integrator, unsigned rk4_substeps,
-                     double memory_mib);
+                     double memory_mib, unsigned threads);
+
+/* rc_planner_plan or rc_parallel_plan, into ap->plan. */
+rc_status_t app_planner_plan(app_planner_t *ap, const rc_particles_t *root,
+                             const rc_mission_t *mission, size_t step,
+                             rc_configuration_t previous, rc_rng_t *rng);
 
 void app_planner_close(app_planner_t *ap);
 

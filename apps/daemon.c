@@ -47,6 +47,7 @@ void daemon_config_default(daemon_config_t *cfg) {
       .deadline_ms = 0.0,
       .memory_mib = 64.0,
       .seed = 1,
+      .threads = 1,
   };
 }
 
@@ -113,8 +114,8 @@ static void plan_and_answer(daemon_t *d, const reconf_health_estimate_t *h) {
     root = &d->root;
   }
   if (st == RC_OK) {
-    st = rc_planner_plan(d->planner.planner, root, &d->mission.mission, (size_t)h->step,
-                         d->previous, &d->rng, d->planner.plan);
+    st = app_planner_plan(&d->planner, root, &d->mission.mission, (size_t)h->step,
+                          d->previous, &d->rng);
   }
   if (st == RC_OK) {
     publish_decision(d, d->planner.plan, h, 0, "planned");
@@ -221,7 +222,7 @@ daemon_t *daemon_open(lcm_t *lcm, const daemon_config_t *cfg, const rc_scenario_
     return NULL;
   }
   if (app_planner_open(&d->planner, "reconfd", scenario, &pc, d->tree, RC_INTEGRATOR_CVODE, 4,
-                       cfg->memory_mib) != 0) {
+                       cfg->memory_mib, cfg->threads) != 0) {
     snprintf(why, why_size, "cannot set up the planner (see above)");
     daemon_close(d);
     return NULL;

@@ -23,6 +23,7 @@ typedef struct {
   double deadline_ms;
   double memory_mib;
   uint64_t seed;
+  unsigned threads;     /* root-parallel searches (reconf/parallel.h); 1 = one search */
 } daemon_config_t;
 
 /* The defaults documented in docs/deployment.md. */

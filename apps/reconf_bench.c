@@ -27,9 +27,10 @@ typedef struct {
   int skip_irrelevant_engines;
   rc_integrator_kind_t rollout_integrator;
   size_t rollout_particles; /* 0: all */
+  unsigned threads;         /* root-parallel searches; 0 or 1: one */
 } variant_t;
 
-static const variant_t default_variant = {"defaults", 1, 1, RC_INTEGRATOR_CVODE, 0};
+static const variant_t default_variant = {"defaults", 1, 1, RC_INTEGRATOR_CVODE, 0, 1};
 
 typedef struct {
   size_t particles[MAX_CASES];
@@ -43,11 +44,13 @@ typedef struct {
   int json;
   int ablation;
   int integrators;
+  unsigned threads; /* parallel cases with this many threads; 1 = none */
 } options_t;
 
 typedef struct {
-  const char *kind; /* "first_step" or "mission" */
+  const char *kind; /* "first_step", "parallel" (first step, several threads) or "mission" */
   size_t particles;
+  unsigned threads;
   double seconds[MAX_REPEATS]; /* first step: one decision; mission: all 16 */
   double median_s, min_s;
   double per_step_median_s; /* mission only */
@@ -59,7 +62,7 @@ typedef struct {
   size_t stored_sets, nodes;
   size_t arena_used, arena_size;
   long peak_rss_bytes;
-  double summed_risk; /* mission only */
+  double summed_risk; /* mission: applied; first step: the plan's predicted */
 } result_t;
 
 static void usage(FILE *out) {
@@ -75,6 +78,8 @@ static void usage(FILE *out) {
           "  --mission-particles N  particles of the mission case, 0 = none   [100]\n"
           "  --memory-mib M     planner arena per case   [64]\n"
           "  --seed S           seed of the particle sets and the search   [1]\n"
+          "  --threads T        also time each first decision with T root-parallel\n"
+          "                     searches (the same total iterations), 1 = not   [2]\n"
           "  --json             print one JSON array instead of the table\n"
           "  --ablation         instead: the first decision at the first particle count with\n"
           "                     each speed-up switched off in turn, as ratios in one run\n"
@@ -109,7 +114,7 @@ static int parse_list(const char *text, options_t *o) {
 
 static int parse_args(int argc, char **argv, options_t *o) {
   enum { OPT_PARTICLES = 256, OPT_ITER, OPT_REPEATS, OPT_WARMUP, OPT_MISSION, OPT_MEM, OPT_SEED,
-         OPT_JSON, OPT_ABLATION, OPT_INTEGRATORS };
+         OPT_JSON, OPT_ABLATION, OPT_INTEGRATORS, OPT_THREADS };
   static const struct option opts[] = {
       {"particles", required_argument, NULL, OPT_PARTICLES},
       {"iterations", required_argument, NULL, OPT_ITER},
@@ -121,11 +126,13 @@ static int parse_args(int argc, char **argv, options_t *o) {
       {"json", no_argument, NULL, OPT_JSON},
       {"ablation", no_argument, NULL, OPT_ABLATION},
       {"integrators", no_argument, NULL, OPT_INTEGRATORS},
+      {"threads", required_argument, NULL, OPT_THREADS},
       {"help", no_argument, NULL, 'h'},
       {NULL, 0, NULL, 0},
   };
   *o = (options_t){.particles = {10, 100, 1000}, .cases = 3, .iterations = 10000, .repeats = 5,
-                   .warmup = 1, .mission_particles = 100, .memory_mib = 64.0, .seed = 1};
+                   .warmup = 1, .mission_particles = 100, .memory_mib = 64.0, .seed = 1,
+                   .threads = 2};
   opterr = 0;
   int c, rc;
   while ((c = getopt_long(argc, argv, ":h", opts, NULL)) != -1) {
@@ -172,6 +179,12 @@ static int parse_args(int argc, char **argv, options_t *o) {
       break;
     case OPT_JSON:
       o->json = 1;
+      break;
+    case OPT_THREADS:
+      if (app_parse_u64(optarg, 1, RC_MAX_THREADS, &u, &why) != 0) {
+        return bad("--threads", optarg, why);
+      }
+      o->threads = (unsigned)u;
       break;
     case OPT_ABLATION:
       o->ablation = 1;
@@ -254,15 +267,14 @@ static int bench_open(bench_t *b, const options_t *o, const rc_scenario_t *s, si
   rc_particles_init(&b->estimate, n, b->estimate_mem, rc_particles_bytes(n));
   rc_particles_sample_prior(&b->root, n, s->initial_state, &s->priors, &rng);
   return app_planner_open(&b->ap, prog, s, &cfg, b->tree, v->rollout_integrator, 4,
-                          o->memory_mib);
+                          o->memory_mib, v->threads > 1 ? v->threads : 1);
 }
 
 /* One decision at the first step; the same seed every time, so the same work. */
 static rc_status_t first_decision(bench_t *b, const options_t *o, const rc_mission_t *m) {
   rc_rng_t rng;
   rc_rng_seed(&rng, o->seed);
-  return rc_planner_plan(b->ap.planner, &b->root, m, 0, rc_configuration_standard(), &rng,
-                         b->ap.plan);
+  return app_planner_plan(&b->ap, &b->root, m, 0, rc_configuration_standard(), &rng);
 }
 
 /* The whole mission: plan, apply, propagate (no monitor). */
@@ -276,8 +288,7 @@ static rc_status_t whole_mission(bench_t *b, const options_t *o, const rc_missio
   *seconds = *summed_risk = 0.0;
   *iterations = *particle_steps = 0;
   for (size_t t = 0; t < m->steps; t++) {
-    rc_status_t st =
-        rc_planner_plan(b->ap.planner, &b->estimate, m, t, previous, &rng, b->ap.plan);
+    rc_status_t st = app_planner_plan(&b->ap, &b->estimate, m, t, previous, &rng);
     st = st ? st
             : rc_propulsion_transition(b->tree, &b->estimate, &b->estimate, b->ap.plan->chosen,
                                        &m->demand[t]);
@@ -322,7 +333,8 @@ static int run_first_step(const options_t *o, const rc_scenario_t *s, const rc_m
     rc = APP_EXIT_FAILURE;
   }
   if (rc == 0) {
-    fill_stats(r, "first_step", n, b.ap.plan);
+    fill_stats(r, v->threads > 1 ? "parallel" : "first_step", n, b.ap.plan);
+    r->threads = v->threads > 1 ? v->threads : 1;
     r->iterations = b.ap.plan->stats.iterations;
     r->particle_steps = b.ap.plan->stats.particle_steps;
     r->summed_risk = b.ap.plan->predicted_summed_risk;
@@ -356,6 +368,7 @@ static int run_mission(const options_t *o, const rc_scenario_t *s, const rc_miss
   }
   if (rc == 0) {
     fill_stats(r, "mission", n, b.ap.plan);
+    r->threads = 1;
     summarise(r, o->repeats);
     qsort(all_steps, steps_seen, sizeof(double), compare_doubles);
     r->per_step_median_s = all_steps[steps_seen / 2];
@@ -364,6 +377,16 @@ static int run_mission(const options_t *o, const rc_scenario_t *s, const rc_miss
   bench_close(&b);
   r->peak_rss_bytes = peak_rss_bytes();
   return rc;
+}
+
+/* The one-thread first decision at the same particle count, or NULL. */
+static const result_t *one_thread_case(const result_t *r, const result_t *all, size_t count) {
+  for (size_t i = 0; i < count; i++) {
+    if (strcmp(all[i].kind, "first_step") == 0 && all[i].particles == r->particles) {
+      return &all[i];
+    }
+  }
+  return NULL;
 }
 
 /* Decision time relative to the first case with 100 particles, or 0. */
@@ -382,7 +405,7 @@ static void print_table(const options_t *o, const result_t *r, size_t count) {
   printf("%-10s %9s %10s %10s %10s %13s %11s %11s %10s\n", "case", "particles", "median_s",
          "min_s", "x_paper", "iterations/s", "arena_MiB", "rss_MiB", "vs_100p");
   for (size_t i = 0; i < count; i++) {
-    const int first = strcmp(r[i].kind, "first_step") == 0;
+    const int first = strcmp(r[i].kind, "mission") != 0;
     const double per_s = (double)r[i].iterations / r[i].median_s;
     printf("%-10s %9zu %10.4f %10.4f %10.0f %13.0f %11.2f %11.1f %10.2f\n", r[i].kind,
            r[i].particles, r[i].median_s, r[i].min_s,
@@ -393,7 +416,12 @@ static void print_table(const options_t *o, const result_t *r, size_t count) {
            "reused\n",
            "", first ? "decision" : "last decision", r[i].nodes, r[i].stored_sets,
            (unsigned long long)r[i].leak_transitions, (unsigned long long)r[i].reused_leak_steps);
-    if (!first) {
+    const result_t *single = one_thread_case(&r[i], r, count);
+    if (strcmp(r[i].kind, "parallel") == 0 && single != NULL) {
+      printf("%-10s %u threads: %.2fx faster than one, plan risk %.4f (one thread: %.4f)\n",
+             "", r[i].threads, single->median_s / r[i].median_s, r[i].summed_risk,
+             single->summed_risk);
+    } else if (strcmp(r[i].kind, "mission") == 0) {
       printf("%-10s summed risk %.4f, median decision %.4f s\n", "", r[i].summed_risk,
              r[i].per_step_median_s);
     }
@@ -405,12 +433,13 @@ static void print_table(const options_t *o, const result_t *r, size_t count) {
 static void print_json(const options_t *o, const result_t *r, size_t count) {
   printf("[\n");
   for (size_t i = 0; i < count; i++) {
-    const int first = strcmp(r[i].kind, "first_step") == 0;
-    printf("  {\"case\": \"%s\", \"particles\": %zu, \"iterations\": %llu, \"repeats\": %u, "
+    const int first = strcmp(r[i].kind, "mission") != 0;
+    printf("  {\"case\": \"%s\", \"particles\": %zu, \"threads\": %u, \"iterations\": %llu, "
+           "\"repeats\": %u, "
            "\"decision_s_median\": %.6g, \"decision_s_min\": %.6g, "
            "\"iterations_per_s\": %.6g, \"particle_steps_per_s\": %.6g, "
            "\"arena_bytes\": %zu, \"arena_size_bytes\": %zu, \"peak_rss_bytes\": %ld",
-           r[i].kind, r[i].particles, (unsigned long long)o->iterations, o->repeats,
+           r[i].kind, r[i].particles, r[i].threads, (unsigned long long)o->iterations, o->repeats,
            first ? r[i].median_s : r[i].per_step_median_s, first ? r[i].min_s : r[i].per_step_min_s,
            (double)r[i].iterations / r[i].median_s, (double)r[i].particle_steps / r[i].median_s,
            r[i].arena_used, r[i].arena_size, r[i].peak_rss_bytes);
@@ -419,9 +448,14 @@ static void print_json(const options_t *o, const result_t *r, size_t count) {
            r[i].nodes, r[i].stored_sets, (unsigned long long)r[i].leak_transitions,
            (unsigned long long)r[i].reused_leak_steps);
     if (first) {
-      printf(", \"paper_s\": %.1f, \"speedup_vs_paper\": %.6g, \"time_vs_100_particles\": %.6g",
+      printf(", \"paper_s\": %.1f, \"speedup_vs_paper\": %.6g, \"time_vs_100_particles\": %.6g"
+             ", \"plan_summed_risk\": %.6g",
              PAPER_FIRST_DECISION_S, PAPER_FIRST_DECISION_S / r[i].median_s,
-             ratio_to_100(&r[i], r, count));
+             ratio_to_100(&r[i], r, count), r[i].summed_risk);
+      const result_t *single = one_thread_case(&r[i], r, count);
+      if (strcmp(r[i].kind, "parallel") == 0 && single != NULL) {
+        printf(", \"speedup_vs_1_thread\": %.6g", single->median_s / r[i].median_s);
+      }
     } else {
       printf(", \"mission_s_median\": %.6g, \"mission_s_min\": %.6g, \"summed_risk\": %.6g",
              r[i].median_s, r[i].min_s, r[i].summed_risk);
@@ -519,12 +553,12 @@ static int run_integrators(const options_t *o, const rc_scenario_t *s, const rc_
  * exact ones change nothing and what the inexact ones cost. */
 static int run_ablation(const options_t *o, const rc_scenario_t *s, const rc_mission_t *m) {
   static const variant_t variants[] = {
-      {"defaults", 1, 1, RC_INTEGRATOR_CVODE, 0},
-      {"no leak-area sharing", 0, 1, RC_INTEGRATOR_CVODE, 0},
-      {"rollouts integrate leaks (RK4)", 1, 0, RC_INTEGRATOR_RK4, 0},
-      {"rollouts integrate leaks (CVODE)", 1, 0, RC_INTEGRATOR_CVODE, 0},
-      {"neither shortcut (CVODE rollouts)", 0, 0, RC_INTEGRATOR_CVODE, 0},
-      {"defaults, 20 rollout particles", 1, 1, RC_INTEGRATOR_CVODE, 20},
+      {"defaults", 1, 1, RC_INTEGRATOR_CVODE, 0, 1},
+      {"no leak-area sharing", 0, 1, RC_INTEGRATOR_CVODE, 0, 1},
+      {"rollouts integrate leaks (RK4)", 1, 0, RC_INTEGRATOR_RK4, 0, 1},
+      {"rollouts integrate leaks (CVODE)", 1, 0, RC_INTEGRATOR_CVODE, 0, 1},
+      {"neither shortcut (CVODE rollouts)", 0, 0, RC_INTEGRATOR_CVODE, 0, 1},
+      {"defaults, 20 rollout particles", 1, 1, RC_INTEGRATOR_CVODE, 20, 1},
   };
   const size_t n = o->particles[0];
   result_t r[sizeof variants / sizeof variants[0]];
@@ -564,11 +598,17 @@ int main(int argc, char **argv) {
   if (o.integrators) {
     return run_integrators(&o, &scenario, &mission);
   }
-  static result_t results[MAX_CASES + 1];
+  static result_t results[2 * MAX_CASES + 1];
   size_t count = 0;
   for (size_t i = 0; i < o.cases && rc < 0; i++) {
     int st = run_first_step(&o, &scenario, &mission, o.particles[i], &default_variant,
                             &results[count]);
+    rc = st ? st : rc;
+    count += st == 0;
+  }
+  const variant_t parallel = {"parallel", 1, 1, RC_INTEGRATOR_CVODE, 0, o.threads};
+  for (size_t i = 0; o.threads > 1 && i < o.cases && rc < 0; i++) {
+    int st = run_first_step(&o, &scenario, &mission, o.particles[i], &parallel, &results[count]);
     rc = st ? st : rc;
     count += st == 0;
   }

@@ -33,6 +33,7 @@ typedef struct {
   double memory_mib;
   rc_integrator_kind_t rollout_integrator;
   unsigned rk4_substeps;
+  unsigned threads;            /* root-parallel searches of the planner */
   const char *lcm_url;
   double daemon_timeout_ms;
   policy_t policies[POLICY_COUNT]; /* --policy a,b,...: the evaluation's policies */
@@ -86,6 +87,8 @@ static void usage(FILE *out) {
           "  --memory-mib M     planner arena size in MiB   [64]\n"
           "  --rollout-integrator NAME  leak ODE in rollouts: cvode or rk4   [cvode]\n"
           "  --rk4-substeps N   RK4 steps per mission step   [4]\n"
+          "  --threads T        root-parallel searches, 1..16, each with 1/T of the\n"
+          "                     iterations and of the arena   [1]\n"
           "daemon (reconfd with its default channels; docs/deployment.md):\n"
           "  --lcm-url URL      LCM provider   [udpm://239.255.76.67:7667?ttl=0]\n"
           "  --daemon-timeout-ms MS  wait for each answer, then fall back to (E12,M12)\n"
@@ -190,7 +193,7 @@ static int parse_args(int argc, char **argv, options_t *o) {
     OPT_SCENARIO = 256, OPT_DUMP, OPT_POLICY, OPT_MONITOR, OPT_PARTICLES, OPT_SEED, OPT_CSV,
     OPT_ITERATIONS, OPT_DEADLINE, OPT_ROLLOUT, OPT_ROLLOUT_PARTICLES, OPT_EXPLORATION,
     OPT_OBJECTIVE, OPT_CHANGE_PENALTY, OPT_MEMORY, OPT_ROLLOUT_INTEGRATOR, OPT_RK4_SUBSTEPS,
-    OPT_LCM_URL, OPT_DAEMON_TIMEOUT, OPT_MISSION_UPDATE, OPT_RUNS, OPT_SHARD
+    OPT_LCM_URL, OPT_DAEMON_TIMEOUT, OPT_MISSION_UPDATE, OPT_RUNS, OPT_SHARD, OPT_THREADS
   };
   static const struct option long_opts[] = {
       {"scenario", required_argument, NULL, OPT_SCENARIO},
@@ -215,13 +218,14 @@ static int parse_args(int argc, char **argv, options_t *o) {
       {"mission-update", required_argument, NULL, OPT_MISSION_UPDATE},
       {"runs", required_argument, NULL, OPT_RUNS},
       {"shard", required_argument, NULL, OPT_SHARD},
+      {"threads", required_argument, NULL, OPT_THREADS},
       {"help", no_argument, NULL, 'h'},
       {NULL, 0, NULL, 0},
   };
   *o = (options_t){.policy = POLICY_STANDARD, .policies = {POLICY_STANDARD}, .policy_count = 1,
                    .shard_index = 1, .shard_count = 1, .monitor = MONITOR_PF, .particles = 100, .seed = 1,
                    .memory_mib = 64.0, .rollout_integrator = RC_INTEGRATOR_CVODE,
-                   .rk4_substeps = 4, .lcm_url = "udpm://239.255.76.67:7667?ttl=0",
+                   .rk4_substeps = 4, .threads = 1, .lcm_url = "udpm://239.255.76.67:7667?ttl=0",
                    .daemon_timeout_ms = 60000.0};
   rc_planner_config_default(&o->planner, o->particles);
   opterr = 0;
@@ -314,6 +318,12 @@ static int parse_args(int argc, char **argv, options_t *o) {
         return bad_option("--rk4-substeps", optarg, why);
       }
       o->rk4_substeps = (unsigned)u;
+      break;
+    case OPT_THREADS:
+      if (app_parse_u64(optarg, 1, RC_MAX_THREADS, &u, &why) != 0) {
+        return bad_option("--threads", optarg, why);
+      }
+      o->threads = (unsigned)u;
       break;
     case OPT_MISSION_UPDATE:
       if (parse_mission_update(optarg, o, &why) != 0) {
@@ -549,7 +559,7 @@ static int reserve(const options_t *o, const rc_scenario_t *scenario, resources_
     return 0;
   }
   return app_planner_open(&r->planner, prog, scenario, &o->planner, r->propulsion,
-                          o->rollout_integrator, o->rk4_substeps, o->memory_mib);
+                          o->rollout_integrator, o->rk4_substeps, o->memory_mib, o->threads);
 }
 
 /* The configuration the policy applies at step t, and its decision time. */
@@ -568,7 +578,7 @@ static rc_status_t choose(const options_t *o, resources_t *r, const rc_particles
   }
   case POLICY_MCTSUP: {
     rc_plan_t *plan = r->planner.plan;
-    rc_status_t st = rc_planner_plan(r->planner.planner, estimate, mission, t, previous, rng, plan);
+    rc_status_t st = app_planner_plan(&r->planner, estimate, mission, t, previous, rng);
     *decision_s = plan->stats.seconds;
     *cfg = plan->chosen;
     return st;

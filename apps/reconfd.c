@@ -57,6 +57,7 @@ static void usage(FILE *out) {
           "  --deadline-ms MS        planner wall-clock budget, 0 = none   [0]\n"
           "  --memory-mib M          planner arena   [64]\n"
           "  --seed S                seed of the planner's draws   [1]\n"
+          "  --threads T             root-parallel searches, 1..16   [1]\n"
           "  --run-seconds S         stop after S seconds, 0 = at SIGINT/SIGTERM   [0]\n"
           "  --help                  this text\n"
           "\n"
@@ -102,6 +103,13 @@ static int set_option(options_t *o, const char *name, const char *value, const c
   }
   if (strcmp(name, "deadline_ms") == 0) {
     return app_parse_double(value, 0.0, 1e9, &o->daemon.deadline_ms, why);
+  }
+  if (strcmp(name, "threads") == 0) {
+    if (app_parse_u64(value, 1, RC_MAX_THREADS, &u, why) != 0) {
+      return -1;
+    }
+    o->daemon.threads = (unsigned)u;
+    return 0;
   }
   if (strcmp(name, "memory_mib") == 0) {
     return app_parse_double(value, 0.001, 1e6, &o->daemon.memory_mib, why);
@@ -169,6 +177,7 @@ static int parse_args(int argc, char **argv, options_t *o) {
       {"deadline-ms", required_argument, NULL, 1},
       {"memory-mib", required_argument, NULL, 1},
       {"seed", required_argument, NULL, 1},
+      {"threads", required_argument, NULL, 1},
       {"run-seconds", required_argument, NULL, 1},
       {"help", no_argument, NULL, 'h'},
       {NULL, 0, NULL, 0},

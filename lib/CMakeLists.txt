@@ -6,6 +6,7 @@ add_library(reconf STATIC
   src/messages.c
   src/mission.c
   src/monitor.c
+  src/parallel.c
   src/motor.c
   src/particles.c
   src/planner.c
@@ -17,7 +18,7 @@ add_library(reconf STATIC
 )
 target_include_directories(reconf PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(reconf
-  PUBLIC m reconf_lcmtypes
+  PUBLIC m reconf_lcmtypes Threads::Threads
   PRIVATE SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
           SUNDIALS::sunnonlinsolfixedpoint_shared PkgConfig::INIH)
 reconf_strict(reconf)

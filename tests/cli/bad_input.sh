@@ -58,6 +58,8 @@ echo "check: --help gives the compiled particle maximum: $max"
 expect_bad "--particles above the maximum" "--particles" "'$((max + 1))'" "1..$max" \
   -- --particles "$((max + 1))"
 expect_bad "--particles 0" "--particles" "'0'" -- --particles 0
+expect_bad "--threads 0" "--threads" "'0'" -- --threads 0
+expect_bad "--threads above the maximum" "--threads" "'17'" "out of range" -- --threads 17
 expect_bad "--particles not a number" "--particles" "'many'" -- --particles many
 expect_bad "--seed negative" "--seed" "'-1'" -- --seed -1
 expect_bad "--policy unknown" "--policy" "'nosuch'" "unknown policy" -- --policy nosuch

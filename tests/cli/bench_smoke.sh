@@ -14,7 +14,8 @@ tiny=(--particles 5,20 --iterations 30 --repeats 2 --warmup 1 --mission-particle
 
 echo "check: the table names both first-step cases and the mission"
 "$bench" "${tiny[@]}" >table.out 2>table.err || fail "reconf-bench failed: $(cat table.err)"
-for want in "first_step         5" "first_step        20" "mission            5" "summed risk"; do
+for want in "first_step         5" "first_step        20" "parallel           5" \
+            "parallel          20" "2 threads: " "mission            5" "summed risk"; do
   grep -q "$want" table.out || fail "table lacks '$want': $(cat table.out)"
 done
 
@@ -23,16 +24,21 @@ echo "check: --json is one array with one object per case and every field"
 [ "$(head -c1 bench.json)" = "[" ] || fail "JSON does not start with ["
 [ "$(tail -n1 bench.json)" = "]" ] || fail "JSON does not end with ]"
 objects=$(grep -c '^  {' bench.json)
-[ "$objects" -eq 3 ] || fail "expected 3 case objects, got $objects"
-for field in particles iterations repeats decision_s_median decision_s_min iterations_per_s \
-             particle_steps_per_s arena_bytes peak_rss_bytes; do
+[ "$objects" -eq 5 ] || fail "expected 5 case objects (2 first steps, 2 parallel, mission), got $objects"
+for field in particles threads iterations repeats decision_s_median decision_s_min \
+             iterations_per_s particle_steps_per_s arena_bytes peak_rss_bytes; do
   n=$(grep -c "\"$field\": " bench.json)
-  [ "$n" -eq 3 ] || fail "field $field in $n of 3 objects"
+  [ "$n" -eq 5 ] || fail "field $field in $n of 5 objects"
 done
-for field in paper_s speedup_vs_paper; do
+for field in paper_s speedup_vs_paper plan_summed_risk; do
   n=$(grep -c "\"$field\": " bench.json)
-  [ "$n" -eq 2 ] || fail "field $field in $n of the 2 first-step objects"
+  [ "$n" -eq 4 ] || fail "field $field in $n of the 4 first-step objects"
 done
+n=$(grep -c '"case": "parallel", "particles": [0-9]*, "threads": 2,.*"speedup_vs_1_thread": ' bench.json)
+[ "$n" -eq 2 ] || fail "speedup_vs_1_thread with threads 2 in $n of the 2 parallel objects"
+echo "check: --threads 1 leaves the parallel cases out"
+"$bench" "${tiny[@]}" --threads 1 --json >one.json 2>one.err || fail "--threads 1 failed"
+[ "$(grep -c '^  {' one.json)" -eq 3 ] || fail "--threads 1 still has parallel cases"
 grep -q '"paper_s": 1303.4' bench.json || fail "paper_s is not 1303.4"
 
 echo "check: values are positive where they must be"
@@ -42,7 +48,7 @@ awk -F'"iterations": ' 'NF > 1 { split($2, a, ","); if (a[1] != 30) bad = 1 } EN
   bench.json || fail "iterations is not 30 in every object"
 
 echo "check: bad flags are refused with status 2"
-for args in "--particles 0" "--repeats 0" "--iterations x" "--bogus"; do
+for args in "--particles 0" "--repeats 0" "--iterations x" "--threads 0" "--threads 17" "--bogus"; do
   status=0
   # shellcheck disable=SC2086
   "$bench" $args >/dev/null 2>err.txt || status=$?

@@ -15,7 +15,7 @@ echo "check: --help lists every setting"
 "$daemon" --help >help.txt || fail "--help failed"
 for flag in --config --lcm-url --health-channel --mission-channel --decision-channel \
             --status-channel --scenario --particles --max-particles --iterations --deadline-ms \
-            --memory-mib --seed --run-seconds; do
+            --memory-mib --seed --threads --run-seconds; do
   grep -q -- "$flag" help.txt || fail "--help does not mention $flag"
 done
 
@@ -36,6 +36,8 @@ expect_status2 "--deadline-ms" --deadline-ms nan
 expect_status2 "above --max-particles" --particles 500 --max-particles 100
 expect_status2 "needs a --deadline-ms" --iterations 0
 expect_status2 "missing value" --seed
+expect_status2 "--threads" --threads 0
+expect_status2 "--threads" --threads 17
 expect_status2 "nosuch.ini" --config nosuch.ini
 printf '[reconfd]\nparticles = 50\nbogus_key = 1\n' >bad_key.ini
 expect_status2 "bad_key.ini: [reconfd] bogus_key" --config bad_key.ini

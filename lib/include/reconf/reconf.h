@@ -11,6 +11,7 @@
 #include "reconf/motor.h"
 #include "reconf/particles.h"
 #include "reconf/planner.h"
+#include "reconf/parallel.h"
 #include "reconf/propulsion.h"
 #include "reconf/rng.h"
 #include "reconf/scenario.h"

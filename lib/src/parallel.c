@@ -1,0 +1,294 @@
+#define _POSIX_C_SOURCE 200809L /* pthreads, clock_gettime */
+#include "reconf/parallel.h"
+
+#include <assert.h>
+#include <pthread.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+/* One search: its planner, workspaces, generator and answer. */
+typedef struct {
+  struct rc_parallel *par;
+  rc_planner_t *planner;
+  rc_propulsion_t *tree;
+  rc_propulsion_t *rollout; /* NULL: the tree's workspace */
+  rc_rng_t rng;
+  rc_plan_t plan;
+  rc_status_t status;
+  unsigned long generation; /* the last job this search ran */
+  pthread_t thread;
+  int started;
+} search_t;
+
+struct rc_parallel {
+  rc_planner_config_t cfg;
+  unsigned threads;
+  search_t search[RC_MAX_THREADS];
+  /* The current job, read by every search while it runs. */
+  const rc_particles_t *root;
+  const rc_mission_t *mission;
+  size_t step;
+  rc_configuration_t previous;
+  /* Workers wait for a new generation; the caller waits for pending == 0. */
+  pthread_mutex_t lock;
+  pthread_cond_t start;
+  pthread_cond_t done;
+  unsigned long generation;
+  unsigned pending;
+  int stopping;
+  int sync_ready;
+};
+
+static void run_search(rc_parallel_t *par, search_t *s, rc_rng_t *rng) {
+  s->status = rc_planner_plan(s->planner, par->root, par->mission, par->step, par->previous,
+                              rng, &s->plan);
+}
+
+static void *worker_main(void *arg) {
+  search_t *s = arg;
+  rc_parallel_t *par = s->par;
+  pthread_mutex_lock(&par->lock);
+  for (;;) {
+    while (s->generation == par->generation && !par->stopping) {
+      pthread_cond_wait(&par->start, &par->lock);
+    }
+    if (par->stopping) {
+      break;
+    }
+    s->generation = par->generation;
+    pthread_mutex_unlock(&par->lock);
+    run_search(par, s, &s->rng);
+    pthread_mutex_lock(&par->lock);
+    if (--par->pending == 0) {
+      pthread_cond_signal(&par->done);
+    }
+  }
+  pthread_mutex_unlock(&par->lock);
+  return NULL;
+}
+
+/* Thread k's share of the iteration budget. */
+static uint64_t iterations_of(uint64_t total, unsigned threads, unsigned k) {
+  return total / threads + (k < total % threads ? 1 : 0);
+}
+
+static rc_status_t open_search(rc_parallel_t *par, unsigned k,
+                               const rc_propulsion_params_t *params,
+                               rc_integrator_kind_t rollout_integrator, unsigned rk4_substeps,
+                               unsigned char *mem, size_t share) {
+  search_t *s = &par->search[k];
+  s->par = par;
+  rc_planner_config_t cfg = par->cfg;
+  cfg.iterations = iterations_of(par->cfg.iterations, par->threads, k);
+  if (par->cfg.iterations > 0 && cfg.iterations == 0) {
+    cfg.iterations = 1; /* more threads than iterations: each still answers */
+  }
+  s->tree = rc_propulsion_create(params, cfg.particles);
+  if (s->tree == NULL) {
+    return RC_E_NO_MEMORY;
+  }
+  if (cfg.rollout_particles != cfg.particles || rollout_integrator != RC_INTEGRATOR_CVODE) {
+    s->rollout = rc_propulsion_create(params, cfg.rollout_particles);
+    if (s->rollout == NULL) {
+      return RC_E_NO_MEMORY;
+    }
+    rc_status_t st = rc_propulsion_set_integrator(s->rollout, rollout_integrator, rk4_substeps);
+    if (st != RC_OK) {
+      return st;
+    }
+  }
+  rc_status_t st = RC_OK;
+  s->planner = rc_planner_create(&cfg, s->tree, s->rollout ? s->rollout : s->tree, mem, share, &st);
+  return s->planner ? RC_OK : st;
+}
+
+static rc_status_t start_workers(rc_parallel_t *par) {
+  if (pthread_mutex_init(&par->lock, NULL) != 0) {
+    return RC_E_NO_MEMORY;
+  }
+  if (pthread_cond_init(&par->start, NULL) != 0) {
+    pthread_mutex_destroy(&par->lock);
+    return RC_E_NO_MEMORY;
+  }
+  if (pthread_cond_init(&par->done, NULL) != 0) {
+    pthread_cond_destroy(&par->start);
+    pthread_mutex_destroy(&par->lock);
+    return RC_E_NO_MEMORY;
+  }
+  par->sync_ready = 1;
+  for (unsigned k = 1; k < par->threads; k++) {
+    search_t *s = &par->search[k];
+    if (pthread_create(&s->thread, NULL, worker_main, s) != 0) {
+      return RC_E_NO_MEMORY;
+    }
+    s->started = 1;
+  }
+  return RC_OK;
+}
+
+rc_parallel_t *rc_parallel_create(const rc_planner_config_t *cfg, unsigned threads,
+                                  const rc_propulsion_params_t *params,
+                                  rc_integrator_kind_t rollout_integrator, unsigned rk4_substeps,
+                                  void *mem, size_t mem_size, rc_status_t *status) {
+  rc_status_t st = RC_OK;
+  rc_parallel_t *par = NULL;
+  if (cfg == NULL || params == NULL || mem == NULL || threads < 1 || threads > RC_MAX_THREADS ||
+      rc_planner_config_check(cfg, NULL) != RC_OK) {
+    st = RC_E_INVALID_ARG;
+  } else if (mem_size / threads < rc_planner_min_bytes(cfg)) {
+    st = RC_E_NO_MEMORY;
+  } else if ((par = calloc(1, sizeof *par)) == NULL) {
+    st = RC_E_NO_MEMORY;
+  }
+  if (par != NULL) {
+    par->cfg = *cfg;
+    par->threads = threads;
+    const size_t share = (mem_size / threads) & ~(size_t)63; /* keep each share aligned */
+    for (unsigned k = 0; k < threads && st == RC_OK; k++) {
+      st = open_search(par, k, params, rollout_integrator, rk4_substeps,
+                       (unsigned char *)mem + k * share, share);
+    }
+    st = st == RC_OK ? start_workers(par) : st;
+    if (st != RC_OK) {
+      rc_parallel_destroy(par);
+      par = NULL;
+    }
+  }
+  if (status != NULL) {
+    *status = st;
+  }
+  return par;
+}
+
+void rc_parallel_destroy(rc_parallel_t *par) {
+  if (par == NULL) {
+    return;
+  }
+  if (par->sync_ready) {
+    pthread_mutex_lock(&par->lock);
+    par->stopping = 1;
+    pthread_cond_broadcast(&par->start);
+    pthread_mutex_unlock(&par->lock);
+  }
+  for (unsigned k = 0; k < par->threads; k++) {
+    search_t *s = &par->search[k];
+    if (s->started) {
+      pthread_join(s->thread, NULL);
+    }
+    rc_propulsion_destroy(s->rollout);
+    rc_propulsion_destroy(s->tree);
+  }
+  if (par->sync_ready) {
+    pthread_cond_destroy(&par->done);
+    pthread_cond_destroy(&par->start);
+    pthread_mutex_destroy(&par->lock);
+  }
+  free(par);
+}
+
+unsigned rc_parallel_threads(const rc_parallel_t *par) {
+  assert(par != NULL);
+  return par->threads;
+}
+
+static double now_s(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* What the searches minimise, for a replayed plan: the objective's loss
+ * plus the change penalties along it. */
+static double plan_loss(const rc_planner_config_t *cfg, const rc_plan_t *plan,
+                        rc_configuration_t previous) {
+  double loss = cfg->objective == RC_OBJECTIVE_MISSION_SUCCESS ? 1.0 - plan->predicted_success
+                                                               : plan->predicted_summed_risk;
+  int last = rc_configuration_index(previous);
+  for (size_t k = 0; k < plan->steps; k++) {
+    const int now = rc_configuration_index(plan->plan[k]);
+    loss += now == last ? 0.0 : cfg->change_penalty;
+    last = now;
+  }
+  return loss;
+}
+
+static void add_stats(rc_planner_stats_t *sum, const rc_planner_stats_t *s) {
+  sum->iterations += s->iterations;
+  sum->nodes += s->nodes;
+  sum->node_capacity += s->node_capacity;
+  sum->stored_sets += s->stored_sets;
+  sum->set_capacity += s->set_capacity;
+  sum->leak_sets += s->leak_sets;
+  sum->leak_capacity += s->leak_capacity;
+  sum->arena_bytes += s->arena_bytes;
+  sum->arena_size += s->arena_size;
+  sum->transitions += s->transitions;
+  sum->reused_engine_steps += s->reused_engine_steps;
+  sum->rollouts_skipped_engines |= s->rollouts_skipped_engines;
+  sum->particle_steps += s->particle_steps;
+  sum->arena_full |= s->arena_full;
+  sum->deadline_hit |= s->deadline_hit;
+}
+
+/* The best plan of the searches that answered, into out. */
+static rc_status_t merge(rc_parallel_t *par, rc_plan_t *out) {
+  int best = -1;
+  double best_loss = 0.0;
+  rc_planner_stats_t sum;
+  memset(&sum, 0, sizeof sum);
+  for (unsigned k = 0; k < par->threads; k++) {
+    const search_t *s = &par->search[k];
+    if (s->status != RC_OK) {
+      continue;
+    }
+    add_stats(&sum, &s->plan.stats);
+    const double loss = plan_loss(&par->cfg, &s->plan, par->previous);
+    if (best < 0 || loss < best_loss) {
+      best = (int)k;
+      best_loss = loss;
+    }
+  }
+  if (best < 0) {
+    return par->search[0].status;
+  }
+  *out = par->search[best].plan;
+  out->stats = sum;
+  return RC_OK;
+}
+
+rc_status_t rc_parallel_plan(rc_parallel_t *par, const rc_particles_t *root,
+                             const rc_mission_t *mission, size_t step,
+                             rc_configuration_t previous, rc_rng_t *rng, rc_plan_t *out) {
+  if (par == NULL || root == NULL || mission == NULL || rng == NULL || out == NULL) {
+    return RC_E_INVALID_ARG;
+  }
+  if (par->threads == 1) { /* exactly the single planner */
+    return rc_planner_plan(par->search[0].planner, root, mission, step, previous, rng, out);
+  }
+  const double start_s = now_s();
+  /* Seeds first, so the caller's generator is free for thread 0's search. */
+  for (unsigned k = 1; k < par->threads; k++) {
+    rc_rng_seed(&par->search[k].rng, rc_rng_next(rng));
+  }
+  pthread_mutex_lock(&par->lock);
+  par->root = root;
+  par->mission = mission;
+  par->step = step;
+  par->previous = previous;
+  par->pending = par->threads - 1;
+  par->generation++;
+  pthread_cond_broadcast(&par->start);
+  pthread_mutex_unlock(&par->lock);
+  run_search(par, &par->search[0], rng);
+  pthread_mutex_lock(&par->lock);
+  while (par->pending > 0) {
+    pthread_cond_wait(&par->done, &par->lock);
+  }
+  pthread_mutex_unlock(&par->lock);
+  rc_status_t st = merge(par, out);
+  if (st == RC_OK) {
+    out->stats.seconds = now_s() - start_s;
+  }
+  return st;
+}

@@ -1,0 +1,256 @@
+/* Root-parallel planner (reconf/parallel.h): one thread is exactly the
+ * single planner; several are reproducible for a seed and a thread count,
+ * find the exhaustive optimum on a short mission, split the budget and the
+ * arena, keep the deadline, and reject bad settings. */
+#include "unit.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+#include "reconf/reconf.h"
+
+#define PARTICLES 40
+#define START 13 /* three steps left, the last two with real risk */
+
+typedef struct {
+  rc_scenario_t scenario;
+  rc_mission_t mission;
+  rc_propulsion_t *prop;
+  void *root_mem;
+  rc_particles_t root;
+  void *arena;
+  size_t arena_size;
+} fixture_t;
+
+/* The default scenario's prior particles after START standard steps. */
+static int setup(void **state) {
+  fixture_t *f = calloc(1, sizeof *f);
+  assert_non_null(f);
+  rc_scenario_default(&f->scenario);
+  assert_int_equal(rc_scenario_mission(&f->scenario, &f->mission), RC_OK);
+  f->prop = rc_propulsion_create(&f->scenario.propulsion, PARTICLES);
+  assert_non_null(f->prop);
+  f->root_mem = malloc(rc_particles_bytes(PARTICLES));
+  assert_int_equal(
+      rc_particles_init(&f->root, PARTICLES, f->root_mem, rc_particles_bytes(PARTICLES)), RC_OK);
+  rc_rng_t rng;
+  rc_rng_seed(&rng, 11);
+  assert_int_equal(rc_particles_sample_prior(&f->root, PARTICLES, f->scenario.initial_state,
+                                             &f->scenario.priors, &rng),
+                   RC_OK);
+  for (size_t t = 0; t < START; t++) {
+    assert_int_equal(rc_propulsion_transition(f->prop, &f->root, &f->root,
+                                              rc_configuration_standard(), &f->mission.demand[t]),
+                     RC_OK);
+  }
+  f->arena_size = 32u << 20;
+  f->arena = malloc(f->arena_size);
+  assert_non_null(f->arena);
+  *state = f;
+  return 0;
+}
+
+static int teardown(void **state) {
+  fixture_t *f = *state;
+  rc_propulsion_destroy(f->prop);
+  free(f->root_mem);
+  free(f->arena);
+  free(f);
+  return 0;
+}
+
+static void config(rc_planner_config_t *cfg, uint64_t iterations) {
+  rc_planner_config_default(cfg, PARTICLES);
+  cfg->iterations = iterations;
+}
+
+static rc_parallel_t *make_parallel(fixture_t *f, const rc_planner_config_t *cfg,
+                                    unsigned threads) {
+  rc_status_t st = RC_E_STATE;
+  rc_parallel_t *par = rc_parallel_create(cfg, threads, &f->scenario.propulsion,
+                                          RC_INTEGRATOR_CVODE, 4, f->arena, f->arena_size, &st);
+  assert_int_equal(st, RC_OK);
+  assert_non_null(par);
+  assert_int_equal(rc_parallel_threads(par), threads);
+  return par;
+}
+
+static rc_status_t plan_with(rc_parallel_t *par, fixture_t *f, uint64_t seed, rc_plan_t *plan) {
+  rc_rng_t rng;
+  rc_rng_seed(&rng, seed);
+  return rc_parallel_plan(par, &f->root, &f->mission, START, rc_configuration_standard(), &rng,
+                          plan);
+}
+
+static void assert_same_plan(const rc_plan_t *a, const rc_plan_t *b) {
+  assert_int_equal(rc_configuration_index(a->chosen), rc_configuration_index(b->chosen));
+  assert_int_equal(a->steps, b->steps);
+  for (size_t k = 0; k < a->steps; k++) {
+    assert_int_equal(rc_configuration_index(a->plan[k]), rc_configuration_index(b->plan[k]));
+    assert_true(a->predicted_risk[k] == b->predicted_risk[k]);
+  }
+  assert_true(a->search_return == b->search_return);
+  assert_int_equal(a->stats.iterations, b->stats.iterations);
+  assert_int_equal(a->stats.nodes, b->stats.nodes);
+}
+
+/* Best summed risk over all 9^3 sequences of the last three steps. */
+static double exhaustive_optimum(fixture_t *f) {
+  const size_t bytes = rc_particles_bytes(PARTICLES);
+  void *mem[3];
+  rc_particles_t set[3];
+  for (int d = 0; d < 3; d++) {
+    mem[d] = malloc(bytes);
+    assert_int_equal(rc_particles_init(&set[d], PARTICLES, mem[d], bytes), RC_OK);
+  }
+  const rc_propulsion_params_t *params = &f->scenario.propulsion;
+  const rc_demand_t *demand = &f->mission.demand[START];
+  double best = 1e300;
+  for (int a = 0; a < RC_CONFIGURATIONS; a++) {
+    rc_configuration_t ca = rc_configuration_at(a);
+    assert_int_equal(rc_propulsion_transition(f->prop, &f->root, &set[0], ca, &demand[0]), RC_OK);
+    const double ra = rc_propulsion_risk(params, &set[0], ca, &demand[0]);
+    for (int b = 0; b < RC_CONFIGURATIONS; b++) {
+      rc_configuration_t cb = rc_configuration_at(b);
+      assert_int_equal(rc_propulsion_transition(f->prop, &set[0], &set[1], cb, &demand[1]), RC_OK);
+      const double rb = rc_propulsion_risk(params, &set[1], cb, &demand[1]);
+      for (int c = 0; c < RC_CONFIGURATIONS; c++) {
+        rc_configuration_t cc = rc_configuration_at(c);
+        assert_int_equal(rc_propulsion_transition(f->prop, &set[1], &set[2], cc, &demand[2]),
+                         RC_OK);
+        const double total = ra + rb + rc_propulsion_risk(params, &set[2], cc, &demand[2]);
+        best = total < best ? total : best;
+      }
+    }
+  }
+  for (int d = 0; d < 3; d++) {
+    free(mem[d]);
+  }
+  return best;
+}
+
+static void one_thread_is_exactly_the_single_planner(void **state) {
+  fixture_t *f = *state;
+  rc_planner_config_t cfg;
+  config(&cfg, 600);
+  static rc_plan_t single, parallel;
+  rc_status_t st;
+  void *mem = malloc(f->arena_size);
+  assert_non_null(mem);
+  rc_planner_t *p = rc_planner_create(&cfg, f->prop, f->prop, mem, f->arena_size, &st);
+  assert_non_null(p);
+  rc_rng_t rng;
+  rc_rng_seed(&rng, 3);
+  assert_int_equal(rc_planner_plan(p, &f->root, &f->mission, START, rc_configuration_standard(),
+                                   &rng, &single),
+                   RC_OK);
+  rc_parallel_t *par = make_parallel(f, &cfg, 1);
+  assert_int_equal(plan_with(par, f, 3, &parallel), RC_OK);
+  assert_same_plan(&single, &parallel);
+  rc_parallel_destroy(par);
+  free(mem);
+}
+
+static void two_threads_give_the_same_plan_for_the_same_seed(void **state) {
+  fixture_t *f = *state;
+  rc_planner_config_t cfg;
+  config(&cfg, 1000);
+  static rc_plan_t a, b;
+  rc_parallel_t *par = make_parallel(f, &cfg, 2);
+  assert_int_equal(plan_with(par, f, 8, &a), RC_OK);
+  assert_int_equal(plan_with(par, f, 8, &b), RC_OK); /* the same workers, a second job */
+  assert_same_plan(&a, &b);
+  rc_parallel_destroy(par);
+  par = make_parallel(f, &cfg, 2); /* and a fresh planner */
+  assert_int_equal(plan_with(par, f, 8, &b), RC_OK);
+  assert_same_plan(&a, &b);
+  rc_parallel_destroy(par);
+}
+
+/* The threads share the budget, and the statistics add up over them. */
+static void threads_split_the_iterations_and_the_arena(void **state) {
+  fixture_t *f = *state;
+  rc_planner_config_t cfg;
+  config(&cfg, 1001);
+  static rc_plan_t plan;
+  for (unsigned threads = 2; threads <= 3; threads++) {
+    rc_parallel_t *par = make_parallel(f, &cfg, threads);
+    assert_int_equal(plan_with(par, f, 4, &plan), RC_OK);
+    assert_int_equal(plan.stats.iterations, 1001);
+    assert_true(plan.stats.arena_size <= f->arena_size);
+    assert_true(plan.stats.arena_size > f->arena_size - 64 * threads);
+    assert_true(plan.stats.nodes >= threads * (1 + RC_CONFIGURATIONS));
+    rc_parallel_destroy(par);
+  }
+}
+
+static void two_threads_find_the_exhaustive_optimum(void **state) {
+  fixture_t *f = *state;
+  const double optimum = exhaustive_optimum(f);
+  assert_true(optimum > 0.0);
+  rc_planner_config_t cfg;
+  config(&cfg, 1500);
+  static rc_plan_t plan;
+  rc_parallel_t *par = make_parallel(f, &cfg, 2);
+  assert_int_equal(plan_with(par, f, 5, &plan), RC_OK);
+  assert_int_equal(plan.steps, 3);
+  assert_true(fabs(plan.predicted_summed_risk - optimum) < 1e-9);
+  rc_parallel_destroy(par);
+}
+
+static void deadline_is_respected_with_two_threads(void **state) {
+  fixture_t *f = *state;
+  rc_planner_config_t cfg;
+  config(&cfg, 0);
+  cfg.deadline_ms = 20.0;
+  static rc_plan_t plan;
+  rc_parallel_t *par = make_parallel(f, &cfg, 2);
+  assert_int_equal(plan_with(par, f, 6, &plan), RC_OK);
+  assert_true(plan.stats.deadline_hit);
+  assert_true(plan.stats.seconds < 1.0); /* generous: 20 ms asked */
+  assert_true(plan.stats.iterations > 9);
+  rc_parallel_destroy(par);
+}
+
+static void bad_settings_are_rejected(void **state) {
+  fixture_t *f = *state;
+  rc_planner_config_t cfg;
+  config(&cfg, 100);
+  rc_status_t st = RC_OK;
+  const rc_propulsion_params_t *params = &f->scenario.propulsion;
+  assert_null(rc_parallel_create(&cfg, 0, params, RC_INTEGRATOR_CVODE, 4, f->arena,
+                                 f->arena_size, &st));
+  assert_int_equal(st, RC_E_INVALID_ARG);
+  assert_null(rc_parallel_create(&cfg, RC_MAX_THREADS + 1, params, RC_INTEGRATOR_CVODE, 4,
+                                 f->arena, f->arena_size, &st));
+  assert_int_equal(st, RC_E_INVALID_ARG);
+  /* Each thread's share must hold a planner. */
+  const size_t need = rc_planner_min_bytes(&cfg);
+  assert_null(rc_parallel_create(&cfg, 2, params, RC_INTEGRATOR_CVODE, 4, f->arena,
+                                 2 * need - 1, &st));
+  assert_int_equal(st, RC_E_NO_MEMORY);
+  cfg.iterations = 0; /* no budget at all */
+  assert_null(rc_parallel_create(&cfg, 2, params, RC_INTEGRATOR_CVODE, 4, f->arena,
+                                 f->arena_size, &st));
+  assert_int_equal(st, RC_E_INVALID_ARG);
+  rc_parallel_destroy(NULL);
+  static rc_plan_t plan;
+  rc_rng_t rng;
+  rc_rng_seed(&rng, 1);
+  assert_int_equal(rc_parallel_plan(NULL, &f->root, &f->mission, START,
+                                    rc_configuration_standard(), &rng, &plan),
+                   RC_E_INVALID_ARG);
+}
+
+int main(void) {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test_setup_teardown(one_thread_is_exactly_the_single_planner, setup, teardown),
+      cmocka_unit_test_setup_teardown(two_threads_give_the_same_plan_for_the_same_seed, setup,
+                                      teardown),
+      cmocka_unit_test_setup_teardown(threads_split_the_iterations_and_the_arena, setup, teardown),
+      cmocka_unit_test_setup_teardown(two_threads_find_the_exhaustive_optimum, setup, teardown),
+      cmocka_unit_test_setup_teardown(deadline_is_respected_with_two_threads, setup, teardown),
+      cmocka_unit_test_setup_teardown(bad_settings_are_rejected, setup, teardown),
+  };
+  return cmocka_run_group_tests(tests, NULL, NULL);
+}
