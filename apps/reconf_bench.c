@@ -26,7 +26,7 @@ typedef struct {
   int share_leak_areas;
   int skip_irrelevant_engines;
   rc_integrator_kind_t rollout_integrator;
-  size_t rollout_particles; /* 0: all */
+  size_t rollout_particles; /* 0: the library's default; SIZE_MAX: all */
   unsigned threads;         /* root-parallel searches; 0 or 1: one */
 } variant_t;
 
@@ -252,8 +252,9 @@ static int bench_open(bench_t *b, const options_t *o, const rc_scenario_t *s, si
   cfg.iterations = o->iterations;
   cfg.share_leak_areas = v->share_leak_areas;
   cfg.skip_irrelevant_engines = v->skip_irrelevant_engines;
-  cfg.rollout_particles = v->rollout_particles && v->rollout_particles < n ? v->rollout_particles
-                                                                            : n;
+  if (v->rollout_particles > 0) {
+    cfg.rollout_particles = v->rollout_particles < n ? v->rollout_particles : n;
+  }
   b->tree = rc_propulsion_create(&s->propulsion, n);
   b->root_mem = malloc(rc_particles_bytes(n));
   b->estimate_mem = malloc(rc_particles_bytes(n));
@@ -558,7 +559,7 @@ static int run_ablation(const options_t *o, const rc_scenario_t *s, const rc_mis
       {"rollouts integrate leaks (RK4)", 1, 0, RC_INTEGRATOR_RK4, 0, 1},
       {"rollouts integrate leaks (CVODE)", 1, 0, RC_INTEGRATOR_CVODE, 0, 1},
       {"neither shortcut (CVODE rollouts)", 0, 0, RC_INTEGRATOR_CVODE, 0, 1},
-      {"defaults, 20 rollout particles", 1, 1, RC_INTEGRATOR_CVODE, 20, 1},
+      {"rollouts on all particles", 1, 1, RC_INTEGRATOR_CVODE, SIZE_MAX, 1},
   };
   const size_t n = o->particles[0];
   result_t r[sizeof variants / sizeof variants[0]];

@@ -80,8 +80,11 @@ static void usage(FILE *out) {
           "  --iterations N     iterations per decision, 0 = deadline only   [10000]\n"
           "  --deadline-ms MS   wall-clock budget per decision, 0 = none   [0]\n"
           "  --rollout NAME     uniform, feasible, standard or balanced   [balanced]\n"
-          "  --rollout-particles N  particles in rollouts   [all: --particles]\n"
+          "  --rollout-particles N  particles in rollouts   [20, or --particles if fewer]\n"
           "  --exploration C    UCT constant relative to the return range   [0.1]\n"
+          "  --exact-margin X   with --rollout-particles below --particles: replay a\n"
+          "                     sequence on all particles when its estimate is within X\n"
+          "                     of the best exact return   [0.05]\n"
           "  --objective NAME   summed-risk or mission-success   [summed-risk]\n"
           "  --change-penalty X reward penalty per configuration change   [0]\n"
           "  --memory-mib M     planner arena size in MiB   [64]\n"
@@ -193,7 +196,7 @@ static int parse_args(int argc, char **argv, options_t *o) {
     OPT_SCENARIO = 256, OPT_DUMP, OPT_POLICY, OPT_MONITOR, OPT_PARTICLES, OPT_SEED, OPT_CSV,
     OPT_ITERATIONS, OPT_DEADLINE, OPT_ROLLOUT, OPT_ROLLOUT_PARTICLES, OPT_EXPLORATION,
     OPT_OBJECTIVE, OPT_CHANGE_PENALTY, OPT_MEMORY, OPT_ROLLOUT_INTEGRATOR, OPT_RK4_SUBSTEPS,
-    OPT_LCM_URL, OPT_DAEMON_TIMEOUT, OPT_MISSION_UPDATE, OPT_RUNS, OPT_SHARD, OPT_THREADS
+    OPT_LCM_URL, OPT_DAEMON_TIMEOUT, OPT_MISSION_UPDATE, OPT_RUNS, OPT_SHARD, OPT_THREADS, OPT_EXACT_MARGIN
   };
   static const struct option long_opts[] = {
       {"scenario", required_argument, NULL, OPT_SCENARIO},
@@ -219,6 +222,7 @@ static int parse_args(int argc, char **argv, options_t *o) {
       {"runs", required_argument, NULL, OPT_RUNS},
       {"shard", required_argument, NULL, OPT_SHARD},
       {"threads", required_argument, NULL, OPT_THREADS},
+      {"exact-margin", required_argument, NULL, OPT_EXACT_MARGIN},
       {"help", no_argument, NULL, 'h'},
       {NULL, 0, NULL, 0},
   };
@@ -319,6 +323,11 @@ static int parse_args(int argc, char **argv, options_t *o) {
       }
       o->rk4_substeps = (unsigned)u;
       break;
+    case OPT_EXACT_MARGIN:
+      if (app_parse_double(optarg, 0.0, 1e6, &o->planner.exact_margin, &why) != 0) {
+        return bad_option("--exact-margin", optarg, why);
+      }
+      break;
     case OPT_THREADS:
       if (app_parse_u64(optarg, 1, RC_MAX_THREADS, &u, &why) != 0) {
         return bad_option("--threads", optarg, why);
@@ -408,8 +417,10 @@ static int parse_args(int argc, char **argv, options_t *o) {
     return APP_EXIT_USAGE;
   }
   o->planner.particles = o->particles;
-  if (!o->rollout_particles_given) {
-    o->planner.rollout_particles = o->particles;
+  if (!o->rollout_particles_given) { /* the library's default for this particle count */
+    rc_planner_config_t d;
+    rc_planner_config_default(&d, o->particles);
+    o->planner.rollout_particles = d.rollout_particles;
   }
   const char *why = NULL;
   if (rc_planner_config_check(&o->planner, &why) != RC_OK) {

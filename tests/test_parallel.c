@@ -137,7 +137,9 @@ static void one_thread_is_exactly_the_single_planner(void **state) {
   rc_status_t st;
   void *mem = malloc(f->arena_size);
   assert_non_null(mem);
-  rc_planner_t *p = rc_planner_create(&cfg, f->prop, f->prop, mem, f->arena_size, &st);
+  rc_propulsion_t *roll = rc_propulsion_create(&f->scenario.propulsion, cfg.rollout_particles);
+  assert_non_null(roll);
+  rc_planner_t *p = rc_planner_create(&cfg, f->prop, roll, mem, f->arena_size, &st);
   assert_non_null(p);
   rc_rng_t rng;
   rc_rng_seed(&rng, 3);
@@ -148,6 +150,7 @@ static void one_thread_is_exactly_the_single_planner(void **state) {
   assert_int_equal(plan_with(par, f, 3, &parallel), RC_OK);
   assert_same_plan(&single, &parallel);
   rc_parallel_destroy(par);
+  rc_propulsion_destroy(roll);
   free(mem);
 }
 

@@ -167,6 +167,46 @@ static void check_planner_matches_oracle(void **state, size_t start, uint64_t it
   assert_true(achieved >= optimum - 1e-9);
 }
 
+/* The defaults roll out on a subsample (RC_DEFAULT_ROLLOUT_PARTICLES of the
+ * PARTICLES) and judge candidate sequences on all particles: the answer is
+ * still the exhaustive optimum, and the search's value of it is exact. */
+static void check_default_planner_matches_oracle(void **state, size_t start) {
+  fixture_t *f = *state;
+  advance_standard(f, start);
+  const double optimum = exhaustive_optimum(f, start, 0);
+  rc_planner_config_t cfg;
+  rc_planner_config_default(&cfg, PARTICLES);
+  cfg.iterations = 3000;
+  assert_int_equal(cfg.rollout_particles, RC_DEFAULT_ROLLOUT_PARTICLES);
+  assert_true(cfg.rollout_particles < PARTICLES);
+  rc_propulsion_t *roll = rc_propulsion_create(&f->scenario.propulsion, cfg.rollout_particles);
+  assert_non_null(roll);
+  rc_status_t st;
+  rc_planner_t *p = rc_planner_create(&cfg, f->prop, roll, f->arena, f->arena_size, &st);
+  assert_non_null(p);
+  static rc_plan_t plan;
+  rc_rng_t rng;
+  rc_rng_seed(&rng, 5);
+  assert_int_equal(
+      rc_planner_plan(p, &f->root, &f->mission, start, rc_configuration_standard(), &rng, &plan),
+      RC_OK);
+  assert_true(optimum > 0.0);
+  assert_true(fabs(plan.predicted_summed_risk - optimum) < 1e-9);
+  assert_true(fabs(plan.search_return + plan.predicted_summed_risk) < 1e-12);
+  /* Some sequences were replayed on all particles, not every one. */
+  assert_true(plan.stats.exact_replays > 0);
+  assert_true(plan.stats.exact_replays < plan.stats.iterations);
+  rc_propulsion_destroy(roll);
+}
+
+static void test_default_subsampled_rollouts_three_steps_optimal(void **state) {
+  check_default_planner_matches_oracle(state, 13);
+}
+
+static void test_default_subsampled_rollouts_four_steps_optimal(void **state) {
+  check_default_planner_matches_oracle(state, 12);
+}
+
 static void test_three_step_plan_is_optimal(void **state) {
   check_planner_matches_oracle(state, 13, 3000, RC_OBJECTIVE_SUMMED_RISK,
                               RC_ANSWER_BEST_SEQUENCE);
@@ -419,6 +459,10 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_recomputed_states_equal_stored_states, setup,
                                       teardown),
       cmocka_unit_test_setup_teardown(test_leak_shortcuts_change_no_plan, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_default_subsampled_rollouts_three_steps_optimal, setup,
+                                      teardown),
+      cmocka_unit_test_setup_teardown(test_default_subsampled_rollouts_four_steps_optimal, setup,
+                                      teardown),
       cmocka_unit_test_setup_teardown(test_tiny_arena_still_answers, setup, teardown),
       cmocka_unit_test_setup_teardown(test_deadline_is_respected, setup, teardown),
       cmocka_unit_test_setup_teardown(test_change_penalty_keeps_configuration, setup, teardown),

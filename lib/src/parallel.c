@@ -227,6 +227,7 @@ static void add_stats(rc_planner_stats_t *sum, const rc_planner_stats_t *s) {
   sum->reused_engine_steps += s->reused_engine_steps;
   sum->rollouts_skipped_engines |= s->rollouts_skipped_engines;
   sum->particle_steps += s->particle_steps;
+  sum->exact_replays += s->exact_replays;
   sum->arena_full |= s->arena_full;
   sum->deadline_hit |= s->deadline_hit;
 }

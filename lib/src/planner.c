@@ -43,6 +43,7 @@ struct rc_planner {
   rc_particles_t scratch;   /* candidate evaluation for the plan's tail */
   rc_particles_t roll;      /* rollout particles */
   unsigned char *work_short; /* per particle: short on some step so far */
+  unsigned char *scratch_short;
   unsigned char *roll_short;
   size_t *roll_picked;       /* source particle of each rollout particle */
   double roll_alpha_mean[2]; /* mean alpha of each motor over the rollout set */
@@ -91,6 +92,7 @@ struct rc_planner {
   uint64_t transitions;
   uint64_t particle_steps;
   uint64_t reused_engine_steps; /* tree steps that took stored leak areas (leak table) */
+  uint64_t exact_replays;
   /* Rollouts may skip the leak ODE when it cannot matter: the policy runs both
    * engines and never looks at leaks, and both engines at A_L,max still cover
    * every remaining step's demand (P_max falls with A, so any leak does). */
@@ -107,7 +109,8 @@ void rc_planner_config_default(rc_planner_config_t *cfg, size_t particles) {
   assert(cfg != NULL);
   *cfg = (rc_planner_config_t){
       .particles = particles,
-      .rollout_particles = particles,
+      .rollout_particles = particles < RC_DEFAULT_ROLLOUT_PARTICLES ? particles
+                                                                   : RC_DEFAULT_ROLLOUT_PARTICLES,
       .iterations = 10000,
       .deadline_ms = 0.0,
       .exploration = 0.1,
@@ -116,6 +119,7 @@ void rc_planner_config_default(rc_planner_config_t *cfg, size_t particles) {
       .change_penalty = 0.0,
       .max_stored_sets = SIZE_MAX,
       .answer = RC_ANSWER_BEST_SEQUENCE,
+      .exact_margin = 0.05,
       .share_leak_areas = 1,
       .skip_irrelevant_engines = 1,
   };
@@ -135,6 +139,8 @@ rc_status_t rc_planner_config_check(const rc_planner_config_t *cfg, const char *
     problem = "deadline must be finite and >= 0 ms";
   } else if (!isfinite(cfg->exploration) || cfg->exploration < 0.0) {
     problem = "exploration must be finite and >= 0";
+  } else if (!isfinite(cfg->exact_margin) || cfg->exact_margin < 0.0) {
+    problem = "exact margin must be finite and >= 0";
   } else if (!isfinite(cfg->change_penalty) || cfg->change_penalty < 0.0) {
     problem = "change penalty must be finite and >= 0";
   } else if (cfg->rollout >= RC_ROLLOUT_POLICIES) {
@@ -182,9 +188,9 @@ static size_t leak_bytes_for(size_t particles) { return align_up(2 * particles *
 
 static size_t fixed_bytes(const rc_planner_config_t *cfg) {
   return align_up(sizeof(struct rc_planner)) + 2 * rc_particles_bytes(cfg->particles) +
-         rc_particles_bytes(cfg->rollout_particles) + align_up(cfg->particles) +
+         rc_particles_bytes(cfg->rollout_particles) + 2 * align_up(cfg->particles) +
          align_up(cfg->rollout_particles) + align_up(cfg->rollout_particles * sizeof(size_t)) +
-         7 * ALIGN;
+         8 * ALIGN;
 }
 
 size_t rc_planner_min_bytes(const rc_planner_config_t *cfg) {
@@ -268,9 +274,11 @@ rc_planner_t *rc_planner_create(const rc_planner_config_t *cfg, rc_propulsion_t 
            carve_set(&arena, &p->scratch, cfg->particles) &&
            carve_set(&arena, &p->roll, cfg->rollout_particles);
   p->work_short = rc_arena_alloc(&arena, cfg->particles, ALIGN);
+  p->scratch_short = rc_arena_alloc(&arena, cfg->particles, ALIGN);
   p->roll_short = rc_arena_alloc(&arena, cfg->rollout_particles, ALIGN);
   p->roll_picked = rc_arena_alloc(&arena, cfg->rollout_particles * sizeof(size_t), ALIGN);
-  assert(ok && p->work_short && p->roll_short && p->roll_picked); /* min_bytes ensures it */
+  assert(ok && p->work_short && p->scratch_short && p->roll_short &&
+         p->roll_picked); /* min_bytes ensures it */
   (void)ok;
   carve_tree(p, &arena);
   p->arena_used = arena.used;
@@ -765,6 +773,36 @@ static rc_status_t rollout(rc_planner_t *p, size_t depth, int last, double *ret)
   return RC_OK;
 }
 
+/* The return of the last rollout's configurations (p->rollout_actions from
+ * `depth` on) on every particle of p->work, which is left as it is: the
+ * exact value of a sequence whose rollout ran on a subsample. */
+static rc_status_t exact_rollout_return(rc_planner_t *p, size_t depth, int last, double *ret) {
+  *ret = 0.0;
+  rc_status_t st = p->rollout_skips_engines ? RC_OK : complete_leaks(p);
+  st = st ? st : rc_particles_copy(&p->scratch, &p->work);
+  if (st != RC_OK) {
+    return st;
+  }
+  memcpy(p->scratch_short, p->work_short, p->cfg.particles);
+  p->exact_replays++;
+  for (size_t d = depth; d < p->horizon; d++) {
+    const size_t t = p->step0 + d;
+    const int action = p->rollout_actions[d];
+    step_outcome_t o;
+    if (p->rollout_skips_engines) {
+      rc_propulsion_step_motors(rc_propulsion_params(p->tree), &p->scratch,
+                                rc_configuration_at(action).motors, &p->mission->demand[t]);
+      p->particle_steps += p->scratch.count;
+      o = score_step(p, &p->scratch, p->scratch_short, action, t);
+    } else if ((st = step_set(p, p->tree, &p->scratch, p->scratch_short, action, t, &o)) != RC_OK) {
+      return st;
+    }
+    *ret += -objective_loss(p, &o) - change_cost(p, last, action);
+    last = action;
+  }
+  return RC_OK;
+}
+
 /* UCT with the exploration constant scaled to the range of returns seen. */
 static int32_t select_child(const rc_planner_t *p, const node_t *n) {
   double range = p->return_max - p->return_min;
@@ -808,11 +846,17 @@ static void backpropagate(rc_planner_t *p, const int32_t *path, size_t len, doub
 
 /* Keep the iteration's whole sequence (the tree path, then the rollout
  * from its leaf) if its return is the best so far. */
-static void record_sequence(rc_planner_t *p, const int32_t *path, size_t len, double ret) {
-  double total = ret;
+/* The rewards of the tree part of an iteration's path (root excluded). */
+static double path_reward(const rc_planner_t *p, const int32_t *path, size_t len) {
+  double total = 0.0;
   for (size_t k = 1; k < len; k++) {
     total += p->nodes[path[k]].reward;
   }
+  return total;
+}
+
+static void record_sequence(rc_planner_t *p, const int32_t *path, size_t len, double ret) {
+  const double total = path_reward(p, path, len) + ret;
   if (!(total > p->best_total)) {
     return;
   }
@@ -857,7 +901,22 @@ static rc_status_t iterate(rc_planner_t *p) {
   if (st != RC_OK) {
     return st;
   }
-  record_sequence(p, path, len, ret);
+  /* With rollouts on a subsample their return is an estimate: it guides the
+   * search, but a sequence is a candidate answer only with its exact return,
+   * computed when the estimate comes within exact_margin of the best. */
+  int exact = p->cfg.rollout_particles == p->cfg.particles;
+  if (!exact && p->cfg.answer == RC_ANSWER_BEST_SEQUENCE &&
+      path_reward(p, path, len) + ret > p->best_total - p->cfg.exact_margin) {
+    const node_t *leaf = &p->nodes[path[len - 1]];
+    st = exact_rollout_return(p, leaf->depth, previous_action(p, leaf), &ret);
+    if (st != RC_OK) {
+      return st;
+    }
+    exact = 1;
+  }
+  if (exact) {
+    record_sequence(p, path, len, ret);
+  }
   backpropagate(p, path, len, ret);
   return RC_OK;
 }
@@ -975,6 +1034,7 @@ static void reset_search(rc_planner_t *p, const rc_particles_t *root, const rc_m
   p->transitions = 0;
   p->particle_steps = 0;
   p->reused_engine_steps = 0;
+  p->exact_replays = 0;
   p->leak_count = 0;
   for (size_t i = 0; i < p->table_cap; i++) {
     p->leak_table[i] = -1;
@@ -1037,6 +1097,7 @@ rc_status_t rc_planner_plan(rc_planner_t *p, const rc_particles_t *root,
       .arena_size = p->arena_size,
       .transitions = p->transitions,
       .reused_engine_steps = p->reused_engine_steps,
+      .exact_replays = p->exact_replays,
       .rollouts_skipped_engines = p->rollout_skips_engines,
       .particle_steps = p->particle_steps,
       .seconds = now_s() - start_s,

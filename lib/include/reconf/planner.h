@@ -14,6 +14,12 @@
 #include "reconf/rng.h"
 #include "reconf/status.h"
 
+/* Default rollout subsample: rollout returns only guide the search (the
+ * answer is judged on all particles, see exact_margin), and their noise
+ * depends on this count, not on the root's. docs/planner.md has the
+ * measurements behind it. */
+#define RC_DEFAULT_ROLLOUT_PARTICLES 20
+
 /* How a rollout chooses configurations after the tree. */
 typedef enum {
   RC_ROLLOUT_UNIFORM,  /* uniform over the 9 */
@@ -48,6 +54,10 @@ typedef struct {
   size_t max_stored_sets;   /* nodes that may keep their particle states; the others
                                recompute them from an ancestor. SIZE_MAX = as many as fit */
   rc_answer_t answer;
+  double exact_margin;      /* with rollouts on a subsample (rollout_particles < particles)
+                               and the best-sequence answer: a sequence whose estimated
+                               return is within this of the best exact one is replayed on
+                               all particles, and only exact returns choose the answer */
   /* Exact shortcuts (docs/planner.md), on by default; off only to measure them. */
   int share_leak_areas;        /* nodes with the same engine history share leak areas */
   int skip_irrelevant_engines; /* skip leak work that cannot matter: the leak ODE in rollouts,
@@ -96,6 +106,7 @@ typedef struct {
                                    same engine history instead of integrating */
   int rollouts_skipped_engines; /* rollouts stepped only the motors (docs/planner.md) */
   uint64_t particle_steps; /* particles times steps propagated */
+  uint64_t exact_replays; /* subsampled rollouts replayed on all particles (exact_margin) */
   double seconds;        /* wall-clock planning time */
   int arena_full;        /* the search stopped expanding for lack of nodes */
   int deadline_hit;      /* the deadline ended the search */
