@@ -44,7 +44,8 @@ typedef enum {
 
 typedef struct {
   size_t particles;         /* particles in the root set (n) */
-  size_t rollout_particles; /* particles propagated in rollouts, 1..n */
+  size_t rollout_particles; /* particles propagated in rollouts, 1..n; default
+                               RC_DEFAULT_ROLLOUT_PARTICLES (or n if fewer) */
   uint64_t iterations;      /* iteration budget; 0 = none (then a deadline is needed) */
   double deadline_ms;       /* wall-clock budget; 0 = none */
   double exploration;       /* UCT constant, relative to the observed return range */
