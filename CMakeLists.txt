@@ -9,6 +9,11 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 option(RECONF_SANITIZE "Build everything with AddressSanitizer and UBSan" OFF)
+option(RECONF_SANITIZE_THREAD "Build everything with ThreadSanitizer" OFF)
+if(RECONF_SANITIZE_THREAD)
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+endif()
 if(RECONF_SANITIZE)
   set(RECONF_SANITIZER_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=all
                              -fno-omit-frame-pointer)
@@ -21,7 +26,8 @@ endif()
 # planner's inner loops; LTO inlines them across those files.
 include(CheckIPOSupported)
 check_ipo_supported(RESULT RECONF_IPO_SUPPORTED OUTPUT RECONF_IPO_ERROR LANGUAGES C)
-if(RECONF_IPO_SUPPORTED AND NOT RECONF_SANITIZE AND NOT CMAKE_BUILD_TYPE STREQUAL "Debug")
+if(RECONF_IPO_SUPPORTED AND NOT RECONF_SANITIZE AND NOT RECONF_SANITIZE_THREAD
+   AND NOT CMAKE_BUILD_TYPE STREQUAL "Debug")
   set(CMAKE_INTERPROCEDURAL_OPTIMIZATION ON)
 endif()
 
