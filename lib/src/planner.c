@@ -97,10 +97,11 @@ struct rc_planner {
    * engines and never looks at leaks, and both engines at A_L,max still cover
    * every remaining step's demand (P_max falls with A, so any leak does). */
   int rollout_skips_engines;
-  /* Every root leak area is at most A_L,max, so every leak in the search is
-   * (running engines are held there): the bound behind both engine shortcuts. */
-  int leaks_capped;
-  int lazy_leaks;
+  /* skip_irrelevant_engines is on and every root leak area is at most
+   * A_L,max, so every leak in the search is (running engines are held there):
+   * the bound behind the engine shortcuts (motors-only shortfall checks,
+   * lazy leaks, motors-only rollouts). */
+  int engine_shortcuts;
 };
 
 /* --- Configuration --- */
@@ -316,7 +317,7 @@ static step_outcome_t score_step(const rc_planner_t *p, const rc_particles_t *se
   const rc_propulsion_params_t *params = rc_propulsion_params(p->tree);
   /* Exact shortcut: when the engines meet D_t even at A_L,max, only the
    * motors can be short, and P_max need not be evaluated per particle. */
-  const int motors_only = p->cfg.skip_irrelevant_engines && p->leaks_capped &&
+  const int motors_only = p->engine_shortcuts &&
                           rc_propulsion_engines_always_meet(params, cfg.engines, demand);
   double short_w = 0.0, first_w = 0.0, total_w = 0.0;
   for (size_t i = 0; i < set->count; i++) {
@@ -448,13 +449,14 @@ static int32_t loadable_leaks(const rc_planner_t *p, int32_t node) {
     return -1;
   }
   int32_t e = leak_find(p, p->nodes[node].leak_key);
-  return e >= 0 ? e : (p->lazy_leaks ? -2 : -1);
+  return e >= 0 ? e : (p->engine_shortcuts ? -2 : -1);
 }
 
-static void load_leaks_of(rc_planner_t *p, int32_t node, int32_t leak) {
+/* Work's leak areas from leak-pool entry `e`, or the root's when e < 0. */
+static void load_leaks(rc_planner_t *p, int32_t e) {
   const size_t bytes = p->cfg.particles * sizeof(double);
-  const double *l1 = node == ROOT ? p->root->state[RC_L1] : leak_entry(p, leak);
-  const double *l2 = node == ROOT ? p->root->state[RC_L2] : leak_entry(p, leak) + p->cfg.particles;
+  const double *l1 = e < 0 ? p->root->state[RC_L1] : leak_entry(p, e);
+  const double *l2 = e < 0 ? p->root->state[RC_L2] : leak_entry(p, e) + p->cfg.particles;
   memcpy(p->work.state[RC_L1], l1, bytes);
   memcpy(p->work.state[RC_L2], l2, bytes);
   p->work_leaks_valid = 1;
@@ -476,7 +478,7 @@ static void load_states(rc_planner_t *p, int32_t node, int32_t leak) {
   memcpy(p->work.state[RC_E2], src + bytes, bytes);
   memcpy(p->work_short, src + 2 * bytes, n);
   if (leak >= 0) {
-    load_leaks_of(p, node, leak);
+    load_leaks(p, leak);
   } else {
     p->work_leaks_valid = 0;
   }
@@ -498,7 +500,7 @@ static rc_status_t complete_leaks(rc_planner_t *p) {
     chain[len++] = at;
     at = p->nodes[at].parent;
   }
-  load_leaks_of(p, at, at == ROOT ? 0 : e);
+  load_leaks(p, at == ROOT ? -1 : e);
   while (len > 0) {
     const node_t *n = &p->nodes[chain[--len]];
     const size_t t = p->step0 + n->depth - 1;
@@ -525,16 +527,15 @@ static rc_status_t advance(rc_planner_t *p, uint64_t key, int action, size_t t,
   const rc_demand_t *demand = &p->mission->demand[t];
   const rc_propulsion_params_t *params = rc_propulsion_params(p->tree);
   int32_t e = leak_find(p, key);
-  const int defer = e < 0 && p->lazy_leaks &&
+  const int defer = e < 0 && p->engine_shortcuts &&
                     rc_propulsion_engines_always_meet(params, cfg.engines, demand);
   if (e >= 0 || defer) {
     if (e >= 0) {
-      const size_t n = p->cfg.particles;
-      memcpy(p->work.state[RC_L1], leak_entry(p, e), n * sizeof(double));
-      memcpy(p->work.state[RC_L2], leak_entry(p, e) + n, n * sizeof(double));
+      load_leaks(p, e);
       p->reused_engine_steps++;
+    } else {
+      p->work_leaks_valid = 0;
     }
-    p->work_leaks_valid = e >= 0;
     rc_propulsion_step_motors(params, &p->work, cfg.motors, demand);
     *o = score_step(p, &p->work, p->work_short, action, t);
     return RC_OK;
@@ -737,6 +738,22 @@ static void draw_rollout_particles(rc_planner_t *p) {
   }
 }
 
+/* One rollout step of `set` in place under `action` at step t: only the
+ * motors when the rollouts skip the leak ODE, else the full transition on
+ * workspace `prop`. */
+static rc_status_t rollout_step(rc_planner_t *p, rc_propulsion_t *prop, rc_particles_t *set,
+                                unsigned char *ever_short, int action, size_t t,
+                                step_outcome_t *o) {
+  if (!p->rollout_skips_engines) {
+    return step_set(p, prop, set, ever_short, action, t, o);
+  }
+  rc_propulsion_step_motors(rc_propulsion_params(prop), set, rc_configuration_at(action).motors,
+                            &p->mission->demand[t]);
+  p->particle_steps += set->count;
+  *o = score_step(p, set, ever_short, action, t);
+  return RC_OK;
+}
+
 /* Return of the rollout policy from p->work (the state after `depth` steps,
  * `last` the configuration applied in the step before) to the mission end. */
 static rc_status_t rollout(rc_planner_t *p, size_t depth, int last, double *ret) {
@@ -756,16 +773,9 @@ static rc_status_t rollout(rc_planner_t *p, size_t depth, int last, double *ret)
     int action = rollout_action(p, t);
     p->rollout_actions[d] = (uint8_t)action;
     step_outcome_t o;
-    if (p->rollout_skips_engines) {
-      rc_propulsion_step_motors(rc_propulsion_params(p->rollout), &p->roll,
-                                rc_configuration_at(action).motors, &p->mission->demand[t]);
-      p->particle_steps += p->roll.count;
-      o = score_step(p, &p->roll, p->roll_short, action, t);
-    } else {
-      rc_status_t st = step_set(p, p->rollout, &p->roll, p->roll_short, action, t, &o);
-      if (st != RC_OK) {
-        return st;
-      }
+    rc_status_t st = rollout_step(p, p->rollout, &p->roll, p->roll_short, action, t, &o);
+    if (st != RC_OK) {
+      return st;
     }
     *ret += -objective_loss(p, &o) - change_cost(p, last, action);
     last = action;
@@ -789,12 +799,8 @@ static rc_status_t exact_rollout_return(rc_planner_t *p, size_t depth, int last,
     const size_t t = p->step0 + d;
     const int action = p->rollout_actions[d];
     step_outcome_t o;
-    if (p->rollout_skips_engines) {
-      rc_propulsion_step_motors(rc_propulsion_params(p->tree), &p->scratch,
-                                rc_configuration_at(action).motors, &p->mission->demand[t]);
-      p->particle_steps += p->scratch.count;
-      o = score_step(p, &p->scratch, p->scratch_short, action, t);
-    } else if ((st = step_set(p, p->tree, &p->scratch, p->scratch_short, action, t, &o)) != RC_OK) {
+    st = rollout_step(p, p->tree, &p->scratch, p->scratch_short, action, t, &o);
+    if (st != RC_OK) {
       return st;
     }
     *ret += -objective_loss(p, &o) - change_cost(p, last, action);
@@ -844,8 +850,6 @@ static void backpropagate(rc_planner_t *p, const int32_t *path, size_t len, doub
   }
 }
 
-/* Keep the iteration's whole sequence (the tree path, then the rollout
- * from its leaf) if its return is the best so far. */
 /* The rewards of the tree part of an iteration's path (root excluded). */
 static double path_reward(const rc_planner_t *p, const int32_t *path, size_t len) {
   double total = 0.0;
@@ -855,8 +859,9 @@ static double path_reward(const rc_planner_t *p, const int32_t *path, size_t len
   return total;
 }
 
-static void record_sequence(rc_planner_t *p, const int32_t *path, size_t len, double ret) {
-  const double total = path_reward(p, path, len) + ret;
+/* Keep the iteration's whole sequence (the tree path, then the rollout
+ * from its leaf) if its exact return `total` is the best so far. */
+static void record_sequence(rc_planner_t *p, const int32_t *path, size_t len, double total) {
   if (!(total > p->best_total)) {
     return;
   }
@@ -904,9 +909,10 @@ static rc_status_t iterate(rc_planner_t *p) {
   /* With rollouts on a subsample their return is an estimate: it guides the
    * search, but a sequence is a candidate answer only with its exact return,
    * computed when the estimate comes within exact_margin of the best. */
+  const double tree_reward = path_reward(p, path, len);
   int exact = p->cfg.rollout_particles == p->cfg.particles;
   if (!exact && p->cfg.answer == RC_ANSWER_BEST_SEQUENCE &&
-      path_reward(p, path, len) + ret > p->best_total - p->cfg.exact_margin) {
+      tree_reward + ret > p->best_total - p->cfg.exact_margin) {
     const node_t *leaf = &p->nodes[path[len - 1]];
     st = exact_rollout_return(p, leaf->depth, previous_action(p, leaf), &ret);
     if (st != RC_OK) {
@@ -915,7 +921,7 @@ static rc_status_t iterate(rc_planner_t *p) {
     exact = 1;
   }
   if (exact) {
-    record_sequence(p, path, len, ret);
+    record_sequence(p, path, len, tree_reward + ret);
   }
   backpropagate(p, path, len, ret);
   return RC_OK;
@@ -1004,7 +1010,7 @@ static int leaks_at_most_max(const rc_particles_t *root, double max_leak_m2) {
 }
 
 static int rollout_may_skip_engines(const rc_planner_t *p) {
-  if (!p->cfg.skip_irrelevant_engines || !p->leaks_capped ||
+  if (!p->engine_shortcuts ||
       (p->cfg.rollout != RC_ROLLOUT_BALANCED && p->cfg.rollout != RC_ROLLOUT_STANDARD)) {
     return 0;
   }
@@ -1039,9 +1045,9 @@ static void reset_search(rc_planner_t *p, const rc_particles_t *root, const rc_m
   for (size_t i = 0; i < p->table_cap; i++) {
     p->leak_table[i] = -1;
   }
-  p->leaks_capped =
+  p->engine_shortcuts =
+      p->cfg.skip_irrelevant_engines &&
       leaks_at_most_max(root, rc_propulsion_params(p->tree)->engine.max_leak_area_m2);
-  p->lazy_leaks = p->cfg.skip_irrelevant_engines && p->leaks_capped;
   p->rollout_skips_engines = rollout_may_skip_engines(p);
   rc_status_t st = rc_particles_copy(&p->work, root); /* parameters once per search */
   assert(st == RC_OK);
