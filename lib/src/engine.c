@@ -34,45 +34,9 @@ void rc_engine_params_default(rc_engine_params_t *p) {
   memcpy(p->vibration_factor, factor, sizeof factor);
 }
 
-/* The model's formulas, inline so that CVODE's right-hand side (one call per
- * particle and engine, dozens of times a step) compiles to one loop. The
- * public functions below are these, so every caller sees the same numbers. */
-static inline double boost_retention(const rc_engine_params_t *p, double leak_m2) {
-  return 1.0 / (1.0 + leak_m2 / p->critical_leak_area_m2);
-}
-
-static inline double max_power_kw(const rc_engine_params_t *p, double leak_m2) {
-  const double f = p->min_power_fraction;
-  return p->rated_power_kw * (f + (1.0 - f) * boost_retention(p, leak_m2));
-}
-
-static inline double load_fraction(const rc_engine_params_t *p, double leak_m2,
-                                   double share_kw) {
-  const double u = share_kw / max_power_kw(p, leak_m2);
-  return u < 1.0 ? u : 1.0;
-}
-
-static inline double vibration_factor(const rc_engine_params_t *p, double speed_rpm) {
-  const size_t last = p->vibration_points - 1;
-  const double *x = p->vibration_speed_rpm;
-  const double *y = p->vibration_factor;
-  if (speed_rpm <= x[0]) {
-    return y[0];
-  }
-  if (speed_rpm >= x[last]) {
-    return y[last];
-  }
-  size_t i = 1;
-  while (i < last && speed_rpm > x[i]) {
-    i++;
-  }
-  const double t = (speed_rpm - x[i - 1]) / (x[i] - x[i - 1]);
-  return y[i - 1] + t * (y[i] - y[i - 1]);
-}
-
 /* The leak ODE's right-hand side runs for every particle and engine dozens of
  * times a step, so its constants are derived once (per integrator, or per
- * call of the public function): the reciprocals of A_c and p_amb and the
+ * call of the public functions that use them): the reciprocals of A_c and p_amb and the
  * slopes of Table 3, and it divides only once per entry. */
 typedef struct {
   const rc_engine_params_t *p;
@@ -143,21 +107,25 @@ static inline double kernel_leak_rate(const leak_kernel_t *k, double leak_m2, do
 
 double rc_engine_boost_retention(const rc_engine_params_t *p, double leak_m2) {
   assert(p != NULL && p->critical_leak_area_m2 > 0.0);
-  return boost_retention(p, leak_m2);
+  return 1.0 / (1.0 + leak_m2 / p->critical_leak_area_m2);
 }
 
 double rc_engine_max_power_kw(const rc_engine_params_t *p, double leak_m2) {
-  return max_power_kw(p, leak_m2);
+  const double f = p->min_power_fraction;
+  return p->rated_power_kw * (f + (1.0 - f) * rc_engine_boost_retention(p, leak_m2));
 }
 
 double rc_engine_load_fraction(const rc_engine_params_t *p, double leak_m2, double share_kw) {
   assert(share_kw >= 0.0);
-  return load_fraction(p, leak_m2, share_kw);
+  const double u = share_kw / rc_engine_max_power_kw(p, leak_m2);
+  return u < 1.0 ? u : 1.0;
 }
 
 double rc_engine_vibration_factor(const rc_engine_params_t *p, double speed_rpm) {
   assert(p != NULL && p->vibration_points >= 1);
-  return vibration_factor(p, speed_rpm);
+  leak_kernel_t k;
+  leak_kernel_init(&k, p);
+  return kernel_vibration(&k, speed_rpm);
 }
 
 double rc_engine_leak_rate(const rc_engine_params_t *p, double leak_m2, double share_kw,
