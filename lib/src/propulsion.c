@@ -274,6 +274,12 @@ void rc_propulsion_step_motors(const rc_propulsion_params_t *params, rc_particle
   }
 }
 
+/* The leak areas step_engines left in the workspace, into `out`. */
+static void put_leaks(const rc_propulsion_t *prop, rc_particles_t *out) {
+  memcpy(out->state[RC_L1], prop->leak_m2, prop->count * sizeof(double));
+  memcpy(out->state[RC_L2], prop->leak_m2 + prop->count, prop->count * sizeof(double));
+}
+
 rc_status_t rc_propulsion_step_engines(rc_propulsion_t *prop, rc_particles_t *set,
                                        unsigned engines, const rc_demand_t *demand) {
   if (prop == NULL || set == NULL || demand == NULL || !valid_units(engines) ||
@@ -287,8 +293,7 @@ rc_status_t rc_propulsion_step_engines(rc_propulsion_t *prop, rc_particles_t *se
   if (st != RC_OK) {
     return st;
   }
-  memcpy(set->state[RC_L1], prop->leak_m2, prop->count * sizeof(double));
-  memcpy(set->state[RC_L2], prop->leak_m2 + prop->count, prop->count * sizeof(double));
+  put_leaks(prop, set);
   return RC_OK;
 }
 
@@ -305,15 +310,13 @@ rc_status_t rc_propulsion_transition(rc_propulsion_t *prop, const rc_particles_t
     return RC_E_SIZE_MISMATCH;
   }
   /* Integrate into the workspace first so a solver failure changes nothing. */
-  const size_t n = prop->count;
   rc_status_t st = step_engines(prop, in, cfg.engines, demand);
   if (st != RC_OK) {
     return st;
   }
   st = rc_particles_copy(out, in); /* Eq. 8: parameters and weights unchanged */
   assert(st == RC_OK);
-  memcpy(out->state[RC_L1], prop->leak_m2, n * sizeof(double));
-  memcpy(out->state[RC_L2], prop->leak_m2 + n, n * sizeof(double));
+  put_leaks(prop, out);
   rc_propulsion_step_motors(&prop->params, out, cfg.motors, demand);
   return RC_OK;
 }
