@@ -116,20 +116,9 @@ int app_load_scenario(const char *prog, const char *path, rc_scenario_t *scenari
 }
 
 int app_planner_open(app_planner_t *ap, const char *prog, const rc_scenario_t *scenario,
-                     const rc_planner_config_t *cfg, rc_propulsion_t *tree,
-                     rc_integrator_kind_t rollout_integrator, unsigned rk4_substeps,
-                     double memory_mib, unsigned threads) {
+                     const rc_planner_config_t *cfg, rc_integrator_kind_t rollout_integrator,
+                     unsigned rk4_substeps, double memory_mib, unsigned threads) {
   memset(ap, 0, sizeof *ap);
-  const int own_rollout =
-      cfg->rollout_particles != cfg->particles || rollout_integrator != RC_INTEGRATOR_CVODE;
-  if (threads == 1 && own_rollout) {
-    ap->rollout = rc_propulsion_create(&scenario->propulsion, cfg->rollout_particles);
-    if (ap->rollout == NULL ||
-        rc_propulsion_set_integrator(ap->rollout, rollout_integrator, rk4_substeps) != RC_OK) {
-      fprintf(stderr, "%s: cannot reserve the rollout workspace\n", prog);
-      return APP_EXIT_FAILURE;
-    }
-  }
   ap->arena_bytes = (size_t)(memory_mib * 1024.0 * 1024.0);
   ap->arena = malloc(ap->arena_bytes);
   ap->plan = malloc(sizeof *ap->plan);
@@ -138,14 +127,9 @@ int app_planner_open(app_planner_t *ap, const char *prog, const rc_scenario_t *s
     return APP_EXIT_FAILURE;
   }
   rc_status_t st = RC_OK;
-  if (threads == 1) {
-    ap->planner = rc_planner_create(cfg, tree, ap->rollout ? ap->rollout : tree, ap->arena,
-                                    ap->arena_bytes, &st);
-  } else {
-    ap->parallel = rc_parallel_create(cfg, threads, &scenario->propulsion, rollout_integrator,
-                                      rk4_substeps, ap->arena, ap->arena_bytes, &st);
-  }
-  if (ap->planner == NULL && ap->parallel == NULL) {
+  ap->planner = rc_parallel_create(cfg, threads, &scenario->propulsion, rollout_integrator,
+                                   rk4_substeps, ap->arena, ap->arena_bytes, &st);
+  if (ap->planner == NULL) {
     fprintf(stderr,
             "%s: --memory-mib %g with %u thread%s: %s (each thread needs at least %zu bytes)\n",
             prog, memory_mib, threads, threads == 1 ? "" : "s", rc_strerror(st),
@@ -158,14 +142,11 @@ int app_planner_open(app_planner_t *ap, const char *prog, const rc_scenario_t *s
 rc_status_t app_planner_plan(app_planner_t *ap, const rc_particles_t *root,
                              const rc_mission_t *mission, size_t step,
                              rc_configuration_t previous, rc_rng_t *rng) {
-  return ap->parallel
-             ? rc_parallel_plan(ap->parallel, root, mission, step, previous, rng, ap->plan)
-             : rc_planner_plan(ap->planner, root, mission, step, previous, rng, ap->plan);
+  return rc_parallel_plan(ap->planner, root, mission, step, previous, rng, ap->plan);
 }
 
 void app_planner_close(app_planner_t *ap) {
-  rc_parallel_destroy(ap->parallel);
-  rc_propulsion_destroy(ap->rollout);
+  rc_parallel_destroy(ap->planner);
   free(ap->arena);
   free(ap->plan);
   memset(ap, 0, sizeof *ap);

@@ -31,17 +31,13 @@ char *app_read_file(const char *path, size_t max_bytes, const char **why);
  * error print "prog: path:line: [section] key: message" and return -1. */
 int app_load_scenario(const char *prog, const char *path, rc_scenario_t *scenario);
 
-/* A planner with everything it needs: the rollout workspace (its own when
- * the rollouts differ from the tree in particle count or integrator), the
- * arena and the answer buffer. The tree workspace belongs to the caller. With
- * more than one thread it is a root-parallel planner (reconf/parallel.h),
- * which has workspaces of its own and splits the arena between its threads. */
+/* A planner with its arena and answer buffer: the root-parallel planner of
+ * reconf/parallel.h, which is exactly the single planner with one thread and
+ * creates its own CVODE workspaces. */
 typedef struct {
-  rc_propulsion_t *rollout; /* NULL when the rollouts use the tree's workspace */
   void *arena;
   size_t arena_bytes;
-  rc_planner_t *planner;    /* one thread */
-  rc_parallel_t *parallel;  /* more than one */
+  rc_parallel_t *planner;
   rc_plan_t *plan;
 } app_planner_t;
 
@@ -49,11 +45,10 @@ typedef struct {
  * APP_EXIT_USAGE for settings the arena cannot hold, APP_EXIT_FAILURE when
  * memory is short; *ap is then still safe to close. */
 int app_planner_open(app_planner_t *ap, const char *prog, const rc_scenario_t *scenario,
-                     const rc_planner_config_t *cfg, rc_propulsion_t *tree,
-                     rc_integrator_kind_t rollout_integrator, unsigned rk4_substeps,
-                     double memory_mib, unsigned threads);
+                     const rc_planner_config_t *cfg, rc_integrator_kind_t rollout_integrator,
+                     unsigned rk4_substeps, double memory_mib, unsigned threads);
 
-/* rc_planner_plan or rc_parallel_plan, into ap->plan. */
+/* rc_parallel_plan into ap->plan. */
 rc_status_t app_planner_plan(app_planner_t *ap, const rc_particles_t *root,
                              const rc_mission_t *mission, size_t step,
                              rc_configuration_t previous, rc_rng_t *rng);

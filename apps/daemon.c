@@ -221,7 +221,7 @@ daemon_t *daemon_open(lcm_t *lcm, const daemon_config_t *cfg, const rc_scenario_
     daemon_close(d);
     return NULL;
   }
-  if (app_planner_open(&d->planner, "reconfd", scenario, &pc, d->tree, RC_INTEGRATOR_CVODE, 4,
+  if (app_planner_open(&d->planner, "reconfd", scenario, &pc, RC_INTEGRATOR_CVODE, 4,
                        cfg->memory_mib, cfg->threads) != 0) {
     snprintf(why, why_size, "cannot set up the planner (see above)");
     daemon_close(d);

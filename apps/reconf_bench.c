@@ -267,8 +267,8 @@ static int bench_open(bench_t *b, const options_t *o, const rc_scenario_t *s, si
   rc_particles_init(&b->root, n, b->root_mem, rc_particles_bytes(n));
   rc_particles_init(&b->estimate, n, b->estimate_mem, rc_particles_bytes(n));
   rc_particles_sample_prior(&b->root, n, s->initial_state, &s->priors, &rng);
-  return app_planner_open(&b->ap, prog, s, &cfg, b->tree, v->rollout_integrator, 4,
-                          o->memory_mib, v->threads > 1 ? v->threads : 1);
+  return app_planner_open(&b->ap, prog, s, &cfg, v->rollout_integrator, 4, o->memory_mib,
+                          v->threads > 1 ? v->threads : 1);
 }
 
 /* One decision at the first step; the same seed every time, so the same work. */

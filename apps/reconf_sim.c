@@ -569,8 +569,8 @@ static int reserve(const options_t *o, const rc_scenario_t *scenario, resources_
   if (!wants_planner) {
     return 0;
   }
-  return app_planner_open(&r->planner, prog, scenario, &o->planner, r->propulsion,
-                          o->rollout_integrator, o->rk4_substeps, o->memory_mib, o->threads);
+  return app_planner_open(&r->planner, prog, scenario, &o->planner, o->rollout_integrator,
+                          o->rk4_substeps, o->memory_mib, o->threads);
 }
 
 /* The configuration the policy applies at step t, and its decision time. */
