@@ -4,60 +4,9 @@
  * arena, keep the deadline, and reject bad settings. */
 #include "unit.h"
 
-#include <stdlib.h>
-#include <string.h>
+#include "planner_fixture.h"
 
-#include "reconf/reconf.h"
-
-#define PARTICLES 40
 #define START 13 /* three steps left, the last two with real risk */
-
-typedef struct {
-  rc_scenario_t scenario;
-  rc_mission_t mission;
-  rc_propulsion_t *prop;
-  void *root_mem;
-  rc_particles_t root;
-  void *arena;
-  size_t arena_size;
-} fixture_t;
-
-/* The default scenario's prior particles after START standard steps. */
-static int setup(void **state) {
-  fixture_t *f = calloc(1, sizeof *f);
-  assert_non_null(f);
-  rc_scenario_default(&f->scenario);
-  assert_int_equal(rc_scenario_mission(&f->scenario, &f->mission), RC_OK);
-  f->prop = rc_propulsion_create(&f->scenario.propulsion, PARTICLES);
-  assert_non_null(f->prop);
-  f->root_mem = malloc(rc_particles_bytes(PARTICLES));
-  assert_int_equal(
-      rc_particles_init(&f->root, PARTICLES, f->root_mem, rc_particles_bytes(PARTICLES)), RC_OK);
-  rc_rng_t rng;
-  rc_rng_seed(&rng, 11);
-  assert_int_equal(rc_particles_sample_prior(&f->root, PARTICLES, f->scenario.initial_state,
-                                             &f->scenario.priors, &rng),
-                   RC_OK);
-  for (size_t t = 0; t < START; t++) {
-    assert_int_equal(rc_propulsion_transition(f->prop, &f->root, &f->root,
-                                              rc_configuration_standard(), &f->mission.demand[t]),
-                     RC_OK);
-  }
-  f->arena_size = 32u << 20;
-  f->arena = malloc(f->arena_size);
-  assert_non_null(f->arena);
-  *state = f;
-  return 0;
-}
-
-static int teardown(void **state) {
-  fixture_t *f = *state;
-  rc_propulsion_destroy(f->prop);
-  free(f->root_mem);
-  free(f->arena);
-  free(f);
-  return 0;
-}
 
 static void config(rc_planner_config_t *cfg, uint64_t iterations) {
   rc_planner_config_default(cfg, PARTICLES);
@@ -80,18 +29,6 @@ static rc_status_t plan_with(rc_parallel_t *par, fixture_t *f, uint64_t seed, rc
   rc_rng_seed(&rng, seed);
   return rc_parallel_plan(par, &f->root, &f->mission, START, rc_configuration_standard(), &rng,
                           plan);
-}
-
-static void assert_same_plan(const rc_plan_t *a, const rc_plan_t *b) {
-  assert_int_equal(rc_configuration_index(a->chosen), rc_configuration_index(b->chosen));
-  assert_int_equal(a->steps, b->steps);
-  for (size_t k = 0; k < a->steps; k++) {
-    assert_int_equal(rc_configuration_index(a->plan[k]), rc_configuration_index(b->plan[k]));
-    assert_true(a->predicted_risk[k] == b->predicted_risk[k]);
-  }
-  assert_true(a->search_return == b->search_return);
-  assert_int_equal(a->stats.iterations, b->stats.iterations);
-  assert_int_equal(a->stats.nodes, b->stats.nodes);
 }
 
 /* Best summed risk over all 9^3 sequences of the last three steps. */
@@ -131,6 +68,7 @@ static double exhaustive_optimum(fixture_t *f) {
 
 static void one_thread_is_exactly_the_single_planner(void **state) {
   fixture_t *f = *state;
+  advance_standard(f, START);
   rc_planner_config_t cfg;
   config(&cfg, 600);
   static rc_plan_t single, parallel;
@@ -156,6 +94,7 @@ static void one_thread_is_exactly_the_single_planner(void **state) {
 
 static void two_threads_give_the_same_plan_for_the_same_seed(void **state) {
   fixture_t *f = *state;
+  advance_standard(f, START);
   rc_planner_config_t cfg;
   config(&cfg, 1000);
   static rc_plan_t a, b;
@@ -173,6 +112,7 @@ static void two_threads_give_the_same_plan_for_the_same_seed(void **state) {
 /* The threads share the budget, and the statistics add up over them. */
 static void threads_split_the_iterations_and_the_arena(void **state) {
   fixture_t *f = *state;
+  advance_standard(f, START);
   rc_planner_config_t cfg;
   config(&cfg, 1001);
   static rc_plan_t plan;
@@ -189,6 +129,7 @@ static void threads_split_the_iterations_and_the_arena(void **state) {
 
 static void two_threads_find_the_exhaustive_optimum(void **state) {
   fixture_t *f = *state;
+  advance_standard(f, START);
   const double optimum = exhaustive_optimum(f);
   assert_true(optimum > 0.0);
   rc_planner_config_t cfg;
@@ -203,6 +144,7 @@ static void two_threads_find_the_exhaustive_optimum(void **state) {
 
 static void deadline_is_respected_with_two_threads(void **state) {
   fixture_t *f = *state;
+  advance_standard(f, START);
   rc_planner_config_t cfg;
   config(&cfg, 0);
   cfg.deadline_ms = 20.0;
@@ -217,6 +159,7 @@ static void deadline_is_respected_with_two_threads(void **state) {
 
 static void bad_settings_are_rejected(void **state) {
   fixture_t *f = *state;
+  advance_standard(f, START);
   rc_planner_config_t cfg;
   config(&cfg, 100);
   rc_status_t st = RC_OK;

@@ -1,71 +1,9 @@
 /* MCTSUP planner: exhaustive search is the oracle on short missions; the
  * search is reproducible, lives in its arena, keeps its deadline and rejects
  * bad settings. */
-#include <setjmp.h>
-#include <stdarg.h>
-#include <stddef.h>
-#include <stdint.h>
-#include <stdlib.h>
-#include <math.h>
-#include <string.h>
+#include "unit.h"
 
-#include <cmocka.h>
-
-#include "reconf/reconf.h"
-
-#define PARTICLES 40
-
-typedef struct {
-  rc_scenario_t scenario;
-  rc_mission_t mission;
-  rc_propulsion_t *prop;
-  void *root_mem;
-  rc_particles_t root;
-  void *arena;
-  size_t arena_size;
-} fixture_t;
-
-/* The default scenario's particles after `steps` steps of the standard
- * configuration: degraded enough that the last steps carry real risk. */
-static int setup(void **state) {
-  fixture_t *f = calloc(1, sizeof *f);
-  assert_non_null(f);
-  rc_scenario_default(&f->scenario);
-  assert_int_equal(rc_scenario_mission(&f->scenario, &f->mission), RC_OK);
-  f->prop = rc_propulsion_create(&f->scenario.propulsion, PARTICLES);
-  assert_non_null(f->prop);
-  f->root_mem = malloc(rc_particles_bytes(PARTICLES));
-  assert_int_equal(rc_particles_init(&f->root, PARTICLES, f->root_mem,
-                                     rc_particles_bytes(PARTICLES)),
-                   RC_OK);
-  rc_rng_t rng;
-  rc_rng_seed(&rng, 11);
-  assert_int_equal(rc_particles_sample_prior(&f->root, PARTICLES, f->scenario.initial_state,
-                                             &f->scenario.priors, &rng),
-                   RC_OK);
-  f->arena_size = 16u << 20;
-  f->arena = malloc(f->arena_size);
-  assert_non_null(f->arena);
-  *state = f;
-  return 0;
-}
-
-static int teardown(void **state) {
-  fixture_t *f = *state;
-  rc_propulsion_destroy(f->prop);
-  free(f->root_mem);
-  free(f->arena);
-  free(f);
-  return 0;
-}
-
-static void advance_standard(fixture_t *f, size_t steps) {
-  for (size_t t = 0; t < steps; t++) {
-    assert_int_equal(rc_propulsion_transition(f->prop, &f->root, &f->root,
-                                              rc_configuration_standard(), &f->mission.demand[t]),
-                     RC_OK);
-  }
-}
+#include "planner_fixture.h"
 
 /* Exhaustive search over every configuration sequence from `step` to the
  * end: the best summed risk (or failure probability) by depth-first search. */
@@ -267,17 +205,6 @@ static void plan_once(fixture_t *f, const rc_planner_config_t *cfg, size_t arena
   assert_int_equal(
       rc_planner_plan(p, &f->root, &f->mission, 8, rc_configuration_standard(), &rng, plan),
       RC_OK);
-}
-
-static void assert_same_plan(const rc_plan_t *a, const rc_plan_t *b) {
-  assert_int_equal(rc_configuration_index(a->chosen), rc_configuration_index(b->chosen));
-  assert_int_equal(a->steps, b->steps);
-  for (size_t k = 0; k < a->steps; k++) {
-    assert_int_equal(rc_configuration_index(a->plan[k]), rc_configuration_index(b->plan[k]));
-    assert_true(a->predicted_risk[k] == b->predicted_risk[k]);
-  }
-  assert_int_equal(a->stats.iterations, b->stats.iterations);
-  assert_int_equal(a->stats.nodes, b->stats.nodes);
 }
 
 static void test_same_seed_same_plan(void **state) {
