@@ -380,10 +380,10 @@ static int run_mission(const options_t *o, const rc_scenario_t *s, const rc_miss
   return rc;
 }
 
-/* The one-thread first decision at the same particle count, or NULL. */
-static const result_t *one_thread_case(const result_t *r, const result_t *all, size_t count) {
+/* The one-thread first decision at `particles`, or NULL. */
+static const result_t *first_step_case(size_t particles, const result_t *all, size_t count) {
   for (size_t i = 0; i < count; i++) {
-    if (strcmp(all[i].kind, "first_step") == 0 && all[i].particles == r->particles) {
+    if (strcmp(all[i].kind, "first_step") == 0 && all[i].particles == particles) {
       return &all[i];
     }
   }
@@ -392,12 +392,8 @@ static const result_t *one_thread_case(const result_t *r, const result_t *all, s
 
 /* Decision time relative to the first case with 100 particles, or 0. */
 static double ratio_to_100(const result_t *r, const result_t *all, size_t count) {
-  for (size_t i = 0; i < count; i++) {
-    if (strcmp(all[i].kind, "first_step") == 0 && all[i].particles == 100) {
-      return r->median_s / all[i].median_s;
-    }
-  }
-  return 0.0;
+  const result_t *base = first_step_case(100, all, count);
+  return base ? r->median_s / base->median_s : 0.0;
 }
 
 static void print_table(const options_t *o, const result_t *r, size_t count) {
@@ -417,7 +413,7 @@ static void print_table(const options_t *o, const result_t *r, size_t count) {
            "reused\n",
            "", first ? "decision" : "last decision", r[i].nodes, r[i].stored_sets,
            (unsigned long long)r[i].leak_transitions, (unsigned long long)r[i].reused_leak_steps);
-    const result_t *single = one_thread_case(&r[i], r, count);
+    const result_t *single = first_step_case(r[i].particles, r, count);
     if (strcmp(r[i].kind, "parallel") == 0 && single != NULL) {
       printf("%-10s %u threads: %.2fx faster than one, plan risk %.4f (one thread: %.4f)\n",
              "", r[i].threads, single->median_s / r[i].median_s, r[i].summed_risk,
@@ -453,7 +449,7 @@ static void print_json(const options_t *o, const result_t *r, size_t count) {
              ", \"plan_summed_risk\": %.6g",
              PAPER_FIRST_DECISION_S, PAPER_FIRST_DECISION_S / r[i].median_s,
              ratio_to_100(&r[i], r, count), r[i].summed_risk);
-      const result_t *single = one_thread_case(&r[i], r, count);
+      const result_t *single = first_step_case(r[i].particles, r, count);
       if (strcmp(r[i].kind, "parallel") == 0 && single != NULL) {
         printf(", \"speedup_vs_1_thread\": %.6g", single->median_s / r[i].median_s);
       }
