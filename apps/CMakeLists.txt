@@ -1,4 +1,4 @@
-add_library(reconf_app_common STATIC app_common.c)
+add_library(reconf_app_common STATIC app_common.c app_options.c)
 target_link_libraries(reconf_app_common PUBLIC reconf)
 reconf_strict(reconf_app_common)
 
@@ -12,7 +12,7 @@ reconf_strict(reconf-bench)
 
 # reconfd's core, a library so that tests can drive it in-process (memq://).
 add_library(reconf_daemon STATIC daemon.c daemon_link.c)
-target_link_libraries(reconf_daemon PUBLIC reconf_app_common reconf_lcmtypes)
+target_link_libraries(reconf_daemon PUBLIC reconf_app_common reconf_lcm)
 reconf_strict(reconf_daemon)
 
 add_executable(reconfd reconfd.c)

@@ -115,6 +115,47 @@ int app_load_scenario(const char *prog, const char *path, rc_scenario_t *scenari
   return 0;
 }
 
+int app_scenario_is_reference(const rc_scenario_t *scenario) {
+  rc_scenario_t *ref = malloc(sizeof *ref);
+  if (ref == NULL) {
+    return 0;
+  }
+  rc_scenario_default(ref);
+  const int same = scenario->steps == ref->steps &&
+                   memcmp(scenario->speed_mps, ref->speed_mps,
+                          scenario->steps * sizeof(double)) == 0 &&
+                   memcmp(&scenario->vessel, &ref->vessel, sizeof ref->vessel) == 0 &&
+                   rc_system_fingerprint(&scenario->system) == rc_system_fingerprint(&ref->system);
+  free(ref);
+  return same;
+}
+
+const char *app_configuration_name(const rc_system_t *sys, int c, char *buf, size_t size) {
+  if (c < 0 || (size_t)c >= sys->configurations) {
+    snprintf(buf, size, "none");
+    return buf;
+  }
+  return rc_system_configuration_name(sys, (size_t)c, buf, size);
+}
+
+const char *app_unit_state_name(const rc_system_t *sys, size_t u) {
+  return sys->group[sys->unit[u].group].kind == RC_KIND_BOOST_LEAK ? "leak_area_m2"
+                                                                    : "eccentricity";
+}
+
+/* The least arena a thread needs for `cfg` on `sys` (a workspace is made to
+ * ask the planner; 0 if that fails). */
+static size_t min_thread_bytes(const rc_planner_config_t *cfg, const rc_system_t *sys) {
+  rc_powerchain_t *pc = rc_powerchain_create(sys, cfg->particles);
+  if (pc == NULL) {
+    return 0;
+  }
+  rc_model_t model = rc_powerchain_model(pc);
+  size_t bytes = rc_planner_min_bytes(cfg, &model);
+  rc_powerchain_destroy(pc);
+  return bytes;
+}
+
 int app_planner_open(app_planner_t *ap, const char *prog, const rc_scenario_t *scenario,
                      const rc_planner_config_t *cfg, rc_integrator_kind_t rollout_integrator,
                      unsigned rk4_substeps, double memory_mib, unsigned threads) {
@@ -127,21 +168,21 @@ int app_planner_open(app_planner_t *ap, const char *prog, const rc_scenario_t *s
     return APP_EXIT_FAILURE;
   }
   rc_status_t st = RC_OK;
-  ap->planner = rc_parallel_create(cfg, threads, &scenario->propulsion, rollout_integrator,
+  ap->planner = rc_parallel_create(cfg, threads, &scenario->system, rollout_integrator,
                                    rk4_substeps, ap->arena, ap->arena_bytes, &st);
   if (ap->planner == NULL) {
     fprintf(stderr,
             "%s: --memory-mib %g with %u thread%s: %s (each thread needs at least %zu bytes)\n",
             prog, memory_mib, threads, threads == 1 ? "" : "s", rc_strerror(st),
-            rc_planner_min_bytes(cfg));
+            min_thread_bytes(cfg, &scenario->system));
     return APP_EXIT_USAGE;
   }
   return 0;
 }
 
 rc_status_t app_planner_plan(app_planner_t *ap, const rc_particles_t *root,
-                             const rc_mission_t *mission, size_t step,
-                             rc_configuration_t previous, rc_rng_t *rng) {
+                             const rc_mission_t *mission, size_t step, int previous,
+                             rc_rng_t *rng) {
   return rc_parallel_plan(ap->planner, root, mission, step, previous, rng, ap->plan);
 }
 

@@ -1,5 +1,6 @@
 /* Helpers shared by the command-line applications: strict number parsing,
- * whole-file reading, and one way to report bad input. */
+ * whole-file reading, scenario loading, names, and the planner with its
+ * arena. The option tables are in app_options.h. */
 #ifndef RECONF_APP_COMMON_H
 #define RECONF_APP_COMMON_H
 
@@ -31,6 +32,17 @@ char *app_read_file(const char *path, size_t max_bytes, const char **why);
  * error print "prog: path:line: [section] key: message" and return -1. */
 int app_load_scenario(const char *prog, const char *path, rc_scenario_t *scenario);
 
+/* Non-zero when `scenario` is the built-in reference scenario (the same
+ * vessel, mission and system, whether built in or spelt out in a file). */
+int app_scenario_is_reference(const rc_scenario_t *scenario);
+
+/* The name of configuration `c` of `sys` into buf, or "none" for -1. */
+const char *app_configuration_name(const rc_system_t *sys, int c, char *buf, size_t size);
+
+/* The name of the state of unit `u`: "leak_area_m2" (boost_leak) or
+ * "eccentricity". */
+const char *app_unit_state_name(const rc_system_t *sys, size_t u);
+
 /* A planner with its arena and answer buffer: the root-parallel planner of
  * reconf/parallel.h, which is exactly the single planner with one thread and
  * creates its own CVODE workspaces. */
@@ -50,8 +62,8 @@ int app_planner_open(app_planner_t *ap, const char *prog, const rc_scenario_t *s
 
 /* rc_parallel_plan into ap->plan. */
 rc_status_t app_planner_plan(app_planner_t *ap, const rc_particles_t *root,
-                             const rc_mission_t *mission, size_t step,
-                             rc_configuration_t previous, rc_rng_t *rng);
+                             const rc_mission_t *mission, size_t step, int previous,
+                             rc_rng_t *rng);
 
 void app_planner_close(app_planner_t *ap);
 

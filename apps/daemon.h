@@ -1,7 +1,9 @@
 /* The core of reconfd: subscribes to health estimates and missions on an
  * LCM instance, plans when an estimate arrives for the known mission, and
- * publishes decisions and heartbeats. Kept apart from main() so tests can
- * run it in-process on LCM's memq:// provider. */
+ * publishes decisions and heartbeats. It plans for the system of its
+ * scenario (any groups and units) and refuses estimates made for another
+ * system. Kept apart from main() so tests can run it in-process on LCM's
+ * memq:// provider. */
 #ifndef RECONF_DAEMON_H
 #define RECONF_DAEMON_H
 
@@ -31,8 +33,9 @@ void daemon_config_default(daemon_config_t *cfg);
 
 typedef struct daemon daemon_t;
 
-/* Reserve everything and subscribe on `lcm` (caller-owned, outlives the
- * daemon). NULL with a reason in `why` on failure. */
+/* Reserve everything for `scenario`'s system (copied) and subscribe on
+ * `lcm` (caller-owned, outlives the daemon). NULL with a reason in `why` on
+ * failure. */
 daemon_t *daemon_open(lcm_t *lcm, const daemon_config_t *cfg, const rc_scenario_t *scenario,
                       char *why, size_t why_size);
 
@@ -46,7 +49,7 @@ typedef struct {
   uint64_t rejected;
   uint64_t decisions;
   uint64_t fallbacks;
-  char last_error[200];
+  char last_error[256];
 } daemon_counts_t;
 
 void daemon_counts(const daemon_t *d, daemon_counts_t *out);

@@ -12,12 +12,14 @@
 #include <lcm/lcm.h>
 
 #include "daemon.h"
+#include "reconf/messages.h"
 #include "reconf_decision_t.h"
 #include "reconf_health_estimate_t.h"
 #include "reconf_mission_t.h"
 #include "reconf_status_t.h"
 
 struct daemon_link {
+  rc_system_t system;
   lcm_t *lcm;
   daemon_config_t channels; /* the daemon's default channel names */
   double timeout_ms;
@@ -28,7 +30,12 @@ struct daemon_link {
   int64_t rejected;
   char last_error[200];
   int64_t answered_sequence;
-  reconf_decision_t decision; /* scalars only */
+  /* the last decision's verdict, made while its arrays were alive */
+  int decision_ok;
+  int decision_configuration;
+  int decision_status;
+  int64_t decision_step;
+  char decision_why[256];
   reconf_decision_t_subscription_t *decision_sub;
   reconf_status_t_subscription_t *status_sub;
 };
@@ -37,7 +44,18 @@ static void on_decision(const lcm_recv_buf_t *rbuf, const char *channel,
                         const reconf_decision_t *msg, void *user) {
   (void)rbuf, (void)channel;
   daemon_link_t *link = user;
-  link->decision = *msg;
+  /* The message's arrays and strings live only during the handler: check
+   * it now (rc_message_decision_read) for the step it says it answers. */
+  link->decision_step = msg->step;
+  link->decision_status = msg->status_code;
+  link->decision_ok = msg->step >= 0 &&
+                      rc_message_decision_read(msg, &link->system, (size_t)msg->step,
+                                               &link->decision_configuration,
+                                               link->decision_why,
+                                               sizeof link->decision_why) == RC_OK;
+  if (msg->step < 0) {
+    snprintf(link->decision_why, sizeof link->decision_why, "step %d", msg->step);
+  }
   link->answered_sequence = msg->health_sequence;
 }
 
@@ -70,12 +88,15 @@ static int has_status(const daemon_link_t *link, const void *arg) {
   return link->statuses > 0;
 }
 
-daemon_link_t *daemon_link_open(const char *url, double timeout_ms, char *why, size_t why_size) {
+daemon_link_t *daemon_link_open(const char *url, const rc_system_t *sys, double timeout_ms,
+                                char *why, size_t why_size) {
   daemon_link_t *link = calloc(1, sizeof *link);
-  if (link == NULL) {
-    snprintf(why, why_size, "out of memory");
+  if (link == NULL || sys == NULL) {
+    snprintf(why, why_size, link == NULL ? "out of memory" : "no system");
+    free(link);
     return NULL;
   }
+  link->system = *sys;
   daemon_config_default(&link->channels);
   link->timeout_ms = timeout_ms;
   link->answered_sequence = -1;
@@ -150,26 +171,16 @@ static int answered(const daemon_link_t *link, const void *arg) {
 }
 
 int daemon_link_decide(daemon_link_t *link, const char *mission_id, const rc_particles_t *set,
-                       size_t step, rc_configuration_t *cfg, int *status_code,
-                       double *round_trip_s, char *why, size_t why_size) {
-  reconf_health_estimate_t h = {
-      .timestamp_us = daemon_now_us(),
-      .sequence = ++link->sequence,
-      .mission_id = (char *)(uintptr_t)mission_id,
-      .step = (int32_t)step,
-      .particle_count = (int32_t)set->count,
-      .leak_area_1_m2 = set->state[RC_L1],
-      .leak_area_2_m2 = set->state[RC_L2],
-      .eccentricity_1 = set->state[RC_E1],
-      .eccentricity_2 = set->state[RC_E2],
-      .c_p_1 = set->param[RC_CP1],
-      .c_n_1 = set->param[RC_CN1],
-      .c_p_2 = set->param[RC_CP2],
-      .c_n_2 = set->param[RC_CN2],
-      .alpha_1 = set->param[RC_ALPHA1],
-      .alpha_2 = set->param[RC_ALPHA2],
-      .weight_count = 0, /* the simulator's sets are equally weighted */
-  };
+                       size_t step, int *configuration, int *status_code, double *round_trip_s,
+                       char *why, size_t why_size) {
+  reconf_health_estimate_t h;
+  rc_status_t st = rc_message_health_fill(&h, &link->system, set, mission_id, ++link->sequence,
+                                          (int32_t)step, daemon_now_us());
+  if (st != RC_OK) {
+    snprintf(why, why_size, "the estimate does not fit the system (%zu states, %zu parameters): %s",
+             link->system.state_dim, link->system.param_dim, rc_strerror(st));
+    return -1;
+  }
   const double start = app_monotonic_s();
   if (reconf_health_estimate_t_publish(link->lcm, link->channels.health_channel, &h) != 0) {
     snprintf(why, why_size, "publishing the estimate failed");
@@ -181,12 +192,16 @@ int daemon_link_decide(daemon_link_t *link, const char *mission_id, const rc_par
     return -1;
   }
   *round_trip_s = app_monotonic_s() - start;
-  cfg->engines = (unsigned)link->decision.engines;
-  cfg->motors = (unsigned)link->decision.motors;
-  *status_code = link->decision.status_code;
-  if (rc_configuration_index(*cfg) < 0) {
-    snprintf(why, why_size, "the decision names no valid configuration");
+  *status_code = link->decision_status;
+  if (link->decision_step != (int64_t)step) {
+    snprintf(why, why_size, "the decision is for step %lld, not %zu",
+             (long long)link->decision_step, step);
     return -1;
   }
+  if (!link->decision_ok) {
+    snprintf(why, why_size, "bad decision: %s", link->decision_why);
+    return -1;
+  }
+  *configuration = link->decision_configuration;
   return 0;
 }

@@ -1,5 +1,7 @@
 /* The simulator's side of the LCM link to reconfd: publish the mission and
- * each step's health estimate, wait for the decision that answers it. */
+ * each step's health estimate (a particle set of the system's dimensions,
+ * with the system's fingerprint), wait for the decision that answers it and
+ * read its configuration back by index, checked against the system. */
 #ifndef RECONF_DAEMON_LINK_H
 #define RECONF_DAEMON_LINK_H
 
@@ -10,9 +12,11 @@
 
 typedef struct daemon_link daemon_link_t;
 
-/* Open LCM at `url` and wait up to timeout_ms for the daemon's heartbeat on
- * the default status channel. NULL with a reason on failure. */
-daemon_link_t *daemon_link_open(const char *url, double timeout_ms, char *why, size_t why_size);
+/* Open LCM at `url` for the system `sys` (copied) and wait up to timeout_ms
+ * for the daemon's heartbeat on the default status channel. NULL with a
+ * reason on failure. */
+daemon_link_t *daemon_link_open(const char *url, const rc_system_t *sys, double timeout_ms,
+                                char *why, size_t why_size);
 
 void daemon_link_close(daemon_link_t *link);
 
@@ -22,11 +26,16 @@ void daemon_link_close(daemon_link_t *link);
 int daemon_link_send_mission(daemon_link_t *link, const char *mission_id, const double *speed_mps,
                              size_t total_steps, size_t first_step, char *why, size_t why_size);
 
-/* Publish the estimate for `step` and wait for its decision. Returns 0 with
- * the configuration (and the daemon's status code) or -1 on timeout, with a
- * reason. *round_trip_s is the time from publishing to the decision. */
+/* Publish the estimate for `step` (laid out for the link's system) and wait
+ * for its decision. Returns 0 with the configuration (index into the
+ * system's list; -1 only when the step allows none) and the daemon's status
+ * code, or -1 with a reason: a timeout, an estimate of other dimensions, or
+ * a decision that is not for this system (fingerprint), names a
+ * configuration not allowed at the step, or whose name or unit_on disagree
+ * with its index (rc_message_decision_read). *round_trip_s is the time from
+ * publishing to the decision. */
 int daemon_link_decide(daemon_link_t *link, const char *mission_id, const rc_particles_t *estimate,
-                       size_t step, rc_configuration_t *cfg, int *status_code,
-                       double *round_trip_s, char *why, size_t why_size);
+                       size_t step, int *configuration, int *status_code, double *round_trip_s,
+                       char *why, size_t why_size);
 
 #endif

@@ -1,37 +1,43 @@
 /* reconf-sim: closed-loop mission simulator. Each step it asks a policy for
- * a configuration, applies it, advances the vehicle and reports the risk. */
+ * a configuration of the scenario's system, applies it, advances the
+ * vehicle and reports the risk. */
 #define _POSIX_C_SOURCE 200809L /* strtok_r */
 
 #include <errno.h>
-#include <getopt.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "app_common.h"
+#include "app_options.h"
 #include "daemon_link.h"
 #include "reconf/reconf.h"
 
 static const char *prog = "reconf-sim";
 
 typedef enum { POLICY_STANDARD, POLICY_GREEDY, POLICY_MCTSUP, POLICY_DAEMON } policy_t;
-static const char *const policy_names[] = {"standard", "greedy", "mctsup", "daemon"};
+static const char *const policy_names[] = {"standard", "greedy", "mctsup", "daemon", NULL};
 #define POLICY_COUNT 4
-typedef enum { MONITOR_NONE, MONITOR_PF } monitor_t;
+typedef enum { MONITOR_PF, MONITOR_NONE } monitor_t;
+static const char *const monitor_names[] = {"pf", "none", NULL};
+/* In the order of rc_rollout_policy_t, rc_objective_t, rc_integrator_kind_t
+ * (checked in main). */
+static const char *const rollout_names[] = {"uniform", "feasible", "standard", "balanced", NULL};
+static const char *const objective_names[] = {"summed-risk", "mission-success", NULL};
+static const char *const integrator_names[] = {"cvode", "rk4", NULL};
 
 typedef struct {
-  const char *scenario_path;
+  app_shared_options_t shared; /* first: --scenario, --seed, --memory-mib */
   const char *csv_path;
   int dump_scenario;
   policy_t policy;
-  monitor_t monitor;
+  int monitor;                 /* monitor_t */
   size_t particles;
-  uint64_t seed;
   rc_planner_config_t planner;
-  int rollout_particles_given;
-  double memory_mib;
-  rc_integrator_kind_t rollout_integrator;
+  int rollout;                 /* rc_rollout_policy_t */
+  int objective;               /* rc_objective_t */
+  int rollout_integrator;      /* rc_integrator_kind_t */
   unsigned rk4_substeps;
   unsigned threads;            /* root-parallel searches of the planner */
   const char *lcm_url;
@@ -42,73 +48,15 @@ typedef struct {
   uint64_t shard_index;        /* --shard K/M: runs with index % M == K - 1 */
   uint64_t shard_count;
   int quiet;                   /* no per-step table (evaluations) */
-  const char *mission_update; /* STEP:SPEEDS, checked against the scenario in main */
-  size_t update_step;         /* 1-based; 0 = no update */
+  const char *mission_update;  /* STEP:SPEEDS, checked against the scenario in main */
+  size_t update_step;          /* 1-based; 0 = no update */
   size_t update_count;
   double update_speeds[RC_MAX_STEPS];
 } options_t;
 
-static void usage(FILE *out) {
-  fprintf(out,
-          "usage: %s [options]\n"
-          "Closed-loop simulation of a mission under a reconfiguration policy.\n"
-          "\n"
-          "  --scenario FILE    override the built-in reference scenario (docs/scenario.md)\n"
-          "  --dump-scenario    print the effective scenario as a scenario file and exit\n"
-          "  --policy NAME      standard: (E12, M12) every step;\n"
-          "                     greedy: least step risk, then least added degradation;\n"
-          "                     mctsup: plan every step with the MCTSUP planner;\n"
-          "                     daemon: ask reconfd over LCM each step   [standard]\n"
-          "  --monitor NAME     pf: a true vehicle drawn from the priors degrades under the\n"
-          "                     applied configuration, is read with noise, and a particle\n"
-          "                     filter's particles are the estimate (docs/monitor.md);\n"
-          "                     none: the next estimate is the current particle set\n"
-          "                     propagated under the applied configuration   [pf]\n"
-          "  --particles N      particles in the estimate, 1..%d   [100]\n"
-          "  --seed S           seed of every random draw   [1]\n"
-          "  --csv FILE         also write one CSV row per step to FILE\n"
-          "evaluation (docs/results.md):\n"
-          "  --runs N           N closed-loop missions, seeds S..S+N-1, each with its own\n"
-          "                     true vehicle, for every policy of --policy a,b,...; --csv\n"
-          "                     then gets one row per run and policy\n"
-          "  --shard K/M        only the runs whose index modulo M is K-1 (merge the CSVs\n"
-          "                     with tools/merge_eval)\n"
-          "  --mission-update STEP:SPEEDS  from step STEP (1-based) on, the mission's speeds\n"
-          "                     become SPEEDS (m/s, comma-separated, one per step to the\n"
-          "                     end); sent to reconfd with --policy daemon\n"
-          "planner (mctsup; docs/planner.md):\n"
-          "  --iterations N     iterations per decision, 0 = deadline only   [10000]\n"
-          "  --deadline-ms MS   wall-clock budget per decision, 0 = none   [0]\n"
-          "  --rollout NAME     uniform, feasible, standard or balanced   [balanced]\n"
-          "  --rollout-particles N  particles in rollouts   [20, or --particles if fewer]\n"
-          "  --exploration C    UCT constant relative to the return range   [0.1]\n"
-          "  --exact-margin X   with --rollout-particles below --particles: replay a\n"
-          "                     sequence on all particles when its estimate is within X\n"
-          "                     of the best exact return   [0.05]\n"
-          "  --objective NAME   summed-risk or mission-success   [summed-risk]\n"
-          "  --change-penalty X reward penalty per configuration change   [0]\n"
-          "  --memory-mib M     planner arena size in MiB   [64]\n"
-          "  --rollout-integrator NAME  leak ODE in rollouts: cvode or rk4   [cvode]\n"
-          "  --rk4-substeps N   RK4 steps per mission step   [4]\n"
-          "  --threads T        root-parallel searches, 1..16, each with 1/T of the\n"
-          "                     iterations and of the arena   [1]\n"
-          "daemon (reconfd with its default channels; docs/deployment.md):\n"
-          "  --lcm-url URL      LCM provider   [udpm://239.255.76.67:7667?ttl=0]\n"
-          "  --daemon-timeout-ms MS  wait for each answer, then fall back to (E12,M12)\n"
-          "                     with a warning   [60000]\n"
-          "  --help             this text\n"
-          "\n"
-          "Exit status: 0 done, 1 failure while running, 2 bad input.\n",
-          prog, RC_MAX_PARTICLES);
-}
-
-static int bad_option(const char *flag, const char *value, const char *why) {
-  fprintf(stderr, "%s: %s '%s': %s (see --help)\n", prog, flag, value, why);
-  return APP_EXIT_USAGE;
-}
-
 /* "a,b,c": known, distinct policy names. */
-static int parse_policies(const char *text, options_t *o) {
+static int parse_policies(const char *text, void *options, char *why, size_t why_size) {
+  options_t *o = options;
   char buf[128];
   snprintf(buf, sizeof buf, "%s", text);
   o->policy_count = 0;
@@ -122,11 +70,15 @@ static int parse_policies(const char *text, options_t *o) {
       found = o->policies[k] == (policy_t)found ? -1 : found;
     }
     if (found < 0 || o->policy_count == POLICY_COUNT) {
-      return -1;
+      o->policy_count = 0;
+      break;
     }
     o->policies[o->policy_count++] = (policy_t)found;
   }
   if (o->policy_count == 0) {
+    snprintf(why, why_size,
+             "unknown policy, or one named twice (known: standard, greedy, mctsup, daemon; a "
+             "comma-separated list with --runs)");
     return -1;
   }
   o->policy = o->policies[0];
@@ -134,18 +86,19 @@ static int parse_policies(const char *text, options_t *o) {
 }
 
 /* "K/M" with 1 <= K <= M. */
-static int parse_shard(const char *text, options_t *o) {
+static int parse_shard(const char *text, void *options, char *why, size_t why_size) {
+  options_t *o = options;
   char buf[64];
   snprintf(buf, sizeof buf, "%s", text);
   char *slash = strchr(buf, '/');
-  const char *why;
-  if (slash == NULL) {
-    return -1;
+  const char *reason;
+  if (slash != NULL) {
+    *slash = '\0';
   }
-  *slash = '\0';
-  if (app_parse_u64(buf, 1, 1000000, &o->shard_index, &why) != 0 ||
-      app_parse_u64(slash + 1, 1, 1000000, &o->shard_count, &why) != 0 ||
+  if (slash == NULL || app_parse_u64(buf, 1, 1000000, &o->shard_index, &reason) != 0 ||
+      app_parse_u64(slash + 1, 1, 1000000, &o->shard_count, &reason) != 0 ||
       o->shard_index > o->shard_count) {
+    snprintf(why, why_size, "expected K/M with 1 <= K <= M");
     return -1;
   }
   return 0;
@@ -153,36 +106,40 @@ static int parse_shard(const char *text, options_t *o) {
 
 /* "STEP:S1,S2,...": the step and the speeds, each checked; the count is
  * checked against the mission once the scenario is known. */
-static int parse_mission_update(const char *text, options_t *o, const char **why) {
+static int parse_mission_update(const char *text, void *options, char *why, size_t why_size) {
+  options_t *o = options;
   char buf[2048];
+  const char *reason = NULL;
   if (strlen(text) >= sizeof buf) {
-    *why = "too long";
+    snprintf(why, why_size, "too long");
     return -1;
   }
   snprintf(buf, sizeof buf, "%s", text);
   char *colon = strchr(buf, ':');
   uint64_t step;
   if (colon == NULL) {
-    *why = "expected STEP:SPEEDS, e.g. 10:6.1,6.1";
+    snprintf(why, why_size, "expected STEP:SPEEDS, e.g. 10:6.1,6.1");
     return -1;
   }
   *colon = '\0';
-  if (app_parse_u64(buf, 1, RC_MAX_STEPS, &step, why) != 0) {
+  if (app_parse_u64(buf, 1, RC_MAX_STEPS, &step, &reason) != 0) {
+    snprintf(why, why_size, "step: %s", reason);
     return -1;
   }
   o->update_count = 0;
   for (char *save = NULL, *tok = strtok_r(colon + 1, ",", &save); tok;
        tok = strtok_r(NULL, ",", &save)) {
     if (o->update_count == RC_MAX_STEPS) {
-      *why = "more speeds than the longest mission";
+      snprintf(why, why_size, "more speeds than the longest mission");
       return -1;
     }
-    if (app_parse_double(tok, 0.0, 1e3, &o->update_speeds[o->update_count++], why) != 0) {
+    if (app_parse_double(tok, 0.0, 1e3, &o->update_speeds[o->update_count++], &reason) != 0) {
+      snprintf(why, why_size, "speed '%s': %s", tok, reason);
       return -1;
     }
   }
   if (o->update_count == 0) {
-    *why = "no speeds";
+    snprintf(why, why_size, "no speeds");
     return -1;
   }
   o->update_step = (size_t)step;
@@ -190,234 +147,133 @@ static int parse_mission_update(const char *text, options_t *o, const char **why
   return 0;
 }
 
+#define OPT(field) offsetof(options_t, field)
+
+/* Every option of reconf-sim, its default and its help. Planner settings
+ * without a default here take the library's (rc_planner_config_default). */
+static const app_option_t option_table[] = {
+    APP_OPTION_SCENARIO,
+    {.name = "dump-scenario", .kind = APP_OPT_FLAG, .offset = OPT(dump_scenario),
+     .help = "print the effective scenario as a scenario file and exit"},
+    {.name = "policy", .metavar = "NAME", .kind = APP_OPT_CUSTOM, .parse = parse_policies,
+     .def = "standard",
+     .help = "standard: the configuration running every unit (when allowed);\n"
+             "greedy: least step risk, then least added degradation;\n"
+             "mctsup: plan every step with the MCTSUP planner;\n"
+             "daemon: ask reconfd over LCM each step"},
+    {.name = "monitor", .metavar = "NAME", .kind = APP_OPT_CHOICE, .offset = OPT(monitor),
+     .choices = monitor_names, .def = "pf",
+     .help = "pf: a true vehicle drawn from the priors degrades under the\n"
+             "applied configuration, is read with noise, and a particle\n"
+             "filter's particles are the estimate (docs/monitor.md);\n"
+             "none: the next estimate is the current particle set\n"
+             "propagated under the applied configuration"},
+    {.name = "particles", .metavar = "N", .kind = APP_OPT_SIZE, .offset = OPT(particles),
+     .umin = 1, .umax = RC_MAX_PARTICLES, .def = "100",
+     .help = "particles in the estimate, %R"},
+    APP_OPTION_SEED,
+    {.name = "csv", .metavar = "FILE", .kind = APP_OPT_STRING, .offset = OPT(csv_path),
+     .help = "also write one CSV row per step to FILE"},
+    APP_OPT_HEADING("evaluation (docs/results.md)"),
+    {.name = "runs", .metavar = "N", .kind = APP_OPT_U64, .offset = OPT(runs), .umin = 1,
+     .umax = 1000000,
+     .help = "N closed-loop missions, seeds S..S+N-1, each with its own\n"
+             "true vehicle, for every policy of --policy a,b,...; --csv\n"
+             "then gets one row per run and policy   [none: one mission]"},
+    {.name = "shard", .metavar = "K/M", .kind = APP_OPT_CUSTOM, .parse = parse_shard,
+     .help = "only the runs whose index modulo M is K-1 (merge the CSVs\n"
+             "with tools/merge_eval)   [1/1]"},
+    {.name = "mission-update", .metavar = "STEP:SPEEDS", .kind = APP_OPT_CUSTOM,
+     .parse = parse_mission_update,
+     .help = "from step STEP (1-based) on, the mission's speeds\n"
+             "become SPEEDS (m/s, comma-separated, one per step to the\n"
+             "end); sent to reconfd with --policy daemon"},
+    APP_OPT_HEADING("planner (mctsup; docs/planner.md)"),
+    {.name = "iterations", .metavar = "N", .kind = APP_OPT_U64, .offset = OPT(planner.iterations),
+     .umin = 0, .umax = UINT32_MAX, .help = "iterations per decision, 0 = deadline only"},
+    {.name = "deadline-ms", .metavar = "MS", .kind = APP_OPT_DOUBLE,
+     .offset = OPT(planner.deadline_ms), .dmin = 0.0, .dmax = 1e9,
+     .help = "wall-clock budget per decision, 0 = none; when it passes\n"
+             "before any answer, the step falls back (status deadline)"},
+    {.name = "rollout", .metavar = "NAME", .kind = APP_OPT_CHOICE, .offset = OPT(rollout),
+     .choices = rollout_names, .help = "how rollouts choose: %C"},
+    {.name = "rollout-particles", .metavar = "N", .kind = APP_OPT_SIZE,
+     .offset = OPT(planner.rollout_particles), .umin = 1, .umax = RC_MAX_PARTICLES,
+     .help = "particles in rollouts   [20, or --particles if fewer]"},
+    {.name = "exploration", .metavar = "C", .kind = APP_OPT_DOUBLE,
+     .offset = OPT(planner.exploration), .dmin = 0.0, .dmax = 1e6,
+     .help = "UCT constant relative to the return range"},
+    {.name = "exact-margin", .metavar = "X", .kind = APP_OPT_DOUBLE,
+     .offset = OPT(planner.exact_margin), .dmin = 0.0, .dmax = 1e6,
+     .help = "with --rollout-particles below --particles: replay a\n"
+             "sequence on all particles when its estimate is within X\n"
+             "of the best exact return"},
+    {.name = "objective", .metavar = "NAME", .kind = APP_OPT_CHOICE, .offset = OPT(objective),
+     .choices = objective_names, .help = "what the search maximises: %C"},
+    {.name = "change-penalty", .metavar = "X", .kind = APP_OPT_DOUBLE,
+     .offset = OPT(planner.change_penalty), .dmin = 0.0, .dmax = 1e6,
+     .help = "reward penalty per configuration change"},
+    APP_OPTION_MEMORY_MIB,
+    {.name = "rollout-integrator", .metavar = "NAME", .kind = APP_OPT_CHOICE,
+     .offset = OPT(rollout_integrator), .choices = integrator_names, .def = "cvode",
+     .help = "leak ODE in rollouts: %C"},
+    {.name = "rk4-substeps", .metavar = "N", .kind = APP_OPT_UNSIGNED, .offset = OPT(rk4_substeps),
+     .umin = 1, .umax = 1000, .def = "4", .help = "RK4 steps per mission step, %R"},
+    {.name = "threads", .metavar = "T", .kind = APP_OPT_UNSIGNED, .offset = OPT(threads),
+     .umin = 1, .umax = RC_MAX_THREADS, .def = "1",
+     .help = "root-parallel searches, %R, each with 1/T of the\n"
+             "iterations and of the arena"},
+    APP_OPT_HEADING("daemon (reconfd with its default channels; docs/deployment.md)"),
+    {.name = "lcm-url", .metavar = "URL", .kind = APP_OPT_STRING, .offset = OPT(lcm_url),
+     .def = "udpm://239.255.76.67:7667?ttl=0", .help = "LCM provider"},
+    {.name = "daemon-timeout-ms", .metavar = "MS", .kind = APP_OPT_DOUBLE,
+     .offset = OPT(daemon_timeout_ms), .dmin = 1.0, .dmax = 1e9, .def = "60000",
+     .help = "wait for each answer, then fall back to the standard\n"
+             "configuration with a warning (status daemon: ...)"},
+};
+
+static const app_options_spec_t options_spec = {
+    .prog = "reconf-sim",
+    .synopsis = "[options]",
+    .description = "Closed-loop simulation of a mission under a reconfiguration policy.",
+    .epilogue = "Per step, the table and --csv give step, speed_mps, power_kw, configuration,\n"
+                "risk, the quartiles of every unit's state (E1_leak_area_m2_q25, ...),\n"
+                "decision_s and status (planned, or why a fallback was taken).\n"
+                "Exit status: 0 done, 1 failure while running, 2 bad input.",
+    .table = option_table,
+    .count = sizeof option_table / sizeof option_table[0],
+    .options_size = sizeof(options_t),
+};
+
 /* Returns -1 to go on, or an exit status. */
 static int parse_args(int argc, char **argv, options_t *o) {
-  enum {
-    OPT_SCENARIO = 256, OPT_DUMP, OPT_POLICY, OPT_MONITOR, OPT_PARTICLES, OPT_SEED, OPT_CSV,
-    OPT_ITERATIONS, OPT_DEADLINE, OPT_ROLLOUT, OPT_ROLLOUT_PARTICLES, OPT_EXPLORATION,
-    OPT_OBJECTIVE, OPT_CHANGE_PENALTY, OPT_MEMORY, OPT_ROLLOUT_INTEGRATOR, OPT_RK4_SUBSTEPS,
-    OPT_LCM_URL, OPT_DAEMON_TIMEOUT, OPT_MISSION_UPDATE, OPT_RUNS, OPT_SHARD, OPT_THREADS, OPT_EXACT_MARGIN
-  };
-  static const struct option long_opts[] = {
-      {"scenario", required_argument, NULL, OPT_SCENARIO},
-      {"dump-scenario", no_argument, NULL, OPT_DUMP},
-      {"policy", required_argument, NULL, OPT_POLICY},
-      {"monitor", required_argument, NULL, OPT_MONITOR},
-      {"particles", required_argument, NULL, OPT_PARTICLES},
-      {"seed", required_argument, NULL, OPT_SEED},
-      {"csv", required_argument, NULL, OPT_CSV},
-      {"iterations", required_argument, NULL, OPT_ITERATIONS},
-      {"deadline-ms", required_argument, NULL, OPT_DEADLINE},
-      {"rollout", required_argument, NULL, OPT_ROLLOUT},
-      {"rollout-particles", required_argument, NULL, OPT_ROLLOUT_PARTICLES},
-      {"exploration", required_argument, NULL, OPT_EXPLORATION},
-      {"objective", required_argument, NULL, OPT_OBJECTIVE},
-      {"change-penalty", required_argument, NULL, OPT_CHANGE_PENALTY},
-      {"memory-mib", required_argument, NULL, OPT_MEMORY},
-      {"rollout-integrator", required_argument, NULL, OPT_ROLLOUT_INTEGRATOR},
-      {"rk4-substeps", required_argument, NULL, OPT_RK4_SUBSTEPS},
-      {"lcm-url", required_argument, NULL, OPT_LCM_URL},
-      {"daemon-timeout-ms", required_argument, NULL, OPT_DAEMON_TIMEOUT},
-      {"mission-update", required_argument, NULL, OPT_MISSION_UPDATE},
-      {"runs", required_argument, NULL, OPT_RUNS},
-      {"shard", required_argument, NULL, OPT_SHARD},
-      {"threads", required_argument, NULL, OPT_THREADS},
-      {"exact-margin", required_argument, NULL, OPT_EXACT_MARGIN},
-      {"help", no_argument, NULL, 'h'},
-      {NULL, 0, NULL, 0},
-  };
-  *o = (options_t){.policy = POLICY_STANDARD, .policies = {POLICY_STANDARD}, .policy_count = 1,
-                   .shard_index = 1, .shard_count = 1, .monitor = MONITOR_PF, .particles = 100, .seed = 1,
-                   .memory_mib = 64.0, .rollout_integrator = RC_INTEGRATOR_CVODE,
-                   .rk4_substeps = 4, .threads = 1, .lcm_url = "udpm://239.255.76.67:7667?ttl=0",
-                   .daemon_timeout_ms = 60000.0};
-  rc_planner_config_default(&o->planner, o->particles);
-  opterr = 0;
-  int c;
-  /* The leading ':' makes getopt tell a missing value (':') from an unknown
-   * option ('?'). */
-  while ((c = getopt_long(argc, argv, ":h", long_opts, NULL)) != -1) {
-    const char *why = NULL;
-    uint64_t u = 0;
-    switch (c) {
-    case OPT_SCENARIO:
-      o->scenario_path = optarg;
-      break;
-    case OPT_DUMP:
-      o->dump_scenario = 1;
-      break;
-    case OPT_POLICY:
-      if (parse_policies(optarg, o) != 0) {
-        return bad_option("--policy", optarg,
-                          "unknown policy, or one named twice (known: standard, greedy, mctsup, "
-                          "daemon; "
-                          "a comma-separated list with --runs)");
-      }
-      break;
-    case OPT_RUNS:
-      if (app_parse_u64(optarg, 1, 1000000, &o->runs, &why) != 0) {
-        return bad_option("--runs", optarg, why);
-      }
-      break;
-    case OPT_SHARD:
-      if (parse_shard(optarg, o) != 0) {
-        return bad_option("--shard", optarg, "expected K/M with 1 <= K <= M");
-      }
-      break;
-    case OPT_ITERATIONS:
-      if (app_parse_u64(optarg, 0, UINT32_MAX, &u, &why) != 0) {
-        return bad_option("--iterations", optarg, why);
-      }
-      o->planner.iterations = u;
-      break;
-    case OPT_DEADLINE:
-      if (app_parse_double(optarg, 0.0, 1e9, &o->planner.deadline_ms, &why) != 0) {
-        return bad_option("--deadline-ms", optarg, why);
-      }
-      break;
-    case OPT_ROLLOUT:
-      if (rc_rollout_policy_parse(optarg, &o->planner.rollout) != RC_OK) {
-        return bad_option("--rollout", optarg,
-                          "unknown rollout policy (known: uniform, feasible, standard, balanced)");
-      }
-      break;
-    case OPT_ROLLOUT_PARTICLES:
-      if (app_parse_u64(optarg, 1, RC_MAX_PARTICLES, &u, &why) != 0) {
-        return bad_option("--rollout-particles", optarg, why);
-      }
-      o->planner.rollout_particles = (size_t)u;
-      o->rollout_particles_given = 1;
-      break;
-    case OPT_EXPLORATION:
-      if (app_parse_double(optarg, 0.0, 1e6, &o->planner.exploration, &why) != 0) {
-        return bad_option("--exploration", optarg, why);
-      }
-      break;
-    case OPT_OBJECTIVE:
-      if (strcmp(optarg, "summed-risk") == 0) {
-        o->planner.objective = RC_OBJECTIVE_SUMMED_RISK;
-      } else if (strcmp(optarg, "mission-success") == 0) {
-        o->planner.objective = RC_OBJECTIVE_MISSION_SUCCESS;
-      } else {
-        return bad_option("--objective", optarg,
-                          "unknown objective (known: summed-risk, mission-success)");
-      }
-      break;
-    case OPT_CHANGE_PENALTY:
-      if (app_parse_double(optarg, 0.0, 1e6, &o->planner.change_penalty, &why) != 0) {
-        return bad_option("--change-penalty", optarg, why);
-      }
-      break;
-    case OPT_ROLLOUT_INTEGRATOR:
-      if (strcmp(optarg, "cvode") == 0) {
-        o->rollout_integrator = RC_INTEGRATOR_CVODE;
-      } else if (strcmp(optarg, "rk4") == 0) {
-        o->rollout_integrator = RC_INTEGRATOR_RK4;
-      } else {
-        return bad_option("--rollout-integrator", optarg, "unknown integrator (known: cvode, rk4)");
-      }
-      break;
-    case OPT_RK4_SUBSTEPS:
-      if (app_parse_u64(optarg, 1, 1000, &u, &why) != 0) {
-        return bad_option("--rk4-substeps", optarg, why);
-      }
-      o->rk4_substeps = (unsigned)u;
-      break;
-    case OPT_EXACT_MARGIN:
-      if (app_parse_double(optarg, 0.0, 1e6, &o->planner.exact_margin, &why) != 0) {
-        return bad_option("--exact-margin", optarg, why);
-      }
-      break;
-    case OPT_THREADS:
-      if (app_parse_u64(optarg, 1, RC_MAX_THREADS, &u, &why) != 0) {
-        return bad_option("--threads", optarg, why);
-      }
-      o->threads = (unsigned)u;
-      break;
-    case OPT_MISSION_UPDATE:
-      if (parse_mission_update(optarg, o, &why) != 0) {
-        return bad_option("--mission-update", optarg, why);
-      }
-      break;
-    case OPT_LCM_URL:
-      o->lcm_url = optarg;
-      break;
-    case OPT_DAEMON_TIMEOUT:
-      if (app_parse_double(optarg, 1.0, 1e9, &o->daemon_timeout_ms, &why) != 0) {
-        return bad_option("--daemon-timeout-ms", optarg, why);
-      }
-      break;
-    case OPT_MEMORY:
-      if (app_parse_double(optarg, 0.001, 1e6, &o->memory_mib, &why) != 0) {
-        return bad_option("--memory-mib", optarg, why);
-      }
-      break;
-    case OPT_MONITOR:
-      if (strcmp(optarg, "none") == 0) {
-        o->monitor = MONITOR_NONE;
-      } else if (strcmp(optarg, "pf") == 0) {
-        o->monitor = MONITOR_PF;
-      } else {
-        return bad_option("--monitor", optarg, "unknown monitor (known: pf, none)");
-      }
-      break;
-    case OPT_PARTICLES:
-      if (app_parse_u64(optarg, 1, RC_MAX_PARTICLES, &u, &why) != 0) {
-        char range[32];
-        snprintf(range, sizeof range, "must be 1..%d", RC_MAX_PARTICLES);
-        return bad_option("--particles", optarg, strcmp(why, "out of range") == 0 ? range : why);
-      }
-      o->particles = (size_t)u;
-      break;
-    case OPT_SEED:
-      if (app_parse_u64(optarg, 0, UINT64_MAX, &u, &why) != 0) {
-        return bad_option("--seed", optarg, why);
-      }
-      o->seed = u;
-      break;
-    case OPT_CSV:
-      o->csv_path = optarg;
-      break;
-    case 'h':
-      usage(stdout);
-      return 0;
-    case ':':
-      fprintf(stderr, "%s: option '%s' needs a value (see --help)\n", prog, argv[optind - 1]);
-      return APP_EXIT_USAGE;
-    default:
-      if (optopt && strncmp(argv[optind - 1], "--", 2) == 0) {
-        /* a known long option that takes no value, given one with '=' */
-        const char *arg = argv[optind - 1];
-        fprintf(stderr, "%s: option '%.*s' takes no value (see --help)\n", prog,
-                (int)strcspn(arg, "="), arg);
-      } else if (optopt) {
-        fprintf(stderr, "%s: unknown option '-%c' (see --help)\n", prog, optopt);
-      } else {
-        fprintf(stderr, "%s: unknown option '%s' (see --help)\n", prog, argv[optind - 1]);
-      }
-      return APP_EXIT_USAGE;
-    }
-  }
-  if (optind < argc) {
-    fprintf(stderr, "%s: unexpected argument '%s' (see --help)\n", prog, argv[optind]);
-    return APP_EXIT_USAGE;
+  memset(o, 0, sizeof *o);
+  o->shard_index = o->shard_count = 1;
+  rc_planner_config_default(&o->planner, 100);
+  o->rollout = (int)o->planner.rollout;
+  o->objective = (int)o->planner.objective;
+  unsigned char given[sizeof option_table / sizeof option_table[0]];
+  int rc = app_options_parse(&options_spec, o, argc, argv, given);
+  if (rc >= 0) {
+    return rc;
   }
   if (o->policy_count > 1 && o->runs == 0) {
-    fprintf(stderr, "%s: several policies need --runs N (see --help)\n", prog);
-    return APP_EXIT_USAGE;
+    return app_options_fail(&options_spec, "several policies need --runs N");
   }
   for (size_t k = 0; o->runs && k < o->policy_count; k++) {
     if (o->policies[k] == POLICY_DAEMON) {
-      fprintf(stderr, "%s: --runs evaluates in-process policies, not daemon\n", prog);
-      return APP_EXIT_USAGE;
+      return app_options_fail(&options_spec, "--runs evaluates in-process policies, not daemon");
     }
   }
-  if (o->runs && (o->csv_path == NULL)) {
-    fprintf(stderr, "%s: --runs needs --csv FILE for the per-run results\n", prog);
-    return APP_EXIT_USAGE;
+  if (o->runs && o->csv_path == NULL) {
+    return app_options_fail(&options_spec, "--runs needs --csv FILE for the per-run results");
   }
   o->planner.particles = o->particles;
-  if (!o->rollout_particles_given) { /* the library's default for this particle count */
+  o->planner.rollout = (rc_rollout_policy_t)o->rollout;
+  o->planner.objective = (rc_objective_t)o->objective;
+  const size_t rollout_entry =
+      (size_t)(app_options_find(&options_spec, "rollout-particles") - option_table);
+  if (!given[rollout_entry]) { /* the library's default for this particle count */
     rc_planner_config_t d;
     rc_planner_config_default(&d, o->particles);
     o->planner.rollout_particles = d.rollout_particles;
@@ -430,54 +286,131 @@ static int parse_args(int argc, char **argv, options_t *o) {
   return -1;
 }
 
-/* The quartiles of the four degradations at the end of a step. */
+/* ---- Output: one row per step ---- */
+
 typedef struct {
-  double q[RC_STATE_DIM][3];
-} quartiles_t;
+  size_t step; /* 0-based */
+  double speed_mps, power_kw;
+  int configuration; /* -1: none */
+  double risk;
+  double q[RC_MAX_UNITS][3]; /* quartiles of each unit's state */
+  double decision_s;
+  int true_short; /* 1 or 0 for the true vehicle, -1 when there is none */
+  char status[200];
+} step_row_t;
 
-static void compute_quartiles(const rc_particles_t *set, double *scratch, quartiles_t *out) {
+/* Column names, from the system. The table shows the CSV's columns with a
+ * two-line header: each unit's state over its three quartile columns, then
+ * the column names with the quartiles as q25, q50, q75. */
+typedef struct {
+  const rc_system_t *sys;
+  char state_name[RC_MAX_UNITS][RC_NAME_MAX + 16]; /* "E1_leak_area_m2" */
+  int configuration_width;
+} columns_t;
+
+static const char *const quartile_suffix[3] = {"q25", "q50", "q75"};
+#define QUARTILE_WIDTH 9 /* "%.3e" */
+#define UNIT_SPAN (3 * QUARTILE_WIDTH + 2)
+
+static void columns_init(columns_t *c, const rc_system_t *sys) {
+  c->sys = sys;
+  c->configuration_width = (int)strlen("configuration");
+  for (size_t i = 0; i < sys->configurations; i++) {
+    char name[RC_CONFIGURATION_NAME_MAX];
+    rc_system_configuration_name(sys, i, name, sizeof name);
+    int len = (int)strlen(name);
+    c->configuration_width = len > c->configuration_width ? len : c->configuration_width;
+  }
+  for (size_t u = 0; u < sys->units; u++) {
+    snprintf(c->state_name[u], sizeof c->state_name[u], "%s_%s", sys->unit[u].name,
+             app_unit_state_name(sys, u));
+  }
+}
+
+static void compute_quartiles(const rc_system_t *sys, const rc_particles_t *set, double *scratch,
+                              step_row_t *row) {
   static const double levels[3] = {0.25, 0.5, 0.75};
-  for (int d = 0; d < RC_STATE_DIM; d++) {
+  for (size_t u = 0; u < sys->units; u++) {
     for (int k = 0; k < 3; k++) {
-      out->q[d][k] = rc_particles_state_quantile(set, (rc_state_dim_t)d, levels[k], scratch);
+      row->q[u][k] = rc_particles_state_quantile(set, sys->unit[u].state_dim, levels[k], scratch);
     }
   }
 }
 
-static void print_header(void) {
-  printf("%4s %9s %9s %-10s %6s %10s %10s %10s %10s %10s %5s\n", "step", "speed_mps",
-         "power_kw", "config", "risk", "l1_med_m2", "l2_med_m2", "e1_median", "e2_median",
-         "decision_s", "short");
-}
-
-/* `true_short`: 1 or 0 for the true vehicle, -1 when there is none. */
-static void print_row(size_t step, const rc_mission_t *m, rc_configuration_t cfg, double risk,
-                      const quartiles_t *q, double decision_s, int true_short) {
-  char cfg_text[16];
-  snprintf(cfg_text, sizeof cfg_text, "(%s,%s)", rc_engines_name(cfg.engines),
-           rc_motors_name(cfg.motors));
-  printf("%4zu %9.2f %9.2f %-10s %6.3f %10.3e %10.3e %10.3e %10.3e %10.4f %5s\n", step + 1,
-         m->speed_mps[step], m->demand[step].motor_power_kw, cfg_text, risk, q->q[RC_L1][1],
-         q->q[RC_L2][1], q->q[RC_E1][1], q->q[RC_E2][1], decision_s,
-         true_short < 0 ? "-" : (true_short ? "YES" : "no"));
-}
-
-static void csv_header(FILE *f) {
-  fprintf(f, "step,speed_mps,power_kw,engines,motors,risk,l1_q25,l1_q50,l1_q75,l2_q25,l2_q50,"
-             "l2_q75,e1_q25,e1_q50,e1_q75,e2_q25,e2_q50,e2_q75,decision_s\n");
-}
-
-static void csv_row(FILE *f, size_t step, const rc_mission_t *m, rc_configuration_t cfg,
-                    double risk, const quartiles_t *q, double decision_s) {
-  fprintf(f, "%zu,%.6g,%.6g,%s,%s,%.6g", step + 1, m->speed_mps[step],
-          m->demand[step].motor_power_kw, rc_engines_name(cfg.engines),
-          rc_motors_name(cfg.motors), risk);
-  for (int d = 0; d < RC_STATE_DIM; d++) {
+static void print_header(const columns_t *c) {
+  const int fixed = 4 + 1 + 9 + 1 + 9 + 1 + c->configuration_width + 1 + 6;
+  int column = 0;
+  printf("%*s", fixed, "");
+  for (size_t u = 0; u < c->sys->units; u++) {
+    /* each name centred over its unit's columns, no trailing blanks */
+    const int len = (int)strlen(c->state_name[u]);
+    const int start = (int)u * (UNIT_SPAN + 1) + 1 + (len < UNIT_SPAN ? (UNIT_SPAN - len) / 2 : 0);
+    const int pad = start > column ? start - column : (u ? 1 : 0);
+    printf("%*s%s", pad, "", c->state_name[u]);
+    column += pad + len;
+  }
+  printf("\n%4s %9s %9s %-*s %6s", "step", "speed_mps", "power_kw", c->configuration_width,
+         "configuration", "risk");
+  for (size_t u = 0; u < c->sys->units; u++) {
     for (int k = 0; k < 3; k++) {
-      fprintf(f, ",%.9g", q->q[d][k]);
+      printf(" %*s", QUARTILE_WIDTH, quartile_suffix[k]);
     }
   }
-  fprintf(f, ",%.6g\n", decision_s);
+  printf(" %10s %5s %s\n", "decision_s", "short", "status");
+}
+
+static void print_row(const columns_t *c, const step_row_t *row) {
+  char name[RC_CONFIGURATION_NAME_MAX];
+  printf("%4zu %9.2f %9.2f %-*s %6.3f", row->step + 1, row->speed_mps, row->power_kw,
+         c->configuration_width,
+         app_configuration_name(c->sys, row->configuration, name, sizeof name), row->risk);
+  for (size_t u = 0; u < c->sys->units; u++) {
+    for (int k = 0; k < 3; k++) {
+      printf(" %*.3e", QUARTILE_WIDTH, row->q[u][k]);
+    }
+  }
+  printf(" %10.4f %5s %s\n", row->decision_s,
+         row->true_short < 0 ? "-" : (row->true_short ? "YES" : "no"), row->status);
+}
+
+static void csv_header(FILE *f, const columns_t *c) {
+  fprintf(f, "step,speed_mps,power_kw,configuration,risk");
+  for (size_t u = 0; u < c->sys->units; u++) {
+    for (int k = 0; k < 3; k++) {
+      fprintf(f, ",%s_%s", c->state_name[u], quartile_suffix[k]);
+    }
+  }
+  fprintf(f, ",decision_s,status\n");
+}
+
+/* A CSV field: quoted when it holds a comma, a quote or a line break. */
+static void csv_text(FILE *f, const char *text) {
+  if (strpbrk(text, ",\"\r\n") == NULL) {
+    fputs(text, f);
+    return;
+  }
+  fputc('"', f);
+  for (const char *p = text; *p; p++) {
+    if (*p == '"') {
+      fputc('"', f);
+    }
+    fputc(*p == '\r' || *p == '\n' ? ' ' : *p, f);
+  }
+  fputc('"', f);
+}
+
+static void csv_row(FILE *f, const columns_t *c, const step_row_t *row) {
+  char name[RC_CONFIGURATION_NAME_MAX];
+  fprintf(f, "%zu,%.6g,%.6g,%s,%.6g", row->step + 1, row->speed_mps, row->power_kw,
+          app_configuration_name(c->sys, row->configuration, name, sizeof name), row->risk);
+  for (size_t u = 0; u < c->sys->units; u++) {
+    for (int k = 0; k < 3; k++) {
+      fprintf(f, ",%.9g", row->q[u][k]);
+    }
+  }
+  fprintf(f, ",%.6g,", row->decision_s);
+  csv_text(f, row->status);
+  fputc('\n', f);
 }
 
 static int dump_scenario(const rc_scenario_t *scenario) {
@@ -493,17 +426,20 @@ static int dump_scenario(const rc_scenario_t *scenario) {
   return 0;
 }
 
+/* ---- Resources ---- */
+
 typedef struct {
+  size_t set_bytes;    /* rc_particles_bytes of the estimate */
   void *particle_mem;  /* the estimate */
   void *scratch_mem;   /* greedy's candidate set */
   double *scratch;     /* quantiles */
-  rc_propulsion_t *propulsion;
+  rc_powerchain_t *pc;
   app_planner_t planner; /* only for --policy mctsup */
   daemon_link_t *link;   /* only for --policy daemon */
   /* --monitor pf: the true vehicle (one particle) and the filter */
   void *truth_mem;
   rc_particles_t truth;
-  rc_propulsion_t *truth_propulsion;
+  rc_powerchain_t *truth_pc;
   rc_filter_t *filter;
   char mission_id[40];
   FILE *csv;
@@ -514,9 +450,9 @@ static int release(resources_t *r) {
   app_planner_close(&r->planner);
   daemon_link_close(r->link);
   rc_filter_destroy(r->filter);
-  rc_propulsion_destroy(r->truth_propulsion);
+  rc_powerchain_destroy(r->truth_pc);
   free(r->truth_mem);
-  rc_propulsion_destroy(r->propulsion);
+  rc_powerchain_destroy(r->pc);
   free(r->particle_mem);
   free(r->scratch_mem);
   free(r->scratch);
@@ -527,33 +463,43 @@ static int release(resources_t *r) {
   return 0;
 }
 
+/* The daemon link, in one place (apps/daemon_link.h). */
+static daemon_link_t *link_open(const options_t *o, const rc_system_t *sys, char *why,
+                                size_t why_size) {
+  return daemon_link_open(o->lcm_url, sys, o->daemon_timeout_ms, why, why_size);
+}
+
 /* Everything a run needs, reserved before the mission starts. */
 static int reserve(const options_t *o, const rc_scenario_t *scenario, resources_t *r) {
+  const rc_system_t *sys = &scenario->system;
   const size_t n = o->particles;
-  r->particle_mem = malloc(rc_particles_bytes(n));
-  r->scratch_mem = malloc(rc_particles_bytes(n));
+  r->set_bytes = rc_particles_bytes(sys, n);
+  r->particle_mem = malloc(r->set_bytes);
+  r->scratch_mem = malloc(r->set_bytes);
   r->scratch = malloc(n * sizeof(double));
-  r->propulsion = rc_propulsion_create(&scenario->propulsion, n);
-  if (!r->particle_mem || !r->scratch_mem || !r->scratch || !r->propulsion) {
+  r->pc = rc_powerchain_create(sys, n);
+  if (!r->particle_mem || !r->scratch_mem || !r->scratch || !r->pc) {
     fprintf(stderr, "%s: cannot reserve memory for %zu particles\n", prog, n);
     return APP_EXIT_FAILURE;
   }
   if (o->monitor == MONITOR_PF) {
     rc_monitor_params_t mp;
     rc_monitor_params_default(&mp);
-    r->truth_mem = malloc(rc_particles_bytes(1));
-    r->truth_propulsion = rc_propulsion_create(&scenario->propulsion, 1);
-    r->filter = rc_filter_create(&mp, &scenario->priors, r->propulsion, n);
-    if (!r->truth_mem || !r->truth_propulsion || !r->filter ||
-        rc_particles_init(&r->truth, 1, r->truth_mem, rc_particles_bytes(1)) != RC_OK) {
+    const size_t truth_bytes = rc_particles_bytes(sys, 1);
+    r->truth_mem = malloc(truth_bytes);
+    r->truth_pc = rc_powerchain_create(sys, 1);
+    r->filter = rc_filter_create(&mp, sys, r->pc, n);
+    if (!r->truth_mem || !r->truth_pc || !r->filter ||
+        rc_particles_init(&r->truth, sys, 1, r->truth_mem, truth_bytes) != RC_OK) {
       fprintf(stderr, "%s: cannot reserve the health monitor\n", prog);
       return APP_EXIT_FAILURE;
     }
   }
   if (o->policy == POLICY_DAEMON) {
     char why[256];
-    snprintf(r->mission_id, sizeof r->mission_id, "reconf-sim-%llu", (unsigned long long)o->seed);
-    r->link = daemon_link_open(o->lcm_url, o->daemon_timeout_ms, why, sizeof why);
+    snprintf(r->mission_id, sizeof r->mission_id, "reconf-sim-%llu",
+             (unsigned long long)o->shared.seed);
+    r->link = link_open(o, sys, why, sizeof why);
     if (r->link == NULL ||
         daemon_link_send_mission(r->link, r->mission_id, scenario->speed_mps, scenario->steps, 0,
                                  why, sizeof why) != 0) {
@@ -569,49 +515,81 @@ static int reserve(const options_t *o, const rc_scenario_t *scenario, resources_
   if (!wants_planner) {
     return 0;
   }
-  return app_planner_open(&r->planner, prog, scenario, &o->planner, o->rollout_integrator,
-                          o->rk4_substeps, o->memory_mib, o->threads);
+  return app_planner_open(&r->planner, prog, scenario, &o->planner,
+                          (rc_integrator_kind_t)o->rollout_integrator, o->rk4_substeps,
+                          o->shared.memory_mib, o->threads);
 }
 
-/* The configuration the policy applies at step t, and its decision time. */
-static rc_status_t choose(const options_t *o, resources_t *r, const rc_particles_t *estimate,
-                          const rc_mission_t *mission, size_t t, rc_configuration_t previous,
-                          rc_rng_t *rng, rc_configuration_t *cfg, double *decision_s) {
-  *decision_s = 0.0;
+/* ---- One step ---- */
+
+/* The configuration the policy applies at step t (-1: none allowed), its
+ * decision time and the row's status. Errors only for failures that end
+ * the run. */
+static rc_status_t choose(const options_t *o, const rc_system_t *sys, resources_t *r,
+                          const rc_particles_t *estimate, const rc_mission_t *mission, size_t t,
+                          int previous, rc_rng_t *rng, step_row_t *row) {
+  int c = -1;
+  row->decision_s = 0.0;
+  snprintf(row->status, sizeof row->status, "planned");
   switch (o->policy) {
   case POLICY_GREEDY: {
     rc_particles_t candidate;
-    rc_status_t st = rc_particles_init(&candidate, o->particles, r->scratch_mem,
-                                       rc_particles_bytes(o->particles));
-    return st ? st
-              : rc_greedy_choose(r->propulsion, estimate, &mission->demand[t], &candidate, cfg,
-                                 NULL);
+    rc_status_t st = rc_particles_init(&candidate, sys, o->particles, r->scratch_mem,
+                                       r->set_bytes);
+    st = st ? st
+            : rc_greedy_choose(r->pc, estimate, &mission->demand[t], t, &candidate, &c, NULL);
+    if (st != RC_OK) {
+      return st;
+    }
+    break;
   }
   case POLICY_MCTSUP: {
     rc_plan_t *plan = r->planner.plan;
     rc_status_t st = app_planner_plan(&r->planner, estimate, mission, t, previous, rng);
-    *decision_s = plan->stats.seconds;
-    *cfg = plan->chosen;
-    return st;
+    if (st == RC_E_DEADLINE) {
+      c = rc_system_fallback(sys, t);
+      row->decision_s = plan->stats.seconds;
+      snprintf(row->status, sizeof row->status, "deadline");
+      row->configuration = c;
+      return RC_OK;
+    }
+    if (st != RC_OK) {
+      return st;
+    }
+    row->decision_s = plan->stats.seconds;
+    c = plan->chosen;
+    break;
   }
   case POLICY_DAEMON: {
-    char why[256];
+    char why[256] = "", name[RC_CONFIGURATION_NAME_MAX];
     int code = 0;
-    if (daemon_link_decide(r->link, r->mission_id, estimate, t, cfg, &code, decision_s, why,
+    if (daemon_link_decide(r->link, r->mission_id, estimate, t, &c, &code, &row->decision_s, why,
                            sizeof why) != 0) {
-      fprintf(stderr, "%s: warning: step %zu: %s; applying (E12,M12)\n", prog, t + 1, why);
-      *cfg = rc_configuration_standard();
+      c = rc_system_fallback(sys, t);
+      fprintf(stderr, "%s: warning: step %zu: %s; applying %s\n", prog, t + 1, why,
+              app_configuration_name(sys, c, name, sizeof name));
+      snprintf(row->status, sizeof row->status, "daemon: %s", why);
     } else if (code != 0) {
-      fprintf(stderr, "%s: warning: step %zu: reconfd fell back (status %d)\n", prog, t + 1,
-              code);
+      fprintf(stderr, "%s: warning: step %zu: reconfd fell back (status %d%s%s)\n", prog, t + 1,
+              code, why[0] ? ": " : "", why);
+      snprintf(row->status, sizeof row->status, "daemon: status %d%s%s", code,
+               why[0] ? ": " : "", why);
     }
     (void)previous, (void)rng;
+    row->configuration = c;
     return RC_OK;
   }
   case POLICY_STANDARD:
+    c = rc_system_fallback(sys, t);
+    if (c >= 0 && c != rc_system_standard(sys)) {
+      snprintf(row->status, sizeof row->status, "all-units configuration not allowed");
+    }
     break;
   }
-  *cfg = rc_configuration_standard();
+  if (c < 0) {
+    snprintf(row->status, sizeof row->status, "no allowed configuration");
+  }
+  row->configuration = c;
   return RC_OK;
 }
 
@@ -620,26 +598,31 @@ static rc_status_t choose(const options_t *o, resources_t *r, const rc_particles
 #define TRUTH_STREAM 0x7472756576656869ULL   /* "truevehi" */
 #define MONITOR_STREAM 0x6d6f6e69746f7273ULL /* "monitors" */
 
-/* Advance the estimate (and the true vehicle) through step t under cfg. */
-static rc_status_t advance(const options_t *o, const rc_scenario_t *scenario,
-                           const rc_mission_t *mission, resources_t *r, rc_particles_t *estimate,
-                           size_t t, rc_configuration_t cfg, rc_rng_t *truth_rng,
-                           rc_rng_t *monitor_rng, int *true_short) {
+/* Advance the estimate (and the true vehicle) through step t under c. With
+ * no configuration (c < 0) nothing runs: no state changes, and the true
+ * vehicle is short. */
+static rc_status_t advance(const options_t *o, const rc_system_t *sys, const rc_mission_t *mission,
+                           resources_t *r, rc_particles_t *estimate, size_t t, int c,
+                           rc_rng_t *truth_rng, rc_rng_t *monitor_rng, int *true_short) {
   const rc_demand_t *demand = &mission->demand[t];
   *true_short = -1;
-  if (o->monitor == MONITOR_NONE) {
-    return rc_propulsion_transition(r->propulsion, estimate, estimate, cfg, demand);
+  if (c < 0) {
+    *true_short = o->monitor == MONITOR_PF ? 1 : -1;
+    return RC_OK;
   }
-  rc_status_t st = rc_propulsion_transition(r->truth_propulsion, &r->truth, &r->truth, cfg, demand);
+  if (o->monitor == MONITOR_NONE) {
+    return rc_powerchain_transition(r->pc, estimate, estimate, (size_t)c, demand);
+  }
+  rc_status_t st = rc_powerchain_transition(r->truth_pc, &r->truth, &r->truth, (size_t)c, demand);
   if (st != RC_OK) {
     return st;
   }
-  *true_short = rc_propulsion_is_short(&scenario->propulsion, &r->truth, 0, cfg, demand);
+  *true_short = rc_powerchain_is_short(sys, &r->truth, 0, (size_t)c, demand);
   rc_monitor_params_t mp;
   rc_monitor_params_default(&mp);
-  double reading[RC_STATE_DIM];
-  rc_monitor_read(&mp, &r->truth, 0, truth_rng, reading);
-  return rc_filter_step(r->filter, estimate, cfg, demand, reading, monitor_rng);
+  double reading[RC_MAX_STATE_DIM];
+  rc_monitor_read(&mp, sys, &r->truth, 0, truth_rng, reading);
+  return rc_filter_step(r->filter, estimate, c, demand, reading, monitor_rng);
 }
 
 /* The mission update at the start of its step: the simulator's mission
@@ -650,8 +633,8 @@ static int apply_mission_update(const options_t *o, const rc_scenario_t *scenari
   memcpy(speeds, mission->speed_mps, sizeof speeds);
   memcpy(speeds + o->update_step - 1, o->update_speeds, o->update_count * sizeof(double));
   rc_mission_t updated;
-  if (rc_mission_build(&updated, &scenario->vessel, &scenario->propulsion, speeds,
-                       mission->steps) != RC_OK) {
+  if (rc_mission_build(&updated, &scenario->vessel, &scenario->system, speeds, mission->steps) !=
+      RC_OK) {
     fprintf(stderr, "%s: --mission-update: the vessel model has no solution\n", prog);
     return APP_EXIT_USAGE;
   }
@@ -677,26 +660,23 @@ typedef struct {
 
 static int run(const options_t *o, const rc_scenario_t *scenario, const rc_mission_t *planned,
                resources_t *r, run_result_t *res) {
+  const rc_system_t *sys = &scenario->system;
   rc_mission_t live = *planned; /* the mission as known at each step */
   rc_mission_t *mission = &live;
   rc_particles_t estimate;
   rc_rng_t rng, truth_rng, monitor_rng;
-  rc_rng_seed(&rng, o->seed);
-  rc_rng_seed(&truth_rng, o->seed ^ TRUTH_STREAM);
-  rc_rng_seed(&monitor_rng, o->seed ^ MONITOR_STREAM);
+  rc_rng_seed(&rng, o->shared.seed);
+  rc_rng_seed(&truth_rng, o->shared.seed ^ TRUTH_STREAM);
+  rc_rng_seed(&monitor_rng, o->shared.seed ^ MONITOR_STREAM);
   /* The planner draws from a stream of its own, seeded like reconfd's
    * (--seed), so --policy mctsup and a reconfd started with the same seed
    * make the same decisions. */
   rc_rng_t plan_rng;
-  rc_rng_seed(&plan_rng, o->seed);
-  rc_status_t st = rc_particles_init(&estimate, o->particles, r->particle_mem,
-                                     rc_particles_bytes(o->particles));
-  st = st ? st
-          : rc_particles_sample_prior(&estimate, o->particles, scenario->initial_state,
-                                      &scenario->priors, &rng);
+  rc_rng_seed(&plan_rng, o->shared.seed);
+  rc_status_t st = rc_particles_init(&estimate, sys, o->particles, r->particle_mem, r->set_bytes);
+  st = st ? st : rc_particles_sample_prior(&estimate, o->particles, sys, &rng);
   if (st == RC_OK && o->monitor == MONITOR_PF) {
-    st = rc_particles_sample_prior(&r->truth, 1, scenario->initial_state, &scenario->priors,
-                                   &truth_rng);
+    st = rc_particles_sample_prior(&r->truth, 1, sys, &truth_rng);
     st = st ? st : rc_filter_start(r->filter, &estimate);
   }
   if (st != RC_OK) {
@@ -704,53 +684,57 @@ static int run(const options_t *o, const rc_scenario_t *scenario, const rc_missi
     return APP_EXIT_FAILURE;
   }
   const int table = !o->quiet;
+  static columns_t columns;
+  columns_init(&columns, sys);
   if (table) {
     printf("reconf-sim: %zu steps, %zu particles, seed %llu, policy %s, monitor %s\n",
-           mission->steps, o->particles, (unsigned long long)o->seed, policy_names[o->policy],
-           o->monitor == MONITOR_PF ? "pf" : "none");
-    print_header();
+           mission->steps, o->particles, (unsigned long long)o->shared.seed,
+           policy_names[o->policy], monitor_names[o->monitor]);
+    print_header(&columns);
   }
   if (r->csv && table) {
-    csv_header(r->csv);
+    csv_header(r->csv, &columns);
   }
   double summed_risk = 0.0, last_risk = 0.0, decision_total_s = 0.0;
-  size_t short_steps = 0, first_short = 0;
-  rc_configuration_t previous = rc_configuration_standard();
+  size_t short_steps = 0, first_short = 0, unplannable = 0;
+  int previous = rc_system_standard(sys);
   for (size_t t = 0; t < mission->steps; t++) {
-    rc_configuration_t cfg;
-    double decision_s;
+    step_row_t row = {.step = t};
     if (o->update_step == t + 1) {
       int rc = apply_mission_update(o, scenario, mission, r);
       if (rc != 0) {
         return rc;
       }
     }
-    st = choose(o, r, &estimate, mission, t, previous, &plan_rng, &cfg, &decision_s);
+    st = choose(o, sys, r, &estimate, mission, t, previous, &plan_rng, &row);
     if (st != RC_OK) {
       fprintf(stderr, "%s: step %zu: %s failed: %s\n", prog, t + 1, policy_names[o->policy],
               rc_strerror(st));
       return APP_EXIT_FAILURE;
     }
-    int true_short;
-    st = advance(o, scenario, mission, r, &estimate, t, cfg, &truth_rng, &monitor_rng,
-                 &true_short);
+    const int c = row.configuration;
+    st = advance(o, sys, mission, r, &estimate, t, c, &truth_rng, &monitor_rng, &row.true_short);
     if (st != RC_OK) {
       fprintf(stderr, "%s: step %zu: transition failed: %s\n", prog, t + 1, rc_strerror(st));
       return APP_EXIT_FAILURE;
     }
-    if (true_short > 0) {
+    if (row.true_short > 0) {
       first_short = short_steps++ ? first_short : t + 1;
     }
-    last_risk = rc_propulsion_risk(&scenario->propulsion, &estimate, cfg, &mission->demand[t]);
+    /* No configuration: every particle is lost (the planner's risk 1). */
+    last_risk = c < 0 ? 1.0 : rc_powerchain_risk(sys, &estimate, (size_t)c, &mission->demand[t]);
+    unplannable += c < 0;
     summed_risk += last_risk;
-    decision_total_s += decision_s;
-    previous = cfg;
+    decision_total_s += row.decision_s;
+    previous = c;
     if (table) {
-      quartiles_t q;
-      compute_quartiles(&estimate, r->scratch, &q);
-      print_row(t, mission, cfg, last_risk, &q, decision_s, true_short);
+      row.speed_mps = mission->speed_mps[t];
+      row.power_kw = mission->demand[t].motor_power_kw;
+      row.risk = last_risk;
+      compute_quartiles(sys, &estimate, r->scratch, &row);
+      print_row(&columns, &row);
       if (r->csv) {
-        csv_row(r->csv, t, mission, cfg, last_risk, &q, decision_s);
+        csv_row(r->csv, &columns, &row);
       }
     }
   }
@@ -765,6 +749,10 @@ static int run(const options_t *o, const rc_scenario_t *scenario, const rc_missi
   }
   printf("summary: summed risk %.4f, last-step risk %.4f over %zu steps, decisions %.3f s\n",
          summed_risk, last_risk, mission->steps, decision_total_s);
+  if (unplannable) {
+    printf("no allowed configuration on %zu step%s: configuration none, risk 1\n", unplannable,
+           unplannable == 1 ? "" : "s");
+  }
   if (o->monitor == MONITOR_PF) {
     if (short_steps) {
       printf("true vehicle: short on %zu step%s, first on step %zu\n", short_steps,
@@ -799,7 +787,7 @@ static int evaluate(const options_t *o, const rc_scenario_t *scenario, const rc_
   for (uint64_t k = o->shard_index - 1; k < o->runs; k += o->shard_count) {
     for (size_t p = 0; p < o->policy_count; p++) {
       options_t ro = *o;
-      ro.seed = o->seed + k;
+      ro.shared.seed = o->shared.seed + k;
       ro.policy = o->policies[p];
       ro.quiet = 1;
       run_result_t res;
@@ -808,7 +796,7 @@ static int evaluate(const options_t *o, const rc_scenario_t *scenario, const rc_
         return rc;
       }
       fprintf(r->csv, "%llu,%llu,%s,%d,", (unsigned long long)k + 1,
-              (unsigned long long)ro.seed, policy_names[ro.policy], res.success);
+              (unsigned long long)ro.shared.seed, policy_names[ro.policy], res.success);
       if (res.first_short) {
         fprintf(r->csv, "%zu", res.first_short);
       }
@@ -829,8 +817,8 @@ static int evaluate(const options_t *o, const rc_scenario_t *scenario, const rc_
   printf("reconf-sim evaluation: %llu runs (shard %llu/%llu), seeds from %llu, %zu particles, "
          "monitor %s\n",
          (unsigned long long)mine, (unsigned long long)o->shard_index,
-         (unsigned long long)o->shard_count, (unsigned long long)o->seed, o->particles,
-         o->monitor == MONITOR_PF ? "pf" : "none");
+         (unsigned long long)o->shard_count, (unsigned long long)o->shared.seed, o->particles,
+         monitor_names[o->monitor]);
   printf("%-10s %6s %9s %17s %13s %16s\n", "policy", "runs", "success", "95% interval",
          "mean_risk", "mean_decision_s");
   for (size_t p = 0; p < o->policy_count; p++) {
@@ -843,14 +831,30 @@ static int evaluate(const options_t *o, const rc_scenario_t *scenario, const rc_
   return 0;
 }
 
+/* The option tables name the library's enums in their order. */
+static int names_agree(void) {
+  for (int i = 0; rollout_names[i]; i++) {
+    rc_rollout_policy_t p;
+    if (rc_rollout_policy_parse(rollout_names[i], &p) != RC_OK || (int)p != i) {
+      return 0;
+    }
+  }
+  return (int)RC_OBJECTIVE_SUMMED_RISK == 0 && (int)RC_OBJECTIVE_MISSION_SUCCESS == 1 &&
+         (int)RC_INTEGRATOR_CVODE == 0 && (int)RC_INTEGRATOR_RK4 == 1;
+}
+
 int main(int argc, char **argv) {
+  if (!names_agree()) {
+    fprintf(stderr, "%s: internal error: option names out of step with the library\n", prog);
+    return APP_EXIT_FAILURE;
+  }
   options_t o;
   int rc = parse_args(argc, argv, &o);
   if (rc >= 0) {
     return rc;
   }
-  rc_scenario_t scenario;
-  if (app_load_scenario(prog, o.scenario_path, &scenario) != 0) {
+  static rc_scenario_t scenario;
+  if (app_load_scenario(prog, o.shared.scenario_path, &scenario) != 0) {
     return APP_EXIT_USAGE;
   }
   if (o.dump_scenario) {

@@ -50,7 +50,8 @@ static void usage(FILE *out) {
           "  --mission-channel NAME  missions and updates in   [RECONF_MISSION]\n"
           "  --decision-channel NAME decisions out   [RECONF_DECISION]\n"
           "  --status-channel NAME   heartbeat and rejections out (1 Hz)   [RECONF_STATUS]\n"
-          "  --scenario FILE         model parameters (docs/scenario.md)   [built-in]\n"
+          "  --scenario FILE         the system and its models (docs/system.md,\n"
+          "                          docs/scenario.md)   [built-in reference vessel]\n"
           "  --particles N           particles planned with (estimates are resampled)   [100]\n"
           "  --max-particles N       largest estimate accepted, 1..%d   [10000]\n"
           "  --iterations N          planner iterations, 0 = deadline only   [10000]\n"
@@ -276,9 +277,19 @@ int main(int argc, char **argv) {
     lcm_destroy(lcm);
     return APP_EXIT_FAILURE;
   }
-  fprintf(stderr, "%s: listening on %s (%s, %s), %zu particles, %llu iterations\n", prog,
-          o.lcm_url, o.daemon.health_channel, o.daemon.mission_channel, o.daemon.particles,
-          (unsigned long long)o.daemon.iterations);
+  const rc_system_t *sys = &scenario.system;
+  char groups[RC_MAX_GROUPS * (RC_NAME_MAX + 24)] = "";
+  for (size_t g = 0; g < sys->groups; g++) {
+    const size_t used = strlen(groups);
+    snprintf(groups + used, sizeof groups - used, "%s%s (%zu)", g ? ", " : "",
+             sys->group[g].name, sys->group[g].units);
+  }
+  fprintf(stderr,
+          "%s: listening on %s (%s, %s), %zu particles, %llu iterations; system: %s, %zu "
+          "configurations, fingerprint %016llx\n",
+          prog, o.lcm_url, o.daemon.health_channel, o.daemon.mission_channel, o.daemon.particles,
+          (unsigned long long)o.daemon.iterations, groups, sys->configurations,
+          (unsigned long long)rc_system_fingerprint(sys));
   const double start = app_monotonic_s();
   double last_beat = -1.0;
   while (!stop_requested) {

@@ -2,7 +2,7 @@
 # command-line tests of the applications (tests/cli/*.sh).
 function(reconf_unit_test module)
   add_executable(test_${module} test_${module}.c)
-  target_link_libraries(test_${module} PRIVATE reconf reconf_lcmtypes PkgConfig::CMOCKA)
+  target_link_libraries(test_${module} PRIVATE reconf reconf_lcm PkgConfig::CMOCKA)
   if(TARGET reconf_${module}) # an application's core, e.g. reconf_daemon
     target_link_libraries(test_${module} PRIVATE reconf_${module})
     target_include_directories(test_${module} PRIVATE ${PROJECT_SOURCE_DIR}/apps)
@@ -29,3 +29,4 @@ foreach(script ${RECONF_CLI_TESTS})
   add_test(NAME cli.${name} COMMAND bash ${script} $<TARGET_FILE_DIR:reconf-sim>
            ${PROJECT_SOURCE_DIR})
 endforeach()
+target_compile_definitions(test_scenario PRIVATE RECONF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,10 +1,13 @@
-/* Shared by the planner tests (test_planner.c, test_parallel.c): the default
- * scenario with PARTICLES prior particles, a tree workspace and an arena, and
- * the checks both make. Include after unit.h. */
+/* Shared by the planner tests (test_planner.c, test_parallel.c): a system
+ * (the reference, or a multi-unit one) with PARTICLES prior particles, a
+ * tree workspace and an arena, and the checks both make. Include after
+ * unit.h. */
 #ifndef RECONF_TESTS_PLANNER_FIXTURE_H
 #define RECONF_TESTS_PLANNER_FIXTURE_H
 
+#include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "reconf/reconf.h"
 
@@ -13,29 +16,38 @@
 typedef struct {
   rc_scenario_t scenario;
   rc_mission_t mission;
-  rc_propulsion_t *prop;
+  rc_powerchain_t *prop;
+  rc_model_t model;
   void *root_mem;
   rc_particles_t root;
   void *arena;
   size_t arena_size;
 } fixture_t;
 
-/* The default scenario's prior particles (seed 11) and a 16 MiB arena. */
+/* Workspace and prior particles (seed 11) for the fixture's system. */
+static inline void fixture_build(fixture_t *f) {
+  const rc_system_t *sys = &f->scenario.system;
+  assert_int_equal(rc_scenario_mission(&f->scenario, &f->mission), RC_OK);
+  rc_powerchain_destroy(f->prop);
+  f->prop = rc_powerchain_create(sys, PARTICLES);
+  assert_non_null(f->prop);
+  f->model = rc_powerchain_model(f->prop);
+  free(f->root_mem);
+  f->root_mem = malloc(rc_particles_bytes(sys, PARTICLES));
+  assert_int_equal(
+      rc_particles_init(&f->root, sys, PARTICLES, f->root_mem, rc_particles_bytes(sys, PARTICLES)),
+      RC_OK);
+  rc_rng_t rng;
+  rc_rng_seed(&rng, 11);
+  assert_int_equal(rc_particles_sample_prior(&f->root, PARTICLES, sys, &rng), RC_OK);
+}
+
+/* The default scenario and a 16 MiB arena. */
 static inline int setup(void **state) {
   fixture_t *f = calloc(1, sizeof *f);
   assert_non_null(f);
   rc_scenario_default(&f->scenario);
-  assert_int_equal(rc_scenario_mission(&f->scenario, &f->mission), RC_OK);
-  f->prop = rc_propulsion_create(&f->scenario.propulsion, PARTICLES);
-  assert_non_null(f->prop);
-  f->root_mem = malloc(rc_particles_bytes(PARTICLES));
-  assert_int_equal(
-      rc_particles_init(&f->root, PARTICLES, f->root_mem, rc_particles_bytes(PARTICLES)), RC_OK);
-  rc_rng_t rng;
-  rc_rng_seed(&rng, 11);
-  assert_int_equal(rc_particles_sample_prior(&f->root, PARTICLES, f->scenario.initial_state,
-                                             &f->scenario.priors, &rng),
-                   RC_OK);
+  fixture_build(f);
   f->arena_size = 16u << 20;
   f->arena = malloc(f->arena_size);
   assert_non_null(f->arena);
@@ -45,29 +57,54 @@ static inline int setup(void **state) {
 
 static inline int teardown(void **state) {
   fixture_t *f = *state;
-  rc_propulsion_destroy(f->prop);
+  rc_powerchain_destroy(f->prop);
   free(f->root_mem);
   free(f->arena);
   free(f);
   return 0;
 }
 
-/* The root after `steps` steps of the standard configuration: degraded
- * enough that the last steps carry real risk. */
+/* Three gensets (G1, G2 of 108 kW, G3 of 60 kW) and two motors on the
+ * reference mission. */
+static inline void use_three_gensets(fixture_t *f) {
+  rc_system_t *sys = &f->scenario.system;
+  rc_system_t ref = *sys;
+  sys->group[0].units = 3;
+  sys->unit[0] = ref.unit[0];
+  sys->unit[1] = ref.unit[1];
+  sys->unit[2] = ref.unit[1];
+  sys->unit[3] = ref.unit[2];
+  sys->unit[4] = ref.unit[3];
+  snprintf(sys->unit[0].name, RC_NAME_MAX, "G1");
+  snprintf(sys->unit[1].name, RC_NAME_MAX, "G2");
+  snprintf(sys->unit[2].name, RC_NAME_MAX, "G3");
+  sys->unit[2].engine.rated_power_kw = 60.0;
+  snprintf(sys->group[0].name, RC_NAME_MAX, "generator");
+  const char *why = NULL;
+  assert_int_equal(rc_system_layout(sys, &why), RC_OK);
+  assert_int_equal(sys->configurations, 21);
+  fixture_build(f);
+}
+
+/* The root after `steps` steps of the standard configuration (or the
+ * system's fallback where that is not allowed): degraded enough that the
+ * last steps carry real risk. */
 static inline void advance_standard(fixture_t *f, size_t steps) {
   for (size_t t = 0; t < steps; t++) {
-    assert_int_equal(rc_propulsion_transition(f->prop, &f->root, &f->root,
-                                              rc_configuration_standard(), &f->mission.demand[t]),
-                     RC_OK);
+    const int c = rc_system_fallback(&f->scenario.system, t);
+    assert_true(c >= 0);
+    assert_int_equal(
+        rc_powerchain_transition(f->prop, &f->root, &f->root, (size_t)c, &f->mission.demand[t]),
+        RC_OK);
   }
 }
 
 /* Two answers of the same search: plan, risks, the search's value, effort. */
 static inline void assert_same_plan(const rc_plan_t *a, const rc_plan_t *b) {
-  assert_int_equal(rc_configuration_index(a->chosen), rc_configuration_index(b->chosen));
+  assert_int_equal(a->chosen, b->chosen);
   assert_int_equal(a->steps, b->steps);
   for (size_t k = 0; k < a->steps; k++) {
-    assert_int_equal(rc_configuration_index(a->plan[k]), rc_configuration_index(b->plan[k]));
+    assert_int_equal(a->plan[k], b->plan[k]);
     assert_true(a->predicted_risk[k] == b->predicted_risk[k]);
   }
   assert_true(a->search_return == b->search_return);

@@ -265,7 +265,7 @@ static rc_status_t integrate_all(const rc_engine_params_t *p, const entry_t *e, 
     share[k] = e[k].share_kw;
     running[k] = e[k].running;
   }
-  rc_engine_integrator_t *integ = rc_engine_integrator_create(p, n);
+  rc_engine_integrator_t *integ = rc_engine_integrator_create(p, 1, n);
   assert_non_null(integ);
   assert_int_equal(rc_engine_integrator_length(integ), n);
   int flag = 12345;
@@ -459,7 +459,7 @@ static void integrate_in_two_halves_equals_one_full_step(void **state) {
     share[k] = nonlinear[k].share_kw;
     running[k] = nonlinear[k].running;
   }
-  rc_engine_integrator_t *integ = rc_engine_integrator_create(&p, n);
+  rc_engine_integrator_t *integ = rc_engine_integrator_create(&p, 1, n);
   assert_non_null(integ);
   assert_int_equal(rc_engine_integrate(integ, full, c_p, c_n, share, running, STEP_S, NULL),
                    RC_OK);
@@ -490,8 +490,8 @@ static void integrate_result_does_not_depend_on_off_entries_in_the_vector(void *
     share[k] = 60.0;
     running[k] = k == AT;
   }
-  rc_engine_integrator_t *many = rc_engine_integrator_create(&p, LEN);
-  rc_engine_integrator_t *one = rc_engine_integrator_create(&p, 1);
+  rc_engine_integrator_t *many = rc_engine_integrator_create(&p, 1, LEN);
+  rc_engine_integrator_t *one = rc_engine_integrator_create(&p, 1, 1);
   assert_non_null(many);
   assert_non_null(one);
   double alone = 1e-3;
@@ -522,7 +522,7 @@ static void integrate_zero_duration_changes_nothing(void **state) {
 static void integrate_rejects_bad_arguments_and_leaves_input(void **state) {
   (void)state;
   rc_engine_params_t p = defaults();
-  rc_engine_integrator_t *integ = rc_engine_integrator_create(&p, 2);
+  rc_engine_integrator_t *integ = rc_engine_integrator_create(&p, 1, 2);
   assert_non_null(integ);
   double a[2] = {1e-3, 2e-3};
   const double c_p[2] = {1.4e-12, 1.4e-12}, c_n[2] = {1.2e-8, 1.2e-8}, share[2] = {30, 30};
@@ -556,7 +556,7 @@ static void integrate_solver_failure_reports_flag_and_leaves_input(void **state)
   rc_engine_params_t p = defaults();
   p.rel_tol = 1e-300;
   p.abs_tol_m2 = 1e-300;
-  rc_engine_integrator_t *integ = rc_engine_integrator_create(&p, 2);
+  rc_engine_integrator_t *integ = rc_engine_integrator_create(&p, 1, 2);
   assert_non_null(integ);
   double a[2] = {1e-3, 2e-3};
   const double c_p[2] = {1.4e-12, 1.4e-12}, c_n[2] = {1.2e-8, 1.2e-8}, share[2] = {30, 30};
@@ -591,7 +591,7 @@ static void integrate_rk4_converges_to_the_reference(void **state) {
     for (size_t k = 0; k < n; k++) {
       a[k] = nonlinear[k].a0;
     }
-    assert_int_equal(rc_engine_integrate_rk4(&p, a, c_p, c_n, share, running, n, STEP_S,
+    assert_int_equal(rc_engine_integrate_rk4(&p, 1, a, c_p, c_n, share, running, n, STEP_S,
                                              substeps[s]),
                      RC_OK);
     for (size_t k = 0; k < n; k++) {
@@ -613,30 +613,30 @@ static void integrate_rk4_caps_and_rejects_bad_arguments(void **state) {
   const double c_p[3] = {4e-11, 1.4e-12, 1.4e-12}, c_n[3] = {1.2e-8, 1.2e-8, 1.2e-8};
   const double share[3] = {50.0, 40.0, 40.0};
   const unsigned char running[3] = {1, 1, 0};
-  assert_int_equal(rc_engine_integrate_rk4(&p, a, c_p, c_n, share, running, 3, STEP_S, 64),
+  assert_int_equal(rc_engine_integrate_rk4(&p, 1, a, c_p, c_n, share, running, 3, STEP_S, 64),
                    RC_OK);
   assert_true(a[0] == A_MAX); /* reached within the step */
   assert_true(a[1] == A_MAX); /* clamped */
   assert_true(a[2] == 0.02);  /* off: unchanged */
-  assert_int_equal(rc_engine_integrate_rk4(&p, a, c_p, c_n, share, running, 3, STEP_S, 0),
+  assert_int_equal(rc_engine_integrate_rk4(&p, 1, a, c_p, c_n, share, running, 3, STEP_S, 0),
                    RC_E_INVALID_ARG);
-  assert_int_equal(rc_engine_integrate_rk4(&p, a, c_p, c_n, share, running, 3, -1.0, 8),
+  assert_int_equal(rc_engine_integrate_rk4(&p, 1, a, c_p, c_n, share, running, 3, -1.0, 8),
                    RC_E_INVALID_ARG);
-  assert_int_equal(rc_engine_integrate_rk4(&p, a, c_p, c_n, share, running, 3, NAN, 8),
+  assert_int_equal(rc_engine_integrate_rk4(&p, 1, a, c_p, c_n, share, running, 3, NAN, 8),
                    RC_E_INVALID_ARG);
-  assert_int_equal(rc_engine_integrate_rk4(NULL, a, c_p, c_n, share, running, 3, STEP_S, 8),
+  assert_int_equal(rc_engine_integrate_rk4(NULL, 1, a, c_p, c_n, share, running, 3, STEP_S, 8),
                    RC_E_INVALID_ARG);
-  assert_int_equal(rc_engine_integrate_rk4(&p, NULL, c_p, c_n, share, running, 3, STEP_S, 8),
+  assert_int_equal(rc_engine_integrate_rk4(&p, 1, NULL, c_p, c_n, share, running, 3, STEP_S, 8),
                    RC_E_INVALID_ARG);
 }
 
 static void integrator_create_rejects_zero_length_and_null_params(void **state) {
   (void)state;
   rc_engine_params_t p = defaults();
-  assert_null(rc_engine_integrator_create(&p, 0));
-  assert_null(rc_engine_integrator_create(NULL, 4));
+  assert_null(rc_engine_integrator_create(&p, 1, 0));
+  assert_null(rc_engine_integrator_create(NULL, 1, 4));
   rc_engine_integrator_destroy(NULL); /* accepted */
-  rc_engine_integrator_t *integ = rc_engine_integrator_create(&p, 200);
+  rc_engine_integrator_t *integ = rc_engine_integrator_create(&p, 1, 200);
   assert_non_null(integ);
   assert_int_equal(rc_engine_integrator_length(integ), 200);
   rc_engine_integrator_destroy(integ);

@@ -1,11 +1,16 @@
 /* Messages module: every validation rule of incoming mission and health
  * messages rejects with a message naming the field and leaves what was
- * accepted before untouched; good messages are converted exactly. */
+ * accepted before untouched; good messages are converted exactly, for the
+ * reference vessel and for a system of other dimensions (three gensets); an
+ * estimate for another system is refused saying so; raw estimate bytes are
+ * checked before lcm-gen decodes them; decisions carry the configuration's
+ * index, name and units and are checked against the system on reading. */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -17,15 +22,40 @@
 #define N 4
 #define CAPACITY 8
 
+/* The reference vessel with a third, smaller genset: E1, E2 (108 kW), E3
+ * (60 kW); M1, M2. 5 states, 8 parameters, 7 x 3 = 21 configurations. */
+static void three_gensets(rc_system_t *sys) {
+  rc_system_reference(sys);
+  const rc_unit_t m1 = sys->unit[2], m2 = sys->unit[3];
+  sys->unit[2] = sys->unit[0];
+  snprintf(sys->unit[2].name, sizeof sys->unit[2].name, "E3");
+  sys->unit[2].engine.rated_power_kw = 60.0;
+  sys->unit[3] = m1;
+  sys->unit[4] = m2;
+  sys->units = 5;
+  sys->group[0].units = 3;
+  sys->group[1].first_unit = 3;
+  const char *why = NULL;
+  if (rc_system_layout(sys, &why) != RC_OK) {
+    fail_msg("three-genset layout: %s", why ? why : "?");
+  }
+  assert_int_equal(sys->state_dim, 5);
+  assert_int_equal(sys->param_dim, 8);
+  assert_int_equal(sys->configurations, 21);
+}
+
 typedef struct {
   rc_scenario_t scenario;
   rc_mission_state_t mission;
   double speeds[16];
-  double arrays[11][N];
+  double states[4][N];
+  double params[6][N];
+  double *state_rows[4];
+  double *param_rows[6];
   reconf_health_estimate_t msg;
   void *mem;
   rc_particles_t out;
-  char why[200];
+  char why[256];
 } fixture_t;
 
 static reconf_mission_t mission_msg(fixture_t *f, const char *id, int total, int first) {
@@ -35,8 +65,8 @@ static reconf_mission_t mission_msg(fixture_t *f, const char *id, int total, int
 }
 
 static rc_status_t apply(fixture_t *f, reconf_mission_t m) {
-  return rc_message_mission_apply(&f->mission, &m, &f->scenario.vessel,
-                                  &f->scenario.propulsion, f->why, sizeof f->why);
+  return rc_message_mission_apply(&f->mission, &m, &f->scenario.vessel, &f->scenario.system,
+                                  f->why, sizeof f->why);
 }
 
 static int setup(void **state) {
@@ -45,26 +75,33 @@ static int setup(void **state) {
   rc_scenario_default(&f->scenario);
   memcpy(f->speeds, f->scenario.speed_mps, 16 * sizeof(double));
   assert_int_equal(apply(f, mission_msg(f, "m1", 16, 0)), RC_OK);
-  for (int a = 0; a < 11; a++) {
+  for (int d = 0; d < 4; d++) {
     for (int i = 0; i < N; i++) {
-      f->arrays[a][i] = 1e-3 * (a + 1) + 1e-5 * i;
+      f->states[d][i] = 1e-3 * (d + 1) + 1e-5 * i;
     }
+    f->state_rows[d] = f->states[d];
+  }
+  for (int d = 0; d < 6; d++) {
+    for (int i = 0; i < N; i++) {
+      f->params[d][i] = 1e-2 * (d + 1) + 1e-5 * i;
+    }
+    f->param_rows[d] = f->params[d];
   }
   reconf_health_estimate_t *m = &f->msg;
   m->mission_id = "m1";
   m->step = 3;
   m->sequence = 10;
+  m->system_fingerprint = (int64_t)rc_system_fingerprint(&f->scenario.system);
   m->particle_count = N;
-  double **fields[10] = {&m->leak_area_1_m2, &m->leak_area_2_m2, &m->eccentricity_1,
-                         &m->eccentricity_2, &m->c_p_1,          &m->c_n_1,
-                         &m->c_p_2,          &m->c_n_2,          &m->alpha_1,
-                         &m->alpha_2};
-  for (int a = 0; a < 10; a++) {
-    *fields[a] = f->arrays[a];
-  }
-  f->mem = malloc(rc_particles_bytes(CAPACITY));
-  assert_int_equal(rc_particles_init(&f->out, CAPACITY, f->mem, rc_particles_bytes(CAPACITY)),
-                   RC_OK);
+  m->state_dim = 4;
+  m->param_dim = 6;
+  m->states = f->state_rows;
+  m->params = f->param_rows;
+  const rc_system_t *sys = &f->scenario.system;
+  f->mem = malloc(rc_particles_bytes(sys, CAPACITY));
+  assert_int_equal(
+      rc_particles_init(&f->out, sys, CAPACITY, f->mem, rc_particles_bytes(sys, CAPACITY)),
+      RC_OK);
   *state = f;
   return 0;
 }
@@ -85,6 +122,8 @@ static void new_mission_is_converted_with_the_vessel_model(void **state) {
   assert_int_equal(f->mission.mission.steps, 16);
   for (size_t t = 0; t < 16; t++) {
     assert_true(f->mission.mission.demand[t].motor_power_kw == expected.demand[t].motor_power_kw);
+    assert_true(f->mission.mission.demand[t].electrical_demand_kw ==
+                expected.demand[t].electrical_demand_kw);
   }
 }
 
@@ -135,8 +174,8 @@ static void bad_missions_are_rejected_and_change_nothing(void **state) {
 }
 
 static rc_status_t read_health(fixture_t *f, int64_t last_sequence) {
-  return rc_message_health_read(&f->msg, &f->mission, last_sequence, &f->out, f->why,
-                                sizeof f->why);
+  return rc_message_health_read(&f->msg, &f->mission, &f->scenario.system, last_sequence,
+                                &f->out, f->why, sizeof f->why);
 }
 
 static void good_estimate_is_copied_exactly(void **state) {
@@ -144,10 +183,12 @@ static void good_estimate_is_copied_exactly(void **state) {
   assert_int_equal(read_health(f, 9), RC_OK);
   assert_int_equal(f->out.count, N);
   for (int i = 0; i < N; i++) {
-    assert_true(f->out.state[RC_L1][i] == f->arrays[0][i]);
-    assert_true(f->out.state[RC_E2][i] == f->arrays[3][i]);
-    assert_true(f->out.param[RC_CP1][i] == f->arrays[4][i]);
-    assert_true(f->out.param[RC_ALPHA2][i] == f->arrays[9][i]);
+    for (int d = 0; d < 4; d++) {
+      assert_true(f->out.state[d][i] == f->states[d][i]);
+    }
+    for (int d = 0; d < 6; d++) {
+      assert_true(f->out.param[d][i] == f->params[d][i]);
+    }
     assert_true(f->out.weight[i] == 1.0 / N);
   }
   /* weights are normalised */
@@ -160,17 +201,21 @@ static void good_estimate_is_copied_exactly(void **state) {
   assert_true(fabs(f->out.weight[0] - 0.125) < 1e-15);
 }
 
-/* Each rule, one bad field at a time; `out` keeps the last good estimate. */
+/* Each rule, one bad field at a time; `out` keeps the last good estimate.
+ * Bad values are named by array, dimension, particle and unit. */
 static void bad_estimates_are_rejected_and_change_nothing(void **state) {
   fixture_t *f = *state;
   assert_int_equal(read_health(f, 9), RC_OK);
-  const double kept = f->out.state[RC_L1][0];
+  const double kept = f->out.state[0][0];
   const size_t kept_count = f->out.count;
   const reconf_health_estimate_t good = f->msg;
   double w_bad[N] = {1.0, -1.0, 1.0, 1.0};
   double w_zero[N] = {0.0, 0.0, 0.0, 0.0};
+  double *missing_row[6];
+  memcpy(missing_row, f->param_rows, sizeof missing_row);
+  missing_row[3] = NULL;
   rc_mission_state_t unknown = {0};
-  for (int c = 0; c < 13; c++) {
+  for (int c = 0; c < 15; c++) {
     f->msg = good;
     double saved = 0.0;
     const rc_mission_state_t *mission = &f->mission;
@@ -184,64 +229,406 @@ static void bad_estimates_are_rejected_and_change_nothing(void **state) {
     case 4: last = 10, needle = "sequence"; break;
     case 5: f->msg.particle_count = CAPACITY + 1, needle = "particle_count"; break;
     case 6: f->msg.particle_count = 0, needle = "particle_count"; break;
-    case 7: f->msg.c_n_2 = NULL, needle = "c_n_2: missing"; break;
-    case 8: saved = f->arrays[2][1], f->arrays[2][1] = NAN, needle = "eccentricity_1[1]"; break;
-    case 9: saved = f->arrays[1][2], f->arrays[1][2] = -1e-4, needle = "leak_area_2_m2[2]"; break;
-    case 10: saved = f->arrays[8][0], f->arrays[8][0] = INFINITY, needle = "alpha_1[0]"; break;
+    case 7: f->msg.params = missing_row, needle = "params[3] (E2 c_n): missing"; break;
+    case 8:
+      saved = f->states[2][1], f->states[2][1] = NAN;
+      needle = "states[2][1] (M1 eccentricity): NaN";
+      break;
+    case 9:
+      saved = f->states[1][2], f->states[1][2] = -1e-4;
+      needle = "states[1][2] (E2 leak_area_m2) = -0.0001";
+      break;
+    case 10:
+      saved = f->params[4][0], f->params[4][0] = INFINITY;
+      needle = "params[4][0] (M1 alpha)";
+      break;
     case 11: f->msg.weight_count = N, f->msg.weights = w_bad, needle = "weights[1]"; break;
-    default: f->msg.weight_count = N, f->msg.weights = w_zero, needle = "sum"; break;
+    case 12: f->msg.weight_count = N, f->msg.weights = w_zero, needle = "sum"; break;
+    case 13: f->msg.states = NULL, needle = "states: missing"; break;
+    default: f->msg.weight_count = 2, needle = "weight_count"; break;
     }
     f->why[0] = '\0';
-    assert_int_equal(rc_message_health_read(&f->msg, mission, last, &f->out, f->why,
-                                            sizeof f->why),
+    assert_int_equal(rc_message_health_read(&f->msg, mission, &f->scenario.system, last, &f->out,
+                                            f->why, sizeof f->why),
                      RC_E_INVALID_ARG);
-    assert_non_null(strstr(f->why, needle));
-    assert_true(f->out.state[RC_L1][0] == kept);
+    if (strstr(f->why, needle) == NULL) {
+      fail_msg("case %d: '%s' does not say '%s'", c, f->why, needle);
+    }
+    assert_true(f->out.state[0][0] == kept);
     assert_int_equal(f->out.count, kept_count);
-    if (c == 8) f->arrays[2][1] = saved;
-    if (c == 9) f->arrays[1][2] = saved;
-    if (c == 10) f->arrays[8][0] = saved;
+    if (c == 8) f->states[2][1] = saved;
+    if (c == 9) f->states[1][2] = saved;
+    if (c == 10) f->params[4][0] = saved;
   }
-  f->msg = good;
-  f->msg.weight_count = 2;
-  assert_int_equal(read_health(f, 9), RC_E_INVALID_ARG);
-  assert_non_null(strstr(f->why, "weight_count"));
 }
 
-static void decision_carries_the_plan_or_the_fallback(void **state) {
-  (void)state;
+/* An estimate made for another system is refused with the reason, whether
+ * its dimensions differ (three gensets) or only a parameter does. */
+static void estimate_for_another_system_is_rejected_with_the_reason(void **state) {
+  fixture_t *f = *state;
+  assert_int_equal(read_health(f, 9), RC_OK);
+  const double kept = f->out.state[0][0];
+  const reconf_health_estimate_t good = f->msg;
+  const uint64_t ours = rc_system_fingerprint(&f->scenario.system);
+
+  rc_system_t other;
+  three_gensets(&other);
+  const uint64_t theirs = rc_system_fingerprint(&other);
+  assert_true(theirs != ours);
+  char expected[64];
+
+  /* another system's fingerprint and dims */
+  f->msg = good;
+  f->msg.system_fingerprint = (int64_t)theirs;
+  f->msg.state_dim = 5;
+  f->msg.param_dim = 8;
+  assert_int_equal(read_health(f, 9), RC_E_INVALID_ARG);
+  assert_non_null(strstr(f->why, "another system"));
+  snprintf(expected, sizeof expected, "%016llx", (unsigned long long)theirs);
+  assert_non_null(strstr(f->why, expected));
+  snprintf(expected, sizeof expected, "%016llx", (unsigned long long)ours);
+  assert_non_null(strstr(f->why, expected));
+  assert_non_null(strstr(f->why, "state_dim 5, param_dim 8 where the system has 4, 6"));
+
+  /* our fingerprint, other dims: a sender's bug, still named */
+  f->msg = good;
+  f->msg.state_dim = 5;
+  assert_int_equal(read_health(f, 9), RC_E_INVALID_ARG);
+  assert_non_null(strstr(f->why, "state_dim 5, param_dim 6 where the system has 4, 6"));
+  f->msg = good;
+  f->msg.param_dim = 5;
+  assert_int_equal(read_health(f, 9), RC_E_INVALID_ARG);
+  assert_non_null(strstr(f->why, "param_dim 5"));
+
+  /* same dims, one parameter changed: still another system */
+  rc_system_t tweaked = f->scenario.system;
+  tweaked.unit[1].engine.rated_power_kw = 60.0;
+  f->msg = good;
+  f->msg.system_fingerprint = (int64_t)rc_system_fingerprint(&tweaked);
+  assert_true((uint64_t)f->msg.system_fingerprint != ours);
+  assert_int_equal(read_health(f, 9), RC_E_INVALID_ARG);
+  assert_non_null(strstr(f->why, "another system"));
+  assert_null(strstr(f->why, "state_dim"));
+
+  assert_true(f->out.state[0][0] == kept);
+  assert_int_equal(f->out.count, N);
+
+  /* `out` laid out for another system is a caller's error */
+  void *mem = malloc(rc_particles_bytes(&other, CAPACITY));
+  rc_particles_t wrong;
+  assert_int_equal(rc_particles_init(&wrong, &other, CAPACITY, mem,
+                                     rc_particles_bytes(&other, CAPACITY)),
+                   RC_OK);
+  f->msg = good;
+  assert_int_equal(rc_message_health_read(&f->msg, &f->mission, &f->scenario.system, 9, &wrong,
+                                          f->why, sizeof f->why),
+                   RC_E_SIZE_MISMATCH);
+  free(mem);
+}
+
+/* Fill a set of `sys`'s dims with distinct values. */
+static void distinct_particles(rc_particles_t *set, size_t n) {
+  set->count = n;
+  for (size_t i = 0; i < n; i++) {
+    for (size_t d = 0; d < set->state_dim; d++) {
+      set->state[d][i] = 1e-4 * (double)(d + 1) + 1e-7 * (double)i;
+    }
+    for (size_t d = 0; d < set->param_dim; d++) {
+      set->param[d][i] = 1e-2 * (double)(d + 1) + 1e-6 * (double)i;
+    }
+  }
+  rc_particles_set_uniform_weights(set);
+}
+
+/* A three-genset estimate: filled from a set, encoded, checked and decoded
+ * from the raw bytes, read back exactly; a reference estimate is refused. */
+static void three_genset_estimate_round_trips(void **state) {
+  fixture_t *f = *state;
+  rc_system_t sys;
+  three_gensets(&sys);
+  const size_t bytes = rc_particles_bytes(&sys, CAPACITY);
+  void *src_mem = malloc(bytes), *dst_mem = malloc(bytes);
+  rc_particles_t src, dst;
+  assert_int_equal(rc_particles_init(&src, &sys, CAPACITY, src_mem, bytes), RC_OK);
+  assert_int_equal(rc_particles_init(&dst, &sys, CAPACITY, dst_mem, bytes), RC_OK);
+  distinct_particles(&src, N);
+
+  rc_mission_state_t mission = {0};
+  reconf_mission_t m = mission_msg(f, "g3", 16, 0);
+  assert_int_equal(rc_message_mission_apply(&mission, &m, &f->scenario.vessel, &sys, f->why,
+                                            sizeof f->why),
+                   RC_OK);
+
+  reconf_health_estimate_t msg;
+  assert_int_equal(rc_message_health_fill(&msg, &sys, &src, "g3", 5, 2, 77), RC_OK);
+  assert_int_equal(msg.state_dim, 5);
+  assert_int_equal(msg.param_dim, 8);
+  assert_int_equal(msg.weight_count, 0); /* equal weights are not sent */
+  assert_true((uint64_t)msg.system_fingerprint == rc_system_fingerprint(&sys));
+  const int size = reconf_health_estimate_t_encoded_size(&msg);
+  unsigned char *buf = malloc((size_t)size);
+  assert_int_equal(reconf_health_estimate_t_encode(buf, 0, size, &msg), size);
+
+  reconf_health_estimate_t back;
+  assert_int_equal(rc_message_health_decode(buf, (size_t)size, CAPACITY, &back, f->why,
+                                            sizeof f->why),
+                   RC_OK);
+  assert_int_equal(rc_message_health_read(&back, &mission, &sys, 4, &dst, f->why, sizeof f->why),
+                   RC_OK);
+  assert_int_equal(dst.count, N);
+  for (size_t i = 0; i < N; i++) {
+    for (size_t d = 0; d < 5; d++) {
+      assert_true(dst.state[d][i] == src.state[d][i]);
+    }
+    for (size_t d = 0; d < 8; d++) {
+      assert_true(dst.param[d][i] == src.param[d][i]);
+    }
+  }
+  /* the unit names follow the new layout: E3 is state 2, M1 state 3 */
+  src.state[3][1] = NAN;
+  assert_int_equal(rc_message_health_read(&msg, &mission, &sys, 4, &dst, f->why, sizeof f->why),
+                   RC_E_INVALID_ARG);
+  assert_non_null(strstr(f->why, "states[3][1] (M1 eccentricity): NaN"));
+  src.state[2][0] = -1.0;
+  src.state[3][1] = 0.0;
+  assert_int_equal(rc_message_health_read(&msg, &mission, &sys, 4, &dst, f->why, sizeof f->why),
+                   RC_E_INVALID_ARG);
+  assert_non_null(strstr(f->why, "states[2][0] (E3 leak_area_m2)"));
+  assert_true(dst.state[2][0] != -1.0);
+  reconf_health_estimate_t_decode_cleanup(&back);
+
+  /* the reference estimate is for another system here */
+  f->msg.mission_id = "g3";
+  assert_int_equal(rc_message_health_read(&f->msg, &mission, &sys, 4, &dst, f->why,
+                                          sizeof f->why),
+                   RC_E_INVALID_ARG);
+  assert_non_null(strstr(f->why, "another system"));
+  assert_non_null(strstr(f->why, "state_dim 4, param_dim 6 where the system has 5, 8"));
+
+  /* a set of other dims cannot be sent as this system's */
+  assert_int_equal(rc_message_health_fill(&msg, &sys, &f->out, "g3", 6, 2, 77),
+                   RC_E_SIZE_MISMATCH);
+  /* unequal weights are sent */
+  src.weight[0] *= 2.0;
+  assert_int_equal(rc_message_health_fill(&msg, &sys, &src, "g3", 6, 2, 77), RC_OK);
+  assert_int_equal(msg.weight_count, N);
+  free(buf);
+  free(src_mem);
+  free(dst_mem);
+}
+
+/* Raw bytes: every structural fault is refused before lcm-gen decodes. */
+static void raw_estimate_bytes_are_checked_before_decoding(void **state) {
+  fixture_t *f = *state;
+  f->msg.weight_count = 0;
+  const int size = reconf_health_estimate_t_encoded_size(&f->msg);
+  unsigned char *buf = malloc((size_t)size + 16);
+  assert_int_equal(reconf_health_estimate_t_encode(buf, 0, size, &f->msg), size);
+  reconf_health_estimate_t back;
+  assert_int_equal(rc_message_health_decode(buf, (size_t)size, CAPACITY, &back, f->why,
+                                            sizeof f->why),
+                   RC_OK);
+  assert_int_equal(back.state_dim, 4);
+  assert_true(back.states[3][2] == f->states[3][2]);
+  assert_true(back.params[5][3] == f->params[5][3]);
+  reconf_health_estimate_t_decode_cleanup(&back);
+
+  /* every truncation (nothing to clean up, nothing leaks) */
+  for (int cut = 0; cut < size; cut++) {
+    f->why[0] = '\0';
+    assert_int_equal(rc_message_health_decode(buf, (size_t)cut, CAPACITY, &back, f->why,
+                                              sizeof f->why),
+                     RC_E_INVALID_ARG);
+    assert_true(f->why[0] != '\0');
+    assert_null(back.states);
+  }
+  /* trailing bytes */
+  memset(buf + size, 0, 16);
+  assert_int_equal(rc_message_health_decode(buf, (size_t)size + 8, CAPACITY, &back, f->why,
+                                            sizeof f->why),
+                   RC_E_INVALID_ARG);
+  assert_non_null(strstr(f->why, "trailing"));
+
+  /* patched header fields: particle_count, state_dim, param_dim, id length */
+  const size_t id_at = 8 + 16;
+  const size_t count_at = id_at + 4 + strlen("m1") + 1 + 4 + 8;
+  const struct {
+    size_t at;
+    uint32_t value;
+    const char *needle;
+  } patches[] = {
+      {count_at, 0x7fffff00u, "particle_count 2147483392 outside 1..8"},
+      {count_at, 0u, "particle_count 0"},
+      {count_at, 0xffffffffu, "particle_count -1"},
+      {count_at + 4, 17u, "state_dim 17 outside 0..16"},
+      {count_at + 4, 0x80000000u, "state_dim -2147483648"},
+      {count_at + 8, 33u, "param_dim 33 outside 0..32"},
+      {count_at + 8, 7u, "truncated"},
+      {id_at, 0x7fffffffu, "mission_id: length"},
+      {id_at, 2u, "NUL"},
+      {0, 0x12345678u, "not a reconf.health_estimate_t"},
+  };
+  for (size_t p = 0; p < sizeof patches / sizeof patches[0]; p++) {
+    unsigned char *bad = malloc((size_t)size);
+    memcpy(bad, buf, (size_t)size);
+    for (int b = 0; b < 4; b++) {
+      bad[patches[p].at + (size_t)b] = (unsigned char)(patches[p].value >> (24 - 8 * b));
+    }
+    f->why[0] = '\0';
+    assert_int_equal(rc_message_health_decode(bad, (size_t)size, CAPACITY, &back, f->why,
+                                              sizeof f->why),
+                     RC_E_INVALID_ARG);
+    if (strstr(f->why, patches[p].needle) == NULL) {
+      fail_msg("patch %zu: '%s' does not say '%s'", p, f->why, patches[p].needle);
+    }
+    free(bad);
+  }
+  /* a weight_count that is neither 0 nor particle_count */
+  double w[N] = {1, 1, 1, 1};
+  f->msg.weight_count = N;
+  f->msg.weights = w;
+  const int wsize = reconf_health_estimate_t_encoded_size(&f->msg);
+  unsigned char *wbuf = malloc((size_t)wsize);
+  assert_int_equal(reconf_health_estimate_t_encode(wbuf, 0, wsize, &f->msg), wsize);
+  assert_int_equal(rc_message_health_decode(wbuf, (size_t)wsize, CAPACITY, &back, f->why,
+                                            sizeof f->why),
+                   RC_OK);
+  reconf_health_estimate_t_decode_cleanup(&back);
+  wbuf[wsize - N * 8 - 1] = 3; /* weight_count 4 -> 3 */
+  assert_int_equal(rc_message_health_decode(wbuf, (size_t)wsize, CAPACITY, &back, f->why,
+                                            sizeof f->why),
+                   RC_E_INVALID_ARG);
+  assert_non_null(strstr(f->why, "weight_count 3"));
+  free(wbuf);
+  free(buf);
+}
+
+static void decision_carries_names_units_and_the_plan(void **state) {
+  fixture_t *f = *state;
+  rc_system_t sys;
+  three_gensets(&sys);
   static rc_plan_t plan;
   memset(&plan, 0, sizeof plan);
   plan.steps = 3;
-  plan.chosen = rc_configuration_at(2);
+  int e3_m2 = -1;
+  assert_int_equal(rc_system_configuration_parse(&sys, "E3/M2", &e3_m2), RC_OK);
+  plan.chosen = e3_m2;
   for (int k = 0; k < 3; k++) {
-    plan.plan[k] = rc_configuration_at(2 + k);
+    plan.plan[k] = k == 0 ? e3_m2 : 10 + k;
     plan.predicted_risk[k] = 0.1 * k;
   }
   plan.stats.iterations = 500;
   plan.stats.seconds = 0.25;
   reconf_decision_t d;
   rc_decision_storage_t storage;
-  rc_message_decision_fill(&d, &storage, &plan, rc_configuration_standard(), "m1", 13, 42, 7,
-                           0, "planned");
-  assert_int_equal(d.engines, (int)plan.chosen.engines);
-  assert_int_equal(d.motors, (int)plan.chosen.motors);
+  rc_message_decision_fill(&d, &storage, &sys, &plan, -1, "m1", 13, 42, 7, 0, "planned");
+  assert_int_equal(d.configuration, e3_m2);
+  assert_string_equal(d.configuration_name, "E3/M2");
+  assert_int_equal(d.unit_count, 5);
+  const int8_t on[5] = {0, 0, 1, 0, 1};
+  for (int u = 0; u < 5; u++) {
+    assert_int_equal(d.unit_on[u], on[u]);
+  }
+  assert_true((uint64_t)d.system_fingerprint == rc_system_fingerprint(&sys));
   assert_int_equal(d.plan_steps, 3);
   for (int k = 0; k < 3; k++) {
-    assert_int_equal(d.plan_engines[k], (int)plan.plan[k].engines);
-    assert_int_equal(d.plan_motors[k], (int)plan.plan[k].motors);
+    assert_int_equal(d.plan_configuration[k], plan.plan[k]);
     assert_true(d.plan_risk[k] == plan.predicted_risk[k]);
   }
+  assert_true(d.predicted_risk == 0.0);
   assert_true(d.iterations == 500 && d.decision_s == 0.25 && d.health_sequence == 42);
   assert_string_equal(d.status_text, "planned");
 
-  rc_message_decision_fill(&d, &storage, NULL, rc_configuration_standard(), "m1", 13, 42, 7, 3,
-                           "fallback");
-  assert_int_equal(d.engines, RC_UNITS_BOTH);
-  assert_int_equal(d.motors, RC_UNITS_BOTH);
+  /* it survives encoding, and reads back as its index */
+  unsigned char buf[1024];
+  const int size = reconf_decision_t_encoded_size(&d);
+  assert_int_equal(reconf_decision_t_encode(buf, 0, (int)sizeof buf, &d), size);
+  reconf_decision_t back;
+  assert_int_equal(reconf_decision_t_decode(buf, 0, size, &back), size);
+  int c = -5;
+  assert_int_equal(rc_message_decision_read(&back, &sys, 13, &c, f->why, sizeof f->why), RC_OK);
+  assert_int_equal(c, e3_m2);
+  reconf_decision_t_decode_cleanup(&back);
+
+  /* a fallback: the configuration, no plan beyond, risks not predicted */
+  const int standard = rc_system_standard(&sys);
+  assert_int_equal(standard, 20);
+  rc_message_decision_fill(&d, &storage, &sys, NULL, standard, "m1", 13, 42, 7, 3, "fallback");
+  assert_int_equal(d.configuration, standard);
+  assert_string_equal(d.configuration_name, "E1+E2+E3/M1+M2");
+  for (int u = 0; u < 5; u++) {
+    assert_int_equal(d.unit_on[u], 1);
+  }
   assert_int_equal(d.plan_steps, 1);
-  assert_true(d.predicted_risk < 0.0);
+  assert_int_equal(d.plan_configuration[0], standard);
+  assert_true(d.predicted_risk < 0.0 && d.plan_risk[0] < 0.0);
   assert_int_equal(d.status_code, 3);
+
+  /* none allowed: index -1, "none", every unit off */
+  rc_message_decision_fill(&d, &storage, &sys, NULL, -1, "m1", 13, 42, 7, 1, "fallback");
+  assert_int_equal(d.configuration, -1);
+  assert_string_equal(d.configuration_name, "none");
+  for (int u = 0; u < 5; u++) {
+    assert_int_equal(d.unit_on[u], 0);
+  }
+  assert_int_equal(d.plan_configuration[0], -1);
+}
+
+/* The simulator's check of a decision: the system, the step's allowed
+ * configurations, and the name and units agreeing with the index. */
+static void decision_read_checks_against_the_system(void **state) {
+  fixture_t *f = *state;
+  rc_system_t sys = f->scenario.system;
+  const int m2 = rc_system_find_unit(&sys, "M2");
+  assert_true(m2 >= 0);
+  sys.maintenance[m2] = 1u << 5; /* M2 out of service on step 5 (0-based) */
+  int e1_m2 = -1, e1_m1 = -1;
+  assert_int_equal(rc_system_configuration_parse(&sys, "E1/M2", &e1_m2), RC_OK);
+  assert_int_equal(rc_system_configuration_parse(&sys, "E1/M1", &e1_m1), RC_OK);
+  reconf_decision_t d;
+  rc_decision_storage_t storage;
+  int c = -5;
+
+  rc_message_decision_fill(&d, &storage, &sys, NULL, e1_m2, "m1", 5, 1, 7, 1, "x");
+  assert_int_equal(rc_message_decision_read(&d, &sys, 4, &c, f->why, sizeof f->why), RC_OK);
+  assert_int_equal(c, e1_m2);
+  c = -5;
+  assert_int_equal(rc_message_decision_read(&d, &sys, 5, &c, f->why, sizeof f->why),
+                   RC_E_INVALID_ARG);
+  assert_non_null(strstr(f->why, "(E1/M2) is not allowed at step 5"));
+  assert_int_equal(c, -5);
+
+  rc_message_decision_fill(&d, &storage, &sys, NULL, e1_m1, "m1", 5, 1, 7, 1, "x");
+  assert_int_equal(rc_message_decision_read(&d, &sys, 5, &c, f->why, sizeof f->why), RC_OK);
+  /* the reference without maintenance is another system */
+  assert_int_equal(
+      rc_message_decision_read(&d, &f->scenario.system, 5, &c, f->why, sizeof f->why),
+      RC_E_INVALID_ARG);
+  assert_non_null(strstr(f->why, "another system"));
+
+  const reconf_decision_t good = d;
+  d = good, d.configuration = 9;
+  assert_int_equal(rc_message_decision_read(&d, &sys, 5, &c, f->why, sizeof f->why),
+                   RC_E_INVALID_ARG);
+  assert_non_null(strstr(f->why, "configuration 9 outside -1..8"));
+  d = good, d.configuration = -1;
+  assert_int_equal(rc_message_decision_read(&d, &sys, 5, &c, f->why, sizeof f->why),
+                   RC_E_INVALID_ARG);
+  assert_non_null(strstr(f->why, "-1 (none)"));
+  d = good, d.configuration_name = "E1/M2";
+  assert_int_equal(rc_message_decision_read(&d, &sys, 5, &c, f->why, sizeof f->why),
+                   RC_E_INVALID_ARG);
+  assert_non_null(strstr(f->why, "configuration_name 'E1/M2'"));
+  int8_t wrong_on[4] = {1, 1, 1, 0};
+  d = good, d.unit_on = wrong_on;
+  assert_int_equal(rc_message_decision_read(&d, &sys, 5, &c, f->why, sizeof f->why),
+                   RC_E_INVALID_ARG);
+  assert_non_null(strstr(f->why, "unit_on[1] (E2)"));
+  d = good, d.unit_count = 5;
+  assert_int_equal(rc_message_decision_read(&d, &sys, 5, &c, f->why, sizeof f->why),
+                   RC_E_INVALID_ARG);
+  assert_non_null(strstr(f->why, "unit_count 5"));
+  assert_int_equal(c, e1_m1);
 }
 
 int main(void) {
@@ -254,8 +641,14 @@ int main(void) {
       cmocka_unit_test_setup_teardown(good_estimate_is_copied_exactly, setup, teardown),
       cmocka_unit_test_setup_teardown(bad_estimates_are_rejected_and_change_nothing, setup,
                                       teardown),
-      cmocka_unit_test_setup_teardown(decision_carries_the_plan_or_the_fallback, setup,
+      cmocka_unit_test_setup_teardown(estimate_for_another_system_is_rejected_with_the_reason,
+                                      setup, teardown),
+      cmocka_unit_test_setup_teardown(three_genset_estimate_round_trips, setup, teardown),
+      cmocka_unit_test_setup_teardown(raw_estimate_bytes_are_checked_before_decoding, setup,
                                       teardown),
+      cmocka_unit_test_setup_teardown(decision_carries_names_units_and_the_plan, setup,
+                                      teardown),
+      cmocka_unit_test_setup_teardown(decision_read_checks_against_the_system, setup, teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -1,9 +1,11 @@
-/* Mission (reconf/mission.h): speeds to powers and demands per step. */
+/* Mission (reconf/mission.h): speeds to powers and demands per step, the
+ * demands from the system's electrical chain. */
 #include "unit.h"
 
 #include <string.h>
 
 #include "reconf/mission.h"
+#include "system_fixture.h"
 
 /* The reference page's 16 speeds, m/s. */
 static const double page_speeds[16] = {4.4, 5.35, 4.2, 5.55, 4.5, 5.15, 4.2, 5.55,
@@ -22,13 +24,13 @@ static double page_power_kw(double u) {
 
 typedef struct {
   rc_vessel_params_t vessel;
-  rc_propulsion_params_t prop;
+  rc_system_t sys;
 } models_t;
 
 static models_t defaults(void) {
   models_t m;
   rc_vessel_params_default(&m.vessel);
-  rc_propulsion_params_default(&m.prop);
+  rc_system_reference(&m.sys);
   return m;
 }
 
@@ -36,7 +38,7 @@ static void default_mission_powers_lie_between_19_6_and_60_2_kw(void **state) {
   (void)state;
   models_t m = defaults();
   rc_mission_t mission;
-  assert_int_equal(rc_mission_build(&mission, &m.vessel, &m.prop, page_speeds, 16), RC_OK);
+  assert_int_equal(rc_mission_build(&mission, &m.vessel, &m.sys, page_speeds, 16), RC_OK);
   assert_int_equal(mission.steps, 16);
   double lo = INFINITY, hi = -INFINITY;
   for (size_t t = 0; t < 16; t++) {
@@ -55,18 +57,36 @@ static void demand_follows_the_electrical_chain(void **state) {
   (void)state;
   models_t m = defaults();
   rc_mission_t mission;
-  assert_int_equal(rc_mission_build(&mission, &m.vessel, &m.prop, page_speeds, 16), RC_OK);
+  assert_int_equal(rc_mission_build(&mission, &m.vessel, &m.sys, page_speeds, 16), RC_OK);
   for (size_t t = 0; t < 16; t++) {
     const rc_demand_t *d = &mission.demand[t];
-    assert_close(d->engine_demand_kw, d->motor_power_kw / 0.85 + 6.0, 1e-14, 0.0);
+    assert_close(d->electrical_demand_kw, d->motor_power_kw / 0.85 + 6.0, 1e-14, 0.0);
   }
   /* Other electrical parameters are used, not the defaults. */
-  m.prop.electrical.efficiency = 0.9;
-  m.prop.electrical.hotel_load_kw = 12.0;
-  assert_int_equal(rc_mission_build(&mission, &m.vessel, &m.prop, page_speeds, 3), RC_OK);
+  m.sys.electrical.efficiency = 0.9;
+  m.sys.electrical.hotel_load_kw = 12.0;
+  assert_int_equal(rc_mission_build(&mission, &m.vessel, &m.sys, page_speeds, 3), RC_OK);
   for (size_t t = 0; t < 3; t++) {
     const rc_demand_t *d = &mission.demand[t];
-    assert_close(d->engine_demand_kw, page_power_kw(page_speeds[t]) / 0.9 + 12.0, 1e-10, 0.0);
+    assert_close(d->electrical_demand_kw, page_power_kw(page_speeds[t]) / 0.9 + 12.0, 1e-10, 0.0);
+  }
+}
+
+/* The demand depends on the electrical chain only: a system of other units
+ * with the same chain asks the same of them, bit for bit. */
+static void demand_does_not_depend_on_the_units(void **state) {
+  (void)state;
+  models_t m = defaults();
+  rc_mission_t reference, gensets;
+  assert_int_equal(rc_mission_build(&reference, &m.vessel, &m.sys, page_speeds, 16), RC_OK);
+  rc_system_t sys;
+  fixture_three_gensets(&sys);
+  assert_int_equal(rc_mission_build(&gensets, &m.vessel, &sys, page_speeds, 16), RC_OK);
+  assert_memory_equal(&reference, &gensets, sizeof reference);
+  /* The reference's D_t = P / 0.85 + 6, computed in that order. */
+  for (size_t t = 0; t < 16; t++) {
+    const rc_demand_t *d = &reference.demand[t];
+    assert_true(d->electrical_demand_kw == d->motor_power_kw / 0.85 + 6.0);
   }
 }
 
@@ -75,9 +95,9 @@ static void zero_speed_step_needs_only_the_hotel_load(void **state) {
   models_t m = defaults();
   const double speeds[] = {5.0, 0.0, 7.0};
   rc_mission_t mission;
-  assert_int_equal(rc_mission_build(&mission, &m.vessel, &m.prop, speeds, 3), RC_OK);
+  assert_int_equal(rc_mission_build(&mission, &m.vessel, &m.sys, speeds, 3), RC_OK);
   assert_true(mission.demand[1].motor_power_kw == 0.0);
-  assert_close(mission.demand[1].engine_demand_kw, 6.0, 1e-15, 0.0);
+  assert_close(mission.demand[1].electrical_demand_kw, 6.0, 1e-15, 0.0);
   assert_close(mission.demand[0].motor_power_kw, page_power_kw(5.0), 1e-10, 0.0);
   assert_close(mission.demand[2].motor_power_kw, page_power_kw(7.0), 1e-10, 0.0);
 }
@@ -90,12 +110,12 @@ static void longest_mission_fits_and_one_more_step_is_capacity_error(void **stat
     speeds[t] = 4.0 + 0.03 * (double)t;
   }
   rc_mission_t mission;
-  assert_int_equal(rc_mission_build(&mission, &m.vessel, &m.prop, speeds, RC_MAX_STEPS), RC_OK);
+  assert_int_equal(rc_mission_build(&mission, &m.vessel, &m.sys, speeds, RC_MAX_STEPS), RC_OK);
   assert_int_equal(mission.steps, RC_MAX_STEPS);
   assert_close(mission.demand[RC_MAX_STEPS - 1].motor_power_kw,
                page_power_kw(speeds[RC_MAX_STEPS - 1]), 1e-10, 0.0);
   rc_mission_t before = mission;
-  assert_int_equal(rc_mission_build(&mission, &m.vessel, &m.prop, speeds, RC_MAX_STEPS + 1),
+  assert_int_equal(rc_mission_build(&mission, &m.vessel, &m.sys, speeds, RC_MAX_STEPS + 1),
                    RC_E_CAPACITY);
   assert_memory_equal(&mission, &before, sizeof mission);
 }
@@ -104,29 +124,29 @@ static void bad_input_is_rejected_and_mission_left_unchanged(void **state) {
   (void)state;
   models_t m = defaults();
   rc_mission_t mission;
-  assert_int_equal(rc_mission_build(&mission, &m.vessel, &m.prop, page_speeds, 16), RC_OK);
+  assert_int_equal(rc_mission_build(&mission, &m.vessel, &m.sys, page_speeds, 16), RC_OK);
   const rc_mission_t before = mission;
   double speeds[16];
   const double bad_values[] = {-0.5, NAN, INFINITY};
   for (size_t b = 0; b < sizeof bad_values / sizeof bad_values[0]; b++) {
     memcpy(speeds, page_speeds, sizeof speeds);
     speeds[9] = bad_values[b]; /* after several good steps */
-    assert_int_equal(rc_mission_build(&mission, &m.vessel, &m.prop, speeds, 16),
+    assert_int_equal(rc_mission_build(&mission, &m.vessel, &m.sys, speeds, 16),
                      RC_E_INVALID_ARG);
     assert_memory_equal(&mission, &before, sizeof mission);
   }
-  assert_int_equal(rc_mission_build(&mission, &m.vessel, &m.prop, page_speeds, 0),
+  assert_int_equal(rc_mission_build(&mission, &m.vessel, &m.sys, page_speeds, 0),
                    RC_E_INVALID_ARG);
-  assert_int_equal(rc_mission_build(&mission, NULL, &m.prop, page_speeds, 16), RC_E_INVALID_ARG);
+  assert_int_equal(rc_mission_build(&mission, NULL, &m.sys, page_speeds, 16), RC_E_INVALID_ARG);
   assert_int_equal(rc_mission_build(&mission, &m.vessel, NULL, page_speeds, 16),
                    RC_E_INVALID_ARG);
-  assert_int_equal(rc_mission_build(&mission, &m.vessel, &m.prop, NULL, 16), RC_E_INVALID_ARG);
-  assert_int_equal(rc_mission_build(NULL, &m.vessel, &m.prop, page_speeds, 16),
+  assert_int_equal(rc_mission_build(&mission, &m.vessel, &m.sys, NULL, 16), RC_E_INVALID_ARG);
+  assert_int_equal(rc_mission_build(NULL, &m.vessel, &m.sys, page_speeds, 16),
                    RC_E_INVALID_ARG);
   assert_memory_equal(&mission, &before, sizeof mission);
   /* A vessel the model cannot solve. */
   m.vessel.kt_intercept = 0.0;
-  assert_int_equal(rc_mission_build(&mission, &m.vessel, &m.prop, page_speeds, 16),
+  assert_int_equal(rc_mission_build(&mission, &m.vessel, &m.sys, page_speeds, 16),
                    RC_E_INVALID_ARG);
   assert_memory_equal(&mission, &before, sizeof mission);
 }
@@ -135,6 +155,7 @@ int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(default_mission_powers_lie_between_19_6_and_60_2_kw),
       cmocka_unit_test(demand_follows_the_electrical_chain),
+      cmocka_unit_test(demand_does_not_depend_on_the_units),
       cmocka_unit_test(zero_speed_step_needs_only_the_hotel_load),
       cmocka_unit_test(longest_mission_fits_and_one_more_step_is_capacity_error),
       cmocka_unit_test(bad_input_is_rejected_and_mission_left_unchanged),

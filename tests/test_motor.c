@@ -6,7 +6,8 @@
 #include <stdlib.h>
 
 #include "reconf/motor.h"
-#include "reconf/propulsion.h"
+#include "reconf/powerchain.h"
+#include "reconf/system.h"
 
 static rc_motor_params_t defaults(void) {
   rc_motor_params_t p;
@@ -113,7 +114,11 @@ static void repeated_steps_reach_failure_after_the_hand_counted_number(void **st
   assert_close(e, 1e-5 * pow(6.4, 8), 1e-12, 0.0);
 }
 
-/* --- Eq. 17 inside the propulsion transition --- */
+/* --- Eq. 17 inside the power chain's transition (reference vessel) --- */
+
+/* Dimensions of the reference vessel: E1, E2, M1, M2. */
+enum { L1, L2, E1, E2 };
+enum { CP1, CN1, CP2, CN2, ALPHA1, ALPHA2 };
 
 typedef struct {
   void *mem;
@@ -121,16 +126,18 @@ typedef struct {
 } owned_set_t;
 
 static void make_set(owned_set_t *o, size_t n) {
-  const size_t bytes = rc_particles_bytes(n);
+  rc_system_t sys;
+  rc_system_reference(&sys);
+  const size_t bytes = rc_particles_bytes(&sys, n);
   o->mem = malloc(bytes);
   assert_non_null(o->mem);
-  assert_int_equal(rc_particles_init(&o->set, n, o->mem, bytes), RC_OK);
+  assert_int_equal(rc_particles_init(&o->set, &sys, n, o->mem, bytes), RC_OK);
   o->set.count = n;
   for (size_t i = 0; i < n; i++) {
-    for (int d = 0; d < RC_STATE_DIM; d++) {
+    for (size_t d = 0; d < o->set.state_dim; d++) {
       o->set.state[d][i] = 0.0;
     }
-    for (int d = 0; d < RC_PARAM_DIM; d++) {
+    for (size_t d = 0; d < o->set.param_dim; d++) {
       o->set.param[d][i] = 0.0;
     }
     o->set.weight[i] = 1.0 / (double)n;
@@ -139,93 +146,94 @@ static void make_set(owned_set_t *o, size_t n) {
 
 static void transition_failed_motor_stops_and_other_takes_all_power(void **state) {
   (void)state;
-  rc_propulsion_params_t params;
-  rc_propulsion_params_default(&params);
+  rc_system_t params;
+  rc_system_reference(&params);
   owned_set_t in, out;
   make_set(&in, 3);
   make_set(&out, 3);
   rc_particles_t *s = &in.set;
   for (size_t i = 0; i < 3; i++) {
-    s->param[RC_ALPHA1][i] = 0.1;
-    s->param[RC_ALPHA2][i] = 0.1;
-    s->param[RC_CN1][i] = 1.2e-8;
-    s->param[RC_CN2][i] = 1.2e-8;
+    s->param[ALPHA1][i] = 0.1;
+    s->param[ALPHA2][i] = 0.1;
+    s->param[CN1][i] = 1.2e-8;
+    s->param[CN2][i] = 1.2e-8;
   }
   /* particle 0: motor 1 failed; 1: motor 2 failed; 2: both healthy */
-  s->state[RC_E1][0] = 10.0, s->state[RC_E2][0] = 1e-5;
-  s->state[RC_E1][1] = 2e-3, s->state[RC_E2][1] = 12.5;
-  s->state[RC_E1][2] = 2e-3, s->state[RC_E2][2] = 1e-5;
-  rc_propulsion_t *prop = rc_propulsion_create(&params, 3);
+  s->state[E1][0] = 10.0, s->state[E2][0] = 1e-5;
+  s->state[E1][1] = 2e-3, s->state[E2][1] = 12.5;
+  s->state[E1][2] = 2e-3, s->state[E2][2] = 1e-5;
+  rc_powerchain_t *prop = rc_powerchain_create(&params, 3);
   assert_non_null(prop);
-  const rc_demand_t demand = rc_propulsion_demand(&params, 40.0);
-  const rc_configuration_t m12 = rc_configuration_standard();
-  assert_int_equal(rc_propulsion_transition(prop, s, &out.set, m12, &demand), RC_OK);
+  const rc_demand_t demand = rc_powerchain_demand(&params, 40.0);
+  const size_t m12 = (size_t)rc_system_standard(&params);
+  assert_int_equal(rc_powerchain_transition(prop, s, &out.set, m12, &demand), RC_OK);
   const rc_particles_t *o = &out.set;
   /* The failed motor keeps its value; the other delivers all 40 kW:
    * max(0.1 * 40, 1) * (0.6 + 1) = 6.4. */
-  assert_true(o->state[RC_E1][0] == 10.0);
-  assert_close(o->state[RC_E2][0], 6.4 * 1e-5, 1e-14, 0.0);
-  assert_close(o->state[RC_E1][1], 6.4 * 2e-3, 1e-14, 0.0);
-  assert_true(o->state[RC_E2][1] == 12.5);
+  assert_true(o->state[E1][0] == 10.0);
+  assert_close(o->state[E2][0], 6.4 * 1e-5, 1e-14, 0.0);
+  assert_close(o->state[E1][1], 6.4 * 2e-3, 1e-14, 0.0);
+  assert_true(o->state[E2][1] == 12.5);
   /* Both healthy: 20 kW each, max(2, 1) * 1.1 = 2.2. */
-  assert_close(o->state[RC_E1][2], 2.2 * 2e-3, 1e-14, 0.0);
-  assert_close(o->state[RC_E2][2], 2.2 * 1e-5, 1e-14, 0.0);
-  rc_propulsion_destroy(prop);
+  assert_close(o->state[E1][2], 2.2 * 2e-3, 1e-14, 0.0);
+  assert_close(o->state[E2][2], 2.2 * 1e-5, 1e-14, 0.0);
+  rc_powerchain_destroy(prop);
   free(in.mem);
   free(out.mem);
 }
 
 static void transition_motor_failing_in_one_step_leaves_the_next_to_the_other(void **state) {
   (void)state;
-  rc_propulsion_params_t params;
-  rc_propulsion_params_default(&params);
+  rc_system_t params;
+  rc_system_reference(&params);
   owned_set_t a, b;
   make_set(&a, 1);
   make_set(&b, 1);
-  a.set.param[RC_ALPHA1][0] = 0.1;
-  a.set.param[RC_ALPHA2][0] = 0.1;
-  a.set.state[RC_E1][0] = 4.0; /* 4 * 2.2 = 8.8, then 8.8 * 2.2 = 19.36: fails in step 2 */
-  a.set.state[RC_E2][0] = 1e-3;
-  rc_propulsion_t *prop = rc_propulsion_create(&params, 1);
+  a.set.param[ALPHA1][0] = 0.1;
+  a.set.param[ALPHA2][0] = 0.1;
+  a.set.state[E1][0] = 4.0; /* 4 * 2.2 = 8.8, then 8.8 * 2.2 = 19.36: fails in step 2 */
+  a.set.state[E2][0] = 1e-3;
+  rc_powerchain_t *prop = rc_powerchain_create(&params, 1);
   assert_non_null(prop);
-  const rc_demand_t demand = rc_propulsion_demand(&params, 40.0);
-  const rc_configuration_t m12 = rc_configuration_standard();
-  assert_int_equal(rc_propulsion_transition(prop, &a.set, &b.set, m12, &demand), RC_OK);
-  assert_close(b.set.state[RC_E1][0], 8.8, 1e-14, 0.0);
-  assert_close(b.set.state[RC_E2][0], 2.2e-3, 1e-14, 0.0);
-  assert_int_equal(rc_propulsion_transition(prop, &b.set, &a.set, m12, &demand), RC_OK);
-  assert_close(a.set.state[RC_E1][0], 19.36, 1e-14, 0.0);
-  assert_close(a.set.state[RC_E2][0], 4.84e-3, 1e-14, 0.0);
+  const rc_demand_t demand = rc_powerchain_demand(&params, 40.0);
+  const size_t m12 = (size_t)rc_system_standard(&params);
+  assert_int_equal(rc_powerchain_transition(prop, &a.set, &b.set, m12, &demand), RC_OK);
+  assert_close(b.set.state[E1][0], 8.8, 1e-14, 0.0);
+  assert_close(b.set.state[E2][0], 2.2e-3, 1e-14, 0.0);
+  assert_int_equal(rc_powerchain_transition(prop, &b.set, &a.set, m12, &demand), RC_OK);
+  assert_close(a.set.state[E1][0], 19.36, 1e-14, 0.0);
+  assert_close(a.set.state[E2][0], 4.84e-3, 1e-14, 0.0);
   /* Motor 1 has failed: from now on motor 2 runs alone at 40 kW (x6.4). */
-  assert_int_equal(rc_propulsion_transition(prop, &a.set, &b.set, m12, &demand), RC_OK);
-  assert_true(b.set.state[RC_E1][0] == a.set.state[RC_E1][0]);
-  assert_close(b.set.state[RC_E2][0], 6.4 * 4.84e-3, 1e-14, 0.0);
+  assert_int_equal(rc_powerchain_transition(prop, &a.set, &b.set, m12, &demand), RC_OK);
+  assert_true(b.set.state[E1][0] == a.set.state[E1][0]);
+  assert_close(b.set.state[E2][0], 6.4 * 4.84e-3, 1e-14, 0.0);
   /* The failed motor counts for nothing in the capability check: 35 kW < 40. */
-  assert_true(rc_propulsion_is_short(&params, &b.set, 0, m12, &demand));
-  rc_propulsion_destroy(prop);
+  assert_true(rc_powerchain_is_short(&params, &b.set, 0, m12, &demand));
+  rc_powerchain_destroy(prop);
   free(a.mem);
   free(b.mem);
 }
 
 static void transition_motor_not_commanded_keeps_its_eccentricity(void **state) {
   (void)state;
-  rc_propulsion_params_t params;
-  rc_propulsion_params_default(&params);
+  rc_system_t params;
+  rc_system_reference(&params);
   owned_set_t in, out;
   make_set(&in, 1);
   make_set(&out, 1);
-  in.set.param[RC_ALPHA1][0] = 0.1;
-  in.set.param[RC_ALPHA2][0] = 0.1;
-  in.set.state[RC_E1][0] = 2e-3;
-  in.set.state[RC_E2][0] = 1e-5;
-  rc_propulsion_t *prop = rc_propulsion_create(&params, 1);
+  in.set.param[ALPHA1][0] = 0.1;
+  in.set.param[ALPHA2][0] = 0.1;
+  in.set.state[E1][0] = 2e-3;
+  in.set.state[E2][0] = 1e-5;
+  rc_powerchain_t *prop = rc_powerchain_create(&params, 1);
   assert_non_null(prop);
-  const rc_demand_t demand = rc_propulsion_demand(&params, 30.0);
-  const rc_configuration_t e12_m2 = {.engines = RC_UNITS_BOTH, .motors = RC_UNIT2};
-  assert_int_equal(rc_propulsion_transition(prop, &in.set, &out.set, e12_m2, &demand), RC_OK);
-  assert_true(out.set.state[RC_E1][0] == 2e-3);
-  assert_close(out.set.state[RC_E2][0], 3.0 * 1.6 * 1e-5, 1e-14, 0.0); /* alone, 30 kW */
-  rc_propulsion_destroy(prop);
+  const rc_demand_t demand = rc_powerchain_demand(&params, 30.0);
+  int e12_m2 = -1;
+  assert_int_equal(rc_system_configuration_parse(&params, "E1+E2/M2", &e12_m2), RC_OK);
+  assert_int_equal(rc_powerchain_transition(prop, &in.set, &out.set, (size_t)e12_m2, &demand), RC_OK);
+  assert_true(out.set.state[E1][0] == 2e-3);
+  assert_close(out.set.state[E2][0], 3.0 * 1.6 * 1e-5, 1e-14, 0.0); /* alone, 30 kW */
+  rc_powerchain_destroy(prop);
   free(in.mem);
   free(out.mem);
 }

@@ -16,7 +16,7 @@ static void config(rc_planner_config_t *cfg, uint64_t iterations) {
 static rc_parallel_t *make_parallel(fixture_t *f, const rc_planner_config_t *cfg,
                                     unsigned threads) {
   rc_status_t st = RC_E_STATE;
-  rc_parallel_t *par = rc_parallel_create(cfg, threads, &f->scenario.propulsion,
+  rc_parallel_t *par = rc_parallel_create(cfg, threads, &f->scenario.system,
                                           RC_INTEGRATOR_CVODE, 4, f->arena, f->arena_size, &st);
   assert_int_equal(st, RC_OK);
   assert_non_null(par);
@@ -27,35 +27,33 @@ static rc_parallel_t *make_parallel(fixture_t *f, const rc_planner_config_t *cfg
 static rc_status_t plan_with(rc_parallel_t *par, fixture_t *f, uint64_t seed, rc_plan_t *plan) {
   rc_rng_t rng;
   rc_rng_seed(&rng, seed);
-  return rc_parallel_plan(par, &f->root, &f->mission, START, rc_configuration_standard(), &rng,
+  return rc_parallel_plan(par, &f->root, &f->mission, START, rc_system_standard(&f->scenario.system), &rng,
                           plan);
 }
 
 /* Best summed risk over all 9^3 sequences of the last three steps. */
 static double exhaustive_optimum(fixture_t *f) {
-  const size_t bytes = rc_particles_bytes(PARTICLES);
+  const rc_system_t *sys = &f->scenario.system;
+  const size_t bytes = rc_particles_bytes(sys, PARTICLES);
   void *mem[3];
   rc_particles_t set[3];
   for (int d = 0; d < 3; d++) {
     mem[d] = malloc(bytes);
-    assert_int_equal(rc_particles_init(&set[d], PARTICLES, mem[d], bytes), RC_OK);
+    assert_int_equal(rc_particles_init(&set[d], sys, PARTICLES, mem[d], bytes), RC_OK);
   }
-  const rc_propulsion_params_t *params = &f->scenario.propulsion;
   const rc_demand_t *demand = &f->mission.demand[START];
+  const size_t n = sys->configurations;
   double best = 1e300;
-  for (int a = 0; a < RC_CONFIGURATIONS; a++) {
-    rc_configuration_t ca = rc_configuration_at(a);
-    assert_int_equal(rc_propulsion_transition(f->prop, &f->root, &set[0], ca, &demand[0]), RC_OK);
-    const double ra = rc_propulsion_risk(params, &set[0], ca, &demand[0]);
-    for (int b = 0; b < RC_CONFIGURATIONS; b++) {
-      rc_configuration_t cb = rc_configuration_at(b);
-      assert_int_equal(rc_propulsion_transition(f->prop, &set[0], &set[1], cb, &demand[1]), RC_OK);
-      const double rb = rc_propulsion_risk(params, &set[1], cb, &demand[1]);
-      for (int c = 0; c < RC_CONFIGURATIONS; c++) {
-        rc_configuration_t cc = rc_configuration_at(c);
-        assert_int_equal(rc_propulsion_transition(f->prop, &set[1], &set[2], cc, &demand[2]),
+  for (size_t ca = 0; ca < n; ca++) {
+    assert_int_equal(rc_powerchain_transition(f->prop, &f->root, &set[0], ca, &demand[0]), RC_OK);
+    const double ra = rc_powerchain_risk(sys, &set[0], ca, &demand[0]);
+    for (size_t cb = 0; cb < n; cb++) {
+      assert_int_equal(rc_powerchain_transition(f->prop, &set[0], &set[1], cb, &demand[1]), RC_OK);
+      const double rb = rc_powerchain_risk(sys, &set[1], cb, &demand[1]);
+      for (size_t cc = 0; cc < n; cc++) {
+        assert_int_equal(rc_powerchain_transition(f->prop, &set[1], &set[2], cc, &demand[2]),
                          RC_OK);
-        const double total = ra + rb + rc_propulsion_risk(params, &set[2], cc, &demand[2]);
+        const double total = ra + rb + rc_powerchain_risk(sys, &set[2], cc, &demand[2]);
         best = total < best ? total : best;
       }
     }
@@ -75,20 +73,21 @@ static void one_thread_is_exactly_the_single_planner(void **state) {
   rc_status_t st;
   void *mem = malloc(f->arena_size);
   assert_non_null(mem);
-  rc_propulsion_t *roll = rc_propulsion_create(&f->scenario.propulsion, cfg.rollout_particles);
+  rc_powerchain_t *roll = rc_powerchain_create(&f->scenario.system, cfg.rollout_particles);
   assert_non_null(roll);
-  rc_planner_t *p = rc_planner_create(&cfg, f->prop, roll, mem, f->arena_size, &st);
+  const rc_model_t roll_model = rc_powerchain_model(roll);
+  rc_planner_t *p = rc_planner_create(&cfg, &f->model, &roll_model, mem, f->arena_size, &st);
   assert_non_null(p);
   rc_rng_t rng;
   rc_rng_seed(&rng, 3);
-  assert_int_equal(rc_planner_plan(p, &f->root, &f->mission, START, rc_configuration_standard(),
+  assert_int_equal(rc_planner_plan(p, &f->root, &f->mission, START, rc_system_standard(&f->scenario.system),
                                    &rng, &single),
                    RC_OK);
   rc_parallel_t *par = make_parallel(f, &cfg, 1);
   assert_int_equal(plan_with(par, f, 3, &parallel), RC_OK);
   assert_same_plan(&single, &parallel);
   rc_parallel_destroy(par);
-  rc_propulsion_destroy(roll);
+  rc_powerchain_destroy(roll);
   free(mem);
 }
 
@@ -122,7 +121,7 @@ static void threads_split_the_iterations_and_the_arena(void **state) {
     assert_int_equal(plan.stats.iterations, 1001);
     assert_true(plan.stats.arena_size <= f->arena_size);
     assert_true(plan.stats.arena_size > f->arena_size - 64 * threads);
-    assert_true(plan.stats.nodes >= threads * (1 + RC_CONFIGURATIONS));
+    assert_true(plan.stats.nodes >= threads * (1 + f->scenario.system.configurations));
     rc_parallel_destroy(par);
   }
 }
@@ -163,7 +162,7 @@ static void bad_settings_are_rejected(void **state) {
   rc_planner_config_t cfg;
   config(&cfg, 100);
   rc_status_t st = RC_OK;
-  const rc_propulsion_params_t *params = &f->scenario.propulsion;
+  const rc_system_t *params = &f->scenario.system;
   assert_null(rc_parallel_create(&cfg, 0, params, RC_INTEGRATOR_CVODE, 4, f->arena,
                                  f->arena_size, &st));
   assert_int_equal(st, RC_E_INVALID_ARG);
@@ -171,7 +170,7 @@ static void bad_settings_are_rejected(void **state) {
                                  f->arena, f->arena_size, &st));
   assert_int_equal(st, RC_E_INVALID_ARG);
   /* Each thread's share must hold a planner. */
-  const size_t need = rc_planner_min_bytes(&cfg);
+  const size_t need = rc_planner_min_bytes(&cfg, &f->model);
   assert_null(rc_parallel_create(&cfg, 2, params, RC_INTEGRATOR_CVODE, 4, f->arena,
                                  2 * need - 1, &st));
   assert_int_equal(st, RC_E_NO_MEMORY);
@@ -184,7 +183,7 @@ static void bad_settings_are_rejected(void **state) {
   rc_rng_t rng;
   rc_rng_seed(&rng, 1);
   assert_int_equal(rc_parallel_plan(NULL, &f->root, &f->mission, START,
-                                    rc_configuration_standard(), &rng, &plan),
+                                    rc_system_standard(&f->scenario.system), &rng, &plan),
                    RC_E_INVALID_ARG);
 }
 

@@ -5,6 +5,8 @@
 
 #include "planner_fixture.h"
 
+#define STANDARD(f) rc_system_standard(&(f)->scenario.system)
+
 /* Exhaustive search over every configuration sequence from `step` to the
  * end: the best summed risk (or failure probability) by depth-first search. */
 typedef struct {
@@ -20,16 +22,18 @@ static double oracle_best(oracle_t *o, size_t depth, size_t t) {
     return 0.0;
   }
   double best = 1e300;
-  for (int a = 0; a < RC_CONFIGURATIONS; a++) {
-    rc_configuration_t cfg = rc_configuration_at(a);
+  const rc_system_t *sys = &f->scenario.system;
+  for (size_t a = 0; a < sys->configurations; a++) {
+    if (!rc_system_allowed(sys, a, t)) {
+      continue;
+    }
     rc_particles_t *next = &o->level[depth + 1];
     assert_int_equal(
-        rc_propulsion_transition(f->prop, &o->level[depth], next, cfg, &f->mission.demand[t]),
+        rc_powerchain_transition(f->prop, &o->level[depth], next, a, &f->mission.demand[t]),
         RC_OK);
     double loss = 0.0;
     for (size_t i = 0; i < PARTICLES; i++) {
-      int is_short = rc_propulsion_is_short(&f->scenario.propulsion, next, i, cfg,
-                                            &f->mission.demand[t]);
+      int is_short = rc_powerchain_is_short(sys, next, i, a, &f->mission.demand[t]);
       int was_short = o->short_flags[depth][i];
       o->short_flags[depth + 1][i] = (unsigned char)(was_short || is_short);
       loss += (o->mission_success ? (is_short && !was_short) : is_short) * next->weight[i];
@@ -48,9 +52,10 @@ static double exhaustive_optimum(fixture_t *f, size_t step, int mission_success)
   void *mem[RC_MAX_STEPS + 1] = {0};
   size_t levels = f->mission.steps - step + 1;
   for (size_t d = 0; d < levels; d++) {
-    mem[d] = malloc(rc_particles_bytes(PARTICLES));
-    assert_int_equal(
-        rc_particles_init(&o->level[d], PARTICLES, mem[d], rc_particles_bytes(PARTICLES)), RC_OK);
+    const size_t bytes = rc_particles_bytes(&f->scenario.system, PARTICLES);
+    mem[d] = malloc(bytes);
+    assert_int_equal(rc_particles_init(&o->level[d], &f->scenario.system, PARTICLES, mem[d], bytes),
+                     RC_OK);
   }
   assert_int_equal(rc_particles_copy(&o->level[0], &f->root), RC_OK);
   double best = oracle_best(o, 0, step);
@@ -63,7 +68,7 @@ static double exhaustive_optimum(fixture_t *f, size_t step, int mission_success)
 
 static rc_planner_t *make_planner(fixture_t *f, rc_planner_config_t *cfg, size_t arena_size) {
   rc_status_t st;
-  rc_planner_t *p = rc_planner_create(cfg, f->prop, f->prop, f->arena, arena_size, &st);
+  rc_planner_t *p = rc_planner_create(cfg, &f->model, &f->model, f->arena, arena_size, &st);
   assert_int_equal(st, RC_OK);
   assert_non_null(p);
   return p;
@@ -90,7 +95,7 @@ static void check_planner_matches_oracle(void **state, size_t start, uint64_t it
   rc_rng_t rng;
   rc_rng_seed(&rng, 5);
   assert_int_equal(
-      rc_planner_plan(p, &f->root, &f->mission, start, rc_configuration_standard(), &rng, &plan),
+      rc_planner_plan(p, &f->root, &f->mission, start, STANDARD(f), &rng, &plan),
       RC_OK);
   assert_int_equal(plan.steps, f->mission.steps - start);
   double achieved = success ? 1.0 - plan.predicted_success : plan.predicted_summed_risk;
@@ -117,16 +122,17 @@ static void check_default_planner_matches_oracle(void **state, size_t start) {
   cfg.iterations = 3000;
   assert_int_equal(cfg.rollout_particles, RC_DEFAULT_ROLLOUT_PARTICLES);
   assert_true(cfg.rollout_particles < PARTICLES);
-  rc_propulsion_t *roll = rc_propulsion_create(&f->scenario.propulsion, cfg.rollout_particles);
+  rc_powerchain_t *roll = rc_powerchain_create(&f->scenario.system, cfg.rollout_particles);
   assert_non_null(roll);
+  const rc_model_t roll_model = rc_powerchain_model(roll);
   rc_status_t st;
-  rc_planner_t *p = rc_planner_create(&cfg, f->prop, roll, f->arena, f->arena_size, &st);
+  rc_planner_t *p = rc_planner_create(&cfg, &f->model, &roll_model, f->arena, f->arena_size, &st);
   assert_non_null(p);
   static rc_plan_t plan;
   rc_rng_t rng;
   rc_rng_seed(&rng, 5);
   assert_int_equal(
-      rc_planner_plan(p, &f->root, &f->mission, start, rc_configuration_standard(), &rng, &plan),
+      rc_planner_plan(p, &f->root, &f->mission, start, STANDARD(f), &rng, &plan),
       RC_OK);
   assert_true(optimum > 0.0);
   assert_true(fabs(plan.predicted_summed_risk - optimum) < 1e-9);
@@ -134,7 +140,7 @@ static void check_default_planner_matches_oracle(void **state, size_t start) {
   /* Some sequences were replayed on all particles, not every one. */
   assert_true(plan.stats.exact_replays > 0);
   assert_true(plan.stats.exact_replays < plan.stats.iterations);
-  rc_propulsion_destroy(roll);
+  rc_powerchain_destroy(roll);
 }
 
 static void test_default_subsampled_rollouts_three_steps_optimal(void **state) {
@@ -176,17 +182,17 @@ static void test_better_than_standard_on_the_whole_mission(void **state) {
   rc_rng_t rng;
   rc_rng_seed(&rng, 2);
   assert_int_equal(
-      rc_planner_plan(p, &f->root, &f->mission, 0, rc_configuration_standard(), &rng, &plan),
+      rc_planner_plan(p, &f->root, &f->mission, 0, STANDARD(f), &rng, &plan),
       RC_OK);
   /* the standard plan's risk, computed directly */
   double standard = 0.0;
   for (size_t t = 0; t < f->mission.steps; t++) {
     advance_standard(f, 0);
-    assert_int_equal(rc_propulsion_transition(f->prop, &f->root, &f->root,
-                                              rc_configuration_standard(), &f->mission.demand[t]),
+    assert_int_equal(rc_powerchain_transition(f->prop, &f->root, &f->root, (size_t)STANDARD(f),
+                                              &f->mission.demand[t]),
                      RC_OK);
-    standard += rc_propulsion_risk(&f->scenario.propulsion, &f->root,
-                                   rc_configuration_standard(), &f->mission.demand[t]);
+    standard += rc_powerchain_risk(&f->scenario.system, &f->root, (size_t)STANDARD(f),
+                                   &f->mission.demand[t]);
   }
   print_message("standard %g planned %g\n", standard, plan.predicted_summed_risk);
   assert_true(standard > 0.5);
@@ -203,7 +209,7 @@ static void plan_once(fixture_t *f, const rc_planner_config_t *cfg, size_t arena
   rc_rng_t rng;
   rc_rng_seed(&rng, seed);
   assert_int_equal(
-      rc_planner_plan(p, &f->root, &f->mission, 8, rc_configuration_standard(), &rng, plan),
+      rc_planner_plan(p, &f->root, &f->mission, 8, STANDARD(f), &rng, plan),
       RC_OK);
 }
 
@@ -213,22 +219,23 @@ static void test_same_seed_same_plan(void **state) {
   rc_planner_config_t cfg;
   rc_planner_config_default(&cfg, PARTICLES);
   cfg.iterations = 1500;
-  rc_propulsion_t *roll = rc_propulsion_create(&f->scenario.propulsion, cfg.rollout_particles);
+  rc_powerchain_t *roll = rc_powerchain_create(&f->scenario.system, cfg.rollout_particles);
   assert_non_null(roll);
-  assert_int_equal(rc_propulsion_set_integrator(roll, RC_INTEGRATOR_RK4, 4), RC_OK);
+  assert_int_equal(rc_powerchain_set_integrator(roll, RC_INTEGRATOR_RK4, 4), RC_OK);
+  const rc_model_t roll_model = rc_powerchain_model(roll);
   static rc_plan_t a, b;
   for (int run = 0; run < 2; run++) {
     rc_status_t st;
-    rc_planner_t *p = rc_planner_create(&cfg, f->prop, roll, f->arena, f->arena_size, &st);
+    rc_planner_t *p = rc_planner_create(&cfg, &f->model, &roll_model, f->arena, f->arena_size, &st);
     assert_non_null(p);
     rc_rng_t rng;
     rc_rng_seed(&rng, 42);
-    assert_int_equal(rc_planner_plan(p, &f->root, &f->mission, 8, rc_configuration_standard(),
+    assert_int_equal(rc_planner_plan(p, &f->root, &f->mission, 8, STANDARD(f),
                                      &rng, run ? &b : &a),
                      RC_OK);
   }
   assert_same_plan(&a, &b);
-  rc_propulsion_destroy(roll);
+  rc_powerchain_destroy(roll);
 }
 
 /* Nodes that recompute their states from an ancestor see exactly what a
@@ -247,23 +254,23 @@ static void test_recomputed_states_equal_stored_states(void **state) {
   assert_same_plan(&stored, &recomputed);
 }
 
-/* The leak shortcuts (skip_irrelevant_engines) are exact: with them off the
- * search takes the same path and gives the same plan, only with more leak-ODE
- * transitions. */
-static void test_leak_shortcuts_change_no_plan(void **state) {
+/* The safe-group shortcuts (skip_safe_groups) are exact: with them off the
+ * search takes the same path and gives the same plan, only with more group
+ * steps (on the reference, the engines are never stepped in rollouts). */
+static void test_safe_group_shortcuts_change_no_plan(void **state) {
   fixture_t *f = *state;
   advance_standard(f, 8);
   rc_planner_config_t cfg;
   full_particle_config(&cfg, 800);
   static rc_plan_t fast, slow;
   plan_once(f, &cfg, f->arena_size, 5, &fast);
-  assert_true(fast.stats.rollouts_skipped_engines);
-  cfg.skip_irrelevant_engines = 0;
+  assert_int_equal(fast.stats.rollout_skipped_groups, 1u); /* the engine group */
+  cfg.skip_safe_groups = 0;
   plan_once(f, &cfg, f->arena_size, 5, &slow);
-  assert_false(slow.stats.rollouts_skipped_engines);
+  assert_int_equal(slow.stats.rollout_skipped_groups, 0u);
   assert_same_plan(&fast, &slow);
   assert_true(fast.search_return == slow.search_return);
-  assert_true(fast.stats.transitions < slow.stats.transitions);
+  assert_true(fast.stats.group_steps < slow.stats.group_steps);
 }
 
 static void test_tiny_arena_still_answers(void **state) {
@@ -271,22 +278,22 @@ static void test_tiny_arena_still_answers(void **state) {
   advance_standard(f, 8);
   rc_planner_config_t cfg;
   full_particle_config(&cfg, 500);
-  size_t tiny = rc_planner_min_bytes(&cfg);
+  size_t tiny = rc_planner_min_bytes(&cfg, &f->model);
   assert_true(tiny > 0);
   static rc_plan_t plan;
   plan_once(f, &cfg, tiny, 3, &plan);
-  assert_true(rc_configuration_index(plan.chosen) >= 0);
+  assert_true(plan.chosen >= 0);
   assert_int_equal(plan.stats.iterations, 500);
   assert_true(plan.stats.arena_full);
   assert_true(plan.stats.nodes <= plan.stats.node_capacity);
   assert_true(plan.stats.arena_bytes <= tiny);
   for (size_t k = 0; k < plan.steps; k++) {
-    assert_true(rc_configuration_index(plan.plan[k]) >= 0);
+    assert_true(plan.plan[k] >= 0);
     assert_true(plan.predicted_risk[k] >= 0.0 && plan.predicted_risk[k] <= 1.0);
   }
   /* one byte less is refused */
   rc_status_t st;
-  assert_null(rc_planner_create(&cfg, f->prop, f->prop, f->arena, tiny - 1, &st));
+  assert_null(rc_planner_create(&cfg, &f->model, &f->model, f->arena, tiny - 1, &st));
   assert_int_equal(st, RC_E_NO_MEMORY);
 }
 
@@ -300,11 +307,11 @@ static void test_deadline_is_respected(void **state) {
   static rc_plan_t plan;
   plan_once(f, &cfg, f->arena_size, 1, &plan);
   assert_true(plan.stats.deadline_hit);
-  assert_true(plan.stats.iterations >= RC_CONFIGURATIONS);
+  assert_true(plan.stats.iterations >= f->scenario.system.configurations);
   /* generous: the machine is shared, and the plan's tail is computed after */
   assert_true(plan.stats.seconds >= 0.250);
   assert_true(plan.stats.seconds < 0.250 + 1.0);
-  assert_true(rc_configuration_index(plan.chosen) >= 0);
+  assert_true(plan.chosen >= 0);
 }
 
 static void test_change_penalty_keeps_configuration(void **state) {
@@ -318,11 +325,81 @@ static void test_change_penalty_keeps_configuration(void **state) {
   static rc_plan_t plan;
   rc_rng_t rng;
   rc_rng_seed(&rng, 4);
-  rc_configuration_t previous = {.engines = RC_UNIT1, .motors = RC_UNITS_BOTH};
+  int previous = -1;
+  assert_int_equal(rc_system_configuration_parse(&f->scenario.system, "E1/M1+M2", &previous),
+                   RC_OK);
   assert_int_equal(rc_planner_plan(p, &f->root, &short_mission, 0, previous, &rng, &plan), RC_OK);
   for (size_t k = 0; k < plan.steps; k++) {
-    assert_int_equal(rc_configuration_index(plan.plan[k]), rc_configuration_index(previous));
+    assert_int_equal(plan.plan[k], previous);
   }
+}
+
+
+/* Three gensets of different sizes and two motors (21 configurations), the
+ * last three steps after 13 of the standard configuration: the planner
+ * reaches the exhaustive optimum, at the defaults (subsampled rollouts) and
+ * on all particles. */
+static void test_three_gensets_plan_is_optimal(void **state) {
+  fixture_t *f = *state;
+  use_three_gensets(f);
+  advance_standard(f, 13);
+  const double optimum = exhaustive_optimum(f, 13, 0);
+  assert_true(optimum > 0.0);
+  for (int full = 0; full < 2; full++) {
+    rc_planner_config_t cfg;
+    rc_planner_config_default(&cfg, PARTICLES);
+    cfg.iterations = 4000;
+    if (full) {
+      cfg.rollout_particles = PARTICLES;
+    }
+    rc_powerchain_t *roll = rc_powerchain_create(&f->scenario.system, cfg.rollout_particles);
+    const rc_model_t roll_model = rc_powerchain_model(roll);
+    rc_status_t st;
+    rc_planner_t *p = rc_planner_create(&cfg, &f->model, &roll_model, f->arena, f->arena_size, &st);
+    assert_non_null(p);
+    static rc_plan_t plan;
+    rc_rng_t rng;
+    rc_rng_seed(&rng, 3);
+    assert_int_equal(rc_planner_plan(p, &f->root, &f->mission, 13, STANDARD(f), &rng, &plan),
+                     RC_OK);
+    print_message("three gensets: optimum %g planned %g\n", optimum, plan.predicted_summed_risk);
+    assert_true(fabs(plan.predicted_summed_risk - optimum) < 1e-9);
+    rc_powerchain_destroy(roll);
+  }
+}
+
+/* The same system with configurations forbidden and a unit in maintenance:
+ * the plan uses only what each step allows, and is the optimum over that. */
+static void test_restricted_plan_is_optimal_and_allowed(void **state) {
+  fixture_t *f = *state;
+  use_three_gensets(f);
+  rc_system_t *sys = &f->scenario.system;
+  unsigned char keep[RC_MAX_CONFIGURATIONS];
+  for (size_t c = 0; c < sys->configurations; c++) {
+    char name[RC_CONFIGURATION_NAME_MAX];
+    rc_system_configuration_name(sys, c, name, sizeof name);
+    keep[c] = strcmp(name, "G1+G2+G3/M1+M2") != 0 && strcmp(name, "G1+G2/M1") != 0;
+  }
+  assert_int_equal(rc_system_restrict(sys, keep), RC_OK);
+  assert_int_equal(sys->configurations, 19);
+  sys->maintenance[rc_system_find_unit(sys, "M2")] = UINT64_C(1) << 14; /* step 15 */
+  fixture_build(f);
+  advance_standard(f, 13); /* G1+G2/M1+M2 now */
+  const double optimum = exhaustive_optimum(f, 13, 0);
+  assert_true(optimum > 0.0);
+  rc_planner_config_t cfg;
+  full_particle_config(&cfg, 4000);
+  rc_planner_t *p = make_planner(f, &cfg, f->arena_size);
+  static rc_plan_t plan;
+  rc_rng_t rng;
+  rc_rng_seed(&rng, 8);
+  assert_int_equal(rc_planner_plan(p, &f->root, &f->mission, 13, -1, &rng, &plan), RC_OK);
+  print_message("restricted: optimum %g planned %g\n", optimum, plan.predicted_summed_risk);
+  assert_true(fabs(plan.predicted_summed_risk - optimum) < 1e-9);
+  for (size_t k = 0; k < plan.steps; k++) {
+    assert_true(rc_system_allowed(sys, (size_t)plan.plan[k], 13 + k));
+  }
+  assert_false(rc_system_runs(sys, (size_t)plan.plan[1], (size_t)rc_system_find_unit(sys, "M2")));
 }
 
 static void test_bad_settings_are_rejected(void **state) {
@@ -353,11 +430,11 @@ static void test_bad_settings_are_rejected(void **state) {
 
   rc_status_t st;
   cfg = good, cfg.iterations = 0, cfg.deadline_ms = 0.0;
-  assert_null(rc_planner_create(&cfg, f->prop, f->prop, f->arena, f->arena_size, &st));
+  assert_null(rc_planner_create(&cfg, &f->model, &f->model, f->arena, f->arena_size, &st));
   assert_int_equal(st, RC_E_INVALID_ARG);
   /* the rollout workspace must match rollout_particles */
   cfg = good, cfg.rollout_particles = 20;
-  assert_null(rc_planner_create(&cfg, f->prop, f->prop, f->arena, f->arena_size, &st));
+  assert_null(rc_planner_create(&cfg, &f->model, &f->model, f->arena, f->arena_size, &st));
   assert_int_equal(st, RC_E_SIZE_MISMATCH);
 
   full_particle_config(&cfg, 100);
@@ -366,9 +443,9 @@ static void test_bad_settings_are_rejected(void **state) {
   rc_rng_t rng;
   rc_rng_seed(&rng, 1);
   assert_int_equal(rc_planner_plan(p, &f->root, &f->mission, f->mission.steps,
-                                   rc_configuration_standard(), &rng, &plan),
+                                   STANDARD(f), &rng, &plan),
                    RC_E_INVALID_ARG);
-  rc_configuration_t invalid = {.engines = 0, .motors = RC_UNIT1};
+  const int invalid = (int)f->scenario.system.configurations;
   assert_int_equal(rc_planner_plan(p, &f->root, &f->mission, 0, invalid, &rng, &plan),
                    RC_E_INVALID_ARG);
 }
@@ -385,7 +462,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_same_seed_same_plan, setup, teardown),
       cmocka_unit_test_setup_teardown(test_recomputed_states_equal_stored_states, setup,
                                       teardown),
-      cmocka_unit_test_setup_teardown(test_leak_shortcuts_change_no_plan, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_safe_group_shortcuts_change_no_plan, setup, teardown),
       cmocka_unit_test_setup_teardown(test_default_subsampled_rollouts_three_steps_optimal, setup,
                                       teardown),
       cmocka_unit_test_setup_teardown(test_default_subsampled_rollouts_four_steps_optimal, setup,
@@ -393,6 +470,9 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_tiny_arena_still_answers, setup, teardown),
       cmocka_unit_test_setup_teardown(test_deadline_is_respected, setup, teardown),
       cmocka_unit_test_setup_teardown(test_change_penalty_keeps_configuration, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_three_gensets_plan_is_optimal, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_restricted_plan_is_optimal_and_allowed, setup,
+                                      teardown),
       cmocka_unit_test_setup_teardown(test_bad_settings_are_rejected, setup, teardown),
   };
   const char *only = getenv("RECONF_TEST_FILTER"); /* e.g. "*oracle*", for debugging */

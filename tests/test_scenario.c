@@ -1,12 +1,21 @@
-/* Scenarios (reconf/scenario.h): the built-in reference scenario, INI
- * parsing with its error reports, and the dump that parses back exactly. */
+/* Scenarios (reconf/scenario.h): the built-in reference scenario, the
+ * system description (groups, units, per-unit overrides, configurations,
+ * maintenance), the error reports, the dump that parses back exactly, and
+ * the example files in scenarios/. */
+#define _POSIX_C_SOURCE 200809L /* opendir */
+
 #include "unit.h"
 
+#include <dirent.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "reconf/scenario.h"
+
+#ifndef RECONF_SOURCE_DIR
+#error "tests/CMakeLists.txt passes RECONF_SOURCE_DIR for the scenarios/ folder"
+#endif
 
 static rc_scenario_t reference(void) {
   rc_scenario_t s;
@@ -27,6 +36,33 @@ static char *dump(const rc_scenario_t *s) {
 
 /* Field-by-field, bit-for-bit comparison, then the whole struct. */
 #define SAME(field) assert_memory_equal(&a->field, &b->field, sizeof a->field)
+static void assert_same_unit(const rc_unit_t *a, const rc_unit_t *b) {
+  assert_string_equal(a->name, b->name);
+  SAME(group);
+  SAME(state_dim);
+  SAME(param_dim);
+  SAME(engine.rated_power_kw);
+  SAME(engine.min_power_fraction);
+  SAME(engine.critical_leak_area_m2);
+  SAME(engine.max_leak_area_m2);
+  SAME(engine.boost_pressure_pa);
+  SAME(engine.ambient_pressure_pa);
+  SAME(engine.idle_speed_rpm);
+  SAME(engine.speed_range_rpm);
+  SAME(engine.vibration_points);
+  SAME(engine.vibration_speed_rpm);
+  SAME(engine.vibration_factor);
+  SAME(engine.operating_hours);
+  SAME(engine.rel_tol);
+  SAME(engine.abs_tol_m2);
+  SAME(motor.rated_power_kw);
+  SAME(motor.failure_eccentricity);
+  SAME(motor.growth_base);
+  SAME(prior);
+  SAME(initial_state);
+  assert_memory_equal(a, b, sizeof *a);
+}
+
 static void assert_same_scenario(const rc_scenario_t *a, const rc_scenario_t *b) {
   SAME(vessel.mass_kg);
   SAME(vessel.thrust_deduction);
@@ -44,32 +80,39 @@ static void assert_same_scenario(const rc_scenario_t *a, const rc_scenario_t *b)
   SAME(vessel.kt_slope);
   SAME(vessel.kp_intercept);
   SAME(vessel.kp_slope);
-  SAME(propulsion.engine.rated_power_kw);
-  SAME(propulsion.engine.min_power_fraction);
-  SAME(propulsion.engine.critical_leak_area_m2);
-  SAME(propulsion.engine.max_leak_area_m2);
-  SAME(propulsion.engine.boost_pressure_pa);
-  SAME(propulsion.engine.ambient_pressure_pa);
-  SAME(propulsion.engine.idle_speed_rpm);
-  SAME(propulsion.engine.speed_range_rpm);
-  SAME(propulsion.engine.vibration_points);
-  SAME(propulsion.engine.vibration_speed_rpm);
-  SAME(propulsion.engine.vibration_factor);
-  SAME(propulsion.engine.operating_hours);
-  SAME(propulsion.engine.rel_tol);
-  SAME(propulsion.engine.abs_tol_m2);
-  SAME(propulsion.motor.rated_power_kw);
-  SAME(propulsion.motor.failure_eccentricity);
-  SAME(propulsion.motor.growth_base);
-  SAME(propulsion.electrical.efficiency);
-  SAME(propulsion.electrical.hotel_load_kw);
-  SAME(priors.c_p);
-  SAME(priors.c_n);
-  SAME(priors.alpha);
-  SAME(initial_state);
   SAME(steps);
   SAME(speed_mps);
+  const rc_system_t *sa = &a->system, *sb = &b->system;
+  assert_int_equal(sa->groups, sb->groups);
+  for (size_t g = 0; g < RC_MAX_GROUPS; g++) {
+    assert_string_equal(sa->group[g].name, sb->group[g].name);
+    SAME(system.group[g].kind);
+    SAME(system.group[g].first_unit);
+    SAME(system.group[g].units);
+  }
+  assert_int_equal(sa->units, sb->units);
+  for (size_t u = 0; u < RC_MAX_UNITS; u++) {
+    assert_same_unit(&sa->unit[u], &sb->unit[u]);
+  }
+  SAME(system.electrical.efficiency);
+  SAME(system.electrical.hotel_load_kw);
+  SAME(system.state_dim);
+  SAME(system.param_dim);
+  assert_int_equal(sa->configurations, sb->configurations);
+  SAME(system.configuration);
+  SAME(system.maintenance);
   assert_memory_equal(a, b, sizeof *a);
+}
+
+static rc_scenario_t parse_ok(const char *text) {
+  rc_scenario_t s = reference();
+  rc_scenario_error_t err;
+  rc_status_t st = rc_scenario_parse(&s, text, &err);
+  if (st != RC_OK) {
+    fail_msg("rejected (%d): line %d [%s] %s: %s", st, err.line, err.section, err.key,
+             err.message);
+  }
+  return s;
 }
 
 /* dump -> parse onto the reference -> identical struct and identical text. */
@@ -95,62 +138,54 @@ static void assert_round_trip(const rc_scenario_t *src) {
   free(again);
 }
 
-static void default_scenario_is_the_reference_page(void **state) {
+static const char *config_name(const rc_system_t *sys, size_t c) {
+  static char buf[RC_CONFIGURATION_NAME_MAX];
+  return rc_system_configuration_name(sys, c, buf, sizeof buf);
+}
+
+/* --- The reference --- */
+
+static void default_scenario_is_the_reference_vessel(void **state) {
   (void)state;
   rc_scenario_t s = reference();
-  /* Mission */
   const double speeds[] = {4.4, 5.35, 4.2, 5.55, 4.5, 5.15, 4.2, 5.55,
                            4.4, 5.45, 4.3, 5.9,  4.2, 6.0,  4.2, 6.1};
   assert_int_equal(s.steps, 16);
   for (size_t t = 0; t < 16; t++) {
     assert_true(s.speed_mps[t] == speeds[t]);
   }
-  /* Vessel, Table 1 */
   assert_true(s.vessel.mass_kg == 145000.0);
   assert_true(s.vessel.thrust_deduction == 0.2);
-  assert_true(s.vessel.water_resistance_coeff == 0.0043);
-  assert_true(s.vessel.air_resistance_coeff == 0.8);
-  assert_true(s.vessel.frontal_area_m2 == 9.0);
-  assert_true(s.vessel.wetted_area_m2 == 100.0);
-  assert_true(s.vessel.water_density_kg_m3 == 1023.0);
-  assert_true(s.vessel.air_density_kg_m3 == 1.225);
-  assert_true(s.vessel.loss_factor == 1.0);
   assert_true(s.vessel.propeller_diameter_m == 1.4);
-  assert_true(s.vessel.wake_fraction == 0.1);
-  assert_true(s.vessel.propellers == 2.0);
-  assert_true(s.vessel.kt_intercept == 0.4 && s.vessel.kt_slope == 0.364);
-  assert_true(s.vessel.kp_intercept == 0.06 && s.vessel.kp_slope == 0.0545);
-  /* Electrical chain */
-  assert_true(s.propulsion.electrical.efficiency == 0.85);
-  assert_true(s.propulsion.electrical.hotel_load_kw == 6.0);
-  /* Engine */
-  const rc_engine_params_t *e = &s.propulsion.engine;
-  assert_true(e->rated_power_kw == 108.0);
-  assert_true(e->min_power_fraction == 0.25);
-  assert_true(e->critical_leak_area_m2 == 0.002);
-  assert_true(e->max_leak_area_m2 == 0.01);
-  assert_true(e->boost_pressure_pa == 1.0e5);
-  assert_true(e->ambient_pressure_pa == 1.01325e5);
-  assert_true(e->idle_speed_rpm == 1000.0);
-  assert_true(e->speed_range_rpm == 800.0);
-  assert_true(e->operating_hours == 3.5);
-  const double x[] = {0.0, 800.0, 1000.0, 1800.0, 2000.0, 2500.0};
-  const double y[] = {0.0, 0.1, 0.3, 0.1, 0.5, 1.0};
-  assert_int_equal(e->vibration_points, 6);
-  for (int i = 0; i < 6; i++) {
-    assert_true(e->vibration_speed_rpm[i] == x[i] && e->vibration_factor[i] == y[i]);
+  const rc_system_t *sys = &s.system;
+  assert_true(sys->electrical.efficiency == 0.85 && sys->electrical.hotel_load_kw == 6.0);
+  assert_int_equal(sys->groups, 2);
+  assert_string_equal(sys->group[0].name, "engine");
+  assert_int_equal(sys->group[0].kind, RC_KIND_BOOST_LEAK);
+  assert_string_equal(sys->group[1].name, "motor");
+  assert_int_equal(sys->group[1].kind, RC_KIND_ECCENTRICITY);
+  assert_int_equal(sys->units, 4);
+  const char *names[] = {"E1", "E2", "M1", "M2"};
+  for (size_t u = 0; u < 4; u++) {
+    assert_string_equal(sys->unit[u].name, names[u]);
   }
-  /* Motor */
-  assert_true(s.propulsion.motor.rated_power_kw == 35.0);
-  assert_true(s.propulsion.motor.failure_eccentricity == 10.0);
-  assert_true(s.propulsion.motor.growth_base == 0.6);
-  /* Priors, Eq. 21 */
-  assert_true(s.priors.c_p.mean == 1.4e-12 && s.priors.c_p.sd == 2e-13);
-  assert_true(s.priors.c_n.mean == 1.2e-8 && s.priors.c_n.sd == 2e-9);
-  assert_true(s.priors.alpha.mean == 0.1 && s.priors.alpha.sd == 3e-3);
-  /* Initial state, Eq. 19 */
-  assert_true(s.initial_state[RC_L1] == 0.0 && s.initial_state[RC_L2] == 0.0);
-  assert_true(s.initial_state[RC_E1] == 2e-3 && s.initial_state[RC_E2] == 1e-5);
+  for (size_t u = 0; u < 2; u++) {
+    const rc_unit_t *e = &sys->unit[u];
+    assert_true(e->engine.rated_power_kw == 108.0 && e->engine.min_power_fraction == 0.25);
+    assert_true(e->engine.critical_leak_area_m2 == 0.002 && e->engine.max_leak_area_m2 == 0.01);
+    assert_true(e->engine.operating_hours == 3.5 && e->engine.vibration_points == 6);
+    assert_true(e->prior[0].mean == 1.4e-12 && e->prior[0].sd == 2e-13);
+    assert_true(e->prior[1].mean == 1.2e-8 && e->prior[1].sd == 2e-9);
+    assert_true(e->initial_state == 0.0);
+    const rc_unit_t *m = &sys->unit[2 + u];
+    assert_true(m->motor.rated_power_kw == 35.0 && m->motor.failure_eccentricity == 10.0);
+    assert_true(m->motor.growth_base == 0.6);
+    assert_true(m->prior[0].mean == 0.1 && m->prior[0].sd == 3e-3);
+  }
+  assert_true(sys->unit[2].initial_state == 2e-3 && sys->unit[3].initial_state == 1e-5);
+  assert_int_equal(sys->configurations, 9);
+  assert_string_equal(config_name(sys, 0), "E1/M1");
+  assert_string_equal(config_name(sys, 8), "E1+E2/M1+M2");
   assert_int_equal(rc_scenario_validate(&s, NULL), RC_OK);
 }
 
@@ -164,7 +199,7 @@ static void default_scenario_mission_has_16_steps_from_its_speeds(void **state) 
     rc_vessel_operating_point_t op;
     assert_int_equal(rc_vessel_operating_point(&s.vessel, s.speed_mps[t], &op), RC_OK);
     assert_true(m.demand[t].motor_power_kw == op.power_kw);
-    assert_close(m.demand[t].engine_demand_kw, op.power_kw / 0.85 + 6.0, 1e-14, 0.0);
+    assert_close(m.demand[t].electrical_demand_kw, op.power_kw / 0.85 + 6.0, 1e-14, 0.0);
   }
 }
 
@@ -172,49 +207,59 @@ static void dump_of_reference_parses_back_identically(void **state) {
   (void)state;
   rc_scenario_t s = reference();
   assert_round_trip(&s);
+  /* The dump lists the system: groups, kinds, units, M2's own eccentricity. */
+  char *text = dump(&s);
+  assert_non_null(strstr(text, "\n[system]\n"));
+  assert_non_null(strstr(text, "\ngroups = engine, motor\n"));
+  assert_non_null(strstr(text, "\nkind = boost_leak\n"));
+  assert_non_null(strstr(text, "\nunits = E1, E2\n"));
+  assert_non_null(strstr(text, "\n[motor.M2]\neccentricity = 1e-05\n"));
+  assert_null(strstr(text, "[engine.E2]")); /* nothing differs from E1 */
+  assert_null(strstr(text, "[configurations]"));
+  assert_null(strstr(text, "[maintenance]"));
+  assert_null(strstr(text, "[priors]"));
+  free(text);
 }
 
-/* Many values changed, several needing all 17 digits, and a 40-step mission
- * (five lines of speeds). */
+/* Many values changed, several needing all 17 digits, per-unit values, a
+ * restriction, maintenance, and a mission of `steps` steps. */
 static rc_scenario_t modified(size_t steps) {
-  rc_scenario_t s = reference();
-  s.steps = steps;
-  for (size_t t = 0; t < steps; t++) {
-    s.speed_mps[t] = 3.0 + 0.0731 * (double)t + 1e-13 * (double)(t * t);
+  char text[4096];
+  int n = snprintf(text, sizeof text, "[mission]\nspeeds_mps = 3");
+  for (size_t t = 1; t < steps; t++) {
+    n += snprintf(text + n, sizeof text - (size_t)n, ",%s%.17g", t % 6 ? " " : "\n  ",
+                  3.0 + 0.0731 * (double)t + 1e-13 * (double)(t * t));
   }
-  s.speed_mps[3] = 1.0 / 3.0;
-  s.speed_mps[5] = 0.0;
-  for (size_t t = steps; t < RC_MAX_STEPS; t++) {
-    s.speed_mps[t] = reference().speed_mps[t]; /* unused tail as in the reference */
-  }
-  s.vessel.mass_kg = 150000.5;
-  s.vessel.kt_slope = 0.35;
-  s.vessel.wake_fraction = 0.1 + 1e-16;
-  s.propulsion.engine.rated_power_kw = 123.456;
-  s.propulsion.engine.rel_tol = 1e-9;
-  s.propulsion.engine.abs_tol_m2 = 3e-13;
-  s.propulsion.engine.vibration_points = 9;
-  for (size_t i = 0; i < 9; i++) {
-    s.propulsion.engine.vibration_speed_rpm[i] = 300.0 * (double)i + 0.125;
-    s.propulsion.engine.vibration_factor[i] = 1.0 / (1.0 + (double)i);
-  }
-  s.propulsion.motor.growth_base = 0.55;
-  s.propulsion.motor.failure_eccentricity = 12.0;
-  s.propulsion.electrical.efficiency = 0.9;
-  s.propulsion.electrical.hotel_load_kw = 7.25;
-  s.priors.c_p.mean = 1.7e-12;
-  s.priors.c_p.sd = 3.3e-13;
-  s.priors.alpha.mean = 0.1 / 3.0;
-  s.initial_state[RC_L1] = 1e-4;
-  s.initial_state[RC_L2] = 2.5e-4;
-  s.initial_state[RC_E1] = 3e-3;
-  s.initial_state[RC_E2] = 0.0;
-  return s;
+  snprintf(text + n, sizeof text - (size_t)n,
+           "\n[vessel]\nmass_kg = 150000.5\nkt_slope = 0.35\nwake_fraction = 0.10000000000000001\n"
+           "[electrical]\nefficiency = 0.9\nhotel_load_kw = 7.25\n"
+           "[engine]\nrated_power_kw = 123.456\nrel_tol = 1e-9\nabs_tol_m2 = 3e-13\n"
+           "vibration_speed_rpm = 0.125, 300.125, 600.125, 900.125, 1200.125, 1500.125,\n"
+           "  1800.125, 2100.125, 2400.125\n"
+           "vibration_factor = 1, 0.5, 0.33333333333333331, 0.25, 0.2, 0.16666666666666666,\n"
+           "  0.14285714285714285, 0.125, 0.1111111111111111\n"
+           "c_p_mean = 1.7e-12\nc_p_sd = 3.3e-13\n"
+           "[engine.E2]\nleak_area_m2 = 2.5e-4\nc_n_mean = 1.3e-8\n"
+           "vibration_speed_rpm = 1500\nvibration_factor = 0.7\n"
+           "[motor]\ngrowth_base = 0.55\nfailure_eccentricity = 12\n"
+           "alpha_mean = 0.033333333333333333\neccentricity = 3e-3\n"
+           "[motor.M2]\neccentricity = 0\nrated_power_kw = 40\n"
+           "[configurations]\nforbidden = E2/M1, E1/M1+M2\n"
+           "[maintenance]\nM1 = 2, 3-3\nE2 = 1-2\n");
+  return parse_ok(text);
 }
 
 static void dump_of_modified_scenario_with_40_steps_parses_back_identically(void **state) {
   (void)state;
   rc_scenario_t s = modified(40);
+  assert_int_equal(s.steps, 40);
+  assert_true(s.speed_mps[5] == 3.0 + 0.0731 * 5.0 + 1e-13 * 25.0);
+  assert_true(s.system.unit[0].engine.vibration_points == 9);
+  assert_true(s.system.unit[1].engine.vibration_points == 1);
+  assert_true(s.system.unit[1].engine.rated_power_kw == 123.456);
+  assert_true(s.system.unit[1].initial_state == 2.5e-4);
+  assert_true(s.system.unit[3].motor.rated_power_kw == 40.0);
+  assert_int_equal(s.system.configurations, 7);
   assert_int_equal(rc_scenario_validate(&s, NULL), RC_OK);
   assert_round_trip(&s);
   /* 40 speeds do not fit on one line: the dump continues the list. */
@@ -227,20 +272,19 @@ static void dump_of_modified_scenario_with_40_steps_parses_back_identically(void
     continuation_lines++;
   }
   assert_true(continuation_lines >= 2);
+  assert_non_null(strstr(text, "\n[engine.E2]\n"));
+  assert_non_null(strstr(text, "\nM1 = 2-3\n"));
   free(text);
 }
 
 static void dump_of_longest_mission_parses_back_identically(void **state) {
   (void)state;
   rc_scenario_t s = modified(RC_MAX_STEPS);
+  assert_int_equal(s.steps, RC_MAX_STEPS);
   assert_round_trip(&s);
-  /* The shortest lists: one step, a one-row vibration table. */
-  rc_scenario_t one = reference();
-  one.steps = 1;
-  one.speed_mps[0] = 5.25;
-  one.propulsion.engine.vibration_points = 1;
-  one.propulsion.engine.vibration_speed_rpm[0] = 1500.0;
-  one.propulsion.engine.vibration_factor[0] = 0.7;
+  rc_scenario_t one = parse_ok("[mission]\nspeeds_mps = 5.25\n[engine]\n"
+                               "vibration_speed_rpm = 1500\nvibration_factor = 0.7\n");
+  assert_int_equal(one.steps, 1);
   assert_round_trip(&one);
 }
 
@@ -265,10 +309,10 @@ static void dump_reports_full_length_and_truncates_safely(void **state) {
 
 static void every_documented_key_appears_in_the_dump_under_its_section(void **state) {
   (void)state;
-  rc_scenario_t s = reference();
+  rc_scenario_t s = modified(16);
   char *text = dump(&s);
   const size_t n = rc_scenario_key_count();
-  assert_true(n >= 40);
+  assert_true(n >= 45);
   assert_null(rc_scenario_key_info(n));
   for (size_t i = 0; i < n; i++) {
     const rc_scenario_key_info_t *k = rc_scenario_key_info(i);
@@ -278,36 +322,35 @@ static void every_documented_key_appears_in_the_dump_under_its_section(void **st
       const rc_scenario_key_info_t *o = rc_scenario_key_info(j);
       assert_false(strcmp(o->section, k->section) == 0 && strcmp(o->key, k->key) == 0);
     }
+    if (strcmp(k->key, "forbidden") == 0) {
+      continue; /* the dump writes a restriction as its allowed list */
+    }
     char header[64], line[80];
-    snprintf(header, sizeof header, "[%s]\n", k->section);
-    snprintf(line, sizeof line, "\n%s = ", k->key);
+    snprintf(header, sizeof header, "\n[%s]\n", k->section);
+    if (strcmp(k->section, "maintenance") == 0) {
+      snprintf(line, sizeof line, "\nM1 = ");
+    } else {
+      snprintf(line, sizeof line, "\n%s = ", k->key);
+    }
     const char *sec = strstr(text, header);
-    assert_non_null(sec);
+    if (sec == NULL) {
+      fail_msg("no section [%s] in the dump", k->section);
+    }
     const char *next_sec = strstr(sec + 1, "\n[");
     const char *key = strstr(sec, line);
-    assert_non_null(key);
-    assert_true(next_sec == NULL || key < next_sec);
+    if (key == NULL || (next_sec != NULL && key > next_sec)) {
+      fail_msg("key %s not under [%s] in the dump", k->key, k->section);
+    }
   }
   free(text);
 }
 
-/* --- Overrides --- */
-
-static rc_scenario_t parse_ok(const char *text) {
-  rc_scenario_t s = reference();
-  rc_scenario_error_t err;
-  rc_status_t st = rc_scenario_parse(&s, text, &err);
-  if (st != RC_OK) {
-    fail_msg("rejected (%d): line %d [%s] %s: %s", st, err.line, err.section, err.key,
-             err.message);
-  }
-  return s;
-}
+/* --- Overrides of the reference --- */
 
 static void overriding_one_key_changes_just_that_key(void **state) {
   (void)state;
   rc_scenario_t expected = reference();
-  expected.propulsion.electrical.hotel_load_kw = 9.0;
+  expected.system.electrical.hotel_load_kw = 9.0;
   rc_scenario_t got = parse_ok("[electrical]\nhotel_load_kw = 9\n");
   assert_same_scenario(&expected, &got);
 
@@ -316,15 +359,26 @@ static void overriding_one_key_changes_just_that_key(void **state) {
   got = parse_ok("; a comment\n# another\n\n[vessel]\n  mass_kg=145001  ; kg\n");
   assert_same_scenario(&expected, &got);
 
+  /* A group default applies to every unit of the group. */
   expected = reference();
-  expected.propulsion.motor.rated_power_kw = 40.0;
+  expected.system.unit[2].motor.rated_power_kw = 40.0;
+  expected.system.unit[3].motor.rated_power_kw = 40.0;
   got = parse_ok("[motor]\nrated_power_kw = 40\n"); /* not the engine's key of that name */
   assert_same_scenario(&expected, &got);
 
+  /* A unit section overrides one unit, whatever the order of the sections. */
   expected = reference();
-  expected.initial_state[RC_E1] = 0.5;
-  expected.initial_state[RC_E2] = 0.25;
-  got = parse_ok("[initial]\neccentricity = 0.5, 0.25\n");
+  expected.system.unit[0].initial_state = 1e-4;
+  expected.system.unit[1].initial_state = 2e-4;
+  expected.system.unit[1].prior[0].sd = 1e-13;
+  got = parse_ok(
+      "[engine.E2]\nleak_area_m2 = 2e-4\nc_p_sd = 1e-13\n[engine]\nleak_area_m2 = 1e-4\n");
+  assert_same_scenario(&expected, &got);
+
+  expected = reference();
+  expected.system.unit[2].initial_state = 0.5;
+  expected.system.unit[3].initial_state = 0.25;
+  got = parse_ok("[motor]\neccentricity = 0.5\n[motor.M2]\neccentricity = 0.25\n");
   assert_same_scenario(&expected, &got);
 }
 
@@ -351,14 +405,156 @@ static void overriding_both_vibration_lists_changes_the_table_length(void **stat
   (void)state;
   rc_scenario_t got =
       parse_ok("[engine]\nvibration_speed_rpm = 0, 1000, 2000\nvibration_factor = 0, 0.5, 1\n");
-  assert_int_equal(got.propulsion.engine.vibration_points, 3);
-  assert_true(got.propulsion.engine.vibration_speed_rpm[1] == 1000.0);
-  assert_true(got.propulsion.engine.vibration_factor[2] == 1.0);
+  for (size_t u = 0; u < 2; u++) {
+    const rc_engine_params_t *e = &got.system.unit[u].engine;
+    assert_int_equal(e->vibration_points, 3);
+    assert_true(e->vibration_speed_rpm[1] == 1000.0 && e->vibration_factor[2] == 1.0);
+    assert_true(e->vibration_speed_rpm[3] == 0.0); /* no stale rows */
+  }
   /* A same-length override of one list keeps the other. */
   got = parse_ok("[engine]\nvibration_factor = 0, 0.2, 0.4, 0.2, 0.6, 1.1\n");
-  assert_int_equal(got.propulsion.engine.vibration_points, 6);
-  assert_true(got.propulsion.engine.vibration_factor[5] == 1.1);
-  assert_true(got.propulsion.engine.vibration_speed_rpm[5] == 2500.0);
+  assert_int_equal(got.system.unit[1].engine.vibration_points, 6);
+  assert_true(got.system.unit[1].engine.vibration_factor[5] == 1.1);
+  assert_true(got.system.unit[1].engine.vibration_speed_rpm[5] == 2500.0);
+  /* One unit's own table. */
+  got = parse_ok("[engine.E2]\nvibration_speed_rpm = 0, 2500\nvibration_factor = 0, 1\n");
+  assert_int_equal(got.system.unit[0].engine.vibration_points, 6);
+  assert_int_equal(got.system.unit[1].engine.vibration_points, 2);
+}
+
+/* --- Other systems --- */
+
+static const char three_gensets[] =
+    "[system]\ngroups = generator, motor\n"
+    "[generator]\nkind = boost_leak\nunits = G1, G2, G3\nrated_power_kw = 108\n"
+    "[generator.G3]\nrated_power_kw = 60\n"
+    "[motor]\nkind = eccentricity\nunits = M1, M2\n"
+    "[motor.M2]\neccentricity = 1e-5\n";
+
+static void three_gensets_and_two_motors_give_21_configurations(void **state) {
+  (void)state;
+  rc_scenario_t s = parse_ok(three_gensets);
+  const rc_system_t *sys = &s.system;
+  assert_int_equal(sys->groups, 2);
+  assert_string_equal(sys->group[0].name, "generator");
+  assert_int_equal(sys->group[0].units, 3);
+  assert_int_equal(sys->units, 5);
+  assert_int_equal(sys->state_dim, 5);
+  assert_int_equal(sys->param_dim, 3 * 2 + 2);
+  assert_int_equal(sys->configurations, 21);
+  assert_string_equal(config_name(sys, 0), "G1/M1");
+  assert_string_equal(config_name(sys, 20), "G1+G2+G3/M1+M2");
+  assert_int_equal(rc_system_standard(sys), 20);
+  /* Ratings per unit; the rest from the reference's E1 and M1. */
+  assert_true(sys->unit[0].engine.rated_power_kw == 108.0);
+  assert_true(sys->unit[1].engine.rated_power_kw == 108.0);
+  assert_true(sys->unit[2].engine.rated_power_kw == 60.0);
+  const rc_scenario_t ref_scenario = reference();
+  const rc_system_t *ref = &ref_scenario.system;
+  for (size_t u = 0; u < 3; u++) {
+    rc_unit_t expected = ref->unit[0];
+    expected.engine.rated_power_kw = sys->unit[u].engine.rated_power_kw;
+    snprintf(expected.name, sizeof expected.name, "G%zu", u + 1);
+    expected.state_dim = u;
+    expected.param_dim = 2 * u;
+    assert_same_unit(&expected, &sys->unit[u]);
+  }
+  assert_true(sys->unit[3].initial_state == 2e-3 && sys->unit[4].initial_state == 1e-5);
+  assert_int_equal(sys->unit[3].param_dim, 6);
+  assert_int_equal(rc_scenario_validate(&s, NULL), RC_OK);
+  assert_round_trip(&s);
+}
+
+static void a_group_section_alone_can_change_its_units(void **state) {
+  (void)state;
+  /* Without [system] groups, the reference's groups; [engine] gets a third
+   * unit, so the configurations are enumerated anew; the motors keep theirs. */
+  rc_scenario_t s = parse_ok("[engine]\nunits = E1, E2, E3\n");
+  assert_int_equal(s.system.units, 5);
+  assert_int_equal(s.system.configurations, 21);
+  assert_string_equal(s.system.unit[2].name, "E3");
+  assert_true(s.system.unit[4].initial_state == 1e-5);
+  assert_round_trip(&s);
+}
+
+static void allowed_list_keeps_only_those_configurations_in_list_order(void **state) {
+  (void)state;
+  rc_scenario_t s =
+      parse_ok("[configurations]\nallowed = E1+E2/M1+M2, E1/M2,\n   E2 / M1 + M2 ; three\n");
+  const rc_system_t *sys = &s.system;
+  assert_int_equal(sys->configurations, 3);
+  assert_string_equal(config_name(sys, 0), "E1/M2");
+  assert_string_equal(config_name(sys, 1), "E2/M1+M2");
+  assert_string_equal(config_name(sys, 2), "E1+E2/M1+M2");
+  assert_int_equal(rc_system_standard(sys), 2);
+  assert_round_trip(&s);
+}
+
+static void forbidden_list_drops_those_configurations(void **state) {
+  (void)state;
+  rc_scenario_t s = parse_ok("[configurations]\nforbidden = E2/M1, E1+E2/M1\n");
+  const rc_system_t *sys = &s.system;
+  assert_int_equal(sys->configurations, 7);
+  for (size_t c = 0; c < sys->configurations; c++) {
+    assert_string_not_equal(config_name(sys, c), "E2/M1");
+    assert_string_not_equal(config_name(sys, c), "E1+E2/M1");
+  }
+  assert_string_equal(config_name(sys, 3), "E2/M2");
+  assert_round_trip(&s);
+}
+
+static void maintenance_takes_a_unit_out_of_service_on_its_steps(void **state) {
+  (void)state;
+  rc_scenario_t s = parse_ok("[maintenance]\nM2 = 5-6\nE1 = 1, 3,\n  16\n");
+  const rc_system_t *sys = &s.system;
+  assert_true(sys->maintenance[3] == ((uint64_t)1 << 4 | (uint64_t)1 << 5));
+  assert_true(sys->maintenance[0] == ((uint64_t)1 | (uint64_t)1 << 2 | (uint64_t)1 << 15));
+  assert_true(sys->maintenance[1] == 0 && sys->maintenance[2] == 0);
+  const int standard = rc_system_standard(sys);
+  assert_int_equal(standard, 8);
+  assert_false(rc_system_allowed(sys, (size_t)standard, 4)); /* step 5 */
+  assert_true(rc_system_allowed(sys, (size_t)standard, 6));  /* step 7 */
+  int e2_m1 = -1;
+  assert_int_equal(rc_system_configuration_parse(sys, "E2/M1", &e2_m1), RC_OK);
+  assert_true(rc_system_allowed(sys, (size_t)e2_m1, 4));
+  assert_round_trip(&s);
+}
+
+static void restricted_reference_example_forbids_e2_m1_and_rests_m2(void **state) {
+  (void)state;
+  rc_scenario_t s = parse_ok("[configurations]\nforbidden = E2/M1\n[maintenance]\nM2 = 5-6\n");
+  assert_int_equal(s.system.configurations, 8);
+  int c = 0;
+  assert_int_equal(rc_system_configuration_parse(&s.system, "E2/M1", &c), RC_E_NOT_FOUND);
+  uint16_t list[RC_MAX_CONFIGURATIONS];
+  assert_int_equal(rc_system_allowed_list(&s.system, 4, list), 2); /* E1/M1, E1+E2/M1 */
+  assert_round_trip(&s);
+}
+
+static void a_mission_no_configuration_can_meet_is_not_an_error(void **state) {
+  (void)state;
+  rc_scenario_t s = parse_ok("[engine]\nrated_power_kw = 1\n[motor]\nrated_power_kw = 1\n");
+  assert_true(s.system.unit[0].engine.rated_power_kw == 1.0);
+  assert_int_equal(rc_scenario_validate(&s, NULL), RC_OK);
+}
+
+static void long_configuration_names_are_wrapped_and_read_back(void **state) {
+  (void)state;
+  /* Four groups of two units with 15-character names: the name of a
+   * configuration is 127 characters, longer than a dumped line. */
+  rc_scenario_t s = parse_ok(
+      "[system]\ngroups = gen_a, gen_b, mot_a, mot_b\n"
+      "[gen_a]\nkind = boost_leak\nunits = generator_aaaa1, generator_aaaa2\n"
+      "[gen_b]\nkind = boost_leak\nunits = generator_bbbb1, generator_bbbb2\n"
+      "[mot_a]\nkind = eccentricity\nunits = motor_aaaaaaaa1, motor_aaaaaaaa2\n"
+      "[mot_b]\nkind = eccentricity\nunits = motor_bbbbbbbb1, motor_bbbbbbbb2\n"
+      "[configurations]\nforbidden = generator_aaaa1/generator_bbbb1/motor_aaaaaaaa1/\n"
+      "  motor_bbbbbbbb1\n");
+  assert_int_equal(s.system.configurations, 80);
+  char *text = dump(&s);
+  assert_non_null(strstr(text, "+\n    "));
+  free(text);
+  assert_round_trip(&s);
 }
 
 /* --- Errors --- */
@@ -367,7 +563,7 @@ typedef struct {
   const char *what;
   const char *text;
   rc_status_t status;
-  int line;
+  int line; /* -1: any */
   const char *section;
   const char *key;
 } bad_case_t;
@@ -375,6 +571,7 @@ typedef struct {
 /* Every case starts with a valid override, so "unchanged" also means that
  * the good lines before the error were not applied. */
 #define OK_PREFIX "[electrical]\nhotel_load_kw = 9\n"
+#define MOTORS "[motor]\nkind = eccentricity\nunits = M1, M2\n"
 
 static const bad_case_t bad_cases[] = {
     {"unknown section", OK_PREFIX "[nosuch]\nx = 1\n", RC_E_UNKNOWN_KEY, 4, "nosuch", "x"},
@@ -391,7 +588,7 @@ static const bad_case_t bad_cases[] = {
      "rated_power_kw"},
     {"NaN in a list", OK_PREFIX "[mission]\nspeeds_mps = 4, NAN, 5\n", RC_E_PARSE, 4, "mission",
      "speeds_mps"},
-    {"inf", OK_PREFIX "[engine]\nrated_power_kw = inf\n", RC_E_PARSE, 4, "engine",
+    {"inf", OK_PREFIX "[engine.E2]\nrated_power_kw = inf\n", RC_E_PARSE, 4, "engine.E2",
      "rated_power_kw"},
     {"-infinity", OK_PREFIX "[vessel]\nkt_slope = -infinity\n", RC_E_PARSE, 4, "vessel",
      "kt_slope"},
@@ -401,20 +598,16 @@ static const bad_case_t bad_cases[] = {
      "wetted_area_m2"},
     {"negative power", OK_PREFIX "[engine]\nrated_power_kw = -108\n", RC_E_INVALID_ARG, 4,
      "engine", "rated_power_kw"},
-    {"negative prior mean", OK_PREFIX "[priors]\nc_p_mean = -1.4e-12\n", RC_E_INVALID_ARG, 4,
-     "priors", "c_p_mean"},
+    {"negative prior mean", OK_PREFIX "[engine]\nc_p_mean = -1.4e-12\n", RC_E_INVALID_ARG, 4,
+     "engine", "c_p_mean"},
     {"negative speed in a list", OK_PREFIX "[mission]\nspeeds_mps = 4.4, -5\n",
      RC_E_INVALID_ARG, 4, "mission", "speeds_mps"},
-    {"negative initial eccentricity", OK_PREFIX "[initial]\neccentricity = 0, -1e-5\n",
-     RC_E_INVALID_ARG, 4, "initial", "eccentricity"},
+    {"negative initial eccentricity", OK_PREFIX "[motor.M2]\neccentricity = -1e-5\n",
+     RC_E_INVALID_ARG, 4, "motor.M2", "eccentricity"},
     {"zero efficiency", OK_PREFIX "[motor]\ngrowth_base = 0.5\n[electrical]\nefficiency = 0\n",
      RC_E_INVALID_ARG, 6, "electrical", "efficiency"},
     {"thrust deduction of one", OK_PREFIX "[vessel]\nthrust_deduction = 1\n", RC_E_INVALID_ARG,
      4, "vessel", "thrust_deduction"},
-    {"leak area list of 3", OK_PREFIX "[initial]\neccentricity = 0, 0\nleak_area_m2 = 0, 0, 0\n",
-     RC_E_INVALID_ARG, 5, "initial", "leak_area_m2"},
-    {"leak area list of 1", OK_PREFIX "[initial]\nleak_area_m2 = 0\n", RC_E_INVALID_ARG, 4,
-     "initial", "leak_area_m2"},
     {"list for a scalar", OK_PREFIX "[vessel]\nmass_kg = 1, 2\n", RC_E_INVALID_ARG, 4, "vessel",
      "mass_kg"},
     {"vibration_factor longer than speeds",
@@ -422,23 +615,133 @@ static const bad_case_t bad_cases[] = {
      RC_E_INVALID_ARG, 5, "engine", "vibration_factor"},
     {"vibration_factor shorter than speeds", OK_PREFIX "[engine]\nvibration_factor = 0, 0.5, 1\n",
      RC_E_INVALID_ARG, 4, "engine", "vibration_factor"},
+    {"a unit's vibration_speed_rpm shorter than the group's factors",
+     OK_PREFIX "[engine.E1]\nvibration_speed_rpm = 0, 1\n", RC_E_INVALID_ARG, 4, "engine.E1",
+     "vibration_speed_rpm"},
     {"vibration speeds not increasing",
      OK_PREFIX "[engine]\nvibration_speed_rpm = 0, 800, 700, 1800, 2000, 2500\n",
-     RC_E_INVALID_ARG, -1, "engine", "vibration_speed_rpm"},
+     RC_E_INVALID_ARG, 4, "engine", "vibration_speed_rpm"},
     {"key given twice", OK_PREFIX "[vessel]\nmass_kg = 145000\nkt_slope = 0.364\nmass_kg = 1\n",
      RC_E_PARSE, 6, "vessel", "mass_kg"},
     {"key given twice in a repeated section",
      OK_PREFIX "[vessel]\nmass_kg = 1\n[motor]\ngrowth_base = 0.6\n[vessel]\nmass_kg = 2\n",
      RC_E_PARSE, 8, "vessel", "mass_kg"},
+    {"unit key given twice",
+     OK_PREFIX "[motor.M1]\neccentricity = 1\n[motor.M1]\neccentricity = 2\n", RC_E_PARSE, 6,
+     "motor.M1", "eccentricity"},
     {"syntax error line", OK_PREFIX "[vessel]\nmass_kg = 1\nthis line has no equals sign\n",
      RC_E_PARSE, 5, "", ""},
     {"unclosed section header", OK_PREFIX "[vessel\nmass_kg = 1\n", RC_E_PARSE, 3, "", ""},
     {"syntax error before an unknown key", OK_PREFIX "[vessel]\nfoo bar\n[engine]\nbogus = 1\n",
      RC_E_PARSE, 4, "", ""},
-    {"list ending with a comma", OK_PREFIX "[mission]\nspeeds_mps = 4, 5,\n", RC_E_PARSE, -1,
+    {"list ending with a comma", OK_PREFIX "[mission]\nspeeds_mps = 4, 5,\n", RC_E_PARSE, 0,
      "mission", "speeds_mps"},
-    {"line too long", NULL, RC_E_PARSE, 4, "", ""},   /* built below */
+    {"list not continued", OK_PREFIX "[mission]\nspeeds_mps = 4, 5,\n[vessel]\nmass_kg = 1\n",
+     RC_E_PARSE, 6, "vessel", "mass_kg"},
+    {"line too long", NULL, RC_E_PARSE, 4, "", ""},                            /* built below */
     {"65 mission steps", NULL, RC_E_INVALID_ARG, 16, "mission", "speeds_mps"}, /* built below */
+    /* The old sections. */
+    {"old [priors] section", OK_PREFIX "[priors]\nc_p_mean = 1.4e-12\n", RC_E_UNKNOWN_KEY, 4,
+     "priors", "c_p_mean"},
+    {"old [initial] section", OK_PREFIX "[initial]\neccentricity = 0.002, 1e-5\n",
+     RC_E_UNKNOWN_KEY, 4, "initial", "eccentricity"},
+    /* Units and groups. */
+    {"unit section for a unit that does not exist", OK_PREFIX "[engine.E3]\nrated_power_kw = 60\n",
+     RC_E_INVALID_ARG, 4, "engine.E3", "rated_power_kw"},
+    {"unit section of another group's unit", OK_PREFIX "[engine.M1]\nrated_power_kw = 60\n",
+     RC_E_INVALID_ARG, 4, "engine.M1", "rated_power_kw"},
+    {"unit section of an unknown group", OK_PREFIX "[generator.G1]\nrated_power_kw = 60\n",
+     RC_E_UNKNOWN_KEY, 4, "generator.G1", "rated_power_kw"},
+    {"group-wide key in a unit section", OK_PREFIX "[engine.E2]\noperating_hours = 3\n",
+     RC_E_INVALID_ARG, 4, "engine.E2", "operating_hours"},
+    {"units in a unit section", OK_PREFIX "[engine.E2]\nunits = E2\n", RC_E_INVALID_ARG, 4,
+     "engine.E2", "units"},
+    {"kind in a unit section", OK_PREFIX "[motor.M1]\nkind = eccentricity\n", RC_E_INVALID_ARG, 4,
+     "motor.M1", "kind"},
+    {"key of the other kind", OK_PREFIX "[motor]\nleak_area_m2 = 0\n", RC_E_UNKNOWN_KEY, 4,
+     "motor", "leak_area_m2"},
+    {"unknown kind", OK_PREFIX "[engine]\nkind = diesel\n", RC_E_INVALID_ARG, 4, "engine", "kind"},
+    {"group with no units",
+     OK_PREFIX "[system]\ngroups = engine, motor\n[engine]\nkind = boost_leak\nunits =\n" MOTORS,
+     RC_E_INVALID_ARG, 7, "engine", "units"},
+    {"group with 9 units",
+     OK_PREFIX "[system]\ngroups = engine, motor\n[engine]\nkind = boost_leak\n"
+               "units = A1, A2, A3, A4, A5, A6, A7, A8, A9\n" MOTORS,
+     RC_E_INVALID_ARG, 7, "engine", "units"},
+    {"group without kind after [system] groups",
+     OK_PREFIX "[system]\ngroups = gen, motor\n[gen]\nunits = G1\n" MOTORS, RC_E_INVALID_ARG, 4,
+     "gen", "kind"},
+    {"group without units after [system] groups",
+     OK_PREFIX "[system]\ngroups = gen, motor\n[gen]\nkind = boost_leak\n" MOTORS,
+     RC_E_INVALID_ARG, 4, "gen", "units"},
+    {"group without a section", OK_PREFIX "[system]\ngroups = pump\n",
+     RC_E_INVALID_ARG, 4, "pump", "kind"},
+    {"five groups", OK_PREFIX "[system]\ngroups = a, b, c, d, e\n", RC_E_INVALID_ARG, 4, "system",
+     "groups"},
+    {"group named like a section", OK_PREFIX "[system]\ngroups = vessel, motor\n",
+     RC_E_INVALID_ARG, 4, "system", "groups"},
+    {"group named twice", OK_PREFIX "[system]\ngroups = motor, motor\n", RC_E_INVALID_ARG, 4,
+     "system", "groups"},
+    {"other key in [system]", OK_PREFIX "[system]\nunits = 3\n", RC_E_UNKNOWN_KEY, 4, "system",
+     "units"},
+    {"invalid unit name", OK_PREFIX "[engine]\nunits = E1, E 2\n", RC_E_PARSE, 4, "engine",
+     "units"},
+    {"unit name too long", OK_PREFIX "[engine]\nunits = E1, E234567890123456\n", RC_E_PARSE, 4,
+     "engine", "units"},
+    {"unit in two groups",
+     OK_PREFIX "[system]\ngroups = engine, motor\n[engine]\nkind = boost_leak\nunits = E1, M1\n"
+               MOTORS,
+     RC_E_INVALID_ARG, 10, "motor", "units"},
+    {"17 units",
+     OK_PREFIX "[system]\ngroups = a, b, c\n[a]\nkind = boost_leak\nunits = A1, A2, A3, A4, A5, "
+               "A6, A7, A8\n[b]\nkind = eccentricity\nunits = B1, B2, B3, B4, B5, B6, B7, B8\n"
+               "[c]\nkind = eccentricity\nunits = C1\n",
+     RC_E_INVALID_ARG, 13, "c", "units"},
+    {"more than 1024 configurations",
+     OK_PREFIX "[engine]\nunits = A1, A2, A3, A4, A5, A6, A7, A8\n[motor]\nunits = M1, M2, M3\n",
+     RC_E_INVALID_ARG, 6, "motor", "units"},
+    /* Configurations. */
+    {"configuration naming an unknown unit",
+     OK_PREFIX "[configurations]\nforbidden = E1/M1, E3/M1\n", RC_E_INVALID_ARG, 4,
+     "configurations", "forbidden"},
+    {"configuration with groups out of order", OK_PREFIX "[configurations]\nallowed = M1/E1\n",
+     RC_E_INVALID_ARG, 4, "configurations", "allowed"},
+    {"configuration missing a group", OK_PREFIX "[configurations]\nallowed = E1+E2\n",
+     RC_E_INVALID_ARG, 4, "configurations", "allowed"},
+    {"empty configuration entry", OK_PREFIX "[configurations]\nallowed = E1/M1,, E2/M2\n",
+     RC_E_PARSE, 4, "configurations", "allowed"},
+    {"allowed and forbidden",
+     OK_PREFIX "[configurations]\nallowed = E1/M1\nforbidden = E2/M2\n", RC_E_INVALID_ARG, 5,
+     "configurations", "forbidden"},
+    {"every configuration forbidden",
+     OK_PREFIX "[configurations]\nforbidden = E1/M1, E1/M2, E1/M1+M2, E2/M1, E2/M2,\n"
+               "  E2/M1+M2, E1+E2/M1, E1+E2/M2, E1+E2/M1+M2\n",
+     RC_E_INVALID_ARG, 4, "configurations", "forbidden"},
+    {"configuration list ending with '+'", OK_PREFIX "[configurations]\nallowed = E1+\n",
+     RC_E_PARSE, 0, "configurations", "allowed"},
+    {"unknown key in [configurations]", OK_PREFIX "[configurations]\nonly = E1/M1\n",
+     RC_E_UNKNOWN_KEY, 4, "configurations", "only"},
+    /* Maintenance. */
+    {"maintenance of an unknown unit", OK_PREFIX "[maintenance]\nM3 = 2\n", RC_E_INVALID_ARG, 4,
+     "maintenance", "M3"},
+    {"maintenance on step 0", OK_PREFIX "[maintenance]\nM2 = 0-2\n", RC_E_INVALID_ARG, 4,
+     "maintenance", "M2"},
+    {"maintenance past the mission", OK_PREFIX "[maintenance]\nM2 = 15-17\n", RC_E_INVALID_ARG, 4,
+     "maintenance", "M2"},
+    {"maintenance past the mission shortened in the same file",
+     OK_PREFIX "[maintenance]\nM2 = 4\n[mission]\nspeeds_mps = 5, 5, 5\n", RC_E_INVALID_ARG, 4,
+     "maintenance", "M2"},
+    {"maintenance past 64 steps", OK_PREFIX "[maintenance]\nM2 = 65\n", RC_E_INVALID_ARG, 4,
+     "maintenance", "M2"},
+    {"malformed maintenance window", OK_PREFIX "[maintenance]\nM2 = 2 to 3\n", RC_E_PARSE, 4,
+     "maintenance", "M2"},
+    {"empty maintenance range", OK_PREFIX "[maintenance]\nM2 = 5-3\n", RC_E_INVALID_ARG, 4,
+     "maintenance", "M2"},
+    {"no allowed configuration on a step", OK_PREFIX "[maintenance]\nM1 = 3\nM2 = 2-4\n",
+     RC_E_INVALID_ARG, 5, "maintenance", "M2"},
+    {"no allowed configuration left by forbidden and maintenance",
+     OK_PREFIX "[maintenance]\nE1 = 7\n[configurations]\nforbidden = E2/M1, E2/M2, E2/M1+M2\n",
+     RC_E_INVALID_ARG, 4, "maintenance", "E1"},
 };
 #define BAD_COUNT (sizeof bad_cases / sizeof bad_cases[0])
 
@@ -457,7 +760,7 @@ static int check_bad(const bad_case_t *c, const char *text) {
                 rc_strerror(st), c->status, err.line, err.section, err.key, err.message);
     failures++;
   }
-  if ((c->line >= 0 && err.line != c->line) || (c->line < 0 && err.line < 0) ||
+  if ((c->line >= 0 && err.line != c->line) || err.line < 0 ||
       strcmp(err.section, c->section) != 0 || strcmp(err.key, c->key) != 0) {
     print_error("%s: reported line %d [%s] %s, expected line %d [%s] %s (%s)\n", c->what,
                 err.line, err.section, err.key, c->line, c->section, c->key, err.message);
@@ -507,6 +810,36 @@ static void every_bad_input_gets_its_status_line_and_key_and_changes_nothing(voi
   assert_int_equal(failures, 0);
 }
 
+static void old_sections_are_refused_with_where_their_keys_live(void **state) {
+  (void)state;
+  rc_scenario_t s = reference();
+  rc_scenario_error_t err;
+  assert_int_equal(rc_scenario_parse(&s, "[priors]\nalpha_mean = 0.1\n", &err), RC_E_UNKNOWN_KEY);
+  assert_non_null(strstr(err.message, "group's section"));
+  assert_int_equal(rc_scenario_parse(&s, "[initial]\nleak_area_m2 = 0, 0\n", &err),
+                   RC_E_UNKNOWN_KEY);
+  assert_non_null(strstr(err.message, "leak_area_m2"));
+}
+
+static void validate_rejects_inconsistent_systems_built_in_code(void **state) {
+  (void)state;
+  rc_scenario_error_t err;
+  rc_scenario_t s = reference();
+  s.system.unit[1].engine.operating_hours = 4.0; /* group-wide, must agree */
+  assert_int_equal(rc_scenario_validate(&s, &err), RC_E_INVALID_ARG);
+  assert_string_equal(err.section, "engine");
+  assert_string_equal(err.key, "operating_hours");
+  s = reference();
+  s.system.maintenance[2] = (uint64_t)1 << 20; /* past the 16 steps */
+  assert_int_equal(rc_scenario_validate(&s, &err), RC_E_INVALID_ARG);
+  assert_string_equal(err.key, "M1");
+  s = reference();
+  s.system.unit[1].engine.vibration_speed_rpm[2] = 100.0;
+  assert_int_equal(rc_scenario_validate(&s, &err), RC_E_INVALID_ARG);
+  assert_string_equal(err.section, "engine.E2");
+  assert_string_equal(err.key, "vibration_speed_rpm");
+}
+
 static void parse_rejects_null_arguments(void **state) {
   (void)state;
   rc_scenario_t s = reference();
@@ -526,9 +859,85 @@ static void empty_text_changes_nothing(void **state) {
   assert_same_scenario(&expected, &got);
 }
 
+/* --- scenarios/ --- */
+
+static char *read_text(const char *path) {
+  FILE *f = fopen(path, "rb");
+  if (f == NULL) {
+    fail_msg("cannot open %s", path);
+  }
+  char *buf = malloc(1u << 20);
+  assert_non_null(buf);
+  const size_t n = fread(buf, 1, (1u << 20) - 1, f);
+  fclose(f);
+  buf[n] = '\0';
+  return buf;
+}
+
+static rc_scenario_t parse_file(const char *name) {
+  char path[1024];
+  snprintf(path, sizeof path, "%s/scenarios/%s", RECONF_SOURCE_DIR, name);
+  char *text = read_text(path);
+  rc_scenario_t s = reference();
+  rc_scenario_error_t err;
+  const rc_status_t st = rc_scenario_parse(&s, text, &err);
+  free(text);
+  if (st != RC_OK) {
+    fail_msg("scenarios/%s:%d: [%s] %s: %s", name, err.line, err.section, err.key, err.message);
+  }
+  return s;
+}
+
+static void every_example_in_scenarios_parses(void **state) {
+  (void)state;
+  char path[1024];
+  snprintf(path, sizeof path, "%s/scenarios", RECONF_SOURCE_DIR);
+  DIR *dir = opendir(path);
+  assert_non_null(dir);
+  size_t files = 0;
+  for (struct dirent *e; (e = readdir(dir)) != NULL;) {
+    const size_t len = strlen(e->d_name);
+    if (len > 4 && strcmp(e->d_name + len - 4, ".ini") == 0) {
+      rc_scenario_t s = parse_file(e->d_name);
+      assert_int_equal(rc_scenario_validate(&s, NULL), RC_OK);
+      assert_round_trip(&s);
+      files++;
+    }
+  }
+  closedir(dir);
+  assert_true(files >= 4);
+}
+
+static void reference_example_is_the_built_in_scenario(void **state) {
+  (void)state;
+  rc_scenario_t expected = reference();
+  rc_scenario_t got = parse_file("reference.ini");
+  assert_same_scenario(&expected, &got);
+}
+
+static void the_examples_describe_their_systems(void **state) {
+  (void)state;
+  rc_scenario_t s = parse_file("three_gensets.ini");
+  assert_int_equal(s.system.configurations, 21);
+  assert_true(s.system.unit[2].engine.rated_power_kw == 60.0);
+  rc_scenario_t g = parse_ok(three_gensets);
+  assert_same_scenario(&g, &s);
+
+  s = parse_file("reference_restricted.ini");
+  rc_scenario_t r = parse_ok("[configurations]\nforbidden = E2/M1\n[maintenance]\nM2 = 5-6\n");
+  assert_same_scenario(&r, &s);
+
+  s = parse_file("three_motors.ini");
+  assert_int_equal(s.system.group[1].units, 3);
+  assert_int_equal(s.system.configurations, 21);
+  assert_true(s.system.unit[2].motor.rated_power_kw == 35.0);
+  assert_true(s.system.unit[4].motor.rated_power_kw == 20.0);
+  assert_true(s.system.unit[2].initial_state == 2e-3 && s.system.unit[4].initial_state == 1e-5);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(default_scenario_is_the_reference_page),
+      cmocka_unit_test(default_scenario_is_the_reference_vessel),
       cmocka_unit_test(default_scenario_mission_has_16_steps_from_its_speeds),
       cmocka_unit_test(dump_of_reference_parses_back_identically),
       cmocka_unit_test(dump_of_modified_scenario_with_40_steps_parses_back_identically),
@@ -538,9 +947,22 @@ int main(void) {
       cmocka_unit_test(overriding_one_key_changes_just_that_key),
       cmocka_unit_test(overriding_the_speed_list_sets_the_number_of_steps),
       cmocka_unit_test(overriding_both_vibration_lists_changes_the_table_length),
+      cmocka_unit_test(three_gensets_and_two_motors_give_21_configurations),
+      cmocka_unit_test(a_group_section_alone_can_change_its_units),
+      cmocka_unit_test(allowed_list_keeps_only_those_configurations_in_list_order),
+      cmocka_unit_test(forbidden_list_drops_those_configurations),
+      cmocka_unit_test(maintenance_takes_a_unit_out_of_service_on_its_steps),
+      cmocka_unit_test(restricted_reference_example_forbids_e2_m1_and_rests_m2),
+      cmocka_unit_test(a_mission_no_configuration_can_meet_is_not_an_error),
+      cmocka_unit_test(long_configuration_names_are_wrapped_and_read_back),
       cmocka_unit_test(every_bad_input_gets_its_status_line_and_key_and_changes_nothing),
+      cmocka_unit_test(old_sections_are_refused_with_where_their_keys_live),
+      cmocka_unit_test(validate_rejects_inconsistent_systems_built_in_code),
       cmocka_unit_test(parse_rejects_null_arguments),
       cmocka_unit_test(empty_text_changes_nothing),
+      cmocka_unit_test(every_example_in_scenarios_parses),
+      cmocka_unit_test(reference_example_is_the_built_in_scenario),
+      cmocka_unit_test(the_examples_describe_their_systems),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

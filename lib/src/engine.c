@@ -137,8 +137,12 @@ double rc_engine_leak_rate(const rc_engine_params_t *p, double leak_m2, double s
 }
 
 struct rc_engine_integrator {
-  rc_engine_params_t params;
-  leak_kernel_t kernel; /* of params */
+  /* Entry k belongs to block k / block_length, which has its own engine
+   * parameters and kernel; the tolerances are those of block 0. */
+  rc_engine_params_t params[RC_ENGINE_MAX_BLOCKS];
+  leak_kernel_t kernel[RC_ENGINE_MAX_BLOCKS];
+  size_t blocks;
+  size_t block_length;
   size_t length;
   SUNContext ctx;
   void *cvode;
@@ -165,13 +169,16 @@ struct rc_engine_integrator {
 static int leak_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *user_data) {
   (void)t;
   const rc_engine_integrator_t *integ = user_data;
-  const leak_kernel_t *kernel = &integ->kernel;
   const double *a = N_VGetArrayPointer(y);
   double *da = N_VGetArrayPointer(ydot);
-  for (size_t k = 0; k < integ->length; k++) {
-    da[k] = integ->moving[k]
-                ? kernel_free_rate(kernel, a[k], integ->share_kw[k], integ->c_p[k], integ->c_n[k])
-                : 0.0;
+  for (size_t b = 0; b < integ->blocks; b++) {
+    const leak_kernel_t *kernel = &integ->kernel[b];
+    const size_t end = (b + 1) * integ->block_length;
+    for (size_t k = b * integ->block_length; k < end; k++) {
+      da[k] = integ->moving[k] ? kernel_free_rate(kernel, a[k], integ->share_kw[k], integ->c_p[k],
+                                                  integ->c_n[k])
+                               : 0.0;
+    }
   }
   return 0;
 }
@@ -192,8 +199,8 @@ static int setup_cvode(rc_engine_integrator_t *integ) {
   int flag = CVodeInit(integ->cvode, leak_rhs, 0.0, integ->y);
   flag = flag ? flag : CVodeSetUserData(integ->cvode, integ);
   flag = flag ? flag : CVodeSetErrHandlerFn(integ->cvode, silent_error_handler, NULL);
-  flag = flag ? flag : CVodeSStolerances(integ->cvode, integ->params.rel_tol,
-                                         integ->params.abs_tol_m2);
+  flag = flag ? flag : CVodeSStolerances(integ->cvode, integ->params[0].rel_tol,
+                                         integ->params[0].abs_tol_m2);
   flag = flag ? flag : CVodeSetMaxNumSteps(integ->cvode, 20000);
   if (flag == 0) {
     integ->nls = SUNNonlinSol_FixedPoint(integ->y, 0, integ->ctx);
@@ -203,16 +210,22 @@ static int setup_cvode(rc_engine_integrator_t *integ) {
 }
 
 rc_engine_integrator_t *rc_engine_integrator_create(const rc_engine_params_t *params,
-                                                    size_t length) {
-  if (params == NULL || length == 0) {
+                                                    size_t blocks, size_t block_length) {
+  if (params == NULL || blocks == 0 || blocks > RC_ENGINE_MAX_BLOCKS || block_length == 0 ||
+      block_length > SIZE_MAX / RC_ENGINE_MAX_BLOCKS / sizeof(double)) {
     return NULL;
   }
   rc_engine_integrator_t *integ = calloc(1, sizeof *integ);
   if (integ == NULL) {
     return NULL;
   }
-  integ->params = *params;
-  leak_kernel_init(&integ->kernel, &integ->params);
+  for (size_t b = 0; b < blocks; b++) {
+    integ->params[b] = params[b];
+    leak_kernel_init(&integ->kernel[b], &integ->params[b]);
+  }
+  integ->blocks = blocks;
+  integ->block_length = block_length;
+  const size_t length = blocks * block_length;
   integ->length = length;
   int ok = SUNContext_Create(NULL, &integ->ctx) == 0;
   if (ok) {
@@ -272,13 +285,21 @@ static void clamp_running(double *leak_m2, const unsigned char *running, size_t 
   }
 }
 
+static void clamp_blocks(const rc_engine_integrator_t *integ, double *leak_m2,
+                         const unsigned char *running) {
+  const size_t len = integ->block_length;
+  for (size_t b = 0; b < integ->blocks; b++) {
+    clamp_running(leak_m2 + b * len, running + b * len, len, integ->params[b].max_leak_area_m2);
+  }
+}
+
 /* Entries of engines that are off have zero error and would dilute CVODE's
  * weighted RMS norm by sqrt(active / length); scaling both tolerances by that
  * factor gives exactly the norm over the running entries. */
 static int set_tolerances(rc_engine_integrator_t *integ, size_t active) {
   const double scale = sqrt((double)active / (double)integ->length);
-  return CVodeSStolerances(integ->cvode, integ->params.rel_tol * scale,
-                           integ->params.abs_tol_m2 * scale);
+  return CVodeSStolerances(integ->cvode, integ->params[0].rel_tol * scale,
+                           integ->params[0].abs_tol_m2 * scale);
 }
 
 rc_status_t rc_engine_integrate(rc_engine_integrator_t *integ, double *leak_m2,
@@ -290,15 +311,15 @@ rc_status_t rc_engine_integrate(rc_engine_integrator_t *integ, double *leak_m2,
     return RC_E_INVALID_ARG;
   }
   const size_t n = integ->length;
-  const double cap = integ->params.max_leak_area_m2;
   size_t active = 0;
   for (size_t k = 0; k < n; k++) {
+    const double cap = integ->params[k / integ->block_length].max_leak_area_m2;
     integ->moving[k] = running[k] && leak_m2[k] < cap;
     active += integ->moving[k];
   }
   integ->last_steps = 0;
   if (active == 0 || duration_s == 0.0) {
-    clamp_running(leak_m2, running, n, cap);
+    clamp_blocks(integ, leak_m2, running);
     return RC_OK;
   }
   integ->c_p = c_p;
@@ -325,18 +346,14 @@ rc_status_t rc_engine_integrate(rc_engine_integrator_t *integ, double *leak_m2,
   for (size_t k = 0; k < n; k++) {
     leak_m2[k] = integ->moving[k] ? y[k] : leak_m2[k];
   }
-  clamp_running(leak_m2, running, n, cap);
+  clamp_blocks(integ, leak_m2, running);
   return RC_OK;
 }
 
-rc_status_t rc_engine_integrate_rk4(const rc_engine_params_t *params, double *leak_m2,
-                                    const double *c_p, const double *c_n, const double *share_kw,
-                                    const unsigned char *running, size_t n, double duration_s,
-                                    unsigned substeps) {
-  if (params == NULL || leak_m2 == NULL || c_p == NULL || c_n == NULL || share_kw == NULL ||
-      running == NULL || substeps == 0 || !(duration_s >= 0.0) || !isfinite(duration_s)) {
-    return RC_E_INVALID_ARG;
-  }
+/* RK4 over one block of entries sharing `params`. */
+static void rk4_block(const rc_engine_params_t *params, double *leak_m2, const double *c_p,
+                      const double *c_n, const double *share_kw, const unsigned char *running,
+                      size_t n, double duration_s, unsigned substeps) {
   const double h = duration_s / substeps;
   const double cap = params->max_leak_area_m2;
   leak_kernel_t kernel;
@@ -354,6 +371,22 @@ rc_status_t rc_engine_integrate_rk4(const rc_engine_params_t *params, double *le
       a += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
     }
     leak_m2[k] = a < 0.0 ? 0.0 : (a > cap ? cap : a);
+  }
+}
+
+rc_status_t rc_engine_integrate_rk4(const rc_engine_params_t *params, size_t blocks,
+                                    double *leak_m2, const double *c_p, const double *c_n,
+                                    const double *share_kw, const unsigned char *running,
+                                    size_t block_length, double duration_s, unsigned substeps) {
+  if (params == NULL || leak_m2 == NULL || c_p == NULL || c_n == NULL || share_kw == NULL ||
+      running == NULL || substeps == 0 || blocks == 0 || !(duration_s >= 0.0) ||
+      !isfinite(duration_s)) {
+    return RC_E_INVALID_ARG;
+  }
+  for (size_t b = 0; b < blocks; b++) {
+    const size_t off = b * block_length;
+    rk4_block(&params[b], leak_m2 + off, c_p + off, c_n + off, share_kw + off, running + off,
+              block_length, duration_s, substeps);
   }
   return RC_OK;
 }

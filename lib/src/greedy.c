@@ -2,48 +2,57 @@
 
 #include <assert.h>
 #include <math.h>
+#include <stdint.h>
 
-double rc_greedy_added_degradation(const rc_propulsion_params_t *params,
-                                   const rc_particles_t *before, const rc_particles_t *after) {
-  assert(params != NULL && before != NULL && after != NULL && before->count == after->count);
-  const double scale[RC_STATE_DIM] = {
-      params->engine.max_leak_area_m2, params->engine.max_leak_area_m2,
-      params->motor.failure_eccentricity, params->motor.failure_eccentricity};
+/* The failure level a unit's state is measured against. */
+static double failure_scale(const rc_system_t *sys, size_t u) {
+  const rc_unit_t *unit = &sys->unit[u];
+  return sys->group[unit->group].kind == RC_KIND_BOOST_LEAK ? unit->engine.max_leak_area_m2
+                                                            : unit->motor.failure_eccentricity;
+}
+
+double rc_greedy_added_degradation(const rc_system_t *sys, const rc_particles_t *before,
+                                   const rc_particles_t *after) {
+  assert(sys != NULL && before != NULL && after != NULL && before->count == after->count);
   double added = 0.0;
-  for (int d = 0; d < RC_STATE_DIM; d++) {
-    double delta = rc_particles_state_mean(after, (rc_state_dim_t)d) -
-                   rc_particles_state_mean(before, (rc_state_dim_t)d);
-    added += delta / scale[d];
+  for (size_t u = 0; u < sys->units; u++) {
+    const size_t d = sys->unit[u].state_dim;
+    double delta = rc_particles_state_mean(after, d) - rc_particles_state_mean(before, d);
+    added += delta / failure_scale(sys, u);
   }
   return added;
 }
 
-rc_status_t rc_greedy_choose(rc_propulsion_t *prop, const rc_particles_t *set,
-                             const rc_demand_t *demand, rc_particles_t *scratch,
-                             rc_configuration_t *chosen, double *risk) {
-  if (prop == NULL || set == NULL || demand == NULL || scratch == NULL || chosen == NULL) {
+rc_status_t rc_greedy_choose(rc_powerchain_t *pc, const rc_particles_t *set,
+                             const rc_demand_t *demand, size_t step, rc_particles_t *scratch,
+                             int *chosen, double *risk) {
+  if (pc == NULL || set == NULL || demand == NULL || scratch == NULL || chosen == NULL) {
     return RC_E_INVALID_ARG;
   }
-  const rc_propulsion_params_t *params = rc_propulsion_params(prop);
+  const rc_system_t *sys = rc_powerchain_system(pc);
+  uint16_t allowed[RC_MAX_CONFIGURATIONS];
+  const size_t count = rc_system_allowed_list(sys, step, allowed);
   double best_risk = INFINITY;
   double best_added = INFINITY;
   int best = -1;
-  for (int i = 0; i < RC_CONFIGURATIONS; i++) {
-    rc_configuration_t cfg = rc_configuration_at(i);
-    rc_status_t st = rc_propulsion_transition(prop, set, scratch, cfg, demand);
+  for (size_t k = 0; k < count; k++) {
+    const size_t c = allowed[k];
+    rc_status_t st = rc_powerchain_transition(pc, set, scratch, c, demand);
     if (st != RC_OK) {
       return st;
     }
-    double r = rc_propulsion_risk(params, scratch, cfg, demand);
-    double added = rc_greedy_added_degradation(params, set, scratch);
+    double r = rc_powerchain_risk(sys, scratch, c, demand);
+    double added = rc_greedy_added_degradation(sys, set, scratch);
     if (r < best_risk - 1e-12 || (fabs(r - best_risk) <= 1e-12 && added < best_added)) {
       best_risk = r < best_risk ? r : best_risk;
       best_added = added;
-      best = i;
+      best = (int)c;
     }
   }
-  assert(best >= 0);
-  *chosen = rc_configuration_at(best);
+  if (best < 0) { /* nothing allowed at this step: the mission cannot be met */
+    best_risk = 1.0;
+  }
+  *chosen = best;
   if (risk != NULL) {
     *risk = best_risk;
   }

@@ -1,12 +1,13 @@
 #include "reconf/mission.h"
 
+#include "reconf/powerchain.h"
+
 #include <assert.h>
 #include <math.h>
 
 rc_status_t rc_mission_build(rc_mission_t *mission, const rc_vessel_params_t *vessel,
-                             const rc_propulsion_params_t *propulsion, const double *speed_mps,
-                             size_t steps) {
-  if (mission == NULL || vessel == NULL || propulsion == NULL || speed_mps == NULL ||
+                             const rc_system_t *sys, const double *speed_mps, size_t steps) {
+  if (mission == NULL || vessel == NULL || sys == NULL || speed_mps == NULL ||
       steps == 0) {
     return RC_E_INVALID_ARG;
   }
@@ -21,7 +22,7 @@ rc_status_t rc_mission_build(rc_mission_t *mission, const rc_vessel_params_t *ve
       return st;
     }
     built.speed_mps[t] = speed_mps[t];
-    built.demand[t] = rc_propulsion_demand(propulsion, op.power_kw);
+    built.demand[t] = rc_powerchain_demand(sys, op.power_kw);
   }
   assert(built.steps == steps);
   *mission = built;

@@ -14,27 +14,41 @@ void rc_monitor_params_default(rc_monitor_params_t *params) {
       .leak_sd_m2 = 1e-4, .ecc_log_sd = 0.05, .move_scale = 0.5, .moves = 3};
 }
 
-void rc_monitor_read(const rc_monitor_params_t *params, const rc_particles_t *truth, size_t i,
-                     rc_rng_t *rng, double reading[RC_STATE_DIM]) {
-  assert(params != NULL && truth != NULL && rng != NULL && i < truth->count);
-  for (int d = RC_L1; d <= RC_L2; d++) {
-    reading[d] = rc_rng_normal(rng, truth->state[d][i], params->leak_sd_m2);
-  }
-  for (int d = RC_E1; d <= RC_E2; d++) {
-    const double e = truth->state[d][i] > ECC_FLOOR ? truth->state[d][i] : ECC_FLOOR;
-    reading[d] = e * exp(rc_rng_normal(rng, 0.0, params->ecc_log_sd));
+static rc_model_kind_t unit_kind(const rc_system_t *sys, size_t u) {
+  return sys->group[sys->unit[u].group].kind;
+}
+
+void rc_monitor_read(const rc_monitor_params_t *params, const rc_system_t *sys,
+                     const rc_particles_t *truth, size_t i, rc_rng_t *rng,
+                     double reading[RC_MAX_STATE_DIM]) {
+  assert(params != NULL && sys != NULL && truth != NULL && rng != NULL && reading != NULL &&
+         i < truth->count && truth->state_dim == sys->state_dim);
+  for (size_t u = 0; u < sys->units; u++) {
+    const size_t d = sys->unit[u].state_dim;
+    if (unit_kind(sys, u) == RC_KIND_BOOST_LEAK) {
+      reading[d] = rc_rng_normal(rng, truth->state[d][i], params->leak_sd_m2);
+    } else {
+      const double e = truth->state[d][i] > ECC_FLOOR ? truth->state[d][i] : ECC_FLOOR;
+      reading[d] = e * exp(rc_rng_normal(rng, 0.0, params->ecc_log_sd));
+    }
   }
 }
 
 struct rc_filter {
   rc_monitor_params_t params;
-  rc_priors_t priors;
-  rc_propulsion_t *prop;
+  rc_powerchain_t *pc;
   size_t n;
+  size_t state_dim;
+  size_t param_dim;
+  size_t configurations;
+  /* Per state dimension: non-zero for an eccentricity (log-normal reading). */
+  unsigned char log_normal[RC_MAX_STATE_DIM];
+  /* Per parameter dimension: its unit's prior (Eq. 21). */
+  rc_normal_prior_t prior[RC_MAX_PARAM_DIM];
   size_t steps;
-  rc_configuration_t cfg[RC_MAX_STEPS];
+  size_t config[RC_MAX_STEPS];
   rc_demand_t demand[RC_MAX_STEPS];
-  double reading[RC_MAX_STEPS][RC_STATE_DIM];
+  double reading[RC_MAX_STEPS][RC_MAX_STATE_DIM];
   double *loglik;   /* per particle: log-likelihood of all readings so far */
   double *recent;   /* per particle: the same since the last resampling (its weight) */
   double *proposal_loglik;
@@ -44,43 +58,61 @@ struct rc_filter {
   rc_particles_t proposal; /* re-simulated proposals */
   rc_particles_t scratch;  /* resampling target */
   size_t resamplings, accepted, proposed;
-  double last_ess;
 };
 
-static double reading_loglik(const rc_monitor_params_t *p, const rc_particles_t *set, size_t i,
-                             const double reading[RC_STATE_DIM]) {
+static double reading_loglik(const rc_filter_t *f, const rc_particles_t *set, size_t i,
+                             const double *reading) {
+  const rc_monitor_params_t *p = &f->params;
   double ll = 0.0;
-  for (int d = RC_L1; d <= RC_L2; d++) {
-    const double z = (reading[d] - set->state[d][i]) / p->leak_sd_m2;
-    ll -= 0.5 * z * z;
-  }
-  for (int d = RC_E1; d <= RC_E2; d++) {
-    const double e = set->state[d][i] > ECC_FLOOR ? set->state[d][i] : ECC_FLOOR;
-    const double z = (log(reading[d]) - log(e)) / p->ecc_log_sd;
-    ll -= 0.5 * z * z;
+  for (size_t d = 0; d < f->state_dim; d++) {
+    if (!f->log_normal[d]) {
+      const double z = (reading[d] - set->state[d][i]) / p->leak_sd_m2;
+      ll -= 0.5 * z * z;
+    } else {
+      const double e = set->state[d][i] > ECC_FLOOR ? set->state[d][i] : ECC_FLOOR;
+      const double z = (log(reading[d]) - log(e)) / p->ecc_log_sd;
+      ll -= 0.5 * z * z;
+    }
   }
   return ll;
 }
 
 /* Log prior density of particle i's parameters (Eq. 21, up to a constant). */
-static double prior_logpdf(const rc_priors_t *pr, const rc_particles_t *set, size_t i) {
-  const rc_normal_prior_t *of[RC_PARAM_DIM] = {&pr->c_p, &pr->c_n, &pr->c_p,
-                                               &pr->c_n, &pr->alpha, &pr->alpha};
+static double prior_logpdf(const rc_filter_t *f, const rc_particles_t *set, size_t i) {
   double lp = 0.0;
-  for (int d = 0; d < RC_PARAM_DIM; d++) {
-    if (!(of[d]->sd > 0.0)) {
+  for (size_t d = 0; d < f->param_dim; d++) {
+    const rc_normal_prior_t *of = &f->prior[d];
+    if (!(of->sd > 0.0)) {
       continue; /* a fixed parameter: proposals keep it (zero spread) */
     }
-    const double z = (set->param[d][i] - of[d]->mean) / of[d]->sd;
+    const double z = (set->param[d][i] - of->mean) / of->sd;
     lp -= 0.5 * z * z;
   }
   return lp;
 }
 
-rc_filter_t *rc_filter_create(const rc_monitor_params_t *params, const rc_priors_t *priors,
-                              rc_propulsion_t *prop, size_t particles) {
-  if (params == NULL || priors == NULL || prop == NULL || particles == 0 ||
-      rc_propulsion_particle_count(prop) != particles) {
+/* Non-zero when `a` and `b` lay out particles alike: the same units with the
+ * same kinds, state and parameter dimensions. */
+static int same_layout(const rc_system_t *a, const rc_system_t *b) {
+  if (a->units != b->units || a->state_dim != b->state_dim || a->param_dim != b->param_dim ||
+      a->configurations != b->configurations) {
+    return 0;
+  }
+  for (size_t u = 0; u < a->units; u++) {
+    if (unit_kind(a, u) != unit_kind(b, u) || a->unit[u].state_dim != b->unit[u].state_dim ||
+        a->unit[u].param_dim != b->unit[u].param_dim) {
+      return 0;
+    }
+  }
+  return 1;
+}
+
+rc_filter_t *rc_filter_create(const rc_monitor_params_t *params, const rc_system_t *sys,
+                              rc_powerchain_t *pc, size_t particles) {
+  if (params == NULL || sys == NULL || pc == NULL || particles == 0 ||
+      rc_powerchain_particle_count(pc) != particles ||
+      !same_layout(sys, rc_powerchain_system(pc)) || sys->state_dim > RC_MAX_STATE_DIM ||
+      sys->param_dim > RC_MAX_PARAM_DIM) {
     return NULL;
   }
   rc_filter_t *f = calloc(1, sizeof *f);
@@ -88,19 +120,30 @@ rc_filter_t *rc_filter_create(const rc_monitor_params_t *params, const rc_priors
     return NULL;
   }
   f->params = *params;
-  f->priors = *priors;
-  f->prop = prop;
+  f->pc = pc;
   f->n = particles;
+  f->state_dim = sys->state_dim;
+  f->param_dim = sys->param_dim;
+  f->configurations = sys->configurations;
+  for (size_t u = 0; u < sys->units; u++) {
+    const rc_unit_t *unit = &sys->unit[u];
+    const int leak = unit_kind(sys, u) == RC_KIND_BOOST_LEAK;
+    f->log_normal[unit->state_dim] = (unsigned char)!leak;
+    f->prior[unit->param_dim] = unit->prior[0]; /* C_P, or alpha */
+    if (leak) {
+      f->prior[unit->param_dim + 1] = unit->prior[1]; /* C_N */
+    }
+  }
   f->loglik = calloc(particles, sizeof(double));
   f->recent = calloc(particles, sizeof(double));
   f->proposal_loglik = calloc(particles, sizeof(double));
   f->picked = calloc(particles, sizeof(size_t));
   rc_particles_t *sets[3] = {&f->start, &f->proposal, &f->scratch};
+  const size_t bytes = rc_particles_bytes(sys, particles);
   int ok = f->loglik && f->recent && f->proposal_loglik && f->picked;
   for (int k = 0; k < 3 && ok; k++) {
-    f->mem[k] = malloc(rc_particles_bytes(particles));
-    ok = f->mem[k] &&
-         rc_particles_init(sets[k], particles, f->mem[k], rc_particles_bytes(particles)) == RC_OK;
+    f->mem[k] = malloc(bytes);
+    ok = f->mem[k] && rc_particles_init(sets[k], sys, particles, f->mem[k], bytes) == RC_OK;
   }
   if (!ok) {
     rc_filter_destroy(f);
@@ -127,6 +170,9 @@ rc_status_t rc_filter_start(rc_filter_t *f, const rc_particles_t *set) {
   if (f == NULL || set == NULL || set->count != f->n) {
     return RC_E_INVALID_ARG;
   }
+  if (set->state_dim != f->state_dim || set->param_dim != f->param_dim) {
+    return RC_E_SIZE_MISMATCH;
+  }
   f->steps = 0;
   f->resamplings = f->accepted = f->proposed = 0;
   memset(f->loglik, 0, f->n * sizeof(double));
@@ -135,39 +181,37 @@ rc_status_t rc_filter_start(rc_filter_t *f, const rc_particles_t *set) {
 }
 
 /* Weights from the log-likelihoods, shifted by the largest so none
- * underflows; returns the effective sample size. */
-static double set_weights(rc_particles_t *set, const double *loglik) {
+ * underflows. */
+static void set_weights(rc_particles_t *set, const double *loglik) {
   double max_ll = -INFINITY;
   for (size_t i = 0; i < set->count; i++) {
     max_ll = loglik[i] > max_ll ? loglik[i] : max_ll;
   }
-  double total = 0.0, square = 0.0;
+  double total = 0.0;
   for (size_t i = 0; i < set->count; i++) {
     set->weight[i] = exp(loglik[i] - max_ll);
     total += set->weight[i];
   }
   for (size_t i = 0; i < set->count; i++) {
     set->weight[i] /= total;
-    square += set->weight[i] * set->weight[i];
   }
-  return 1.0 / square;
 }
 
 /* Re-simulate the proposal set from the start through every step so far,
  * accumulating each particle's log-likelihood. */
 static rc_status_t simulate_proposals(rc_filter_t *f) {
-  for (int d = 0; d < RC_STATE_DIM; d++) {
+  for (size_t d = 0; d < f->state_dim; d++) {
     memcpy(f->proposal.state[d], f->start.state[d], f->n * sizeof(double));
   }
   memset(f->proposal_loglik, 0, f->n * sizeof(double));
   for (size_t t = 0; t < f->steps; t++) {
-    rc_status_t st =
-        rc_propulsion_transition(f->prop, &f->proposal, &f->proposal, f->cfg[t], &f->demand[t]);
+    rc_status_t st = rc_powerchain_transition(f->pc, &f->proposal, &f->proposal, f->config[t],
+                                              &f->demand[t]);
     if (st != RC_OK) {
       return st;
     }
     for (size_t i = 0; i < f->n; i++) {
-      f->proposal_loglik[i] += reading_loglik(&f->params, &f->proposal, i, f->reading[t]);
+      f->proposal_loglik[i] += reading_loglik(f, &f->proposal, i, f->reading[t]);
     }
   }
   return RC_OK;
@@ -177,8 +221,8 @@ static rc_status_t simulate_proposals(rc_filter_t *f) {
  * random walk scaled to the posterior spread, accepted against prior times
  * the likelihood of all readings. */
 static rc_status_t move(rc_filter_t *f, rc_particles_t *set, rc_rng_t *rng) {
-  double sd[RC_PARAM_DIM];
-  for (int d = 0; d < RC_PARAM_DIM; d++) {
+  double sd[RC_MAX_PARAM_DIM];
+  for (size_t d = 0; d < f->param_dim; d++) {
     double mean = 0.0, var = 0.0;
     for (size_t i = 0; i < f->n; i++) {
       mean += set->param[d][i];
@@ -191,7 +235,7 @@ static rc_status_t move(rc_filter_t *f, rc_particles_t *set, rc_rng_t *rng) {
   }
   f->proposal.count = f->n;
   for (size_t i = 0; i < f->n; i++) {
-    for (int d = 0; d < RC_PARAM_DIM; d++) {
+    for (size_t d = 0; d < f->param_dim; d++) {
       f->proposal.param[d][i] = set->param[d][i] + rc_rng_normal(rng, 0.0, sd[d]);
     }
   }
@@ -202,20 +246,20 @@ static rc_status_t move(rc_filter_t *f, rc_particles_t *set, rc_rng_t *rng) {
   }
   for (size_t i = 0; i < f->n; i++) {
     int valid = 1;
-    for (int d = 0; d < RC_PARAM_DIM; d++) {
+    for (size_t d = 0; d < f->param_dim; d++) {
       valid = valid && f->proposal.param[d][i] >= 0.0;
     }
     f->proposed++;
     if (!valid) {
       continue; /* outside the prior's support */
     }
-    const double log_ratio = prior_logpdf(&f->priors, &f->proposal, i) + f->proposal_loglik[i] -
-                             prior_logpdf(&f->priors, set, i) - f->loglik[i];
+    const double log_ratio = prior_logpdf(f, &f->proposal, i) + f->proposal_loglik[i] -
+                             prior_logpdf(f, set, i) - f->loglik[i];
     if (log(rc_rng_uniform(rng) + 1e-300) < log_ratio) {
-      for (int d = 0; d < RC_STATE_DIM; d++) {
+      for (size_t d = 0; d < f->state_dim; d++) {
         set->state[d][i] = f->proposal.state[d][i];
       }
-      for (int d = 0; d < RC_PARAM_DIM; d++) {
+      for (size_t d = 0; d < f->param_dim; d++) {
         set->param[d][i] = f->proposal.param[d][i];
       }
       f->loglik[i] = f->proposal_loglik[i];
@@ -244,36 +288,38 @@ static rc_status_t resample_and_move(rc_filter_t *f, rc_particles_t *set, rc_rng
   return st;
 }
 
-rc_status_t rc_filter_step(rc_filter_t *f, rc_particles_t *set, rc_configuration_t cfg,
-                           const rc_demand_t *demand, const double reading[RC_STATE_DIM],
+rc_status_t rc_filter_step(rc_filter_t *f, rc_particles_t *set, int config,
+                           const rc_demand_t *demand, const double reading[RC_MAX_STATE_DIM],
                            rc_rng_t *rng) {
   if (f == NULL || set == NULL || demand == NULL || reading == NULL || rng == NULL ||
-      set->count != f->n) {
+      set->count != f->n || config < 0 || (size_t)config >= f->configurations) {
     return RC_E_INVALID_ARG;
   }
-  for (int d = 0; d < RC_STATE_DIM; d++) {
-    if (!isfinite(reading[d]) || (d >= RC_E1 && !(reading[d] > 0.0))) {
+  if (set->state_dim != f->state_dim || set->param_dim != f->param_dim) {
+    return RC_E_SIZE_MISMATCH;
+  }
+  for (size_t d = 0; d < f->state_dim; d++) {
+    if (!isfinite(reading[d]) || (f->log_normal[d] && !(reading[d] > 0.0))) {
       return RC_E_INVALID_ARG;
     }
   }
   if (f->steps >= RC_MAX_STEPS) {
     return RC_E_CAPACITY;
   }
-  rc_status_t st = rc_propulsion_transition(f->prop, set, set, cfg, demand);
+  rc_status_t st = rc_powerchain_transition(f->pc, set, set, (size_t)config, demand);
   if (st != RC_OK) {
     return st;
   }
-  f->cfg[f->steps] = cfg;
+  f->config[f->steps] = (size_t)config;
   f->demand[f->steps] = *demand;
-  memcpy(f->reading[f->steps], reading, sizeof f->reading[0]);
+  memcpy(f->reading[f->steps], reading, f->state_dim * sizeof(double));
   f->steps++;
   for (size_t i = 0; i < f->n; i++) {
-    const double ll = reading_loglik(&f->params, set, i, reading);
+    const double ll = reading_loglik(f, set, i, reading);
     f->loglik[i] += ll;
     f->recent[i] += ll;
   }
-  const double ess = set_weights(set, f->recent);
-  f->last_ess = ess;
+  set_weights(set, f->recent);
   /* Resample and move every step: the estimate handed on is then equally
    * weighted (as the planner, the display and the daemon link assume), and
    * the moves keep it from collapsing. */

@@ -11,8 +11,8 @@
 typedef struct {
   struct rc_parallel *par;
   rc_planner_t *planner;
-  rc_propulsion_t *tree;
-  rc_propulsion_t *rollout; /* NULL: the tree's workspace */
+  rc_powerchain_t *tree;
+  rc_powerchain_t *rollout; /* NULL: the tree's workspace */
   rc_rng_t rng;
   rc_plan_t plan;
   rc_status_t status;
@@ -29,7 +29,7 @@ struct rc_parallel {
   const rc_particles_t *root;
   const rc_mission_t *mission;
   size_t step;
-  rc_configuration_t previous;
+  int previous;
   /* Workers wait for a new generation; the caller waits for pending == 0. */
   pthread_mutex_t lock;
   pthread_cond_t start;
@@ -73,8 +73,7 @@ static uint64_t iterations_of(uint64_t total, unsigned threads, unsigned k) {
   return total / threads + (k < total % threads ? 1 : 0);
 }
 
-static rc_status_t open_search(rc_parallel_t *par, unsigned k,
-                               const rc_propulsion_params_t *params,
+static rc_status_t open_search(rc_parallel_t *par, unsigned k, const rc_system_t *sys,
                                rc_integrator_kind_t rollout_integrator, unsigned rk4_substeps,
                                unsigned char *mem, size_t share) {
   search_t *s = &par->search[k];
@@ -84,22 +83,24 @@ static rc_status_t open_search(rc_parallel_t *par, unsigned k,
   if (par->cfg.iterations > 0 && cfg.iterations == 0) {
     cfg.iterations = 1; /* more threads than iterations: each still answers */
   }
-  s->tree = rc_propulsion_create(params, cfg.particles);
+  s->tree = rc_powerchain_create(sys, cfg.particles);
   if (s->tree == NULL) {
     return RC_E_NO_MEMORY;
   }
   if (cfg.rollout_particles != cfg.particles || rollout_integrator != RC_INTEGRATOR_CVODE) {
-    s->rollout = rc_propulsion_create(params, cfg.rollout_particles);
+    s->rollout = rc_powerchain_create(sys, cfg.rollout_particles);
     if (s->rollout == NULL) {
       return RC_E_NO_MEMORY;
     }
-    rc_status_t st = rc_propulsion_set_integrator(s->rollout, rollout_integrator, rk4_substeps);
+    rc_status_t st = rc_powerchain_set_integrator(s->rollout, rollout_integrator, rk4_substeps);
     if (st != RC_OK) {
       return st;
     }
   }
   rc_status_t st = RC_OK;
-  s->planner = rc_planner_create(&cfg, s->tree, s->rollout ? s->rollout : s->tree, mem, share, &st);
+  const rc_model_t tree = rc_powerchain_model(s->tree);
+  const rc_model_t rollout = rc_powerchain_model(s->rollout ? s->rollout : s->tree);
+  s->planner = rc_planner_create(&cfg, &tree, &rollout, mem, share, &st);
   return s->planner ? RC_OK : st;
 }
 
@@ -128,16 +129,15 @@ static rc_status_t start_workers(rc_parallel_t *par) {
 }
 
 rc_parallel_t *rc_parallel_create(const rc_planner_config_t *cfg, unsigned threads,
-                                  const rc_propulsion_params_t *params,
+                                  const rc_system_t *sys,
                                   rc_integrator_kind_t rollout_integrator, unsigned rk4_substeps,
                                   void *mem, size_t mem_size, rc_status_t *status) {
   rc_status_t st = RC_OK;
   rc_parallel_t *par = NULL;
-  if (cfg == NULL || params == NULL || mem == NULL || threads < 1 || threads > RC_MAX_THREADS ||
+  /* A share too small for a planner is found by rc_planner_create. */
+  if (cfg == NULL || sys == NULL || mem == NULL || threads < 1 || threads > RC_MAX_THREADS ||
       rc_planner_config_check(cfg, NULL) != RC_OK) {
     st = RC_E_INVALID_ARG;
-  } else if (mem_size / threads < rc_planner_min_bytes(cfg)) {
-    st = RC_E_NO_MEMORY;
   } else if ((par = calloc(1, sizeof *par)) == NULL) {
     st = RC_E_NO_MEMORY;
   }
@@ -146,7 +146,7 @@ rc_parallel_t *rc_parallel_create(const rc_planner_config_t *cfg, unsigned threa
     par->threads = threads;
     const size_t share = (mem_size / threads) & ~(size_t)63; /* keep each share aligned */
     for (unsigned k = 0; k < threads && st == RC_OK; k++) {
-      st = open_search(par, k, params, rollout_integrator, rk4_substeps,
+      st = open_search(par, k, sys, rollout_integrator, rk4_substeps,
                        (unsigned char *)mem + k * share, share);
     }
     st = st == RC_OK ? start_workers(par) : st;
@@ -176,8 +176,8 @@ void rc_parallel_destroy(rc_parallel_t *par) {
     if (s->started) {
       pthread_join(s->thread, NULL);
     }
-    rc_propulsion_destroy(s->rollout);
-    rc_propulsion_destroy(s->tree);
+    rc_powerchain_destroy(s->rollout);
+    rc_powerchain_destroy(s->tree);
   }
   if (par->sync_ready) {
     pthread_cond_destroy(&par->done);
@@ -200,14 +200,13 @@ static double now_s(void) {
 
 /* What the searches minimise, for a replayed plan: the objective's loss
  * plus the change penalties along it. */
-static double plan_loss(const rc_planner_config_t *cfg, const rc_plan_t *plan,
-                        rc_configuration_t previous) {
+static double plan_loss(const rc_planner_config_t *cfg, const rc_plan_t *plan, int previous) {
   double loss = cfg->objective == RC_OBJECTIVE_MISSION_SUCCESS ? 1.0 - plan->predicted_success
                                                                : plan->predicted_summed_risk;
-  int last = rc_configuration_index(previous);
+  int last = previous;
   for (size_t k = 0; k < plan->steps; k++) {
-    const int now = rc_configuration_index(plan->plan[k]);
-    loss += now == last ? 0.0 : cfg->change_penalty;
+    const int now = plan->plan[k];
+    loss += now == last || last < 0 ? 0.0 : cfg->change_penalty;
     last = now;
   }
   return loss;
@@ -219,13 +218,13 @@ static void add_stats(rc_planner_stats_t *sum, const rc_planner_stats_t *s) {
   sum->node_capacity += s->node_capacity;
   sum->stored_sets += s->stored_sets;
   sum->set_capacity += s->set_capacity;
-  sum->leak_sets += s->leak_sets;
-  sum->leak_capacity += s->leak_capacity;
+  sum->group_sets += s->group_sets;
+  sum->group_capacity += s->group_capacity;
   sum->arena_bytes += s->arena_bytes;
   sum->arena_size += s->arena_size;
-  sum->transitions += s->transitions;
-  sum->reused_engine_steps += s->reused_engine_steps;
-  sum->rollouts_skipped_engines |= s->rollouts_skipped_engines;
+  sum->group_steps += s->group_steps;
+  sum->reused_group_steps += s->reused_group_steps;
+  sum->rollout_skipped_groups |= s->rollout_skipped_groups;
   sum->particle_steps += s->particle_steps;
   sum->exact_replays += s->exact_replays;
   sum->arena_full |= s->arena_full;
@@ -259,8 +258,8 @@ static rc_status_t merge(rc_parallel_t *par, rc_plan_t *out) {
 }
 
 rc_status_t rc_parallel_plan(rc_parallel_t *par, const rc_particles_t *root,
-                             const rc_mission_t *mission, size_t step,
-                             rc_configuration_t previous, rc_rng_t *rng, rc_plan_t *out) {
+                             const rc_mission_t *mission, size_t step, int previous,
+                             rc_rng_t *rng, rc_plan_t *out) {
   if (par == NULL || root == NULL || mission == NULL || rng == NULL || out == NULL) {
     return RC_E_INVALID_ARG;
   }

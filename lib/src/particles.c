@@ -7,39 +7,56 @@
 #include <string.h>
 
 #define RC_PARTICLE_ALIGN 64
-#define RC_ARRAYS (RC_STATE_DIM + RC_PARAM_DIM + 1)
 
 static size_t array_bytes(size_t capacity) {
   size_t raw = capacity * sizeof(double);
   return (raw + RC_PARTICLE_ALIGN - 1) / RC_PARTICLE_ALIGN * RC_PARTICLE_ALIGN;
 }
 
-size_t rc_particles_bytes(size_t capacity) {
+size_t rc_particles_bytes_dims(size_t state_dim, size_t param_dim, size_t capacity) {
   /* One extra alignment unit absorbs a misaligned caller buffer. */
-  return RC_ARRAYS * array_bytes(capacity) + RC_PARTICLE_ALIGN;
+  return (state_dim + param_dim + 1) * array_bytes(capacity) + RC_PARTICLE_ALIGN;
 }
 
-rc_status_t rc_particles_init(rc_particles_t *set, size_t capacity, void *mem, size_t mem_size) {
-  if (set == NULL || mem == NULL || capacity == 0 || capacity > SIZE_MAX / (4 * RC_ARRAYS * sizeof(double))) {
+size_t rc_particles_bytes(const rc_system_t *sys, size_t capacity) {
+  assert(sys != NULL);
+  return rc_particles_bytes_dims(sys->state_dim, sys->param_dim, capacity);
+}
+
+rc_status_t rc_particles_init_dims(rc_particles_t *set, size_t state_dim, size_t param_dim,
+                                   size_t capacity, void *mem, size_t mem_size) {
+  if (set == NULL || mem == NULL || capacity == 0 || state_dim > RC_MAX_STATE_DIM ||
+      param_dim > RC_MAX_PARAM_DIM ||
+      capacity > SIZE_MAX / (4 * (RC_MAX_STATE_DIM + RC_MAX_PARAM_DIM + 1) * sizeof(double))) {
     return RC_E_INVALID_ARG;
   }
-  if (mem_size < rc_particles_bytes(capacity)) {
+  if (mem_size < rc_particles_bytes_dims(state_dim, param_dim, capacity)) {
     return RC_E_NO_MEMORY;
   }
   uintptr_t base = (uintptr_t)mem;
   base = (base + RC_PARTICLE_ALIGN - 1) / RC_PARTICLE_ALIGN * RC_PARTICLE_ALIGN;
   char *p = (char *)mem + (base - (uintptr_t)mem);
   const size_t stride = array_bytes(capacity);
-  set->count = 0;
+  memset(set, 0, sizeof *set);
   set->capacity = capacity;
-  for (int d = 0; d < RC_STATE_DIM; d++, p += stride) {
+  set->state_dim = state_dim;
+  set->param_dim = param_dim;
+  for (size_t d = 0; d < state_dim; d++, p += stride) {
     set->state[d] = (double *)(void *)p;
   }
-  for (int d = 0; d < RC_PARAM_DIM; d++, p += stride) {
+  for (size_t d = 0; d < param_dim; d++, p += stride) {
     set->param[d] = (double *)(void *)p;
   }
   set->weight = (double *)(void *)p;
   return RC_OK;
+}
+
+rc_status_t rc_particles_init(rc_particles_t *set, const rc_system_t *sys, size_t capacity,
+                              void *mem, size_t mem_size) {
+  if (sys == NULL) {
+    return RC_E_INVALID_ARG;
+  }
+  return rc_particles_init_dims(set, sys->state_dim, sys->param_dim, capacity, mem, mem_size);
 }
 
 rc_status_t rc_particles_copy(rc_particles_t *dst, const rc_particles_t *src) {
@@ -49,14 +66,17 @@ rc_status_t rc_particles_copy(rc_particles_t *dst, const rc_particles_t *src) {
   if (src->count > dst->capacity) {
     return RC_E_CAPACITY;
   }
+  if (src->state_dim != dst->state_dim || src->param_dim != dst->param_dim) {
+    return RC_E_SIZE_MISMATCH;
+  }
   if (dst == src) {
     return RC_OK;
   }
   const size_t bytes = src->count * sizeof(double);
-  for (int d = 0; d < RC_STATE_DIM; d++) {
+  for (size_t d = 0; d < src->state_dim; d++) {
     memcpy(dst->state[d], src->state[d], bytes);
   }
-  for (int d = 0; d < RC_PARAM_DIM; d++) {
+  for (size_t d = 0; d < src->param_dim; d++) {
     memcpy(dst->param[d], src->param[d], bytes);
   }
   memcpy(dst->weight, src->weight, bytes);
@@ -74,7 +94,8 @@ void rc_particles_set_uniform_weights(rc_particles_t *set) {
 
 rc_status_t rc_particles_resample(rc_particles_t *dst, const rc_particles_t *src, size_t count,
                                   rc_rng_t *rng, size_t *picked) {
-  if (dst == NULL || src == NULL || rng == NULL || dst == src || src->count == 0 || count == 0) {
+  if (dst == NULL || src == NULL || rng == NULL || dst == src || src->count == 0 || count == 0 ||
+      dst->state_dim != src->state_dim || dst->param_dim != src->param_dim) {
     return RC_E_INVALID_ARG;
   }
   if (count > dst->capacity) {
@@ -95,10 +116,10 @@ rc_status_t rc_particles_resample(rc_particles_t *dst, const rc_particles_t *src
     while (cumulative < target && i + 1 < src->count) {
       cumulative += src->weight[++i];
     }
-    for (int d = 0; d < RC_STATE_DIM; d++) {
+    for (size_t d = 0; d < src->state_dim; d++) {
       dst->state[d][k] = src->state[d][i];
     }
-    for (int d = 0; d < RC_PARAM_DIM; d++) {
+    for (size_t d = 0; d < src->param_dim; d++) {
       dst->param[d][k] = src->param[d][i];
     }
     if (picked != NULL) {
@@ -115,11 +136,13 @@ static double draw_nonnegative(rc_rng_t *rng, const rc_normal_prior_t *prior) {
   return x > 0.0 ? x : 0.0;
 }
 
-rc_status_t rc_particles_sample_prior(rc_particles_t *set, size_t count,
-                                      const double initial_state[RC_STATE_DIM],
-                                      const rc_priors_t *priors, rc_rng_t *rng) {
-  if (set == NULL || initial_state == NULL || priors == NULL || rng == NULL || count == 0) {
+rc_status_t rc_particles_sample_prior(rc_particles_t *set, size_t count, const rc_system_t *sys,
+                                      rc_rng_t *rng) {
+  if (set == NULL || sys == NULL || rng == NULL || count == 0) {
     return RC_E_INVALID_ARG;
+  }
+  if (set->state_dim != sys->state_dim || set->param_dim != sys->param_dim) {
+    return RC_E_SIZE_MISMATCH;
   }
   if (count > set->capacity) {
     return RC_E_CAPACITY;
@@ -128,15 +151,16 @@ rc_status_t rc_particles_sample_prior(rc_particles_t *set, size_t count,
   /* Particle-major order: particle i's draws do not depend on the set size,
    * so a larger set extends a smaller one drawn with the same seed. */
   for (size_t i = 0; i < count; i++) {
-    for (int d = 0; d < RC_STATE_DIM; d++) {
-      set->state[d][i] = initial_state[d];
+    for (size_t u = 0; u < sys->units; u++) {
+      set->state[sys->unit[u].state_dim][i] = sys->unit[u].initial_state;
     }
-    set->param[RC_CP1][i] = draw_nonnegative(rng, &priors->c_p);
-    set->param[RC_CN1][i] = draw_nonnegative(rng, &priors->c_n);
-    set->param[RC_CP2][i] = draw_nonnegative(rng, &priors->c_p);
-    set->param[RC_CN2][i] = draw_nonnegative(rng, &priors->c_n);
-    set->param[RC_ALPHA1][i] = draw_nonnegative(rng, &priors->alpha);
-    set->param[RC_ALPHA2][i] = draw_nonnegative(rng, &priors->alpha);
+    for (size_t u = 0; u < sys->units; u++) {
+      const rc_unit_t *unit = &sys->unit[u];
+      const size_t params = sys->group[unit->group].kind == RC_KIND_BOOST_LEAK ? 2 : 1;
+      for (size_t k = 0; k < params; k++) {
+        set->param[unit->param_dim + k][i] = draw_nonnegative(rng, &unit->prior[k]);
+      }
+    }
   }
   rc_particles_set_uniform_weights(set);
   return RC_OK;
@@ -148,9 +172,9 @@ static int compare_doubles(const void *a, const void *b) {
   return (x > y) - (x < y);
 }
 
-double rc_particles_state_quantile(const rc_particles_t *set, rc_state_dim_t dim, double q,
+double rc_particles_state_quantile(const rc_particles_t *set, size_t dim, double q,
                                    double *scratch) {
-  assert(set != NULL && scratch != NULL && dim < RC_STATE_DIM);
+  assert(set != NULL && scratch != NULL && dim < set->state_dim);
   assert(q >= 0.0 && q <= 1.0);
   const size_t n = set->count;
   if (n == 0) {
@@ -164,11 +188,21 @@ double rc_particles_state_quantile(const rc_particles_t *set, rc_state_dim_t dim
   return scratch[lo] + (h - (double)lo) * (scratch[hi] - scratch[lo]);
 }
 
-double rc_particles_state_mean(const rc_particles_t *set, rc_state_dim_t dim) {
-  assert(set != NULL && dim < RC_STATE_DIM);
+/* Weighted mean of one array of the set. */
+static double weighted_mean(const rc_particles_t *set, const double *x) {
   double sum = 0.0;
   for (size_t i = 0; i < set->count; i++) {
-    sum += set->weight[i] * set->state[dim][i];
+    sum += set->weight[i] * x[i];
   }
   return sum;
+}
+
+double rc_particles_state_mean(const rc_particles_t *set, size_t dim) {
+  assert(set != NULL && dim < set->state_dim);
+  return weighted_mean(set, set->state[dim]);
+}
+
+double rc_particles_param_mean(const rc_particles_t *set, size_t dim) {
+  assert(set != NULL && dim < set->param_dim);
+  return weighted_mean(set, set->param[dim]);
 }

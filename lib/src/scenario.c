@@ -1,6 +1,22 @@
+/* Scenarios (scenario.h): the built-in reference, the INI parser and the
+ * dump that parses back to an identical scenario.
+ *
+ * The parser reads the text three times with libinih:
+ * 1. [system] groups: the group names (or the base scenario's groups);
+ * 2. each group section's kind and units: the system's structure, laid out
+ *    (units, dimensions, every configuration) before any value is read;
+ * 3. everything else: mission, vessel, electrical chain, the group defaults
+ *    and unit overrides, [configurations] and [maintenance].
+ * Every pass makes the same line checks (continuation lines), so syntax
+ * errors are found in the first. Unit values are then composed: the base
+ * (the reference's first unit of the kind for a group described anew, else
+ * the unit's own), then the group section's values, then the unit
+ * section's. Nothing is written to the caller's scenario unless all of it,
+ * and the scenario-wide checks, succeed. */
 #include "reconf/scenario.h"
 
 #include <assert.h>
+#include <ctype.h>
 #include <ini.h>
 #include <math.h>
 #include <stdarg.h>
@@ -18,13 +34,30 @@ typedef enum {
   RANGE_EFFICIENCY, /* 0 < x <= 1 */
 } range_t;
 
-/* One key: where its values live in rc_scenario_t and what they must be.
- * A scalar has max_len 1 and no count; a fixed-length list has min_len ==
- * max_len and no count; a variable list stores its length at count_offset. */
+typedef enum {
+  KEY_NUMBER,      /* numbers at `offset` */
+  KEY_GROUPS,      /* [system] groups */
+  KEY_KIND,        /* a group's kind */
+  KEY_UNITS,       /* a group's unit names */
+  KEY_ALLOWED,     /* [configurations] allowed */
+  KEY_FORBIDDEN,   /* [configurations] forbidden */
+  KEY_MAINTENANCE, /* [maintenance] UNIT */
+} key_type_t;
+
+#define NO_KIND (-1)
+
+/* One key. Numbers of the fixed sections (mission, vessel, electrical) live
+ * at `offset` in rc_scenario_t; model numbers (kind != NO_KIND) at `offset`
+ * in rc_unit_t, documented under the reference group of their kind
+ * ([engine] or [motor]) but valid in every group section of that kind. A
+ * scalar has max_len 1 and no count; a list stores its length at
+ * count_offset (in the same struct). */
 typedef struct {
   rc_scenario_key_info_t info;
+  key_type_t type;
+  int kind;
+  int group_only; /* may not be set in a unit section */
   size_t offset;
-  size_t min_len;
   size_t max_len;
   size_t count_offset;
   range_t range;
@@ -32,13 +65,23 @@ typedef struct {
 
 #define NO_COUNT SIZE_MAX
 #define OFF(member) offsetof(rc_scenario_t, member)
+#define UOFF(member) offsetof(rc_unit_t, member)
 #define SCALAR(sec, name, unit, member, range, meaning)                                       \
-  {{sec, name, unit, meaning}, OFF(member), 1, 1, NO_COUNT, range}
-#define LIST(sec, name, unit, member, lo, hi, count, range, meaning)                           \
-  {{sec, name, unit, meaning}, OFF(member), lo, hi, count, range}
+  {{sec, name, unit, meaning}, KEY_NUMBER, NO_KIND, 0, OFF(member), 1, NO_COUNT, range}
+#define LIST(sec, name, unit, member, hi, count, range, meaning)                               \
+  {{sec, name, unit, meaning}, KEY_NUMBER, NO_KIND, 0, OFF(member), hi, count, range}
+#define MODEL(sec, kind, only, name, unit, member, range, meaning)                            \
+  {{sec, name, unit, meaning}, KEY_NUMBER, kind, only, UOFF(member), 1, NO_COUNT, range}
+#define MODEL_LIST(sec, kind, name, unit, member, hi, count, range, meaning)                  \
+  {{sec, name, unit, meaning}, KEY_NUMBER, kind, 0, UOFF(member), hi, UOFF(count), range}
+#define STRUCTURE(sec, name, unit, type, kind, meaning)                                       \
+  {{sec, name, unit, meaning}, type, kind, 1, 0, 0, NO_COUNT, RANGE_NONNEG}
+
+#define BL RC_KIND_BOOST_LEAK
+#define EC RC_KIND_ECCENTRICITY
 
 static const key_def_t keys[] = {
-    LIST("mission", "speeds_mps", "m/s", speed_mps, 1, RC_MAX_STEPS, OFF(steps), RANGE_NONNEG,
+    LIST("mission", "speeds_mps", "m/s", speed_mps, RC_MAX_STEPS, OFF(steps), RANGE_NONNEG,
          "required speed of each step; the list's length is the number of steps"),
     SCALAR("vessel", "mass_kg", "kg", vessel.mass_kg, RANGE_POSITIVE,
            "ship mass M (Eq. 10; no effect in steady state)"),
@@ -70,58 +113,76 @@ static const key_def_t keys[] = {
     SCALAR("vessel", "kp_intercept", "1", vessel.kp_intercept, RANGE_POSITIVE,
            "K_P = kp_intercept - kp_slope J"),
     SCALAR("vessel", "kp_slope", "1", vessel.kp_slope, RANGE_NONNEG, "see kp_intercept"),
-    SCALAR("electrical", "efficiency", "1", propulsion.electrical.efficiency,
-           RANGE_EFFICIENCY, "generator-to-motor efficiency eta"),
-    SCALAR("electrical", "hotel_load_kw", "kW", propulsion.electrical.hotel_load_kw,
-           RANGE_NONNEG, "ship's own load, always on the engines"),
-    SCALAR("engine", "rated_power_kw", "kW", propulsion.engine.rated_power_kw, RANGE_POSITIVE,
-           "P_rated of each engine"),
-    SCALAR("engine", "min_power_fraction", "1", propulsion.engine.min_power_fraction,
-           RANGE_UNIT, "f: share of P_rated left with no boost"),
-    SCALAR("engine", "critical_leak_area_m2", "m^2", propulsion.engine.critical_leak_area_m2,
-           RANGE_POSITIVE, "A_c in g(A) = 1 / (1 + A / A_c)"),
-    SCALAR("engine", "max_leak_area_m2", "m^2", propulsion.engine.max_leak_area_m2,
-           RANGE_POSITIVE, "A_L,max: the leak stops growing there"),
-    SCALAR("engine", "boost_pressure_pa", "Pa", propulsion.engine.boost_pressure_pa,
-           RANGE_NONNEG, "dp_rated: boost at full load with no leak"),
-    SCALAR("engine", "ambient_pressure_pa", "Pa", propulsion.engine.ambient_pressure_pa,
-           RANGE_POSITIVE, "p_amb"),
-    SCALAR("engine", "idle_speed_rpm", "rpm", propulsion.engine.idle_speed_rpm, RANGE_NONNEG,
-           "engine speed at zero load"),
-    SCALAR("engine", "speed_range_rpm", "rpm", propulsion.engine.speed_range_rpm, RANGE_NONNEG,
-           "speed added from zero to full load: N = idle + range u"),
-    LIST("engine", "vibration_speed_rpm", "rpm", propulsion.engine.vibration_speed_rpm, 1,
-         RC_MAX_VIBRATION_POINTS, OFF(propulsion.engine.vibration_points), RANGE_NONNEG,
-         "Table 3 speeds, strictly increasing"),
-    LIST("engine", "vibration_factor", "1", propulsion.engine.vibration_factor, 1,
-         RC_MAX_VIBRATION_POINTS, OFF(propulsion.engine.vibration_points), RANGE_NONNEG,
-         "Table 3 scaling factors f_N, one per speed"),
-    SCALAR("engine", "operating_hours", "h", propulsion.engine.operating_hours, RANGE_NONNEG,
-           "engine operation integrated per step"),
-    SCALAR("engine", "rel_tol", "1", propulsion.engine.rel_tol, RANGE_POSITIVE,
-           "CVODE relative tolerance"),
-    SCALAR("engine", "abs_tol_m2", "m^2", propulsion.engine.abs_tol_m2, RANGE_POSITIVE,
-           "CVODE absolute tolerance on leak area"),
-    SCALAR("motor", "rated_power_kw", "kW", propulsion.motor.rated_power_kw, RANGE_NONNEG,
-           "rating of each motor"),
-    SCALAR("motor", "failure_eccentricity", "1", propulsion.motor.failure_eccentricity,
-           RANGE_POSITIVE, "eccentricity at which a motor fails"),
-    SCALAR("motor", "growth_base", "1", propulsion.motor.growth_base, RANGE_NONNEG,
-           "the 0.6 of Eq. 17"),
-    SCALAR("priors", "c_p_mean", "m^2/(Pa s)", priors.c_p.mean, RANGE_NONNEG,
-           "mean of C_P (Eq. 21)"),
-    SCALAR("priors", "c_p_sd", "m^2/(Pa s)", priors.c_p.sd, RANGE_NONNEG,
-           "standard deviation of C_P"),
-    SCALAR("priors", "c_n_mean", "m^2/s", priors.c_n.mean, RANGE_NONNEG, "mean of C_N"),
-    SCALAR("priors", "c_n_sd", "m^2/s", priors.c_n.sd, RANGE_NONNEG,
-           "standard deviation of C_N"),
-    SCALAR("priors", "alpha_mean", "1/kW", priors.alpha.mean, RANGE_NONNEG, "mean of alpha"),
-    SCALAR("priors", "alpha_sd", "1/kW", priors.alpha.sd, RANGE_NONNEG,
-           "standard deviation of alpha"),
-    LIST("initial", "leak_area_m2", "m^2", initial_state[RC_L1], 2, 2, NO_COUNT, RANGE_NONNEG,
-         "initial leak areas l1, l2 (Eq. 19)"),
-    LIST("initial", "eccentricity", "1", initial_state[RC_E1], 2, 2, NO_COUNT, RANGE_NONNEG,
-         "initial eccentricities e1, e2 (Eq. 19)"),
+    SCALAR("electrical", "efficiency", "1", system.electrical.efficiency, RANGE_EFFICIENCY,
+           "generator-to-motor efficiency eta"),
+    SCALAR("electrical", "hotel_load_kw", "kW", system.electrical.hotel_load_kw, RANGE_NONNEG,
+           "ship's own load, always drawn from the generators"),
+    STRUCTURE("system", "groups", "names", KEY_GROUPS, NO_KIND,
+              "the groups of units, in order; each has its own section"),
+    /* boost_leak groups (the reference's [engine]) */
+    STRUCTURE("engine", "kind", "name", KEY_KIND, BL,
+              "failure model of the group: boost_leak or eccentricity"),
+    STRUCTURE("engine", "units", "names", KEY_UNITS, BL, "the group's units, 1 to 8 names"),
+    MODEL("engine", BL, 0, "rated_power_kw", "kW", engine.rated_power_kw, RANGE_POSITIVE,
+          "P_rated of the engine"),
+    MODEL("engine", BL, 0, "min_power_fraction", "1", engine.min_power_fraction, RANGE_UNIT,
+          "f: share of P_rated left with no boost"),
+    MODEL("engine", BL, 0, "critical_leak_area_m2", "m^2", engine.critical_leak_area_m2,
+          RANGE_POSITIVE, "A_c in g(A) = 1 / (1 + A / A_c)"),
+    MODEL("engine", BL, 0, "max_leak_area_m2", "m^2", engine.max_leak_area_m2, RANGE_POSITIVE,
+          "A_L,max: the leak stops growing there"),
+    MODEL("engine", BL, 0, "boost_pressure_pa", "Pa", engine.boost_pressure_pa, RANGE_NONNEG,
+          "dp_rated: boost at full load with no leak"),
+    MODEL("engine", BL, 0, "ambient_pressure_pa", "Pa", engine.ambient_pressure_pa,
+          RANGE_POSITIVE, "p_amb"),
+    MODEL("engine", BL, 0, "idle_speed_rpm", "rpm", engine.idle_speed_rpm, RANGE_NONNEG,
+          "engine speed at zero load"),
+    MODEL("engine", BL, 0, "speed_range_rpm", "rpm", engine.speed_range_rpm, RANGE_NONNEG,
+          "speed added from zero to full load: N = idle + range u"),
+    MODEL_LIST("engine", BL, "vibration_speed_rpm", "rpm", engine.vibration_speed_rpm,
+               RC_MAX_VIBRATION_POINTS, engine.vibration_points, RANGE_NONNEG,
+               "Table 3 speeds, strictly increasing"),
+    MODEL_LIST("engine", BL, "vibration_factor", "1", engine.vibration_factor,
+               RC_MAX_VIBRATION_POINTS, engine.vibration_points, RANGE_NONNEG,
+               "Table 3 scaling factors f_N, one per speed"),
+    MODEL("engine", BL, 1, "operating_hours", "h", engine.operating_hours, RANGE_NONNEG,
+          "engine operation integrated per step (group-wide)"),
+    MODEL("engine", BL, 1, "rel_tol", "1", engine.rel_tol, RANGE_POSITIVE,
+          "CVODE relative tolerance (group-wide)"),
+    MODEL("engine", BL, 1, "abs_tol_m2", "m^2", engine.abs_tol_m2, RANGE_POSITIVE,
+          "CVODE absolute tolerance on leak area (group-wide)"),
+    MODEL("engine", BL, 0, "c_p_mean", "m^2/(Pa s)", prior[0].mean, RANGE_NONNEG,
+          "mean of the prior of C_P (Eq. 21)"),
+    MODEL("engine", BL, 0, "c_p_sd", "m^2/(Pa s)", prior[0].sd, RANGE_NONNEG,
+          "standard deviation of the prior of C_P"),
+    MODEL("engine", BL, 0, "c_n_mean", "m^2/s", prior[1].mean, RANGE_NONNEG,
+          "mean of the prior of C_N"),
+    MODEL("engine", BL, 0, "c_n_sd", "m^2/s", prior[1].sd, RANGE_NONNEG,
+          "standard deviation of the prior of C_N"),
+    MODEL("engine", BL, 0, "leak_area_m2", "m^2", initial_state, RANGE_NONNEG,
+          "initial leak area (Eq. 19)"),
+    /* eccentricity groups (the reference's [motor]) */
+    STRUCTURE("motor", "kind", "name", KEY_KIND, EC,
+              "failure model of the group: boost_leak or eccentricity"),
+    STRUCTURE("motor", "units", "names", KEY_UNITS, EC, "the group's units, 1 to 8 names"),
+    MODEL("motor", EC, 0, "rated_power_kw", "kW", motor.rated_power_kw, RANGE_NONNEG,
+          "rating of the motor"),
+    MODEL("motor", EC, 0, "failure_eccentricity", "1", motor.failure_eccentricity,
+          RANGE_POSITIVE, "eccentricity at which the motor fails"),
+    MODEL("motor", EC, 0, "growth_base", "1", motor.growth_base, RANGE_NONNEG,
+          "the 0.6 of Eq. 17"),
+    MODEL("motor", EC, 0, "alpha_mean", "1/kW", prior[0].mean, RANGE_NONNEG,
+          "mean of the prior of alpha (Eq. 21)"),
+    MODEL("motor", EC, 0, "alpha_sd", "1/kW", prior[0].sd, RANGE_NONNEG,
+          "standard deviation of the prior of alpha"),
+    MODEL("motor", EC, 0, "eccentricity", "1", initial_state, RANGE_NONNEG,
+          "initial eccentricity (Eq. 19)"),
+    STRUCTURE("configurations", "allowed", "names", KEY_ALLOWED, NO_KIND,
+              "the only configurations the planner may choose, e.g. E1+E2/M2"),
+    STRUCTURE("configurations", "forbidden", "names", KEY_FORBIDDEN, NO_KIND,
+              "configurations the planner may not choose (not with allowed)"),
+    STRUCTURE("maintenance", "<unit>", "steps", KEY_MAINTENANCE, NO_KIND,
+              "1-based steps (N or N-M, comma-separated) on which the unit is out of service"),
 };
 
 #define KEY_COUNT (sizeof keys / sizeof keys[0])
@@ -138,27 +199,9 @@ void rc_scenario_default(rc_scenario_t *s) {
                                   4.4, 5.45, 4.3, 5.9,  4.2, 6.0,  4.2, 6.1};
   memset(s, 0, sizeof *s);
   rc_vessel_params_default(&s->vessel);
-  rc_propulsion_params_default(&s->propulsion);
-  s->priors = (rc_priors_t){.c_p = {1.4e-12, 2e-13}, .c_n = {1.2e-8, 2e-9}, .alpha = {0.1, 3e-3}};
-  s->initial_state[RC_L1] = 0.0;
-  s->initial_state[RC_L2] = 0.0;
-  s->initial_state[RC_E1] = 2e-3;
-  s->initial_state[RC_E2] = 1e-5;
+  rc_system_reference(&s->system);
   s->steps = sizeof speeds / sizeof speeds[0];
   memcpy(s->speed_mps, speeds, sizeof speeds);
-}
-
-static double *values_of(rc_scenario_t *s, const key_def_t *k) {
-  return (double *)(void *)((char *)s + k->offset);
-}
-
-static size_t *count_of(rc_scenario_t *s, const key_def_t *k) {
-  return k->count_offset == NO_COUNT ? NULL : (size_t *)(void *)((char *)s + k->count_offset);
-}
-
-static size_t length_of(const rc_scenario_t *s, const key_def_t *k) {
-  const size_t *count = count_of((rc_scenario_t *)(uintptr_t)s, k);
-  return count ? *count : k->max_len;
 }
 
 static void set_error(rc_scenario_error_t *err, int line, const char *section, const char *key,
@@ -173,6 +216,36 @@ static void set_error(rc_scenario_error_t *err, int line, const char *section, c
   va_start(ap, fmt);
   vsnprintf(err->message, sizeof err->message, fmt, ap);
   va_end(ap);
+}
+
+/* --- Names --- */
+
+static const char *const reserved_sections[] = {"mission",        "vessel",      "electrical",
+                                                "system",         "configurations",
+                                                "maintenance",    "priors",      "initial"};
+
+static int is_reserved(const char *name) {
+  for (size_t i = 0; i < sizeof reserved_sections / sizeof reserved_sections[0]; i++) {
+    if (strcmp(name, reserved_sections[i]) == 0) {
+      return 1;
+    }
+  }
+  return 0;
+}
+
+/* Letters, digits, '_' and '-', 1 to RC_NAME_MAX - 1 characters. */
+static int valid_name(const char *s) {
+  size_t n = 0;
+  for (; s[n]; n++) {
+    if (!(isalnum((unsigned char)s[n]) || s[n] == '_' || s[n] == '-')) {
+      return 0;
+    }
+  }
+  return n > 0 && n < RC_NAME_MAX;
+}
+
+static void unit_section(const rc_system_t *sys, size_t u, char *buf, size_t size) {
+  snprintf(buf, size, "%s.%s", sys->group[sys->unit[u].group].name, sys->unit[u].name);
 }
 
 /* --- Parsing --- */
@@ -202,16 +275,82 @@ static char *read_line(char *str, int num, void *stream) {
   return str;
 }
 
+enum { PASS_SYSTEM, PASS_GROUPS, PASS_VALUES };
+
+/* Scopes of given values: 0 the fixed sections, then each group section,
+ * then each unit section. */
+#define SCOPE_FIXED 0
+#define SCOPE_GROUP(g) (1 + (g))
+#define SCOPE_UNIT(u) (1 + RC_MAX_GROUPS + (u))
+#define SCOPES (1 + RC_MAX_GROUPS + RC_MAX_UNITS)
+
+#define VALUE_MAX 256
+#define PENDING_MAX (RC_CONFIGURATION_NAME_MAX + VALUE_MAX)
+
 typedef struct {
   string_stream_t stream;
-  rc_scenario_t work;          /* edits go here; copied out only on success */
-  rc_scenario_error_t error;   /* the first error */
+  int pass;
+  const rc_scenario_t *base; /* the scenario the text applies to */
+  rc_scenario_t work;        /* edits go here; copied out only on success */
+  rc_system_t reference;     /* source of a new unit's values */
+  rc_scenario_error_t error; /* the first error */
   int failed;
-  rc_status_t status;          /* the first error's code */
-  size_t given_len[KEY_COUNT]; /* values parsed per key; 0 = key not given */
-  int given_line[KEY_COUNT];   /* line where the key was given, for later length checks */
-  size_t continuing;           /* key whose last line ended with ',', or KEY_COUNT */
+  rc_status_t status; /* the first error's code */
+  /* Line checks, every pass. */
+  int continuing; /* the last value line ended with a list separator */
+  char cont_char; /* that separator */
+  char cont_section[64];
+  char cont_name[64];
+  /* Pass 1: [system] groups. */
+  int groups_line;
+  size_t groups;
+  char group_name[RC_MAX_GROUPS][RC_NAME_MAX];
+  /* Pass 2: each group's kind and units. */
+  int kind_line[RC_MAX_GROUPS];
+  rc_model_kind_t kind[RC_MAX_GROUPS];
+  int units_line[RC_MAX_GROUPS];
+  size_t units[RC_MAX_GROUPS];
+  char unit_name[RC_MAX_GROUPS][RC_MAX_GROUP_UNITS][RC_NAME_MAX];
+  int relaid; /* the structure was described anew: configurations reset */
+  /* Pass 3: values. Numbers of scoped keys go to scratch[scope]. */
+  rc_unit_t scratch[SCOPES];
+  size_t given_len[SCOPES][KEY_COUNT]; /* values parsed; 0 = not given */
+  int given_line[SCOPES][KEY_COUNT];
+  int allowed_line, forbidden_line;
+  char pending[PENDING_MAX]; /* a configuration name continued after '+' or '/' */
+  size_t listed_count;
+  rc_configuration_t listed[RC_MAX_CONFIGURATIONS];
+  int maintenance_line[RC_MAX_UNITS];
+  uint64_t maintenance[RC_MAX_UNITS];
 } parse_ctx_t;
+
+static int fail(parse_ctx_t *ctx, rc_status_t status, const char *section, const char *key,
+                const char *fmt, ...) {
+  if (ctx->failed) {
+    return 0;
+  }
+  ctx->failed = 1;
+  ctx->status = status;
+  ctx->error.line = ctx->stream.line;
+  snprintf(ctx->error.section, sizeof ctx->error.section, "%s", section);
+  snprintf(ctx->error.key, sizeof ctx->error.key, "%s", key);
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(ctx->error.message, sizeof ctx->error.message, fmt, ap);
+  va_end(ap);
+  return 0;
+}
+
+/* The same, for a check made after a pass: the line is given. */
+static int fail_at(parse_ctx_t *ctx, int line, rc_status_t status, const char *section,
+                   const char *key, const char *message) {
+  if (ctx->failed) {
+    return 0;
+  }
+  fail(ctx, status, section, key, "%s", message);
+  ctx->error.line = line;
+  return 0;
+}
 
 static const char *range_text(range_t range) {
   switch (range) {
@@ -245,39 +384,66 @@ static int in_range(double x, range_t range) {
   return 0;
 }
 
-static const key_def_t *find_key(const char *section, const char *name, int *section_known) {
-  *section_known = 0;
-  for (size_t i = 0; i < KEY_COUNT; i++) {
-    if (strcmp(keys[i].info.section, section) == 0) {
-      *section_known = 1;
-      if (strcmp(keys[i].info.key, name) == 0) {
-        return &keys[i];
-      }
-    }
-  }
-  return NULL;
+static int is_list(const key_def_t *k) {
+  return k->type == KEY_NUMBER ? k->max_len > 1 : k->type != KEY_KIND;
 }
 
-/* Parse one number token [start, end): finite, fully consumed. */
-static int parse_number(const char *start, const char *end, double *out, const char **why) {
-  char token[64];
-  while (start < end && (*start == ' ' || *start == '\t')) {
-    start++;
+/* Whether a value on this key may continue on the next line: the lists. */
+static int list_key(const char *section, const char *name) {
+  if (strcmp(section, "maintenance") == 0) {
+    return 1;
   }
-  while (end > start && (end[-1] == ' ' || end[-1] == '\t')) {
-    end--;
+  if (strcmp(section, "mission") == 0 || strcmp(section, "vessel") == 0 ||
+      strcmp(section, "electrical") == 0) {
+    return strcmp(name, "speeds_mps") == 0;
   }
-  size_t len = (size_t)(end - start);
-  if (len == 0) {
+  if (strcmp(section, "system") == 0) {
+    return strcmp(name, "groups") == 0;
+  }
+  if (strcmp(section, "configurations") == 0) {
+    return strcmp(name, "allowed") == 0 || strcmp(name, "forbidden") == 0;
+  }
+  return strcmp(name, "units") == 0 || strcmp(name, "vibration_speed_rpm") == 0 ||
+         strcmp(name, "vibration_factor") == 0;
+}
+
+static int configuration_key(const char *section, const char *name) {
+  return strcmp(section, "configurations") == 0 &&
+         (strcmp(name, "allowed") == 0 || strcmp(name, "forbidden") == 0);
+}
+
+static void trim(char *s) {
+  size_t start = strspn(s, " \t");
+  size_t len = strlen(s + start);
+  memmove(s, s + start, len + 1);
+  while (len > 0 && (s[len - 1] == ' ' || s[len - 1] == '\t')) {
+    s[--len] = '\0';
+  }
+}
+
+/* inih strips an inline " ; comment" only on a key's own line, not on the
+ * indented lines that continue it, so cut it here as inih would. */
+static void clean_value(const char *raw, char value[VALUE_MAX]) {
+  snprintf(value, VALUE_MAX, "%s", raw);
+  for (char *c = value + 1; *c; c++) {
+    if (*c == ';' && (c[-1] == ' ' || c[-1] == '\t')) {
+      *c = '\0';
+      break;
+    }
+  }
+  trim(value);
+}
+
+/* Parse one number token: finite, fully consumed. */
+static int parse_number(const char *token, double *out, const char **why) {
+  if (token[0] == '\0') {
     *why = "empty value";
     return 0;
   }
-  if (len >= sizeof token) {
+  if (strlen(token) >= 64) {
     *why = "number too long";
     return 0;
   }
-  memcpy(token, start, len);
-  token[len] = '\0';
   char *stop = NULL;
   double x = strtod(token, &stop);
   if (stop == token || *stop != '\0') {
@@ -296,92 +462,605 @@ static int parse_number(const char *start, const char *end, double *out, const c
   return 1;
 }
 
-/* Parse a comma-separated list, appending to the key's values. */
-static int parse_values(parse_ctx_t *ctx, const key_def_t *k, size_t index, const char *raw) {
-  double *dst = values_of(&ctx->work, k);
-  /* inih strips an inline " ; comment" only on a key's own line, not on the
-   * indented lines that continue it, so cut it here as inih would. */
-  char value[256];
-  snprintf(value, sizeof value, "%s", raw);
-  for (char *c = value + 1; *c; c++) {
-    if (*c == ';' && (c[-1] == ' ' || c[-1] == '\t')) {
-      *c = '\0';
-      break;
+/* Calls `item` for every comma-separated, trimmed entry of `value` (a line
+ * of a list; a trailing ',' that continues it is not an entry). Empty
+ * entries are refused. */
+typedef int (*item_fn)(parse_ctx_t *ctx, const char *section, const char *name,
+                       const char *item, void *data);
+
+static int for_each_item(parse_ctx_t *ctx, const char *section, const char *name,
+                         const char *value, item_fn item, void *data) {
+  char buf[PENDING_MAX];
+  snprintf(buf, sizeof buf, "%s", value);
+  size_t len = strlen(buf);
+  if (len > 0 && buf[len - 1] == ',') {
+    buf[--len] = '\0';
+    trim(buf);
+    if (buf[0] == '\0') {
+      return fail(ctx, RC_E_PARSE, section, name, "empty list entry in \"%s\"", value);
     }
   }
-  for (size_t end = strlen(value); end > 0 && (value[end - 1] == ' ' || value[end - 1] == '\t');) {
-    value[--end] = '\0';
-  }
-  const char *p = value;
-  size_t n = ctx->given_len[index];
-  const char *why = NULL;
-  if (n == 0) {
-    ctx->given_line[index] = ctx->stream.line;
-  }
-  ctx->continuing = KEY_COUNT;
+  char *p = buf;
   for (;;) {
-    const char *comma = strchr(p, ',');
-    int last = (comma == NULL);
-    if (comma && k->max_len > 1 && comma[1 + strspn(comma + 1, " \t")] == '\0') {
-      ctx->continuing = index; /* a trailing comma: the list goes on next line */
-      last = 1;
+    char *comma = strchr(p, ',');
+    if (comma) {
+      *comma = '\0';
     }
-    const char *end = comma ? comma : p + strlen(p);
-    double x;
-    if (n >= k->max_len) {
-      set_error(&ctx->error, ctx->stream.line, k->info.section, k->info.key,
-                "more than %zu value%s", k->max_len, k->max_len == 1 ? "" : "s");
-      ctx->status = RC_E_INVALID_ARG; /* a wrong length, as when too few are given */
+    trim(p);
+    if (p[0] == '\0') {
+      return fail(ctx, RC_E_PARSE, section, name, "empty list entry in \"%s\"", value);
+    }
+    if (!item(ctx, section, name, p, data)) {
       return 0;
     }
-    if (!parse_number(p, end, &x, &why)) {
-      set_error(&ctx->error, ctx->stream.line, k->info.section, k->info.key, "%s in \"%s\"", why,
-                value);
-      return 0;
-    }
-    if (!in_range(x, k->range)) {
-      set_error(&ctx->error, ctx->stream.line, k->info.section, k->info.key,
-                "value %g %s (unit %s)", x, range_text(k->range), k->info.unit);
-      ctx->status = RC_E_INVALID_ARG;
-      return 0;
-    }
-    dst[n++] = x;
-    if (last) {
-      break;
+    if (!comma) {
+      return 1;
     }
     p = comma + 1;
   }
-  ctx->given_len[index] = n;
+}
+
+/* A list of names (groups, units): appended to names[*count], at most max. */
+typedef struct {
+  char (*names)[RC_NAME_MAX];
+  size_t *count;
+  size_t max;
+  const char *what; /* "groups", "units" */
+  int groups;       /* group names: not a reserved section name */
+} name_list_t;
+
+static int name_item(parse_ctx_t *ctx, const char *section, const char *name, const char *item,
+                     void *data) {
+  name_list_t *list = data;
+  if (!valid_name(item)) {
+    return fail(ctx, RC_E_PARSE, section, name,
+                "\"%s\" is not a valid name: 1 to %d letters, digits, '_' or '-'", item,
+                RC_NAME_MAX - 1);
+  }
+  if (list->groups && is_reserved(item)) {
+    return fail(ctx, RC_E_INVALID_ARG, section, name,
+                "\"%s\" is the name of a scenario section; choose another group name", item);
+  }
+  for (size_t i = 0; i < *list->count; i++) {
+    if (strcmp(list->names[i], item) == 0) {
+      return fail(ctx, RC_E_INVALID_ARG, section, name, "\"%s\" is named twice", item);
+    }
+  }
+  if (*list->count >= list->max) {
+    return fail(ctx, RC_E_INVALID_ARG, section, name, "more than %zu %s", list->max,
+                list->what);
+  }
+  snprintf(list->names[(*list->count)++], RC_NAME_MAX, "%s", item);
   return 1;
 }
 
-static int ini_handler_fn(void *user, const char *section, const char *name, const char *value) {
+static int parse_names(parse_ctx_t *ctx, const char *section, const char *name,
+                       const char *value, name_list_t *list) {
+  if (value[0] == '\0') {
+    return fail(ctx, RC_E_INVALID_ARG, section, name, "no %s given (1 to %zu needed)",
+                list->what, list->max);
+  }
+  return for_each_item(ctx, section, name, value, name_item, list);
+}
+
+/* Numbers of one key, appended to dst[*count]. */
+typedef struct {
+  const key_def_t *k;
+  double *dst;
+  size_t *count;
+  const char *value;
+} number_list_t;
+
+static int number_item(parse_ctx_t *ctx, const char *section, const char *name,
+                       const char *item, void *data) {
+  number_list_t *list = data;
+  const key_def_t *k = list->k;
+  const char *why = NULL;
+  double x;
+  if (*list->count >= k->max_len) {
+    return fail(ctx, RC_E_INVALID_ARG, section, name, "more than %zu value%s", k->max_len,
+                k->max_len == 1 ? "" : "s");
+  }
+  if (!parse_number(item, &x, &why)) {
+    return fail(ctx, RC_E_PARSE, section, name, "%s in \"%s\"", why, list->value);
+  }
+  if (!in_range(x, k->range)) {
+    return fail(ctx, RC_E_INVALID_ARG, section, name, "value %g %s (unit %s)", x,
+                range_text(k->range), k->info.unit);
+  }
+  list->dst[(*list->count)++] = x;
+  return 1;
+}
+
+/* A numeric key in `scope`, its values written at base + k->offset. */
+static int parse_numbers(parse_ctx_t *ctx, const char *section, const char *name,
+                         const char *value, int cont, const key_def_t *k, size_t scope,
+                         void *base) {
+  const size_t index = (size_t)(k - keys);
+  size_t *n = &ctx->given_len[scope][index];
+  if (*n > 0 && !cont) {
+    return fail(ctx, RC_E_PARSE, section, name, "key given twice");
+  }
+  if (*n == 0) {
+    ctx->given_line[scope][index] = ctx->stream.line;
+    if (value[0] == '\0') {
+      return fail(ctx, RC_E_PARSE, section, name, "empty value");
+    }
+  }
+  number_list_t list = {k, (double *)(void *)((char *)base + k->offset), n, value};
+  if (!is_list(k)) {
+    /* A scalar: one number; "1, 2" is a list where none belongs. */
+    if (strchr(value, ',') != NULL) {
+      return fail(ctx, RC_E_INVALID_ARG, section, name, "more than 1 value");
+    }
+    return number_item(ctx, section, name, value, &list);
+  }
+  return for_each_item(ctx, section, name, value, number_item, &list);
+}
+
+/* A 1-based step "N" or range "N-M" into ctx->maintenance[unit]. */
+static int step_item(parse_ctx_t *ctx, const char *section, const char *name, const char *item,
+                     void *data) {
+  const size_t unit = *(const size_t *)data;
+  long lo = 0, hi = 0;
+  char *end = NULL;
+  if (!isdigit((unsigned char)item[0])) {
+    return fail(ctx, RC_E_PARSE, section, name, "\"%s\": expected a step N or a range N-M",
+                item);
+  }
+  lo = strtol(item, &end, 10);
+  hi = lo;
+  const char *p = end + strspn(end, " \t");
+  if (*p == '-') {
+    p += 1 + strspn(p + 1, " \t");
+    if (!isdigit((unsigned char)*p)) {
+      return fail(ctx, RC_E_PARSE, section, name, "\"%s\": expected a step N or a range N-M",
+                  item);
+    }
+    hi = strtol(p, &end, 10);
+    p = end;
+  }
+  if (*p != '\0') {
+    return fail(ctx, RC_E_PARSE, section, name, "\"%s\": expected a step N or a range N-M",
+                item);
+  }
+  if (lo < 1) {
+    return fail(ctx, RC_E_INVALID_ARG, section, name,
+                "step 0 is outside the mission: steps are numbered from 1");
+  }
+  if (hi > RC_MAX_STEPS) {
+    return fail(ctx, RC_E_INVALID_ARG, section, name,
+                "step %ld is past the last step (a mission has at most %d)", hi, RC_MAX_STEPS);
+  }
+  if (lo > hi) {
+    return fail(ctx, RC_E_INVALID_ARG, section, name, "the range \"%s\" is empty", item);
+  }
+  for (long t = lo; t <= hi; t++) {
+    ctx->maintenance[unit] |= (uint64_t)1 << (t - 1);
+  }
+  return 1;
+}
+
+/* A configuration name: every name in it must be a unit, then the system
+ * parses it into subsets. */
+static int configuration_item(parse_ctx_t *ctx, const char *section, const char *name,
+                              const char *item, void *data) {
+  (void)data;
+  const rc_system_t *sys = &ctx->work.system;
+  char unit[RC_NAME_MAX];
+  for (const char *p = item; *p;) {
+    p += strspn(p, " \t+/");
+    size_t n = strcspn(p, " \t+/");
+    if (n > 0 && n < RC_NAME_MAX) {
+      memcpy(unit, p, n);
+      unit[n] = '\0';
+      if (valid_name(unit) && rc_system_find_unit(sys, unit) < 0) {
+        return fail(ctx, RC_E_INVALID_ARG, section, name,
+                    "unknown unit \"%s\" in configuration \"%s\"", unit, item);
+      }
+    }
+    p += n;
+  }
+  rc_configuration_t cfg;
+  const char *why = NULL;
+  if (rc_system_configuration_subsets(sys, item, &cfg, &why) != RC_OK) {
+    return fail(ctx, RC_E_INVALID_ARG, section, name, "configuration \"%s\": %s", item,
+                why ? why : "malformed");
+  }
+  if (ctx->listed_count >= RC_MAX_CONFIGURATIONS) {
+    return fail(ctx, RC_E_INVALID_ARG, section, name, "more than %d configurations listed",
+                RC_MAX_CONFIGURATIONS);
+  }
+  ctx->listed[ctx->listed_count++] = cfg;
+  return 1;
+}
+
+/* allowed / forbidden: one list, continued after ',', '+' or '/'. */
+static int parse_configurations(parse_ctx_t *ctx, const char *section, const char *name,
+                                const char *value, int cont) {
+  const int allowed = strcmp(name, "allowed") == 0;
+  int *line = allowed ? &ctx->allowed_line : &ctx->forbidden_line;
+  const int other = allowed ? ctx->forbidden_line : ctx->allowed_line;
+  if (*line && !cont) {
+    return fail(ctx, RC_E_PARSE, section, name, "key given twice");
+  }
+  if (!*line) {
+    if (other) {
+      return fail(ctx, RC_E_INVALID_ARG, section, name,
+                  "give either allowed or forbidden configurations, not both");
+    }
+    *line = ctx->stream.line;
+    if (value[0] == '\0') {
+      return fail(ctx, RC_E_INVALID_ARG, section, name, "no configuration given");
+    }
+  }
+  /* pending (shorter than RC_CONFIGURATION_NAME_MAX) + this line's value */
+  char text[PENDING_MAX];
+  const size_t kept = strlen(ctx->pending), more = strlen(value);
+  assert(kept + more < sizeof text);
+  memcpy(text, ctx->pending, kept);
+  memcpy(text + kept, value, more + 1);
+  ctx->pending[0] = '\0';
+  const size_t len = strlen(text);
+  if (len > 0 && (text[len - 1] == '+' || text[len - 1] == '/')) {
+    /* The last name goes on: keep it for the next line. */
+    char *last = strrchr(text, ',');
+    char *start = last ? last + 1 : text;
+    start += strspn(start, " \t");
+    if (strlen(start) >= RC_CONFIGURATION_NAME_MAX) {
+      return fail(ctx, RC_E_PARSE, section, name, "configuration name too long");
+    }
+    snprintf(ctx->pending, sizeof ctx->pending, "%s", start);
+    if (last == NULL) {
+      return 1;
+    }
+    last[1] = '\0'; /* the entries before it end with ',' */
+  }
+  return for_each_item(ctx, section, name, text, configuration_item, NULL);
+}
+
+/* --- Pass 1: [system] --- */
+
+static int pass_system(parse_ctx_t *ctx, const char *section, const char *name,
+                       const char *value, int cont) {
+  if (strcmp(section, "system") != 0) {
+    return 1;
+  }
+  if (strcmp(name, "groups") != 0) {
+    return fail(ctx, RC_E_UNKNOWN_KEY, section, name, "unknown key ([system] has only groups)");
+  }
+  if (ctx->groups_line && !cont) {
+    return fail(ctx, RC_E_PARSE, section, name, "key given twice");
+  }
+  if (!ctx->groups_line) {
+    ctx->groups_line = ctx->stream.line;
+  }
+  name_list_t list = {ctx->group_name, &ctx->groups, RC_MAX_GROUPS, "groups", 1};
+  return parse_names(ctx, section, name, value, &list);
+}
+
+/* --- Pass 2: each group's kind and units --- */
+
+static int plan_groups(const parse_ctx_t *ctx) {
+  return ctx->groups_line ? (int)ctx->groups : (int)ctx->base->system.groups;
+}
+
+static const char *plan_group_name(const parse_ctx_t *ctx, size_t g) {
+  return ctx->groups_line ? ctx->group_name[g] : ctx->base->system.group[g].name;
+}
+
+static int plan_find_group(const parse_ctx_t *ctx, const char *name) {
+  for (int g = 0; g < plan_groups(ctx); g++) {
+    if (strcmp(plan_group_name(ctx, (size_t)g), name) == 0) {
+      return g;
+    }
+  }
+  return -1;
+}
+
+static int pass_groups(parse_ctx_t *ctx, const char *section, const char *name,
+                       const char *value, int cont) {
+  const int g = plan_find_group(ctx, section);
+  if (g < 0) {
+    return 1;
+  }
+  if (strcmp(name, "kind") == 0) {
+    if (ctx->kind_line[g]) {
+      return fail(ctx, RC_E_PARSE, section, name, "key given twice");
+    }
+    ctx->kind_line[g] = ctx->stream.line;
+    if (rc_model_kind_parse(value, &ctx->kind[g]) != RC_OK) {
+      return fail(ctx, RC_E_INVALID_ARG, section, name,
+                  "unknown kind \"%s\": boost_leak (generators) or eccentricity (motors)",
+                  value);
+    }
+    return 1;
+  }
+  if (strcmp(name, "units") == 0) {
+    if (ctx->units_line[g] && !cont) {
+      return fail(ctx, RC_E_PARSE, section, name, "key given twice");
+    }
+    if (!ctx->units_line[g]) {
+      ctx->units_line[g] = ctx->stream.line;
+    }
+    name_list_t list = {ctx->unit_name[g], &ctx->units[g], RC_MAX_GROUP_UNITS, "units", 0};
+    return parse_names(ctx, section, name, value, &list);
+  }
+  return 1;
+}
+
+static const rc_unit_t *reference_unit(const parse_ctx_t *ctx, rc_model_kind_t kind) {
+  const rc_system_t *ref = &ctx->reference;
+  for (size_t u = 0; u < ref->units; u++) {
+    if (ref->group[ref->unit[u].group].kind == kind) {
+      return &ref->unit[u];
+    }
+  }
+  assert(0 && "the reference has a unit of every kind");
+  return &ref->unit[0];
+}
+
+/* After pass 2: the system's structure, laid out when described anew. */
+static int build_structure(parse_ctx_t *ctx) {
+  const rc_system_t *base = &ctx->base->system;
+  const size_t groups = (size_t)plan_groups(ctx);
+  int fresh[RC_MAX_GROUPS] = {0};
+  int any_fresh = ctx->groups_line != 0;
+  int last_line = ctx->groups_line;
+  for (size_t g = 0; g < groups; g++) {
+    const char *name = plan_group_name(ctx, g);
+    if (ctx->groups_line && (!ctx->kind_line[g] || !ctx->units_line[g])) {
+      char message[160];
+      snprintf(message, sizeof message,
+               "group \"%s\" of [system] groups needs %s in its section [%s]", name,
+               !ctx->kind_line[g] ? "kind = boost_leak or eccentricity" : "units = NAME, ...",
+               name);
+      return fail_at(ctx, ctx->groups_line, RC_E_INVALID_ARG, name,
+                     !ctx->kind_line[g] ? "kind" : "units", message);
+    }
+    if (!ctx->groups_line) {
+      if (!ctx->kind_line[g]) {
+        ctx->kind[g] = base->group[g].kind;
+      }
+      if (!ctx->units_line[g]) {
+        ctx->units[g] = base->group[g].units;
+        for (size_t k = 0; k < base->group[g].units; k++) {
+          snprintf(ctx->unit_name[g][k], RC_NAME_MAX, "%s",
+                   base->unit[base->group[g].first_unit + k].name);
+        }
+      }
+    }
+    fresh[g] = ctx->groups_line || ctx->kind_line[g] || ctx->units_line[g];
+    any_fresh |= fresh[g];
+    last_line = ctx->units_line[g] > last_line ? ctx->units_line[g] : last_line;
+  }
+  /* Unit names are unique over the system. */
+  size_t total = 0;
+  for (size_t g = 0; g < groups; g++) {
+    for (size_t k = 0; k < ctx->units[g]; k++) {
+      for (size_t h = 0; h <= g; h++) {
+        for (size_t j = 0; j < (h == g ? k : ctx->units[h]); j++) {
+          if (strcmp(ctx->unit_name[g][k], ctx->unit_name[h][j]) == 0) {
+            char message[120];
+            snprintf(message, sizeof message, "unit \"%s\" is also a unit of group \"%s\"",
+                     ctx->unit_name[g][k], plan_group_name(ctx, h));
+            const int line = ctx->units_line[g] ? ctx->units_line[g] : ctx->units_line[h];
+            return fail_at(ctx, line, RC_E_INVALID_ARG,
+                           plan_group_name(ctx, ctx->units_line[g] ? g : h), "units", message);
+          }
+        }
+      }
+    }
+    total += ctx->units[g];
+    if (total > RC_MAX_UNITS) {
+      char message[80];
+      snprintf(message, sizeof message, "more than %d units in all", RC_MAX_UNITS);
+      return fail_at(ctx, ctx->units_line[g] ? ctx->units_line[g] : ctx->groups_line,
+                     RC_E_INVALID_ARG, plan_group_name(ctx, g), "units", message);
+    }
+  }
+  if (!any_fresh) {
+    return 1; /* the base's structure, configurations and maintenance */
+  }
+  rc_system_t *sys = &ctx->work.system;
+  const rc_electrical_params_t electrical = sys->electrical;
+  memset(sys, 0, sizeof *sys);
+  sys->electrical = electrical;
+  sys->groups = groups;
+  size_t u = 0;
+  for (size_t g = 0; g < groups; g++) {
+    snprintf(sys->group[g].name, RC_NAME_MAX, "%s", plan_group_name(ctx, g));
+    sys->group[g].kind = ctx->kind[g];
+    sys->group[g].units = ctx->units[g];
+    sys->group[g].first_unit = u;
+    for (size_t k = 0; k < ctx->units[g]; k++, u++) {
+      const int old = rc_system_find_unit(base, ctx->unit_name[g][k]);
+      sys->unit[u] = fresh[g] || old < 0 ? *reference_unit(ctx, ctx->kind[g]) : base->unit[old];
+      snprintf(sys->unit[u].name, RC_NAME_MAX, "%s", ctx->unit_name[g][k]);
+      sys->unit[u].group = g;
+    }
+  }
+  sys->units = u;
+  size_t combinations = 1, last_group = 0;
+  for (size_t g = 0; g < groups; g++) {
+    combinations *= ((size_t)1 << ctx->units[g]) - 1;
+    last_group = ctx->units_line[g] >= ctx->units_line[last_group] ? g : last_group;
+  }
+  if (combinations > RC_MAX_CONFIGURATIONS) {
+    char message[120];
+    snprintf(message, sizeof message, "%zu configurations, more than the %d a system may have",
+             combinations, RC_MAX_CONFIGURATIONS);
+    return fail_at(ctx, last_line, RC_E_INVALID_ARG, plan_group_name(ctx, last_group), "units",
+                   message);
+  }
+  const char *why = NULL;
+  if (rc_system_layout(sys, &why) != RC_OK) {
+    return fail_at(ctx, last_line, RC_E_INVALID_ARG, ctx->groups_line ? "system" : "",
+                   ctx->groups_line ? "groups" : "", why ? why : "the system cannot be laid out");
+  }
+  ctx->relaid = 1;
+  return 1;
+}
+
+/* --- Pass 3: values --- */
+
+static const key_def_t *find_fixed_key(const char *section, const char *name, int *known) {
+  *known = 0;
+  for (size_t i = 0; i < KEY_COUNT; i++) {
+    if (keys[i].kind == NO_KIND && keys[i].type == KEY_NUMBER &&
+        strcmp(keys[i].info.section, section) == 0) {
+      *known = 1;
+      if (strcmp(keys[i].info.key, name) == 0) {
+        return &keys[i];
+      }
+    }
+  }
+  return NULL;
+}
+
+/* A key of a group or unit section of this kind: a model number, or kind /
+ * units. *other_kind: the name is a key of another kind. */
+static const key_def_t *find_model_key(rc_model_kind_t kind, const char *name, int *other_kind) {
+  *other_kind = 0;
+  for (size_t i = 0; i < KEY_COUNT; i++) {
+    if (keys[i].kind == NO_KIND || strcmp(keys[i].info.key, name) != 0) {
+      continue;
+    }
+    if (keys[i].kind == (int)kind) {
+      return &keys[i];
+    }
+    *other_kind = 1;
+  }
+  return NULL;
+}
+
+static int model_value(parse_ctx_t *ctx, const char *section, const char *name,
+                       const char *value, int cont, size_t g, int unit) {
+  const rc_model_kind_t kind = ctx->work.system.group[g].kind;
+  int other_kind = 0;
+  const key_def_t *k = find_model_key(kind, name, &other_kind);
+  if (k == NULL) {
+    return fail(ctx, RC_E_UNKNOWN_KEY, section, name,
+                other_kind ? "not a key of kind %s (it belongs to the other kind)"
+                           : "unknown key for a group of kind %s",
+                rc_model_kind_name(kind));
+  }
+  if (k->type != KEY_NUMBER) {
+    /* kind and units, read in pass 2; a unit section may not set them */
+    if (unit >= 0) {
+      return fail(ctx, RC_E_INVALID_ARG, section, name,
+                  "%s belongs to the group: set it in [%s]", name,
+                  ctx->work.system.group[g].name);
+    }
+    return 1;
+  }
+  if (unit >= 0 && k->group_only) {
+    return fail(ctx, RC_E_INVALID_ARG, section, name,
+                "%s is group-wide: set it in [%s], not in a unit section", name,
+                ctx->work.system.group[g].name);
+  }
+  const size_t scope = unit >= 0 ? SCOPE_UNIT((size_t)unit) : SCOPE_GROUP(g);
+  return parse_numbers(ctx, section, name, value, cont, k, scope, &ctx->scratch[scope]);
+}
+
+static int pass_values(parse_ctx_t *ctx, const char *section, const char *name,
+                       const char *value, int cont) {
+  rc_system_t *sys = &ctx->work.system;
+  if (strcmp(section, "system") == 0) {
+    return 1; /* pass 1 */
+  }
+  if (strcmp(section, "priors") == 0 || strcmp(section, "initial") == 0) {
+    return fail(ctx, RC_E_UNKNOWN_KEY, section, name,
+                "the [%s] section is gone: %s keys now go in each group's section "
+                "(e.g. [engine] %s) or a unit's ([motor.M2]); see docs/system.md",
+                section, strcmp(section, "priors") == 0 ? "prior" : "initial-state",
+                strcmp(section, "priors") == 0 ? "c_p_mean" : "leak_area_m2");
+  }
+  if (strcmp(section, "configurations") == 0) {
+    if (!configuration_key(section, name)) {
+      return fail(ctx, RC_E_UNKNOWN_KEY, section, name,
+                  "unknown key ([configurations] has allowed or forbidden)");
+    }
+    return parse_configurations(ctx, section, name, value, cont);
+  }
+  if (strcmp(section, "maintenance") == 0) {
+    const int u = rc_system_find_unit(sys, name);
+    if (u < 0) {
+      return fail(ctx, RC_E_INVALID_ARG, section, name, "no unit named \"%s\"", name);
+    }
+    if (ctx->maintenance_line[u] && !cont) {
+      return fail(ctx, RC_E_PARSE, section, name, "key given twice");
+    }
+    if (!ctx->maintenance_line[u]) {
+      ctx->maintenance_line[u] = ctx->stream.line;
+      if (value[0] == '\0') {
+        return fail(ctx, RC_E_PARSE, section, name, "empty value");
+      }
+    }
+    size_t unit = (size_t)u;
+    return for_each_item(ctx, section, name, value, step_item, &unit);
+  }
+  int known = 0;
+  const key_def_t *k = find_fixed_key(section, name, &known);
+  if (k != NULL) {
+    return parse_numbers(ctx, section, name, value, cont, k, SCOPE_FIXED, &ctx->work);
+  }
+  if (known) {
+    return fail(ctx, RC_E_UNKNOWN_KEY, section, name, "unknown key");
+  }
+  const int g = rc_system_find_group(sys, section);
+  if (g >= 0) {
+    return model_value(ctx, section, name, value, cont, (size_t)g, -1);
+  }
+  const char *dot = strchr(section, '.');
+  if (dot != NULL) {
+    char group[64];
+    snprintf(group, sizeof group, "%.*s", (int)(dot - section), section);
+    const int gg = rc_system_find_group(sys, group);
+    if (gg >= 0) {
+      const int u = rc_system_find_unit(sys, dot + 1);
+      if (u < 0 || sys->unit[u].group != (size_t)gg) {
+        return fail(ctx, RC_E_INVALID_ARG, section, name, "group \"%s\" has no unit \"%s\"",
+                    group, dot + 1);
+      }
+      return model_value(ctx, section, name, value, cont, (size_t)gg, u);
+    }
+  }
+  return fail(ctx, RC_E_UNKNOWN_KEY, section, name,
+              section[0] ? "unknown section (not a fixed section, a group of [system] groups "
+                           "or a unit section [group.UNIT])"
+                         : "key outside a section");
+}
+
+static int ini_handler_fn(void *user, const char *section, const char *name, const char *raw) {
   parse_ctx_t *ctx = user;
   if (ctx->failed) {
     return 1; /* keep the first error only; inih reports its line */
   }
-  int section_known = 0;
-  const key_def_t *k = find_key(section, name, &section_known);
-  int ok = 0;
-  if (k == NULL) {
-    set_error(&ctx->error, ctx->stream.line, section, name,
-              section_known ? "unknown key" : "unknown section (or key outside a section)");
-    ctx->status = RC_E_UNKNOWN_KEY;
-  } else {
-    size_t index = (size_t)(k - keys);
-    if (ctx->continuing != KEY_COUNT && ctx->continuing != index) {
-      set_error(&ctx->error, ctx->stream.line, section, name,
+  char value[VALUE_MAX];
+  clean_value(raw, value);
+  const int cont = ctx->continuing && strcmp(section, ctx->cont_section) == 0 &&
+                   strcmp(name, ctx->cont_name) == 0;
+  if (ctx->continuing && !cont) {
+    return fail(ctx, RC_E_PARSE, section, name,
                 "the list before this line ends with ',' but does not continue");
-    } else if (ctx->given_len[index] > 0 && ctx->continuing != index) {
-      set_error(&ctx->error, ctx->stream.line, section, name, "key given twice");
-    } else {
-      ok = parse_values(ctx, k, index, value);
-    }
   }
-  if (!ok) {
-    ctx->failed = 1;
+  snprintf(ctx->cont_section, sizeof ctx->cont_section, "%s", section);
+  snprintf(ctx->cont_name, sizeof ctx->cont_name, "%s", name);
+  const size_t len = strlen(value);
+  const char last = len ? value[len - 1] : '\0';
+  ctx->cont_char = last;
+  ctx->continuing = list_key(section, name) &&
+                    (last == ',' || (configuration_key(section, name) &&
+                                     (last == '+' || last == '/')));
+  switch (ctx->pass) {
+  case PASS_SYSTEM:
+    return pass_system(ctx, section, name, value, cont);
+  case PASS_GROUPS:
+    return pass_groups(ctx, section, name, value, cont);
+  default:
+    return pass_values(ctx, section, name, value, cont);
   }
-  return ok;
 }
 
 /* inih (as built by Debian) cuts lines at ini_max_line; a cut line would be
@@ -404,38 +1083,327 @@ static int check_line_lengths(const char *text, rc_scenario_error_t *err) {
   return 1;
 }
 
-/* Lists that share a length (the two Table 3 lists) must agree. */
-static int check_list_lengths(parse_ctx_t *ctx, const rc_scenario_t *before) {
+static int run_pass(parse_ctx_t *ctx, const char *text, int pass) {
+  ctx->pass = pass;
+  ctx->stream.next = text;
+  ctx->stream.line = 0;
+  ctx->continuing = 0;
+  ctx->cont_section[0] = ctx->cont_name[0] = '\0';
+  const int line = ini_parse_stream(read_line, &ctx->stream, ini_handler_fn, ctx);
+  if (line != 0) {
+    /* inih returns the first error's line: ours, or a syntax error before it */
+    if (!(ctx->failed && line == ctx->error.line)) {
+      set_error(&ctx->error, line, "", "",
+                "syntax error: expected '[section]', 'key = value' or a comment");
+      ctx->status = RC_E_PARSE;
+      ctx->failed = 1;
+    }
+    return 0;
+  }
+  if (ctx->continuing) {
+    set_error(&ctx->error, 0, ctx->cont_section, ctx->cont_name, "the list ends with '%c'",
+              ctx->cont_char);
+    ctx->status = RC_E_PARSE;
+    ctx->failed = 1;
+    return 0;
+  }
+  return !ctx->failed;
+}
+
+/* Copy one key's values given in `scope` into the unit. */
+static void apply_values(parse_ctx_t *ctx, size_t scope, size_t index, rc_unit_t *unit) {
+  const key_def_t *k = &keys[index];
+  const size_t n = ctx->given_len[scope][index];
+  double *dst = (double *)(void *)((char *)unit + k->offset);
+  const double *src = (const double *)(const void *)((const char *)&ctx->scratch[scope] +
+                                                     k->offset);
+  memcpy(dst, src, n * sizeof *dst);
+  for (size_t i = n; i < k->max_len; i++) {
+    dst[i] = 0.0; /* a shorter table leaves no stale values behind */
+  }
+}
+
+static size_t key_index(const char *section, const char *name) {
   for (size_t i = 0; i < KEY_COUNT; i++) {
-    const key_def_t *k = &keys[i];
-    size_t n = ctx->given_len[i];
-    if (n == 0) {
+    if (strcmp(keys[i].info.section, section) == 0 && strcmp(keys[i].info.key, name) == 0) {
+      return i;
+    }
+  }
+  assert(0 && "a key of the table");
+  return 0;
+}
+
+/* After pass 3: the values given, onto the work scenario. */
+static int compose(parse_ctx_t *ctx) {
+  rc_scenario_t *s = &ctx->work;
+  rc_system_t *sys = &s->system;
+  /* Fixed lists: their length. */
+  for (size_t i = 0; i < KEY_COUNT; i++) {
+    if (keys[i].kind == NO_KIND && keys[i].count_offset != NO_COUNT &&
+        ctx->given_len[SCOPE_FIXED][i] > 0) {
+      *(size_t *)(void *)((char *)s + keys[i].count_offset) = ctx->given_len[SCOPE_FIXED][i];
+    }
+  }
+  const size_t speeds = key_index("engine", "vibration_speed_rpm");
+  const size_t factors = key_index("engine", "vibration_factor");
+  for (size_t u = 0; u < sys->units; u++) {
+    rc_unit_t *unit = &sys->unit[u];
+    const size_t g = unit->group;
+    const size_t layers[2] = {SCOPE_GROUP(g), SCOPE_UNIT(u)};
+    size_t len[2] = {unit->engine.vibration_points, unit->engine.vibration_points};
+    int line[2] = {0, 0};
+    size_t layer_of[2] = {0, 0};
+    for (size_t l = 0; l < 2; l++) {
+      for (size_t i = 0; i < KEY_COUNT; i++) {
+        if (keys[i].kind != (int)sys->group[g].kind || keys[i].type != KEY_NUMBER ||
+            ctx->given_len[layers[l]][i] == 0) {
+          continue;
+        }
+        apply_values(ctx, layers[l], i, unit);
+        if (i == speeds || i == factors) {
+          const size_t which = i == speeds ? 0 : 1;
+          len[which] = ctx->given_len[layers[l]][i];
+          line[which] = ctx->given_line[layers[l]][i];
+          layer_of[which] = l + 1;
+        }
+      }
+    }
+    if (sys->group[g].kind != RC_KIND_BOOST_LEAK) {
       continue;
     }
-    if (n < k->min_len) {
-      set_error(&ctx->error, ctx->given_line[i], k->info.section, k->info.key,
-                "%zu value%s given, %s%zu needed",
-                n, n == 1 ? "" : "s", k->min_len == k->max_len ? "" : "at least ", k->min_len);
-      return 0;
-    }
-    if (k->count_offset == NO_COUNT) {
-      continue;
-    }
-    for (size_t j = 0; j < KEY_COUNT; j++) {
-      if (j == i || keys[j].count_offset != k->count_offset) {
-        continue;
+    if (len[0] != len[1]) {
+      /* Name the more specific of the two keys (the later when equal). */
+      const size_t which =
+          layer_of[1] > layer_of[0] || (layer_of[1] == layer_of[0] && line[1] > line[0]) ? 1 : 0;
+      char section[48];
+      if (layer_of[which] == 2) {
+        unit_section(sys, u, section, sizeof section);
+      } else {
+        snprintf(section, sizeof section, "%s", sys->group[g].name);
       }
-      size_t other = ctx->given_len[j] ? ctx->given_len[j] : length_of(before, &keys[j]);
-      if (other != n) {
-        set_error(&ctx->error, ctx->given_line[i], k->info.section, k->info.key,
-                  "%zu values, but %s.%s has %zu; they must have the same length", n,
-                  keys[j].info.section, keys[j].info.key, other);
-        return 0;
+      char message[160];
+      snprintf(message, sizeof message,
+               "%zu values, but %s has %zu; the two lists must have the same length",
+               len[which], keys[which ? speeds : factors].info.key, len[1 - which]);
+      return fail_at(ctx, line[which], RC_E_INVALID_ARG, section,
+                     keys[which ? factors : speeds].info.key, message);
+    }
+    unit->engine.vibration_points = len[0];
+  }
+  /* Configurations. */
+  if (ctx->allowed_line || ctx->forbidden_line) {
+    const int allowed = ctx->allowed_line != 0;
+    if (!ctx->relaid) {
+      uint64_t maintenance[RC_MAX_UNITS];
+      memcpy(maintenance, sys->maintenance, sizeof maintenance);
+      const char *why = NULL;
+      rc_status_t st = rc_system_layout(sys, &why);
+      assert(st == RC_OK); /* the base's structure was laid out before */
+      (void)st;
+      memcpy(sys->maintenance, maintenance, sizeof maintenance);
+    }
+    unsigned char keep[RC_MAX_CONFIGURATIONS];
+    memset(keep, allowed ? 0 : 1, sizeof keep);
+    for (size_t i = 0; i < ctx->listed_count; i++) {
+      const int c = rc_system_configuration_index(sys, &ctx->listed[i]);
+      if (c >= 0) {
+        keep[c] = (unsigned char)allowed;
       }
     }
-    *count_of(&ctx->work, k) = n;
+    if (rc_system_restrict(sys, keep) != RC_OK) {
+      return fail_at(ctx, allowed ? ctx->allowed_line : ctx->forbidden_line, RC_E_INVALID_ARG,
+                     "configurations", allowed ? "allowed" : "forbidden",
+                     "no configuration is left");
+    }
+    memset(&sys->configuration[sys->configurations], 0,
+           (RC_MAX_CONFIGURATIONS - sys->configurations) * sizeof sys->configuration[0]);
+  }
+  for (size_t u = 0; u < sys->units; u++) {
+    if (ctx->maintenance_line[u]) {
+      sys->maintenance[u] = ctx->maintenance[u];
+    }
   }
   return 1;
+}
+
+/* --- Whole-scenario checks --- */
+
+/* Where a unit's key was given, for error reports: the unit section, else
+ * the group section (line 0 when not given in this text). */
+static int where_given(const parse_ctx_t *ctx, const rc_system_t *sys, size_t u,
+                       const char *key, char *section, size_t size) {
+  const size_t g = sys->unit[u].group;
+  const size_t i = key_index(sys->group[g].kind == RC_KIND_BOOST_LEAK ? "engine" : "motor", key);
+  if (ctx && ctx->given_len[SCOPE_UNIT(u)][i]) {
+    unit_section(sys, u, section, size);
+    return ctx->given_line[SCOPE_UNIT(u)][i];
+  }
+  if (ctx && ctx->given_len[SCOPE_GROUP(g)][i]) {
+    snprintf(section, size, "%s", sys->group[g].name);
+    return ctx->given_line[SCOPE_GROUP(g)][i];
+  }
+  if (u == sys->group[g].first_unit) {
+    snprintf(section, size, "%s", sys->group[g].name);
+  } else {
+    unit_section(sys, u, section, size);
+  }
+  return 0;
+}
+
+static rc_status_t check_system(const rc_system_t *sys, rc_scenario_error_t *err) {
+  if (sys->groups == 0 || sys->groups > RC_MAX_GROUPS) {
+    set_error(err, 0, "system", "groups", "a system needs 1 to %d groups", RC_MAX_GROUPS);
+    return RC_E_INVALID_ARG;
+  }
+  size_t u = 0;
+  for (size_t g = 0; g < sys->groups; g++) {
+    const rc_group_t *grp = &sys->group[g];
+    if (!valid_name(grp->name) || is_reserved(grp->name) || grp->kind >= RC_KINDS ||
+        grp->units == 0 || grp->units > RC_MAX_GROUP_UNITS || grp->first_unit != u) {
+      set_error(err, 0, grp->name, "units", "invalid group (name, kind or 1 to %d units)",
+                RC_MAX_GROUP_UNITS);
+      return RC_E_INVALID_ARG;
+    }
+    for (size_t h = 0; h < g; h++) {
+      if (strcmp(sys->group[h].name, grp->name) == 0) {
+        set_error(err, 0, "system", "groups", "group \"%s\" is named twice", grp->name);
+        return RC_E_INVALID_ARG;
+      }
+    }
+    u += grp->units;
+  }
+  if (u != sys->units || u > RC_MAX_UNITS) {
+    set_error(err, 0, "system", "groups", "the groups' units do not add up to the system's");
+    return RC_E_INVALID_ARG;
+  }
+  for (u = 0; u < sys->units; u++) {
+    const rc_unit_t *unit = &sys->unit[u];
+    if (!valid_name(unit->name) || unit->group >= sys->groups ||
+        rc_system_find_unit(sys, unit->name) != (int)u) {
+      set_error(err, 0, unit->group < sys->groups ? sys->group[unit->group].name : "system",
+                "units", "unit \"%s\": invalid or repeated name", unit->name);
+      return RC_E_INVALID_ARG;
+    }
+  }
+  if (sys->configurations == 0 || sys->configurations > RC_MAX_CONFIGURATIONS) {
+    set_error(err, 0, "configurations", "", "no configuration (or more than %d)",
+              RC_MAX_CONFIGURATIONS);
+    return RC_E_INVALID_ARG;
+  }
+  for (size_t c = 0; c < sys->configurations; c++) {
+    for (size_t g = 0; g < sys->groups; g++) {
+      const unsigned mask = sys->configuration[c].subset[g];
+      if (mask == 0 || mask >= (1u << sys->group[g].units)) {
+        set_error(err, 0, "configurations", "", "configuration %zu is not a subset of units",
+                  c);
+        return RC_E_INVALID_ARG;
+      }
+    }
+  }
+  return RC_OK;
+}
+
+static const char *const group_wide[] = {"operating_hours", "rel_tol", "abs_tol_m2"};
+
+static rc_status_t check_scenario(const rc_scenario_t *s, rc_scenario_error_t *err,
+                                  const parse_ctx_t *ctx) {
+  const rc_system_t *sys = &s->system;
+  if (s->steps == 0 || s->steps > RC_MAX_STEPS) {
+    set_error(err, 0, "mission", "speeds_mps", "a mission has 1 to %d steps", RC_MAX_STEPS);
+    return RC_E_INVALID_ARG;
+  }
+  rc_status_t st = check_system(sys, err);
+  if (st != RC_OK) {
+    return st;
+  }
+  char section[48];
+  for (size_t u = 0; u < sys->units; u++) {
+    const rc_group_t *grp = &sys->group[sys->unit[u].group];
+    if (grp->kind != RC_KIND_BOOST_LEAK) {
+      continue;
+    }
+    const rc_engine_params_t *e = &sys->unit[u].engine;
+    if (e->vibration_points == 0 || e->vibration_points > RC_MAX_VIBRATION_POINTS) {
+      int line = where_given(ctx, sys, u, "vibration_speed_rpm", section, sizeof section);
+      set_error(err, line, section, "vibration_speed_rpm", "1 to %d table rows needed",
+                RC_MAX_VIBRATION_POINTS);
+      return RC_E_INVALID_ARG;
+    }
+    for (size_t i = 1; i < e->vibration_points; i++) {
+      if (!(e->vibration_speed_rpm[i] > e->vibration_speed_rpm[i - 1])) {
+        int line = where_given(ctx, sys, u, "vibration_speed_rpm", section, sizeof section);
+        set_error(err, line, section, "vibration_speed_rpm",
+                  "speeds must be strictly increasing");
+        return RC_E_INVALID_ARG;
+      }
+    }
+    const rc_engine_params_t *first = &sys->unit[grp->first_unit].engine;
+    const double mine[] = {e->operating_hours, e->rel_tol, e->abs_tol_m2};
+    const double theirs[] = {first->operating_hours, first->rel_tol, first->abs_tol_m2};
+    for (size_t i = 0; i < 3; i++) {
+      if (mine[i] != theirs[i]) {
+        set_error(err, 0, grp->name, group_wide[i],
+                  "must be the same for every unit of the group (unit %s differs)",
+                  sys->unit[u].name);
+        return RC_E_INVALID_ARG;
+      }
+    }
+  }
+  for (size_t u = 0; u < sys->units; u++) {
+    const uint64_t past = s->steps >= 64 ? 0 : ~(uint64_t)0 << s->steps;
+    if (sys->maintenance[u] & past) {
+      size_t t = s->steps;
+      while (!((sys->maintenance[u] >> t) & 1u)) {
+        t++;
+      }
+      set_error(err, ctx ? ctx->maintenance_line[u] : 0, "maintenance", sys->unit[u].name,
+                "step %zu is past the mission's last step %zu", t + 1, s->steps);
+      return RC_E_INVALID_ARG;
+    }
+  }
+  for (size_t t = 0; t < s->steps; t++) {
+    size_t allowed = 0;
+    for (size_t c = 0; c < sys->configurations; c++) {
+      allowed += (size_t)rc_system_allowed(sys, c, t);
+    }
+    if (allowed > 0) {
+      continue;
+    }
+    /* Name the last unit in maintenance then (the one that closed the step). */
+    size_t culprit = sys->units;
+    for (size_t u = 0; u < sys->units; u++) {
+      if ((sys->maintenance[u] >> t) & 1u) {
+        if (culprit == sys->units || (ctx && ctx->maintenance_line[u] >=
+                                                 ctx->maintenance_line[culprit])) {
+          culprit = u;
+        }
+      }
+    }
+    if (culprit < sys->units) {
+      set_error(err, ctx ? ctx->maintenance_line[culprit] : 0, "maintenance",
+                sys->unit[culprit].name,
+                "no allowed configuration is left on step %zu: every one runs a unit in "
+                "maintenance",
+                t + 1);
+    } else {
+      set_error(err, 0, "configurations", "", "no allowed configuration on step %zu", t + 1);
+    }
+    return RC_E_INVALID_ARG;
+  }
+  rc_mission_t mission;
+  if (rc_scenario_mission(s, &mission) != RC_OK) {
+    set_error(err, 0, "vessel", "", "the vessel model has no positive propeller speed for "
+                                    "the mission's speeds");
+    return RC_E_INVALID_ARG;
+  }
+  return RC_OK;
+}
+
+rc_status_t rc_scenario_validate(const rc_scenario_t *s, rc_scenario_error_t *err) {
+  if (s == NULL) {
+    return RC_E_INVALID_ARG;
+  }
+  return check_scenario(s, err, NULL);
 }
 
 rc_status_t rc_scenario_parse(rc_scenario_t *scenario, const char *text,
@@ -449,83 +1417,48 @@ rc_status_t rc_scenario_parse(rc_scenario_t *scenario, const char *text,
   if (!check_line_lengths(text, err)) {
     return RC_E_PARSE;
   }
-  parse_ctx_t ctx;
-  memset(&ctx, 0, sizeof ctx);
-  ctx.stream.next = text;
-  ctx.work = *scenario;
-  ctx.continuing = KEY_COUNT;
-  ctx.status = RC_E_PARSE;
-  int line = ini_parse_stream(read_line, &ctx.stream, ini_handler_fn, &ctx);
-  if (line != 0) {
-    /* inih returns the first error's line: ours, or a syntax error before it */
-    const int ours = ctx.failed && line == ctx.error.line;
-    if (!ours) {
-      set_error(&ctx.error, line, "", "",
-                "syntax error: expected '[section]', 'key = value' or a comment");
-    }
+  parse_ctx_t *ctx = calloc(1, sizeof *ctx);
+  if (ctx == NULL) {
+    set_error(err, 0, "", "", "out of memory");
+    return RC_E_NO_MEMORY;
+  }
+  ctx->base = scenario;
+  ctx->work = *scenario;
+  rc_system_reference(&ctx->reference);
+  ctx->status = RC_E_PARSE;
+  rc_status_t st = RC_OK;
+  if (!run_pass(ctx, text, PASS_SYSTEM) || !run_pass(ctx, text, PASS_GROUPS) ||
+      !build_structure(ctx) || !run_pass(ctx, text, PASS_VALUES) || !compose(ctx)) {
+    st = ctx->status;
     if (err) {
-      *err = ctx.error;
+      *err = ctx->error;
     }
-    return ours ? ctx.status : RC_E_PARSE;
-  }
-  if (ctx.continuing != KEY_COUNT) {
-    const key_def_t *k = &keys[ctx.continuing];
-    set_error(err, 0, k->info.section, k->info.key, "the list ends with ','");
-    return RC_E_PARSE;
-  }
-  if (!check_list_lengths(&ctx, scenario)) {
-    if (err) {
-      *err = ctx.error;
+  } else {
+    st = check_scenario(&ctx->work, err, ctx);
+    if (st == RC_OK) {
+      *scenario = ctx->work;
     }
-    return RC_E_INVALID_ARG;
   }
-  rc_status_t st = rc_scenario_validate(&ctx.work, err);
-  if (st == RC_OK) {
-    *scenario = ctx.work;
-  }
+  free(ctx);
   return st;
-}
-
-/* --- Whole-scenario checks --- */
-
-rc_status_t rc_scenario_validate(const rc_scenario_t *s, rc_scenario_error_t *err) {
-  if (s == NULL) {
-    return RC_E_INVALID_ARG;
-  }
-  const rc_engine_params_t *e = &s->propulsion.engine;
-  for (size_t i = 1; i < e->vibration_points; i++) {
-    if (!(e->vibration_speed_rpm[i] > e->vibration_speed_rpm[i - 1])) {
-      set_error(err, 0, "engine", "vibration_speed_rpm", "speeds must be strictly increasing");
-      return RC_E_INVALID_ARG;
-    }
-  }
-  if (e->vibration_points == 0 || s->steps == 0 || s->steps > RC_MAX_STEPS) {
-    set_error(err, 0, "", "", "empty vibration table or mission");
-    return RC_E_INVALID_ARG;
-  }
-  rc_mission_t mission;
-  if (rc_scenario_mission(s, &mission) != RC_OK) {
-    set_error(err, 0, "vessel", "", "the vessel model has no positive propeller speed for "
-                                    "the mission's speeds");
-    return RC_E_INVALID_ARG;
-  }
-  return RC_OK;
 }
 
 rc_status_t rc_scenario_mission(const rc_scenario_t *s, rc_mission_t *mission) {
   if (s == NULL || mission == NULL) {
     return RC_E_INVALID_ARG;
   }
-  return rc_mission_build(mission, &s->vessel, &s->propulsion, s->speed_mps, s->steps);
+  return rc_mission_build(mission, &s->vessel, &s->system, s->speed_mps, s->steps);
 }
 
 /* --- Dump --- */
 
-/* Bounded appends that keep counting past the end, like snprintf. */
+/* Bounded appends that keep counting past the end, like snprintf; `col`
+ * is the length of the current line. */
 typedef struct {
   char *buf;
   size_t size;
   size_t len;
+  size_t col;
 } writer_t;
 
 static void put(writer_t *w, const char *fmt, ...) {
@@ -533,16 +1466,29 @@ static void put(writer_t *w, const char *fmt, ...) {
   va_start(ap, fmt);
   char *at = w->len < w->size ? w->buf + w->len : NULL;
   size_t room = w->len < w->size ? w->size - w->len : 0;
-  int n = vsnprintf(at, room, fmt, ap);
+  char text[512];
+  int n = vsnprintf(text, sizeof text, fmt, ap);
   va_end(ap);
-  if (n > 0) {
-    w->len += (size_t)n;
+  if (n <= 0) {
+    return;
   }
+  assert((size_t)n < sizeof text);
+  if (room > 0) {
+    snprintf(at, room, "%s", text);
+  }
+  w->len += (size_t)n;
+  const char *nl = strrchr(text, '\n');
+  w->col = nl ? strlen(nl + 1) : w->col + (size_t)n;
 }
 
-/* The shortest %g text that reads back to exactly x. */
+/* An integer below 10^7 in full, else the shortest %g text that reads back
+ * to exactly x (at most "%.17g"). */
 static void put_number(writer_t *w, double x) {
   char text[40];
+  if (x == floor(x) && fabs(x) < 1e7) {
+    put(w, "%.0f", x);
+    return;
+  }
   for (int precision = 1; precision <= 17; precision++) {
     snprintf(text, sizeof text, "%.*g", precision, x);
     if (strtod(text, NULL) == x) {
@@ -552,29 +1498,184 @@ static void put_number(writer_t *w, double x) {
   put(w, "%s", text);
 }
 
+static void put_numbers(writer_t *w, const double *v, size_t n) {
+  for (size_t j = 0; j < n; j++) {
+    put_number(w, v[j]);
+    /* Eight values per line keeps every line within inih's limit. */
+    put(w, "%s", j + 1 == n ? "" : ((j + 1) % 8 == 0 ? ",\n    " : ", "));
+  }
+  put(w, "\n");
+}
+
+static size_t key_length(const key_def_t *k, const void *base) {
+  return k->count_offset == NO_COUNT ? 1
+                                     : *(const size_t *)(const void *)((const char *)base +
+                                                                       k->count_offset);
+}
+
+static const double *key_values(const key_def_t *k, const void *base) {
+  return (const double *)(const void *)((const char *)base + k->offset);
+}
+
+static int same_values(const key_def_t *k, const rc_unit_t *a, const rc_unit_t *b) {
+  const size_t n = key_length(k, a);
+  return n == key_length(k, b) &&
+         memcmp(key_values(k, a), key_values(k, b), n * sizeof(double)) == 0;
+}
+
+/* Line width of the wrapped lists (configurations); well within inih's. */
+#define DUMP_WIDTH 96
+
+static void put_configuration_list(writer_t *w, const rc_system_t *sys) {
+  char name[RC_CONFIGURATION_NAME_MAX];
+  for (size_t c = 0; c < sys->configurations; c++) {
+    rc_system_configuration_name(sys, c, name, sizeof name);
+    const size_t len = strlen(name);
+    if (c > 0) {
+      put(w, ",%s", w->col + 2 + len > DUMP_WIDTH ? "\n    " : " ");
+    }
+    if (w->col + len <= DUMP_WIDTH) {
+      put(w, "%s", name);
+      continue;
+    }
+    /* A name longer than a line: break it after a '+' or '/'. */
+    for (const char *p = name; *p;) {
+      const size_t unit = strcspn(p, "+/");
+      const size_t seg = unit + (p[unit] ? 1 : 0);
+      if (p != name && w->col + seg > DUMP_WIDTH) {
+        put(w, "\n    ");
+      }
+      put(w, "%.*s", (int)seg, p);
+      p += seg;
+    }
+  }
+  put(w, "\n");
+}
+
+/* Steps as 1-based N or N-M. */
+static void put_steps(writer_t *w, uint64_t bits) {
+  int first = 1;
+  for (size_t t = 0; t < RC_MAX_STEPS; t++) {
+    if (!((bits >> t) & 1u)) {
+      continue;
+    }
+    size_t end = t;
+    while (end + 1 < RC_MAX_STEPS && ((bits >> (end + 1)) & 1u)) {
+      end++;
+    }
+    put(w, "%s", first ? "" : ", ");
+    if (end > t) {
+      put(w, "%zu-%zu", t + 1, end + 1);
+    } else {
+      put(w, "%zu", t + 1);
+    }
+    first = 0;
+    t = end;
+  }
+  put(w, "\n");
+}
+
+static size_t full_configurations(const rc_system_t *sys) {
+  size_t total = 1;
+  for (size_t g = 0; g < sys->groups; g++) {
+    total *= ((size_t)1 << sys->group[g].units) - 1;
+  }
+  return total;
+}
+
 size_t rc_scenario_dump(const rc_scenario_t *s, char *buf, size_t size) {
   assert(s != NULL);
-  writer_t w = {.buf = buf, .size = size, .len = 0};
+  const rc_system_t *sys = &s->system;
+  writer_t w = {.buf = buf, .size = size, .len = 0, .col = 0};
   if (buf && size) {
     buf[0] = '\0';
   }
-  put(&w, "# reconf scenario: every key with its effective value (docs/scenario.md)\n");
+  put(&w, "# reconf scenario: every key with its effective value (docs/scenario.md,\n"
+          "# docs/system.md)\n");
   const char *section = "";
   for (size_t i = 0; i < KEY_COUNT; i++) {
     const key_def_t *k = &keys[i];
+    if (k->kind != NO_KIND || k->type != KEY_NUMBER) {
+      continue;
+    }
     if (strcmp(section, k->info.section) != 0) {
       section = k->info.section;
-      put(&w, "%s[%s]\n", i ? "\n" : "", section);
+      put(&w, "\n[%s]\n", section);
     }
     put(&w, "; %s [%s]\n%s = ", k->info.meaning, k->info.unit, k->info.key);
-    const double *v = values_of((rc_scenario_t *)(uintptr_t)s, k);
-    const size_t n = length_of(s, k);
-    for (size_t j = 0; j < n; j++) {
-      put_number(&w, v[j]);
-      /* Eight values per line keeps every line within inih's limit. */
-      put(&w, "%s", j + 1 == n ? "" : ((j + 1) % 8 == 0 ? ",\n    " : ", "));
+    put_numbers(&w, key_values(k, s), key_length(k, s));
+  }
+  put(&w, "\n[system]\n; %s\ngroups = ", keys[key_index("system", "groups")].info.meaning);
+  for (size_t g = 0; g < sys->groups; g++) {
+    put(&w, "%s%s", g ? ", " : "", sys->group[g].name);
+  }
+  put(&w, "\n");
+  for (size_t g = 0; g < sys->groups; g++) {
+    const rc_group_t *grp = &sys->group[g];
+    const rc_unit_t *first = &sys->unit[grp->first_unit];
+    put(&w, "\n[%s]\n", grp->name);
+    for (size_t i = 0; i < KEY_COUNT; i++) {
+      const key_def_t *k = &keys[i];
+      if (k->kind != (int)grp->kind) {
+        continue;
+      }
+      put(&w, "; %s [%s]\n%s = ", k->info.meaning, k->info.unit, k->info.key);
+      if (k->type == KEY_KIND) {
+        put(&w, "%s\n", rc_model_kind_name(grp->kind));
+      } else if (k->type == KEY_UNITS) {
+        for (size_t u = 0; u < grp->units; u++) {
+          put(&w, "%s%s", u ? ", " : "", sys->unit[grp->first_unit + u].name);
+        }
+        put(&w, "\n");
+      } else {
+        put_numbers(&w, key_values(k, first), key_length(k, first));
+      }
     }
-    put(&w, "\n");
+    for (size_t u = grp->first_unit + 1; u < grp->first_unit + grp->units; u++) {
+      const rc_unit_t *unit = &sys->unit[u];
+      int header = 0;
+      for (size_t i = 0; i < KEY_COUNT; i++) {
+        const key_def_t *k = &keys[i];
+        if (k->kind != (int)grp->kind || k->type != KEY_NUMBER || k->group_only) {
+          continue;
+        }
+        int differs = !same_values(k, unit, first);
+        if (k->count_offset != NO_COUNT) {
+          /* the two Table 3 lists go together, so their lengths agree */
+          for (size_t j = 0; j < KEY_COUNT; j++) {
+            if (keys[j].kind == k->kind && keys[j].count_offset == k->count_offset) {
+              differs |= !same_values(&keys[j], unit, first);
+            }
+          }
+        }
+        if (!differs) {
+          continue;
+        }
+        if (!header) {
+          put(&w, "\n[%s.%s]\n", grp->name, unit->name);
+          header = 1;
+        }
+        put(&w, "%s = ", k->info.key);
+        put_numbers(&w, key_values(k, unit), key_length(k, unit));
+      }
+    }
+  }
+  if (sys->configurations != full_configurations(sys)) {
+    put(&w, "\n[configurations]\n; %s\nallowed = ",
+        keys[key_index("configurations", "allowed")].info.meaning);
+    put_configuration_list(&w, sys);
+  }
+  int header = 0;
+  for (size_t u = 0; u < sys->units; u++) {
+    if (sys->maintenance[u] == 0) {
+      continue;
+    }
+    if (!header) {
+      put(&w, "\n[maintenance]\n; %s\n", keys[key_index("maintenance", "<unit>")].info.meaning);
+      header = 1;
+    }
+    put(&w, "%s = ", sys->unit[u].name);
+    put_steps(&w, sys->maintenance[u]);
   }
   return w.len;
 }

@@ -66,6 +66,14 @@ expect_bad "--particles not a number" "--particles" "'many'" -- --particles many
 expect_bad "--seed negative" "--seed" "'-1'" -- --seed -1
 expect_bad "--policy unknown" "--policy" "'nosuch'" "unknown policy" -- --policy nosuch
 expect_bad "--monitor unknown" "--monitor" "'nosuch'" "unknown monitor" -- --monitor nosuch
+expect_bad "--rollout unknown" "--rollout" "'nosuch'" "known: uniform, feasible, standard, balanced" \
+  -- --rollout nosuch
+expect_bad "--objective unknown" "--objective" "'best'" "summed-risk, mission-success" \
+  -- --objective best
+expect_bad "--rk4-substeps 0" "--rk4-substeps" "'0'" "1..1000" -- --rk4-substeps 0
+expect_bad "a value given with '='" "--particles" "'0'" "1..100000" -- --particles=0
+expect_bad "--shard malformed" "--shard" "'3'" "K/M" -- --shard 3
+expect_bad "--daemon-timeout-ms 0" "--daemon-timeout-ms" "'0'" -- --daemon-timeout-ms 0
 expect_bad "--csv into a missing directory" "--csv" "no_such_dir/out.csv" \
   -- --particles 5 --csv no_such_dir/out.csv
 [ ! -e no_such_dir ] || fail "--csv into a missing directory: the directory was created"
@@ -116,13 +124,48 @@ scenario negative '[vessel]\nwetted_area_m2 = -1\n'
 expect_bad "negative physical quantity" "negative.ini:2" "[vessel] wetted_area_m2" ">= 0" \
   -- --scenario negative.ini
 
-scenario too_many '[initial]\neccentricity = 0, 0\nleak_area_m2 = 0, 0, 0\n'
-expect_bad "list longer than its fixed length" "too_many.ini:3" "[initial] leak_area_m2" \
-  "more than 2" -- --scenario too_many.ini
+scenario too_many '[engine]\nc_p_mean = 1e-12, 2e-12\n'
+expect_bad "a list for a single value in a group section" "too_many.ini:2" "[engine] c_p_mean" \
+  -- --scenario too_many.ini
 
-scenario too_few '[initial]\nleak_area_m2 = 0\n'
-expect_bad "list shorter than its fixed length" "too_few.ini" "[initial] leak_area_m2" \
-  "2 needed" -- --scenario too_few.ini
+# --- Sections of the old format, and inconsistent system descriptions ---
+scenario old_initial '[initial]\nleak_area_m2 = 0, 0\n'
+expect_bad "old [initial] section" "old_initial.ini" "[initial]" -- --scenario old_initial.ini
+
+scenario old_priors '[priors]\nc_p_mean = 1.4e-12\n'
+expect_bad "old [priors] section" "old_priors.ini" "[priors]" -- --scenario old_priors.ini
+
+scenario unknown_unit '[engine]\nrated_power_kw = 108\n[engine.E3]\nrated_power_kw = 60\n'
+expect_bad "a unit section for a unit that does not exist" "unknown_unit.ini:" "[engine.E3]" "E3" \
+  -- --scenario unknown_unit.ini
+
+scenario unknown_cfg_unit '[configurations]\nforbidden = E3/M1\n'
+expect_bad "a configuration naming an unknown unit" "unknown_cfg_unit.ini:2" \
+  "[configurations] forbidden" "E3" -- --scenario unknown_cfg_unit.ini
+
+scenario too_many_units '[engine]\nunits = A1, A2, A3, A4, A5, A6, A7, A8, A9\n'
+expect_bad "a group with more than 8 units" "too_many_units.ini:2" "[engine] units" \
+  -- --scenario too_many_units.ini
+
+scenario no_kind '[system]\ngroups = gen, motor\n[gen]\nunits = G1, G2\n[motor]\nkind = eccentricity\nunits = M1\n'
+expect_bad "a group section without kind after [system] groups" "no_kind.ini" "gen" \
+  -- --scenario no_kind.ini
+
+scenario no_allowed '[configurations]\nallowed = E1/M2\n[maintenance]\nM2 = 3\n'
+expect_bad "no allowed configuration left on a step" "no_allowed.ini" \
+  -- --scenario no_allowed.ini
+
+scenario window_past '[maintenance]\nM2 = 16-17\n'
+expect_bad "a maintenance window past the mission" "window_past.ini:2" "[maintenance] M2" \
+  -- --scenario window_past.ini
+
+scenario window_zero '[maintenance]\nM2 = 0\n'
+expect_bad "a maintenance window at step 0" "window_zero.ini:2" "[maintenance] M2" \
+  -- --scenario window_zero.ini
+
+scenario both_lists '[configurations]\nallowed = E1/M1\nforbidden = E2/M1\n'
+expect_bad "allowed and forbidden both given" "both_lists.ini" "[configurations]" \
+  -- --scenario both_lists.ini
 
 scenario vibration_length '[engine]\nvibration_factor = 0, 0.5, 1\n'
 expect_bad "vibration_factor longer than vibration_speed_rpm" "vibration_length.ini" \

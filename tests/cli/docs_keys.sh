@@ -2,8 +2,12 @@
 # docs/scenario.md documents every scenario key: each `key = value` of
 # `reconf-sim --dump-scenario` has a row `key` in the table under its section's
 # heading (### [section]), and the row's Default column (the third) holds the
-# same numbers (compared as numbers, so 1e+02 and 100 agree). The doc must not
-# document keys the program does not know either.
+# same values (numbers compared as numbers, so 1e+02 and 100 agree; names such
+# as `boost_leak` or `E1, E2` as text). A unit section of the dump
+# ([motor.M2]) overrides keys of its group's section: those keys must be
+# documented there, and their values are the unit's own, not defaults. The
+# doc must not document keys the program does not know either (but for
+# [configurations] and [maintenance], which the reference does not use).
 #
 # usage: bash docs_keys.sh DIR_WITH_RECONF_SIM PROJECT_SOURCE_DIR
 set -euo pipefail
@@ -24,10 +28,15 @@ awk '
     continuing = (text ~ /,$/)
   }
   /^[ \t]*[;#]/ || /^[ \t]*$/ { next }
-  /^\[/ { flush(); section = substr($0, 2, index($0, "]") - 2); continuing = 0; next }
+  /^\[/ {
+    flush(); section = substr($0, 2, index($0, "]") - 2); continuing = 0
+    unit = (index(section, ".") > 0)
+    if (unit) section = substr(section, 1, index(section, ".") - 1)
+    next
+  }
   /^[ \t]/ && continuing { take($0); next }
   /=/ {
-    flush(); key = $0; sub(/[ \t]*=.*/, "", key); name = section "." key; values = ""
+    flush(); key = $0; sub(/[ \t]*=.*/, "", key); name = (unit ? "unit:" : "") section "." key; values = ""
     text = $0; sub(/^[^=]*=/, "", text); take(text); next
   }
   { print "unparsed dump line: " $0 > "/dev/stderr"; bad = 1 }
@@ -38,7 +47,7 @@ count="$(wc -l <dump.keys)"
 
 # scenario.md -> "section.key<TAB>default" from table rows under "### [section]".
 awk '
-  /^#+[ \t]+\[[a-z_]+\][ \t]*$/ { section = $0; sub(/^#+[ \t]+\[/, "", section); sub(/\].*/, "", section); next }
+  /^#+[ \t]+\[[A-Za-z0-9_.-]+\][ \t]*$/ { section = $0; sub(/^#+[ \t]+\[/, "", section); sub(/\].*/, "", section); next }
   /^#/ { section = ""; next }
   section != "" && /^\|[ \t]*`[^`]+`[ \t]*\|/ {
     n = split($0, cell, "|")
@@ -51,6 +60,13 @@ awk '
 echo "check: each of the $count keys of --dump-scenario is in $doc with the same default"
 awk -F'\t' '
   NR == FNR { doc[$1] = $2; seen[$1]++; next }
+  function numeric(x) { return x ~ /^-?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][-+]?[0-9]+)?$/ }
+  /^unit:/ {
+    key = substr($1, 6)
+    if (!(key in doc)) missing = missing "\n  " key " (set in a unit section)"
+    dumped[key] = 1
+    next
+  }
   {
     dumped[$1] = 1
     if (!($1 in doc)) { missing = missing "\n  " $1 " (default " $2 ")"; next }
@@ -58,12 +74,18 @@ awk -F'\t' '
     n = split($2, want, ","); m = split(doc[$1], got, ",")
     same = (n == m)
     for (i = 1; same && i <= n; i++) {
-      if (got[i] !~ /^-?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][-+]?[0-9]+)?$/ || got[i] + 0 != want[i] + 0) same = 0
+      if (numeric(want[i])) {
+        if (!numeric(got[i]) || got[i] + 0 != want[i] + 0) same = 0
+      } else if (got[i] != want[i]) {
+        same = 0
+      }
     }
     if (!same) wrong = wrong "\n  " $1 ": doc default \"" doc[$1] "\", --dump-scenario \"" $2 "\""
   }
   END {
-    for (k in doc) if (!(k in dumped)) extra = extra "\n  " k
+    # [configurations] and [maintenance] appear in a dump only when the
+    # system restricts its configurations, never in the reference.
+    for (k in doc) if (!(k in dumped) && k !~ /^(configurations|maintenance)\./) extra = extra "\n  " k
     if (missing != "") printf "keys missing from the doc (section.key):%s\n", missing
     if (wrong != "") printf "keys whose documented default is wrong:%s\n", wrong
     if (extra != "") printf "keys in the doc that --dump-scenario does not know:%s\n", extra

@@ -2,7 +2,9 @@
 # Scenario files round-trip: a file that overrides one key changes the run and
 # shows in the dump; a long mission written with continuation lines works; the
 # --dump-scenario output read back with --scenario dumps identically and runs
-# byte-identically to the built-in scenario.
+# byte-identically to the built-in scenario; scenarios/reference.ini (the
+# reference written out) is the built-in scenario, and the dump of every
+# example in scenarios/ reads back to the same dump and the same run.
 #
 # usage: bash scenario_roundtrip.sh DIR_WITH_RECONF_SIM PROJECT_SOURCE_DIR
 set -euo pipefail
@@ -112,5 +114,42 @@ echo "check: the dump of the 40-step mission reads back identically"
 sim_ok long_dump2 --scenario long_dump.out --dump-scenario
 cmp -s long_dump.out long_dump2.out ||
   fail "the 40-step dump read back differs:"$'\n'"$(diff long_dump.out long_dump2.out || true)"
+
+echo "check: the dump is in the system format ([system] groups, group sections with kind and units)"
+grep -q '^\[system\]$' default_dump.out || fail "no [system] section in the dump"
+grep -q '^groups = engine, motor' default_dump.out || fail "no 'groups = engine, motor' in the dump"
+grep -q '^kind = boost_leak' default_dump.out || fail "no 'kind = boost_leak' in the dump"
+grep -q '^units = E1, E2' default_dump.out || fail "no 'units = E1, E2' in the dump"
+! grep -q '^\[\(priors\|initial\)\]' default_dump.out || fail "the dump has an old [priors] or [initial] section"
+
+reference="$src/scenarios/reference.ini"
+if [ -f "$reference" ]; then
+  echo "check: scenarios/reference.ini runs byte-identically to the built-in scenario"
+  sim_ok reference "${run_args[@]}" --scenario "$reference" --csv reference.csv
+  cmp -s default.out reference.out ||
+    fail "stdout differs:"$'\n'"$(diff default.out reference.out || true)"
+  cmp -s default.csv reference.csv ||
+    fail "the --csv file differs:"$'\n'"$(diff default.csv reference.csv || true)"
+  sim_ok reference_dump --scenario "$reference" --dump-scenario
+  cmp -s default_dump.out reference_dump.out ||
+    fail "its dump differs from the built-in one:"$'\n'"$(diff default_dump.out reference_dump.out || true)"
+else
+  echo "check: scenarios/reference.ini: skipped, there is no $reference"
+fi
+
+for example in "$src"/scenarios/*.ini; do
+  [ -f "$example" ] || continue
+  name="$(basename "$example" .ini)"
+  echo "check: scenarios/$name.ini: its dump reads back to the same dump and the same run"
+  sim_ok "ex_$name" --particles 50 --seed 2 --scenario "$example" --csv "ex_$name.csv"
+  sim_ok "ex_${name}_dump" --scenario "$example" --dump-scenario
+  sim_ok "ex_${name}_dump2" --scenario "ex_${name}_dump.out" --dump-scenario
+  cmp -s "ex_${name}_dump.out" "ex_${name}_dump2.out" ||
+    fail "$name: the dump read back differs:"$'\n'"$(diff "ex_${name}_dump.out" "ex_${name}_dump2.out" || true)"
+  sim_ok "ex_${name}_again" --particles 50 --seed 2 --scenario "ex_${name}_dump.out" \
+    --csv "ex_${name}_again.csv"
+  cmp -s "ex_$name.csv" "ex_${name}_again.csv" ||
+    fail "$name: the run from its dump differs:"$'\n'"$(diff "ex_$name.csv" "ex_${name}_again.csv" || true)"
+done
 
 echo "scenario_roundtrip: all checks passed"

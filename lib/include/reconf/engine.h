@@ -9,6 +9,8 @@
 #include "reconf/status.h"
 
 #define RC_MAX_VIBRATION_POINTS 16
+/* Engines (blocks of entries with their own parameters) one integrator holds. */
+#define RC_ENGINE_MAX_BLOCKS 8
 
 typedef struct {
   double rated_power_kw;        /* P_rated */
@@ -57,11 +59,13 @@ double rc_engine_leak_rate(const rc_engine_params_t *p, double leak_m2, double s
  * all allocated once at create for a fixed vector length. */
 typedef struct rc_engine_integrator rc_engine_integrator_t;
 
-/* Create an integrator for vectors of exactly `length` leak areas (length >= 1).
- * Allocates everything it will ever need; NULL on allocation or CVODE
- * set-up failure. `params` is copied. */
+/* Create an integrator for vectors of exactly blocks * block_length leak
+ * areas: `blocks` (1..RC_ENGINE_MAX_BLOCKS) engines, entry k using the
+ * parameters params[k / block_length] (copied); the CVODE tolerances are
+ * params[0]'s. Allocates everything it will ever need; NULL on bad
+ * arguments, allocation or CVODE set-up failure. */
 rc_engine_integrator_t *rc_engine_integrator_create(const rc_engine_params_t *params,
-                                                    size_t length);
+                                                    size_t blocks, size_t block_length);
 
 /* Free everything; NULL is accepted. */
 void rc_engine_integrator_destroy(rc_engine_integrator_t *integ);
@@ -86,11 +90,12 @@ rc_status_t rc_engine_integrate(rc_engine_integrator_t *integ, double *leak_m2,
 /* The same integration with the classical fixed-step Runge-Kutta method
  * (RK4, `substeps` equal steps of duration_s / substeps, substeps >= 1):
  * a cheaper integrator for rollouts, accurate where the ODE is smooth (see
- * docs/performance.md for its measured error). `n` entries, no solver state. */
-rc_status_t rc_engine_integrate_rk4(const rc_engine_params_t *params, double *leak_m2,
-                                    const double *c_p, const double *c_n, const double *share_kw,
-                                    const unsigned char *running, size_t n, double duration_s,
-                                    unsigned substeps);
+ * docs/performance.md for its measured error). blocks * block_length
+ * entries laid out as for rc_engine_integrate, no solver state. */
+rc_status_t rc_engine_integrate_rk4(const rc_engine_params_t *params, size_t blocks,
+                                    double *leak_m2, const double *c_p, const double *c_n,
+                                    const double *share_kw, const unsigned char *running,
+                                    size_t block_length, double duration_s, unsigned substeps);
 
 /* Number of internal CVODE steps taken by the last successful integration. */
 long rc_engine_integrator_last_steps(const rc_engine_integrator_t *integ);

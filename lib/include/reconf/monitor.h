@@ -1,6 +1,8 @@
 /* Health monitor: noisy readings of a (simulated) true vehicle, and the
  * particle filter over states and parameters whose particles are the health
- * estimate. docs/monitor.md describes the noise model and the filter. */
+ * estimate. Both work on any system (system.h): one reading per unit, the
+ * noise given by the unit's failure-model kind. docs/monitor.md describes
+ * the noise model and the filter. */
 #ifndef RECONF_MONITOR_H
 #define RECONF_MONITOR_H
 
@@ -8,12 +10,13 @@
 
 #include "reconf/mission.h"
 #include "reconf/particles.h"
-#include "reconf/propulsion.h"
+#include "reconf/powerchain.h"
 #include "reconf/rng.h"
 #include "reconf/status.h"
+#include "reconf/system.h"
 
 typedef struct {
-  double leak_sd_m2;  /* additive Gaussian noise on each leak-area reading, m^2 */
+  double leak_sd_m2;  /* additive Gaussian noise on each leak-area reading (boost_leak), m^2 */
   double ecc_log_sd;  /* log-normal noise on each eccentricity reading (sd of its log) */
   double move_scale;  /* random-walk proposal sd, in posterior standard deviations */
   unsigned moves;     /* Metropolis-Hastings moves per resampling */
@@ -22,25 +25,32 @@ typedef struct {
 /* The documented defaults. */
 void rc_monitor_params_default(rc_monitor_params_t *params);
 
-/* One reading of the four degradations of particle `i` of `truth`. */
-void rc_monitor_read(const rc_monitor_params_t *params, const rc_particles_t *truth, size_t i,
-                     rc_rng_t *rng, double reading[RC_STATE_DIM]);
+/* One reading of every unit's state of particle `i` of `truth` (a set of
+ * `sys`'s dimensions), by state dimension into `reading`: units in unit
+ * order, one random draw each (boost_leak: additive Gaussian with sd
+ * leak_sd_m2; eccentricity: log-normal with sd ecc_log_sd of its log).
+ * Entries past sys->state_dim are left alone. */
+void rc_monitor_read(const rc_monitor_params_t *params, const rc_system_t *sys,
+                     const rc_particles_t *truth, size_t i, rc_rng_t *rng,
+                     double reading[RC_MAX_STATE_DIM]);
 
-/* The filter: every particle is a hypothesis of the six parameters whose
- * states follow deterministically from the initial states and the applied
- * configurations (the models have no process noise), weighted by the
- * likelihood of all readings so far. Every step it resamples and moves every
- * particle's parameters by Metropolis-Hastings against the full posterior
- * (prior times the likelihood of every reading), re-simulating the states
- * from the start for each proposal, so the parameter particles do not
- * collapse and the estimate handed on is equally weighted. Opaque; all
- * memory at create. */
+/* The filter: every particle is a hypothesis of the system's parameters
+ * whose states follow deterministically from the initial states and the
+ * applied configurations (the models have no process noise), weighted by
+ * the likelihood of all readings so far. Every step it resamples and moves
+ * every particle's parameters by Metropolis-Hastings against the full
+ * posterior (the units' priors times the likelihood of every reading),
+ * re-simulating the states from the start for each proposal, so the
+ * parameter particles do not collapse and the estimate handed on is equally
+ * weighted. Opaque; all memory at create, none in a step. */
 typedef struct rc_filter rc_filter_t;
 
-/* A filter for sets of exactly `particles` particles; `prop` must be a
- * workspace for that count (caller-owned, outlives the filter). */
-rc_filter_t *rc_filter_create(const rc_monitor_params_t *params, const rc_priors_t *priors,
-                              rc_propulsion_t *prop, size_t particles);
+/* A filter for sets of exactly `particles` particles of `sys` (its priors,
+ * sys->unit[u].prior, are copied); `pc` must be a transition workspace for
+ * that count and a system of the same layout (caller-owned, outlives the
+ * filter). NULL for bad arguments or on allocation failure. */
+rc_filter_t *rc_filter_create(const rc_monitor_params_t *params, const rc_system_t *sys,
+                              rc_powerchain_t *pc, size_t particles);
 
 void rc_filter_destroy(rc_filter_t *filter);
 
@@ -48,12 +58,15 @@ void rc_filter_destroy(rc_filter_t *filter);
  * every re-simulation). */
 rc_status_t rc_filter_start(rc_filter_t *filter, const rc_particles_t *set);
 
-/* One mission step: propagate `set` under `cfg` and `demand` and update it
- * with `reading` taken at the end of the step. `set` is the estimate for the
- * next step afterwards. RC_E_INVALID_ARG for a bad reading (set unchanged),
- * RC_E_CAPACITY past RC_MAX_STEPS steps, RC_E_SOLVER from the transition. */
-rc_status_t rc_filter_step(rc_filter_t *filter, rc_particles_t *set, rc_configuration_t cfg,
-                           const rc_demand_t *demand, const double reading[RC_STATE_DIM],
+/* One mission step: propagate `set` under configuration `config` (an index
+ * into the system's list) and `demand`, and update it with `reading` (one
+ * value per state dimension) taken at the end of the step. `set` is the
+ * estimate for the next step afterwards. RC_E_INVALID_ARG for a bad
+ * configuration or reading (not finite; an eccentricity not above 0; set
+ * unchanged), RC_E_CAPACITY past RC_MAX_STEPS steps, RC_E_SOLVER from the
+ * transition. */
+rc_status_t rc_filter_step(rc_filter_t *filter, rc_particles_t *set, int config,
+                           const rc_demand_t *demand, const double reading[RC_MAX_STATE_DIM],
                            rc_rng_t *rng);
 
 /* Times the filter resampled and moved, and moves accepted, so far. */

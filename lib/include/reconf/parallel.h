@@ -9,6 +9,7 @@
 #define RECONF_PARALLEL_H
 
 #include "reconf/planner.h"
+#include "reconf/powerchain.h"
 
 #define RC_MAX_THREADS 16
 
@@ -18,13 +19,13 @@ typedef struct rc_parallel rc_parallel_t;
  * each thread gets mem_size / threads bytes of `mem` (caller-owned, not freed
  * here) for its planner and cfg->iterations / threads of the iteration
  * budget (the first ones one more for the remainder); the deadline applies
- * to each. The CVODE workspaces are created here from `params`, the
+ * to each. The CVODE workspaces are created here from `sys`, the
  * rollouts' with `rollout_integrator` (RK4 with `rk4_substeps`). On failure
  * returns NULL and sets *status (if not NULL): RC_E_INVALID_ARG for a bad
  * config or thread count, RC_E_NO_MEMORY when a thread's share is below
  * rc_planner_min_bytes or memory or a thread cannot be had. */
 rc_parallel_t *rc_parallel_create(const rc_planner_config_t *cfg, unsigned threads,
-                                  const rc_propulsion_params_t *params,
+                                  const rc_system_t *sys,
                                   rc_integrator_kind_t rollout_integrator, unsigned rk4_substeps,
                                   void *mem, size_t mem_size, rc_status_t *status);
 
@@ -40,7 +41,7 @@ unsigned rc_parallel_threads(const rc_parallel_t *par);
  * statistics add up over the threads (seconds is the wall-clock time). Fails
  * only if every thread failed, with the first thread's error. */
 rc_status_t rc_parallel_plan(rc_parallel_t *par, const rc_particles_t *root,
-                             const rc_mission_t *mission, size_t step,
-                             rc_configuration_t previous, rc_rng_t *rng, rc_plan_t *out);
+                             const rc_mission_t *mission, size_t step, int previous,
+                             rc_rng_t *rng, rc_plan_t *out);
 
 #endif

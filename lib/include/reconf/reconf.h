@@ -12,10 +12,13 @@
 #include "reconf/particles.h"
 #include "reconf/planner.h"
 #include "reconf/parallel.h"
-#include "reconf/propulsion.h"
+#include "reconf/model.h"
+#include "reconf/powerchain.h"
+#include "reconf/rollout.h"
 #include "reconf/rng.h"
 #include "reconf/scenario.h"
 #include "reconf/status.h"
+#include "reconf/system.h"
 #include "reconf/vessel.h"
 
 #endif

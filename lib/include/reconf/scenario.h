@@ -1,22 +1,21 @@
-/* Scenarios: every parameter of a run. The reference scenario
- * (shared/docs/reference-scenario.md) is built in; an INI text can override
- * any key. Every key is listed in docs/scenario.md. */
+/* Scenarios: every parameter of a run: the mission, the vessel and the
+ * system (groups of units, their models, the allowed configurations and
+ * maintenance). The reference scenario (docs/reference.md) is built in; an
+ * INI text can override any key or describe another system. Every key is
+ * listed in docs/scenario.md, the system description in docs/system.md. */
 #ifndef RECONF_SCENARIO_H
 #define RECONF_SCENARIO_H
 
 #include <stddef.h>
 
 #include "reconf/mission.h"
-#include "reconf/particles.h"
-#include "reconf/propulsion.h"
 #include "reconf/status.h"
+#include "reconf/system.h"
 #include "reconf/vessel.h"
 
 typedef struct {
   rc_vessel_params_t vessel;
-  rc_propulsion_params_t propulsion;
-  rc_priors_t priors;
-  double initial_state[RC_STATE_DIM]; /* Eq. 19 */
+  rc_system_t system; /* units, models, priors, initial states, configurations */
   size_t steps;
   double speed_mps[RC_MAX_STEPS];
 } rc_scenario_t;
@@ -24,7 +23,7 @@ typedef struct {
 /* Where and why a scenario text was rejected. */
 typedef struct {
   int line;          /* 1-based line of the offending entry, 0 when none applies */
-  char section[32];  /* "" when none applies */
+  char section[48];  /* "" when none applies */
   char key[48];      /* "" when none applies */
   char message[200]; /* always set on error */
 } rc_scenario_error_t;

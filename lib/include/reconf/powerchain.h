@@ -1,0 +1,97 @@
+/* The power chain: generator groups supply the electrical demand D_t =
+ * P / eta + hotel, motor groups deliver the propulsion power P; the running
+ * units of a group share its demand in proportion to their rated power (a
+ * failed motor carries nothing). Transition T(s, a, m; theta) over a whole
+ * particle set (Eqs. 7-8), shortfall and risk (Eqs. 3, 9), and the bounds
+ * and point estimates behind the planner's model interface (model.h). */
+#ifndef RECONF_POWERCHAIN_H
+#define RECONF_POWERCHAIN_H
+
+#include <stddef.h>
+
+#include "reconf/mission.h"
+#include "reconf/model.h"
+#include "reconf/particles.h"
+#include "reconf/status.h"
+#include "reconf/system.h"
+
+/* D_t for a propulsion power P >= 0 (the electrical chain). */
+rc_demand_t rc_powerchain_demand(const rc_system_t *sys, double motor_power_kw);
+
+/* The power a group must deliver at a step: D_t for generators, P for motors. */
+double rc_powerchain_group_demand_kw(const rc_system_t *sys, size_t group,
+                                     const rc_demand_t *demand);
+
+/* Non-zero when particle `i` of `set` (end-of-step states) is short in group
+ * `group` with units `subset` running: generators' summed P_max(A) below
+ * D_t, or the running motors that have not failed rated below P. */
+int rc_powerchain_group_short(const rc_system_t *sys, const rc_particles_t *set, size_t i,
+                              size_t group, unsigned subset, const rc_demand_t *demand);
+
+/* Non-zero when particle `i` is short in some group under configuration `c`. */
+int rc_powerchain_is_short(const rc_system_t *sys, const rc_particles_t *set, size_t i, size_t c,
+                           const rc_demand_t *demand);
+
+/* Non-zero when group `group` with `subset` running meets `demand` even at
+ * its worst reachable degradation: for generators, every leak at A_L,max
+ * (P_max falls with A, and A never exceeds A_L,max once it starts below);
+ * for motors, every motor failed (so only a zero demand). */
+int rc_powerchain_group_always_meets(const rc_system_t *sys, size_t group, unsigned subset,
+                                     const rc_demand_t *demand);
+
+/* Step risk: weighted fraction of particles short under `c` (Eq. 9 with the
+ * mean as point estimate); reward is its negative. 0 for an empty set. */
+double rc_powerchain_risk(const rc_system_t *sys, const rc_particles_t *set, size_t c,
+                          const rc_demand_t *demand);
+
+/* Wear of a unit with state `state`, 0 new to 1 failed: leak area over
+ * A_L,max, eccentricity over the failure eccentricity. */
+double rc_powerchain_unit_wear(const rc_system_t *sys, size_t unit, double state);
+
+/* Opaque transition workspace: one CVODE integrator per generator group for
+ * one particle count and the scratch vectors they need, all allocated at
+ * create. */
+typedef struct rc_powerchain rc_powerchain_t;
+
+/* Create a workspace for sets of exactly `particle_count` particles of
+ * `sys` (copied). NULL on allocation or solver set-up failure. */
+rc_powerchain_t *rc_powerchain_create(const rc_system_t *sys, size_t particle_count);
+
+void rc_powerchain_destroy(rc_powerchain_t *pc);
+
+/* Which integrator the workspace uses for the leak ODE. */
+typedef enum {
+  RC_INTEGRATOR_CVODE, /* adaptive, tolerances from the group's parameters (default) */
+  RC_INTEGRATOR_RK4,   /* fixed-step Runge-Kutta, for cheap rollouts */
+} rc_integrator_kind_t;
+
+/* Switch the workspace's integrator; `rk4_substeps` >= 1 is used by RK4. */
+rc_status_t rc_powerchain_set_integrator(rc_powerchain_t *pc, rc_integrator_kind_t kind,
+                                         unsigned rk4_substeps);
+
+size_t rc_powerchain_particle_count(const rc_powerchain_t *pc);
+
+/* The system the workspace was created with. */
+const rc_system_t *rc_powerchain_system(const rc_powerchain_t *pc);
+
+/* One step of every particle under configuration `c` and `demand`: Eq. 7
+ * for the states (the leak ODE by CVODE over all particles of a generator
+ * group as one vector, Eq. 17 for the motors), Eq. 8 for the parameters
+ * (copied unchanged). `in` and `out` may be the same set. RC_E_INVALID_ARG
+ * for a bad configuration or demand, RC_E_SIZE_MISMATCH if in->count is not
+ * the workspace's count or `out` is too small, RC_E_SOLVER if CVODE fails
+ * (out is then unchanged unless out == in, in which case its states are
+ * unchanged too). */
+rc_status_t rc_powerchain_transition(rc_powerchain_t *pc, const rc_particles_t *in,
+                                     rc_particles_t *out, size_t c, const rc_demand_t *demand);
+
+/* One group's half of a transition, in place, with units `subset` running:
+ * exactly the states rc_powerchain_transition would give that group. On
+ * error `set` is unchanged. */
+rc_status_t rc_powerchain_step_group(rc_powerchain_t *pc, rc_particles_t *set, size_t group,
+                                     unsigned subset, const rc_demand_t *demand);
+
+/* The planner's view of this workspace (model.h); valid while it lives. */
+rc_model_t rc_powerchain_model(rc_powerchain_t *pc);
+
+#endif

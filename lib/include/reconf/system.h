@@ -1,0 +1,166 @@
+/* The system: groups of redundant units in a power chain, each unit with its
+ * own ratings, failure-model parameters, priors and initial state, and the
+ * configurations (one non-empty subset of every group) the planner may
+ * choose from, step by step. docs/system.md explains how to describe one.
+ *
+ * Generators (failure model `boost_leak`, Eq. 16) supply the electrical
+ * demand D_t = P / eta + hotel; motors (`eccentricity`, Eq. 17) deliver the
+ * propulsion power P. The reference vessel is the system with groups
+ * `engine` (E1, E2) and `motor` (M1, M2): rc_system_reference().
+ *
+ * Particle layout: every unit has one state dimension (its leak area or
+ * eccentricity), numbered in unit order, and one (eccentricity) or two
+ * (boost leak: C_P then C_N) parameter dimensions, numbered in unit order. */
+#ifndef RECONF_SYSTEM_H
+#define RECONF_SYSTEM_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "reconf/engine.h"
+#include "reconf/motor.h"
+#include "reconf/status.h"
+
+/* Compile-time upper bounds; every size is computed from the system. */
+#define RC_MAX_GROUPS 4
+#define RC_MAX_GROUP_UNITS 8
+#define RC_MAX_UNITS 16           /* over all groups */
+#define RC_MAX_CONFIGURATIONS 1024
+#define RC_MAX_STEPS 64
+#define RC_MAX_STATE_DIM RC_MAX_UNITS
+#define RC_MAX_PARAM_DIM (2 * RC_MAX_UNITS)
+#define RC_NAME_MAX 16            /* unit and group names, NUL included */
+/* Longest configuration name: every unit name, '+' or '/' between, NUL. */
+#define RC_CONFIGURATION_NAME_MAX (RC_MAX_UNITS * RC_NAME_MAX + 1)
+
+/* A group's failure model, which also fixes its role in the power chain. */
+typedef enum {
+  RC_KIND_BOOST_LEAK,   /* generators: diesel engines with a boost leak (Eq. 16) */
+  RC_KIND_ECCENTRICITY, /* motors with eccentricity growth (Eq. 17) */
+  RC_KINDS
+} rc_model_kind_t;
+
+/* "boost_leak", "eccentricity"; "?" otherwise. */
+const char *rc_model_kind_name(rc_model_kind_t kind);
+rc_status_t rc_model_kind_parse(const char *name, rc_model_kind_t *out);
+
+/* A normal prior; draws below zero are clamped to zero (Eq. 21). */
+typedef struct {
+  double mean;
+  double sd;
+} rc_normal_prior_t;
+
+typedef struct {
+  char name[RC_NAME_MAX];
+  size_t group;                /* its group's index */
+  size_t state_dim;            /* its state dimension in a particle set */
+  size_t param_dim;            /* its first parameter dimension */
+  rc_engine_params_t engine;   /* boost_leak units */
+  rc_motor_params_t motor;     /* eccentricity units */
+  rc_normal_prior_t prior[2];  /* boost_leak: C_P, C_N; eccentricity: alpha */
+  double initial_state;        /* leak area (m^2) or eccentricity at step 0 (Eq. 19) */
+} rc_unit_t;
+
+typedef struct {
+  char name[RC_NAME_MAX];
+  rc_model_kind_t kind;
+  size_t first_unit; /* its units are first_unit .. first_unit + units - 1 */
+  size_t units;      /* 1 .. RC_MAX_GROUP_UNITS */
+} rc_group_t;
+
+/* One configuration: for every group, the bit mask of its units that run
+ * (bit u: the group's unit u). */
+typedef struct {
+  uint8_t subset[RC_MAX_GROUPS];
+} rc_configuration_t;
+
+typedef struct {
+  double efficiency;    /* generator-to-motor efficiency eta, in (0, 1] */
+  double hotel_load_kw; /* the ship's own load, always drawn from the generators */
+} rc_electrical_params_t;
+
+typedef struct {
+  size_t groups;
+  rc_group_t group[RC_MAX_GROUPS];
+  size_t units;
+  rc_unit_t unit[RC_MAX_UNITS];
+  rc_electrical_params_t electrical;
+  size_t state_dim; /* == units */
+  size_t param_dim;
+  /* The configurations, in enumeration order (first group's subset most
+   * significant, each group's subsets by increasing mask), less those the
+   * description excludes. */
+  size_t configurations;
+  rc_configuration_t configuration[RC_MAX_CONFIGURATIONS];
+  /* Steps (bit t: 0-based step t) on which each unit is out of service. */
+  uint64_t maintenance[RC_MAX_UNITS];
+} rc_system_t;
+
+/* The reference vessel: groups engine (E1, E2, boost_leak) and motor (M1,
+ * M2, eccentricity), every value of the reference scenario, 9 configurations. */
+void rc_system_reference(rc_system_t *sys);
+
+/* Lay out a system whose groups and units (names, kinds, unit counts,
+ * parameters) are filled in: unit indices, state and parameter dimensions,
+ * and every combination of non-empty subsets as its configurations.
+ * RC_E_INVALID_ARG (with *why) for a group without units or with more than
+ * RC_MAX_GROUP_UNITS, too many units, or more than RC_MAX_CONFIGURATIONS
+ * combinations. */
+rc_status_t rc_system_layout(rc_system_t *sys, const char **why);
+
+/* Keep only the configurations for which keep[i] is non-zero (indices of the
+ * current list); order is kept. RC_E_INVALID_ARG if none would be left. */
+rc_status_t rc_system_restrict(rc_system_t *sys, const unsigned char *keep);
+
+/* The unit with this name, or -1. */
+int rc_system_find_unit(const rc_system_t *sys, const char *name);
+
+/* The group with this name, or -1. */
+int rc_system_find_group(const rc_system_t *sys, const char *name);
+
+/* Non-zero when unit `unit` runs in configuration `c`. */
+int rc_system_runs(const rc_system_t *sys, size_t c, size_t unit);
+
+/* Non-zero when configuration `c` may be applied at step `step`: it is in
+ * the list and runs no unit that is in maintenance then. */
+int rc_system_allowed(const rc_system_t *sys, size_t c, size_t step);
+
+/* The configurations allowed at `step`, in list order, into `out` (room for
+ * sys->configurations). Returns how many. */
+size_t rc_system_allowed_list(const rc_system_t *sys, size_t step, uint16_t *out);
+
+/* The configuration that runs every unit (the standard configuration), or
+ * -1 when the list does not hold it. */
+int rc_system_standard(const rc_system_t *sys);
+
+/* The fallback for step `step` when planning is impossible: the standard
+ * configuration when allowed, else the allowed configuration running the
+ * most units (the first of those), else -1. */
+int rc_system_fallback(const rc_system_t *sys, size_t step);
+
+/* Name of configuration `c`: unit names of each group joined by '+', groups
+ * in order joined by '/' ("E1+E2/M2"). Returns buf. */
+char *rc_system_configuration_name(const rc_system_t *sys, size_t c, char *buf, size_t size);
+
+/* Parse a configuration name as printed (spaces around separators allowed)
+ * into its index in the list. RC_E_PARSE for malformed text or an unknown
+ * unit, RC_E_NOT_FOUND for a well-formed configuration that is not in the
+ * list. */
+rc_status_t rc_system_configuration_parse(const rc_system_t *sys, const char *text, int *index);
+
+/* Parse a configuration into its subsets without looking it up in the list
+ * (for allowed/forbidden lists, which name configurations before the list is
+ * restricted). Errors as rc_system_configuration_parse, *why says what. */
+rc_status_t rc_system_configuration_subsets(const rc_system_t *sys, const char *text,
+                                            rc_configuration_t *out, const char **why);
+
+/* The list index of a configuration given by its subsets, or -1. */
+int rc_system_configuration_index(const rc_system_t *sys, const rc_configuration_t *cfg);
+
+/* A 64-bit FNV-1a fingerprint of everything that defines the system's
+ * particle layout and models (groups, kinds, unit names and every
+ * parameter, the configuration list and maintenance), so that a health
+ * estimate made for another system is recognised. */
+uint64_t rc_system_fingerprint(const rc_system_t *sys);
+
+#endif

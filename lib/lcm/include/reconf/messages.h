@@ -1,0 +1,115 @@
+/* LCM messages (lcmtypes/) to and from the library's types, with every
+ * field of every incoming message validated before use. Bad input is
+ * answered with RC_E_INVALID_ARG and a message naming the field; what was
+ * accepted before is never changed by a rejected message.
+ *
+ * The messages carry the system generically: a health estimate has
+ * state_dim x particle_count states and param_dim x particle_count
+ * parameters in the system's dimension order (system.h) and the system's
+ * fingerprint (rc_system_fingerprint); a decision names its configuration by
+ * index into the system's list, by name and unit by unit. */
+#ifndef RECONF_MESSAGES_H
+#define RECONF_MESSAGES_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "reconf/mission.h"
+#include "reconf/particles.h"
+#include "reconf/planner.h"
+#include "reconf/status.h"
+#include "reconf/system.h"
+#include "reconf/vessel.h"
+#include "reconf_decision_t.h"
+#include "reconf_health_estimate_t.h"
+#include "reconf_mission_t.h"
+
+#define RC_MISSION_ID_MAX 64
+
+/* The mission as last accepted. */
+typedef struct {
+  int known;
+  char id[RC_MISSION_ID_MAX];
+  rc_mission_t mission;
+} rc_mission_state_t;
+
+/* Accept a mission message into *state: a new mission (another id, or none
+ * known) must start at first_step 0; an update of the known mission keeps
+ * its total_steps and replaces the speeds from first_step on. The speeds are
+ * converted to demands with the vessel model and the system's electrical
+ * chain (rc_mission_build). On error *state is unchanged and `why`
+ * (why_size bytes) says which field. */
+rc_status_t rc_message_mission_apply(rc_mission_state_t *state, const reconf_mission_t *msg,
+                                     const rc_vessel_params_t *vessel, const rc_system_t *sys,
+                                     char *why, size_t why_size);
+
+/* Decode the `size` raw bytes of a health estimate into *out, after checking
+ * their structure without allocating: the LCM type hash, every length in the
+ * header (the mission id NUL-terminated and inside the bytes), 1 <=
+ * particle_count <= max_particles, 0 <= state_dim <= RC_MAX_STATE_DIM, 0 <=
+ * param_dim <= RC_MAX_PARAM_DIM, weight_count 0 or particle_count, and a
+ * byte count exactly the one these promise. So a hostile count never
+ * reaches lcm-gen's allocator, and lcm-gen's decoder (which cannot be
+ * cleaned up after failing inside a 2-D array) never fails. On success
+ * *out must be released with reconf_health_estimate_t_decode_cleanup; on
+ * error *out is zeroed, needs no cleanup, and `why` says what is wrong. */
+rc_status_t rc_message_health_decode(const void *data, size_t size, size_t max_particles,
+                                     reconf_health_estimate_t *out, char *why, size_t why_size);
+
+/* Read a health estimate for the known mission and the system `sys` into
+ * `out` (laid out for `sys`; its capacity bounds the particle count).
+ * Checks: the mission is known and the id matches; the step lies in the
+ * mission; the sequence is above `last_sequence`; system_fingerprint is
+ * rc_system_fingerprint(sys) and state_dim, param_dim are the system's (an
+ * estimate for another system is refused saying so); 1 <= particle_count
+ * <= capacity; every array present; every value finite; states and
+ * parameters >= 0; weight_count 0 (equal weights) or particle_count,
+ * weights >= 0 with a positive sum (they are normalised). A bad value is
+ * named by array, dimension and particle, with the unit it belongs to
+ * ("states[2][5] (M1 eccentricity)"). On error `out` is unchanged;
+ * RC_E_SIZE_MISMATCH when `out` is not laid out for `sys`. */
+rc_status_t rc_message_health_read(const reconf_health_estimate_t *msg,
+                                   const rc_mission_state_t *mission, const rc_system_t *sys,
+                                   int64_t last_sequence, rc_particles_t *out, char *why,
+                                   size_t why_size);
+
+/* Fill an estimate message from the used particles of `set` (laid out for
+ * `sys`): its arrays point into the set (nothing is copied, the set must
+ * outlive msg; so must mission_id), weights are sent unless they are all
+ * equal. RC_E_SIZE_MISMATCH when the set's dimensions are not the
+ * system's, RC_E_INVALID_ARG for an empty set. */
+rc_status_t rc_message_health_fill(reconf_health_estimate_t *msg, const rc_system_t *sys,
+                                   const rc_particles_t *set, const char *mission_id,
+                                   int64_t sequence, int32_t step, int64_t timestamp_us);
+
+/* Storage for the arrays and the name a decision message points to. */
+typedef struct {
+  int16_t configuration[RC_MAX_STEPS];
+  double risk[RC_MAX_STEPS];
+  int8_t unit_on[RC_MAX_UNITS];
+  char name[RC_CONFIGURATION_NAME_MAX];
+} rc_decision_storage_t;
+
+/* Fill a decision message for `sys` from a plan, or (plan NULL) for a
+ * fallback: then `fallback` is the configuration sent, with no plan beyond
+ * this step and risks of -1, meaning "not predicted". A configuration of -1
+ * (the step allows none) is sent as index -1, name "none" and every unit
+ * off. Strings are not copied: mission_id and status_text must outlive msg,
+ * and so must storage. */
+void rc_message_decision_fill(reconf_decision_t *msg, rc_decision_storage_t *storage,
+                              const rc_system_t *sys, const rc_plan_t *plan, int fallback,
+                              const char *mission_id, int32_t step, int64_t health_sequence,
+                              int64_t timestamp_us, int32_t status_code,
+                              const char *status_text);
+
+/* Check a decision received for `sys` at mission step `step` and give its
+ * configuration: the fingerprint is the system's; the configuration is -1
+ * only when the step allows none, otherwise an index in the list that is
+ * allowed at the step (not forbidden, no unit in maintenance); its name
+ * and unit_on agree with the index (unit_count is the system's). On error
+ * *configuration is unchanged and `why` says what is wrong. */
+rc_status_t rc_message_decision_read(const reconf_decision_t *msg, const rc_system_t *sys,
+                                     size_t step, int *configuration, char *why,
+                                     size_t why_size);
+
+#endif

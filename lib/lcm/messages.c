@@ -1,0 +1,489 @@
+#include "reconf/messages.h"
+
+#include <assert.h>
+#include <inttypes.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <string.h>
+
+static rc_status_t reject(char *why, size_t why_size, const char *fmt, ...) {
+  if (why != NULL && why_size > 0) {
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(why, why_size, fmt, ap);
+    va_end(ap);
+  }
+  return RC_E_INVALID_ARG;
+}
+
+static int id_ok(const char *id) {
+  return id != NULL && id[0] != '\0' && strlen(id) < RC_MISSION_ID_MAX;
+}
+
+rc_status_t rc_message_mission_apply(rc_mission_state_t *state, const reconf_mission_t *msg,
+                                     const rc_vessel_params_t *vessel, const rc_system_t *sys,
+                                     char *why, size_t why_size) {
+  if (state == NULL || msg == NULL || vessel == NULL || sys == NULL) {
+    return RC_E_INVALID_ARG;
+  }
+  if (!id_ok(msg->mission_id)) {
+    return reject(why, why_size, "mission_id: empty or longer than %d characters",
+                  RC_MISSION_ID_MAX - 1);
+  }
+  const int update = state->known && strcmp(state->id, msg->mission_id) == 0;
+  if (msg->total_steps < 1 || msg->total_steps > RC_MAX_STEPS) {
+    return reject(why, why_size, "total_steps %d outside 1..%d", msg->total_steps, RC_MAX_STEPS);
+  }
+  if (update && (size_t)msg->total_steps != state->mission.steps) {
+    return reject(why, why_size, "total_steps %d differs from the known mission's %zu",
+                  msg->total_steps, state->mission.steps);
+  }
+  if (msg->first_step < 0 || msg->first_step >= msg->total_steps || (!update && msg->first_step)) {
+    return reject(why, why_size, "first_step %d: a new mission starts at 0, an update within it",
+                  msg->first_step);
+  }
+  if (msg->speed_count != msg->total_steps - msg->first_step || msg->speed_mps == NULL) {
+    return reject(why, why_size, "speed_count %d, expected total_steps - first_step = %d",
+                  msg->speed_count, msg->total_steps - msg->first_step);
+  }
+  double speeds[RC_MAX_STEPS];
+  for (int t = 0; t < msg->total_steps; t++) {
+    speeds[t] = t < msg->first_step ? state->mission.speed_mps[t]
+                                    : msg->speed_mps[t - msg->first_step];
+    if (!isfinite(speeds[t]) || speeds[t] < 0.0) {
+      return reject(why, why_size, "speed_mps[%d] = %g: must be finite and >= 0",
+                    t - msg->first_step, speeds[t]);
+    }
+  }
+  rc_mission_t built;
+  if (rc_mission_build(&built, vessel, sys, speeds, (size_t)msg->total_steps) != RC_OK) {
+    return reject(why, why_size, "speed_mps: the vessel model has no solution for these speeds");
+  }
+  state->mission = built;
+  snprintf(state->id, sizeof state->id, "%s", msg->mission_id);
+  state->known = 1;
+  return RC_OK;
+}
+
+/* ---- raw health estimate bytes ---------------------------------------- */
+
+/* A big-endian reader over the raw bytes that never reads past the end. */
+typedef struct {
+  const unsigned char *p;
+  size_t size;
+  size_t at;
+} reader_t;
+
+static int read_u32(reader_t *r, uint32_t *v) {
+  if (r->size - r->at < 4) {
+    return -1;
+  }
+  const unsigned char *b = r->p + r->at;
+  *v = (uint32_t)b[0] << 24 | (uint32_t)b[1] << 16 | (uint32_t)b[2] << 8 | b[3];
+  r->at += 4;
+  return 0;
+}
+
+static int read_i32(reader_t *r, int32_t *v) {
+  uint32_t u;
+  if (read_u32(r, &u) != 0) {
+    return -1;
+  }
+  *v = u <= INT32_MAX ? (int32_t)u : -(int32_t)(UINT32_MAX - u) - 1;
+  return 0;
+}
+
+static int skip(reader_t *r, size_t n) {
+  if (r->size - r->at < n) {
+    return -1;
+  }
+  r->at += n;
+  return 0;
+}
+
+/* The 8-byte LCM type hash every encoded health estimate starts with. */
+static int type_hash(unsigned char out[8]) {
+  reconf_health_estimate_t empty;
+  memset(&empty, 0, sizeof empty);
+  empty.mission_id = "";
+  unsigned char buf[128];
+  const int n = reconf_health_estimate_t_encode(buf, 0, (int)sizeof buf, &empty);
+  if (n < 8) {
+    return -1;
+  }
+  memcpy(out, buf, 8);
+  return 0;
+}
+
+rc_status_t rc_message_health_decode(const void *data, size_t size, size_t max_particles,
+                                     reconf_health_estimate_t *out, char *why, size_t why_size) {
+  if (out == NULL) {
+    return RC_E_INVALID_ARG;
+  }
+  memset(out, 0, sizeof *out);
+  if (data == NULL && size > 0) {
+    return RC_E_INVALID_ARG;
+  }
+  if (size > (size_t)INT32_MAX) {
+    return reject(why, why_size, "%zu bytes: larger than any estimate", size);
+  }
+  reader_t r = {.p = data, .size = size, .at = 0};
+  unsigned char hash[8];
+  if (type_hash(hash) != 0) {
+    return reject(why, why_size, "cannot compute the type hash");
+  }
+  if (size < 8 || memcmp(r.p, hash, 8) != 0) {
+    return reject(why, why_size, "not a reconf.health_estimate_t (wrong LCM type hash or "
+                                 "shorter than one)");
+  }
+  r.at = 8;
+  const char *truncated = "truncated: %zu bytes end inside the header (at %s)";
+  if (skip(&r, 16) != 0) { /* timestamp_us, sequence */
+    return reject(why, why_size, truncated, size, "sequence");
+  }
+  int32_t id_len = 0;
+  if (read_i32(&r, &id_len) != 0) {
+    return reject(why, why_size, truncated, size, "mission_id");
+  }
+  if (id_len < 1 || (size_t)id_len > r.size - r.at) {
+    return reject(why, why_size, "mission_id: length %d outside 1..%zu bytes", id_len,
+                  r.size - r.at);
+  }
+  if (r.p[r.at + (size_t)id_len - 1] != '\0' || memchr(r.p + r.at, '\0', (size_t)id_len - 1)) {
+    return reject(why, why_size, "mission_id: not one NUL-terminated string of %d bytes",
+                  id_len);
+  }
+  r.at += (size_t)id_len;
+  int32_t n = 0, state_dim = 0, param_dim = 0, weight_count = 0;
+  if (skip(&r, 4 + 8) != 0) { /* step, system_fingerprint */
+    return reject(why, why_size, truncated, size, "system_fingerprint");
+  }
+  if (read_i32(&r, &n) != 0 || read_i32(&r, &state_dim) != 0 || read_i32(&r, &param_dim) != 0) {
+    return reject(why, why_size, truncated, size, "particle_count, state_dim, param_dim");
+  }
+  if (n < 1 || (size_t)n > max_particles) {
+    return reject(why, why_size, "particle_count %d outside 1..%zu", n, max_particles);
+  }
+  if (state_dim < 0 || state_dim > RC_MAX_STATE_DIM) {
+    return reject(why, why_size, "state_dim %d outside 0..%d", state_dim, RC_MAX_STATE_DIM);
+  }
+  if (param_dim < 0 || param_dim > RC_MAX_PARAM_DIM) {
+    return reject(why, why_size, "param_dim %d outside 0..%d", param_dim, RC_MAX_PARAM_DIM);
+  }
+  const size_t arrays = (size_t)(state_dim + param_dim) * (size_t)n * sizeof(double);
+  if (skip(&r, arrays) != 0) {
+    return reject(why, why_size,
+                  "truncated: %zu bytes, but %d x %d states and %d x %d parameters need %zu "
+                  "more after the header",
+                  size, state_dim, n, param_dim, n, arrays);
+  }
+  if (read_i32(&r, &weight_count) != 0) {
+    return reject(why, why_size, "truncated: %zu bytes end before weight_count", size);
+  }
+  if (weight_count != 0 && weight_count != n) {
+    return reject(why, why_size, "weight_count %d: must be 0 or particle_count %d", weight_count,
+                  n);
+  }
+  const size_t expected = r.at + (size_t)weight_count * sizeof(double);
+  if (size != expected) {
+    return reject(why, why_size, "%s: %zu bytes where the counts promise %zu",
+                  size < expected ? "truncated" : "trailing bytes", size, expected);
+  }
+  /* The structure is sound: lcm-gen's decoder reads exactly these bytes. */
+  if (reconf_health_estimate_t_decode(data, 0, (int)size, out) != (int)size) {
+    /* Not reachable for bytes that passed the walk above; out is leaked
+     * rather than freed through pointers a partial decode leaves unset. */
+    memset(out, 0, sizeof *out);
+    return reject(why, why_size, "lcm-gen's decoder refused the bytes");
+  }
+  return RC_OK;
+}
+
+/* ---- health estimates ------------------------------------------------- */
+
+/* The unit a state (is_state) or parameter dimension belongs to, and what
+ * that dimension is, for messages: "M1 eccentricity", "E2 c_n". */
+static const char *dim_label(const rc_system_t *sys, int is_state, size_t dim, char *buf,
+                             size_t size) {
+  for (size_t u = 0; u < sys->units; u++) {
+    const rc_unit_t *unit = &sys->unit[u];
+    const rc_model_kind_t kind = sys->group[unit->group].kind;
+    if (is_state && unit->state_dim == dim) {
+      snprintf(buf, size, "%s %s", unit->name,
+               kind == RC_KIND_BOOST_LEAK ? "leak_area_m2" : "eccentricity");
+      return buf;
+    }
+    if (!is_state && kind == RC_KIND_BOOST_LEAK &&
+        (dim == unit->param_dim || dim == unit->param_dim + 1)) {
+      snprintf(buf, size, "%s %s", unit->name, dim == unit->param_dim ? "c_p" : "c_n");
+      return buf;
+    }
+    if (!is_state && kind == RC_KIND_ECCENTRICITY && dim == unit->param_dim) {
+      snprintf(buf, size, "%s alpha", unit->name);
+      return buf;
+    }
+  }
+  snprintf(buf, size, "?");
+  return buf;
+}
+
+/* One array of the estimate: present, finite, and >= 0. `name` is e.g.
+ * "states[2]", `label` what it holds. */
+static rc_status_t check_array(const char *name, const char *label, const double *v, int n,
+                               char *why, size_t why_size) {
+  if (v == NULL && n > 0) {
+    return reject(why, why_size, "%s (%s): missing", name, label);
+  }
+  for (int i = 0; i < n; i++) {
+    if (!isfinite(v[i])) {
+      return reject(why, why_size, "%s[%d] (%s): NaN or infinity", name, i, label);
+    }
+    if (v[i] < 0.0) {
+      return reject(why, why_size, "%s[%d] (%s) = %g: must be >= 0", name, i, label, v[i]);
+    }
+  }
+  return RC_OK;
+}
+
+rc_status_t rc_message_health_read(const reconf_health_estimate_t *msg,
+                                   const rc_mission_state_t *mission, const rc_system_t *sys,
+                                   int64_t last_sequence, rc_particles_t *out, char *why,
+                                   size_t why_size) {
+  if (msg == NULL || mission == NULL || sys == NULL || out == NULL) {
+    return RC_E_INVALID_ARG;
+  }
+  if (out->state_dim != sys->state_dim || out->param_dim != sys->param_dim) {
+    return RC_E_SIZE_MISMATCH;
+  }
+  if (!mission->known) {
+    return reject(why, why_size, "no mission known yet");
+  }
+  if (msg->mission_id == NULL || strcmp(msg->mission_id, mission->id) != 0) {
+    return reject(why, why_size, "mission_id '%s' is not the known mission '%s'",
+                  msg->mission_id ? msg->mission_id : "", mission->id);
+  }
+  if (msg->step < 0 || (size_t)msg->step >= mission->mission.steps) {
+    return reject(why, why_size, "step %d outside the mission's 0..%zu", msg->step,
+                  mission->mission.steps - 1);
+  }
+  if (msg->sequence <= last_sequence) {
+    return reject(why, why_size, "sequence %lld is not above the last accepted %lld",
+                  (long long)msg->sequence, (long long)last_sequence);
+  }
+  const uint64_t fingerprint = rc_system_fingerprint(sys);
+  const int dims_differ = msg->state_dim < 0 || (size_t)msg->state_dim != sys->state_dim ||
+                          msg->param_dim < 0 || (size_t)msg->param_dim != sys->param_dim;
+  if ((uint64_t)msg->system_fingerprint != fingerprint) {
+    char dims[96] = "";
+    if (dims_differ) {
+      snprintf(dims, sizeof dims, "; state_dim %d, param_dim %d where the system has %zu, %zu",
+               msg->state_dim, msg->param_dim, sys->state_dim, sys->param_dim);
+    }
+    return reject(why, why_size,
+                  "system_fingerprint %016" PRIx64 " is not this system's %016" PRIx64
+                  " (an estimate for another system)%s",
+                  (uint64_t)msg->system_fingerprint, fingerprint, dims);
+  }
+  if (dims_differ) {
+    return reject(why, why_size,
+                  "state_dim %d, param_dim %d where the system has %zu, %zu", msg->state_dim,
+                  msg->param_dim, sys->state_dim, sys->param_dim);
+  }
+  const int n = msg->particle_count;
+  if (n < 1 || (size_t)n > out->capacity) {
+    return reject(why, why_size, "particle_count %d outside 1..%zu", n, out->capacity);
+  }
+  if ((msg->states == NULL && sys->state_dim > 0) || (msg->params == NULL && sys->param_dim > 0)) {
+    return reject(why, why_size, "%s: missing", msg->states == NULL ? "states" : "params");
+  }
+  char name[32], label[48];
+  for (size_t d = 0; d < sys->state_dim; d++) {
+    snprintf(name, sizeof name, "states[%zu]", d);
+    rc_status_t st = check_array(name, dim_label(sys, 1, d, label, sizeof label), msg->states[d],
+                                 n, why, why_size);
+    if (st != RC_OK) {
+      return st;
+    }
+  }
+  for (size_t d = 0; d < sys->param_dim; d++) {
+    snprintf(name, sizeof name, "params[%zu]", d);
+    rc_status_t st = check_array(name, dim_label(sys, 0, d, label, sizeof label), msg->params[d],
+                                 n, why, why_size);
+    if (st != RC_OK) {
+      return st;
+    }
+  }
+  if (msg->weight_count != 0 && msg->weight_count != n) {
+    return reject(why, why_size, "weight_count %d: must be 0 or particle_count %d",
+                  msg->weight_count, n);
+  }
+  double weight_sum = 0.0;
+  if (msg->weight_count) {
+    rc_status_t st = check_array("weights", "particle weights", msg->weights, n, why, why_size);
+    if (st != RC_OK) {
+      return st;
+    }
+    for (int i = 0; i < n; i++) {
+      weight_sum += msg->weights[i];
+    }
+    if (!(weight_sum > 0.0) || !isfinite(weight_sum)) {
+      return reject(why, why_size, "weights: their sum must be positive and finite");
+    }
+  }
+  /* Everything checked: only now touch `out`. */
+  for (size_t d = 0; d < sys->state_dim; d++) {
+    memcpy(out->state[d], msg->states[d], (size_t)n * sizeof(double));
+  }
+  for (size_t d = 0; d < sys->param_dim; d++) {
+    memcpy(out->param[d], msg->params[d], (size_t)n * sizeof(double));
+  }
+  out->count = (size_t)n;
+  if (msg->weight_count) {
+    for (int i = 0; i < n; i++) {
+      out->weight[i] = msg->weights[i] / weight_sum;
+    }
+  } else {
+    rc_particles_set_uniform_weights(out);
+  }
+  return RC_OK;
+}
+
+rc_status_t rc_message_health_fill(reconf_health_estimate_t *msg, const rc_system_t *sys,
+                                   const rc_particles_t *set, const char *mission_id,
+                                   int64_t sequence, int32_t step, int64_t timestamp_us) {
+  if (msg == NULL || sys == NULL || set == NULL || mission_id == NULL) {
+    return RC_E_INVALID_ARG;
+  }
+  if (set->state_dim != sys->state_dim || set->param_dim != sys->param_dim) {
+    return RC_E_SIZE_MISMATCH;
+  }
+  if (set->count < 1 || set->count > (size_t)INT32_MAX) {
+    return RC_E_INVALID_ARG;
+  }
+  int equal = 1;
+  for (size_t i = 1; i < set->count && equal; i++) {
+    equal = set->weight[i] == set->weight[0];
+  }
+  memset(msg, 0, sizeof *msg);
+  msg->timestamp_us = timestamp_us;
+  msg->sequence = sequence;
+  msg->mission_id = (char *)(uintptr_t)mission_id; /* lcm-gen's fields are not const */
+  msg->step = step;
+  msg->system_fingerprint = (int64_t)rc_system_fingerprint(sys);
+  msg->particle_count = (int32_t)set->count;
+  msg->state_dim = (int32_t)sys->state_dim;
+  msg->param_dim = (int32_t)sys->param_dim;
+  msg->states = (double **)(uintptr_t)set->state;
+  msg->params = (double **)(uintptr_t)set->param;
+  msg->weight_count = equal ? 0 : (int32_t)set->count;
+  msg->weights = equal ? NULL : set->weight;
+  return RC_OK;
+}
+
+/* ---- decisions -------------------------------------------------------- */
+
+static int configuration_ok(const rc_system_t *sys, int c) {
+  return c >= 0 && (size_t)c < sys->configurations;
+}
+
+void rc_message_decision_fill(reconf_decision_t *msg, rc_decision_storage_t *storage,
+                              const rc_system_t *sys, const rc_plan_t *plan, int fallback,
+                              const char *mission_id, int32_t step, int64_t health_sequence,
+                              int64_t timestamp_us, int32_t status_code,
+                              const char *status_text) {
+  assert(msg != NULL && storage != NULL && sys != NULL && mission_id != NULL &&
+         status_text != NULL);
+  memset(msg, 0, sizeof *msg);
+  int chosen = plan ? plan->chosen : fallback;
+  chosen = configuration_ok(sys, chosen) ? chosen : -1;
+  size_t steps = plan ? plan->steps : 1;
+  steps = steps < 1 ? 1 : steps > RC_MAX_STEPS ? RC_MAX_STEPS : steps;
+  for (size_t k = 0; k < steps; k++) {
+    const int c = plan ? plan->plan[k] : fallback;
+    storage->configuration[k] = (int16_t)(configuration_ok(sys, c) ? c : -1);
+    storage->risk[k] = plan ? plan->predicted_risk[k] : -1.0; /* -1: not predicted */
+  }
+  for (size_t u = 0; u < sys->units && u < RC_MAX_UNITS; u++) {
+    storage->unit_on[u] = (int8_t)(chosen >= 0 && rc_system_runs(sys, (size_t)chosen, u));
+  }
+  if (chosen >= 0) {
+    rc_system_configuration_name(sys, (size_t)chosen, storage->name, sizeof storage->name);
+  } else {
+    snprintf(storage->name, sizeof storage->name, "none");
+  }
+  msg->timestamp_us = timestamp_us;
+  msg->mission_id = (char *)(uintptr_t)mission_id; /* lcm-gen's fields are not const */
+  msg->step = step;
+  msg->health_sequence = health_sequence;
+  msg->system_fingerprint = (int64_t)rc_system_fingerprint(sys);
+  msg->configuration = (int16_t)chosen;
+  msg->configuration_name = storage->name;
+  msg->unit_count = (int16_t)sys->units;
+  msg->unit_on = storage->unit_on;
+  msg->predicted_risk = plan ? plan->predicted_risk[0] : -1.0;
+  msg->plan_steps = (int32_t)steps;
+  msg->plan_configuration = storage->configuration;
+  msg->plan_risk = storage->risk;
+  msg->iterations = plan ? (int64_t)plan->stats.iterations : 0;
+  msg->nodes = plan ? (int64_t)plan->stats.nodes : 0;
+  msg->arena_bytes = plan ? (int64_t)plan->stats.arena_bytes : 0;
+  msg->decision_s = plan ? plan->stats.seconds : 0.0;
+  msg->status_code = status_code;
+  msg->status_text = (char *)(uintptr_t)status_text;
+}
+
+rc_status_t rc_message_decision_read(const reconf_decision_t *msg, const rc_system_t *sys,
+                                     size_t step, int *configuration, char *why,
+                                     size_t why_size) {
+  if (msg == NULL || sys == NULL || configuration == NULL) {
+    return RC_E_INVALID_ARG;
+  }
+  const uint64_t fingerprint = rc_system_fingerprint(sys);
+  if ((uint64_t)msg->system_fingerprint != fingerprint) {
+    return reject(why, why_size,
+                  "system_fingerprint %016" PRIx64 " is not this system's %016" PRIx64
+                  " (the daemon plans for another system)",
+                  (uint64_t)msg->system_fingerprint, fingerprint);
+  }
+  const int c = msg->configuration;
+  uint16_t allowed[RC_MAX_CONFIGURATIONS];
+  const size_t allowed_count = rc_system_allowed_list(sys, step, allowed);
+  if (c == -1) {
+    if (allowed_count > 0) {
+      return reject(why, why_size, "configuration -1 (none), but step %zu allows %zu", step,
+                    allowed_count);
+    }
+  } else if (!configuration_ok(sys, c)) {
+    return reject(why, why_size, "configuration %d outside -1..%zu", c,
+                  sys->configurations - 1);
+  } else if (!rc_system_allowed(sys, (size_t)c, step)) {
+    char name[RC_CONFIGURATION_NAME_MAX];
+    return reject(why, why_size, "configuration %d (%s) is not allowed at step %zu", c,
+                  rc_system_configuration_name(sys, (size_t)c, name, sizeof name), step);
+  }
+  char name[RC_CONFIGURATION_NAME_MAX];
+  if (c >= 0) {
+    rc_system_configuration_name(sys, (size_t)c, name, sizeof name);
+  } else {
+    snprintf(name, sizeof name, "none");
+  }
+  if (msg->configuration_name == NULL || strcmp(msg->configuration_name, name) != 0) {
+    return reject(why, why_size, "configuration_name '%s' is not configuration %d's '%s'",
+                  msg->configuration_name ? msg->configuration_name : "", c, name);
+  }
+  if (msg->unit_count < 0 || (size_t)msg->unit_count != sys->units ||
+      (msg->unit_on == NULL && msg->unit_count > 0)) {
+    return reject(why, why_size, "unit_count %d: the system has %zu units", msg->unit_count,
+                  sys->units);
+  }
+  for (size_t u = 0; u < sys->units; u++) {
+    const int on = c >= 0 && rc_system_runs(sys, (size_t)c, u);
+    if ((msg->unit_on[u] != 0) != on) {
+      return reject(why, why_size, "unit_on[%zu] (%s) = %d disagrees with configuration %s", u,
+                    sys->unit[u].name, msg->unit_on[u], name);
+    }
+  }
+  *configuration = c;
+  return RC_OK;
+}

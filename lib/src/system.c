@@ -1,0 +1,433 @@
+/* The system description (system.h):
+ * 1. groups and units are filled in by the caller (the scenario parser, or
+ *    rc_system_reference for the reference vessel);
+ * 2. rc_system_layout numbers the units' state and parameter dimensions and
+ *    enumerates every combination of one non-empty subset per group;
+ * 3. rc_system_restrict drops configurations the description excludes, and
+ *    maintenance bits exclude more, step by step (rc_system_allowed). */
+#include "reconf/system.h"
+
+#include <assert.h>
+#include <ctype.h>
+#include <stdio.h>
+#include <string.h>
+
+static const char *const kind_names[RC_KINDS] = {"boost_leak", "eccentricity"};
+
+const char *rc_model_kind_name(rc_model_kind_t kind) {
+  return kind < RC_KINDS ? kind_names[kind] : "?";
+}
+
+rc_status_t rc_model_kind_parse(const char *name, rc_model_kind_t *out) {
+  if (name == NULL || out == NULL) {
+    return RC_E_INVALID_ARG;
+  }
+  for (int k = 0; k < RC_KINDS; k++) {
+    if (strcmp(name, kind_names[k]) == 0) {
+      *out = (rc_model_kind_t)k;
+      return RC_OK;
+    }
+  }
+  return RC_E_NOT_FOUND;
+}
+
+static void set_group(rc_system_t *sys, size_t g, const char *name, rc_model_kind_t kind,
+                      size_t units) {
+  snprintf(sys->group[g].name, sizeof sys->group[g].name, "%s", name);
+  sys->group[g].kind = kind;
+  sys->group[g].units = units;
+}
+
+static void set_unit(rc_unit_t *u, const char *name, rc_model_kind_t kind, double initial) {
+  memset(u, 0, sizeof *u);
+  snprintf(u->name, sizeof u->name, "%s", name);
+  rc_engine_params_default(&u->engine);
+  rc_motor_params_default(&u->motor);
+  if (kind == RC_KIND_BOOST_LEAK) {
+    u->prior[0] = (rc_normal_prior_t){1.4e-12, 2e-13}; /* C_P, Eq. 21 */
+    u->prior[1] = (rc_normal_prior_t){1.2e-8, 2e-9};   /* C_N */
+  } else {
+    u->prior[0] = (rc_normal_prior_t){0.1, 3e-3}; /* alpha */
+  }
+  u->initial_state = initial;
+}
+
+void rc_system_reference(rc_system_t *sys) {
+  assert(sys != NULL);
+  memset(sys, 0, sizeof *sys);
+  sys->groups = 2;
+  set_group(sys, 0, "engine", RC_KIND_BOOST_LEAK, 2);
+  set_group(sys, 1, "motor", RC_KIND_ECCENTRICITY, 2);
+  set_unit(&sys->unit[0], "E1", RC_KIND_BOOST_LEAK, 0.0);
+  set_unit(&sys->unit[1], "E2", RC_KIND_BOOST_LEAK, 0.0);
+  set_unit(&sys->unit[2], "M1", RC_KIND_ECCENTRICITY, 2e-3); /* Eq. 19 */
+  set_unit(&sys->unit[3], "M2", RC_KIND_ECCENTRICITY, 1e-5);
+  sys->electrical = (rc_electrical_params_t){.efficiency = 0.85, .hotel_load_kw = 6.0};
+  const char *why = NULL;
+  rc_status_t st = rc_system_layout(sys, &why);
+  assert(st == RC_OK);
+  (void)st;
+}
+
+static size_t params_of(rc_model_kind_t kind) { return kind == RC_KIND_BOOST_LEAK ? 2 : 1; }
+
+/* Unit indices and dimensions from the groups' unit counts. */
+static rc_status_t number_units(rc_system_t *sys, const char **why) {
+  size_t unit = 0, param = 0;
+  for (size_t g = 0; g < sys->groups; g++) {
+    rc_group_t *grp = &sys->group[g];
+    if (grp->units == 0 || grp->units > RC_MAX_GROUP_UNITS) {
+      *why = "a group needs 1 to 8 units";
+      return RC_E_INVALID_ARG;
+    }
+    if (grp->kind >= RC_KINDS) {
+      *why = "unknown failure-model kind";
+      return RC_E_INVALID_ARG;
+    }
+    if (unit + grp->units > RC_MAX_UNITS) {
+      *why = "more than 16 units in all";
+      return RC_E_INVALID_ARG;
+    }
+    grp->first_unit = unit;
+    for (size_t k = 0; k < grp->units; k++, unit++) {
+      sys->unit[unit].group = g;
+      sys->unit[unit].state_dim = unit;
+      sys->unit[unit].param_dim = param;
+      param += params_of(grp->kind);
+    }
+  }
+  sys->units = unit;
+  sys->state_dim = unit;
+  sys->param_dim = param;
+  return RC_OK;
+}
+
+rc_status_t rc_system_layout(rc_system_t *sys, const char **why) {
+  const char *dummy = NULL;
+  why = why ? why : &dummy;
+  if (sys == NULL || sys->groups == 0 || sys->groups > RC_MAX_GROUPS) {
+    *why = "a system needs 1 to 4 groups";
+    return RC_E_INVALID_ARG;
+  }
+  rc_status_t st = number_units(sys, why);
+  if (st != RC_OK) {
+    return st;
+  }
+  size_t total = 1;
+  for (size_t g = 0; g < sys->groups; g++) {
+    total *= ((size_t)1 << sys->group[g].units) - 1;
+    if (total > RC_MAX_CONFIGURATIONS) {
+      *why = "more than 1024 configurations: restrict them with an allowed list";
+      return RC_E_INVALID_ARG;
+    }
+  }
+  /* Mixed-radix count, first group most significant, subsets from mask 1. */
+  for (size_t c = 0; c < total; c++) {
+    size_t rest = c;
+    for (size_t g = sys->groups; g-- > 0;) {
+      const size_t subsets = ((size_t)1 << sys->group[g].units) - 1;
+      sys->configuration[c].subset[g] = (uint8_t)(rest % subsets + 1);
+      rest /= subsets;
+    }
+    for (size_t g = sys->groups; g < RC_MAX_GROUPS; g++) {
+      sys->configuration[c].subset[g] = 0;
+    }
+  }
+  sys->configurations = total;
+  memset(sys->maintenance, 0, sizeof sys->maintenance);
+  return RC_OK;
+}
+
+rc_status_t rc_system_restrict(rc_system_t *sys, const unsigned char *keep) {
+  if (sys == NULL || keep == NULL) {
+    return RC_E_INVALID_ARG;
+  }
+  size_t kept = 0;
+  for (size_t c = 0; c < sys->configurations; c++) {
+    kept += keep[c] != 0;
+  }
+  if (kept == 0) {
+    return RC_E_INVALID_ARG;
+  }
+  size_t out = 0;
+  for (size_t c = 0; c < sys->configurations; c++) {
+    if (keep[c]) {
+      sys->configuration[out++] = sys->configuration[c];
+    }
+  }
+  sys->configurations = out;
+  return RC_OK;
+}
+
+int rc_system_find_unit(const rc_system_t *sys, const char *name) {
+  for (size_t u = 0; sys != NULL && name != NULL && u < sys->units; u++) {
+    if (strcmp(sys->unit[u].name, name) == 0) {
+      return (int)u;
+    }
+  }
+  return -1;
+}
+
+int rc_system_find_group(const rc_system_t *sys, const char *name) {
+  for (size_t g = 0; sys != NULL && name != NULL && g < sys->groups; g++) {
+    if (strcmp(sys->group[g].name, name) == 0) {
+      return (int)g;
+    }
+  }
+  return -1;
+}
+
+int rc_system_runs(const rc_system_t *sys, size_t c, size_t unit) {
+  assert(sys != NULL && c < sys->configurations && unit < sys->units);
+  const rc_unit_t *u = &sys->unit[unit];
+  const size_t k = unit - sys->group[u->group].first_unit;
+  return (sys->configuration[c].subset[u->group] >> k) & 1u;
+}
+
+int rc_system_allowed(const rc_system_t *sys, size_t c, size_t step) {
+  if (sys == NULL || c >= sys->configurations || step >= RC_MAX_STEPS) {
+    return 0;
+  }
+  for (size_t u = 0; u < sys->units; u++) {
+    if (((sys->maintenance[u] >> step) & 1u) && rc_system_runs(sys, c, u)) {
+      return 0;
+    }
+  }
+  return 1;
+}
+
+size_t rc_system_allowed_list(const rc_system_t *sys, size_t step, uint16_t *out) {
+  assert(sys != NULL && out != NULL);
+  size_t count = 0;
+  for (size_t c = 0; c < sys->configurations; c++) {
+    if (rc_system_allowed(sys, c, step)) {
+      out[count++] = (uint16_t)c;
+    }
+  }
+  return count;
+}
+
+static size_t running_units(const rc_system_t *sys, size_t c) {
+  size_t n = 0;
+  for (size_t u = 0; u < sys->units; u++) {
+    n += (size_t)rc_system_runs(sys, c, u);
+  }
+  return n;
+}
+
+int rc_system_standard(const rc_system_t *sys) {
+  assert(sys != NULL);
+  for (size_t c = 0; c < sys->configurations; c++) {
+    if (running_units(sys, c) == sys->units) {
+      return (int)c;
+    }
+  }
+  return -1;
+}
+
+int rc_system_fallback(const rc_system_t *sys, size_t step) {
+  assert(sys != NULL);
+  int best = -1;
+  size_t best_units = 0;
+  for (size_t c = 0; c < sys->configurations; c++) {
+    const size_t n = running_units(sys, c);
+    if (rc_system_allowed(sys, c, step) && n > best_units) {
+      best = (int)c;
+      best_units = n;
+    }
+  }
+  return best;
+}
+
+char *rc_system_configuration_name(const rc_system_t *sys, size_t c, char *buf, size_t size) {
+  assert(sys != NULL && buf != NULL && size > 0);
+  size_t len = 0;
+  buf[0] = '\0';
+  if (c >= sys->configurations) {
+    snprintf(buf, size, "none");
+    return buf;
+  }
+  for (size_t g = 0; g < sys->groups; g++) {
+    const rc_group_t *grp = &sys->group[g];
+    int first = 1;
+    for (size_t k = 0; k < grp->units; k++) {
+      if (!((sys->configuration[c].subset[g] >> k) & 1u)) {
+        continue;
+      }
+      const char *sep = first ? (g > 0 ? "/" : "") : "+";
+      int n = snprintf(buf + len, size - len, "%s%s", sep, sys->unit[grp->first_unit + k].name);
+      len = (n < 0 || (size_t)n >= size - len) ? size - 1 : len + (size_t)n;
+      first = 0;
+    }
+  }
+  return buf;
+}
+
+static const char *skip_space(const char *s) {
+  while (*s == ' ' || *s == '\t') {
+    s++;
+  }
+  return s;
+}
+
+/* Read one unit name at *s into name (at most RC_NAME_MAX - 1 characters of
+ * letters, digits, '_' and '-'); 0 when there is none or it is too long. */
+static int read_name(const char **s, char name[RC_NAME_MAX]) {
+  const char *p = skip_space(*s);
+  size_t n = 0;
+  while (isalnum((unsigned char)p[n]) || p[n] == '_' || p[n] == '-') {
+    if (n + 1 >= RC_NAME_MAX) {
+      return 0;
+    }
+    name[n] = p[n];
+    n++;
+  }
+  name[n] = '\0';
+  *s = skip_space(p + n);
+  return n > 0;
+}
+
+rc_status_t rc_system_configuration_subsets(const rc_system_t *sys, const char *text,
+                                            rc_configuration_t *out, const char **why) {
+  const char *dummy = NULL;
+  why = why ? why : &dummy;
+  if (sys == NULL || text == NULL || out == NULL) {
+    *why = "no configuration";
+    return RC_E_INVALID_ARG;
+  }
+  rc_configuration_t cfg;
+  memset(&cfg, 0, sizeof cfg);
+  const char *s = text;
+  size_t g = 0;
+  for (;;) {
+    char name[RC_NAME_MAX];
+    if (!read_name(&s, name)) {
+      *why = "expected a unit name";
+      return RC_E_PARSE;
+    }
+    int u = rc_system_find_unit(sys, name);
+    if (u < 0) {
+      *why = "unknown unit";
+      return RC_E_PARSE;
+    }
+    const rc_unit_t *unit = &sys->unit[u];
+    if (unit->group != g) {
+      *why = "units must be named group by group, in order, groups separated by '/'";
+      return RC_E_PARSE;
+    }
+    cfg.subset[g] |= (uint8_t)(1u << (u - (int)sys->group[g].first_unit));
+    if (*s == '+') {
+      s++;
+    } else if (*s == '/') {
+      s++, g++;
+      if (g >= sys->groups) {
+        *why = "more groups than the system has";
+        return RC_E_PARSE;
+      }
+    } else if (*s == '\0') {
+      break;
+    } else {
+      *why = "expected '+', '/' or the end";
+      return RC_E_PARSE;
+    }
+  }
+  if (g + 1 != sys->groups) {
+    *why = "every group needs at least one running unit";
+    return RC_E_PARSE;
+  }
+  *out = cfg;
+  return RC_OK;
+}
+
+int rc_system_configuration_index(const rc_system_t *sys, const rc_configuration_t *cfg) {
+  for (size_t c = 0; sys != NULL && cfg != NULL && c < sys->configurations; c++) {
+    if (memcmp(sys->configuration[c].subset, cfg->subset, sizeof cfg->subset) == 0) {
+      return (int)c;
+    }
+  }
+  return -1;
+}
+
+rc_status_t rc_system_configuration_parse(const rc_system_t *sys, const char *text, int *index) {
+  rc_configuration_t cfg;
+  if (index == NULL) {
+    return RC_E_INVALID_ARG;
+  }
+  rc_status_t st = rc_system_configuration_subsets(sys, text, &cfg, NULL);
+  if (st != RC_OK) {
+    return st;
+  }
+  int c = rc_system_configuration_index(sys, &cfg);
+  if (c < 0) {
+    return RC_E_NOT_FOUND;
+  }
+  *index = c;
+  return RC_OK;
+}
+
+/* --- Fingerprint (FNV-1a, 64 bits) --- */
+
+static uint64_t fnv_bytes(uint64_t h, const void *data, size_t n) {
+  const unsigned char *p = data;
+  for (size_t i = 0; i < n; i++) {
+    h ^= p[i];
+    h *= 0x100000001b3ULL;
+  }
+  return h;
+}
+
+static uint64_t fnv_double(uint64_t h, double x) { return fnv_bytes(h, &x, sizeof x); }
+
+static uint64_t fnv_size(uint64_t h, size_t x) {
+  const uint64_t v = (uint64_t)x;
+  return fnv_bytes(h, &v, sizeof v);
+}
+
+static uint64_t fnv_engine(uint64_t h, const rc_engine_params_t *e) {
+  const double scalars[] = {e->rated_power_kw,   e->min_power_fraction,  e->critical_leak_area_m2,
+                            e->max_leak_area_m2, e->boost_pressure_pa,   e->ambient_pressure_pa,
+                            e->idle_speed_rpm,   e->speed_range_rpm,     e->operating_hours,
+                            e->rel_tol,          e->abs_tol_m2};
+  for (size_t i = 0; i < sizeof scalars / sizeof scalars[0]; i++) {
+    h = fnv_double(h, scalars[i]);
+  }
+  h = fnv_size(h, e->vibration_points);
+  for (size_t i = 0; i < e->vibration_points && i < RC_MAX_VIBRATION_POINTS; i++) {
+    h = fnv_double(fnv_double(h, e->vibration_speed_rpm[i]), e->vibration_factor[i]);
+  }
+  return h;
+}
+
+static uint64_t fnv_unit(uint64_t h, const rc_system_t *sys, const rc_unit_t *u) {
+  h = fnv_bytes(h, u->name, strlen(u->name) + 1);
+  if (sys->group[u->group].kind == RC_KIND_BOOST_LEAK) {
+    h = fnv_engine(h, &u->engine);
+  } else {
+    h = fnv_double(h, u->motor.rated_power_kw);
+    h = fnv_double(h, u->motor.failure_eccentricity);
+    h = fnv_double(h, u->motor.growth_base);
+  }
+  return h;
+}
+
+uint64_t rc_system_fingerprint(const rc_system_t *sys) {
+  assert(sys != NULL);
+  uint64_t h = 0xcbf29ce484222325ULL;
+  h = fnv_size(h, sys->groups);
+  for (size_t g = 0; g < sys->groups; g++) {
+    h = fnv_bytes(h, sys->group[g].name, strlen(sys->group[g].name) + 1);
+    h = fnv_size(fnv_size(h, (size_t)sys->group[g].kind), sys->group[g].units);
+  }
+  for (size_t u = 0; u < sys->units; u++) {
+    h = fnv_unit(h, sys, &sys->unit[u]);
+  }
+  h = fnv_double(fnv_double(h, sys->electrical.efficiency), sys->electrical.hotel_load_kw);
+  h = fnv_size(h, sys->configurations);
+  for (size_t c = 0; c < sys->configurations; c++) {
+    h = fnv_bytes(h, sys->configuration[c].subset, sys->groups);
+  }
+  for (size_t u = 0; u < sys->units; u++) {
+    h = fnv_bytes(h, &sys->maintenance[u], sizeof sys->maintenance[u]);
+  }
+  return h;
+}
