@@ -59,6 +59,7 @@ typedef struct {
   uint64_t particle_steps;  /* per repeat */
   uint64_t group_steps;        /* per repeat: group-state steps computed */
   uint64_t reused_group_steps; /* per repeat: tree group steps that reused stored states */
+  uint64_t steps_of_group[RC_MAX_GROUPS]; /* group_steps per group */
   size_t group_sets;           /* group-state pool entries in use */
   size_t stored_sets, nodes;
   size_t arena_used, arena_size;
@@ -286,6 +287,7 @@ static void fill_stats(result_t *r, const char *kind, size_t n, const rc_plan_t 
   r->kind = kind;
   r->group_steps = plan->stats.group_steps;
   r->reused_group_steps = plan->stats.reused_group_steps;
+  memcpy(r->steps_of_group, plan->stats.steps_of_group, sizeof r->steps_of_group);
   r->group_sets = plan->stats.group_sets;
   r->stored_sets = plan->stats.stored_sets;
   r->nodes = plan->stats.nodes;
@@ -403,10 +405,14 @@ static void print_table(const options_t *o, const scenario_info_t *info, const r
     const double vs = ratio_to_100(&r[i], r, count);
     print_figure(first && vs > 0.0, "%.2f", vs, 10);
     printf("\n");
-    printf("%-10s %s: %zu nodes, %zu with stored states, %llu group steps, %llu reused, %zu "
-           "group sets\n",
-           "", first ? "decision" : "last decision", r[i].nodes, r[i].stored_sets,
-           (unsigned long long)r[i].group_steps, (unsigned long long)r[i].reused_group_steps,
+    printf("%-10s %s: %zu nodes, %zu with stored states, %llu group steps (", "",
+           first ? "decision" : "last decision", r[i].nodes, r[i].stored_sets,
+           (unsigned long long)r[i].group_steps);
+    for (size_t g = 0; g < s->system.groups; g++) {
+      printf("%s%s %llu", g ? ", " : "", s->system.group[g].name,
+             (unsigned long long)r[i].steps_of_group[g]);
+    }
+    printf("), %llu reused, %zu group sets\n", (unsigned long long)r[i].reused_group_steps,
            r[i].group_sets);
     const result_t *single = first_step_case(r[i].particles, r, count);
     if (strcmp(r[i].kind, "parallel") == 0 && single != NULL) {
@@ -464,6 +470,12 @@ static void print_json(const options_t *o, const scenario_info_t *info, const rc
            "\"reused_group_steps\": %llu, \"group_sets\": %zu",
            r[i].nodes, r[i].stored_sets, (unsigned long long)r[i].group_steps,
            (unsigned long long)r[i].reused_group_steps, r[i].group_sets);
+    printf(", \"group_steps_by_group\": {");
+    for (size_t g = 0; g < s->system.groups; g++) {
+      printf("%s\"%s\": %llu", g ? ", " : "", s->system.group[g].name,
+             (unsigned long long)r[i].steps_of_group[g]);
+    }
+    printf("}");
     if (first) {
       if (info->is_reference) {
         printf(", \"paper_s\": %.1f, \"speedup_vs_paper\": %.6g", PAPER_FIRST_DECISION_S,

@@ -296,7 +296,7 @@ typedef struct {
   double q[RC_MAX_UNITS][3]; /* quartiles of each unit's state */
   double decision_s;
   int true_short; /* 1 or 0 for the true vehicle, -1 when there is none */
-  char status[200];
+  char status[320]; /* "daemon: status N: " and the daemon's reason */
 } step_row_t;
 
 /* Column names, from the system. The table shows the CSV's columns with a
@@ -658,6 +658,19 @@ typedef struct {
   double decision_s_mean;
 } run_result_t;
 
+/* Steps that no allowed configuration can meet even with every unit new:
+ * not an error, but every plan has risk 1 there, and the reader should know
+ * why. */
+static void print_unmeetable_steps(const rc_system_t *sys, const rc_mission_t *mission) {
+  for (size_t t = 0; t < mission->steps; t++) {
+    if (!rc_powerchain_step_can_be_met(sys, t, &mission->demand[t])) {
+      printf("step %zu: no allowed configuration can deliver %.2f kW (%.2f kW from the "
+             "generators) even with every unit new: risk 1 whatever the plan\n",
+             t + 1, mission->demand[t].motor_power_kw, mission->demand[t].electrical_demand_kw);
+    }
+  }
+}
+
 static int run(const options_t *o, const rc_scenario_t *scenario, const rc_mission_t *planned,
                resources_t *r, run_result_t *res) {
   const rc_system_t *sys = &scenario->system;
@@ -753,6 +766,7 @@ static int run(const options_t *o, const rc_scenario_t *scenario, const rc_missi
     printf("no allowed configuration on %zu step%s: configuration none, risk 1\n", unplannable,
            unplannable == 1 ? "" : "s");
   }
+  print_unmeetable_steps(sys, mission);
   if (o->monitor == MONITOR_PF) {
     if (short_steps) {
       printf("true vehicle: short on %zu step%s, first on step %zu\n", short_steps,

@@ -3,7 +3,6 @@
  * a decision, and sends a heartbeat every second. See docs/deployment.md. */
 #define _POSIX_C_SOURCE 200809L /* sigaction, clock_gettime */
 
-#include <getopt.h>
 #include <ini.h>
 #include <signal.h>
 #include <stdio.h>
@@ -12,6 +11,7 @@
 #include <time.h>
 
 #include "app_common.h"
+#include "app_options.h"
 #include "daemon.h"
 
 static const char *prog = "reconfd";
@@ -24,238 +24,258 @@ static void on_signal(int signo) {
   stop_requested = 1;
 }
 
+/* Longest text setting (URL, channel, path), flag or file. */
 #define TEXT_MAX 256
 
 typedef struct {
-  char lcm_url[TEXT_MAX];
-  char channels[4][TEXT_MAX]; /* health, mission, decision, status */
-  char scenario_path[TEXT_MAX];
-  daemon_config_t daemon;
-  double run_seconds; /* 0: until a signal */
+  app_shared_options_t shared; /* first: --scenario, --seed, --memory-mib */
+  const char *config_path;
+  const char *lcm_url;
+  daemon_config_t cfg; /* the daemon's settings, defaults from daemon_config_default */
+  double run_seconds;  /* 0: until a signal */
 } options_t;
 
-static const char *const channel_keys[4] = {"health_channel", "mission_channel",
-                                            "decision_channel", "status_channel"};
+#define OPT(field) offsetof(options_t, field)
 
-static void usage(FILE *out) {
-  fprintf(out,
-          "usage: %s [options]\n"
-          "Plans a reconfiguration for every health estimate of the known mission.\n"
-          "Every option can also be set in the [reconfd] section of --config FILE, with\n"
-          "the option's name and '_' for '-' (lcm_url = ...); flags win over the file.\n"
-          "\n"
-          "  --config FILE           INI file with the settings below\n"
-          "  --lcm-url URL           LCM provider   [udpm://239.255.76.67:7667?ttl=0]\n"
-          "  --health-channel NAME   health estimates in   [RECONF_HEALTH]\n"
-          "  --mission-channel NAME  missions and updates in   [RECONF_MISSION]\n"
-          "  --decision-channel NAME decisions out   [RECONF_DECISION]\n"
-          "  --status-channel NAME   heartbeat and rejections out (1 Hz)   [RECONF_STATUS]\n"
-          "  --scenario FILE         the system and its models (docs/system.md,\n"
-          "                          docs/scenario.md)   [built-in reference vessel]\n"
-          "  --particles N           particles planned with (estimates are resampled)   [100]\n"
-          "  --max-particles N       largest estimate accepted, 1..%d   [10000]\n"
-          "  --iterations N          planner iterations, 0 = deadline only   [10000]\n"
-          "  --deadline-ms MS        planner wall-clock budget, 0 = none   [0]\n"
-          "  --memory-mib M          planner arena   [64]\n"
-          "  --seed S                seed of the planner's draws   [1]\n"
-          "  --threads T             root-parallel searches, 1..16   [1]\n"
-          "  --run-seconds S         stop after S seconds, 0 = at SIGINT/SIGTERM   [0]\n"
-          "  --help                  this text\n"
-          "\n"
-          "Exit status: 0 stopped cleanly, 1 failure at start, 2 bad settings.\n",
-          prog, RC_MAX_PARTICLES);
+/* Every setting of reconfd, as a flag and (its name with '_' for '-') as a
+ * key of the config file. Settings without a default here take the daemon's
+ * (daemon_config_default), which --help shows. */
+static const app_option_t option_table[] = {
+    {.name = "config", .metavar = "FILE", .kind = APP_OPT_STRING, .offset = OPT(config_path),
+     .help = "INI file with the settings below in a [reconfd] section"},
+    APP_OPT_HEADING("LCM"),
+    {.name = "lcm-url", .metavar = "URL", .kind = APP_OPT_STRING, .offset = OPT(lcm_url),
+     .def = "udpm://239.255.76.67:7667?ttl=0", .help = "LCM provider"},
+    {.name = "health-channel", .metavar = "NAME", .kind = APP_OPT_STRING,
+     .offset = OPT(cfg.health_channel), .help = "health estimates in"},
+    {.name = "mission-channel", .metavar = "NAME", .kind = APP_OPT_STRING,
+     .offset = OPT(cfg.mission_channel), .help = "missions and updates in"},
+    {.name = "decision-channel", .metavar = "NAME", .kind = APP_OPT_STRING,
+     .offset = OPT(cfg.decision_channel), .help = "decisions out"},
+    {.name = "status-channel", .metavar = "NAME", .kind = APP_OPT_STRING,
+     .offset = OPT(cfg.status_channel), .help = "heartbeat and rejections out (1 Hz)"},
+    APP_OPT_HEADING("planning (docs/planner.md)"),
+    APP_OPTION_SCENARIO,
+    {.name = "particles", .metavar = "N", .kind = APP_OPT_SIZE, .offset = OPT(cfg.particles),
+     .umin = 1, .umax = RC_MAX_PARTICLES,
+     .help = "particles planned with (estimates are resampled), %R"},
+    {.name = "max-particles", .metavar = "N", .kind = APP_OPT_SIZE, .offset = OPT(cfg.max_particles),
+     .umin = 1, .umax = RC_MAX_PARTICLES, .help = "largest estimate accepted, %R"},
+    {.name = "iterations", .metavar = "N", .kind = APP_OPT_U64, .offset = OPT(cfg.iterations),
+     .umin = 0, .umax = UINT32_MAX, .help = "planner iterations, 0 = deadline only"},
+    {.name = "deadline-ms", .metavar = "MS", .kind = APP_OPT_DOUBLE, .offset = OPT(cfg.deadline_ms),
+     .dmin = 0.0, .dmax = 1e9, .help = "planner wall-clock budget, 0 = none"},
+    APP_OPTION_MEMORY_MIB,
+    APP_OPTION_SEED,
+    {.name = "threads", .metavar = "T", .kind = APP_OPT_UNSIGNED, .offset = OPT(cfg.threads),
+     .umin = 1, .umax = RC_MAX_THREADS,
+     .help = "root-parallel searches, %R, each with 1/T of the\n"
+             "iterations and of the arena"},
+    APP_OPT_HEADING("life cycle"),
+    {.name = "run-seconds", .metavar = "S", .kind = APP_OPT_DOUBLE, .offset = OPT(run_seconds),
+     .dmin = 0.0, .dmax = 1e9, .def = "0",
+     .help = "stop after S seconds, 0 = at SIGINT/SIGTERM"},
+};
+
+#define OPTION_COUNT (sizeof option_table / sizeof option_table[0])
+
+/* The text values read from --config, one slot per table entry (the option's
+ * pointer then points here). */
+static char file_text[OPTION_COUNT][TEXT_MAX];
+
+static const app_options_spec_t options_spec = {
+    .prog = "reconfd",
+    .synopsis = "[options]",
+    .description =
+        "Plans a reconfiguration for every health estimate of the known mission.\n"
+        "Every option can also be set in the [reconfd] section of --config FILE, with\n"
+        "the option's name and '_' for '-' (lcm_url = ...); flags win over the file.",
+    .epilogue = "Exit status: 0 stopped cleanly, 1 failure at start, 2 bad settings.",
+    .table = option_table,
+    .count = OPTION_COUNT,
+    .options_size = sizeof(options_t),
+};
+
+/* "1..100000", "0..1e+09": the range of a numeric option, as --help and the
+ * flag parser (app_options.c) write it. */
+static void format_range(const app_option_t *opt, char *buf, size_t size) {
+  if (opt->kind == APP_OPT_DOUBLE) {
+    snprintf(buf, size, "%g..%g", opt->dmin, opt->dmax);
+  } else if (opt->umax == UINT64_MAX) {
+    snprintf(buf, size, "%llu..2^64-1", (unsigned long long)opt->umin);
+  } else {
+    snprintf(buf, size, "%llu..%llu", (unsigned long long)opt->umin,
+             (unsigned long long)opt->umax);
+  }
 }
 
-/* Apply one setting by name (flag without dashes, '_' for '-'); 0 on
- * success, otherwise a message in why. */
-static int set_option(options_t *o, const char *name, const char *value, const char **why) {
-  uint64_t u;
-  for (int c = 0; c < 4; c++) {
-    if (strcmp(name, channel_keys[c]) == 0) {
-      if (value[0] == '\0' || strlen(value) >= TEXT_MAX) {
-        *why = "empty or too long";
-        return -1;
-      }
-      snprintf(o->channels[c], TEXT_MAX, "%s", value);
-      return 0;
+/* Set `opt` in `o` from a config file's `value`, with the table's kind and
+ * range. 0, or -1 with a reason in why. */
+static int set_from_file(const app_option_t *opt, const char *value, options_t *o, char *why,
+                         size_t why_size) {
+  const char *reason = NULL;
+  char range[80];
+  void *dst = (char *)o + opt->offset;
+  uint64_t u = 0;
+  double d = 0.0;
+  switch (opt->kind) {
+  case APP_OPT_U64:
+  case APP_OPT_SIZE:
+  case APP_OPT_UNSIGNED:
+    if (app_parse_u64(value, opt->umin, opt->umax, &u, &reason) != 0) {
+      break;
     }
-  }
-  if (strcmp(name, "lcm_url") == 0 || strcmp(name, "scenario") == 0) {
-    char *dst = name[0] == 'l' ? o->lcm_url : o->scenario_path;
+    if (opt->kind == APP_OPT_U64) {
+      *(uint64_t *)dst = u;
+    } else if (opt->kind == APP_OPT_SIZE) {
+      *(size_t *)dst = (size_t)u;
+    } else {
+      *(unsigned *)dst = (unsigned)u;
+    }
+    return 0;
+  case APP_OPT_DOUBLE:
+    if (app_parse_double(value, opt->dmin, opt->dmax, &d, &reason) != 0) {
+      break;
+    }
+    *(double *)dst = d;
+    return 0;
+  case APP_OPT_STRING:
     if (value[0] == '\0' || strlen(value) >= TEXT_MAX) {
-      *why = "empty or too long";
+      snprintf(why, why_size, "empty or too long");
       return -1;
     }
-    snprintf(dst, TEXT_MAX, "%s", value);
-    return 0;
-  }
-  if (strcmp(name, "particles") == 0 || strcmp(name, "max_particles") == 0) {
-    if (app_parse_u64(value, 1, RC_MAX_PARTICLES, &u, why) != 0) {
-      return -1;
+    {
+      char *slot = file_text[opt - option_table];
+      snprintf(slot, TEXT_MAX, "%s", value);
+      *(const char **)dst = slot;
     }
-    *(name[0] == 'p' ? &o->daemon.particles : &o->daemon.max_particles) = (size_t)u;
     return 0;
+  default: /* reconfd has no other kinds */
+    snprintf(why, why_size, "unknown setting");
+    return -1;
   }
-  if (strcmp(name, "iterations") == 0) {
-    return app_parse_u64(value, 0, UINT32_MAX, &o->daemon.iterations, why);
-  }
-  if (strcmp(name, "seed") == 0) {
-    return app_parse_u64(value, 0, UINT64_MAX, &o->daemon.seed, why);
-  }
-  if (strcmp(name, "deadline_ms") == 0) {
-    return app_parse_double(value, 0.0, 1e9, &o->daemon.deadline_ms, why);
-  }
-  if (strcmp(name, "threads") == 0) {
-    if (app_parse_u64(value, 1, RC_MAX_THREADS, &u, why) != 0) {
-      return -1;
-    }
-    o->daemon.threads = (unsigned)u;
-    return 0;
-  }
-  if (strcmp(name, "memory_mib") == 0) {
-    return app_parse_double(value, 0.001, 1e6, &o->daemon.memory_mib, why);
-  }
-  if (strcmp(name, "run_seconds") == 0) {
-    return app_parse_double(value, 0.0, 1e9, &o->run_seconds, why);
-  }
-  *why = "unknown setting";
+  format_range(opt, range, sizeof range);
+  snprintf(why, why_size, "%s, must be %s", reason, range);
   return -1;
 }
 
 typedef struct {
   options_t *o;
+  options_t *scratch;         /* takes the settings the command line overrides */
+  const unsigned char *given; /* per table entry: set by a flag */
   const char *path;
   int failed;
 } config_ctx_t;
 
 static int on_config_entry(void *user, const char *section, const char *name, const char *value) {
   config_ctx_t *ctx = user;
-  const char *why = NULL;
+  char why[200] = "unknown setting";
   if (ctx->failed) {
     return 1;
   }
   if (strcmp(section, "reconfd") != 0) {
     fprintf(stderr, "%s: %s: [%s] %s: unknown section (settings go in [reconfd])\n", prog,
             ctx->path, section, name);
-  } else if (set_option(ctx->o, name, value, &why) != 0) {
-    fprintf(stderr, "%s: %s: [reconfd] %s = '%s': %s\n", prog, ctx->path, name, value, why);
-  } else {
-    return 1;
+    ctx->failed = 1;
+    return 0;
   }
+  /* The key is the flag's name with '_' for '-'; a file cannot name another file. */
+  char flag[64];
+  const app_option_t *opt = NULL;
+  if (strlen(name) < sizeof flag && strchr(name, '-') == NULL) {
+    snprintf(flag, sizeof flag, "%s", name);
+    for (char *p = flag; *p; p++) {
+      *p = *p == '_' ? '-' : *p;
+    }
+    opt = app_options_find(&options_spec, flag);
+  }
+  if (opt != NULL && opt->offset != OPT(config_path)) {
+    const size_t index = (size_t)(opt - option_table);
+    if (set_from_file(opt, value, ctx->given[index] ? ctx->scratch : ctx->o, why, sizeof why) ==
+        0) {
+      return 1;
+    }
+  }
+  fprintf(stderr, "%s: %s: [reconfd] %s = '%s': %s\n", prog, ctx->path, name, value, why);
   ctx->failed = 1;
   return 0;
 }
 
-static int load_config(options_t *o, const char *path) {
+/* Read --config FILE into o, but for the settings the command line gave
+ * (every key is still checked). -1 to go on, or an exit status. */
+static int load_config(options_t *o, const unsigned char *given) {
+  const char *path = o->config_path;
   const char *why = NULL;
   char *text = app_read_file(path, 1u << 16, &why);
   if (text == NULL) {
     fprintf(stderr, "%s: --config %s: %s\n", prog, path, why);
     return APP_EXIT_USAGE;
   }
-  config_ctx_t ctx = {.o = o, .path = path};
+  options_t *scratch = malloc(sizeof *scratch);
+  if (scratch == NULL) {
+    free(text);
+    fprintf(stderr, "%s: out of memory\n", prog);
+    return APP_EXIT_FAILURE;
+  }
+  memset(scratch, 0, sizeof *scratch);
+  config_ctx_t ctx = {.o = o, .scratch = scratch, .given = given, .path = path};
   int line = ini_parse_string(text, on_config_entry, &ctx);
   free(text);
+  free(scratch);
   if (line != 0 && !ctx.failed) {
     fprintf(stderr, "%s: %s:%d: syntax error\n", prog, path, line);
   }
   return line != 0 ? APP_EXIT_USAGE : -1;
 }
 
-/* Returns -1 to go on, or an exit status. */
-static int parse_args(int argc, char **argv, options_t *o) {
-  static const struct option opts[] = {
-      {"config", required_argument, NULL, 'c'},
-      {"lcm-url", required_argument, NULL, 1},
-      {"health-channel", required_argument, NULL, 1},
-      {"mission-channel", required_argument, NULL, 1},
-      {"decision-channel", required_argument, NULL, 1},
-      {"status-channel", required_argument, NULL, 1},
-      {"scenario", required_argument, NULL, 1},
-      {"particles", required_argument, NULL, 1},
-      {"max-particles", required_argument, NULL, 1},
-      {"iterations", required_argument, NULL, 1},
-      {"deadline-ms", required_argument, NULL, 1},
-      {"memory-mib", required_argument, NULL, 1},
-      {"seed", required_argument, NULL, 1},
-      {"threads", required_argument, NULL, 1},
-      {"run-seconds", required_argument, NULL, 1},
-      {"help", no_argument, NULL, 'h'},
-      {NULL, 0, NULL, 0},
-  };
+/* The defaults, the flags, then --config under the flags. Returns -1 to go
+ * on, or an exit status. */
+static int parse_args(int argc, char **argv, options_t *o, daemon_config_t *cfg) {
   memset(o, 0, sizeof *o);
-  daemon_config_default(&o->daemon);
-  snprintf(o->lcm_url, TEXT_MAX, "%s", "udpm://239.255.76.67:7667?ttl=0");
-  const char *defaults[4] = {o->daemon.health_channel, o->daemon.mission_channel,
-                             o->daemon.decision_channel, o->daemon.status_channel};
-  for (int c = 0; c < 4; c++) {
-    snprintf(o->channels[c], TEXT_MAX, "%s", defaults[c]);
+  daemon_config_default(&o->cfg);
+  o->shared.seed = o->cfg.seed; /* the shared options live apart from the daemon's */
+  o->shared.memory_mib = o->cfg.memory_mib;
+  unsigned char given[OPTION_COUNT];
+  int rc = app_options_parse(&options_spec, o, argc, argv, given);
+  if (rc >= 0) {
+    return rc;
   }
-  /* Two passes: the config file first, then the flags over it. */
-  opterr = 0;
-  for (int pass = 0; pass < 2; pass++) {
-    optind = 1;
-    int c, index = 0;
-    while ((c = getopt_long(argc, argv, ":h", opts, &index)) != -1) {
-      if (c == 'h') {
-        if (pass == 0) {
-          usage(stdout);
-          return 0;
-        }
-      } else if (c == 'c') {
-        int rc = pass == 0 ? load_config(o, optarg) : -1;
-        if (rc >= 0) {
-          return rc;
-        }
-      } else if (c == 1) {
-        if (pass == 1) {
-          char name[64];
-          snprintf(name, sizeof name, "%s", opts[index].name);
-          for (char *p = name; *p; p++) {
-            *p = *p == '-' ? '_' : *p;
-          }
-          const char *why = NULL;
-          if (set_option(o, name, optarg, &why) != 0) {
-            fprintf(stderr, "%s: --%s '%s': %s (see --help)\n", prog, opts[index].name, optarg,
-                    why);
-            return APP_EXIT_USAGE;
-          }
-        }
-      } else {
-        fprintf(stderr, "%s: %s option '%s' (see --help)\n", prog,
-                c == ':' ? "missing value for" : "unknown", argv[optind - 1]);
-        return APP_EXIT_USAGE;
-      }
+  for (size_t i = 0; i < OPTION_COUNT; i++) { /* text flags as long as file values */
+    const app_option_t *opt = &option_table[i];
+    const char *text = opt->kind == APP_OPT_STRING && given[i]
+                           ? *(const char *const *)((const char *)o + opt->offset)
+                           : NULL;
+    if (text != NULL && strlen(text) >= TEXT_MAX) {
+      return app_options_bad(&options_spec, opt->name, text, "too long");
     }
   }
-  if (optind < argc) {
-    fprintf(stderr, "%s: unexpected argument '%s' (see --help)\n", prog, argv[optind]);
-    return APP_EXIT_USAGE;
+  if (o->config_path != NULL && (rc = load_config(o, given)) >= 0) {
+    return rc;
   }
-  if (o->daemon.particles > o->daemon.max_particles) {
-    fprintf(stderr, "%s: --particles %zu is above --max-particles %zu\n", prog,
-            o->daemon.particles, o->daemon.max_particles);
-    return APP_EXIT_USAGE;
+  char why[200];
+  if (o->cfg.particles > o->cfg.max_particles) {
+    snprintf(why, sizeof why, "--particles %zu is above --max-particles %zu", o->cfg.particles,
+             o->cfg.max_particles);
+    return app_options_fail(&options_spec, why);
   }
-  if (o->daemon.iterations == 0 && !(o->daemon.deadline_ms > 0.0)) {
-    fprintf(stderr, "%s: --iterations 0 needs a --deadline-ms\n", prog);
-    return APP_EXIT_USAGE;
+  if (o->cfg.iterations == 0 && !(o->cfg.deadline_ms > 0.0)) {
+    return app_options_fail(&options_spec, "--iterations 0 needs a --deadline-ms");
   }
-  o->daemon.health_channel = o->channels[0];
-  o->daemon.mission_channel = o->channels[1];
-  o->daemon.decision_channel = o->channels[2];
-  o->daemon.status_channel = o->channels[3];
+  *cfg = o->cfg;
+  cfg->seed = o->shared.seed;
+  cfg->memory_mib = o->shared.memory_mib;
   return -1;
 }
 
 int main(int argc, char **argv) {
   options_t o;
-  int rc = parse_args(argc, argv, &o);
+  daemon_config_t cfg;
+  int rc = parse_args(argc, argv, &o, &cfg);
   if (rc >= 0) {
     return rc;
   }
   rc_scenario_t scenario;
-  if (app_load_scenario(prog, o.scenario_path[0] ? o.scenario_path : NULL, &scenario) != 0) {
+  if (app_load_scenario(prog, o.shared.scenario_path, &scenario) != 0) {
     return APP_EXIT_USAGE;
   }
   struct sigaction sa;
@@ -271,7 +291,7 @@ int main(int argc, char **argv) {
     return APP_EXIT_FAILURE;
   }
   char why[200];
-  daemon_t *d = daemon_open(lcm, &o.daemon, &scenario, why, sizeof why);
+  daemon_t *d = daemon_open(lcm, &cfg, &scenario, why, sizeof why);
   if (d == NULL) {
     fprintf(stderr, "%s: %s\n", prog, why);
     lcm_destroy(lcm);
@@ -287,8 +307,8 @@ int main(int argc, char **argv) {
   fprintf(stderr,
           "%s: listening on %s (%s, %s), %zu particles, %llu iterations; system: %s, %zu "
           "configurations, fingerprint %016llx\n",
-          prog, o.lcm_url, o.daemon.health_channel, o.daemon.mission_channel, o.daemon.particles,
-          (unsigned long long)o.daemon.iterations, groups, sys->configurations,
+          prog, o.lcm_url, cfg.health_channel, cfg.mission_channel, cfg.particles,
+          (unsigned long long)cfg.iterations, groups, sys->configurations,
           (unsigned long long)rc_system_fingerprint(sys));
   const double start = app_monotonic_s();
   double last_beat = -1.0;

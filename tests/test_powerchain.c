@@ -266,6 +266,24 @@ static void is_short_is_some_group_short(void **state) {
   }
 }
 
+/* A step is lost whatever the plan exactly when no allowed configuration
+ * could carry it with every unit new: 70 kW of motors, 216 kW of engines. */
+static void step_can_be_met_up_to_the_new_units_ratings(void **state) {
+  (void)state;
+  rc_system_t sys = reference();
+  rc_demand_t d = {.motor_power_kw = 70.0, .electrical_demand_kw = 216.0};
+  assert_true(rc_powerchain_step_can_be_met(&sys, 0, &d));
+  d.motor_power_kw = 70.0 + 1e-9;
+  assert_false(rc_powerchain_step_can_be_met(&sys, 0, &d));
+  d = (rc_demand_t){.motor_power_kw = 10.0, .electrical_demand_kw = 216.0 + 1e-9};
+  assert_false(rc_powerchain_step_can_be_met(&sys, 0, &d));
+  /* With M2 in maintenance on step 3, M1 alone carries at most 35 kW there. */
+  sys.maintenance[3] = UINT64_C(1) << 2;
+  d = (rc_demand_t){.motor_power_kw = 40.0, .electrical_demand_kw = 60.0};
+  assert_true(rc_powerchain_step_can_be_met(&sys, 1, &d));
+  assert_false(rc_powerchain_step_can_be_met(&sys, 2, &d));
+}
+
 /* The generator bound holds exactly up to the group's worst power, every
  * running unit at A_L,max: P_max(0.01) = rated (0.25 + 0.75 / 6), 40.5 kW
  * for 108 kW and 22.5 kW for 60 kW. Motors: only a zero demand is safe. */
@@ -786,6 +804,7 @@ int main(void) {
       cmocka_unit_test(a_failed_motor_carries_nothing),
       cmocka_unit_test(transition_equals_step_group_for_every_group),
       cmocka_unit_test(transition_with_fine_rk4_agrees_with_cvode),
+      cmocka_unit_test(step_can_be_met_up_to_the_new_units_ratings),
       cmocka_unit_test(transition_in_place_equals_out_of_place),
       cmocka_unit_test(transition_rejects_wrong_particle_count),
       cmocka_unit_test(transition_rejects_invalid_configuration_and_demand),

@@ -21,35 +21,72 @@ def read_rows(path):
         return list(csv.DictReader(f))
 
 
+# How each kind of unit state is drawn: (title, axis label, log scale, failure
+# line, its label). The failure lines are the reference scenario's.
+STATES = {
+    "leak_area_m2": ("boost leak", "leak area (m²)", False, 0.01, "A_L,max"),
+    "eccentricity": ("eccentricity", "eccentricity (–)", True, 10.0, "failure (e = 10)"),
+}
+
+
+def unit_states(rows):
+    """(column prefix, unit, state) of every unit in the CSV, in column order:
+    E1_leak_area_m2_q25 ... gives ("E1_leak_area_m2", "E1", "leak_area_m2")."""
+    found = []
+    for column in rows[0]:
+        if not column.endswith("_q25"):
+            continue
+        prefix = column[: -len("_q25")]
+        for state in STATES:
+            if prefix.endswith("_" + state):
+                found.append((prefix, prefix[: -len(state) - 1], state))
+                break
+        else:
+            raise SystemExit("plots.py: unknown unit state in column %s" % column)
+    if not found:
+        raise SystemExit("plots.py: no per-unit quartile columns (..._q25) in the step CSV")
+    return found
+
+
+def configuration_name(rows):
+    """The configuration of a run that keeps one (the standard policy's)."""
+    names = {r["configuration"] for r in rows}
+    return names.pop() if len(names) == 1 else "varies"
+
+
 def degradation_figure(std, mcts, out):
-    """Quartiles of the four degradations per step (the paper's Figs. 5, 6)."""
-    panels = [
-        ("l1", "Engine 1 boost leak", "leak area (m²)", False),
-        ("l2", "Engine 2 boost leak", "leak area (m²)", False),
-        ("e1", "Motor 1 eccentricity", "eccentricity (–)", True),
-        ("e2", "Motor 2 eccentricity", "eccentricity (–)", True),
-    ]
-    fig, axes = plt.subplots(2, 2, figsize=(11, 7.5), sharex=True)
-    for ax, (key, title, ylabel, log) in zip(axes.flat, panels):
-        for rows, label, color in ((std, "standard (E12, M12)", STD_COLOR), (mcts, "MCTSUP", MCTS_COLOR)):
+    """Quartiles of every unit's degradation per step (the paper's Figs. 5, 6)."""
+    panels = unit_states(std)
+    cols = 2
+    rows_n = (len(panels) + cols - 1) // cols
+    fig, axes = plt.subplots(rows_n, cols, figsize=(11, 3.75 * rows_n), sharex=True, squeeze=False)
+    std_label = "standard (%s)" % configuration_name(std)
+    legend_done = set()
+    for ax, (prefix, unit, state) in zip(axes.flat, panels):
+        title, ylabel, log, limit, limit_label = STATES[state]
+        for rows, label, color in ((std, std_label, STD_COLOR), (mcts, "MCTSUP", MCTS_COLOR)):
             steps = [int(r["step"]) for r in rows]
-            q25 = [float(r[key + "_q25"]) for r in rows]
-            q50 = [float(r[key + "_q50"]) for r in rows]
-            q75 = [float(r[key + "_q75"]) for r in rows]
+            q25 = [float(r[prefix + "_q25"]) for r in rows]
+            q50 = [float(r[prefix + "_q50"]) for r in rows]
+            q75 = [float(r[prefix + "_q75"]) for r in rows]
             ax.fill_between(steps, q25, q75, color=color, alpha=0.25, linewidth=0)
             ax.plot(steps, q50, color=color, marker="o", markersize=3, label=label + " (median, IQR)")
         if log:
             ax.set_yscale("log")
-            ax.axhline(10.0, color="black", linestyle="--", linewidth=1, label="failure (e = 10)")
-        else:
-            ax.axhline(0.01, color="black", linestyle="--", linewidth=1, label="A_L,max")
-        ax.set_title(title)
+        ax.axhline(limit, color="black", linestyle="--", linewidth=1, label=limit_label)
+        if state not in legend_done:
+            ax.legend(loc="lower right" if log else "upper left", fontsize=8)
+            legend_done.add(state)
+        ax.set_title("%s %s" % (unit, title))
         ax.set_ylabel(ylabel)
         ax.grid(True, alpha=0.3)
-    for ax in axes[1]:
-        ax.set_xlabel("mission step (day)")
-    axes[0][0].legend(loc="upper left", fontsize=8)
-    axes[1][0].legend(loc="lower right", fontsize=8)
+    for ax in axes.flat[len(panels):]:
+        ax.set_visible(False)
+    for c in range(cols):  # the lowest panel of each column gets the step axis
+        shown = [axes[r][c] for r in range(rows_n) if r * cols + c < len(panels)]
+        if shown:
+            shown[-1].xaxis.set_tick_params(labelbottom=True)
+            shown[-1].set_xlabel("mission step (day)")
     fig.suptitle("Degradation quartiles, 100 particles, no monitor, seed 1")
     fig.tight_layout()
     fig.savefig(out, dpi=120)
@@ -61,7 +98,7 @@ def risk_figure(std, mcts, out):
     steps = [int(r["step"]) for r in std]
     width = 0.4
     ax.bar([s - width / 2 for s in steps], [float(r["risk"]) for r in std], width, color=STD_COLOR,
-           label="standard (E12, M12): summed %.2f" % sum(float(r["risk"]) for r in std))
+           label="standard (%s): summed %.2f" % (configuration_name(std), sum(float(r["risk"]) for r in std)))
     ax.bar([s + width / 2 for s in steps], [float(r["risk"]) for r in mcts], width, color=MCTS_COLOR,
            label="MCTSUP: summed %.2f" % sum(float(r["risk"]) for r in mcts))
     ax.set_xlabel("mission step (day)")

@@ -223,6 +223,9 @@ static void add_stats(rc_planner_stats_t *sum, const rc_planner_stats_t *s) {
   sum->arena_bytes += s->arena_bytes;
   sum->arena_size += s->arena_size;
   sum->group_steps += s->group_steps;
+  for (size_t g = 0; g < RC_MAX_GROUPS; g++) {
+    sum->steps_of_group[g] += s->steps_of_group[g];
+  }
   sum->reused_group_steps += s->reused_group_steps;
   sum->rollout_skipped_groups |= s->rollout_skipped_groups;
   sum->particle_steps += s->particle_steps;

@@ -127,6 +127,7 @@ struct rc_planner {
   size_t best_tree_depth;
   uint16_t rollout_actions[RC_MAX_STEPS]; /* the last rollout's, by depth */
   uint64_t group_steps;
+  uint64_t steps_of_group[RC_MAX_GROUPS];
   uint64_t particle_steps;
   uint64_t reused_group_steps;
   uint64_t exact_replays;
@@ -413,6 +414,7 @@ static rc_status_t step_groups(rc_planner_t *p, const rc_model_t *m, rc_particle
         return st;
       }
       p->group_steps++;
+      p->steps_of_group[g]++;
     }
   }
   p->particle_steps += groups ? set->count : 0;
@@ -1095,6 +1097,7 @@ static rc_status_t reset_search(rc_planner_t *p, const rc_particles_t *root,
   p->best_total = -INFINITY;
   p->best_tree_depth = 0;
   p->group_steps = 0;
+  memset(p->steps_of_group, 0, sizeof p->steps_of_group);
   p->particle_steps = 0;
   p->reused_group_steps = 0;
   p->exact_replays = 0;
@@ -1147,6 +1150,7 @@ static void fill_stats(const rc_planner_t *p, uint64_t done, double start_s, int
       .arena_full = p->node_count >= p->node_cap,
       .deadline_hit = deadline_hit,
   };
+  memcpy(s->steps_of_group, p->steps_of_group, sizeof s->steps_of_group);
 }
 
 rc_status_t rc_planner_plan(rc_planner_t *p, const rc_particles_t *root,

@@ -95,6 +95,26 @@ int rc_powerchain_group_always_meets(const rc_system_t *sys, size_t group, unsig
   return worst_kw >= rc_powerchain_group_demand_kw(sys, group, demand);
 }
 
+int rc_powerchain_step_can_be_met(const rc_system_t *sys, size_t step, const rc_demand_t *demand) {
+  assert(sys != NULL && demand != NULL);
+  double fresh[RC_MAX_STATE_DIM] = {0.0}; /* no leak, no eccentricity */
+  const double *point[RC_MAX_STATE_DIM];
+  for (size_t d = 0; d < sys->state_dim; d++) {
+    point[d] = &fresh[d];
+  }
+  for (size_t c = 0; c < sys->configurations; c++) {
+    int met = rc_system_allowed(sys, c, step);
+    for (size_t g = 0; met && g < sys->groups; g++) {
+      met = group_capacity_kw(sys, point, 0, g, sys->configuration[c].subset[g]) >=
+            rc_powerchain_group_demand_kw(sys, g, demand);
+    }
+    if (met) {
+      return 1;
+    }
+  }
+  return 0;
+}
+
 double rc_powerchain_risk(const rc_system_t *sys, const rc_particles_t *set, size_t c,
                           const rc_demand_t *demand) {
   assert(sys != NULL && set != NULL && demand != NULL);

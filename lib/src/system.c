@@ -155,6 +155,8 @@ rc_status_t rc_system_restrict(rc_system_t *sys, const unsigned char *keep) {
       sys->configuration[out++] = sys->configuration[c];
     }
   }
+  /* Zero what was left behind, so that equal systems compare equal bytewise. */
+  memset(&sys->configuration[out], 0, (sys->configurations - out) * sizeof sys->configuration[0]);
   sys->configurations = out;
   return RC_OK;
 }

@@ -19,13 +19,15 @@ for flag in --config --lcm-url --health-channel --mission-channel --decision-cha
   grep -q -- "$flag" help.txt || fail "--help does not mention $flag"
 done
 
-expect_status2() { # NEEDLE ARG...
+expect_status2() { # NEEDLE ARG...: exit 2 with one line on stderr holding NEEDLE
   local needle="$1"
   shift
   local status=0
   "$daemon" "$@" >out.txt 2>err.txt || status=$?
   [ "$status" -eq 2 ] || fail "reconfd $* exited $status, not 2"
   grep -qF -- "$needle" err.txt || fail "reconfd $*: stderr lacks '$needle': $(cat err.txt)"
+  [ "$(wc -l <err.txt)" -eq 1 ] || fail "reconfd $*: not one line on stderr: $(cat err.txt)"
+  [ ! -s out.txt ] || fail "reconfd $*: wrote on stdout: $(cat out.txt)"
 }
 
 echo "check: bad flags and files exit 2 naming the setting"
@@ -35,7 +37,7 @@ expect_status2 "--max-particles" --max-particles 100001
 expect_status2 "--deadline-ms" --deadline-ms nan
 expect_status2 "above --max-particles" --particles 500 --max-particles 100
 expect_status2 "needs a --deadline-ms" --iterations 0
-expect_status2 "missing value" --seed
+expect_status2 "needs a value" --seed
 expect_status2 "--threads" --threads 0
 expect_status2 "--threads" --threads 17
 expect_status2 "nosuch.ini" --config nosuch.ini
@@ -47,6 +49,37 @@ printf '[reconfd]\nseed = -3\n' >bad_value.ini
 expect_status2 "seed = '-3'" --config bad_value.ini
 printf '[vessel]\nwetted_area_m2 = -1\n' >bad_scenario.ini
 expect_status2 "wetted_area_m2" --scenario bad_scenario.ini
+
+echo "check: a bad value of each numeric setting exits 2 with one line, as a flag and in a file"
+# flag=value pairs: below or above the range, not a number, not finite, trailing text
+for case in particles=0 particles=100001 particles=abc max-particles=0 max-particles=100001 \
+            iterations=-1 iterations=4294967296 iterations=1e3 deadline-ms=-1 deadline-ms=nan \
+            deadline-ms=1e10 memory-mib=0 memory-mib=inf memory-mib=2x seed=-3 \
+            seed=18446744073709551616 seed=1.5 threads=0 threads=17 threads=two run-seconds=-1 \
+            run-seconds=nan run-seconds=1e10; do
+  flag=${case%%=*}
+  value=${case#*=}
+  expect_status2 "--$flag '$value'" "--$flag" "$value"
+  key=${flag//-/_}
+  printf '[reconfd]\n%s = %s\n' "$key" "$value" >bad_$key.ini
+  expect_status2 "bad_$key.ini: [reconfd] $key = '$value'" --config "bad_$key.ini"
+done
+printf '[reconfd]\nmax_particles = 40\n' >max40.ini
+expect_status2 "--particles 50 is above --max-particles 40" --config max40.ini --particles 50
+printf '[reconfd]\nparticles = 0\n' >zero.ini
+expect_status2 "zero.ini: [reconfd] particles = '0'" --config zero.ini --particles 10
+
+echo "check: the scenario can come from the config file"
+printf '[reconfd]\nscenario = bad_scenario.ini\n' >scenario_bad.ini
+expect_status2 "wetted_area_m2" --config scenario_bad.ini
+printf '[reconfd]\nscenario = %s\nlcm_url = memq://\niterations = 50\n' \
+  "$src/scenarios/three_gensets.ini" >scenario_good.ini
+"$daemon" --config scenario_good.ini --run-seconds 0.3 >scn.out 2>scn.err \
+  || fail "reconfd with a scenario in the file failed: $(cat scn.err)"
+grep -q "21 configurations" scn.err || fail "the file's scenario not used: $(cat scn.err)"
+"$daemon" --config scenario_good.ini --scenario "$src/scenarios/reference.ini" --run-seconds 0.3 \
+  >scn.out 2>scn.err || fail "reconfd --scenario over the file failed: $(cat scn.err)"
+grep -q " 9 configurations" scn.err || fail "--scenario does not win over the file: $(cat scn.err)"
 
 echo "check: a config file is read and flags win over it"
 printf '[reconfd]\nparticles = 20\nmax_particles = 40\niterations = 50\nlcm_url = memq://\n' \

@@ -93,6 +93,8 @@ typedef struct {
   size_t arena_bytes;    /* bytes of the arena in use (fixed at create) */
   size_t arena_size;     /* bytes given */
   uint64_t group_steps;  /* group-state steps computed, over the tree and rollouts */
+  uint64_t steps_of_group[RC_MAX_GROUPS]; /* the same per group (on the reference, group 0's
+                                             are the leak-ODE integrations) */
   uint64_t reused_group_steps; /* tree steps of a group that reused the states of a node
                                   with the same group history instead of computing them */
   unsigned rollout_skipped_groups; /* bit g: rollouts never step group g (docs/planner.md) */

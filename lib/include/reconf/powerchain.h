@@ -39,6 +39,11 @@ int rc_powerchain_is_short(const rc_system_t *sys, const rc_particles_t *set, si
 int rc_powerchain_group_always_meets(const rc_system_t *sys, size_t group, unsigned subset,
                                      const rc_demand_t *demand);
 
+/* Non-zero when some configuration allowed at `step` meets `demand` with
+ * every unit new (leak area 0, eccentricity below failure): otherwise every
+ * particle is short at that step whatever the plan (risk 1). */
+int rc_powerchain_step_can_be_met(const rc_system_t *sys, size_t step, const rc_demand_t *demand);
+
 /* Step risk: weighted fraction of particles short under `c` (Eq. 9 with the
  * mean as point estimate); reward is its negative. 0 for an empty set. */
 double rc_powerchain_risk(const rc_system_t *sys, const rc_particles_t *set, size_t c,

@@ -102,7 +102,8 @@ void rc_system_reference(rc_system_t *sys);
 
 /* Lay out a system whose groups and units (names, kinds, unit counts,
  * parameters) are filled in: unit indices, state and parameter dimensions,
- * and every combination of non-empty subsets as its configurations.
+ * and every combination of non-empty subsets as its configurations; no
+ * maintenance (a fresh layout clears it).
  * RC_E_INVALID_ARG (with *why) for a group without units or with more than
  * RC_MAX_GROUP_UNITS, too many units, or more than RC_MAX_CONFIGURATIONS
  * combinations. */
