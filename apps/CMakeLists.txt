@@ -10,9 +10,13 @@ add_executable(reconf-bench reconf_bench.c)
 target_link_libraries(reconf-bench PRIVATE reconf_app_common)
 reconf_strict(reconf-bench)
 
+# The systemd notification protocol, without libsystemd (sd_notify.h).
+add_library(reconf_sd_notify STATIC sd_notify.c)
+reconf_strict(reconf_sd_notify)
+
 # reconfd's core, a library so that tests can drive it in-process (memq://).
 add_library(reconf_daemon STATIC daemon.c daemon_link.c)
-target_link_libraries(reconf_daemon PUBLIC reconf_app_common reconf_lcm)
+target_link_libraries(reconf_daemon PUBLIC reconf_app_common reconf_lcm reconf_sd_notify)
 reconf_strict(reconf_daemon)
 
 add_executable(reconfd reconfd.c)

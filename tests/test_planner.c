@@ -1,7 +1,12 @@
 /* MCTSUP planner: exhaustive search is the oracle on short missions; the
  * search is reproducible, lives in its arena, keeps its deadline and rejects
  * bad settings. */
+#define _POSIX_C_SOURCE 200809L /* nanosleep */
 #include "unit.h"
+
+#include <pthread.h>
+#include <stdatomic.h>
+#include <time.h>
 
 #include "planner_fixture.h"
 
@@ -402,6 +407,51 @@ static void test_restricted_plan_is_optimal_and_allowed(void **state) {
   assert_false(rc_system_runs(sys, (size_t)plan.plan[1], (size_t)rc_system_find_unit(sys, "M2")));
 }
 
+
+/* A cancel flag set before the search leaves no answer; set while it runs,
+ * the search stops within an iteration and answers with its best plan. */
+typedef struct {
+  atomic_int *flag;
+  unsigned delay_ms;
+} canceller_t;
+
+static void *cancel_later(void *arg) {
+  const canceller_t *c = arg;
+  struct timespec ts = {.tv_sec = c->delay_ms / 1000, .tv_nsec = (long)(c->delay_ms % 1000) * 1000000L};
+  nanosleep(&ts, NULL);
+  atomic_store(c->flag, 1);
+  return NULL;
+}
+
+static void test_cancel_stops_the_search(void **state) {
+  fixture_t *f = *state;
+  atomic_int flag;
+  atomic_init(&flag, 1);
+  rc_planner_config_t cfg;
+  full_particle_config(&cfg, 0);
+  cfg.deadline_ms = 20000.0; /* far beyond the test: only the flag ends it */
+  cfg.cancel = &flag;
+  rc_planner_t *p = make_planner(f, &cfg, f->arena_size);
+  static rc_plan_t plan;
+  rc_rng_t rng;
+  rc_rng_seed(&rng, 6);
+  assert_int_equal(rc_planner_plan(p, &f->root, &f->mission, 0, STANDARD(f), &rng, &plan),
+                   RC_E_CANCELLED);
+  assert_true(plan.stats.cancelled);
+  atomic_store(&flag, 0);
+  canceller_t c = {.flag = &flag, .delay_ms = 100};
+  pthread_t thread;
+  assert_int_equal(pthread_create(&thread, NULL, cancel_later, &c), 0);
+  assert_int_equal(rc_planner_plan(p, &f->root, &f->mission, 0, STANDARD(f), &rng, &plan), RC_OK);
+  assert_int_equal(pthread_join(thread, NULL), 0);
+  assert_true(plan.stats.cancelled);
+  assert_false(plan.stats.deadline_hit);
+  assert_true(plan.stats.iterations > f->scenario.system.configurations);
+  assert_true(plan.stats.seconds >= 0.1);
+  assert_true(plan.stats.seconds < 5.0); /* generous: the machine is shared */
+  assert_true(plan.chosen >= 0);
+}
+
 static void test_bad_settings_are_rejected(void **state) {
   fixture_t *f = *state;
   rc_planner_config_t good, cfg;
@@ -473,6 +523,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_three_gensets_plan_is_optimal, setup, teardown),
       cmocka_unit_test_setup_teardown(test_restricted_plan_is_optimal_and_allowed, setup,
                                       teardown),
+      cmocka_unit_test_setup_teardown(test_cancel_stops_the_search, setup, teardown),
       cmocka_unit_test_setup_teardown(test_bad_settings_are_rejected, setup, teardown),
   };
   const char *only = getenv("RECONF_TEST_FILTER"); /* e.g. "*oracle*", for debugging */

@@ -232,6 +232,7 @@ static void add_stats(rc_planner_stats_t *sum, const rc_planner_stats_t *s) {
   sum->exact_replays += s->exact_replays;
   sum->arena_full |= s->arena_full;
   sum->deadline_hit |= s->deadline_hit;
+  sum->cancelled |= s->cancelled;
 }
 
 /* The best plan of the searches that answered, into out. */

@@ -1038,6 +1038,10 @@ static rc_status_t extract_plan(rc_planner_t *p, rc_plan_t *out) {
   return st;
 }
 
+static int cancel_requested(const rc_planner_t *p) {
+  return p->cfg.cancel != NULL && atomic_load_explicit(p->cfg.cancel, memory_order_relaxed);
+}
+
 static int budget_left(const rc_planner_t *p, uint64_t done, double start_s, int *deadline_hit) {
   if (p->cfg.iterations && done >= p->cfg.iterations) {
     return 0;
@@ -1172,7 +1176,12 @@ rc_status_t rc_planner_plan(rc_planner_t *p, const rc_particles_t *root,
   uint64_t done = 0;
   int deadline_hit = 0;
   /* The root's children come first whatever the budget: they are the answer. */
+  int cancelled = 0;
   while (st == RC_OK && (root_open(p) || budget_left(p, done, start_s, &deadline_hit))) {
+    if ((cancelled = cancel_requested(p)) != 0) {
+      st = root_open(p) ? RC_E_CANCELLED : RC_OK; /* answer with what there is */
+      break;
+    }
     if (root_open(p) && p->cfg.deadline_ms > 0.0 &&
         (now_s() - start_s) * 1000.0 >= p->cfg.deadline_ms) {
       deadline_hit = 1;
@@ -1186,5 +1195,6 @@ rc_status_t rc_planner_plan(rc_planner_t *p, const rc_particles_t *root,
     st = extract_plan(p, out);
   }
   fill_stats(p, done, start_s, deadline_hit, &out->stats);
+  out->stats.cancelled = cancelled;
   return st;
 }

@@ -24,6 +24,8 @@ const char *rc_strerror(rc_status_t status) {
     return "call not valid in the current state";
   case RC_E_DEADLINE:
     return "deadline passed before any answer existed";
+  case RC_E_CANCELLED:
+    return "cancelled before any answer existed";
   }
   return "unknown status code";
 }

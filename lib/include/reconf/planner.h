@@ -6,6 +6,7 @@
 #ifndef RECONF_PLANNER_H
 #define RECONF_PLANNER_H
 
+#include <stdatomic.h>
 #include <stddef.h>
 #include <stdint.h>
 
@@ -40,6 +41,9 @@ typedef struct {
                                RC_DEFAULT_ROLLOUT_PARTICLES (or n if fewer) */
   uint64_t iterations;      /* iteration budget; 0 = none (then a deadline is needed) */
   double deadline_ms;       /* wall-clock budget; 0 = none */
+  const atomic_int *cancel; /* NULL, or a flag another thread (or a signal handler) sets:
+                               the search stops within one iteration of seeing it non-zero
+                               and answers with the best plan so far */
   double exploration;       /* UCT constant, relative to the observed return range */
   rc_rollout_policy_t rollout;
   rc_objective_t objective;
@@ -103,6 +107,7 @@ typedef struct {
   double seconds;        /* wall-clock planning time */
   int arena_full;        /* the search stopped expanding for lack of nodes */
   int deadline_hit;      /* the deadline ended the search */
+  int cancelled;         /* cfg.cancel ended the search */
 } rc_planner_stats_t;
 
 typedef struct {
@@ -124,7 +129,8 @@ typedef struct {
  * the step before (for the change penalty; -1 for none). Uses `rng` for
  * every random draw. A step that allows no configuration is planned as the
  * loss of every particle still in the mission (risk 1) with configuration
- * -1. RC_E_DEADLINE if the deadline passed before the root's children
+ * -1. RC_E_DEADLINE if the deadline passed (RC_E_CANCELLED if cfg.cancel
+ * was set) before the root's children
  * existed; RC_E_SOLVER if a transition failed; RC_E_INVALID_ARG for a step
  * outside the mission or a set of the wrong size. */
 rc_status_t rc_planner_plan(rc_planner_t *planner, const rc_particles_t *root,

@@ -14,7 +14,8 @@ typedef enum {
   RC_E_UNKNOWN_KEY,   /* a scenario section or key that does not exist */
   RC_E_NOT_FOUND,     /* a named item (policy, configuration) is unknown */
   RC_E_STATE,         /* the call is not valid in the object's current state */
-  RC_E_DEADLINE       /* the deadline passed before any answer existed */
+  RC_E_DEADLINE,      /* the deadline passed before any answer existed */
+  RC_E_CANCELLED      /* the caller cancelled before any answer existed */
 } rc_status_t;
 
 /* A static, human-readable description of `status`; never NULL. */
