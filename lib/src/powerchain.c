@@ -303,6 +303,36 @@ static void put_leaks(const rc_powerchain_t *pc, size_t g, rc_particles_t *out) 
   }
 }
 
+/* Each running motor's share and power for one mask of motors running (bit
+ * k: unit k commanded and not failed), computed on first use. */
+typedef struct {
+  double share[1u << RC_MAX_GROUP_UNITS][RC_MAX_GROUP_UNITS];
+  double power[1u << RC_MAX_GROUP_UNITS][RC_MAX_GROUP_UNITS];
+  unsigned char filled[1u << RC_MAX_GROUP_UNITS];
+} share_table_t;
+
+static void fill_shares(share_table_t *t, const rc_system_t *sys, size_t g, unsigned mask,
+                        const rc_demand_t *demand) {
+  const size_t units = sys->group[g].units;
+  unsigned char on[RC_MAX_GROUP_UNITS];
+  for (size_t k = 0; k < units; k++) {
+    on[k] = (mask >> k) & 1u;
+  }
+  share_fractions(sys, g, on, t->share[mask]);
+  for (size_t k = 0; k < units; k++) {
+    t->power[mask][k] = on[k] ? demand->motor_power_kw * t->share[mask][k] : 0.0;
+  }
+  t->filled[mask] = 1;
+}
+
+static inline const double *shares_for(share_table_t *t, const rc_system_t *sys, size_t g,
+                                       unsigned mask, const rc_demand_t *demand) {
+  if (!t->filled[mask]) {
+    fill_shares(t, sys, g, mask, demand);
+  }
+  return t->power[mask];
+}
+
 /* Eq. 17 for every motor of group g of every particle: the commanded motors
  * that have not failed share P in proportion to their rating; the others do
  * not degrade. The shares depend only on which commanded motors have not
@@ -324,29 +354,25 @@ static void step_motors(const rc_system_t *sys, rc_particles_t *set, size_t g, u
     /* a unit not commanded never counts as running */
     fail[k] = ((subset >> k) & 1u) ? u->motor.failure_eccentricity : -INFINITY;
   }
-  double share[1u << RC_MAX_GROUP_UNITS][RC_MAX_GROUP_UNITS];
-  double power[1u << RC_MAX_GROUP_UNITS][RC_MAX_GROUP_UNITS];
-  unsigned char filled[1u << RC_MAX_GROUP_UNITS];
-  memset(filled, 0, (size_t)1 << units);
+  share_table_t t;
+  memset(t.filled, 0, (size_t)1 << units);
+  if (units == 2) { /* the common case, unrolled: the same operations as the loop below */
+    for (size_t i = 0; i < set->count; i++) {
+      const unsigned mask = (e[0][i] < fail[0] ? 1u : 0u) | (e[1][i] < fail[1] ? 2u : 0u);
+      const double *power = shares_for(&t, sys, g, mask, demand), *share = t.share[mask];
+      e[0][i] = rc_motor_next_eccentricity(mp[0], e[0][i], alpha[0][i], power[0], share[0]);
+      e[1][i] = rc_motor_next_eccentricity(mp[1], e[1][i], alpha[1][i], power[1], share[1]);
+    }
+    return;
+  }
   for (size_t i = 0; i < set->count; i++) {
     unsigned mask = 0;
     for (size_t k = 0; k < units; k++) {
       mask |= (e[k][i] < fail[k]) ? 1u << k : 0u;
     }
-    if (!filled[mask]) {
-      unsigned char on[RC_MAX_GROUP_UNITS];
-      for (size_t k = 0; k < units; k++) {
-        on[k] = (mask >> k) & 1u;
-      }
-      share_fractions(sys, g, on, share[mask]);
-      for (size_t k = 0; k < units; k++) {
-        power[mask][k] = on[k] ? demand->motor_power_kw * share[mask][k] : 0.0;
-      }
-      filled[mask] = 1;
-    }
+    const double *power = shares_for(&t, sys, g, mask, demand), *share = t.share[mask];
     for (size_t k = 0; k < units; k++) {
-      e[k][i] = rc_motor_next_eccentricity(mp[k], e[k][i], alpha[k][i], power[mask][k],
-                                           share[mask][k]);
+      e[k][i] = rc_motor_next_eccentricity(mp[k], e[k][i], alpha[k][i], power[k], share[k]);
     }
   }
 }
@@ -509,6 +535,13 @@ static void mark_group_short(const rc_system_t *sys, const rc_particles_t *set, 
   for (size_t k = 0; k < running; k++) {
     rated[k] = unit[k]->motor.rated_power_kw;
     fail[k] = unit[k]->motor.failure_eccentricity;
+  }
+  if (running == 2) { /* the common case, unrolled: the same sum as the loop below */
+    for (size_t i = 0; i < set->count; i++) {
+      const double kw = (x[0][i] < fail[0] ? rated[0] : 0.0) + (x[1][i] < fail[1] ? rated[1] : 0.0);
+      is_short[i] |= kw < need_kw;
+    }
+    return;
   }
   for (size_t i = 0; i < set->count; i++) {
     double kw = 0.0;
