@@ -24,3 +24,6 @@ target_link_libraries(reconfd PRIVATE reconf_daemon PkgConfig::INIH)
 reconf_strict(reconfd)
 
 target_link_libraries(reconf-sim PRIVATE reconf_daemon)
+add_executable(reconf-flood reconf_flood.c) # hostile packets for tests/cli/hostile_packets.sh
+target_link_libraries(reconf-flood PRIVATE reconf_lcm)
+reconf_strict(reconf-flood)

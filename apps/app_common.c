@@ -1,13 +1,17 @@
-#define _POSIX_C_SOURCE 200809L /* clock_gettime */
+#define _POSIX_C_SOURCE 200809L /* clock_gettime, O_CLOEXEC */
 
 #include "app_common.h"
 
 #include <errno.h>
+#include <fcntl.h>
+#include <ini.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <time.h>
+#include <unistd.h>
 
 double app_monotonic_s(void) {
   struct timespec ts;
@@ -59,20 +63,53 @@ int app_parse_double(const char *text, double min, double max, double *out, cons
 }
 
 char *app_read_file(const char *path, size_t max_bytes, const char **why) {
-  FILE *f = fopen(path, "rb");
-  if (f == NULL) {
+  /* O_NONBLOCK: opening a FIFO without a writer must not wait for one. */
+  const int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY);
+  if (fd < 0) {
     *why = strerror(errno);
     return NULL;
   }
-  char *buf = malloc(max_bytes + 1);
-  size_t n = buf ? fread(buf, 1, max_bytes + 1, f) : 0;
-  int failed = buf == NULL || ferror(f);
-  fclose(f);
-  if (failed) {
-    *why = buf ? "read error (is it a directory?)" : "out of memory";
-    free(buf);
+  struct stat st;
+  if (fstat(fd, &st) != 0) {
+    *why = strerror(errno);
+    close(fd);
     return NULL;
   }
+  if (!S_ISREG(st.st_mode)) {
+    *why = S_ISDIR(st.st_mode) ? "is a directory, not a regular file"
+                               : "not a regular file (a FIFO, device or socket)";
+    close(fd);
+    return NULL;
+  }
+  if (st.st_size < 0 || (uintmax_t)st.st_size > max_bytes) {
+    *why = "file too large";
+    close(fd);
+    return NULL;
+  }
+  char *buf = malloc(max_bytes + 1);
+  if (buf == NULL) {
+    *why = "out of memory";
+    close(fd);
+    return NULL;
+  }
+  size_t n = 0;
+  for (;;) { /* to the end, even if the file grew since fstat */
+    const ssize_t got = read(fd, buf + n, max_bytes + 1 - n);
+    if (got < 0 && errno == EINTR) {
+      continue;
+    }
+    if (got < 0) {
+      *why = strerror(errno);
+      free(buf);
+      close(fd);
+      return NULL;
+    }
+    n += (size_t)got;
+    if (got == 0 || n > max_bytes) {
+      break;
+    }
+  }
+  close(fd);
   if (n > max_bytes) {
     *why = "file too large";
     free(buf);
@@ -85,6 +122,90 @@ char *app_read_file(const char *path, size_t max_bytes, const char **why) {
   }
   buf[n] = '\0';
   return buf;
+}
+
+int app_stdout_status(const char *prog, int rc) {
+  errno = 0;
+  const int failed = fflush(stdout) != 0 || ferror(stdout);
+  if (failed) {
+    const int err = errno;
+    fprintf(stderr, "%s: cannot write to standard output: %s\n", prog,
+            err ? strerror(err) : "write error");
+    clearerr(stdout);
+    return rc == 0 ? APP_EXIT_FAILURE : rc;
+  }
+  return rc;
+}
+
+int app_list_has_empty_entry(const char *list) {
+  const size_t n = strlen(list);
+  return n == 0 || list[0] == ',' || list[n - 1] == ',' || strstr(list, ",,") != NULL;
+}
+
+int app_stdout_failed(void) { return ferror(stdout) != 0; }
+
+/* --- INI files with every key at most once --- */
+
+#define INI_KEYS_MAX 256
+#define INI_NAME_MAX 64
+
+typedef struct {
+  app_ini_handler_fn handler;
+  void *user;
+  size_t seen;
+  char section[INI_KEYS_MAX][INI_NAME_MAX];
+  char key[INI_KEYS_MAX][INI_NAME_MAX];
+  const char *problem; /* why the wrapper stopped: "given twice", ... */
+  char bad_section[INI_NAME_MAX], bad_key[INI_NAME_MAX];
+} unique_ctx_t;
+
+static int unique_entry(void *user, const char *section, const char *name, const char *value) {
+  unique_ctx_t *u = user;
+  if (u->problem) {
+    return 1; /* the first error only; inih reports its line */
+  }
+  for (size_t i = 0; i < u->seen; i++) {
+    if (strcmp(u->section[i], section) == 0 && strcmp(u->key[i], name) == 0) {
+      u->problem = "key given twice";
+      break;
+    }
+  }
+  if (!u->problem && (strlen(section) >= INI_NAME_MAX || strlen(name) >= INI_NAME_MAX)) {
+    u->problem = "section or key name too long";
+  }
+  if (!u->problem && u->seen == INI_KEYS_MAX) {
+    u->problem = "too many keys";
+  }
+  if (u->problem) {
+    snprintf(u->bad_section, sizeof u->bad_section, "%s", section);
+    snprintf(u->bad_key, sizeof u->bad_key, "%s", name);
+    return 0;
+  }
+  snprintf(u->section[u->seen], INI_NAME_MAX, "%s", section);
+  snprintf(u->key[u->seen], INI_NAME_MAX, "%s", name);
+  u->seen++;
+  return u->handler(u->user, section, name, value);
+}
+
+int app_ini_parse_unique(const char *prog, const char *path, const char *text,
+                         app_ini_handler_fn handler, void *user, int *reported) {
+  *reported = 0;
+  unique_ctx_t *u = calloc(1, sizeof *u);
+  if (u == NULL) {
+    fprintf(stderr, "%s: out of memory\n", prog);
+    *reported = 1;
+    return -1;
+  }
+  u->handler = handler;
+  u->user = user;
+  const int line = ini_parse_string(text, unique_entry, u);
+  if (u->problem) {
+    fprintf(stderr, "%s: %s:%d: [%s] %s: %s\n", prog, path, line, u->bad_section, u->bad_key,
+            u->problem);
+    *reported = 1;
+  }
+  free(u);
+  return line;
 }
 
 int app_load_scenario(const char *prog, const char *path, rc_scenario_t *scenario) {

@@ -25,8 +25,37 @@ int app_parse_u64(const char *text, uint64_t min, uint64_t max, uint64_t *out, c
 int app_parse_double(const char *text, double min, double max, double *out, const char **why);
 
 /* Read the whole file into a NUL-terminated buffer from malloc (at most
- * `max_bytes`). NULL with errno-style message in `why` on failure. */
+ * `max_bytes`). Only a regular file is read: a FIFO, device, socket or
+ * directory is refused without blocking (it is opened with O_NONBLOCK and
+ * checked with fstat). NULL with errno-style message in `why` on failure. */
 char *app_read_file(const char *path, size_t max_bytes, const char **why);
+
+/* At exit: flush stdout; if that or any earlier write to it failed (a full
+ * disk, a closed pipe, >/dev/full) print one line on stderr and return
+ * APP_EXIT_FAILURE if rc was 0; else return rc. Use as
+ * `return app_stdout_status(prog, rc);` at the end of main. */
+int app_stdout_status(const char *prog, int rc);
+
+/* Non-zero when the comma-separated `list` has an empty entry: "", "1,",
+ * ",1", "1,,2" (strtok would skip it silently). */
+int app_list_has_empty_entry(const char *list);
+
+/* Non-zero once a write to stdout has failed (to stop a long run early). */
+int app_stdout_failed(void);
+
+/* An inih handler (section, key, value); non-zero to go on. */
+typedef int (*app_ini_handler_fn)(void *user, const char *section, const char *name,
+                                  const char *value);
+
+/* ini_parse_string(text, handler, user), but a key may be given at most
+ * once per section, even when the section appears twice (a duplicate,
+ * including an indented continuation line, stops the parse before the
+ * handler sees it). Returns what ini_parse_string returns (0, or the line
+ * of the first error; -1 out of memory). When this function reported the
+ * error itself ("prog: path:LINE: [section] key: key given twice" on
+ * stderr), *reported is set to 1, else 0. */
+int app_ini_parse_unique(const char *prog, const char *path, const char *text,
+                         app_ini_handler_fn handler, void *user, int *reported);
 
 /* Load the default scenario with `path` (may be NULL) applied on top. On
  * error print "prog: path:line: [section] key: message" and return -1. */

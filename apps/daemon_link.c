@@ -24,49 +24,82 @@ struct daemon_link {
   daemon_config_t channels; /* the daemon's default channel names */
   double timeout_ms;
   int64_t sequence;
-  /* the last messages seen */
+  /* the mission as last sent (re-sent when the daemon lacks it) */
+  char mission_id[RC_MISSION_ID_MAX];
+  int64_t session; /* timestamp_us of the mission message that started it */
+  size_t total_steps;
+  double speed_mps[RC_MAX_STEPS];
+  int mission_sent;
+  /* the last status seen */
   int statuses;
+  int64_t instance;
+  int restarted;      /* a status from another instance came */
+  int lacks_mission;  /* the last status says the daemon lacks our mission */
   int64_t accepted;
   int64_t rejected;
   char last_error[200];
+  /* the last decision: its identity, and its verdict, made while its arrays
+   * were alive */
+  char answered_mission[RC_MISSION_ID_MAX];
   int64_t answered_sequence;
-  /* the last decision's verdict, made while its arrays were alive */
+  int64_t decision_step;
   int decision_ok;
   int decision_configuration;
   int decision_status;
-  int64_t decision_step;
   char decision_why[256];
-  reconf_decision_t_subscription_t *decision_sub;
-  reconf_status_t_subscription_t *status_sub;
+  int64_t ignored_decisions; /* for another mission, step or sequence */
+  lcm_subscription_t *decision_sub;
+  lcm_subscription_t *status_sub;
 };
 
-static void on_decision(const lcm_recv_buf_t *rbuf, const char *channel,
-                        const reconf_decision_t *msg, void *user) {
-  (void)rbuf, (void)channel;
+/* Decisions and statuses pass the bounded decoders (reconf/messages.h)
+ * before anything of them is used. */
+static void on_decision(const lcm_recv_buf_t *rbuf, const char *channel, void *user) {
+  (void)channel;
   daemon_link_t *link = user;
+  reconf_decision_t msg;
+  char why[200];
+  if (rc_message_decision_decode(rbuf->data, rbuf->data_size, &msg, why, sizeof why) != RC_OK) {
+    link->ignored_decisions++;
+    return;
+  }
   /* The message's arrays and strings live only during the handler: check
    * it now (rc_message_decision_read) for the step it says it answers. */
-  link->decision_step = msg->step;
-  link->decision_status = msg->status_code;
-  link->decision_ok = msg->step >= 0 &&
-                      rc_message_decision_read(msg, &link->system, (size_t)msg->step,
+  snprintf(link->answered_mission, sizeof link->answered_mission, "%s", msg.mission_id);
+  link->decision_step = msg.step;
+  link->decision_status = msg.status_code;
+  link->decision_ok = msg.step >= 0 &&
+                      rc_message_decision_read(&msg, &link->system, (size_t)msg.step,
                                                &link->decision_configuration,
                                                link->decision_why,
                                                sizeof link->decision_why) == RC_OK;
-  if (msg->step < 0) {
-    snprintf(link->decision_why, sizeof link->decision_why, "step %d", msg->step);
+  if (msg.step < 0) {
+    snprintf(link->decision_why, sizeof link->decision_why, "step %d", msg.step);
   }
-  link->answered_sequence = msg->health_sequence;
+  link->answered_sequence = msg.health_sequence;
+  reconf_decision_t_decode_cleanup(&msg);
 }
 
-static void on_status(const lcm_recv_buf_t *rbuf, const char *channel, const reconf_status_t *msg,
-                      void *user) {
-  (void)rbuf, (void)channel;
+static void on_status(const lcm_recv_buf_t *rbuf, const char *channel, void *user) {
+  (void)channel;
   daemon_link_t *link = user;
+  reconf_status_t msg;
+  char why[200];
+  if (rc_message_status_decode(rbuf->data, rbuf->data_size, &msg, why, sizeof why) != RC_OK) {
+    return;
+  }
+  if (link->statuses > 0 && msg.instance != link->instance) {
+    link->restarted = 1;
+  }
+  link->instance = msg.instance;
   link->statuses++;
-  link->accepted = msg->accepted;
-  link->rejected = msg->rejected;
-  snprintf(link->last_error, sizeof link->last_error, "%s", msg->last_error);
+  link->accepted = msg.accepted;
+  link->rejected = msg.rejected;
+  link->lacks_mission = link->mission_sent &&
+                        !(msg.mission_known && strcmp(msg.mission_id, link->mission_id) == 0 &&
+                          msg.mission_session == link->session);
+  snprintf(link->last_error, sizeof link->last_error, "%s", msg.last_error);
+  reconf_status_t_decode_cleanup(&msg);
 }
 
 /* Handle messages until done(link) or the timeout; 0 when done. */
@@ -106,10 +139,9 @@ daemon_link_t *daemon_link_open(const char *url, const rc_system_t *sys, double 
     free(link);
     return NULL;
   }
-  link->decision_sub = reconf_decision_t_subscribe(link->lcm, link->channels.decision_channel,
-                                                   on_decision, link);
-  link->status_sub =
-      reconf_status_t_subscribe(link->lcm, link->channels.status_channel, on_status, link);
+  link->decision_sub =
+      lcm_subscribe(link->lcm, link->channels.decision_channel, on_decision, link);
+  link->status_sub = lcm_subscribe(link->lcm, link->channels.status_channel, on_status, link);
   if (wait_for(link, has_status, NULL) != 0) {
     snprintf(why, why_size, "no heartbeat from reconfd on %s within %.0f ms",
              link->channels.status_channel, timeout_ms);
@@ -124,10 +156,10 @@ void daemon_link_close(daemon_link_t *link) {
     return;
   }
   if (link->decision_sub) {
-    reconf_decision_t_unsubscribe(link->lcm, link->decision_sub);
+    lcm_unsubscribe(link->lcm, link->decision_sub);
   }
   if (link->status_sub) {
-    reconf_status_t_unsubscribe(link->lcm, link->status_sub);
+    lcm_unsubscribe(link->lcm, link->status_sub);
   }
   lcm_destroy(link->lcm);
   free(link);
@@ -138,66 +170,147 @@ static int counted(const daemon_link_t *link, const void *arg) {
   return link->accepted > before[0] || link->rejected > before[1];
 }
 
+static int counted_or_restart(const daemon_link_t *link, const void *arg) {
+  return link->restarted || counted(link, arg);
+}
+
+/* Publish the mission as known to the link from first_step on. */
+static int publish_mission(daemon_link_t *link, size_t first_step) {
+  reconf_mission_t m = {
+      .timestamp_us = link->session,
+      .mission_id = link->mission_id,
+      .total_steps = (int32_t)link->total_steps,
+      .first_step = (int32_t)first_step,
+      .speed_count = (int32_t)(link->total_steps - first_step),
+      .speed_mps = link->speed_mps + first_step,
+  };
+  return reconf_mission_t_publish(link->lcm, link->channels.mission_channel, &m);
+}
+
 int daemon_link_send_mission(daemon_link_t *link, const char *mission_id, const double *speed_mps,
                              size_t total_steps, size_t first_step, char *why, size_t why_size) {
-  reconf_mission_t m = {
-      .timestamp_us = daemon_now_us(),
-      .mission_id = (char *)(uintptr_t)mission_id,
-      .total_steps = (int32_t)total_steps,
-      .first_step = (int32_t)first_step,
-      .speed_count = (int32_t)(total_steps - first_step),
-      .speed_mps = (double *)(uintptr_t)(speed_mps + first_step),
-  };
-  const int64_t before[2] = {link->accepted, link->rejected};
-  if (reconf_mission_t_publish(link->lcm, link->channels.mission_channel, &m) != 0) {
-    snprintf(why, why_size, "publishing the mission failed");
+  if (mission_id == NULL || strlen(mission_id) >= sizeof link->mission_id || total_steps == 0 ||
+      total_steps > RC_MAX_STEPS || first_step >= total_steps) {
+    snprintf(why, why_size, "bad mission (id, %zu steps, first step %zu)", total_steps,
+             first_step);
     return -1;
   }
-  if (wait_for(link, counted, before) != 0) {
-    snprintf(why, why_size, "reconfd did not acknowledge the mission within %.0f ms",
-             link->timeout_ms);
-    return -1;
+  if (first_step == 0) { /* a new mission: a new session */
+    snprintf(link->mission_id, sizeof link->mission_id, "%s", mission_id);
+    link->session = daemon_now_us();
+    link->total_steps = total_steps;
+  }
+  memcpy(link->speed_mps + first_step, speed_mps + first_step,
+         (total_steps - first_step) * sizeof(double));
+  link->mission_sent = 1;
+  const double end = app_monotonic_s() + link->timeout_ms / 1000.0;
+  int64_t before[2];
+  for (;;) {
+    /* a daemon that restarts meanwhile gets the whole mission again */
+    const size_t from = link->restarted ? 0 : first_step;
+    link->restarted = 0;
+    before[0] = link->accepted;
+    before[1] = link->rejected;
+    if (publish_mission(link, from) != 0) {
+      snprintf(why, why_size, "publishing the mission failed");
+      return -1;
+    }
+    const double saved = link->timeout_ms;
+    const double left_ms = (end - app_monotonic_s()) * 1000.0;
+    link->timeout_ms = left_ms > 0.0 ? left_ms : 0.0;
+    const int got = wait_for(link, counted_or_restart, before);
+    link->timeout_ms = saved;
+    if (got != 0) {
+      snprintf(why, why_size, "reconfd did not acknowledge the mission within %.0f ms",
+               link->timeout_ms);
+      return -1;
+    }
+    if (!link->restarted) {
+      break;
+    }
   }
   if (link->rejected > before[1]) {
     snprintf(why, why_size, "reconfd rejected the mission: %s", link->last_error);
     return -1;
   }
+  link->lacks_mission = 0;
   return 0;
 }
 
-static int answered(const daemon_link_t *link, const void *arg) {
-  const int64_t *sequence = arg;
-  return link->answered_sequence == *sequence;
+typedef struct {
+  const char *mission_id;
+  int64_t sequence;
+  int64_t step;
+} wanted_t;
+
+/* A decision for our mission, step and latest sequence; or news that the
+ * daemon restarted or lacks the mission (then the estimate is re-sent). */
+static int answered_or_news(const daemon_link_t *link, const void *arg) {
+  const wanted_t *w = arg;
+  const int answered = link->answered_sequence == w->sequence &&
+                       link->decision_step == w->step &&
+                       strcmp(link->answered_mission, w->mission_id) == 0;
+  return answered || link->restarted || link->lacks_mission;
 }
 
 int daemon_link_decide(daemon_link_t *link, const char *mission_id, const rc_particles_t *set,
                        size_t step, int *configuration, int *status_code, double *round_trip_s,
                        char *why, size_t why_size) {
-  reconf_health_estimate_t h;
-  rc_status_t st = rc_message_health_fill(&h, &link->system, set, mission_id, ++link->sequence,
-                                          (int32_t)step, daemon_now_us());
-  if (st != RC_OK) {
-    snprintf(why, why_size, "the estimate does not fit the system (%zu states, %zu parameters): %s",
-             link->system.state_dim, link->system.param_dim, rc_strerror(st));
-    return -1;
-  }
   const double start = app_monotonic_s();
-  if (reconf_health_estimate_t_publish(link->lcm, link->channels.health_channel, &h) != 0) {
-    snprintf(why, why_size, "publishing the estimate failed");
-    return -1;
-  }
-  if (wait_for(link, answered, &h.sequence) != 0) {
-    snprintf(why, why_size, "no decision within %.0f ms (last daemon error: %s)",
-             link->timeout_ms, link->last_error[0] ? link->last_error : "none");
-    return -1;
+  const double end = start + link->timeout_ms / 1000.0;
+  int resends = 0;
+  for (;;) {
+    reconf_health_estimate_t h;
+    rc_status_t st = rc_message_health_fill(&h, &link->system, set, mission_id, ++link->sequence,
+                                            (int32_t)step, daemon_now_us());
+    if (st != RC_OK) {
+      snprintf(why, why_size,
+               "the estimate does not fit the system (%zu states, %zu parameters): %s",
+               link->system.state_dim, link->system.param_dim, rc_strerror(st));
+      return -1;
+    }
+    if (reconf_health_estimate_t_publish(link->lcm, link->channels.health_channel, &h) != 0) {
+      snprintf(why, why_size, "publishing the estimate failed");
+      return -1;
+    }
+    const wanted_t w = {.mission_id = mission_id, .sequence = h.sequence, .step = (int64_t)step};
+    const double left_ms = (end - app_monotonic_s()) * 1000.0;
+    const double saved = link->timeout_ms;
+    link->timeout_ms = left_ms > 0.0 ? left_ms : 0.0;
+    const int got = wait_for(link, answered_or_news, &w);
+    link->timeout_ms = saved;
+    if (got != 0) {
+      snprintf(why, why_size, "no decision within %.0f ms (last daemon error: %s)",
+               link->timeout_ms, link->last_error[0] ? link->last_error : "none");
+      return -1;
+    }
+    if (link->answered_sequence == w.sequence && link->decision_step == w.step &&
+        strcmp(link->answered_mission, mission_id) == 0) {
+      break;
+    }
+    /* The daemon restarted, or lacks our mission: tell it again, then send
+     * the estimate again under a new sequence. */
+    if (++resends > 100) {
+      snprintf(why, why_size, "reconfd keeps losing the mission (%s)", link->last_error);
+      return -1;
+    }
+    if (link->restarted) {
+      fprintf(stderr, "reconf-sim: note: step %zu: reconfd restarted; sending the estimate again\n",
+              step + 1);
+    }
+    link->restarted = 0;
+    if (link->lacks_mission && link->mission_sent) {
+      fprintf(stderr, "reconf-sim: note: step %zu: reconfd lacks mission %s; sending it again\n",
+              step + 1, link->mission_id);
+      const int64_t before[2] = {link->accepted, link->rejected};
+      link->lacks_mission = 0;
+      if (publish_mission(link, 0) == 0) { /* the same session: the same time stamp */
+        (void)wait_for(link, counted, before);
+      }
+    }
   }
   *round_trip_s = app_monotonic_s() - start;
   *status_code = link->decision_status;
-  if (link->decision_step != (int64_t)step) {
-    snprintf(why, why_size, "the decision is for step %lld, not %zu",
-             (long long)link->decision_step, step);
-    return -1;
-  }
   if (!link->decision_ok) {
     snprintf(why, why_size, "bad decision: %s", link->decision_why);
     return -1;

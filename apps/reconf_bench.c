@@ -71,6 +71,14 @@ typedef struct {
 static int parse_list(const char *text, void *options, char *why, size_t why_size) {
   options_t *o = options;
   char buf[256];
+  if (strlen(text) >= sizeof buf) {
+    snprintf(why, why_size, "too long");
+    return -1;
+  }
+  if (app_list_has_empty_entry(text)) {
+    snprintf(why, why_size, "empty entry in the list (expected N,N,...)");
+    return -1;
+  }
   snprintf(buf, sizeof buf, "%s", text);
   o->cases = 0;
   for (char *save = NULL, *tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
@@ -650,7 +658,7 @@ static int run_ablation(const options_t *o, const rc_scenario_t *s, const rc_mis
   return 0;
 }
 
-int main(int argc, char **argv) {
+static int bench_main(int argc, char **argv) {
   options_t o;
   int rc = parse_args(argc, argv, &o);
   if (rc >= 0) {
@@ -702,3 +710,7 @@ int main(int argc, char **argv) {
   }
   return 0;
 }
+
+/* Every exit goes through here: a failed write to stdout (a full disk, a
+ * closed pipe) turns a success into exit status 1. */
+int main(int argc, char **argv) { return app_stdout_status(prog, bench_main(argc, argv)); }

@@ -58,6 +58,10 @@ typedef struct {
 static int parse_policies(const char *text, void *options, char *why, size_t why_size) {
   options_t *o = options;
   char buf[128];
+  if (strlen(text) >= sizeof buf || app_list_has_empty_entry(text)) {
+    snprintf(why, why_size, "%s", strlen(text) >= sizeof buf ? "too long" : "empty entry in the list");
+    return -1;
+  }
   snprintf(buf, sizeof buf, "%s", text);
   o->policy_count = 0;
   for (char *save = NULL, *tok = strtok_r(buf, ",", &save); tok;
@@ -122,6 +126,10 @@ static int parse_mission_update(const char *text, void *options, char *why, size
     return -1;
   }
   *colon = '\0';
+  if (app_list_has_empty_entry(colon + 1)) {
+    snprintf(why, why_size, "empty entry in the speed list (expected STEP:S1,S2,...)");
+    return -1;
+  }
   if (app_parse_u64(buf, 1, RC_MAX_STEPS, &step, &reason) != 0) {
     snprintf(why, why_size, "step: %s", reason);
     return -1;
@@ -456,7 +464,8 @@ static int release(resources_t *r) {
   free(r->particle_mem);
   free(r->scratch_mem);
   free(r->scratch);
-  if (r->csv && fclose(r->csv) != 0) {
+  const int csv_bad = r->csv && ferror(r->csv);
+  if (r->csv && (fclose(r->csv) != 0 || csv_bad)) {
     fprintf(stderr, "%s: error writing the CSV file: %s\n", prog, strerror(errno));
     return APP_EXIT_FAILURE;
   }
@@ -749,6 +758,9 @@ static int run(const options_t *o, const rc_scenario_t *scenario, const rc_missi
       if (r->csv) {
         csv_row(r->csv, &columns, &row);
       }
+      if (app_stdout_failed()) {
+        return APP_EXIT_FAILURE; /* main says why: stdout cannot be written */
+      }
     }
   }
   *res = (run_result_t){
@@ -857,7 +869,7 @@ static int names_agree(void) {
          (int)RC_INTEGRATOR_CVODE == 0 && (int)RC_INTEGRATOR_RK4 == 1;
 }
 
-int main(int argc, char **argv) {
+static int sim_main(int argc, char **argv) {
   if (!names_agree()) {
     fprintf(stderr, "%s: internal error: option names out of step with the library\n", prog);
     return APP_EXIT_FAILURE;
@@ -910,3 +922,7 @@ int main(int argc, char **argv) {
   int release_rc = release(&r);
   return rc ? rc : release_rc;
 }
+
+/* Every exit goes through here: a failed write to stdout (a full disk, a
+ * closed pipe) turns a success into exit status 1. */
+int main(int argc, char **argv) { return app_stdout_status(prog, sim_main(argc, argv)); }

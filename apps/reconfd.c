@@ -5,6 +5,7 @@
 
 #include <ini.h>
 #include <signal.h>
+#include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -13,15 +14,18 @@
 #include "app_common.h"
 #include "app_options.h"
 #include "daemon.h"
+#include "sd_notify.h"
 
 static const char *prog = "reconfd";
 
-/* Set by SIGINT and SIGTERM; the main loop polls it. */
-static volatile sig_atomic_t stop_requested = 0;
+/* Set by SIGINT and SIGTERM: the main loop polls it, and a running plan
+ * stops within one iteration (the daemon's cfg.stop) and is answered with
+ * the fallback. A lock-free atomic store is async-signal-safe. */
+static atomic_int stop_requested;
 
 static void on_signal(int signo) {
   (void)signo;
-  stop_requested = 1;
+  atomic_store(&stop_requested, 1);
 }
 
 /* Longest text setting (URL, channel, path), flag or file. */
@@ -71,6 +75,17 @@ static const app_option_t option_table[] = {
      .umin = 1, .umax = RC_MAX_THREADS,
      .help = "root-parallel searches, %R, each with 1/T of the\n"
              "iterations and of the arena"},
+    APP_OPT_HEADING("sessions, freshness and state (docs/deployment.md)"),
+    {.name = "mission-id", .metavar = "ID", .kind = APP_OPT_STRING, .offset = OPT(cfg.mission_id),
+     .help = "take only missions with this id (default: any mission\n"
+             "on --mission-channel)"},
+    {.name = "max-age-ms", .metavar = "MS", .kind = APP_OPT_DOUBLE, .offset = OPT(cfg.max_age_ms),
+     .dmin = 0.0, .dmax = 1e9,
+     .help = "refuse estimates whose timestamp_us is further than MS\n"
+             "from now (stale), 0 = no limit"},
+    {.name = "state-dir", .metavar = "DIR", .kind = APP_OPT_STRING, .offset = OPT(cfg.state_dir),
+     .help = "keep the mission, sequences and last decision in DIR\n"
+             "and restore them at start (default: none)"},
     APP_OPT_HEADING("life cycle"),
     {.name = "run-seconds", .metavar = "S", .kind = APP_OPT_DOUBLE, .offset = OPT(run_seconds),
      .dmin = 0.0, .dmax = 1e9, .def = "0",
@@ -219,10 +234,11 @@ static int load_config(options_t *o, const unsigned char *given) {
   }
   memset(scratch, 0, sizeof *scratch);
   config_ctx_t ctx = {.o = o, .scratch = scratch, .given = given, .path = path};
-  int line = ini_parse_string(text, on_config_entry, &ctx);
+  int reported = 0; /* a key given twice is refused, naming it */
+  int line = app_ini_parse_unique(prog, path, text, on_config_entry, &ctx, &reported);
   free(text);
   free(scratch);
-  if (line != 0 && !ctx.failed) {
+  if (line != 0 && !ctx.failed && !reported) {
     fprintf(stderr, "%s: %s:%d: syntax error\n", prog, path, line);
   }
   return line != 0 ? APP_EXIT_USAGE : -1;
@@ -267,7 +283,14 @@ static int parse_args(int argc, char **argv, options_t *o, daemon_config_t *cfg)
   return -1;
 }
 
-int main(int argc, char **argv) {
+static int reconfd_main(int argc, char **argv) {
+  /* first: a SIGTERM during start-up is a clean stop too */
+  struct sigaction sa;
+  memset(&sa, 0, sizeof sa);
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, NULL);
+  sigaction(SIGTERM, &sa, NULL);
   options_t o;
   daemon_config_t cfg;
   int rc = parse_args(argc, argv, &o, &cfg);
@@ -278,23 +301,35 @@ int main(int argc, char **argv) {
   if (app_load_scenario(prog, o.shared.scenario_path, &scenario) != 0) {
     return APP_EXIT_USAGE;
   }
-  struct sigaction sa;
-  memset(&sa, 0, sizeof sa);
-  sa.sa_handler = on_signal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, NULL);
-  sigaction(SIGTERM, &sa, NULL);
+  const double min_mib = daemon_min_memory_mib(&cfg, &scenario);
+  if (min_mib > 0.0 && cfg.memory_mib < min_mib) {
+    fprintf(stderr, "%s: --memory-mib %g is too small: %zu particles on %u thread%s need at "
+                    "least %.3f MiB (see --help)\n",
+            prog, cfg.memory_mib, cfg.particles, cfg.threads, cfg.threads == 1 ? "" : "s",
+            min_mib);
+    return APP_EXIT_USAGE;
+  }
 
+  sd_notifier_t notifier;
+  if (sd_notifier_open(&notifier) < 0) {
+    fprintf(stderr, "%s: warning: $NOTIFY_SOCKET or $WATCHDOG_USEC malformed; not notifying "
+                    "systemd\n", prog);
+  }
   lcm_t *lcm = lcm_create(o.lcm_url);
   if (lcm == NULL) {
     fprintf(stderr, "%s: cannot open LCM at '%s'\n", prog, o.lcm_url);
+    sd_notifier_close(&notifier);
     return APP_EXIT_FAILURE;
   }
-  char why[200];
+  cfg.background = 1;
+  cfg.stop = &stop_requested;
+  cfg.notifier = &notifier;
+  char why[320];
   daemon_t *d = daemon_open(lcm, &cfg, &scenario, why, sizeof why);
   if (d == NULL) {
     fprintf(stderr, "%s: %s\n", prog, why);
     lcm_destroy(lcm);
+    sd_notifier_close(&notifier);
     return APP_EXIT_FAILURE;
   }
   const rc_system_t *sys = &scenario.system;
@@ -310,25 +345,36 @@ int main(int argc, char **argv) {
           prog, o.lcm_url, cfg.health_channel, cfg.mission_channel, cfg.particles,
           (unsigned long long)cfg.iterations, groups, sys->configurations,
           (unsigned long long)rc_system_fingerprint(sys));
+  if (daemon_state_note(d)[0]) {
+    fprintf(stderr, "%s: %s\n", prog, daemon_state_note(d));
+  }
+  daemon_heartbeat(d); /* at once: a client waiting for us sees the restart */
+  sd_notifier_send(&notifier, "READY=1\nSTATUS=listening");
   const double start = app_monotonic_s();
-  double last_beat = -1.0;
-  while (!stop_requested) {
-    const double now = app_monotonic_s();
-    if (o.run_seconds > 0.0 && now - start >= o.run_seconds) {
+  while (!atomic_load(&stop_requested)) {
+    daemon_loop_alive(d);
+    if (o.run_seconds > 0.0 && app_monotonic_s() - start >= o.run_seconds) {
       break;
     }
-    if (last_beat < 0.0 || now - last_beat >= 1.0) {
-      daemon_heartbeat(d);
-      last_beat = now;
-    }
-    lcm_handle_timeout(lcm, 100); /* < 0 on error; the loop retries */
+    lcm_handle_timeout(lcm, 50); /* < 0 on error; the loop retries */
   }
+  sd_notifier_send(&notifier, "STOPPING=1");
+  atomic_store(&stop_requested, 1); /* ends a running plan (answered with the fallback) */
+  daemon_stop(d); /* joins the threads: the counts are final */
   daemon_counts_t c;
   daemon_counts(d, &c);
-  fprintf(stderr, "%s: stopping: %llu accepted, %llu rejected, %llu decisions (%llu fallbacks)\n",
+  fprintf(stderr,
+          "%s: stopping: %llu accepted, %llu rejected, %llu decisions (%llu fallbacks); "
+          "estimates: %llu received, %llu superseded, %llu stale; max latency %.1f ms\n",
           prog, (unsigned long long)c.accepted, (unsigned long long)c.rejected,
-          (unsigned long long)c.decisions, (unsigned long long)c.fallbacks);
+          (unsigned long long)c.decisions, (unsigned long long)c.fallbacks,
+          (unsigned long long)c.health_received, (unsigned long long)c.superseded,
+          (unsigned long long)c.stale, c.max_latency_ms);
   daemon_close(d);
   lcm_destroy(lcm);
+  sd_notifier_close(&notifier);
   return 0;
 }
+
+/* A failed write to stdout (--help into a full disk) is a failure too. */
+int main(int argc, char **argv) { return app_stdout_status(prog, reconfd_main(argc, argv)); }

@@ -1,3 +1,4 @@
+#define _POSIX_C_SOURCE 200809L /* mkdtemp, clock_gettime */
 /* reconfd's core on LCM's in-process memq:// provider: a stream of
  * malformed and hostile messages (an estimate for another system among
  * them) is rejected one by one with a status saying why, the daemon keeps
@@ -16,6 +17,9 @@
 #include <string.h>
 
 #include <cmocka.h>
+#include <stdatomic.h>
+#include <time.h>
+#include <unistd.h>
 
 #include "daemon.h"
 #include "reconf/messages.h"
@@ -111,6 +115,8 @@ static void pump(fixture_t *f) {
 
 /* The daemon for `scenario` (with a planner deadline when deadline_ms > 0),
  * and an estimate of its system at `step`. */
+static void (*tweak_config)(daemon_config_t *cfg) = NULL;
+
 static fixture_t *open_fixture_with(const rc_scenario_t *scenario, int32_t step,
                                    double deadline_ms) {
   fixture_t *f = calloc(1, sizeof *f);
@@ -126,6 +132,9 @@ static fixture_t *open_fixture_with(const rc_scenario_t *scenario, int32_t step,
   if (deadline_ms > 0.0) {
     f->cfg.iterations = 0;
     f->cfg.deadline_ms = deadline_ms;
+  }
+  if (tweak_config) {
+    tweak_config(&f->cfg);
   }
   f->scenario = *scenario;
   f->in.sys = &f->scenario.system;
@@ -184,8 +193,11 @@ static void send_mission(fixture_t *f, const char *id) {
   pump(f);
 }
 
+/* Sent now (its time stamp is set to now, so it is fresh). */
 static void send_health(fixture_t *f, const reconf_health_estimate_t *h) {
-  assert_int_equal(reconf_health_estimate_t_publish(f->lcm, f->cfg.health_channel, h), 0);
+  reconf_health_estimate_t now = *h;
+  now.timestamp_us = daemon_now_us();
+  assert_int_equal(reconf_health_estimate_t_publish(f->lcm, f->cfg.health_channel, &now), 0);
   pump(f);
 }
 
@@ -274,7 +286,7 @@ static void hostile_stream_is_rejected_then_a_good_estimate_is_answered(void **s
   send_raw(f, f->cfg.health_channel, junk, sizeof junk);
   expect_rejected(f, &rejected, "not a reconf.health_estimate_t");
   send_raw(f, f->cfg.mission_channel, junk, sizeof junk);
-  expect_rejected(f, &rejected, "mission: cannot decode");
+  expect_rejected(f, &rejected, "mission refused before decoding");
   send_raw(f, f->cfg.health_channel, junk, 3); /* shorter than any header */
   expect_rejected(f, &rejected, "health estimate refused before decoding");
 
@@ -353,8 +365,8 @@ static void hostile_stream_is_rejected_then_a_good_estimate_is_answered(void **s
   free(other_mem);
 
   /* a bad mission update leaves the mission in force */
-  reconf_mission_t short_update = {.mission_id = "trial", .total_steps = 3, .speed_count = 3,
-                                   .speed_mps = f->scenario.speed_mps};
+  reconf_mission_t short_update = {.mission_id = "trial", .total_steps = 3, .first_step = 1,
+                                   .speed_count = 2, .speed_mps = f->scenario.speed_mps};
   assert_int_equal(reconf_mission_t_publish(f->lcm, f->cfg.mission_channel, &short_update), 0);
   pump(f);
   expect_rejected(f, &rejected, "total_steps");
@@ -478,7 +490,488 @@ static void fallback_is_the_systems_for_the_step(void **state) {
   close_fixture(f);
 }
 
-int main(void) {
+
+/* ---- sessions, authority, freshness, state ---------------------------- */
+
+static void send_mission_at(fixture_t *f, const char *id, int64_t timestamp_us) {
+  reconf_mission_t m = {.timestamp_us = timestamp_us, .mission_id = (char *)(uintptr_t)id,
+                        .total_steps = (int32_t)f->scenario.steps, .first_step = 0,
+                        .speed_count = (int32_t)f->scenario.steps,
+                        .speed_mps = f->scenario.speed_mps};
+  assert_int_equal(reconf_mission_t_publish(f->lcm, f->cfg.mission_channel, &m), 0);
+  pump(f);
+}
+
+static void send_at(fixture_t *f, int64_t sequence, int32_t step) {
+  reconf_health_estimate_t h = f->health;
+  h.sequence = sequence;
+  h.step = step;
+  send_health(f, &h);
+}
+
+/* Every estimate received is counted once: decisions, superseded, stale or
+ * one reason of rejection (nothing queued or planning in inline mode). */
+static void expect_counts_add_up(fixture_t *f) {
+  daemon_counts_t c;
+  daemon_counts(f->daemon, &c);
+  const uint64_t fates = c.decisions + c.superseded + c.stale + c.rejected_malformed +
+                         c.rejected_no_mission + c.rejected_wrong_mission +
+                         c.rejected_old_sequence + c.rejected_step_backwards +
+                         c.rejected_other_system + c.rejected_invalid + (uint64_t)c.queued +
+                         (uint64_t)c.planning;
+  const uint64_t mission_fates = c.rejected_mission_unauthorized + c.rejected_mission_invalid;
+  assert_true(fates <= c.health_received + c.missions_received);
+  if (c.rejected != c.rejected_malformed + c.rejected_no_mission + c.rejected_wrong_mission +
+                        c.rejected_old_sequence + c.rejected_step_backwards +
+                        c.rejected_other_system + c.rejected_invalid + c.stale + mission_fates) {
+    print_message("rejected %llu: malformed %llu no_mission %llu wrong %llu old %llu back %llu "
+                  "other %llu invalid %llu stale %llu missions %llu; last: %s\n",
+                  (unsigned long long)c.rejected, (unsigned long long)c.rejected_malformed,
+                  (unsigned long long)c.rejected_no_mission,
+                  (unsigned long long)c.rejected_wrong_mission,
+                  (unsigned long long)c.rejected_old_sequence,
+                  (unsigned long long)c.rejected_step_backwards,
+                  (unsigned long long)c.rejected_other_system,
+                  (unsigned long long)c.rejected_invalid, (unsigned long long)c.stale,
+                  (unsigned long long)mission_fates, c.last_error);
+  }
+  assert_int_equal(c.rejected, c.rejected_malformed + c.rejected_no_mission +
+                                   c.rejected_wrong_mission + c.rejected_old_sequence +
+                                   c.rejected_step_backwards + c.rejected_other_system +
+                                   c.rejected_invalid + c.stale + mission_fates);
+}
+
+static void a_new_mission_starts_a_new_sequence(void **state) {
+  fixture_t *f = *state;
+  send_mission_at(f, "trial", 100);
+  send_at(f, 50, 0);
+  assert_int_equal(f->in.decisions, 1);
+  send_at(f, 3, 1); /* old in this session */
+  assert_int_equal(f->in.decisions, 1);
+  assert_non_null(strstr(f->in.last_error, "sequence 3 is not above"));
+  /* the same mission again (same id and time stamp): the same session */
+  send_mission_at(f, "trial", 100);
+  send_at(f, 4, 1);
+  assert_int_equal(f->in.decisions, 1);
+  /* a second run: the same id, a new mission message: sequences from scratch */
+  send_mission_at(f, "trial", 200);
+  send_at(f, 1, 0);
+  assert_int_equal(f->in.decisions, 2);
+  assert_true(f->in.last.health_sequence == 1);
+  expect_in_process_decision(f, 0, rc_system_standard(&f->scenario.system));
+  /* a spoofed INT64_MAX locks out only until the next mission */
+  send_at(f, INT64_MAX, 1);
+  send_mission_at(f, "trial", 300);
+  send_at(f, 1, 0);
+  assert_int_equal(f->in.decisions, 4);
+  daemon_counts_t c;
+  daemon_counts(f->daemon, &c);
+  assert_int_equal(c.rejected_old_sequence, 2);
+  expect_counts_add_up(f);
+}
+
+static void steps_going_backwards_are_refused(void **state) {
+  fixture_t *f = *state;
+  send_mission_at(f, "trial", 1);
+  send_at(f, 1, 3);
+  send_at(f, 2, 3); /* the same step again is fine */
+  send_at(f, 3, 2);
+  assert_int_equal(f->in.decisions, 2);
+  assert_non_null(strstr(f->in.last_error, "step 3 goes back from step 4"));
+  daemon_counts_t c;
+  daemon_counts(f->daemon, &c);
+  assert_int_equal(c.rejected_step_backwards, 1);
+}
+
+/* The same step planned again (a re-sent estimate) gives the same decision. */
+static void a_resent_step_gets_the_same_decision(void **state) {
+  fixture_t *f = *state;
+  send_mission_at(f, "trial", 1);
+  send_at(f, 1, 0);
+  assert_int_equal(f->in.decisions, 1);
+  const reconf_decision_t first = f->in.last;
+  int16_t plan[RC_MAX_STEPS];
+  memcpy(plan, f->in.plan, sizeof plan);
+  send_at(f, 2, 0);
+  assert_int_equal(f->in.decisions, 2);
+  assert_int_equal(f->in.last.configuration, first.configuration);
+  assert_memory_equal(plan, f->in.plan, sizeof(int16_t) * (size_t)first.plan_steps);
+  expect_in_process_decision(f, 0, rc_system_standard(&f->scenario.system));
+}
+
+static void stale_estimates_are_refused(void **state) {
+  fixture_t *f = *state;
+  send_mission_at(f, "trial", 1);
+  reconf_health_estimate_t h = f->health;
+  h.timestamp_us = daemon_now_us() - 5000000; /* 5 s old, the limit is 1 s */
+  assert_int_equal(reconf_health_estimate_t_publish(f->lcm, f->cfg.health_channel, &h), 0);
+  pump(f);
+  assert_non_null(strstr(f->in.last_error, "stale"));
+  h.sequence = 2;
+  h.timestamp_us = daemon_now_us() + 5000000; /* from the future */
+  assert_int_equal(reconf_health_estimate_t_publish(f->lcm, f->cfg.health_channel, &h), 0);
+  pump(f);
+  assert_non_null(strstr(f->in.last_error, "after now"));
+  assert_int_equal(f->in.decisions, 0);
+  daemon_counts_t c;
+  daemon_counts(f->daemon, &c);
+  assert_int_equal(c.stale, 2);
+  send_at(f, 3, 0); /* a fresh one is planned: stale ones did not move the sequence */
+  assert_int_equal(f->in.decisions, 1);
+  expect_counts_add_up(f);
+}
+
+static void pin_trial(daemon_config_t *cfg) { cfg->mission_id = "trial"; }
+
+static void only_the_configured_mission_is_taken(void **state) {
+  (void)state;
+  rc_scenario_t scenario;
+  rc_scenario_default(&scenario);
+  tweak_config = pin_trial;
+  fixture_t *f = open_fixture(&scenario, 0);
+  tweak_config = NULL;
+  send_mission_at(f, "intruder", 1);
+  assert_non_null(strstr(f->in.last_error, "mission 'intruder' refused"));
+  assert_non_null(strstr(f->in.last_error, "--mission-id"));
+  send_at(f, 1, 0);
+  assert_non_null(strstr(f->in.last_error, "no mission known"));
+  send_mission_at(f, "trial", 2);
+  send_mission_at(f, "intruder", 3); /* cannot replace it */
+  send_at(f, 2, 0);
+  assert_int_equal(f->in.decisions, 1);
+  daemon_counts_t c;
+  daemon_counts(f->daemon, &c);
+  assert_int_equal(c.rejected_mission_unauthorized, 2);
+  assert_int_equal(c.rejected_no_mission, 1);
+  expect_counts_add_up(f);
+  close_fixture(f);
+}
+
+static char state_dir[64];
+
+static void use_state_dir(daemon_config_t *cfg) { cfg->state_dir = state_dir; }
+
+static void write_text(const char *path, const char *text) {
+  FILE *fp = fopen(path, "w");
+  assert_non_null(fp);
+  fputs(text, fp);
+  assert_int_equal(fclose(fp), 0);
+}
+
+/* A daemon restarted on its state directory goes on where it stopped: the
+ * mission known, the sequence kept, and the next decision the one a daemon
+ * that never stopped makes. A broken or foreign state is ignored, saying
+ * why. */
+static void state_survives_a_restart(void **state) {
+  (void)state;
+  rc_scenario_t scenario;
+  rc_scenario_default(&scenario);
+  /* undisturbed: steps 0, 1, 2 */
+  fixture_t *u = open_fixture(&scenario, 0);
+  send_mission_at(u, "trial", 7);
+  int undisturbed[3];
+  for (int t = 0; t < 3; t++) {
+    send_at(u, t + 1, t);
+    assert_int_equal(u->in.decisions, t + 1);
+    undisturbed[t] = u->in.last.configuration;
+  }
+  close_fixture(u);
+
+  snprintf(state_dir, sizeof state_dir, "/tmp/reconf-state-XXXXXX");
+  assert_non_null(mkdtemp(state_dir));
+  tweak_config = use_state_dir;
+  fixture_t *f = open_fixture(&scenario, 0);
+  assert_non_null(strstr(daemon_state_note(f->daemon), "no state yet"));
+  send_mission_at(f, "trial", 7);
+  send_at(f, 1, 0);
+  assert_int_equal(f->in.last.configuration, undisturbed[0]);
+  close_fixture(f);
+
+  f = open_fixture(&scenario, 0); /* a restart */
+  if (strstr(daemon_state_note(f->daemon), "restored mission 'trial'") == NULL) {
+    fail_msg("note: %s", daemon_state_note(f->daemon));
+  }
+  daemon_heartbeat(f->daemon);
+  pump(f);
+  send_at(f, 1, 1); /* an old sequence is still old */
+  assert_int_equal(f->in.decisions, 0);
+  send_at(f, 2, 1);
+  assert_int_equal(f->in.decisions, 1);
+  assert_int_equal(f->in.last.configuration, undisturbed[1]);
+  close_fixture(f);
+
+  /* killed after the state was written but before step 2's decision went
+   * out: the re-sent estimate of that step gets the same decision */
+  f = open_fixture(&scenario, 0);
+  send_at(f, 3, 1);
+  assert_int_equal(f->in.last.configuration, undisturbed[1]);
+  send_at(f, 4, 2);
+  assert_int_equal(f->in.last.configuration, undisturbed[2]);
+  close_fixture(f);
+
+  char path[128];
+  snprintf(path, sizeof path, "%s/reconfd.state", state_dir);
+  const char *broken[] = {
+      "garbage\n",
+      "reconfd-state 1\nfingerprint 0000000000000001\n",
+      "",
+  };
+  for (size_t i = 0; i < sizeof broken / sizeof broken[0]; i++) {
+    write_text(path, broken[i]);
+    f = open_fixture(&scenario, 0);
+    if (strstr(daemon_state_note(f->daemon), "ignored") == NULL) {
+      fail_msg("state '%s' not ignored: %s", broken[i], daemon_state_note(f->daemon));
+    }
+    send_at(f, 1, 0);
+    assert_non_null(strstr(f->in.last_error, "no mission known"));
+    close_fixture(f);
+  }
+  unlink(path);
+  tweak_config = NULL;
+  rmdir(state_dir);
+}
+
+/* ---- background mode -------------------------------------------------- */
+
+static atomic_int stop_flag;
+
+static void background_long(daemon_config_t *cfg) {
+  cfg->background = 1;
+  cfg->iterations = 0;
+  cfg->deadline_ms = 1500;
+  cfg->max_age_ms = 0;
+  cfg->stop = &stop_flag;
+}
+
+static double now_s(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
+}
+
+static void pump_for(fixture_t *f, double seconds) {
+  const double end = now_s() + seconds;
+  while (now_s() < end) {
+    lcm_handle_timeout(f->lcm, 10);
+  }
+}
+
+/* Latest wins: while a 1.5 s plan runs, four more estimates come; three
+ * are superseded, the last is planned; the heartbeat keeps its 1 Hz during
+ * the plans, and a stop request ends a plan within 100 ms with a fallback. */
+static void background_queue_heartbeat_and_stop(void **state) {
+  (void)state;
+  rc_scenario_t scenario;
+  rc_scenario_default(&scenario);
+  atomic_store(&stop_flag, 0);
+  tweak_config = background_long;
+  fixture_t *f = open_fixture(&scenario, 0);
+  tweak_config = NULL;
+  send_mission_at(f, "trial", 1);
+  pump_for(f, 0.05);
+  for (int k = 1; k <= 5; k++) {
+    send_at(f, k, 0);
+  }
+  const int before = f->in.statuses;
+  pump_for(f, 3.3);
+  assert_true(f->in.statuses - before >= 3); /* 1 Hz while planning */
+  assert_int_equal(daemon_wait_idle(f->daemon, 2000), 0);
+  pump_for(f, 0.05);
+  daemon_counts_t c;
+  daemon_counts(f->daemon, &c);
+  assert_int_equal(c.health_received, 5);
+  assert_int_equal(c.decisions, 2);
+  assert_int_equal(c.superseded, 3);
+  assert_int_equal(f->in.decisions, 2);
+  assert_true(f->in.last.health_sequence == 5);
+  expect_counts_add_up(f);
+
+  /* a stop request during a plan */
+  send_at(f, 6, 1);
+  pump_for(f, 0.3);
+  daemon_counts(f->daemon, &c);
+  assert_int_equal(c.planning, 1);
+  const double t0 = now_s();
+  atomic_store(&stop_flag, 1);
+  while (f->in.decisions < 3 && now_s() - t0 < 1.0) {
+    lcm_handle_timeout(f->lcm, 5);
+  }
+  const double took = now_s() - t0;
+  assert_int_equal(f->in.decisions, 3);
+  if (took > 0.1) {
+    fail_msg("the stopped plan answered after %.0f ms", took * 1000.0);
+  }
+  assert_int_equal(f->in.last.status_code, 3);
+  assert_int_equal(f->in.last.configuration, rc_system_fallback(&f->scenario.system, 1));
+  close_fixture(f);
+}
+
+/* ---- the flood client (tests/cli/daemon_flood.sh) ------------------------
+ * test_daemon --flood URL RATE SECONDS MAX_AGE_MS: send a mission, then
+ * RATE valid estimates a second for SECONDS (steps forward through the
+ * mission), read every decision and the daemon's last status, and check
+ * that the status counts every estimate sent exactly once and that every
+ * decision answers an estimate younger than the age limit plus the longest
+ * plan. Prints the figures; exit 0 when they hold. */
+
+typedef struct {
+  int64_t *sent_us; /* time stamp of each sequence */
+  int64_t sent;
+  int64_t decisions;
+  double max_age_ms, max_plan_ms;
+  int statuses;
+  reconf_status_t last; /* scalars */
+} flood_t;
+
+static void flood_decision(const lcm_recv_buf_t *rbuf, const char *channel,
+                           const reconf_decision_t *msg, void *user) {
+  (void)rbuf, (void)channel;
+  flood_t *fl = user;
+  if (msg->health_sequence < 1 || msg->health_sequence > fl->sent) {
+    return;
+  }
+  fl->decisions++;
+  const double age = (double)(msg->timestamp_us - fl->sent_us[msg->health_sequence]) / 1000.0;
+  fl->max_age_ms = age > fl->max_age_ms ? age : fl->max_age_ms;
+  fl->max_plan_ms = msg->decision_s * 1000.0 > fl->max_plan_ms ? msg->decision_s * 1000.0
+                                                               : fl->max_plan_ms;
+}
+
+static void flood_status(const lcm_recv_buf_t *rbuf, const char *channel,
+                         const reconf_status_t *msg, void *user) {
+  (void)rbuf, (void)channel;
+  flood_t *fl = user;
+  fl->statuses++;
+  fl->last = *msg;
+  fl->last.mission_id = NULL;
+  fl->last.last_error = NULL;
+}
+
+static int flood_main(int argc, char **argv) {
+  if (argc != 6 || strcmp(argv[1], "--flood") != 0) {
+    fprintf(stderr, "usage: test_daemon --flood URL RATE SECONDS MAX_AGE_MS\n");
+    return 2;
+  }
+  const double rate = atof(argv[3]), seconds = atof(argv[4]), max_age_ms = atof(argv[5]);
+  const int64_t total = (int64_t)(rate * seconds);
+  if (!(rate > 0 && rate <= 100000 && seconds > 0 && seconds <= 600 && total >= 1)) {
+    fprintf(stderr, "test_daemon --flood: bad rate or duration\n");
+    return 2;
+  }
+  lcm_t *lcm = lcm_create(argv[2]);
+  if (lcm == NULL) {
+    fprintf(stderr, "test_daemon --flood: cannot open %s\n", argv[2]);
+    return 1;
+  }
+  flood_t fl = {.sent_us = calloc((size_t)total + 1, sizeof(int64_t))};
+  daemon_config_t cfg;
+  daemon_config_default(&cfg);
+  reconf_decision_t_subscription_t *ds =
+      reconf_decision_t_subscribe(lcm, cfg.decision_channel, flood_decision, &fl);
+  reconf_status_t_subscription_t *ss =
+      reconf_status_t_subscribe(lcm, cfg.status_channel, flood_status, &fl);
+  reconf_decision_t_subscription_set_queue_capacity(ds, 100000);
+  const double wait_end = now_s() + 10.0;
+  while (fl.statuses == 0 && now_s() < wait_end) {
+    lcm_handle_timeout(lcm, 50);
+  }
+  if (fl.statuses == 0) {
+    fprintf(stderr, "test_daemon --flood: no heartbeat\n");
+    return 1;
+  }
+  rc_scenario_t scenario;
+  rc_scenario_default(&scenario);
+  const rc_system_t *sys = &scenario.system;
+  const size_t n = 100;
+  const size_t bytes = rc_particles_bytes(sys, n);
+  void *mem = malloc(bytes);
+  rc_particles_t set;
+  rc_rng_t rng;
+  rc_rng_seed(&rng, 9);
+  if (rc_particles_init(&set, sys, n, mem, bytes) != RC_OK ||
+      rc_particles_sample_prior(&set, n, sys, &rng) != RC_OK) {
+    return 1;
+  }
+  reconf_mission_t m = {.timestamp_us = daemon_now_us(), .mission_id = "flood",
+                        .total_steps = (int32_t)scenario.steps, .first_step = 0,
+                        .speed_count = (int32_t)scenario.steps, .speed_mps = scenario.speed_mps};
+  reconf_mission_t_publish(lcm, cfg.mission_channel, &m);
+  const double settle = now_s() + 0.3;
+  while (now_s() < settle) {
+    lcm_handle_timeout(lcm, 20);
+  }
+  const reconf_status_t before = fl.last;
+  const double start = now_s();
+  for (int64_t i = 0; i < total; i++) {
+    const double at = start + (double)i / rate;
+    for (double t = now_s(); t < at; t = now_s()) {
+      lcm_handle_timeout(lcm, (int)((at - t) * 1000.0));
+    }
+    reconf_health_estimate_t h;
+    const int32_t step = (int32_t)(i * (int64_t)scenario.steps / total);
+    fl.sent_us[i + 1] = daemon_now_us();
+    rc_message_health_fill(&h, sys, &set, "flood", i + 1, step, fl.sent_us[i + 1]);
+    reconf_health_estimate_t_publish(lcm, cfg.health_channel, &h);
+    fl.sent = i + 1;
+  }
+  const double sent_s = now_s() - start;
+  const double drain = now_s() + 3.0;
+  while (now_s() < drain) {
+    lcm_handle_timeout(lcm, 20);
+  }
+  const reconf_status_t *s = &fl.last;
+  const int64_t received = s->health_received - before.health_received;
+  const int64_t rejected = (s->rejected_malformed - before.rejected_malformed) +
+                           (s->rejected_no_mission - before.rejected_no_mission) +
+                           (s->rejected_wrong_mission - before.rejected_wrong_mission) +
+                           (s->rejected_old_sequence - before.rejected_old_sequence) +
+                           (s->rejected_step_backwards - before.rejected_step_backwards) +
+                           (s->rejected_other_system - before.rejected_other_system) +
+                           (s->rejected_invalid - before.rejected_invalid);
+  const int64_t stale = s->stale - before.stale, superseded = s->superseded - before.superseded;
+  const int64_t decisions = s->decisions - before.decisions;
+  const int64_t fates = decisions + superseded + stale + rejected + s->queued + s->planning;
+  printf("sent %lld in %.1f s (%.0f/s); daemon: received %lld = %lld decisions + %lld "
+         "superseded + %lld stale + %lld rejected + %d queued + %d planning (sum %lld); "
+         "decisions seen %lld; oldest estimate answered %.1f ms; longest plan %.1f ms; "
+         "daemon max latency %.1f ms, max estimate age %.1f ms, fallbacks %lld\n",
+         (long long)total, sent_s, (double)total / sent_s, (long long)received,
+         (long long)decisions, (long long)superseded, (long long)stale, (long long)rejected,
+         s->queued, s->planning, (long long)fates, (long long)fl.decisions, fl.max_age_ms,
+         fl.max_plan_ms, s->max_latency_ms, s->max_estimate_age_ms,
+         (long long)(s->fallbacks - before.fallbacks));
+  int ok = 1;
+  /* What the daemon received it counts exactly once; UDP may lose some
+   * below it (the socket's receive buffer), which is said, not hidden. */
+  if (fates != received || received > total || received < total - total / 50) {
+    fprintf(stderr, "FAIL: the counters do not add up (sent %lld, received %lld, fates %lld)\n",
+            (long long)total, (long long)received, (long long)fates);
+    ok = 0;
+  }
+  printf("lost in transport (never reached the daemon's handler): %lld\n",
+         (long long)(total - received));
+  if (fl.decisions != decisions || decisions < 1) {
+    fprintf(stderr, "FAIL: %lld decisions seen, the daemon counts %lld\n",
+            (long long)fl.decisions, (long long)decisions);
+    ok = 0;
+  }
+  if (max_age_ms > 0 && fl.max_age_ms > max_age_ms + fl.max_plan_ms + 20.0) {
+    fprintf(stderr, "FAIL: a decision answered an estimate %.1f ms old (limit %.0f + plan %.1f)\n",
+            fl.max_age_ms, max_age_ms, fl.max_plan_ms);
+    ok = 0;
+  }
+  reconf_decision_t_unsubscribe(lcm, ds);
+  reconf_status_t_unsubscribe(lcm, ss);
+  lcm_destroy(lcm);
+  free(mem);
+  free(fl.sent_us);
+  return ok ? 0 : 1;
+}
+
+int main(int argc, char **argv) {
+  if (argc > 1) {
+    return flood_main(argc, argv);
+  }
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(hostile_stream_is_rejected_then_a_good_estimate_is_answered,
                                       setup, teardown),
@@ -486,6 +979,13 @@ int main(void) {
       cmocka_unit_test(three_genset_system_goes_through_the_daemon),
       cmocka_unit_test(maintenance_is_respected_through_the_daemon),
       cmocka_unit_test(fallback_is_the_systems_for_the_step),
+      cmocka_unit_test_setup_teardown(a_new_mission_starts_a_new_sequence, setup, teardown),
+      cmocka_unit_test_setup_teardown(steps_going_backwards_are_refused, setup, teardown),
+      cmocka_unit_test_setup_teardown(a_resent_step_gets_the_same_decision, setup, teardown),
+      cmocka_unit_test_setup_teardown(stale_estimates_are_refused, setup, teardown),
+      cmocka_unit_test(only_the_configured_mission_is_taken),
+      cmocka_unit_test(state_survives_a_restart),
+      cmocka_unit_test(background_queue_heartbeat_and_stop),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -217,7 +217,8 @@ static void decision_and_status_round_trip(void **state) {
   assert_string_equal(back.status_text, "planned");
   reconf_decision_t_decode_cleanup(&back);
 
-  reconf_status_t st = {.timestamp_us = 5, .alive = 1, .accepted = 7, .rejected = 2,
+  reconf_status_t st = {.timestamp_us = 5, .alive = 1, .mission_id = "", .accepted = 7,
+                        .rejected = 2,
                         .last_error = "states[0][3] (E1 leak_area_m2): NaN or infinity"};
   size = reconf_status_t_encoded_size(&st);
   assert_int_equal(reconf_status_t_encode(buf, 0, (int)sizeof buf, &st), size);

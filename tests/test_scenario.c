@@ -935,6 +935,59 @@ static void the_examples_describe_their_systems(void **state) {
   assert_true(s.system.unit[2].initial_state == 2e-3 && s.system.unit[4].initial_state == 1e-5);
 }
 
+/* In-range values the models cannot take are refused at load, with the key
+ * (and its line) named: the limits, and the model check at the extremes. */
+static void values_that_break_the_models_are_refused_with_the_key(void **state) {
+  (void)state;
+  static const struct {
+    const char *text, *section, *key;
+    int line;
+  } cases[] = {
+      {"[engine]\nboost_pressure_pa = 1e300\n", "engine", "boost_pressure_pa", 2},
+      {"[engine]\noperating_hours = 1e300\n", "engine", "operating_hours", 2},
+      {"[engine]\noperating_hours = 1e-300\n", "engine", "operating_hours", 2},
+      {"[engine]\nambient_pressure_pa = 1e-30\n", "engine", "ambient_pressure_pa", 2},
+      {"[engine]\nc_p_mean = 1e30\n", "engine", "c_p_mean", 2},
+      {"[engine.E2]\nc_n_sd = 1e30\n", "engine.E2", "c_n_sd", 2},
+      {"[vessel]\nair_resistance_coeff = 1e300\n", "vessel", "air_resistance_coeff", 2},
+      {"[vessel]\nkp_intercept = 1e-30\n", "vessel", "kp_intercept", 2},
+      {"[vessel]\npropellers = 1e-300\n", "vessel", "propellers", 2},
+      {"[motor]\ngrowth_base = 1e30\n", "motor", "growth_base", 2},
+      {"[mission]\nspeeds_mps = 4, 1e6\n", "mission", "speeds_mps", 2},
+      /* within every limit, but the vessel model gives a negative power */
+      {"[vessel]\n\nkt_slope = 1e-7\n", "vessel", "kt_slope", 3},
+  };
+  rc_scenario_t s, before;
+  for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+    rc_scenario_default(&s);
+    before = s;
+    rc_scenario_error_t err;
+    assert_int_equal(rc_scenario_parse(&s, cases[i].text, &err), RC_E_INVALID_ARG);
+    assert_string_equal(err.section, cases[i].section);
+    assert_string_equal(err.key, cases[i].key);
+    assert_int_equal(err.line, cases[i].line);
+    assert_memory_equal(&s, &before, sizeof s);
+  }
+  /* The limits themselves are usable values. */
+  static const char *const edges[] = {
+      "[engine]\nboost_pressure_pa = 1e7\n", "[engine]\noperating_hours = 1e4\n",
+      "[engine]\noperating_hours = 1e-6\n",  "[engine]\noperating_hours = 0\n",
+      "[engine]\nc_p_mean = 1e-8\n",         "[motor]\ngrowth_base = 10\n",
+      "[vessel]\nmass_kg = 1e10\n",
+  };
+  for (size_t i = 0; i < sizeof edges / sizeof edges[0]; i++) {
+    rc_scenario_default(&s);
+    rc_scenario_error_t err;
+    assert_int_equal(rc_scenario_parse(&s, edges[i], &err), RC_OK);
+  }
+  /* A scenario built in code is checked the same way. */
+  rc_scenario_default(&s);
+  s.system.unit[0].engine.boost_pressure_pa = 1e300;
+  rc_scenario_error_t err;
+  assert_int_equal(rc_scenario_validate(&s, &err), RC_E_INVALID_ARG);
+  assert_string_equal(err.key, "boost_pressure_pa");
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(default_scenario_is_the_reference_vessel),
@@ -963,6 +1016,7 @@ int main(void) {
       cmocka_unit_test(every_example_in_scenarios_parses),
       cmocka_unit_test(reference_example_is_the_built_in_scenario),
       cmocka_unit_test(the_examples_describe_their_systems),
+      cmocka_unit_test(values_that_break_the_models_are_refused_with_the_key),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -7,6 +7,8 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "reconf/wire.h"
+
 static rc_status_t reject(char *why, size_t why_size, const char *fmt, ...) {
   if (why != NULL && why_size > 0) {
     va_list ap;
@@ -66,55 +68,7 @@ rc_status_t rc_message_mission_apply(rc_mission_state_t *state, const reconf_mis
   return RC_OK;
 }
 
-/* ---- raw health estimate bytes ---------------------------------------- */
-
-/* A big-endian reader over the raw bytes that never reads past the end. */
-typedef struct {
-  const unsigned char *p;
-  size_t size;
-  size_t at;
-} reader_t;
-
-static int read_u32(reader_t *r, uint32_t *v) {
-  if (r->size - r->at < 4) {
-    return -1;
-  }
-  const unsigned char *b = r->p + r->at;
-  *v = (uint32_t)b[0] << 24 | (uint32_t)b[1] << 16 | (uint32_t)b[2] << 8 | b[3];
-  r->at += 4;
-  return 0;
-}
-
-static int read_i32(reader_t *r, int32_t *v) {
-  uint32_t u;
-  if (read_u32(r, &u) != 0) {
-    return -1;
-  }
-  *v = u <= INT32_MAX ? (int32_t)u : -(int32_t)(UINT32_MAX - u) - 1;
-  return 0;
-}
-
-static int skip(reader_t *r, size_t n) {
-  if (r->size - r->at < n) {
-    return -1;
-  }
-  r->at += n;
-  return 0;
-}
-
-/* The 8-byte LCM type hash every encoded health estimate starts with. */
-static int type_hash(unsigned char out[8]) {
-  reconf_health_estimate_t empty;
-  memset(&empty, 0, sizeof empty);
-  empty.mission_id = "";
-  unsigned char buf[128];
-  const int n = reconf_health_estimate_t_encode(buf, 0, (int)sizeof buf, &empty);
-  if (n < 8) {
-    return -1;
-  }
-  memcpy(out, buf, 8);
-  return 0;
-}
+/* ---- raw bytes (reconf/wire.h) ---------------------------------------- */
 
 rc_status_t rc_message_health_decode(const void *data, size_t size, size_t max_particles,
                                      reconf_health_estimate_t *out, char *why, size_t why_size) {
@@ -125,70 +79,13 @@ rc_status_t rc_message_health_decode(const void *data, size_t size, size_t max_p
   if (data == NULL && size > 0) {
     return RC_E_INVALID_ARG;
   }
-  if (size > (size_t)INT32_MAX) {
-    return reject(why, why_size, "%zu bytes: larger than any estimate", size);
-  }
-  reader_t r = {.p = data, .size = size, .at = 0};
-  unsigned char hash[8];
-  if (type_hash(hash) != 0) {
-    return reject(why, why_size, "cannot compute the type hash");
-  }
-  if (size < 8 || memcmp(r.p, hash, 8) != 0) {
-    return reject(why, why_size, "not a reconf.health_estimate_t (wrong LCM type hash or "
-                                 "shorter than one)");
-  }
-  r.at = 8;
-  const char *truncated = "truncated: %zu bytes end inside the header (at %s)";
-  if (skip(&r, 16) != 0) { /* timestamp_us, sequence */
-    return reject(why, why_size, truncated, size, "sequence");
-  }
-  int32_t id_len = 0;
-  if (read_i32(&r, &id_len) != 0) {
-    return reject(why, why_size, truncated, size, "mission_id");
-  }
-  if (id_len < 1 || (size_t)id_len > r.size - r.at) {
-    return reject(why, why_size, "mission_id: length %d outside 1..%zu bytes", id_len,
-                  r.size - r.at);
-  }
-  if (r.p[r.at + (size_t)id_len - 1] != '\0' || memchr(r.p + r.at, '\0', (size_t)id_len - 1)) {
-    return reject(why, why_size, "mission_id: not one NUL-terminated string of %d bytes",
-                  id_len);
-  }
-  r.at += (size_t)id_len;
-  int32_t n = 0, state_dim = 0, param_dim = 0, weight_count = 0;
-  if (skip(&r, 4 + 8) != 0) { /* step, system_fingerprint */
-    return reject(why, why_size, truncated, size, "system_fingerprint");
-  }
-  if (read_i32(&r, &n) != 0 || read_i32(&r, &state_dim) != 0 || read_i32(&r, &param_dim) != 0) {
-    return reject(why, why_size, truncated, size, "particle_count, state_dim, param_dim");
-  }
-  if (n < 1 || (size_t)n > max_particles) {
-    return reject(why, why_size, "particle_count %d outside 1..%zu", n, max_particles);
-  }
-  if (state_dim < 0 || state_dim > RC_MAX_STATE_DIM) {
-    return reject(why, why_size, "state_dim %d outside 0..%d", state_dim, RC_MAX_STATE_DIM);
-  }
-  if (param_dim < 0 || param_dim > RC_MAX_PARAM_DIM) {
-    return reject(why, why_size, "param_dim %d outside 0..%d", param_dim, RC_MAX_PARAM_DIM);
-  }
-  const size_t arrays = (size_t)(state_dim + param_dim) * (size_t)n * sizeof(double);
-  if (skip(&r, arrays) != 0) {
-    return reject(why, why_size,
-                  "truncated: %zu bytes, but %d x %d states and %d x %d parameters need %zu "
-                  "more after the header",
-                  size, state_dim, n, param_dim, n, arrays);
-  }
-  if (read_i32(&r, &weight_count) != 0) {
-    return reject(why, why_size, "truncated: %zu bytes end before weight_count", size);
-  }
-  if (weight_count != 0 && weight_count != n) {
-    return reject(why, why_size, "weight_count %d: must be 0 or particle_count %d", weight_count,
-                  n);
-  }
-  const size_t expected = r.at + (size_t)weight_count * sizeof(double);
-  if (size != expected) {
-    return reject(why, why_size, "%s: %zu bytes where the counts promise %zu",
-                  size < expected ? "truncated" : "trailing bytes", size, expected);
+  const int64_t most = max_particles > (size_t)INT32_MAX ? INT32_MAX : (int64_t)max_particles;
+  const rc_wire_override_t limits[] = {{"particle_count", most}, {"weight_count", most}};
+  /* weight_count 0 or particle_count: the layout's zero_or */
+  rc_status_t st = rc_wire_check(&rc_wire_health_estimate, data, size, limits, 2, NULL, why,
+                                 why_size);
+  if (st != RC_OK) {
+    return st;
   }
   /* The structure is sound: lcm-gen's decoder reads exactly these bytes. */
   if (reconf_health_estimate_t_decode(data, 0, (int)size, out) != (int)size) {
@@ -199,6 +96,32 @@ rc_status_t rc_message_health_decode(const void *data, size_t size, size_t max_p
   }
   return RC_OK;
 }
+
+/* The decoders of the one-dimensional types: checked, then lcm-gen's. */
+#define CHECKED_DECODE(fn, type, layout)                                                   \
+  rc_status_t fn(const void *data, size_t size, type *out, char *why, size_t why_size) {     \
+    if (out == NULL) {                                                                      \
+      return RC_E_INVALID_ARG;                                                              \
+    }                                                                                       \
+    memset(out, 0, sizeof *out);                                                            \
+    if (data == NULL && size > 0) {                                                         \
+      return RC_E_INVALID_ARG;                                                              \
+    }                                                                                       \
+    rc_status_t st = rc_wire_check(&layout, data, size, NULL, 0, NULL, why, why_size);      \
+    if (st != RC_OK) {                                                                      \
+      return st;                                                                            \
+    }                                                                                       \
+    if (type##_decode(data, 0, (int)size, out) != (int)size) {                              \
+      type##_decode_cleanup(out); /* not reachable for checked bytes */                      \
+      memset(out, 0, sizeof *out);                                                          \
+      return reject(why, why_size, "lcm-gen's decoder refused the bytes");                  \
+    }                                                                                       \
+    return RC_OK;                                                                           \
+  }
+
+CHECKED_DECODE(rc_message_mission_decode, reconf_mission_t, rc_wire_mission)
+CHECKED_DECODE(rc_message_decision_decode, reconf_decision_t, rc_wire_decision)
+CHECKED_DECODE(rc_message_status_decode, reconf_status_t, rc_wire_status)
 
 /* ---- health estimates ------------------------------------------------- */
 

@@ -187,6 +187,69 @@ static const key_def_t keys[] = {
 
 #define KEY_COUNT (sizeof keys / sizeof keys[0])
 
+/* Sane physical limits on top of each key's range: values the range admits
+ * but the models cannot take (a boost pressure of 1e300 Pa overflows the
+ * leak ODE, a step of 1e-300 h is below the solver's resolution). `lo`: the
+ * smallest non-zero value (0: none); `hi`: the largest value. Documented in
+ * docs/scenario.md ("Limits"); a key missing here has only its range. */
+typedef struct {
+  const char *section, *key;
+  double lo, hi;
+} bound_t;
+
+static const bound_t bounds[] = {
+    {"mission", "speeds_mps", 0.0, 50.0},
+    {"vessel", "mass_kg", 1.0, 1e10},
+    {"vessel", "water_resistance_coeff", 0.0, 1.0},
+    {"vessel", "air_resistance_coeff", 0.0, 10.0},
+    {"vessel", "frontal_area_m2", 0.0, 1e5},
+    {"vessel", "wetted_area_m2", 0.0, 1e6},
+    {"vessel", "water_density_kg_m3", 100.0, 1e4},
+    {"vessel", "air_density_kg_m3", 0.0, 100.0},
+    {"vessel", "loss_factor", 1e-3, 1e3},
+    {"vessel", "propeller_diameter_m", 0.01, 100.0},
+    {"vessel", "propellers", 0.1, 100.0},
+    {"vessel", "kt_intercept", 1e-3, 10.0},
+    {"vessel", "kt_slope", 0.0, 10.0},
+    {"vessel", "kp_intercept", 1e-4, 10.0},
+    {"vessel", "kp_slope", 0.0, 10.0},
+    {"electrical", "efficiency", 0.01, 1.0},
+    {"electrical", "hotel_load_kw", 0.0, 1e6},
+    {"engine", "rated_power_kw", 1e-3, 1e6},
+    {"engine", "critical_leak_area_m2", 1e-9, 10.0},
+    {"engine", "max_leak_area_m2", 1e-9, 10.0},
+    {"engine", "boost_pressure_pa", 0.0, 1e7},
+    {"engine", "ambient_pressure_pa", 1e3, 1e7},
+    {"engine", "idle_speed_rpm", 0.0, 1e5},
+    {"engine", "speed_range_rpm", 0.0, 1e5},
+    {"engine", "vibration_speed_rpm", 0.0, 1e5},
+    {"engine", "vibration_factor", 0.0, 1e3},
+    {"engine", "operating_hours", 1e-6, 1e4},
+    {"engine", "rel_tol", 1e-12, 0.1},
+    {"engine", "abs_tol_m2", 1e-20, 1e-2},
+    {"engine", "c_p_mean", 0.0, 1e-8},
+    {"engine", "c_p_sd", 0.0, 1e-8},
+    {"engine", "c_n_mean", 0.0, 1e-3},
+    {"engine", "c_n_sd", 0.0, 1e-3},
+    {"engine", "leak_area_m2", 0.0, 10.0},
+    {"motor", "rated_power_kw", 0.0, 1e6},
+    {"motor", "failure_eccentricity", 1e-9, 1e6},
+    {"motor", "growth_base", 0.0, 10.0},
+    {"motor", "alpha_mean", 0.0, 1e3},
+    {"motor", "alpha_sd", 0.0, 1e3},
+    {"motor", "eccentricity", 0.0, 1e6},
+};
+
+static const bound_t *key_bound(const key_def_t *k) {
+  for (size_t i = 0; i < sizeof bounds / sizeof bounds[0]; i++) {
+    if (strcmp(bounds[i].section, k->info.section) == 0 &&
+        strcmp(bounds[i].key, k->info.key) == 0) {
+      return &bounds[i];
+    }
+  }
+  return NULL;
+}
+
 size_t rc_scenario_key_count(void) { return KEY_COUNT; }
 
 const rc_scenario_key_info_t *rc_scenario_key_info(size_t i) {
@@ -567,6 +630,16 @@ static int number_item(parse_ctx_t *ctx, const char *section, const char *name,
   if (!in_range(x, k->range)) {
     return fail(ctx, RC_E_INVALID_ARG, section, name, "value %g %s (unit %s)", x,
                 range_text(k->range), k->info.unit);
+  }
+  const bound_t *b = key_bound(k);
+  if (b != NULL && (x > b->hi || (x != 0.0 && x < b->lo))) {
+    return fail(ctx, RC_E_INVALID_ARG, section, name,
+                "value %g outside the model's limits: must be %s%g to %g (unit %s; "
+                "docs/scenario.md, Limits)",
+                x, b->lo > 0.0 && k->range != RANGE_POSITIVE && k->range != RANGE_EFFICIENCY
+                       ? "0 or "
+                       : "",
+                b->lo, b->hi, k->info.unit);
   }
   list->dst[(*list->count)++] = x;
   return 1;
@@ -1303,6 +1376,201 @@ static rc_status_t check_system(const rc_system_t *sys, rc_scenario_error_t *err
   return RC_OK;
 }
 
+/* --- The models at the scenario's extremes --- */
+
+static size_t key_length(const key_def_t *k, const void *base);
+
+/* The vessel model gives a finite, non-negative power and demand on every
+ * step. */
+static int vessel_ok(const rc_scenario_t *s) {
+  rc_mission_t mission;
+  if (rc_scenario_mission(s, &mission) != RC_OK) {
+    return 0;
+  }
+  for (size_t t = 0; t < mission.steps; t++) {
+    const rc_demand_t *d = &mission.demand[t];
+    if (!isfinite(d->motor_power_kw) || d->motor_power_kw < 0.0 ||
+        !isfinite(d->electrical_demand_kw) || d->electrical_demand_kw < 0.0) {
+      return 0;
+    }
+  }
+  return 1;
+}
+
+#define WORST_SD 4.0 /* priors are checked up to mean + 4 sd */
+
+/* One step of the leak ODE of a boost_leak unit, from its initial leak and
+ * from just below A_L,max, idle and at full load, with the priors' means
+ * and high draws: CVODE succeeds and every result is finite. */
+static int engine_ok(const rc_unit_t *unit) {
+  /* every combination of 3 leaks, 4 loads, 4 C_P and 4 C_N in one system, as
+   * a particle set is integrated */
+  enum { LEAKS = 3, LOADS = 4, DRAWS = 4, N = LEAKS * LOADS * DRAWS * DRAWS };
+  const rc_engine_params_t *e = &unit->engine;
+  const double leak_at[LEAKS] = {unit->initial_state, 0.5 * e->max_leak_area_m2,
+                                 0.99 * e->max_leak_area_m2};
+  const double load_at[LOADS] = {0.0, 0.25, 0.5, 1.0};
+  const double sd_at[DRAWS] = {-1.0, 0.0, 1.0, WORST_SD}; /* -1: a draw clamped to 0 */
+  static double leak[N], c_p[N], c_n[N], share[N];
+  static unsigned char running[N];
+  size_t k = 0;
+  for (size_t a = 0; a < LEAKS; a++) {
+    for (size_t l = 0; l < LOADS; l++) {
+      for (size_t p = 0; p < DRAWS; p++) {
+        for (size_t n = 0; n < DRAWS; n++, k++) {
+          leak[k] = leak_at[a];
+          share[k] = load_at[l] * e->rated_power_kw;
+          c_p[k] = sd_at[p] < 0.0 ? 0.0 : unit->prior[0].mean + sd_at[p] * unit->prior[0].sd;
+          c_n[k] = sd_at[n] < 0.0 ? 0.0 : unit->prior[1].mean + sd_at[n] * unit->prior[1].sd;
+          running[k] = 1;
+        }
+      }
+    }
+  }
+  rc_engine_integrator_t *integ = rc_engine_integrator_create(e, 1, N);
+  if (integ == NULL) {
+    return 0;
+  }
+  rc_status_t st = rc_engine_integrate(integ, leak, c_p, c_n, share, running,
+                                       e->operating_hours * 3600.0, NULL);
+  rc_engine_integrator_destroy(integ);
+  for (k = 0; st == RC_OK && k < N; k++) {
+    if (!isfinite(leak[k])) {
+      st = RC_E_SOLVER;
+    }
+  }
+  return st == RC_OK;
+}
+
+/* Eq. 17 over the mission for an eccentricity unit alone at its rating (or
+ * the largest step power) with a high draw of alpha: finite until it fails. */
+static int motor_ok(const rc_unit_t *unit, size_t steps, double power_kw) {
+  const double alpha = unit->prior[0].mean + WORST_SD * unit->prior[0].sd;
+  const double power = unit->motor.rated_power_kw > power_kw ? unit->motor.rated_power_kw
+                                                              : power_kw;
+  double e = unit->initial_state;
+  for (size_t t = 0; t < steps && !rc_motor_failed(&unit->motor, e); t++) {
+    e = rc_motor_next_eccentricity(&unit->motor, e, alpha, power, 1.0);
+    if (!isfinite(e)) {
+      return 0;
+    }
+  }
+  return 1;
+}
+
+static double max_motor_power(const rc_scenario_t *s) {
+  rc_mission_t mission;
+  double most = 0.0;
+  if (rc_scenario_mission(s, &mission) == RC_OK) {
+    for (size_t t = 0; t < mission.steps; t++) {
+      most = mission.demand[t].motor_power_kw > most ? mission.demand[t].motor_power_kw : most;
+    }
+  }
+  return most;
+}
+
+static int unit_ok(const rc_scenario_t *s, const rc_unit_t *unit, double motor_power) {
+  return s->system.group[unit->group].kind == RC_KIND_BOOST_LEAK
+             ? engine_ok(unit)
+             : motor_ok(unit, s->steps, motor_power);
+}
+
+/* The key that breaks a model: the first whose reference value makes the
+ * check pass. For the vessel (unit == SIZE_MAX) the fixed sections' keys,
+ * for a unit its kind's keys. KEY_COUNT when none alone does. */
+static size_t culprit_key(const rc_scenario_t *s, size_t unit) {
+  rc_scenario_t *trial = malloc(sizeof *trial);
+  rc_scenario_t *ref = malloc(sizeof *ref);
+  size_t found = KEY_COUNT;
+  if (trial == NULL || ref == NULL) {
+    free(trial);
+    free(ref);
+    return found;
+  }
+  rc_scenario_default(ref);
+  const rc_system_t *sys = &s->system;
+  const int kind = unit == SIZE_MAX ? NO_KIND : (int)sys->group[sys->unit[unit].group].kind;
+  const rc_unit_t *ref_unit = NULL;
+  for (size_t u = 0; kind != NO_KIND && u < ref->system.units; u++) {
+    if ((int)ref->system.group[ref->system.unit[u].group].kind == kind) {
+      ref_unit = &ref->system.unit[u];
+      break;
+    }
+  }
+  const double motor_power = max_motor_power(s);
+  for (size_t i = 0; i < KEY_COUNT && found == KEY_COUNT; i++) {
+    const key_def_t *k = &keys[i];
+    if (k->type != KEY_NUMBER || k->kind != kind) {
+      continue;
+    }
+    *trial = *s;
+    if (kind == NO_KIND) {
+      const size_t n = key_length(k, ref);
+      memcpy((char *)trial + k->offset, (const char *)ref + k->offset, n * sizeof(double));
+      if (k->count_offset != NO_COUNT) {
+        *(size_t *)(void *)((char *)trial + k->count_offset) = n;
+      }
+      found = vessel_ok(trial) ? i : found;
+    } else if (ref_unit != NULL) {
+      rc_unit_t *t = &trial->system.unit[unit];
+      const size_t n = key_length(k, ref_unit);
+      memcpy((char *)t + k->offset, (const char *)ref_unit + k->offset, n * sizeof(double));
+      if (k->count_offset != NO_COUNT) {
+        *(size_t *)(void *)((char *)t + k->count_offset) = n;
+      }
+      found = unit_ok(trial, t, motor_power) ? i : found;
+    }
+  }
+  free(trial);
+  free(ref);
+  return found;
+}
+
+/* The vessel, every generator's leak ODE and every motor's growth at the
+ * scenario's extremes; on failure the key named is the one whose reference
+ * value would make the model work. */
+static rc_status_t check_models(const rc_scenario_t *s, rc_scenario_error_t *err,
+                                const parse_ctx_t *ctx) {
+  const rc_system_t *sys = &s->system;
+  if (!vessel_ok(s)) {
+    const size_t i = culprit_key(s, SIZE_MAX);
+    if (i == KEY_COUNT) {
+      set_error(err, 0, "vessel", "",
+                "the vessel model gives no finite, non-negative power for the mission's "
+                "speeds");
+    } else {
+      set_error(err, ctx ? ctx->given_line[SCOPE_FIXED][i] : 0, keys[i].info.section,
+                keys[i].info.key,
+                "the vessel model gives no finite, non-negative power for the mission's "
+                "speeds with this value (the reference value works)");
+    }
+    return RC_E_INVALID_ARG;
+  }
+  const double motor_power = max_motor_power(s);
+  for (size_t u = 0; u < sys->units; u++) {
+    const rc_unit_t *unit = &sys->unit[u];
+    if (unit_ok(s, unit, motor_power)) {
+      continue;
+    }
+    const int leak = sys->group[unit->group].kind == RC_KIND_BOOST_LEAK;
+    const char *what = leak ? "the leak ODE fails (solver failure) within one step at full load"
+                            : "the eccentricity overflows within the mission";
+    const size_t i = culprit_key(s, u);
+    char section[48];
+    if (i == KEY_COUNT) {
+      unit_section(sys, u, section, sizeof section);
+      set_error(err, 0, section, "", "unit %s: %s", unit->name, what);
+    } else {
+      const int line = where_given(ctx, sys, u, keys[i].info.key, section, sizeof section);
+      set_error(err, line, section, keys[i].info.key,
+                "unit %s: %s with this value (the reference value works)", unit->name,
+                what);
+    }
+    return RC_E_INVALID_ARG;
+  }
+  return RC_OK;
+}
+
 static const char *const group_wide[] = {"operating_hours", "rel_tol", "abs_tol_m2"};
 
 static rc_status_t check_scenario(const rc_scenario_t *s, rc_scenario_error_t *err,
@@ -1396,7 +1664,7 @@ static rc_status_t check_scenario(const rc_scenario_t *s, rc_scenario_error_t *e
                                     "the mission's speeds");
     return RC_E_INVALID_ARG;
   }
-  return RC_OK;
+  return check_models(s, err, ctx);
 }
 
 rc_status_t rc_scenario_validate(const rc_scenario_t *s, rc_scenario_error_t *err) {

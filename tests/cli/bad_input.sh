@@ -78,6 +78,12 @@ expect_bad "--csv into a missing directory" "--csv" "no_such_dir/out.csv" \
   -- --particles 5 --csv no_such_dir/out.csv
 [ ! -e no_such_dir ] || fail "--csv into a missing directory: the directory was created"
 
+expect_bad "an empty entry in --mission-update" "--mission-update" "'3:1,,2'" "empty entry" \
+  -- --mission-update 3:1,,2
+expect_bad "a trailing comma in --mission-update" "--mission-update" "empty entry" \
+  -- --mission-update 15:1,2,
+expect_bad "an empty entry in --policy" "--policy" "empty entry" -- --policy standard,,greedy
+
 # --- Scenario files that cannot be read ---
 expect_bad "missing scenario file" "missing.ini" "cannot read" -- --scenario missing.ini
 mkdir a_directory.ini
@@ -93,6 +99,17 @@ else
     -- --scenario mode_000.ini
 fi
 chmod 600 mode_000.ini
+
+# Not regular files: refused at once, never read (a FIFO without a writer
+# would block a plain open).
+mkfifo a_fifo.ini
+start=$SECONDS
+expect_bad "scenario is a FIFO" "a_fifo.ini" "not a regular file" -- --scenario a_fifo.ini
+[ $((SECONDS - start)) -lt 5 ] || fail "a FIFO as --scenario took $((SECONDS - start)) s"
+expect_bad "scenario is a character device" "/dev/null" "not a regular file" \
+  -- --scenario /dev/null
+head -c $((1024 * 1024 + 1)) /dev/zero | tr '\0' ';' >too_large.ini
+expect_bad "scenario over 1 MiB" "too_large.ini" "too large" -- --scenario too_large.ini
 
 # --- Scenario files with bad content ---
 # scenario NAME TEXT: write NAME.ini (TEXT through printf %b).
@@ -194,5 +211,32 @@ expect_bad "line over the length limit" "long_line.ini:2" "longer than" \
 
 scenario syntax '[vessel]\nmass_kg = 1\nthis line has no equals sign\n'
 expect_bad "syntax error" "syntax.ini:3" "syntax error" -- --scenario syntax.ini
+
+# In-range values the models cannot take: refused at load with the key named
+# (docs/scenario.md, Limits), never an "ODE solver failure" while running.
+scenario huge_boost '[engine]\nboost_pressure_pa = 1e300\n'
+expect_bad "a boost pressure the leak ODE cannot take" "huge_boost.ini:2" \
+  "[engine] boost_pressure_pa" "limits" -- --scenario huge_boost.ini
+scenario huge_hours '[engine]\noperating_hours = 1e300\n'
+expect_bad "a step of 1e300 operating hours" "huge_hours.ini:2" "[engine] operating_hours" \
+  -- --scenario huge_hours.ini
+scenario tiny_hours '[engine]\noperating_hours = 1e-300\n'
+expect_bad "a step of 1e-300 operating hours" "tiny_hours.ini:2" "[engine] operating_hours" \
+  -- --scenario tiny_hours.ini
+scenario huge_cp '[engine.E2]\nc_p_mean = 1e30\n'
+expect_bad "a prior far beyond the model" "huge_cp.ini:2" "[engine.E2] c_p_mean" \
+  -- --scenario huge_cp.ini
+scenario huge_growth '[motor]\ngrowth_base = 1e30\n'
+expect_bad "an eccentricity growth that overflows" "huge_growth.ini:2" "[motor] growth_base" \
+  -- --scenario huge_growth.ini
+scenario huge_air '[vessel]\nair_resistance_coeff = 1e300\n'
+expect_bad "a resistance the vessel model cannot take" "huge_air.ini:2" \
+  "[vessel] air_resistance_coeff" -- --scenario huge_air.ini
+scenario negative_power '[vessel]\nkt_slope = 1e-7\n'
+expect_bad "a vessel whose propeller power comes out negative" "negative_power.ini:2" \
+  "[vessel] kt_slope" "vessel model" -- --scenario negative_power.ini
+scenario fast '[mission]\nspeeds_mps = 4, 1e6\n'
+expect_bad "a mission speed of 1e6 m/s" "fast.ini:2" "[mission] speeds_mps" \
+  -- --scenario fast.ini
 
 echo "bad_input: all checks passed"

@@ -30,7 +30,7 @@ awk '$1 == "first_step" { if ($5 == "-" || $5 + 0 <= 0) exit 1 }' table.out ||
   fail "a first_step row has no x_paper: $(grep '^first_step' table.out)"
 awk '$1 == "first_step" && $NF != "-" { exit 1 }' table.out ||
   fail "vs_100p without a 100-particle case: $(grep '^first_step' table.out)"
-grep -q ' group steps, .* reused, .* group sets' table.out || fail "no group statistics: $(cat table.out)"
+grep -qE ' group steps \(engine [0-9]+, motor [0-9]+\), [0-9]+ reused, [0-9]+ group sets' table.out || fail "no group statistics: $(cat table.out)"
 
 echo "check: --json is one array with one object per case and every field"
 "$bench" "${tiny[@]}" --json >bench.json 2>json.err || fail "--json failed: $(cat json.err)"

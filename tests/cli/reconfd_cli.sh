@@ -15,7 +15,7 @@ echo "check: --help lists every setting"
 "$daemon" --help >help.txt || fail "--help failed"
 for flag in --config --lcm-url --health-channel --mission-channel --decision-channel \
             --status-channel --scenario --particles --max-particles --iterations --deadline-ms \
-            --memory-mib --seed --threads --run-seconds; do
+            --memory-mib --seed --threads --run-seconds --mission-id --max-age-ms --state-dir; do
   grep -q -- "$flag" help.txt || fail "--help does not mention $flag"
 done
 
@@ -56,7 +56,7 @@ for case in particles=0 particles=100001 particles=abc max-particles=0 max-parti
             iterations=-1 iterations=4294967296 iterations=1e3 deadline-ms=-1 deadline-ms=nan \
             deadline-ms=1e10 memory-mib=0 memory-mib=inf memory-mib=2x seed=-3 \
             seed=18446744073709551616 seed=1.5 threads=0 threads=17 threads=two run-seconds=-1 \
-            run-seconds=nan run-seconds=1e10; do
+            run-seconds=nan run-seconds=1e10 max-age-ms=-1 max-age-ms=nan max-age-ms=1e10; do
   flag=${case%%=*}
   value=${case#*=}
   expect_status2 "--$flag '$value'" "--$flag" "$value"
@@ -64,6 +64,8 @@ for case in particles=0 particles=100001 particles=abc max-particles=0 max-parti
   printf '[reconfd]\n%s = %s\n' "$key" "$value" >bad_$key.ini
   expect_status2 "bad_$key.ini: [reconfd] $key = '$value'" --config "bad_$key.ini"
 done
+printf '[reconfd]\nparticles = 20\nparticles = 30\n' >dup.ini
+expect_status2 "particles: key given twice" --config dup.ini
 printf '[reconfd]\nmax_particles = 40\n' >max40.ini
 expect_status2 "--particles 50 is above --max-particles 40" --config max40.ini --particles 50
 printf '[reconfd]\nparticles = 0\n' >zero.ini
@@ -93,6 +95,19 @@ grep -q "stopping:" run.err || fail "no clean stop after --run-seconds: $(cat ru
 echo "check: the shipped example config is valid"
 "$daemon" --config "$src/tools/deploy/reconfd.ini" --lcm-url memq:// --run-seconds 0.3 \
   >example.out 2>example.err || fail "tools/deploy/reconfd.ini rejected: $(cat example.err)"
+
+echo "check: a --state-dir that is not a writable directory fails at start"
+status=0
+"$daemon" --lcm-url memq:// --state-dir ./nosuchdir --run-seconds 0.2 >sd.out 2>sd.err || status=$?
+[ "$status" -eq 1 ] || fail "--state-dir ./nosuchdir exited $status"
+grep -qF -- "--state-dir ./nosuchdir" sd.err || fail "no reason: $(cat sd.err)"
+mkdir statedir
+printf '[reconfd]\nstate_dir = statedir\nlcm_url = memq://\niterations = 50\n' >state.ini
+"$daemon" --config state.ini --run-seconds 0.3 >sd.out 2>sd.err || fail "state_dir in a file: $(cat sd.err)"
+grep -q "no state yet in statedir" sd.err || fail "state_dir not used: $(cat sd.err)"
+printf 'garbage\n' >statedir/reconfd.state
+"$daemon" --config state.ini --run-seconds 0.3 >sd.out 2>sd.err || fail "a bad state file stopped it: $(cat sd.err)"
+grep -q "reconfd.state ignored: not a reconfd state file" sd.err || fail "bad state not said: $(cat sd.err)"
 
 for sig in TERM INT; do
   echo "check: SIG$sig ends it cleanly within a second"

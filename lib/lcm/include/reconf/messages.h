@@ -23,6 +23,7 @@
 #include "reconf_decision_t.h"
 #include "reconf_health_estimate_t.h"
 #include "reconf_mission_t.h"
+#include "reconf_status_t.h"
 
 #define RC_MISSION_ID_MAX 64
 
@@ -43,18 +44,38 @@ rc_status_t rc_message_mission_apply(rc_mission_state_t *state, const reconf_mis
                                      const rc_vessel_params_t *vessel, const rc_system_t *sys,
                                      char *why, size_t why_size);
 
-/* Decode the `size` raw bytes of a health estimate into *out, after checking
- * their structure without allocating: the LCM type hash, every length in the
- * header (the mission id NUL-terminated and inside the bytes), 1 <=
- * particle_count <= max_particles, 0 <= state_dim <= RC_MAX_STATE_DIM, 0 <=
- * param_dim <= RC_MAX_PARAM_DIM, weight_count 0 or particle_count, and a
- * byte count exactly the one these promise. So a hostile count never
- * reaches lcm-gen's allocator, and lcm-gen's decoder (which cannot be
- * cleaned up after failing inside a 2-D array) never fails. On success
- * *out must be released with reconf_health_estimate_t_decode_cleanup; on
- * error *out is zeroed, needs no cleanup, and `why` says what is wrong. */
+/* Decoding raw packet bytes. Every decoder below first checks the bytes
+ * against the type's wire layout with the daemon's limits (rc_wire_check,
+ * reconf/wire.h: the LCM type hash, every count inside its bounds and
+ * consistent with the byte count, every string 1..its maximum bytes and
+ * NUL-terminated, booleans 0 or 1, no trailing bytes), without allocating;
+ * only bytes that passed reach lcm-gen's decoder, which then reads exactly
+ * them and cannot fail. Nothing from a packet is used before that. On
+ * success *out must be released with the type's lcm-gen
+ * <type>_decode_cleanup; on error *out is zeroed, needs no cleanup, and
+ * `why` names the type and the field.
+ *
+ * A health estimate also needs 1 <= particle_count <= max_particles,
+ * state_dim <= RC_MAX_STATE_DIM, param_dim <= RC_MAX_PARAM_DIM and a
+ * weight_count of 0 or particle_count (lcm-gen's decoder cannot be cleaned
+ * up after failing inside a 2-D array, so it must never fail). */
 rc_status_t rc_message_health_decode(const void *data, size_t size, size_t max_particles,
                                      reconf_health_estimate_t *out, char *why, size_t why_size);
+
+/* A mission: mission_id 1..RC_MISSION_ID_MAX bytes, speed_count
+ * 0..RC_MAX_STEPS (rc_message_mission_apply checks the values). */
+rc_status_t rc_message_mission_decode(const void *data, size_t size, reconf_mission_t *out,
+                                      char *why, size_t why_size);
+
+/* A decision: unit_count 0..RC_MAX_UNITS, plan_steps 0..RC_MAX_STEPS, its
+ * names and status_text bounded (rc_message_decision_read checks the
+ * values). */
+rc_status_t rc_message_decision_decode(const void *data, size_t size, reconf_decision_t *out,
+                                       char *why, size_t why_size);
+
+/* A status (heartbeat): alive 0 or 1, last_error bounded. */
+rc_status_t rc_message_status_decode(const void *data, size_t size, reconf_status_t *out,
+                                     char *why, size_t why_size);
 
 /* Read a health estimate for the known mission and the system `sys` into
  * `out` (laid out for `sys`; its capacity bounds the particle count).

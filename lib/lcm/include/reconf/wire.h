@@ -23,7 +23,7 @@
  * length as an int). */
 #define RC_WIRE_MAX_BYTES ((size_t)INT32_MAX)
 /* The most fields a type has. */
-#define RC_WIRE_MAX_FIELDS 32
+#define RC_WIRE_MAX_FIELDS 64
 /* The longest free text (decision status_text, status last_error),
  * NUL included. */
 #define RC_WIRE_TEXT_MAX 1024
@@ -42,13 +42,15 @@ typedef enum {
  * size it (dim[0] outermost; NULL where it has fewer dimensions). An integer
  * field with `bounded` set must lie in min..max (every field that sizes an
  * array is bounded); a string field is 1..max bytes on the wire, its NUL
- * included. */
+ * included. A bounded field with `zero_or` set must also be 0 or the value
+ * of that earlier field (a health estimate's weight_count). */
 typedef struct {
   const char *name;
   rc_wire_kind_t kind;
   const char *dim[2];
   int bounded;
   int64_t min, max;
+  const char *zero_or;
 } rc_wire_field_t;
 
 typedef struct {
