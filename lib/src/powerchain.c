@@ -568,13 +568,22 @@ static void m_mark_short(const void *self, const rc_particles_t *set, size_t con
 static int m_point_meets(const void *self, const double *state, size_t group, size_t config,
                          const rc_mission_t *mission, size_t step) {
   const rc_system_t *sys = sys_of(self);
-  /* A point estimate is a set of one particle: state[d] is its only entry. */
-  const double *point[RC_MAX_STATE_DIM];
-  for (size_t d = 0; d < sys->state_dim; d++) {
-    point[d] = &state[d];
+  const rc_group_t *grp = &sys->group[group];
+  const unsigned subset = sys->configuration[config].subset[group];
+  double kw = 0.0; /* group_capacity_kw on the point, in the same order */
+  for (size_t k = 0; k < grp->units; k++) {
+    if (!((subset >> k) & 1u)) {
+      continue;
+    }
+    const rc_unit_t *u = &sys->unit[grp->first_unit + k];
+    const double x = state[u->state_dim];
+    if (grp->kind == RC_KIND_BOOST_LEAK) {
+      kw += rc_engine_max_power_kw(&u->engine, x);
+    } else if (!rc_motor_failed(&u->motor, x)) {
+      kw += u->motor.rated_power_kw;
+    }
   }
-  return group_capacity_kw(sys, point, 0, group, sys->configuration[config].subset[group]) >=
-         rc_powerchain_group_demand_kw(sys, group, &mission->demand[step]);
+  return kw >= rc_powerchain_group_demand_kw(sys, group, &mission->demand[step]);
 }
 
 /* Worst wear of generator group g after one step on the point estimate
