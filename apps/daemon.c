@@ -176,6 +176,7 @@ static void publish_status(daemon_t *d) {
       .rejected_invalid = (int64_t)c.rejected_invalid,
       .stale = (int64_t)c.stale,
       .superseded = (int64_t)c.superseded,
+      .missing = c.missing > (uint64_t)INT64_MAX ? INT64_MAX : (int64_t)c.missing,
       .queued = d->pending.valid ? 1 : 0,
       .planning = (int8_t)(d->busy != 0),
       .missions_received = (int64_t)c.missions_received,
@@ -875,6 +876,9 @@ static void on_health(const lcm_recv_buf_t *rbuf, const char *channel, void *use
   } else {
     accepted = 1;
     c->accepted++;
+    if (d->last_sequence != INT64_MIN) { /* h.sequence is above it: the gap in unsigned */
+      c->missing += (uint64_t)h.sequence - (uint64_t)d->last_sequence - 1u;
+    }
     d->last_sequence = h.sequence;
     d->last_step = h.step;
     if (d->pending.valid) {

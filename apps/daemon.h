@@ -115,6 +115,7 @@ typedef struct {
   uint64_t rejected_mission_invalid;
   uint64_t stale;
   uint64_t superseded;
+  uint64_t missing; /* sequence gaps between accepted estimates: sent but never received */
   uint64_t deadline_overruns;
   double last_latency_ms;
   double max_latency_ms;

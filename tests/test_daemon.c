@@ -930,6 +930,7 @@ static int flood_main(int argc, char **argv) {
                            (s->rejected_invalid - before.rejected_invalid);
   const int64_t stale = s->stale - before.stale, superseded = s->superseded - before.superseded;
   const int64_t decisions = s->decisions - before.decisions;
+  const int64_t missing = s->missing - before.missing;
   const int64_t fates = decisions + superseded + stale + rejected + s->queued + s->planning;
   printf("sent %lld in %.1f s (%.0f/s); daemon: received %lld = %lld decisions + %lld "
          "superseded + %lld stale + %lld rejected + %d queued + %d planning (sum %lld); "
@@ -941,15 +942,20 @@ static int flood_main(int argc, char **argv) {
          fl.max_plan_ms, s->max_latency_ms, s->max_estimate_age_ms,
          (long long)(s->fallbacks - before.fallbacks));
   int ok = 1;
-  /* What the daemon received it counts exactly once; UDP may lose some
-   * below it (the socket's receive buffer), which is said, not hidden. */
-  if (fates != received || received > total || received < total - total / 50) {
-    fprintf(stderr, "FAIL: the counters do not add up (sent %lld, received %lld, fates %lld)\n",
-            (long long)total, (long long)received, (long long)fates);
+  /* What the daemon received it counts exactly once; what UDP lost below it
+   * (the socket's receive buffer) it counts as missing, from the gaps in the
+   * sequences: only a loss after the last estimate received escapes it. */
+  const int64_t tail = total - received - missing;
+  if (fates != received || received > total || tail < 0 || tail > total / 100) {
+    fprintf(stderr,
+            "FAIL: the counters do not add up (sent %lld, received %lld, fates %lld, missing "
+            "%lld)\n",
+            (long long)total, (long long)received, (long long)fates, (long long)missing);
     ok = 0;
   }
-  printf("lost in transport (never reached the daemon's handler): %lld\n",
-         (long long)(total - received));
+  printf("lost in transport: %lld, of which the daemon counted %lld as missing (sequence gaps) "
+         "and %lld fell after the last one received\n",
+         (long long)(total - received), (long long)missing, (long long)tail);
   if (fl.decisions != decisions || decisions < 1) {
     fprintf(stderr, "FAIL: %lld decisions seen, the daemon counts %lld\n",
             (long long)fl.decisions, (long long)decisions);

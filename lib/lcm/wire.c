@@ -94,6 +94,7 @@ static const rc_wire_field_t status_fields[] = {
     SCALAR("rejected_invalid", RC_WIRE_INT64),
     SCALAR("stale", RC_WIRE_INT64),
     SCALAR("superseded", RC_WIRE_INT64),
+    SCALAR("missing", RC_WIRE_INT64),
     SCALAR("queued", RC_WIRE_INT32),
     SCALAR("planning", RC_WIRE_BOOLEAN),
     SCALAR("missions_received", RC_WIRE_INT64),
