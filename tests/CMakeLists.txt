@@ -30,3 +30,11 @@ foreach(script ${RECONF_CLI_TESTS})
            ${PROJECT_SOURCE_DIR})
 endforeach()
 target_compile_definitions(test_scenario PRIVATE RECONF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Load tests run alone, so that the rest of the suite does not take their CPU
+# (their figures are still checked with margins, never as timed asserts).
+foreach(load_test daemon_flood hostile_packets daemon_restart)
+  if(TEST cli.${load_test})
+    set_tests_properties(cli.${load_test} PROPERTIES RUN_SERIAL TRUE)
+  endif()
+endforeach()
