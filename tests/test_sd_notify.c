@@ -25,7 +25,7 @@ static void sends_to_the_socket_systemd_names(void **state) {
   clear_env();
   char dir[] = "/tmp/reconf-notify-XXXXXX";
   assert_non_null(mkdtemp(dir));
-  char path[200];
+  char path[100]; /* shorter than sun_path (108) */
   snprintf(path, sizeof path, "%s/notify", dir);
   int server = socket(AF_UNIX, SOCK_DGRAM, 0);
   assert_true(server >= 0);

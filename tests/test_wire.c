@@ -47,8 +47,8 @@ static int lcm_fields(const char *path, char lines[][128], int most) {
     if (strchr(buf, '}') != NULL) {
       break;
     }
-    char type[64], rest[256];
-    if (!inside || sscanf(buf, " %63s %255[^;];", type, rest) != 2) {
+    char type[64], rest[63]; /* "type rest" fits a line of 128 */
+    if (!inside || sscanf(buf, " %63s %62[^;];", type, rest) != 2) {
       continue;
     }
     char *w = rest, *o = rest; /* drop blanks inside "a [ b ]" */
