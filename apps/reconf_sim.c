@@ -141,7 +141,8 @@ static int parse_mission_update(const char *text, void *options, char *why, size
       snprintf(why, why_size, "more speeds than the longest mission");
       return -1;
     }
-    if (app_parse_double(tok, 0.0, 1e3, &o->update_speeds[o->update_count++], &reason) != 0) {
+    if (app_parse_double(tok, 0.0, RC_MAX_SPEED_MPS, &o->update_speeds[o->update_count++],
+                         &reason) != 0) {
       snprintf(why, why_size, "speed '%s': %s", tok, reason);
       return -1;
     }

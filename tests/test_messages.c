@@ -171,6 +171,15 @@ static void bad_missions_are_rejected_and_change_nothing(void **state) {
   negative.speed_mps = bad_speeds;
   assert_int_equal(apply(f, negative), RC_E_INVALID_ARG);
   assert_memory_equal(&f->mission, &before, sizeof before);
+  /* an absurd speed is an input error, not a mission to plan */
+  bad_speeds[4] = 1e6;
+  assert_int_equal(apply(f, negative), RC_E_INVALID_ARG);
+  assert_non_null(strstr(f->why, "0 to 50 m/s"));
+  bad_speeds[4] = RC_MAX_SPEED_MPS + 1e-9;
+  assert_int_equal(apply(f, negative), RC_E_INVALID_ARG);
+  assert_memory_equal(&f->mission, &before, sizeof before);
+  bad_speeds[4] = 7.0; /* fast, but a speed */
+  assert_int_equal(apply(f, negative), RC_OK);
 }
 
 static rc_status_t read_health(fixture_t *f, int64_t last_sequence) {

@@ -53,9 +53,9 @@ rc_status_t rc_message_mission_apply(rc_mission_state_t *state, const reconf_mis
   for (int t = 0; t < msg->total_steps; t++) {
     speeds[t] = t < msg->first_step ? state->mission.speed_mps[t]
                                     : msg->speed_mps[t - msg->first_step];
-    if (!isfinite(speeds[t]) || speeds[t] < 0.0) {
-      return reject(why, why_size, "speed_mps[%d] = %g: must be finite and >= 0",
-                    t - msg->first_step, speeds[t]);
+    if (!isfinite(speeds[t]) || speeds[t] < 0.0 || speeds[t] > RC_MAX_SPEED_MPS) {
+      return reject(why, why_size, "speed_mps[%d] = %g: must be finite, 0 to %g m/s",
+                    t - msg->first_step, speeds[t], RC_MAX_SPEED_MPS);
     }
   }
   rc_mission_t built;

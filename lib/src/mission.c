@@ -16,6 +16,9 @@ rc_status_t rc_mission_build(rc_mission_t *mission, const rc_vessel_params_t *ve
   }
   rc_mission_t built = {.steps = steps};
   for (size_t t = 0; t < steps; t++) {
+    if (!(speed_mps[t] >= 0.0 && speed_mps[t] <= RC_MAX_SPEED_MPS)) {
+      return RC_E_INVALID_ARG;
+    }
     rc_vessel_operating_point_t op;
     rc_status_t st = rc_vessel_operating_point(vessel, speed_mps[t], &op);
     if (st != RC_OK) {

@@ -198,7 +198,7 @@ typedef struct {
 } bound_t;
 
 static const bound_t bounds[] = {
-    {"mission", "speeds_mps", 0.0, 50.0},
+    {"mission", "speeds_mps", 0.0, RC_MAX_SPEED_MPS},
     {"vessel", "mass_kg", 1.0, 1e10},
     {"vessel", "water_resistance_coeff", 0.0, 1.0},
     {"vessel", "air_resistance_coeff", 0.0, 10.0},

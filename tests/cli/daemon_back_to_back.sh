@@ -30,7 +30,11 @@ for k in 1 2; do
   grep -q "warning" "s$k.err" && fail "run $k: the simulator warned: $(cat "s$k.err")"
   [ "$(grep -c . "run$k.csv")" -eq 17 ] || fail "run $k: not 16 steps"
 done
-grep -qF "32 decisions (0 fallbacks)" d.err || fail "daemon: $(cat d.err)"
+# 32 at least: a client that sees a status without its mission (a status sent
+# just before the mission arrived) re-sends mission and estimate, and that
+# estimate is answered too; never a fallback.
+decisions=$(sed -n 's/.* \([0-9]*\) decisions (0 fallbacks).*/\1/p' d.err)
+[ -n "$decisions" ] && [ "$decisions" -ge 32 ] || fail "daemon: $(cat d.err)"
 echo "check: both runs decide alike"
 cmp -s <(cut -d, -f1-6 run1.csv) <(cut -d, -f1-6 run2.csv) || fail "the runs differ"
 echo "daemon_back_to_back: all checks passed"

@@ -41,7 +41,11 @@ grep -qF "(0 fallbacks)" daemon.err || fail "daemon fell back: $(cat daemon.err)
 echo "check: the mission update reached the daemon and changed the mission"
 grep -q "mission update: from step 12" sim.out || fail "no mission update in: $(cat sim.out)"
 grep -q "^12,6.1," daemon.csv || fail "step 12 is not at 6.1 m/s: $(sed -n 13p daemon.csv)"
-grep -qF "18 accepted" daemon.err || fail "daemon did not accept mission, update and 16 estimates: $(cat daemon.err)"
+# mission, update and 16 estimates at least (a client re-sends mission and
+# estimate when a status shows the daemon without its mission), none refused
+accepted=$(sed -n 's/.*stopping: \([0-9]*\) accepted, 0 rejected.*/\1/p' daemon.err)
+[ -n "$accepted" ] && [ "$accepted" -ge 18 ] \
+  || fail "daemon did not accept mission, update and 16 estimates: $(cat daemon.err)"
 
 echo "check: the same configurations and risks as in-process"
 cut -d, -f1-6 inproc.csv >inproc.cols

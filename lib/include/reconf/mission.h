@@ -9,6 +9,10 @@
 #include "reconf/system.h"
 #include "reconf/vessel.h"
 
+/* The fastest speed a mission step may ask for, m/s (about 97 knots: far
+ * beyond any surface vessel; faster is an input error, not a plan). */
+#define RC_MAX_SPEED_MPS 50.0
+
 /* What one mission step asks of the system. */
 typedef struct {
   double motor_power_kw;       /* P from Eq. 15: the motor groups must deliver this */
