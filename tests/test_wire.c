@@ -392,7 +392,8 @@ static void crash_inputs_are_refused_with_the_field_named(void **state) {
       {MISSION, "mission_id", 0, 0x7fffffffu, "mission_id: length 2147483647"},
       {MISSION, "mission_id", 0, 2u, "mission_id: not one NUL-terminated string"},
       {MISSION, "mission_id", 4, 0x6d317800u, "mission_id: not one NUL-terminated"},
-      {DECISION, "unit_count", 0, 0xffff0000u, "unit_count -1 outside 0..16"},
+      {DECISION, "unit_count", 0, 0xffff0000u, "unit_count -1 outside 1..16"},
+      {DECISION, "unit_count", 0, 0x00000000u, "unit_count 0 outside 1..16"}, /* fuzz: NULL memcpy */
       {DECISION, "plan_steps", 0, 0x10000000u, "plan_steps 268435456 outside 0..64"},
       {DECISION, "status_text", 0, 0xffffffffu, "status_text: length -1"},
       {DECISION, "configuration_name", 0, 0x1000u, "configuration_name: length 4096 outside"},

@@ -58,7 +58,9 @@ static const rc_wire_field_t decision_fields[] = {
     SCALAR("system_fingerprint", RC_WIRE_INT64),
     SCALAR("configuration", RC_WIRE_INT16),
     STRING("configuration_name", RC_CONFIGURATION_NAME_MAX),
-    COUNT("unit_count", RC_WIRE_INT16, 0, RC_MAX_UNITS),
+    /* at least 1: a system has units, and lcm-gen copies an int8 array with memcpy,
+     * which for 0 elements it would hand a NULL destination (undefined behaviour) */
+    COUNT("unit_count", RC_WIRE_INT16, 1, RC_MAX_UNITS),
     ARRAY("unit_on", RC_WIRE_INT8, "unit_count"),
     SCALAR("predicted_risk", RC_WIRE_DOUBLE),
     COUNT("plan_steps", RC_WIRE_INT32, 0, RC_MAX_STEPS),
