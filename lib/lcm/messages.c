@@ -169,6 +169,22 @@ static rc_status_t check_array(const char *name, const char *label, const double
   return RC_OK;
 }
 
+/* check_array over every row of a states (`state` non-zero) or params
+ * array, each named with its index and its unit. */
+static rc_status_t check_rows(const rc_system_t *sys, int state, double *const *rows,
+                              size_t count, int n, char *why, size_t why_size) {
+  char name[32], label[48];
+  for (size_t d = 0; d < count; d++) {
+    snprintf(name, sizeof name, "%s[%zu]", state ? "states" : "params", d);
+    rc_status_t st =
+        check_array(name, dim_label(sys, state, d, label, sizeof label), rows[d], n, why, why_size);
+    if (st != RC_OK) {
+      return st;
+    }
+  }
+  return RC_OK;
+}
+
 rc_status_t rc_message_health_read(const reconf_health_estimate_t *msg,
                                    const rc_mission_state_t *mission, const rc_system_t *sys,
                                    int64_t last_sequence, rc_particles_t *out, char *why,
@@ -220,22 +236,10 @@ rc_status_t rc_message_health_read(const reconf_health_estimate_t *msg,
   if ((msg->states == NULL && sys->state_dim > 0) || (msg->params == NULL && sys->param_dim > 0)) {
     return reject(why, why_size, "%s: missing", msg->states == NULL ? "states" : "params");
   }
-  char name[32], label[48];
-  for (size_t d = 0; d < sys->state_dim; d++) {
-    snprintf(name, sizeof name, "states[%zu]", d);
-    rc_status_t st = check_array(name, dim_label(sys, 1, d, label, sizeof label), msg->states[d],
-                                 n, why, why_size);
-    if (st != RC_OK) {
-      return st;
-    }
-  }
-  for (size_t d = 0; d < sys->param_dim; d++) {
-    snprintf(name, sizeof name, "params[%zu]", d);
-    rc_status_t st = check_array(name, dim_label(sys, 0, d, label, sizeof label), msg->params[d],
-                                 n, why, why_size);
-    if (st != RC_OK) {
-      return st;
-    }
+  rc_status_t st = check_rows(sys, 1, msg->states, sys->state_dim, n, why, why_size);
+  st = st ? st : check_rows(sys, 0, msg->params, sys->param_dim, n, why, why_size);
+  if (st != RC_OK) {
+    return st;
   }
   if (msg->weight_count != 0 && msg->weight_count != n) {
     return reject(why, why_size, "weight_count %d: must be 0 or particle_count %d",

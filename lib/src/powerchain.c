@@ -39,6 +39,15 @@ double rc_powerchain_group_demand_kw(const rc_system_t *sys, size_t group,
   return is_generator(sys, group) ? demand->electrical_demand_kw : demand->motor_power_kw;
 }
 
+/* The power a running unit of kind `kind` can deliver at state `x`: P_max(A)
+ * for a generator, the rating for a motor that has not failed. */
+static double unit_capacity_kw(rc_model_kind_t kind, const rc_unit_t *u, double x) {
+  if (kind == RC_KIND_BOOST_LEAK) {
+    return rc_engine_max_power_kw(&u->engine, x);
+  }
+  return rc_motor_failed(&u->motor, x) ? 0.0 : u->motor.rated_power_kw;
+}
+
 /* The power group `group` can carry with `subset` running at the states of
  * particle i of `state` (an array per state dimension). */
 static double group_capacity_kw(const rc_system_t *sys, const double *const *state, size_t i,
@@ -46,15 +55,23 @@ static double group_capacity_kw(const rc_system_t *sys, const double *const *sta
   const rc_group_t *grp = &sys->group[group];
   double kw = 0.0;
   for (size_t k = 0; k < grp->units; k++) {
-    if (!((subset >> k) & 1u)) {
-      continue;
+    if ((subset >> k) & 1u) {
+      const rc_unit_t *u = &sys->unit[grp->first_unit + k];
+      kw += unit_capacity_kw(grp->kind, u, state[u->state_dim][i]);
     }
-    const rc_unit_t *u = &sys->unit[grp->first_unit + k];
-    const double x = state[u->state_dim][i];
-    if (grp->kind == RC_KIND_BOOST_LEAK) {
-      kw += rc_engine_max_power_kw(&u->engine, x);
-    } else if (!rc_motor_failed(&u->motor, x)) {
-      kw += u->motor.rated_power_kw;
+  }
+  return kw;
+}
+
+/* The same for a point estimate: `point` holds one value per state dimension. */
+static double point_capacity_kw(const rc_system_t *sys, const double *point, size_t group,
+                                unsigned subset) {
+  const rc_group_t *grp = &sys->group[group];
+  double kw = 0.0;
+  for (size_t k = 0; k < grp->units; k++) {
+    if ((subset >> k) & 1u) {
+      const rc_unit_t *u = &sys->unit[grp->first_unit + k];
+      kw += unit_capacity_kw(grp->kind, u, point[u->state_dim]);
     }
   }
   return kw;
@@ -97,15 +114,11 @@ int rc_powerchain_group_always_meets(const rc_system_t *sys, size_t group, unsig
 
 int rc_powerchain_step_can_be_met(const rc_system_t *sys, size_t step, const rc_demand_t *demand) {
   assert(sys != NULL && demand != NULL);
-  double fresh[RC_MAX_STATE_DIM] = {0.0}; /* no leak, no eccentricity */
-  const double *point[RC_MAX_STATE_DIM];
-  for (size_t d = 0; d < sys->state_dim; d++) {
-    point[d] = &fresh[d];
-  }
+  const double fresh[RC_MAX_STATE_DIM] = {0.0}; /* no leak, no eccentricity */
   for (size_t c = 0; c < sys->configurations; c++) {
     int met = rc_system_allowed(sys, c, step);
     for (size_t g = 0; met && g < sys->groups; g++) {
-      met = group_capacity_kw(sys, point, 0, g, sys->configuration[c].subset[g]) >=
+      met = point_capacity_kw(sys, fresh, g, sys->configuration[c].subset[g]) >=
             rc_powerchain_group_demand_kw(sys, g, demand);
     }
     if (met) {
@@ -568,22 +581,8 @@ static void m_mark_short(const void *self, const rc_particles_t *set, size_t con
 static int m_point_meets(const void *self, const double *state, size_t group, size_t config,
                          const rc_mission_t *mission, size_t step) {
   const rc_system_t *sys = sys_of(self);
-  const rc_group_t *grp = &sys->group[group];
-  const unsigned subset = sys->configuration[config].subset[group];
-  double kw = 0.0; /* group_capacity_kw on the point, in the same order */
-  for (size_t k = 0; k < grp->units; k++) {
-    if (!((subset >> k) & 1u)) {
-      continue;
-    }
-    const rc_unit_t *u = &sys->unit[grp->first_unit + k];
-    const double x = state[u->state_dim];
-    if (grp->kind == RC_KIND_BOOST_LEAK) {
-      kw += rc_engine_max_power_kw(&u->engine, x);
-    } else if (!rc_motor_failed(&u->motor, x)) {
-      kw += u->motor.rated_power_kw;
-    }
-  }
-  return kw >= rc_powerchain_group_demand_kw(sys, group, &mission->demand[step]);
+  return point_capacity_kw(sys, state, group, sys->configuration[config].subset[group]) >=
+         rc_powerchain_group_demand_kw(sys, group, &mission->demand[step]);
 }
 
 /* Worst wear of generator group g after one step on the point estimate
