@@ -10,6 +10,7 @@
 #include <string.h>
 
 #include "reconf/reconf.h"
+#include "system_fixture.h"
 
 #define PARTICLES 40
 
@@ -25,7 +26,7 @@ typedef struct {
 } fixture_t;
 
 /* Workspace and prior particles (seed 11) for the fixture's system. */
-static inline void fixture_build(fixture_t *f) {
+static inline void fixture_prepare(fixture_t *f) {
   const rc_system_t *sys = &f->scenario.system;
   assert_int_equal(rc_scenario_mission(&f->scenario, &f->mission), RC_OK);
   rc_powerchain_destroy(f->prop);
@@ -47,7 +48,7 @@ static inline int setup(void **state) {
   fixture_t *f = calloc(1, sizeof *f);
   assert_non_null(f);
   rc_scenario_default(&f->scenario);
-  fixture_build(f);
+  fixture_prepare(f);
   f->arena_size = 16u << 20;
   f->arena = malloc(f->arena_size);
   assert_non_null(f->arena);
@@ -65,25 +66,11 @@ static inline int teardown(void **state) {
 }
 
 /* Three gensets (G1, G2 of 108 kW, G3 of 60 kW) and two motors on the
- * reference mission. */
+ * reference mission (tests/system_fixture.h). */
 static inline void use_three_gensets(fixture_t *f) {
-  rc_system_t *sys = &f->scenario.system;
-  rc_system_t ref = *sys;
-  sys->group[0].units = 3;
-  sys->unit[0] = ref.unit[0];
-  sys->unit[1] = ref.unit[1];
-  sys->unit[2] = ref.unit[1];
-  sys->unit[3] = ref.unit[2];
-  sys->unit[4] = ref.unit[3];
-  snprintf(sys->unit[0].name, RC_NAME_MAX, "G1");
-  snprintf(sys->unit[1].name, RC_NAME_MAX, "G2");
-  snprintf(sys->unit[2].name, RC_NAME_MAX, "G3");
-  sys->unit[2].engine.rated_power_kw = 60.0;
-  snprintf(sys->group[0].name, RC_NAME_MAX, "generator");
-  const char *why = NULL;
-  assert_int_equal(rc_system_layout(sys, &why), RC_OK);
-  assert_int_equal(sys->configurations, 21);
-  fixture_build(f);
+  fixture_three_gensets(&f->scenario.system);
+  assert_int_equal(f->scenario.system.configurations, 21);
+  fixture_prepare(f);
 }
 
 /* The root after `steps` steps of the standard configuration (or the

@@ -24,6 +24,7 @@
 #include "daemon.h"
 #include "reconf/messages.h"
 #include "reconf/reconf.h"
+#include "system_fixture.h"
 #include "reconf_decision_t.h"
 #include "reconf_health_estimate_t.h"
 #include "reconf_mission_t.h"
@@ -31,23 +32,12 @@
 
 #define PARTICLES 20
 
-/* The reference vessel with a third, smaller genset: E1, E2 (108 kW), E3
- * (60 kW); M1, M2 (21 configurations). */
+/* Three gensets G1, G2 (108 kW), G3 (60 kW) and motors M1, M2
+ * (tests/system_fixture.h): 5 states, 8 parameters, 21 configurations. */
 static void three_gensets(rc_system_t *sys) {
-  rc_system_reference(sys);
-  const rc_unit_t m1 = sys->unit[2], m2 = sys->unit[3];
-  sys->unit[2] = sys->unit[0];
-  snprintf(sys->unit[2].name, sizeof sys->unit[2].name, "E3");
-  sys->unit[2].engine.rated_power_kw = 60.0;
-  sys->unit[3] = m1;
-  sys->unit[4] = m2;
-  sys->units = 5;
-  sys->group[0].units = 3;
-  sys->group[1].first_unit = 3;
-  const char *why = NULL;
-  if (rc_system_layout(sys, &why) != RC_OK) {
-    fail_msg("three-genset layout: %s", why ? why : "?");
-  }
+  fixture_three_gensets(sys);
+  assert_int_equal(sys->state_dim, 5);
+  assert_int_equal(sys->param_dim, 8);
   assert_int_equal(sys->configurations, 21);
 }
 

@@ -18,27 +18,15 @@
 
 #include "reconf/messages.h"
 #include "reconf/reconf.h"
+#include "system_fixture.h"
 
 #define N 4
 #define CAPACITY 8
 
-/* The reference vessel with a third, smaller genset: E1, E2 (108 kW), E3
- * (60 kW); M1, M2. 5 states, 8 parameters, 7 x 3 = 21 configurations. */
+/* Three gensets G1, G2 (108 kW), G3 (60 kW) and motors M1, M2
+ * (tests/system_fixture.h): 5 states, 8 parameters, 21 configurations. */
 static void three_gensets(rc_system_t *sys) {
-  rc_system_reference(sys);
-  const rc_unit_t m1 = sys->unit[2], m2 = sys->unit[3];
-  sys->unit[2] = sys->unit[0];
-  snprintf(sys->unit[2].name, sizeof sys->unit[2].name, "E3");
-  sys->unit[2].engine.rated_power_kw = 60.0;
-  sys->unit[3] = m1;
-  sys->unit[4] = m2;
-  sys->units = 5;
-  sys->group[0].units = 3;
-  sys->group[1].first_unit = 3;
-  const char *why = NULL;
-  if (rc_system_layout(sys, &why) != RC_OK) {
-    fail_msg("three-genset layout: %s", why ? why : "?");
-  }
+  fixture_three_gensets(sys);
   assert_int_equal(sys->state_dim, 5);
   assert_int_equal(sys->param_dim, 8);
   assert_int_equal(sys->configurations, 21);
@@ -393,7 +381,7 @@ static void three_genset_estimate_round_trips(void **state) {
       assert_true(dst.param[d][i] == src.param[d][i]);
     }
   }
-  /* the unit names follow the new layout: E3 is state 2, M1 state 3 */
+  /* the unit names follow the new layout: G3 is state 2, M1 state 3 */
   src.state[3][1] = NAN;
   assert_int_equal(rc_message_health_read(&msg, &mission, &sys, 4, &dst, f->why, sizeof f->why),
                    RC_E_INVALID_ARG);
@@ -402,7 +390,7 @@ static void three_genset_estimate_round_trips(void **state) {
   src.state[3][1] = 0.0;
   assert_int_equal(rc_message_health_read(&msg, &mission, &sys, 4, &dst, f->why, sizeof f->why),
                    RC_E_INVALID_ARG);
-  assert_non_null(strstr(f->why, "states[2][0] (E3 leak_area_m2)"));
+  assert_non_null(strstr(f->why, "states[2][0] (G3 leak_area_m2)"));
   assert_true(dst.state[2][0] != -1.0);
   reconf_health_estimate_t_decode_cleanup(&back);
 
@@ -520,7 +508,7 @@ static void decision_carries_names_units_and_the_plan(void **state) {
   memset(&plan, 0, sizeof plan);
   plan.steps = 3;
   int e3_m2 = -1;
-  assert_int_equal(rc_system_configuration_parse(&sys, "E3/M2", &e3_m2), RC_OK);
+  assert_int_equal(rc_system_configuration_parse(&sys, "G3/M2", &e3_m2), RC_OK);
   plan.chosen = e3_m2;
   for (int k = 0; k < 3; k++) {
     plan.plan[k] = k == 0 ? e3_m2 : 10 + k;
@@ -532,7 +520,7 @@ static void decision_carries_names_units_and_the_plan(void **state) {
   rc_decision_storage_t storage;
   rc_message_decision_fill(&d, &storage, &sys, &plan, -1, "m1", 13, 42, 7, 0, "planned");
   assert_int_equal(d.configuration, e3_m2);
-  assert_string_equal(d.configuration_name, "E3/M2");
+  assert_string_equal(d.configuration_name, "G3/M2");
   assert_int_equal(d.unit_count, 5);
   const int8_t on[5] = {0, 0, 1, 0, 1};
   for (int u = 0; u < 5; u++) {
@@ -564,7 +552,7 @@ static void decision_carries_names_units_and_the_plan(void **state) {
   assert_int_equal(standard, 20);
   rc_message_decision_fill(&d, &storage, &sys, NULL, standard, "m1", 13, 42, 7, 3, "fallback");
   assert_int_equal(d.configuration, standard);
-  assert_string_equal(d.configuration_name, "E1+E2+E3/M1+M2");
+  assert_string_equal(d.configuration_name, "G1+G2+G3/M1+M2");
   for (int u = 0; u < 5; u++) {
     assert_int_equal(d.unit_on[u], 1);
   }

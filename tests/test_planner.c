@@ -388,7 +388,7 @@ static void test_restricted_plan_is_optimal_and_allowed(void **state) {
   assert_int_equal(rc_system_restrict(sys, keep), RC_OK);
   assert_int_equal(sys->configurations, 19);
   sys->maintenance[rc_system_find_unit(sys, "M2")] = UINT64_C(1) << 14; /* step 15 */
-  fixture_build(f);
+  fixture_prepare(f);
   advance_standard(f, 13); /* G1+G2/M1+M2 now */
   const double optimum = exhaustive_optimum(f, 13, 0);
   assert_true(optimum > 0.0);
