@@ -6,8 +6,8 @@ add_executable(reconf-sim reconf_sim.c)
 target_link_libraries(reconf-sim PRIVATE reconf_app_common)
 reconf_strict(reconf-sim)
 
-add_executable(reconf-bench reconf_bench.c)
-target_link_libraries(reconf-bench PRIVATE reconf_app_common)
+add_executable(reconf-bench reconf_bench.c bench_suite.c)
+target_link_libraries(reconf-bench PRIVATE reconf_suite)
 reconf_strict(reconf-bench)
 
 # The systemd notification protocol, without libsystemd (sd_notify.h).
@@ -27,3 +27,12 @@ target_link_libraries(reconf-sim PRIVATE reconf_daemon)
 add_executable(reconf-flood reconf_flood.c) # hostile packets for tests/cli/hostile_packets.sh
 target_link_libraries(reconf-flood PRIVATE reconf_lcm)
 reconf_strict(reconf-flood)
+
+# The plan-quality suite (docs/suite.md): its judge and the reference solver,
+# which share nothing with the planner.
+add_library(reconf_suite STATIC plan_eval.c suite.c)
+target_link_libraries(reconf_suite PUBLIC reconf_app_common)
+reconf_strict(reconf_suite)
+add_executable(reconf-reference reconf_reference.c)
+target_link_libraries(reconf-reference PRIVATE reconf_suite)
+reconf_strict(reconf-reference)

@@ -11,6 +11,7 @@
 #include <time.h>
 
 #include "app_common.h"
+#include "bench_suite.h"
 #include "app_options.h"
 #include "reconf/reconf.h"
 
@@ -45,6 +46,7 @@ typedef struct {
   int ablation;
   int integrators;
   unsigned threads; /* parallel cases with this many threads; 1 = none */
+  bench_suite_options_t suite; /* --suite: plan quality instead of timing */
 } options_t;
 
 typedef struct {
@@ -130,6 +132,32 @@ static const app_option_t option_table[] = {
     {.name = "integrators", .kind = APP_OPT_FLAG, .offset = OPT(integrators),
      .help = "instead: leak-ODE integrators against a tight CVODE reference\n"
              "over whole missions (error and time per transition)"},
+    APP_OPT_HEADING("plan quality (docs/suite.md)"),
+    {.name = "suite", .metavar = "DIR", .kind = APP_OPT_STRING, .offset = OPT(suite.dir),
+     .help = "instead: the regret of each method on the suite in DIR (scenarios/suite):\n"
+             "the first decision of every problem at --suite-particles, judged\n"
+             "against DIR/references.csv   [none]"},
+    {.name = "suite-particles", .metavar = "N", .kind = APP_OPT_SIZE,
+     .offset = OPT(suite.particles), .umin = 1, .umax = 10000, .def = "100",
+     .help = "root particles of the suite's problems, %R"},
+    {.name = "methods", .metavar = "LIST", .kind = APP_OPT_STRING, .offset = OPT(suite.methods),
+     .help = "of standard, greedy, vanilla, previous, defaults   [all]"},
+    {.name = "budgets", .metavar = "LIST", .kind = APP_OPT_STRING, .offset = OPT(suite.budgets),
+     .def = "10k,100ms,1s", .help = "per decision: N or Nk iterations, Nms or Ns of wall clock"},
+    {.name = "split", .metavar = "NAME", .kind = APP_OPT_STRING, .offset = OPT(suite.split),
+     .def = "all", .help = "all, tune or held_out"},
+    {.name = "problem", .metavar = "TEXT", .kind = APP_OPT_STRING, .offset = OPT(suite.problem),
+     .help = "only the problems whose name contains TEXT   [all]"},
+    {.name = "check-mean", .metavar = "X", .kind = APP_OPT_DOUBLE, .offset = OPT(suite.check_mean),
+     .dmin = 0, .dmax = 64, .def = "0",
+     .help = "exit 1 when the defaults' mean regret under a budget exceeds X, 0 = no check"},
+    {.name = "check-worst", .metavar = "X", .kind = APP_OPT_DOUBLE,
+     .offset = OPT(suite.check_worst), .dmin = 0, .dmax = 64, .def = "0",
+     .help = "the same for the worst regret"},
+    {.name = "plans-out", .metavar = "FILE", .kind = APP_OPT_STRING,
+     .offset = OPT(suite.plans_out),
+     .help = "also write every plan to FILE (the references.csv format, for\n"
+             "reconf-reference --previous)   [none]"},
 };
 
 static const app_options_spec_t options_spec = {
@@ -663,6 +691,11 @@ static int bench_main(int argc, char **argv) {
   int rc = parse_args(argc, argv, &o);
   if (rc >= 0) {
     return rc;
+  }
+  if (o.suite.dir != NULL) {
+    o.suite.json = o.json;
+    o.suite.memory_mib = o.shared.memory_mib;
+    return bench_suite(prog, &o.suite);
   }
   static rc_scenario_t scenario;
   rc_mission_t mission;

@@ -10,6 +10,7 @@ add_library(reconf STATIC
   src/motor.c
   src/parallel.c
   src/particles.c
+  src/improve.c
   src/planner.c
   src/powerchain.c
   src/rng.c

@@ -302,6 +302,97 @@ static void test_tiny_arena_still_answers(void **state) {
   assert_int_equal(st, RC_E_NO_MEMORY);
 }
 
+/* The summed risk (or failure probability, plus change penalties) of a
+ * whole plan, replayed from scratch with the power chain. */
+static double replay_loss(fixture_t *f, const int *plan, size_t start, int previous,
+                          int mission_success, double penalty) {
+  const rc_system_t *sys = &f->scenario.system;
+  const size_t bytes = rc_particles_bytes(sys, PARTICLES);
+  void *mem = malloc(bytes);
+  rc_particles_t set;
+  assert_int_equal(rc_particles_init(&set, sys, PARTICLES, mem, bytes), RC_OK);
+  assert_int_equal(rc_particles_copy(&set, &f->root), RC_OK);
+  unsigned char ever[PARTICLES] = {0};
+  double loss = 0.0;
+  for (size_t t = start; t < f->mission.steps; t++) {
+    const int a = plan[t - start];
+    assert_int_equal(rc_powerchain_transition(f->prop, &set, &set, (size_t)a, &f->mission.demand[t]),
+                     RC_OK);
+    for (size_t i = 0; i < PARTICLES; i++) {
+      const int s = rc_powerchain_is_short(sys, &set, i, (size_t)a, &f->mission.demand[t]);
+      loss += (mission_success ? s && !ever[i] : s) * set.weight[i];
+      ever[i] |= (unsigned char)s;
+    }
+    loss += previous >= 0 && a != previous ? penalty : 0.0;
+    previous = a;
+  }
+  free(mem);
+  return loss;
+}
+
+/* The local search on the best sequence (improve.c): with only the root's
+ * children searched, it must end where no single change of one step helps
+ * (checked by full replays of every such change), never worse than the
+ * search alone, with a return that is exactly the plan's replayed loss;
+ * for each objective, with and without a change penalty, on the reference
+ * and on three gensets (where the groups' histories differ more). */
+static void check_local_optimum(fixture_t *f, size_t start, int success, double penalty) {
+  advance_standard(f, start);
+  rc_planner_config_t cfg;
+  rc_planner_config_default(&cfg, PARTICLES);
+  cfg.iterations = 1; /* the root's children only: the rest is the local search's */
+  cfg.objective = success ? RC_OBJECTIVE_MISSION_SUCCESS : RC_OBJECTIVE_SUMMED_RISK;
+  cfg.change_penalty = penalty;
+  rc_powerchain_t *roll = rc_powerchain_create(&f->scenario.system, cfg.rollout_particles);
+  const rc_model_t roll_model = rc_powerchain_model(roll);
+  static rc_plan_t plan, alone;
+  rc_status_t st;
+  for (int improve = 0; improve < 2; improve++) {
+    cfg.improve = improve ? RC_IMPROVE_LOCAL : RC_IMPROVE_NONE;
+    rc_planner_t *p = rc_planner_create(&cfg, &f->model, &roll_model, f->arena, f->arena_size, &st);
+    assert_non_null(p);
+    rc_rng_t rng;
+    rc_rng_seed(&rng, 3);
+    assert_int_equal(rc_planner_plan(p, &f->root, &f->mission, start, STANDARD(f), &rng,
+                                     improve ? &plan : &alone),
+                     RC_OK);
+  }
+  const int previous = STANDARD(f);
+  const double best = replay_loss(f, plan.plan, start, previous, success, penalty);
+  assert_true(fabs(plan.search_return + best) < 1e-12);
+  assert_true(best <= replay_loss(f, alone.plan, start, previous, success, penalty) + 1e-12);
+  assert_true(plan.stats.improve_trials > 0);
+  const rc_system_t *sys = &f->scenario.system;
+  int trial[RC_MAX_STEPS];
+  for (size_t d = 0; d < plan.steps; d++) {
+    for (size_t a = 0; a < sys->configurations; a++) {
+      if (!rc_system_allowed(sys, a, start + d) || (int)a == plan.plan[d]) {
+        continue;
+      }
+      memcpy(trial, plan.plan, plan.steps * sizeof *trial);
+      trial[d] = (int)a;
+      assert_true(replay_loss(f, trial, start, previous, success, penalty) >= best - 1e-12);
+    }
+  }
+  rc_powerchain_destroy(roll);
+}
+
+static void test_local_search_ends_at_a_local_optimum(void **state) {
+  fixture_t *f = *state;
+  check_local_optimum(f, 6, 0, 0.0);
+}
+
+static void test_local_search_mission_success_with_penalty(void **state) {
+  fixture_t *f = *state;
+  check_local_optimum(f, 6, 1, 0.01);
+}
+
+static void test_local_search_three_gensets(void **state) {
+  fixture_t *f = *state;
+  use_three_gensets(f);
+  check_local_optimum(f, 4, 0, 0.0);
+}
+
 static void test_deadline_is_respected(void **state) {
   fixture_t *f = *state;
   rc_planner_config_t cfg;
@@ -310,12 +401,24 @@ static void test_deadline_is_respected(void **state) {
   cfg.iterations = 0;
   cfg.deadline_ms = 250.0;
   static rc_plan_t plan;
+  /* Without the local search, the tree search has the whole deadline. */
+  cfg.improve = RC_IMPROVE_NONE;
   plan_once(f, &cfg, f->arena_size, 1, &plan);
   assert_true(plan.stats.deadline_hit);
   assert_true(plan.stats.iterations >= f->scenario.system.configurations);
   /* generous: the machine is shared, and the plan's tail is computed after */
   assert_true(plan.stats.seconds >= 0.250);
   assert_true(plan.stats.seconds < 0.250 + 1.0);
+  assert_true(plan.chosen >= 0);
+  /* With it, the tree search stops at its share and the local search may
+   * end sooner than the deadline (when nothing improves), never later. */
+  cfg.improve = RC_IMPROVE_LOCAL;
+  cfg.search_share = 0.5;
+  plan_once(f, &cfg, f->arena_size, 1, &plan);
+  assert_true(plan.stats.deadline_hit);
+  assert_true(plan.stats.seconds >= 0.125);
+  assert_true(plan.stats.seconds < 0.250 + 1.0);
+  assert_true(plan.stats.improve_trials > 0);
   assert_true(plan.chosen >= 0);
 }
 
@@ -519,6 +622,10 @@ int main(void) {
                                       teardown),
       cmocka_unit_test_setup_teardown(test_tiny_arena_still_answers, setup, teardown),
       cmocka_unit_test_setup_teardown(test_deadline_is_respected, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_local_search_ends_at_a_local_optimum, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_local_search_mission_success_with_penalty, setup,
+                                      teardown),
+      cmocka_unit_test_setup_teardown(test_local_search_three_gensets, setup, teardown),
       cmocka_unit_test_setup_teardown(test_change_penalty_keeps_configuration, setup, teardown),
       cmocka_unit_test_setup_teardown(test_three_gensets_plan_is_optimal, setup, teardown),
       cmocka_unit_test_setup_teardown(test_restricted_plan_is_optimal_and_allowed, setup,

@@ -28,6 +28,8 @@
 
 #include "reconf/arena.h"
 
+#include "improve.h"
+
 #define NO_NODE (-1)
 #define ROOT 0
 #define ALIGN 64
@@ -136,6 +138,8 @@ struct rc_planner {
    * nor stepped in rollouts that do not need them. */
   int shortcuts;
   unsigned rollout_unneeded; /* groups rollouts neither step nor score */
+  rc_improver_t *improver;   /* with cfg.improve: local search on the best sequence */
+  rc_improve_stats_t improve_stats;
 };
 
 /* --- Configuration --- */
@@ -154,6 +158,8 @@ void rc_planner_config_default(rc_planner_config_t *cfg, size_t particles) {
       .change_penalty = 0.0,
       .max_stored_sets = SIZE_MAX,
       .answer = RC_ANSWER_BEST_SEQUENCE,
+      .improve = RC_IMPROVE_LOCAL,
+      .search_share = 0.5,
       .exact_margin = 0.05,
       .share_group_states = 1,
       .skip_safe_groups = 1,
@@ -184,6 +190,11 @@ rc_status_t rc_planner_config_check(const rc_planner_config_t *cfg, const char *
     problem = "unknown answer rule";
   } else if (cfg->objective > RC_OBJECTIVE_MISSION_SUCCESS) {
     problem = "unknown objective";
+  } else if (cfg->improve > RC_IMPROVE_LOCAL) {
+    problem = "unknown improvement";
+  } else if (!isfinite(cfg->search_share) || cfg->search_share <= 0.0 ||
+             cfg->search_share > 1.0) {
+    problem = "search share must be in (0, 1]";
   }
   if (why != NULL) {
     *why = problem;
@@ -208,7 +219,8 @@ static size_t fixed_bytes(const rc_planner_config_t *cfg, const rc_model_t *m) {
   return align_up(sizeof(struct rc_planner)) + 2 * set_bytes(m, cfg->particles) +
          set_bytes(m, cfg->rollout_particles) + 3 * align_up(cfg->particles) +
          align_up(cfg->rollout_particles) + align_up(cfg->rollout_particles * sizeof(size_t)) +
-         allowed_bytes(m) + 12 * ALIGN;
+         allowed_bytes(m) + 12 * ALIGN +
+         (cfg->improve == RC_IMPROVE_LOCAL ? rc_improver_bytes(m) : 0);
 }
 
 static int model_ok(const rc_model_t *m) {
@@ -341,6 +353,10 @@ rc_planner_t *rc_planner_create(const rc_planner_config_t *cfg, const rc_model_t
   assert(ok && p->work_short && p->scratch_short && p->step_short && p->roll_short &&
          p->roll_picked && p->allowed_store); /* min_bytes ensures it */
   (void)ok;
+  if (cfg->improve == RC_IMPROVE_LOCAL) {
+    p->improver = rc_improver_create(tree, &arena);
+    assert(p->improver != NULL); /* min_bytes ensures it */
+  }
   carve_tree(p, &arena);
   p->arena_used = arena.used;
   p->arena_size = mem_size;
@@ -1042,11 +1058,19 @@ static int cancel_requested(const rc_planner_t *p) {
   return p->cfg.cancel != NULL && atomic_load_explicit(p->cfg.cancel, memory_order_relaxed);
 }
 
+/* With an improvement to follow, the tree search gets search_share of the
+ * deadline and the local search the rest. */
+static double search_deadline_ms(const rc_planner_t *p) {
+  return p->improver && p->cfg.answer == RC_ANSWER_BEST_SEQUENCE
+             ? p->cfg.deadline_ms * p->cfg.search_share
+             : p->cfg.deadline_ms;
+}
+
 static int budget_left(const rc_planner_t *p, uint64_t done, double start_s, int *deadline_hit) {
   if (p->cfg.iterations && done >= p->cfg.iterations) {
     return 0;
   }
-  if (p->cfg.deadline_ms > 0.0 && (now_s() - start_s) * 1000.0 >= p->cfg.deadline_ms) {
+  if (p->cfg.deadline_ms > 0.0 && (now_s() - start_s) * 1000.0 >= search_deadline_ms(p)) {
     *deadline_hit = 1;
     return 0;
   }
@@ -1128,6 +1152,48 @@ static rc_status_t reset_search(rc_planner_t *p, const rc_particles_t *root,
 
 static int root_open(const rc_planner_t *p) { return !fully_expanded(p, &p->nodes[ROOT]); }
 
+/* Local search on the best sequence (improve.h), until it finds nothing
+ * better or the deadline passes. Its exact return replaces the search's. */
+static rc_status_t improve_best(rc_planner_t *p, double start_s) {
+  memset(&p->improve_stats, 0, sizeof p->improve_stats);
+  if (p->improver == NULL || p->cfg.answer != RC_ANSWER_BEST_SEQUENCE ||
+      !isfinite(p->best_total)) {
+    return RC_OK;
+  }
+  const uint16_t *allowed[RC_MAX_STEPS];
+  size_t allowed_count[RC_MAX_STEPS];
+  for (size_t d = 0; d < p->horizon; d++) {
+    allowed[d] = p->info[d].allowed;
+    allowed_count[d] = p->info[d].allowed_count;
+  }
+  const rc_improve_problem_t prob = {
+      .root = p->root,
+      .mission = p->mission,
+      .step0 = p->step0,
+      .horizon = p->horizon,
+      .allowed = allowed,
+      .allowed_count = allowed_count,
+      .objective = p->cfg.objective,
+      .change_penalty = p->cfg.change_penalty,
+      .previous = p->previous,
+      .deadline_s = p->cfg.deadline_ms > 0.0 ? start_s + p->cfg.deadline_ms / 1000.0 : 0.0,
+      .cancel = p->cfg.cancel,
+  };
+  uint16_t before[RC_MAX_STEPS];
+  memcpy(before, p->best_actions, p->horizon * sizeof *before);
+  rc_status_t st = rc_improver_run(p->improver, &prob, p->best_actions, &p->best_total,
+                                   &p->improve_stats);
+  p->group_steps += p->improve_stats.group_steps;
+  p->particle_steps += p->improve_stats.particle_steps;
+  /* The plan's steps still taken from the tree: those before the first change. */
+  size_t same = 0;
+  while (same < p->horizon && before[same] == p->best_actions[same]) {
+    same++;
+  }
+  p->best_tree_depth = same < p->best_tree_depth ? same : p->best_tree_depth;
+  return st;
+}
+
 static void fill_stats(const rc_planner_t *p, uint64_t done, double start_s, int deadline_hit,
                        rc_planner_stats_t *s) {
   size_t group_sets = 0, group_capacity = 0;
@@ -1153,6 +1219,8 @@ static void fill_stats(const rc_planner_t *p, uint64_t done, double start_s, int
       .seconds = now_s() - start_s,
       .arena_full = p->node_count >= p->node_cap,
       .deadline_hit = deadline_hit,
+      .improve_trials = p->improve_stats.trials,
+      .improvements = p->improve_stats.improvements,
   };
   memcpy(s->steps_of_group, p->steps_of_group, sizeof s->steps_of_group);
 }
@@ -1190,6 +1258,9 @@ rc_status_t rc_planner_plan(rc_planner_t *p, const rc_particles_t *root,
     }
     st = iterate(p);
     done++;
+  }
+  if (st == RC_OK && !cancelled) {
+    st = improve_best(p, start_s);
   }
   if (st == RC_OK) {
     st = extract_plan(p, out);

@@ -77,6 +77,12 @@ static double point_capacity_kw(const rc_system_t *sys, const double *point, siz
   return kw;
 }
 
+double rc_powerchain_group_capacity_kw(const rc_system_t *sys, const rc_particles_t *set, size_t i,
+                                       size_t group, unsigned subset) {
+  assert(sys != NULL && set != NULL && i < set->count && group < sys->groups);
+  return group_capacity_kw(sys, (const double *const *)set->state, i, group, subset);
+}
+
 int rc_powerchain_group_short(const rc_system_t *sys, const rc_particles_t *set, size_t i,
                               size_t group, unsigned subset, const rc_demand_t *demand) {
   assert(sys != NULL && set != NULL && demand != NULL && i < set->count && group < sys->groups);

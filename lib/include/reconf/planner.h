@@ -29,6 +29,13 @@ typedef enum {
   RC_ANSWER_MOST_VISITED,  /* the classic MCTS answer: the most visited path */
 } rc_answer_t;
 
+/* What the planner does with its best sequence once the tree search ends
+ * (docs/planner.md, "Improving the best sequence"). */
+typedef enum {
+  RC_IMPROVE_NONE,  /* answer with the search's best sequence as it is */
+  RC_IMPROVE_LOCAL, /* local search on it with exact replays on all particles */
+} rc_improve_t;
+
 /* What the search maximises. */
 typedef enum {
   RC_OBJECTIVE_SUMMED_RISK,     /* the paper: reward -risk_t, summed */
@@ -51,6 +58,9 @@ typedef struct {
   size_t max_stored_sets;   /* nodes that may keep their particle states; the others
                                recompute them from an ancestor. SIZE_MAX = as many as fit */
   rc_answer_t answer;
+  rc_improve_t improve;     /* with the best-sequence answer */
+  double search_share;      /* with improve and a deadline: the share of the deadline the
+                               tree search gets, (0, 1]; the local search has the rest */
   double exact_margin;      /* with rollouts on a subsample (rollout_particles < particles)
                                and the best-sequence answer: a sequence whose estimated
                                return is within this of the best exact one is replayed on
@@ -104,6 +114,8 @@ typedef struct {
   unsigned rollout_skipped_groups; /* bit g: rollouts never step group g (docs/planner.md) */
   uint64_t particle_steps; /* particles times steps propagated */
   uint64_t exact_replays; /* subsampled rollouts replayed on all particles (exact_margin) */
+  uint64_t improve_trials; /* sequences the local search tried (cfg.improve) */
+  uint64_t improvements;   /* of them, those that improved the best sequence */
   double seconds;        /* wall-clock planning time */
   int arena_full;        /* the search stopped expanding for lack of nodes */
   int deadline_hit;      /* the deadline ended the search */

@@ -22,6 +22,14 @@ rc_demand_t rc_powerchain_demand(const rc_system_t *sys, double motor_power_kw);
 double rc_powerchain_group_demand_kw(const rc_system_t *sys, size_t group,
                                      const rc_demand_t *demand);
 
+/* The power group `group` can carry with units `subset` running at the
+ * states of particle `i` of `set`: the summed P_max(A) of its running
+ * generators, or the summed ratings of its running motors that have not
+ * failed. A particle is short in the group when this is below the group's
+ * demand. */
+double rc_powerchain_group_capacity_kw(const rc_system_t *sys, const rc_particles_t *set, size_t i,
+                                       size_t group, unsigned subset);
+
 /* Non-zero when particle `i` of `set` (end-of-step states) is short in group
  * `group` with units `subset` running: generators' summed P_max(A) below
  * D_t, or the running motors that have not failed rated below P. */

@@ -1,0 +1,350 @@
+/* Local search on the planner's best sequence (improve.h). */
+#define _POSIX_C_SOURCE 199309L /* clock_gettime */
+
+#include "improve.h"
+
+#include <assert.h>
+#include <math.h>
+#include <string.h>
+#include <time.h>
+
+#define ALIGN 64
+#define CHECKPOINTS (RC_MAX_STEPS + 1)
+/* A trial must beat the incumbent by more than this (ties would cycle). */
+#define GAIN 1e-12
+
+struct rc_improver {
+  rc_model_t model;
+  size_t n, groups;
+  size_t first_dim[RC_MAX_GROUPS], dims[RC_MAX_GROUPS];
+  /* The incumbent at the start of every depth d: every state (d x state_dim
+   * x n doubles), the particles short on some step before d, the return of
+   * the steps before d. */
+  double *state;
+  unsigned char *ever_short;
+  double before[CHECKPOINTS];
+  rc_particles_t trial; /* parameters of the root; states of the groups a trial changed */
+  rc_particles_t view;  /* a checkpoint seen as a set (its states, the root's rest) */
+  unsigned char *trial_short;
+  unsigned char *step_short;
+  uint16_t cand[RC_MAX_STEPS];
+  rc_improve_stats_t stats;
+};
+
+static double now_s(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static size_t align_up(size_t x) { return (x + ALIGN - 1) / ALIGN * ALIGN; }
+
+size_t rc_improver_bytes(const rc_model_t *m) {
+  const size_t n = m->particles;
+  return align_up(sizeof(rc_improver_t)) + align_up(CHECKPOINTS * m->state_dim * n * sizeof(double)) +
+         align_up(CHECKPOINTS * n) + 2 * align_up(n) +
+         rc_particles_bytes_dims(m->state_dim, m->param_dim, n) + 2 * ALIGN;
+}
+
+rc_improver_t *rc_improver_create(const rc_model_t *m, rc_arena_t *arena) {
+  const size_t n = m->particles;
+  if (rc_arena_remaining(arena, ALIGN) < rc_improver_bytes(m)) {
+    return NULL;
+  }
+  rc_improver_t *imp = rc_arena_alloc(arena, sizeof *imp, ALIGN);
+  memset(imp, 0, sizeof *imp);
+  imp->model = *m;
+  imp->n = n;
+  imp->groups = m->ops->groups(m->self);
+  for (size_t g = 0; g < imp->groups; g++) {
+    imp->dims[g] = m->ops->group_states(m->self, g, &imp->first_dim[g]);
+  }
+  imp->state = rc_arena_alloc(arena, CHECKPOINTS * m->state_dim * n * sizeof(double), ALIGN);
+  imp->ever_short = rc_arena_alloc(arena, CHECKPOINTS * n, ALIGN);
+  imp->trial_short = rc_arena_alloc(arena, n, ALIGN);
+  imp->step_short = rc_arena_alloc(arena, n, ALIGN);
+  const size_t set_bytes = rc_particles_bytes_dims(m->state_dim, m->param_dim, n);
+  void *mem = rc_arena_alloc(arena, set_bytes, ALIGN);
+  rc_status_t st = rc_particles_init_dims(&imp->trial, m->state_dim, m->param_dim, n, mem, set_bytes);
+  assert(st == RC_OK && imp->state && imp->ever_short && imp->trial_short && imp->step_short);
+  (void)st;
+  return imp;
+}
+
+static double *checkpoint(const rc_improver_t *imp, size_t d, size_t dim) {
+  return imp->state + (d * imp->model.state_dim + dim) * imp->n;
+}
+
+/* Point the view at checkpoint d (the states at the start of depth d). */
+static void view_at(rc_improver_t *imp, size_t d) {
+  for (size_t k = 0; k < imp->model.state_dim; k++) {
+    imp->view.state[k] = checkpoint(imp, d, k);
+  }
+}
+
+static void copy_groups(rc_improver_t *imp, size_t d, unsigned groups, int into_checkpoint) {
+  for (size_t g = 0; g < imp->groups; g++) {
+    if ((groups >> g) & 1u) {
+      for (size_t k = imp->first_dim[g]; k < imp->first_dim[g] + imp->dims[g]; k++) {
+        double *ck = checkpoint(imp, d, k);
+        if (into_checkpoint) {
+          memcpy(ck, imp->trial.state[k], imp->n * sizeof(double));
+        } else {
+          memcpy(imp->trial.state[k], ck, imp->n * sizeof(double));
+        }
+      }
+    }
+  }
+}
+
+/* Groups whose subset differs between configurations a and b. */
+static unsigned differing_groups(const rc_improver_t *imp, uint16_t a, uint16_t b) {
+  unsigned mask = 0;
+  for (size_t g = 0; g < imp->groups; g++) {
+    if (imp->model.ops->group_subset(imp->model.self, a, g) !=
+        imp->model.ops->group_subset(imp->model.self, b, g)) {
+      mask |= 1u << g;
+    }
+  }
+  return mask;
+}
+
+/* The loss of depth d under `action`: the groups in `own` from the trial
+ * set, the others from checkpoint d + 1 (the incumbent's states, which
+ * those groups share). Updates `ever` (short on some step so far). */
+static double step_loss(rc_improver_t *imp, const rc_improve_problem_t *prob, size_t d,
+                        uint16_t action, unsigned own, unsigned char *ever) {
+  const rc_model_t *m = &imp->model;
+  const unsigned all = (1u << imp->groups) - 1u;
+  const size_t t = prob->step0 + d;
+  memset(imp->step_short, 0, imp->n);
+  if (own) {
+    m->ops->mark_short(m->self, &imp->trial, action, prob->mission, t, own, imp->step_short);
+  }
+  if (all & ~own) {
+    view_at(imp, d + 1);
+    m->ops->mark_short(m->self, &imp->view, action, prob->mission, t, all & ~own, imp->step_short);
+  }
+  double short_w = 0.0, first_w = 0.0, total_w = 0.0;
+  const double *w = prob->root->weight;
+  for (size_t i = 0; i < imp->n; i++) {
+    total_w += w[i];
+    if (imp->step_short[i]) {
+      short_w += w[i];
+      first_w += ever[i] ? 0.0 : w[i];
+      ever[i] = 1;
+    }
+  }
+  if (!(total_w > 0.0)) {
+    return 0.0;
+  }
+  return (prob->objective == RC_OBJECTIVE_MISSION_SUCCESS ? first_w : short_w) / total_w;
+}
+
+static double change_cost(const rc_improve_problem_t *prob, int from, int to) {
+  return from == to || from < 0 ? 0.0 : prob->change_penalty;
+}
+
+static rc_status_t step_trial(rc_improver_t *imp, const rc_improve_problem_t *prob, size_t d,
+                              uint16_t action, unsigned groups) {
+  for (size_t g = 0; g < imp->groups; g++) {
+    if ((groups >> g) & 1u) {
+      rc_status_t st = imp->model.ops->step_group(imp->model.self, &imp->trial, g, action,
+                                                  prob->mission, prob->step0 + d);
+      if (st != RC_OK) {
+        return st;
+      }
+      imp->stats.group_steps++;
+    }
+  }
+  imp->stats.particle_steps += imp->n;
+  return RC_OK;
+}
+
+/* Recompute the checkpoints after depth `from` for actions (all groups). */
+static rc_status_t rebuild(rc_improver_t *imp, const rc_improve_problem_t *prob,
+                           const uint16_t *actions, size_t from) {
+  const unsigned all = (1u << imp->groups) - 1u;
+  copy_groups(imp, from, all, 0);
+  for (size_t d = from; d < prob->horizon; d++) {
+    rc_status_t st = step_trial(imp, prob, d, actions[d], all);
+    if (st != RC_OK) {
+      return st;
+    }
+    copy_groups(imp, d + 1, all, 1);
+    unsigned char *ever = imp->ever_short + (d + 1) * imp->n;
+    memcpy(ever, imp->ever_short + d * imp->n, imp->n);
+    const int last = d ? actions[d - 1] : prob->previous;
+    imp->before[d + 1] = imp->before[d] - step_loss(imp, prob, d, actions[d], all, ever) -
+                         change_cost(prob, last, actions[d]);
+  }
+  return RC_OK;
+}
+
+/* The return of imp->cand, which equals `actions` before depth `from`, or
+ * -INFINITY as soon as it cannot beat `best`. */
+static rc_status_t trial_return(rc_improver_t *imp, const rc_improve_problem_t *prob,
+                                const uint16_t *actions, size_t from, double best, double *ret) {
+  imp->stats.trials++;
+  memcpy(imp->trial_short, imp->ever_short + from * imp->n, imp->n);
+  double acc = imp->before[from];
+  unsigned own = 0; /* groups whose history the trial changed */
+  int last = from ? imp->cand[from - 1] : prob->previous;
+  for (size_t d = from; d < prob->horizon; d++) {
+    const unsigned fresh = differing_groups(imp, imp->cand[d], actions[d]) & ~own;
+    copy_groups(imp, d, fresh, 0);
+    own |= fresh;
+    rc_status_t st = step_trial(imp, prob, d, imp->cand[d], own);
+    if (st != RC_OK) {
+      return st;
+    }
+    acc -= step_loss(imp, prob, d, imp->cand[d], own, imp->trial_short) +
+           change_cost(prob, last, imp->cand[d]);
+    last = imp->cand[d];
+    if (!(acc > best + GAIN)) { /* later losses only lower it */
+      *ret = -INFINITY;
+      return RC_OK;
+    }
+  }
+  *ret = acc;
+  return RC_OK;
+}
+
+static int is_allowed(const rc_improve_problem_t *prob, size_t d, uint16_t c) {
+  for (size_t k = 0; k < prob->allowed_count[d]; k++) {
+    if (prob->allowed[d][k] == c) {
+      return 1;
+    }
+  }
+  return 0;
+}
+
+static int out_of_time(const rc_improve_problem_t *prob) {
+  if (prob->cancel != NULL && atomic_load_explicit(prob->cancel, memory_order_relaxed)) {
+    return 1;
+  }
+  return prob->deadline_s > 0.0 && now_s() >= prob->deadline_s;
+}
+
+/* Try imp->cand (equal to actions before `from`); adopt it if better. */
+static rc_status_t try_candidate(rc_improver_t *imp, const rc_improve_problem_t *prob,
+                                 uint16_t *actions, size_t from, double *ret, int *improved) {
+  double r;
+  rc_status_t st = trial_return(imp, prob, actions, from, *ret, &r);
+  if (st == RC_OK && r > *ret + GAIN) {
+    memcpy(actions + from, imp->cand + from, (prob->horizon - from) * sizeof *actions);
+    *ret = r;
+    *improved = 1;
+    imp->stats.improvements++;
+    st = rebuild(imp, prob, actions, from);
+  }
+  return st;
+}
+
+/* Every other allowed configuration at every depth, latest depth first
+ * (their trials are the shortest). */
+static rc_status_t change_pass(rc_improver_t *imp, const rc_improve_problem_t *prob,
+                               uint16_t *actions, double *ret, int *improved) {
+  rc_status_t st = RC_OK;
+  for (size_t d = prob->horizon; st == RC_OK && d-- > 0;) {
+    for (size_t k = 0; st == RC_OK && k < prob->allowed_count[d] && !out_of_time(prob); k++) {
+      const uint16_t c = prob->allowed[d][k];
+      if (c == actions[d]) {
+        continue;
+      }
+      memcpy(imp->cand, actions, prob->horizon * sizeof *actions);
+      imp->cand[d] = c;
+      st = try_candidate(imp, prob, actions, d, ret, improved);
+    }
+  }
+  return st;
+}
+
+/* One configuration over a run of 2 to MAX_RUN depths, where allowed. */
+#define MAX_RUN 4
+
+static rc_status_t run_pass(rc_improver_t *imp, const rc_improve_problem_t *prob,
+                            uint16_t *actions, double *ret, int *improved) {
+  rc_status_t st = RC_OK;
+  for (size_t d = prob->horizon; st == RC_OK && d-- > 0;) {
+    for (size_t k = 0; st == RC_OK && k < prob->allowed_count[d] && !out_of_time(prob); k++) {
+      const uint16_t c = prob->allowed[d][k];
+      memcpy(imp->cand, actions, prob->horizon * sizeof *actions);
+      size_t changed = actions[d] != c;
+      imp->cand[d] = c;
+      for (size_t u = d + 1; st == RC_OK && u < prob->horizon && u < d + MAX_RUN; u++) {
+        if (!is_allowed(prob, u, c)) {
+          break;
+        }
+        changed += actions[u] != c;
+        imp->cand[u] = c;
+        if (changed >= 2) { /* one change alone is the change pass's */
+          st = try_candidate(imp, prob, actions, d, ret, improved);
+          if (*improved) {
+            break;
+          }
+        }
+      }
+      if (*improved) {
+        break;
+      }
+    }
+  }
+  return st;
+}
+
+/* The configurations of two depths exchanged, where both are allowed. */
+static rc_status_t swap_pass(rc_improver_t *imp, const rc_improve_problem_t *prob,
+                             uint16_t *actions, double *ret, int *improved) {
+  rc_status_t st = RC_OK;
+  for (size_t d = prob->horizon; st == RC_OK && d-- > 0;) {
+    for (size_t u = d + 1; st == RC_OK && u < prob->horizon && !out_of_time(prob); u++) {
+      if (actions[d] == actions[u] || !is_allowed(prob, d, actions[u]) ||
+          !is_allowed(prob, u, actions[d])) {
+        continue;
+      }
+      memcpy(imp->cand, actions, prob->horizon * sizeof *actions);
+      imp->cand[d] = actions[u];
+      imp->cand[u] = actions[d];
+      st = try_candidate(imp, prob, actions, d, ret, improved);
+    }
+  }
+  return st;
+}
+
+rc_status_t rc_improver_run(rc_improver_t *imp, const rc_improve_problem_t *prob,
+                            uint16_t *actions, double *ret, rc_improve_stats_t *stats) {
+  memset(&imp->stats, 0, sizeof imp->stats);
+  rc_status_t st = rc_particles_copy(&imp->trial, prob->root);
+  if (st != RC_OK) {
+    return st;
+  }
+  /* The view shares the root's parameters and weights, read only. */
+  imp->view = imp->trial;
+  for (size_t k = 0; k < prob->root->param_dim; k++) {
+    imp->view.param[k] = prob->root->param[k];
+  }
+  imp->view.weight = prob->root->weight;
+  memset(imp->ever_short, 0, imp->n);
+  imp->before[0] = 0.0;
+  const unsigned all = (1u << imp->groups) - 1u;
+  copy_groups(imp, 0, all, 1);
+  st = rebuild(imp, prob, actions, 0);
+  if (st == RC_OK) {
+    *ret = imp->before[prob->horizon]; /* the exact return, as this module computes it */
+  }
+  for (int improved = 1; st == RC_OK && improved && !out_of_time(prob);) {
+    improved = 0;
+    st = change_pass(imp, prob, actions, ret, &improved);
+    if (st == RC_OK && !improved) {
+      st = swap_pass(imp, prob, actions, ret, &improved);
+    }
+    if (st == RC_OK && !improved) {
+      st = run_pass(imp, prob, actions, ret, &improved);
+    }
+  }
+  if (stats != NULL) {
+    *stats = imp->stats;
+  }
+  return st;
+}

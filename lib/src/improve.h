@@ -1,0 +1,61 @@
+/* Local search on a whole configuration sequence with exact replays on all
+ * particles (docs/planner.md, "Improving the best sequence"). Given the
+ * root particles every transition is deterministic, so a sequence has one
+ * exact return and the planner's best sequence can be improved by trying
+ * changes to it: one step to another allowed configuration, or two steps'
+ * configurations swapped. The states of every group at the start of every
+ * step of the incumbent are kept; a trial steps only the groups whose
+ * history it changes and reads the others' states (and shortfalls) from
+ * the incumbent, and it stops as soon as it cannot beat the incumbent
+ * (losses are never negative). Private to the planner. */
+#ifndef RECONF_IMPROVE_H
+#define RECONF_IMPROVE_H
+
+#include <stdatomic.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "reconf/arena.h"
+#include "reconf/mission.h"
+#include "reconf/model.h"
+#include "reconf/particles.h"
+#include "reconf/planner.h"
+#include "reconf/status.h"
+
+/* What to improve: the search's problem, and its answer so far. */
+typedef struct {
+  const rc_particles_t *root;
+  const rc_mission_t *mission;
+  size_t step0, horizon;
+  const uint16_t *const *allowed; /* per depth */
+  const size_t *allowed_count;    /* per depth */
+  rc_objective_t objective;
+  double change_penalty;
+  int previous;
+  double deadline_s;          /* monotonic seconds; 0 = none */
+  const atomic_int *cancel;   /* NULL or a flag that stops the search */
+} rc_improve_problem_t;
+
+typedef struct {
+  uint64_t trials;      /* sequences tried */
+  uint64_t improvements;
+  uint64_t group_steps; /* group steps computed */
+  uint64_t particle_steps;
+} rc_improve_stats_t;
+
+typedef struct rc_improver rc_improver_t;
+
+/* Bytes rc_improver_create needs for `model`'s sets (n particles). */
+size_t rc_improver_bytes(const rc_model_t *model);
+
+/* Carve an improver for `model` (all particles) from `arena`; NULL when it
+ * does not fit. */
+rc_improver_t *rc_improver_create(const rc_model_t *model, rc_arena_t *arena);
+
+/* Improve actions[0..horizon-1], whose exact return is *ret (the planner's
+ * return: minus the objective's losses and change penalties), in place,
+ * until no move improves it, the deadline passes or cancel is set. */
+rc_status_t rc_improver_run(rc_improver_t *imp, const rc_improve_problem_t *prob,
+                            uint16_t *actions, double *ret, rc_improve_stats_t *stats);
+
+#endif
