@@ -30,9 +30,10 @@ typedef struct {
   rc_integrator_kind_t rollout_integrator;
   size_t rollout_particles; /* 0: the library's default; SIZE_MAX: all */
   unsigned threads;         /* root-parallel searches; 0 or 1: one */
+  int no_local_search;      /* answer with the tree search's best sequence as it is */
 } variant_t;
 
-static const variant_t default_variant = {"defaults", 1, 1, RC_INTEGRATOR_CVODE, 0, 1};
+static const variant_t default_variant = {"defaults", 1, 1, RC_INTEGRATOR_CVODE, 0, 1, 0};
 
 typedef struct {
   app_shared_options_t shared; /* first: --scenario, --seed, --memory-mib */
@@ -253,6 +254,7 @@ static int bench_open(bench_t *b, const options_t *o, const rc_scenario_t *s, si
   cfg.iterations = o->iterations;
   cfg.share_group_states = v->share_group_states;
   cfg.skip_safe_groups = v->skip_safe_groups;
+  cfg.improve = v->no_local_search ? RC_IMPROVE_NONE : cfg.improve;
   if (v->rollout_particles > 0) {
     cfg.rollout_particles = v->rollout_particles < n ? v->rollout_particles : n;
   }
@@ -660,18 +662,19 @@ static int run_integrators(const options_t *o, const rc_scenario_t *s, const rc_
  * exact ones change nothing and what the inexact ones cost. */
 static int run_ablation(const options_t *o, const rc_scenario_t *s, const rc_mission_t *m) {
   static const variant_t variants[] = {
-      {"defaults", 1, 1, RC_INTEGRATOR_CVODE, 0, 1},
-      {"no group-state sharing", 0, 1, RC_INTEGRATOR_CVODE, 0, 1},
-      {"rollouts step safe groups (RK4)", 1, 0, RC_INTEGRATOR_RK4, 0, 1},
-      {"rollouts step safe groups (CVODE)", 1, 0, RC_INTEGRATOR_CVODE, 0, 1},
-      {"neither shortcut (CVODE rollouts)", 0, 0, RC_INTEGRATOR_CVODE, 0, 1},
-      {"rollouts on all particles", 1, 1, RC_INTEGRATOR_CVODE, SIZE_MAX, 1},
+      {"defaults", 1, 1, RC_INTEGRATOR_CVODE, 0, 1, 0},
+      {"no group-state sharing", 0, 1, RC_INTEGRATOR_CVODE, 0, 1, 0},
+      {"rollouts step safe groups (RK4)", 1, 0, RC_INTEGRATOR_RK4, 0, 1, 0},
+      {"rollouts step safe groups (CVODE)", 1, 0, RC_INTEGRATOR_CVODE, 0, 1, 0},
+      {"neither shortcut (CVODE rollouts)", 0, 0, RC_INTEGRATOR_CVODE, 0, 1, 0},
+      {"rollouts on all particles", 1, 1, RC_INTEGRATOR_CVODE, SIZE_MAX, 1, 0},
+      {"no local search (the previous defaults)", 1, 1, RC_INTEGRATOR_CVODE, 0, 1, 1},
   };
   const size_t n = o->particles[0];
   result_t r[sizeof variants / sizeof variants[0]];
   printf("reconf-bench --ablation: first decision, %zu particles, %llu iterations, median of %u\n",
          n, (unsigned long long)o->iterations, o->repeats);
-  printf("%-34s %10s %10s %14s %12s\n", "variant", "median_s", "x_defaults", "group_steps",
+  printf("%-40s %10s %10s %14s %12s\n", "variant", "median_s", "x_defaults", "group_steps",
          "plan_risk");
   for (size_t i = 0; i < sizeof variants / sizeof variants[0]; i++) {
     memset(&r[i], 0, sizeof r[i]);
@@ -679,7 +682,7 @@ static int run_ablation(const options_t *o, const rc_scenario_t *s, const rc_mis
     if (rc != 0) {
       return rc;
     }
-    printf("%-34s %10.4f %10.2f %14llu %12.4f\n", variants[i].name, r[i].median_s,
+    printf("%-40s %10.4f %10.2f %14llu %12.4f\n", variants[i].name, r[i].median_s,
            r[i].median_s / r[0].median_s, (unsigned long long)r[i].group_steps,
            r[i].summed_risk);
   }
@@ -722,7 +725,7 @@ static int bench_main(int argc, char **argv) {
     rc = st ? st : rc;
     count += st == 0;
   }
-  const variant_t parallel = {"parallel", 1, 1, RC_INTEGRATOR_CVODE, 0, o.threads};
+  const variant_t parallel = {"parallel", 1, 1, RC_INTEGRATOR_CVODE, 0, o.threads, 0};
   for (size_t i = 0; o.threads > 1 && i < o.cases && rc < 0; i++) {
     int st = run_first_step(&o, &scenario, &mission, o.particles[i], &parallel, &results[count]);
     rc = st ? st : rc;

@@ -28,6 +28,12 @@ struct rc_improver {
   unsigned char *trial_short;
   unsigned char *step_short;
   uint16_t cand[RC_MAX_STEPS];
+  /* For the summed risk: after[mask][d] is the weight of the particles short
+   * in one of the groups of `mask` under the incumbent, summed over depths d
+   * and later. A trial that changed only the other groups, from d on, has
+   * at least that much loss still to come. */
+  double after[1u << RC_MAX_GROUPS][CHECKPOINTS];
+  unsigned char *group_short; /* per particle: a bit per group short at the depth */
   rc_improve_stats_t stats;
 };
 
@@ -42,7 +48,7 @@ static size_t align_up(size_t x) { return (x + ALIGN - 1) / ALIGN * ALIGN; }
 size_t rc_improver_bytes(const rc_model_t *m) {
   const size_t n = m->particles;
   return align_up(sizeof(rc_improver_t)) + align_up(CHECKPOINTS * m->state_dim * n * sizeof(double)) +
-         align_up(CHECKPOINTS * n) + 2 * align_up(n) +
+         align_up(CHECKPOINTS * n) + 3 * align_up(n) +
          rc_particles_bytes_dims(m->state_dim, m->param_dim, n) + 2 * ALIGN;
 }
 
@@ -63,10 +69,12 @@ rc_improver_t *rc_improver_create(const rc_model_t *m, rc_arena_t *arena) {
   imp->ever_short = rc_arena_alloc(arena, CHECKPOINTS * n, ALIGN);
   imp->trial_short = rc_arena_alloc(arena, n, ALIGN);
   imp->step_short = rc_arena_alloc(arena, n, ALIGN);
+  imp->group_short = rc_arena_alloc(arena, n, ALIGN);
   const size_t set_bytes = rc_particles_bytes_dims(m->state_dim, m->param_dim, n);
   void *mem = rc_arena_alloc(arena, set_bytes, ALIGN);
   rc_status_t st = rc_particles_init_dims(&imp->trial, m->state_dim, m->param_dim, n, mem, set_bytes);
-  assert(st == RC_OK && imp->state && imp->ever_short && imp->trial_short && imp->step_short);
+  assert(st == RC_OK && imp->state && imp->ever_short && imp->trial_short && imp->step_short &&
+         imp->group_short);
   (void)st;
   return imp;
 }
@@ -161,15 +169,51 @@ static rc_status_t step_trial(rc_improver_t *imp, const rc_improve_problem_t *pr
   return RC_OK;
 }
 
+/* imp->after[.][d] before the suffix sums: for every group mask, the weight
+ * of the particles short at depth d in one of its groups (the trial set
+ * holds the incumbent's states at the end of depth d). */
+static void note_group_shortfalls(rc_improver_t *imp, const rc_improve_problem_t *prob, size_t d,
+                                  uint16_t action) {
+  const rc_model_t *m = &imp->model;
+  memset(imp->group_short, 0, imp->n);
+  for (size_t g = 0; g < imp->groups; g++) {
+    memset(imp->step_short, 0, imp->n);
+    m->ops->mark_short(m->self, &imp->trial, action, prob->mission, prob->step0 + d, 1u << g,
+                       imp->step_short);
+    for (size_t i = 0; i < imp->n; i++) {
+      imp->group_short[i] |= (unsigned char)(imp->step_short[i] << g);
+    }
+  }
+  const unsigned masks = 1u << imp->groups;
+  double total_w = 0.0;
+  for (unsigned mask = 0; mask < masks; mask++) {
+    imp->after[mask][d] = 0.0;
+  }
+  for (size_t i = 0; i < imp->n; i++) {
+    const double w = prob->root->weight[i];
+    total_w += w;
+    for (unsigned mask = 1; mask < masks && imp->group_short[i]; mask++) {
+      imp->after[mask][d] += (imp->group_short[i] & mask) ? w : 0.0;
+    }
+  }
+  for (unsigned mask = 0; mask < masks; mask++) {
+    imp->after[mask][d] = total_w > 0.0 ? imp->after[mask][d] / total_w : 0.0;
+  }
+}
+
 /* Recompute the checkpoints after depth `from` for actions (all groups). */
 static rc_status_t rebuild(rc_improver_t *imp, const rc_improve_problem_t *prob,
                            const uint16_t *actions, size_t from) {
   const unsigned all = (1u << imp->groups) - 1u;
+  const unsigned masks = 1u << imp->groups;
   copy_groups(imp, from, all, 0);
   for (size_t d = from; d < prob->horizon; d++) {
     rc_status_t st = step_trial(imp, prob, d, actions[d], all);
     if (st != RC_OK) {
       return st;
+    }
+    if (prob->objective == RC_OBJECTIVE_SUMMED_RISK) {
+      note_group_shortfalls(imp, prob, d, actions[d]);
     }
     copy_groups(imp, d + 1, all, 1);
     unsigned char *ever = imp->ever_short + (d + 1) * imp->n;
@@ -178,13 +222,26 @@ static rc_status_t rebuild(rc_improver_t *imp, const rc_improve_problem_t *prob,
     imp->before[d + 1] = imp->before[d] - step_loss(imp, prob, d, actions[d], all, ever) -
                          change_cost(prob, last, actions[d]);
   }
+  for (unsigned mask = 0; mask < masks; mask++) {
+    imp->after[mask][prob->horizon] = 0.0;
+    for (size_t d = prob->horizon; prob->objective == RC_OBJECTIVE_SUMMED_RISK && d-- > from;) {
+      imp->after[mask][d] += imp->after[mask][d + 1];
+    }
+    for (size_t d = 0; prob->objective != RC_OBJECTIVE_SUMMED_RISK && d < prob->horizon; d++) {
+      imp->after[mask][d] = 0.0; /* no such bound for the other objective */
+    }
+  }
   return RC_OK;
 }
 
-/* The return of imp->cand, which equals `actions` before depth `from`, or
- * -INFINITY as soon as it cannot beat `best`. */
+/* The return of imp->cand, which equals `actions` before depth `from` and
+ * after depth `last_change`, or -INFINITY as soon as it cannot beat `best`:
+ * past the last change, the groups it left alone still lose what the
+ * incumbent loses in them. */
 static rc_status_t trial_return(rc_improver_t *imp, const rc_improve_problem_t *prob,
-                                const uint16_t *actions, size_t from, double best, double *ret) {
+                                const uint16_t *actions, size_t from, size_t last_change,
+                                double best, double *ret) {
+  const unsigned all = (1u << imp->groups) - 1u;
   imp->stats.trials++;
   memcpy(imp->trial_short, imp->ever_short + from * imp->n, imp->n);
   double acc = imp->before[from];
@@ -201,7 +258,8 @@ static rc_status_t trial_return(rc_improver_t *imp, const rc_improve_problem_t *
     acc -= step_loss(imp, prob, d, imp->cand[d], own, imp->trial_short) +
            change_cost(prob, last, imp->cand[d]);
     last = imp->cand[d];
-    if (!(acc > best + GAIN)) { /* later losses only lower it */
+    const double still = d >= last_change ? imp->after[all & ~own][d + 1] : 0.0;
+    if (!(acc - still > best + GAIN)) { /* later losses only lower it */
       *ret = -INFINITY;
       return RC_OK;
     }
@@ -229,8 +287,12 @@ static int out_of_time(const rc_improve_problem_t *prob) {
 /* Try imp->cand (equal to actions before `from`); adopt it if better. */
 static rc_status_t try_candidate(rc_improver_t *imp, const rc_improve_problem_t *prob,
                                  uint16_t *actions, size_t from, double *ret, int *improved) {
+  size_t last_change = from;
+  for (size_t d = from; d < prob->horizon; d++) {
+    last_change = imp->cand[d] != actions[d] ? d : last_change;
+  }
   double r;
-  rc_status_t st = trial_return(imp, prob, actions, from, *ret, &r);
+  rc_status_t st = trial_return(imp, prob, actions, from, last_change, *ret, &r);
   if (st == RC_OK && r > *ret + GAIN) {
     memcpy(actions + from, imp->cand + from, (prob->horizon - from) * sizeof *actions);
     *ret = r;
