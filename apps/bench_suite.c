@@ -11,7 +11,7 @@
 #include "plan_eval.h"
 #include "suite.h"
 
-#define MAX_METHODS 8
+#define MAX_METHODS 10
 #define MAX_BUDGETS 6
 
 /* A method: a baseline or a planner configuration. */
@@ -20,6 +20,7 @@ typedef struct {
   const char *what;
   int planner;                                  /* 0: a baseline, budgets do not apply */
   void (*configure)(rc_planner_config_t *cfg); /* from the library's defaults */
+  rc_integrator_kind_t rollout_integrator;
 } method_t;
 
 /* The paper's vanilla MCTSUP: uniform rollouts on every particle, c = 1 and
@@ -39,17 +40,25 @@ static void configure_previous(rc_planner_config_t *cfg) {
   cfg->exploration = 0.1;
   cfg->answer = RC_ANSWER_BEST_SEQUENCE;
   cfg->improve = RC_IMPROVE_NONE;
+  cfg->greedy_seed = 0;
 }
 
 static void configure_defaults(rc_planner_config_t *cfg) { (void)cfg; }
+static void configure_share20(rc_planner_config_t *cfg) { cfg->search_share = 0.2; }
+static void configure_share80(rc_planner_config_t *cfg) { cfg->search_share = 0.8; }
 
 static const method_t methods[] = {
-    {"standard", "every unit, every step", 0, NULL},
-    {"greedy", "least step risk each step", 0, NULL},
-    {"vanilla", "the paper's MCTSUP: uniform rollouts, c = 1, most visited", 1, configure_vanilla},
+    {"standard", "every unit, every step", 0, NULL, RC_INTEGRATOR_CVODE},
+    {"greedy", "least step risk each step", 0, NULL, RC_INTEGRATOR_CVODE},
+    {"vanilla", "the paper's MCTSUP: uniform rollouts, c = 1, most visited", 1, configure_vanilla,
+     RC_INTEGRATOR_CVODE},
     {"previous", "the defaults before the suite: balanced rollouts, c = 0.1", 1,
-     configure_previous},
-    {"defaults", "rc_planner_config_default", 1, configure_defaults},
+     configure_previous, RC_INTEGRATOR_CVODE},
+    {"defaults", "rc_planner_config_default", 1, configure_defaults, RC_INTEGRATOR_CVODE},
+    {"share20", "x", 1, configure_share20, RC_INTEGRATOR_CVODE},
+    {"share80", "x", 1, configure_share80, RC_INTEGRATOR_CVODE},
+    {"rk4", "the defaults with RK4 rollouts (4 steps per mission step)", 1, configure_defaults,
+     RC_INTEGRATOR_RK4},
 };
 #define METHODS (sizeof methods / sizeof methods[0])
 
@@ -111,7 +120,7 @@ static int parse_lists(const char *prog, const bench_suite_options_t *o, plan_t_
     }
     if (k == METHODS || l->methods == MAX_METHODS) {
       fprintf(stderr, "%s: --methods: unknown method '%s' (standard, greedy, vanilla, previous, "
-                      "defaults)\n", prog, tok);
+                      "defaults, rk4)\n", prog, tok);
       return -1;
     }
     l->method[l->methods++] = &methods[k];
@@ -180,7 +189,7 @@ static int run_cell(const char *prog, const bench_suite_options_t *o, const meth
     cfg.iterations = b->iterations;
     cfg.deadline_ms = b->deadline_ms;
     app_planner_t ap;
-    int rc = app_planner_open(&ap, prog, &c->scenario, &cfg, RC_INTEGRATOR_CVODE, 4,
+    int rc = app_planner_open(&ap, prog, &c->scenario, &cfg, m->rollout_integrator, 4,
                               o->memory_mib, 1);
     if (rc != 0) {
       app_planner_close(&ap);
@@ -212,8 +221,26 @@ static int run_cell(const char *prog, const bench_suite_options_t *o, const meth
   return 0;
 }
 
+/* Non-zero when one of the comma-separated parts of `list` is in `name`. */
+static int name_matches(const char *list, const char *name) {
+  for (const char *part = list; *part;) {
+    const char *comma = strchr(part, ',');
+    const size_t len = comma ? (size_t)(comma - part) : strlen(part);
+    char piece[SUITE_NAME_MAX];
+    if (len > 0 && len < sizeof piece) {
+      memcpy(piece, part, len);
+      piece[len] = '\0';
+      if (strstr(name, piece) != NULL) {
+        return 1;
+      }
+    }
+    part += len + (comma != NULL);
+  }
+  return 0;
+}
+
 static int selected(const bench_suite_options_t *o, const suite_problem_t *p) {
-  if (o->problem && strstr(p->name, o->problem) == NULL) {
+  if (o->problem && !name_matches(o->problem, p->name)) {
     return 0;
   }
   return strcmp(o->split, "all") == 0 || (strcmp(o->split, "held_out") == 0) == p->held_out;

@@ -12,7 +12,7 @@ typedef struct {
   const char *methods;    /* comma-separated method names, NULL = all */
   const char *budgets;    /* comma-separated budgets: 10k (iterations), 100ms, 1s, ... */
   const char *split;      /* "all", "tune" or "held_out" */
-  const char *problem;    /* only problems whose name contains this, or NULL */
+  const char *problem;    /* comma-separated parts: only problems whose name contains one */
   size_t particles;
   double memory_mib;
   int json;

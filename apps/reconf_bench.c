@@ -147,8 +147,9 @@ static const app_option_t option_table[] = {
      .def = "10k,100ms,1s", .help = "per decision: N or Nk iterations, Nms or Ns of wall clock"},
     {.name = "split", .metavar = "NAME", .kind = APP_OPT_STRING, .offset = OPT(suite.split),
      .def = "all", .help = "all, tune or held_out"},
-    {.name = "problem", .metavar = "TEXT", .kind = APP_OPT_STRING, .offset = OPT(suite.problem),
-     .help = "only the problems whose name contains TEXT   [all]"},
+    {.name = "problems", .metavar = "LIST", .kind = APP_OPT_STRING, .offset = OPT(suite.problem),
+     .help = "only the problems whose name contains one of the comma-separated\n"
+             "parts of LIST (p01,p07 or three_gensets)   [all]"},
     {.name = "check-mean", .metavar = "X", .kind = APP_OPT_DOUBLE, .offset = OPT(suite.check_mean),
      .dmin = 0, .dmax = 64, .def = "0",
      .help = "exit 1 when the defaults' mean regret under a budget exceeds X, 0 = no check"},
@@ -255,6 +256,7 @@ static int bench_open(bench_t *b, const options_t *o, const rc_scenario_t *s, si
   cfg.share_group_states = v->share_group_states;
   cfg.skip_safe_groups = v->skip_safe_groups;
   cfg.improve = v->no_local_search ? RC_IMPROVE_NONE : cfg.improve;
+  cfg.greedy_seed = v->no_local_search ? 0 : cfg.greedy_seed;
   if (v->rollout_particles > 0) {
     cfg.rollout_particles = v->rollout_particles < n ? v->rollout_particles : n;
   }
@@ -668,7 +670,7 @@ static int run_ablation(const options_t *o, const rc_scenario_t *s, const rc_mis
       {"rollouts step safe groups (CVODE)", 1, 0, RC_INTEGRATOR_CVODE, 0, 1, 0},
       {"neither shortcut (CVODE rollouts)", 0, 0, RC_INTEGRATOR_CVODE, 0, 1, 0},
       {"rollouts on all particles", 1, 1, RC_INTEGRATOR_CVODE, SIZE_MAX, 1, 0},
-      {"no local search (the previous defaults)", 1, 1, RC_INTEGRATOR_CVODE, 0, 1, 1},
+      {"no greedy seed, no local search (previous)", 1, 1, RC_INTEGRATOR_CVODE, 0, 1, 1},
   };
   const size_t n = o->particles[0];
   result_t r[sizeof variants / sizeof variants[0]];

@@ -10,6 +10,7 @@ add_library(reconf STATIC
   src/motor.c
   src/parallel.c
   src/particles.c
+  src/greedy_seed.c
   src/improve.c
   src/planner.c
   src/powerchain.c

@@ -34,6 +34,17 @@ struct rc_improver {
    * at least that much loss still to come. */
   double after[1u << RC_MAX_GROUPS][CHECKPOINTS];
   unsigned char *group_short; /* per particle: a bit per group short at the depth */
+  /* The last trial's states of each group it changed, from the depth where
+   * it changed the group (start) on: entry k holds the states after depth
+   * start + k, stepped under subset[k]. A later trial that changes the group
+   * at the same depth with the same subsets (consecutive configurations
+   * often differ only in the other groups) copies them instead of stepping:
+   * the same inputs give the same states. Valid for one incumbent. */
+  struct {
+    double *state;     /* CHECKPOINTS x dims x n */
+    unsigned subset[CHECKPOINTS];
+    size_t start, len; /* len 0: nothing cached */
+  } path[RC_MAX_GROUPS];
   rc_improve_stats_t stats;
 };
 
@@ -47,7 +58,8 @@ static size_t align_up(size_t x) { return (x + ALIGN - 1) / ALIGN * ALIGN; }
 
 size_t rc_improver_bytes(const rc_model_t *m) {
   const size_t n = m->particles;
-  return align_up(sizeof(rc_improver_t)) + align_up(CHECKPOINTS * m->state_dim * n * sizeof(double)) +
+  return align_up(sizeof(rc_improver_t)) +
+         2 * align_up(CHECKPOINTS * m->state_dim * n * sizeof(double)) + RC_MAX_GROUPS * ALIGN +
          align_up(CHECKPOINTS * n) + 3 * align_up(n) +
          rc_particles_bytes_dims(m->state_dim, m->param_dim, n) + 2 * ALIGN;
 }
@@ -66,6 +78,10 @@ rc_improver_t *rc_improver_create(const rc_model_t *m, rc_arena_t *arena) {
     imp->dims[g] = m->ops->group_states(m->self, g, &imp->first_dim[g]);
   }
   imp->state = rc_arena_alloc(arena, CHECKPOINTS * m->state_dim * n * sizeof(double), ALIGN);
+  for (size_t g = 0; g < imp->groups; g++) {
+    imp->path[g].state = rc_arena_alloc(arena, CHECKPOINTS * imp->dims[g] * n * sizeof(double), ALIGN);
+    assert(imp->path[g].state != NULL);
+  }
   imp->ever_short = rc_arena_alloc(arena, CHECKPOINTS * n, ALIGN);
   imp->trial_short = rc_arena_alloc(arena, n, ALIGN);
   imp->step_short = rc_arena_alloc(arena, n, ALIGN);
@@ -169,6 +185,40 @@ static rc_status_t step_trial(rc_improver_t *imp, const rc_improve_problem_t *pr
   return RC_OK;
 }
 
+static void forget_paths(rc_improver_t *imp) {
+  for (size_t g = 0; g < imp->groups; g++) {
+    imp->path[g].len = 0;
+  }
+}
+
+static double *path_entry(const rc_improver_t *imp, size_t g, size_t k, size_t dim) {
+  return imp->path[g].state + (k * imp->dims[g] + (dim - imp->first_dim[g])) * imp->n;
+}
+
+/* Step the trial's group g at depth d under `action` (the group changed at
+ * depth `start`, and `reuse` says whether the cached path still agrees with
+ * this trial up to d): from the cache when it can, else stepped and cached. */
+static rc_status_t step_changed_group(rc_improver_t *imp, const rc_improve_problem_t *prob,
+                                      size_t g, size_t d, uint16_t action, int *reuse) {
+  const unsigned s = imp->model.ops->group_subset(imp->model.self, action, g);
+  const size_t k = d - imp->path[g].start;
+  *reuse = *reuse && k < imp->path[g].len && imp->path[g].subset[k] == s;
+  for (size_t dim = imp->first_dim[g]; *reuse && dim < imp->first_dim[g] + imp->dims[g]; dim++) {
+    memcpy(imp->trial.state[dim], path_entry(imp, g, k, dim), imp->n * sizeof(double));
+  }
+  if (*reuse) {
+    return RC_OK;
+  }
+  rc_status_t st = step_trial(imp, prob, d, action, 1u << g);
+  for (size_t dim = imp->first_dim[g]; st == RC_OK && dim < imp->first_dim[g] + imp->dims[g];
+       dim++) {
+    memcpy(path_entry(imp, g, k, dim), imp->trial.state[dim], imp->n * sizeof(double));
+  }
+  imp->path[g].subset[k] = s;
+  imp->path[g].len = k + 1; /* what followed came from another path */
+  return st;
+}
+
 /* imp->after[.][d] before the suffix sums: for every group mask, the weight
  * of the particles short at depth d in one of its groups (the trial set
  * holds the incumbent's states at the end of depth d). */
@@ -246,12 +296,23 @@ static rc_status_t trial_return(rc_improver_t *imp, const rc_improve_problem_t *
   memcpy(imp->trial_short, imp->ever_short + from * imp->n, imp->n);
   double acc = imp->before[from];
   unsigned own = 0; /* groups whose history the trial changed */
+  int reuse[RC_MAX_GROUPS];
   int last = from ? imp->cand[from - 1] : prob->previous;
   for (size_t d = from; d < prob->horizon; d++) {
     const unsigned fresh = differing_groups(imp, imp->cand[d], actions[d]) & ~own;
     copy_groups(imp, d, fresh, 0);
     own |= fresh;
-    rc_status_t st = step_trial(imp, prob, d, imp->cand[d], own);
+    rc_status_t st = RC_OK;
+    for (size_t g = 0; st == RC_OK && g < imp->groups; g++) {
+      if ((fresh >> g) & 1u) {
+        reuse[g] = imp->path[g].start == d;
+        imp->path[g].len = reuse[g] ? imp->path[g].len : 0;
+        imp->path[g].start = d;
+      }
+      if ((own >> g) & 1u) {
+        st = step_changed_group(imp, prob, g, d, imp->cand[d], &reuse[g]);
+      }
+    }
     if (st != RC_OK) {
       return st;
     }
@@ -298,6 +359,7 @@ static rc_status_t try_candidate(rc_improver_t *imp, const rc_improve_problem_t 
     *ret = r;
     *improved = 1;
     imp->stats.improvements++;
+    forget_paths(imp); /* they started from the old incumbent's states */
     st = rebuild(imp, prob, actions, from);
   }
   return st;
@@ -388,6 +450,7 @@ rc_status_t rc_improver_run(rc_improver_t *imp, const rc_improve_problem_t *prob
   }
   imp->view.weight = prob->root->weight;
   memset(imp->ever_short, 0, imp->n);
+  forget_paths(imp);
   imp->before[0] = 0.0;
   const unsigned all = (1u << imp->groups) - 1u;
   copy_groups(imp, 0, all, 1);

@@ -28,6 +28,7 @@
 
 #include "reconf/arena.h"
 
+#include "greedy_seed.h"
 #include "improve.h"
 
 #define NO_NODE (-1)
@@ -139,6 +140,7 @@ struct rc_planner {
   int shortcuts;
   unsigned rollout_unneeded; /* groups rollouts neither step nor score */
   rc_improver_t *improver;   /* with cfg.improve: local search on the best sequence */
+  rc_greedy_seed_t *seeder;  /* with cfg.greedy_seed: the first best sequence */
   rc_improve_stats_t improve_stats;
 };
 
@@ -159,6 +161,7 @@ void rc_planner_config_default(rc_planner_config_t *cfg, size_t particles) {
       .max_stored_sets = SIZE_MAX,
       .answer = RC_ANSWER_BEST_SEQUENCE,
       .improve = RC_IMPROVE_LOCAL,
+      .greedy_seed = 1,
       .search_share = 0.5,
       .exact_margin = 0.05,
       .share_group_states = 1,
@@ -220,7 +223,8 @@ static size_t fixed_bytes(const rc_planner_config_t *cfg, const rc_model_t *m) {
          set_bytes(m, cfg->rollout_particles) + 3 * align_up(cfg->particles) +
          align_up(cfg->rollout_particles) + align_up(cfg->rollout_particles * sizeof(size_t)) +
          allowed_bytes(m) + 12 * ALIGN +
-         (cfg->improve == RC_IMPROVE_LOCAL ? rc_improver_bytes(m) : 0);
+         (cfg->improve == RC_IMPROVE_LOCAL ? rc_improver_bytes(m) : 0) +
+         (cfg->greedy_seed ? rc_greedy_seed_bytes(m) : 0);
 }
 
 static int model_ok(const rc_model_t *m) {
@@ -356,6 +360,10 @@ rc_planner_t *rc_planner_create(const rc_planner_config_t *cfg, const rc_model_t
   if (cfg->improve == RC_IMPROVE_LOCAL) {
     p->improver = rc_improver_create(tree, &arena);
     assert(p->improver != NULL); /* min_bytes ensures it */
+  }
+  if (cfg->greedy_seed) {
+    p->seeder = rc_greedy_seed_create(tree, &arena);
+    assert(p->seeder != NULL); /* min_bytes ensures it */
   }
   carve_tree(p, &arena);
   p->arena_used = arena.used;
@@ -1152,21 +1160,15 @@ static rc_status_t reset_search(rc_planner_t *p, const rc_particles_t *root,
 
 static int root_open(const rc_planner_t *p) { return !fully_expanded(p, &p->nodes[ROOT]); }
 
-/* Local search on the best sequence (improve.h), until it finds nothing
- * better or the deadline passes. Its exact return replaces the search's. */
-static rc_status_t improve_best(rc_planner_t *p, double start_s) {
-  memset(&p->improve_stats, 0, sizeof p->improve_stats);
-  if (p->improver == NULL || p->cfg.answer != RC_ANSWER_BEST_SEQUENCE ||
-      !isfinite(p->best_total)) {
-    return RC_OK;
-  }
-  const uint16_t *allowed[RC_MAX_STEPS];
-  size_t allowed_count[RC_MAX_STEPS];
+/* The search's problem as the sequence modules (improve.h, greedy_seed.h)
+ * see it; `allowed` and `allowed_count` have room for the horizon. */
+static rc_improve_problem_t sequence_problem(const rc_planner_t *p, double start_s,
+                                             const uint16_t **allowed, size_t *allowed_count) {
   for (size_t d = 0; d < p->horizon; d++) {
     allowed[d] = p->info[d].allowed;
     allowed_count[d] = p->info[d].allowed_count;
   }
-  const rc_improve_problem_t prob = {
+  return (rc_improve_problem_t){
       .root = p->root,
       .mission = p->mission,
       .step0 = p->step0,
@@ -1179,6 +1181,41 @@ static rc_status_t improve_best(rc_planner_t *p, double start_s) {
       .deadline_s = p->cfg.deadline_ms > 0.0 ? start_s + p->cfg.deadline_ms / 1000.0 : 0.0,
       .cancel = p->cfg.cancel,
   };
+}
+
+/* The greedy sequence, exact on all particles, as the first best sequence:
+ * the search and the local search start from a plan that owes nothing to
+ * the rollout policy. */
+static rc_status_t seed_best(rc_planner_t *p, double start_s) {
+  if (p->seeder == NULL || p->cfg.answer != RC_ANSWER_BEST_SEQUENCE) {
+    return RC_OK;
+  }
+  const uint16_t *allowed[RC_MAX_STEPS];
+  size_t allowed_count[RC_MAX_STEPS];
+  const rc_improve_problem_t prob = sequence_problem(p, start_s, allowed, allowed_count);
+  double ret;
+  uint64_t steps = 0;
+  rc_status_t st = rc_greedy_seed_run(p->seeder, &prob, p->best_actions, &ret, &steps);
+  p->group_steps += steps;
+  p->particle_steps += steps * p->cfg.particles;
+  if (st == RC_OK) {
+    p->best_total = ret;
+    p->best_tree_depth = 0;
+  }
+  return st;
+}
+
+/* Local search on the best sequence (improve.h), until it finds nothing
+ * better or the deadline passes. Its exact return replaces the search's. */
+static rc_status_t improve_best(rc_planner_t *p, double start_s) {
+  memset(&p->improve_stats, 0, sizeof p->improve_stats);
+  if (p->improver == NULL || p->cfg.answer != RC_ANSWER_BEST_SEQUENCE ||
+      !isfinite(p->best_total)) {
+    return RC_OK;
+  }
+  const uint16_t *allowed[RC_MAX_STEPS];
+  size_t allowed_count[RC_MAX_STEPS];
+  const rc_improve_problem_t prob = sequence_problem(p, start_s, allowed, allowed_count);
   uint16_t before[RC_MAX_STEPS];
   memcpy(before, p->best_actions, p->horizon * sizeof *before);
   rc_status_t st = rc_improver_run(p->improver, &prob, p->best_actions, &p->best_total,
@@ -1240,6 +1277,7 @@ rc_status_t rc_planner_plan(rc_planner_t *p, const rc_particles_t *root,
   const double start_s = now_s();
   memset(out, 0, sizeof *out);
   rc_status_t st = reset_search(p, root, mission, step, previous, rng);
+  st = st ? st : seed_best(p, start_s);
   out->steps = p->horizon;
   uint64_t done = 0;
   int deadline_hit = 0;

@@ -659,6 +659,11 @@ static double m_point_wear(const void *self, const double *state, const double *
              : point_motor_wear(&pc->sys, state, param, group, subset, demand);
 }
 
+static double m_state_wear(const void *self, size_t dim, double value) {
+  const rc_powerchain_t *pc = self;
+  return rc_powerchain_unit_wear(&pc->sys, dim, value); /* one state per unit, in unit order */
+}
+
 static const rc_model_ops_t powerchain_ops = {
     .configurations = m_configurations,
     .fallback = m_fallback,
@@ -673,6 +678,7 @@ static const rc_model_ops_t powerchain_ops = {
     .mark_short = m_mark_short,
     .point_meets = m_point_meets,
     .point_wear = m_point_wear,
+    .state_wear = m_state_wear,
 };
 
 rc_model_t rc_powerchain_model(rc_powerchain_t *pc) {

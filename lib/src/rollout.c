@@ -111,9 +111,32 @@ static int balanced_default(const rc_rollout_view_t *v) {
   return best;
 }
 
+/* The point estimate's verdict on one group under one subset: whether it
+ * meets the step and its worst unit wear after it (INFINITY when it does
+ * not meet it). A group's verdict depends only on its own subset, so each
+ * is computed once per step, not once per configuration. */
+typedef struct {
+  uint64_t known[RC_MAX_GROUPS][(1u << RC_MAX_GROUP_UNITS) / 64];
+  double wear[RC_MAX_GROUPS][1u << RC_MAX_GROUP_UNITS];
+} verdicts_t;
+
+static double group_verdict(const rc_rollout_view_t *v, verdicts_t *memo, size_t g, size_t c) {
+  const rc_model_t *m = v->model;
+  const unsigned s = m->ops->group_subset(m->self, c, g);
+  const uint64_t bit = UINT64_C(1) << (s % 64);
+  if (!(memo->known[g][s / 64] & bit)) {
+    memo->known[g][s / 64] |= bit;
+    memo->wear[g][s] = m->ops->point_meets(m->self, v->state, g, c, v->mission, v->step)
+                           ? m->ops->point_wear(m->self, v->state, v->param, g, c, v->mission,
+                                                v->step)
+                           : INFINITY;
+  }
+  return memo->wear[g][s];
+}
+
 /* Worst wear after the step over the groups outside `safe`, or INFINITY when
  * one of them does not meet the step on the point estimate. */
-static double unsafe_worst_wear(const rc_rollout_view_t *v, size_t c) {
+static double unsafe_worst_wear(const rc_rollout_view_t *v, verdicts_t *memo, size_t c) {
   const rc_model_t *m = v->model;
   const size_t groups = m->ops->groups(m->self);
   double worst = 0.0;
@@ -121,21 +144,23 @@ static double unsafe_worst_wear(const rc_rollout_view_t *v, size_t c) {
     if ((v->safe_all >> g) & 1u) {
       continue;
     }
-    if (!m->ops->point_meets(m->self, v->state, g, c, v->mission, v->step)) {
+    const double wear = group_verdict(v, memo, g, c);
+    if (wear == INFINITY) {
       return INFINITY;
     }
-    const double wear = m->ops->point_wear(m->self, v->state, v->param, g, c, v->mission, v->step);
     worst = wear > worst ? wear : worst;
   }
   return worst;
 }
 
 static int balanced_choice(const rc_rollout_view_t *v) {
+  verdicts_t memo;
+  memset(memo.known, 0, sizeof memo.known);
   int best = -1;
   double best_wear = INFINITY;
   for (size_t k = 0; k < v->candidate_count; k++) {
     const size_t c = v->candidates[k];
-    const double wear = unsafe_worst_wear(v, c);
+    const double wear = unsafe_worst_wear(v, &memo, c);
     if (wear < best_wear) {
       best_wear = wear;
       best = (int)c;

@@ -61,6 +61,10 @@ typedef struct {
                      const rc_mission_t *mission, size_t step);
   double (*point_wear)(const void *self, const double *state, const double *param, size_t group,
                        size_t config, const rc_mission_t *mission, size_t step);
+  /* The wear (0 new .. 1 failed) a value of state dimension `dim` means,
+   * linear in the state: the scale on which degradation of different units
+   * is compared (the greedy first plan's tie-break). */
+  double (*state_wear)(const void *self, size_t dim, double value);
 } rc_model_ops_t;
 
 typedef struct {

@@ -59,6 +59,8 @@ typedef struct {
                                recompute them from an ancestor. SIZE_MAX = as many as fit */
   rc_answer_t answer;
   rc_improve_t improve;     /* with the best-sequence answer */
+  int greedy_seed;          /* with the best-sequence answer: start from the greedy sequence
+                               (each step the least loss), replayed on all particles */
   double search_share;      /* with improve and a deadline: the share of the deadline the
                                tree search gets, (0, 1]; the local search has the rest */
   double exact_margin;      /* with rollouts on a subsample (rollout_particles < particles)
