@@ -11,7 +11,7 @@
 #include "plan_eval.h"
 #include "suite.h"
 
-#define MAX_METHODS 10
+#define MAX_METHODS 8
 #define MAX_BUDGETS 6
 
 /* A method: a baseline or a planner configuration. */
@@ -44,8 +44,7 @@ static void configure_previous(rc_planner_config_t *cfg) {
 }
 
 static void configure_defaults(rc_planner_config_t *cfg) { (void)cfg; }
-static void configure_share20(rc_planner_config_t *cfg) { cfg->search_share = 0.2; }
-static void configure_share80(rc_planner_config_t *cfg) { cfg->search_share = 0.8; }
+
 
 static const method_t methods[] = {
     {"standard", "every unit, every step", 0, NULL, RC_INTEGRATOR_CVODE},
@@ -55,8 +54,6 @@ static const method_t methods[] = {
     {"previous", "the defaults before the suite: balanced rollouts, c = 0.1", 1,
      configure_previous, RC_INTEGRATOR_CVODE},
     {"defaults", "rc_planner_config_default", 1, configure_defaults, RC_INTEGRATOR_CVODE},
-    {"share20", "x", 1, configure_share20, RC_INTEGRATOR_CVODE},
-    {"share80", "x", 1, configure_share80, RC_INTEGRATOR_CVODE},
     {"rk4", "the defaults with RK4 rollouts (4 steps per mission step)", 1, configure_defaults,
      RC_INTEGRATOR_RK4},
 };
@@ -94,6 +91,7 @@ typedef struct {
   double value, regret, seconds;
   uint64_t iterations;
   int done;
+  int fell_back; /* the deadline passed before any answer: the standard plan, as reconfd does */
   int plan[RC_MAX_STEPS];
 } cell_t;
 
@@ -204,6 +202,10 @@ static int run_cell(const char *prog, const bench_suite_options_t *o, const meth
       cell->iterations = ap.plan->stats.iterations;
     }
     app_planner_close(&ap);
+    cell->fell_back = st == RC_E_DEADLINE;
+    if (cell->fell_back) {
+      st = baseline_plan(&methods[0], ev, c, plan);
+    }
   }
   cell->seconds = app_monotonic_s() - t0;
   int complete;
@@ -249,6 +251,7 @@ static int selected(const bench_suite_options_t *o, const suite_problem_t *p) {
 typedef struct {
   double sum, worst, seconds;
   size_t count, above; /* problems with regret above 0.005 */
+  size_t fell_back;
 } summary_t;
 
 static void summarise(const cell_t *cells, size_t stride, size_t problems, const suite_t *s,
@@ -264,14 +267,15 @@ static void summarise(const cell_t *cells, size_t stride, size_t problems, const
     out->worst = fmax(out->worst, c->regret);
     out->seconds += c->seconds;
     out->above += c->regret > 0.005;
+    out->fell_back += (size_t)c->fell_back;
     out->count++;
   }
 }
 
 static void print_summary(const plan_t_list *l, const cell_t *cells, size_t stride,
                           const suite_t *s, const bench_suite_options_t *o) {
-  printf("\n%-10s %-7s %9s %9s %9s %9s %9s %11s %10s\n", "method", "budget", "mean", "worst",
-         "tune", "held_out", "above", "mean_s", "problems");
+  printf("\n%-10s %-7s %9s %9s %9s %9s %9s %11s %10s %9s\n", "method", "budget", "mean",
+         "worst", "tune", "held_out", "above", "mean_s", "problems", "fallback");
   for (size_t m = 0; m < l->methods; m++) {
     for (size_t b = 0; b < (l->method[m]->planner ? l->budgets : 1); b++) {
       summary_t all, tune, held;
@@ -282,15 +286,17 @@ static void print_summary(const plan_t_list *l, const cell_t *cells, size_t stri
       if (all.count == 0) {
         continue;
       }
-      printf("%-10s %-7s %9.4f %9.4f %9.4f %9.4f %9zu %11.3f %10zu\n", l->method[m]->name,
+      printf("%-10s %-7s %9.4f %9.4f %9.4f %9.4f %9zu %11.3f %10zu %9zu\n", l->method[m]->name,
              l->method[m]->planner ? l->budget[b].name : "-", all.sum / (double)all.count,
              all.worst, tune.count ? tune.sum / (double)tune.count : 0.0,
              held.count ? held.sum / (double)held.count : 0.0, all.above,
-             all.seconds / (double)all.count, all.count);
+             all.seconds / (double)all.count, all.count, all.fell_back);
     }
   }
   printf("(regret: summed risk minus the reference's; mean over the problems, worst, mean on "
-         "each split;\n above: problems with regret > 0.005; mean_s: seconds per decision)\n");
+         "each split;\n above: problems with regret > 0.005; mean_s: seconds per decision;\n"
+         " fallback: decisions whose deadline passed before any answer, judged as the standard "
+         "plan)\n");
 }
 
 static void print_json(const plan_t_list *l, const cell_t *cells, size_t stride,
@@ -307,11 +313,11 @@ static void print_json(const plan_t_list *l, const cell_t *cells, size_t stride,
         }
         printf("%s\n {\"problem\": \"%s\", \"split\": \"%s\", \"method\": \"%s\", "
                "\"budget\": \"%s\", \"value\": %.6f, \"reference\": %.6f, \"proven\": %s, "
-               "\"regret\": %.6f, \"seconds\": %.4f, \"iterations\": %llu}",
+               "\"regret\": %.6f, \"seconds\": %.4f, \"iterations\": %llu, \"fell_back\": %s}",
                first ? "" : ",", p->name, p->held_out ? "held_out" : "tune", l->method[m]->name,
                l->method[m]->planner ? l->budget[b].name : "-", c->value, p->reference.value,
                p->reference.proven ? "true" : "false", c->regret, c->seconds,
-               (unsigned long long)c->iterations);
+               (unsigned long long)c->iterations, c->fell_back ? "true" : "false");
         first = 0;
       }
     }
@@ -319,23 +325,24 @@ static void print_json(const plan_t_list *l, const cell_t *cells, size_t stride,
   printf("\n]\n");
 }
 
-/* Exit 1 when the defaults' mean or worst regret under any budget passes
- * the thresholds given. */
+/* Exit 1 when the checked method's mean or worst regret under any budget
+ * passes the thresholds given. */
 static int check(const char *prog, const plan_t_list *l, const cell_t *cells, size_t stride,
                  const suite_t *s, const bench_suite_options_t *o) {
   int rc = 0;
   for (size_t m = 0; m < l->methods; m++) {
-    if (strcmp(l->method[m]->name, "defaults") != 0) {
+    if (strcmp(l->method[m]->name, o->check_method) != 0) {
       continue;
     }
-    for (size_t b = 0; b < l->budgets; b++) {
+    for (size_t b = 0; b < (l->method[m]->planner ? l->budgets : 1); b++) {
       summary_t all;
       summarise(cells + m * MAX_BUDGETS + b, stride, s->count, s, o, -1, &all);
       const double mean = all.count ? all.sum / (double)all.count : 0.0;
       if ((o->check_mean > 0.0 && mean > o->check_mean) ||
           (o->check_worst > 0.0 && all.worst > o->check_worst)) {
-        fprintf(stderr, "%s: defaults at %s: mean regret %.4f, worst %.4f (limits %.4f, %.4f)\n",
-                prog, l->budget[b].name, mean, all.worst, o->check_mean, o->check_worst);
+        fprintf(stderr, "%s: %s at %s: mean regret %.4f, worst %.4f (limits %.4f, %.4f)\n", prog,
+                o->check_method, l->method[m]->planner ? l->budget[b].name : "-", mean, all.worst,
+                o->check_mean, o->check_worst);
         rc = APP_EXIT_FAILURE;
       }
     }

@@ -16,8 +16,9 @@ typedef struct {
   size_t particles;
   double memory_mib;
   int json;
-  double check_mean;      /* > 0: exit 1 when the defaults' mean regret exceeds it */
-  double check_worst;     /* > 0: ... or their worst regret */
+  const char *check_method; /* the method the checks apply to */
+  double check_mean;      /* > 0: exit 1 when its mean regret under a budget exceeds it */
+  double check_worst;     /* > 0: ... or its worst regret */
   const char *plans_out;  /* NULL, or a file for every plan, in the references format */
 } bench_suite_options_t;
 

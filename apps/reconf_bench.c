@@ -142,7 +142,8 @@ static const app_option_t option_table[] = {
      .offset = OPT(suite.particles), .umin = 1, .umax = 10000, .def = "100",
      .help = "root particles of the suite's problems, %R"},
     {.name = "methods", .metavar = "LIST", .kind = APP_OPT_STRING, .offset = OPT(suite.methods),
-     .help = "of standard, greedy, vanilla, previous, defaults   [all]"},
+     .help = "of standard, greedy, vanilla, previous, defaults, rk4 (docs/suite.md)\n"
+             "[standard,greedy,vanilla,previous,defaults]"},
     {.name = "budgets", .metavar = "LIST", .kind = APP_OPT_STRING, .offset = OPT(suite.budgets),
      .def = "10k,100ms,1s", .help = "per decision: N or Nk iterations, Nms or Ns of wall clock"},
     {.name = "split", .metavar = "NAME", .kind = APP_OPT_STRING, .offset = OPT(suite.split),
@@ -150,9 +151,12 @@ static const app_option_t option_table[] = {
     {.name = "problems", .metavar = "LIST", .kind = APP_OPT_STRING, .offset = OPT(suite.problem),
      .help = "only the problems whose name contains one of the comma-separated\n"
              "parts of LIST (p01,p07 or three_gensets)   [all]"},
+    {.name = "check-method", .metavar = "NAME", .kind = APP_OPT_STRING,
+     .offset = OPT(suite.check_method), .def = "defaults",
+     .help = "the method --check-mean and --check-worst apply to"},
     {.name = "check-mean", .metavar = "X", .kind = APP_OPT_DOUBLE, .offset = OPT(suite.check_mean),
      .dmin = 0, .dmax = 64, .def = "0",
-     .help = "exit 1 when the defaults' mean regret under a budget exceeds X, 0 = no check"},
+     .help = "exit 1 when its mean regret under a budget exceeds X, 0 = no check"},
     {.name = "check-worst", .metavar = "X", .kind = APP_OPT_DOUBLE,
      .offset = OPT(suite.check_worst), .dmin = 0, .dmax = 64, .def = "0",
      .help = "the same for the worst regret"},

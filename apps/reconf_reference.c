@@ -432,9 +432,12 @@ static int keep_candidate(void *user, size_t problem, const suite_reference_t *r
   return 0;
 }
 
-/* Offer every candidate plan of problem k (for this particle count). */
+/* Offer every candidate plan of problem k (for this particle count). A
+ * candidate's lower bound holds whoever found the plan: the largest is kept
+ * in *bound, and *proven_value is the value of a proven one (or -1). */
 static rc_status_t offer_candidates(const candidates_t *cands, size_t k, plan_eval_t *ev,
-                                    const suite_case_t *c, best_t *best) {
+                                    const suite_case_t *c, best_t *best, double *bound,
+                                    double *proven_value) {
   for (size_t i = 0; cands && i < cands->count; i++) {
     const suite_reference_t *r = &cands->row[i];
     if (cands->problem[i] != k || r->particles != c->particles) {
@@ -454,6 +457,10 @@ static rc_status_t offer_candidates(const candidates_t *cands, size_t k, plan_ev
       return st;
     }
     offer(best, plan, c->mission.steps, value, r->method);
+    *bound = fmax(*bound, r->lower_bound);
+    if (r->proven && fabs(value - r->value) < 1e-9) {
+      *proven_value = value;
+    }
   }
   return RC_OK;
 }
@@ -489,14 +496,25 @@ static int solve(suite_t *suite, size_t k, const options_t *o, const candidates_
     if (st == RC_OK) {
       offer(&best, plan, steps, value, "greedy");
     }
-    st = st ? st : offer_candidates(cands, k, ev, &c, &best);
+    double known_bound = 0.0, proven_value = -1.0;
+    st = st ? st : offer_candidates(cands, k, ev, &c, &best, &known_bound, &proven_value);
     st = st ? st : beam_search(ev, o->beam, &best);
     st = st || best.value == 0.0 ? st : local_search(ev, &best, o->local_seconds);
     if (st == RC_OK && best.value == 0.0) {
       proven = 1; /* no risk at all: nothing can do better */
-    } else if (st == RC_OK && o->bnb_expansions > 0) {
+    } else if (st == RC_OK && o->bnb_expansions > 0 && proven_value < 0.0) {
       st = branch_and_bound(ev, &best, o, &proven, &lower_bound, &expansions);
     }
+    /* What earlier runs proved still holds: a proven optimum cannot be beaten. */
+    if (st == RC_OK && proven_value >= 0.0) {
+      if (best.value < proven_value - 1e-9) {
+        fprintf(stderr, "%s: %s: a plan of %.6f beats the proven optimum %.6f\n", prog,
+                suite->problem[k].name, best.value, proven_value);
+        st = RC_E_SOLVER;
+      }
+      proven = 1;
+    }
+    lower_bound = proven ? best.value : fmax(lower_bound, fmin(known_bound, best.value));
     /* The judge's own replay of the answer, from scratch. */
     if (st == RC_OK) {
       plan_eval_t *check = plan_eval_create(&c.scenario.system, &c.mission, &c.root.p);

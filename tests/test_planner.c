@@ -418,7 +418,7 @@ static void test_deadline_is_respected(void **state) {
   assert_true(plan.stats.deadline_hit);
   assert_true(plan.stats.seconds >= 0.125);
   assert_true(plan.stats.seconds < 0.250 + 1.0);
-  assert_true(plan.stats.improve_trials > 0);
+  assert_true(plan.stats.improve_trials + plan.stats.improve_skipped > 0);
   assert_true(plan.chosen >= 0);
 }
 

@@ -1,9 +1,11 @@
 /* The greedy first incumbent of the planner (greedy_seed.h). */
+#define _POSIX_C_SOURCE 199309L /* clock_gettime */
 #include "greedy_seed.h"
 
 #include <assert.h>
 #include <math.h>
 #include <string.h>
+#include <time.h>
 
 #define ALIGN 64
 #define TIE 1e-12
@@ -23,6 +25,15 @@ struct rc_greedy_seed {
 };
 
 static size_t align_up(size_t x) { return (x + ALIGN - 1) / ALIGN * ALIGN; }
+
+static int past_deadline(const rc_improve_problem_t *prob) {
+  if (!(prob->deadline_s > 0.0)) {
+    return 0;
+  }
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec >= prob->deadline_s;
+}
 
 static size_t rows_of(const rc_model_t *m) {
   size_t rows = 0;
@@ -178,7 +189,7 @@ rc_status_t rc_greedy_seed_run(rc_greedy_seed_t *gs, const rc_improve_problem_t 
   *ret = 0.0;
   int last = prob->previous;
   for (size_t d = 0; st == RC_OK && d < prob->horizon; d++) {
-    st = score_subsets(gs, prob, d, group_steps);
+    st = past_deadline(prob) ? RC_E_DEADLINE : score_subsets(gs, prob, d, group_steps);
     double best_cost = INFINITY, best_wear = INFINITY;
     uint16_t best = prob->allowed[d][0];
     for (size_t k = 0; st == RC_OK && k < prob->allowed_count[d]; k++) {
@@ -198,6 +209,39 @@ rc_status_t rc_greedy_seed_run(rc_greedy_seed_t *gs, const rc_improve_problem_t 
       st = apply(gs, prob, d, best, group_steps);
       last = best;
     }
+  }
+  return st;
+}
+
+rc_status_t rc_greedy_seed_replay(rc_greedy_seed_t *gs, const rc_improve_problem_t *prob,
+                                  const uint16_t *actions, double *ret, uint64_t *group_steps) {
+  const rc_model_t *m = &gs->model;
+  const unsigned all = (1u << gs->groups) - 1u;
+  rc_status_t st = rc_particles_copy(&gs->cur, prob->root);
+  memset(gs->ever, 0, gs->n);
+  *ret = 0.0;
+  int last = prob->previous;
+  unsigned char *flags = gs->flags; /* the first row serves as scratch */
+  for (size_t d = 0; st == RC_OK && d < prob->horizon; d++) {
+    const size_t t = prob->step0 + d;
+    st = past_deadline(prob) ? RC_E_DEADLINE : RC_OK;
+    for (size_t g = 0; st == RC_OK && g < gs->groups; g++) {
+      st = m->ops->step_group(m->self, &gs->cur, g, actions[d], prob->mission, t);
+      (*group_steps)++;
+    }
+    memset(flags, 0, gs->n);
+    m->ops->mark_short(m->self, &gs->cur, actions[d], prob->mission, t, all, flags);
+    double lost = 0.0, total = 0.0;
+    const double *w = prob->root->weight;
+    const int first_only = prob->objective == RC_OBJECTIVE_MISSION_SUCCESS;
+    for (size_t i = 0; i < gs->n; i++) {
+      total += w[i];
+      lost += flags[i] && !(first_only && gs->ever[i]) ? w[i] : 0.0;
+      gs->ever[i] |= flags[i];
+    }
+    *ret -= (total > 0.0 ? lost / total : 0.0) +
+            (last >= 0 && actions[d] != last ? prob->change_penalty : 0.0);
+    last = actions[d];
   }
   return st;
 }

@@ -26,10 +26,15 @@ size_t rc_greedy_seed_bytes(const rc_model_t *model);
 /* Carve it from `arena`; NULL when it does not fit. */
 rc_greedy_seed_t *rc_greedy_seed_create(const rc_model_t *model, rc_arena_t *arena);
 
-/* The greedy sequence for `prob` (its deadline and cancel flag are not
- * looked at: the sequence is short work) into actions[0..horizon-1], and
- * its exact return (minus losses and penalties) into *ret. */
+/* The greedy sequence for `prob` into actions[0..horizon-1], and its exact
+ * return (minus losses and penalties) into *ret. RC_E_DEADLINE when the
+ * problem's deadline passes first (checked every step). */
 rc_status_t rc_greedy_seed_run(rc_greedy_seed_t *gs, const rc_improve_problem_t *prob,
                                uint16_t *actions, double *ret, uint64_t *group_steps);
+
+/* The exact return of any sequence (the same measure), e.g. the fallback's;
+ * RC_E_DEADLINE as above. */
+rc_status_t rc_greedy_seed_replay(rc_greedy_seed_t *gs, const rc_improve_problem_t *prob,
+                                  const uint16_t *actions, double *ret, uint64_t *group_steps);
 
 #endif

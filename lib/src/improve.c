@@ -33,6 +33,7 @@ struct rc_improver {
    * and later. A trial that changed only the other groups, from d on, has
    * at least that much loss still to come. */
   double after[1u << RC_MAX_GROUPS][CHECKPOINTS];
+  double at[1u << RC_MAX_GROUPS][CHECKPOINTS]; /* the same, at depth d alone */
   unsigned char *group_short; /* per particle: a bit per group short at the depth */
   /* The last trial's states of each group it changed, from the depth where
    * it changed the group (start) on: entry k holds the states after depth
@@ -219,9 +220,9 @@ static rc_status_t step_changed_group(rc_improver_t *imp, const rc_improve_probl
   return st;
 }
 
-/* imp->after[.][d] before the suffix sums: for every group mask, the weight
- * of the particles short at depth d in one of its groups (the trial set
- * holds the incumbent's states at the end of depth d). */
+/* imp->at[.][d]: for every group mask, the weight of the particles short at
+ * depth d in one of its groups (the trial set holds the incumbent's states
+ * at the end of depth d). */
 static void note_group_shortfalls(rc_improver_t *imp, const rc_improve_problem_t *prob, size_t d,
                                   uint16_t action) {
   const rc_model_t *m = &imp->model;
@@ -237,48 +238,72 @@ static void note_group_shortfalls(rc_improver_t *imp, const rc_improve_problem_t
   const unsigned masks = 1u << imp->groups;
   double total_w = 0.0;
   for (unsigned mask = 0; mask < masks; mask++) {
-    imp->after[mask][d] = 0.0;
+    imp->at[mask][d] = 0.0;
   }
   for (size_t i = 0; i < imp->n; i++) {
     const double w = prob->root->weight[i];
     total_w += w;
     for (unsigned mask = 1; mask < masks && imp->group_short[i]; mask++) {
-      imp->after[mask][d] += (imp->group_short[i] & mask) ? w : 0.0;
+      imp->at[mask][d] += (imp->group_short[i] & mask) ? w : 0.0;
     }
   }
   for (unsigned mask = 0; mask < masks; mask++) {
-    imp->after[mask][d] = total_w > 0.0 ? imp->after[mask][d] / total_w : 0.0;
+    imp->at[mask][d] = total_w > 0.0 ? imp->at[mask][d] / total_w : 0.0;
   }
 }
 
-/* Recompute the checkpoints after depth `from` for actions (all groups). */
+/* The trial set's group g at the end of depth d, for a rebuild: the old
+ * checkpoint where the group is unchanged there, the last trial's path where
+ * it has one, else stepped. */
+static rc_status_t rebuild_group(rc_improver_t *imp, const rc_improve_problem_t *prob, size_t g,
+                                 size_t d, uint16_t action, unsigned changed) {
+  const size_t k = d - imp->path[g].start;
+  if (!((changed >> g) & 1u) || d < imp->path[g].start) {
+    copy_groups(imp, d + 1, 1u << g, 0);
+    return RC_OK;
+  }
+  if (k < imp->path[g].len) {
+    for (size_t dim = imp->first_dim[g]; dim < imp->first_dim[g] + imp->dims[g]; dim++) {
+      memcpy(imp->trial.state[dim], path_entry(imp, g, k, dim), imp->n * sizeof(double));
+    }
+    return RC_OK;
+  }
+  return step_trial(imp, prob, d, action, 1u << g);
+}
+
+/* Recompute the checkpoints after depth `from` for actions, which differ
+ * from the old incumbent only in the groups of `changed` (all of them for a
+ * first build, with no paths). */
 static rc_status_t rebuild(rc_improver_t *imp, const rc_improve_problem_t *prob,
-                           const uint16_t *actions, size_t from) {
+                           const uint16_t *actions, size_t from, unsigned changed) {
   const unsigned all = (1u << imp->groups) - 1u;
   const unsigned masks = 1u << imp->groups;
   copy_groups(imp, from, all, 0);
   for (size_t d = from; d < prob->horizon; d++) {
-    rc_status_t st = step_trial(imp, prob, d, actions[d], all);
+    rc_status_t st = RC_OK;
+    for (size_t g = 0; st == RC_OK && g < imp->groups; g++) {
+      st = rebuild_group(imp, prob, g, d, actions[d], changed);
+    }
     if (st != RC_OK) {
       return st;
     }
     if (prob->objective == RC_OBJECTIVE_SUMMED_RISK) {
       note_group_shortfalls(imp, prob, d, actions[d]);
     }
-    copy_groups(imp, d + 1, all, 1);
+    copy_groups(imp, d + 1, changed, 1);
     unsigned char *ever = imp->ever_short + (d + 1) * imp->n;
     memcpy(ever, imp->ever_short + d * imp->n, imp->n);
     const int last = d ? actions[d - 1] : prob->previous;
     imp->before[d + 1] = imp->before[d] - step_loss(imp, prob, d, actions[d], all, ever) -
                          change_cost(prob, last, actions[d]);
   }
+  /* Every suffix sum: those before `from` include the new steps too. */
+  const int summed = prob->objective == RC_OBJECTIVE_SUMMED_RISK;
   for (unsigned mask = 0; mask < masks; mask++) {
     imp->after[mask][prob->horizon] = 0.0;
-    for (size_t d = prob->horizon; prob->objective == RC_OBJECTIVE_SUMMED_RISK && d-- > from;) {
-      imp->after[mask][d] += imp->after[mask][d + 1];
-    }
-    for (size_t d = 0; prob->objective != RC_OBJECTIVE_SUMMED_RISK && d < prob->horizon; d++) {
-      imp->after[mask][d] = 0.0; /* no such bound for the other objective */
+    for (size_t d = prob->horizon; d-- > 0;) {
+      /* no such bound for the other objective */
+      imp->after[mask][d] = summed ? imp->at[mask][d] + imp->after[mask][d + 1] : 0.0;
     }
   }
   return RC_OK;
@@ -346,11 +371,34 @@ static int out_of_time(const rc_improve_problem_t *prob) {
 }
 
 /* Try imp->cand (equal to actions before `from`); adopt it if better. */
+/* Non-zero when a trial changing the groups of `changed` from depth `from`
+ * on cannot improve: with the summed risk and no change penalty, if none of
+ * them is ever short in the incumbent from there on, the incumbent's losses
+ * are all the other groups', which the trial leaves as they are. */
+static int cannot_improve(const rc_improver_t *imp, const rc_improve_problem_t *prob,
+                          unsigned changed, size_t from) {
+  if (prob->objective != RC_OBJECTIVE_SUMMED_RISK || prob->change_penalty != 0.0) {
+    return 0;
+  }
+  for (size_t g = 0; g < imp->groups; g++) {
+    if (((changed >> g) & 1u) && imp->after[1u << g][from] > 0.0) {
+      return 0;
+    }
+  }
+  return 1;
+}
+
 static rc_status_t try_candidate(rc_improver_t *imp, const rc_improve_problem_t *prob,
                                  uint16_t *actions, size_t from, double *ret, int *improved) {
   size_t last_change = from;
+  unsigned changed = 0;
   for (size_t d = from; d < prob->horizon; d++) {
     last_change = imp->cand[d] != actions[d] ? d : last_change;
+    changed |= differing_groups(imp, imp->cand[d], actions[d]);
+  }
+  if (cannot_improve(imp, prob, changed, from)) {
+    imp->stats.skipped++;
+    return RC_OK;
   }
   double r;
   rc_status_t st = trial_return(imp, prob, actions, from, last_change, *ret, &r);
@@ -359,8 +407,8 @@ static rc_status_t try_candidate(rc_improver_t *imp, const rc_improve_problem_t 
     *ret = r;
     *improved = 1;
     imp->stats.improvements++;
+    st = rebuild(imp, prob, actions, from, changed);
     forget_paths(imp); /* they started from the old incumbent's states */
-    st = rebuild(imp, prob, actions, from);
   }
   return st;
 }
@@ -454,7 +502,7 @@ rc_status_t rc_improver_run(rc_improver_t *imp, const rc_improve_problem_t *prob
   imp->before[0] = 0.0;
   const unsigned all = (1u << imp->groups) - 1u;
   copy_groups(imp, 0, all, 1);
-  st = rebuild(imp, prob, actions, 0);
+  st = rebuild(imp, prob, actions, 0, all);
   if (st == RC_OK) {
     *ret = imp->before[prob->horizon]; /* the exact return, as this module computes it */
   }

@@ -38,6 +38,7 @@ typedef struct {
 
 typedef struct {
   uint64_t trials;      /* sequences tried */
+  uint64_t skipped;     /* moves not tried: they change only groups never short */
   uint64_t improvements;
   uint64_t group_steps; /* group steps computed */
   uint64_t particle_steps;

@@ -1183,9 +1183,10 @@ static rc_improve_problem_t sequence_problem(const rc_planner_t *p, double start
   };
 }
 
-/* The greedy sequence, exact on all particles, as the first best sequence:
- * the search and the local search start from a plan that owes nothing to
- * the rollout policy. */
+/* The better of the greedy sequence and the model's fallback (the standard
+ * configuration), exact on all particles, as the first best sequence: the
+ * search and the local search start from a plan that owes nothing to the
+ * rollout policy, and the answer is never worse than either. */
 static rc_status_t seed_best(rc_planner_t *p, double start_s) {
   if (p->seeder == NULL || p->cfg.answer != RC_ANSWER_BEST_SEQUENCE) {
     return RC_OK;
@@ -1195,14 +1196,27 @@ static rc_status_t seed_best(rc_planner_t *p, double start_s) {
   const rc_improve_problem_t prob = sequence_problem(p, start_s, allowed, allowed_count);
   double ret;
   uint64_t steps = 0;
-  rc_status_t st = rc_greedy_seed_run(p->seeder, &prob, p->best_actions, &ret, &steps);
-  p->group_steps += steps;
-  p->particle_steps += steps * p->cfg.particles;
+  uint16_t greedy[RC_MAX_STEPS];
+  rc_status_t st = rc_greedy_seed_run(p->seeder, &prob, greedy, &ret, &steps);
   if (st == RC_OK) {
     p->best_total = ret;
     p->best_tree_depth = 0;
+    memcpy(p->best_actions, greedy, p->horizon * sizeof *greedy);
   }
-  return st;
+  uint16_t fallback[RC_MAX_STEPS];
+  for (size_t d = 0; d < p->horizon; d++) {
+    const int c = p->tree.ops->fallback(p->tree.self, p->step0 + d);
+    fallback[d] = (uint16_t)(c >= 0 ? c : p->info[d].allowed[0]);
+  }
+  st = st ? st : rc_greedy_seed_replay(p->seeder, &prob, fallback, &ret, &steps);
+  if (st == RC_OK && ret > p->best_total) {
+    p->best_total = ret;
+    memcpy(p->best_actions, fallback, p->horizon * sizeof *fallback);
+  }
+  p->group_steps += steps;
+  p->particle_steps += steps * p->cfg.particles;
+  /* A deadline that passes first leaves whatever was finished as the best. */
+  return st == RC_E_DEADLINE ? RC_OK : st;
 }
 
 /* Local search on the best sequence (improve.h), until it finds nothing
@@ -1258,6 +1272,7 @@ static void fill_stats(const rc_planner_t *p, uint64_t done, double start_s, int
       .deadline_hit = deadline_hit,
       .improve_trials = p->improve_stats.trials,
       .improvements = p->improve_stats.improvements,
+      .improve_skipped = p->improve_stats.skipped,
   };
   memcpy(s->steps_of_group, p->steps_of_group, sizeof s->steps_of_group);
 }
@@ -1290,8 +1305,10 @@ rc_status_t rc_planner_plan(rc_planner_t *p, const rc_particles_t *root,
     }
     if (root_open(p) && p->cfg.deadline_ms > 0.0 &&
         (now_s() - start_s) * 1000.0 >= p->cfg.deadline_ms) {
+      /* An answer exists when the first plan was finished in time. */
       deadline_hit = 1;
-      st = RC_E_DEADLINE;
+      st = p->cfg.answer == RC_ANSWER_BEST_SEQUENCE && isfinite(p->best_total) ? RC_OK
+                                                                                : RC_E_DEADLINE;
       break;
     }
     st = iterate(p);

@@ -118,6 +118,7 @@ typedef struct {
   uint64_t exact_replays; /* subsampled rollouts replayed on all particles (exact_margin) */
   uint64_t improve_trials; /* sequences the local search tried (cfg.improve) */
   uint64_t improvements;   /* of them, those that improved the best sequence */
+  uint64_t improve_skipped; /* moves not tried: they change only groups never short */
   double seconds;        /* wall-clock planning time */
   int arena_full;        /* the search stopped expanding for lack of nodes */
   int deadline_hit;      /* the deadline ended the search */
@@ -144,8 +145,8 @@ typedef struct {
  * every random draw. A step that allows no configuration is planned as the
  * loss of every particle still in the mission (risk 1) with configuration
  * -1. RC_E_DEADLINE if the deadline passed (RC_E_CANCELLED if cfg.cancel
- * was set) before the root's children
- * existed; RC_E_SOLVER if a transition failed; RC_E_INVALID_ARG for a step
+ * was set) before any answer existed: before the first plan (greedy_seed)
+ * was finished and the root's children existed; RC_E_SOLVER if a transition failed; RC_E_INVALID_ARG for a step
  * outside the mission or a set of the wrong size. */
 rc_status_t rc_planner_plan(rc_planner_t *planner, const rc_particles_t *root,
                             const rc_mission_t *mission, size_t step, int previous, rc_rng_t *rng,
