@@ -465,6 +465,37 @@ static rc_status_t run_pass(rc_improver_t *imp, const rc_improve_problem_t *prob
   return st;
 }
 
+/* One group's subsets changed at two adjacent depths together (the other
+ * groups as they are): moves that help only as a pair, such as resting two
+ * motors in turn. */
+static rc_status_t pair_pass(rc_improver_t *imp, const rc_improve_problem_t *prob,
+                             uint16_t *actions, double *ret, int *improved) {
+  rc_status_t st = RC_OK;
+  for (size_t d = prob->horizon - 1; st == RC_OK && !*improved && d-- > 0;) {
+    for (size_t g = 0; st == RC_OK && !*improved && g < imp->groups; g++) {
+      for (size_t i = 0; st == RC_OK && !*improved && i < prob->allowed_count[d]; i++) {
+        const uint16_t a = prob->allowed[d][i];
+        if (differing_groups(imp, a, actions[d]) != 1u << g) {
+          continue;
+        }
+        for (size_t j = 0; st == RC_OK && !*improved && j < prob->allowed_count[d + 1] &&
+                           !out_of_time(prob);
+             j++) {
+          const uint16_t b = prob->allowed[d + 1][j];
+          if (differing_groups(imp, b, actions[d + 1]) != 1u << g) {
+            continue;
+          }
+          memcpy(imp->cand, actions, prob->horizon * sizeof *actions);
+          imp->cand[d] = a;
+          imp->cand[d + 1] = b;
+          st = try_candidate(imp, prob, actions, d, ret, improved);
+        }
+      }
+    }
+  }
+  return st;
+}
+
 /* The configurations of two depths exchanged, where both are allowed. */
 static rc_status_t swap_pass(rc_improver_t *imp, const rc_improve_problem_t *prob,
                              uint16_t *actions, double *ret, int *improved) {
@@ -514,6 +545,9 @@ rc_status_t rc_improver_run(rc_improver_t *imp, const rc_improve_problem_t *prob
     }
     if (st == RC_OK && !improved) {
       st = run_pass(imp, prob, actions, ret, &improved);
+    }
+    if (st == RC_OK && !improved && prob->horizon > 1) {
+      st = pair_pass(imp, prob, actions, ret, &improved);
     }
   }
   if (stats != NULL) {
