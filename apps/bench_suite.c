@@ -141,32 +141,12 @@ static int parse_lists(const char *prog, const bench_suite_options_t *o, plan_t_
   return 0;
 }
 
-static rc_status_t baseline_plan(const method_t *m, plan_eval_t *ev, const suite_case_t *c,
-                                 int *plan) {
-  const rc_system_t *sys = &c->scenario.system;
-  const size_t steps = c->mission.steps;
+static rc_status_t baseline_plan(const method_t *m, plan_eval_t *ev, int *plan) {
   if (strcmp(m->name, "standard") == 0) {
-    for (size_t t = 0; t < steps; t++) {
-      const uint16_t *list;
-      plan[t] = plan_eval_allowed(ev, t, &list) ? rc_system_fallback(sys, t) : -1;
-    }
+    plan_eval_standard(ev, plan);
     return RC_OK;
   }
-  rc_powerchain_t *pc = rc_powerchain_create(sys, c->particles);
-  eval_set_t set = {0}, scratch = {0};
-  rc_status_t st = pc ? RC_OK : RC_E_NO_MEMORY;
-  st = st ? st : eval_set_new(ev, &set);
-  st = st ? st : eval_set_new(ev, &scratch);
-  st = st ? st : rc_particles_copy(&set.p, plan_eval_root(ev));
-  for (size_t t = 0; st == RC_OK && t < steps; t++) {
-    double risk;
-    st = rc_greedy_choose(pc, &set.p, &c->mission.demand[t], t, &scratch.p, &plan[t], &risk);
-    st = st ? st : plan_eval_step(ev, &set.p, &set.p, plan[t], t, &risk);
-  }
-  eval_set_free(&set);
-  eval_set_free(&scratch);
-  rc_powerchain_destroy(pc);
-  return st;
+  return plan_eval_greedy(ev, plan);
 }
 
 /* Plan the first decision with method m under budget b; the plan's value by
@@ -179,7 +159,7 @@ static int run_cell(const char *prog, const bench_suite_options_t *o, const meth
   const double t0 = app_monotonic_s();
   cell->iterations = 0;
   if (!m->planner) {
-    st = baseline_plan(m, ev, c, plan);
+    st = baseline_plan(m, ev, plan);
   } else {
     rc_planner_config_t cfg;
     rc_planner_config_default(&cfg, c->particles);
@@ -204,7 +184,7 @@ static int run_cell(const char *prog, const bench_suite_options_t *o, const meth
     app_planner_close(&ap);
     cell->fell_back = st == RC_E_DEADLINE;
     if (cell->fell_back) {
-      st = baseline_plan(&methods[0], ev, c, plan);
+      st = baseline_plan(&methods[0], ev, plan);
     }
   }
   cell->seconds = app_monotonic_s() - t0;

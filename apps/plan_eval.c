@@ -277,3 +277,25 @@ double plan_eval_bound_set(plan_eval_t *ev, const rc_particles_t *set, size_t fr
 double plan_eval_bound(plan_eval_t *ev, size_t depth) {
   return plan_eval_bound_set(ev, &ev->stack[depth].p, depth);
 }
+
+void plan_eval_standard(const plan_eval_t *ev, int *plan) {
+  for (size_t t = 0; t < ev->steps; t++) {
+    plan[t] = ev->allowed_count[t] ? rc_system_fallback(ev->sys, t) : -1;
+  }
+}
+
+rc_status_t plan_eval_greedy(plan_eval_t *ev, int *plan) {
+  eval_set_t set = {0}, scratch = {0};
+  rc_status_t st = eval_set_new(ev, &set);
+  st = st ? st : eval_set_new(ev, &scratch);
+  st = st ? st : rc_particles_copy(&set.p, plan_eval_root(ev));
+  for (size_t t = 0; st == RC_OK && t < ev->steps; t++) {
+    double risk;
+    st = rc_greedy_choose(ev->pc, &set.p, &ev->mission->demand[t], t, &scratch.p, &plan[t],
+                          &risk);
+    st = st ? st : plan_eval_step(ev, &set.p, &set.p, plan[t], t, &risk);
+  }
+  eval_set_free(&set);
+  eval_set_free(&scratch);
+  return st;
+}

@@ -70,6 +70,13 @@ rc_status_t eval_set_new(const plan_eval_t *ev, eval_set_t *set);
 rc_status_t eval_set_alloc(const rc_system_t *sys, size_t n, eval_set_t *set);
 void eval_set_free(eval_set_t *set);
 
+/* The baselines, as plans for the whole mission: the system's fallback (the
+ * standard configuration where allowed, -1 where nothing is), and the
+ * library's greedy rule (rc_greedy_choose) applied step by step to the
+ * root set propagated by the judge. */
+void plan_eval_standard(const plan_eval_t *ev, int *plan);
+rc_status_t plan_eval_greedy(plan_eval_t *ev, int *plan);
+
 /* The root set. */
 const rc_particles_t *plan_eval_root(const plan_eval_t *ev);
 

@@ -84,31 +84,6 @@ static void offer(best_t *best, const int *plan, size_t steps, double value, con
   }
 }
 
-static int fallback_at(const plan_eval_t *ev, const rc_system_t *sys, size_t t) {
-  const uint16_t *list;
-  return plan_eval_allowed(ev, t, &list) ? rc_system_fallback(sys, t) : -1;
-}
-
-/* --- greedy, with the library's rule, replayed by the judge ------------- */
-static rc_status_t greedy_plan(plan_eval_t *ev, const suite_case_t *c, int *plan) {
-  const rc_system_t *sys = &c->scenario.system;
-  rc_powerchain_t *pc = rc_powerchain_create(sys, c->particles);
-  eval_set_t set, scratch;
-  rc_status_t st = pc ? RC_OK : RC_E_NO_MEMORY;
-  st = st ? st : eval_set_new(ev, &set);
-  st = st ? st : eval_set_new(ev, &scratch);
-  st = st ? st : rc_particles_copy(&set.p, plan_eval_root(ev));
-  for (size_t t = 0; st == RC_OK && t < plan_eval_steps(ev); t++) {
-    double risk;
-    st = rc_greedy_choose(pc, &set.p, &c->mission.demand[t], t, &scratch.p, &plan[t], &risk);
-    st = st ? st : plan_eval_step(ev, &set.p, &set.p, plan[t], t, &risk);
-  }
-  eval_set_free(&set);
-  eval_set_free(&scratch);
-  rc_powerchain_destroy(pc);
-  return st;
-}
-
 /* --- beam search ------------------------------------------------------- */
 typedef struct {
   double cost, rank;
@@ -484,14 +459,12 @@ static int solve(suite_t *suite, size_t k, const options_t *o, const candidates_
   uint64_t expansions = 0;
   rc_status_t st = RC_OK;
   if (rc == 0) {
-    for (size_t t = 0; t < steps; t++) {
-      plan[t] = fallback_at(ev, &c.scenario.system, t);
-    }
+    plan_eval_standard(ev, plan);
     st = plan_eval_sequence(ev, plan, INFINITY, &value, &complete);
     if (st == RC_OK) {
       offer(&best, plan, steps, value, "standard");
     }
-    st = st ? st : greedy_plan(ev, &c, plan);
+    st = st ? st : plan_eval_greedy(ev, plan);
     st = st ? st : plan_eval_sequence(ev, plan, INFINITY, &value, &complete);
     if (st == RC_OK) {
       offer(&best, plan, steps, value, "greedy");

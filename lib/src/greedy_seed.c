@@ -2,10 +2,11 @@
 #define _POSIX_C_SOURCE 199309L /* clock_gettime */
 #include "greedy_seed.h"
 
+#include "monotonic.h"
+
 #include <assert.h>
 #include <math.h>
 #include <string.h>
-#include <time.h>
 
 #define ALIGN 64
 #define TIE 1e-12
@@ -27,12 +28,7 @@ struct rc_greedy_seed {
 static size_t align_up(size_t x) { return (x + ALIGN - 1) / ALIGN * ALIGN; }
 
 static int past_deadline(const rc_improve_problem_t *prob) {
-  if (!(prob->deadline_s > 0.0)) {
-    return 0;
-  }
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec >= prob->deadline_s;
+  return prob->deadline_s > 0.0 && rc_monotonic_s() >= prob->deadline_s;
 }
 
 static size_t rows_of(const rc_model_t *m) {

@@ -3,10 +3,11 @@
 
 #include "improve.h"
 
+#include "monotonic.h"
+
 #include <assert.h>
 #include <math.h>
 #include <string.h>
-#include <time.h>
 
 #define ALIGN 64
 #define CHECKPOINTS (RC_MAX_STEPS + 1)
@@ -48,12 +49,6 @@ struct rc_improver {
   } path[RC_MAX_GROUPS];
   rc_improve_stats_t stats;
 };
-
-static double now_s(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 static size_t align_up(size_t x) { return (x + ALIGN - 1) / ALIGN * ALIGN; }
 
@@ -367,7 +362,7 @@ static int out_of_time(const rc_improve_problem_t *prob) {
   if (prob->cancel != NULL && atomic_load_explicit(prob->cancel, memory_order_relaxed)) {
     return 1;
   }
-  return prob->deadline_s > 0.0 && now_s() >= prob->deadline_s;
+  return prob->deadline_s > 0.0 && rc_monotonic_s() >= prob->deadline_s;
 }
 
 /* Try imp->cand (equal to actions before `from`); adopt it if better. */

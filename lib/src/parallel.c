@@ -1,11 +1,12 @@
 #define _POSIX_C_SOURCE 200809L /* pthreads, clock_gettime */
 #include "reconf/parallel.h"
 
+#include "monotonic.h"
+
 #include <assert.h>
 #include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 /* One search: its planner, workspaces, generator and answer. */
 typedef struct {
@@ -192,12 +193,6 @@ unsigned rc_parallel_threads(const rc_parallel_t *par) {
   return par->threads;
 }
 
-static double now_s(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 /* What the searches minimise, for a replayed plan: the objective's loss
  * plus the change penalties along it. */
 static double plan_loss(const rc_planner_config_t *cfg, const rc_plan_t *plan, int previous) {
@@ -270,7 +265,7 @@ rc_status_t rc_parallel_plan(rc_parallel_t *par, const rc_particles_t *root,
   if (par->threads == 1) { /* exactly the single planner */
     return rc_planner_plan(par->search[0].planner, root, mission, step, previous, rng, out);
   }
-  const double start_s = now_s();
+  const double start_s = rc_monotonic_s();
   /* Seeds first, so the caller's generator is free for thread 0's search. */
   for (unsigned k = 1; k < par->threads; k++) {
     rc_rng_seed(&par->search[k].rng, rc_rng_next(rng));
@@ -292,7 +287,7 @@ rc_status_t rc_parallel_plan(rc_parallel_t *par, const rc_particles_t *root,
   pthread_mutex_unlock(&par->lock);
   rc_status_t st = merge(par, out);
   if (st == RC_OK) {
-    out->stats.seconds = now_s() - start_s;
+    out->stats.seconds = rc_monotonic_s() - start_s;
   }
   return st;
 }

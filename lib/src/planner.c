@@ -20,11 +20,12 @@
 
 #include "reconf/planner.h"
 
+#include "monotonic.h"
+
 #include <assert.h>
 #include <math.h>
 #include <stdint.h>
 #include <string.h>
-#include <time.h>
 
 #include "reconf/arena.h"
 
@@ -369,14 +370,6 @@ rc_planner_t *rc_planner_create(const rc_planner_config_t *cfg, const rc_model_t
   p->arena_used = arena.used;
   p->arena_size = mem_size;
   return p;
-}
-
-/* --- Time --- */
-
-static double now_s(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
 /* --- Steps and rewards --- */
@@ -1078,7 +1071,7 @@ static int budget_left(const rc_planner_t *p, uint64_t done, double start_s, int
   if (p->cfg.iterations && done >= p->cfg.iterations) {
     return 0;
   }
-  if (p->cfg.deadline_ms > 0.0 && (now_s() - start_s) * 1000.0 >= search_deadline_ms(p)) {
+  if (p->cfg.deadline_ms > 0.0 && (rc_monotonic_s() - start_s) * 1000.0 >= search_deadline_ms(p)) {
     *deadline_hit = 1;
     return 0;
   }
@@ -1267,7 +1260,7 @@ static void fill_stats(const rc_planner_t *p, uint64_t done, double start_s, int
       .rollout_skipped_groups = p->rollout_unneeded,
       .exact_replays = p->exact_replays,
       .particle_steps = p->particle_steps,
-      .seconds = now_s() - start_s,
+      .seconds = rc_monotonic_s() - start_s,
       .arena_full = p->node_count >= p->node_cap,
       .deadline_hit = deadline_hit,
       .improve_trials = p->improve_stats.trials,
@@ -1289,7 +1282,7 @@ rc_status_t rc_planner_plan(rc_planner_t *p, const rc_particles_t *root,
       root->param_dim != p->param_dim) {
     return RC_E_SIZE_MISMATCH;
   }
-  const double start_s = now_s();
+  const double start_s = rc_monotonic_s();
   memset(out, 0, sizeof *out);
   rc_status_t st = reset_search(p, root, mission, step, previous, rng);
   st = st ? st : seed_best(p, start_s);
@@ -1304,7 +1297,7 @@ rc_status_t rc_planner_plan(rc_planner_t *p, const rc_particles_t *root,
       break;
     }
     if (root_open(p) && p->cfg.deadline_ms > 0.0 &&
-        (now_s() - start_s) * 1000.0 >= p->cfg.deadline_ms) {
+        (rc_monotonic_s() - start_s) * 1000.0 >= p->cfg.deadline_ms) {
       /* An answer exists when the first plan was finished in time. */
       deadline_hit = 1;
       st = p->cfg.answer == RC_ANSWER_BEST_SEQUENCE && isfinite(p->best_total) ? RC_OK
