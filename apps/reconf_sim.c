@@ -222,6 +222,10 @@ static const app_option_t option_table[] = {
     {.name = "change-penalty", .metavar = "X", .kind = APP_OPT_DOUBLE,
      .offset = OPT(planner.change_penalty), .dmin = 0.0, .dmax = 1e6,
      .help = "reward penalty per configuration change"},
+    {.name = "improve-kicks", .metavar = "N", .kind = APP_OPT_UNSIGNED,
+     .offset = OPT(planner.improve_kicks), .umin = 0, .umax = RC_MAX_IMPROVE_KICKS,
+     .help = "restarts of the local search from the best plan with a\n"
+             "random window changed   [16]"},
     APP_OPTION_MEMORY_MIB,
     {.name = "rollout-integrator", .metavar = "NAME", .kind = APP_OPT_CHOICE,
      .offset = OPT(rollout_integrator), .choices = integrator_names, .def = "cvode",

@@ -393,6 +393,41 @@ static void test_local_search_three_gensets(void **state) {
   check_local_optimum(f, 4, 0, 0.0);
 }
 
+/* Restarts of the local search from kicked incumbents (improve_kicks):
+ * they only ever replace the answer by a better one, so with the same seed
+ * (the same search before them) the plan is never worse than without, its
+ * return is still exactly its replayed loss, and the kicks did run. */
+static void test_kicks_never_worsen_the_local_optimum(void **state) {
+  fixture_t *f = *state;
+  use_three_gensets(f);
+  advance_standard(f, 4);
+  rc_planner_config_t cfg;
+  rc_planner_config_default(&cfg, PARTICLES);
+  cfg.iterations = 1;
+  rc_powerchain_t *roll = rc_powerchain_create(&f->scenario.system, cfg.rollout_particles);
+  const rc_model_t roll_model = rc_powerchain_model(roll);
+  static rc_plan_t kicked, plain;
+  for (int kicks = 0; kicks < 2; kicks++) {
+    cfg.improve_kicks = kicks ? 24 : 0;
+    rc_status_t st;
+    rc_planner_t *p = rc_planner_create(&cfg, &f->model, &roll_model, f->arena, f->arena_size, &st);
+    assert_non_null(p);
+    rc_rng_t rng;
+    rc_rng_seed(&rng, 5);
+    assert_int_equal(rc_planner_plan(p, &f->root, &f->mission, 4, STANDARD(f), &rng,
+                                     kicks ? &kicked : &plain),
+                     RC_OK);
+  }
+  const double with = replay_loss(f, kicked.plan, 4, STANDARD(f), 0, 0.0);
+  const double without = replay_loss(f, plain.plan, 4, STANDARD(f), 0, 0.0);
+  print_message("summed risk without kicks %g, with %g\n", without, with);
+  assert_true(fabs(kicked.search_return + with) < 1e-12);
+  assert_true(with <= without + 1e-12);
+  assert_true(kicked.stats.improve_trials > plain.stats.improve_trials);
+  assert_true(kicked.stats.improve_kicks == 24 || with == 0.0);
+  rc_powerchain_destroy(roll);
+}
+
 static void test_deadline_is_respected(void **state) {
   fixture_t *f = *state;
   rc_planner_config_t cfg;
@@ -626,6 +661,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_local_search_mission_success_with_penalty, setup,
                                       teardown),
       cmocka_unit_test_setup_teardown(test_local_search_three_gensets, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_kicks_never_worsen_the_local_optimum, setup, teardown),
       cmocka_unit_test_setup_teardown(test_change_penalty_keeps_configuration, setup, teardown),
       cmocka_unit_test_setup_teardown(test_three_gensets_plan_is_optimal, setup, teardown),
       cmocka_unit_test_setup_teardown(test_restricted_plan_is_optimal_and_allowed, setup,

@@ -408,12 +408,12 @@ static rc_status_t try_candidate(rc_improver_t *imp, const rc_improve_problem_t 
   return st;
 }
 
-/* Every other allowed configuration at every depth, latest depth first
- * (their trials are the shortest). */
-static rc_status_t change_pass(rc_improver_t *imp, const rc_improve_problem_t *prob,
-                               uint16_t *actions, double *ret, int *improved) {
+/* Every other allowed configuration at every depth of [lo, hi), latest
+ * depth first (their trials are the shortest). */
+static rc_status_t change_pass(rc_improver_t *imp, const rc_improve_problem_t *prob, size_t lo,
+                               size_t hi, uint16_t *actions, double *ret, int *improved) {
   rc_status_t st = RC_OK;
-  for (size_t d = prob->horizon; st == RC_OK && d-- > 0;) {
+  for (size_t d = hi; st == RC_OK && d-- > lo;) {
     for (size_t k = 0; st == RC_OK && k < prob->allowed_count[d] && !out_of_time(prob); k++) {
       const uint16_t c = prob->allowed[d][k];
       if (c == actions[d]) {
@@ -460,13 +460,13 @@ static rc_status_t run_pass(rc_improver_t *imp, const rc_improve_problem_t *prob
   return st;
 }
 
-/* One group's subsets changed at two adjacent depths together (the other
- * groups as they are): moves that help only as a pair, such as resting two
- * motors in turn. */
-static rc_status_t pair_pass(rc_improver_t *imp, const rc_improve_problem_t *prob,
-                             uint16_t *actions, double *ret, int *improved) {
+/* One group's subsets changed at two adjacent depths of [lo, hi) together
+ * (the other groups as they are): moves that help only as a pair, such as
+ * resting two motors in turn. */
+static rc_status_t pair_pass(rc_improver_t *imp, const rc_improve_problem_t *prob, size_t lo,
+                             size_t hi, uint16_t *actions, double *ret, int *improved) {
   rc_status_t st = RC_OK;
-  for (size_t d = prob->horizon - 1; st == RC_OK && !*improved && d-- > 0;) {
+  for (size_t d = hi - 1; st == RC_OK && !*improved && d-- > lo;) {
     for (size_t g = 0; st == RC_OK && !*improved && g < imp->groups; g++) {
       for (size_t i = 0; st == RC_OK && !*improved && i < prob->allowed_count[d]; i++) {
         const uint16_t a = prob->allowed[d][i];
@@ -510,6 +510,104 @@ static rc_status_t swap_pass(rc_improver_t *imp, const rc_improve_problem_t *pro
   return st;
 }
 
+/* Rebuild the checkpoints of actions from scratch; *ret its exact return. */
+static rc_status_t start_from(rc_improver_t *imp, const rc_improve_problem_t *prob,
+                              const uint16_t *actions, double *ret) {
+  memset(imp->ever_short, 0, imp->n);
+  forget_paths(imp);
+  imp->before[0] = 0.0;
+  rc_status_t st = rebuild(imp, prob, actions, 0, (1u << imp->groups) - 1u);
+  *ret = st == RC_OK ? imp->before[prob->horizon] : *ret;
+  return st;
+}
+
+/* Passes until none improves actions (whose checkpoints are built) or time
+ * is out: every move kind over the whole sequence. */
+static rc_status_t descend(rc_improver_t *imp, const rc_improve_problem_t *prob,
+                           uint16_t *actions, double *ret) {
+  rc_status_t st = RC_OK;
+  for (int improved = 1; st == RC_OK && improved && !out_of_time(prob);) {
+    improved = 0;
+    st = change_pass(imp, prob, 0, prob->horizon, actions, ret, &improved);
+    if (st == RC_OK && !improved) {
+      st = swap_pass(imp, prob, actions, ret, &improved);
+    }
+    if (st == RC_OK && !improved) {
+      st = run_pass(imp, prob, actions, ret, &improved);
+    }
+    if (st == RC_OK && !improved && prob->horizon > 1) {
+      st = pair_pass(imp, prob, 0, prob->horizon, actions, ret, &improved);
+    }
+  }
+  return st;
+}
+
+/* The same with single changes and pairs around a kicked window [lo, hi)
+ * only: a kick is repaired where it was made, for a fraction of a whole
+ * descent's trials. */
+static rc_status_t repair(rc_improver_t *imp, const rc_improve_problem_t *prob, size_t lo,
+                          size_t hi, uint16_t *actions, double *ret) {
+  rc_status_t st = RC_OK;
+  for (int improved = 1; st == RC_OK && improved && !out_of_time(prob);) {
+    improved = 0;
+    st = change_pass(imp, prob, lo, hi, actions, ret, &improved);
+    if (st == RC_OK && !improved && hi - lo > 1) {
+      st = pair_pass(imp, prob, lo, hi, actions, ret, &improved);
+    }
+  }
+  return st;
+}
+
+/* A kick: a window of 1 to KICK_SPAN depths at a random place set to random
+ * allowed configurations (one for the whole window, or one per depth), so
+ * that the next descent starts outside the incumbent's basin. Returns the
+ * window's first depth; *len its length. */
+#define KICK_SPAN 4
+#define REPAIR_REACH 2 /* depths repaired on each side of a kicked window */
+
+static size_t kick(const rc_improve_problem_t *prob, rc_rng_t *rng, uint16_t *actions,
+                   size_t *len) {
+  const size_t d = rc_rng_below(rng, (uint32_t)prob->horizon);
+  const size_t room = prob->horizon - d < KICK_SPAN ? prob->horizon - d : KICK_SPAN;
+  *len = 1 + rc_rng_below(rng, (uint32_t)room);
+  const int one = rc_rng_below(rng, 2) == 0;
+  uint16_t c = prob->allowed[d][rc_rng_below(rng, (uint32_t)prob->allowed_count[d])];
+  for (size_t u = d; u < d + *len; u++) {
+    if (!one || !is_allowed(prob, u, c)) {
+      c = prob->allowed[u][rc_rng_below(rng, (uint32_t)prob->allowed_count[u])];
+    }
+    actions[u] = c;
+  }
+  return d;
+}
+
+/* Kick the incumbent, repair around the kick; when that beats the
+ * incumbent, descend from it to a local optimum of every move and adopt
+ * it. The improver's checkpoints follow the trial, so they are rebuilt
+ * for the incumbent when the kick fails. */
+static rc_status_t kick_once(rc_improver_t *imp, const rc_improve_problem_t *prob,
+                             uint16_t *actions, double *ret) {
+  uint16_t trial[RC_MAX_STEPS];
+  memcpy(trial, actions, prob->horizon * sizeof *trial);
+  size_t len;
+  const size_t d = kick(prob, prob->rng, trial, &len);
+  imp->stats.kicks++;
+  const size_t lo = d > REPAIR_REACH ? d - REPAIR_REACH : 0;
+  const size_t hi = d + len + REPAIR_REACH < prob->horizon ? d + len + REPAIR_REACH : prob->horizon;
+  double r = -INFINITY;
+  rc_status_t st = start_from(imp, prob, trial, &r);
+  st = st ? st : repair(imp, prob, lo, hi, trial, &r);
+  if (st == RC_OK && r > *ret + GAIN) {
+    st = descend(imp, prob, trial, &r);
+    memcpy(actions, trial, prob->horizon * sizeof *trial);
+    *ret = r;
+    imp->stats.kick_wins++;
+    return st;
+  }
+  double back;
+  return st ? st : start_from(imp, prob, actions, &back);
+}
+
 rc_status_t rc_improver_run(rc_improver_t *imp, const rc_improve_problem_t *prob,
                             uint16_t *actions, double *ret, rc_improve_stats_t *stats) {
   memset(&imp->stats, 0, sizeof imp->stats);
@@ -523,27 +621,14 @@ rc_status_t rc_improver_run(rc_improver_t *imp, const rc_improve_problem_t *prob
     imp->view.param[k] = prob->root->param[k];
   }
   imp->view.weight = prob->root->weight;
-  memset(imp->ever_short, 0, imp->n);
-  forget_paths(imp);
-  imp->before[0] = 0.0;
-  const unsigned all = (1u << imp->groups) - 1u;
-  copy_groups(imp, 0, all, 1);
-  st = rebuild(imp, prob, actions, 0, all);
-  if (st == RC_OK) {
-    *ret = imp->before[prob->horizon]; /* the exact return, as this module computes it */
-  }
-  for (int improved = 1; st == RC_OK && improved && !out_of_time(prob);) {
-    improved = 0;
-    st = change_pass(imp, prob, actions, ret, &improved);
-    if (st == RC_OK && !improved) {
-      st = swap_pass(imp, prob, actions, ret, &improved);
-    }
-    if (st == RC_OK && !improved) {
-      st = run_pass(imp, prob, actions, ret, &improved);
-    }
-    if (st == RC_OK && !improved && prob->horizon > 1) {
-      st = pair_pass(imp, prob, actions, ret, &improved);
-    }
+  copy_groups(imp, 0, (1u << imp->groups) - 1u, 1); /* checkpoint 0: the root's states */
+  st = start_from(imp, prob, actions, ret);
+  st = st ? st : descend(imp, prob, actions, ret);
+  /* Iterated local search: kicks while the plan has a loss to remove. */
+  for (unsigned k = 0; st == RC_OK && prob->rng != NULL && k < prob->kicks && *ret < 0.0 &&
+                       !out_of_time(prob);
+       k++) {
+    st = kick_once(imp, prob, actions, ret);
   }
   if (stats != NULL) {
     *stats = imp->stats;

@@ -20,6 +20,7 @@
 #include "reconf/model.h"
 #include "reconf/particles.h"
 #include "reconf/planner.h"
+#include "reconf/rng.h"
 #include "reconf/status.h"
 
 /* What to improve: the search's problem, and its answer so far. */
@@ -34,12 +35,16 @@ typedef struct {
   int previous;
   double deadline_s;          /* monotonic seconds; 0 = none */
   const atomic_int *cancel;   /* NULL or a flag that stops the search */
+  unsigned kicks;             /* restarts of the local search from a kicked incumbent */
+  rc_rng_t *rng;              /* the kicks' draws; NULL = no kicks */
 } rc_improve_problem_t;
 
 typedef struct {
   uint64_t trials;      /* sequences tried */
   uint64_t skipped;     /* moves not tried: they change only groups never short */
   uint64_t improvements;
+  uint64_t kicks;       /* restarts from a kicked incumbent */
+  uint64_t kick_wins;   /* kicks whose descent beat the incumbent */
   uint64_t group_steps; /* group steps computed */
   uint64_t particle_steps;
 } rc_improve_stats_t;

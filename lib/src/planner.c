@@ -164,6 +164,7 @@ void rc_planner_config_default(rc_planner_config_t *cfg, size_t particles) {
       .improve = RC_IMPROVE_LOCAL,
       .greedy_seed = 1,
       .search_share = 0.5,
+      .improve_kicks = 16,
       .exact_margin = 0.05,
       .share_group_states = 1,
       .skip_safe_groups = 1,
@@ -199,6 +200,8 @@ rc_status_t rc_planner_config_check(const rc_planner_config_t *cfg, const char *
   } else if (!isfinite(cfg->search_share) || cfg->search_share <= 0.0 ||
              cfg->search_share > 1.0) {
     problem = "search share must be in (0, 1]";
+  } else if (cfg->improve_kicks > RC_MAX_IMPROVE_KICKS) {
+    problem = "improve kicks must be 0..100000";
   }
   if (why != NULL) {
     *why = problem;
@@ -1173,6 +1176,8 @@ static rc_improve_problem_t sequence_problem(const rc_planner_t *p, double start
       .previous = p->previous,
       .deadline_s = p->cfg.deadline_ms > 0.0 ? start_s + p->cfg.deadline_ms / 1000.0 : 0.0,
       .cancel = p->cfg.cancel,
+      .kicks = p->cfg.improve_kicks,
+      .rng = p->rng,
   };
 }
 
@@ -1266,6 +1271,8 @@ static void fill_stats(const rc_planner_t *p, uint64_t done, double start_s, int
       .improve_trials = p->improve_stats.trials,
       .improvements = p->improve_stats.improvements,
       .improve_skipped = p->improve_stats.skipped,
+      .improve_kicks = p->improve_stats.kicks,
+      .kick_wins = p->improve_stats.kick_wins,
   };
   memcpy(s->steps_of_group, p->steps_of_group, sizeof s->steps_of_group);
 }

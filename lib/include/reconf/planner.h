@@ -36,6 +36,9 @@ typedef enum {
   RC_IMPROVE_LOCAL, /* local search on it with exact replays on all particles */
 } rc_improve_t;
 
+/* Most restarts of the local search a configuration may ask for. */
+#define RC_MAX_IMPROVE_KICKS 100000u
+
 /* What the search maximises. */
 typedef enum {
   RC_OBJECTIVE_SUMMED_RISK,     /* the paper: reward -risk_t, summed */
@@ -61,6 +64,9 @@ typedef struct {
   rc_improve_t improve;     /* with the best-sequence answer */
   int greedy_seed;          /* with the best-sequence answer: start from the greedy sequence
                                (each step the least loss), replayed on all particles */
+  unsigned improve_kicks;   /* with improve: restarts of the local search from the best
+                               sequence with a random window changed (iterated local
+                               search); the better result is kept */
   double search_share;      /* with improve and a deadline: the share of the deadline the
                                tree search gets, (0, 1]; the local search has the rest */
   double exact_margin;      /* with rollouts on a subsample (rollout_particles < particles)
@@ -119,6 +125,8 @@ typedef struct {
   uint64_t improve_trials; /* sequences the local search tried (cfg.improve) */
   uint64_t improvements;   /* of them, those that improved the best sequence */
   uint64_t improve_skipped; /* moves not tried: they change only groups never short */
+  uint64_t improve_kicks;   /* restarts of the local search from a kicked best sequence */
+  uint64_t kick_wins;       /* of them, those that found a better sequence */
   double seconds;        /* wall-clock planning time */
   int arena_full;        /* the search stopped expanding for lack of nodes */
   int deadline_hit;      /* the deadline ended the search */
