@@ -16,6 +16,8 @@
 
 static const char *prog = "reconf-sim";
 
+/* The library's rc_sim_policy_t and rc_sim_monitor_t, in their order (checked
+ * in main), and the daemon. */
 typedef enum { POLICY_STANDARD, POLICY_GREEDY, POLICY_MCTSUP, POLICY_DAEMON } policy_t;
 static const char *const policy_names[] = {"standard", "greedy", "mctsup", "daemon", NULL};
 #define POLICY_COUNT 4
@@ -438,18 +440,10 @@ static int dump_scenario(const rc_scenario_t *scenario) {
 /* ---- Resources ---- */
 
 typedef struct {
-  size_t set_bytes;    /* rc_particles_bytes of the estimate */
-  void *particle_mem;  /* the estimate */
-  void *scratch_mem;   /* greedy's candidate set */
-  double *scratch;     /* quantiles */
-  rc_powerchain_t *pc;
+  rc_sim_t *sim;         /* the estimate, the true vehicle and the filter */
+  double *scratch;       /* quantiles */
   app_planner_t planner; /* only for --policy mctsup */
   daemon_link_t *link;   /* only for --policy daemon */
-  /* --monitor pf: the true vehicle (one particle) and the filter */
-  void *truth_mem;
-  rc_particles_t truth;
-  rc_powerchain_t *truth_pc;
-  rc_filter_t *filter;
   char mission_id[40];
   FILE *csv;
 } resources_t;
@@ -458,12 +452,7 @@ typedef struct {
 static int release(resources_t *r) {
   app_planner_close(&r->planner);
   daemon_link_close(r->link);
-  rc_filter_destroy(r->filter);
-  rc_powerchain_destroy(r->truth_pc);
-  free(r->truth_mem);
-  rc_powerchain_destroy(r->pc);
-  free(r->particle_mem);
-  free(r->scratch_mem);
+  rc_sim_destroy(r->sim);
   free(r->scratch);
   const int csv_bad = r->csv && ferror(r->csv);
   if (r->csv && (fclose(r->csv) != 0 || csv_bad)) {
@@ -483,27 +472,13 @@ static daemon_link_t *link_open(const options_t *o, const rc_system_t *sys, char
 static int reserve(const options_t *o, const rc_scenario_t *scenario, resources_t *r) {
   const rc_system_t *sys = &scenario->system;
   const size_t n = o->particles;
-  r->set_bytes = rc_particles_bytes(sys, n);
-  r->particle_mem = malloc(r->set_bytes);
-  r->scratch_mem = malloc(r->set_bytes);
+  rc_status_t st = RC_E_NO_MEMORY;
   r->scratch = malloc(n * sizeof(double));
-  r->pc = rc_powerchain_create(sys, n);
-  if (!r->particle_mem || !r->scratch_mem || !r->scratch || !r->pc) {
-    fprintf(stderr, "%s: cannot reserve memory for %zu particles\n", prog, n);
+  r->sim = rc_sim_create(sys, n, (rc_sim_monitor_t)o->monitor, NULL, &st);
+  if (!r->scratch || !r->sim) {
+    fprintf(stderr, "%s: cannot reserve memory for %zu particles and the monitor: %s\n", prog, n,
+            rc_strerror(r->sim ? RC_E_NO_MEMORY : st));
     return APP_EXIT_FAILURE;
-  }
-  if (o->monitor == MONITOR_PF) {
-    rc_monitor_params_t mp;
-    rc_monitor_params_default(&mp);
-    const size_t truth_bytes = rc_particles_bytes(sys, 1);
-    r->truth_mem = malloc(truth_bytes);
-    r->truth_pc = rc_powerchain_create(sys, 1);
-    r->filter = rc_filter_create(&mp, sys, r->pc, n);
-    if (!r->truth_mem || !r->truth_pc || !r->filter ||
-        rc_particles_init(&r->truth, sys, 1, r->truth_mem, truth_bytes) != RC_OK) {
-      fprintf(stderr, "%s: cannot reserve the health monitor\n", prog);
-      return APP_EXIT_FAILURE;
-    }
   }
   if (o->policy == POLICY_DAEMON) {
     char why[256];
@@ -532,107 +507,57 @@ static int reserve(const options_t *o, const rc_scenario_t *scenario, resources_
 
 /* ---- One step ---- */
 
-/* The configuration the policy applies at step t (-1: none allowed), its
- * decision time and the row's status. Errors only for failures that end
- * the run. */
-static rc_status_t choose(const options_t *o, const rc_system_t *sys, resources_t *r,
-                          const rc_particles_t *estimate, const rc_mission_t *mission, size_t t,
-                          int previous, rc_rng_t *rng, step_row_t *row) {
-  int c = -1;
-  row->decision_s = 0.0;
-  snprintf(row->status, sizeof row->status, "planned");
-  switch (o->policy) {
-  case POLICY_GREEDY: {
-    rc_particles_t candidate;
-    rc_status_t st = rc_particles_init(&candidate, sys, o->particles, r->scratch_mem,
-                                       r->set_bytes);
-    st = st ? st
-            : rc_greedy_choose(r->pc, estimate, &mission->demand[t], t, &candidate, &c, NULL);
-    if (st != RC_OK) {
-      return st;
-    }
-    break;
-  }
-  case POLICY_MCTSUP: {
-    rc_plan_t *plan = r->planner.plan;
-    rc_status_t st = app_planner_plan(&r->planner, estimate, mission, t, previous, rng);
-    if (st == RC_E_DEADLINE) {
-      c = rc_system_fallback(sys, t);
-      row->decision_s = plan->stats.seconds;
-      snprintf(row->status, sizeof row->status, "deadline");
-      row->configuration = c;
-      return RC_OK;
-    }
-    if (st != RC_OK) {
-      return st;
-    }
-    row->decision_s = plan->stats.seconds;
-    c = plan->chosen;
-    break;
-  }
-  case POLICY_DAEMON: {
-    char why[256] = "", name[RC_CONFIGURATION_NAME_MAX];
-    int code = 0;
-    if (daemon_link_decide(r->link, r->mission_id, estimate, t, &c, &code, &row->decision_s, why,
-                           sizeof why) != 0) {
-      c = rc_system_fallback(sys, t);
-      fprintf(stderr, "%s: warning: step %zu: %s; applying %s\n", prog, t + 1, why,
-              app_configuration_name(sys, c, name, sizeof name));
-      snprintf(row->status, sizeof row->status, "daemon: %s", why);
-    } else if (code != 0) {
-      fprintf(stderr, "%s: warning: step %zu: reconfd fell back (status %d%s%s)\n", prog, t + 1,
-              code, why[0] ? ": " : "", why);
-      snprintf(row->status, sizeof row->status, "daemon: status %d%s%s", code,
-               why[0] ? ": " : "", why);
-    }
-    (void)previous, (void)rng;
-    row->configuration = c;
-    return RC_OK;
-  }
-  case POLICY_STANDARD:
+/* reconfd's choice for step t over LCM, or the fallback with a warning; the
+ * row's status says which. */
+static void choose_daemon(const rc_system_t *sys, resources_t *r, size_t t, step_row_t *row,
+                          rc_sim_decision_t *d) {
+  char why[256] = "", name[RC_CONFIGURATION_NAME_MAX];
+  int code = 0, c = -1;
+  *d = (rc_sim_decision_t){.configuration = -1, .status = "planned"};
+  if (daemon_link_decide(r->link, r->mission_id, rc_sim_estimate(r->sim), t, &c, &code,
+                         &d->decision_s, why, sizeof why) != 0) {
     c = rc_system_fallback(sys, t);
-    if (c >= 0 && c != rc_system_standard(sys)) {
-      snprintf(row->status, sizeof row->status, "all-units configuration not allowed");
-    }
-    break;
+    fprintf(stderr, "%s: warning: step %zu: %s; applying %s\n", prog, t + 1, why,
+            app_configuration_name(sys, c, name, sizeof name));
+    snprintf(row->status, sizeof row->status, "daemon: %s", why);
+  } else if (code != 0) {
+    fprintf(stderr, "%s: warning: step %zu: reconfd fell back (status %d%s%s)\n", prog, t + 1,
+            code, why[0] ? ": " : "", why);
+    snprintf(row->status, sizeof row->status, "daemon: status %d%s%s", code,
+             why[0] ? ": " : "", why);
   }
-  if (c < 0) {
-    snprintf(row->status, sizeof row->status, "no allowed configuration");
-  }
-  row->configuration = c;
-  return RC_OK;
+  d->configuration = c;
 }
 
-/* Streams of their own for the true vehicle and the monitor, so that the
- * estimate's prior draws and the planner's stream do not depend on them. */
-#define TRUTH_STREAM 0x7472756576656869ULL   /* "truevehi" */
-#define MONITOR_STREAM 0x6d6f6e69746f7273ULL /* "monitors" */
-
-/* Advance the estimate (and the true vehicle) through step t under c. With
- * no configuration (c < 0) nothing runs: no state changes, and the true
- * vehicle is short. */
-static rc_status_t advance(const options_t *o, const rc_system_t *sys, const rc_mission_t *mission,
-                           resources_t *r, rc_particles_t *estimate, size_t t, int c,
-                           rc_rng_t *truth_rng, rc_rng_t *monitor_rng, int *true_short) {
-  const rc_demand_t *demand = &mission->demand[t];
-  *true_short = -1;
-  if (c < 0) {
-    *true_short = o->monitor == MONITOR_PF ? 1 : -1;
-    return RC_OK;
+/* One step of the mission: the policy's choice (the library's, or reconfd's)
+ * applied to the simulation. */
+static rc_status_t step(const options_t *o, const rc_system_t *sys, resources_t *r,
+                        const rc_mission_t *mission, size_t t, step_row_t *row) {
+  rc_sim_decision_t d;
+  rc_sim_step_t out;
+  snprintf(row->status, sizeof row->status, "planned");
+  if (o->policy == POLICY_DAEMON) {
+    choose_daemon(sys, r, t, row, &d);
+  } else {
+    rc_status_t st = rc_sim_decide(r->sim, (rc_sim_policy_t)o->policy, r->planner.planner,
+                                   mission, t, &d);
+    if (st != RC_OK) {
+      fprintf(stderr, "%s: step %zu: %s failed: %s\n", prog, t + 1, policy_names[o->policy],
+              rc_strerror(st));
+      return st;
+    }
+    snprintf(row->status, sizeof row->status, "%s", d.status);
   }
-  if (o->monitor == MONITOR_NONE) {
-    return rc_powerchain_transition(r->pc, estimate, estimate, (size_t)c, demand);
-  }
-  rc_status_t st = rc_powerchain_transition(r->truth_pc, &r->truth, &r->truth, (size_t)c, demand);
+  rc_status_t st = rc_sim_apply(r->sim, mission, t, &d, &out);
   if (st != RC_OK) {
+    fprintf(stderr, "%s: step %zu: transition failed: %s\n", prog, t + 1, rc_strerror(st));
     return st;
   }
-  *true_short = rc_powerchain_is_short(sys, &r->truth, 0, (size_t)c, demand);
-  rc_monitor_params_t mp;
-  rc_monitor_params_default(&mp);
-  double reading[RC_MAX_STATE_DIM];
-  rc_monitor_read(&mp, sys, &r->truth, 0, truth_rng, reading);
-  return rc_filter_step(r->filter, estimate, c, demand, reading, monitor_rng);
+  row->configuration = d.configuration;
+  row->decision_s = d.decision_s;
+  row->risk = out.risk;
+  row->true_short = out.true_short;
+  return RC_OK;
 }
 
 /* The mission update at the start of its step: the simulator's mission
@@ -686,22 +611,7 @@ static int run(const options_t *o, const rc_scenario_t *scenario, const rc_missi
   const rc_system_t *sys = &scenario->system;
   rc_mission_t live = *planned; /* the mission as known at each step */
   rc_mission_t *mission = &live;
-  rc_particles_t estimate;
-  rc_rng_t rng, truth_rng, monitor_rng;
-  rc_rng_seed(&rng, o->shared.seed);
-  rc_rng_seed(&truth_rng, o->shared.seed ^ TRUTH_STREAM);
-  rc_rng_seed(&monitor_rng, o->shared.seed ^ MONITOR_STREAM);
-  /* The planner draws from a stream of its own, seeded like reconfd's
-   * (--seed), so --policy mctsup and a reconfd started with the same seed
-   * make the same decisions. */
-  rc_rng_t plan_rng;
-  rc_rng_seed(&plan_rng, o->shared.seed);
-  rc_status_t st = rc_particles_init(&estimate, sys, o->particles, r->particle_mem, r->set_bytes);
-  st = st ? st : rc_particles_sample_prior(&estimate, o->particles, sys, &rng);
-  if (st == RC_OK && o->monitor == MONITOR_PF) {
-    st = rc_particles_sample_prior(&r->truth, 1, sys, &truth_rng);
-    st = st ? st : rc_filter_start(r->filter, &estimate);
-  }
+  rc_status_t st = rc_sim_start(r->sim, o->shared.seed, NULL);
   if (st != RC_OK) {
     fprintf(stderr, "%s: sampling the initial particle set: %s\n", prog, rc_strerror(st));
     return APP_EXIT_FAILURE;
@@ -718,9 +628,6 @@ static int run(const options_t *o, const rc_scenario_t *scenario, const rc_missi
   if (r->csv && table) {
     csv_header(r->csv, &columns);
   }
-  double summed_risk = 0.0, last_risk = 0.0, decision_total_s = 0.0;
-  size_t short_steps = 0, first_short = 0, unplannable = 0;
-  int previous = rc_system_standard(sys);
   for (size_t t = 0; t < mission->steps; t++) {
     step_row_t row = {.step = t};
     if (o->update_step == t + 1) {
@@ -729,32 +636,13 @@ static int run(const options_t *o, const rc_scenario_t *scenario, const rc_missi
         return rc;
       }
     }
-    st = choose(o, sys, r, &estimate, mission, t, previous, &plan_rng, &row);
-    if (st != RC_OK) {
-      fprintf(stderr, "%s: step %zu: %s failed: %s\n", prog, t + 1, policy_names[o->policy],
-              rc_strerror(st));
+    if (step(o, sys, r, mission, t, &row) != RC_OK) {
       return APP_EXIT_FAILURE;
     }
-    const int c = row.configuration;
-    st = advance(o, sys, mission, r, &estimate, t, c, &truth_rng, &monitor_rng, &row.true_short);
-    if (st != RC_OK) {
-      fprintf(stderr, "%s: step %zu: transition failed: %s\n", prog, t + 1, rc_strerror(st));
-      return APP_EXIT_FAILURE;
-    }
-    if (row.true_short > 0) {
-      first_short = short_steps++ ? first_short : t + 1;
-    }
-    /* No configuration: every particle is lost (the planner's risk 1). */
-    last_risk = c < 0 ? 1.0 : rc_powerchain_risk(sys, &estimate, (size_t)c, &mission->demand[t]);
-    unplannable += c < 0;
-    summed_risk += last_risk;
-    decision_total_s += row.decision_s;
-    previous = c;
     if (table) {
       row.speed_mps = mission->speed_mps[t];
       row.power_kw = mission->demand[t].motor_power_kw;
-      row.risk = last_risk;
-      compute_quartiles(sys, &estimate, r->scratch, &row);
+      compute_quartiles(sys, rc_sim_estimate(r->sim), r->scratch, &row);
       print_row(&columns, &row);
       if (r->csv) {
         csv_row(r->csv, &columns, &row);
@@ -764,26 +652,28 @@ static int run(const options_t *o, const rc_scenario_t *scenario, const rc_missi
       }
     }
   }
+  rc_sim_summary_t s;
+  rc_sim_summary(r->sim, &s);
   *res = (run_result_t){
-      .success = o->monitor == MONITOR_PF ? short_steps == 0 : summed_risk == 0.0,
-      .first_short = short_steps ? first_short : 0,
-      .summed_risk = summed_risk,
-      .decision_s_mean = decision_total_s / (double)mission->steps,
+      .success = s.success,
+      .first_short = s.first_short,
+      .summed_risk = s.summed_risk,
+      .decision_s_mean = s.decision_s / (double)mission->steps,
   };
   if (!table) {
     return 0;
   }
   printf("summary: summed risk %.4f, last-step risk %.4f over %zu steps, decisions %.3f s\n",
-         summed_risk, last_risk, mission->steps, decision_total_s);
-  if (unplannable) {
-    printf("no allowed configuration on %zu step%s: configuration none, risk 1\n", unplannable,
-           unplannable == 1 ? "" : "s");
+         s.summed_risk, s.last_risk, mission->steps, s.decision_s);
+  if (s.unplannable) {
+    printf("no allowed configuration on %zu step%s: configuration none, risk 1\n", s.unplannable,
+           s.unplannable == 1 ? "" : "s");
   }
   print_unmeetable_steps(sys, mission);
   if (o->monitor == MONITOR_PF) {
-    if (short_steps) {
-      printf("true vehicle: short on %zu step%s, first on step %zu\n", short_steps,
-             short_steps == 1 ? "" : "s", first_short);
+    if (s.short_steps) {
+      printf("true vehicle: short on %zu step%s, first on step %zu\n", s.short_steps,
+             s.short_steps == 1 ? "" : "s", s.first_short);
     } else {
       printf("true vehicle: never short, mission accomplished\n");
     }
@@ -863,6 +753,18 @@ static int names_agree(void) {
   for (int i = 0; rollout_names[i]; i++) {
     rc_rollout_policy_t p;
     if (rc_rollout_policy_parse(rollout_names[i], &p) != RC_OK || (int)p != i) {
+      return 0;
+    }
+  }
+  for (int i = 0; i < POLICY_DAEMON; i++) { /* the in-process policies are the library's */
+    rc_sim_policy_t p;
+    if (rc_sim_policy_parse(policy_names[i], &p) != RC_OK || (int)p != i) {
+      return 0;
+    }
+  }
+  for (int i = 0; monitor_names[i]; i++) {
+    rc_sim_monitor_t m;
+    if (rc_sim_monitor_parse(monitor_names[i], &m) != RC_OK || (int)m != i) {
       return 0;
     }
   }

@@ -17,6 +17,7 @@ add_library(reconf STATIC
   src/rng.c
   src/rollout.c
   src/scenario.c
+  src/simulation.c
   src/status.c
   src/system.c
   src/vessel.c

@@ -17,6 +17,7 @@
 #include "reconf/rollout.h"
 #include "reconf/rng.h"
 #include "reconf/scenario.h"
+#include "reconf/simulation.h"
 #include "reconf/status.h"
 #include "reconf/system.h"
 #include "reconf/vessel.h"
