@@ -627,6 +627,33 @@ static void resample_rejects_bad_requests(void **state) {
   free(dst.mem);
 }
 
+/* Values from outside: finite and >= 0, the first bad entry named with its
+ * row and unit. */
+static void outside_values_must_be_finite_and_not_negative(void **state) {
+  (void)state;
+  rc_system_t sys;
+  rc_system_reference(&sys);
+  double a[3] = {0.0, 1e-3, 2.0}, b[3] = {1.0, 2.0, 3.0};
+  double *rows[2] = {a, b};
+  char why[160] = "";
+  assert_int_equal(rc_particles_check_rows(&sys, 1, rows, 2, 3, why, sizeof why), RC_OK);
+  b[1] = -1.0;
+  assert_int_equal(rc_particles_check_rows(&sys, 1, rows, 2, 3, why, sizeof why),
+                   RC_E_INVALID_ARG);
+  assert_string_equal(why, "states[1][1] (E2 leak_area_m2) = -1: must be >= 0");
+  b[1] = NAN;
+  assert_int_equal(rc_particles_check_rows(&sys, 0, rows, 2, 3, why, sizeof why),
+                   RC_E_INVALID_ARG);
+  assert_string_equal(why, "params[1][1] (E1 c_n): NaN or infinity");
+  assert_int_equal(rc_particles_check_values("weights", "particle weights", NULL, 1, why,
+                                             sizeof why),
+                   RC_E_INVALID_ARG);
+  assert_string_equal(why, "weights (particle weights): missing");
+  char label[48];
+  assert_string_equal(rc_system_dim_label(&sys, 0, 4, label, sizeof label), "M1 alpha");
+  assert_string_equal(rc_system_dim_label(&sys, 1, 4, label, sizeof label), "?");
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(dimensions_follow_the_system),
@@ -648,6 +675,7 @@ int main(void) {
       cmocka_unit_test(resample_follows_the_weights),
       cmocka_unit_test(resample_carries_every_dimension_of_a_larger_system),
       cmocka_unit_test(resample_rejects_bad_requests),
+      cmocka_unit_test(outside_values_must_be_finite_and_not_negative),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

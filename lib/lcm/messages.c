@@ -125,66 +125,6 @@ CHECKED_DECODE(rc_message_status_decode, reconf_status_t, rc_wire_status)
 
 /* ---- health estimates ------------------------------------------------- */
 
-/* The unit a state (is_state) or parameter dimension belongs to, and what
- * that dimension is, for messages: "M1 eccentricity", "E2 c_n". */
-static const char *dim_label(const rc_system_t *sys, int is_state, size_t dim, char *buf,
-                             size_t size) {
-  for (size_t u = 0; u < sys->units; u++) {
-    const rc_unit_t *unit = &sys->unit[u];
-    const rc_model_kind_t kind = sys->group[unit->group].kind;
-    if (is_state && unit->state_dim == dim) {
-      snprintf(buf, size, "%s %s", unit->name,
-               kind == RC_KIND_BOOST_LEAK ? "leak_area_m2" : "eccentricity");
-      return buf;
-    }
-    if (!is_state && kind == RC_KIND_BOOST_LEAK &&
-        (dim == unit->param_dim || dim == unit->param_dim + 1)) {
-      snprintf(buf, size, "%s %s", unit->name, dim == unit->param_dim ? "c_p" : "c_n");
-      return buf;
-    }
-    if (!is_state && kind == RC_KIND_ECCENTRICITY && dim == unit->param_dim) {
-      snprintf(buf, size, "%s alpha", unit->name);
-      return buf;
-    }
-  }
-  snprintf(buf, size, "?");
-  return buf;
-}
-
-/* One array of the estimate: present, finite, and >= 0. `name` is e.g.
- * "states[2]", `label` what it holds. */
-static rc_status_t check_array(const char *name, const char *label, const double *v, int n,
-                               char *why, size_t why_size) {
-  if (v == NULL && n > 0) {
-    return reject(why, why_size, "%s (%s): missing", name, label);
-  }
-  for (int i = 0; i < n; i++) {
-    if (!isfinite(v[i])) {
-      return reject(why, why_size, "%s[%d] (%s): NaN or infinity", name, i, label);
-    }
-    if (v[i] < 0.0) {
-      return reject(why, why_size, "%s[%d] (%s) = %g: must be >= 0", name, i, label, v[i]);
-    }
-  }
-  return RC_OK;
-}
-
-/* check_array over every row of a states (`state` non-zero) or params
- * array, each named with its index and its unit. */
-static rc_status_t check_rows(const rc_system_t *sys, int state, double *const *rows,
-                              size_t count, int n, char *why, size_t why_size) {
-  char name[32], label[48];
-  for (size_t d = 0; d < count; d++) {
-    snprintf(name, sizeof name, "%s[%zu]", state ? "states" : "params", d);
-    rc_status_t st =
-        check_array(name, dim_label(sys, state, d, label, sizeof label), rows[d], n, why, why_size);
-    if (st != RC_OK) {
-      return st;
-    }
-  }
-  return RC_OK;
-}
-
 rc_status_t rc_message_health_read(const reconf_health_estimate_t *msg,
                                    const rc_mission_state_t *mission, const rc_system_t *sys,
                                    int64_t last_sequence, rc_particles_t *out, char *why,
@@ -236,8 +176,8 @@ rc_status_t rc_message_health_read(const reconf_health_estimate_t *msg,
   if ((msg->states == NULL && sys->state_dim > 0) || (msg->params == NULL && sys->param_dim > 0)) {
     return reject(why, why_size, "%s: missing", msg->states == NULL ? "states" : "params");
   }
-  rc_status_t st = check_rows(sys, 1, msg->states, sys->state_dim, n, why, why_size);
-  st = st ? st : check_rows(sys, 0, msg->params, sys->param_dim, n, why, why_size);
+  rc_status_t st = rc_particles_check_rows(sys, 1, msg->states, sys->state_dim, (size_t)n, why, why_size);
+  st = st ? st : rc_particles_check_rows(sys, 0, msg->params, sys->param_dim, (size_t)n, why, why_size);
   if (st != RC_OK) {
     return st;
   }
@@ -247,7 +187,8 @@ rc_status_t rc_message_health_read(const reconf_health_estimate_t *msg,
   }
   double weight_sum = 0.0;
   if (msg->weight_count) {
-    rc_status_t st = check_array("weights", "particle weights", msg->weights, n, why, why_size);
+    rc_status_t st = rc_particles_check_values("weights", "particle weights", msg->weights, (size_t)n, why,
+                                               why_size);
     if (st != RC_OK) {
       return st;
     }

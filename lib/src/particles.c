@@ -2,7 +2,9 @@
 
 #include <assert.h>
 #include <math.h>
+#include <stdarg.h>
 #include <stdint.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -205,4 +207,46 @@ double rc_particles_state_mean(const rc_particles_t *set, size_t dim) {
 double rc_particles_param_mean(const rc_particles_t *set, size_t dim) {
   assert(set != NULL && dim < set->param_dim);
   return weighted_mean(set, set->param[dim]);
+}
+
+/* A message for a refused value; RC_E_INVALID_ARG. */
+static rc_status_t refuse(char *why, size_t why_size, const char *fmt, ...) {
+  if (why != NULL && why_size > 0) {
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(why, why_size, fmt, ap);
+    va_end(ap);
+  }
+  return RC_E_INVALID_ARG;
+}
+
+rc_status_t rc_particles_check_values(const char *name, const char *label, const double *v,
+                                      size_t n, char *why, size_t why_size) {
+  if (v == NULL && n > 0) {
+    return refuse(why, why_size, "%s (%s): missing", name, label);
+  }
+  for (size_t i = 0; i < n; i++) {
+    if (!isfinite(v[i])) {
+      return refuse(why, why_size, "%s[%zu] (%s): NaN or infinity", name, i, label);
+    }
+    if (v[i] < 0.0) {
+      return refuse(why, why_size, "%s[%zu] (%s) = %g: must be >= 0", name, i, label, v[i]);
+    }
+  }
+  return RC_OK;
+}
+
+rc_status_t rc_particles_check_rows(const rc_system_t *sys, int is_state, double *const *rows,
+                                    size_t count, size_t n, char *why, size_t why_size) {
+  char name[32], label[48];
+  for (size_t d = 0; d < count; d++) {
+    snprintf(name, sizeof name, "%s[%zu]", is_state ? "states" : "params", d);
+    rc_status_t st = rc_particles_check_values(
+        name, rc_system_dim_label(sys, is_state, d, label, sizeof label), rows[d], n, why,
+        why_size);
+    if (st != RC_OK) {
+      return st;
+    }
+  }
+  return RC_OK;
 }

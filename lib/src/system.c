@@ -433,3 +433,27 @@ uint64_t rc_system_fingerprint(const rc_system_t *sys) {
   }
   return h;
 }
+
+const char *rc_system_dim_label(const rc_system_t *sys, int is_state, size_t dim, char *buf,
+                                size_t size) {
+  for (size_t u = 0; u < sys->units; u++) {
+    const rc_unit_t *unit = &sys->unit[u];
+    const rc_model_kind_t kind = sys->group[unit->group].kind;
+    if (is_state && unit->state_dim == dim) {
+      snprintf(buf, size, "%s %s", unit->name,
+               kind == RC_KIND_BOOST_LEAK ? "leak_area_m2" : "eccentricity");
+      return buf;
+    }
+    if (!is_state && kind == RC_KIND_BOOST_LEAK &&
+        (dim == unit->param_dim || dim == unit->param_dim + 1)) {
+      snprintf(buf, size, "%s %s", unit->name, dim == unit->param_dim ? "c_p" : "c_n");
+      return buf;
+    }
+    if (!is_state && kind == RC_KIND_ECCENTRICITY && dim == unit->param_dim) {
+      snprintf(buf, size, "%s alpha", unit->name);
+      return buf;
+    }
+  }
+  snprintf(buf, size, "?");
+  return buf;
+}

@@ -66,6 +66,19 @@ rc_status_t rc_particles_sample_prior(rc_particles_t *set, size_t count, const r
 rc_status_t rc_particles_resample(rc_particles_t *dst, const rc_particles_t *src, size_t count,
                                   rc_rng_t *rng, size_t *picked);
 
+/* Values from outside (a message, a caller's arrays): the `n` entries of
+ * `v` must be present, finite and >= 0. On failure RC_E_INVALID_ARG with a
+ * line in why[why_size] naming `name`, the entry and `label`:
+ * "states[2][7] (M1 eccentricity) = -1: must be >= 0". */
+rc_status_t rc_particles_check_values(const char *name, const char *label, const double *v,
+                                      size_t n, char *why, size_t why_size);
+
+/* rc_particles_check_values over rows [0, count) of states (is_state
+ * non-zero; named "states[d]") or parameters ("params[d]"), each labelled
+ * with its unit (rc_system_dim_label). */
+rc_status_t rc_particles_check_rows(const rc_system_t *sys, int is_state, double *const *rows,
+                                    size_t count, size_t n, char *why, size_t why_size);
+
 /* Set all weights to 1 / count. */
 void rc_particles_set_uniform_weights(rc_particles_t *set);
 

@@ -158,6 +158,13 @@ rc_status_t rc_system_configuration_subsets(const rc_system_t *sys, const char *
 /* The list index of a configuration given by its subsets, or -1. */
 int rc_system_configuration_index(const rc_system_t *sys, const rc_configuration_t *cfg);
 
+/* What state dimension `dim` (is_state non-zero) or parameter dimension
+ * `dim` holds, as its unit's name and the quantity: "M1 eccentricity",
+ * "E2 leak_area_m2", "E2 c_n", "M1 alpha"; "?" for a dimension the system
+ * does not have. Returns buf. */
+const char *rc_system_dim_label(const rc_system_t *sys, int is_state, size_t dim, char *buf,
+                                size_t size);
+
 /* A 64-bit FNV-1a fingerprint of everything that defines the system's
  * particle layout and models (groups, kinds, unit names and every
  * parameter, the configuration list and maintenance), so that a health
