@@ -29,4 +29,6 @@ target_link_libraries(reconf
           SUNDIALS::sunnonlinsolfixedpoint_shared PkgConfig::INIH)
 reconf_strict(reconf)
 
-add_subdirectory(lcm)
+if(RECONF_WITH_LCM)
+  add_subdirectory(lcm)
+endif()
