@@ -59,9 +59,10 @@ def load(path: "os.PathLike[str] | str") -> Scenario:
         fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
     except OSError as exc:
         raise _file_error(path, exc.strerror or str(exc)) from None
+    if not stat.S_ISREG(os.fstat(fd).st_mode):
+        os.close(fd)
+        raise _file_error(path, "not a regular file (a directory, FIFO, device or socket)")
     with os.fdopen(fd, "rb") as f:
-        if not stat.S_ISREG(os.fstat(f.fileno()).st_mode):
-            raise _file_error(path, "not a regular file")
         data = f.read(MAX_SCENARIO_BYTES + 1)
     if len(data) > MAX_SCENARIO_BYTES:
         raise _file_error(path, "file too large (1 MiB at most)")

@@ -34,6 +34,10 @@ extern PyObject *ext_input_error;
  * Returns NULL. */
 PyObject *ext_raise(rc_status_t st, const char *what, const char *detail);
 
+/* The same, but always InputError: for a status that is the caller's doing
+ * here (an arena too small for the settings given). */
+PyObject *ext_raise_input(rc_status_t st, const char *what, const char *detail);
+
 /* --- Random generators (module.c) --- */
 
 typedef struct {
@@ -126,6 +130,9 @@ int ext_planner_settings(PyObject *kwargs, size_t particles, ext_planner_setting
 /* Monitor settings (leak_sd_m2, ecc_log_sd, move_scale, moves): the
  * library's defaults, then those present in `kwargs`, popped. */
 int ext_monitor_params(PyObject *kwargs, rc_monitor_params_t *out);
+
+/* Non-zero when the settings' names are in the order of the library's enums. */
+int ext_settings_agree(void);
 
 /* planner_defaults(particles=100) and monitor_defaults(): dicts. */
 PyObject *ext_planner_defaults(PyObject *self, PyObject *args, PyObject *kwargs);

@@ -22,10 +22,9 @@ static int is_input_status(rc_status_t st) {
          st == RC_E_NOT_FOUND || st == RC_E_SIZE_MISMATCH;
 }
 
-PyObject *ext_raise(rc_status_t st, const char *what, const char *detail) {
+static PyObject *raise_as(PyObject *type, rc_status_t st, const char *what, const char *detail) {
   const size_t known = sizeof status_names / sizeof status_names[0];
   const char *name = (size_t)st < known ? status_names[st] : "RC_E_UNKNOWN";
-  PyObject *type = is_input_status(st) ? ext_input_error : ext_error;
   PyObject *message = PyUnicode_FromFormat("%s: %s", what,
                                            detail && detail[0] ? detail : rc_strerror(st));
   PyObject *exc = message ? PyObject_CallOneArg(type, message) : NULL;
@@ -43,6 +42,14 @@ PyObject *ext_raise(rc_status_t st, const char *what, const char *detail) {
   Py_XDECREF(code);
   Py_DECREF(exc);
   return NULL;
+}
+
+PyObject *ext_raise(rc_status_t st, const char *what, const char *detail) {
+  return raise_as(is_input_status(st) ? ext_input_error : ext_error, st, what, detail);
+}
+
+PyObject *ext_raise_input(rc_status_t st, const char *what, const char *detail) {
+  return raise_as(ext_input_error, st, what, detail);
 }
 
 /* --- Rng --- */
@@ -231,6 +238,10 @@ static int add_constants(PyObject *module) {
 
 PyMODINIT_FUNC PyInit__reconf(void) {
   import_array();
+  if (!ext_settings_agree()) {
+    PyErr_SetString(PyExc_ImportError, "reconf: setting names out of step with the library");
+    return NULL;
+  }
   PyObject *module = PyModule_Create(&module_def);
   if (module == NULL) {
     return NULL;

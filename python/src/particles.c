@@ -164,8 +164,17 @@ int ext_set_from_arg(const rc_system_t *sys, PyObject *arg, ext_set_t *out) {
     ext_raise(st, "particles", why);
     return -1;
   }
-  for (size_t i = 0; i < n; i++) {
+  /* Equal weights become exactly the library's 1 / n (dividing by their
+   * rounded sum would not give it, and plans break ties on weights). */
+  int equal = 1;
+  for (size_t i = 1; equal && i < n; i++) {
+    equal = set->weight[i] == set->weight[0];
+  }
+  for (size_t i = 0; !equal && i < n; i++) {
     set->weight[i] /= sum;
+  }
+  if (equal) {
+    rc_particles_set_uniform_weights(set);
   }
   return 0;
 }

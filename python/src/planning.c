@@ -21,7 +21,7 @@ int ext_planner_open(ext_planner_t *ep, const ext_planner_settings_t *s, const r
     snprintf(detail, sizeof detail, "memory_mib %g with %u thread%s: %s", s->memory_mib,
              s->threads, s->threads == 1 ? "" : "s", rc_strerror(st));
     ext_planner_close(ep);
-    ext_raise(st, "planner", detail);
+    ext_raise_input(st, "planner", detail);
     return -1;
   }
   return 0;

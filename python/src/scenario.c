@@ -351,6 +351,16 @@ static PyObject *scenario_sample(PyObject *self, PyObject *args, PyObject *kwarg
   return out;
 }
 
+static PyObject *scenario_validate(PyObject *self, PyObject *arg) {
+  ext_set_t set;
+  if (ext_set_from_arg(SYSTEM(self), arg, &set) != 0) {
+    return NULL;
+  }
+  PyObject *out = ext_particles_from_set(&set.set);
+  ext_set_free(&set);
+  return out;
+}
+
 /* The particles, configuration and step of propagate, risk and short. */
 static int step_args(PyObject *self, PyObject *args, PyObject *kwargs, const char *fmt,
                      ext_set_t *set, int *c, size_t *step) {
@@ -462,6 +472,9 @@ static PyMethodDef scenario_methods[] = {
      "the most units; -1 when the step allows none."},
     {"sample", KW(scenario_sample),
      "sample(n, rng=1): n particles from the priors at the initial states (Eqs. 19, 21)."},
+    {"validate", scenario_validate, METH_O,
+     "validate(particles): the set as the library takes it for this system (checked, weights\n"
+     "normalised), or reconf.InputError saying what is wrong."},
     {"propagate", KW(scenario_propagate),
      "propagate(particles, configuration, step): the set after one step (Eqs. 7-8)."},
     {"risk", KW(scenario_risk),

@@ -277,3 +277,16 @@ PyObject *ext_monitor_defaults(PyObject *self, PyObject *unused) {
   rc_monitor_params_default(&p);
   return table_dict(monitor_table, COUNT(monitor_table), &p);
 }
+
+int ext_settings_agree(void) {
+  for (int i = 0; rollout_names[i] != NULL; i++) {
+    rc_rollout_policy_t p;
+    if (rc_rollout_policy_parse(rollout_names[i], &p) != RC_OK || (int)p != i) {
+      return 0;
+    }
+  }
+  return (int)RC_OBJECTIVE_SUMMED_RISK == 0 && (int)RC_OBJECTIVE_MISSION_SUCCESS == 1 &&
+         (int)RC_ANSWER_BEST_SEQUENCE == 0 && (int)RC_ANSWER_MOST_VISITED == 1 &&
+         (int)RC_IMPROVE_NONE == 0 && (int)RC_IMPROVE_LOCAL == 1 && (int)RC_INTEGRATOR_CVODE == 0 &&
+         (int)RC_INTEGRATOR_RK4 == 1;
+}

@@ -1,0 +1,95 @@
+"""reconf.plan: the planner of reconf-sim on the same particles and seed, the
+plan's risks the exact ones of its configurations, settings with the
+library's defaults and its checks, and failures as reconf exceptions."""
+import numpy as np
+import pytest
+
+import reconf
+from conftest import SCENARIOS
+
+
+@pytest.mark.parametrize("scenario,seed", [(None, 1), (None, 2), ("three_gensets.ini", 3)])
+def test_the_first_decision_is_reconf_sims(sim_run, scenario, seed):
+    args = ["--policy", "mctsup", "--monitor", "none", "--seed", seed, "--iterations", 300]
+    sc = reconf.Scenario()
+    if scenario:
+        args += ["--scenario", SCENARIOS / scenario]
+        sc = reconf.load(SCENARIOS / scenario)
+    run = sim_run(*args)
+    plan = reconf.plan(sc, sc.sample(100, seed), rng=seed, iterations=300)
+    assert plan.chosen_name == run.rows[0]["configuration"]
+    assert plan.configurations[0] == sc.configurations[plan.chosen]
+    assert plan.predicted_risk[0] == pytest.approx(float(run.rows[0]["risk"]), rel=1e-5, abs=1e-12)
+    assert len(plan.indices) == sc.steps and plan.stats["iterations"] == 300
+
+
+def test_the_predicted_risks_are_those_of_the_plan_replayed():
+    sc = reconf.load(SCENARIOS / "three_motors.ini")
+    root = sc.sample(60, 9)
+    plan = reconf.plan(sc, root, step=4, rng=reconf.Rng(2), iterations=200)
+    assert len(plan.indices) == sc.steps - 4
+    p, risks = root, []
+    for k, c in enumerate(plan.indices):
+        assert c in sc.allowed(4 + k)
+        p = sc.propagate(p, int(c), 4 + k)
+        risks.append(sc.risk(p, int(c), 4 + k))
+    np.testing.assert_array_equal(plan.predicted_risk, risks)
+    assert plan.predicted_summed_risk == pytest.approx(sum(risks))
+
+
+def test_the_same_seed_plans_the_same_and_threads_agree_with_the_library():
+    sc = reconf.Scenario()
+    root = sc.sample(80, 6)
+    a = reconf.plan(sc, root, rng=4, iterations=150)
+    b = reconf.plan(sc, root, rng=4, iterations=150)
+    np.testing.assert_array_equal(a.indices, b.indices)
+    two = reconf.plan(sc, root, rng=4, iterations=150, threads=2)
+    assert two.stats["iterations"] == 150 and two.chosen in sc.allowed(0)
+    assert two.predicted_summed_risk <= b.predicted_summed_risk + 0.2
+
+
+def test_the_defaults_are_the_librarys():
+    d = reconf.planner_defaults(100)
+    assert d["iterations"] == 10000 and d["rollout"] == "balanced"
+    assert d["rollout_particles"] == 20 and reconf.planner_defaults(10)["rollout_particles"] == 10
+    assert d["max_stored_sets"] is None and d["answer"] == "best-sequence"
+    sc = reconf.Scenario()
+    root = sc.sample(30, 1)
+    explicit = reconf.plan(sc, root, **dict(reconf.planner_defaults(30), iterations=100))
+    implicit = reconf.plan(sc, root, iterations=100)
+    np.testing.assert_array_equal(explicit.indices, implicit.indices)
+
+
+def test_bad_settings_raise_with_the_librarys_message():
+    sc = reconf.Scenario()
+    root = sc.sample(30, 1)
+    with pytest.raises(reconf.InputError) as info:
+        reconf.plan(sc, root, iterations=0)
+    assert str(info.value) == \
+        "planner settings: a positive iteration budget or deadline is needed"
+    assert info.value.status == "RC_E_INVALID_ARG"
+    with pytest.raises(reconf.InputError, match="rollout particles must be 1..particles"):
+        reconf.plan(sc, root, rollout_particles=31)
+    with pytest.raises(reconf.InputError, match="exploration: must be a finite number"):
+        reconf.plan(sc, root, exploration=float("nan"))
+    with pytest.raises(reconf.InputError, match="rollout: must be one of 'uniform'"):
+        reconf.plan(sc, root, rollout="random")
+    with pytest.raises(reconf.InputError, match="greedy_seed: must be True or False"):
+        reconf.plan(sc, root, greedy_seed=1)
+    with pytest.raises(reconf.InputError, match="step 0..15"):
+        reconf.plan(sc, root, step=16)
+    with pytest.raises(reconf.InputError, match="planner: memory_mib 0.01 with 1 thread: buffer or arena too small"):
+        reconf.plan(sc, root, memory_mib=0.01)
+    with pytest.raises(TypeError, match="unexpected keyword argument 'iteration'"):
+        reconf.plan(sc, root, iteration=5)
+    with pytest.raises(TypeError):
+        reconf.plan(sc, "particles")
+
+
+def test_a_deadline_before_any_answer_is_a_reconf_error():
+    sc = reconf.load(SCENARIOS / "three_gensets.ini")
+    with pytest.raises(reconf.Error) as info:
+        reconf.plan(sc, sc.sample(300, 1), iterations=0, deadline_ms=1e-6)
+    assert info.value.status == "RC_E_DEADLINE"
+    assert str(info.value) == "plan: deadline passed before any answer existed"
+    assert not isinstance(info.value, ValueError)

@@ -1,0 +1,87 @@
+"""reconf.simulate: the same mission as reconf-sim for the same seed and
+policy, step by step (configuration, risk, quartiles, status, the true
+vehicle) and in its summed risk."""
+import numpy as np
+import pytest
+
+import reconf
+from conftest import SCENARIOS
+
+CASES = [
+    ("standard", "none", None),
+    ("standard", "pf", None),
+    ("greedy", "pf", None),
+    ("greedy", "none", "reference_restricted.ini"),
+    ("mctsup", "none", None),
+    ("mctsup", "pf", "three_gensets.ini"),
+]
+
+
+@pytest.mark.parametrize("policy,monitor,scenario", CASES)
+def test_the_mission_is_reconf_sims(sim_run, policy, monitor, scenario):
+    seed, particles = 3, 60
+    args = ["--policy", policy, "--monitor", monitor, "--seed", seed, "--particles", particles,
+            "--iterations", 200]
+    sc = reconf.Scenario()
+    if scenario:
+        args += ["--scenario", SCENARIOS / scenario]
+        sc = reconf.load(SCENARIOS / scenario)
+    run = sim_run(*args)
+    got = reconf.simulate(sc, policy=policy, monitor=monitor, seed=seed, particles=particles,
+                          iterations=200)
+    assert got.configuration_name == run.column("configuration", str)
+    np.testing.assert_allclose(got.risk, run.column("risk"), rtol=1e-5, atol=1e-12)
+    assert got.status == run.column("status", str)
+    for u, unit in enumerate(sc.units):
+        kind = "leak_area_m2" if sc.groups[0][2].count(unit) else "eccentricity"
+        for k, q in enumerate((25, 50, 75)):
+            np.testing.assert_allclose(got.state_quartiles[:, u, k],
+                                       run.column(f"{unit}_{kind}_q{q}"), rtol=1e-8)
+    shown = {-1: "-", 0: "no", 1: "YES"}
+    assert [shown[s] for s in got.true_short] == run.short
+    assert round(got.summed_risk, 4) == run.summed_risk
+    assert got.summed_risk == pytest.approx(got.risk.sum())
+    if monitor == "pf":
+        expect = ("true vehicle: never short, mission accomplished" if got.success else
+                  f"true vehicle: short on {got.short_steps} step"
+                  f"{'' if got.short_steps == 1 else 's'}, first on step {got.first_short}")
+        assert run.truth_line == expect
+        assert got.truth is not None and len(got.truth) == 1
+    else:
+        assert got.truth is None and got.first_short is None
+
+
+def test_the_summed_risk_is_reconf_sims_over_seeds(sim_run):
+    sc = reconf.Scenario()
+    for seed in (1, 2):
+        run = sim_run("--policy", "mctsup", "--monitor", "pf", "--seed", seed,
+                      "--iterations", 100)
+        got = reconf.simulate(sc, policy="mctsup", monitor="pf", seed=seed, iterations=100)
+        assert round(got.summed_risk, 4) == run.summed_risk
+        assert got.decision_s_total > 0 and np.all(got.decision_s > 0)
+
+
+def test_a_given_estimate_replaces_the_prior_sample():
+    sc = reconf.Scenario()
+    a = reconf.simulate(sc, policy="greedy", monitor="none", seed=5, particles=40)
+    b = reconf.simulate(sc, policy="greedy", monitor="none", seed=99, estimate=sc.sample(40, 5))
+    np.testing.assert_array_equal(a.configuration, b.configuration)
+    np.testing.assert_array_equal(a.risk, b.risk)
+
+
+def test_bad_arguments_raise():
+    sc = reconf.Scenario()
+    with pytest.raises(reconf.InputError, match="policy: must be"):
+        reconf.simulate(sc, policy="daemon")
+    with pytest.raises(reconf.InputError, match="monitor: must be"):
+        reconf.simulate(sc, monitor="kalman")
+    with pytest.raises(reconf.InputError, match="particles: must be an int 1..100000"):
+        reconf.simulate(sc, particles=0)
+    with pytest.raises(reconf.InputError, match="estimate: its count"):
+        reconf.simulate(sc, particles=10, estimate=sc.sample(11, 1))
+    with pytest.raises(reconf.InputError, match="leak_sd_m2: must be a finite number above 0"):
+        reconf.simulate(sc, leak_sd_m2=0.0)
+    with pytest.raises(reconf.InputError, match="seed"):
+        reconf.simulate(sc, seed=-1)
+    with pytest.raises(TypeError, match="unexpected keyword argument 'polcy'"):
+        reconf.simulate(sc, polcy="greedy")
