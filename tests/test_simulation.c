@@ -13,7 +13,9 @@
 
 #define N 30
 
-static void mission_of(const rc_scenario_t *sc, rc_mission_t *m) {
+/* The reference scenario and its mission. */
+static void reference(rc_scenario_t *sc, rc_mission_t *m) {
+  rc_scenario_default(sc);
   assert_int_equal(rc_scenario_mission(sc, m), RC_OK);
 }
 
@@ -22,9 +24,8 @@ static void mission_of(const rc_scenario_t *sc, rc_mission_t *m) {
 static void standard_without_monitor_is_the_propagated_prior(void **state) {
   (void)state;
   rc_scenario_t sc;
-  rc_scenario_default(&sc);
   rc_mission_t m;
-  mission_of(&sc, &m);
+  reference(&sc, &m);
   rc_sim_t *sim = rc_sim_create(&sc.system, N, RC_SIM_MONITOR_NONE, NULL, NULL);
   assert_non_null(sim);
   assert_int_equal(rc_sim_start(sim, 7, NULL), RC_OK);
@@ -68,9 +69,8 @@ static void standard_without_monitor_is_the_propagated_prior(void **state) {
 static void greedy_with_filter_follows_the_documented_streams(void **state) {
   (void)state;
   rc_scenario_t sc;
-  rc_scenario_default(&sc);
   rc_mission_t m;
-  mission_of(&sc, &m);
+  reference(&sc, &m);
   const uint64_t seed = 11;
   rc_sim_t *sim = rc_sim_create(&sc.system, N, RC_SIM_MONITOR_PF, NULL, NULL);
   assert_non_null(sim);
@@ -133,9 +133,8 @@ static void greedy_with_filter_follows_the_documented_streams(void **state) {
 static void mctsup_decides_as_the_planner_on_a_given_estimate(void **state) {
   (void)state;
   rc_scenario_t sc;
-  rc_scenario_default(&sc);
   rc_mission_t m;
-  mission_of(&sc, &m);
+  reference(&sc, &m);
   rc_planner_config_t cfg;
   rc_planner_config_default(&cfg, N);
   cfg.iterations = 200;
@@ -175,9 +174,8 @@ static void mctsup_decides_as_the_planner_on_a_given_estimate(void **state) {
 static void bad_calls_are_refused(void **state) {
   (void)state;
   rc_scenario_t sc;
-  rc_scenario_default(&sc);
   rc_mission_t m;
-  mission_of(&sc, &m);
+  reference(&sc, &m);
   rc_status_t st = RC_OK;
   assert_null(rc_sim_create(&sc.system, 0, RC_SIM_MONITOR_PF, NULL, &st));
   assert_int_equal(st, RC_E_INVALID_ARG);

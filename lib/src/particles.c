@@ -2,7 +2,6 @@
 
 #include <assert.h>
 #include <math.h>
-#include <stdarg.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -209,28 +208,21 @@ double rc_particles_param_mean(const rc_particles_t *set, size_t dim) {
   return weighted_mean(set, set->param[dim]);
 }
 
-/* A message for a refused value; RC_E_INVALID_ARG. */
-static rc_status_t refuse(char *why, size_t why_size, const char *fmt, ...) {
-  if (why != NULL && why_size > 0) {
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(why, why_size, fmt, ap);
-    va_end(ap);
-  }
-  return RC_E_INVALID_ARG;
-}
-
 rc_status_t rc_particles_check_values(const char *name, const char *label, const double *v,
                                       size_t n, char *why, size_t why_size) {
   if (v == NULL && n > 0) {
-    return refuse(why, why_size, "%s (%s): missing", name, label);
+    snprintf(why, why ? why_size : 0, "%s (%s): missing", name, label);
+    return RC_E_INVALID_ARG;
   }
   for (size_t i = 0; i < n; i++) {
-    if (!isfinite(v[i])) {
-      return refuse(why, why_size, "%s[%zu] (%s): NaN or infinity", name, i, label);
-    }
-    if (v[i] < 0.0) {
-      return refuse(why, why_size, "%s[%zu] (%s) = %g: must be >= 0", name, i, label, v[i]);
+    if (!isfinite(v[i]) || v[i] < 0.0) {
+      char value[40] = "";
+      if (isfinite(v[i])) {
+        snprintf(value, sizeof value, " = %g", v[i]);
+      }
+      snprintf(why, why ? why_size : 0, "%s[%zu] (%s)%s: %s", name, i, label, value,
+               isfinite(v[i]) ? "must be >= 0" : "NaN or infinity");
+      return RC_E_INVALID_ARG;
     }
   }
   return RC_OK;

@@ -150,6 +150,9 @@ typedef struct {
 int ext_planner_open(ext_planner_t *ep, const ext_planner_settings_t *s, const rc_system_t *sys);
 void ext_planner_close(ext_planner_t *ep);
 
+/* A list of the names of `n` configurations, "none" for -1. */
+PyObject *ext_configuration_names(const rc_system_t *sys, const int *configs, size_t n);
+
 /* A plan as plan() returns it: chosen, configurations (names), indices,
  * predicted_risk, predicted_summed_risk, predicted_success, tree_depth,
  * search_return, stats (every rc_planner_stats_t field). */

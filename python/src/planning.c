@@ -34,7 +34,7 @@ void ext_planner_close(ext_planner_t *ep) {
   ep->arena = NULL;
 }
 
-/* A 1-D array of `n` values of `type` from `values` (ints or doubles). */
+/* 1-D arrays of `n` values. */
 static PyObject *int_array(const int *values, size_t n) {
   npy_intp dims[1] = {(npy_intp)n};
   PyObject *a = PyArray_SimpleNew(1, dims, NPY_INT64);
@@ -53,8 +53,7 @@ static PyObject *double_array(const double *values, size_t n) {
   return a;
 }
 
-/* Configuration names, "none" for -1. */
-static PyObject *names(const rc_system_t *sys, const int *configs, size_t n) {
+PyObject *ext_configuration_names(const rc_system_t *sys, const int *configs, size_t n) {
   PyObject *list = PyList_New((Py_ssize_t)n);
   for (size_t k = 0; list != NULL && k < n; k++) {
     char name[RC_CONFIGURATION_NAME_MAX] = "none";
@@ -89,7 +88,7 @@ static PyObject *stats_dict(const rc_planner_stats_t *s) {
 }
 
 PyObject *ext_plan_dict(const rc_system_t *sys, const rc_plan_t *plan) {
-  PyObject *configs = names(sys, plan->plan, plan->steps);
+  PyObject *configs = ext_configuration_names(sys, plan->plan, plan->steps);
   PyObject *indices = int_array(plan->plan, plan->steps);
   PyObject *risk = double_array(plan->predicted_risk, plan->steps);
   PyObject *stats = stats_dict(&plan->stats);

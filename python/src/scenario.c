@@ -179,20 +179,43 @@ static PyObject *get_demand(PyObject *self, void *unused) {
                 sizeof(rc_demand_t));
 }
 
-static PyObject *get_configurations(PyObject *self, void *unused) {
-  (void)unused;
-  const rc_system_t *sys = SYSTEM(self);
-  PyObject *t = PyTuple_New((Py_ssize_t)sys->configurations);
-  for (size_t c = 0; t != NULL && c < sys->configurations; c++) {
-    char name[RC_CONFIGURATION_NAME_MAX];
-    PyObject *s = PyUnicode_FromString(rc_system_configuration_name(sys, c, name, sizeof name));
+/* A tuple of the `n` strings that name(sys, i, buf, size) gives. */
+typedef const char *(*name_fn)(const rc_system_t *sys, size_t i, char *buf, size_t size);
+
+static PyObject *name_tuple(const rc_system_t *sys, size_t n, name_fn name) {
+  PyObject *t = PyTuple_New((Py_ssize_t)n);
+  for (size_t i = 0; t != NULL && i < n; i++) {
+    char buf[RC_CONFIGURATION_NAME_MAX];
+    PyObject *s = PyUnicode_FromString(name(sys, i, buf, sizeof buf));
     if (s == NULL) {
       Py_CLEAR(t);
       break;
     }
-    PyTuple_SET_ITEM(t, (Py_ssize_t)c, s);
+    PyTuple_SET_ITEM(t, (Py_ssize_t)i, s);
   }
   return t;
+}
+
+static const char *configuration_name(const rc_system_t *sys, size_t c, char *buf, size_t size) {
+  return rc_system_configuration_name(sys, c, buf, size);
+}
+
+static const char *unit_name(const rc_system_t *sys, size_t u, char *buf, size_t size) {
+  (void)buf, (void)size;
+  return sys->unit[u].name;
+}
+
+static const char *state_label(const rc_system_t *sys, size_t d, char *buf, size_t size) {
+  return rc_system_dim_label(sys, 1, d, buf, size);
+}
+
+static const char *param_label(const rc_system_t *sys, size_t d, char *buf, size_t size) {
+  return rc_system_dim_label(sys, 0, d, buf, size);
+}
+
+static PyObject *get_configurations(PyObject *self, void *unused) {
+  (void)unused;
+  return name_tuple(SYSTEM(self), SYSTEM(self)->configurations, configuration_name);
 }
 
 static PyObject *get_standard(PyObject *self, void *unused) {
@@ -203,17 +226,7 @@ static PyObject *get_standard(PyObject *self, void *unused) {
 
 static PyObject *get_units(PyObject *self, void *unused) {
   (void)unused;
-  const rc_system_t *sys = SYSTEM(self);
-  PyObject *t = PyTuple_New((Py_ssize_t)sys->units);
-  for (size_t u = 0; t != NULL && u < sys->units; u++) {
-    PyObject *s = PyUnicode_FromString(sys->unit[u].name);
-    if (s == NULL) {
-      Py_CLEAR(t);
-      break;
-    }
-    PyTuple_SET_ITEM(t, (Py_ssize_t)u, s);
-  }
-  return t;
+  return name_tuple(SYSTEM(self), SYSTEM(self)->units, unit_name);
 }
 
 static PyObject *get_groups(PyObject *self, void *unused) {
@@ -239,29 +252,14 @@ static PyObject *get_groups(PyObject *self, void *unused) {
   return t;
 }
 
-static PyObject *labels(const rc_system_t *sys, int is_state) {
-  const size_t n = is_state ? sys->state_dim : sys->param_dim;
-  PyObject *t = PyTuple_New((Py_ssize_t)n);
-  for (size_t d = 0; t != NULL && d < n; d++) {
-    char label[48];
-    PyObject *s = PyUnicode_FromString(rc_system_dim_label(sys, is_state, d, label, sizeof label));
-    if (s == NULL) {
-      Py_CLEAR(t);
-      break;
-    }
-    PyTuple_SET_ITEM(t, (Py_ssize_t)d, s);
-  }
-  return t;
-}
-
 static PyObject *get_state_labels(PyObject *self, void *unused) {
   (void)unused;
-  return labels(SYSTEM(self), 1);
+  return name_tuple(SYSTEM(self), SYSTEM(self)->state_dim, state_label);
 }
 
 static PyObject *get_param_labels(PyObject *self, void *unused) {
   (void)unused;
-  return labels(SYSTEM(self), 0);
+  return name_tuple(SYSTEM(self), SYSTEM(self)->param_dim, param_label);
 }
 
 static PyObject *get_fingerprint(PyObject *self, void *unused) {

@@ -75,13 +75,9 @@ static PyObject *step_arrays(const rc_system_t *sys, const rc_mission_t *mission
     config[t] = rec->configuration[t];
     step_no[t] = t + 1;
   }
-  PyObject *names = PyList_New(steps), *status = PyList_New(steps);
-  for (npy_intp t = 0; names && status && t < steps; t++) {
-    char name[RC_CONFIGURATION_NAME_MAX] = "none";
-    if (rec->configuration[t] >= 0) {
-      rc_system_configuration_name(sys, (size_t)rec->configuration[t], name, sizeof name);
-    }
-    PyList_SET_ITEM(names, t, PyUnicode_FromString(name));
+  PyObject *names = ext_configuration_names(sys, rec->configuration, rec->steps);
+  PyObject *status = PyList_New(steps);
+  for (npy_intp t = 0; status && t < steps; t++) {
     PyList_SET_ITEM(status, t, PyUnicode_FromString(rec->status[t]));
   }
   return Py_BuildValue(
