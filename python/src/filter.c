@@ -14,6 +14,7 @@ typedef struct {
   rc_filter_t *filter;
   ext_set_t set;      /* the estimate */
   size_t steps;
+  int busy;           /* a step runs without the GIL: the filter is not to be touched */
 } ext_filter_t;
 
 static void filter_release(ext_filter_t *f) {
@@ -53,6 +54,10 @@ static int filter_init(PyObject *self, PyObject *args, PyObject *kwargs) {
   if (!PyArg_ParseTuple(args, "OO:Filter", &sc_obj, &particles)) {
     return -1;
   }
+  if (f->busy) {
+    ext_raise(RC_E_STATE, "Filter", "a step is running in another thread");
+    return -1;
+  }
   filter_release(f);
   ext_scenario_t *sc = ext_scenario_arg(sc_obj);
   PyObject *kw = kwargs ? PyDict_Copy(kwargs) : PyDict_New();
@@ -80,10 +85,12 @@ done:
   return rc;
 }
 
+/* The filter, when it can be used now (under the GIL). */
 static ext_filter_t *started(PyObject *self) {
   ext_filter_t *f = (ext_filter_t *)self;
-  if (f->filter == NULL) {
-    ext_raise(RC_E_STATE, "Filter", "not initialised");
+  if (f->filter == NULL || f->busy) {
+    ext_raise(RC_E_STATE, "Filter", f->busy ? "a step is running in another thread"
+                                            : "not initialised");
     return NULL;
   }
   return f;
@@ -124,11 +131,16 @@ static PyObject *filter_step(PyObject *self, PyObject *args, PyObject *kwargs) {
       ext_step_arg(&sc->mission, step_obj, &step) != 0 || reading_arg(sys, reading_obj, reading)) {
     return NULL;
   }
+  /* As in plan(): the draws come from a copy of the generator while the GIL
+   * is released, and the filter is marked busy. */
   rc_status_t st;
-  rc_rng_t *rng = &((ext_rng_t *)f->rng)->rng;
+  rc_rng_t *rng = &((ext_rng_t *)f->rng)->rng, work = *rng;
+  f->busy = 1;
   Py_BEGIN_ALLOW_THREADS;
-  st = rc_filter_step(f->filter, &f->set.set, c, &sc->mission.demand[step], reading, rng);
+  st = rc_filter_step(f->filter, &f->set.set, c, &sc->mission.demand[step], reading, &work);
   Py_END_ALLOW_THREADS;
+  f->busy = 0;
+  *rng = work;
   if (st != RC_OK) {
     return ext_raise(st, "Filter.step",
                      st == RC_E_INVALID_ARG ? "a reading that is not finite, or an eccentricity "

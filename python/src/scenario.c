@@ -89,6 +89,22 @@ ext_scenario_t *ext_scenario_arg(PyObject *arg) {
   return (ext_scenario_t *)arg;
 }
 
+/* The value of an integer argument (an int, a numpy integer: anything with
+ * __index__ but a bool), or -2 (no exception) for anything else. */
+static long index_value(PyObject *arg) {
+  if (PyBool_Check(arg) || !PyIndex_Check(arg)) {
+    return -2;
+  }
+  PyObject *i = PyNumber_Index(arg);
+  long v = i ? PyLong_AsLong(i) : -2;
+  Py_XDECREF(i);
+  if (PyErr_Occurred()) {
+    PyErr_Clear();
+    v = -2;
+  }
+  return v;
+}
+
 int ext_configuration_arg(const rc_system_t *sys, PyObject *arg, int allow_none, int *out) {
   if (allow_none && arg == Py_None) {
     *out = -1;
@@ -107,10 +123,7 @@ int ext_configuration_arg(const rc_system_t *sys, PyObject *arg, int allow_none,
     *out = index;
     return 0;
   }
-  const long v = PyLong_Check(arg) && !PyBool_Check(arg) ? PyLong_AsLong(arg) : -2;
-  if (v == -1 && PyErr_Occurred()) {
-    PyErr_Clear();
-  }
+  const long v = index_value(arg);
   if (v < 0 || (size_t)v >= sys->configurations) {
     char detail[96];
     snprintf(detail, sizeof detail, "a name or an index 0..%zu%s expected",
@@ -123,10 +136,7 @@ int ext_configuration_arg(const rc_system_t *sys, PyObject *arg, int allow_none,
 }
 
 int ext_step_arg(const rc_mission_t *mission, PyObject *arg, size_t *out) {
-  const long v = PyLong_Check(arg) && !PyBool_Check(arg) ? PyLong_AsLong(arg) : -2;
-  if (v == -1 && PyErr_Occurred()) {
-    PyErr_Clear();
-  }
+  const long v = index_value(arg);
   if (v < 0 || (size_t)v >= mission->steps) {
     char detail[80];
     snprintf(detail, sizeof detail, "a 0-based mission step 0..%zu expected", mission->steps - 1);

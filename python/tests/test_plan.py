@@ -1,6 +1,8 @@
 """reconf.plan: the planner of reconf-sim on the same particles and seed, the
 plan's risks the exact ones of its configurations, settings with the
 library's defaults and its checks, and failures as reconf exceptions."""
+import threading
+
 import numpy as np
 import pytest
 
@@ -29,10 +31,10 @@ def test_the_predicted_risks_are_those_of_the_plan_replayed():
     plan = reconf.plan(sc, root, step=4, rng=reconf.Rng(2), iterations=200)
     assert len(plan.indices) == sc.steps - 4
     p, risks = root, []
-    for k, c in enumerate(plan.indices):
+    for k, c in enumerate(plan.indices):  # numpy integers are indices too
         assert c in sc.allowed(4 + k)
-        p = sc.propagate(p, int(c), 4 + k)
-        risks.append(sc.risk(p, int(c), 4 + k))
+        p = sc.propagate(p, c, np.int64(4 + k))
+        risks.append(sc.risk(p, c, 4 + k))
     np.testing.assert_array_equal(plan.predicted_risk, risks)
     assert plan.predicted_summed_risk == pytest.approx(sum(risks))
 
@@ -93,3 +95,21 @@ def test_a_deadline_before_any_answer_is_a_reconf_error():
     assert info.value.status == "RC_E_DEADLINE"
     assert str(info.value) == "plan: deadline passed before any answer existed"
     assert not isinstance(info.value, ValueError)
+
+
+def test_plans_in_threads_at_once_are_the_plans_made_one_by_one():
+    sc = reconf.Scenario()
+    roots = [sc.sample(50, seed) for seed in (1, 2, 3)]
+    alone = [reconf.plan(sc, r, rng=7, iterations=100).indices for r in roots]
+    together = [None] * 3
+
+    def work(k):
+        together[k] = reconf.plan(sc, roots[k], rng=7, iterations=100).indices
+
+    threads = [threading.Thread(target=work, args=(k,)) for k in range(3)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    for a, b in zip(alone, together):
+        np.testing.assert_array_equal(a, b)
