@@ -17,6 +17,7 @@ add_library(reconf STATIC
   src/rng.c
   src/rollout.c
   src/scenario.c
+  src/simulation.c
   src/status.c
   src/system.c
   src/vessel.c
@@ -28,4 +29,6 @@ target_link_libraries(reconf
           SUNDIALS::sunnonlinsolfixedpoint_shared PkgConfig::INIH)
 reconf_strict(reconf)
 
-add_subdirectory(lcm)
+if(RECONF_WITH_LCM)
+  add_subdirectory(lcm)
+endif()

@@ -3,6 +3,7 @@
 #include <assert.h>
 #include <math.h>
 #include <stdint.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -205,4 +206,39 @@ double rc_particles_state_mean(const rc_particles_t *set, size_t dim) {
 double rc_particles_param_mean(const rc_particles_t *set, size_t dim) {
   assert(set != NULL && dim < set->param_dim);
   return weighted_mean(set, set->param[dim]);
+}
+
+rc_status_t rc_particles_check_values(const char *name, const char *label, const double *v,
+                                      size_t n, char *why, size_t why_size) {
+  if (v == NULL && n > 0) {
+    snprintf(why, why ? why_size : 0, "%s (%s): missing", name, label);
+    return RC_E_INVALID_ARG;
+  }
+  for (size_t i = 0; i < n; i++) {
+    if (!isfinite(v[i]) || v[i] < 0.0) {
+      char value[40] = "";
+      if (isfinite(v[i])) {
+        snprintf(value, sizeof value, " = %g", v[i]);
+      }
+      snprintf(why, why ? why_size : 0, "%s[%zu] (%s)%s: %s", name, i, label, value,
+               isfinite(v[i]) ? "must be >= 0" : "NaN or infinity");
+      return RC_E_INVALID_ARG;
+    }
+  }
+  return RC_OK;
+}
+
+rc_status_t rc_particles_check_rows(const rc_system_t *sys, int is_state, double *const *rows,
+                                    size_t count, size_t n, char *why, size_t why_size) {
+  char name[32], label[48];
+  for (size_t d = 0; d < count; d++) {
+    snprintf(name, sizeof name, "%s[%zu]", is_state ? "states" : "params", d);
+    rc_status_t st = rc_particles_check_values(
+        name, rc_system_dim_label(sys, is_state, d, label, sizeof label), rows[d], n, why,
+        why_size);
+    if (st != RC_OK) {
+      return st;
+    }
+  }
+  return RC_OK;
 }
