@@ -36,3 +36,8 @@ reconf_strict(reconf_suite)
 add_executable(reconf-reference reconf_reference.c)
 target_link_libraries(reconf-reference PRIVATE reconf_suite)
 reconf_strict(reconf-reference)
+
+# The decisions recorded in an LCM log, as CSV (tests/cli/lcm_replay.sh).
+add_executable(reconf-decisions reconf_decisions.c)
+target_link_libraries(reconf-decisions PRIVATE reconf_app_common reconf_lcm)
+reconf_strict(reconf-decisions)

@@ -26,3 +26,37 @@ add_library(reconf_lcmtypes STATIC ${gen_sources})
 target_include_directories(reconf_lcmtypes PUBLIC ${gen_dir} ${LCM_INCLUDE_DIR})
 target_link_libraries(reconf_lcmtypes PUBLIC ${LCM_LIBRARY})
 target_compile_options(reconf_lcmtypes PRIVATE -Wall -Wno-unused-parameter)
+
+# The Java types for lcm-spy (docs/deployment.md): lcm-gen --java, compiled
+# against liblcm-java's lcm.jar into reconf_lcmtypes.jar. RECONF_LCM_JAVA:
+# AUTO builds it when javac and lcm.jar are found, ON requires them, OFF
+# skips it.
+set(RECONF_LCM_JAVA AUTO CACHE STRING "Build the lcm-spy types jar (AUTO, ON, OFF)")
+set_property(CACHE RECONF_LCM_JAVA PROPERTY STRINGS AUTO ON OFF)
+if(NOT RECONF_LCM_JAVA STREQUAL "OFF")
+  find_package(Java 1.8 COMPONENTS Development)
+  find_file(LCM_JAR lcm.jar PATHS /usr/share/java /usr/local/share/java)
+  if(Java_FOUND AND LCM_JAR)
+    include(UseJava)
+    set(java_dir ${CMAKE_CURRENT_BINARY_DIR}/java)
+    set(java_sources)
+    foreach(type ${RECONF_LCM_TYPES})
+      list(APPEND java_sources ${java_dir}/reconf/${type}.java)
+    endforeach()
+    add_custom_command(
+      OUTPUT ${java_sources}
+      COMMAND ${CMAKE_COMMAND} -E make_directory ${java_dir}
+      COMMAND ${LCM_GEN} --java --jpath ${java_dir} ${lcm_files}
+      DEPENDS ${lcm_files}
+      COMMENT "lcm-gen: reconf message types (Java)")
+    add_jar(reconf_lcmtypes_jar SOURCES ${java_sources} INCLUDE_JARS ${LCM_JAR}
+            OUTPUT_NAME reconf_lcmtypes)
+    set(RECONF_LCMTYPES_JAR ${CMAKE_CURRENT_BINARY_DIR}/reconf_lcmtypes.jar PARENT_SCOPE)
+    set(RECONF_LCM_JAR ${LCM_JAR} PARENT_SCOPE)
+    message(STATUS "lcm-spy types jar: ${CMAKE_CURRENT_BINARY_DIR}/reconf_lcmtypes.jar")
+  elseif(RECONF_LCM_JAVA STREQUAL "ON")
+    message(FATAL_ERROR "RECONF_LCM_JAVA=ON needs javac and lcm.jar (liblcm-java)")
+  else()
+    message(STATUS "lcm-spy types jar: not built (no javac or lcm.jar)")
+  endif()
+endif()

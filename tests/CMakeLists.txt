@@ -38,3 +38,15 @@ foreach(load_test daemon_flood hostile_packets daemon_restart)
     set_tests_properties(cli.${load_test} PROPERTIES RUN_SERIAL TRUE)
   endif()
 endforeach()
+
+# lcm-spy finds the reconf types in the types jar (tests/java/SpyTypes.java),
+# when the jar is built (RECONF_LCM_JAVA, lcmtypes/CMakeLists.txt).
+if(TARGET reconf_lcmtypes_jar)
+  include(UseJava)
+  add_jar(spy_types_check SOURCES java/SpyTypes.java
+          INCLUDE_JARS ${RECONF_LCM_JAR} reconf_lcmtypes_jar)
+  add_test(NAME unit.lcmtypes_java
+           COMMAND ${Java_JAVA_EXECUTABLE} -Djava.awt.headless=true -cp
+                   "${RECONF_LCM_JAR}:${RECONF_LCMTYPES_JAR}:${CMAKE_CURRENT_BINARY_DIR}/spy_types_check.jar"
+                   SpyTypes)
+endif()

@@ -1,0 +1,270 @@
+/* reconf-decisions: print the decisions recorded in an LCM log file (from
+ * lcm-logger) as CSV, one line per decision in log order, so that two runs
+ * can be compared with cut and cmp (tests/cli/lcm_replay.sh, and
+ * docs/deployment.md "Recording and replaying").
+ *
+ * 1. The log is read by this file's own bounded reader, not LCM's: the log
+ *    comes from outside, and LCM's reader allocates whatever length a record
+ *    claims. Each record is the LCM log format's: sync word 0xEDA1DA01,
+ *    event number, time stamp (us), channel length, data length (all
+ *    big-endian), the channel name, the data. Channel names are 1..255
+ *    bytes, data at most RECORD_DATA_MAX bytes, at most --max-events
+ *    records; anything else is bad input with the record's offset.
+ * 2. Records of other channels are skipped. Every record on the decision
+ *    channel must pass the bounded decoder (rc_message_decision_decode) and,
+ *    with --scenario, the checks a client makes (rc_message_decision_read:
+ *    fingerprint, configuration allowed at the step, name and unit_on).
+ * 3. The columns: what identifies and decides first, wall-clock figures
+ *    last (decision_s, timestamp_us), so `cut -d, -f1-13` is the part that
+ *    is the same for the same inputs and seed. */
+#define _POSIX_C_SOURCE 200809L /* fdopen */
+
+#include <errno.h>
+#include <fcntl.h>
+#include <inttypes.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "app_common.h"
+#include "app_options.h"
+#include "reconf/messages.h"
+
+static const char *prog = "reconf-decisions";
+
+#define LOG_SYNC 0xEDA1DA01u
+#define CHANNEL_MAX 255
+/* Largest record data read: LCM's own UDP fragmenting limit is far above a
+ * decision (about 2 KiB for 64 steps), but an estimate of 100,000 particles
+ * of a large system is near 10 MB; 64 MiB leaves room and bounds memory. */
+#define RECORD_DATA_MAX (64u << 20)
+
+typedef struct {
+  app_shared_options_t shared; /* first: --scenario */
+  const char *log_path;
+  const char *channel;
+  uint64_t max_events;
+} options_t;
+
+#define OPT(field) offsetof(options_t, field)
+
+static const app_option_t option_table[] = {
+    {.name = "log", .metavar = "FILE", .kind = APP_OPT_STRING, .offset = OPT(log_path),
+     .help = "the LCM log file (lcm-logger's output)   [required]"},
+    {.name = "channel", .metavar = "NAME", .kind = APP_OPT_STRING, .offset = OPT(channel),
+     .def = "RECONF_DECISION", .help = "the decision channel"},
+    APP_OPTION_SCENARIO,
+    {.name = "max-events", .metavar = "N", .kind = APP_OPT_U64, .offset = OPT(max_events),
+     .umin = 1, .umax = 100000000, .def = "10000000", .help = "most records read, %R"},
+};
+#define OPTION_COUNT (sizeof option_table / sizeof option_table[0])
+
+static const app_options_spec_t options_spec = {
+    .prog = "reconf-decisions",
+    .synopsis = "--log FILE [--channel NAME] [--scenario FILE] [--max-events N]",
+    .description = "Print every decision recorded in an LCM log as CSV (docs/deployment.md).\n"
+                   "With --scenario each is also checked against that system.",
+    .table = option_table,
+    .count = OPTION_COUNT,
+    .options_size = sizeof(options_t),
+};
+
+/* A big-endian integer of `bytes` bytes. */
+static uint64_t be_read(const unsigned char *p, int bytes) {
+  uint64_t v = 0;
+  for (int i = 0; i < bytes; i++) {
+    v = (v << 8) | p[i];
+  }
+  return v;
+}
+
+typedef struct {
+  FILE *f;
+  long offset; /* of the record being read, for messages */
+  char channel[CHANNEL_MAX + 1];
+  unsigned char *data; /* RECORD_DATA_MAX bytes */
+  size_t size;
+} log_reader_t;
+
+/* Read the next record: 1 read, 0 at the end of the file, -1 with `why` on a
+ * malformed or truncated record. */
+static int log_next(log_reader_t *r, char *why, size_t why_size) {
+  unsigned char head[28];
+  r->offset = ftell(r->f);
+  size_t got = fread(head, 1, sizeof head, r->f);
+  if (got == 0 && feof(r->f)) {
+    return 0;
+  }
+  if (got != sizeof head) {
+    snprintf(why, why_size, "truncated record header");
+    return -1;
+  }
+  if (be_read(head, 4) != LOG_SYNC) {
+    snprintf(why, why_size, "no LCM log sync word");
+    return -1;
+  }
+  const uint64_t channel_len = be_read(head + 20, 4);
+  const uint64_t data_len = be_read(head + 24, 4);
+  if (channel_len < 1 || channel_len > CHANNEL_MAX) {
+    snprintf(why, why_size, "channel length %" PRIu64 " not in 1..%d", channel_len, CHANNEL_MAX);
+    return -1;
+  }
+  if (data_len > RECORD_DATA_MAX) {
+    snprintf(why, why_size, "data length %" PRIu64 " above %u", data_len, RECORD_DATA_MAX);
+    return -1;
+  }
+  if (fread(r->channel, 1, channel_len, r->f) != channel_len ||
+      fread(r->data, 1, data_len, r->f) != data_len) {
+    snprintf(why, why_size, "truncated record");
+    return -1;
+  }
+  r->channel[channel_len] = '\0';
+  r->size = (size_t)data_len;
+  return 1;
+}
+
+/* A text field for CSV: a comma, quote or line break would split the line,
+ * so the text is refused instead (the daemon never sends one). */
+static int csv_safe(const char *text) { return strpbrk(text, ",\"\r\n") == NULL; }
+
+static void print_header(void) {
+  printf("health_sequence,mission_id,step,system_fingerprint,configuration,configuration_name,"
+         "unit_on,predicted_risk,plan_configuration,plan_risk,iterations,nodes,status_code,"
+         "status_text,arena_bytes,decision_s,timestamp_us\n");
+}
+
+/* One CSV line; lists (unit_on, the plan) are space-separated, risks with
+ * 17 significant digits so that equal doubles print equal. */
+static void print_decision(const reconf_decision_t *d) {
+  printf("%" PRId64 ",%s,%d,%016" PRIx64 ",%d,%s,", d->health_sequence, d->mission_id, d->step,
+         (uint64_t)d->system_fingerprint, d->configuration, d->configuration_name);
+  for (int u = 0; u < d->unit_count; u++) {
+    printf("%s%d", u ? " " : "", d->unit_on[u]);
+  }
+  printf(",%.17g,", d->predicted_risk);
+  for (int s = 0; s < d->plan_steps; s++) {
+    printf("%s%d", s ? " " : "", d->plan_configuration[s]);
+  }
+  printf(",");
+  for (int s = 0; s < d->plan_steps; s++) {
+    printf("%s%.17g", s ? " " : "", d->plan_risk[s]);
+  }
+  printf(",%" PRId64 ",%" PRId64 ",%d,%s,%" PRId64 ",%.6f,%" PRId64 "\n", d->iterations,
+         d->nodes, d->status_code, d->status_text, d->arena_bytes, d->decision_s,
+         d->timestamp_us);
+}
+
+/* Open a regular file for reading; a FIFO or device is refused without
+ * blocking (O_NONBLOCK, then fstat). NULL with `why` on failure. */
+static FILE *open_regular(const char *path, const char **why) {
+  const int fd = open(path, O_RDONLY | O_NONBLOCK);
+  struct stat st;
+  if (fd < 0 || fstat(fd, &st) != 0) {
+    *why = strerror(errno);
+  } else if (!S_ISREG(st.st_mode)) {
+    *why = "not a regular file";
+  } else {
+    FILE *f = fdopen(fd, "rb");
+    if (f != NULL) {
+      return f;
+    }
+    *why = strerror(errno);
+  }
+  if (fd >= 0) {
+    close(fd);
+  }
+  return NULL;
+}
+
+/* Decode, check and print one decision record. 0, or -1 with `why`. */
+static int handle_decision(const log_reader_t *r, const rc_system_t *sys, char *why,
+                           size_t why_size) {
+  reconf_decision_t d;
+  if (rc_message_decision_decode(r->data, r->size, &d, why, why_size) != RC_OK) {
+    return -1;
+  }
+  int rc = 0;
+  if (!csv_safe(d.mission_id) || !csv_safe(d.configuration_name) || !csv_safe(d.status_text)) {
+    snprintf(why, why_size, "a text field holds a comma, quote or line break");
+    rc = -1;
+  }
+  int configuration = 0;
+  if (rc == 0 && sys != NULL &&
+      (d.step < 0 || rc_message_decision_read(&d, sys, (size_t)d.step, &configuration, why,
+                                              why_size) != RC_OK)) {
+    if (d.step < 0) {
+      snprintf(why, why_size, "step %d", d.step);
+    }
+    rc = -1;
+  }
+  if (rc == 0) {
+    print_decision(&d);
+  }
+  reconf_decision_t_decode_cleanup(&d);
+  return rc;
+}
+
+/* Read the whole log. 0 done, APP_EXIT_USAGE on a bad log. */
+static int read_log(log_reader_t *r, const options_t *o, const rc_system_t *sys,
+                    uint64_t *decisions) {
+  char why[256];
+  for (uint64_t events = 0;; events++) {
+    const int got = log_next(r, why, sizeof why);
+    if (got == 0) {
+      return 0;
+    }
+    if (got < 0 || events >= o->max_events) {
+      if (got > 0) {
+        snprintf(why, sizeof why, "more than %" PRIu64 " records (--max-events)", o->max_events);
+      }
+      fprintf(stderr, "%s: %s: record at byte %ld: %s\n", prog, o->log_path, r->offset, why);
+      return APP_EXIT_USAGE;
+    }
+    if (strcmp(r->channel, o->channel) != 0) {
+      continue;
+    }
+    if (handle_decision(r, sys, why, sizeof why) != 0) {
+      fprintf(stderr, "%s: %s: decision at byte %ld: %s\n", prog, o->log_path, r->offset, why);
+      return APP_EXIT_USAGE;
+    }
+    (*decisions)++;
+  }
+}
+
+int main(int argc, char **argv) {
+  static options_t o;
+  int rc = app_options_parse(&options_spec, &o, argc, argv, NULL);
+  if (rc >= 0) {
+    return rc;
+  }
+  if (o.log_path == NULL) {
+    return app_options_fail(&options_spec, "--log FILE is required");
+  }
+  static rc_scenario_t scenario;
+  if (o.shared.scenario_path != NULL &&
+      app_load_scenario(prog, o.shared.scenario_path, &scenario) != 0) {
+    return APP_EXIT_USAGE;
+  }
+  const char *why = "out of memory";
+  log_reader_t r = {.f = open_regular(o.log_path, &why), .data = malloc(RECORD_DATA_MAX)};
+  if (r.f == NULL || r.data == NULL) {
+    fprintf(stderr, "%s: %s: %s\n", prog, o.log_path, why);
+    rc = r.f == NULL ? APP_EXIT_USAGE : APP_EXIT_FAILURE;
+  } else {
+    uint64_t decisions = 0;
+    print_header();
+    rc = read_log(&r, &o, o.shared.scenario_path != NULL ? &scenario.system : NULL, &decisions);
+    if (rc == 0 && ferror(r.f)) {
+      fprintf(stderr, "%s: %s: read error\n", prog, o.log_path);
+      rc = APP_EXIT_FAILURE;
+    }
+  }
+  if (r.f != NULL) {
+    fclose(r.f);
+  }
+  free(r.data);
+  return app_stdout_status(prog, rc);
+}
