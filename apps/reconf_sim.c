@@ -801,10 +801,38 @@ static void wilson(size_t k, size_t n, double *lo, double *hi) {
   *hi = centre + half;
 }
 
+/* The evaluation CSV's two comment lines (docs/results.md): every setting
+ * that changes a run's result, in one canonical line that is the same for
+ * every shard of one evaluation (tools/merge_eval compares it), then the
+ * shard. */
+static void evaluation_settings(FILE *f, const options_t *o, const rc_scenario_t *scenario) {
+  fprintf(f, "# settings: runs=%llu seed=%llu policies=", (unsigned long long)o->runs,
+          (unsigned long long)o->shared.seed);
+  for (size_t p = 0; p < o->policy_count; p++) {
+    fprintf(f, "%s%s", p ? "+" : "", policy_names[o->policies[p]]);
+  }
+  const rc_planner_config_t *c = &o->planner;
+  fprintf(f,
+          " monitor=%s particles=%zu iterations=%llu deadline_ms=%.17g rollout=%s"
+          " rollout_particles=%zu exploration=%.17g exact_margin=%.17g objective=%s"
+          " change_penalty=%.17g memory_mib=%.17g rollout_integrator=%s rk4_substeps=%u"
+          " threads=%u mission_update=%s scenario=%s system=%016llx\n",
+          monitor_names[o->monitor], o->particles, (unsigned long long)c->iterations,
+          c->deadline_ms, rollout_names[o->rollout], c->rollout_particles, c->exploration,
+          c->exact_margin, objective_names[o->objective], c->change_penalty, o->shared.memory_mib,
+          integrator_names[o->rollout_integrator], o->rk4_substeps, o->threads,
+          o->mission_update ? o->mission_update : "none",
+          o->shared.scenario_path ? o->shared.scenario_path : "built-in",
+          (unsigned long long)rc_system_fingerprint(&scenario->system));
+  fprintf(f, "# shard: %llu/%llu\n", (unsigned long long)o->shard_index,
+          (unsigned long long)o->shard_count);
+}
+
 /* --runs: every run of this shard for every policy, one CSV row each, a
  * summary per policy, and progress on stderr. */
 static int evaluate(const options_t *o, const rc_scenario_t *scenario, const rc_mission_t *mission,
                     resources_t *r) {
+  evaluation_settings(r->csv, o, scenario);
   fprintf(r->csv, "run,seed,policy,success,first_short_step,summed_risk,decision_s_mean\n");
   size_t successes[POLICY_COUNT] = {0}, count[POLICY_COUNT] = {0};
   double risk_sum[POLICY_COUNT] = {0}, decision_sum[POLICY_COUNT] = {0};
