@@ -18,7 +18,7 @@ MCTS_COLOR = "#2471a3"
 
 def read_rows(path):
     with open(path, newline="") as f:
-        return list(csv.DictReader(f))
+        return list(csv.DictReader(line for line in f if not line.startswith("#")))
 
 
 # How each kind of unit state is drawn: (title, axis label, log scale, failure

@@ -12,10 +12,14 @@ args=(--runs 6 --policy standard,greedy --particles 20 --seed 11)
 
 echo "check: one row per run and policy, with the columns"
 "$sim" "${args[@]}" --csv all.csv >all.out 2>all.err || fail "evaluation failed: $(cat all.err)"
-[ "$(head -n1 all.csv)" = "run,seed,policy,success,first_short_step,summed_risk,decision_s_mean" ] \
-  || fail "header: $(head -n1 all.csv)"
-[ "$(tail -n +2 all.csv | wc -l)" -eq 12 ] || fail "expected 12 rows: $(cat all.csv)"
-awk -F, 'NR > 1 {
+[ "$(sed -n 3p all.csv)" = "run,seed,policy,success,first_short_step,summed_risk,decision_s_mean" ] \
+  || fail "header: $(sed -n 3p all.csv)"
+[ "$(tail -n +4 all.csv | wc -l)" -eq 12 ] || fail "expected 12 rows: $(cat all.csv)"
+echo "check: the CSV records its settings and shard"
+grep -qx "# settings: runs=6 seed=11 policies=standard+greedy monitor=pf particles=20 .* system=[0-9a-f]\{16\}" all.csv \
+  || fail "no settings line: $(head -n1 all.csv)"
+[ "$(sed -n 2p all.csv)" = "# shard: 1/1" ] || fail "no shard line: $(sed -n 2p all.csv)"
+awk -F, 'NR > 3 {
     if ($4 != 0 && $4 != 1) exit 1
     if (($4 == 1) != ($5 == "")) exit 1
     if ($5 != "" && ($5 < 1 || $5 > 16)) exit 1
@@ -33,6 +37,29 @@ cmp -s <(sort all.csv) <(sort merged.csv) || fail "merged shards differ from one
 grep -A3 "95% interval" all.out | tail -2 >a.sum
 grep -A3 "95% interval" merged.out | tail -2 >m.sum
 cmp -s a.sum m.sum || fail "summaries differ: $(cat a.sum m.sum)"
+
+echo "check: merge_eval refuses what is not exactly one evaluation"
+refuses() { # WHAT PATTERN SHARD...
+  local what=$1 pattern=$2 status=0
+  shift 2
+  "$src/tools/merge_eval" bad.csv "$@" >bad.out 2>bad.err || status=$?
+  [ "$status" -eq 2 ] || fail "merge_eval $what: exit $status, expected 2"
+  [ "$(wc -l <bad.err)" -eq 1 ] && grep -q "$pattern" bad.err || fail "merge_eval $what: $(cat bad.err)"
+}
+refuses "the same shard twice" "shard 1/2 given twice" s1.csv s1.csv s2.csv
+refuses "a missing shard" "shard 2/2 is missing" s1.csv
+"$sim" "${args[@]}" --particles 21 --shard 2/2 --csv other.csv >/dev/null 2>&1 || fail "shard with 21 particles failed"
+refuses "other settings" "other settings than s1.csv: particles=21" s1.csv other.csv
+"$sim" "${args[@]}" --shard 2/3 --csv third.csv >/dev/null 2>&1 || fail "shard 2/3 failed"
+refuses "another shard count" "one of 2 shards" s1.csv third.csv
+tail -n +3 s1.csv >headless.csv
+refuses "a CSV without settings" "not an evaluation CSV" headless.csv s2.csv
+{ cat s1.csv; sed -n 4p s2.csv; } >foreign.csv
+refuses "a run of another shard" "run 2 is not in shard 1/2" foreign.csv s2.csv
+{ cat s1.csv; sed -n 4p s1.csv; } >twice.csv
+refuses "a row twice" "policy standard twice" twice.csv s2.csv
+head -n 5 s1.csv >short.csv
+refuses "missing rows" "expected 12" short.csv s2.csv
 
 echo "check: bad evaluation flags exit 2"
 for bad in "--runs 3" "--runs 0 --csv x.csv" "--policy standard,greedy" "--runs 2 --policy daemon --csv x.csv" \
