@@ -14,6 +14,8 @@
  *    channel must pass the bounded decoder (rc_message_decision_decode) and,
  *    with --scenario, the checks a client makes (rc_message_decision_read:
  *    fingerprint, configuration allowed at the step, name and unit_on).
+ *    With --list, every record is listed instead (event, time stamp,
+ *    channel), to compare the order of two logs.
  * 3. The columns: what identifies and decides first, wall-clock figures
  *    last (decision_s, timestamp_us), so `cut -d, -f1-13` is the part that
  *    is the same for the same inputs and seed. */
@@ -47,6 +49,7 @@ typedef struct {
   const char *log_path;
   const char *channel;
   uint64_t max_events;
+  int list; /* --list: every record's channel instead of the decisions */
 } options_t;
 
 #define OPT(field) offsetof(options_t, field)
@@ -59,12 +62,14 @@ static const app_option_t option_table[] = {
     APP_OPTION_SCENARIO,
     {.name = "max-events", .metavar = "N", .kind = APP_OPT_U64, .offset = OPT(max_events),
      .umin = 1, .umax = 100000000, .def = "10000000", .help = "most records read, %R"},
+    {.name = "list", .kind = APP_OPT_FLAG, .offset = OPT(list),
+     .help = "list every record (event,timestamp_us,channel) instead"},
 };
 #define OPTION_COUNT (sizeof option_table / sizeof option_table[0])
 
 static const app_options_spec_t options_spec = {
     .prog = "reconf-decisions",
-    .synopsis = "--log FILE [--channel NAME] [--scenario FILE] [--max-events N]",
+    .synopsis = "--log FILE [--channel NAME] [--scenario FILE] [--max-events N] [--list]",
     .description = "Print every decision recorded in an LCM log as CSV (docs/deployment.md).\n"
                    "With --scenario each is also checked against that system.",
     .table = option_table,
@@ -84,6 +89,7 @@ static uint64_t be_read(const unsigned char *p, int bytes) {
 typedef struct {
   FILE *f;
   long offset; /* of the record being read, for messages */
+  int64_t timestamp_us;
   char channel[CHANNEL_MAX + 1];
   unsigned char *data; /* RECORD_DATA_MAX bytes */
   size_t size;
@@ -122,6 +128,7 @@ static int log_next(log_reader_t *r, char *why, size_t why_size) {
     return -1;
   }
   r->channel[channel_len] = '\0';
+  r->timestamp_us = (int64_t)be_read(head + 12, 8);
   r->size = (size_t)data_len;
   return 1;
 }
@@ -223,6 +230,15 @@ static int read_log(log_reader_t *r, const options_t *o, const rc_system_t *sys,
       fprintf(stderr, "%s: %s: record at byte %ld: %s\n", prog, o->log_path, r->offset, why);
       return APP_EXIT_USAGE;
     }
+    if (o->list) {
+      if (!csv_safe(r->channel)) {
+        fprintf(stderr, "%s: %s: record at byte %ld: a comma, quote or line break in the "
+                        "channel name\n", prog, o->log_path, r->offset);
+        return APP_EXIT_USAGE;
+      }
+      printf("%" PRIu64 ",%" PRId64 ",%s\n", events, r->timestamp_us, r->channel);
+      continue;
+    }
     if (strcmp(r->channel, o->channel) != 0) {
       continue;
     }
@@ -255,7 +271,11 @@ int main(int argc, char **argv) {
     rc = r.f == NULL ? APP_EXIT_USAGE : APP_EXIT_FAILURE;
   } else {
     uint64_t decisions = 0;
-    print_header();
+    if (o.list) {
+      printf("event,timestamp_us,channel\n");
+    } else {
+      print_header();
+    }
     rc = read_log(&r, &o, o.shared.scenario_path != NULL ? &scenario.system : NULL, &decisions);
     if (rc == 0 && ferror(r.f)) {
       fprintf(stderr, "%s: %s: read error\n", prog, o.log_path);

@@ -48,7 +48,7 @@ echo "check: a recorded closed loop"
 cat >record.sh <<EOS
 set -euo pipefail
 source wait_for.bash
-lcm-logger -q -f --lcm-url='$url' run.lcmlog >logger.err 2>&1 &
+lcm-logger -q -f --lcm-url='$url' -c 'RECONF_.*' run.lcmlog >logger.err 2>&1 &
 logger=\$!
 "$apps/reconfd" ${settings[*]} >daemon.out 2>daemon.err &
 daemon=\$!
@@ -78,17 +78,20 @@ cmp -s run.names sim.names || fail "log and simulator differ: $(diff run.names s
 
 echo "check: the log replayed into a fresh reconfd"
 # The estimates keep their recorded time stamps, so the fresh daemon takes
-# them at any age (--max-age-ms 0); only the inputs are played.
+# them at any age (--max-age-ms 0); only the inputs are played, and the
+# replay log records them with the fresh daemon's decisions.
 cat >replay.sh <<EOS
 set -euo pipefail
 source wait_for.bash
-lcm-logger -q -f --lcm-url='$url' -c '^RECONF_(DECISION|STATUS)\$' replay.lcmlog >logger2.err 2>&1 &
+speed=\$1
+lcm-logger -q -f --lcm-url='$url' -c 'RECONF_.*' replay.lcmlog >logger2.err 2>&1 &
 logger=\$!
 "$apps/reconfd" ${settings[*]} --max-age-ms 0 >daemon2.out 2>daemon2.err &
 daemon=\$!
 wait_for replay.lcmlog RECONF_STATUS "the fresh daemon's first heartbeat"
 status=0
-lcm-logplayer --lcm-url='$url' -e '^RECONF_(MISSION|HEALTH)\$' run.lcmlog >player.err 2>&1 || status=\$?
+lcm-logplayer --lcm-url='$url' -s "\$speed" -e '^RECONF_(MISSION|HEALTH)\$' run.lcmlog \
+  >player.err 2>&1 || status=\$?
 # until the fresh daemon has answered the last recorded sequence (10 s)
 last=\$(tail -n 1 run.csv | cut -d, -f1)
 for _ in \$(seq 100); do
@@ -101,15 +104,41 @@ kill -INT \$logger
 wait \$logger || true
 exit \$status
 EOS
-"$src/tools/netns" bash replay.sh || fail "the replay failed: $(cat player.err daemon2.err logger2.err 2>/dev/null)"
+# inputs_order LOG: the channels of missions, estimates and decisions in order
+inputs_order() {
+  "$apps/reconf-decisions" --log "$1" --list | cut -d, -f3 | grep -E '^RECONF_(MISSION|HEALTH|DECISION)$'
+}
+inputs_order run.lcmlog >run.order
+# The daemon answers what it has when it dequeues it: an estimate still
+# queued when the next input arrives (a mission update, or a newer estimate
+# that supersedes it) is planned differently. That happens when the fresh
+# daemon plans slower than the recorded one (a loaded machine), and shows in
+# the replay log as another order of inputs and decisions; then the replay
+# is run again at half the speed, down to 1/8. It starts at half speed:
+# the simulator sends the next estimate within a millisecond of a decision,
+# and a fresh process's first plan is slower than the recorded one's.
+replayed=""
+for speed in 0.5 0.25 0.125; do
+  "$src/tools/netns" bash replay.sh "$speed" \
+    || fail "the replay failed: $(cat player.err daemon2.err logger2.err 2>/dev/null)"
+  inputs_order replay.lcmlog >replay.order
+  if cmp -s run.order replay.order; then
+    replayed=$speed
+    break
+  fi
+  echo "note: at speed $speed the inputs reached the fresh daemon out of the recorded order"
+done
+[ -n "$replayed" ] || fail "no replay kept the recorded order: $(diff run.order replay.order)"
+echo "check: replayed at speed $replayed in the recorded order"
 grep -qF "(0 fallbacks)" daemon2.err || fail "the fresh daemon fell back: $(cat daemon2.err)"
+grep -qF " 0 superseded" daemon2.err || fail "the fresh daemon superseded estimates: $(cat daemon2.err)"
 "$apps/reconf-decisions" --log replay.lcmlog --scenario short.ini >replay.csv 2>replay.err \
   || fail "reconf-decisions on the replay log: $(cat replay.err)"
 
 echo "check: the same decisions, health sequence for health sequence"
 cut -d, -f1-15 run.csv >run.cols
 cut -d, -f1-15 replay.csv >replay.cols
-cmp -s run.cols replay.cols || fail "decisions differ: $(diff run.cols replay.cols)"
+cmp -s run.cols replay.cols || fail "decisions differ: $(diff run.cols replay.cols); fresh daemon: $(cat daemon2.err)"
 grep -q "mission update: from step 5" sim.out || fail "no mission update in: $(cat sim.out)"
 
 echo "check: reconf-decisions refuses bad logs with status 2"
