@@ -25,6 +25,7 @@ Exit status: 0 done, 1 failure (no answer, a bad decision), 2 bad input.
 
 import argparse
 import select
+import struct
 import sys
 import time
 
@@ -122,14 +123,29 @@ class Link:
         self.lc = lcm_module.LCM(url)
         self.statuses = []
         self.decisions = []
+        self.malformed = 0
         self.lc.subscribe("RECONF_STATUS", self._on_status)
         self.lc.subscribe("RECONF_DECISION", self._on_decision)
 
+    # Packets come from outside: one that does not decode (another type, a
+    # truncation; lcm-gen's decoders raise ValueError or struct.error) is
+    # counted and dropped; at most MAX_KEPT messages are kept.
+    MAX_KEPT = 100000
+
+    def _keep(self, kept, decode, data):
+        try:
+            msg = decode(data)
+        except (ValueError, struct.error, UnicodeDecodeError):
+            self.malformed += 1
+            return
+        if len(kept) < self.MAX_KEPT:
+            kept.append(msg)
+
     def _on_status(self, channel, data):
-        self.statuses.append(self.types.status_t.decode(data))
+        self._keep(self.statuses, self.types.status_t.decode, data)
 
     def _on_decision(self, channel, data):
-        self.decisions.append(self.types.decision_t.decode(data))
+        self._keep(self.decisions, self.types.decision_t.decode, data)
 
     def wait(self, done, timeout_s, what):
         """Handle messages until done() or the timeout (BridgeError)."""

@@ -191,3 +191,10 @@ def test_weighted_estimate_is_planned(types, reconfd):
     assert bridge.check_decision(d, fingerprint, mission_id, 16, 0) == d.configuration
     with pytest.raises(ValueError):
         bridge.encode_estimate(types, particles, weights[1:], mission_id, 2, 0, fingerprint)
+
+
+def test_malformed_packets_are_dropped(types):
+    link = bridge.Link(lcm, types, "memq://")
+    link._on_decision("RECONF_DECISION", b"\x00\x01garbage")
+    link._on_status("RECONF_STATUS", b"")
+    assert link.malformed == 2 and not link.decisions and not link.statuses
