@@ -215,8 +215,7 @@ static int handle_decision(const log_reader_t *r, const rc_system_t *sys, char *
 }
 
 /* Read the whole log. 0 done, APP_EXIT_USAGE on a bad log. */
-static int read_log(log_reader_t *r, const options_t *o, const rc_system_t *sys,
-                    uint64_t *decisions) {
+static int read_log(log_reader_t *r, const options_t *o, const rc_system_t *sys) {
   char why[256];
   for (uint64_t events = 0;; events++) {
     const int got = log_next(r, why, sizeof why);
@@ -246,7 +245,6 @@ static int read_log(log_reader_t *r, const options_t *o, const rc_system_t *sys,
       fprintf(stderr, "%s: %s: decision at byte %ld: %s\n", prog, o->log_path, r->offset, why);
       return APP_EXIT_USAGE;
     }
-    (*decisions)++;
   }
 }
 
@@ -270,13 +268,12 @@ int main(int argc, char **argv) {
     fprintf(stderr, "%s: %s: %s\n", prog, o.log_path, why);
     rc = r.f == NULL ? APP_EXIT_USAGE : APP_EXIT_FAILURE;
   } else {
-    uint64_t decisions = 0;
     if (o.list) {
       printf("event,timestamp_us,channel\n");
     } else {
       print_header();
     }
-    rc = read_log(&r, &o, o.shared.scenario_path != NULL ? &scenario.system : NULL, &decisions);
+    rc = read_log(&r, &o, o.shared.scenario_path != NULL ? &scenario.system : NULL);
     if (rc == 0 && ferror(r.f)) {
       fprintf(stderr, "%s: %s: read error\n", prog, o.log_path);
       rc = APP_EXIT_FAILURE;
