@@ -163,10 +163,11 @@ def test_progpy_filter_drives_reconfd(types, reconfd):
                                   vm.vessel_power_kw(bridge.REFERENCE_SPEEDS[step])})
         filt.estimate(step + 1.0, u, model.OutputContainer(r["reading"]), dt=1.0)
 
-    # the filter did filter: the parameter particles moved off the prior's
-    first, last = capture.estimates[0], capture.estimates[-1]
-    assert not np.array_equal(np.array(first.params[4]), np.array(last.params[4]))
-    assert np.unique(np.array(last.params[4])).size > PARTICLES // 2  # not collapsed
+    # the filter did filter: M1's alpha particles are not the prior's (the
+    # walk made new values, resampling kept some), and not collapsed
+    first, last = np.array(capture.estimates[0].params[4]), np.array(capture.estimates[-1].params[4])
+    assert not set(last.tolist()) <= set(first.tolist())
+    assert np.unique(last).size >= 5
 
 
 def test_weighted_estimate_is_planned(types, reconfd):

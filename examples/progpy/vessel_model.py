@@ -9,10 +9,10 @@ ODE is integrated over the step's 3.5 h of operation with fixed-step RK4.
 The model's state is the health state reconfd plans on *and* the parameters
 (C_P, C_N per engine, alpha per motor), so that ProgPy's particle filter
 estimates both, as reconf's own filter does (docs/monitor.md). Process noise
-is zero on the health states (the models have none) and a small random walk
-on the parameters, which keeps the particle filter's parameter particles
-from collapsing onto a few values after resampling (reconf's filter uses
-Metropolis moves for the same purpose).
+is a small random walk on the parameters and a relative one on the
+eccentricities (none on the leaks), which keeps ProgPy's particle filter,
+which only resamples, from collapsing its particles onto a few values
+(reconf's filter uses Metropolis moves for the same purpose).
 
 Inputs (per step): which units run (E1_on ... M2_on, 0 or 1) and the
 propulsion power the motors must deliver (motor_power_kw, from the step's
@@ -104,6 +104,8 @@ class VesselHealth(PrognosticsModel):
         "eta": 0.85, "p_hotel_kw": 6.0,
         # motors (Eq. 17)
         "ecc_failed": 10.0,
+        # the eccentricities' random walk: a 1% log-normal step per step
+        "ecc_log_walk": 0.01,
         # Eq. 19 and the priors' means (Eq. 21)
         "x0": {
             "E1_leak_area_m2": 0.0, "E2_leak_area_m2": 0.0,
@@ -111,11 +113,13 @@ class VesselHealth(PrognosticsModel):
             "E1_c_p": 1.4e-12, "E1_c_n": 1.2e-8, "E2_c_p": 1.4e-12, "E2_c_n": 1.2e-8,
             "M1_alpha": 0.1, "M2_alpha": 0.1,
         },
-        # no noise on the health states; a random walk of a tenth of the
-        # prior's standard deviation per step on the parameters
-        "process_noise": {
-            "E1_leak_area_m2": 0.0, "E2_leak_area_m2": 0.0,
-            "M1_eccentricity": 0.0, "M2_eccentricity": 0.0,
+        # ProgPy's process noise, a function of the state (vessel_process_noise):
+        # an additive random walk with walk_sd per step (none on the health
+        # states: an additive step would be cut at 0 while a leak is still 0;
+        # a tenth of the prior's standard deviation on each parameter), and a
+        # relative one on the eccentricities (ecc_log_walk)
+        "process_noise": None,  # set below: the function is defined after the class
+        "walk_sd": {
             "E1_c_p": 2e-14, "E1_c_n": 2e-10, "E2_c_p": 2e-14, "E2_c_n": 2e-10,
             "M1_alpha": 3e-4, "M2_alpha": 3e-4,
         },
@@ -210,6 +214,26 @@ class VesselHealth(PrognosticsModel):
         met = {e + "_leak_max": x[e + "_leak_area_m2"] >= p["leak_max_m2"] for e in ENGINES}
         met.update({m + "_failed": x[m + "_eccentricity"] >= p["ecc_failed"] for m in MOTORS})
         return met
+
+
+def vessel_process_noise(model, x, dt=1):
+    """VesselHealth's process noise (ProgPy calls it as the model's
+    apply_process_noise): the parameters' additive walk (walk_sd), then the
+    eccentricities' relative walk, since eccentricity spans six decades and
+    an additive step of one size fits none. Draws from numpy's global
+    generator, as ProgPy's own noise does."""
+    p = model.parameters
+    for name, sd in p["walk_sd"].items():
+        row = model.states.index(name)
+        x.matrix[row] += dt * np.random.normal(0, sd, size=x.matrix[row].shape)
+    walk = p["ecc_log_walk"] * math.sqrt(dt)
+    for m in MOTORS:
+        row = model.states.index(m + "_eccentricity")
+        x.matrix[row] *= np.exp(np.random.normal(0, walk, size=x.matrix[row].shape))
+    return x
+
+
+VesselHealth.default_parameters["process_noise"] = vessel_process_noise
 
 
 # The priors of the parameters (Eq. 21): mean and standard deviation.
