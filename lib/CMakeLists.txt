@@ -4,6 +4,7 @@ add_library(reconf STATIC
   src/arena.c
   src/engine.c
   src/engine_vector.c
+  src/explain.c
   src/greedy.c
   src/mission.c
   src/monitor.c

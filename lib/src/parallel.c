@@ -39,6 +39,7 @@ struct rc_parallel {
   unsigned pending;
   int stopping;
   int sync_ready;
+  int answered; /* the search whose plan the last rc_parallel_plan returned; -1: none */
 };
 
 static void run_search(rc_parallel_t *par, search_t *s, rc_rng_t *rng) {
@@ -251,6 +252,7 @@ static rc_status_t merge(rc_parallel_t *par, rc_plan_t *out) {
   if (best < 0) {
     return par->search[0].status;
   }
+  par->answered = best;
   *out = par->search[best].plan;
   out->stats = sum;
   return RC_OK;
@@ -262,8 +264,12 @@ rc_status_t rc_parallel_plan(rc_parallel_t *par, const rc_particles_t *root,
   if (par == NULL || root == NULL || mission == NULL || rng == NULL || out == NULL) {
     return RC_E_INVALID_ARG;
   }
+  par->answered = -1;
   if (par->threads == 1) { /* exactly the single planner */
-    return rc_planner_plan(par->search[0].planner, root, mission, step, previous, rng, out);
+    rc_status_t st = rc_planner_plan(par->search[0].planner, root, mission, step, previous, rng,
+                                     out);
+    par->answered = st == RC_OK ? 0 : -1;
+    return st;
   }
   const double start_s = rc_monotonic_s();
   /* Seeds first, so the caller's generator is free for thread 0's search. */
@@ -290,4 +296,11 @@ rc_status_t rc_parallel_plan(rc_parallel_t *par, const rc_particles_t *root,
     out->stats.seconds = rc_monotonic_s() - start_s;
   }
   return st;
+}
+
+size_t rc_parallel_root_alternatives(const rc_parallel_t *par, rc_alternative_t *out, size_t cap) {
+  if (par == NULL || par->answered < 0) {
+    return 0;
+  }
+  return rc_planner_root_alternatives(par->search[par->answered].planner, out, cap);
 }

@@ -29,6 +29,7 @@
 
 #include "reconf/arena.h"
 
+#include "explain.h"
 #include "greedy_seed.h"
 #include "improve.h"
 
@@ -143,6 +144,9 @@ struct rc_planner {
   rc_improver_t *improver;   /* with cfg.improve: local search on the best sequence */
   rc_greedy_seed_t *seeder;  /* with cfg.greedy_seed: the first best sequence */
   rc_improve_stats_t improve_stats;
+  rc_explain_t *explain;          /* with cfg.explain: best sequence per first configuration */
+  rc_alternative_t *alternatives; /* with cfg.explain: the last plan's, `configurations` room */
+  size_t alternative_count;       /* 0 until a plan succeeds */
 };
 
 /* --- Configuration --- */
@@ -219,13 +223,20 @@ static size_t allowed_bytes(const rc_model_t *m) {
   return align_up(2 * RC_MAX_STEPS * m->ops->configurations(m->self) * sizeof(uint16_t));
 }
 
+static size_t explain_bytes(const rc_planner_config_t *cfg, const rc_model_t *m) {
+  const size_t configurations = m->ops->configurations(m->self);
+  return cfg->explain ? rc_explain_bytes(configurations) +
+                            align_up(configurations * sizeof(rc_alternative_t)) + ALIGN
+                      : 0;
+}
+
 static size_t fixed_bytes(const rc_planner_config_t *cfg, const rc_model_t *m) {
   return align_up(sizeof(struct rc_planner)) + 2 * set_bytes(m, cfg->particles) +
          set_bytes(m, cfg->rollout_particles) + 3 * align_up(cfg->particles) +
          align_up(cfg->rollout_particles) + align_up(cfg->rollout_particles * sizeof(size_t)) +
          allowed_bytes(m) + 12 * ALIGN +
          (cfg->improve == RC_IMPROVE_LOCAL ? rc_improver_bytes(m) : 0) +
-         (cfg->greedy_seed ? rc_greedy_seed_bytes(m) : 0);
+         (cfg->greedy_seed ? rc_greedy_seed_bytes(m) : 0) + explain_bytes(cfg, m);
 }
 
 static int model_ok(const rc_model_t *m) {
@@ -365,6 +376,12 @@ rc_planner_t *rc_planner_create(const rc_planner_config_t *cfg, const rc_model_t
   if (cfg->greedy_seed) {
     p->seeder = rc_greedy_seed_create(tree, &arena);
     assert(p->seeder != NULL); /* min_bytes ensures it */
+  }
+  if (cfg->explain) {
+    p->explain = rc_explain_create(p->configurations, &arena);
+    p->alternatives =
+        rc_arena_alloc(&arena, p->configurations * sizeof(rc_alternative_t), ALIGN);
+    assert(p->explain != NULL && p->alternatives != NULL); /* min_bytes ensures it */
   }
   carve_tree(p, &arena);
   p->arena_used = arena.used;
@@ -919,20 +936,39 @@ static double path_reward(const rc_planner_t *p, const int32_t *path, size_t len
   return total;
 }
 
-/* Keep the iteration's whole sequence (the tree path, then the rollout
- * from its leaf) if its exact return `total` is the best so far. */
+/* The iteration's whole sequence: the tree path, then the rollout from its
+ * leaf. */
+static void path_sequence(const rc_planner_t *p, const int32_t *path, size_t len,
+                          uint16_t *actions) {
+  for (size_t k = 1; k < len; k++) {
+    actions[k - 1] = p->nodes[path[k]].action;
+  }
+  for (size_t d = len - 1; d < p->horizon; d++) {
+    actions[d] = p->rollout_actions[d];
+  }
+}
+
+/* Keep the iteration's whole sequence if its exact return `total` is the
+ * best so far. */
 static void record_sequence(rc_planner_t *p, const int32_t *path, size_t len, double total) {
   if (!(total > p->best_total)) {
     return;
   }
   p->best_total = total;
   p->best_tree_depth = len - 1;
-  for (size_t k = 1; k < len; k++) {
-    p->best_actions[k - 1] = p->nodes[path[k]].action;
+  path_sequence(p, path, len, p->best_actions);
+}
+
+/* With cfg.explain, offer the iteration's sequence as its first
+ * configuration's best (explain.h). */
+static void offer_sequence(rc_planner_t *p, const int32_t *path, size_t len, double total,
+                           int exact) {
+  if (p->explain == NULL || len < 2) {
+    return;
   }
-  for (size_t d = len - 1; d < p->horizon; d++) {
-    p->best_actions[d] = p->rollout_actions[d];
-  }
+  uint16_t actions[RC_MAX_STEPS];
+  path_sequence(p, path, len, actions);
+  rc_explain_record(p->explain, actions, total, exact);
 }
 
 /* Select down the tree, then expand one child (or, with the arena full,
@@ -987,6 +1023,7 @@ static rc_status_t iterate(rc_planner_t *p) {
   if (exact) {
     record_sequence(p, path, len, tree_reward + ret);
   }
+  offer_sequence(p, path, len, tree_reward + ret, exact);
   backpropagate(p, path, len, ret);
   return RC_OK;
 }
@@ -1031,26 +1068,39 @@ static void answer_actions(rc_planner_t *p, rc_plan_t *out) {
   out->search_return = p->nodes[first].value_sum / p->nodes[first].visits;
 }
 
-/* Replay the whole plan from the root on every particle (every group
- * stepped and scored), so risk and success are consistent. */
-static rc_status_t extract_plan(rc_planner_t *p, rc_plan_t *out) {
-  answer_actions(p, out);
+/* Replay plan[0..horizon-1] from the root on every particle (every group
+ * stepped and scored): each step's risk into risk[] (if not NULL), their
+ * sum into *summed and the fraction of particles never short into
+ * *success. */
+static rc_status_t replay_exact(rc_planner_t *p, const int *plan, double *risk, double *summed,
+                                double *success) {
   rc_status_t st = rc_particles_copy(&p->scratch, p->root);
   memset(p->scratch_short, 0, p->cfg.particles);
   double success_loss = 0.0;
+  *summed = 0.0;
   for (size_t d = 0; st == RC_OK && d < p->horizon; d++) {
     const size_t t = p->step0 + d;
     step_outcome_t o = {0.0, 0.0};
-    st = step_groups(p, &p->tree, &p->scratch, out->plan[d], t, all_groups(p));
+    st = step_groups(p, &p->tree, &p->scratch, plan[d], t, all_groups(p));
     if (st == RC_OK) {
-      o = score_step(p, &p->tree, &p->scratch, p->scratch_short, out->plan[d], t,
-                     all_groups(p));
+      o = score_step(p, &p->tree, &p->scratch, p->scratch_short, plan[d], t, all_groups(p));
     }
-    out->predicted_risk[d] = o.risk;
-    out->predicted_summed_risk += o.risk;
+    if (risk != NULL) {
+      risk[d] = o.risk;
+    }
+    *summed += o.risk;
     success_loss += o.first_short;
   }
-  out->predicted_success = 1.0 - success_loss;
+  *success = 1.0 - success_loss;
+  return st;
+}
+
+/* The answer, replayed on every particle so risk and success are
+ * consistent. */
+static rc_status_t extract_plan(rc_planner_t *p, rc_plan_t *out) {
+  answer_actions(p, out);
+  rc_status_t st = replay_exact(p, out->plan, out->predicted_risk, &out->predicted_summed_risk,
+                                &out->predicted_success);
   out->chosen = out->plan[0];
   return st;
 }
@@ -1148,6 +1198,10 @@ static rc_status_t reset_search(rc_planner_t *p, const rc_particles_t *root,
   p->work_node = NO_NODE;
   p->work_valid = 0;
   new_node(p, NO_NODE, -1, NULL);
+  p->alternative_count = 0;
+  if (p->explain != NULL) {
+    rc_explain_reset(p->explain, p->horizon);
+  }
   return RC_OK;
 }
 
@@ -1195,6 +1249,9 @@ static rc_status_t seed_best(rc_planner_t *p, double start_s) {
     p->best_total = ret;
     p->best_tree_depth = 0;
     memcpy(p->best_actions, greedy, p->horizon * sizeof *greedy);
+    if (p->explain != NULL) {
+      rc_explain_record(p->explain, greedy, ret, 1);
+    }
   }
   uint16_t fallback[RC_MAX_STEPS];
   for (size_t d = 0; d < p->horizon; d++) {
@@ -1205,6 +1262,9 @@ static rc_status_t seed_best(rc_planner_t *p, double start_s) {
   if (st == RC_OK && ret > p->best_total) {
     p->best_total = ret;
     memcpy(p->best_actions, fallback, p->horizon * sizeof *fallback);
+  }
+  if (st == RC_OK && p->explain != NULL) {
+    rc_explain_record(p->explain, fallback, ret, 1);
   }
   p->group_steps += steps;
   p->particle_steps += steps * p->cfg.particles;
@@ -1236,6 +1296,67 @@ static rc_status_t improve_best(rc_planner_t *p, double start_s) {
   }
   p->best_tree_depth = same < p->best_tree_depth ? same : p->best_tree_depth;
   return st;
+}
+
+/* --- The root's alternatives (cfg.explain) --- */
+
+static const node_t *root_child(const rc_planner_t *p, int action) {
+  for (int32_t id = p->nodes[ROOT].first_child; id != NO_NODE; id = p->nodes[id].next_sibling) {
+    if (p->nodes[id].action == action) {
+      return &p->nodes[id];
+    }
+  }
+  return NULL;
+}
+
+/* One alternative per configuration the first step allows: the search's
+ * statistics of its root child and the exact summed risk of the best
+ * sequence kept for it (the plan itself for the chosen one). */
+static rc_status_t explain_root(rc_planner_t *p, const rc_plan_t *plan) {
+  const step_info_t *info = &p->info[0];
+  for (size_t k = 0; k < info->allowed_count; k++) {
+    const int c = info->allowed[k];
+    const node_t *child = root_child(p, c);
+    const uint16_t *seq = rc_explain_sequence(p->explain, (size_t)c);
+    rc_alternative_t *a = &p->alternatives[k];
+    *a = (rc_alternative_t){.configuration = c,
+                            .visits = child ? child->visits : 0,
+                            .value = child && child->visits ? child->value_sum / child->visits
+                                                            : NAN,
+                            .continuation_risk = NAN,
+                            .chosen = c == plan->chosen};
+    if (a->chosen) {
+      a->continuation_risk = plan->predicted_summed_risk;
+      a->continuation_exact = 1;
+      continue;
+    }
+    if (seq == NULL) {
+      continue;
+    }
+    int actions[RC_MAX_STEPS];
+    for (size_t d = 0; d < p->horizon; d++) {
+      actions[d] = seq[d];
+    }
+    double success;
+    rc_status_t st = replay_exact(p, actions, NULL, &a->continuation_risk, &success);
+    if (st != RC_OK) {
+      return st;
+    }
+    a->continuation_exact = rc_explain_exact(p->explain, (size_t)c);
+  }
+  p->alternative_count = info->allowed_count;
+  return RC_OK;
+}
+
+size_t rc_planner_root_alternatives(const rc_planner_t *p, rc_alternative_t *out, size_t cap) {
+  if (p == NULL || (out == NULL && cap > 0)) {
+    return 0;
+  }
+  const size_t n = p->alternative_count;
+  if (n > 0 && cap > 0) {
+    memcpy(out, p->alternatives, (n < cap ? n : cap) * sizeof *out);
+  }
+  return n;
 }
 
 static void fill_stats(const rc_planner_t *p, uint64_t done, double start_s, int deadline_hit,
@@ -1312,6 +1433,9 @@ rc_status_t rc_planner_plan(rc_planner_t *p, const rc_particles_t *root,
   }
   if (st == RC_OK) {
     st = extract_plan(p, out);
+  }
+  if (st == RC_OK && p->explain != NULL) {
+    st = explain_root(p, out);
   }
   fill_stats(p, done, start_s, deadline_hit, &out->stats);
   out->stats.cancelled = cancelled;

@@ -44,4 +44,10 @@ rc_status_t rc_parallel_plan(rc_parallel_t *par, const rc_particles_t *root,
                              const rc_mission_t *mission, size_t step, int previous,
                              rc_rng_t *rng, rc_plan_t *out);
 
+/* rc_planner_root_alternatives of the search whose plan the last
+ * successful rc_parallel_plan returned (with one thread, the planner's):
+ * its visits sum to that search's iterations, not to the total. 0 when
+ * cfg.explain is off or the last plan failed. */
+size_t rc_parallel_root_alternatives(const rc_parallel_t *par, rc_alternative_t *out, size_t cap);
+
 #endif

@@ -72,6 +72,10 @@ typedef struct {
   int skip_safe_groups;   /* skip the states of groups that cannot fall short: their
                              shortfall checks, and their steps in rollouts that need
                              them nowhere */
+  int explain;            /* keep, for each configuration the first step allows, the best
+                             sequence starting with it and replay it on every particle
+                             after the search, for rc_planner_root_alternatives; 0 = off
+                             (the default: it costs one exact replay per alternative) */
 } rc_planner_config_t;
 
 /* The defaults of docs/planner.md for a root set of `particles`. */
@@ -151,5 +155,26 @@ typedef struct {
 rc_status_t rc_planner_plan(rc_planner_t *planner, const rc_particles_t *root,
                             const rc_mission_t *mission, size_t step, int previous, rc_rng_t *rng,
                             rc_plan_t *out);
+
+/* One of the root's alternatives after a plan (rc_planner_root_alternatives). */
+typedef struct {
+  int configuration;        /* index of an allowed configuration of the first step */
+  uint64_t visits;          /* iterations through the root's child for it (0: none) */
+  double value;             /* their mean return (the search's value; NAN with no visits) */
+  double continuation_risk; /* summed step risk, replayed on every particle, of the best
+                               sequence the search evaluated that starts with it (for the
+                               chosen one: the plan itself); NAN when it has none */
+  int continuation_exact;   /* 1: that sequence's return was known exactly during the
+                               search; 0: only estimated on rollout particles */
+  int chosen;               /* 1 for the plan's configuration */
+} rc_alternative_t;
+
+/* After a successful rc_planner_plan with cfg.explain set, the root's
+ * alternatives, one per configuration the first step allows, in index
+ * order, into out[0..cap-1] (out may be NULL when cap is 0). Returns how
+ * many there are (which may exceed cap; only cap are written), or 0 when
+ * explain is off, no plan succeeded yet, or p is NULL. Reads what the plan
+ * kept; allocates nothing. The visits sum to the plan's iterations. */
+size_t rc_planner_root_alternatives(const rc_planner_t *p, rc_alternative_t *out, size_t cap);
 
 #endif
