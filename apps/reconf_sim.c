@@ -52,6 +52,7 @@ typedef struct {
   size_t update_step;          /* 1-based; 0 = no update */
   size_t update_count;
   double update_speeds[RC_MAX_STEPS];
+  size_t explain_step;         /* --explain STEP (1-based); 0 = none */
 } options_t;
 
 /* "a,b,c": known, distinct policy names. */
@@ -197,6 +198,13 @@ static const app_option_t option_table[] = {
      .help = "from step STEP (1-based) on, the mission's speeds\n"
              "become SPEEDS (m/s, comma-separated, one per step to the\n"
              "end); sent to reconfd with --policy daemon"},
+    {.name = "explain", .metavar = "STEP", .kind = APP_OPT_SIZE, .offset = OPT(explain_step),
+     .umin = 1, .umax = RC_MAX_STEPS,
+     .help = "with --policy mctsup: after the mission, the root's\n"
+             "alternatives at step STEP's decision (1-based): every\n"
+             "allowed configuration with its visits, search value and\n"
+             "the exact summed risk of its best continuation\n"
+             "(docs/planner.md, \"Explaining a decision\")"},
     APP_OPT_HEADING("planner (mctsup; docs/planner.md)"),
     {.name = "iterations", .metavar = "N", .kind = APP_OPT_U64, .offset = OPT(planner.iterations),
      .umin = 0, .umax = UINT32_MAX, .help = "iterations per decision, 0 = deadline only"},
@@ -274,6 +282,10 @@ static int parse_args(int argc, char **argv, options_t *o) {
       return app_options_fail(&options_spec, "--runs evaluates in-process policies, not daemon");
     }
   }
+  if (o->explain_step && (o->policy != POLICY_MCTSUP || o->runs)) {
+    return app_options_fail(&options_spec, "--explain needs --policy mctsup and one mission");
+  }
+  o->planner.explain = o->explain_step > 0;
   if (o->runs && o->csv_path == NULL) {
     return app_options_fail(&options_spec, "--runs needs --csv FILE for the per-run results");
   }
@@ -452,6 +464,11 @@ typedef struct {
   rc_filter_t *filter;
   char mission_id[40];
   FILE *csv;
+  /* --explain: the alternatives of that step's decision */
+  rc_alternative_t *alternatives;
+  size_t alternative_count;
+  uint64_t explained_iterations;
+  int explained; /* 1 once that step's plan succeeded */
 } resources_t;
 
 /* Returns APP_EXIT_FAILURE when the CSV file could not be completed. */
@@ -465,6 +482,7 @@ static int release(resources_t *r) {
   free(r->particle_mem);
   free(r->scratch_mem);
   free(r->scratch);
+  free(r->alternatives);
   const int csv_bad = r->csv && ferror(r->csv);
   if (r->csv && (fclose(r->csv) != 0 || csv_bad)) {
     fprintf(stderr, "%s: error writing the CSV file: %s\n", prog, strerror(errno));
@@ -525,6 +543,11 @@ static int reserve(const options_t *o, const rc_scenario_t *scenario, resources_
   if (!wants_planner) {
     return 0;
   }
+  if (o->explain_step &&
+      (r->alternatives = malloc(RC_MAX_CONFIGURATIONS * sizeof *r->alternatives)) == NULL) {
+    fprintf(stderr, "%s: cannot reserve memory for --explain\n", prog);
+    return APP_EXIT_FAILURE;
+  }
   return app_planner_open(&r->planner, prog, scenario, &o->planner,
                           (rc_integrator_kind_t)o->rollout_integrator, o->rk4_substeps,
                           o->shared.memory_mib, o->threads);
@@ -568,6 +591,12 @@ static rc_status_t choose(const options_t *o, const rc_system_t *sys, resources_
     }
     row->decision_s = plan->stats.seconds;
     c = plan->chosen;
+    if (o->explain_step == t + 1) {
+      r->alternative_count = rc_parallel_root_alternatives(r->planner.planner, r->alternatives,
+                                                           RC_MAX_CONFIGURATIONS);
+      r->explained_iterations = plan->stats.iterations;
+      r->explained = 1;
+    }
     break;
   }
   case POLICY_DAEMON: {
@@ -681,6 +710,34 @@ static void print_unmeetable_steps(const rc_system_t *sys, const rc_mission_t *m
   }
 }
 
+/* --explain: the alternatives of the explained step's decision, one line
+ * each, the chosen one marked; docs/planner.md ("Explaining a decision")
+ * reads this block. */
+static void print_explanation(const options_t *o, const rc_system_t *sys, const resources_t *r) {
+  if (!r->explained) {
+    printf("explain step %zu: no explanation: the planner fell back at that step\n",
+           o->explain_step);
+    return;
+  }
+  printf("explain step %zu: %zu allowed configurations, %llu iterations (visits: per "
+         "first configuration; value: mean return of those iterations; continuation_risk: "
+         "summed risk of the best sequence starting with it, on all particles)\n",
+         o->explain_step, r->alternative_count, (unsigned long long)r->explained_iterations);
+  columns_t columns;
+  columns_init(&columns, sys);
+  const int width = columns.configuration_width;
+  printf("%6s %-*s %10s %10s %17s %s\n", "chosen", width,
+         "configuration", "visits", "value", "continuation_risk", "in_search");
+  for (size_t k = 0; k < r->alternative_count; k++) {
+    const rc_alternative_t *a = &r->alternatives[k];
+    char name[RC_CONFIGURATION_NAME_MAX];
+    printf("%6s %-*s %10llu %10.4f %17.4f %s\n", a->chosen ? "*" : "",
+           width, app_configuration_name(sys, a->configuration, name, sizeof name),
+           (unsigned long long)a->visits, a->value, a->continuation_risk,
+           a->continuation_exact ? "exact" : "estimated");
+  }
+}
+
 static int run(const options_t *o, const rc_scenario_t *scenario, const rc_mission_t *planned,
                resources_t *r, run_result_t *res) {
   const rc_system_t *sys = &scenario->system;
@@ -780,6 +837,9 @@ static int run(const options_t *o, const rc_scenario_t *scenario, const rc_missi
            unplannable == 1 ? "" : "s");
   }
   print_unmeetable_steps(sys, mission);
+  if (o->explain_step) {
+    print_explanation(o, sys, r);
+  }
   if (o->monitor == MONITOR_PF) {
     if (short_steps) {
       printf("true vehicle: short on %zu step%s, first on step %zu\n", short_steps,
@@ -900,6 +960,11 @@ static int sim_main(int argc, char **argv) {
             prog, o.mission_update, o.update_step, mission.steps,
             o.update_step <= mission.steps ? mission.steps - o.update_step + 1 : 0,
             o.update_count);
+    return APP_EXIT_USAGE;
+  }
+  if (o.explain_step > mission.steps) {
+    fprintf(stderr, "%s: --explain %zu: the mission has %zu steps\n", prog, o.explain_step,
+            mission.steps);
     return APP_EXIT_USAGE;
   }
   resources_t r = {0};
