@@ -100,6 +100,7 @@ struct daemon {
   rc_parallel_t *planner;
   rc_plan_t plan;
   rc_decision_storage_t decision_storage;
+  rc_alternative_t alternatives[RC_MAX_CONFIGURATIONS]; /* the plan's, for the decision */
   char text[RC_CONFIGURATION_NAME_MAX + 200];
   daemon_counts_t counts;
   double last_quick_beat; /* monotonic */
@@ -614,6 +615,11 @@ static void publish_decision(daemon_t *d, const rc_plan_t *plan, int fallback, c
   rc_message_decision_fill(&msg, &d->decision_storage, &d->scenario.system, plan, fallback,
                            job->mission_id, job->step, job->sequence, daemon_now_us(), code,
                            text);
+  if (plan != NULL) { /* the root's alternatives (docs/planner.md, "Explaining a decision") */
+    const size_t n =
+        rc_parallel_root_alternatives(d->planner, d->alternatives, RC_MAX_CONFIGURATIONS);
+    rc_message_decision_explain(&msg, &d->decision_storage, d->alternatives, n);
+  }
   pthread_mutex_lock(&d->publish_lock);
   const int failed = reconf_decision_t_publish(d->lcm, d->cfg.decision_channel, &msg) != 0;
   pthread_mutex_unlock(&d->publish_lock);
@@ -987,6 +993,7 @@ double daemon_min_memory_mib(const daemon_config_t *cfg, const rc_scenario_t *sc
   rc_planner_config_default(&pc, cfg->particles);
   pc.iterations = cfg->iterations;
   pc.deadline_ms = cfg->deadline_ms;
+  pc.explain = 1; /* every decision carries the root's alternatives */
   rc_powerchain_t *tree = rc_powerchain_create(&scenario->system, cfg->particles);
   if (tree == NULL) {
     return 0.0;
@@ -1126,6 +1133,7 @@ daemon_t *daemon_open(lcm_t *lcm, const daemon_config_t *cfg, const rc_scenario_
   rc_planner_config_default(&pc, cfg->particles);
   pc.iterations = cfg->iterations;
   pc.deadline_ms = cfg->deadline_ms;
+  pc.explain = 1; /* every decision carries the root's alternatives */
   pc.cancel = cancel_flag(d);
   const char *problem = NULL;
   if (rc_planner_config_check(&pc, &problem) != RC_OK) {

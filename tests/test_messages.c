@@ -571,6 +571,82 @@ static void decision_carries_names_units_and_the_plan(void **state) {
   assert_int_equal(d.plan_configuration[0], -1);
 }
 
+/* The root's alternatives ride along with a planned decision, survive
+ * encoding, and every field is checked on reading. */
+static void decision_alternatives_are_sent_and_checked(void **state) {
+  fixture_t *f = *state;
+  rc_system_t sys;
+  three_gensets(&sys);
+  uint16_t allowed[RC_MAX_CONFIGURATIONS];
+  const size_t n = rc_system_allowed_list(&sys, 13, allowed);
+  assert_true(n >= 3);
+  static rc_plan_t plan;
+  memset(&plan, 0, sizeof plan);
+  plan.steps = 3;
+  plan.chosen = plan.plan[0] = plan.plan[1] = plan.plan[2] = allowed[1];
+  plan.stats.iterations = 500;
+  rc_alternative_t alt[RC_MAX_CONFIGURATIONS];
+  for (size_t k = 0; k < n; k++) {
+    alt[k] = (rc_alternative_t){.configuration = allowed[k], .visits = k == 1 ? 500 - (n - 1) : 1,
+                                .value = -0.5, .continuation_risk = 0.5 * (double)(k % 3),
+                                .continuation_exact = k == 1, .chosen = k == 1};
+  }
+  alt[0].continuation_risk = NAN; /* none: sent as -1 */
+  static reconf_decision_t d;
+  static rc_decision_storage_t storage;
+  rc_message_decision_fill(&d, &storage, &sys, &plan, -1, "m1", 13, 42, 7, 0, "planned");
+  assert_int_equal(d.alternative_count, 0); /* not explained: none */
+  int c = -5;
+  assert_int_equal(rc_message_decision_read(&d, &sys, 13, &c, f->why, sizeof f->why), RC_OK);
+  rc_message_decision_explain(&d, &storage, alt, n);
+  assert_int_equal(d.alternative_count, (int)n);
+  assert_true(d.alternative_continuation_risk[0] == -1.0);
+  assert_true(d.alternative_continuation_risk[2] == 1.0 && d.alternative_exact[1] == 1);
+
+  static unsigned char buf[1 << 15];
+  const int size = reconf_decision_t_encoded_size(&d);
+  assert_int_equal(reconf_decision_t_encode(buf, 0, (int)sizeof buf, &d), size);
+  reconf_decision_t back;
+  assert_int_equal(rc_message_decision_decode(buf, (size_t)size, &back, f->why, sizeof f->why),
+                   RC_OK);
+  assert_int_equal(back.alternative_count, (int)n);
+  for (size_t k = 0; k < n; k++) {
+    assert_int_equal(back.alternative_configuration[k], allowed[k]);
+    assert_true(back.alternative_visits[k] == (int64_t)alt[k].visits);
+    assert_true(back.alternative_value[k] == -0.5);
+  }
+  assert_int_equal(rc_message_decision_read(&back, &sys, 13, &c, f->why, sizeof f->why), RC_OK);
+  assert_int_equal(c, allowed[1]);
+  reconf_decision_t_decode_cleanup(&back);
+
+  /* each broken field is refused, naming it */
+  static const struct {
+    const char *field;
+    int which;
+  } broken[] = {{"alternative_count", 0}, {"alternative_configuration", 1},
+                {"alternative_visits", 2}, {"alternative_visits", 3},
+                {"alternative_value", 4}, {"alternative_value", 5},
+                {"alternative_continuation_risk", 6}, {"alternative_continuation_risk", 7},
+                {"alternative_exact", 8}};
+  for (size_t b = 0; b < sizeof broken / sizeof broken[0]; b++) {
+    rc_message_decision_explain(&d, &storage, alt, n);
+    switch (broken[b].which) {
+    case 0: d.alternative_count = (int16_t)(n - 1); break;
+    case 1: storage.alt_configuration[2] = storage.alt_configuration[1]; break;
+    case 2: storage.alt_visits[0] = -1; break;
+    case 3: storage.alt_visits[0] = 2; break; /* 501 > iterations */
+    case 4: storage.alt_value[1] = NAN; break;
+    case 5: storage.alt_value[1] = 0.25; break;
+    case 6: storage.alt_risk[1] = -0.5; break;
+    case 7: storage.alt_risk[1] = 3.5; break; /* over plan_steps */
+    default: storage.alt_exact[1] = 2; break;
+    }
+    assert_int_equal(rc_message_decision_read(&d, &sys, 13, &c, f->why, sizeof f->why),
+                     RC_E_INVALID_ARG);
+    assert_non_null(strstr(f->why, broken[b].field));
+  }
+}
+
 /* The simulator's check of a decision: the system, the step's allowed
  * configurations, and the name and units agreeing with the index. */
 static void decision_read_checks_against_the_system(void **state) {
@@ -646,6 +722,8 @@ int main(void) {
       cmocka_unit_test_setup_teardown(decision_carries_names_units_and_the_plan, setup,
                                       teardown),
       cmocka_unit_test_setup_teardown(decision_read_checks_against_the_system, setup, teardown),
+      cmocka_unit_test_setup_teardown(decision_alternatives_are_sent_and_checked, setup,
+                                      teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -360,6 +360,73 @@ void rc_message_decision_fill(reconf_decision_t *msg, rc_decision_storage_t *sto
   msg->status_text = (char *)(uintptr_t)status_text;
 }
 
+void rc_message_decision_explain(reconf_decision_t *msg, rc_decision_storage_t *storage,
+                                 const rc_alternative_t *alternatives, size_t count) {
+  assert(msg != NULL && storage != NULL && (alternatives != NULL || count == 0));
+  count = count > RC_MAX_CONFIGURATIONS ? RC_MAX_CONFIGURATIONS : count;
+  for (size_t k = 0; k < count; k++) {
+    const rc_alternative_t *a = &alternatives[k];
+    storage->alt_configuration[k] = (int16_t)a->configuration;
+    storage->alt_visits[k] = (int64_t)a->visits;
+    storage->alt_value[k] = a->visits && isfinite(a->value) ? a->value : 0.0;
+    storage->alt_risk[k] = isfinite(a->continuation_risk) ? a->continuation_risk : -1.0;
+    storage->alt_exact[k] = (int16_t)(a->continuation_exact != 0);
+  }
+  msg->alternative_count = (int16_t)count;
+  msg->alternative_configuration = storage->alt_configuration;
+  msg->alternative_visits = storage->alt_visits;
+  msg->alternative_value = storage->alt_value;
+  msg->alternative_continuation_risk = storage->alt_risk;
+  msg->alternative_exact = storage->alt_exact;
+}
+
+/* The alternatives of a decision (rc_message_decision_read's last checks). */
+static rc_status_t check_alternatives(const reconf_decision_t *msg, const uint16_t *allowed,
+                                      size_t allowed_count, char *why, size_t why_size) {
+  const int n = msg->alternative_count;
+  if (n == 0) {
+    return RC_OK;
+  }
+  if (n < 0 || (size_t)n != allowed_count || msg->alternative_configuration == NULL ||
+      msg->alternative_visits == NULL || msg->alternative_value == NULL ||
+      msg->alternative_continuation_risk == NULL || msg->alternative_exact == NULL) {
+    return reject(why, why_size, "alternative_count %d: the step allows %zu configurations", n,
+                  allowed_count);
+  }
+  int64_t visits = 0;
+  for (int k = 0; k < n; k++) {
+    const double v = msg->alternative_value[k], r = msg->alternative_continuation_risk[k];
+    if (msg->alternative_configuration[k] != (int)allowed[k]) {
+      return reject(why, why_size, "alternative_configuration[%d] = %d: expected %d", k,
+                    msg->alternative_configuration[k], (int)allowed[k]);
+    }
+    if (msg->alternative_visits[k] < 0 || msg->alternative_visits[k] > msg->iterations) {
+      return reject(why, why_size, "alternative_visits[%d] = %" PRId64 " outside 0..iterations",
+                    k, msg->alternative_visits[k]);
+    }
+    if (!isfinite(v) || v > 0.0) {
+      return reject(why, why_size, "alternative_value[%d] = %g: must be finite and <= 0", k, v);
+    }
+    if (!(r == -1.0 || (r >= 0.0 && r <= (double)msg->plan_steps))) {
+      return reject(why, why_size, "alternative_continuation_risk[%d] = %g: -1 or 0..%d", k, r,
+                    msg->plan_steps);
+    }
+    if (msg->alternative_exact[k] != 0 && msg->alternative_exact[k] != 1) {
+      return reject(why, why_size, "alternative_exact[%d] = %d: 0 or 1", k,
+                    msg->alternative_exact[k]);
+    }
+    visits += msg->alternative_visits[k];
+  }
+  /* With several threads the visits are the answering search's share. The
+   * sent configuration is among them: it is allowed (checked before). */
+  if (visits > msg->iterations) {
+    return reject(why, why_size,
+                  "alternative_visits add up to %" PRId64 ", over iterations %" PRId64, visits,
+                  msg->iterations);
+  }
+  return RC_OK;
+}
+
 rc_status_t rc_message_decision_read(const reconf_decision_t *msg, const rc_system_t *sys,
                                      size_t step, int *configuration, char *why,
                                      size_t why_size) {
@@ -410,6 +477,10 @@ rc_status_t rc_message_decision_read(const reconf_decision_t *msg, const rc_syst
       return reject(why, why_size, "unit_on[%zu] (%s) = %d disagrees with configuration %s", u,
                     sys->unit[u].name, msg->unit_on[u], name);
     }
+  }
+  rc_status_t st = check_alternatives(msg, allowed, allowed_count, why, why_size);
+  if (st != RC_OK) {
+    return st;
   }
   *configuration = c;
   return RC_OK;

@@ -70,6 +70,12 @@ static const rc_wire_field_t decision_fields[] = {
     SCALAR("nodes", RC_WIRE_INT64),
     SCALAR("arena_bytes", RC_WIRE_INT64),
     SCALAR("decision_s", RC_WIRE_DOUBLE),
+    COUNT("alternative_count", RC_WIRE_INT16, 0, RC_MAX_CONFIGURATIONS),
+    ARRAY("alternative_configuration", RC_WIRE_INT16, "alternative_count"),
+    ARRAY("alternative_visits", RC_WIRE_INT64, "alternative_count"),
+    ARRAY("alternative_value", RC_WIRE_DOUBLE, "alternative_count"),
+    ARRAY("alternative_continuation_risk", RC_WIRE_DOUBLE, "alternative_count"),
+    ARRAY("alternative_exact", RC_WIRE_INT16, "alternative_count"),
     SCALAR("status_code", RC_WIRE_INT32),
     STRING("status_text", RC_WIRE_TEXT_MAX),
 };

@@ -4,7 +4,8 @@
  * 1.3.1's decoders (a health estimate with weight_count or particle_count
  * 0x10000000, a mission with speed_count 0x10000000, mission id lengths of
  * -1 and 0, unterminated strings, trailing bytes, a decision with
- * unit_count -1). fuzz_daemon's seeds carry the channel byte first (0
+ * unit_count -1), and a planned decision with the root's alternatives
+ * (and with their count over the bound). fuzz_daemon's seeds carry the channel byte first (0
  * health, 1 mission). usage: fuzz_seeds CORPUS_DIR (it must hold messages/
  * and daemon/) */
 #include <stdint.h>
@@ -179,6 +180,28 @@ int main(int argc, char **argv) {
           0xffff0000u);
   patched("decision_plan_steps_0x10000000", -1, &rc_wire_decision, big, (size_t)n,
           "plan_steps", 0, 0x10000000u);
+  /* a planned decision with the root's alternatives, and their count too big */
+  static rc_plan_t plan;
+  uint16_t allowed[RC_MAX_CONFIGURATIONS];
+  const size_t alternatives = rc_system_allowed_list(sys, 3, allowed);
+  plan.steps = 13;
+  plan.chosen = allowed[0];
+  plan.stats.iterations = (uint64_t)alternatives;
+  for (size_t k = 0; k < plan.steps; k++) {
+    plan.plan[k] = allowed[0];
+  }
+  static rc_alternative_t alt[RC_MAX_CONFIGURATIONS];
+  for (size_t k = 0; k < alternatives; k++) {
+    alt[k] = (rc_alternative_t){.configuration = allowed[k], .visits = 1, .value = -0.5,
+                                .continuation_risk = 0.5, .continuation_exact = k == 0,
+                                .chosen = k == 0};
+  }
+  rc_message_decision_fill(&dm, &storage, sys, &plan, -1, "m1", 3, 11, 1, 0, "planned");
+  rc_message_decision_explain(&dm, &storage, alt, alternatives);
+  n = reconf_decision_t_encode(big, 0, sizeof big, &dm);
+  seed("decision_explained", -1, big, (size_t)n);
+  patched("decision_alternative_count_0x7fff", -1, &rc_wire_decision, big, (size_t)n,
+          "alternative_count", 0, 0x7fff0000u);
   reconf_status_t st;
   memset(&st, 0, sizeof st);
   /* every string of the status "" (lcm-gen needs them non-NULL) */

@@ -109,6 +109,12 @@ typedef struct {
   double risk[RC_MAX_STEPS];
   int8_t unit_on[RC_MAX_UNITS];
   char name[RC_CONFIGURATION_NAME_MAX];
+  /* the root's alternatives (rc_message_decision_explain) */
+  int16_t alt_configuration[RC_MAX_CONFIGURATIONS];
+  int64_t alt_visits[RC_MAX_CONFIGURATIONS];
+  double alt_value[RC_MAX_CONFIGURATIONS];
+  double alt_risk[RC_MAX_CONFIGURATIONS];
+  int16_t alt_exact[RC_MAX_CONFIGURATIONS];
 } rc_decision_storage_t;
 
 /* Fill a decision message for `sys` from a plan, or (plan NULL) for a
@@ -123,11 +129,22 @@ void rc_message_decision_fill(reconf_decision_t *msg, rc_decision_storage_t *sto
                               int64_t timestamp_us, int32_t status_code,
                               const char *status_text);
 
+/* Add the root's alternatives (rc_planner_root_alternatives;
+ * count <= RC_MAX_CONFIGURATIONS, more are cut) to a decision filled from a
+ * plan, into the same storage: an alternative with no visits is sent with
+ * value 0, one with no continuation with risk -1. */
+void rc_message_decision_explain(reconf_decision_t *msg, rc_decision_storage_t *storage,
+                                 const rc_alternative_t *alternatives, size_t count);
+
 /* Check a decision received for `sys` at mission step `step` and give its
  * configuration: the fingerprint is the system's; the configuration is -1
  * only when the step allows none, otherwise an index in the list that is
  * allowed at the step (not forbidden, no unit in maintenance); its name
- * and unit_on agree with the index (unit_count is the system's). On error
+ * and unit_on agree with the index (unit_count is the system's); the
+ * alternatives, when there are any, are the step's allowed configurations
+ * in index order, with visits >= 0
+ * adding up to `iterations`, finite values <= 0, continuation risks -1 or
+ * in [0, plan_steps] and exact flags 0 or 1. On error
  * *configuration is unchanged and `why` says what is wrong. */
 rc_status_t rc_message_decision_read(const reconf_decision_t *msg, const rc_system_t *sys,
                                      size_t step, int *configuration, char *why,
