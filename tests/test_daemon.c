@@ -48,6 +48,7 @@ typedef struct {
   double plan_risk[RC_MAX_STEPS];
   int8_t unit_on[RC_MAX_UNITS];
   char name[RC_CONFIGURATION_NAME_MAX];
+  int64_t alternative_visits; /* summed over the decision's alternatives */
   int verdict;       /* rc_message_decision_read on the step it answers */
   int read_config;
   char verdict_why[256];
@@ -71,6 +72,10 @@ static void on_decision(const lcm_recv_buf_t *rbuf, const char *channel,
     in->unit_on[u] = msg->unit_on[u];
   }
   snprintf(in->name, sizeof in->name, "%s", msg->configuration_name);
+  in->alternative_visits = 0;
+  for (int k = 0; k < msg->alternative_count; k++) {
+    in->alternative_visits += msg->alternative_visits[k];
+  }
   in->verdict = (int)rc_message_decision_read(msg, in->sys, (size_t)msg->step, &in->read_config,
                                               in->verdict_why, sizeof in->verdict_why);
 }
@@ -220,6 +225,11 @@ static void expect_in_process_decision(fixture_t *f, size_t step, int previous) 
   if (f->in.verdict != RC_OK) {
     fail_msg("the decision does not read back: %s", f->in.verdict_why);
   }
+  /* it explains itself: every allowed configuration, the search's visits */
+  uint16_t allowed[RC_MAX_CONFIGURATIONS];
+  assert_int_equal(f->in.last.alternative_count, (int)rc_system_allowed_list(sys, step, allowed));
+  assert_true(f->in.alternative_visits > 0 &&
+              f->in.alternative_visits <= f->in.last.iterations);
 
   rc_mission_t mission;
   assert_int_equal(rc_scenario_mission(&f->scenario, &mission), RC_OK);
@@ -471,6 +481,7 @@ static void fallback_is_the_systems_for_the_step(void **state) {
   assert_string_equal(f->in.name, name);
   assert_int_equal(f->in.last.plan_steps, 1);
   assert_true(f->in.last.predicted_risk < 0.0);
+  assert_int_equal(f->in.last.alternative_count, 0); /* a fallback explains nothing */
   assert_int_equal(f->in.verdict, RC_OK);
   snprintf(text, sizeof text, "fallback to %s", name);
   daemon_counts_t c;
