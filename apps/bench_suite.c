@@ -252,6 +252,15 @@ static void summarise(const cell_t *cells, size_t stride, size_t problems, const
   }
 }
 
+/* A split's mean regret, or "-" when no problem of that split was run. */
+static void print_split_mean(const summary_t *split) {
+  if (split->count == 0) {
+    printf(" %9s", "-");
+  } else {
+    printf(" %9.4f", split->sum / (double)split->count);
+  }
+}
+
 static void print_summary(const plan_t_list *l, const cell_t *cells, size_t stride,
                           const suite_t *s, const bench_suite_options_t *o) {
   printf("\n%-10s %-7s %9s %9s %9s %9s %9s %11s %10s %9s\n", "method", "budget", "mean",
@@ -266,11 +275,13 @@ static void print_summary(const plan_t_list *l, const cell_t *cells, size_t stri
       if (all.count == 0) {
         continue;
       }
-      printf("%-10s %-7s %9.4f %9.4f %9.4f %9.4f %9zu %11.3f %10zu %9zu\n", l->method[m]->name,
+      printf("%-10s %-7s %9.4f %9.4f", l->method[m]->name,
              l->method[m]->planner ? l->budget[b].name : "-", all.sum / (double)all.count,
-             all.worst, tune.count ? tune.sum / (double)tune.count : 0.0,
-             held.count ? held.sum / (double)held.count : 0.0, all.above,
-             all.seconds / (double)all.count, all.count, all.fell_back);
+             all.worst);
+      print_split_mean(&tune);
+      print_split_mean(&held);
+      printf(" %9zu %11.3f %10zu %9zu\n", all.above, all.seconds / (double)all.count, all.count,
+             all.fell_back);
     }
   }
   printf("(regret: summed risk minus the reference's; mean over the problems, worst, mean on "
@@ -293,11 +304,17 @@ static void print_json(const plan_t_list *l, const cell_t *cells, size_t stride,
         }
         printf("%s\n {\"problem\": \"%s\", \"split\": \"%s\", \"method\": \"%s\", "
                "\"budget\": \"%s\", \"value\": %.6f, \"reference\": %.6f, \"proven\": %s, "
-               "\"regret\": %.6f, \"seconds\": %.4f, \"iterations\": %llu, \"fell_back\": %s}",
+               "\"regret\": %.6f, \"seconds\": %.4f, \"iterations\": ",
                first ? "" : ",", p->name, p->held_out ? "held_out" : "tune", l->method[m]->name,
                l->method[m]->planner ? l->budget[b].name : "-", c->value, p->reference.value,
-               p->reference.proven ? "true" : "false", c->regret, c->seconds,
-               (unsigned long long)c->iterations, c->fell_back ? "true" : "false");
+               p->reference.proven ? "true" : "false", c->regret, c->seconds);
+        /* null, not 0, for the methods that do not search */
+        if (l->method[m]->planner) {
+          printf("%llu", (unsigned long long)c->iterations);
+        } else {
+          printf("null");
+        }
+        printf(", \"fell_back\": %s}", c->fell_back ? "true" : "false");
         first = 0;
       }
     }

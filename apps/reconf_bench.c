@@ -491,6 +491,15 @@ static void json_string(const char *text) {
   putchar('"');
 }
 
+/* ", "key": value", or null where the figure does not apply. */
+static void json_figure(const char *key, int applies, double value) {
+  if (applies) {
+    printf(", \"%s\": %.6g", key, value);
+  } else {
+    printf(", \"%s\": null", key);
+  }
+}
+
 static void print_json(const options_t *o, const scenario_info_t *info, const rc_scenario_t *s,
                        const result_t *r, size_t count) {
   printf("[\n");
@@ -520,20 +529,16 @@ static void print_json(const options_t *o, const scenario_info_t *info, const rc
              (unsigned long long)r[i].steps_of_group[g]);
     }
     printf("}");
-    if (first) {
-      if (info->is_reference) {
-        printf(", \"paper_s\": %.1f, \"speedup_vs_paper\": %.6g", PAPER_FIRST_DECISION_S,
-               PAPER_FIRST_DECISION_S / r[i].median_s);
-      }
+    if (first) { /* null where a figure does not apply, as '-' in the table */
+      json_figure("paper_s", info->is_reference, PAPER_FIRST_DECISION_S);
+      json_figure("speedup_vs_paper", info->is_reference, PAPER_FIRST_DECISION_S / r[i].median_s);
       const double vs = ratio_to_100(&r[i], r, count);
-      if (vs > 0.0) {
-        printf(", \"time_vs_100_particles\": %.6g", vs);
-      }
+      json_figure("time_vs_100_particles", vs > 0.0, vs);
       printf(", \"plan_summed_risk\": %.6g", r[i].summed_risk);
       const result_t *single = first_step_case(r[i].particles, r, count);
-      if (strcmp(r[i].kind, "parallel") == 0 && single != NULL) {
-        printf(", \"speedup_vs_1_thread\": %.6g", single->median_s / r[i].median_s);
-      }
+      const int parallel = strcmp(r[i].kind, "parallel") == 0 && single != NULL;
+      json_figure("speedup_vs_1_thread", parallel,
+                  parallel ? single->median_s / r[i].median_s : 0.0);
     } else {
       printf(", \"mission_s_median\": %.6g, \"mission_s_min\": %.6g, \"summed_risk\": %.6g",
              r[i].median_s, r[i].min_s, r[i].summed_risk);

@@ -86,7 +86,9 @@ if [ -f "$gensets" ]; then
     fail "x_paper is not '-' for another system: $(cat g.out)"
   "$bench" --particles 5 --iterations 30 --repeats 1 --warmup 0 --mission-particles 0 \
     --threads 1 --scenario "$gensets" --json >g.json 2>g.err || fail "--json: $(cat g.err)"
-  ! grep -q paper_s g.json || fail "paper_s for another system: $(cat g.json)"
+  grep -q '"paper_s": null, "speedup_vs_paper": null' g.json ||
+    fail "paper_s is not null for another system: $(cat g.json)"
+  ! grep -Eq '"(paper_s|speedup_vs_paper)": 0[,}]' g.json || fail "a 0 where null belongs: $(cat g.json)"
   grep -q '"configurations": 21' g.json || fail "no configurations field: $(cat g.json)"
 else
   echo "  skipped: no $gensets"
