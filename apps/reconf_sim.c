@@ -861,6 +861,23 @@ static void wilson(size_t k, size_t n, double *lo, double *hi) {
   *hi = centre + half;
 }
 
+/* One progress line on stderr; a shard names itself and the whole count,
+ * so that the lines of shards running side by side can be told apart. */
+static void print_progress(const options_t *o, uint64_t done, uint64_t mine, double elapsed) {
+  char shard[96] = "";
+  if (o->shard_count > 1) {
+    snprintf(shard, sizeof shard, "shard %llu/%llu: ", (unsigned long long)o->shard_index,
+             (unsigned long long)o->shard_count);
+  }
+  fprintf(stderr, "%s: %s%llu/%llu runs", prog, shard, (unsigned long long)done,
+          (unsigned long long)mine);
+  if (o->shard_count > 1) {
+    fprintf(stderr, " of this shard (%llu in all)", (unsigned long long)o->runs);
+  }
+  fprintf(stderr, ", %.2f runs/s, about %.0f s left\n", (double)done / elapsed,
+          elapsed / (double)done * (double)(mine - done));
+}
+
 /* --runs: every run of this shard for every policy, one CSV row each, a
  * summary per policy, and progress on stderr. */
 static int evaluate(const options_t *o, const rc_scenario_t *scenario, const rc_mission_t *mission,
@@ -896,9 +913,7 @@ static int evaluate(const options_t *o, const rc_scenario_t *scenario, const rc_
     done++;
     const double elapsed = app_monotonic_s() - start;
     if (done == mine || done % (mine < 20 ? 1 : mine / 20) == 0) {
-      fprintf(stderr, "%s: %llu/%llu runs, %.2f runs/s, about %.0f s left\n", prog,
-              (unsigned long long)done, (unsigned long long)mine, (double)done / elapsed,
-              elapsed / (double)done * (double)(mine - done));
+      print_progress(o, done, mine, elapsed);
     }
   }
   printf("reconf-sim evaluation: %llu runs (shard %llu/%llu), seeds from %llu, %zu particles, "

@@ -26,8 +26,12 @@ grep -q "6/6 runs" all.err || fail "no progress on stderr: $(cat all.err)"
 grep -q "95% interval" all.out || fail "no summary: $(cat all.out)"
 
 echo "check: two shards merge into the same result"
-"$sim" "${args[@]}" --shard 1/2 --csv s1.csv >/dev/null 2>&1 || fail "shard 1/2 failed"
-"$sim" "${args[@]}" --shard 2/2 --csv s2.csv >/dev/null 2>&1 || fail "shard 2/2 failed"
+"$sim" "${args[@]}" --shard 1/2 --csv s1.csv >/dev/null 2>s1.err || fail "shard 1/2 failed"
+"$sim" "${args[@]}" --shard 2/2 --csv s2.csv >/dev/null 2>s2.err || fail "shard 2/2 failed"
+for k in 1 2; do # progress names the shard and the whole count
+  grep -q "^reconf-sim: shard $k/2: 3/3 runs of this shard (6 in all)," "s$k.err" ||
+    fail "shard $k's progress: $(cat "s$k.err")"
+done
 "$src/tools/merge_eval" merged.csv s1.csv s2.csv >merged.out || fail "merge_eval failed"
 cmp -s <(sort all.csv) <(sort merged.csv) || fail "merged shards differ from one run"
 grep -A3 "95% interval" all.out | tail -2 >a.sum
