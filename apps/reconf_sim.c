@@ -198,14 +198,14 @@ static const app_option_t option_table[] = {
      .help = "from step STEP (1-based) on, the mission's speeds\n"
              "become SPEEDS (m/s, comma-separated, one per step to the\n"
              "end); sent to reconfd with --policy daemon"},
+    APP_OPT_HEADING("planner (mctsup; docs/planner.md)"),
     {.name = "explain", .metavar = "STEP", .kind = APP_OPT_SIZE, .offset = OPT(explain_step),
      .umin = 1, .umax = RC_MAX_STEPS,
      .help = "with --policy mctsup: after the mission, the root's\n"
              "alternatives at step STEP's decision (1-based): every\n"
              "allowed configuration with its visits, search value and\n"
              "the exact summed risk of its best continuation\n"
-             "(docs/planner.md, \"Explaining a decision\")"},
-    APP_OPT_HEADING("planner (mctsup; docs/planner.md)"),
+             "(docs/planner.md, \"Explaining a decision\")   [none]"},
     {.name = "iterations", .metavar = "N", .kind = APP_OPT_U64, .offset = OPT(planner.iterations),
      .umin = 0, .umax = UINT32_MAX, .help = "iterations per decision, 0 = deadline only"},
     {.name = "deadline-ms", .metavar = "MS", .kind = APP_OPT_DOUBLE,
