@@ -1434,7 +1434,7 @@ rc_status_t rc_planner_plan(rc_planner_t *p, const rc_particles_t *root,
   if (st == RC_OK) {
     st = extract_plan(p, out);
   }
-  if (st == RC_OK && p->explain != NULL) {
+  if (st == RC_OK && p->explain != NULL && !cancelled) { /* after the deadline, not on a stop */
     st = explain_root(p, out);
   }
   fill_stats(p, done, start_s, deadline_hit, &out->stats);

@@ -173,7 +173,9 @@ typedef struct {
  * alternatives, one per configuration the first step allows, in index
  * order, into out[0..cap-1] (out may be NULL when cap is 0). Returns how
  * many there are (which may exceed cap; only cap are written), or 0 when
- * explain is off, no plan succeeded yet, or p is NULL. Reads what the plan
+ * explain is off, no plan succeeded yet, the last plan was cancelled
+ * (cfg.cancel), or p is NULL. The replays run after the search, so with a
+ * deadline they add to the decision's time. Reads what the plan
  * kept; allocates nothing. The visits sum to the plan's iterations. */
 size_t rc_planner_root_alternatives(const rc_planner_t *p, rc_alternative_t *out, size_t cap);
 
