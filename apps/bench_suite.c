@@ -45,8 +45,8 @@ static void configure_previous(rc_planner_config_t *cfg) {
 
 static void configure_defaults(rc_planner_config_t *cfg) { (void)cfg; }
 
-/* The defaults without the local search's restarts (what each kick buys). */
-static void configure_no_kicks(rc_planner_config_t *cfg) { cfg->improve_kicks = 0; }
+/* The defaults with 16 restarts of the local search (what the kicks buy). */
+static void configure_kicks(rc_planner_config_t *cfg) { cfg->improve_kicks = 16; }
 
 
 static const method_t methods[] = {
@@ -57,8 +57,8 @@ static const method_t methods[] = {
     {"previous", "the defaults before the suite: balanced rollouts, c = 0.1", 1,
      configure_previous, RC_INTEGRATOR_CVODE},
     {"defaults", "rc_planner_config_default", 1, configure_defaults, RC_INTEGRATOR_CVODE},
-    {"no_kicks", "the defaults without restarts of the local search", 1, configure_no_kicks,
-     RC_INTEGRATOR_CVODE},
+    {"kicks", "the defaults with 16 restarts of the local search (improve_kicks)", 1,
+     configure_kicks, RC_INTEGRATOR_CVODE},
     {"rk4", "the defaults with RK4 rollouts (4 steps per mission step)", 1, configure_defaults,
      RC_INTEGRATOR_RK4},
 };
@@ -123,7 +123,7 @@ static int parse_lists(const char *prog, const bench_suite_options_t *o, plan_t_
     }
     if (k == METHODS || l->methods == MAX_METHODS) {
       fprintf(stderr, "%s: --methods: unknown method '%s' (standard, greedy, vanilla, previous, "
-                      "defaults, no_kicks, rk4)\n", prog, tok);
+                      "defaults, kicks, rk4)\n", prog, tok);
       return -1;
     }
     l->method[l->methods++] = &methods[k];

@@ -235,7 +235,7 @@ static const app_option_t option_table[] = {
     {.name = "improve-kicks", .metavar = "N", .kind = APP_OPT_UNSIGNED,
      .offset = OPT(planner.improve_kicks), .umin = 0, .umax = RC_MAX_IMPROVE_KICKS,
      .help = "restarts of the local search from the best plan with a\n"
-             "random window changed   [16]"},
+             "random window changed   [0]"},
     APP_OPTION_MEMORY_MIB,
     {.name = "rollout-integrator", .metavar = "NAME", .kind = APP_OPT_CHOICE,
      .offset = OPT(rollout_integrator), .choices = integrator_names, .def = "cvode",

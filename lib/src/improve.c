@@ -408,12 +408,12 @@ static rc_status_t try_candidate(rc_improver_t *imp, const rc_improve_problem_t 
   return st;
 }
 
-/* Every other allowed configuration at every depth of [lo, hi), latest
- * depth first (their trials are the shortest). */
-static rc_status_t change_pass(rc_improver_t *imp, const rc_improve_problem_t *prob, size_t lo,
-                               size_t hi, uint16_t *actions, double *ret, int *improved) {
+/* Every other allowed configuration at every depth, latest depth first
+ * (their trials are the shortest). */
+static rc_status_t change_pass(rc_improver_t *imp, const rc_improve_problem_t *prob,
+                               uint16_t *actions, double *ret, int *improved) {
   rc_status_t st = RC_OK;
-  for (size_t d = hi; st == RC_OK && d-- > lo;) {
+  for (size_t d = prob->horizon; st == RC_OK && d-- > 0;) {
     for (size_t k = 0; st == RC_OK && k < prob->allowed_count[d] && !out_of_time(prob); k++) {
       const uint16_t c = prob->allowed[d][k];
       if (c == actions[d]) {
@@ -460,13 +460,13 @@ static rc_status_t run_pass(rc_improver_t *imp, const rc_improve_problem_t *prob
   return st;
 }
 
-/* One group's subsets changed at two adjacent depths of [lo, hi) together
- * (the other groups as they are): moves that help only as a pair, such as
- * resting two motors in turn. */
-static rc_status_t pair_pass(rc_improver_t *imp, const rc_improve_problem_t *prob, size_t lo,
-                             size_t hi, uint16_t *actions, double *ret, int *improved) {
+/* One group's subsets changed at two adjacent depths together (the other
+ * groups as they are): moves that help only as a pair, such as resting two
+ * motors in turn. */
+static rc_status_t pair_pass(rc_improver_t *imp, const rc_improve_problem_t *prob,
+                             uint16_t *actions, double *ret, int *improved) {
   rc_status_t st = RC_OK;
-  for (size_t d = hi - 1; st == RC_OK && !*improved && d-- > lo;) {
+  for (size_t d = prob->horizon - 1; st == RC_OK && !*improved && d-- > 0;) {
     for (size_t g = 0; st == RC_OK && !*improved && g < imp->groups; g++) {
       for (size_t i = 0; st == RC_OK && !*improved && i < prob->allowed_count[d]; i++) {
         const uint16_t a = prob->allowed[d][i];
@@ -528,7 +528,7 @@ static rc_status_t descend(rc_improver_t *imp, const rc_improve_problem_t *prob,
   rc_status_t st = RC_OK;
   for (int improved = 1; st == RC_OK && improved && !out_of_time(prob);) {
     improved = 0;
-    st = change_pass(imp, prob, 0, prob->horizon, actions, ret, &improved);
+    st = change_pass(imp, prob, actions, ret, &improved);
     if (st == RC_OK && !improved) {
       st = swap_pass(imp, prob, actions, ret, &improved);
     }
@@ -536,23 +536,7 @@ static rc_status_t descend(rc_improver_t *imp, const rc_improve_problem_t *prob,
       st = run_pass(imp, prob, actions, ret, &improved);
     }
     if (st == RC_OK && !improved && prob->horizon > 1) {
-      st = pair_pass(imp, prob, 0, prob->horizon, actions, ret, &improved);
-    }
-  }
-  return st;
-}
-
-/* The same with single changes and pairs around a kicked window [lo, hi)
- * only: a kick is repaired where it was made, for a fraction of a whole
- * descent's trials. */
-static rc_status_t repair(rc_improver_t *imp, const rc_improve_problem_t *prob, size_t lo,
-                          size_t hi, uint16_t *actions, double *ret) {
-  rc_status_t st = RC_OK;
-  for (int improved = 1; st == RC_OK && improved && !out_of_time(prob);) {
-    improved = 0;
-    st = change_pass(imp, prob, lo, hi, actions, ret, &improved);
-    if (st == RC_OK && !improved && hi - lo > 1) {
-      st = pair_pass(imp, prob, lo, hi, actions, ret, &improved);
+      st = pair_pass(imp, prob, actions, ret, &improved);
     }
   }
   return st;
@@ -560,49 +544,71 @@ static rc_status_t repair(rc_improver_t *imp, const rc_improve_problem_t *prob, 
 
 /* A kick: a window of 1 to KICK_SPAN depths at a random place set to random
  * allowed configurations (one for the whole window, or one per depth), so
- * that the next descent starts outside the incumbent's basin. Returns the
- * window's first depth; *len its length. */
+ * that the next descent starts outside the incumbent's basin. Only the
+ * groups that are short somewhere in the incumbent change: the others
+ * cost nothing now, and moving them would only make the descent undo it
+ * with their (often CVODE) replays. */
 #define KICK_SPAN 4
-#define REPAIR_REACH 2 /* depths repaired on each side of a kicked window */
+#define KICK_DRAWS 8 /* draws per depth for a configuration that keeps those groups */
 
-static size_t kick(const rc_improve_problem_t *prob, rc_rng_t *rng, uint16_t *actions,
-                   size_t *len) {
-  const size_t d = rc_rng_below(rng, (uint32_t)prob->horizon);
-  const size_t room = prob->horizon - d < KICK_SPAN ? prob->horizon - d : KICK_SPAN;
-  *len = 1 + rc_rng_below(rng, (uint32_t)room);
-  const int one = rc_rng_below(rng, 2) == 0;
-  uint16_t c = prob->allowed[d][rc_rng_below(rng, (uint32_t)prob->allowed_count[d])];
-  for (size_t u = d; u < d + *len; u++) {
-    if (!one || !is_allowed(prob, u, c)) {
-      c = prob->allowed[u][rc_rng_below(rng, (uint32_t)prob->allowed_count[u])];
-    }
-    actions[u] = c;
+/* Groups short at some depth in the incumbent (summed risk: `after`; the
+ * other objective keeps no such record, so every group counts). */
+static unsigned lossy_groups(const rc_improver_t *imp, const rc_improve_problem_t *prob) {
+  unsigned mask = 0;
+  for (size_t g = 0; g < imp->groups; g++) {
+    const int lossy = prob->objective != RC_OBJECTIVE_SUMMED_RISK || imp->after[1u << g][0] > 0.0;
+    mask |= lossy ? 1u << g : 0u;
   }
-  return d;
+  return mask;
 }
 
-/* Kick the incumbent, repair around the kick; when that beats the
- * incumbent, descend from it to a local optimum of every move and adopt
- * it. The improver's checkpoints follow the trial, so they are rebuilt
- * for the incumbent when the kick fails. */
+/* Configuration x may replace `current` in a kick at depth u. */
+static int kick_fits(const rc_improver_t *imp, const rc_improve_problem_t *prob, unsigned lossy,
+                     size_t u, uint16_t current, uint16_t x) {
+  return is_allowed(prob, u, x) && (differing_groups(imp, x, current) & ~lossy) == 0;
+}
+
+static void kick(const rc_improver_t *imp, const rc_improve_problem_t *prob, unsigned lossy,
+                 uint16_t *actions) {
+  rc_rng_t *rng = prob->rng;
+  const size_t d = rc_rng_below(rng, (uint32_t)prob->horizon);
+  const size_t room = prob->horizon - d < KICK_SPAN ? prob->horizon - d : KICK_SPAN;
+  const size_t len = 1 + rc_rng_below(rng, (uint32_t)room);
+  const int one = rc_rng_below(rng, 2) == 0; /* one configuration for the whole window */
+  int c = -1;
+  for (size_t u = d; u < d + len; u++) {
+    if (!(one && c >= 0 && kick_fits(imp, prob, lossy, u, actions[u], (uint16_t)c))) {
+      c = -1;
+      for (unsigned k = 0; c < 0 && k < KICK_DRAWS; k++) {
+        const uint16_t x = prob->allowed[u][rc_rng_below(rng, (uint32_t)prob->allowed_count[u])];
+        c = kick_fits(imp, prob, lossy, u, actions[u], x) ? (int)x : -1;
+      }
+    }
+    actions[u] = c >= 0 ? (uint16_t)c : actions[u];
+  }
+}
+
+/* Kick the incumbent and descend from there to a local optimum of every
+ * move; adopt it when it is better. The checkpoints follow the trial, so
+ * they are rebuilt for the incumbent when it is not. */
 static rc_status_t kick_once(rc_improver_t *imp, const rc_improve_problem_t *prob,
                              uint16_t *actions, double *ret) {
   uint16_t trial[RC_MAX_STEPS];
   memcpy(trial, actions, prob->horizon * sizeof *trial);
-  size_t len;
-  const size_t d = kick(prob, prob->rng, trial, &len);
+  kick(imp, prob, lossy_groups(imp, prob), trial);
   imp->stats.kicks++;
-  const size_t lo = d > REPAIR_REACH ? d - REPAIR_REACH : 0;
-  const size_t hi = d + len + REPAIR_REACH < prob->horizon ? d + len + REPAIR_REACH : prob->horizon;
   double r = -INFINITY;
   rc_status_t st = start_from(imp, prob, trial, &r);
-  st = st ? st : repair(imp, prob, lo, hi, trial, &r);
+  for (int improved = 1; st == RC_OK && improved && !out_of_time(prob);) {
+    improved = 0;
+    st = change_pass(imp, prob, trial, &r, &improved);
+  }
   if (st == RC_OK && r > *ret + GAIN) {
     st = descend(imp, prob, trial, &r);
     memcpy(actions, trial, prob->horizon * sizeof *trial);
     *ret = r;
     imp->stats.kick_wins++;
-    return st;
+    return RC_OK;
   }
   double back;
   return st ? st : start_from(imp, prob, actions, &back);

@@ -168,7 +168,7 @@ void rc_planner_config_default(rc_planner_config_t *cfg, size_t particles) {
       .improve = RC_IMPROVE_LOCAL,
       .greedy_seed = 1,
       .search_share = 0.5,
-      .improve_kicks = 16,
+      .improve_kicks = 0,
       .exact_margin = 0.05,
       .share_group_states = 1,
       .skip_safe_groups = 1,
