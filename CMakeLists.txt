@@ -8,6 +8,18 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
 endif()
 
+# What to build (docs/packaging.md). Without LCM there is no reconfd, no
+# reconf::lcm, and reconf-sim has no --policy daemon; the tests need all.
+option(RECONF_BUILD_TESTS "Build the unit and command-line tests" ON)
+option(RECONF_BUILD_APPS "Build reconf-sim, reconf-bench, reconf-reference (and reconfd)" ON)
+option(RECONF_WITH_LCM "Build the LCM message types, the adapter reconf::lcm and reconfd" ON)
+if(RECONF_BUILD_TESTS AND NOT (RECONF_BUILD_APPS AND RECONF_WITH_LCM))
+  message(FATAL_ERROR "RECONF_BUILD_TESTS needs RECONF_BUILD_APPS and RECONF_WITH_LCM "
+                      "(the tests run the apps and reconfd): add -DRECONF_BUILD_TESTS=OFF")
+endif()
+include(GNUInstallDirs)
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+
 option(RECONF_SANITIZE "Build everything with AddressSanitizer and UBSan" OFF)
 option(RECONF_SANITIZE_THREAD "Build everything with ThreadSanitizer" OFF)
 if(RECONF_SANITIZE_THREAD)
@@ -35,18 +47,39 @@ find_package(SUNDIALS 6 REQUIRED CONFIG)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)
-pkg_check_modules(CMOCKA REQUIRED IMPORTED_TARGET cmocka)
+if(RECONF_BUILD_TESTS)
+  pkg_check_modules(CMOCKA REQUIRED IMPORTED_TARGET cmocka)
+endif()
+if(RECONF_WITH_LCM)
+  find_package(LCM REQUIRED MODULE) # cmake/FindLCM.cmake: LCM::lcm
+endif()
 
 # The project's own code is strict; generated code gets its own flags.
 function(reconf_strict target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Werror)
 endfunction()
 
+# An installed static library: with GCC's LTO its objects also carry machine
+# code (fat objects), so that programs built without LTO, or by another
+# compiler, can link it; the project's own programs still get LTO.
+function(reconf_installable target)
+  if(CMAKE_INTERPROCEDURAL_OPTIMIZATION AND CMAKE_C_COMPILER_ID STREQUAL "GNU")
+    target_compile_options(${target} PRIVATE -ffat-lto-objects)
+  endif()
+endfunction()
+
 enable_testing()
-add_subdirectory(lcmtypes)
+if(RECONF_WITH_LCM)
+  add_subdirectory(lcmtypes)
+endif()
 add_subdirectory(lib)
-add_subdirectory(apps)
-add_subdirectory(tests)
+if(RECONF_BUILD_APPS)
+  add_subdirectory(apps)
+endif()
+if(RECONF_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()
+add_subdirectory(packaging) # install rules, exported targets, reconf.pc, CPack
 
 find_program(CLANG_FORMAT clang-format)
 if(CLANG_FORMAT)

@@ -10,23 +10,28 @@ add_executable(reconf-bench reconf_bench.c bench_suite.c)
 target_link_libraries(reconf-bench PRIVATE reconf_suite)
 reconf_strict(reconf-bench)
 
-# The systemd notification protocol, without libsystemd (sd_notify.h).
-add_library(reconf_sd_notify STATIC sd_notify.c)
-reconf_strict(reconf_sd_notify)
+if(RECONF_WITH_LCM)
+  # The systemd notification protocol, without libsystemd (sd_notify.h).
+  add_library(reconf_sd_notify STATIC sd_notify.c)
+  reconf_strict(reconf_sd_notify)
 
-# reconfd's core, a library so that tests can drive it in-process (memq://).
-add_library(reconf_daemon STATIC daemon.c daemon_link.c)
-target_link_libraries(reconf_daemon PUBLIC reconf_app_common reconf_lcm reconf_sd_notify)
-reconf_strict(reconf_daemon)
+  # reconfd's core, a library so that tests can drive it in-process (memq://).
+  add_library(reconf_daemon STATIC daemon.c daemon_link.c)
+  target_link_libraries(reconf_daemon PUBLIC reconf_app_common reconf_lcm reconf_sd_notify)
+  reconf_strict(reconf_daemon)
 
-add_executable(reconfd reconfd.c)
-target_link_libraries(reconfd PRIVATE reconf_daemon PkgConfig::INIH)
-reconf_strict(reconfd)
+  add_executable(reconfd reconfd.c)
+  target_link_libraries(reconfd PRIVATE reconf_daemon PkgConfig::INIH)
+  reconf_strict(reconfd)
 
-target_link_libraries(reconf-sim PRIVATE reconf_daemon)
-add_executable(reconf-flood reconf_flood.c) # hostile packets for tests/cli/hostile_packets.sh
-target_link_libraries(reconf-flood PRIVATE reconf_lcm)
-reconf_strict(reconf-flood)
+  target_link_libraries(reconf-sim PRIVATE reconf_daemon)
+  add_executable(reconf-flood reconf_flood.c) # hostile packets for tests/cli/hostile_packets.sh
+  target_link_libraries(reconf-flood PRIVATE reconf_lcm)
+  reconf_strict(reconf-flood)
+else()
+  # No LCM, no reconfd: reconf-sim's --policy daemon says so (daemon_link_none.c).
+  target_sources(reconf-sim PRIVATE daemon_link_none.c)
+endif()
 
 # The plan-quality suite (docs/suite.md): its judge and the reference solver,
 # which share nothing with the planner.

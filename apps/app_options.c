@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "app_common.h"
+#include "reconf/version.h"
 
 /* Width of the option column in --help. */
 #define HELP_COLUMN 21
@@ -224,6 +225,7 @@ void app_options_help(const app_options_spec_t *spec, const void *defaults, FILE
     fputc('\n', out);
   }
   fprintf(out, "  --help             this text\n");
+  fprintf(out, "  --version          print the version and exit\n");
   if (spec->epilogue) {
     fprintf(out, "\n%s\n", spec->epilogue);
   }
@@ -263,6 +265,11 @@ int app_options_parse(const app_options_spec_t *spec, void *options, int argc, c
     }
     if (strcmp(arg, "-h") == 0 || strcmp(arg, "--help") == 0) {
       app_options_help(spec, defaults, stdout);
+      rc = 0;
+      break;
+    }
+    if (strcmp(arg, "--version") == 0) {
+      printf("%s %s\n", spec->prog, rc_version_string());
       rc = 0;
       break;
     }

@@ -84,7 +84,8 @@ typedef struct {
    .def = "64", .help = "planner arena in MiB (shared by the threads)"}
 
 /* Apply the table's defaults to `options`, then parse argv. Returns -1 to go
- * on, 0 after printing --help (stdout), or APP_EXIT_USAGE after one line on
+ * on, 0 after printing --help or --version ("prog 0.1.0", the library's
+ * rc_version_string) on stdout, or APP_EXIT_USAGE after one line on
  * stderr. When `given` is not NULL, given[i] is set to 1 for every entry i
  * of the table that the command line set (0 otherwise). */
 int app_options_parse(const app_options_spec_t *spec, void *options, int argc, char **argv,

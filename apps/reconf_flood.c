@@ -12,7 +12,7 @@
  *
  * usage: reconf-flood [--lcm-url URL] [--packets N] [--seed S] [--rate PPS]
  *          [--health-channel C] [--mission-channel C] [--status-channel C]
- *          [--max-gap-s S]
+ *          [--max-gap-s S] | --version
  * Prints what it sent and the heartbeat it saw; exits 1 when the heartbeat
  * stopped for more than --max-gap-s (default 1.5) or the daemon was not
  * alive at the end, 2 on bad arguments. */
@@ -101,6 +101,10 @@ int main(int argc, char **argv) {
   long long packets = 20000, seed = 1;
   double rate = 0.0, max_gap_s = 1.5;
   for (int i = 1; i < argc; i++) {
+    if (strcmp(argv[i], "--version") == 0) {
+      printf("reconf-flood %s\n", rc_version_string());
+      return fflush(stdout) == 0 ? 0 : 1;
+    }
     if (i + 1 >= argc) {
       return usage("every option takes a value");
     }

@@ -526,7 +526,7 @@ int main(int argc, char **argv) {
   memset(&o, 0, sizeof o);
   int rc = app_options_parse(&options_spec, &o, argc, argv, NULL);
   if (rc >= 0) {
-    return rc;
+    return app_stdout_status(prog, rc); /* --help or --version may not have been written */
   }
   suite_t *suite = malloc(sizeof *suite);
   if (suite == NULL) {

@@ -1,5 +1,7 @@
 # The core library: the system, its models, the planner. It links no
-# transport; the LCM glue is the adapter library in lcm/.
+# transport; the LCM glue is the adapter library in lcm/. Installed and
+# exported as reconf::reconf (packaging/CMakeLists.txt).
+configure_file(version.h.in ${CMAKE_CURRENT_BINARY_DIR}/include/reconf/version.h @ONLY)
 add_library(reconf STATIC
   src/arena.c
   src/engine.c
@@ -19,13 +21,21 @@ add_library(reconf STATIC
   src/scenario.c
   src/status.c
   src/system.c
+  src/version.c
   src/vessel.c
 )
-target_include_directories(reconf PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+add_library(reconf::reconf ALIAS reconf)
+target_include_directories(reconf PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(reconf
   PUBLIC m Threads::Threads
   PRIVATE SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
           SUNDIALS::sunnonlinsolfixedpoint_shared PkgConfig::INIH)
 reconf_strict(reconf)
+reconf_installable(reconf)
 
-add_subdirectory(lcm)
+if(RECONF_WITH_LCM)
+  add_subdirectory(lcm)
+endif()

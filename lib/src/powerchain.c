@@ -256,7 +256,9 @@ const rc_system_t *rc_powerchain_system(const rc_powerchain_t *pc) {
 }
 
 /* Each running unit's fraction of its group's demand, r_u / sum r over the
- * running units (for motors, those not failed). */
+ * running units (for motors, those not failed). It reads on[0..units-1]
+ * only; callers zero the whole array anyway, as GCC cannot see that when it
+ * compiles the library's fat LTO objects (CMakeLists.txt). */
 static void share_fractions(const rc_system_t *sys, size_t group, const unsigned char *on,
                             double *fraction) {
   const rc_group_t *grp = &sys->group[group];
@@ -284,7 +286,7 @@ static rc_status_t integrate_generators(rc_powerchain_t *pc, const rc_particles_
   const rc_group_t *grp = &sys->group[g];
   generator_work_t *w = &pc->gen[g];
   const size_t n = pc->count;
-  unsigned char on[RC_MAX_GROUP_UNITS];
+  unsigned char on[RC_MAX_GROUP_UNITS] = {0};
   double fraction[RC_MAX_GROUP_UNITS];
   for (size_t k = 0; k < grp->units; k++) {
     on[k] = (subset >> k) & 1u;
@@ -333,7 +335,7 @@ typedef struct {
 static void fill_shares(share_table_t *t, const rc_system_t *sys, size_t g, unsigned mask,
                         const rc_demand_t *demand) {
   const size_t units = sys->group[g].units;
-  unsigned char on[RC_MAX_GROUP_UNITS];
+  unsigned char on[RC_MAX_GROUP_UNITS] = {0};
   for (size_t k = 0; k < units; k++) {
     on[k] = (mask >> k) & 1u;
   }
@@ -600,7 +602,7 @@ static double point_generator_wear(const rc_powerchain_t *pc, const double *stat
   const rc_group_t *grp = &sys->group[g];
   double leak[RC_MAX_GROUP_UNITS], c_p[RC_MAX_GROUP_UNITS], c_n[RC_MAX_GROUP_UNITS];
   double share[RC_MAX_GROUP_UNITS], fraction[RC_MAX_GROUP_UNITS];
-  unsigned char on[RC_MAX_GROUP_UNITS];
+  unsigned char on[RC_MAX_GROUP_UNITS] = {0};
   for (size_t k = 0; k < grp->units; k++) {
     on[k] = (subset >> k) & 1u;
   }
@@ -629,7 +631,7 @@ static double point_generator_wear(const rc_powerchain_t *pc, const double *stat
 static double point_motor_wear(const rc_system_t *sys, const double *state, const double *param,
                                size_t g, unsigned subset, const rc_demand_t *demand) {
   const rc_group_t *grp = &sys->group[g];
-  unsigned char on[RC_MAX_GROUP_UNITS];
+  unsigned char on[RC_MAX_GROUP_UNITS] = {0};
   double fraction[RC_MAX_GROUP_UNITS];
   for (size_t k = 0; k < grp->units; k++) {
     const rc_unit_t *u = &sys->unit[grp->first_unit + k];

@@ -20,5 +20,6 @@
 #include "reconf/status.h"
 #include "reconf/system.h"
 #include "reconf/vessel.h"
+#include "reconf/version.h"
 
 #endif

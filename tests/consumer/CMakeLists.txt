@@ -1,0 +1,18 @@
+# A project outside reconf that uses an installed reconf through its CMake
+# package (tools/check_install configures it with CMAKE_PREFIX_PATH naming
+# the install prefix). consumer links only the core, reconf::reconf;
+# consumer_lcm the LCM adapter, reconf::lcm, when the installed reconf has
+# it (not when it was built with RECONF_WITH_LCM=OFF).
+cmake_minimum_required(VERSION 3.16)
+project(reconf_consumer LANGUAGES C)
+
+find_package(reconf 0.1 REQUIRED OPTIONAL_COMPONENTS lcm)
+
+add_executable(consumer consumer.c)
+target_link_libraries(consumer PRIVATE reconf::reconf)
+
+if(reconf_lcm_FOUND)
+  add_executable(consumer_lcm consumer.c)
+  target_compile_definitions(consumer_lcm PRIVATE CONSUMER_LCM)
+  target_link_libraries(consumer_lcm PRIVATE reconf::lcm)
+endif()
