@@ -11,8 +11,10 @@ daemon_link_t *daemon_link_open(const char *url, const rc_system_t *sys, double 
                                 char *why, size_t why_size) {
   (void)sys;
   (void)timeout_ms;
-  snprintf(why, why_size, "cannot reach reconfd at %s: this reconf-sim was built without LCM "
-                          "(RECONF_WITH_LCM=OFF)", url);
+  snprintf(why, why_size,
+           "cannot reach reconfd at %s: this reconf-sim was built without LCM "
+           "(RECONF_WITH_LCM=OFF)",
+           url);
   return NULL;
 }
 

@@ -118,7 +118,8 @@ static int check_message(const rc_system_t *sys, const rc_plan_t *plan, size_t s
     fprintf(stderr, "consumer: decision refused: %s\n", why);
     return 1;
   }
-  const rc_status_t st = rc_message_decision_read(&back, sys, step, &configuration, why, sizeof why);
+  const rc_status_t st =
+      rc_message_decision_read(&back, sys, step, &configuration, why, sizeof why);
   reconf_decision_t_decode_cleanup(&back);
   if (st != RC_OK) {
     fprintf(stderr, "consumer: decision unreadable: %s\n", why);
@@ -183,8 +184,8 @@ int main(int argc, char **argv) {
   rc_status_t st;
   rc_planner_t *planner = rc_planner_create(&cfg, &model, &model, arena, ARENA_BYTES, &st);
   rc_plan_t plan;
-  if (planner == NULL || (st = rc_planner_plan(planner, &root, &mission, first, previous, &rng,
-                                               &plan)) != RC_OK) {
+  if (planner == NULL ||
+      (st = rc_planner_plan(planner, &root, &mission, first, previous, &rng, &plan)) != RC_OK) {
     fprintf(stderr, "consumer: planning failed: %s\n", rc_strerror(st));
     return 1;
   }
@@ -200,13 +201,13 @@ int main(int argc, char **argv) {
   if (rc_particles_copy(&ex.set[0], &root) != RC_OK || search(&ex, first, 0, 0.0) != 0) {
     return fail("a replay failed");
   }
-  printf("reconf %s: steps %zu-%zu of %zu, %zu sequences: planned", rc_version_string(),
-         first + 1, mission.steps, mission.steps, ex.sequences);
+  printf("reconf %s: steps %zu-%zu of %zu, %zu sequences: planned", rc_version_string(), first + 1,
+         mission.steps, mission.steps, ex.sequences);
   for (size_t d = 0; d < plan.steps && d < HORIZON; d++) {
     char name[RC_CONFIGURATION_NAME_MAX];
-    printf(" %s", plan.plan[d] >= 0 ? rc_system_configuration_name(sys, (size_t)plan.plan[d],
-                                                                    name, sizeof name)
-                                    : "none");
+    printf(" %s", plan.plan[d] >= 0
+                      ? rc_system_configuration_name(sys, (size_t)plan.plan[d], name, sizeof name)
+                      : "none");
   }
   printf(", summed risk %.4f predicted, %.4f the least\n", plan.predicted_summed_risk, ex.best);
   if (plan.steps != HORIZON || plan.chosen != plan.plan[0] ||
