@@ -13,6 +13,7 @@ endif()
 option(RECONF_BUILD_TESTS "Build the unit and command-line tests" ON)
 option(RECONF_BUILD_APPS "Build reconf-sim, reconf-bench, reconf-reference (and reconfd)" ON)
 option(RECONF_WITH_LCM "Build the LCM message types, the adapter reconf::lcm and reconfd" ON)
+option(RECONF_BUILD_PYTHON "Build the Python extension module (python/; pip sets it)" OFF)
 if(RECONF_BUILD_TESTS AND NOT (RECONF_BUILD_APPS AND RECONF_WITH_LCM))
   message(FATAL_ERROR "RECONF_BUILD_TESTS needs RECONF_BUILD_APPS and RECONF_WITH_LCM "
                       "(the tests run the apps and reconfd): add -DRECONF_BUILD_TESTS=OFF")
@@ -67,6 +68,10 @@ function(reconf_installable target)
     target_compile_options(${target} PRIVATE -ffat-lto-objects)
   endif()
 endfunction()
+# The extension module links the static core library: it must be PIC.
+if(RECONF_BUILD_PYTHON)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
 
 enable_testing()
 if(RECONF_WITH_LCM)
@@ -79,7 +84,11 @@ endif()
 if(RECONF_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
-add_subdirectory(packaging) # install rules, exported targets, reconf.pc, CPack
+if(RECONF_BUILD_PYTHON)
+  add_subdirectory(python)
+else() # pip's build installs the Python module alone
+  add_subdirectory(packaging) # install rules, exported targets, reconf.pc, CPack
+endif()
 
 find_program(CLANG_FORMAT clang-format)
 if(CLANG_FORMAT)

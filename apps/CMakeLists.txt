@@ -28,6 +28,11 @@ if(RECONF_WITH_LCM)
   add_executable(reconf-flood reconf_flood.c) # hostile packets for tests/cli/hostile_packets.sh
   target_link_libraries(reconf-flood PRIVATE reconf_lcm)
   reconf_strict(reconf-flood)
+
+  # The decisions recorded in an LCM log, as CSV (tests/cli/lcm_replay.sh).
+  add_executable(reconf-decisions reconf_decisions.c)
+  target_link_libraries(reconf-decisions PRIVATE reconf_app_common reconf_lcm)
+  reconf_strict(reconf-decisions)
 else()
   # No LCM, no reconfd: reconf-sim's --policy daemon says so (daemon_link_none.c).
   target_sources(reconf-sim PRIVATE daemon_link_none.c)

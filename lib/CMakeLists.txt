@@ -19,6 +19,7 @@ add_library(reconf STATIC
   src/rng.c
   src/rollout.c
   src/scenario.c
+  src/simulation.c
   src/status.c
   src/system.c
   src/version.c

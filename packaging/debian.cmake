@@ -1,8 +1,9 @@
 # CPack: `cpack -G DEB` in the build directory makes two Debian packages
 # (docs/packaging.md, "The Debian packages"):
-#   reconf         reconfd, reconf-sim, reconf-bench, reconf-reference, the
-#                  systemd unit (enabled by nothing), /etc/reconf/reconfd.ini
-#                  (a conffile), scenarios, message definitions and docs;
+#   reconf         reconfd, reconf-sim, reconf-bench, reconf-reference,
+#                  reconf-decisions, the systemd unit (enabled by nothing),
+#                  /etc/reconf/reconfd.ini (a conffile), scenarios, message
+#                  definitions and docs;
 #                  Depends from dpkg-shlibdeps (liblcm1, libsundials-*, libinih1)
 #   libreconf-dev  the static libraries, headers, CMake package and
 #                  pkg-config files; Depends on the -dev packages they link
@@ -63,8 +64,9 @@ set(CPACK_DEBIAN_RECONF_DESCRIPTION "predictive reconfiguration of redundant veh
 reconf chooses, step by step, which redundant units of a vehicle run, so that
 degradation is delayed until the mission is done. This package holds reconfd
 (the LCM daemon for the vehicle computer, with its systemd unit, enabled by
-nothing), reconf-sim (the closed-loop simulator), reconf-bench and
-reconf-reference, example scenarios, the LCM message definitions and the docs.")
+nothing), reconf-sim (the closed-loop simulator), reconf-bench,
+reconf-reference, reconf-decisions (decisions of an LCM log), example
+scenarios, the LCM message definitions and the docs.")
 set(debian_dir ${CMAKE_CURRENT_SOURCE_DIR}/debian)
 set(CPACK_DEBIAN_RECONF_PACKAGE_CONTROL_EXTRA
     ${debian_dir}/conffiles ${debian_dir}/postinst ${debian_dir}/prerm ${debian_dir}/postrm)
