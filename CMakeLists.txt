@@ -8,10 +8,19 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
 endif()
 
-option(RECONF_BUILD_TESTS "Build the tests (they need the applications)" ON)
-option(RECONF_BUILD_APPS "Build the applications (they need LCM)" ON)
-option(RECONF_WITH_LCM "Build the LCM message types and adapter" ON)
+# What to build (docs/packaging.md). Without LCM there is no reconfd, no
+# reconf::lcm, and reconf-sim has no --policy daemon; the tests need all.
+option(RECONF_BUILD_TESTS "Build the unit and command-line tests" ON)
+option(RECONF_BUILD_APPS "Build reconf-sim, reconf-bench, reconf-reference (and reconfd)" ON)
+option(RECONF_WITH_LCM "Build the LCM message types, the adapter reconf::lcm and reconfd" ON)
 option(RECONF_BUILD_PYTHON "Build the Python extension module (python/; pip sets it)" OFF)
+if(RECONF_BUILD_TESTS AND NOT (RECONF_BUILD_APPS AND RECONF_WITH_LCM))
+  message(FATAL_ERROR "RECONF_BUILD_TESTS needs RECONF_BUILD_APPS and RECONF_WITH_LCM "
+                      "(the tests run the apps and reconfd): add -DRECONF_BUILD_TESTS=OFF")
+endif()
+include(GNUInstallDirs)
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+
 option(RECONF_SANITIZE "Build everything with AddressSanitizer and UBSan" OFF)
 option(RECONF_SANITIZE_THREAD "Build everything with ThreadSanitizer" OFF)
 if(RECONF_SANITIZE_THREAD)
@@ -39,15 +48,26 @@ find_package(SUNDIALS 6 REQUIRED CONFIG)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)
+if(RECONF_BUILD_TESTS)
+  pkg_check_modules(CMOCKA REQUIRED IMPORTED_TARGET cmocka)
+endif()
+if(RECONF_WITH_LCM)
+  find_package(LCM REQUIRED MODULE) # cmake/FindLCM.cmake: LCM::lcm
+endif()
 
 # The project's own code is strict; generated code gets its own flags.
 function(reconf_strict target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Werror)
 endfunction()
 
-if((RECONF_BUILD_TESTS AND NOT RECONF_BUILD_APPS) OR (RECONF_BUILD_APPS AND NOT RECONF_WITH_LCM))
-  message(FATAL_ERROR "the tests need the applications, and the applications need LCM")
-endif()
+# An installed static library: with GCC's LTO its objects also carry machine
+# code (fat objects), so that programs built without LTO, or by another
+# compiler, can link it; the project's own programs still get LTO.
+function(reconf_installable target)
+  if(CMAKE_INTERPROCEDURAL_OPTIMIZATION AND CMAKE_C_COMPILER_ID STREQUAL "GNU")
+    target_compile_options(${target} PRIVATE -ffat-lto-objects)
+  endif()
+endfunction()
 # The extension module links the static core library: it must be PIC.
 if(RECONF_BUILD_PYTHON)
   set(CMAKE_POSITION_INDEPENDENT_CODE ON)
@@ -62,11 +82,12 @@ if(RECONF_BUILD_APPS)
   add_subdirectory(apps)
 endif()
 if(RECONF_BUILD_TESTS)
-  pkg_check_modules(CMOCKA REQUIRED IMPORTED_TARGET cmocka)
   add_subdirectory(tests)
 endif()
 if(RECONF_BUILD_PYTHON)
   add_subdirectory(python)
+else() # pip's build installs the Python module alone
+  add_subdirectory(packaging) # install rules, exported targets, reconf.pc, CPack
 endif()
 
 find_program(CLANG_FORMAT clang-format)

@@ -252,7 +252,7 @@ int main(int argc, char **argv) {
   static options_t o;
   int rc = app_options_parse(&options_spec, &o, argc, argv, NULL);
   if (rc >= 0) {
-    return rc;
+    return app_stdout_status(prog, rc); /* --help or --version may not have been written */
   }
   if (o.log_path == NULL) {
     return app_options_fail(&options_spec, "--log FILE is required");
