@@ -544,47 +544,21 @@ static rc_status_t descend(rc_improver_t *imp, const rc_improve_problem_t *prob,
 
 /* A kick: a window of 1 to KICK_SPAN depths at a random place set to random
  * allowed configurations (one for the whole window, or one per depth), so
- * that the next descent starts outside the incumbent's basin. Only the
- * groups that are short somewhere in the incumbent change: the others
- * cost nothing now, and moving them would only make the descent undo it
- * with their (often CVODE) replays. */
+ * that the next descent starts outside the incumbent's basin. */
 #define KICK_SPAN 4
-#define KICK_DRAWS 8 /* draws per depth for a configuration that keeps those groups */
 
-/* Groups short at some depth in the incumbent (summed risk: `after`; the
- * other objective keeps no such record, so every group counts). */
-static unsigned lossy_groups(const rc_improver_t *imp, const rc_improve_problem_t *prob) {
-  unsigned mask = 0;
-  for (size_t g = 0; g < imp->groups; g++) {
-    const int lossy = prob->objective != RC_OBJECTIVE_SUMMED_RISK || imp->after[1u << g][0] > 0.0;
-    mask |= lossy ? 1u << g : 0u;
-  }
-  return mask;
-}
-
-/* Configuration x may replace `current` in a kick at depth u. */
-static int kick_fits(const rc_improver_t *imp, const rc_improve_problem_t *prob, unsigned lossy,
-                     size_t u, uint16_t current, uint16_t x) {
-  return is_allowed(prob, u, x) && (differing_groups(imp, x, current) & ~lossy) == 0;
-}
-
-static void kick(const rc_improver_t *imp, const rc_improve_problem_t *prob, unsigned lossy,
-                 uint16_t *actions) {
+static void kick(const rc_improve_problem_t *prob, uint16_t *actions) {
   rc_rng_t *rng = prob->rng;
   const size_t d = rc_rng_below(rng, (uint32_t)prob->horizon);
   const size_t room = prob->horizon - d < KICK_SPAN ? prob->horizon - d : KICK_SPAN;
   const size_t len = 1 + rc_rng_below(rng, (uint32_t)room);
   const int one = rc_rng_below(rng, 2) == 0; /* one configuration for the whole window */
-  int c = -1;
+  uint16_t c = prob->allowed[d][rc_rng_below(rng, (uint32_t)prob->allowed_count[d])];
   for (size_t u = d; u < d + len; u++) {
-    if (!(one && c >= 0 && kick_fits(imp, prob, lossy, u, actions[u], (uint16_t)c))) {
-      c = -1;
-      for (unsigned k = 0; c < 0 && k < KICK_DRAWS; k++) {
-        const uint16_t x = prob->allowed[u][rc_rng_below(rng, (uint32_t)prob->allowed_count[u])];
-        c = kick_fits(imp, prob, lossy, u, actions[u], x) ? (int)x : -1;
-      }
+    if (!one || !is_allowed(prob, u, c)) {
+      c = prob->allowed[u][rc_rng_below(rng, (uint32_t)prob->allowed_count[u])];
     }
-    actions[u] = c >= 0 ? (uint16_t)c : actions[u];
+    actions[u] = c;
   }
 }
 
@@ -595,16 +569,12 @@ static rc_status_t kick_once(rc_improver_t *imp, const rc_improve_problem_t *pro
                              uint16_t *actions, double *ret) {
   uint16_t trial[RC_MAX_STEPS];
   memcpy(trial, actions, prob->horizon * sizeof *trial);
-  kick(imp, prob, lossy_groups(imp, prob), trial);
+  kick(prob, trial);
   imp->stats.kicks++;
   double r = -INFINITY;
   rc_status_t st = start_from(imp, prob, trial, &r);
-  for (int improved = 1; st == RC_OK && improved && !out_of_time(prob);) {
-    improved = 0;
-    st = change_pass(imp, prob, trial, &r, &improved);
-  }
+  st = st ? st : descend(imp, prob, trial, &r);
   if (st == RC_OK && r > *ret + GAIN) {
-    st = descend(imp, prob, trial, &r);
     memcpy(actions, trial, prob->horizon * sizeof *trial);
     *ret = r;
     imp->stats.kick_wins++;
