@@ -31,7 +31,26 @@ if(RECONF_IPO_SUPPORTED AND NOT RECONF_SANITIZE AND NOT RECONF_SANITIZE_THREAD
   set(CMAKE_INTERPROCEDURAL_OPTIMIZATION ON)
 endif()
 
-find_package(SUNDIALS 6 REQUIRED CONFIG)
+# SUNDIALS: the optimised build of `tools/cross sundials-host` when it is
+# there (docs/cross.md: Debian's is compiled without optimisation), else
+# Debian's libsundials-dev. Cross builds take the sysroot's.
+option(RECONF_SUNDIALS_HOST "Prefer the SUNDIALS in RECONF_SUNDIALS_HOST_DIR when it is built" ON)
+set(RECONF_SUNDIALS_HOST_DIR ${CMAKE_CURRENT_SOURCE_DIR}/build/sundials-host
+    CACHE PATH "Where tools/cross sundials-host installs SUNDIALS")
+if(RECONF_SUNDIALS_HOST AND NOT CMAKE_CROSSCOMPILING
+   AND EXISTS ${RECONF_SUNDIALS_HOST_DIR}/.complete)
+  set(reconf_sundials_dir ${RECONF_SUNDIALS_HOST_DIR}/lib/cmake/sundials)
+  if(NOT SUNDIALS_DIR STREQUAL reconf_sundials_dir)
+    unset(SUNDIALS_DIR CACHE) # found elsewhere before the host build existed
+  endif()
+  find_package(SUNDIALS 6 REQUIRED CONFIG PATHS ${reconf_sundials_dir} NO_DEFAULT_PATH)
+else()
+  if(SUNDIALS_DIR MATCHES "^${RECONF_SUNDIALS_HOST_DIR}")
+    unset(SUNDIALS_DIR CACHE) # switched off, or removed
+  endif()
+  find_package(SUNDIALS 6 REQUIRED CONFIG)
+endif()
+message(STATUS "SUNDIALS ${SUNDIALS_VERSION}: ${SUNDIALS_DIR}")
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)

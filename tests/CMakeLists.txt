@@ -1,5 +1,26 @@
 # One cmocka test program per library module (tests/test_<module>.c), plus
 # command-line tests of the applications (tests/cli/*.sh).
+
+# The command-line tests run the programs from bash. Cross-compiled
+# (cmake/toolchains/), they get a tree of wrappers that start each program
+# through the emulator (qemu-aarch64), laid out as the build tree is; the
+# unit tests' wall-clock allowances grow with the emulator's slowness.
+set(RECONF_CLI_BIN $<TARGET_FILE_DIR:reconf-sim>)
+if(CMAKE_CROSSCOMPILING AND CMAKE_CROSSCOMPILING_EMULATOR)
+  add_compile_definitions(UNIT_TIME_SCALE=20) # tests/unit.h
+  set(RECONF_CLI_BIN ${CMAKE_BINARY_DIR}/emulated/apps)
+  list(JOIN CMAKE_CROSSCOMPILING_EMULATOR "\" \"" emulator)
+  foreach(program reconf-sim reconf-bench reconfd reconf-flood reconf-reference test_daemon)
+    set(wrapper ${RECONF_CLI_BIN}/${program})
+    if(program STREQUAL "test_daemon") # tests/cli/daemon_flood.sh: ../tests/
+      set(wrapper ${CMAKE_BINARY_DIR}/emulated/tests/${program})
+    endif()
+    file(GENERATE OUTPUT ${wrapper}
+         CONTENT "#!/bin/sh\nexec \"${emulator}\" \"$<TARGET_FILE:${program}>\" \"$@\"\n"
+         FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE)
+  endforeach()
+endif()
+
 function(reconf_unit_test module)
   add_executable(test_${module} test_${module}.c)
   target_link_libraries(test_${module} PRIVATE reconf reconf_lcm PkgConfig::CMOCKA)
@@ -26,8 +47,10 @@ endforeach()
 file(GLOB RECONF_CLI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.sh)
 foreach(script ${RECONF_CLI_TESTS})
   get_filename_component(name ${script} NAME_WE)
-  add_test(NAME cli.${name} COMMAND bash ${script} $<TARGET_FILE_DIR:reconf-sim>
-           ${PROJECT_SOURCE_DIR})
+  add_test(NAME cli.${name} COMMAND bash ${script} ${RECONF_CLI_BIN} ${PROJECT_SOURCE_DIR})
+  if(CMAKE_CROSSCOMPILING AND CMAKE_CROSSCOMPILING_EMULATOR)
+    set_tests_properties(cli.${name} PROPERTIES ENVIRONMENT RECONF_TEST_TIME_SCALE=20)
+  endif()
 endforeach()
 target_compile_definitions(test_scenario PRIVATE RECONF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

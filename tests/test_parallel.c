@@ -146,7 +146,7 @@ static void deadline_is_respected_with_two_threads(void **state) {
   advance_standard(f, START);
   rc_planner_config_t cfg;
   config(&cfg, 0);
-  cfg.deadline_ms = 20.0;
+  cfg.deadline_ms = 20.0 * UNIT_TIME_SCALE;
   /* The tree search alone: it has the whole deadline and must get past the
    * root's children in it (even under the sanitizers). */
   cfg.greedy_seed = 0;
@@ -155,15 +155,15 @@ static void deadline_is_respected_with_two_threads(void **state) {
   rc_parallel_t *par = make_parallel(f, &cfg, 2);
   assert_int_equal(plan_with(par, f, 6, &plan), RC_OK);
   assert_true(plan.stats.deadline_hit);
-  assert_true(plan.stats.seconds < 1.0); /* generous: 20 ms asked */
+  assert_true(plan.stats.seconds < 1.0 * UNIT_TIME_SCALE); /* generous: 20 ms asked */
   assert_true(plan.stats.iterations > 9);
   rc_parallel_destroy(par);
   /* With the first plan and the local search, the deadline holds too. */
   config(&cfg, 0);
-  cfg.deadline_ms = 20.0;
+  cfg.deadline_ms = 20.0 * UNIT_TIME_SCALE;
   par = make_parallel(f, &cfg, 2);
   assert_int_equal(plan_with(par, f, 6, &plan), RC_OK);
-  assert_true(plan.stats.seconds < 1.0);
+  assert_true(plan.stats.seconds < 1.0 * UNIT_TIME_SCALE);
   assert_true(plan.chosen >= 0);
   rc_parallel_destroy(par);
 }

@@ -12,6 +12,14 @@
 
 #include <math.h>
 
+/* Wall-clock allowances of the deadline and cancellation tests are multiplied
+ * by this: 1 natively; tests/CMakeLists.txt sets it for builds whose tests run
+ * under an emulator (tools/cross: qemu-aarch64 runs the planner about 10 to 20
+ * times slower than the host does). */
+#ifndef UNIT_TIME_SCALE
+#define UNIT_TIME_SCALE 1
+#endif
+
 /* M_PI is POSIX, not C11. */
 #define UNIT_PI 3.14159265358979323846
 

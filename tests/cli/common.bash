@@ -20,6 +20,15 @@ fail() {
 
 [ -x "$sim" ] || fail "no executable reconf-sim in $1"
 
+# Wall-clock allowances (answer timeouts, estimate ages) are multiplied by
+# this: 1 natively; ctest sets it for builds whose programs run under an
+# emulator (tools/cross, docs/cross.md).
+time_scale=${RECONF_TEST_TIME_SCALE:-1}
+case "$time_scale" in
+  [1-9] | [1-9][0-9]) ;;
+  *) fail "RECONF_TEST_TIME_SCALE must be a whole number from 1 to 99, not '$time_scale'" ;;
+esac
+
 # sim_ok WHAT ARG...: run reconf-sim, which must succeed without a word on
 # stderr; stdout to WHAT.out, stderr to WHAT.err.
 sim_ok() {

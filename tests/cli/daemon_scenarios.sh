@@ -21,10 +21,11 @@ for file in "$src"/scenarios/*.ini; do
   echo "check: $name through reconfd in a private network namespace"
   cat >"$name.loop.sh" <<EOS
 set -euo pipefail
-"$daemon" --scenario "$file" --particles 40 --iterations 600 --seed 7 >"$name.daemon.out" 2>"$name.daemon.err" &
+"$daemon" --scenario "$file" --particles 40 --iterations 600 --seed 7 \
+  --max-age-ms $((1000 * time_scale)) >"$name.daemon.out" 2>"$name.daemon.err" &
 pid=\$!
 status=0
-"$sim" --policy daemon --scenario "$file" ${common[*]} --daemon-timeout-ms 20000 \
+"$sim" --policy daemon --scenario "$file" ${common[*]} --daemon-timeout-ms $((20000 * time_scale)) \
   --csv "$name.daemon.csv" >"$name.sim.out" 2>"$name.sim.err" || status=\$?
 kill -TERM \$pid
 wait \$pid || status=\$?
