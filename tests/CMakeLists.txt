@@ -61,3 +61,10 @@ foreach(load_test daemon_flood hostile_packets daemon_restart)
     set_tests_properties(cli.${load_test} PROPERTIES RUN_SERIAL TRUE)
   endif()
 endforeach()
+# Under emulation reconfd plans 10 to 20 times slower than the host: the flood
+# test's real-time figures (1000 estimates a second for 5 s, each decision
+# within the 500 ms age limit plus the longest plan) cannot hold there, so it
+# is disabled, and ctest lists it as such (docs/cross.md).
+if(CMAKE_CROSSCOMPILING AND CMAKE_CROSSCOMPILING_EMULATOR AND TEST cli.daemon_flood)
+  set_tests_properties(cli.daemon_flood PROPERTIES DISABLED TRUE)
+endif()
