@@ -399,7 +399,7 @@ static void test_deadline_is_respected(void **state) {
   rc_planner_config_default(&cfg, PARTICLES);
   cfg.rollout_particles = PARTICLES;
   cfg.iterations = 0;
-  cfg.deadline_ms = 250.0;
+  cfg.deadline_ms = 250.0 * UNIT_TIME_SCALE;
   static rc_plan_t plan;
   /* Without the local search, the tree search has the whole deadline. */
   cfg.improve = RC_IMPROVE_NONE;
@@ -407,8 +407,8 @@ static void test_deadline_is_respected(void **state) {
   assert_true(plan.stats.deadline_hit);
   assert_true(plan.stats.iterations >= f->scenario.system.configurations);
   /* generous: the machine is shared, and the plan's tail is computed after */
-  assert_true(plan.stats.seconds >= 0.250);
-  assert_true(plan.stats.seconds < 0.250 + 1.0);
+  assert_true(plan.stats.seconds >= 0.250 * UNIT_TIME_SCALE);
+  assert_true(plan.stats.seconds < (0.250 + 1.0) * UNIT_TIME_SCALE);
   assert_true(plan.chosen >= 0);
   /* With it, the tree search stops at its share and the local search may
    * end sooner than the deadline (when nothing improves), never later. */
@@ -416,8 +416,8 @@ static void test_deadline_is_respected(void **state) {
   cfg.search_share = 0.5;
   plan_once(f, &cfg, f->arena_size, 1, &plan);
   assert_true(plan.stats.deadline_hit);
-  assert_true(plan.stats.seconds >= 0.125);
-  assert_true(plan.stats.seconds < 0.250 + 1.0);
+  assert_true(plan.stats.seconds >= 0.125 * UNIT_TIME_SCALE);
+  assert_true(plan.stats.seconds < (0.250 + 1.0) * UNIT_TIME_SCALE);
   assert_true(plan.stats.improve_trials + plan.stats.improve_skipped > 0);
   assert_true(plan.chosen >= 0);
 }
