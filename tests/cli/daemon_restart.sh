@@ -16,8 +16,8 @@ daemon="$(dirname "$sim")/reconfd"
 [ -x "$daemon" ] || fail "no executable reconfd next to reconf-sim"
 
 seed=5
-dflags=(--particles 40 --iterations 3000 --seed "$seed")
-sflags=(--policy daemon --particles 40 --seed "$seed" --daemon-timeout-ms 20000)
+dflags=(--particles 40 --iterations 3000 --seed "$seed" --max-age-ms $((1000 * time_scale)))
+sflags=(--policy daemon --particles 40 --seed "$seed" --daemon-timeout-ms $((20000 * time_scale)))
 
 cat >run.sh <<EOS
 set -euo pipefail

@@ -29,7 +29,7 @@ echo "check: in-process planner"
 echo "check: $packets hostile packets to reconfd, then the closed loop (private network namespace)"
 cat >flood.sh <<EOS
 set -euo pipefail
-"$daemon" --particles 40 --iterations 800 --seed $seed >daemon.out 2>daemon.err &
+"$daemon" --particles 40 --iterations 800 --seed $seed --max-age-ms $((1000 * time_scale)) >daemon.out 2>daemon.err &
 pid=\$!
 sleep 0.5
 status=0
@@ -39,7 +39,7 @@ if ! kill -0 \$pid 2>/dev/null; then
   exit 1
 fi
 [ \$status -eq 0 ] || { kill -TERM \$pid; exit \$status; }
-"$sim" --policy daemon ${common[*]} --daemon-timeout-ms 20000 --csv daemon.csv \
+"$sim" --policy daemon ${common[*]} --daemon-timeout-ms $((20000 * time_scale)) --csv daemon.csv \
   >sim.out 2>sim.err || status=\$?
 kill -TERM \$pid
 wait \$pid || status=\$?
