@@ -10,7 +10,11 @@ if(CMAKE_CROSSCOMPILING AND CMAKE_CROSSCOMPILING_EMULATOR)
   add_compile_definitions(UNIT_TIME_SCALE=20) # tests/unit.h
   set(RECONF_CLI_BIN ${CMAKE_BINARY_DIR}/emulated/apps)
   list(JOIN CMAKE_CROSSCOMPILING_EMULATOR "\" \"" emulator)
-  foreach(program reconf-sim reconf-bench reconfd reconf-flood reconf-reference test_daemon)
+  foreach(program reconf-sim reconf-bench reconfd reconf-flood reconf-reference reconf-decisions
+                  test_daemon)
+    if(NOT TARGET ${program})
+      continue()
+    endif()
     set(wrapper ${RECONF_CLI_BIN}/${program})
     if(program STREQUAL "test_daemon") # tests/cli/daemon_flood.sh: ../tests/
       set(wrapper ${CMAKE_BINARY_DIR}/emulated/tests/${program})

@@ -38,7 +38,10 @@ cat flood.out
 first=$(sed -n 3p rss.txt)
 peak=$(sort -n rss.txt | tail -1)
 echo "RSS after start ${first} KiB, peak ${peak} KiB (samples: $(wc -l <rss.txt))"
-if ldd "$daemon" 2>/dev/null | grep -q 'lib[at]san'; then
+# (ldd's output first, then grep: with pipefail, `ldd | grep -q` fails when grep
+# exits at its match before ldd has written everything)
+libs=$(ldd "$daemon" 2>/dev/null || true)
+if grep -q 'lib[at]san' <<<"$libs"; then
   # a sanitizer's quarantine keeps freed blocks (lcm-gen's decoder allocates per message)
   echo "RSS check skipped: reconfd is built with a sanitizer"
 else

@@ -21,7 +21,8 @@ if ! command -v systemd-analyze >/dev/null; then
   echo "systemd_unit: skipped the score, no systemd-analyze (tools/setup installs systemd)"
   exit 0
 fi
-if ! systemd-analyze security --help 2>/dev/null | grep -q -- '--offline'; then
+analyze_help=$(systemd-analyze security --help 2>/dev/null || true) # not `| grep -q`: pipefail
+if ! grep -q -- '--offline' <<<"$analyze_help"; then
   echo "systemd_unit: skipped the score, this systemd-analyze has no --offline"
   exit 0
 fi
