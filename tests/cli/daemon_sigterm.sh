@@ -27,6 +27,12 @@ status=0
 wait \$pid || status=\$?
 t1=\$(date +%s%N)
 echo "reconfd exited with \$status \$(( (t1 - t0) / 1000000 )) ms after SIGTERM" >timing.txt
+# the fallback is on its way to the simulator: give it up to 10 s to print
+# it before stopping it (a loaded machine may take a while)
+for _ in \$(seq 100); do
+  grep -q "status 3" s.err 2>/dev/null && break
+  sleep 0.1
+done
 kill -TERM \$sim_pid 2>/dev/null || true
 wait \$sim_pid 2>/dev/null || true
 exit \$status
