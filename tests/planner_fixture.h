@@ -86,6 +86,35 @@ static inline void advance_standard(fixture_t *f, size_t steps) {
   }
 }
 
+/* The summed risk (or failure probability, plus change penalties) of a
+ * whole plan from step `start` (previous: the configuration before it, -1
+ * none), replayed from scratch with the power chain. */
+static inline double replay_loss(fixture_t *f, const int *plan, size_t start, int previous,
+                          int mission_success, double penalty) {
+  const rc_system_t *sys = &f->scenario.system;
+  const size_t bytes = rc_particles_bytes(sys, PARTICLES);
+  void *mem = malloc(bytes);
+  rc_particles_t set;
+  assert_int_equal(rc_particles_init(&set, sys, PARTICLES, mem, bytes), RC_OK);
+  assert_int_equal(rc_particles_copy(&set, &f->root), RC_OK);
+  unsigned char ever[PARTICLES] = {0};
+  double loss = 0.0;
+  for (size_t t = start; t < f->mission.steps; t++) {
+    const int a = plan[t - start];
+    assert_int_equal(
+        rc_powerchain_transition(f->prop, &set, &set, (size_t)a, &f->mission.demand[t]), RC_OK);
+    for (size_t i = 0; i < PARTICLES; i++) {
+      const int s = rc_powerchain_is_short(sys, &set, i, (size_t)a, &f->mission.demand[t]);
+      loss += (mission_success ? s && !ever[i] : s) * set.weight[i];
+      ever[i] |= (unsigned char)s;
+    }
+    loss += previous >= 0 && a != previous ? penalty : 0.0;
+    previous = a;
+  }
+  free(mem);
+  return loss;
+}
+
 /* Two answers of the same search: plan, risks, the search's value, effort. */
 static inline void assert_same_plan(const rc_plan_t *a, const rc_plan_t *b) {
   assert_int_equal(a->chosen, b->chosen);

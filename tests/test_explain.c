@@ -39,25 +39,6 @@ static void plan_from_start(fixture_t *f, rc_planner_t *p, rc_plan_t *plan) {
                    RC_OK);
 }
 
-/* The summed step risk of `plan` from START, replayed with the power chain. */
-static double replay_summed_risk(fixture_t *f, const int *plan) {
-  const rc_system_t *sys = &f->scenario.system;
-  const size_t bytes = rc_particles_bytes(sys, PARTICLES);
-  void *mem = malloc(bytes);
-  rc_particles_t set;
-  assert_int_equal(rc_particles_init(&set, sys, PARTICLES, mem, bytes), RC_OK);
-  assert_int_equal(rc_particles_copy(&set, &f->root), RC_OK);
-  double summed = 0.0;
-  for (size_t t = START; t < f->mission.steps; t++) {
-    const size_t a = (size_t)plan[t - START];
-    assert_int_equal(rc_powerchain_transition(f->prop, &set, &set, a, &f->mission.demand[t]),
-                     RC_OK);
-    summed += rc_powerchain_risk(sys, &set, a, &f->mission.demand[t]);
-  }
-  free(mem);
-  return summed;
-}
-
 /* Checks every explanation must pass; returns the chosen alternative. */
 static rc_alternative_t check_alternatives(fixture_t *f, const rc_plan_t *plan,
                                            const rc_alternative_t *alt, size_t count) {
@@ -80,7 +61,8 @@ static rc_alternative_t check_alternatives(fixture_t *f, const rc_plan_t *plan,
   assert_int_equal(visits, plan->stats.iterations);
   assert_true(chosen < count);
   assert_int_equal(alt[chosen].configuration, plan->chosen);
-  assert_true(fabs(alt[chosen].continuation_risk - replay_summed_risk(f, plan->plan)) < 1e-9);
+  const double replayed = replay_loss(f, plan->plan, START, -1, 0, 0.0);
+  assert_true(fabs(alt[chosen].continuation_risk - replayed) < 1e-9);
   assert_true(alt[chosen].continuation_risk == plan->predicted_summed_risk);
   return alt[chosen];
 }

@@ -302,34 +302,6 @@ static void test_tiny_arena_still_answers(void **state) {
   assert_int_equal(st, RC_E_NO_MEMORY);
 }
 
-/* The summed risk (or failure probability, plus change penalties) of a
- * whole plan, replayed from scratch with the power chain. */
-static double replay_loss(fixture_t *f, const int *plan, size_t start, int previous,
-                          int mission_success, double penalty) {
-  const rc_system_t *sys = &f->scenario.system;
-  const size_t bytes = rc_particles_bytes(sys, PARTICLES);
-  void *mem = malloc(bytes);
-  rc_particles_t set;
-  assert_int_equal(rc_particles_init(&set, sys, PARTICLES, mem, bytes), RC_OK);
-  assert_int_equal(rc_particles_copy(&set, &f->root), RC_OK);
-  unsigned char ever[PARTICLES] = {0};
-  double loss = 0.0;
-  for (size_t t = start; t < f->mission.steps; t++) {
-    const int a = plan[t - start];
-    assert_int_equal(rc_powerchain_transition(f->prop, &set, &set, (size_t)a, &f->mission.demand[t]),
-                     RC_OK);
-    for (size_t i = 0; i < PARTICLES; i++) {
-      const int s = rc_powerchain_is_short(sys, &set, i, (size_t)a, &f->mission.demand[t]);
-      loss += (mission_success ? s && !ever[i] : s) * set.weight[i];
-      ever[i] |= (unsigned char)s;
-    }
-    loss += previous >= 0 && a != previous ? penalty : 0.0;
-    previous = a;
-  }
-  free(mem);
-  return loss;
-}
-
 /* The local search on the best sequence (improve.c): with only the root's
  * children searched, it must end where no single change of one step helps
  * (checked by full replays of every such change), never worse than the
