@@ -563,8 +563,9 @@ static void kick(const rc_improve_problem_t *prob, uint16_t *actions) {
 }
 
 /* Kick the incumbent and descend from there to a local optimum of every
- * move; adopt it when it is better. The checkpoints follow the trial, so
- * they are rebuilt for the incumbent when it is not. */
+ * move; adopt it when it is better. The checkpoints then hold the trial's
+ * states whether or not it was adopted: nothing reads them before the next
+ * start_from. */
 static rc_status_t kick_once(rc_improver_t *imp, const rc_improve_problem_t *prob,
                              uint16_t *actions, double *ret) {
   uint16_t trial[RC_MAX_STEPS];
@@ -578,10 +579,8 @@ static rc_status_t kick_once(rc_improver_t *imp, const rc_improve_problem_t *pro
     memcpy(actions, trial, prob->horizon * sizeof *trial);
     *ret = r;
     imp->stats.kick_wins++;
-    return RC_OK;
   }
-  double back;
-  return st ? st : start_from(imp, prob, actions, &back);
+  return st;
 }
 
 rc_status_t rc_improver_run(rc_improver_t *imp, const rc_improve_problem_t *prob,
