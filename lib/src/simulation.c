@@ -35,6 +35,7 @@ struct rc_sim {
   rc_rng_t plan_rng, truth_rng, monitor_rng;
   int started;
   int previous;              /* the configuration of the step before */
+  rc_particle_set_t particle_set; /* how the prior estimate is drawn */
   rc_sim_summary_t summary;
 };
 
@@ -105,6 +106,7 @@ rc_sim_t *rc_sim_create(const rc_system_t *sys, size_t particles, rc_sim_monitor
   sim->sys = *sys;
   sim->n = particles;
   sim->monitor = monitor;
+  sim->particle_set = RC_PARTICLE_SET_RANDOM;
   if (params != NULL) {
     sim->params = *params;
   } else {
@@ -149,6 +151,14 @@ void rc_sim_destroy(rc_sim_t *sim) {
   free(sim);
 }
 
+rc_status_t rc_sim_set_particle_set(rc_sim_t *sim, rc_particle_set_t kind) {
+  if (sim == NULL || (unsigned)kind >= RC_PARTICLE_SETS) {
+    return RC_E_INVALID_ARG;
+  }
+  sim->particle_set = kind;
+  return RC_OK;
+}
+
 rc_status_t rc_sim_start(rc_sim_t *sim, uint64_t seed, const rc_particles_t *estimate) {
   if (sim == NULL) {
     return RC_E_INVALID_ARG;
@@ -164,7 +174,8 @@ rc_status_t rc_sim_start(rc_sim_t *sim, uint64_t seed, const rc_particles_t *est
     st = estimate->count != sim->n ? RC_E_SIZE_MISMATCH
                                    : rc_particles_copy(&sim->estimate, estimate);
   } else {
-    st = rc_particles_sample_prior(&sim->estimate, sim->n, &sim->sys, &prior_rng);
+    st = rc_lowdisc_sample_prior(&sim->estimate, sim->n, &sim->sys, sim->particle_set,
+                                 &prior_rng);
   }
   if (st == RC_OK && sim->monitor == RC_SIM_MONITOR_PF) {
     st = rc_particles_sample_prior(&sim->truth, 1, &sim->sys, &sim->truth_rng);

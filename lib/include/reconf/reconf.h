@@ -6,6 +6,7 @@
 #include "reconf/arena.h"
 #include "reconf/engine.h"
 #include "reconf/greedy.h"
+#include "reconf/lowdisc.h"
 #include "reconf/mission.h"
 #include "reconf/monitor.h"
 #include "reconf/motor.h"

@@ -11,6 +11,7 @@
 #include <stdint.h>
 
 #include "reconf/mission.h"
+#include "reconf/lowdisc.h"
 #include "reconf/monitor.h"
 #include "reconf/parallel.h"
 #include "reconf/particles.h"
@@ -63,8 +64,15 @@ rc_sim_t *rc_sim_create(const rc_system_t *sys, size_t particles, rc_sim_monitor
 /* NULL is accepted. */
 void rc_sim_destroy(rc_sim_t *sim);
 
+/* How rc_sim_start draws the prior estimate from the next start on
+ * (docs/propagation.md): RC_PARTICLE_SET_RANDOM (the default) or SOBOL. The
+ * true vehicle is always one random draw. RC_E_INVALID_ARG for NULL or an
+ * unknown kind. */
+rc_status_t rc_sim_set_particle_set(rc_sim_t *sim, rc_particle_set_t kind);
+
 /* Start a mission with seed `seed` (the streams above): the estimate is a
- * fresh sample of the priors (rc_particles_sample_prior), or a copy of
+ * fresh sample of the priors (rc_lowdisc_sample_prior of the set kind
+ * above, from the prior stream), or a copy of
  * `estimate` when it is not NULL (then its count must be the simulation's);
  * the true vehicle is drawn from the priors; the previous configuration is
  * the standard one; the totals are cleared. RC_E_SIZE_MISMATCH for an
