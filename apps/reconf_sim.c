@@ -23,6 +23,8 @@ static const char *const policy_names[] = {"standard", "greedy", "mctsup", "daem
 #define POLICY_COUNT 4
 typedef enum { MONITOR_PF, MONITOR_NONE } monitor_t;
 static const char *const monitor_names[] = {"pf", "none", NULL};
+/* In the order of rc_particle_set_t (checked in main). */
+static const char *const particle_set_names[] = {"random", "sobol", NULL};
 /* In the order of rc_rollout_policy_t, rc_objective_t, rc_integrator_kind_t
  * (checked in main). */
 static const char *const rollout_names[] = {"uniform", "feasible", "standard", "balanced", NULL};
@@ -36,6 +38,7 @@ typedef struct {
   policy_t policy;
   int monitor;                 /* monitor_t */
   size_t particles;
+  int particle_set;            /* rc_particle_set_t */
   rc_planner_config_t planner;
   int rollout;                 /* rc_rollout_policy_t */
   int objective;               /* rc_objective_t */
@@ -183,6 +186,11 @@ static const app_option_t option_table[] = {
     {.name = "particles", .metavar = "N", .kind = APP_OPT_SIZE, .offset = OPT(particles),
      .umin = 1, .umax = RC_MAX_PARTICLES, .def = "100",
      .help = "particles in the estimate, %R"},
+    {.name = "particle-set", .metavar = "NAME", .kind = APP_OPT_CHOICE,
+     .offset = OPT(particle_set), .choices = particle_set_names, .def = "random",
+     .help = "how the prior estimate is drawn: random: independent draws;\n"
+             "sobol: scrambled Sobol points through the priors' quantiles\n"
+             "(docs/propagation.md); the true vehicle is always random"},
     APP_OPTION_SEED,
     {.name = "csv", .metavar = "FILE", .kind = APP_OPT_STRING, .offset = OPT(csv_path),
      .help = "also write one CSV row per step to FILE"},
@@ -497,6 +505,9 @@ static int reserve(const options_t *o, const rc_scenario_t *scenario, resources_
   rc_status_t st = RC_E_NO_MEMORY;
   r->scratch = malloc(n * sizeof(double));
   r->sim = rc_sim_create(sys, n, (rc_sim_monitor_t)o->monitor, NULL, &st);
+  if (r->sim != NULL) {
+    rc_sim_set_particle_set(r->sim, (rc_particle_set_t)o->particle_set);
+  }
   if (!r->scratch || !r->sim) {
     fprintf(stderr, "%s: cannot reserve memory for %zu particles and the monitor: %s\n", prog, n,
             rc_strerror(r->sim ? RC_E_NO_MEMORY : st));
@@ -682,9 +693,9 @@ static int run(const options_t *o, const rc_scenario_t *scenario, const rc_missi
   static columns_t columns;
   columns_init(&columns, sys);
   if (table) {
-    printf("reconf-sim: %zu steps, %zu particles, seed %llu, policy %s, monitor %s\n",
-           mission->steps, o->particles, (unsigned long long)o->shared.seed,
-           policy_names[o->policy], monitor_names[o->monitor]);
+    printf("reconf-sim: %zu steps, %zu particles%s, seed %llu, policy %s, monitor %s\n",
+           mission->steps, o->particles, o->particle_set ? " (sobol)" : "",
+           (unsigned long long)o->shared.seed, policy_names[o->policy], monitor_names[o->monitor]);
     print_header(&columns);
   }
   if (r->csv && table) {
@@ -771,7 +782,7 @@ static void evaluation_settings(FILE *f, const options_t *o, const rc_scenario_t
           " monitor=%s particles=%zu iterations=%llu deadline_ms=%.17g rollout=%s"
           " rollout_particles=%zu exploration=%.17g exact_margin=%.17g objective=%s"
           " change_penalty=%.17g memory_mib=%.17g rollout_integrator=%s rk4_substeps=%u"
-          " threads=%u mission_update=%s scenario=%s system=%016llx\n",
+          " threads=%u mission_update=%s scenario=%s system=%016llx",
           monitor_names[o->monitor], o->particles, (unsigned long long)c->iterations,
           c->deadline_ms, rollout_names[o->rollout], c->rollout_particles, c->exploration,
           c->exact_margin, objective_names[o->objective], c->change_penalty, o->shared.memory_mib,
@@ -779,6 +790,10 @@ static void evaluation_settings(FILE *f, const options_t *o, const rc_scenario_t
           o->mission_update ? o->mission_update : "none",
           o->shared.scenario_path ? o->shared.scenario_path : "built-in",
           (unsigned long long)rc_system_fingerprint(&scenario->system));
+  if (o->particle_set != RC_PARTICLE_SET_RANDOM) { /* random runs' lines stay as they were */
+    fprintf(f, " particle_set=%s", particle_set_names[o->particle_set]);
+  }
+  fputc('\n', f);
   fprintf(f, "# shard: %llu/%llu\n", (unsigned long long)o->shard_index,
           (unsigned long long)o->shard_count);
 }
@@ -873,6 +888,12 @@ static int names_agree(void) {
   for (int i = 0; monitor_names[i]; i++) {
     rc_sim_monitor_t m;
     if (rc_sim_monitor_parse(monitor_names[i], &m) != RC_OK || (int)m != i) {
+      return 0;
+    }
+  }
+  for (int i = 0; particle_set_names[i]; i++) {
+    rc_particle_set_t k;
+    if (rc_particle_set_parse(particle_set_names[i], &k) != RC_OK || (int)k != i) {
       return 0;
     }
   }
