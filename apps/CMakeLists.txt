@@ -46,3 +46,7 @@ reconf_strict(reconf_suite)
 add_executable(reconf-reference reconf_reference.c)
 target_link_libraries(reconf-reference PRIVATE reconf_suite)
 reconf_strict(reconf-reference)
+# Random against Sobol prior sets (docs/propagation.md).
+add_executable(reconf-propagation reconf_propagation.c)
+target_link_libraries(reconf-propagation PRIVATE reconf_suite)
+reconf_strict(reconf-propagation)
