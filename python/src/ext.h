@@ -55,6 +55,10 @@ int ext_seed_arg(PyObject *arg, uint64_t *seed);
  * own state (its draws advance it). -1 with an exception set otherwise. */
 int ext_rng_arg(PyObject *arg, rc_rng_t *local, rc_rng_t **out);
 
+/* A particle_set keyword: NULL gives "random"; a str "random" or "sobol"
+ * (rc_particle_set_parse). -1 with ValueError otherwise. */
+int ext_particle_set_arg(PyObject *arg, rc_particle_set_t *out);
+
 /* --- Scenarios (scenario.c) --- */
 
 typedef struct {

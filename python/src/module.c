@@ -82,6 +82,16 @@ int ext_rng_arg(PyObject *arg, rc_rng_t *local, rc_rng_t **out) {
   return 0;
 }
 
+int ext_particle_set_arg(PyObject *arg, rc_particle_set_t *out) {
+  const char *name = arg == NULL ? "random" : PyUnicode_Check(arg) ? PyUnicode_AsUTF8(arg) : NULL;
+  if (rc_particle_set_parse(name, out) != RC_OK) {
+    PyErr_Clear();
+    ext_raise(RC_E_INVALID_ARG, "particle_set", "must be 'random' or 'sobol'");
+    return -1;
+  }
+  return 0;
+}
+
 static int rng_init(PyObject *self, PyObject *args, PyObject *kwargs) {
   static char *keywords[] = {"seed", NULL};
   PyObject *seed_obj;

@@ -338,10 +338,13 @@ static PyObject *scenario_fallback(PyObject *self, PyObject *arg) {
 }
 
 static PyObject *scenario_sample(PyObject *self, PyObject *args, PyObject *kwargs) {
-  static char *keywords[] = {"n", "rng", NULL};
+  static char *keywords[] = {"n", "rng", "particle_set", NULL};
   Py_ssize_t n;
-  PyObject *rng_obj = NULL;
-  if (!PyArg_ParseTupleAndKeywords(args, kwargs, "n|O:sample", keywords, &n, &rng_obj)) {
+  PyObject *rng_obj = NULL, *kind_obj = NULL;
+  rc_particle_set_t kind;
+  if (!PyArg_ParseTupleAndKeywords(args, kwargs, "n|OO:sample", keywords, &n, &rng_obj,
+                                   &kind_obj) ||
+      ext_particle_set_arg(kind_obj, &kind) != 0) {
     return NULL;
   }
   if (n < 1 || n > RC_MAX_PARTICLES) {
@@ -353,7 +356,7 @@ static PyObject *scenario_sample(PyObject *self, PyObject *args, PyObject *kwarg
   if (bad || ext_set_alloc(&set, SYSTEM(self), (size_t)n) != 0) {
     return NULL;
   }
-  rc_status_t st = rc_particles_sample_prior(&set.set, (size_t)n, SYSTEM(self), rng);
+  rc_status_t st = rc_lowdisc_sample_prior(&set.set, (size_t)n, SYSTEM(self), kind, rng);
   PyObject *out = st == RC_OK ? ext_particles_from_set(&set.set) : ext_raise(st, "sample", NULL);
   ext_set_free(&set);
   return out;
@@ -479,7 +482,8 @@ static PyMethodDef scenario_methods[] = {
      "fallback(step): the standard configuration when allowed, else the allowed one running\n"
      "the most units; -1 when the step allows none."},
     {"sample", KW(scenario_sample),
-     "sample(n, rng=1): n particles from the priors at the initial states (Eqs. 19, 21)."},
+     "sample(n, rng=1, particle_set='random'): n particles from the priors at the initial\n"
+     "states (Eqs. 19, 21), independent ('random') or scrambled Sobol points ('sobol')."},
     {"validate", scenario_validate, METH_O,
      "validate(particles): the set as the library takes it for this system (checked, weights\n"
      "normalised), or reconf.InputError saying what is wrong."},

@@ -104,9 +104,10 @@ static PyObject *summary_dict(rc_sim_t *sim) {
                        "truth", truth ? ext_particles_from_set(truth) : Py_NewRef(Py_None));
 }
 
-/* policy, monitor, particles, seed, estimate: popped from kw. */
+/* policy, monitor, particles, seed, estimate, particle_set: popped from kw. */
 typedef struct {
   rc_sim_policy_t policy;
+  rc_particle_set_t particle_set;
   rc_sim_monitor_t monitor;
   size_t particles;
   uint64_t seed;
@@ -137,8 +138,9 @@ static int sim_args(const rc_system_t *sys, PyObject *kw, sim_args_t *a) {
   a->policy = (rc_sim_policy_t)policy;
   a->monitor = (rc_sim_monitor_t)monitor;
   PyObject *n = ext_pop(kw, "particles"), *seed = ext_pop(kw, "seed");
-  PyObject *est = ext_pop(kw, "estimate");
-  int rc = 0;
+  PyObject *est = ext_pop(kw, "estimate"), *kind = ext_pop(kw, "particle_set");
+  int rc = ext_particle_set_arg(kind, &a->particle_set);
+  Py_XDECREF(kind);
   a->particles = n ? (size_t)PyLong_AsSsize_t(n) : 100;
   if (n && (!PyLong_Check(n) || PyErr_Occurred() || a->particles < 1 ||
             a->particles > RC_MAX_PARTICLES)) {
@@ -189,6 +191,7 @@ PyObject *ext_simulate(PyObject *self, PyObject *args, PyObject *kwargs) {
   sim = rc_sim_create(sys, a.particles, a.monitor, &mp, &st);
   scratch = PyMem_Malloc(a.particles * sizeof *scratch);
   st = sim == NULL ? st : scratch == NULL ? RC_E_NO_MEMORY : RC_OK;
+  st = st ? st : rc_sim_set_particle_set(sim, a.particle_set);
   st = st ? st : rc_sim_start(sim, a.seed, a.estimate.mem ? &a.estimate.set : NULL);
   if (st != RC_OK) {
     ext_raise(st, "simulate", NULL);
