@@ -222,7 +222,7 @@ rc_status_t rc_lowdisc_sample_prior(rc_particles_t *set, size_t count, const rc_
   if (set->state_dim != sys->state_dim || set->param_dim != sys->param_dim) {
     return RC_E_SIZE_MISMATCH;
   }
-  if (count > set->capacity) {
+  if (count > set->capacity || count > (size_t)UINT32_MAX) { /* Sobol indices are 32-bit */
     return RC_E_CAPACITY;
   }
   rc_sobol_t sobol;

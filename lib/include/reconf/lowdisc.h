@@ -65,8 +65,9 @@ double rc_normal_quantile(double p);
  * max(0, mean + sd * Phi^-1(u)) (the clamped normal prior of Eq. 21) with
  * u = (digits + 1/2) 2^-32 from coordinate d of point i of a Sobol
  * sequence scrambled with keys drawn from `rng`; a set is the prefix of any
- * larger set drawn from the same seed. Errors as rc_particles_sample_prior,
- * and RC_E_INVALID_ARG for an unknown kind. */
+ * larger set drawn from the same seed. Errors as rc_particles_sample_prior
+ * (SOBOL: RC_E_CAPACITY also above 2^32 - 1 particles), and
+ * RC_E_INVALID_ARG for an unknown kind. */
 rc_status_t rc_lowdisc_sample_prior(rc_particles_t *set, size_t count, const rc_system_t *sys,
                                     rc_particle_set_t kind, rc_rng_t *rng);
 
