@@ -45,7 +45,8 @@ for bad in halton SOBOL "" 1; do
   [ "$(wc -l <err.txt)" -eq 1 ] && grep -q -- "--particle-set" err.txt ||
     fail "--particle-set '$bad': $(cat err.txt)"
 done
-"$sim" --help | grep -q -- "--particle-set NAME" || fail "--help does not list --particle-set"
+"$sim" --help >help.txt || fail "--help failed"
+grep -q -- "--particle-set NAME" help.txt || fail "--help does not list --particle-set"
 
 echo "check: reconf-propagation prints an error row per plan, size and kind"
 "$prop" --seeds 3 --reference 400 >prop.out 2>prop.err || fail "reconf-propagation: $(cat prop.err)"
