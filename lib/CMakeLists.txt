@@ -3,6 +3,7 @@
 # exported as reconf::reconf (packaging/CMakeLists.txt).
 configure_file(version.h.in ${CMAKE_CURRENT_BINARY_DIR}/include/reconf/version.h @ONLY)
 add_library(reconf STATIC
+  src/advice.c
   src/arena.c
   src/engine.c
   src/engine_vector.c
