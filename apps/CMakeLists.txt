@@ -1,4 +1,4 @@
-add_library(reconf_app_common STATIC app_common.c app_options.c)
+add_library(reconf_app_common STATIC app_advice.c app_common.c app_options.c)
 target_link_libraries(reconf_app_common PUBLIC reconf)
 reconf_strict(reconf_app_common)
 

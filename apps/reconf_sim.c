@@ -9,6 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "app_advice.h"
 #include "app_common.h"
 #include "app_options.h"
 #include "daemon_link.h"
@@ -55,6 +56,11 @@ typedef struct {
   size_t update_count;
   double update_speeds[RC_MAX_STEPS];
   size_t explain_step;         /* --explain STEP (1-based); 0 = none */
+  rc_advice_config_t advice;   /* --min-success (0 = off), --max-added-steps; max_loss_m
+                                  from --max-distance-loss once the mission is known */
+  int loss_fraction;           /* --max-distance-loss: 1 a fraction, 0 metres */
+  double loss_value;
+  int accept_advice;           /* the mission follows the advised profile from then on */
 } options_t;
 
 /* "a,b,c": known, distinct policy names. */
@@ -159,6 +165,18 @@ static int parse_mission_update(const char *text, void *options, char *why, size
   return 0;
 }
 
+/* --max-distance-loss: a fraction of the mission's distance or metres. */
+static int parse_loss(const char *text, void *options, char *why, size_t why_size) {
+  options_t *o = options;
+  const char *reason = NULL;
+  if (app_advice_parse_loss(text, &o->loss_fraction, &o->loss_value, &reason) != 0) {
+    snprintf(why, why_size, "%s (a fraction 0..1 of the mission's distance, or metres: 20000m)",
+             reason);
+    return -1;
+  }
+  return 0;
+}
+
 #define OPT(field) offsetof(options_t, field)
 
 /* Every option of reconf-sim, its default and its help. Planner settings
@@ -246,6 +264,22 @@ static const app_option_t option_table[] = {
      .umin = 1, .umax = RC_MAX_THREADS, .def = "1",
      .help = "root-parallel searches, %R, each with 1/T of the\n"
              "iterations and of the arena"},
+    APP_OPT_HEADING("mission advice (mctsup; docs/advice.md)"),
+    {.name = "min-success", .metavar = "P", .kind = APP_OPT_DOUBLE,
+     .offset = OPT(advice.min_success), .dmin = 0.0, .dmax = 1.0,
+     .help = "when the plan's success is below P, seek the least lowering\n"
+             "of the remaining speeds that reaches it   [0: off]"},
+    {.name = "max-distance-loss", .metavar = "X", .kind = APP_OPT_CUSTOM, .parse = parse_loss,
+     .def = "0.1",
+     .help = "distance the advice may give up over the mission: a\n"
+             "fraction of the mission's distance, or metres (20000m)"},
+    {.name = "max-added-steps", .metavar = "N", .kind = APP_OPT_UNSIGNED,
+     .offset = OPT(advice.max_added_steps), .umin = 0, .umax = RC_MAX_STEPS, .def = "0",
+     .help = "an arrival delay: up to N steps appended to sail the\n"
+             "distance given up, %R; 0 = the distance is given up"},
+    {.name = "accept-advice", .kind = APP_OPT_FLAG, .offset = OPT(accept_advice),
+     .help = "the mission follows the advised speeds from the step of\n"
+             "each advice on (and its plan's configuration that step)"},
     APP_OPT_HEADING("daemon (reconfd with its default channels; docs/deployment.md)"),
     {.name = "lcm-url", .metavar = "URL", .kind = APP_OPT_STRING, .offset = OPT(lcm_url),
      .def = "udpm://239.255.76.67:7667?ttl=0", .help = "LCM provider"},
@@ -273,6 +307,7 @@ static int parse_args(int argc, char **argv, options_t *o) {
   memset(o, 0, sizeof *o);
   o->shard_index = o->shard_count = 1;
   rc_planner_config_default(&o->planner, 100);
+  rc_advice_config_default(&o->advice);
   o->rollout = (int)o->planner.rollout;
   o->objective = (int)o->planner.objective;
   unsigned char given[sizeof option_table / sizeof option_table[0]];
@@ -292,6 +327,16 @@ static int parse_args(int argc, char **argv, options_t *o) {
     return app_options_fail(&options_spec, "--explain needs --policy mctsup and one mission");
   }
   o->planner.explain = o->explain_step > 0;
+  int plans = 0;
+  for (size_t k = 0; k < o->policy_count; k++) {
+    plans = plans || o->policies[k] == POLICY_MCTSUP || o->policies[k] == POLICY_DAEMON;
+  }
+  if (o->advice.min_success > 0.0 && !plans) {
+    return app_options_fail(&options_spec, "--min-success needs --policy mctsup or daemon");
+  }
+  if (o->accept_advice && !(o->advice.min_success > 0.0)) {
+    return app_options_fail(&options_spec, "--accept-advice needs --min-success P > 0");
+  }
   if (o->runs && o->csv_path == NULL) {
     return app_options_fail(&options_spec, "--runs needs --csv FILE for the per-run results");
   }
@@ -467,6 +512,16 @@ typedef struct {
   size_t alternative_count;
   uint64_t explained_iterations;
   int explained; /* 1 once that step's plan succeeded */
+  /* --min-success: the advisor, its last advice, and what the run's
+   * accepted advice came to */
+  rc_advisor_t *advisor;
+  rc_advice_t *advice;
+  int previous;       /* the configuration applied the step before */
+  double lowered_m;   /* accepted: distance lowered, given up, steps appended */
+  double given_up_m;
+  unsigned added_steps;
+  unsigned advices;   /* steps on which advice was sought */
+  double advice_s;    /* their summed time */
 } resources_t;
 
 /* Returns APP_EXIT_FAILURE when the CSV file could not be completed. */
@@ -476,6 +531,8 @@ static int release(resources_t *r) {
   rc_sim_destroy(r->sim);
   free(r->scratch);
   free(r->alternatives);
+  rc_advisor_destroy(r->advisor);
+  free(r->advice);
   const int csv_bad = r->csv && ferror(r->csv);
   if (r->csv && (fclose(r->csv) != 0 || csv_bad)) {
     fprintf(stderr, "%s: error writing the CSV file: %s\n", prog, strerror(errno));
@@ -522,6 +579,12 @@ static int reserve(const options_t *o, const rc_scenario_t *scenario, resources_
   if (!wants_planner) {
     return 0;
   }
+  if (o->advice.min_success > 0.0 &&
+      ((r->advice = malloc(sizeof *r->advice)) == NULL ||
+       (r->advisor = rc_advisor_create(&o->advice, sys, &scenario->vessel, n, &st)) == NULL)) {
+    fprintf(stderr, "%s: cannot create the advisor: %s\n", prog, rc_strerror(st));
+    return APP_EXIT_FAILURE;
+  }
   if (o->explain_step &&
       (r->alternatives = malloc(RC_MAX_CONFIGURATIONS * sizeof *r->alternatives)) == NULL) {
     fprintf(stderr, "%s: cannot reserve memory for --explain\n", prog);
@@ -556,10 +619,47 @@ static void choose_daemon(const rc_system_t *sys, resources_t *r, size_t t, step
   d->configuration = c;
 }
 
+/* Seeds the advice's planner stream: the run's seed with this, plus the
+ * step, so that seeking advice leaves the policy's own draws alone. */
+#define ADVICE_STREAM 0x6164766963652121ULL /* "advice!!" */
+
+/* --min-success: advice on the planner's plan of step t; accepted
+ * (--accept-advice) when it lowers something, the mission and the step's
+ * configuration become the advice's. */
+static rc_status_t advise(const options_t *o, resources_t *r, rc_mission_t *mission, size_t t,
+                          rc_sim_decision_t *d) {
+  const rc_advice_request_t req = {
+      .root = rc_sim_estimate(r->sim), .mission = mission, .step = t, .previous = r->previous,
+      .plan = rc_sim_plan(r->sim), .seed = (o->shared.seed ^ ADVICE_STREAM) + t,
+      .given_up_m = r->lowered_m, .added_steps = r->added_steps};
+  rc_advice_t *a = r->advice;
+  rc_status_t st = rc_advice_seek(r->advisor, r->planner.planner, &req, a);
+  if (st != RC_OK) {
+    fprintf(stderr, "%s: step %zu: advice failed: %s\n", prog, t + 1, rc_strerror(st));
+    return st;
+  }
+  if (!a->sought) {
+    return RC_OK;
+  }
+  r->advices++;
+  r->advice_s += a->seconds;
+  const int accept = o->accept_advice && a->lowered_m > 0.0;
+  if (accept && (st = rc_advice_mission(r->advisor, a, mission)) == RC_OK) {
+    d->configuration = a->plan.chosen;
+    r->lowered_m += a->lowered_m;
+    r->given_up_m += a->given_up_m;
+    r->added_steps += a->added_steps;
+  }
+  if (!o->quiet) {
+    app_advice_print(stdout, a, accept);
+  }
+  return st;
+}
+
 /* One step of the mission: the policy's choice (the library's, or reconfd's)
  * applied to the simulation. */
 static rc_status_t step(const options_t *o, const rc_system_t *sys, resources_t *r,
-                        const rc_mission_t *mission, size_t t, step_row_t *row) {
+                        rc_mission_t *mission, size_t t, step_row_t *row) {
   rc_sim_decision_t d;
   rc_sim_step_t out;
   snprintf(row->status, sizeof row->status, "planned");
@@ -581,12 +681,17 @@ static rc_status_t step(const options_t *o, const rc_system_t *sys, resources_t 
       r->explained_iterations = rc_sim_plan(r->sim)->stats.iterations;
       r->explained = 1;
     }
+    if (r->advisor && o->policy == POLICY_MCTSUP && strcmp(d.status, "planned") == 0 &&
+        (st = advise(o, r, mission, t, &d)) != RC_OK) {
+      return st;
+    }
   }
   rc_status_t st = rc_sim_apply(r->sim, mission, t, &d, &out);
   if (st != RC_OK) {
     fprintf(stderr, "%s: step %zu: transition failed: %s\n", prog, t + 1, rc_strerror(st));
     return st;
   }
+  r->previous = d.configuration;
   row->configuration = d.configuration;
   row->decision_s = d.decision_s;
   row->risk = out.risk;
@@ -625,6 +730,9 @@ typedef struct {
   size_t first_short;   /* 1-based step the true vehicle first fell short, 0 = never */
   double summed_risk;
   double decision_s_mean;
+  double lowered_m, given_up_m; /* accepted advice */
+  unsigned added_steps, advices;
+  double advice_s;
 } run_result_t;
 
 /* Steps that no allowed configuration can meet even with every unit new:
@@ -674,6 +782,9 @@ static int run(const options_t *o, const rc_scenario_t *scenario, const rc_missi
   rc_mission_t live = *planned; /* the mission as known at each step */
   rc_mission_t *mission = &live;
   rc_status_t st = rc_sim_start(r->sim, o->shared.seed, NULL);
+  r->previous = rc_system_standard(sys);
+  r->lowered_m = r->given_up_m = r->advice_s = 0.0;
+  r->added_steps = r->advices = 0;
   if (st != RC_OK) {
     fprintf(stderr, "%s: sampling the initial particle set: %s\n", prog, rc_strerror(st));
     return APP_EXIT_FAILURE;
@@ -721,6 +832,11 @@ static int run(const options_t *o, const rc_scenario_t *scenario, const rc_missi
       .first_short = s.first_short,
       .summed_risk = s.summed_risk,
       .decision_s_mean = s.decision_s / (double)mission->steps,
+      .lowered_m = r->lowered_m,
+      .given_up_m = r->given_up_m,
+      .added_steps = r->added_steps,
+      .advices = r->advices,
+      .advice_s = r->advice_s,
   };
   if (!table) {
     return 0;
@@ -732,6 +848,12 @@ static int run(const options_t *o, const rc_scenario_t *scenario, const rc_missi
            s.unplannable == 1 ? "" : "s");
   }
   print_unmeetable_steps(sys, mission);
+  if (r->advisor) {
+    printf("advice: sought on %u step%s (%.3f s); accepted: %.0f m lowered, %.0f m given up, "
+           "%u step%s added\n",
+           r->advices, r->advices == 1 ? "" : "s", r->advice_s, r->lowered_m, r->given_up_m,
+           r->added_steps, r->added_steps == 1 ? "" : "s");
+  }
   if (o->explain_step) {
     print_explanation(o, sys, r);
   }
@@ -771,7 +893,7 @@ static void evaluation_settings(FILE *f, const options_t *o, const rc_scenario_t
           " monitor=%s particles=%zu iterations=%llu deadline_ms=%.17g rollout=%s"
           " rollout_particles=%zu exploration=%.17g exact_margin=%.17g objective=%s"
           " change_penalty=%.17g memory_mib=%.17g rollout_integrator=%s rk4_substeps=%u"
-          " threads=%u mission_update=%s scenario=%s system=%016llx\n",
+          " threads=%u mission_update=%s scenario=%s system=%016llx",
           monitor_names[o->monitor], o->particles, (unsigned long long)c->iterations,
           c->deadline_ms, rollout_names[o->rollout], c->rollout_particles, c->exploration,
           c->exact_margin, objective_names[o->objective], c->change_penalty, o->shared.memory_mib,
@@ -779,6 +901,12 @@ static void evaluation_settings(FILE *f, const options_t *o, const rc_scenario_t
           o->mission_update ? o->mission_update : "none",
           o->shared.scenario_path ? o->shared.scenario_path : "built-in",
           (unsigned long long)rc_system_fingerprint(&scenario->system));
+  if (o->advice.min_success > 0.0) { /* only then: without advice the line stays as it was */
+    fprintf(f, " min_success=%.17g max_loss_m=%.17g max_added_steps=%u accept_advice=%d",
+            o->advice.min_success, o->advice.max_loss_m, o->advice.max_added_steps,
+            o->accept_advice);
+  }
+  fputc('\n', f);
   fprintf(f, "# shard: %llu/%llu\n", (unsigned long long)o->shard_index,
           (unsigned long long)o->shard_count);
 }
@@ -805,7 +933,9 @@ static void print_progress(const options_t *o, uint64_t done, uint64_t mine, dou
 static int evaluate(const options_t *o, const rc_scenario_t *scenario, const rc_mission_t *mission,
                     resources_t *r) {
   evaluation_settings(r->csv, o, scenario);
-  fprintf(r->csv, "run,seed,policy,success,first_short_step,summed_risk,decision_s_mean\n");
+  const int advice = o->advice.min_success > 0.0;
+  fprintf(r->csv, "run,seed,policy,success,first_short_step,summed_risk,decision_s_mean%s\n",
+          advice ? ",advices,lowered_m,given_up_m,added_steps,advice_s" : "");
   size_t successes[POLICY_COUNT] = {0}, count[POLICY_COUNT] = {0};
   double risk_sum[POLICY_COUNT] = {0}, decision_sum[POLICY_COUNT] = {0};
   const uint64_t mine = (o->runs + o->shard_count - o->shard_index) / o->shard_count;
@@ -827,7 +957,12 @@ static int evaluate(const options_t *o, const rc_scenario_t *scenario, const rc_
       if (res.first_short) {
         fprintf(r->csv, "%zu", res.first_short);
       }
-      fprintf(r->csv, ",%.6g,%.6g\n", res.summed_risk, res.decision_s_mean);
+      fprintf(r->csv, ",%.6g,%.6g", res.summed_risk, res.decision_s_mean);
+      if (advice) {
+        fprintf(r->csv, ",%u,%.6g,%.6g,%u,%.6g", res.advices, res.lowered_m, res.given_up_m,
+                res.added_steps, res.advice_s);
+      }
+      fputc('\n', r->csv);
       successes[p] += (size_t)res.success;
       count[p]++;
       risk_sum[p] += res.summed_risk;
@@ -917,6 +1052,8 @@ static int sim_main(int argc, char **argv) {
             mission.steps);
     return APP_EXIT_USAGE;
   }
+  o.advice.max_loss_m =
+      app_advice_loss_m(o.loss_fraction, o.loss_value, &mission, o.advice.step_s);
   resources_t r = {0};
   rc = reserve(&o, &scenario, &r);
   if (rc != 0) {
