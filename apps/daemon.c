@@ -111,6 +111,13 @@ struct daemon {
   int planner_started, beat_started;
   atomic_int beat_stop;
   _Atomic double loop_alive_s;
+
+  /* mission advice (cfg.min_success > 0): the planner thread's */
+  rc_advisor_t *advisor;
+  rc_advice_t advice;
+  rc_advice_storage_t advice_storage;
+  double session_distance_m; /* the session's mission as first accepted: what advice
+                                accepted since (a lower profile) has given up counts */
 };
 
 void daemon_config_default(daemon_config_t *cfg) {
@@ -127,6 +134,9 @@ void daemon_config_default(daemon_config_t *cfg) {
       .seed = 1,
       .threads = 1,
       .max_age_ms = 1000.0,
+      .advice_channel = "RECONF_ADVICE",
+      .loss_fraction = 1,
+      .loss_value = 0.1,
   };
 }
 
@@ -586,6 +596,7 @@ static void state_restore(daemon_t *d) {
   }
   d->mission = fresh;
   d->session = s.session;
+  d->session_distance_m = rc_advice_distance_m(&fresh.mission, 0, RC_ADVICE_DEFAULT_STEP_S);
   d->generation++;
   d->restored = 1;
   d->last_sequence = s.last_sequence;
@@ -634,6 +645,52 @@ static int is_stale(const daemon_t *d, int64_t timestamp_us, int64_t now_us, dou
   /* In double: a hostile time stamp (INT64_MIN) must not overflow the difference. */
   *age_ms = ((double)now_us - (double)timestamp_us) / 1000.0;
   return d->cfg.max_age_ms > 0.0 && fabs(*age_ms) > d->cfg.max_age_ms;
+}
+
+/* The advice's planner stream for a step: --seed with this, plus the step
+ * (the decisions' own stream is left alone). */
+#define ADVICE_STREAM 0x6164766963652121ULL /* "advice!!", as reconf-sim's */
+
+/* After a planned decision: advice when its plan's success is below
+ * min_success, on the advice channel (docs/advice.md). */
+static void advise_job(daemon_t *d, const rc_particles_t *root, const rc_mission_t *mission,
+                       const job_t *job, int previous) {
+  const double now_m = rc_advice_distance_m(mission, 0, rc_advisor_config(d->advisor)->step_s);
+  pthread_mutex_lock(&d->lock);
+  const int current = job->generation == d->generation; /* not a mission replaced meanwhile */
+  const double session_m = d->session_distance_m;
+  pthread_mutex_unlock(&d->lock);
+  if (!current) {
+    return;
+  }
+  (void)rc_advisor_set_max_loss(d->advisor, d->cfg.loss_fraction
+                                                ? d->cfg.loss_value * session_m
+                                                : d->cfg.loss_value); /* checked at open */
+  const rc_advice_request_t req = {
+      .root = root, .mission = mission, .step = (size_t)job->step, .previous = previous,
+      .plan = &d->plan, .seed = (d->cfg.seed ^ ADVICE_STREAM) + (uint64_t)job->step,
+      .given_up_m = session_m > now_m ? session_m - now_m : 0.0};
+  rc_status_t st = rc_advice_seek(d->advisor, d->planner, &req, &d->advice);
+  if (st != RC_OK || !d->advice.sought) {
+    if (st != RC_OK) {
+      pthread_mutex_lock(&d->lock);
+      snprintf(d->counts.last_error, sizeof d->counts.last_error, "advice failed: %s",
+               rc_strerror(st));
+      pthread_mutex_unlock(&d->lock);
+    }
+    return;
+  }
+  reconf_advice_t msg;
+  rc_message_advice_fill(&msg, &d->advice_storage, &d->scenario.system, &d->advice,
+                         job->mission_id, job->sequence, daemon_now_us());
+  pthread_mutex_lock(&d->publish_lock);
+  const int failed = reconf_advice_t_publish(d->lcm, d->cfg.advice_channel, &msg) != 0;
+  pthread_mutex_unlock(&d->publish_lock);
+  if (failed) {
+    pthread_mutex_lock(&d->lock);
+    snprintf(d->counts.last_error, sizeof d->counts.last_error, "publishing an advice failed");
+    pthread_mutex_unlock(&d->lock);
+  }
 }
 
 /* Plan for the job in work_set (the lock is not held) and answer. */
@@ -726,6 +783,9 @@ static void plan_job(daemon_t *d, const job_t *job) {
     save_state(d); /* before the decision leaves: a restart then replans the same step */
   }
   publish_decision(d, code == 0 ? &d->plan : NULL, chosen, job, code, d->text);
+  if (code == 0 && d->advisor != NULL) {
+    advise_job(d, root, &mission, job, previous); /* after the decision: it does not wait */
+  }
 }
 
 /* Take the queued estimate, if any, and answer it. 0 when none was queued. */
@@ -950,6 +1010,8 @@ static void on_mission(const lcm_recv_buf_t *rbuf, const char *channel, void *us
         d->last_step = -1;
         d->previous = rc_system_standard(&d->scenario.system);
         d->decided_step = -1;
+        d->session_distance_m =
+            rc_advice_distance_m(&next.mission, 0, RC_ADVICE_DEFAULT_STEP_S);
         /* every mission plans from the stream of --seed: the same mission
          * sent again gets the same decisions */
         rc_rng_seed(&d->rng, d->cfg.seed);
@@ -1035,6 +1097,29 @@ static int open_planner(daemon_t *d, const rc_planner_config_t *pc, char *why, s
            "at least %zu bytes)",
            cfg->memory_mib, cfg->threads, cfg->threads == 1 ? "" : "s", rc_strerror(st), need);
   return -1;
+}
+
+/* The advisor, when advice is on (cfg.min_success > 0). */
+static int open_advisor(daemon_t *d, char *why, size_t why_size) {
+  if (!(d->cfg.min_success > 0.0)) {
+    return 0;
+  }
+  rc_advice_config_t ac;
+  rc_advice_config_default(&ac);
+  ac.min_success = d->cfg.min_success;
+  ac.max_added_steps = d->cfg.max_added_steps;
+  ac.max_loss_m = d->cfg.loss_fraction ? 0.0 : d->cfg.loss_value;
+  const char *problem = NULL;
+  rc_status_t st = RC_E_INVALID_ARG;
+  if (!(d->cfg.loss_fraction ? d->cfg.loss_value <= 1.0 : 1) ||
+      rc_advice_config_check(&ac, &problem) != RC_OK ||
+      (d->advisor = rc_advisor_create(&ac, &d->scenario.system, &d->scenario.vessel,
+                                      d->cfg.particles, &st)) == NULL) {
+    snprintf(why, why_size, "mission advice: %s",
+             problem ? problem : d->cfg.loss_fraction ? "a fraction must be 0..1" : rc_strerror(st));
+    return -1;
+  }
+  return 0;
 }
 
 static int64_t make_instance(void) {
@@ -1141,7 +1226,7 @@ daemon_t *daemon_open(lcm_t *lcm, const daemon_config_t *cfg, const rc_scenario_
     daemon_close(d);
     return NULL;
   }
-  if (open_planner(d, &pc, why, why_size) != 0) {
+  if (open_planner(d, &pc, why, why_size) != 0 || open_advisor(d, why, why_size) != 0) {
     daemon_close(d);
     return NULL;
   }
@@ -1205,6 +1290,7 @@ void daemon_close(daemon_t *d) {
     lcm_unsubscribe(d->lcm, d->mission_sub);
   }
   rc_parallel_destroy(d->planner);
+  rc_advisor_destroy(d->advisor);
   free(d->arena);
   free(d->set_mem[0]);
   free(d->set_mem[1]);

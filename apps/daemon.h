@@ -51,6 +51,13 @@ typedef struct {
   const atomic_int *stop; /* NULL, or a flag (set by a signal handler): a running plan
                              stops within one iteration and a fallback is sent */
   const sd_notifier_t *notifier; /* NULL, or where WATCHDOG=1 goes (background only) */
+  /* mission advice (docs/advice.md): after a decision whose plan's success
+   * is below min_success (0 = off), an advice on advice_channel */
+  const char *advice_channel;
+  double min_success;
+  int loss_fraction;        /* the distance bound: 1 a fraction of the mission's distance, 0 m */
+  double loss_value;
+  unsigned max_added_steps; /* an arrival delay of up to this many steps; 0 = none */
 } daemon_config_t;
 
 /* The defaults documented in docs/deployment.md. */

@@ -11,6 +11,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "app_advice.h"
 #include "app_common.h"
 #include "app_options.h"
 #include "daemon.h"
@@ -37,6 +38,7 @@ typedef struct {
   const char *lcm_url;
   daemon_config_t cfg; /* the daemon's settings, defaults from daemon_config_default */
   double run_seconds;  /* 0: until a signal */
+  const char *max_distance_loss; /* into cfg.loss_fraction, cfg.loss_value */
 } options_t;
 
 #define OPT(field) offsetof(options_t, field)
@@ -75,6 +77,20 @@ static const app_option_t option_table[] = {
      .umin = 1, .umax = RC_MAX_THREADS,
      .help = "root-parallel searches, %R, each with 1/T of the\n"
              "iterations and of the arena"},
+    APP_OPT_HEADING("mission advice (docs/advice.md)"),
+    {.name = "advice-channel", .metavar = "NAME", .kind = APP_OPT_STRING,
+     .offset = OPT(cfg.advice_channel), .help = "advice out (only when sought)"},
+    {.name = "min-success", .metavar = "P", .kind = APP_OPT_DOUBLE, .offset = OPT(cfg.min_success),
+     .dmin = 0.0, .dmax = 1.0,
+     .help = "after a decision whose plan's success is below P, seek\n"
+             "and publish advice   [0: off]"},
+    {.name = "max-distance-loss", .metavar = "X", .kind = APP_OPT_STRING,
+     .offset = OPT(max_distance_loss), .def = "0.1",
+     .help = "distance the advice may give up over the mission: a\n"
+             "fraction of its distance, or metres (20000m)"},
+    {.name = "max-added-steps", .metavar = "N", .kind = APP_OPT_UNSIGNED,
+     .offset = OPT(cfg.max_added_steps), .umin = 0, .umax = RC_MAX_STEPS,
+     .help = "an arrival delay: up to N steps appended, %R"},
     APP_OPT_HEADING("sessions, freshness and state (docs/deployment.md)"),
     {.name = "mission-id", .metavar = "ID", .kind = APP_OPT_STRING, .offset = OPT(cfg.mission_id),
      .help = "take only missions with this id (default: any mission\n"
@@ -276,6 +292,13 @@ static int parse_args(int argc, char **argv, options_t *o, daemon_config_t *cfg)
   }
   if (o->cfg.iterations == 0 && !(o->cfg.deadline_ms > 0.0)) {
     return app_options_fail(&options_spec, "--iterations 0 needs a --deadline-ms");
+  }
+  const char *reason = NULL;
+  if (app_advice_parse_loss(o->max_distance_loss, &o->cfg.loss_fraction, &o->cfg.loss_value,
+                            &reason) != 0) {
+    snprintf(why, sizeof why, "max-distance-loss '%.40s': %s (a fraction 0..1 or metres: 20000m)",
+             o->max_distance_loss, reason);
+    return app_options_fail(&options_spec, why);
   }
   *cfg = o->cfg;
   cfg->seed = o->shared.seed;

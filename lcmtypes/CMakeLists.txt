@@ -5,7 +5,7 @@
 # include/reconf/lcmtypes, the .lcm files in share/reconf/lcmtypes).
 find_program(LCM_GEN lcm-gen REQUIRED)
 
-set(RECONF_LCM_TYPES health_estimate_t mission_t decision_t status_t)
+set(RECONF_LCM_TYPES health_estimate_t mission_t decision_t status_t advice_t)
 set(gen_dir ${CMAKE_CURRENT_BINARY_DIR}/gen)
 set(gen_sources)
 set(gen_headers)

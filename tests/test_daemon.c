@@ -584,6 +584,114 @@ static void steps_going_backwards_are_refused(void **state) {
   assert_int_equal(c.rejected_step_backwards, 1);
 }
 
+/* ---- mission advice (docs/advice.md) ---- */
+
+typedef struct {
+  int count;
+  int verdict; /* rc_message_advice_decode, then rc_message_advice_read */
+  char why[256];
+  reconf_advice_t last; /* scalars only */
+  double speed[RC_MAX_STEPS];
+  size_t steps;
+  int16_t plan[RC_MAX_STEPS];
+} advice_inbox_t;
+
+static const double *advice_current; /* the mission's speeds, for the read */
+static const rc_system_t *advice_sys;  /* the daemon's system */
+
+/* Raw bytes, through the checked decoder and the read, as a client would. */
+static void on_advice_raw(const lcm_recv_buf_t *rbuf, const char *channel, void *user) {
+  (void)channel;
+  advice_inbox_t *in = user;
+  reconf_advice_t msg;
+  in->count++;
+  in->verdict = (int)rc_message_advice_decode(rbuf->data, rbuf->data_size, &msg, in->why,
+                                              sizeof in->why);
+  if (in->verdict != RC_OK) {
+    return;
+  }
+  in->last = msg;
+  in->verdict = (int)rc_message_advice_read(&msg, advice_sys, (size_t)msg.step, advice_current,
+                                            in->speed, &in->steps, in->why, sizeof in->why);
+  for (int k = 0; k < msg.speed_count && k < RC_MAX_STEPS; k++) {
+    in->plan[k] = msg.plan_configuration[k];
+  }
+  reconf_advice_t_decode_cleanup(&msg);
+}
+
+static void advice_on(daemon_config_t *cfg) {
+  cfg->min_success = 1.0; /* sought whenever a particle is lost */
+  cfg->loss_fraction = 1;
+  cfg->loss_value = 0.05;
+}
+
+/* An estimate at step 13 of the reference after the standard configuration:
+ * a mission often lost. The daemon answers with a decision, then an advice
+ * that decodes, reads back for the system and keeps its bound. */
+static void the_daemon_publishes_advice_when_success_is_low(void **state) {
+  (void)state;
+  rc_scenario_t scenario;
+  rc_scenario_default(&scenario);
+  tweak_config = advice_on;
+  fixture_t *f = open_fixture(&scenario, 13);
+  tweak_config = NULL;
+  const rc_system_t *sys = &f->scenario.system;
+  rc_mission_t mission;
+  assert_int_equal(rc_scenario_mission(&f->scenario, &mission), RC_OK);
+  rc_powerchain_t *pc = rc_powerchain_create(sys, PARTICLES);
+  assert_non_null(pc);
+  for (size_t t = 0; t < 13; t++) {
+    assert_int_equal(rc_powerchain_transition(pc, &f->set, &f->set, (size_t)rc_system_standard(sys),
+                                              &mission.demand[t]),
+                     RC_OK);
+  }
+  rc_powerchain_destroy(pc);
+  advice_inbox_t in = {0};
+  advice_current = f->scenario.speed_mps;
+  advice_sys = &f->scenario.system;
+  lcm_subscription_t *sub = lcm_subscribe(f->lcm, f->cfg.advice_channel, on_advice_raw, &in);
+  assert_non_null(sub);
+  send_mission(f, "trial");
+  send_health(f, &f->health);
+  pump(f);
+  assert_int_equal(f->in.decisions, 1);
+  assert_int_equal(in.count, 1);
+  if (in.verdict != RC_OK) {
+    fail_msg("the advice does not read back: %s", in.why);
+  }
+  assert_int_equal(in.last.step, 13);
+  assert_true(in.last.success_before < 1.0);
+  assert_true(in.last.success >= in.last.success_before);
+  assert_true(in.last.lowered_m <= 0.05 * rc_advice_distance_m(&mission, 0, RC_ADVICE_DEFAULT_STEP_S) + 1e-6);
+  assert_int_equal(in.steps, f->scenario.steps);
+  double lowered = 0.0;
+  for (size_t t = 0; t < in.steps; t++) {
+    assert_true(in.speed[t] <= f->scenario.speed_mps[t]);
+    lowered += (f->scenario.speed_mps[t] - in.speed[t]) * RC_ADVICE_DEFAULT_STEP_S;
+  }
+  assert_true(fabs(lowered - in.last.lowered_m) < 1e-6);
+  for (int k = 0; k < in.last.speed_count; k++) {
+    assert_true(in.plan[k] >= 0 && rc_system_allowed(sys, (size_t)in.plan[k], 13 + (size_t)k));
+  }
+  lcm_unsubscribe(f->lcm, sub);
+  close_fixture(f);
+}
+
+/* Off by default: the same estimate gets a decision and no advice. */
+static void no_advice_is_published_by_default(void **state) {
+  fixture_t *f = *state;
+  advice_inbox_t in = {0};
+  advice_current = f->scenario.speed_mps;
+  advice_sys = &f->scenario.system;
+  lcm_subscription_t *sub = lcm_subscribe(f->lcm, f->cfg.advice_channel, on_advice_raw, &in);
+  send_mission(f, "trial");
+  send_health(f, &f->health);
+  pump(f);
+  assert_int_equal(f->in.decisions, 1);
+  assert_int_equal(in.count, 0);
+  lcm_unsubscribe(f->lcm, sub);
+}
+
 /* The same step planned again (a re-sent estimate) gives the same decision. */
 static void a_resent_step_gets_the_same_decision(void **state) {
   fixture_t *f = *state;
@@ -990,6 +1098,8 @@ int main(int argc, char **argv) {
       cmocka_unit_test_setup_teardown(steps_going_backwards_are_refused, setup, teardown),
       cmocka_unit_test_setup_teardown(a_resent_step_gets_the_same_decision, setup, teardown),
       cmocka_unit_test_setup_teardown(stale_estimates_are_refused, setup, teardown),
+      cmocka_unit_test(the_daemon_publishes_advice_when_success_is_low),
+      cmocka_unit_test_setup_teardown(no_advice_is_published_by_default, setup, teardown),
       cmocka_unit_test(only_the_configured_mission_is_taken),
       cmocka_unit_test(state_survives_a_restart),
       cmocka_unit_test(background_queue_heartbeat_and_stop),

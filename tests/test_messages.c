@@ -704,6 +704,87 @@ static void decision_read_checks_against_the_system(void **state) {
   assert_int_equal(c, e1_m1);
 }
 
+/* An advice on the last three steps of the reference. */
+static rc_advice_t sample_advice(const fixture_t *f) {
+  rc_advice_t a = {.sought = 1, .reached = 1, .step = 13, .steps = 16, .success_before = 0.5,
+                   .success = 0.95, .lowered_m = 1260.0, .given_up_m = 1260.0,
+                   .changed_steps = 1, .seconds = 0.25};
+  memcpy(a.speed_mps, f->scenario.speed_mps, 16 * sizeof(double));
+  a.speed_mps[15] -= 0.1;
+  for (size_t k = 0; k < 3; k++) {
+    a.plan.plan[k] = rc_system_standard(&f->scenario.system);
+    a.plan.predicted_risk[k] = 0.01 * (double)k;
+  }
+  a.plan.steps = 3;
+  return a;
+}
+
+/* Encoded, then through the checked decoder and the read. */
+static rc_status_t advice_round_trip(fixture_t *f, const reconf_advice_t *msg, double *speed,
+                                     size_t *steps) {
+  unsigned char buf[4096];
+  const int size = reconf_advice_t_encoded_size(msg);
+  assert_true(size > 0 && size <= (int)sizeof buf);
+  assert_int_equal(reconf_advice_t_encode(buf, 0, size, msg), size);
+  reconf_advice_t back;
+  rc_status_t st = rc_message_advice_decode(buf, (size_t)size, &back, f->why, sizeof f->why);
+  if (st != RC_OK) {
+    return st;
+  }
+  st = rc_message_advice_read(&back, &f->scenario.system, 13, f->scenario.speed_mps, speed,
+                              steps, f->why, sizeof f->why);
+  reconf_advice_t_decode_cleanup(&back);
+  return st;
+}
+
+static void advice_round_trips_and_bad_fields_are_refused(void **state) {
+  fixture_t *f = *state;
+  const rc_advice_t a = sample_advice(f);
+  reconf_advice_t msg;
+  rc_advice_storage_t storage;
+  rc_message_advice_fill(&msg, &storage, &f->scenario.system, &a, "m1", 7, 1);
+  double speed[RC_MAX_STEPS];
+  size_t steps = 0;
+  assert_int_equal(advice_round_trip(f, &msg, speed, &steps), RC_OK);
+  assert_int_equal(steps, 16);
+  assert_memory_equal(speed, a.speed_mps, 16 * sizeof(double));
+  assert_int_equal(msg.speed_count, 3);
+  reconf_advice_t bad = msg;
+  bad.system_fingerprint ^= 1;
+  assert_int_equal(advice_round_trip(f, &bad, speed, &steps), RC_E_INVALID_ARG);
+  assert_non_null(strstr(f->why, "system_fingerprint"));
+  bad = msg;
+  bad.step = 12;
+  assert_int_equal(advice_round_trip(f, &bad, speed, &steps), RC_E_INVALID_ARG);
+  assert_non_null(strstr(f->why, "step"));
+  bad = msg;
+  bad.success = 1.5;
+  assert_int_equal(advice_round_trip(f, &bad, speed, &steps), RC_E_INVALID_ARG);
+  bad = msg;
+  bad.given_up_m = bad.lowered_m + 1.0;
+  assert_int_equal(advice_round_trip(f, &bad, speed, &steps), RC_E_INVALID_ARG);
+  bad = msg;
+  bad.added_steps = 4;
+  assert_int_equal(advice_round_trip(f, &bad, speed, &steps), RC_E_INVALID_ARG);
+  double nan_speed[3] = {4.2, NAN, 6.0};
+  bad = msg;
+  bad.speed_mps = nan_speed;
+  assert_int_equal(advice_round_trip(f, &bad, speed, &steps), RC_E_INVALID_ARG);
+  assert_non_null(strstr(f->why, "speed_mps[1]"));
+  int16_t configs[3] = {0, 9, 0}; /* the reference has 9 configurations: 0..8 */
+  bad = msg;
+  bad.plan_configuration = configs;
+  assert_int_equal(advice_round_trip(f, &bad, speed, &steps), RC_E_INVALID_ARG);
+  assert_non_null(strstr(f->why, "plan_configuration[1]"));
+  /* truncated bytes never reach lcm-gen's decoder */
+  unsigned char buf[4096];
+  const int size = reconf_advice_t_encoded_size(&msg);
+  assert_int_equal(reconf_advice_t_encode(buf, 0, size, &msg), size);
+  reconf_advice_t back;
+  assert_int_equal(rc_message_advice_decode(buf, (size_t)size - 1, &back, f->why, sizeof f->why),
+                   RC_E_INVALID_ARG);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(new_mission_is_converted_with_the_vessel_model, setup,
@@ -722,6 +803,8 @@ int main(void) {
       cmocka_unit_test_setup_teardown(decision_carries_names_units_and_the_plan, setup,
                                       teardown),
       cmocka_unit_test_setup_teardown(decision_read_checks_against_the_system, setup, teardown),
+      cmocka_unit_test_setup_teardown(advice_round_trips_and_bad_fields_are_refused, setup,
+                                      teardown),
       cmocka_unit_test_setup_teardown(decision_alternatives_are_sent_and_checked, setup,
                                       teardown),
   };

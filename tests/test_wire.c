@@ -98,6 +98,7 @@ static void layouts_are_the_lcm_files(void **state) {
   check_layout(&rc_wire_mission, "reconf_mission_t.lcm");
   check_layout(&rc_wire_decision, "reconf_decision_t.lcm");
   check_layout(&rc_wire_status, "reconf_status_t.lcm");
+  check_layout(&rc_wire_advice, "reconf_advice_t.lcm");
 }
 
 /* ---- sample messages ---------------------------------------------------- */

@@ -1,7 +1,7 @@
 # The LCM adapter: library types to and from the generated message types,
 # with every incoming field validated before use.
 # Installed and exported as reconf::lcm (packaging/CMakeLists.txt).
-add_library(reconf_lcm STATIC messages.c wire.c)
+add_library(reconf_lcm STATIC advice_message.c messages.c wire.c)
 add_library(reconf::lcm ALIAS reconf_lcm)
 target_include_directories(reconf_lcm PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

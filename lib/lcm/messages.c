@@ -122,6 +122,7 @@ rc_status_t rc_message_health_decode(const void *data, size_t size, size_t max_p
 CHECKED_DECODE(rc_message_mission_decode, reconf_mission_t, rc_wire_mission)
 CHECKED_DECODE(rc_message_decision_decode, reconf_decision_t, rc_wire_decision)
 CHECKED_DECODE(rc_message_status_decode, reconf_status_t, rc_wire_status)
+CHECKED_DECODE(rc_message_advice_decode, reconf_advice_t, rc_wire_advice)
 
 /* ---- health estimates ------------------------------------------------- */
 

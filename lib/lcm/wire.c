@@ -7,6 +7,7 @@
 #include "reconf/messages.h" /* RC_MISSION_ID_MAX */
 #include "reconf/particles.h"
 #include "reconf/system.h"
+#include "reconf_advice_t.h"
 #include "reconf_decision_t.h"
 #include "reconf_health_estimate_t.h"
 #include "reconf_mission_t.h"
@@ -24,6 +25,7 @@ static int64_t health_hash(void) { return __reconf_health_estimate_t_get_hash();
 static int64_t mission_hash(void) { return __reconf_mission_t_get_hash(); }
 static int64_t decision_hash(void) { return __reconf_decision_t_get_hash(); }
 static int64_t status_hash(void) { return __reconf_status_t_get_hash(); }
+static int64_t advice_hash(void) { return __reconf_advice_t_get_hash(); }
 
 static const rc_wire_field_t health_fields[] = {
     SCALAR("timestamp_us", RC_WIRE_INT64),
@@ -119,6 +121,26 @@ static const rc_wire_field_t status_fields[] = {
     STRING("last_error", RC_WIRE_TEXT_MAX),
 };
 
+static const rc_wire_field_t advice_fields[] = {
+    SCALAR("timestamp_us", RC_WIRE_INT64),
+    STRING("mission_id", RC_MISSION_ID_MAX),
+    SCALAR("step", RC_WIRE_INT32),
+    SCALAR("health_sequence", RC_WIRE_INT64),
+    SCALAR("system_fingerprint", RC_WIRE_INT64),
+    SCALAR("reached", RC_WIRE_BOOLEAN),
+    SCALAR("success_before", RC_WIRE_DOUBLE),
+    SCALAR("success", RC_WIRE_DOUBLE),
+    SCALAR("lowered_m", RC_WIRE_DOUBLE),
+    SCALAR("given_up_m", RC_WIRE_DOUBLE),
+    SCALAR("added_steps", RC_WIRE_INT32),
+    SCALAR("changed_steps", RC_WIRE_INT32),
+    COUNT("speed_count", RC_WIRE_INT32, 1, RC_MAX_STEPS),
+    ARRAY("speed_mps", RC_WIRE_DOUBLE, "speed_count"),
+    ARRAY("plan_configuration", RC_WIRE_INT16, "speed_count"),
+    ARRAY("plan_risk", RC_WIRE_DOUBLE, "speed_count"),
+    SCALAR("advice_s", RC_WIRE_DOUBLE),
+};
+
 #define TYPE(lcm_name, hash_fn, table)                                                       \
   {.name = lcm_name, .hash = hash_fn, .field = table, .fields = sizeof table / sizeof table[0]}
 
@@ -127,6 +149,7 @@ const rc_wire_type_t rc_wire_health_estimate =
 const rc_wire_type_t rc_wire_mission = TYPE("reconf.mission_t", mission_hash, mission_fields);
 const rc_wire_type_t rc_wire_decision = TYPE("reconf.decision_t", decision_hash, decision_fields);
 const rc_wire_type_t rc_wire_status = TYPE("reconf.status_t", status_hash, status_fields);
+const rc_wire_type_t rc_wire_advice = TYPE("reconf.advice_t", advice_hash, advice_fields);
 
 /* ---- the check -------------------------------------------------------- */
 

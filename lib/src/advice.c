@@ -144,6 +144,14 @@ const rc_advice_config_t *rc_advisor_config(const rc_advisor_t *adv) {
   return adv ? &adv->cfg : NULL;
 }
 
+rc_status_t rc_advisor_set_max_loss(rc_advisor_t *adv, double max_loss_m) {
+  if (adv == NULL || !(max_loss_m >= 0.0 && max_loss_m <= 1e12)) {
+    return RC_E_INVALID_ARG;
+  }
+  adv->cfg.max_loss_m = max_loss_m;
+  return RC_OK;
+}
+
 double rc_advice_distance_m(const rc_mission_t *mission, size_t from, double step_s) {
   double d = 0.0;
   for (size_t t = from; mission != NULL && t < mission->steps; t++) {

@@ -62,6 +62,11 @@ void rc_advisor_destroy(rc_advisor_t *adv);
 
 const rc_advice_config_t *rc_advisor_config(const rc_advisor_t *adv);
 
+/* Change the distance bound (metres, 0..1e12; a bound given as a fraction
+ * of a mission's distance changes with the mission). RC_E_INVALID_ARG for
+ * a bad value (the bound stays). */
+rc_status_t rc_advisor_set_max_loss(rc_advisor_t *adv, double max_loss_m);
+
 /* What a search is asked. */
 typedef struct {
   const rc_particles_t *root;   /* the estimate at the start of `step` */

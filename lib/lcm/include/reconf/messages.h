@@ -20,6 +20,8 @@
 #include "reconf/status.h"
 #include "reconf/system.h"
 #include "reconf/vessel.h"
+#include "reconf/advice.h"
+#include "reconf_advice_t.h"
 #include "reconf_decision_t.h"
 #include "reconf_health_estimate_t.h"
 #include "reconf_mission_t.h"
@@ -149,5 +151,40 @@ void rc_message_decision_explain(reconf_decision_t *msg, rc_decision_storage_t *
 rc_status_t rc_message_decision_read(const reconf_decision_t *msg, const rc_system_t *sys,
                                      size_t step, int *configuration, char *why,
                                      size_t why_size);
+
+/* ---- mission advice (docs/advice.md; lib/lcm/advice_message.c) ---- */
+
+/* An advice: speed_count 1..RC_MAX_STEPS, mission_id bounded
+ * (rc_message_advice_read checks the values). */
+rc_status_t rc_message_advice_decode(const void *data, size_t size, reconf_advice_t *out,
+                                     char *why, size_t why_size);
+
+/* Storage for the arrays an advice message points to. */
+typedef struct {
+  double speed[RC_MAX_STEPS];
+  int16_t configuration[RC_MAX_STEPS];
+  double risk[RC_MAX_STEPS];
+} rc_advice_storage_t;
+
+/* Fill an advice message from `advice` (sought) for `sys`; mission_id and
+ * storage must outlive msg. */
+void rc_message_advice_fill(reconf_advice_t *msg, rc_advice_storage_t *storage,
+                            const rc_system_t *sys, const rc_advice_t *advice,
+                            const char *mission_id, int64_t health_sequence,
+                            int64_t timestamp_us);
+
+/* Check an advice received for `sys` at step `step` and give the advised
+ * speeds of the whole mission: the fingerprint is the system's, the step
+ * is `step`, step + speed_count <= RC_MAX_STEPS, the speeds finite in
+ * 0..RC_MAX_SPEED_MPS, the successes in [0, 1], distances finite >= 0
+ * (given_up_m <= lowered_m), added_steps 0..speed_count, changed_steps
+ * 0..speed_count, every plan configuration -1 or an index in the system's
+ * list, the risks in [0, 1], advice_s finite >= 0. `speed_mps` (room for
+ * RC_MAX_STEPS) gets speeds [0, step) from `current` (the mission as
+ * known) and the advised ones after, *steps their count. On error nothing
+ * is written and `why` says which field. */
+rc_status_t rc_message_advice_read(const reconf_advice_t *msg, const rc_system_t *sys,
+                                   size_t step, const double *current, double *speed_mps,
+                                   size_t *steps, char *why, size_t why_size);
 
 #endif

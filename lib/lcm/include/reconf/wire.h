@@ -67,6 +67,7 @@ extern const rc_wire_type_t rc_wire_health_estimate;
 extern const rc_wire_type_t rc_wire_mission;
 extern const rc_wire_type_t rc_wire_decision;
 extern const rc_wire_type_t rc_wire_status;
+extern const rc_wire_type_t rc_wire_advice; /* docs/advice.md */
 
 /* A bound narrowed at run time: field `name`'s max becomes `max`. */
 typedef struct {
