@@ -2,7 +2,7 @@
  * (reconf/messages.h) and, when one accepts them, through what uses the
  * decoded message: a health estimate read for the known mission "m1" of the
  * default scenario (16 steps), a mission applied on top of it, a decision
- * read for its step. A crash, a leak or a read outside the bytes fails. */
+ * read for its step, an advice read for its step. A crash, a leak or a read outside the bytes fails. */
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -60,6 +60,15 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     const size_t step = d.step >= 0 && d.step < 16 ? (size_t)d.step : 0;
     (void)rc_message_decision_read(&d, &scenario.system, step, &configuration, why, sizeof why);
     reconf_decision_t_decode_cleanup(&d);
+  }
+  reconf_advice_t a;
+  if (rc_message_advice_decode(data, size, &a, why, sizeof why) == RC_OK) {
+    double speed[RC_MAX_STEPS];
+    size_t steps = 0;
+    const size_t step = a.step >= 0 && a.step < 16 ? (size_t)a.step : 0;
+    (void)rc_message_advice_read(&a, &scenario.system, step, scenario.speed_mps, speed, &steps,
+                                 why, sizeof why);
+    reconf_advice_t_decode_cleanup(&a);
   }
   reconf_status_t s;
   if (rc_message_status_decode(data, size, &s, why, sizeof why) == RC_OK) {

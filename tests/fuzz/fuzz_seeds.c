@@ -5,7 +5,8 @@
  * 0x10000000, a mission with speed_count 0x10000000, mission id lengths of
  * -1 and 0, unterminated strings, trailing bytes, a decision with
  * unit_count -1), and a planned decision with the root's alternatives
- * (and with their count over the bound). fuzz_daemon's seeds carry the channel byte first (0
+ * (and with their count over the bound), and an advice (good, and with
+ * speed_count 0x10000000 and -1). fuzz_daemon's seeds carry the channel byte first (0
  * health, 1 mission). usage: fuzz_seeds CORPUS_DIR (it must hold messages/
  * and daemon/) */
 #include <stdint.h>
@@ -216,5 +217,21 @@ int main(int argc, char **argv) {
   seed("status_ok", 1, big, (size_t)n);
   patched("status_last_error_length_minus1", -1, &rc_wire_status, big, (size_t)n, "last_error",
           0, 0xffffffffu);
+  /* an advice on the last three steps (docs/advice.md) */
+  rc_advice_t a = {.sought = 1, .reached = 1, .step = 13, .steps = 16, .success_before = 0.5,
+                   .success = 0.95, .lowered_m = 1260.0, .given_up_m = 1260.0,
+                   .changed_steps = 1, .seconds = 0.25};
+  memcpy(a.speed_mps, scenario.speed_mps, sizeof a.speed_mps);
+  a.speed_mps[15] -= 0.1;
+  a.plan.steps = 3;
+  reconf_advice_t am;
+  rc_advice_storage_t astorage;
+  rc_message_advice_fill(&am, &astorage, sys, &a, "m1", 10, 1);
+  n = reconf_advice_t_encode(big, 0, sizeof big, &am);
+  seed("advice_ok", -1, big, (size_t)n);
+  patched("advice_speed_count_0x10000000", -1, &rc_wire_advice, big, (size_t)n, "speed_count", 0,
+          0x10000000u);
+  patched("advice_speed_count_minus1", -1, &rc_wire_advice, big, (size_t)n, "speed_count", 0,
+          0xffffffffu);
   return 0;
 }
