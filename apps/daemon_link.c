@@ -13,6 +13,7 @@
 
 #include "daemon.h"
 #include "reconf/messages.h"
+#include "reconf_advice_t.h"
 #include "reconf_decision_t.h"
 #include "reconf_health_estimate_t.h"
 #include "reconf_mission_t.h"
@@ -50,6 +51,14 @@ struct daemon_link {
   int64_t ignored_decisions; /* for another mission, step or sequence */
   lcm_subscription_t *decision_sub;
   lcm_subscription_t *status_sub;
+  /* mission advice (docs/advice.md): the last one read, and the daemon's
+   * last reported planning flag */
+  int planning;
+  int advice_ok;             /* 1: `advice` holds a checked advice */
+  int64_t advice_sequence;   /* the estimate its decision answered */
+  char advice_mission[RC_MISSION_ID_MAX];
+  rc_advice_t advice;
+  lcm_subscription_t *advice_sub;
 };
 
 /* Decisions and statuses pass the bounded decoders (reconf/messages.h)
@@ -80,6 +89,44 @@ static void on_decision(const lcm_recv_buf_t *rbuf, const char *channel, void *u
   reconf_decision_t_decode_cleanup(&msg);
 }
 
+/* An advice: checked (rc_message_advice_read against the mission as sent)
+ * and kept with what a caller prints and applies. */
+static void on_advice(const lcm_recv_buf_t *rbuf, const char *channel, void *user) {
+  (void)channel;
+  daemon_link_t *link = user;
+  reconf_advice_t msg;
+  char why[200];
+  if (rc_message_advice_decode(rbuf->data, rbuf->data_size, &msg, why, sizeof why) != RC_OK) {
+    return;
+  }
+  rc_advice_t *a = &link->advice;
+  size_t steps = 0;
+  link->advice_ok = msg.step >= 0 && msg.step < RC_MAX_STEPS &&
+                    rc_message_advice_read(&msg, &link->system, (size_t)msg.step, link->speed_mps,
+                                           a->speed_mps, &steps, why, sizeof why) == RC_OK;
+  if (link->advice_ok) {
+    snprintf(link->advice_mission, sizeof link->advice_mission, "%s", msg.mission_id);
+    link->advice_sequence = msg.health_sequence;
+    a->sought = 1;
+    a->reached = msg.reached;
+    a->step = (size_t)msg.step;
+    a->steps = steps;
+    a->success_before = msg.success_before;
+    a->success = msg.success;
+    a->lowered_m = msg.lowered_m;
+    a->given_up_m = msg.given_up_m;
+    a->added_steps = (unsigned)msg.added_steps;
+    a->changed_steps = (unsigned)msg.changed_steps;
+    a->seconds = msg.advice_s;
+    a->plan.steps = (size_t)msg.speed_count;
+    for (int k = 0; k < msg.speed_count; k++) {
+      a->plan.plan[k] = msg.plan_configuration[k];
+    }
+    a->plan.chosen = a->plan.plan[0];
+  }
+  reconf_advice_t_decode_cleanup(&msg);
+}
+
 static void on_status(const lcm_recv_buf_t *rbuf, const char *channel, void *user) {
   (void)channel;
   daemon_link_t *link = user;
@@ -95,6 +142,7 @@ static void on_status(const lcm_recv_buf_t *rbuf, const char *channel, void *use
   link->statuses++;
   link->accepted = msg.accepted;
   link->rejected = msg.rejected;
+  link->planning = msg.planning;
   link->lacks_mission = link->mission_sent &&
                         !(msg.mission_known && strcmp(msg.mission_id, link->mission_id) == 0 &&
                           msg.mission_session == link->session);
@@ -142,6 +190,7 @@ daemon_link_t *daemon_link_open(const char *url, const rc_system_t *sys, double 
   link->decision_sub =
       lcm_subscribe(link->lcm, link->channels.decision_channel, on_decision, link);
   link->status_sub = lcm_subscribe(link->lcm, link->channels.status_channel, on_status, link);
+  link->advice_sub = lcm_subscribe(link->lcm, link->channels.advice_channel, on_advice, link);
   if (wait_for(link, has_status, NULL) != 0) {
     snprintf(why, why_size, "no heartbeat from reconfd on %s within %.0f ms",
              link->channels.status_channel, timeout_ms);
@@ -160,6 +209,9 @@ void daemon_link_close(daemon_link_t *link) {
   }
   if (link->status_sub) {
     lcm_unsubscribe(link->lcm, link->status_sub);
+  }
+  if (link->advice_sub) {
+    lcm_unsubscribe(link->lcm, link->advice_sub);
   }
   lcm_destroy(link->lcm);
   free(link);
@@ -317,4 +369,29 @@ int daemon_link_decide(daemon_link_t *link, const char *mission_id, const rc_par
   }
   *configuration = link->decision_configuration;
   return 0;
+}
+
+/* The advice for the last decision, or a status saying the daemon is idle
+ * (it publishes an advice before it goes idle). */
+static int advised_or_idle(const daemon_link_t *link, const void *arg) {
+  const int *statuses_then = arg;
+  const int advised = link->advice_ok && link->advice_sequence == link->answered_sequence &&
+                      strcmp(link->advice_mission, link->answered_mission) == 0;
+  return advised || (link->statuses > *statuses_then && !link->planning);
+}
+
+int daemon_link_advice(daemon_link_t *link, rc_advice_t *out, char *why, size_t why_size) {
+  const int statuses_then = link->statuses;
+  if (wait_for(link, advised_or_idle, &statuses_then) != 0) {
+    snprintf(why, why_size, "neither an advice nor an idle status within %.0f ms",
+             link->timeout_ms);
+    return -1;
+  }
+  if (!(link->advice_ok && link->advice_sequence == link->answered_sequence &&
+        strcmp(link->advice_mission, link->answered_mission) == 0)) {
+    return 0;
+  }
+  *out = link->advice;
+  link->advice_ok = 0;
+  return 1;
 }

@@ -38,4 +38,11 @@ int daemon_link_decide(daemon_link_t *link, const char *mission_id, const rc_par
                        size_t step, int *configuration, int *status_code, double *round_trip_s,
                        char *why, size_t why_size);
 
+/* After daemon_link_decide: wait (up to the timeout) for the advice the
+ * daemon publishes for that decision (docs/advice.md), or for a status
+ * saying it is idle without one. 1 with *out (the advised speeds of the
+ * whole mission, checked against the system and the mission as sent; the
+ * plan's configurations), 0 when none came, -1 with a reason on timeout. */
+int daemon_link_advice(daemon_link_t *link, rc_advice_t *out, char *why, size_t why_size);
+
 #endif

@@ -44,3 +44,10 @@ int daemon_link_decide(daemon_link_t *link, const char *mission_id, const rc_par
   snprintf(why, why_size, "built without LCM (RECONF_WITH_LCM=OFF)");
   return -1;
 }
+
+int daemon_link_advice(daemon_link_t *link, rc_advice_t *out, char *why, size_t why_size) {
+  (void)link;
+  (void)out;
+  snprintf(why, why_size, "built without LCM (RECONF_WITH_LCM=OFF)");
+  return -1;
+}

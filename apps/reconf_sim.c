@@ -331,11 +331,13 @@ static int parse_args(int argc, char **argv, options_t *o) {
   for (size_t k = 0; k < o->policy_count; k++) {
     plans = plans || o->policies[k] == POLICY_MCTSUP || o->policies[k] == POLICY_DAEMON;
   }
-  if (o->advice.min_success > 0.0 && !plans) {
-    return app_options_fail(&options_spec, "--min-success needs --policy mctsup or daemon");
+  if (o->advice.min_success > 0.0 && (!plans || o->policy == POLICY_DAEMON)) {
+    return app_options_fail(&options_spec, "--min-success needs --policy mctsup (reconfd has "
+                                           "its own min_success)");
   }
-  if (o->accept_advice && !(o->advice.min_success > 0.0)) {
-    return app_options_fail(&options_spec, "--accept-advice needs --min-success P > 0");
+  if (o->accept_advice && !(o->advice.min_success > 0.0) && o->policy != POLICY_DAEMON) {
+    return app_options_fail(&options_spec, "--accept-advice needs --min-success P > 0 (or "
+                                           "--policy daemon)");
   }
   if (o->runs && o->csv_path == NULL) {
     return app_options_fail(&options_spec, "--runs needs --csv FILE for the per-run results");
@@ -515,7 +517,8 @@ typedef struct {
   /* --min-success: the advisor, its last advice, and what the run's
    * accepted advice came to */
   rc_advisor_t *advisor;
-  rc_advice_t *advice;
+  rc_advice_t *advice; /* also reconfd's, with --policy daemon --accept-advice */
+  const rc_scenario_t *scenario;
   int previous;       /* the configuration applied the step before */
   double lowered_m;   /* accepted: distance lowered, given up, steps appended */
   double given_up_m;
@@ -553,10 +556,16 @@ static int reserve(const options_t *o, const rc_scenario_t *scenario, resources_
   const size_t n = o->particles;
   rc_status_t st = RC_E_NO_MEMORY;
   r->scratch = malloc(n * sizeof(double));
+  r->scenario = scenario;
   r->sim = rc_sim_create(sys, n, (rc_sim_monitor_t)o->monitor, NULL, &st);
   if (!r->scratch || !r->sim) {
     fprintf(stderr, "%s: cannot reserve memory for %zu particles and the monitor: %s\n", prog, n,
             rc_strerror(r->sim ? RC_E_NO_MEMORY : st));
+    return APP_EXIT_FAILURE;
+  }
+  if (o->policy == POLICY_DAEMON && o->accept_advice &&
+      (r->advice = malloc(sizeof *r->advice)) == NULL) {
+    fprintf(stderr, "%s: cannot reserve memory for the advice\n", prog);
     return APP_EXIT_FAILURE;
   }
   if (o->policy == POLICY_DAEMON) {
@@ -619,6 +628,24 @@ static void choose_daemon(const rc_system_t *sys, resources_t *r, size_t t, step
   d->configuration = c;
 }
 
+/* What accepting advice `a` at step t does: the mission becomes its profile
+ * and the step its plan's configuration. */
+static rc_status_t accept_advice(resources_t *r, const rc_advice_t *a, rc_mission_t *mission,
+                                 rc_sim_decision_t *d) {
+  rc_mission_t advised;
+  rc_status_t st = rc_mission_build(&advised, &r->scenario->vessel, &r->scenario->system,
+                                    a->speed_mps, a->steps);
+  if (st != RC_OK) {
+    return st;
+  }
+  *mission = advised;
+  d->configuration = a->plan.chosen;
+  r->lowered_m += a->lowered_m;
+  r->given_up_m += a->given_up_m;
+  r->added_steps += a->added_steps;
+  return RC_OK;
+}
+
 /* Seeds the advice's planner stream: the run's seed with this, plus the
  * step, so that seeking advice leaves the policy's own draws alone. */
 #define ADVICE_STREAM 0x6164766963652121ULL /* "advice!!" */
@@ -644,16 +671,39 @@ static rc_status_t advise(const options_t *o, resources_t *r, rc_mission_t *miss
   r->advices++;
   r->advice_s += a->seconds;
   const int accept = o->accept_advice && a->lowered_m > 0.0;
-  if (accept && (st = rc_advice_mission(r->advisor, a, mission)) == RC_OK) {
-    d->configuration = a->plan.chosen;
-    r->lowered_m += a->lowered_m;
-    r->given_up_m += a->given_up_m;
-    r->added_steps += a->added_steps;
+  if (accept) {
+    st = accept_advice(r, a, mission, d);
   }
   if (!o->quiet) {
     app_advice_print(stdout, a, accept);
   }
   return st;
+}
+
+/* --policy daemon --accept-advice: reconfd's advice on the step's decision,
+ * printed and applied (reconfd is told the new speeds as a mission update;
+ * an update keeps the step count, so advice with appended steps is only
+ * printed). */
+static void daemon_advice(resources_t *r, rc_mission_t *mission, size_t t, rc_sim_decision_t *d) {
+  char why[256];
+  rc_advice_t *a = r->advice;
+  const int got = daemon_link_advice(r->link, a, why, sizeof why);
+  if (got < 0) {
+    fprintf(stderr, "%s: warning: step %zu: %s\n", prog, t + 1, why);
+  }
+  if (got <= 0) {
+    return;
+  }
+  r->advices++;
+  r->advice_s += a->seconds;
+  int accept = a->lowered_m > 0.0 && a->added_steps == 0 && a->steps == mission->steps;
+  if (accept && daemon_link_send_mission(r->link, r->mission_id, a->speed_mps, a->steps, t, why,
+                                         sizeof why) != 0) {
+    fprintf(stderr, "%s: warning: step %zu: advice not sent to reconfd: %s\n", prog, t + 1, why);
+    accept = 0;
+  }
+  accept = accept && accept_advice(r, a, mission, d) == RC_OK;
+  app_advice_print(stdout, a, accept);
 }
 
 /* One step of the mission: the policy's choice (the library's, or reconfd's)
@@ -665,6 +715,9 @@ static rc_status_t step(const options_t *o, const rc_system_t *sys, resources_t 
   snprintf(row->status, sizeof row->status, "planned");
   if (o->policy == POLICY_DAEMON) {
     choose_daemon(sys, r, t, row, &d);
+    if (r->advice != NULL && strcmp(row->status, "planned") == 0) {
+      daemon_advice(r, mission, t, &d);
+    }
   } else {
     rc_status_t st = rc_sim_decide(r->sim, (rc_sim_policy_t)o->policy, r->planner.planner,
                                    mission, t, &d);

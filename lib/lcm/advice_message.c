@@ -106,6 +106,10 @@ rc_status_t rc_message_advice_read(const reconf_advice_t *msg, const rc_system_t
       return refuse(why, why_size, "plan_configuration[%zu] %d outside -1..%zu", k, c,
                     sys->configurations - 1);
     }
+    if (c >= 0 && !rc_system_allowed(sys, (size_t)c, step + k)) {
+      return refuse(why, why_size, "plan_configuration[%zu] %d is not allowed at step %zu", k, c,
+                    step + k);
+    }
     if (!fraction_ok(msg->plan_risk[k])) {
       return refuse(why, why_size, "plan_risk[%zu] outside [0, 1]", k);
     }

@@ -179,7 +179,7 @@ void rc_message_advice_fill(reconf_advice_t *msg, rc_advice_storage_t *storage,
  * 0..RC_MAX_SPEED_MPS, the successes in [0, 1], distances finite >= 0
  * (given_up_m <= lowered_m), added_steps 0..speed_count, changed_steps
  * 0..speed_count, every plan configuration -1 or an index in the system's
- * list, the risks in [0, 1], advice_s finite >= 0. `speed_mps` (room for
+ * list allowed at its step, the risks in [0, 1], advice_s finite >= 0. `speed_mps` (room for
  * RC_MAX_STEPS) gets speeds [0, step) from `current` (the mission as
  * known) and the advised ones after, *steps their count. On error nothing
  * is written and `why` says which field. */
