@@ -14,7 +14,7 @@ public class SpyTypes {
   public static void main(String[] args) throws Exception {
     lcm.spy.LCMTypeDatabase db = new lcm.spy.LCMTypeDatabase();
     String[] names = {"reconf.health_estimate_t", "reconf.mission_t", "reconf.decision_t",
-                      "reconf.status_t"};
+                      "reconf.status_t", "reconf.advice_t"};
     for (String name : names) {
       Class<?> c = Class.forName(name);
       Field f = c.getField("LCM_FINGERPRINT");
