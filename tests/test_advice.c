@@ -2,8 +2,9 @@
  * end after the standard configuration (a mission often lost), the advice
  * reaches the threshold when a reduction exists, keeps its bounds (distance,
  * floor, appended steps), gives nothing when the plan already meets the
- * threshold, is the same for the same seed, and reports a success that an
- * independent replay of its plan on its mission gives. */
+ * threshold, is the same for the same seed, reports a success that an
+ * independent replay of its plan on its mission gives, and cannot be made
+ * smaller by a speed step. */
 #include "unit.h"
 
 #include "planner_fixture.h"
@@ -202,6 +203,36 @@ static void the_advised_success_is_an_independent_replay(void **state) {
   release(&c);
 }
 
+/* Least at the speed step: raising any lowered step by 0.1 m/s under the
+ * advised plan loses the threshold (the undo pass stopped for a reason). */
+static void no_lowered_step_can_be_raised_by_a_speed_step(void **state) {
+  fixture_t *f = *state;
+  rc_advice_config_t cfg;
+  config(&cfg, 0.95, 1e6);
+  advice_case_t c;
+  prepare(f, &cfg, &c);
+  rc_advice_t a;
+  assert_int_equal(rc_advice_seek(c.adv, c.par, &c.req, &a), RC_OK);
+  assert_true(a.reached && a.changed_steps >= 1);
+  const rc_mission_t original = f->mission;
+  unsigned checked = 0;
+  for (size_t t = START; t < original.steps; t++) {
+    if (a.speed_mps[t] < original.speed_mps[t]) {
+      double speed[RC_MAX_STEPS];
+      memcpy(speed, a.speed_mps, sizeof speed);
+      speed[t] += cfg.speed_step_mps;
+      assert_int_equal(rc_mission_build(&f->mission, &f->scenario.vessel, &f->scenario.system,
+                                        speed, a.steps),
+                       RC_OK);
+      assert_true(1.0 - replay_loss(f, a.plan.plan, START, -1, 1, 0.0) < cfg.min_success);
+      checked++;
+    }
+  }
+  assert_int_equal(checked, a.changed_steps);
+  f->mission = original;
+  release(&c);
+}
+
 static void bad_settings_and_requests_are_rejected(void **state) {
   fixture_t *f = *state;
   rc_advice_config_t cfg;
@@ -255,6 +286,8 @@ int main(void) {
                                       teardown),
       cmocka_unit_test_setup_teardown(the_same_seed_gives_the_same_advice, setup, teardown),
       cmocka_unit_test_setup_teardown(the_advised_success_is_an_independent_replay, setup,
+                                      teardown),
+      cmocka_unit_test_setup_teardown(no_lowered_step_can_be_raised_by_a_speed_step, setup,
                                       teardown),
       cmocka_unit_test_setup_teardown(bad_settings_and_requests_are_rejected, setup, teardown),
   };

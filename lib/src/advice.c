@@ -6,7 +6,8 @@
  *    appended-step bound); the move whose replay gains most success per
  *    metre is taken, until the threshold is reached or no move gains;
  * 3. plans the advised mission once with the caller's planner (the
- *    caller's seed) and keeps the better of that plan and the incumbent;
+ *    caller's seed) and keeps the better of that plan and the incumbent
+ *    (the incumbent when the planner has no answer before its deadline);
  * 4. undoes speed steps, latest step first, while the kept plan's replay
  *    still reaches the threshold (the greedy moves overshoot by up to 8
  *    speed steps, and the new plan may need less).
@@ -414,10 +415,16 @@ rc_status_t rc_advice_seek(rc_advisor_t *adv, rc_parallel_t *planner,
   rc_rng_t rng;
   rc_rng_seed(&rng, req->seed);
   st = st == RC_OK ? compose(adv, req, &p, speed, &advised) : st;
-  st = st == RC_OK ? rc_parallel_plan(planner, req->root, &advised, req->step, req->previous,
-                                      &rng, &replanned)
-                   : st;
+  int replanned_ok = 0;
   if (st == RC_OK) {
+    st = rc_parallel_plan(planner, req->root, &advised, req->step, req->previous, &rng,
+                          &replanned);
+    replanned_ok = st == RC_OK;
+    if (st == RC_E_DEADLINE || st == RC_E_CANCELLED) {
+      st = RC_OK; /* no plan in time: the incumbent stays the advised plan */
+    }
+  }
+  if (replanned_ok) {
     profile_t q = p;
     st = evaluate(adv, req, &replanned, &q);
     if (st == RC_OK && q.success > p.success) {
