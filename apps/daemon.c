@@ -83,6 +83,11 @@ struct daemon {
   int32_t decided_step;
   int64_t decided_sequence;
   int decided_configuration;
+  /* the reconfiguration constraints (docs/constraints.md) and the history
+   * of this session's own decisions, before the next step and before the
+   * step last decided (as previous and step_previous) */
+  rc_constraints_t cons;
+  rc_history_t history, step_history;
 
   /* the one-slot queue: pending_set is filled by the LCM thread (under
    * lock), work_set belongs to the planner */
@@ -646,6 +651,10 @@ static void plan_job(daemon_t *d, const job_t *job) {
   rc_rng_t rng = same_step ? d->step_rng : d->rng;
   const rc_rng_t rng_at_start = rng;
   const int previous = same_step ? d->step_previous : d->previous;
+  rc_history_t history = same_step ? d->step_history : d->history;
+  if (history.last != previous) { /* restored from a state file: only previous is known */
+    rc_history_start(&history, previous);
+  }
   pthread_mutex_unlock(&d->lock);
 
   rc_status_t st = RC_OK;
@@ -657,6 +666,9 @@ static void plan_job(daemon_t *d, const job_t *job) {
   if (root->count != d->cfg.particles || !uniform) {
     st = rc_particles_resample(&d->root, d->work_set, d->cfg.particles, &rng, NULL);
     root = &d->root;
+  }
+  if (st == RC_OK && d->cons.active) {
+    st = rc_parallel_set_history(d->planner, &history);
   }
   if (st == RC_OK && !stop_requested(d)) {
     st = rc_parallel_plan(d->planner, root, &mission, (size_t)job->step, previous, &rng,
@@ -672,6 +684,11 @@ static void plan_job(daemon_t *d, const job_t *job) {
     snprintf(d->text, sizeof d->text, "planned");
   } else {
     chosen = rc_system_fallback(sys, (size_t)job->step);
+    if (chosen >= 0 && d->cons.active) { /* where the constraints forbid it: stay, or ... */
+      uint16_t allowed[RC_MAX_CONFIGURATIONS];
+      const size_t count = rc_system_allowed_list(sys, (size_t)job->step, allowed);
+      chosen = rc_constraints_pick(&d->cons, &history, allowed, count, chosen);
+    }
     char name[RC_CONFIGURATION_NAME_MAX] = "none";
     if (chosen >= 0) {
       rc_system_configuration_name(sys, (size_t)chosen, name, sizeof name);
@@ -696,6 +713,9 @@ static void plan_job(daemon_t *d, const job_t *job) {
       d->step_rng = rng_at_start;
       d->step_previous = previous;
       d->previous = chosen;
+      d->step_history = history;
+      rc_history_push(&d->cons, &history, chosen);
+      d->history = history;
       d->decided_step = job->step;
       d->decided_sequence = job->sequence;
       d->decided_configuration = chosen;
@@ -949,6 +969,7 @@ static void on_mission(const lcm_recv_buf_t *rbuf, const char *channel, void *us
         d->last_sequence = INT64_MIN;
         d->last_step = -1;
         d->previous = rc_system_standard(&d->scenario.system);
+        rc_history_start(&d->history, d->previous);
         d->decided_step = -1;
         /* every mission plans from the stream of --seed: the same mission
          * sent again gets the same decisions */
@@ -1076,6 +1097,9 @@ daemon_t *daemon_open(lcm_t *lcm, const daemon_config_t *cfg, const rc_scenario_
   d->last_step = -1;
   d->previous = rc_system_standard(sys);
   d->step_previous = d->previous;
+  rc_constraints_from_system(&d->cons, sys);
+  rc_history_start(&d->history, d->previous);
+  d->step_history = d->history;
   d->decided_step = -1;
   rc_rng_seed(&d->rng, cfg->seed);
   d->step_rng = d->rng;

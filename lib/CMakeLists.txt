@@ -4,6 +4,7 @@
 configure_file(version.h.in ${CMAKE_CURRENT_BINARY_DIR}/include/reconf/version.h @ONLY)
 add_library(reconf STATIC
   src/arena.c
+  src/constraints.c
   src/engine.c
   src/engine_vector.c
   src/explain.c

@@ -26,12 +26,23 @@ double rc_greedy_added_degradation(const rc_system_t *sys, const rc_particles_t 
 rc_status_t rc_greedy_choose(rc_powerchain_t *pc, const rc_particles_t *set,
                              const rc_demand_t *demand, size_t step, rc_particles_t *scratch,
                              int *chosen, double *risk) {
+  return rc_greedy_choose_admitted(pc, set, demand, step, NULL, scratch, chosen, risk);
+}
+
+rc_status_t rc_greedy_choose_admitted(rc_powerchain_t *pc, const rc_particles_t *set,
+                                      const rc_demand_t *demand, size_t step,
+                                      const rc_history_t *history, rc_particles_t *scratch,
+                                      int *chosen, double *risk) {
   if (pc == NULL || set == NULL || demand == NULL || scratch == NULL || chosen == NULL) {
     return RC_E_INVALID_ARG;
   }
   const rc_system_t *sys = rc_powerchain_system(pc);
   uint16_t allowed[RC_MAX_CONFIGURATIONS];
-  const size_t count = rc_system_allowed_list(sys, step, allowed);
+  size_t count = rc_system_allowed_list(sys, step, allowed);
+  const rc_constraints_t *cons = rc_powerchain_constraints(pc);
+  if (cons != NULL && history != NULL) {
+    count = rc_constraints_filter(cons, history, allowed, count, allowed);
+  }
   double best_risk = INFINITY;
   double best_added = INFINITY;
   int best = -1;

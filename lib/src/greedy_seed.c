@@ -184,12 +184,24 @@ rc_status_t rc_greedy_seed_run(rc_greedy_seed_t *gs, const rc_improve_problem_t 
   memset(gs->ever, 0, gs->n);
   *ret = 0.0;
   int last = prob->previous;
+  rc_history_t h;
+  if (prob->constraints != NULL) {
+    h = *prob->history;
+  }
   for (size_t d = 0; st == RC_OK && d < prob->horizon; d++) {
     st = past_deadline(prob) ? RC_E_DEADLINE : score_subsets(gs, prob, d, group_steps);
+    /* With constraints, only what the history admits (constraints.h). */
+    const uint16_t *allowed = prob->allowed[d];
+    size_t count = prob->allowed_count[d];
+    uint16_t admitted[RC_MAX_CONFIGURATIONS];
+    if (prob->constraints != NULL) {
+      count = rc_constraints_filter(prob->constraints, &h, allowed, count, admitted);
+      allowed = admitted;
+    }
     double best_cost = INFINITY, best_wear = INFINITY;
-    uint16_t best = prob->allowed[d][0];
-    for (size_t k = 0; st == RC_OK && k < prob->allowed_count[d]; k++) {
-      const uint16_t c = prob->allowed[d][k];
+    uint16_t best = allowed[0];
+    for (size_t k = 0; st == RC_OK && k < count; k++) {
+      const uint16_t c = allowed[k];
       const double penalty = last >= 0 && c != last ? prob->change_penalty : 0.0;
       const double cost = loss_of(gs, prob, c) + penalty;
       const double wear = wear_of(gs, c);
@@ -204,6 +216,9 @@ rc_status_t rc_greedy_seed_run(rc_greedy_seed_t *gs, const rc_improve_problem_t 
       *ret -= best_cost;
       st = apply(gs, prob, d, best, group_steps);
       last = best;
+      if (prob->constraints != NULL) {
+        rc_history_push(prob->constraints, &h, best);
+      }
     }
   }
   return st;

@@ -391,8 +391,11 @@ static rc_status_t try_candidate(rc_improver_t *imp, const rc_improve_problem_t 
     last_change = imp->cand[d] != actions[d] ? d : last_change;
     changed |= differing_groups(imp, imp->cand[d], actions[d]);
   }
-  if (cannot_improve(imp, prob, changed, from)) {
-    imp->stats.skipped++;
+  if (cannot_improve(imp, prob, changed, from) ||
+      (prob->constraints != NULL &&
+       !rc_constraints_sequence_ok(prob->constraints, prob->history, imp->cand, prob->horizon,
+                                   prob->allowed, prob->allowed_count))) {
+    imp->stats.skipped++; /* or it breaks a reconfiguration constraint */
     return RC_OK;
   }
   double r;
@@ -559,6 +562,10 @@ static void kick(const rc_improve_problem_t *prob, uint16_t *actions) {
       c = prob->allowed[u][rc_rng_below(rng, (uint32_t)prob->allowed_count[u])];
     }
     actions[u] = c;
+  }
+  if (prob->constraints != NULL) { /* the steps the rules then forbid: stay, or the first admitted */
+    rc_constraints_repair(prob->constraints, prob->history, actions, prob->horizon,
+                          prob->allowed, prob->allowed_count);
   }
 }
 

@@ -37,6 +37,8 @@ typedef struct {
   const atomic_int *cancel;   /* NULL or a flag that stops the search */
   unsigned kicks;             /* restarts of the local search from a kicked incumbent */
   rc_rng_t *rng;              /* the kicks' draws; NULL = no kicks */
+  const rc_constraints_t *constraints; /* NULL: none; else every sequence keeps to them */
+  const rc_history_t *history;         /* with constraints: the history before the first step */
 } rc_improve_problem_t;
 
 typedef struct {

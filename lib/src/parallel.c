@@ -298,6 +298,17 @@ rc_status_t rc_parallel_plan(rc_parallel_t *par, const rc_particles_t *root,
   return st;
 }
 
+rc_status_t rc_parallel_set_history(rc_parallel_t *par, const rc_history_t *history) {
+  if (par == NULL) {
+    return RC_E_INVALID_ARG;
+  }
+  rc_status_t st = RC_OK;
+  for (unsigned k = 0; st == RC_OK && k < par->threads; k++) {
+    st = rc_planner_set_history(par->search[k].planner, history);
+  }
+  return st;
+}
+
 size_t rc_parallel_root_alternatives(const rc_parallel_t *par, rc_alternative_t *out, size_t cap) {
   if (par == NULL || par->answered < 0) {
     return 0;

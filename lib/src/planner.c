@@ -147,6 +147,16 @@ struct rc_planner {
   rc_explain_t *explain;          /* with cfg.explain: best sequence per first configuration */
   rc_alternative_t *alternatives; /* with cfg.explain: the last plan's, `configurations` room */
   size_t alternative_count;       /* 0 until a plan succeeds */
+  /* Reconfiguration constraints (constraints.h, docs/constraints.md): NULL
+   * when the model has none, and then nothing below is used. What a node
+   * allows depends on the path to it, so its list is filtered by the
+   * history along the path on the way down. */
+  const rc_constraints_t *cons;
+  rc_history_t history;      /* the root's: the caller's, or the previous configuration alone */
+  int history_given;         /* rc_planner_set_history was called for the next plan */
+  rc_history_t leaf_history; /* the last descent's leaf */
+  uint16_t *cons_lists;      /* 3 lists of `configurations`: a node's, a rollout step's and its
+                                candidates */
 };
 
 /* --- Configuration --- */
@@ -226,6 +236,16 @@ static size_t allowed_bytes(const rc_model_t *m) {
   return align_up(2 * RC_MAX_STEPS * m->ops->configurations(m->self) * sizeof(uint16_t));
 }
 
+static const rc_constraints_t *model_constraints(const rc_model_t *m) {
+  return m->ops->constraints != NULL ? m->ops->constraints(m->self) : NULL;
+}
+
+static size_t constraint_bytes(const rc_model_t *m) {
+  return model_constraints(m) != NULL
+             ? align_up(3 * m->ops->configurations(m->self) * sizeof(uint16_t))
+             : 0;
+}
+
 static size_t explain_bytes(const rc_planner_config_t *cfg, const rc_model_t *m) {
   const size_t configurations = m->ops->configurations(m->self);
   return cfg->explain ? rc_explain_bytes(configurations) +
@@ -239,7 +259,8 @@ static size_t fixed_bytes(const rc_planner_config_t *cfg, const rc_model_t *m) {
          align_up(cfg->rollout_particles) + align_up(cfg->rollout_particles * sizeof(size_t)) +
          allowed_bytes(m) + 12 * ALIGN +
          (cfg->improve == RC_IMPROVE_LOCAL ? rc_improver_bytes(m) : 0) +
-         (cfg->greedy_seed ? rc_greedy_seed_bytes(m) : 0) + explain_bytes(cfg, m);
+         (cfg->greedy_seed ? rc_greedy_seed_bytes(m) : 0) + explain_bytes(cfg, m) +
+         constraint_bytes(m);
 }
 
 static int model_ok(const rc_model_t *m) {
@@ -385,6 +406,11 @@ rc_planner_t *rc_planner_create(const rc_planner_config_t *cfg, const rc_model_t
     p->alternatives =
         rc_arena_alloc(&arena, p->configurations * sizeof(rc_alternative_t), ALIGN);
     assert(p->explain != NULL && p->alternatives != NULL); /* min_bytes ensures it */
+  }
+  p->cons = model_constraints(tree);
+  if (p->cons != NULL) {
+    p->cons_lists = rc_arena_alloc(&arena, constraint_bytes(tree), ALIGN);
+    assert(p->cons_lists != NULL); /* min_bytes ensures it */
   }
   carve_tree(p, &arena);
   p->arena_used = arena.used;
@@ -711,12 +737,31 @@ static void link_child(rc_planner_t *p, int32_t parent, int32_t id) {
   *at = id;
 }
 
-/* The k-th allowed configuration of node `n`'s step that has no child yet. */
-static int untried_action(const rc_planner_t *p, const node_t *n, uint32_t k) {
-  const step_info_t *info = &p->info[n->depth];
+/* The configurations a node at `depth` with history `h` allows, into *list:
+ * its step's, less what the constraints forbid after h. */
+static size_t node_allowed(const rc_planner_t *p, size_t depth, const rc_history_t *h,
+                           const uint16_t **list) {
+  const step_info_t *info = &p->info[depth];
+  if (p->cons == NULL) {
+    *list = info->allowed;
+    return info->allowed_count;
+  }
+  *list = p->cons_lists;
+  return rc_constraints_filter(p->cons, h, info->allowed, info->allowed_count, p->cons_lists);
+}
+
+static void push_history(const rc_planner_t *p, rc_history_t *h, int action) {
+  if (p->cons != NULL) {
+    rc_history_push(p->cons, h, action);
+  }
+}
+
+/* The k-th configuration of `allowed` (node `n`'s) that has no child yet. */
+static int untried_action(const rc_planner_t *p, const node_t *n, const uint16_t *allowed,
+                          size_t count, uint32_t k) {
   int32_t child = n->first_child;
-  for (size_t i = 0; i < info->allowed_count; i++) {
-    const uint16_t a = info->allowed[i];
+  for (size_t i = 0; i < count; i++) {
+    const uint16_t a = allowed[i];
     while (child != NO_NODE && p->nodes[child].action < a) {
       child = p->nodes[child].next_sibling;
     }
@@ -731,20 +776,25 @@ static int untried_action(const rc_planner_t *p, const node_t *n, uint32_t k) {
   return -1;
 }
 
-static int fully_expanded(const rc_planner_t *p, const node_t *n) {
-  return n->expanded >= p->info[n->depth].allowed_count;
+static int fully_expanded(const rc_planner_t *p, const node_t *n, const rc_history_t *h) {
+  const uint16_t *list;
+  return n->expanded >= node_allowed(p, n->depth, h, &list);
 }
 
 /* Pick an untried allowed configuration uniformly, expand it, and leave the
- * child's states in work. */
+ * child's states in work (and its history in leaf_history, the node's on
+ * entry). */
 static rc_status_t expand(rc_planner_t *p, int32_t node, int32_t *child_out) {
   rc_status_t st = materialize(p, node);
   if (st != RC_OK) {
     return st;
   }
   node_t *n = &p->nodes[node];
-  const uint32_t untried = (uint32_t)(p->info[n->depth].allowed_count - n->expanded);
-  const int action = untried_action(p, n, rc_rng_below(p->rng, untried));
+  const uint16_t *allowed;
+  const size_t count = node_allowed(p, n->depth, &p->leaf_history, &allowed);
+  const uint32_t untried = (uint32_t)(count - n->expanded);
+  const int action = untried_action(p, n, allowed, count, rc_rng_below(p->rng, untried));
+  push_history(p, &p->leaf_history, action);
   uint64_t key[RC_MAX_GROUPS];
   for (size_t g = 0; g < p->groups; g++) {
     key[g] = key_for(p, g, node, action, (int32_t)p->node_count);
@@ -805,12 +855,28 @@ static void update_point_state(rc_planner_t *p, unsigned groups) {
   }
 }
 
-static int rollout_choice(rc_planner_t *p, size_t d, unsigned kept) {
+/* With constraints, the view's lists narrowed to what history `h` admits;
+ * the policy's choice is replaced when it is not admitted (the standard
+ * policy's fallback may not be). */
+static int constrained_choice(rc_planner_t *p, rc_rollout_view_t *view, const rc_history_t *h) {
+  const size_t n = p->configurations;
+  const uint16_t *step_allowed = view->allowed;
+  const size_t step_count = view->allowed_count;
+  view->allowed = p->cons_lists + n;
+  view->allowed_count = rc_constraints_filter(p->cons, h, step_allowed, step_count,
+                                              p->cons_lists + n);
+  view->candidates = p->cons_lists + 2 * n;
+  view->candidate_count = rc_rollout_candidates(view, p->cons_lists + 2 * n);
+  const int c = rc_rollout_choose(p->cfg.rollout, view, p->rng);
+  return rc_constraints_pick(p->cons, h, view->allowed, view->allowed_count, c);
+}
+
+static int rollout_choice(rc_planner_t *p, size_t d, unsigned kept, const rc_history_t *h) {
   const size_t t = p->step0 + d;
   if (rc_rollout_needs_point(p->cfg.rollout)) {
     update_point_state(p, kept);
   }
-  const rc_rollout_view_t view = {.model = &p->rollout,
+  rc_rollout_view_t view = {.model = &p->rollout,
                                   .mission = p->mission,
                                   .step = t,
                                   .allowed = p->info[d].allowed,
@@ -820,6 +886,9 @@ static int rollout_choice(rc_planner_t *p, size_t d, unsigned kept) {
                                   .candidate_count = p->info[d].candidate_count,
                                   .state = p->point_state,
                                   .param = p->point_param};
+  if (p->cons != NULL) {
+    return constrained_choice(p, &view, h);
+  }
   return rc_rollout_choose(p->cfg.rollout, &view, p->rng);
 }
 
@@ -838,7 +907,8 @@ static rc_status_t rollout_step(rc_planner_t *p, const rc_model_t *m, rc_particl
 }
 
 /* Return of the rollout policy from work (the state after `depth` steps,
- * `last` the configuration applied in the step before) to the mission end. */
+ * `last` the configuration applied in the step before, leaf_history the
+ * constraints' history) to the mission end. */
 static rc_status_t rollout(rc_planner_t *p, size_t depth, int last, double *ret) {
   *ret = 0.0;
   if (depth >= p->horizon) {
@@ -850,9 +920,11 @@ static rc_status_t rollout(rc_planner_t *p, size_t depth, int last, double *ret)
     return st;
   }
   draw_rollout_particles(p);
+  rc_history_t h = p->leaf_history;
   for (size_t d = depth; d < p->horizon; d++) {
     const size_t t = p->step0 + d;
-    const int action = rollout_choice(p, d, kept);
+    const int action = rollout_choice(p, d, kept, &h);
+    push_history(p, &h, action);
     p->rollout_actions[d] = (uint16_t)action;
     step_outcome_t o;
     st = rollout_step(p, &p->rollout, &p->roll, p->roll_short, action, t, &o);
@@ -979,9 +1051,12 @@ static void offer_sequence(rc_planner_t *p, const int32_t *path, size_t len, dou
 static rc_status_t descend(rc_planner_t *p, int32_t *path, size_t *len) {
   int32_t node = ROOT;
   path[(*len)++] = node;
-  while (p->nodes[node].depth < p->horizon && fully_expanded(p, &p->nodes[node])) {
+  p->leaf_history = p->history;
+  while (p->nodes[node].depth < p->horizon &&
+         fully_expanded(p, &p->nodes[node], &p->leaf_history)) {
     node = select_child(p, &p->nodes[node]);
     path[(*len)++] = node;
+    push_history(p, &p->leaf_history, p->nodes[node].action);
   }
   if (p->nodes[node].depth >= p->horizon) {
     return RC_OK;
@@ -1065,8 +1140,17 @@ static void answer_actions(rc_planner_t *p, rc_plan_t *out) {
     out->plan[k++] = p->nodes[next].action;
   }
   out->tree_depth = k;
+  rc_history_t h = p->history;
+  for (size_t d = 0; p->cons != NULL && d < k; d++) {
+    rc_history_push(p->cons, &h, out->plan[d]);
+  }
   for (; k < p->horizon; k++) {
     out->plan[k] = p->tree.ops->fallback(p->tree.self, p->step0 + k);
+    if (p->cons != NULL) {
+      out->plan[k] = rc_constraints_pick(p->cons, &h, p->info[k].allowed,
+                                         p->info[k].allowed_count, out->plan[k]);
+      rc_history_push(p->cons, &h, out->plan[k]);
+    }
   }
   out->search_return = p->nodes[first].value_sum / p->nodes[first].visits;
 }
@@ -1143,6 +1227,10 @@ static rc_status_t prepare_steps(rc_planner_t *p) {
     if (info->allowed_count == 0) {
       return RC_E_INVALID_ARG;
     }
+    if (d == 0 && p->cons != NULL) { /* the root's history is known: its own list */
+      info->allowed_count = rc_constraints_filter(p->cons, &p->history, info->allowed,
+                                                  info->allowed_count, info->allowed);
+    }
     /* A policy input, not a shortcut: the same with the shortcuts on or off. */
     info->safe_all =
         rc_rollout_safe_all(&p->tree, p->mission, t, info->allowed, info->allowed_count);
@@ -1160,6 +1248,9 @@ static rc_status_t prepare_steps(rc_planner_t *p) {
   p->rollout_unneeded =
       p->shortcuts ? rc_rollout_unneeded_groups(p->cfg.rollout, views, p->horizon) : 0u;
   p->rollout_unneeded &= all_groups(p);
+  if (p->cons != NULL) {
+    p->rollout_unneeded = 0; /* what a rollout may choose depends on its history */
+  }
   return RC_OK;
 }
 
@@ -1171,6 +1262,10 @@ static rc_status_t reset_search(rc_planner_t *p, const rc_particles_t *root,
   p->step0 = step;
   p->horizon = mission->steps - step;
   p->previous = previous;
+  if (!p->history_given) {
+    rc_history_start(&p->history, previous);
+  }
+  p->history_given = 0;
   p->rng = rng;
   p->node_count = 0;
   p->slot_count = 0;
@@ -1208,7 +1303,9 @@ static rc_status_t reset_search(rc_planner_t *p, const rc_particles_t *root,
   return RC_OK;
 }
 
-static int root_open(const rc_planner_t *p) { return !fully_expanded(p, &p->nodes[ROOT]); }
+static int root_open(const rc_planner_t *p) {
+  return !fully_expanded(p, &p->nodes[ROOT], &p->history);
+}
 
 /* The search's problem as the sequence modules (improve.h, greedy_seed.h)
  * see it; `allowed` and `allowed_count` have room for the horizon. */
@@ -1232,6 +1329,8 @@ static rc_improve_problem_t sequence_problem(const rc_planner_t *p, double start
       .cancel = p->cfg.cancel,
       .kicks = p->cfg.improve_kicks,
       .rng = p->rng,
+      .constraints = p->cons,
+      .history = &p->history,
   };
 }
 
@@ -1262,6 +1361,9 @@ static rc_status_t seed_best(rc_planner_t *p, double start_s) {
   for (size_t d = 0; d < p->horizon; d++) {
     const int c = p->tree.ops->fallback(p->tree.self, p->step0 + d);
     fallback[d] = (uint16_t)(c >= 0 ? c : p->info[d].allowed[0]);
+  }
+  if (p->cons != NULL) { /* where the rules forbid it: stay, or the first admitted */
+    rc_constraints_repair(p->cons, &p->history, fallback, p->horizon, allowed, allowed_count);
   }
   st = st ? st : rc_greedy_seed_replay(p->seeder, &prob, fallback, &ret, &steps);
   if (st == RC_OK && ret > p->best_total) {
@@ -1353,6 +1455,15 @@ static rc_status_t explain_root(rc_planner_t *p, const rc_plan_t *plan) {
   return RC_OK;
 }
 
+rc_status_t rc_planner_set_history(rc_planner_t *p, const rc_history_t *history) {
+  if (p == NULL || history == NULL || history->last >= (int)p->configurations) {
+    return RC_E_INVALID_ARG;
+  }
+  p->history = *history;
+  p->history_given = 1;
+  return RC_OK;
+}
+
 size_t rc_planner_root_alternatives(const rc_planner_t *p, rc_alternative_t *out, size_t cap) {
   if (p == NULL || (out == NULL && cap > 0)) {
     return 0;
@@ -1409,6 +1520,10 @@ rc_status_t rc_planner_plan(rc_planner_t *p, const rc_particles_t *root,
   if (root->count != p->cfg.particles || root->state_dim != p->state_dim ||
       root->param_dim != p->param_dim) {
     return RC_E_SIZE_MISMATCH;
+  }
+  if (p->history_given && p->cons != NULL && p->history.last != previous) {
+    p->history_given = 0;
+    return RC_E_INVALID_ARG;
   }
   const double start_s = rc_monotonic_s();
   memset(out, 0, sizeof *out);

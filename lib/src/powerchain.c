@@ -175,6 +175,7 @@ struct rc_powerchain {
   rc_engine_params_t unit_engine[RC_MAX_GROUPS][RC_MAX_GROUP_UNITS];
   rc_integrator_kind_t integrator_kind;
   unsigned rk4_substeps;
+  rc_constraints_t constraints; /* the system's reconfiguration rules */
 };
 
 static void free_generator(generator_work_t *w) {
@@ -216,6 +217,7 @@ rc_powerchain_t *rc_powerchain_create(const rc_system_t *sys, size_t particle_co
   pc->count = particle_count;
   pc->integrator_kind = RC_INTEGRATOR_CVODE;
   pc->rk4_substeps = 8;
+  rc_constraints_from_system(&pc->constraints, sys);
   for (size_t g = 0; g < sys->groups; g++) {
     if (is_generator(sys, g) && !alloc_generator(pc, g)) {
       rc_powerchain_destroy(pc);
@@ -666,6 +668,15 @@ static double m_state_wear(const void *self, size_t dim, double value) {
   return rc_powerchain_unit_wear(&pc->sys, dim, value); /* one state per unit, in unit order */
 }
 
+const rc_constraints_t *rc_powerchain_constraints(const rc_powerchain_t *pc) {
+  assert(pc != NULL);
+  return pc->constraints.active ? &pc->constraints : NULL;
+}
+
+static const rc_constraints_t *m_constraints(const void *self) {
+  return rc_powerchain_constraints(self);
+}
+
 static const rc_model_ops_t powerchain_ops = {
     .configurations = m_configurations,
     .fallback = m_fallback,
@@ -681,6 +692,7 @@ static const rc_model_ops_t powerchain_ops = {
     .point_meets = m_point_meets,
     .point_wear = m_point_wear,
     .state_wear = m_state_wear,
+    .constraints = m_constraints,
 };
 
 rc_model_t rc_powerchain_model(rc_powerchain_t *pc) {

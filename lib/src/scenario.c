@@ -32,6 +32,7 @@ typedef enum {
   RANGE_FRACTION,   /* 0 <= x < 1 */
   RANGE_UNIT,       /* 0 <= x <= 1 */
   RANGE_EFFICIENCY, /* 0 < x <= 1 */
+  RANGE_STEPS,      /* a whole number 0 .. RC_MAX_STEPS */
 } range_t;
 
 typedef enum {
@@ -119,6 +120,8 @@ static const key_def_t keys[] = {
            "ship's own load, always drawn from the generators"),
     STRUCTURE("system", "groups", "names", KEY_GROUPS, NO_KIND,
               "the groups of units, in order; each has its own section"),
+    SCALAR("system", "max_switches", "1", system.max_switches, RANGE_STEPS,
+           "configuration switches a mission allows (docs/constraints.md); 0: no limit"),
     /* boost_leak groups (the reference's [engine]) */
     STRUCTURE("engine", "kind", "name", KEY_KIND, BL,
               "failure model of the group: boost_leak or eccentricity"),
@@ -161,6 +164,10 @@ static const key_def_t keys[] = {
           "standard deviation of the prior of C_N"),
     MODEL("engine", BL, 0, "leak_area_m2", "m^2", initial_state, RANGE_NONNEG,
           "initial leak area (Eq. 19)"),
+    MODEL("engine", BL, 0, "min_on_steps", "steps", min_on_steps, RANGE_STEPS,
+          "steps the unit runs at least once started (docs/constraints.md); 0: any"),
+    MODEL("engine", BL, 0, "min_off_steps", "steps", min_off_steps, RANGE_STEPS,
+          "steps the unit stays off at least once stopped; 0: any"),
     /* eccentricity groups (the reference's [motor]) */
     STRUCTURE("motor", "kind", "name", KEY_KIND, EC,
               "failure model of the group: boost_leak or eccentricity"),
@@ -177,6 +184,10 @@ static const key_def_t keys[] = {
           "standard deviation of the prior of alpha"),
     MODEL("motor", EC, 0, "eccentricity", "1", initial_state, RANGE_NONNEG,
           "initial eccentricity (Eq. 19)"),
+    MODEL("motor", EC, 0, "min_on_steps", "steps", min_on_steps, RANGE_STEPS,
+          "steps the unit runs at least once started (docs/constraints.md); 0: any"),
+    MODEL("motor", EC, 0, "min_off_steps", "steps", min_off_steps, RANGE_STEPS,
+          "steps the unit stays off at least once stopped; 0: any"),
     STRUCTURE("configurations", "allowed", "names", KEY_ALLOWED, NO_KIND,
               "the only configurations the planner may choose, e.g. E1+E2/M2"),
     STRUCTURE("configurations", "forbidden", "names", KEY_FORBIDDEN, NO_KIND,
@@ -427,6 +438,8 @@ static const char *range_text(range_t range) {
     return "must be in [0, 1]";
   case RANGE_EFFICIENCY:
     return "must be in (0, 1]";
+  case RANGE_STEPS:
+    return "must be a whole number from 0 to 64";
   }
   return "out of range";
 }
@@ -443,6 +456,8 @@ static int in_range(double x, range_t range) {
     return x >= 0.0 && x <= 1.0;
   case RANGE_EFFICIENCY:
     return x > 0.0 && x <= 1.0;
+  case RANGE_STEPS:
+    return x >= 0.0 && x <= RC_MAX_STEPS && x == (double)(int)x;
   }
   return 0;
 }
@@ -799,8 +814,12 @@ static int pass_system(parse_ctx_t *ctx, const char *section, const char *name,
   if (strcmp(section, "system") != 0) {
     return 1;
   }
+  if (strcmp(name, "max_switches") == 0) {
+    return 1; /* a number, read in pass 3 */
+  }
   if (strcmp(name, "groups") != 0) {
-    return fail(ctx, RC_E_UNKNOWN_KEY, section, name, "unknown key ([system] has only groups)");
+    return fail(ctx, RC_E_UNKNOWN_KEY, section, name,
+                "unknown key ([system] has groups and max_switches)");
   }
   if (ctx->groups_line && !cont) {
     return fail(ctx, RC_E_PARSE, section, name, "key given twice");
@@ -1039,7 +1058,7 @@ static int model_value(parse_ctx_t *ctx, const char *section, const char *name,
 static int pass_values(parse_ctx_t *ctx, const char *section, const char *name,
                        const char *value, int cont) {
   rc_system_t *sys = &ctx->work.system;
-  if (strcmp(section, "system") == 0) {
+  if (strcmp(section, "system") == 0 && strcmp(name, "max_switches") != 0) {
     return 1; /* pass 1 */
   }
   if (strcmp(section, "priors") == 0 || strcmp(section, "initial") == 0) {
@@ -1863,8 +1882,8 @@ size_t rc_scenario_dump(const rc_scenario_t *s, char *buf, size_t size) {
   const char *section = "";
   for (size_t i = 0; i < KEY_COUNT; i++) {
     const key_def_t *k = &keys[i];
-    if (k->kind != NO_KIND || k->type != KEY_NUMBER) {
-      continue;
+    if (k->kind != NO_KIND || k->type != KEY_NUMBER || strcmp(k->info.section, "system") == 0) {
+      continue; /* [system]'s number goes with its groups, below */
     }
     if (strcmp(section, k->info.section) != 0) {
       section = k->info.section;
@@ -1877,7 +1896,10 @@ size_t rc_scenario_dump(const rc_scenario_t *s, char *buf, size_t size) {
   for (size_t g = 0; g < sys->groups; g++) {
     put(&w, "%s%s", g ? ", " : "", sys->group[g].name);
   }
-  put(&w, "\n");
+  const key_def_t *switches = &keys[key_index("system", "max_switches")];
+  put(&w, "\n; %s [%s]\n%s = ", switches->info.meaning, switches->info.unit,
+      switches->info.key);
+  put_numbers(&w, key_values(switches, s), 1);
   for (size_t g = 0; g < sys->groups; g++) {
     const rc_group_t *grp = &sys->group[g];
     const rc_unit_t *first = &sys->unit[grp->first_unit];

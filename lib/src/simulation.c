@@ -35,6 +35,7 @@ struct rc_sim {
   rc_rng_t plan_rng, truth_rng, monitor_rng;
   int started;
   int previous;              /* the configuration of the step before */
+  rc_history_t history;      /* the configurations applied so far, for the constraints */
   rc_sim_summary_t summary;
 };
 
@@ -174,6 +175,7 @@ rc_status_t rc_sim_start(rc_sim_t *sim, uint64_t seed, const rc_particles_t *est
     return st;
   }
   sim->previous = rc_system_standard(&sim->sys);
+  rc_history_start(&sim->history, sim->previous);
   memset(&sim->summary, 0, sizeof sim->summary);
   sim->started = 1;
   return RC_OK;
@@ -187,6 +189,19 @@ static rc_status_t check_step(const rc_sim_t *sim, const rc_mission_t *mission, 
   return sim->started && step == sim->summary.steps ? RC_OK : RC_E_STATE;
 }
 
+/* The fallback for `step` where the constraints admit it, else what they
+ * admit (constraints.h: staying, or the first admitted). */
+static int admitted_fallback(const rc_sim_t *sim, size_t step) {
+  const int c = rc_system_fallback(&sim->sys, step);
+  const rc_constraints_t *cons = rc_powerchain_constraints(sim->pc);
+  if (cons == NULL || c < 0) {
+    return c;
+  }
+  uint16_t allowed[RC_MAX_CONFIGURATIONS];
+  const size_t count = rc_system_allowed_list(&sim->sys, step, allowed);
+  return rc_constraints_pick(cons, &sim->history, allowed, count, c);
+}
+
 /* The planner's choice; a deadline before any answer gives the fallback. */
 static rc_status_t decide_mctsup(rc_sim_t *sim, rc_parallel_t *planner,
                                  const rc_mission_t *mission, size_t step,
@@ -194,10 +209,14 @@ static rc_status_t decide_mctsup(rc_sim_t *sim, rc_parallel_t *planner,
   if (planner == NULL) {
     return RC_E_INVALID_ARG;
   }
-  rc_status_t st = rc_parallel_plan(planner, &sim->estimate, mission, step, sim->previous,
-                                    &sim->plan_rng, &sim->plan);
+  rc_status_t st = rc_powerchain_constraints(sim->pc) != NULL
+                       ? rc_parallel_set_history(planner, &sim->history)
+                       : RC_OK;
+  st = st ? st
+          : rc_parallel_plan(planner, &sim->estimate, mission, step, sim->previous,
+                             &sim->plan_rng, &sim->plan);
   if (st == RC_E_DEADLINE) {
-    out->configuration = rc_system_fallback(&sim->sys, step);
+    out->configuration = admitted_fallback(sim, step);
     out->decision_s = sim->plan.stats.seconds;
     out->status = "deadline";
     return RC_OK;
@@ -225,13 +244,13 @@ rc_status_t rc_sim_decide(rc_sim_t *sim, rc_sim_policy_t policy, rc_parallel_t *
       return st;
     }
   } else if (policy == RC_SIM_GREEDY) {
-    st = rc_greedy_choose(sim->pc, &sim->estimate, &mission->demand[step], step,
-                          &sim->candidate, &out->configuration, NULL);
+    st = rc_greedy_choose_admitted(sim->pc, &sim->estimate, &mission->demand[step], step,
+                                   &sim->history, &sim->candidate, &out->configuration, NULL);
     if (st != RC_OK) {
       return st;
     }
   } else {
-    out->configuration = rc_system_fallback(&sim->sys, step);
+    out->configuration = admitted_fallback(sim, step);
     if (out->configuration >= 0 && out->configuration != rc_system_standard(&sim->sys)) {
       out->status = "all-units configuration not allowed";
     }
@@ -288,6 +307,10 @@ rc_status_t rc_sim_apply(rc_sim_t *sim, const rc_mission_t *mission, size_t step
   s->decision_s += decision->decision_s;
   s->success = pf ? s->short_steps == 0 : s->summed_risk == 0.0;
   sim->previous = c;
+  const rc_constraints_t *cons = rc_powerchain_constraints(sim->pc);
+  if (cons != NULL) {
+    rc_history_push(cons, &sim->history, c);
+  }
   return RC_OK;
 }
 
@@ -306,6 +329,11 @@ const rc_particles_t *rc_sim_estimate(const rc_sim_t *sim) {
 const rc_particles_t *rc_sim_truth(const rc_sim_t *sim) {
   assert(sim != NULL);
   return sim->monitor == RC_SIM_MONITOR_PF ? &sim->truth : NULL;
+}
+
+const rc_history_t *rc_sim_history(const rc_sim_t *sim) {
+  assert(sim != NULL);
+  return &sim->history;
 }
 
 const rc_plan_t *rc_sim_plan(const rc_sim_t *sim) {

@@ -412,6 +412,22 @@ static uint64_t fnv_unit(uint64_t h, const rc_system_t *sys, const rc_unit_t *u)
   return h;
 }
 
+/* The reconfiguration constraints, only when some is set: a system without
+ * them keeps the fingerprint it had before they existed. */
+static uint64_t fnv_constraints(uint64_t h, const rc_system_t *sys) {
+  int any = sys->max_switches != 0.0;
+  for (size_t u = 0; u < sys->units; u++) {
+    any |= sys->unit[u].min_on_steps != 0.0 || sys->unit[u].min_off_steps != 0.0;
+  }
+  if (!any) {
+    return h;
+  }
+  for (size_t u = 0; u < sys->units; u++) {
+    h = fnv_double(fnv_double(h, sys->unit[u].min_on_steps), sys->unit[u].min_off_steps);
+  }
+  return fnv_double(h, sys->max_switches);
+}
+
 uint64_t rc_system_fingerprint(const rc_system_t *sys) {
   assert(sys != NULL);
   uint64_t h = 0xcbf29ce484222325ULL;
@@ -431,7 +447,7 @@ uint64_t rc_system_fingerprint(const rc_system_t *sys) {
   for (size_t u = 0; u < sys->units; u++) {
     h = fnv_bytes(h, &sys->maintenance[u], sizeof sys->maintenance[u]);
   }
-  return h;
+  return fnv_constraints(h, sys);
 }
 
 const char *rc_system_dim_label(const rc_system_t *sys, int is_state, size_t dim, char *buf,

@@ -32,4 +32,12 @@ rc_status_t rc_greedy_choose(rc_powerchain_t *pc, const rc_particles_t *set,
                              const rc_demand_t *demand, size_t step, rc_particles_t *scratch,
                              int *chosen, double *risk);
 
+/* rc_greedy_choose among the configurations the system's reconfiguration
+ * constraints admit after `history` (constraints.h); NULL or a system
+ * without constraints: rc_greedy_choose. */
+rc_status_t rc_greedy_choose_admitted(rc_powerchain_t *pc, const rc_particles_t *set,
+                                      const rc_demand_t *demand, size_t step,
+                                      const rc_history_t *history, rc_particles_t *scratch,
+                                      int *chosen, double *risk);
+
 #endif

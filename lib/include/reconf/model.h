@@ -19,6 +19,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "reconf/constraints.h"
 #include "reconf/mission.h"
 #include "reconf/particles.h"
 #include "reconf/status.h"
@@ -65,6 +66,10 @@ typedef struct {
    * linear in the state: the scale on which degradation of different units
    * is compared (the greedy first plan's tie-break). */
   double (*state_wear)(const void *self, size_t dim, double value);
+  /* The reconfiguration constraints (constraints.h) every sequence must keep
+   * to, or NULL when none is set (then what a step allows depends only on
+   * the step). May itself be NULL. */
+  const rc_constraints_t *(*constraints)(const void *self);
 } rc_model_ops_t;
 
 typedef struct {

@@ -44,6 +44,10 @@ rc_status_t rc_parallel_plan(rc_parallel_t *par, const rc_particles_t *root,
                              const rc_mission_t *mission, size_t step, int previous,
                              rc_rng_t *rng, rc_plan_t *out);
 
+/* rc_planner_set_history on every thread's planner, for the next
+ * rc_parallel_plan. */
+rc_status_t rc_parallel_set_history(rc_parallel_t *par, const rc_history_t *history);
+
 /* rc_planner_root_alternatives of the search whose plan the last
  * successful rc_parallel_plan returned (with one thread, the planner's):
  * its visits sum to that search's iterations, not to the total. 0 when

@@ -10,6 +10,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "reconf/constraints.h"
 #include "reconf/mission.h"
 #include "reconf/model.h"
 #include "reconf/particles.h"
@@ -163,6 +164,16 @@ typedef struct {
 rc_status_t rc_planner_plan(rc_planner_t *planner, const rc_particles_t *root,
                             const rc_mission_t *mission, size_t step, int previous, rc_rng_t *rng,
                             rc_plan_t *out);
+
+/* The reconfiguration constraints' history (constraints.h) before `step`
+ * for the next rc_planner_plan only: the switches so far and each unit's
+ * run in its state, so that the plan keeps to the system's minimum on and
+ * off times and switch limit across decisions. history->last must be that
+ * call's `previous` (else it returns RC_E_INVALID_ARG). Without it a plan
+ * knows only `previous`: no switch counted yet, every unit in its state
+ * long enough. Ignored by a system without constraints. RC_E_INVALID_ARG
+ * for NULL or a configuration outside the list. */
+rc_status_t rc_planner_set_history(rc_planner_t *planner, const rc_history_t *history);
 
 /* One of the root's alternatives after a plan (rc_planner_root_alternatives). */
 typedef struct {

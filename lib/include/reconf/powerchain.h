@@ -87,6 +87,10 @@ size_t rc_powerchain_particle_count(const rc_powerchain_t *pc);
 /* The system the workspace was created with. */
 const rc_system_t *rc_powerchain_system(const rc_powerchain_t *pc);
 
+/* The system's reconfiguration constraints (constraints.h), NULL when it
+ * sets none. Owned by pc. */
+const rc_constraints_t *rc_powerchain_constraints(const rc_powerchain_t *pc);
+
 /* One step of every particle under configuration `c` and `demand`: Eq. 7
  * for the states (the leak ODE by CVODE over all particles of a generator
  * group as one vector, Eq. 17 for the motors), Eq. 8 for the parameters

@@ -114,6 +114,12 @@ rc_status_t rc_sim_step(rc_sim_t *sim, rc_sim_policy_t policy, rc_parallel_t *pl
 const rc_particles_t *rc_sim_estimate(const rc_sim_t *sim);
 const rc_particles_t *rc_sim_truth(const rc_sim_t *sim);
 
+/* The reconfiguration constraints' history of the configurations applied
+ * so far (constraints.h; it starts from the standard configuration, as
+ * rc_sim_start's previous one), kept only when the system sets
+ * constraints. Every policy chooses among what it admits. */
+const rc_history_t *rc_sim_history(const rc_sim_t *sim);
+
 /* The planner's last answer (mctsup). */
 const rc_plan_t *rc_sim_plan(const rc_sim_t *sim);
 

@@ -59,6 +59,12 @@ typedef struct {
   rc_motor_params_t motor;     /* eccentricity units */
   rc_normal_prior_t prior[2];  /* boost_leak: C_P, C_N; eccentricity: alpha */
   double initial_state;        /* leak area (m^2) or eccentricity at step 0 (Eq. 19) */
+  /* Reconfiguration constraints (reconf/constraints.h), whole numbers of
+   * steps kept as doubles for the scenario's key table: once started the
+   * unit runs at least min_on_steps steps, once stopped it stays off at
+   * least min_off_steps; 0 (or 1): no constraint. */
+  double min_on_steps;
+  double min_off_steps;
 } rc_unit_t;
 
 typedef struct {
@@ -94,6 +100,9 @@ typedef struct {
   rc_configuration_t configuration[RC_MAX_CONFIGURATIONS];
   /* Steps (bit t: 0-based step t) on which each unit is out of service. */
   uint64_t maintenance[RC_MAX_UNITS];
+  /* Configuration switches a mission allows (reconf/constraints.h), a whole
+   * number; 0: no limit. */
+  double max_switches;
 } rc_system_t;
 
 /* The reference vessel: groups engine (E1, E2, boost_leak) and motor (M1,
@@ -167,7 +176,8 @@ const char *rc_system_dim_label(const rc_system_t *sys, int is_state, size_t dim
 
 /* A 64-bit FNV-1a fingerprint of everything that defines the system's
  * particle layout and models (groups, kinds, unit names and every
- * parameter, the configuration list and maintenance), so that a health
+ * parameter, the configuration list, maintenance and the reconfiguration
+ * constraints when any is set), so that a health
  * estimate made for another system is recognised. */
 uint64_t rc_system_fingerprint(const rc_system_t *sys);
 
