@@ -49,6 +49,8 @@ typedef struct {
   int32_t decided_step;
   int64_t decided_sequence;
   int decided_configuration;
+  int has_history; /* the history lines were there (systems with constraints) */
+  rc_history_t history, step_history;
 } saved_t;
 
 struct daemon {
@@ -256,6 +258,9 @@ static void save_snapshot_locked(const daemon_t *d, saved_t *s) {
   s->decided_step = d->decided_step;
   s->decided_sequence = d->decided_sequence;
   s->decided_configuration = d->decided_configuration;
+  s->has_history = d->cons.active;
+  s->history = d->history;
+  s->step_history = d->step_history;
 }
 
 static int write_all(int fd, const char *buf, size_t len) {
@@ -290,6 +295,19 @@ static uint64_t settings_key(const daemon_config_t *cfg) {
   return h;
 }
 
+/* "KEY SWITCHES RUN_0 ... RUN_{units-1}\n" of a constraints history (its last
+ * configuration is the previous line's); the length written, 0 when it does
+ * not fit. */
+static int format_history(char *buf, size_t size, const char *key, const rc_history_t *h,
+                          size_t units) {
+  int n = snprintf(buf, size, "%s %u", key, h->switches);
+  for (size_t u = 0; u < units && n > 0 && (size_t)n < size; u++) {
+    n += snprintf(buf + n, size - (size_t)n, " %u", (unsigned)h->run[u]);
+  }
+  n += n > 0 && (size_t)n < size ? snprintf(buf + n, size - (size_t)n, "\n") : 0;
+  return n > 0 && (size_t)n < size ? n : 0;
+}
+
 /* Write the state atomically: temp file, fsync, rename, fsync of the
  * directory. 0, or -1 with the reason in why. */
 static int state_write(daemon_t *d, const saved_t *s, char *why, size_t why_size) {
@@ -308,9 +326,18 @@ static int state_write(daemon_t *d, const saved_t *s, char *why, size_t why_size
     n += snprintf(buf + n, sizeof buf - (size_t)n,
                   "\nlast_sequence %" PRId64 "\nlast_step %d\nprevious %d\nrng %s\n"
                   "step_rng %s\nstep_previous %d\ndecided_step %d\ndecided_sequence %" PRId64
-                  "\ndecided_configuration %d\nend\n",
+                  "\ndecided_configuration %d\n",
                   s->last_sequence, s->last_step, s->previous, rng, step_rng, s->step_previous,
                   s->decided_step, s->decided_sequence, s->decided_configuration);
+  }
+  if (s->has_history && n > 0 && (size_t)n < sizeof buf) {
+    /* only with constraints: the files of systems without them stay as they were */
+    n += format_history(buf + n, sizeof buf - (size_t)n, "history", &s->history, d->cons.units);
+    n += format_history(buf + n, sizeof buf - (size_t)n, "step_history", &s->step_history,
+                        d->cons.units);
+  }
+  if (n > 0 && (size_t)n < sizeof buf) {
+    n += snprintf(buf + n, sizeof buf - (size_t)n, "end\n");
   }
   if (n <= 0 || (size_t)n >= sizeof buf) {
     snprintf(why, why_size, "state too long");
@@ -420,6 +447,28 @@ static int parse_int_line(const char **p, const char *key, int64_t lo, int64_t h
   return v && parse_i64(v, lo, hi, out, &end) == 0 && *end == '\n' ? 0 : -1;
 }
 
+/* A format_history line: switches 0..RC_MAX_STEPS, `units` runs 1..RC_RUN_LONG. */
+static int parse_history_line(const char **p, const char *key, size_t units, rc_history_t *h) {
+  const char *v = expect_key(p, key), *end = NULL;
+  int64_t x = 0;
+  if (v == NULL || parse_i64(v, 0, RC_MAX_STEPS, &x, &end) != 0) {
+    return -1;
+  }
+  rc_history_start(h, -1);
+  h->switches = (unsigned)x;
+  for (size_t u = 0; u < units; u++) {
+    if (*end != ' ' || parse_i64(end + 1, 1, RC_RUN_LONG, &x, &end) != 0) {
+      return -1;
+    }
+    h->run[u] = (uint8_t)x;
+  }
+  if (*end != '\n') {
+    return -1;
+  }
+  *p = end + 1;
+  return 0;
+}
+
 static int parse_rng_line(const char **p, const char *key, rc_rng_t *r) {
   const char *v = expect_key(p, key), *end = NULL;
   if (v == NULL) {
@@ -527,6 +576,13 @@ static int state_parse(const daemon_t *d, const char *text, saved_t *s, int *sam
       parse_int_line(&p, "decided_configuration", -1, configs - 1, &decided_config)) {
     BAD("a sequence, step, configuration or generator line is missing or out of range");
   }
+  if (d->cons.active && strncmp(p, "history ", 8) == 0) {
+    if (parse_history_line(&p, "history", d->cons.units, &s->history) ||
+        parse_history_line(&p, "step_history", d->cons.units, &s->step_history)) {
+      BAD("a history line is malformed or out of range");
+    }
+    s->has_history = 1;
+  }
   if (strcmp(p, "end\n") != 0) {
     BAD("no end line, or bytes after it");
   }
@@ -536,6 +592,8 @@ static int state_parse(const daemon_t *d, const char *text, saved_t *s, int *sam
   s->step_previous = (int)step_previous;
   s->decided_step = (int32_t)decided_step;
   s->decided_configuration = (int)decided_config;
+  s->history.last = s->previous;
+  s->step_history.last = s->step_previous;
   return 0;
 }
 
@@ -603,6 +661,10 @@ static void state_restore(daemon_t *d) {
     d->decided_step = s.decided_step;
     d->decided_sequence = s.decided_sequence;
     d->decided_configuration = s.decided_configuration;
+    if (s.has_history) { /* else plan_job rebuilds it from the previous configuration */
+      d->history = s.history;
+      d->step_history = s.step_history;
+    }
   }
   snprintf(d->state_note, sizeof d->state_note,
            "restored mission '%s' (%zu steps, last sequence %" PRId64 ", last decided step %d)%s",

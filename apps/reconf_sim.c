@@ -536,14 +536,18 @@ static int reserve(const options_t *o, const rc_scenario_t *scenario, resources_
 
 /* reconfd's choice for step t over LCM, or the fallback with a warning; the
  * row's status says which. */
-static void choose_daemon(const rc_system_t *sys, resources_t *r, size_t t, step_row_t *row,
-                          rc_sim_decision_t *d) {
+static void choose_daemon(const rc_system_t *sys, resources_t *r, const rc_mission_t *mission,
+                          size_t t, step_row_t *row, rc_sim_decision_t *d) {
   char why[256] = "", name[RC_CONFIGURATION_NAME_MAX];
   int code = 0, c = -1;
   *d = (rc_sim_decision_t){.configuration = -1, .status = "planned"};
   if (daemon_link_decide(r->link, r->mission_id, rc_sim_estimate(r->sim), t, &c, &code,
                          &d->decision_s, why, sizeof why) != 0) {
-    c = rc_system_fallback(sys, t);
+    /* the standard policy's choice: the fallback, kept to the constraints */
+    rc_sim_decision_t fallback;
+    c = rc_sim_decide(r->sim, RC_SIM_STANDARD, NULL, mission, t, &fallback) == RC_OK
+            ? fallback.configuration
+            : rc_system_fallback(sys, t);
     fprintf(stderr, "%s: warning: step %zu: %s; applying %s\n", prog, t + 1, why,
             app_configuration_name(sys, c, name, sizeof name));
     snprintf(row->status, sizeof row->status, "daemon: %s", why);
@@ -564,7 +568,7 @@ static rc_status_t step(const options_t *o, const rc_system_t *sys, resources_t 
   rc_sim_step_t out;
   snprintf(row->status, sizeof row->status, "planned");
   if (o->policy == POLICY_DAEMON) {
-    choose_daemon(sys, r, t, row, &d);
+    choose_daemon(sys, r, mission, t, row, &d);
   } else {
     rc_status_t st = rc_sim_decide(r->sim, (rc_sim_policy_t)o->policy, r->planner.planner,
                                    mission, t, &d);

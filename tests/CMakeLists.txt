@@ -58,9 +58,16 @@ foreach(script ${RECONF_CLI_TESTS})
 endforeach()
 target_compile_definitions(test_scenario PRIVATE RECONF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
+# The restart on a system with reconfiguration constraints (docs/constraints.md).
+if(TEST cli.daemon_restart)
+  add_test(NAME cli.daemon_restart_constrained
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/daemon_restart.sh ${RECONF_CLI_BIN}
+                   ${PROJECT_SOURCE_DIR} 2 ${PROJECT_SOURCE_DIR}/scenarios/reference_constrained.ini)
+endif()
+
 # Load tests run alone, so that the rest of the suite does not take their CPU
 # (their figures are still checked with margins, never as timed asserts).
-foreach(load_test daemon_flood hostile_packets daemon_restart)
+foreach(load_test daemon_flood hostile_packets daemon_restart daemon_restart_constrained)
   if(TEST cli.${load_test})
     set_tests_properties(cli.${load_test} PROPERTIES RUN_SERIAL TRUE)
   endif()

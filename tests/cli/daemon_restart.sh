@@ -6,18 +6,25 @@
 # with no fallback and the decisions of an undisturbed run. Inside a private
 # network namespace (tools/netns).
 #
-# usage: bash daemon_restart.sh DIR_WITH_RECONF_SIM PROJECT_SOURCE_DIR [TRIALS]
+# With SCENARIO (cli.daemon_restart_constrained: scenarios/reference_constrained.ini)
+# both run that system, whose reconfiguration constraints make a decision depend
+# on the history of decisions before it, which the state file keeps.
+#
+# usage: bash daemon_restart.sh DIR_WITH_RECONF_SIM PROJECT_SOURCE_DIR [TRIALS [SCENARIO]]
 set -euo pipefail
 
 trials="${3:-3}"
+scenario=(${4:+--scenario "$4"})
 set -- "$1" "$2"
 source "$(dirname "$0")/common.bash" "$@"
 daemon="$(dirname "$sim")/reconfd"
 [ -x "$daemon" ] || fail "no executable reconfd next to reconf-sim"
 
 seed=5
-dflags=(--particles 40 --iterations 3000 --seed "$seed" --max-age-ms $((1000 * time_scale)))
-sflags=(--policy daemon --particles 40 --seed "$seed" --daemon-timeout-ms $((20000 * time_scale)))
+dflags=(--particles 40 --iterations 3000 --seed "$seed" --max-age-ms $((1000 * time_scale))
+        "${scenario[@]}")
+sflags=(--policy daemon --particles 40 --seed "$seed" --daemon-timeout-ms $((20000 * time_scale))
+        "${scenario[@]}")
 
 cat >run.sh <<EOS
 set -euo pipefail
