@@ -647,6 +647,53 @@ static void decision_alternatives_are_sent_and_checked(void **state) {
   }
 }
 
+/* On a system with reconfiguration constraints the sender's history may
+ * admit fewer alternatives than the step allows: any of them in index
+ * order is read, if the decision's configuration is among them. */
+static void constrained_decision_alternatives_may_be_fewer(void **state) {
+  fixture_t *f = *state;
+  rc_system_t sys = f->scenario.system;
+  sys.max_switches = 2;
+  uint16_t allowed[RC_MAX_CONFIGURATIONS];
+  const size_t n = rc_system_allowed_list(&sys, 3, allowed);
+  assert_true(n >= 4);
+  static rc_plan_t plan;
+  memset(&plan, 0, sizeof plan);
+  plan.steps = 2;
+  plan.chosen = plan.plan[0] = plan.plan[1] = allowed[2];
+  plan.stats.iterations = 10;
+  rc_alternative_t alt[3];
+  const size_t picked[3] = {0, 2, 3};
+  for (size_t k = 0; k < 3; k++) {
+    alt[k] = (rc_alternative_t){.configuration = allowed[picked[k]], .visits = 1, .value = -0.5,
+                                .continuation_risk = 0.5, .chosen = k == 1};
+  }
+  static reconf_decision_t d;
+  static rc_decision_storage_t storage;
+  rc_message_decision_fill(&d, &storage, &sys, &plan, -1, "m1", 3, 42, 7, 0, "planned");
+  rc_message_decision_explain(&d, &storage, alt, 3);
+  int c = -5;
+  assert_int_equal(rc_message_decision_read(&d, &sys, 3, &c, f->why, sizeof f->why), RC_OK);
+  assert_int_equal(c, allowed[2]);
+  /* out of order, or without the decision's configuration: refused */
+  storage.alt_configuration[0] = (int16_t)allowed[3];
+  assert_int_equal(rc_message_decision_read(&d, &sys, 3, &c, f->why, sizeof f->why),
+                   RC_E_INVALID_ARG);
+  assert_non_null(strstr(f->why, "alternative_configuration"));
+  storage.alt_configuration[0] = (int16_t)allowed[0];
+  storage.alt_configuration[1] = (int16_t)allowed[1];
+  assert_int_equal(rc_message_decision_read(&d, &sys, 3, &c, f->why, sizeof f->why),
+                   RC_E_INVALID_ARG);
+  assert_non_null(strstr(f->why, "not among them"));
+  /* without constraints the alternatives must be every allowed configuration */
+  sys.max_switches = 0;
+  d.system_fingerprint = (int64_t)rc_system_fingerprint(&sys);
+  storage.alt_configuration[1] = (int16_t)allowed[2];
+  assert_int_equal(rc_message_decision_read(&d, &sys, 3, &c, f->why, sizeof f->why),
+                   RC_E_INVALID_ARG);
+  assert_non_null(strstr(f->why, "alternative_count"));
+}
+
 /* The simulator's check of a decision: the system, the step's allowed
  * configurations, and the name and units agreeing with the index. */
 static void decision_read_checks_against_the_system(void **state) {
@@ -722,6 +769,8 @@ int main(void) {
       cmocka_unit_test_setup_teardown(decision_carries_names_units_and_the_plan, setup,
                                       teardown),
       cmocka_unit_test_setup_teardown(decision_read_checks_against_the_system, setup, teardown),
+      cmocka_unit_test_setup_teardown(constrained_decision_alternatives_may_be_fewer, setup,
+                                      teardown),
       cmocka_unit_test_setup_teardown(decision_alternatives_are_sent_and_checked, setup,
                                       teardown),
   };

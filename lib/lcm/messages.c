@@ -7,6 +7,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "reconf/constraints.h"
 #include "reconf/wire.h"
 
 static rc_status_t reject(char *why, size_t why_size, const char *fmt, ...) {
@@ -321,6 +322,38 @@ void rc_message_decision_explain(reconf_decision_t *msg, rc_decision_storage_t *
   msg->alternative_exact = storage->alt_exact;
 }
 
+/* With reconfiguration constraints (docs/constraints.md) the root's
+ * alternatives are what the sender's history admits, which the reader does
+ * not know: any of the step's allowed configurations in index order, the
+ * decision's among them. The list is narrowed to them in place. */
+static rc_status_t admitted_alternatives(const reconf_decision_t *msg, uint16_t *allowed,
+                                         size_t *allowed_count, int configuration, char *why,
+                                         size_t why_size) {
+  const int n = msg->alternative_count;
+  if (n <= 0 || (size_t)n > *allowed_count || msg->alternative_configuration == NULL) {
+    return RC_OK; /* the count check below says what is wrong */
+  }
+  size_t j = 0;
+  int has_chosen = 0;
+  for (int k = 0; k < n; k++) {
+    while (j < *allowed_count && allowed[j] != msg->alternative_configuration[k]) {
+      j++;
+    }
+    if (j == *allowed_count) {
+      return reject(why, why_size, "alternative_configuration[%d] = %d: not an allowed "
+                    "configuration after the one before", k, msg->alternative_configuration[k]);
+    }
+    has_chosen |= allowed[j] == configuration;
+    allowed[k] = allowed[j++]; /* narrowed in place: k <= j */
+  }
+  if (!has_chosen) {
+    return reject(why, why_size, "alternative_configuration: the decision's %d is not among them",
+                  configuration);
+  }
+  *allowed_count = (size_t)n;
+  return RC_OK;
+}
+
 /* The alternatives of a decision (rc_message_decision_read's last checks). */
 static rc_status_t check_alternatives(const reconf_decision_t *msg, const uint16_t *allowed,
                                       size_t allowed_count, char *why, size_t why_size) {
@@ -383,7 +416,7 @@ rc_status_t rc_message_decision_read(const reconf_decision_t *msg, const rc_syst
   }
   const int c = msg->configuration;
   uint16_t allowed[RC_MAX_CONFIGURATIONS];
-  const size_t allowed_count = rc_system_allowed_list(sys, step, allowed);
+  size_t allowed_count = rc_system_allowed_list(sys, step, allowed);
   if (c == -1) {
     if (allowed_count > 0) {
       return reject(why, why_size, "configuration -1 (none), but step %zu allows %zu", step,
@@ -419,7 +452,10 @@ rc_status_t rc_message_decision_read(const reconf_decision_t *msg, const rc_syst
                     sys->unit[u].name, msg->unit_on[u], name);
     }
   }
-  rc_status_t st = check_alternatives(msg, allowed, allowed_count, why, why_size);
+  rc_status_t st = rc_constraints_any(sys) ? admitted_alternatives(msg, allowed, &allowed_count,
+                                                                    c, why, why_size)
+                                          : RC_OK;
+  st = st ? st : check_alternatives(msg, allowed, allowed_count, why, why_size);
   if (st != RC_OK) {
     return st;
   }

@@ -19,19 +19,26 @@ static uint8_t whole_steps(double x) {
   return x >= 1.0 ? (uint8_t)(x > RC_MAX_STEPS ? RC_MAX_STEPS : x) : 0u;
 }
 
+int rc_constraints_any(const rc_system_t *sys) {
+  assert(sys != NULL && sys->units <= RC_MAX_UNITS);
+  int any = whole_steps(sys->max_switches) > 0;
+  for (size_t u = 0; u < sys->units; u++) {
+    any |= whole_steps(sys->unit[u].min_on_steps) > 1 || whole_steps(sys->unit[u].min_off_steps) > 1;
+  }
+  return any;
+}
+
 void rc_constraints_from_system(rc_constraints_t *k, const rc_system_t *sys) {
   assert(k != NULL && sys != NULL && sys->units <= RC_MAX_UNITS);
   memset(k, 0, sizeof *k);
   k->units = sys->units;
   k->configurations = sys->configurations;
-  k->max_switches = sys->max_switches >= 1.0 ? (unsigned)whole_steps(sys->max_switches) : 0u;
-  int active = k->max_switches > 0;
+  k->max_switches = whole_steps(sys->max_switches);
   for (size_t u = 0; u < sys->units; u++) {
     k->min_on[u] = whole_steps(sys->unit[u].min_on_steps);
     k->min_off[u] = whole_steps(sys->unit[u].min_off_steps);
-    active |= k->min_on[u] > 1 || k->min_off[u] > 1;
   }
-  k->active = active;
+  k->active = rc_constraints_any(sys);
   for (size_t c = 0; c < sys->configurations; c++) {
     for (size_t u = 0; u < sys->units; u++) {
       k->on[c] |= rc_system_runs(sys, c, u) ? (uint16_t)(1u << u) : 0u;

@@ -44,6 +44,10 @@ typedef struct {
   uint8_t run[RC_MAX_UNITS];
 } rc_history_t;
 
+/* Non-zero when `sys` sets some rule: a max_switches, or a unit's
+ * min_on_steps or min_off_steps above 1. */
+int rc_constraints_any(const rc_system_t *sys);
+
 /* The rules of `sys` (its units' min_on_steps, min_off_steps and the
  * system's max_switches). */
 void rc_constraints_from_system(rc_constraints_t *k, const rc_system_t *sys);

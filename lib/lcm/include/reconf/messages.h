@@ -142,7 +142,9 @@ void rc_message_decision_explain(reconf_decision_t *msg, rc_decision_storage_t *
  * allowed at the step (not forbidden, no unit in maintenance); its name
  * and unit_on agree with the index (unit_count is the system's); the
  * alternatives, when there are any, are the step's allowed configurations
- * in index order, with visits >= 0
+ * in index order (on a system with reconfiguration constraints, any of them
+ * in index order, the decision's among them: the sender's history may admit
+ * fewer, docs/constraints.md), with visits >= 0
  * adding up to `iterations`, finite values <= 0, continuation risks -1 or
  * in [0, plan_steps] and exact flags 0 or 1. On error
  * *configuration is unchanged and `why` says what is wrong. */
