@@ -141,6 +141,9 @@ struct rc_planner {
    * nor stepped in rollouts that do not need them. */
   int shortcuts;
   unsigned rollout_unneeded; /* groups rollouts neither step nor score */
+  unsigned rollout_skip;     /* what prepare_steps found for rollout_unneeded; with
+                                constraints each rollout starts from it and drops it when a
+                                choice does not run those groups fully */
   rc_improver_t *improver;   /* with cfg.improve: local search on the best sequence */
   rc_greedy_seed_t *seeder;  /* with cfg.greedy_seed: the first best sequence */
   rc_improve_stats_t improve_stats;
@@ -906,14 +909,24 @@ static rc_status_t rollout_step(rc_planner_t *p, const rc_model_t *m, rc_particl
   return RC_OK;
 }
 
-/* Return of the rollout policy from work (the state after `depth` steps,
- * `last` the configuration applied in the step before, leaf_history the
- * constraints' history) to the mission end. */
-static rc_status_t rollout(rc_planner_t *p, size_t depth, int last, double *ret) {
-  *ret = 0.0;
-  if (depth >= p->horizon) {
-    return RC_OK;
+/* Non-zero when configuration `c` runs every unit of the groups of `mask`. */
+static int runs_fully(const rc_planner_t *p, int c, unsigned mask) {
+  const rc_model_t *m = &p->rollout;
+  for (size_t g = 0; g < p->groups; g++) {
+    if (((mask >> g) & 1u) &&
+        m->ops->group_subset(m->self, (size_t)c, g) != m->ops->group_radix(m->self, g) - 1u) {
+      return 0;
+    }
   }
+  return 1;
+}
+
+/* One rollout (see rollout); *broke set when, with constraints, a choice
+ * does not run the groups rollouts skip fully: its return is then unknown. */
+static rc_status_t rollout_once(rc_planner_t *p, size_t depth, int last, double *ret,
+                                int *broke) {
+  *ret = 0.0;
+  *broke = 0;
   const unsigned kept = all_groups(p) & ~p->rollout_unneeded;
   rc_status_t st = ensure_groups(p, kept);
   if (st != RC_OK) {
@@ -924,6 +937,10 @@ static rc_status_t rollout(rc_planner_t *p, size_t depth, int last, double *ret)
   for (size_t d = depth; d < p->horizon; d++) {
     const size_t t = p->step0 + d;
     const int action = rollout_choice(p, d, kept, &h);
+    if (p->cons != NULL && !runs_fully(p, action, p->rollout_unneeded)) {
+      *broke = 1;
+      return RC_OK;
+    }
     push_history(p, &h, action);
     p->rollout_actions[d] = (uint16_t)action;
     step_outcome_t o;
@@ -935,6 +952,30 @@ static rc_status_t rollout(rc_planner_t *p, size_t depth, int last, double *ret)
     last = action;
   }
   return RC_OK;
+}
+
+/* Return of the rollout policy from work (the state after `depth` steps,
+ * `last` the configuration applied in the step before, leaf_history the
+ * constraints' history) to the mission end. With constraints a rollout
+ * first skips the groups rollouts would skip without them; when the rules
+ * make it leave one of them partly off, that is no longer exact, and it
+ * runs again with every group (and exact replays of it then step every
+ * group too). */
+static rc_status_t rollout(rc_planner_t *p, size_t depth, int last, double *ret) {
+  *ret = 0.0;
+  if (depth >= p->horizon) {
+    return RC_OK;
+  }
+  if (p->cons != NULL) {
+    p->rollout_unneeded = p->rollout_skip;
+  }
+  int broke = 0;
+  rc_status_t st = rollout_once(p, depth, last, ret, &broke);
+  if (st == RC_OK && broke) {
+    p->rollout_unneeded = 0;
+    st = rollout_once(p, depth, last, ret, &broke);
+  }
+  return st;
 }
 
 /* The return of the last rollout's configurations (p->rollout_actions from
@@ -1248,9 +1289,7 @@ static rc_status_t prepare_steps(rc_planner_t *p) {
   p->rollout_unneeded =
       p->shortcuts ? rc_rollout_unneeded_groups(p->cfg.rollout, views, p->horizon) : 0u;
   p->rollout_unneeded &= all_groups(p);
-  if (p->cons != NULL) {
-    p->rollout_unneeded = 0; /* what a rollout may choose depends on its history */
-  }
+  p->rollout_skip = p->rollout_unneeded; /* with constraints, checked rollout by rollout */
   return RC_OK;
 }
 
@@ -1494,7 +1533,7 @@ static void fill_stats(const rc_planner_t *p, uint64_t done, double start_s, int
       .arena_size = p->arena_size,
       .group_steps = p->group_steps,
       .reused_group_steps = p->reused_group_steps,
-      .rollout_skipped_groups = p->rollout_unneeded,
+      .rollout_skipped_groups = p->rollout_skip,
       .exact_replays = p->exact_replays,
       .particle_steps = p->particle_steps,
       .seconds = rc_monotonic_s() - start_s,
