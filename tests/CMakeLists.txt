@@ -63,6 +63,10 @@ if(TEST cli.daemon_restart)
   add_test(NAME cli.daemon_restart_constrained
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/daemon_restart.sh ${RECONF_CLI_BIN}
                    ${PROJECT_SOURCE_DIR} 2 ${PROJECT_SOURCE_DIR}/scenarios/reference_constrained.ini)
+  if(CMAKE_CROSSCOMPILING AND CMAKE_CROSSCOMPILING_EMULATOR)
+    set_tests_properties(cli.daemon_restart_constrained PROPERTIES ENVIRONMENT
+                         RECONF_TEST_TIME_SCALE=20)
+  endif()
 endif()
 
 # Load tests run alone, so that the rest of the suite does not take their CPU
