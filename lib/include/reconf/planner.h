@@ -124,7 +124,9 @@ typedef struct {
                                              are the leak-ODE integrations) */
   uint64_t reused_group_steps; /* tree steps of a group that reused the states of a node
                                   with the same group history instead of computing them */
-  unsigned rollout_skipped_groups; /* bit g: rollouts never step group g (docs/planner.md) */
+  unsigned rollout_skipped_groups; /* bit g: rollouts never step group g (docs/planner.md;
+                                      with constraints, unless a rollout must leave it
+                                      partly off, docs/constraints.md) */
   uint64_t particle_steps; /* particles times steps propagated */
   uint64_t exact_replays; /* subsampled rollouts replayed on all particles (exact_margin) */
   uint64_t improve_trials; /* sequences the local search tried (cfg.improve) */
