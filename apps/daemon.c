@@ -2,6 +2,7 @@
 
 #include "daemon.h"
 
+#include <ctype.h>
 #include <errno.h>
 #include <fcntl.h>
 #include <inttypes.h>
@@ -451,13 +452,14 @@ static int parse_int_line(const char **p, const char *key, int64_t lo, int64_t h
 static int parse_history_line(const char **p, const char *key, size_t units, rc_history_t *h) {
   const char *v = expect_key(p, key), *end = NULL;
   int64_t x = 0;
-  if (v == NULL || parse_i64(v, 0, RC_MAX_STEPS, &x, &end) != 0) {
+  if (v == NULL || !isdigit((unsigned char)v[0]) || parse_i64(v, 0, RC_MAX_STEPS, &x, &end) != 0) {
     return -1;
   }
   rc_history_start(h, -1);
   h->switches = (unsigned)x;
-  for (size_t u = 0; u < units; u++) {
-    if (*end != ' ' || parse_i64(end + 1, 1, RC_RUN_LONG, &x, &end) != 0) {
+  for (size_t u = 0; u < units; u++) { /* one space, then digits: nothing from the next line */
+    if (*end != ' ' || !isdigit((unsigned char)end[1]) ||
+        parse_i64(end + 1, 1, RC_RUN_LONG, &x, &end) != 0) {
       return -1;
     }
     h->run[u] = (uint8_t)x;
