@@ -10,6 +10,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "reconf/constraints.h"
 #include "reconf/mission.h"
 #include "reconf/model.h"
 #include "reconf/particles.h"
@@ -123,7 +124,9 @@ typedef struct {
                                              are the leak-ODE integrations) */
   uint64_t reused_group_steps; /* tree steps of a group that reused the states of a node
                                   with the same group history instead of computing them */
-  unsigned rollout_skipped_groups; /* bit g: rollouts never step group g (docs/planner.md) */
+  unsigned rollout_skipped_groups; /* bit g: rollouts never step group g (docs/planner.md;
+                                      with constraints, unless a rollout must leave it
+                                      partly off, docs/constraints.md) */
   uint64_t particle_steps; /* particles times steps propagated */
   uint64_t exact_replays; /* subsampled rollouts replayed on all particles (exact_margin) */
   uint64_t improve_trials; /* sequences the local search tried (cfg.improve) */
@@ -163,6 +166,16 @@ typedef struct {
 rc_status_t rc_planner_plan(rc_planner_t *planner, const rc_particles_t *root,
                             const rc_mission_t *mission, size_t step, int previous, rc_rng_t *rng,
                             rc_plan_t *out);
+
+/* The reconfiguration constraints' history (constraints.h) before `step`
+ * for the next rc_planner_plan only: the switches so far and each unit's
+ * run in its state, so that the plan keeps to the system's minimum on and
+ * off times and switch limit across decisions. history->last must be that
+ * call's `previous` (else it returns RC_E_INVALID_ARG). Without it a plan
+ * knows only `previous`: no switch counted yet, every unit in its state
+ * long enough. Ignored by a system without constraints. RC_E_INVALID_ARG
+ * for NULL or a configuration outside the list. */
+rc_status_t rc_planner_set_history(rc_planner_t *planner, const rc_history_t *history);
 
 /* One of the root's alternatives after a plan (rc_planner_root_alternatives). */
 typedef struct {

@@ -5,6 +5,7 @@
 
 #include "reconf/arena.h"
 #include "reconf/advice.h"
+#include "reconf/constraints.h"
 #include "reconf/engine.h"
 #include "reconf/greedy.h"
 #include "reconf/lowdisc.h"
