@@ -313,3 +313,17 @@ void app_planner_close(app_planner_t *ap) {
   free(ap->plan);
   memset(ap, 0, sizeof *ap);
 }
+
+const char *const app_objective_names[RC_OBJECTIVES + 1] = {
+    "summed-risk", "mission-success", "time-to-shortfall", "success-then-time", NULL};
+
+int app_objective_names_agree(void) {
+  for (int i = 0; i < RC_OBJECTIVES; i++) {
+    rc_objective_t o;
+    if (app_objective_names[i] == NULL || rc_objective_parse(app_objective_names[i], &o) != RC_OK ||
+        (int)o != i) {
+      return 0;
+    }
+  }
+  return app_objective_names[RC_OBJECTIVES] == NULL;
+}

@@ -9,6 +9,13 @@
 
 #include "reconf/reconf.h"
 
+/* The objectives' names for an APP_OPT_CHOICE option, in the order of
+ * rc_objective_t (app_objective_names_agree checks it against the library). */
+extern const char *const app_objective_names[RC_OBJECTIVES + 1];
+
+/* Non-zero when app_objective_names matches rc_objective_parse. */
+int app_objective_names_agree(void);
+
 /* Exit status for bad input (flags, files, values). */
 #define APP_EXIT_USAGE 2
 /* Exit status for a failure while running (solver, I/O). */

@@ -128,6 +128,9 @@ void daemon_config_default(daemon_config_t *cfg) {
       .threads = 1,
       .max_age_ms = 1000.0,
   };
+  rc_planner_config_t pc;
+  rc_planner_config_default(&pc, cfg->particles);
+  cfg->objective = (int)pc.objective; /* the library's default */
 }
 
 int64_t daemon_now_us(void) {
@@ -1133,6 +1136,7 @@ daemon_t *daemon_open(lcm_t *lcm, const daemon_config_t *cfg, const rc_scenario_
   rc_planner_config_default(&pc, cfg->particles);
   pc.iterations = cfg->iterations;
   pc.deadline_ms = cfg->deadline_ms;
+  pc.objective = (rc_objective_t)cfg->objective;
   pc.explain = 1; /* every decision carries the root's alternatives */
   pc.cancel = cancel_flag(d);
   const char *problem = NULL;

@@ -44,6 +44,7 @@ typedef struct {
   double memory_mib;
   uint64_t seed;
   unsigned threads;     /* root-parallel searches (reconf/parallel.h); 1 = one search */
+  int objective;        /* rc_objective_t: what the planner maximises */
   double max_age_ms;    /* estimates older (timestamp_us vs now) are refused as stale; 0 = no limit */
   const char *mission_id; /* NULL: any mission on mission_channel; else only this id */
   const char *state_dir;  /* NULL: no state kept */

@@ -23,10 +23,9 @@ static const char *const policy_names[] = {"standard", "greedy", "mctsup", "daem
 #define POLICY_COUNT 4
 typedef enum { MONITOR_PF, MONITOR_NONE } monitor_t;
 static const char *const monitor_names[] = {"pf", "none", NULL};
-/* In the order of rc_rollout_policy_t, rc_objective_t, rc_integrator_kind_t
- * (checked in main). */
+/* In the order of rc_rollout_policy_t and rc_integrator_kind_t (checked in
+ * main; the objectives' names are app_objective_names). */
 static const char *const rollout_names[] = {"uniform", "feasible", "standard", "balanced", NULL};
-static const char *const objective_names[] = {"summed-risk", "mission-success", NULL};
 static const char *const integrator_names[] = {"cvode", "rk4", NULL};
 
 typedef struct {
@@ -228,7 +227,7 @@ static const app_option_t option_table[] = {
              "sequence on all particles when its estimate is within X\n"
              "of the best exact return"},
     {.name = "objective", .metavar = "NAME", .kind = APP_OPT_CHOICE, .offset = OPT(objective),
-     .choices = objective_names, .help = "what the search maximises: %C"},
+     .choices = app_objective_names, .help = "what the search maximises: %C"},
     {.name = "change-penalty", .metavar = "X", .kind = APP_OPT_DOUBLE,
      .offset = OPT(planner.change_penalty), .dmin = 0.0, .dmax = 1e6,
      .help = "reward penalty per configuration change"},
@@ -774,7 +773,7 @@ static void evaluation_settings(FILE *f, const options_t *o, const rc_scenario_t
           " threads=%u mission_update=%s scenario=%s system=%016llx\n",
           monitor_names[o->monitor], o->particles, (unsigned long long)c->iterations,
           c->deadline_ms, rollout_names[o->rollout], c->rollout_particles, c->exploration,
-          c->exact_margin, objective_names[o->objective], c->change_penalty, o->shared.memory_mib,
+          c->exact_margin, app_objective_names[o->objective], c->change_penalty, o->shared.memory_mib,
           integrator_names[o->rollout_integrator], o->rk4_substeps, o->threads,
           o->mission_update ? o->mission_update : "none",
           o->shared.scenario_path ? o->shared.scenario_path : "built-in",
@@ -876,8 +875,7 @@ static int names_agree(void) {
       return 0;
     }
   }
-  return (int)RC_OBJECTIVE_SUMMED_RISK == 0 && (int)RC_OBJECTIVE_MISSION_SUCCESS == 1 &&
-         (int)RC_INTEGRATOR_CVODE == 0 && (int)RC_INTEGRATOR_RK4 == 1;
+  return app_objective_names_agree() && (int)RC_INTEGRATOR_CVODE == 0 && (int)RC_INTEGRATOR_RK4 == 1;
 }
 
 static int sim_main(int argc, char **argv) {

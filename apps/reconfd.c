@@ -75,6 +75,8 @@ static const app_option_t option_table[] = {
      .umin = 1, .umax = RC_MAX_THREADS,
      .help = "root-parallel searches, %R, each with 1/T of the\n"
              "iterations and of the arena"},
+    {.name = "objective", .metavar = "NAME", .kind = APP_OPT_CHOICE, .offset = OPT(cfg.objective),
+     .choices = app_objective_names, .help = "what the planner maximises: %C"},
     APP_OPT_HEADING("sessions, freshness and state (docs/deployment.md)"),
     {.name = "mission-id", .metavar = "ID", .kind = APP_OPT_STRING, .offset = OPT(cfg.mission_id),
      .help = "take only missions with this id (default: any mission\n"
@@ -291,6 +293,10 @@ static int reconfd_main(int argc, char **argv) {
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, NULL);
   sigaction(SIGTERM, &sa, NULL);
+  if (!app_objective_names_agree()) {
+    fprintf(stderr, "%s: internal error: objective names out of step with the library\n", prog);
+    return APP_EXIT_FAILURE;
+  }
   options_t o;
   daemon_config_t cfg;
   int rc = parse_args(argc, argv, &o, &cfg);

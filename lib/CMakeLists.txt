@@ -15,6 +15,7 @@ add_library(reconf STATIC
   src/particles.c
   src/greedy_seed.c
   src/improve.c
+  src/objective.c
   src/planner.c
   src/powerchain.c
   src/rng.c

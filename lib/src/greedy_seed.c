@@ -130,6 +130,20 @@ static rc_status_t score_subsets(rc_greedy_seed_t *gs, const rc_improve_problem_
   return RC_OK;
 }
 
+/* Add particle weight w to the step's shares (objective.h): short now,
+ * short for the first time, short now or before (`ever`). */
+static void add_shares(double sum[3], double w, int is_short, int ever) {
+  sum[0] += is_short ? w : 0.0;
+  sum[1] += is_short && !ever ? w : 0.0;
+  sum[2] += is_short || ever ? w : 0.0;
+}
+
+static double shares_loss(const rc_improve_problem_t *prob, const double sum[3], double total) {
+  return total > 0.0 ? rc_objective_step_loss(&prob->loss, sum[0] / total, sum[1] / total,
+                                              sum[2] / total)
+                     : 0.0;
+}
+
 /* The objective's loss of configuration c at the step, from the flags. */
 static double loss_of(const rc_greedy_seed_t *gs, const rc_improve_problem_t *prob, uint16_t c) {
   const rc_model_t *m = &gs->model;
@@ -137,18 +151,17 @@ static double loss_of(const rc_greedy_seed_t *gs, const rc_improve_problem_t *pr
   for (size_t g = 0; g < gs->groups; g++) {
     row[g] = gs->flags + (gs->offset[g] + m->ops->group_subset(m->self, c, g)) * gs->n;
   }
-  double lost = 0.0, total = 0.0;
+  double sum[3] = {0.0, 0.0, 0.0}, total = 0.0;
   const double *w = prob->root->weight;
-  const int first_only = prob->objective == RC_OBJECTIVE_MISSION_SUCCESS;
   for (size_t i = 0; i < gs->n; i++) {
     int is_short = 0;
     for (size_t g = 0; g < gs->groups && !is_short; g++) {
       is_short = row[g][i];
     }
     total += w[i];
-    lost += is_short && !(first_only && gs->ever[i]) ? w[i] : 0.0;
+    add_shares(sum, w[i], is_short, gs->ever[i]);
   }
-  return total > 0.0 ? lost / total : 0.0;
+  return shares_loss(prob, sum, total);
 }
 
 static double wear_of(const rc_greedy_seed_t *gs, uint16_t c) {
@@ -227,15 +240,14 @@ rc_status_t rc_greedy_seed_replay(rc_greedy_seed_t *gs, const rc_improve_problem
     }
     memset(flags, 0, gs->n);
     m->ops->mark_short(m->self, &gs->cur, actions[d], prob->mission, t, all, flags);
-    double lost = 0.0, total = 0.0;
+    double sum[3] = {0.0, 0.0, 0.0}, total = 0.0;
     const double *w = prob->root->weight;
-    const int first_only = prob->objective == RC_OBJECTIVE_MISSION_SUCCESS;
     for (size_t i = 0; i < gs->n; i++) {
       total += w[i];
-      lost += flags[i] && !(first_only && gs->ever[i]) ? w[i] : 0.0;
+      add_shares(sum, w[i], flags[i], gs->ever[i]);
       gs->ever[i] |= flags[i];
     }
-    *ret -= (total > 0.0 ? lost / total : 0.0) +
+    *ret -= shares_loss(prob, sum, total) +
             (last >= 0 && actions[d] != last ? prob->change_penalty : 0.0);
     last = actions[d];
   }

@@ -145,7 +145,7 @@ static double step_loss(rc_improver_t *imp, const rc_improve_problem_t *prob, si
     view_at(imp, d + 1);
     m->ops->mark_short(m->self, &imp->view, action, prob->mission, t, all & ~own, imp->step_short);
   }
-  double short_w = 0.0, first_w = 0.0, total_w = 0.0;
+  double short_w = 0.0, first_w = 0.0, lost_w = 0.0, total_w = 0.0;
   const double *w = prob->root->weight;
   for (size_t i = 0; i < imp->n; i++) {
     total_w += w[i];
@@ -154,11 +154,13 @@ static double step_loss(rc_improver_t *imp, const rc_improve_problem_t *prob, si
       first_w += ever[i] ? 0.0 : w[i];
       ever[i] = 1;
     }
+    lost_w += ever[i] ? w[i] : 0.0;
   }
   if (!(total_w > 0.0)) {
     return 0.0;
   }
-  return (prob->objective == RC_OBJECTIVE_MISSION_SUCCESS ? first_w : short_w) / total_w;
+  return rc_objective_step_loss(&prob->loss, short_w / total_w, first_w / total_w,
+                                lost_w / total_w);
 }
 
 static double change_cost(const rc_improve_problem_t *prob, int from, int to) {

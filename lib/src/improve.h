@@ -15,6 +15,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "objective.h"
 #include "reconf/arena.h"
 #include "reconf/mission.h"
 #include "reconf/model.h"
@@ -31,6 +32,7 @@ typedef struct {
   const uint16_t *const *allowed; /* per depth */
   const size_t *allowed_count;    /* per depth */
   rc_objective_t objective;
+  rc_loss_weights_t loss;     /* the objective's per-step weights (objective.h) */
   double change_penalty;
   int previous;
   double deadline_s;          /* monotonic seconds; 0 = none */

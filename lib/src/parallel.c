@@ -197,8 +197,7 @@ unsigned rc_parallel_threads(const rc_parallel_t *par) {
 /* What the searches minimise, for a replayed plan: the objective's loss
  * plus the change penalties along it. */
 static double plan_loss(const rc_planner_config_t *cfg, const rc_plan_t *plan, int previous) {
-  double loss = cfg->objective == RC_OBJECTIVE_MISSION_SUCCESS ? 1.0 - plan->predicted_success
-                                                               : plan->predicted_summed_risk;
+  double loss = plan->predicted_loss;
   int last = previous;
   for (size_t k = 0; k < plan->steps; k++) {
     const int now = plan->plan[k];

@@ -32,6 +32,7 @@
 #include "explain.h"
 #include "greedy_seed.h"
 #include "improve.h"
+#include "objective.h"
 
 #define NO_NODE (-1)
 #define ROOT 0
@@ -123,6 +124,7 @@ struct rc_planner {
   size_t horizon;
   int previous;
   rc_rng_t *rng;
+  rc_loss_weights_t loss; /* the objective's per-step weights (objective.h) */
   double return_min;
   double return_max;
   /* The best whole sequence evaluated so far: every transition is
@@ -197,7 +199,7 @@ rc_status_t rc_planner_config_check(const rc_planner_config_t *cfg, const char *
     problem = "unknown rollout policy";
   } else if (cfg->answer > RC_ANSWER_MOST_VISITED) {
     problem = "unknown answer rule";
-  } else if (cfg->objective > RC_OBJECTIVE_MISSION_SUCCESS) {
+  } else if (cfg->objective > RC_OBJECTIVE_SUCCESS_THEN_TIME) {
     problem = "unknown objective";
   } else if (cfg->improve > RC_IMPROVE_LOCAL) {
     problem = "unknown improvement";
@@ -394,15 +396,18 @@ rc_planner_t *rc_planner_create(const rc_planner_config_t *cfg, const rc_model_t
 
 /* --- Steps and rewards --- */
 
-/* What a step costs: the step risk (the paper), or the weight of particles
- * short for the first time (so that the losses sum to 1 - P(success)). */
+/* What a step gives: the step risk (the paper), the weight of particles
+ * short for the first time (the losses sum to 1 - P(success)) and of those
+ * short on some step so far (they sum to the steps lost after the first
+ * shortfall); the objective weighs them (objective.h). */
 typedef struct {
   double risk;
   double first_short;
+  double lost;
 } step_outcome_t;
 
 static double objective_loss(const rc_planner_t *p, const step_outcome_t *o) {
-  return p->cfg.objective == RC_OBJECTIVE_MISSION_SUCCESS ? o->first_short : o->risk;
+  return rc_objective_step_loss(&p->loss, o->risk, o->first_short, o->lost);
 }
 
 static unsigned all_groups(const rc_planner_t *p) { return (1u << p->groups) - 1u; }
@@ -428,7 +433,7 @@ static step_outcome_t score_step(rc_planner_t *p, const rc_model_t *m, const rc_
   if (groups) {
     m->ops->mark_short(m->self, set, (size_t)action, p->mission, t, groups, p->step_short);
   }
-  double short_w = 0.0, first_w = 0.0, total_w = 0.0;
+  double short_w = 0.0, first_w = 0.0, lost_w = 0.0, total_w = 0.0;
   for (size_t i = 0; i < set->count; i++) {
     total_w += set->weight[i];
     if (p->step_short[i]) {
@@ -436,9 +441,11 @@ static step_outcome_t score_step(rc_planner_t *p, const rc_model_t *m, const rc_
       first_w += ever_short[i] ? 0.0 : set->weight[i];
       ever_short[i] = 1;
     }
+    lost_w += ever_short[i] ? set->weight[i] : 0.0;
   }
   return (step_outcome_t){.risk = total_w > 0.0 ? short_w / total_w : 0.0,
-                          .first_short = total_w > 0.0 ? first_w / total_w : 0.0};
+                          .first_short = total_w > 0.0 ? first_w / total_w : 0.0,
+                          .lost = total_w > 0.0 ? lost_w / total_w : 0.0};
 }
 
 /* Step the groups in `groups` of `set` in place under `action` at step t. */
@@ -1073,17 +1080,17 @@ static void answer_actions(rc_planner_t *p, rc_plan_t *out) {
 
 /* Replay plan[0..horizon-1] from the root on every particle (every group
  * stepped and scored): each step's risk into risk[] (if not NULL), their
- * sum into *summed and the fraction of particles never short into
- * *success. */
+ * sum into *summed, the fraction of particles never short into *success
+ * and, if `out` is not NULL, the steps met and the objective's loss. */
 static rc_status_t replay_exact(rc_planner_t *p, const int *plan, double *risk, double *summed,
-                                double *success) {
+                                double *success, rc_plan_t *out) {
   rc_status_t st = rc_particles_copy(&p->scratch, p->root);
   memset(p->scratch_short, 0, p->cfg.particles);
-  double success_loss = 0.0;
+  double success_loss = 0.0, lost_steps = 0.0, loss = 0.0;
   *summed = 0.0;
   for (size_t d = 0; st == RC_OK && d < p->horizon; d++) {
     const size_t t = p->step0 + d;
-    step_outcome_t o = {0.0, 0.0};
+    step_outcome_t o = {0.0, 0.0, 0.0};
     st = step_groups(p, &p->tree, &p->scratch, plan[d], t, all_groups(p));
     if (st == RC_OK) {
       o = score_step(p, &p->tree, &p->scratch, p->scratch_short, plan[d], t, all_groups(p));
@@ -1093,8 +1100,14 @@ static rc_status_t replay_exact(rc_planner_t *p, const int *plan, double *risk, 
     }
     *summed += o.risk;
     success_loss += o.first_short;
+    lost_steps += o.lost;
+    loss += objective_loss(p, &o);
   }
   *success = 1.0 - success_loss;
+  if (out != NULL) {
+    out->predicted_steps_met = (double)p->horizon - lost_steps;
+    out->predicted_loss = loss;
+  }
   return st;
 }
 
@@ -1103,7 +1116,7 @@ static rc_status_t replay_exact(rc_planner_t *p, const int *plan, double *risk, 
 static rc_status_t extract_plan(rc_planner_t *p, rc_plan_t *out) {
   answer_actions(p, out);
   rc_status_t st = replay_exact(p, out->plan, out->predicted_risk, &out->predicted_summed_risk,
-                                &out->predicted_success);
+                                &out->predicted_success, out);
   out->chosen = out->plan[0];
   return st;
 }
@@ -1170,6 +1183,7 @@ static rc_status_t reset_search(rc_planner_t *p, const rc_particles_t *root,
   p->mission = mission;
   p->step0 = step;
   p->horizon = mission->steps - step;
+  p->loss = rc_objective_weights(p->cfg.objective, root, p->horizon);
   p->previous = previous;
   p->rng = rng;
   p->node_count = 0;
@@ -1226,6 +1240,7 @@ static rc_improve_problem_t sequence_problem(const rc_planner_t *p, double start
       .allowed = allowed,
       .allowed_count = allowed_count,
       .objective = p->cfg.objective,
+      .loss = p->loss,
       .change_penalty = p->cfg.change_penalty,
       .previous = p->previous,
       .deadline_s = p->cfg.deadline_ms > 0.0 ? start_s + p->cfg.deadline_ms / 1000.0 : 0.0,
@@ -1343,7 +1358,7 @@ static rc_status_t explain_root(rc_planner_t *p, const rc_plan_t *plan) {
       actions[d] = seq[d];
     }
     double success;
-    rc_status_t st = replay_exact(p, actions, NULL, &a->continuation_risk, &success);
+    rc_status_t st = replay_exact(p, actions, NULL, &a->continuation_risk, &success, NULL);
     if (st != RC_OK) {
       return st;
     }

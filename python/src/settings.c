@@ -30,7 +30,8 @@ typedef struct {
 
 /* The enums' names, in their order (reconf-sim's spellings). */
 static const char *const rollout_names[] = {"uniform", "feasible", "standard", "balanced", NULL};
-static const char *const objective_names[] = {"summed-risk", "mission-success", NULL};
+static const char *const objective_names[] = {"summed-risk", "mission-success",
+                                              "time-to-shortfall", "success-then-time", NULL};
 static const char *const answer_names[] = {"best-sequence", "most-visited", NULL};
 static const char *const improve_names[] = {"none", "local", NULL};
 static const char *const integrator_names[] = {"cvode", "rk4", NULL};
@@ -286,8 +287,13 @@ int ext_settings_agree(void) {
       return 0;
     }
   }
-  return (int)RC_OBJECTIVE_SUMMED_RISK == 0 && (int)RC_OBJECTIVE_MISSION_SUCCESS == 1 &&
-         (int)RC_ANSWER_BEST_SEQUENCE == 0 && (int)RC_ANSWER_MOST_VISITED == 1 &&
+  for (int i = 0; objective_names[i] != NULL; i++) {
+    rc_objective_t o;
+    if (rc_objective_parse(objective_names[i], &o) != RC_OK || (int)o != i) {
+      return 0;
+    }
+  }
+  return (int)RC_ANSWER_BEST_SEQUENCE == 0 && (int)RC_ANSWER_MOST_VISITED == 1 &&
          (int)RC_IMPROVE_NONE == 0 && (int)RC_IMPROVE_LOCAL == 1 && (int)RC_INTEGRATOR_CVODE == 0 &&
          (int)RC_INTEGRATOR_RK4 == 1;
 }

@@ -43,7 +43,19 @@ typedef enum {
 typedef enum {
   RC_OBJECTIVE_SUMMED_RISK,     /* the paper: reward -risk_t, summed */
   RC_OBJECTIVE_MISSION_SUCCESS, /* probability of no shortfall on any remaining step */
+  RC_OBJECTIVE_TIME_TO_SHORTFALL, /* expected steps met before the first shortfall */
+  RC_OBJECTIVE_SUCCESS_THEN_TIME, /* lexicographic: mission success, then time to the
+                                     first shortfall (docs/planner.md, "Objectives") */
 } rc_objective_t;
+#define RC_OBJECTIVES 4
+
+/* The objective of that name ("summed-risk", "mission-success",
+ * "time-to-shortfall", "success-then-time", in the enum's order);
+ * RC_E_NOT_FOUND for another name, RC_E_INVALID_ARG for NULL. */
+rc_status_t rc_objective_parse(const char *name, rc_objective_t *out);
+
+/* Its name, or NULL for a value outside the enum. */
+const char *rc_objective_name(rc_objective_t objective);
 
 typedef struct {
   size_t particles;         /* particles in the root set (n) */
@@ -145,6 +157,10 @@ typedef struct {
   double predicted_risk[RC_MAX_STEPS];  /* step risk along the plan, full particle set */
   double predicted_summed_risk;
   double predicted_success;             /* fraction of particles never short on the plan */
+  double predicted_steps_met;           /* expected steps of the plan before the first
+                                           shortfall (steps when none is short) */
+  double predicted_loss;                /* the objective's loss of the plan, full particle
+                                           set, change penalties not included */
   size_t tree_depth;                    /* plan steps taken from tree nodes */
   double search_return;                 /* the search's return for the answer's sequence
                                            (rollout particles and integrator) */
