@@ -48,6 +48,18 @@ static void configure_defaults(rc_planner_config_t *cfg) { (void)cfg; }
 /* The defaults with 16 restarts of the local search (what the kicks buy). */
 static void configure_kicks(rc_planner_config_t *cfg) { cfg->improve_kicks = 16; }
 
+/* The defaults with each other objective (docs/planner.md, "Objectives"). */
+static void configure_summed(rc_planner_config_t *cfg) { cfg->objective = RC_OBJECTIVE_SUMMED_RISK; }
+static void configure_success(rc_planner_config_t *cfg) {
+  cfg->objective = RC_OBJECTIVE_MISSION_SUCCESS;
+}
+static void configure_time(rc_planner_config_t *cfg) {
+  cfg->objective = RC_OBJECTIVE_TIME_TO_SHORTFALL;
+}
+static void configure_lexicographic(rc_planner_config_t *cfg) {
+  cfg->objective = RC_OBJECTIVE_SUCCESS_THEN_TIME;
+}
+
 
 static const method_t methods[] = {
     {"standard", "every unit, every step", 0, NULL, RC_INTEGRATOR_CVODE},
@@ -61,6 +73,14 @@ static const method_t methods[] = {
      configure_kicks, RC_INTEGRATOR_CVODE},
     {"rk4", "the defaults with RK4 rollouts (4 steps per mission step)", 1, configure_defaults,
      RC_INTEGRATOR_RK4},
+    {"risk", "the defaults, objective summed-risk", 1, configure_summed,
+     RC_INTEGRATOR_CVODE},
+    {"success", "the defaults, objective mission-success", 1, configure_success,
+     RC_INTEGRATOR_CVODE},
+    {"time", "the defaults, objective time-to-shortfall", 1, configure_time,
+     RC_INTEGRATOR_CVODE},
+    {"lex", "the defaults, objective success-then-time", 1,
+     configure_lexicographic, RC_INTEGRATOR_CVODE},
 };
 #define METHODS (sizeof methods / sizeof methods[0])
 
@@ -94,6 +114,7 @@ static int parse_budget(const char *text, budget_t *b) {
 /* One result: a method under a budget on a problem. */
 typedef struct {
   double value, regret, seconds;
+  double success, steps_met; /* of the plan, by the judge (plan_eval_survival) */
   uint64_t iterations;
   int done;
   int fell_back; /* the deadline passed before any answer: the standard plan, as reconfd does */
@@ -123,7 +144,7 @@ static int parse_lists(const char *prog, const bench_suite_options_t *o, plan_t_
     }
     if (k == METHODS || l->methods == MAX_METHODS) {
       fprintf(stderr, "%s: --methods: unknown method '%s' (standard, greedy, vanilla, previous, "
-                      "defaults, kicks, rk4)\n", prog, tok);
+                      "defaults, kicks, rk4, risk, success, time, lex)\n", prog, tok);
       return -1;
     }
     l->method[l->methods++] = &methods[k];
@@ -199,6 +220,7 @@ static int run_cell(const char *prog, const bench_suite_options_t *o, const meth
     fprintf(stderr, "%s: %s: %s: %s\n", prog, suite->problem[k].name, m->name, rc_strerror(st));
     return APP_EXIT_FAILURE;
   }
+  plan_eval_survival(ev, plan, &cell->success, &cell->steps_met);
   cell->regret = cell->value - suite->problem[k].reference.value;
   if (fabs(cell->regret) < 1e-12) {
     cell->regret = 0.0; /* no "-0.0000" */
@@ -319,6 +341,7 @@ static void print_json(const plan_t_list *l, const cell_t *cells, size_t stride,
         } else {
           printf("null");
         }
+        printf(", \"success\": %.6f, \"steps_met\": %.6f", c->success, c->steps_met);
         printf(", \"fell_back\": %s}", c->fell_back ? "true" : "false");
         first = 0;
       }

@@ -34,6 +34,12 @@ size_t plan_eval_allowed(const plan_eval_t *ev, size_t t, const uint16_t **list)
 rc_status_t plan_eval_sequence(plan_eval_t *ev, const int *seq, double cutoff, double *value,
                                int *complete);
 
+/* After a complete plan_eval_sequence of seq: the weight share of the
+ * particles never short on it (*success) and the expected steps before
+ * the first shortfall (*steps_met; the steps when none is short), from
+ * the power chain's shortfall checks on the stack's states. */
+void plan_eval_survival(const plan_eval_t *ev, const int *seq, double *success, double *steps_met);
+
 /* Make seq[0..depth-1] the stack's prefix (recomputing what differs) and
  * return the summed risk of those steps in *cost. */
 rc_status_t plan_eval_prefix(plan_eval_t *ev, const int *seq, size_t depth, double *cost);

@@ -167,6 +167,15 @@ static int set_from_file(const app_option_t *opt, const char *value, options_t *
       *(const char **)dst = slot;
     }
     return 0;
+  case APP_OPT_CHOICE:
+    for (int i = 0; opt->choices[i]; i++) {
+      if (strcmp(value, opt->choices[i]) == 0) {
+        *(int *)dst = i;
+        return 0;
+      }
+    }
+    snprintf(why, why_size, "unknown %s", opt->name);
+    return -1;
   default: /* reconfd has no other kinds */
     snprintf(why, why_size, "unknown setting");
     return -1;

@@ -327,8 +327,9 @@ static void test_lexicographic_success_dominates(void **state) {
 
 /* A lost mission: after 13 standard steps, speeds 6.1, 6.1 and 5.5 m/s on
  * the last three, so that every sequence loses every particle. The
- * summed-risk optimum spends the first step (all particles short there);
- * the time-to-shortfall plan meets the first step on a quarter of them. */
+ * summed-risk optimum (risk 1.375) meets 1.0 step before the first
+ * shortfall on average, the time-to-shortfall plan 1.25 (the oracle's
+ * values, docs/planner.md). */
 static void test_lost_mission_lasts_longer(void **state) {
   fixture_t *f = *state;
   const size_t start = 13;

@@ -15,7 +15,8 @@ echo "check: --help lists every setting"
 "$daemon" --help >help.txt || fail "--help failed"
 for flag in --config --lcm-url --health-channel --mission-channel --decision-channel \
             --status-channel --scenario --particles --max-particles --iterations --deadline-ms \
-            --memory-mib --seed --threads --run-seconds --mission-id --max-age-ms --state-dir; do
+            --memory-mib --seed --threads --objective --run-seconds --mission-id --max-age-ms \
+            --state-dir; do
   grep -q -- "$flag" help.txt || fail "--help does not mention $flag"
 done
 
