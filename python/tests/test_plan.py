@@ -113,3 +113,14 @@ def test_plans_in_threads_at_once_are_the_plans_made_one_by_one():
         t.join()
     for a, b in zip(alone, together):
         np.testing.assert_array_equal(a, b)
+
+
+@pytest.mark.parametrize("objective", ["time-to-shortfall", "success-then-time"])
+def test_the_lost_mission_objectives_plan_as_reconf_sim(sim_run, objective):
+    run = sim_run("--policy", "mctsup", "--monitor", "none", "--seed", 2, "--iterations", 300,
+                  "--objective", objective)
+    sc = reconf.Scenario()
+    plan = reconf.plan(sc, sc.sample(100, 2), rng=2, iterations=300, objective=objective)
+    assert plan.chosen_name == run.rows[0]["configuration"]
+    with pytest.raises(reconf.InputError, match="objective: must be one of 'summed-risk'"):
+        reconf.plan(sc, sc.sample(30, 1), objective="lexicographic")
