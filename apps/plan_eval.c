@@ -189,8 +189,9 @@ rc_status_t plan_eval_prefix(plan_eval_t *ev, const int *seq, size_t depth, doub
 
 void plan_eval_survival(const plan_eval_t *ev, const int *seq, double *success, double *steps_met) {
   const rc_particles_t *root = &ev->stack[0].p;
-  double alive = 0.0, met = 0.0;
+  double alive = 0.0, met = 0.0, total = 0.0;
   for (size_t i = 0; i < ev->n; i++) {
+    total += root->weight[i];
     size_t d = 0; /* steps met before particle i's first shortfall */
     while (d < ev->valid && seq[d] >= 0 &&
            !rc_powerchain_is_short(ev->sys, &ev->stack[d + 1].p, i, (size_t)seq[d],
@@ -200,8 +201,8 @@ void plan_eval_survival(const plan_eval_t *ev, const int *seq, double *success, 
     alive += d == ev->steps ? root->weight[i] : 0.0;
     met += (double)d * root->weight[i];
   }
-  *success = ev->total_weight > 0.0 ? alive / ev->total_weight : 0.0;
-  *steps_met = ev->total_weight > 0.0 ? met / ev->total_weight : 0.0;
+  *success = total > 0.0 ? alive / total : 0.0;
+  *steps_met = total > 0.0 ? met / total : 0.0;
 }
 
 rc_status_t plan_eval_sequence(plan_eval_t *ev, const int *seq, double cutoff, double *value,
