@@ -83,6 +83,8 @@ class Plan:
     predicted_risk: np.ndarray   # float64 step risk along the plan, full particle set
     predicted_summed_risk: float
     predicted_success: float     # fraction of particles never short on the plan
+    predicted_steps_met: float   # expected steps before the first shortfall
+    predicted_loss: float        # the objective's loss of the plan (no change penalties)
     tree_depth: int              # plan steps taken from tree nodes
     search_return: float         # the search's own return for the plan
     stats: Dict[str, Any]        # rc_planner_stats_t, field by field

@@ -154,8 +154,9 @@ void ext_planner_close(ext_planner_t *ep);
 PyObject *ext_configuration_names(const rc_system_t *sys, const int *configs, size_t n);
 
 /* A plan as plan() returns it: chosen, configurations (names), indices,
- * predicted_risk, predicted_summed_risk, predicted_success, tree_depth,
- * search_return, stats (every rc_planner_stats_t field). */
+ * predicted_risk, predicted_summed_risk, predicted_success,
+ * predicted_steps_met, predicted_loss, tree_depth, search_return, stats
+ * (every rc_planner_stats_t field). */
 PyObject *ext_plan_dict(const rc_system_t *sys, const rc_plan_t *plan);
 
 PyObject *ext_plan(PyObject *self, PyObject *args, PyObject *kwargs);     /* planning.c */

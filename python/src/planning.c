@@ -99,10 +99,11 @@ PyObject *ext_plan_dict(const rc_system_t *sys, const rc_plan_t *plan) {
     Py_XDECREF(stats);
     return NULL;
   }
-  return Py_BuildValue("{sisNsNsNsdsdsnsdsN}", "chosen", plan->chosen, "configurations", configs,
-                       "indices", indices, "predicted_risk", risk, "predicted_summed_risk",
-                       plan->predicted_summed_risk, "predicted_success", plan->predicted_success,
-                       "tree_depth", (Py_ssize_t)plan->tree_depth, "search_return",
+  return Py_BuildValue("{sisNsNsNsdsdsdsdsnsdsN}", "chosen", plan->chosen, "configurations",
+                       configs, "indices", indices, "predicted_risk", risk,
+                       "predicted_summed_risk", plan->predicted_summed_risk, "predicted_success",
+                       plan->predicted_success, "predicted_steps_met", plan->predicted_steps_met,
+                       "predicted_loss", plan->predicted_loss, "tree_depth", (Py_ssize_t)plan->tree_depth, "search_return",
                        plan->search_return, "stats", stats);
 }
 

@@ -122,5 +122,12 @@ def test_the_lost_mission_objectives_plan_as_reconf_sim(sim_run, objective):
     sc = reconf.Scenario()
     plan = reconf.plan(sc, sc.sample(100, 2), rng=2, iterations=300, objective=objective)
     assert plan.chosen_name == run.rows[0]["configuration"]
+    # the loss is the objective's (docs/planner.md): the steps lost over the
+    # mission's, with mission failure before it for the lexicographic one
+    lost = (sc.steps - plan.predicted_steps_met) / sc.steps
+    assert 0 <= plan.predicted_steps_met <= sc.steps
+    failure = 1 - plan.predicted_success
+    expected = lost if objective == "time-to-shortfall" else failure + lost / 100
+    assert plan.predicted_loss == pytest.approx(expected, abs=1e-12)
     with pytest.raises(reconf.InputError, match="objective: must be one of 'summed-risk'"):
         reconf.plan(sc, sc.sample(30, 1), objective="lexicographic")
