@@ -91,6 +91,8 @@ static const app_option_t option_table[] = {
     {.name = "max-added-steps", .metavar = "N", .kind = APP_OPT_UNSIGNED,
      .offset = OPT(cfg.max_added_steps), .umin = 0, .umax = RC_MAX_STEPS,
      .help = "an arrival delay: up to N steps appended, %R"},
+    {.name = "objective", .metavar = "NAME", .kind = APP_OPT_CHOICE, .offset = OPT(cfg.objective),
+     .choices = app_objective_names, .help = "what the planner maximises: %C"},
     APP_OPT_HEADING("sessions, freshness and state (docs/deployment.md)"),
     {.name = "mission-id", .metavar = "ID", .kind = APP_OPT_STRING, .offset = OPT(cfg.mission_id),
      .help = "take only missions with this id (default: any mission\n"
@@ -181,6 +183,15 @@ static int set_from_file(const app_option_t *opt, const char *value, options_t *
       *(const char **)dst = slot;
     }
     return 0;
+  case APP_OPT_CHOICE:
+    for (int i = 0; opt->choices[i]; i++) {
+      if (strcmp(value, opt->choices[i]) == 0) {
+        *(int *)dst = i;
+        return 0;
+      }
+    }
+    snprintf(why, why_size, "unknown %s", opt->name);
+    return -1;
   default: /* reconfd has no other kinds */
     snprintf(why, why_size, "unknown setting");
     return -1;
@@ -314,6 +325,10 @@ static int reconfd_main(int argc, char **argv) {
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, NULL);
   sigaction(SIGTERM, &sa, NULL);
+  if (!app_objective_names_agree()) {
+    fprintf(stderr, "%s: internal error: objective names out of step with the library\n", prog);
+    return APP_EXIT_FAILURE;
+  }
   options_t o;
   daemon_config_t cfg;
   int rc = parse_args(argc, argv, &o, &cfg);

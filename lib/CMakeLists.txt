@@ -18,6 +18,7 @@ add_library(reconf STATIC
   src/greedy_seed.c
   src/improve.c
   src/lowdisc.c
+  src/objective.c
   src/planner.c
   src/powerchain.c
   src/rng.c
