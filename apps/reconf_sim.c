@@ -3,6 +3,7 @@
  * vehicle and reports the risk. */
 #define _POSIX_C_SOURCE 200809L /* strtok_r */
 
+#include <assert.h>
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
@@ -28,6 +29,8 @@ static const char *const monitor_names[] = {"pf", "none", NULL};
 static const char *const rollout_names[] = {"uniform", "feasible", "standard", "balanced", NULL};
 static const char *const objective_names[] = {"summed-risk", "mission-success", NULL};
 static const char *const integrator_names[] = {"cvode", "rk4", NULL};
+/* In the order of rc_demand_model_t (checked in main). */
+static const char *const demand_model_names[] = {"distribution", "mean", NULL};
 
 typedef struct {
   app_shared_options_t shared; /* first: --scenario, --seed, --memory-mib */
@@ -42,6 +45,7 @@ typedef struct {
   int rollout_integrator;      /* rc_integrator_kind_t */
   unsigned rk4_substeps;
   unsigned threads;            /* root-parallel searches of the planner */
+  int demand_model;            /* rc_demand_model_t */
   const char *lcm_url;
   double daemon_timeout_ms;
   policy_t policies[POLICY_COUNT]; /* --policy a,b,...: the evaluation's policies */
@@ -236,6 +240,11 @@ static const app_option_t option_table[] = {
      .offset = OPT(planner.improve_kicks), .umin = 0, .umax = RC_MAX_IMPROVE_KICKS,
      .help = "restarts of the local search from the best plan with a\n"
              "random window changed   [0]"},
+    {.name = "demand-model", .metavar = "NAME", .kind = APP_OPT_CHOICE,
+     .offset = OPT(demand_model), .choices = demand_model_names, .def = "distribution",
+     .help = "what the planner knows of an uncertain demand (docs/scenario.md):\n"
+             "distribution: each particle draws its own speed;\n"
+             "mean: every step at its mean speed"},
     APP_OPTION_MEMORY_MIB,
     {.name = "rollout-integrator", .metavar = "NAME", .kind = APP_OPT_CHOICE,
      .offset = OPT(rollout_integrator), .choices = integrator_names, .def = "cvode",
@@ -497,6 +506,10 @@ static int reserve(const options_t *o, const rc_scenario_t *scenario, resources_
   rc_status_t st = RC_E_NO_MEMORY;
   r->scratch = malloc(n * sizeof(double));
   r->sim = rc_sim_create(sys, n, (rc_sim_monitor_t)o->monitor, NULL, &st);
+  if (r->sim != NULL) {
+    st = rc_sim_set_demand_model(r->sim, (rc_demand_model_t)o->demand_model);
+    assert(st == RC_OK);
+  }
   if (!r->scratch || !r->sim) {
     fprintf(stderr, "%s: cannot reserve memory for %zu particles and the monitor: %s\n", prog, n,
             rc_strerror(r->sim ? RC_E_NO_MEMORY : st));
@@ -588,6 +601,8 @@ static rc_status_t step(const options_t *o, const rc_system_t *sys, resources_t 
     return st;
   }
   row->configuration = d.configuration;
+  row->speed_mps = out.speed_mps; /* the true vehicle's: its own draw when uncertain */
+  row->power_kw = out.power_kw;
   row->decision_s = d.decision_s;
   row->risk = out.risk;
   row->true_short = out.true_short;
@@ -607,6 +622,11 @@ static int apply_mission_update(const options_t *o, const rc_scenario_t *scenari
     fprintf(stderr, "%s: --mission-update: the vessel model has no solution\n", prog);
     return APP_EXIT_USAGE;
   }
+  double sd[RC_MAX_STEPS]; /* the scenario's uncertain demand, for the new speeds */
+  rc_scenario_speed_sd(scenario, speeds, mission->steps, sd);
+  rc_status_t st = rc_mission_set_speed_sd(&updated, sd, mission->steps);
+  assert(st == RC_OK); /* the scenario's values were checked */
+  (void)st;
   *mission = updated;
   printf("mission update: from step %zu on, %zu new speeds\n", o->update_step, o->update_count);
   if (o->policy == POLICY_DAEMON) {
@@ -702,8 +722,6 @@ static int run(const options_t *o, const rc_scenario_t *scenario, const rc_missi
       return APP_EXIT_FAILURE;
     }
     if (table) {
-      row.speed_mps = mission->speed_mps[t];
-      row.power_kw = mission->demand[t].motor_power_kw;
       compute_quartiles(sys, rc_sim_estimate(r->sim), r->scratch, &row);
       print_row(&columns, &row);
       if (r->csv) {
@@ -771,12 +789,12 @@ static void evaluation_settings(FILE *f, const options_t *o, const rc_scenario_t
           " monitor=%s particles=%zu iterations=%llu deadline_ms=%.17g rollout=%s"
           " rollout_particles=%zu exploration=%.17g exact_margin=%.17g objective=%s"
           " change_penalty=%.17g memory_mib=%.17g rollout_integrator=%s rk4_substeps=%u"
-          " threads=%u mission_update=%s scenario=%s system=%016llx\n",
+          " threads=%u mission_update=%s demand_model=%s scenario=%s system=%016llx\n",
           monitor_names[o->monitor], o->particles, (unsigned long long)c->iterations,
           c->deadline_ms, rollout_names[o->rollout], c->rollout_particles, c->exploration,
           c->exact_margin, objective_names[o->objective], c->change_penalty, o->shared.memory_mib,
           integrator_names[o->rollout_integrator], o->rk4_substeps, o->threads,
-          o->mission_update ? o->mission_update : "none",
+          o->mission_update ? o->mission_update : "none", demand_model_names[o->demand_model],
           o->shared.scenario_path ? o->shared.scenario_path : "built-in",
           (unsigned long long)rc_system_fingerprint(&scenario->system));
   fprintf(f, "# shard: %llu/%llu\n", (unsigned long long)o->shard_index,
@@ -873,6 +891,12 @@ static int names_agree(void) {
   for (int i = 0; monitor_names[i]; i++) {
     rc_sim_monitor_t m;
     if (rc_sim_monitor_parse(monitor_names[i], &m) != RC_OK || (int)m != i) {
+      return 0;
+    }
+  }
+  for (int i = 0; demand_model_names[i]; i++) {
+    rc_demand_model_t m;
+    if (rc_demand_model_parse(demand_model_names[i], &m) != RC_OK || (int)m != i) {
       return 0;
     }
   }

@@ -8,6 +8,7 @@ add_library(reconf STATIC
   src/engine_vector.c
   src/explain.c
   src/greedy.c
+  src/demand.c
   src/mission.c
   src/monitor.c
   src/motor.c

@@ -10,8 +10,14 @@
  *    Eq. 17 particle by particle. A group's states depend only on its own
  *    subsets, which is what the planner's history sharing relies on.
  * 4. Shortfall: a group is short when its running units cannot carry its
- *    demand at the end of the step (Eqs. 3, 9). */
+ *    demand at the end of the step (Eqs. 3, 9).
+ * 5. Uncertain demand: at a step whose speed has a standard deviation,
+ *    each particle carries its own drawn demand (demand.h) through steps 2
+ *    to 4; at any other step every particle carries the step's demand and
+ *    the code is exactly the one for a known mission. */
 #include "reconf/powerchain.h"
+
+#include "reconf/demand.h"
 
 #include <assert.h>
 #include <math.h>
@@ -175,6 +181,8 @@ struct rc_powerchain {
   rc_engine_params_t unit_engine[RC_MAX_GROUPS][RC_MAX_GROUP_UNITS];
   rc_integrator_kind_t integrator_kind;
   unsigned rk4_substeps;
+  double *drawn_electrical_kw; /* each particle's D_t at an uncertain step */
+  double *drawn_motor_kw;      /* and its P */
 };
 
 static void free_generator(generator_work_t *w) {
@@ -216,6 +224,12 @@ rc_powerchain_t *rc_powerchain_create(const rc_system_t *sys, size_t particle_co
   pc->count = particle_count;
   pc->integrator_kind = RC_INTEGRATOR_CVODE;
   pc->rk4_substeps = 8;
+  pc->drawn_electrical_kw = calloc(particle_count, sizeof(double));
+  pc->drawn_motor_kw = calloc(particle_count, sizeof(double));
+  if (pc->drawn_electrical_kw == NULL || pc->drawn_motor_kw == NULL) {
+    rc_powerchain_destroy(pc);
+    return NULL;
+  }
   for (size_t g = 0; g < sys->groups; g++) {
     if (is_generator(sys, g) && !alloc_generator(pc, g)) {
       rc_powerchain_destroy(pc);
@@ -232,6 +246,8 @@ void rc_powerchain_destroy(rc_powerchain_t *pc) {
   for (size_t g = 0; g < RC_MAX_GROUPS; g++) {
     free_generator(&pc->gen[g]);
   }
+  free(pc->drawn_electrical_kw);
+  free(pc->drawn_motor_kw);
   free(pc);
 }
 
@@ -281,7 +297,8 @@ static void share_fractions(const rc_system_t *sys, size_t group, const unsigned
  * in proportion to their rating. The new leak areas stay in the group's
  * workspace vectors. */
 static rc_status_t integrate_generators(rc_powerchain_t *pc, const rc_particles_t *in, size_t g,
-                                        unsigned subset, const rc_demand_t *demand) {
+                                        unsigned subset, const rc_demand_t *demand,
+                                        const double *drawn_kw) {
   const rc_system_t *sys = &pc->sys;
   const rc_group_t *grp = &sys->group[g];
   generator_work_t *w = &pc->gen[g];
@@ -301,7 +318,7 @@ static rc_status_t integrate_generators(rc_powerchain_t *pc, const rc_particles_
     memcpy(w->c_n + off, in->param[u->param_dim + 1], n * sizeof(double));
     memset(w->running + off, on[k], n);
     for (size_t i = 0; i < n; i++) {
-      w->share_kw[off + i] = share_kw;
+      w->share_kw[off + i] = drawn_kw != NULL ? drawn_kw[i] * fraction[k] : share_kw;
     }
   }
   const rc_engine_params_t *first = &pc->unit_engine[g][0];
@@ -360,7 +377,7 @@ static inline const double *shares_for(share_table_t *t, const rc_system_t *sys,
  * failed, so they come from a table over those masks, filled on first use,
  * instead of divisions per particle. */
 static void step_motors(const rc_system_t *sys, rc_particles_t *set, size_t g, unsigned subset,
-                        const rc_demand_t *demand) {
+                        const rc_demand_t *demand, const double *drawn_kw) {
   const rc_group_t *grp = &sys->group[g];
   const size_t units = grp->units;
   double *e[RC_MAX_GROUP_UNITS];
@@ -377,6 +394,21 @@ static void step_motors(const rc_system_t *sys, rc_particles_t *set, size_t g, u
   }
   share_table_t t;
   memset(t.filled, 0, (size_t)1 << units);
+  if (drawn_kw != NULL) { /* uncertain demand: the table holds the shares of a 1 kW demand */
+    const rc_demand_t one_kw = {.motor_power_kw = 1.0, .electrical_demand_kw = 1.0};
+    for (size_t i = 0; i < set->count; i++) {
+      unsigned mask = 0;
+      for (size_t k = 0; k < units; k++) {
+        mask |= (e[k][i] < fail[k]) ? 1u << k : 0u;
+      }
+      const double *per_kw = shares_for(&t, sys, g, mask, &one_kw), *share = t.share[mask];
+      for (size_t k = 0; k < units; k++) {
+        e[k][i] = rc_motor_next_eccentricity(mp[k], e[k][i], alpha[k][i], drawn_kw[i] * per_kw[k],
+                                             share[k]);
+      }
+    }
+    return;
+  }
   if (units == 2) { /* the common case, unrolled: the same operations as the loop below */
     for (size_t i = 0; i < set->count; i++) {
       const unsigned mask = (e[0][i] < fail[0] ? 1u : 0u) | (e[1][i] < fail[1] ? 2u : 0u);
@@ -408,6 +440,36 @@ static int subset_ok(const rc_system_t *sys, size_t g, unsigned subset) {
   return subset > 0 && subset < (1u << sys->group[g].units);
 }
 
+/* Each particle's drawn D_t and P at an uncertain `step` into the
+ * workspace (returns 1), or nothing at a step whose demand is known (0). */
+static int fill_drawn(rc_powerchain_t *pc, const rc_particles_t *set, const rc_mission_t *mission,
+                      size_t step) {
+  if (mission->speed_sd_mps[step] == 0.0) {
+    return 0;
+  }
+  for (size_t i = 0; i < set->count; i++) {
+    const rc_demand_t d = rc_demand_draw(mission, i, step);
+    pc->drawn_electrical_kw[i] = d.electrical_demand_kw;
+    pc->drawn_motor_kw[i] = d.motor_power_kw;
+  }
+  return 1;
+}
+
+/* One group's step with the step's demand, or each particle's drawn one. */
+static rc_status_t step_group_with(rc_powerchain_t *pc, rc_particles_t *set, size_t group,
+                                   unsigned subset, const rc_demand_t *demand, int drawn) {
+  if (!is_generator(&pc->sys, group)) {
+    step_motors(&pc->sys, set, group, subset, demand, drawn ? pc->drawn_motor_kw : NULL);
+    return RC_OK;
+  }
+  rc_status_t st = integrate_generators(pc, set, group, subset, demand,
+                                        drawn ? pc->drawn_electrical_kw : NULL);
+  if (st == RC_OK) {
+    put_leaks(pc, group, set);
+  }
+  return st;
+}
+
 rc_status_t rc_powerchain_step_group(rc_powerchain_t *pc, rc_particles_t *set, size_t group,
                                      unsigned subset, const rc_demand_t *demand) {
   if (pc == NULL || set == NULL || !demand_ok(demand) || group >= pc->sys.groups ||
@@ -417,32 +479,31 @@ rc_status_t rc_powerchain_step_group(rc_powerchain_t *pc, rc_particles_t *set, s
   if (set->count != pc->count || set->state_dim != pc->sys.state_dim) {
     return RC_E_SIZE_MISMATCH;
   }
-  if (!is_generator(&pc->sys, group)) {
-    step_motors(&pc->sys, set, group, subset, demand);
-    return RC_OK;
-  }
-  rc_status_t st = integrate_generators(pc, set, group, subset, demand);
-  if (st == RC_OK) {
-    put_leaks(pc, group, set);
-  }
-  return st;
+  return step_group_with(pc, set, group, subset, demand, 0);
 }
 
-rc_status_t rc_powerchain_transition(rc_powerchain_t *pc, const rc_particles_t *in,
-                                     rc_particles_t *out, size_t c, const rc_demand_t *demand) {
-  if (pc == NULL || in == NULL || out == NULL || !demand_ok(demand) ||
-      c >= pc->sys.configurations) {
+static rc_status_t check_transition(const rc_powerchain_t *pc, const rc_particles_t *in,
+                                    const rc_particles_t *out, size_t c) {
+  if (pc == NULL || in == NULL || out == NULL || c >= pc->sys.configurations) {
     return RC_E_INVALID_ARG;
   }
   if (in->count != pc->count || out->capacity < in->count ||
       in->state_dim != pc->sys.state_dim || out->state_dim != in->state_dim) {
     return RC_E_SIZE_MISMATCH;
   }
+  return RC_OK;
+}
+
+/* The transition with the step's demand, or each particle's drawn one. */
+static rc_status_t transition_with(rc_powerchain_t *pc, const rc_particles_t *in,
+                                   rc_particles_t *out, size_t c, const rc_demand_t *demand,
+                                   int drawn) {
   const rc_configuration_t *cfg = &pc->sys.configuration[c];
   /* Integrate into the workspaces first so a solver failure changes nothing. */
   for (size_t g = 0; g < pc->sys.groups; g++) {
     if (is_generator(&pc->sys, g)) {
-      rc_status_t st = integrate_generators(pc, in, g, cfg->subset[g], demand);
+      rc_status_t st = integrate_generators(pc, in, g, cfg->subset[g], demand,
+                                            drawn ? pc->drawn_electrical_kw : NULL);
       if (st != RC_OK) {
         return st;
       }
@@ -455,10 +516,57 @@ rc_status_t rc_powerchain_transition(rc_powerchain_t *pc, const rc_particles_t *
     if (is_generator(&pc->sys, g)) {
       put_leaks(pc, g, out);
     } else {
-      step_motors(&pc->sys, out, g, cfg->subset[g], demand);
+      step_motors(&pc->sys, out, g, cfg->subset[g], demand, drawn ? pc->drawn_motor_kw : NULL);
     }
   }
   return RC_OK;
+}
+
+rc_status_t rc_powerchain_transition(rc_powerchain_t *pc, const rc_particles_t *in,
+                                     rc_particles_t *out, size_t c, const rc_demand_t *demand) {
+  if (!demand_ok(demand)) {
+    return RC_E_INVALID_ARG;
+  }
+  rc_status_t st = check_transition(pc, in, out, c);
+  return st ? st : transition_with(pc, in, out, c, demand, 0);
+}
+
+rc_status_t rc_powerchain_transition_drawn(rc_powerchain_t *pc, const rc_particles_t *in,
+                                           rc_particles_t *out, size_t c,
+                                           const rc_mission_t *mission, size_t step) {
+  if (mission == NULL || step >= mission->steps || !demand_ok(&mission->demand[step])) {
+    return RC_E_INVALID_ARG;
+  }
+  rc_status_t st = check_transition(pc, in, out, c);
+  if (st != RC_OK) {
+    return st;
+  }
+  const int drawn = fill_drawn(pc, in, mission, step);
+  return transition_with(pc, in, out, c, &mission->demand[step], drawn);
+}
+
+int rc_powerchain_is_short_drawn(const rc_system_t *sys, const rc_particles_t *set, size_t i,
+                                 size_t c, const rc_mission_t *mission, size_t step) {
+  assert(mission != NULL && step < mission->steps && set != NULL);
+  const rc_demand_t d = rc_demand_draw(mission, i, step);
+  return rc_powerchain_is_short(sys, set, i, c, &d);
+}
+
+double rc_powerchain_risk_drawn(const rc_system_t *sys, const rc_particles_t *set, size_t c,
+                                const rc_mission_t *mission, size_t step) {
+  assert(sys != NULL && set != NULL && mission != NULL && step < mission->steps);
+  if (mission->speed_sd_mps[step] == 0.0) {
+    return rc_powerchain_risk(sys, set, c, &mission->demand[step]);
+  }
+  double short_weight = 0.0;
+  double total_weight = 0.0;
+  for (size_t i = 0; i < set->count; i++) {
+    total_weight += set->weight[i];
+    if (rc_powerchain_is_short_drawn(sys, set, i, c, mission, step)) {
+      short_weight += set->weight[i];
+    }
+  }
+  return total_weight > 0.0 ? short_weight / total_weight : 0.0;
 }
 
 /* --- The planner's view (model.h) --- */
@@ -496,8 +604,15 @@ static unsigned m_group_radix(const void *self, size_t group) {
 static rc_status_t m_step_group(void *self, rc_particles_t *set, size_t group, size_t config,
                                 const rc_mission_t *mission, size_t step) {
   rc_powerchain_t *pc = self;
-  return rc_powerchain_step_group(pc, set, group, pc->sys.configuration[config].subset[group],
-                                  &mission->demand[step]);
+  const unsigned subset = pc->sys.configuration[config].subset[group];
+  if (mission->speed_sd_mps[step] == 0.0) {
+    return rc_powerchain_step_group(pc, set, group, subset, &mission->demand[step]);
+  }
+  if (set->count != pc->count || set->state_dim != pc->sys.state_dim) {
+    return RC_E_SIZE_MISMATCH;
+  }
+  const int drawn = fill_drawn(pc, set, mission, step);
+  return step_group_with(pc, set, group, subset, &mission->demand[step], drawn);
 }
 
 /* Running generators hold their leak at A_L,max, so the worst reachable
@@ -522,8 +637,10 @@ static int m_bound_holds(const void *self, const rc_particles_t *root) {
 static int m_group_safe(const void *self, size_t group, size_t config,
                         const rc_mission_t *mission, size_t step) {
   const rc_system_t *sys = sys_of(self);
+  const size_t particles = ((const rc_powerchain_t *)self)->count;
+  /* no particle's drawn demand exceeds demand_max */
   return rc_powerchain_group_always_meets(sys, group, sys->configuration[config].subset[group],
-                                          &mission->demand[step]);
+                                          rc_mission_demand_max(mission, particles, step));
 }
 
 /* The shortfall of one group for every particle, with its running units'
@@ -573,11 +690,31 @@ static void mark_group_short(const rc_system_t *sys, const rc_particles_t *set, 
   }
 }
 
+/* mark_short at an uncertain step: each particle against its own drawn
+ * demand, by the same test as rc_powerchain_is_short_drawn. */
+static void mark_short_drawn(const rc_system_t *sys, const rc_particles_t *set, size_t config,
+                             const rc_mission_t *mission, size_t step, unsigned group_mask,
+                             unsigned char *is_short) {
+  for (size_t i = 0; i < set->count; i++) {
+    const rc_demand_t d = rc_demand_draw(mission, i, step);
+    for (size_t g = 0; g < sys->groups && !is_short[i]; g++) {
+      if ((group_mask >> g) & 1u) {
+        is_short[i] |= (unsigned char)rc_powerchain_group_short(
+            sys, set, i, g, sys->configuration[config].subset[g], &d);
+      }
+    }
+  }
+}
+
 static void m_mark_short(const void *self, const rc_particles_t *set, size_t config,
                          const rc_mission_t *mission, size_t step, unsigned group_mask,
                          unsigned char *is_short) {
   const rc_system_t *sys = sys_of(self);
   const rc_demand_t *demand = &mission->demand[step];
+  if (mission->speed_sd_mps[step] != 0.0) {
+    mark_short_drawn(sys, set, config, mission, step, group_mask, is_short);
+    return;
+  }
   for (size_t g = 0; g < sys->groups; g++) {
     if ((group_mask >> g) & 1u) {
       mark_group_short(sys, set, g, sys->configuration[config].subset[g],

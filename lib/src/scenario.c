@@ -83,6 +83,13 @@ typedef struct {
 static const key_def_t keys[] = {
     LIST("mission", "speeds_mps", "m/s", speed_mps, RC_MAX_STEPS, OFF(steps), RANGE_NONNEG,
          "required speed of each step; the list's length is the number of steps"),
+    LIST("mission", "speeds_sd_mps", "m/s", speed_sd_mps, RC_MAX_STEPS, OFF(speed_sd_steps),
+         RANGE_NONNEG,
+         "standard deviation of each step's speed (uncertain demand): one value per step, "
+         "or one for every step"),
+    SCALAR("mission", "speed_sd_fraction", "1", speed_sd_fraction, RANGE_UNIT,
+           "standard deviation of each step's speed as a fraction of the speed (instead of "
+           "speeds_sd_mps)"),
     SCALAR("vessel", "mass_kg", "kg", vessel.mass_kg, RANGE_POSITIVE,
            "ship mass M (Eq. 10; no effect in steady state)"),
     SCALAR("vessel", "thrust_deduction", "1", vessel.thrust_deduction, RANGE_FRACTION,
@@ -199,6 +206,7 @@ typedef struct {
 
 static const bound_t bounds[] = {
     {"mission", "speeds_mps", 0.0, RC_MAX_SPEED_MPS},
+    {"mission", "speeds_sd_mps", 0.0, RC_MAX_SPEED_MPS},
     {"vessel", "mass_kg", 1.0, 1e10},
     {"vessel", "water_resistance_coeff", 0.0, 1.0},
     {"vessel", "air_resistance_coeff", 0.0, 10.0},
@@ -265,6 +273,7 @@ void rc_scenario_default(rc_scenario_t *s) {
   rc_system_reference(&s->system);
   s->steps = sizeof speeds / sizeof speeds[0];
   memcpy(s->speed_mps, speeds, sizeof speeds);
+  s->speed_sd_steps = 1; /* one 0 for every step: the speeds are known */
 }
 
 static void set_error(rc_scenario_error_t *err, int line, const char *section, const char *key,
@@ -458,7 +467,7 @@ static int list_key(const char *section, const char *name) {
   }
   if (strcmp(section, "mission") == 0 || strcmp(section, "vessel") == 0 ||
       strcmp(section, "electrical") == 0) {
-    return strcmp(name, "speeds_mps") == 0;
+    return strcmp(name, "speeds_mps") == 0 || strcmp(name, "speeds_sd_mps") == 0;
   }
   if (strcmp(section, "system") == 0) {
     return strcmp(name, "groups") == 0;
@@ -1573,6 +1582,25 @@ static rc_status_t check_models(const rc_scenario_t *s, rc_scenario_error_t *err
 
 static const char *const group_wide[] = {"operating_hours", "rel_tol", "abs_tol_m2"};
 
+/* Uncertain demand: one standard deviation, or one per step, and not both
+ * ways of giving it. */
+static rc_status_t check_speed_sd(const rc_scenario_t *s, rc_scenario_error_t *err) {
+  if (s->speed_sd_steps != 1 && s->speed_sd_steps != s->steps) {
+    set_error(err, 0, "mission", "speeds_sd_mps",
+              "%zu values for %zu steps: give one for every step, or one per step",
+              s->speed_sd_steps, s->steps);
+    return RC_E_INVALID_ARG;
+  }
+  for (size_t t = 0; s->speed_sd_fraction > 0.0 && t < s->speed_sd_steps; t++) {
+    if (s->speed_sd_mps[t] > 0.0) {
+      set_error(err, 0, "mission", "speed_sd_fraction",
+                "set either speed_sd_fraction or speeds_sd_mps, not both");
+      return RC_E_INVALID_ARG;
+    }
+  }
+  return RC_OK;
+}
+
 static rc_status_t check_scenario(const rc_scenario_t *s, rc_scenario_error_t *err,
                                   const parse_ctx_t *ctx) {
   const rc_system_t *sys = &s->system;
@@ -1580,7 +1608,8 @@ static rc_status_t check_scenario(const rc_scenario_t *s, rc_scenario_error_t *e
     set_error(err, 0, "mission", "speeds_mps", "a mission has 1 to %d steps", RC_MAX_STEPS);
     return RC_E_INVALID_ARG;
   }
-  rc_status_t st = check_system(sys, err);
+  rc_status_t st = check_speed_sd(s, err);
+  st = st ? st : check_system(sys, err);
   if (st != RC_OK) {
     return st;
   }
@@ -1715,7 +1744,28 @@ rc_status_t rc_scenario_mission(const rc_scenario_t *s, rc_mission_t *mission) {
   if (s == NULL || mission == NULL) {
     return RC_E_INVALID_ARG;
   }
-  return rc_mission_build(mission, &s->vessel, &s->system, s->speed_mps, s->steps);
+  rc_mission_t built;
+  rc_status_t st = rc_mission_build(&built, &s->vessel, &s->system, s->speed_mps, s->steps);
+  double sd[RC_MAX_STEPS];
+  if (st == RC_OK) {
+    rc_scenario_speed_sd(s, s->speed_mps, s->steps, sd);
+    st = rc_mission_set_speed_sd(&built, sd, s->steps);
+  }
+  if (st == RC_OK) {
+    *mission = built;
+  }
+  return st;
+}
+
+void rc_scenario_speed_sd(const rc_scenario_t *s, const double *speeds, size_t steps,
+                          double *sd_mps) {
+  assert(s != NULL && speeds != NULL && sd_mps != NULL && steps <= RC_MAX_STEPS);
+  for (size_t t = 0; t < steps; t++) {
+    const double listed =
+        s->speed_sd_steps == 1 ? s->speed_sd_mps[0]
+                               : (t < s->speed_sd_steps ? s->speed_sd_mps[t] : 0.0);
+    sd_mps[t] = s->speed_sd_fraction > 0.0 ? s->speed_sd_fraction * speeds[t] : listed;
+  }
 }
 
 /* --- Dump --- */

@@ -8,6 +8,16 @@
  *    the estimate (or, with no monitor, propagates the estimate), then scores
  *    the step's risk on the new estimate and adds it to the totals.
  *
+ * Uncertain demand (docs/scenario.md): the true vehicle draws its real
+ * speed from the truth stream, and the filter propagates the estimate with
+ * that demand, as observed (a vessel knows the speed it made and the power
+ * it drew); without a monitor every particle draws its own (under the
+ * mission's key). The planner gets the mission with a fresh key for its
+ * particles' draws from the planner's stream at each decision, or the
+ * mean mission (rc_sim_set_demand_model). Draws
+ * happen only at uncertain steps, so a known mission's streams are
+ * unchanged.
+ *
  * Everything is allocated at create; a step allocates nothing. */
 #include "reconf/simulation.h"
 
@@ -35,6 +45,7 @@ struct rc_sim {
   rc_rng_t plan_rng, truth_rng, monitor_rng;
   int started;
   int previous;              /* the configuration of the step before */
+  rc_demand_model_t demand_model;
   rc_sim_summary_t summary;
 };
 
@@ -187,12 +198,29 @@ static rc_status_t check_step(const rc_sim_t *sim, const rc_mission_t *mission, 
   return sim->started && step == sim->summary.steps ? RC_OK : RC_E_STATE;
 }
 
+rc_status_t rc_sim_set_demand_model(rc_sim_t *sim, rc_demand_model_t model) {
+  if (sim == NULL || (unsigned)model >= RC_DEMAND_MODELS) {
+    return RC_E_INVALID_ARG;
+  }
+  sim->demand_model = model;
+  return RC_OK;
+}
+
 /* The planner's choice; a deadline before any answer gives the fallback. */
 static rc_status_t decide_mctsup(rc_sim_t *sim, rc_parallel_t *planner,
                                  const rc_mission_t *mission, size_t step,
                                  rc_sim_decision_t *out) {
   if (planner == NULL) {
     return RC_E_INVALID_ARG;
+  }
+  rc_mission_t planned; /* what the planner is told of the demand */
+  if (sim->demand_model == RC_DEMAND_MODEL_MEAN) {
+    rc_mission_mean(&planned, mission);
+    mission = &planned;
+  } else if (rc_mission_uncertain(mission, step)) {
+    planned = *mission;
+    rc_mission_draw(&planned, rc_rng_next(&sim->plan_rng), sim->n);
+    mission = &planned;
   }
   rc_status_t st = rc_parallel_plan(planner, &sim->estimate, mission, step, sim->previous,
                                     &sim->plan_rng, &sim->plan);
@@ -265,18 +293,25 @@ rc_status_t rc_sim_apply(rc_sim_t *sim, const rc_mission_t *mission, size_t step
   if (st != RC_OK || c >= (int)sim->sys.configurations) {
     return st != RC_OK ? st : RC_E_INVALID_ARG;
   }
-  const rc_demand_t *demand = &mission->demand[step];
   const int pf = sim->monitor == RC_SIM_MONITOR_PF;
+  out->speed_mps = mission->speed_mps[step];
+  /* the true vehicle's real demand: its own draw at an uncertain step */
+  const rc_demand_t real =
+      pf ? rc_demand_sample(mission, step, &sim->truth_rng, &out->speed_mps) : mission->demand[step];
+  out->power_kw = real.motor_power_kw;
   out->true_short = pf ? 1 : -1; /* with no configuration nothing runs: short */
   if (c >= 0) {
-    st = pf ? advance_filter(sim, demand, (size_t)c, &out->true_short)
-            : rc_powerchain_transition(sim->pc, &sim->estimate, &sim->estimate, (size_t)c, demand);
+    st = pf ? advance_filter(sim, &real, (size_t)c, &out->true_short)
+            : rc_powerchain_transition_drawn(sim->pc, &sim->estimate, &sim->estimate, (size_t)c,
+                                             mission, step);
     if (st != RC_OK) {
       return st;
     }
   }
   /* No configuration: every particle is lost (the planner's risk 1). */
-  out->risk = c < 0 ? 1.0 : rc_powerchain_risk(&sim->sys, &sim->estimate, (size_t)c, demand);
+  out->risk = c < 0 ? 1.0
+              : pf  ? rc_powerchain_risk(&sim->sys, &sim->estimate, (size_t)c, &real)
+                    : rc_powerchain_risk_drawn(&sim->sys, &sim->estimate, (size_t)c, mission, step);
   rc_sim_summary_t *s = &sim->summary;
   s->steps++;
   if (out->true_short > 0) {

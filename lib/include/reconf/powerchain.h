@@ -98,6 +98,24 @@ const rc_system_t *rc_powerchain_system(const rc_powerchain_t *pc);
 rc_status_t rc_powerchain_transition(rc_powerchain_t *pc, const rc_particles_t *in,
                                      rc_particles_t *out, size_t c, const rc_demand_t *demand);
 
+/* Uncertain demand (demand.h): rc_powerchain_transition at step `step` of
+ * `mission` with each particle's own drawn demand (keyed by the mission's
+ * demand_seed and the particle's index in `in`); at a step whose speed is
+ * known, exactly rc_powerchain_transition with mission->demand[step].
+ * Errors as rc_powerchain_transition, RC_E_INVALID_ARG for a step outside
+ * the mission. */
+rc_status_t rc_powerchain_transition_drawn(rc_powerchain_t *pc, const rc_particles_t *in,
+                                           rc_particles_t *out, size_t c,
+                                           const rc_mission_t *mission, size_t step);
+
+/* rc_powerchain_is_short and rc_powerchain_risk with each particle's own
+ * drawn demand at `step` (the same draws as the transition's): what the
+ * planner scores. */
+int rc_powerchain_is_short_drawn(const rc_system_t *sys, const rc_particles_t *set, size_t i,
+                                 size_t c, const rc_mission_t *mission, size_t step);
+double rc_powerchain_risk_drawn(const rc_system_t *sys, const rc_particles_t *set, size_t c,
+                                const rc_mission_t *mission, size_t step);
+
 /* One group's half of a transition, in place, with units `subset` running:
  * exactly the states rc_powerchain_transition would give that group. On
  * error `set` is unchanged. */

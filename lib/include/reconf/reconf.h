@@ -4,6 +4,7 @@
 #define RECONF_RECONF_H
 
 #include "reconf/arena.h"
+#include "reconf/demand.h"
 #include "reconf/engine.h"
 #include "reconf/greedy.h"
 #include "reconf/mission.h"

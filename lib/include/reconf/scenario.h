@@ -18,6 +18,12 @@ typedef struct {
   rc_system_t system; /* units, models, priors, initial states, configurations */
   size_t steps;
   double speed_mps[RC_MAX_STEPS];
+  /* Uncertain demand (docs/scenario.md): one standard deviation per step,
+   * or one for every step (speed_sd_steps 1), or a fraction of each step's
+   * speed; all 0 by default (the speeds are known). */
+  size_t speed_sd_steps;
+  double speed_sd_mps[RC_MAX_STEPS];
+  double speed_sd_fraction;
 } rc_scenario_t;
 
 /* Where and why a scenario text was rejected. */
@@ -42,6 +48,12 @@ rc_status_t rc_scenario_parse(rc_scenario_t *scenario, const char *text,
 /* Checks that involve several keys (list lengths that must agree, ordered
  * tables, a mission the vessel model can solve). */
 rc_status_t rc_scenario_validate(const rc_scenario_t *scenario, rc_scenario_error_t *err);
+
+/* Each step's speed standard deviation for `steps` mean speeds `speeds`
+ * under the scenario's rule (the per-step list by index, its single value,
+ * or the fraction of each speed) into sd_mps[0..steps-1]. */
+void rc_scenario_speed_sd(const rc_scenario_t *scenario, const double *speeds, size_t steps,
+                          double *sd_mps);
 
 /* Write the whole scenario as INI text that rc_scenario_parse reads back to
  * an identical scenario. Returns the length the full text needs (excluding

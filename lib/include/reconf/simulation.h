@@ -10,6 +10,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "reconf/demand.h"
 #include "reconf/mission.h"
 #include "reconf/monitor.h"
 #include "reconf/parallel.h"
@@ -84,7 +85,15 @@ typedef struct {
 typedef struct {
   double risk;    /* the estimate's step risk after the step (1 with no configuration) */
   int true_short; /* the true vehicle could not meet the step: 1 or 0; -1 without one */
+  double speed_mps; /* the true vehicle's speed (its own draw when the mission's demand is
+                       uncertain; the mean without a true vehicle) */
+  double power_kw;  /* and its propulsion power */
 } rc_sim_step_t;
+
+/* What mctsup's planner is told about an uncertain demand (demand.h):
+ * RC_DEMAND_MODEL_DISTRIBUTION (the default) or RC_DEMAND_MODEL_MEAN.
+ * RC_E_INVALID_ARG for anything else. */
+rc_status_t rc_sim_set_demand_model(rc_sim_t *sim, rc_demand_model_t model);
 
 /* The choice of `policy` for the next step (`step`, 0-based, the simulation's
  * next) of `mission` from the current estimate. `planner` (caller-owned,

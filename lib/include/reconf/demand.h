@@ -1,0 +1,52 @@
+/* Uncertain demand: each particle's own draw of a step's speed, and so of
+ * its power demand, from the mission's distribution (mission.h). The draws
+ * are counter-based: particle i's standard normal at step t is a fixed
+ * function of (the mission's demand_seed, i, t), computed when needed, never stored, so replays
+ * of a sequence see the same demands, the draws do not depend on the order
+ * or the thread they are made in, and nothing is allocated. Each step's
+ * draw is independent of the others (docs/scenario.md, "Uncertain demand",
+ * says why). */
+#ifndef RECONF_DEMAND_H
+#define RECONF_DEMAND_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "reconf/mission.h"
+#include "reconf/rng.h"
+#include "reconf/status.h"
+
+/* What a planner is told about an uncertain demand. */
+typedef enum {
+  RC_DEMAND_MODEL_DISTRIBUTION, /* the distribution: each particle draws its own (default) */
+  RC_DEMAND_MODEL_MEAN,         /* the mean speed of every step, as if it were known */
+  RC_DEMAND_MODELS              /* count, not a model */
+} rc_demand_model_t;
+
+/* "distribution", "mean"; NULL out of range. RC_E_NOT_FOUND for an unknown
+ * name (*out unchanged). */
+const char *rc_demand_model_name(rc_demand_model_t model);
+rc_status_t rc_demand_model_parse(const char *name, rc_demand_model_t *out);
+
+/* The standard normal deviate of particle `particle` at step `step` under
+ * `seed` (Box-Muller on two hashed uniforms), clamped to
+ * [-RC_DEMAND_Z_MAX, RC_DEMAND_Z_MAX]. */
+double rc_demand_normal(uint64_t seed, size_t particle, size_t step);
+
+/* Particle `particle`'s speed at `step` under the mission's key
+ * (mission->demand_seed): the mean plus sd times its normal,
+ * clamped to [0, RC_MAX_SPEED_MPS]; exactly the mean when the step's sd is
+ * 0. */
+double rc_demand_speed(const rc_mission_t *mission, size_t particle, size_t step);
+
+/* Particle `particle`'s demand at `step`: mission->demand[step] exactly when
+ * the step's sd is 0, else rc_mission_demand_at its drawn speed. */
+rc_demand_t rc_demand_draw(const rc_mission_t *mission, size_t particle, size_t step);
+
+/* A real speed for the simulated vehicle from `rng` (one normal deviate,
+ * drawn only when the step's sd is not 0, so that known missions leave the
+ * stream as it was), and its demand. */
+rc_demand_t rc_demand_sample(const rc_mission_t *mission, size_t step, rc_rng_t *rng,
+                             double *speed_mps);
+
+#endif

@@ -1,0 +1,90 @@
+/* Counter-based demand draws (demand.h).
+ * 1. Key: seed, particle and step make one 64-bit counter; two rounds of
+ *    the splitmix64 finaliser on it and on it with a second constant give
+ *    two independent 53-bit uniforms in (0, 1).
+ * 2. Normal: Box-Muller on the two uniforms, clamped to +-RC_DEMAND_Z_MAX.
+ * 3. Demand: speed = mean + sd z clamped to [0, RC_MAX_SPEED_MPS], then the
+ *    mission's cubic power law and electrical chain. */
+#include "reconf/demand.h"
+
+#include <assert.h>
+#include <math.h>
+#include <string.h>
+
+#define RC_TWO_PI 6.28318530717958647692
+
+static const char *const model_names[RC_DEMAND_MODELS] = {"distribution", "mean"};
+
+const char *rc_demand_model_name(rc_demand_model_t model) {
+  return (unsigned)model < RC_DEMAND_MODELS ? model_names[model] : NULL;
+}
+
+rc_status_t rc_demand_model_parse(const char *name, rc_demand_model_t *out) {
+  for (int i = 0; name != NULL && out != NULL && i < RC_DEMAND_MODELS; i++) {
+    if (strcmp(model_names[i], name) == 0) {
+      *out = (rc_demand_model_t)i;
+      return RC_OK;
+    }
+  }
+  return RC_E_NOT_FOUND;
+}
+
+static uint64_t mix64(uint64_t z) {
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  return z ^ (z >> 31);
+}
+
+/* A uniform in (0, 1), never 0 (log below) nor 1. */
+static double open_uniform(uint64_t bits) {
+  return ((double)(bits >> 11) + 0.5) * 0x1.0p-53;
+}
+
+double rc_demand_normal(uint64_t seed, size_t particle, size_t step) {
+  /* Distinct counters for every (particle, step) with step < RC_MAX_STEPS. */
+  const uint64_t counter = (uint64_t)particle * RC_MAX_STEPS + (uint64_t)step;
+  const uint64_t key = mix64(seed ^ 0x64656d616e642121ULL) + counter * 0x9E3779B97F4A7C15ULL;
+  const double u1 = open_uniform(mix64(key));
+  const double u2 = open_uniform(mix64(key ^ 0xD1B54A32D192ED03ULL));
+  const double z = sqrt(-2.0 * log(u1)) * cos(RC_TWO_PI * u2);
+  return fmax(-RC_DEMAND_Z_MAX, fmin(RC_DEMAND_Z_MAX, z));
+}
+
+/* mean + sd z on [0, RC_MAX_SPEED_MPS]. */
+static double speed_of(const rc_mission_t *mission, size_t step, double z) {
+  const double u = mission->speed_mps[step] + mission->speed_sd_mps[step] * z;
+  return fmax(0.0, fmin(RC_MAX_SPEED_MPS, u));
+}
+
+double rc_demand_speed(const rc_mission_t *mission, size_t particle, size_t step) {
+  assert(mission != NULL && step < mission->steps);
+  if (mission->speed_sd_mps[step] == 0.0) {
+    return mission->speed_mps[step];
+  }
+  return speed_of(mission, step, rc_demand_normal(mission->demand_seed, particle, step));
+}
+
+rc_demand_t rc_demand_draw(const rc_mission_t *mission, size_t particle, size_t step) {
+  assert(mission != NULL && step < mission->steps);
+  if (mission->speed_sd_mps[step] == 0.0) {
+    return mission->demand[step];
+  }
+  return rc_mission_demand_at(mission, rc_demand_speed(mission, particle, step));
+}
+
+rc_demand_t rc_demand_sample(const rc_mission_t *mission, size_t step, rc_rng_t *rng,
+                             double *speed_mps) {
+  assert(mission != NULL && step < mission->steps && rng != NULL);
+  if (mission->speed_sd_mps[step] == 0.0) {
+    if (speed_mps != NULL) {
+      *speed_mps = mission->speed_mps[step];
+    }
+    return mission->demand[step];
+  }
+  const double z = rc_rng_normal(rng, 0.0, 1.0);
+  const double u = speed_of(mission, step, fmax(-RC_DEMAND_Z_MAX, fmin(RC_DEMAND_Z_MAX, z)));
+  if (speed_mps != NULL) {
+    *speed_mps = u;
+  }
+  return rc_mission_demand_at(mission, u);
+}
