@@ -1,5 +1,7 @@
 #include "app_options.h"
 
+const char *const app_demand_model_names[] = {"distribution", "mean", NULL};
+
 #include <stdlib.h>
 #include <string.h>
 

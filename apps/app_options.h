@@ -83,6 +83,16 @@ typedef struct {
    .offset = offsetof(app_shared_options_t, memory_mib), .dmin = 0.001, .dmax = 1e6,         \
    .def = "64", .help = "planner arena in MiB (shared by the threads)"}
 
+/* reconf-sim's and reconfd's --demand-model: the names of rc_demand_model_t
+ * in its order (NULL-terminated), and the option at `off` (an int). */
+extern const char *const app_demand_model_names[];
+#define APP_OPTION_DEMAND_MODEL(off)                                                          \
+  {.name = "demand-model", .metavar = "NAME", .kind = APP_OPT_CHOICE, .offset = (off),       \
+   .choices = app_demand_model_names, .def = "distribution",                                 \
+   .help = "what the planner knows of an uncertain demand (docs/scenario.md):\n"             \
+           "distribution: each particle draws its own speed;\n"                              \
+           "mean: every step at its mean speed"}
+
 /* Apply the table's defaults to `options`, then parse argv. Returns -1 to go
  * on, 0 after printing --help or --version ("prog 0.1.0", the library's
  * rc_version_string) on stdout, or APP_EXIT_USAGE after one line on

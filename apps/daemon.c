@@ -641,7 +641,7 @@ static void plan_job(daemon_t *d, const job_t *job) {
   const rc_system_t *sys = &d->scenario.system;
   const double dequeued_s = mono_s();
   pthread_mutex_lock(&d->lock);
-  const rc_mission_t mission = d->mission.mission;
+  rc_mission_t mission = d->mission.mission;
   const int same_step = job->generation == d->generation && job->step == d->decided_step;
   rc_rng_t rng = same_step ? d->step_rng : d->rng;
   const rc_rng_t rng_at_start = rng;
@@ -657,6 +657,11 @@ static void plan_job(daemon_t *d, const job_t *job) {
   if (root->count != d->cfg.particles || !uniform) {
     st = rc_particles_resample(&d->root, d->work_set, d->cfg.particles, &rng, NULL);
     root = &d->root;
+  }
+  if (d->cfg.demand_model == RC_DEMAND_MODEL_MEAN) { /* as reconf-sim's rc_sim_decide */
+    rc_mission_mean(&mission, &d->mission.mission);
+  } else if (st == RC_OK && rc_mission_uncertain(&mission, (size_t)job->step)) {
+    rc_mission_draw(&mission, rc_rng_next(&rng), d->cfg.particles);
   }
   if (st == RC_OK && !stop_requested(d)) {
     st = rc_parallel_plan(d->planner, root, &mission, (size_t)job->step, previous, &rng,

@@ -44,6 +44,7 @@ typedef struct {
   double memory_mib;
   uint64_t seed;
   unsigned threads;     /* root-parallel searches (reconf/parallel.h); 1 = one search */
+  int demand_model;     /* rc_demand_model_t: what the planner knows of an uncertain demand */
   double max_age_ms;    /* estimates older (timestamp_us vs now) are refused as stale; 0 = no limit */
   const char *mission_id; /* NULL: any mission on mission_channel; else only this id */
   const char *state_dir;  /* NULL: no state kept */

@@ -29,8 +29,6 @@ static const char *const monitor_names[] = {"pf", "none", NULL};
 static const char *const rollout_names[] = {"uniform", "feasible", "standard", "balanced", NULL};
 static const char *const objective_names[] = {"summed-risk", "mission-success", NULL};
 static const char *const integrator_names[] = {"cvode", "rk4", NULL};
-/* In the order of rc_demand_model_t (checked in main). */
-static const char *const demand_model_names[] = {"distribution", "mean", NULL};
 
 typedef struct {
   app_shared_options_t shared; /* first: --scenario, --seed, --memory-mib */
@@ -240,11 +238,7 @@ static const app_option_t option_table[] = {
      .offset = OPT(planner.improve_kicks), .umin = 0, .umax = RC_MAX_IMPROVE_KICKS,
      .help = "restarts of the local search from the best plan with a\n"
              "random window changed   [0]"},
-    {.name = "demand-model", .metavar = "NAME", .kind = APP_OPT_CHOICE,
-     .offset = OPT(demand_model), .choices = demand_model_names, .def = "distribution",
-     .help = "what the planner knows of an uncertain demand (docs/scenario.md):\n"
-             "distribution: each particle draws its own speed;\n"
-             "mean: every step at its mean speed"},
+    APP_OPTION_DEMAND_MODEL(OPT(demand_model)),
     APP_OPTION_MEMORY_MIB,
     {.name = "rollout-integrator", .metavar = "NAME", .kind = APP_OPT_CHOICE,
      .offset = OPT(rollout_integrator), .choices = integrator_names, .def = "cvode",
@@ -794,7 +788,7 @@ static void evaluation_settings(FILE *f, const options_t *o, const rc_scenario_t
           c->deadline_ms, rollout_names[o->rollout], c->rollout_particles, c->exploration,
           c->exact_margin, objective_names[o->objective], c->change_penalty, o->shared.memory_mib,
           integrator_names[o->rollout_integrator], o->rk4_substeps, o->threads,
-          o->mission_update ? o->mission_update : "none", demand_model_names[o->demand_model],
+          o->mission_update ? o->mission_update : "none", app_demand_model_names[o->demand_model],
           o->shared.scenario_path ? o->shared.scenario_path : "built-in",
           (unsigned long long)rc_system_fingerprint(&scenario->system));
   fprintf(f, "# shard: %llu/%llu\n", (unsigned long long)o->shard_index,
@@ -894,9 +888,9 @@ static int names_agree(void) {
       return 0;
     }
   }
-  for (int i = 0; demand_model_names[i]; i++) {
+  for (int i = 0; app_demand_model_names[i]; i++) {
     rc_demand_model_t m;
-    if (rc_demand_model_parse(demand_model_names[i], &m) != RC_OK || (int)m != i) {
+    if (rc_demand_model_parse(app_demand_model_names[i], &m) != RC_OK || (int)m != i) {
       return 0;
     }
   }

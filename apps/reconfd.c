@@ -71,6 +71,7 @@ static const app_option_t option_table[] = {
      .dmin = 0.0, .dmax = 1e9, .help = "planner wall-clock budget, 0 = none"},
     APP_OPTION_MEMORY_MIB,
     APP_OPTION_SEED,
+    APP_OPTION_DEMAND_MODEL(OPT(cfg.demand_model)),
     {.name = "threads", .metavar = "T", .kind = APP_OPT_UNSIGNED, .offset = OPT(cfg.threads),
      .umin = 1, .umax = RC_MAX_THREADS,
      .help = "root-parallel searches, %R, each with 1/T of the\n"

@@ -49,7 +49,22 @@ rc_status_t rc_message_mission_apply(rc_mission_state_t *state, const reconf_mis
     return reject(why, why_size, "speed_count %d, expected total_steps - first_step = %d",
                   msg->speed_count, msg->total_steps - msg->first_step);
   }
-  double speeds[RC_MAX_STEPS];
+  if ((msg->speed_sd_count != 0 && msg->speed_sd_count != msg->speed_count) ||
+      (msg->speed_sd_count != 0 && msg->speed_sd_mps == NULL)) {
+    return reject(why, why_size, "speed_sd_count %d, expected 0 or speed_count = %d",
+                  msg->speed_sd_count, msg->speed_count);
+  }
+  double speeds[RC_MAX_STEPS], sd[RC_MAX_STEPS];
+  for (int t = 0; t < msg->total_steps; t++) {
+    /* steps before first_step keep the known mission's sd; 0 sd values: known speeds */
+    sd[t] = t < msg->first_step ? state->mission.speed_sd_mps[t]
+            : msg->speed_sd_count ? msg->speed_sd_mps[t - msg->first_step]
+                                  : 0.0;
+    if (!isfinite(sd[t]) || sd[t] < 0.0 || sd[t] > RC_MAX_SPEED_MPS) {
+      return reject(why, why_size, "speed_sd_mps[%d] = %g: must be finite, 0 to %g m/s",
+                    t - msg->first_step, sd[t], RC_MAX_SPEED_MPS);
+    }
+  }
   for (int t = 0; t < msg->total_steps; t++) {
     speeds[t] = t < msg->first_step ? state->mission.speed_mps[t]
                                     : msg->speed_mps[t - msg->first_step];
@@ -59,7 +74,8 @@ rc_status_t rc_message_mission_apply(rc_mission_state_t *state, const reconf_mis
     }
   }
   rc_mission_t built;
-  if (rc_mission_build(&built, vessel, sys, speeds, (size_t)msg->total_steps) != RC_OK) {
+  if (rc_mission_build(&built, vessel, sys, speeds, (size_t)msg->total_steps) != RC_OK ||
+      rc_mission_set_speed_sd(&built, sd, (size_t)msg->total_steps) != RC_OK) {
     return reject(why, why_size, "speed_mps: the vessel model has no solution for these speeds");
   }
   state->mission = built;

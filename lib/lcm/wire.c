@@ -48,6 +48,9 @@ static const rc_wire_field_t mission_fields[] = {
     SCALAR("first_step", RC_WIRE_INT32),
     COUNT("speed_count", RC_WIRE_INT32, 0, RC_MAX_STEPS),
     ARRAY("speed_mps", RC_WIRE_DOUBLE, "speed_count"),
+    {.name = "speed_sd_count", .kind = RC_WIRE_INT32, .bounded = 1, .min = 0,
+     .max = RC_MAX_STEPS, .zero_or = "speed_count"},
+    ARRAY("speed_sd_mps", RC_WIRE_DOUBLE, "speed_sd_count"),
 };
 
 static const rc_wire_field_t decision_fields[] = {

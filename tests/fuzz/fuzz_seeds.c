@@ -4,7 +4,8 @@
  * 1.3.1's decoders (a health estimate with weight_count or particle_count
  * 0x10000000, a mission with speed_count 0x10000000, mission id lengths of
  * -1 and 0, unterminated strings, trailing bytes, a decision with
- * unit_count -1), and a planned decision with the root's alternatives
+ * unit_count -1), a mission with uncertain demand (and a bad count of its
+ * standard deviations), and a planned decision with the root's alternatives
  * (and with their count over the bound). fuzz_daemon's seeds carry the channel byte first (0
  * health, 1 mission). usage: fuzz_seeds CORPUS_DIR (it must hold messages/
  * and daemon/) */
@@ -168,6 +169,19 @@ int main(int argc, char **argv) {
   m.speed_count = 4;
   n = reconf_mission_t_encode(big, 0, sizeof big, &m);
   seed("mission_update", 1, big, (size_t)n);
+  /* uncertain demand: a standard deviation per speed, and a count that is
+   * neither 0 nor speed_count */
+  double sd[16];
+  for (int t = 0; t < 16; t++) {
+    sd[t] = 0.05 * scenario.speed_mps[t];
+  }
+  m.first_step = 0;
+  m.speed_count = 16;
+  m.speed_sd_count = 16;
+  m.speed_sd_mps = sd;
+  n = reconf_mission_t_encode(big, 0, sizeof big, &m);
+  seed("mission_uncertain", 1, big, (size_t)n);
+  patched("mission_speed_sd_count_3", 1, mt, big, (size_t)n, "speed_sd_count", 0, 3u);
 
   /* a decision (a fallback) and a status, also sent on the health channel */
   reconf_decision_t dm;
