@@ -170,6 +170,40 @@ static void bad_missions_are_rejected_and_change_nothing(void **state) {
   assert_int_equal(apply(f, negative), RC_OK);
 }
 
+/* Uncertain demand: standard deviations per speed, kept by an update for
+ * the steps before it, and bad ones rejected. */
+static void missions_carry_speed_standard_deviations(void **state) {
+  fixture_t *f = *state;
+  double sd[16];
+  for (int t = 0; t < 16; t++) {
+    sd[t] = 0.05 * f->speeds[t];
+  }
+  reconf_mission_t m = mission_msg(f, "u1", 16, 0);
+  m.speed_sd_count = 16;
+  m.speed_sd_mps = sd;
+  assert_int_equal(apply(f, m), RC_OK);
+  assert_true(rc_mission_uncertain(&f->mission.mission, 0));
+  assert_true(f->mission.mission.speed_sd_mps[3] == sd[3]);
+  /* an update without sd: its steps become known, the earlier keep theirs */
+  reconf_mission_t update = mission_msg(f, "u1", 16, 10);
+  assert_int_equal(apply(f, update), RC_OK);
+  assert_true(f->mission.mission.speed_sd_mps[9] == sd[9]);
+  assert_true(f->mission.mission.speed_sd_mps[10] == 0.0);
+  assert_false(rc_mission_uncertain(&f->mission.mission, 10));
+  const rc_mission_state_t before = f->mission;
+  m.speed_sd_count = 15;
+  assert_int_equal(apply(f, m), RC_E_INVALID_ARG);
+  assert_non_null(strstr(f->why, "speed_sd_count 15"));
+  m.speed_sd_count = 16;
+  const double bad[] = {-0.1, NAN, INFINITY, RC_MAX_SPEED_MPS + 1.0};
+  for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {
+    sd[7] = bad[k];
+    assert_int_equal(apply(f, m), RC_E_INVALID_ARG);
+    assert_non_null(strstr(f->why, "speed_sd_mps[7]"));
+    assert_memory_equal(&f->mission, &before, sizeof before);
+  }
+}
+
 static rc_status_t read_health(fixture_t *f, int64_t last_sequence) {
   return rc_message_health_read(&f->msg, &f->mission, &f->scenario.system, last_sequence,
                                 &f->out, f->why, sizeof f->why);
@@ -709,6 +743,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(new_mission_is_converted_with_the_vessel_model, setup,
                                       teardown),
       cmocka_unit_test_setup_teardown(update_replaces_speeds_from_first_step, setup, teardown),
+      cmocka_unit_test_setup_teardown(missions_carry_speed_standard_deviations, setup, teardown),
       cmocka_unit_test_setup_teardown(bad_missions_are_rejected_and_change_nothing, setup,
                                       teardown),
       cmocka_unit_test_setup_teardown(good_estimate_is_copied_exactly, setup, teardown),

@@ -401,6 +401,33 @@ static void overriding_the_speed_list_sets_the_number_of_steps(void **state) {
   assert_same_scenario(&expected, &got);
 }
 
+/* Uncertain demand: one sd for every step, one per step, or a fraction,
+ * into the mission; the dump reads back identically. */
+static void speed_standard_deviations_reach_the_mission(void **state) {
+  (void)state;
+  rc_scenario_t got = parse_ok("[mission]\nspeeds_mps = 4, 5, 6\nspeeds_sd_mps = 0.1, 0,\n 0.3\n");
+  rc_mission_t m;
+  assert_int_equal(rc_scenario_mission(&got, &m), RC_OK);
+  assert_true(m.speed_sd_mps[0] == 0.1 && m.speed_sd_mps[1] == 0.0 && m.speed_sd_mps[2] == 0.3);
+  assert_true(m.demand_bound[2].motor_power_kw > m.demand[2].motor_power_kw);
+  assert_memory_equal(&m.demand_bound[1], &m.demand[1], sizeof m.demand[1]);
+  assert_round_trip(&got);
+  got = parse_ok("[mission]\nspeeds_sd_mps = 0.25\n");
+  assert_int_equal(rc_scenario_mission(&got, &m), RC_OK);
+  for (size_t t = 0; t < m.steps; t++) {
+    assert_true(m.speed_sd_mps[t] == 0.25);
+  }
+  got = parse_ok("[mission]\nspeed_sd_fraction = 0.05\n");
+  assert_int_equal(rc_scenario_mission(&got, &m), RC_OK);
+  for (size_t t = 0; t < m.steps; t++) {
+    assert_true(m.speed_sd_mps[t] == 0.05 * m.speed_mps[t]);
+  }
+  assert_round_trip(&got);
+  rc_scenario_t ref = reference();
+  assert_int_equal(rc_scenario_mission(&ref, &m), RC_OK);
+  assert_false(rc_mission_uncertain(&m, 0));
+}
+
 static void overriding_both_vibration_lists_changes_the_table_length(void **state) {
   (void)state;
   rc_scenario_t got =
@@ -602,6 +629,20 @@ static const bad_case_t bad_cases[] = {
      "engine", "c_p_mean"},
     {"negative speed in a list", OK_PREFIX "[mission]\nspeeds_mps = 4.4, -5\n",
      RC_E_INVALID_ARG, 4, "mission", "speeds_mps"},
+    {"negative speed sd", OK_PREFIX "[mission]\nspeeds_sd_mps = -0.1\n", RC_E_INVALID_ARG, 4,
+     "mission", "speeds_sd_mps"},
+    {"speed sd above the largest speed", OK_PREFIX "[mission]\nspeeds_sd_mps = 51\n",
+     RC_E_INVALID_ARG, 4, "mission", "speeds_sd_mps"},
+    {"speed sd fraction above 1", OK_PREFIX "[mission]\nspeed_sd_fraction = 1.5\n",
+     RC_E_INVALID_ARG, 4, "mission", "speed_sd_fraction"},
+    {"speed sd list of another length", OK_PREFIX "[mission]\nspeeds_sd_mps = 0.1, 0.2\n",
+     RC_E_INVALID_ARG, 0, "mission", "speeds_sd_mps"},
+    {"speed sd list longer after the speeds shrink",
+     OK_PREFIX "[mission]\nspeeds_mps = 5, 5\nspeeds_sd_mps = 0.1, 0.2, 0.3\n", RC_E_INVALID_ARG,
+     0, "mission", "speeds_sd_mps"},
+    {"speed sd as a list and a fraction",
+     OK_PREFIX "[mission]\nspeeds_sd_mps = 0.2\nspeed_sd_fraction = 0.1\n", RC_E_INVALID_ARG, 0,
+     "mission", "speed_sd_fraction"},
     {"negative initial eccentricity", OK_PREFIX "[motor.M2]\neccentricity = -1e-5\n",
      RC_E_INVALID_ARG, 4, "motor.M2", "eccentricity"},
     {"zero efficiency", OK_PREFIX "[motor]\ngrowth_base = 0.5\n[electrical]\nefficiency = 0\n",
@@ -999,6 +1040,7 @@ int main(void) {
       cmocka_unit_test(every_documented_key_appears_in_the_dump_under_its_section),
       cmocka_unit_test(overriding_one_key_changes_just_that_key),
       cmocka_unit_test(overriding_the_speed_list_sets_the_number_of_steps),
+      cmocka_unit_test(speed_standard_deviations_reach_the_mission),
       cmocka_unit_test(overriding_both_vibration_lists_changes_the_table_length),
       cmocka_unit_test(three_gensets_and_two_motors_give_21_configurations),
       cmocka_unit_test(a_group_section_alone_can_change_its_units),

@@ -387,6 +387,8 @@ static void crash_inputs_are_refused_with_the_field_named(void **state) {
       {MISSION, "speed_count", 0, 0xffffffffu, "speed_count -1 outside 0..64"},
       {MISSION, "speed_count", 0, 2u, "trailing bytes"},
       {MISSION, "speed_count", 0, 4u, "truncated: speed_mps needs 4 x 8 bytes"},
+      {MISSION, "speed_sd_count", 0, 2u, "speed_sd_count 2"},
+      {MISSION, "speed_sd_count", 0, 0xffffffffu, "speed_sd_count -1 outside 0..64"},
       {MISSION, "mission_id", 0, 0xffffffffu, "mission_id: length -1 outside 1..64"},
       {MISSION, "mission_id", 0, 0u, "mission_id: length 0 outside 1..64"},
       {MISSION, "mission_id", 0, 0x7fffffffu, "mission_id: length 2147483647"},

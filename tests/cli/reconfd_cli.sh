@@ -50,13 +50,14 @@ expect_status2 "seed = '-3'" --config bad_value.ini
 printf '[vessel]\nwetted_area_m2 = -1\n' >bad_scenario.ini
 expect_status2 "wetted_area_m2" --scenario bad_scenario.ini
 
-echo "check: a bad value of each numeric setting exits 2 with one line, as a flag and in a file"
+echo "check: a bad value of each numeric (or choice) setting exits 2 with one line, as a flag and in a file"
 # flag=value pairs: below or above the range, not a number, not finite, trailing text
 for case in particles=0 particles=100001 particles=abc max-particles=0 max-particles=100001 \
             iterations=-1 iterations=4294967296 iterations=1e3 deadline-ms=-1 deadline-ms=nan \
             deadline-ms=1e10 memory-mib=0 memory-mib=inf memory-mib=2x seed=-3 \
             seed=18446744073709551616 seed=1.5 threads=0 threads=17 threads=two run-seconds=-1 \
-            run-seconds=nan run-seconds=1e10 max-age-ms=-1 max-age-ms=nan max-age-ms=1e10; do
+            run-seconds=nan run-seconds=1e10 max-age-ms=-1 max-age-ms=nan max-age-ms=1e10 \
+            demand-model=bogus demand-model=1; do
   flag=${case%%=*}
   value=${case#*=}
   expect_status2 "--$flag '$value'" "--$flag" "$value"

@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# Uncertain demand (docs/demand.md): a scenario whose speeds have standard
+# deviation 0 plans and runs exactly as the reference does; with a standard
+# deviation the true vehicle's speed is its own draw, reproducible from the
+# seed, with either --demand-model; bad values exit 2 naming the key or flag.
+#
+# usage: bash uncertain_demand.sh DIR_WITH_RECONF_SIM PROJECT_SOURCE_DIR
+set -euo pipefail
+
+source "$(dirname "$0")/common.bash" "$@"
+
+# The CSV without its decision_s column (wall-clock time).
+untimed() { awk -F, '{ NF = NF - 2; print }' OFS=, "$1"; }
+
+echo "check: sd 0 given explicitly plans exactly as the reference"
+printf '[mission]\nspeeds_sd_mps = 0\n' >zero.ini
+sim_ok ref --policy mctsup --iterations 200 --particles 40 --csv ref.csv
+sim_ok zero --scenario zero.ini --policy mctsup --iterations 200 --particles 40 --csv zero.csv
+cmp -s <(untimed ref.csv) <(untimed zero.csv) || fail "sd 0 changed the plan or the states"
+
+echo "check: with sd the true vehicle draws its own speeds, the same for the same seed"
+printf '[mission]\nspeed_sd_fraction = 0.1\n' >sd.ini
+for model in distribution mean; do
+  sim_ok "$model-a" --scenario sd.ini --policy mctsup --iterations 100 --particles 30 \
+    --demand-model "$model" --csv "$model-a.csv"
+  sim_ok "$model-b" --scenario sd.ini --policy mctsup --iterations 100 --particles 30 \
+    --demand-model "$model" --csv "$model-b.csv"
+  cmp -s <(untimed "$model-a.csv") <(untimed "$model-b.csv") || fail "$model: not reproducible"
+done
+# the same true speeds whatever the planner assumes (the truth stream is its own)
+cmp -s <(cut -d, -f2 distribution-a.csv) <(cut -d, -f2 mean-a.csv) || fail "true speeds differ"
+cut -d, -f2 ref.csv >mean_speeds
+cut -d, -f2 distribution-a.csv >drawn_speeds
+! cmp -s mean_speeds drawn_speeds || fail "the true vehicle kept the mean speeds"
+
+echo "check: bad demand settings exit 2 naming the key or flag"
+expect_bad() {
+  local what="$1" needle="$2"
+  shift 2
+  local status=0
+  "$sim" "$@" >/dev/null 2>err.txt || status=$?
+  [ "$status" -eq 2 ] || fail "$what exited $status"
+  grep -q -- "$needle" err.txt || fail "$what: $(cat err.txt)"
+}
+expect_bad "--demand-model bogus" "--demand-model" --demand-model bogus
+printf '[mission]\nspeeds_sd_mps = 0.1, 0.2\n' >len.ini
+expect_bad "sd list of 2 for 16 steps" "speeds_sd_mps" --scenario len.ini
+printf '[mission]\nspeeds_sd_mps = -1\n' >neg.ini
+expect_bad "negative sd" "speeds_sd_mps" --scenario neg.ini
+printf '[mission]\nspeeds_sd_mps = 0.1\nspeed_sd_fraction = 0.1\n' >both.ini
+expect_bad "sd list and fraction" "speed_sd_fraction" --scenario both.ini
+echo "uncertain_demand: all checks passed"
