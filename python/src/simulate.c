@@ -12,6 +12,8 @@ typedef struct {
   int configuration[RC_MAX_STEPS];
   double risk[RC_MAX_STEPS];
   double decision_s[RC_MAX_STEPS];
+  double speed_mps[RC_MAX_STEPS]; /* the true vehicle's (its own draw when uncertain) */
+  double power_kw[RC_MAX_STEPS];
   signed char true_short[RC_MAX_STEPS];
   const char *status[RC_MAX_STEPS];
   double quartile[RC_MAX_STEPS][RC_MAX_UNITS][3];
@@ -34,6 +36,8 @@ static rc_status_t run(rc_sim_t *sim, rc_sim_policy_t policy, rc_parallel_t *pla
     rec->decision_s[t] = d.decision_s;
     rec->status[t] = d.status;
     rec->risk[t] = out.risk;
+    rec->speed_mps[t] = out.speed_mps;
+    rec->power_kw[t] = out.power_kw;
     rec->true_short[t] = (signed char)out.true_short;
     for (size_t u = 0; u < sys->units; u++) {
       for (int k = 0; k < 3; k++) {
@@ -60,18 +64,15 @@ static PyObject *array_of(int type, int ndim, const npy_intp *dims, const void *
   return a;
 }
 
-static PyObject *step_arrays(const rc_system_t *sys, const rc_mission_t *mission,
-                             const record_t *rec) {
+static PyObject *step_arrays(const rc_system_t *sys, const record_t *rec) {
   const npy_intp steps = (npy_intp)rec->steps;
   npy_intp qdims[3] = {steps, (npy_intp)sys->units, 3};
   double q[RC_MAX_STEPS * RC_MAX_UNITS * 3];
-  double power[RC_MAX_STEPS];
   npy_int64 config[RC_MAX_STEPS], step_no[RC_MAX_STEPS];
   for (npy_intp t = 0; t < steps; t++) {
     for (size_t u = 0; u < sys->units; u++) {
       memcpy(&q[((size_t)t * sys->units + u) * 3], rec->quartile[t][u], 3 * sizeof(double));
     }
-    power[t] = mission->demand[t].motor_power_kw;
     config[t] = rec->configuration[t];
     step_no[t] = t + 1;
   }
@@ -82,8 +83,8 @@ static PyObject *step_arrays(const rc_system_t *sys, const rc_mission_t *mission
   }
   return Py_BuildValue(
       "{sNsNsNsNsNsNsNsNsNsN}", "step", array_of(NPY_INT64, 1, &steps, step_no, 8), "speed_mps",
-      array_of(NPY_FLOAT64, 1, &steps, mission->speed_mps, 8), "power_kw",
-      array_of(NPY_FLOAT64, 1, &steps, power, 8), "configuration",
+      array_of(NPY_FLOAT64, 1, &steps, rec->speed_mps, 8), "power_kw",
+      array_of(NPY_FLOAT64, 1, &steps, rec->power_kw, 8), "configuration",
       array_of(NPY_INT64, 1, &steps, config, 8), "configuration_name", names, "risk",
       array_of(NPY_FLOAT64, 1, &steps, rec->risk, 8), "decision_s",
       array_of(NPY_FLOAT64, 1, &steps, rec->decision_s, 8), "true_short",
@@ -104,10 +105,11 @@ static PyObject *summary_dict(rc_sim_t *sim) {
                        "truth", truth ? ext_particles_from_set(truth) : Py_NewRef(Py_None));
 }
 
-/* policy, monitor, particles, seed, estimate: popped from kw. */
+/* policy, monitor, demand_model, particles, seed, estimate: popped from kw. */
 typedef struct {
   rc_sim_policy_t policy;
   rc_sim_monitor_t monitor;
+  rc_demand_model_t demand_model;
   size_t particles;
   uint64_t seed;
   ext_set_t estimate; /* mem NULL: sample the priors */
@@ -128,10 +130,24 @@ static int name_arg(PyObject *kw, const char *key, const char *def, int policy, 
   return 0;
 }
 
+/* demand_model="distribution" or "mean" (docs/demand.md). */
+static int demand_model_arg(PyObject *kw, rc_demand_model_t *out) {
+  PyObject *v = ext_pop(kw, "demand_model");
+  const char *name = v == NULL ? "distribution" : PyUnicode_Check(v) ? PyUnicode_AsUTF8(v) : NULL;
+  rc_status_t st = rc_demand_model_parse(name, out);
+  Py_XDECREF(v);
+  if (st != RC_OK) {
+    ext_raise(st, "demand_model", "must be 'distribution' or 'mean'");
+    return -1;
+  }
+  return 0;
+}
+
 static int sim_args(const rc_system_t *sys, PyObject *kw, sim_args_t *a) {
   int policy, monitor;
   memset(a, 0, sizeof *a);
-  if (name_arg(kw, "policy", "standard", 1, &policy) || name_arg(kw, "monitor", "pf", 0, &monitor)) {
+  if (name_arg(kw, "policy", "standard", 1, &policy) || name_arg(kw, "monitor", "pf", 0, &monitor) ||
+      demand_model_arg(kw, &a->demand_model)) {
     return -1;
   }
   a->policy = (rc_sim_policy_t)policy;
@@ -189,6 +205,7 @@ PyObject *ext_simulate(PyObject *self, PyObject *args, PyObject *kwargs) {
   sim = rc_sim_create(sys, a.particles, a.monitor, &mp, &st);
   scratch = PyMem_Malloc(a.particles * sizeof *scratch);
   st = sim == NULL ? st : scratch == NULL ? RC_E_NO_MEMORY : RC_OK;
+  st = st ? st : rc_sim_set_demand_model(sim, a.demand_model);
   st = st ? st : rc_sim_start(sim, a.seed, a.estimate.mem ? &a.estimate.set : NULL);
   if (st != RC_OK) {
     ext_raise(st, "simulate", NULL);
@@ -204,7 +221,7 @@ PyObject *ext_simulate(PyObject *self, PyObject *args, PyObject *kwargs) {
     ext_raise(st, what, NULL);
     goto done;
   }
-  out = step_arrays(sys, &sc->mission, rec);
+  out = step_arrays(sys, rec);
   PyObject *summary = out ? summary_dict(sim) : NULL;
   if (summary == NULL || PyDict_Update(out, summary) != 0) {
     Py_CLEAR(out);

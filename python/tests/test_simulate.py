@@ -85,3 +85,23 @@ def test_bad_arguments_raise():
         reconf.simulate(sc, seed=-1)
     with pytest.raises(TypeError, match="unexpected keyword argument 'polcy'"):
         reconf.simulate(sc, polcy="greedy")
+
+
+def test_uncertain_demand_is_reconf_sims(sim_run, tmp_path):
+    """With a speed standard deviation the true vehicle's speeds are its own
+    draws, the same as reconf-sim's for the same seed, with either demand
+    model; a bad model name raises."""
+    ini = tmp_path / "sd.ini"
+    ini.write_text("[mission]\nspeed_sd_fraction = 0.1\n")
+    sc = reconf.load(ini)
+    for model in ("distribution", "mean"):
+        run = sim_run("--scenario", ini, "--policy", "mctsup", "--seed", 2, "--particles", 30,
+                      "--iterations", 100, "--demand-model", model)
+        got = reconf.simulate(sc, policy="mctsup", seed=2, particles=30, iterations=100,
+                              demand_model=model)
+        np.testing.assert_allclose(got.speed_mps, run.column("speed_mps"), rtol=1e-5)
+        np.testing.assert_allclose(got.risk, run.column("risk"), rtol=1e-5, atol=1e-12)
+        assert got.configuration_name == run.column("configuration", str)
+    assert not np.allclose(got.speed_mps, sc.speed_mps)
+    with pytest.raises(reconf.InputError, match="demand_model: must be"):
+        reconf.simulate(sc, demand_model="median")
