@@ -659,7 +659,8 @@ static void plan_job(daemon_t *d, const job_t *job) {
     root = &d->root;
   }
   if (d->cfg.demand_model == RC_DEMAND_MODEL_MEAN) { /* as reconf-sim's rc_sim_decide */
-    rc_mission_mean(&mission, &d->mission.mission);
+    const rc_mission_t given = mission; /* the copy taken under the lock */
+    rc_mission_mean(&mission, &given);
   } else if (st == RC_OK && rc_mission_uncertain(&mission, (size_t)job->step)) {
     rc_mission_draw(&mission, rc_rng_next(&rng), d->cfg.particles);
   }

@@ -179,11 +179,21 @@ static int teardown(void **state) {
   return 0;
 }
 
+/* The scenario's mission, with its speed standard deviations when it has
+ * any (docs/demand.md). */
 static void send_mission(fixture_t *f, const char *id) {
+  double sd[RC_MAX_STEPS];
+  rc_scenario_speed_sd(&f->scenario, f->scenario.speed_mps, f->scenario.steps, sd);
+  int uncertain = 0;
+  for (size_t t = 0; t < f->scenario.steps; t++) {
+    uncertain |= sd[t] > 0.0;
+  }
   reconf_mission_t m = {.timestamp_us = 1, .mission_id = (char *)(uintptr_t)id,
                         .total_steps = (int32_t)f->scenario.steps, .first_step = 0,
                         .speed_count = (int32_t)f->scenario.steps,
-                        .speed_mps = f->scenario.speed_mps};
+                        .speed_mps = f->scenario.speed_mps,
+                        .speed_sd_count = uncertain ? (int32_t)f->scenario.steps : 0,
+                        .speed_sd_mps = sd};
   assert_int_equal(reconf_mission_t_publish(f->lcm, f->cfg.mission_channel, &m), 0);
   pump(f);
 }
@@ -246,6 +256,12 @@ static void expect_in_process_decision(fixture_t *f, size_t step, int previous) 
   static rc_plan_t plan;
   rc_rng_t rng;
   rc_rng_seed(&rng, f->cfg.seed);
+  if (f->cfg.demand_model == RC_DEMAND_MODEL_MEAN) { /* uncertain demand, as the daemon plans */
+    const rc_mission_t given = mission;
+    rc_mission_mean(&mission, &given);
+  } else if (rc_mission_uncertain(&mission, step)) {
+    rc_mission_draw(&mission, rc_rng_next(&rng), PARTICLES);
+  }
   assert_int_equal(rc_planner_plan(p, &f->set, &mission, step, previous, &rng, &plan), RC_OK);
 
   assert_int_equal(f->in.last.configuration, plan.chosen);
@@ -435,6 +451,31 @@ static void three_genset_system_goes_through_the_daemon(void **state) {
   assert_int_equal(f->in.last.unit_count, 5);
   expect_in_process_decision(f, 0, rc_system_standard(&f->scenario.system));
   close_fixture(f);
+}
+
+static void plan_the_mean(daemon_config_t *cfg) { cfg->demand_model = RC_DEMAND_MODEL_MEAN; }
+
+/* A mission with uncertain speeds: the daemon's decision is the in-process
+ * planner's with the draws keyed from the daemon's generator, or on the mean
+ * mission with demand_model mean; the two differ in their predicted risks. */
+static void uncertain_demand_goes_through_the_daemon(void **state) {
+  (void)state;
+  rc_scenario_t scenario;
+  rc_scenario_default(&scenario);
+  scenario.speed_sd_fraction = 0.15;
+  double risk[2][RC_MAX_STEPS];
+  for (int mean = 0; mean < 2; mean++) {
+    tweak_config = mean ? plan_the_mean : NULL;
+    fixture_t *f = open_fixture(&scenario, 0);
+    tweak_config = NULL;
+    send_mission(f, "trial");
+    send_health(f, &f->health);
+    assert_int_equal(f->in.decisions, 1);
+    expect_in_process_decision(f, 0, rc_system_standard(&f->scenario.system));
+    memcpy(risk[mean], f->in.plan_risk, sizeof risk[mean]);
+    close_fixture(f);
+  }
+  assert_memory_not_equal(risk[0], risk[1], sizeof risk[0]);
 }
 
 /* M2 in maintenance on steps 5-6 (1-based): the daemon's decision at step
@@ -985,6 +1026,7 @@ int main(int argc, char **argv) {
       cmocka_unit_test_setup_teardown(heartbeat_reports_counts, setup, teardown),
       cmocka_unit_test(three_genset_system_goes_through_the_daemon),
       cmocka_unit_test(maintenance_is_respected_through_the_daemon),
+      cmocka_unit_test(uncertain_demand_goes_through_the_daemon),
       cmocka_unit_test(fallback_is_the_systems_for_the_step),
       cmocka_unit_test_setup_teardown(a_new_mission_starts_a_new_sequence, setup, teardown),
       cmocka_unit_test_setup_teardown(steps_going_backwards_are_refused, setup, teardown),
