@@ -4,6 +4,7 @@
 
 #include "app_common.h"
 
+#include <assert.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -29,6 +30,8 @@ struct daemon_link {
   int64_t session; /* timestamp_us of the mission message that started it */
   size_t total_steps;
   double speed_mps[RC_MAX_STEPS];
+  double speed_sd_mps[RC_MAX_STEPS];
+  int uncertain; /* some standard deviation is not 0: they are sent */
   int mission_sent;
   /* the last status seen */
   int statuses;
@@ -183,8 +186,19 @@ static int publish_mission(daemon_link_t *link, size_t first_step) {
       .first_step = (int32_t)first_step,
       .speed_count = (int32_t)(link->total_steps - first_step),
       .speed_mps = link->speed_mps + first_step,
+      .speed_sd_count = link->uncertain ? (int32_t)(link->total_steps - first_step) : 0,
+      .speed_sd_mps = link->speed_sd_mps + first_step,
   };
   return reconf_mission_t_publish(link->lcm, link->channels.mission_channel, &m);
+}
+
+void daemon_link_set_speed_sd(daemon_link_t *link, const double *sd_mps, size_t steps) {
+  assert(link != NULL && sd_mps != NULL && steps <= RC_MAX_STEPS);
+  link->uncertain = 0;
+  for (size_t t = 0; t < steps; t++) {
+    link->speed_sd_mps[t] = sd_mps[t];
+    link->uncertain |= sd_mps[t] > 0.0;
+  }
 }
 
 int daemon_link_send_mission(daemon_link_t *link, const char *mission_id, const double *speed_mps,

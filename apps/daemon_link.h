@@ -26,6 +26,10 @@ void daemon_link_close(daemon_link_t *link);
 int daemon_link_send_mission(daemon_link_t *link, const char *mission_id, const double *speed_mps,
                              size_t total_steps, size_t first_step, char *why, size_t why_size);
 
+/* The speed standard deviations of the missions sent from now on (uncertain
+ * demand, docs/demand.md; all 0 at open): `steps` values from step 0. */
+void daemon_link_set_speed_sd(daemon_link_t *link, const double *sd_mps, size_t steps);
+
 /* Publish the estimate for `step` (laid out for the link's system) and wait
  * for its decision. Returns 0 with the configuration (index into the
  * system's list; -1 only when the step allows none) and the daemon's status

@@ -20,6 +20,12 @@ daemon_link_t *daemon_link_open(const char *url, const rc_system_t *sys, double 
 
 void daemon_link_close(daemon_link_t *link) { (void)link; }
 
+void daemon_link_set_speed_sd(daemon_link_t *link, const double *sd_mps, size_t steps) {
+  (void)link;
+  (void)sd_mps;
+  (void)steps;
+}
+
 int daemon_link_send_mission(daemon_link_t *link, const char *mission_id, const double *speed_mps,
                              size_t total_steps, size_t first_step, char *why, size_t why_size) {
   (void)link;

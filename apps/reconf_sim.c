@@ -514,6 +514,11 @@ static int reserve(const options_t *o, const rc_scenario_t *scenario, resources_
     snprintf(r->mission_id, sizeof r->mission_id, "reconf-sim-%llu",
              (unsigned long long)o->shared.seed);
     r->link = link_open(o, sys, why, sizeof why);
+    double sd[RC_MAX_STEPS]; /* uncertain demand: reconfd gets the distribution */
+    rc_scenario_speed_sd(scenario, scenario->speed_mps, scenario->steps, sd);
+    if (r->link != NULL) {
+      daemon_link_set_speed_sd(r->link, sd, scenario->steps);
+    }
     if (r->link == NULL ||
         daemon_link_send_mission(r->link, r->mission_id, scenario->speed_mps, scenario->steps, 0,
                                  why, sizeof why) != 0) {
@@ -622,6 +627,9 @@ static int apply_mission_update(const options_t *o, const rc_scenario_t *scenari
   assert(st == RC_OK); /* the scenario's values were checked */
   (void)st;
   *mission = updated;
+  if (r->link != NULL) {
+    daemon_link_set_speed_sd(r->link, sd, mission->steps);
+  }
   printf("mission update: from step %zu on, %zu new speeds\n", o->update_step, o->update_count);
   if (o->policy == POLICY_DAEMON) {
     char why[256];

@@ -2,7 +2,9 @@
 # Uncertain demand (docs/demand.md): a scenario whose speeds have standard
 # deviation 0 plans and runs exactly as the reference does; with a standard
 # deviation the true vehicle's speed is its own draw, reproducible from the
-# seed, with either --demand-model; bad values exit 2 naming the key or flag.
+# seed, with either --demand-model, and reconfd (over udpm:// in a private
+# network namespace, tools/netns) decides as the in-process planner; bad
+# values exit 2 naming the key or flag.
 #
 # usage: bash uncertain_demand.sh DIR_WITH_RECONF_SIM PROJECT_SOURCE_DIR
 set -euo pipefail
@@ -32,6 +34,27 @@ cmp -s <(cut -d, -f2 distribution-a.csv) <(cut -d, -f2 mean-a.csv) || fail "true
 cut -d, -f2 ref.csv >mean_speeds
 cut -d, -f2 distribution-a.csv >drawn_speeds
 ! cmp -s mean_speeds drawn_speeds || fail "the true vehicle kept the mean speeds"
+
+echo "check: reconfd, sent the distribution by --policy daemon, decides as in-process"
+daemon="$(dirname "$sim")/reconfd"
+[ -x "$daemon" ] || fail "no executable reconfd next to reconf-sim"
+loop=(--scenario sd.ini --particles 30 --iterations 150 --seed 3)
+sim_ok inproc "${loop[@]}" --policy mctsup --csv inproc.csv
+cat >loop.sh <<EOS
+set -euo pipefail
+"$daemon" ${loop[*]} --max-age-ms $((5000 * time_scale)) >daemon.out 2>daemon.err &
+pid=\$!
+status=0
+"$sim" ${loop[*]} --policy daemon --daemon-timeout-ms $((20000 * time_scale)) --csv daemon.csv \
+  >sim.out 2>sim.err || status=\$?
+kill -TERM \$pid
+wait \$pid || status=\$?
+exit \$status
+EOS
+"$src/tools/netns" bash loop.sh || fail "the namespaced loop failed: $(cat sim.err daemon.err 2>/dev/null)"
+grep -qF "(0 fallbacks)" daemon.err || fail "daemon fell back: $(cat daemon.err)"
+cmp -s <(cut -d, -f1-5 inproc.csv) <(cut -d, -f1-5 daemon.csv) \
+  || fail "decisions differ: $(diff <(cut -d, -f1-5 inproc.csv) <(cut -d, -f1-5 daemon.csv))"
 
 echo "check: bad demand settings exit 2 naming the key or flag"
 expect_bad() {
