@@ -166,6 +166,15 @@ static int set_from_file(const app_option_t *opt, const char *value, options_t *
       *(const char **)dst = slot;
     }
     return 0;
+  case APP_OPT_CHOICE:
+    for (int k = 0; opt->choices[k] != NULL; k++) {
+      if (strcmp(value, opt->choices[k]) == 0) {
+        *(int *)dst = k;
+        return 0;
+      }
+    }
+    snprintf(why, why_size, "not one of the known names (reconfd --help)");
+    return -1;
   default: /* reconfd has no other kinds */
     snprintf(why, why_size, "unknown setting");
     return -1;
