@@ -770,7 +770,7 @@ static void plan_job(daemon_t *d, const job_t *job) {
   const rc_system_t *sys = &d->scenario.system;
   const double dequeued_s = mono_s();
   pthread_mutex_lock(&d->lock);
-  const rc_mission_t mission = d->mission.mission;
+  rc_mission_t mission = d->mission.mission;
   const int same_step = job->generation == d->generation && job->step == d->decided_step;
   rc_rng_t rng = same_step ? d->step_rng : d->rng;
   const rc_rng_t rng_at_start = rng;
@@ -793,6 +793,12 @@ static void plan_job(daemon_t *d, const job_t *job) {
   }
   if (st == RC_OK && d->cons.active) {
     st = rc_parallel_set_history(d->planner, &history);
+  }
+  if (d->cfg.demand_model == RC_DEMAND_MODEL_MEAN) { /* as reconf-sim's rc_sim_decide */
+    const rc_mission_t given = mission; /* the copy taken under the lock */
+    rc_mission_mean(&mission, &given);
+  } else if (st == RC_OK && rc_mission_uncertain(&mission, (size_t)job->step)) {
+    rc_mission_draw(&mission, rc_rng_next(&rng), d->cfg.particles);
   }
   if (st == RC_OK && !stop_requested(d)) {
     st = rc_parallel_plan(d->planner, root, &mission, (size_t)job->step, previous, &rng,

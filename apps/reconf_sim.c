@@ -3,6 +3,7 @@
  * vehicle and reports the risk. */
 #define _POSIX_C_SOURCE 200809L /* strtok_r */
 
+#include <assert.h>
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
@@ -45,6 +46,7 @@ typedef struct {
   int rollout_integrator;      /* rc_integrator_kind_t */
   unsigned rk4_substeps;
   unsigned threads;            /* root-parallel searches of the planner */
+  int demand_model;            /* rc_demand_model_t */
   const char *lcm_url;
   double daemon_timeout_ms;
   policy_t policies[POLICY_COUNT]; /* --policy a,b,...: the evaluation's policies */
@@ -261,6 +263,7 @@ static const app_option_t option_table[] = {
      .offset = OPT(planner.improve_kicks), .umin = 0, .umax = RC_MAX_IMPROVE_KICKS,
      .help = "restarts of the local search from the best plan with a\n"
              "random window changed   [0]"},
+    APP_OPTION_DEMAND_MODEL(OPT(demand_model)),
     APP_OPTION_MEMORY_MIB,
     {.name = "rollout-integrator", .metavar = "NAME", .kind = APP_OPT_CHOICE,
      .offset = OPT(rollout_integrator), .choices = integrator_names, .def = "cvode",
@@ -567,6 +570,8 @@ static int reserve(const options_t *o, const rc_scenario_t *scenario, resources_
   r->sim = rc_sim_create(sys, n, (rc_sim_monitor_t)o->monitor, NULL, &st);
   if (r->sim != NULL) {
     rc_sim_set_particle_set(r->sim, (rc_particle_set_t)o->particle_set);
+    st = rc_sim_set_demand_model(r->sim, (rc_demand_model_t)o->demand_model);
+    assert(st == RC_OK);
   }
   if (!r->scratch || !r->sim) {
     fprintf(stderr, "%s: cannot reserve memory for %zu particles and the monitor: %s\n", prog, n,
@@ -583,6 +588,11 @@ static int reserve(const options_t *o, const rc_scenario_t *scenario, resources_
     snprintf(r->mission_id, sizeof r->mission_id, "reconf-sim-%llu",
              (unsigned long long)o->shared.seed);
     r->link = link_open(o, sys, why, sizeof why);
+    double sd[RC_MAX_STEPS]; /* uncertain demand: reconfd gets the distribution */
+    rc_scenario_speed_sd(scenario, scenario->speed_mps, scenario->steps, sd);
+    if (r->link != NULL) {
+      daemon_link_set_speed_sd(r->link, sd, scenario->steps);
+    }
     if (r->link == NULL ||
         daemon_link_send_mission(r->link, r->mission_id, scenario->speed_mps, scenario->steps, 0,
                                  why, sizeof why) != 0) {
@@ -760,6 +770,8 @@ static rc_status_t step(const options_t *o, const rc_system_t *sys, resources_t 
   }
   r->previous = d.configuration;
   row->configuration = d.configuration;
+  row->speed_mps = out.speed_mps; /* the true vehicle's: its own draw when uncertain */
+  row->power_kw = out.power_kw;
   row->decision_s = d.decision_s;
   row->risk = out.risk;
   row->true_short = out.true_short;
@@ -779,7 +791,15 @@ static int apply_mission_update(const options_t *o, const rc_scenario_t *scenari
     fprintf(stderr, "%s: --mission-update: the vessel model has no solution\n", prog);
     return APP_EXIT_USAGE;
   }
+  double sd[RC_MAX_STEPS]; /* the scenario's uncertain demand, for the new speeds */
+  rc_scenario_speed_sd(scenario, speeds, mission->steps, sd);
+  rc_status_t st = rc_mission_set_speed_sd(&updated, sd, mission->steps);
+  assert(st == RC_OK); /* the scenario's values were checked */
+  (void)st;
   *mission = updated;
+  if (r->link != NULL) {
+    daemon_link_set_speed_sd(r->link, sd, mission->steps);
+  }
   printf("mission update: from step %zu on, %zu new speeds\n", o->update_step, o->update_count);
   if (o->policy == POLICY_DAEMON) {
     char why[256];
@@ -880,8 +900,6 @@ static int run(const options_t *o, const rc_scenario_t *scenario, const rc_missi
       return APP_EXIT_FAILURE;
     }
     if (table) {
-      row.speed_mps = mission->speed_mps[t];
-      row.power_kw = mission->demand[t].motor_power_kw;
       compute_quartiles(sys, rc_sim_estimate(r->sim), r->scratch, &row);
       print_row(&columns, &row);
       if (r->csv) {
@@ -960,12 +978,12 @@ static void evaluation_settings(FILE *f, const options_t *o, const rc_scenario_t
           " monitor=%s particles=%zu iterations=%llu deadline_ms=%.17g rollout=%s"
           " rollout_particles=%zu exploration=%.17g exact_margin=%.17g objective=%s"
           " change_penalty=%.17g memory_mib=%.17g rollout_integrator=%s rk4_substeps=%u"
-          " threads=%u mission_update=%s scenario=%s system=%016llx",
+          " threads=%u mission_update=%s demand_model=%s scenario=%s system=%016llx",
           monitor_names[o->monitor], o->particles, (unsigned long long)c->iterations,
           c->deadline_ms, rollout_names[o->rollout], c->rollout_particles, c->exploration,
           c->exact_margin, app_objective_names[o->objective], c->change_penalty, o->shared.memory_mib,
           integrator_names[o->rollout_integrator], o->rk4_substeps, o->threads,
-          o->mission_update ? o->mission_update : "none",
+          o->mission_update ? o->mission_update : "none", app_demand_model_names[o->demand_model],
           o->shared.scenario_path ? o->shared.scenario_path : "built-in",
           (unsigned long long)rc_system_fingerprint(&scenario->system));
   if (o->particle_set != RC_PARTICLE_SET_RANDOM) { /* random runs' lines stay as they were */
@@ -1084,6 +1102,12 @@ static int names_agree(void) {
   for (int i = 0; particle_set_names[i]; i++) {
     rc_particle_set_t k;
     if (rc_particle_set_parse(particle_set_names[i], &k) != RC_OK || (int)k != i) {
+      return 0;
+    }
+  }
+  for (int i = 0; app_demand_model_names[i]; i++) {
+    rc_demand_model_t m;
+    if (rc_demand_model_parse(app_demand_model_names[i], &m) != RC_OK || (int)m != i) {
       return 0;
     }
   }

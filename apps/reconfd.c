@@ -73,6 +73,7 @@ static const app_option_t option_table[] = {
      .dmin = 0.0, .dmax = 1e9, .help = "planner wall-clock budget, 0 = none"},
     APP_OPTION_MEMORY_MIB,
     APP_OPTION_SEED,
+    APP_OPTION_DEMAND_MODEL(OPT(cfg.demand_model)),
     {.name = "threads", .metavar = "T", .kind = APP_OPT_UNSIGNED, .offset = OPT(cfg.threads),
      .umin = 1, .umax = RC_MAX_THREADS,
      .help = "root-parallel searches, %R, each with 1/T of the\n"
@@ -184,13 +185,13 @@ static int set_from_file(const app_option_t *opt, const char *value, options_t *
     }
     return 0;
   case APP_OPT_CHOICE:
-    for (int i = 0; opt->choices[i]; i++) {
-      if (strcmp(value, opt->choices[i]) == 0) {
-        *(int *)dst = i;
+    for (int k = 0; opt->choices[k] != NULL; k++) {
+      if (strcmp(value, opt->choices[k]) == 0) {
+        *(int *)dst = k;
         return 0;
       }
     }
-    snprintf(why, why_size, "unknown %s", opt->name);
+    snprintf(why, why_size, "not one of the known names (reconfd --help)");
     return -1;
   default: /* reconfd has no other kinds */
     snprintf(why, why_size, "unknown setting");

@@ -6,6 +6,7 @@
 #include "reconf/arena.h"
 #include "reconf/advice.h"
 #include "reconf/constraints.h"
+#include "reconf/demand.h"
 #include "reconf/engine.h"
 #include "reconf/greedy.h"
 #include "reconf/lowdisc.h"

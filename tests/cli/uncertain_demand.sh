@@ -1,0 +1,75 @@
+#!/usr/bin/env bash
+# Uncertain demand (docs/demand.md): a scenario whose speeds have standard
+# deviation 0 plans and runs exactly as the reference does; with a standard
+# deviation the true vehicle's speed is its own draw, reproducible from the
+# seed, with either --demand-model, and reconfd (over udpm:// in a private
+# network namespace, tools/netns) decides as the in-process planner; bad
+# values exit 2 naming the key or flag.
+#
+# usage: bash uncertain_demand.sh DIR_WITH_RECONF_SIM PROJECT_SOURCE_DIR
+set -euo pipefail
+
+source "$(dirname "$0")/common.bash" "$@"
+
+# The CSV without its decision_s column (wall-clock time).
+untimed() { awk -F, '{ NF = NF - 2; print }' OFS=, "$1"; }
+
+echo "check: sd 0 given explicitly plans exactly as the reference"
+printf '[mission]\nspeeds_sd_mps = 0\n' >zero.ini
+sim_ok ref --policy mctsup --iterations 200 --particles 40 --csv ref.csv
+sim_ok zero --scenario zero.ini --policy mctsup --iterations 200 --particles 40 --csv zero.csv
+cmp -s <(untimed ref.csv) <(untimed zero.csv) || fail "sd 0 changed the plan or the states"
+
+echo "check: with sd the true vehicle draws its own speeds, the same for the same seed"
+printf '[mission]\nspeed_sd_fraction = 0.1\n' >sd.ini
+for model in distribution mean; do
+  sim_ok "$model-a" --scenario sd.ini --policy mctsup --iterations 100 --particles 30 \
+    --demand-model "$model" --csv "$model-a.csv"
+  sim_ok "$model-b" --scenario sd.ini --policy mctsup --iterations 100 --particles 30 \
+    --demand-model "$model" --csv "$model-b.csv"
+  cmp -s <(untimed "$model-a.csv") <(untimed "$model-b.csv") || fail "$model: not reproducible"
+done
+# the same true speeds whatever the planner assumes (the truth stream is its own)
+cmp -s <(cut -d, -f2 distribution-a.csv) <(cut -d, -f2 mean-a.csv) || fail "true speeds differ"
+cut -d, -f2 ref.csv >mean_speeds
+cut -d, -f2 distribution-a.csv >drawn_speeds
+! cmp -s mean_speeds drawn_speeds || fail "the true vehicle kept the mean speeds"
+
+echo "check: reconfd, sent the distribution by --policy daemon, decides as in-process"
+daemon="$(dirname "$sim")/reconfd"
+[ -x "$daemon" ] || fail "no executable reconfd next to reconf-sim"
+loop=(--scenario sd.ini --particles 30 --iterations 150 --seed 3)
+sim_ok inproc "${loop[@]}" --policy mctsup --csv inproc.csv
+cat >loop.sh <<EOS
+set -euo pipefail
+"$daemon" ${loop[*]} --max-age-ms $((5000 * time_scale)) >daemon.out 2>daemon.err &
+pid=\$!
+status=0
+"$sim" ${loop[*]} --policy daemon --daemon-timeout-ms $((20000 * time_scale)) --csv daemon.csv \
+  >sim.out 2>sim.err || status=\$?
+kill -TERM \$pid
+wait \$pid || status=\$?
+exit \$status
+EOS
+"$src/tools/netns" bash loop.sh || fail "the namespaced loop failed: $(cat sim.err daemon.err 2>/dev/null)"
+grep -qF "(0 fallbacks)" daemon.err || fail "daemon fell back: $(cat daemon.err)"
+cmp -s <(cut -d, -f1-5 inproc.csv) <(cut -d, -f1-5 daemon.csv) \
+  || fail "decisions differ: $(diff <(cut -d, -f1-5 inproc.csv) <(cut -d, -f1-5 daemon.csv))"
+
+echo "check: bad demand settings exit 2 naming the key or flag"
+expect_bad() {
+  local what="$1" needle="$2"
+  shift 2
+  local status=0
+  "$sim" "$@" >/dev/null 2>err.txt || status=$?
+  [ "$status" -eq 2 ] || fail "$what exited $status"
+  grep -q -- "$needle" err.txt || fail "$what: $(cat err.txt)"
+}
+expect_bad "--demand-model bogus" "--demand-model" --demand-model bogus
+printf '[mission]\nspeeds_sd_mps = 0.1, 0.2\n' >len.ini
+expect_bad "sd list of 2 for 16 steps" "speeds_sd_mps" --scenario len.ini
+printf '[mission]\nspeeds_sd_mps = -1\n' >neg.ini
+expect_bad "negative sd" "speeds_sd_mps" --scenario neg.ini
+printf '[mission]\nspeeds_sd_mps = 0.1\nspeed_sd_fraction = 0.1\n' >both.ini
+expect_bad "sd list and fraction" "speed_sd_fraction" --scenario both.ini
+echo "uncertain_demand: all checks passed"
