@@ -726,7 +726,7 @@ static int is_stale(const daemon_t *d, int64_t timestamp_us, int64_t now_us, dou
 /* After a planned decision: advice when its plan's success is below
  * min_success, on the advice channel (docs/advice.md). */
 static void advise_job(daemon_t *d, const rc_particles_t *root, const rc_mission_t *mission,
-                       const job_t *job, int previous) {
+                       const job_t *job, int previous, const rc_history_t *history) {
   const double now_m = rc_advice_distance_m(mission, 0, rc_advisor_config(d->advisor)->step_s);
   pthread_mutex_lock(&d->lock);
   const int current = job->generation == d->generation; /* not a mission replaced meanwhile */
@@ -741,7 +741,8 @@ static void advise_job(daemon_t *d, const rc_particles_t *root, const rc_mission
   const rc_advice_request_t req = {
       .root = root, .mission = mission, .step = (size_t)job->step, .previous = previous,
       .plan = &d->plan, .seed = (d->cfg.seed ^ ADVICE_STREAM) + (uint64_t)job->step,
-      .given_up_m = session_m > now_m ? session_m - now_m : 0.0};
+      .given_up_m = session_m > now_m ? session_m - now_m : 0.0,
+      .history = d->cons.active ? history : NULL};
   rc_status_t st = rc_advice_seek(d->advisor, d->planner, &req, &d->advice);
   if (st != RC_OK || !d->advice.sought) {
     if (st != RC_OK) {
@@ -877,7 +878,7 @@ static void plan_job(daemon_t *d, const job_t *job) {
   }
   publish_decision(d, code == 0 ? &d->plan : NULL, chosen, job, code, d->text);
   if (code == 0 && d->advisor != NULL) {
-    advise_job(d, root, &mission, job, previous); /* after the decision: it does not wait */
+    advise_job(d, root, &mission, job, previous, &history); /* after the decision: it does not wait */
   }
 }
 

@@ -682,7 +682,8 @@ static rc_status_t advise(const options_t *o, resources_t *r, rc_mission_t *miss
   const rc_advice_request_t req = {
       .root = rc_sim_estimate(r->sim), .mission = mission, .step = t, .previous = r->previous,
       .plan = rc_sim_plan(r->sim), .seed = (o->shared.seed ^ ADVICE_STREAM) + t,
-      .given_up_m = r->lowered_m, .added_steps = r->added_steps};
+      .given_up_m = r->lowered_m, .added_steps = r->added_steps,
+      .history = rc_sim_history(r->sim)};
   rc_advice_t *a = r->advice;
   rc_status_t st = rc_advice_seek(r->advisor, r->planner.planner, &req, a);
   if (st != RC_OK) {

@@ -274,6 +274,47 @@ static void bad_settings_and_requests_are_rejected(void **state) {
   release(&c);
 }
 
+/* On a system whose switch budget is spent (max_switches 1, one switch in
+ * the history) after E1/M1, a configuration one would leave, the advised
+ * plan keeps to the history: every step stays in E1/M1. The control: the
+ * same request without the history does switch. */
+static void the_advised_plan_keeps_to_the_constraints_history(void **state) {
+  fixture_t *f = *state;
+  f->scenario.system.max_switches = 1;
+  fixture_prepare(f);
+  rc_advice_config_t cfg;
+  config(&cfg, 0.999, 1e6);
+  advice_case_t c;
+  prepare(f, &cfg, &c);
+  rc_constraints_t k;
+  rc_constraints_from_system(&k, &f->scenario.system);
+  assert_true(k.active);
+  const int stay = 0; /* E1/M1 */
+  rc_history_t h;
+  rc_history_start(&h, stay);
+  h.switches = 1;
+  rc_rng_t rng;
+  for (int with_history = 1; with_history >= 0; with_history--) {
+    rc_rng_seed(&rng, 5);
+    if (with_history) {
+      assert_int_equal(rc_parallel_set_history(c.par, &h), RC_OK);
+    }
+    assert_int_equal(rc_parallel_plan(c.par, &f->root, &f->mission, START, stay, &rng, &c.plan),
+                     RC_OK);
+    c.req.previous = stay;
+    c.req.history = with_history ? &h : NULL;
+    rc_advice_t a;
+    assert_int_equal(rc_advice_seek(c.adv, c.par, &c.req, &a), RC_OK);
+    assert_true(a.sought);
+    int switched = 0;
+    for (size_t d = 0; d < a.plan.steps; d++) {
+      switched |= a.plan.plan[d] != stay;
+    }
+    assert_int_equal(switched, !with_history);
+  }
+  release(&c);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(advice_reaches_the_threshold_when_a_reduction_exists, setup,
@@ -290,6 +331,8 @@ int main(void) {
       cmocka_unit_test_setup_teardown(no_lowered_step_can_be_raised_by_a_speed_step, setup,
                                       teardown),
       cmocka_unit_test_setup_teardown(bad_settings_and_requests_are_rejected, setup, teardown),
+      cmocka_unit_test_setup_teardown(the_advised_plan_keeps_to_the_constraints_history, setup,
+                                      teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

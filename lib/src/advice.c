@@ -416,6 +416,9 @@ rc_status_t rc_advice_seek(rc_advisor_t *adv, rc_parallel_t *planner,
   rc_rng_seed(&rng, req->seed);
   st = st == RC_OK ? compose(adv, req, &p, speed, &advised) : st;
   int replanned_ok = 0;
+  if (st == RC_OK && req->history != NULL) { /* the history holds for one plan only */
+    st = rc_parallel_set_history(planner, req->history);
+  }
   if (st == RC_OK) {
     st = rc_parallel_plan(planner, req->root, &advised, req->step, req->previous, &rng,
                           &replanned);

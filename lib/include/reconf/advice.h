@@ -77,6 +77,9 @@ typedef struct {
   uint64_t seed;                /* the advised plan's search draws from a generator seeded so */
   double given_up_m;            /* distance earlier accepted advice already moved or gave up */
   unsigned added_steps;         /* steps earlier accepted advice appended */
+  const rc_history_t *history;  /* the configurations applied before `step`, for a system
+                                   with reconfiguration constraints (constraints.h); NULL:
+                                   only `previous` is known. The advised plan keeps to them */
 } rc_advice_request_t;
 
 /* The advice. */
