@@ -661,7 +661,7 @@ static void decision_alternatives_are_sent_and_checked(void **state) {
                 {"alternative_visits", 2}, {"alternative_visits", 3},
                 {"alternative_value", 4}, {"alternative_value", 5},
                 {"alternative_continuation_risk", 6}, {"alternative_continuation_risk", 7},
-                {"alternative_exact", 8}};
+                {"alternative_exact", 8}, {"alternative_visits", 9}};
   for (size_t b = 0; b < sizeof broken / sizeof broken[0]; b++) {
     rc_message_decision_explain(&d, &storage, alt, n);
     switch (broken[b].which) {
@@ -673,6 +673,12 @@ static void decision_alternatives_are_sent_and_checked(void **state) {
     case 5: storage.alt_value[1] = 0.25; break;
     case 6: storage.alt_risk[1] = -0.5; break;
     case 7: storage.alt_risk[1] = 3.5; break; /* over plan_steps */
+    case 9: /* each within iterations, their sum past INT64_MAX (found by fuzz_messages) */
+      d.iterations = INT64_MAX;
+      for (size_t k = 0; k < n; k++) {
+        storage.alt_visits[k] = INT64_MAX - 1;
+      }
+      break;
     default: storage.alt_exact[1] = 2; break;
     }
     assert_int_equal(rc_message_decision_read(&d, &sys, 13, &c, f->why, sizeof f->why),

@@ -406,14 +406,16 @@ static rc_status_t check_alternatives(const reconf_decision_t *msg, const uint16
       return reject(why, why_size, "alternative_exact[%d] = %d: 0 or 1", k,
                     msg->alternative_exact[k]);
     }
+    /* With several threads the visits are the answering search's share. The
+     * sum is checked as it grows: each term is <= iterations, so comparing
+     * before adding cannot overflow (a sum of huge claimed visits could). */
+    if (msg->alternative_visits[k] > msg->iterations - visits) {
+      return reject(why, why_size,
+                    "alternative_visits add up to more than iterations %" PRId64
+                    " (at alternative %d)",
+                    msg->iterations, k);
+    }
     visits += msg->alternative_visits[k];
-  }
-  /* With several threads the visits are the answering search's share. The
-   * sent configuration is among them: it is allowed (checked before). */
-  if (visits > msg->iterations) {
-    return reject(why, why_size,
-                  "alternative_visits add up to %" PRId64 ", over iterations %" PRId64, visits,
-                  msg->iterations);
   }
   return RC_OK;
 }
