@@ -4,19 +4,10 @@
 #include "reconf/messages.h"
 
 #include <math.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
 
-static rc_status_t refuse(char *why, size_t why_size, const char *fmt, ...) {
-  if (why != NULL && why_size > 0) {
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(why, why_size, fmt, ap);
-    va_end(ap);
-  }
-  return RC_E_INVALID_ARG;
-}
+#include "message_reject.h"
 
 void rc_message_advice_fill(reconf_advice_t *msg, rc_advice_storage_t *storage,
                             const rc_system_t *sys, const rc_advice_t *advice,
@@ -56,31 +47,34 @@ static int distance_ok(double m) { return isfinite(m) && m >= 0.0; }
 static rc_status_t check_scalars(const reconf_advice_t *msg, const rc_system_t *sys, size_t step,
                                  char *why, size_t why_size) {
   if ((uint64_t)msg->system_fingerprint != rc_system_fingerprint(sys)) {
-    return refuse(why, why_size, "system_fingerprint %016llx is not this system's",
-                  (unsigned long long)msg->system_fingerprint);
+    return rc_message_reject(why, why_size, "system_fingerprint %016llx is not this system's",
+                             (unsigned long long)msg->system_fingerprint);
   }
   if (msg->step < 0 || (size_t)msg->step != step) {
-    return refuse(why, why_size, "step %d is not the decided step %zu", (int)msg->step, step);
+    return rc_message_reject(why, why_size, "step %d is not the decided step %zu", (int)msg->step,
+                             step);
   }
   if (msg->speed_count < 1 || (size_t)msg->speed_count > RC_MAX_STEPS - step) {
-    return refuse(why, why_size, "speed_count %d outside 1..%zu", (int)msg->speed_count,
-                  RC_MAX_STEPS - step);
+    return rc_message_reject(why, why_size, "speed_count %d outside 1..%zu", (int)msg->speed_count,
+                             RC_MAX_STEPS - step);
   }
   if (!fraction_ok(msg->success_before) || !fraction_ok(msg->success)) {
-    return refuse(why, why_size, "success_before or success outside [0, 1]");
+    return rc_message_reject(why, why_size, "success_before or success outside [0, 1]");
   }
   if (!distance_ok(msg->lowered_m) || !distance_ok(msg->given_up_m) ||
       msg->given_up_m > msg->lowered_m) {
-    return refuse(why, why_size, "lowered_m and given_up_m must be finite, >= 0, given_up_m "
-                                 "<= lowered_m");
+    return rc_message_reject(why, why_size,
+                             "lowered_m and given_up_m must be finite, >= 0, given_up_m "
+                             "<= lowered_m");
   }
   if (msg->added_steps < 0 || msg->added_steps > msg->speed_count || msg->changed_steps < 0 ||
       msg->changed_steps > msg->speed_count) {
-    return refuse(why, why_size, "added_steps %d or changed_steps %d outside 0..speed_count",
-                  (int)msg->added_steps, (int)msg->changed_steps);
+    return rc_message_reject(why, why_size,
+                             "added_steps %d or changed_steps %d outside 0..speed_count",
+                             (int)msg->added_steps, (int)msg->changed_steps);
   }
   if (!distance_ok(msg->advice_s)) {
-    return refuse(why, why_size, "advice_s must be finite and >= 0");
+    return rc_message_reject(why, why_size, "advice_s must be finite and >= 0");
   }
   return RC_OK;
 }
@@ -99,19 +93,20 @@ rc_status_t rc_message_advice_read(const reconf_advice_t *msg, const rc_system_t
   const size_t count = (size_t)msg->speed_count;
   for (size_t k = 0; k < count; k++) {
     if (!(msg->speed_mps[k] >= 0.0 && msg->speed_mps[k] <= RC_MAX_SPEED_MPS)) {
-      return refuse(why, why_size, "speed_mps[%zu] outside 0..%g m/s", k, RC_MAX_SPEED_MPS);
+      return rc_message_reject(why, why_size, "speed_mps[%zu] outside 0..%g m/s", k,
+                               RC_MAX_SPEED_MPS);
     }
     const int c = msg->plan_configuration[k];
     if (c < -1 || c >= (int)sys->configurations) {
-      return refuse(why, why_size, "plan_configuration[%zu] %d outside -1..%zu", k, c,
-                    sys->configurations - 1);
+      return rc_message_reject(why, why_size, "plan_configuration[%zu] %d outside -1..%zu", k, c,
+                               sys->configurations - 1);
     }
     if (c >= 0 && !rc_system_allowed(sys, (size_t)c, step + k)) {
-      return refuse(why, why_size, "plan_configuration[%zu] %d is not allowed at step %zu", k, c,
-                    step + k);
+      return rc_message_reject(
+          why, why_size, "plan_configuration[%zu] %d is not allowed at step %zu", k, c, step + k);
     }
     if (!fraction_ok(msg->plan_risk[k])) {
-      return refuse(why, why_size, "plan_risk[%zu] outside [0, 1]", k);
+      return rc_message_reject(why, why_size, "plan_risk[%zu] outside [0, 1]", k);
     }
   }
   memcpy(speed_mps, current, step * sizeof(double));

@@ -10,7 +10,9 @@
 #include "reconf/constraints.h"
 #include "reconf/wire.h"
 
-static rc_status_t reject(char *why, size_t why_size, const char *fmt, ...) {
+#include "message_reject.h"
+
+rc_status_t rc_message_reject(char *why, size_t why_size, const char *fmt, ...) {
   if (why != NULL && why_size > 0) {
     va_list ap;
     va_start(ap, fmt);
@@ -31,29 +33,32 @@ rc_status_t rc_message_mission_apply(rc_mission_state_t *state, const reconf_mis
     return RC_E_INVALID_ARG;
   }
   if (!id_ok(msg->mission_id)) {
-    return reject(why, why_size, "mission_id: empty or longer than %d characters",
-                  RC_MISSION_ID_MAX - 1);
+    return rc_message_reject(why, why_size, "mission_id: empty or longer than %d characters",
+                             RC_MISSION_ID_MAX - 1);
   }
   const int update = state->known && strcmp(state->id, msg->mission_id) == 0;
   if (msg->total_steps < 1 || msg->total_steps > RC_MAX_STEPS) {
-    return reject(why, why_size, "total_steps %d outside 1..%d", msg->total_steps, RC_MAX_STEPS);
+    return rc_message_reject(why, why_size, "total_steps %d outside 1..%d", msg->total_steps,
+                             RC_MAX_STEPS);
   }
   if (update && (size_t)msg->total_steps != state->mission.steps) {
-    return reject(why, why_size, "total_steps %d differs from the known mission's %zu",
-                  msg->total_steps, state->mission.steps);
+    return rc_message_reject(why, why_size, "total_steps %d differs from the known mission's %zu",
+                             msg->total_steps, state->mission.steps);
   }
   if (msg->first_step < 0 || msg->first_step >= msg->total_steps || (!update && msg->first_step)) {
-    return reject(why, why_size, "first_step %d: a new mission starts at 0, an update within it",
-                  msg->first_step);
+    return rc_message_reject(why, why_size,
+                             "first_step %d: a new mission starts at 0, an update within it",
+                             msg->first_step);
   }
   if (msg->speed_count != msg->total_steps - msg->first_step || msg->speed_mps == NULL) {
-    return reject(why, why_size, "speed_count %d, expected total_steps - first_step = %d",
-                  msg->speed_count, msg->total_steps - msg->first_step);
+    return rc_message_reject(why, why_size,
+                             "speed_count %d, expected total_steps - first_step = %d",
+                             msg->speed_count, msg->total_steps - msg->first_step);
   }
   if ((msg->speed_sd_count != 0 && msg->speed_sd_count != msg->speed_count) ||
       (msg->speed_sd_count != 0 && msg->speed_sd_mps == NULL)) {
-    return reject(why, why_size, "speed_sd_count %d, expected 0 or speed_count = %d",
-                  msg->speed_sd_count, msg->speed_count);
+    return rc_message_reject(why, why_size, "speed_sd_count %d, expected 0 or speed_count = %d",
+                             msg->speed_sd_count, msg->speed_count);
   }
   double speeds[RC_MAX_STEPS], sd[RC_MAX_STEPS];
   for (int t = 0; t < msg->total_steps; t++) {
@@ -62,22 +67,23 @@ rc_status_t rc_message_mission_apply(rc_mission_state_t *state, const reconf_mis
             : msg->speed_sd_count ? msg->speed_sd_mps[t - msg->first_step]
                                   : 0.0;
     if (!isfinite(sd[t]) || sd[t] < 0.0 || sd[t] > RC_MAX_SPEED_MPS) {
-      return reject(why, why_size, "speed_sd_mps[%d] = %g: must be finite, 0 to %g m/s",
-                    t - msg->first_step, sd[t], RC_MAX_SPEED_MPS);
+      return rc_message_reject(why, why_size, "speed_sd_mps[%d] = %g: must be finite, 0 to %g m/s",
+                               t - msg->first_step, sd[t], RC_MAX_SPEED_MPS);
     }
   }
   for (int t = 0; t < msg->total_steps; t++) {
     speeds[t] = t < msg->first_step ? state->mission.speed_mps[t]
                                     : msg->speed_mps[t - msg->first_step];
     if (!isfinite(speeds[t]) || speeds[t] < 0.0 || speeds[t] > RC_MAX_SPEED_MPS) {
-      return reject(why, why_size, "speed_mps[%d] = %g: must be finite, 0 to %g m/s",
-                    t - msg->first_step, speeds[t], RC_MAX_SPEED_MPS);
+      return rc_message_reject(why, why_size, "speed_mps[%d] = %g: must be finite, 0 to %g m/s",
+                               t - msg->first_step, speeds[t], RC_MAX_SPEED_MPS);
     }
   }
   rc_mission_t built;
   if (rc_mission_build(&built, vessel, sys, speeds, (size_t)msg->total_steps) != RC_OK ||
       rc_mission_set_speed_sd(&built, sd, (size_t)msg->total_steps) != RC_OK) {
-    return reject(why, why_size, "speed_mps: the vessel model has no solution for these speeds");
+    return rc_message_reject(why, why_size,
+                             "speed_mps: the vessel model has no solution for these speeds");
   }
   state->mission = built;
   snprintf(state->id, sizeof state->id, "%s", msg->mission_id);
@@ -109,31 +115,31 @@ rc_status_t rc_message_health_decode(const void *data, size_t size, size_t max_p
     /* Not reachable for bytes that passed the walk above; out is leaked
      * rather than freed through pointers a partial decode leaves unset. */
     memset(out, 0, sizeof *out);
-    return reject(why, why_size, "lcm-gen's decoder refused the bytes");
+    return rc_message_reject(why, why_size, "lcm-gen's decoder refused the bytes");
   }
   return RC_OK;
 }
 
 /* The decoders of the one-dimensional types: checked, then lcm-gen's. */
-#define CHECKED_DECODE(fn, type, layout)                                                   \
-  rc_status_t fn(const void *data, size_t size, type *out, char *why, size_t why_size) {     \
-    if (out == NULL) {                                                                      \
-      return RC_E_INVALID_ARG;                                                              \
-    }                                                                                       \
-    memset(out, 0, sizeof *out);                                                            \
-    if (data == NULL && size > 0) {                                                         \
-      return RC_E_INVALID_ARG;                                                              \
-    }                                                                                       \
-    rc_status_t st = rc_wire_check(&layout, data, size, NULL, 0, NULL, why, why_size);      \
-    if (st != RC_OK) {                                                                      \
-      return st;                                                                            \
-    }                                                                                       \
-    if (type##_decode(data, 0, (int)size, out) != (int)size) {                              \
-      type##_decode_cleanup(out); /* not reachable for checked bytes */                      \
-      memset(out, 0, sizeof *out);                                                          \
-      return reject(why, why_size, "lcm-gen's decoder refused the bytes");                  \
-    }                                                                                       \
-    return RC_OK;                                                                           \
+#define CHECKED_DECODE(fn, type, layout)                                                           \
+  rc_status_t fn(const void *data, size_t size, type *out, char *why, size_t why_size) {           \
+    if (out == NULL) {                                                                             \
+      return RC_E_INVALID_ARG;                                                                     \
+    }                                                                                              \
+    memset(out, 0, sizeof *out);                                                                   \
+    if (data == NULL && size > 0) {                                                                \
+      return RC_E_INVALID_ARG;                                                                     \
+    }                                                                                              \
+    rc_status_t st = rc_wire_check(&layout, data, size, NULL, 0, NULL, why, why_size);             \
+    if (st != RC_OK) {                                                                             \
+      return st;                                                                                   \
+    }                                                                                              \
+    if (type##_decode(data, 0, (int)size, out) != (int)size) {                                     \
+      type##_decode_cleanup(out); /* not reachable for checked bytes */                            \
+      memset(out, 0, sizeof *out);                                                                 \
+      return rc_message_reject(why, why_size, "lcm-gen's decoder refused the bytes");              \
+    }                                                                                              \
+    return RC_OK;                                                                                  \
   }
 
 CHECKED_DECODE(rc_message_mission_decode, reconf_mission_t, rc_wire_mission)
@@ -154,19 +160,19 @@ rc_status_t rc_message_health_read(const reconf_health_estimate_t *msg,
     return RC_E_SIZE_MISMATCH;
   }
   if (!mission->known) {
-    return reject(why, why_size, "no mission known yet");
+    return rc_message_reject(why, why_size, "no mission known yet");
   }
   if (msg->mission_id == NULL || strcmp(msg->mission_id, mission->id) != 0) {
-    return reject(why, why_size, "mission_id '%s' is not the known mission '%s'",
-                  msg->mission_id ? msg->mission_id : "", mission->id);
+    return rc_message_reject(why, why_size, "mission_id '%s' is not the known mission '%s'",
+                             msg->mission_id ? msg->mission_id : "", mission->id);
   }
   if (msg->step < 0 || (size_t)msg->step >= mission->mission.steps) {
-    return reject(why, why_size, "step %d outside the mission's 0..%zu", msg->step,
-                  mission->mission.steps - 1);
+    return rc_message_reject(why, why_size, "step %d outside the mission's 0..%zu", msg->step,
+                             mission->mission.steps - 1);
   }
   if (msg->sequence <= last_sequence) {
-    return reject(why, why_size, "sequence %lld is not above the last accepted %lld",
-                  (long long)msg->sequence, (long long)last_sequence);
+    return rc_message_reject(why, why_size, "sequence %lld is not above the last accepted %lld",
+                             (long long)msg->sequence, (long long)last_sequence);
   }
   const uint64_t fingerprint = rc_system_fingerprint(sys);
   const int dims_differ = msg->state_dim < 0 || (size_t)msg->state_dim != sys->state_dim ||
@@ -177,22 +183,23 @@ rc_status_t rc_message_health_read(const reconf_health_estimate_t *msg,
       snprintf(dims, sizeof dims, "; state_dim %d, param_dim %d where the system has %zu, %zu",
                msg->state_dim, msg->param_dim, sys->state_dim, sys->param_dim);
     }
-    return reject(why, why_size,
-                  "system_fingerprint %016" PRIx64 " is not this system's %016" PRIx64
-                  " (an estimate for another system)%s",
-                  (uint64_t)msg->system_fingerprint, fingerprint, dims);
+    return rc_message_reject(why, why_size,
+                             "system_fingerprint %016" PRIx64 " is not this system's %016" PRIx64
+                             " (an estimate for another system)%s",
+                             (uint64_t)msg->system_fingerprint, fingerprint, dims);
   }
   if (dims_differ) {
-    return reject(why, why_size,
-                  "state_dim %d, param_dim %d where the system has %zu, %zu", msg->state_dim,
-                  msg->param_dim, sys->state_dim, sys->param_dim);
+    return rc_message_reject(why, why_size,
+                             "state_dim %d, param_dim %d where the system has %zu, %zu",
+                             msg->state_dim, msg->param_dim, sys->state_dim, sys->param_dim);
   }
   const int n = msg->particle_count;
   if (n < 1 || (size_t)n > out->capacity) {
-    return reject(why, why_size, "particle_count %d outside 1..%zu", n, out->capacity);
+    return rc_message_reject(why, why_size, "particle_count %d outside 1..%zu", n, out->capacity);
   }
   if ((msg->states == NULL && sys->state_dim > 0) || (msg->params == NULL && sys->param_dim > 0)) {
-    return reject(why, why_size, "%s: missing", msg->states == NULL ? "states" : "params");
+    return rc_message_reject(why, why_size, "%s: missing",
+                             msg->states == NULL ? "states" : "params");
   }
   rc_status_t st = rc_particles_check_rows(sys, 1, msg->states, sys->state_dim, (size_t)n, why, why_size);
   st = st ? st : rc_particles_check_rows(sys, 0, msg->params, sys->param_dim, (size_t)n, why, why_size);
@@ -200,8 +207,8 @@ rc_status_t rc_message_health_read(const reconf_health_estimate_t *msg,
     return st;
   }
   if (msg->weight_count != 0 && msg->weight_count != n) {
-    return reject(why, why_size, "weight_count %d: must be 0 or particle_count %d",
-                  msg->weight_count, n);
+    return rc_message_reject(why, why_size, "weight_count %d: must be 0 or particle_count %d",
+                             msg->weight_count, n);
   }
   double weight_sum = 0.0;
   if (msg->weight_count) {
@@ -214,7 +221,7 @@ rc_status_t rc_message_health_read(const reconf_health_estimate_t *msg,
       weight_sum += msg->weights[i];
     }
     if (!(weight_sum > 0.0) || !isfinite(weight_sum)) {
-      return reject(why, why_size, "weights: their sum must be positive and finite");
+      return rc_message_reject(why, why_size, "weights: their sum must be positive and finite");
     }
   }
   /* Everything checked: only now touch `out`. */
@@ -357,15 +364,18 @@ static rc_status_t admitted_alternatives(const reconf_decision_t *msg, uint16_t 
       j++;
     }
     if (j == *allowed_count) {
-      return reject(why, why_size, "alternative_configuration[%d] = %d: not an allowed "
-                    "configuration after the one before", k, msg->alternative_configuration[k]);
+      return rc_message_reject(why, why_size,
+                               "alternative_configuration[%d] = %d: not an allowed "
+                               "configuration after the one before",
+                               k, msg->alternative_configuration[k]);
     }
     has_chosen |= allowed[j] == configuration;
     allowed[k] = allowed[j++]; /* narrowed in place: k <= j */
   }
   if (!has_chosen) {
-    return reject(why, why_size, "alternative_configuration: the decision's %d is not among them",
-                  configuration);
+    return rc_message_reject(why, why_size,
+                             "alternative_configuration: the decision's %d is not among them",
+                             configuration);
   }
   *allowed_count = (size_t)n;
   return RC_OK;
@@ -381,39 +391,42 @@ static rc_status_t check_alternatives(const reconf_decision_t *msg, const uint16
   if (n < 0 || (size_t)n != allowed_count || msg->alternative_configuration == NULL ||
       msg->alternative_visits == NULL || msg->alternative_value == NULL ||
       msg->alternative_continuation_risk == NULL || msg->alternative_exact == NULL) {
-    return reject(why, why_size, "alternative_count %d: the step allows %zu configurations", n,
-                  allowed_count);
+    return rc_message_reject(why, why_size,
+                             "alternative_count %d: the step allows %zu configurations", n,
+                             allowed_count);
   }
   int64_t visits = 0;
   for (int k = 0; k < n; k++) {
     const double v = msg->alternative_value[k], r = msg->alternative_continuation_risk[k];
     if (msg->alternative_configuration[k] != (int)allowed[k]) {
-      return reject(why, why_size, "alternative_configuration[%d] = %d: expected %d", k,
-                    msg->alternative_configuration[k], (int)allowed[k]);
+      return rc_message_reject(why, why_size, "alternative_configuration[%d] = %d: expected %d", k,
+                               msg->alternative_configuration[k], (int)allowed[k]);
     }
     if (msg->alternative_visits[k] < 0 || msg->alternative_visits[k] > msg->iterations) {
-      return reject(why, why_size, "alternative_visits[%d] = %" PRId64 " outside 0..iterations",
-                    k, msg->alternative_visits[k]);
+      return rc_message_reject(why, why_size,
+                               "alternative_visits[%d] = %" PRId64 " outside 0..iterations", k,
+                               msg->alternative_visits[k]);
     }
     if (!isfinite(v) || v > 0.0) {
-      return reject(why, why_size, "alternative_value[%d] = %g: must be finite and <= 0", k, v);
+      return rc_message_reject(why, why_size, "alternative_value[%d] = %g: must be finite and <= 0",
+                               k, v);
     }
     if (!(r == -1.0 || (r >= 0.0 && r <= (double)msg->plan_steps))) {
-      return reject(why, why_size, "alternative_continuation_risk[%d] = %g: -1 or 0..%d", k, r,
-                    msg->plan_steps);
+      return rc_message_reject(why, why_size, "alternative_continuation_risk[%d] = %g: -1 or 0..%d",
+                               k, r, msg->plan_steps);
     }
     if (msg->alternative_exact[k] != 0 && msg->alternative_exact[k] != 1) {
-      return reject(why, why_size, "alternative_exact[%d] = %d: 0 or 1", k,
-                    msg->alternative_exact[k]);
+      return rc_message_reject(why, why_size, "alternative_exact[%d] = %d: 0 or 1", k,
+                               msg->alternative_exact[k]);
     }
     /* With several threads the visits are the answering search's share. The
      * sum is checked as it grows: each term is <= iterations, so comparing
      * before adding cannot overflow (a sum of huge claimed visits could). */
     if (msg->alternative_visits[k] > msg->iterations - visits) {
-      return reject(why, why_size,
-                    "alternative_visits add up to more than iterations %" PRId64
-                    " (at alternative %d)",
-                    msg->iterations, k);
+      return rc_message_reject(why, why_size,
+                               "alternative_visits add up to more than iterations %" PRId64
+                               " (at alternative %d)",
+                               msg->iterations, k);
     }
     visits += msg->alternative_visits[k];
   }
@@ -428,26 +441,26 @@ rc_status_t rc_message_decision_read(const reconf_decision_t *msg, const rc_syst
   }
   const uint64_t fingerprint = rc_system_fingerprint(sys);
   if ((uint64_t)msg->system_fingerprint != fingerprint) {
-    return reject(why, why_size,
-                  "system_fingerprint %016" PRIx64 " is not this system's %016" PRIx64
-                  " (the daemon plans for another system)",
-                  (uint64_t)msg->system_fingerprint, fingerprint);
+    return rc_message_reject(why, why_size,
+                             "system_fingerprint %016" PRIx64 " is not this system's %016" PRIx64
+                             " (the daemon plans for another system)",
+                             (uint64_t)msg->system_fingerprint, fingerprint);
   }
   const int c = msg->configuration;
   uint16_t allowed[RC_MAX_CONFIGURATIONS];
   size_t allowed_count = rc_system_allowed_list(sys, step, allowed);
   if (c == -1) {
     if (allowed_count > 0) {
-      return reject(why, why_size, "configuration -1 (none), but step %zu allows %zu", step,
-                    allowed_count);
+      return rc_message_reject(why, why_size, "configuration -1 (none), but step %zu allows %zu",
+                               step, allowed_count);
     }
   } else if (!configuration_ok(sys, c)) {
-    return reject(why, why_size, "configuration %d outside -1..%zu", c,
-                  sys->configurations - 1);
+    return rc_message_reject(why, why_size, "configuration %d outside -1..%zu", c,
+                             sys->configurations - 1);
   } else if (!rc_system_allowed(sys, (size_t)c, step)) {
     char name[RC_CONFIGURATION_NAME_MAX];
-    return reject(why, why_size, "configuration %d (%s) is not allowed at step %zu", c,
-                  rc_system_configuration_name(sys, (size_t)c, name, sizeof name), step);
+    return rc_message_reject(why, why_size, "configuration %d (%s) is not allowed at step %zu", c,
+                             rc_system_configuration_name(sys, (size_t)c, name, sizeof name), step);
   }
   char name[RC_CONFIGURATION_NAME_MAX];
   if (c >= 0) {
@@ -456,19 +469,21 @@ rc_status_t rc_message_decision_read(const reconf_decision_t *msg, const rc_syst
     snprintf(name, sizeof name, "none");
   }
   if (msg->configuration_name == NULL || strcmp(msg->configuration_name, name) != 0) {
-    return reject(why, why_size, "configuration_name '%s' is not configuration %d's '%s'",
-                  msg->configuration_name ? msg->configuration_name : "", c, name);
+    return rc_message_reject(why, why_size,
+                             "configuration_name '%s' is not configuration %d's '%s'",
+                             msg->configuration_name ? msg->configuration_name : "", c, name);
   }
   if (msg->unit_count < 0 || (size_t)msg->unit_count != sys->units ||
       (msg->unit_on == NULL && msg->unit_count > 0)) {
-    return reject(why, why_size, "unit_count %d: the system has %zu units", msg->unit_count,
-                  sys->units);
+    return rc_message_reject(why, why_size, "unit_count %d: the system has %zu units",
+                             msg->unit_count, sys->units);
   }
   for (size_t u = 0; u < sys->units; u++) {
     const int on = c >= 0 && rc_system_runs(sys, (size_t)c, u);
     if ((msg->unit_on[u] != 0) != on) {
-      return reject(why, why_size, "unit_on[%zu] (%s) = %d disagrees with configuration %s", u,
-                    sys->unit[u].name, msg->unit_on[u], name);
+      return rc_message_reject(why, why_size,
+                               "unit_on[%zu] (%s) = %d disagrees with configuration %s", u,
+                               sys->unit[u].name, msg->unit_on[u], name);
     }
   }
   rc_status_t st = rc_constraints_any(sys) ? admitted_alternatives(msg, allowed, &allowed_count,
