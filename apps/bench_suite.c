@@ -68,7 +68,8 @@ static const method_t methods[] = {
      RC_INTEGRATOR_CVODE},
     {"previous", "the defaults before the suite: balanced rollouts, c = 0.1", 1,
      configure_previous, RC_INTEGRATOR_CVODE},
-    {"defaults", "rc_planner_config_default", 1, configure_defaults, RC_INTEGRATOR_CVODE},
+    {"defaults", "rc_planner_config_default, objective summed-risk (the suite's)", 1,
+     configure_defaults, RC_INTEGRATOR_CVODE},
     {"kicks", "the defaults with 16 restarts of the local search (improve_kicks)", 1,
      configure_kicks, RC_INTEGRATOR_CVODE},
     {"rk4", "the defaults with RK4 rollouts (4 steps per mission step)", 1, configure_defaults,
@@ -79,7 +80,7 @@ static const method_t methods[] = {
      RC_INTEGRATOR_CVODE},
     {"time", "the defaults, objective time-to-shortfall", 1, configure_time,
      RC_INTEGRATOR_CVODE},
-    {"lex", "the defaults, objective success-then-time", 1,
+    {"lex", "the defaults, objective success-then-time (the library's default)", 1,
      configure_lexicographic, RC_INTEGRATOR_CVODE},
 };
 #define METHODS (sizeof methods / sizeof methods[0])
@@ -189,6 +190,9 @@ static int run_cell(const char *prog, const bench_suite_options_t *o, const meth
   } else {
     rc_planner_config_t cfg;
     rc_planner_config_default(&cfg, c->particles);
+    /* The suite judges summed risk (docs/suite.md): every method plans for
+     * it unless it names another objective. */
+    cfg.objective = RC_OBJECTIVE_SUMMED_RISK;
     m->configure(&cfg);
     cfg.iterations = b->iterations;
     cfg.deadline_ms = b->deadline_ms;

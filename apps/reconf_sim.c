@@ -206,7 +206,7 @@ static const app_option_t option_table[] = {
      .umin = 1, .umax = RC_MAX_PARTICLES, .def = "100",
      .help = "particles in the estimate, %R"},
     {.name = "particle-set", .metavar = "NAME", .kind = APP_OPT_CHOICE,
-     .offset = OPT(particle_set), .choices = particle_set_names, .def = "random",
+     .offset = OPT(particle_set), .choices = particle_set_names, .def = "sobol", /* RC_DEFAULT_PARTICLE_SET, checked */
      .help = "how the prior estimate is drawn: random: independent draws;\n"
              "sobol: scrambled Sobol points through the priors' quantiles\n"
              "(docs/propagation.md); the true vehicle is always random"},
@@ -881,8 +881,8 @@ static int run(const options_t *o, const rc_scenario_t *scenario, const rc_missi
   static columns_t columns;
   columns_init(&columns, sys);
   if (table) {
-    printf("reconf-sim: %zu steps, %zu particles%s, seed %llu, policy %s, monitor %s\n",
-           mission->steps, o->particles, o->particle_set ? " (sobol)" : "",
+    printf("reconf-sim: %zu steps, %zu particles (%s), seed %llu, policy %s, monitor %s\n",
+           mission->steps, o->particles, particle_set_names[o->particle_set],
            (unsigned long long)o->shared.seed, policy_names[o->policy], monitor_names[o->monitor]);
     print_header(&columns);
   }
@@ -987,9 +987,9 @@ static void evaluation_settings(FILE *f, const options_t *o, const rc_scenario_t
           o->mission_update ? o->mission_update : "none", app_demand_model_names[o->demand_model],
           o->shared.scenario_path ? o->shared.scenario_path : "built-in",
           (unsigned long long)rc_system_fingerprint(&scenario->system));
-  if (o->particle_set != RC_PARTICLE_SET_RANDOM) { /* random runs' lines stay as they were */
-    fprintf(f, " particle_set=%s", particle_set_names[o->particle_set]);
-  }
+  /* Always written since the default became sobol: a line without it is an
+   * older random run's, which must not merge with a Sobol one. */
+  fprintf(f, " particle_set=%s", particle_set_names[o->particle_set]);
   if (o->advice.min_success > 0.0) { /* only then: without advice the line stays as it was */
     fprintf(f, " min_success=%.17g max_loss_m=%.17g max_added_steps=%u accept_advice=%d",
             o->advice.min_success, o->advice.max_loss_m, o->advice.max_added_steps,
@@ -1099,6 +1099,9 @@ static int names_agree(void) {
     if (rc_sim_monitor_parse(monitor_names[i], &m) != RC_OK || (int)m != i) {
       return 0;
     }
+  }
+  if (strcmp(rc_particle_set_name(RC_DEFAULT_PARTICLE_SET), "sobol") != 0) {
+    return 0; /* the option's .def above is out of step with the library */
   }
   for (int i = 0; particle_set_names[i]; i++) {
     rc_particle_set_t k;

@@ -223,7 +223,7 @@ static void test_weights_and_epsilon(void **state) {
 /* With every particle in the rollouts, the search's return of its answer is
  * exactly minus the replayed loss, which is the oracle's value of that
  * sequence, and the answer is the oracle's optimum. */
-static void check_exact_and_optimal(fixture_t *f, rc_objective_t objective) {
+static void check_exact_and_optimal(fixture_t *f, rc_objective_t objective, int defaults) {
   const size_t start = 13, horizon = f->mission.steps - start;
   advance_standard(f, start);
   oracle_t *o = calloc(1, sizeof *o);
@@ -231,7 +231,7 @@ static void check_exact_and_optimal(fixture_t *f, rc_objective_t objective) {
   oracle_run(o, f, start);
   const double eps = lightest_share(&f->root);
   static rc_plan_t plan;
-  plan_with(f, objective, 0, 3000, start, &plan);
+  plan_with(f, objective, defaults, 3000, start, &plan);
   const shares_t s = oracle_shares(o, &plan, horizon);
   assert_true(fabs(plan.predicted_loss - value_of(objective, s, horizon, eps)) < 1e-12);
   assert_true(fabs(plan.search_return + plan.predicted_loss) < 1e-12);
@@ -244,28 +244,38 @@ static void check_exact_and_optimal(fixture_t *f, rc_objective_t objective) {
 }
 
 static void test_summed_risk_exact_and_optimal(void **state) {
-  check_exact_and_optimal(*state, RC_OBJECTIVE_SUMMED_RISK);
+  check_exact_and_optimal(*state, RC_OBJECTIVE_SUMMED_RISK, 0);
 }
 
 static void test_mission_success_exact_and_optimal(void **state) {
-  check_exact_and_optimal(*state, RC_OBJECTIVE_MISSION_SUCCESS);
+  check_exact_and_optimal(*state, RC_OBJECTIVE_MISSION_SUCCESS, 0);
 }
 
 static void test_time_to_shortfall_exact_and_optimal(void **state) {
-  check_exact_and_optimal(*state, RC_OBJECTIVE_TIME_TO_SHORTFALL);
+  check_exact_and_optimal(*state, RC_OBJECTIVE_TIME_TO_SHORTFALL, 0);
 }
 
 static void test_success_then_time_exact_and_optimal(void **state) {
-  check_exact_and_optimal(*state, RC_OBJECTIVE_SUCCESS_THEN_TIME);
+  check_exact_and_optimal(*state, RC_OBJECTIVE_SUCCESS_THEN_TIME, 0);
+}
+
+/* The library's default objective is the lexicographic one (docs/planner.md,
+ * "Objectives"), and the library's default search (subsampled rollouts,
+ * greedy seed, local search) reaches the oracle's optimum of it. */
+static void test_default_objective_is_lexicographic_and_optimal(void **state) {
+  rc_planner_config_t cfg;
+  rc_planner_config_default(&cfg, PARTICLES);
+  assert_int_equal(cfg.objective, RC_OBJECTIVE_SUCCESS_THEN_TIME);
+  check_exact_and_optimal(*state, cfg.objective, 1);
 }
 
 static void test_unequal_weights_exact_and_optimal(void **state) {
   fixture_t *f = *state;
   unequal_weights(f);
-  check_exact_and_optimal(f, RC_OBJECTIVE_SUCCESS_THEN_TIME);
+  check_exact_and_optimal(f, RC_OBJECTIVE_SUCCESS_THEN_TIME, 0);
   fixture_prepare(f);
   unequal_weights(f);
-  check_exact_and_optimal(f, RC_OBJECTIVE_TIME_TO_SHORTFALL);
+  check_exact_and_optimal(f, RC_OBJECTIVE_TIME_TO_SHORTFALL, 0);
 }
 
 /* The defaults (subsampled rollouts, greedy seed, local search) on four
@@ -362,6 +372,8 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_mission_success_exact_and_optimal, setup, teardown),
       cmocka_unit_test_setup_teardown(test_time_to_shortfall_exact_and_optimal, setup, teardown),
       cmocka_unit_test_setup_teardown(test_success_then_time_exact_and_optimal, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_default_objective_is_lexicographic_and_optimal, setup,
+                                      teardown),
       cmocka_unit_test_setup_teardown(test_unequal_weights_exact_and_optimal, setup, teardown),
       cmocka_unit_test_setup_teardown(test_default_planner_losses_equal_replays, setup, teardown),
       cmocka_unit_test_setup_teardown(test_lexicographic_success_dominates, setup, teardown),

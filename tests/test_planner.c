@@ -125,6 +125,7 @@ static void check_default_planner_matches_oracle(void **state, size_t start) {
   rc_planner_config_t cfg;
   rc_planner_config_default(&cfg, PARTICLES);
   cfg.iterations = 3000;
+  cfg.objective = RC_OBJECTIVE_SUMMED_RISK; /* the oracle's; the default's is test_objective's */
   assert_int_equal(cfg.rollout_particles, RC_DEFAULT_ROLLOUT_PARTICLES);
   assert_true(cfg.rollout_particles < PARTICLES);
   rc_powerchain_t *roll = rc_powerchain_create(&f->scenario.system, cfg.rollout_particles);
@@ -376,6 +377,7 @@ static void test_kicks_never_worsen_the_local_optimum(void **state) {
   rc_planner_config_t cfg;
   rc_planner_config_default(&cfg, PARTICLES);
   cfg.iterations = 1;
+  cfg.objective = RC_OBJECTIVE_SUMMED_RISK; /* replay_loss's */
   rc_powerchain_t *roll = rc_powerchain_create(&f->scenario.system, cfg.rollout_particles);
   const rc_model_t roll_model = rc_powerchain_model(roll);
   static rc_plan_t kicked, plain;

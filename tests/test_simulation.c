@@ -20,7 +20,8 @@ static void reference(rc_scenario_t *sc, rc_mission_t *m) {
 }
 
 /* The standard policy with no monitor, spelt out: the prior sample of the
- * seed propagated under the fallback, risk after each step. */
+ * seed (the default kind, RC_DEFAULT_PARTICLE_SET) propagated under the
+ * fallback, risk after each step. */
 static void standard_without_monitor_is_the_propagated_prior(void **state) {
   (void)state;
   rc_scenario_t sc;
@@ -35,7 +36,8 @@ static void standard_without_monitor_is_the_propagated_prior(void **state) {
   fixture_set(&set, &sc.system, N, 0);
   rc_rng_t rng;
   rc_rng_seed(&rng, 7);
-  assert_int_equal(rc_particles_sample_prior(&set.set, N, &sc.system, &rng), RC_OK);
+  assert_int_equal(
+      rc_lowdisc_sample_prior(&set.set, N, &sc.system, RC_DEFAULT_PARTICLE_SET, &rng), RC_OK);
   rc_powerchain_t *pc = rc_powerchain_create(&sc.system, N);
   double summed = 0.0;
   for (size_t t = 0; t < m.steps; t++) {
@@ -64,8 +66,9 @@ static void standard_without_monitor_is_the_propagated_prior(void **state) {
   rc_sim_destroy(sim);
 }
 
-/* Greedy with the particle filter, spelt out: the true vehicle from the
- * truth stream, read with it, the filter on the monitor stream. */
+/* Greedy with the particle filter, spelt out: a random prior estimate
+ * (asked for: the default is Sobol, above), the true vehicle from the truth
+ * stream, read with it, the filter on the monitor stream. */
 static void greedy_with_filter_follows_the_documented_streams(void **state) {
   (void)state;
   rc_scenario_t sc;
@@ -74,6 +77,7 @@ static void greedy_with_filter_follows_the_documented_streams(void **state) {
   const uint64_t seed = 11;
   rc_sim_t *sim = rc_sim_create(&sc.system, N, RC_SIM_MONITOR_PF, NULL, NULL);
   assert_non_null(sim);
+  assert_int_equal(rc_sim_set_particle_set(sim, RC_PARTICLE_SET_RANDOM), RC_OK);
   assert_int_equal(rc_sim_start(sim, seed, NULL), RC_OK);
 
   fixture_set_t est, truth, scratch;

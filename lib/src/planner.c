@@ -176,7 +176,7 @@ void rc_planner_config_default(rc_planner_config_t *cfg, size_t particles) {
       .deadline_ms = 0.0,
       .exploration = 0.1,
       .rollout = RC_ROLLOUT_BALANCED,
-      .objective = RC_OBJECTIVE_SUMMED_RISK,
+      .objective = RC_OBJECTIVE_SUCCESS_THEN_TIME,
       .change_penalty = 0.0,
       .max_stored_sets = SIZE_MAX,
       .answer = RC_ANSWER_BEST_SEQUENCE,

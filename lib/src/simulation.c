@@ -118,7 +118,7 @@ rc_sim_t *rc_sim_create(const rc_system_t *sys, size_t particles, rc_sim_monitor
   sim->sys = *sys;
   sim->n = particles;
   sim->monitor = monitor;
-  sim->particle_set = RC_PARTICLE_SET_RANDOM;
+  sim->particle_set = RC_DEFAULT_PARTICLE_SET;
   if (params != NULL) {
     sim->params = *params;
   } else {

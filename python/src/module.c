@@ -83,7 +83,8 @@ int ext_rng_arg(PyObject *arg, rc_rng_t *local, rc_rng_t **out) {
 }
 
 int ext_particle_set_arg(PyObject *arg, rc_particle_set_t *out) {
-  const char *name = arg == NULL ? "random" : PyUnicode_Check(arg) ? PyUnicode_AsUTF8(arg) : NULL;
+  const char *name = arg == NULL   ? rc_particle_set_name(RC_DEFAULT_PARTICLE_SET)
+                     : PyUnicode_Check(arg) ? PyUnicode_AsUTF8(arg) : NULL;
   if (rc_particle_set_parse(name, out) != RC_OK) {
     PyErr_Clear();
     ext_raise(RC_E_INVALID_ARG, "particle_set", "must be 'random' or 'sobol'");

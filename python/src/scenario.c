@@ -482,7 +482,7 @@ static PyMethodDef scenario_methods[] = {
      "fallback(step): the standard configuration when allowed, else the allowed one running\n"
      "the most units; -1 when the step allows none."},
     {"sample", KW(scenario_sample),
-     "sample(n, rng=1, particle_set='random'): n particles from the priors at the initial\n"
+     "sample(n, rng=1, particle_set='sobol'): n particles from the priors at the initial\n"
      "states (Eqs. 19, 21), independent ('random') or scrambled Sobol points ('sobol')."},
     {"validate", scenario_validate, METH_O,
      "validate(particles): the set as the library takes it for this system (checked, weights\n"

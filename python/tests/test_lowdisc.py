@@ -1,6 +1,7 @@
 """The particle_set keyword (docs/propagation.md): Scenario.sample and
-simulate draw the prior estimate as scrambled Sobol points, the same set as
-reconf-sim --particle-set sobol for the same seed."""
+simulate draw the prior estimate as scrambled Sobol points by default, the
+same set as reconf-sim's default (--particle-set sobol) for the same seed;
+particle_set="random" gives independent draws."""
 import numpy as np
 import pytest
 
@@ -11,8 +12,10 @@ def test_sobol_sample_sits_on_the_priors_and_is_reproducible():
     sc = reconf.Scenario()
     a = sc.sample(256, 4, particle_set="sobol")
     b = sc.sample(256, 4, particle_set="sobol")
-    r = sc.sample(256, 4)
+    r = sc.sample(256, 4, particle_set="random")
+    default = sc.sample(256, 4)
     np.testing.assert_array_equal(a.params, b.params)
+    np.testing.assert_array_equal(default.params, a.params)
     assert not np.array_equal(a.params, r.params)
     # Eq. 21 on the reference page: C_P, C_N of E1 and E2, then alpha of M1, M2.
     mean = np.array([1.4e-12, 1.2e-8, 1.4e-12, 1.2e-8, 0.1, 0.1])
@@ -28,8 +31,11 @@ def test_simulate_with_sobol_is_reconf_sims(sim_run):
     got = reconf.simulate(reconf.Scenario(), policy="standard", monitor="none", seed=5,
                           particles=64, particle_set="sobol")
     np.testing.assert_allclose(got.risk, run.column("risk"), rtol=1e-5, atol=1e-12)
+    default = reconf.simulate(reconf.Scenario(), policy="standard", monitor="none", seed=5,
+                              particles=64)
+    np.testing.assert_array_equal(default.estimate.params, got.estimate.params)
     plain = reconf.simulate(reconf.Scenario(), policy="standard", monitor="none", seed=5,
-                            particles=64)
+                            particles=64, particle_set="random")
     assert not np.array_equal(plain.estimate.params, got.estimate.params)
 
 

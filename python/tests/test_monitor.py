@@ -12,7 +12,8 @@ def test_the_monitored_mission_spelt_out_is_reconf_sims(sim_run):
     run = sim_run("--policy", "standard", "--monitor", "pf", "--seed", seed, "--particles", n)
     sc = reconf.Scenario()
     truth_rng = reconf.Rng(seed ^ reconf.TRUTH_STREAM)
-    truth = sc.sample(1, truth_rng)
+    truth = sc.sample(1, truth_rng, particle_set="random")  # reconf-sim's true vehicle
+    # the estimate: reconf-sim's default prior set, Sobol
     f = reconf.Filter(sc, sc.sample(n, seed), rng=seed ^ reconf.MONITOR_STREAM)
     shorts = []
     for t, row in enumerate(run.rows):

@@ -16,7 +16,7 @@ echo "check: one row per run and policy, with the columns"
   || fail "header: $(sed -n 3p all.csv)"
 [ "$(tail -n +4 all.csv | wc -l)" -eq 12 ] || fail "expected 12 rows: $(cat all.csv)"
 echo "check: the CSV records its settings and shard"
-grep -qx "# settings: runs=6 seed=11 policies=standard+greedy monitor=pf particles=20 .* system=[0-9a-f]\{16\}" all.csv \
+grep -qx "# settings: runs=6 seed=11 policies=standard+greedy monitor=pf particles=20 .* system=[0-9a-f]\{16\} particle_set=sobol" all.csv \
   || fail "no settings line: $(head -n1 all.csv)"
 [ "$(sed -n 2p all.csv)" = "# shard: 1/1" ] || fail "no shard line: $(sed -n 2p all.csv)"
 awk -F, 'NR > 3 {

@@ -12,7 +12,7 @@ daemon="$(dirname "$sim")/reconfd"
 [ -x "$daemon" ] || fail "no executable reconfd next to reconf-sim"
 names="summed-risk mission-success time-to-shortfall success-then-time"
 
-grep -qF -- "--objective NAME   what the search maximises: ${names// /, }   [summed-risk]" \
+grep -qF -- "--objective NAME   what the search maximises: ${names// /, }   [success-then-time]" \
   <("$sim" --help) || fail "reconf-sim --help does not list the objectives and the default"
 for o in $names; do
   echo "check: reconf-sim --objective $o"

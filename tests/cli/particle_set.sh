@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# reconf-sim --particle-set random|sobol (docs/propagation.md): random is the
-# default and changes nothing; sobol draws another prior estimate,
-# reproducibly, says so in the header and in an evaluation's settings line;
+# reconf-sim --particle-set random|sobol (docs/propagation.md): sobol is the
+# default and changes nothing; random draws another prior estimate,
+# reproducibly; the header and an evaluation's settings line name the kind;
 # bad names exit 2. reconf-propagation (the tool behind the error table)
 # prints one error row per plan, size and kind, and refuses bad input.
 #
@@ -12,30 +12,32 @@ source "$(dirname "$0")/common.bash" "$@"
 prop="$(dirname "$sim")/reconf-propagation"
 [ -x "$prop" ] || fail "no executable reconf-propagation next to reconf-sim"
 
-echo "check: random is the default, sobol is another, reproducible estimate"
+echo "check: sobol is the default, random is another, reproducible estimate"
 common=(--policy standard --monitor none --particles 64)
 for seed in 1 2 3; do
   sim_ok default "${common[@]}" --seed "$seed"
-  sim_ok random "${common[@]}" --seed "$seed" --particle-set random
   sim_ok sobol "${common[@]}" --seed "$seed" --particle-set sobol
-  sim_ok sobol2 "${common[@]}" --seed "$seed" --particle-set sobol
-  cmp -s default.out random.out || fail "seed $seed: --particle-set random changed the run"
-  cmp -s sobol.out sobol2.out || fail "seed $seed: two sobol runs differ"
-  grep -q "^reconf-sim: 16 steps, 64 particles (sobol), seed $seed" sobol.out ||
-    fail "seed $seed: the header does not name the sobol set: $(head -1 sobol.out)"
+  sim_ok random "${common[@]}" --seed "$seed" --particle-set random
+  sim_ok random2 "${common[@]}" --seed "$seed" --particle-set random
+  cmp -s default.out sobol.out || fail "seed $seed: --particle-set sobol changed the run"
+  cmp -s random.out random2.out || fail "seed $seed: two random runs differ"
+  for kind in sobol random; do
+    grep -q "^reconf-sim: 16 steps, 64 particles ($kind), seed $seed" $kind.out ||
+      fail "seed $seed: the header does not name the $kind set: $(head -1 $kind.out)"
+  done
   # The step rows (risk and quartiles) differ: another set of particles.
-  ! cmp -s <(tail -n +2 default.out) <(tail -n +2 sobol.out) ||
-    fail "seed $seed: sobol gave the random run"
+  ! cmp -s <(tail -n +2 default.out) <(tail -n +2 random.out) ||
+    fail "seed $seed: random gave the sobol run"
 done
 
-echo "check: the evaluation's settings line names sobol, and only sobol"
+echo "check: the evaluation's settings line names the kind"
 # (an evaluation reports its progress on stderr)
-"$sim" --runs 2 --monitor none --particles 20 --particle-set sobol --csv s.csv >/dev/null 2>&1 ||
-  fail "the sobol evaluation failed"
-"$sim" --runs 2 --monitor none --particles 20 --csv r.csv >/dev/null 2>&1 ||
+"$sim" --runs 2 --monitor none --particles 20 --csv s.csv >/dev/null 2>&1 ||
+  fail "the default (sobol) evaluation failed"
+"$sim" --runs 2 --monitor none --particles 20 --particle-set random --csv r.csv >/dev/null 2>&1 ||
   fail "the random evaluation failed"
 head -1 s.csv | grep -q " particle_set=sobol$" || fail "sobol settings: $(head -1 s.csv)"
-! head -1 r.csv | grep -q "particle_set" || fail "random settings changed: $(head -1 r.csv)"
+head -1 r.csv | grep -q " particle_set=random$" || fail "random settings: $(head -1 r.csv)"
 
 echo "check: bad names exit 2 with one line naming the option"
 for bad in halton SOBOL "" 1; do

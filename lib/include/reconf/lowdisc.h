@@ -15,10 +15,16 @@
 
 /* How a prior particle set is made. */
 typedef enum {
-  RC_PARTICLE_SET_RANDOM, /* independent draws (rc_particles_sample_prior); the default */
+  RC_PARTICLE_SET_RANDOM, /* independent draws (rc_particles_sample_prior) */
   RC_PARTICLE_SET_SOBOL,  /* Owen-scrambled Sobol points on the priors (rc_lowdisc_sample_prior) */
   RC_PARTICLE_SETS        /* count, not a kind */
 } rc_particle_set_t;
+
+/* The kind a prior estimate is made with unless the caller says otherwise
+ * (rc_sim_create, reconf-sim, Python): Sobol sets estimate risk 1.6 to 6.6
+ * times closer to the truth at the same size (docs/propagation.md, "The
+ * default"). */
+#define RC_DEFAULT_PARTICLE_SET RC_PARTICLE_SET_SOBOL
 
 /* "random", "sobol"; NULL out of range. */
 const char *rc_particle_set_name(rc_particle_set_t kind);
