@@ -43,6 +43,8 @@ typedef struct {
   int64_t session;
   size_t total_steps;
   double speed_mps[RC_MAX_STEPS];
+  int has_speed_sd; /* the speed_sds line was there (missions with uncertain speeds) */
+  double speed_sd_mps[RC_MAX_STEPS];
   int64_t last_sequence;
   int32_t last_step;
   int previous, step_previous;
@@ -263,6 +265,10 @@ static void save_snapshot_locked(const daemon_t *d, saved_t *s) {
   s->session = d->session;
   s->total_steps = d->mission.mission.steps;
   memcpy(s->speed_mps, d->mission.mission.speed_mps, sizeof s->speed_mps);
+  memcpy(s->speed_sd_mps, d->mission.mission.speed_sd_mps, sizeof s->speed_sd_mps);
+  for (size_t t = 0; t < s->total_steps; t++) {
+    s->has_speed_sd |= s->speed_sd_mps[t] > 0.0;
+  }
   s->last_sequence = d->last_sequence;
   s->last_step = d->last_step;
   s->previous = d->previous;
@@ -335,6 +341,13 @@ static int state_write(daemon_t *d, const saved_t *s, char *why, size_t why_size
                    s->total_steps);
   for (size_t t = 0; t < s->total_steps && n > 0 && (size_t)n < sizeof buf; t++) {
     n += snprintf(buf + n, sizeof buf - (size_t)n, " %a", s->speed_mps[t]);
+  }
+  if (s->has_speed_sd && n > 0 && (size_t)n < sizeof buf) {
+    /* only with uncertain speeds: the files of known missions stay as they were */
+    n += snprintf(buf + n, sizeof buf - (size_t)n, "\nspeed_sds");
+    for (size_t t = 0; t < s->total_steps && n > 0 && (size_t)n < sizeof buf; t++) {
+      n += snprintf(buf + n, sizeof buf - (size_t)n, " %a", s->speed_sd_mps[t]);
+    }
   }
   if (n > 0 && (size_t)n < sizeof buf) {
     n += snprintf(buf + n, sizeof buf - (size_t)n,
@@ -511,6 +524,29 @@ static int parse_rng_line(const char **p, const char *key, rc_rng_t *r) {
   return any != 0 ? 0 : -1; /* the generator's state is never all zero */
 }
 
+/* "KEY X_0 ... X_{n-1}\n": n finite values of at least 0, one space before
+ * each (the range of a speed and of its standard deviation; the mission's
+ * own checks follow in state_restore). */
+static int parse_speeds_line(const char **p, const char *key, size_t n, double *out) {
+  const char *v = expect_key(p, key);
+  if (v == NULL) {
+    return -1;
+  }
+  v--; /* each value after a space */
+  for (size_t t = 0; t < n; t++) {
+    char *e = NULL;
+    if (*v != ' ' || isspace((unsigned char)v[1])) { /* strtod would skip to the next line */
+      return -1;
+    }
+    out[t] = strtod(v + 1, &e);
+    if (e == v + 1 || !isfinite(out[t]) || out[t] < 0.0) {
+      return -1;
+    }
+    v = e;
+  }
+  return *v == '\n' ? 0 : -1;
+}
+
 /* Parse and check a state file's text into *s. 0, or -1 with why.
  * *same_settings is whether the planner's stream may be restored. */
 static int state_parse(const daemon_t *d, const char *text, saved_t *s, int *same_settings,
@@ -560,23 +596,14 @@ static int state_parse(const daemon_t *d, const char *text, saved_t *s, int *sam
     BAD("bad session or total_steps");
   }
   s->total_steps = (size_t)x;
-  if (!(v = expect_key(&p, "speeds"))) {
-    BAD("bad speeds line");
+  if (parse_speeds_line(&p, "speeds", s->total_steps, s->speed_mps) != 0) {
+    BAD("bad speeds line: not total_steps finite speeds of at least 0");
   }
-  v--; /* each speed after a space */
-  for (size_t t = 0; t < s->total_steps; t++) {
-    char *e = NULL;
-    if (*v != ' ') {
-      BAD("too few speeds");
+  if (strncmp(p, "speed_sds ", 10) == 0) {
+    if (parse_speeds_line(&p, "speed_sds", s->total_steps, s->speed_sd_mps) != 0) {
+      BAD("bad speed_sds line: not total_steps finite standard deviations of at least 0");
     }
-    s->speed_mps[t] = strtod(v + 1, &e);
-    if (e == v + 1 || !isfinite(s->speed_mps[t]) || s->speed_mps[t] < 0.0) {
-      BAD("bad speed");
-    }
-    v = e;
-  }
-  if (*v != '\n') {
-    BAD("too many speeds");
+    s->has_speed_sd = 1;
   }
   const int64_t configs = (int64_t)sys->configurations;
   const int64_t steps = (int64_t)s->total_steps;
@@ -647,7 +674,9 @@ static void state_restore(daemon_t *d) {
   /* the mission goes through the same checks as a mission message */
   reconf_mission_t m = {.timestamp_us = s.session, .mission_id = s.mission_id,
                         .total_steps = (int32_t)s.total_steps, .first_step = 0,
-                        .speed_count = (int32_t)s.total_steps, .speed_mps = s.speed_mps};
+                        .speed_count = (int32_t)s.total_steps, .speed_mps = s.speed_mps,
+                        .speed_sd_count = s.has_speed_sd ? (int32_t)s.total_steps : 0,
+                        .speed_sd_mps = s.speed_sd_mps};
   rc_mission_state_t fresh;
   memset(&fresh, 0, sizeof fresh);
   if (d->pinned_id[0] && strcmp(s.mission_id, d->pinned_id) != 0) {

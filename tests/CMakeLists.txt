@@ -69,9 +69,23 @@ if(TEST cli.daemon_restart)
   endif()
 endif()
 
+# The restart on a mission with uncertain speeds (docs/demand.md): the state
+# file keeps their standard deviations, so the decisions after the restart
+# are those of the undisturbed run.
+if(TEST cli.daemon_restart)
+  add_test(NAME cli.daemon_restart_uncertain
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/daemon_restart.sh ${RECONF_CLI_BIN}
+                   ${PROJECT_SOURCE_DIR} 2 ${PROJECT_SOURCE_DIR}/scenarios/reference_uncertain.ini)
+  if(CMAKE_CROSSCOMPILING AND CMAKE_CROSSCOMPILING_EMULATOR)
+    set_tests_properties(cli.daemon_restart_uncertain PROPERTIES ENVIRONMENT
+                         RECONF_TEST_TIME_SCALE=20)
+  endif()
+endif()
+
 # Load tests run alone, so that the rest of the suite does not take their CPU
 # (their figures are still checked with margins, never as timed asserts).
-foreach(load_test daemon_flood hostile_packets daemon_restart daemon_restart_constrained)
+foreach(load_test daemon_flood hostile_packets daemon_restart daemon_restart_constrained
+                  daemon_restart_uncertain)
   if(TEST cli.${load_test})
     set_tests_properties(cli.${load_test} PROPERTIES RUN_SERIAL TRUE)
   endif()

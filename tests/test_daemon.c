@@ -808,6 +808,45 @@ static void write_text(const char *path, const char *text) {
   assert_int_equal(fclose(fp), 0);
 }
 
+/* The state file at `path` (a known mission's: no speed_sds line) with a
+ * speed_sds line after its speeds: one of 0 per step is restored (the
+ * mission as known), a short, negative, non-finite or line-crossing one
+ * makes reconfd ignore the file. The valid file is put back. */
+static void check_speed_sd_lines(const rc_scenario_t *scenario, const char *path) {
+  static char valid[8192], text[8400];
+  FILE *in = fopen(path, "r");
+  assert_non_null(in);
+  const size_t len = fread(valid, 1, sizeof valid - 1, in);
+  fclose(in);
+  valid[len] = '\0';
+  assert_null(strstr(valid, "speed_sds"));
+  const char *speeds = strstr(valid, "\nspeeds ");
+  assert_non_null(speeds);
+  const char *eol = strchr(speeds + 1, '\n');
+  assert_non_null(eol);
+  const int head = (int)(eol - valid) + 1;
+  /* each line: its first value, then the others 0 up to `values` */
+  const struct {
+    const char *first;
+    int values;
+  } lines[] = {{"0x0p+0", 16}, {"0x0p+0", 1}, {"-0x1p-1", 16}, {"nan", 16}, {"\n0x0p+0", 16}};
+  for (size_t i = 0; i < sizeof lines / sizeof lines[0]; i++) {
+    int n = snprintf(text, sizeof text, "%.*sspeed_sds %s", head, valid, lines[i].first);
+    for (int t = 1; t < lines[i].values; t++) {
+      n += snprintf(text + n, sizeof text - (size_t)n, " 0x0p+0");
+    }
+    snprintf(text + n, sizeof text - (size_t)n, "\n%s", valid + head);
+    write_text(path, text);
+    fixture_t *f = open_fixture(scenario, 0);
+    const char *note = daemon_state_note(f->daemon);
+    if ((strstr(note, "restored mission") != NULL) != (i == 0)) {
+      fail_msg("speed_sds line %zu: %s", i, note);
+    }
+    close_fixture(f);
+  }
+  write_text(path, valid);
+}
+
 /* A daemon restarted on its state directory goes on where it stopped: the
  * mission known, the sequence kept, and the next decision the one a daemon
  * that never stopped makes. A broken or foreign state is ignored, saying
@@ -861,6 +900,7 @@ static void state_survives_a_restart(void **state) {
 
   char path[128];
   snprintf(path, sizeof path, "%s/reconfd.state", state_dir);
+  check_speed_sd_lines(&scenario, path);
   const char *broken[] = {
       "garbage\n",
       "reconfd-state 1\nfingerprint 0000000000000001\n",

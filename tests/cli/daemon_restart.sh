@@ -8,7 +8,11 @@
 #
 # With SCENARIO (cli.daemon_restart_constrained: scenarios/reference_constrained.ini)
 # both run that system, whose reconfiguration constraints make a decision depend
-# on the history of decisions before it, which the state file keeps.
+# on the history of decisions before it, which the state file keeps. With
+# scenarios/reference_uncertain.ini (cli.daemon_restart_uncertain) the mission's
+# speeds are uncertain: the state file keeps their standard deviations (a
+# speed_sds line), without which the restarted daemon would plan the mission as
+# known and decide otherwise.
 #
 # usage: bash daemon_restart.sh DIR_WITH_RECONF_SIM PROJECT_SOURCE_DIR [TRIALS [SCENARIO]]
 set -euo pipefail
