@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.16)
-project(reconf VERSION 0.1.0 DESCRIPTION "Predictive reconfiguration by MCTSUP" LANGUAGES C)
+project(reconf VERSION 0.2.0 DESCRIPTION "Predictive reconfiguration by MCTSUP" LANGUAGES C)
 
 set(CMAKE_C_STANDARD 11)
 set(CMAKE_C_STANDARD_REQUIRED ON)
