@@ -846,21 +846,23 @@ static void print_explanation(const options_t *o, const rc_system_t *sys, const 
     return;
   }
   printf("explain step %zu: %zu allowed configurations, %llu iterations (visits: per "
-         "first configuration; value: mean return of those iterations; continuation_risk: "
-         "summed risk of the best sequence starting with it, on all particles)\n",
-         o->explain_step, r->alternative_count, (unsigned long long)r->explained_iterations);
+         "first configuration; value: mean return of those iterations; continuation_risk, "
+         "success, loss: summed risk, probability of no shortfall and the objective's loss "
+         "(%s) of the best sequence starting with it, on all particles)\n",
+         o->explain_step, r->alternative_count, (unsigned long long)r->explained_iterations,
+         app_objective_names[o->objective]);
   columns_t columns;
   columns_init(&columns, sys);
   const int width = columns.configuration_width;
-  printf("%6s %-*s %10s %10s %17s %s\n", "chosen", width,
-         "configuration", "visits", "value", "continuation_risk", "in_search");
+  printf("%6s %-*s %10s %10s %17s %8s %10s %s\n", "chosen", width, "configuration", "visits",
+         "value", "continuation_risk", "success", "loss", "in_search");
   for (size_t k = 0; k < r->alternative_count; k++) {
     const rc_alternative_t *a = &r->alternatives[k];
     char name[RC_CONFIGURATION_NAME_MAX];
-    printf("%6s %-*s %10llu %10.4f %17.4f %s\n", a->chosen ? "*" : "",
-           width, app_configuration_name(sys, a->configuration, name, sizeof name),
-           (unsigned long long)a->visits, a->value, a->continuation_risk,
-           a->continuation_exact ? "exact" : "estimated");
+    printf("%6s %-*s %10llu %10.4f %17.4f %8.4f %10.6f %s\n", a->chosen ? "*" : "", width,
+           app_configuration_name(sys, a->configuration, name, sizeof name),
+           (unsigned long long)a->visits, a->value, a->continuation_risk, a->continuation_success,
+           a->continuation_loss, a->continuation_exact ? "exact" : "estimated");
   }
 }
 

@@ -52,6 +52,8 @@ static rc_alternative_t check_alternatives(fixture_t *f, const rc_plan_t *plan,
     assert_true(alt[k].visits >= 1); /* the root's children come first */
     assert_true(isfinite(alt[k].value) && alt[k].value <= 0.0);
     assert_true(isfinite(alt[k].continuation_risk) && alt[k].continuation_risk >= 0.0);
+    assert_true(alt[k].continuation_success >= 0.0 && alt[k].continuation_success <= 1.0);
+    assert_true(isfinite(alt[k].continuation_loss) && alt[k].continuation_loss >= 0.0);
     visits += alt[k].visits;
     if (alt[k].chosen) {
       assert_int_equal(chosen, count); /* only one */
@@ -64,6 +66,8 @@ static rc_alternative_t check_alternatives(fixture_t *f, const rc_plan_t *plan,
   const double replayed = replay_loss(f, plan->plan, START, -1, 0, 0.0);
   assert_true(fabs(alt[chosen].continuation_risk - replayed) < 1e-9);
   assert_true(alt[chosen].continuation_risk == plan->predicted_summed_risk);
+  assert_true(alt[chosen].continuation_success == plan->predicted_success);
+  assert_true(alt[chosen].continuation_loss == plan->predicted_loss);
   return alt[chosen];
 }
 
@@ -85,9 +89,10 @@ static void test_exact_alternatives_explain_the_choice(void **state) {
   int differ = 0;
   for (size_t k = 0; k < count; k++) {
     assert_int_equal(alt[k].continuation_exact, 1);
-    /* the plan is the best exact sequence: no alternative's is better */
-    assert_true(alt[k].continuation_risk >= chosen.continuation_risk - 1e-12);
-    differ |= alt[k].continuation_risk > chosen.continuation_risk + 1e-6;
+    /* the plan is the best exact sequence under the objective (the default,
+     * success-then-time): no alternative's loss is less */
+    assert_true(alt[k].continuation_loss >= chosen.continuation_loss - 1e-12);
+    differ |= alt[k].continuation_loss > chosen.continuation_loss + 1e-6;
   }
   assert_true(differ); /* the step is a real choice */
 }

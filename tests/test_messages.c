@@ -623,9 +623,11 @@ static void decision_alternatives_are_sent_and_checked(void **state) {
   for (size_t k = 0; k < n; k++) {
     alt[k] = (rc_alternative_t){.configuration = allowed[k], .visits = k == 1 ? 500 - (n - 1) : 1,
                                 .value = -0.5, .continuation_risk = 0.5 * (double)(k % 3),
+                                .continuation_success = 0.25 * (double)(k % 3),
                                 .continuation_exact = k == 1, .chosen = k == 1};
   }
   alt[0].continuation_risk = NAN; /* none: sent as -1 */
+  alt[0].continuation_success = NAN;
   static reconf_decision_t d;
   static rc_decision_storage_t storage;
   rc_message_decision_fill(&d, &storage, &sys, &plan, -1, "m1", 13, 42, 7, 0, "planned");
@@ -636,6 +638,8 @@ static void decision_alternatives_are_sent_and_checked(void **state) {
   assert_int_equal(d.alternative_count, (int)n);
   assert_true(d.alternative_continuation_risk[0] == -1.0);
   assert_true(d.alternative_continuation_risk[2] == 1.0 && d.alternative_exact[1] == 1);
+  assert_true(d.alternative_continuation_success[0] == -1.0);
+  assert_true(d.alternative_continuation_success[2] == 0.5);
 
   static unsigned char buf[1 << 15];
   const int size = reconf_decision_t_encoded_size(&d);
@@ -661,7 +665,9 @@ static void decision_alternatives_are_sent_and_checked(void **state) {
                 {"alternative_visits", 2}, {"alternative_visits", 3},
                 {"alternative_value", 4}, {"alternative_value", 5},
                 {"alternative_continuation_risk", 6}, {"alternative_continuation_risk", 7},
-                {"alternative_exact", 8}, {"alternative_visits", 9}};
+                {"alternative_exact", 8}, {"alternative_visits", 9},
+                {"alternative_continuation_success", 10},
+                {"alternative_continuation_success", 11}};
   for (size_t b = 0; b < sizeof broken / sizeof broken[0]; b++) {
     rc_message_decision_explain(&d, &storage, alt, n);
     switch (broken[b].which) {
@@ -673,6 +679,8 @@ static void decision_alternatives_are_sent_and_checked(void **state) {
     case 5: storage.alt_value[1] = 0.25; break;
     case 6: storage.alt_risk[1] = -0.5; break;
     case 7: storage.alt_risk[1] = 3.5; break; /* over plan_steps */
+    case 10: storage.alt_success[2] = 1.5; break;
+    case 11: storage.alt_success[2] = NAN; break;
     case 9: /* each within iterations, their sum past INT64_MAX (found by fuzz_messages) */
       d.iterations = INT64_MAX;
       for (size_t k = 0; k < n; k++) {

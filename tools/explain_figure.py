@@ -29,10 +29,10 @@ def read_explanation(path):
                 continue
             if inside:
                 fields = line.split()
-                if len(fields) not in (5, 6):
+                if len(fields) not in (7, 8):
                     break
                 chosen = fields[0] == "*"
-                name, visits, value, risk, exact = fields[1:] if chosen else fields
+                name, visits, value, risk, _success, _loss, exact = fields[1:] if chosen else fields
                 rows.append((chosen, name, int(visits), float(value), float(risk), exact == "exact"))
     if not rows:
         raise SystemExit("explain_figure.py: no explanation block in %s" % path)

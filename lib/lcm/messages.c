@@ -336,6 +336,7 @@ void rc_message_decision_explain(reconf_decision_t *msg, rc_decision_storage_t *
     storage->alt_visits[k] = (int64_t)a->visits;
     storage->alt_value[k] = a->visits && isfinite(a->value) ? a->value : 0.0;
     storage->alt_risk[k] = isfinite(a->continuation_risk) ? a->continuation_risk : -1.0;
+    storage->alt_success[k] = isfinite(a->continuation_success) ? a->continuation_success : -1.0;
     storage->alt_exact[k] = (int16_t)(a->continuation_exact != 0);
   }
   msg->alternative_count = (int16_t)count;
@@ -343,6 +344,7 @@ void rc_message_decision_explain(reconf_decision_t *msg, rc_decision_storage_t *
   msg->alternative_visits = storage->alt_visits;
   msg->alternative_value = storage->alt_value;
   msg->alternative_continuation_risk = storage->alt_risk;
+  msg->alternative_continuation_success = storage->alt_success;
   msg->alternative_exact = storage->alt_exact;
 }
 
@@ -390,7 +392,8 @@ static rc_status_t check_alternatives(const reconf_decision_t *msg, const uint16
   }
   if (n < 0 || (size_t)n != allowed_count || msg->alternative_configuration == NULL ||
       msg->alternative_visits == NULL || msg->alternative_value == NULL ||
-      msg->alternative_continuation_risk == NULL || msg->alternative_exact == NULL) {
+      msg->alternative_continuation_risk == NULL ||
+      msg->alternative_continuation_success == NULL || msg->alternative_exact == NULL) {
     return rc_message_reject(why, why_size,
                              "alternative_count %d: the step allows %zu configurations", n,
                              allowed_count);
@@ -414,6 +417,11 @@ static rc_status_t check_alternatives(const reconf_decision_t *msg, const uint16
     if (!(r == -1.0 || (r >= 0.0 && r <= (double)msg->plan_steps))) {
       return rc_message_reject(why, why_size, "alternative_continuation_risk[%d] = %g: -1 or 0..%d",
                                k, r, msg->plan_steps);
+    }
+    const double s = msg->alternative_continuation_success[k];
+    if (!(s == -1.0 || (s >= 0.0 && s <= 1.0))) {
+      return rc_message_reject(why, why_size,
+                               "alternative_continuation_success[%d] = %g: -1 or 0..1", k, s);
     }
     if (msg->alternative_exact[k] != 0 && msg->alternative_exact[k] != 1) {
       return rc_message_reject(why, why_size, "alternative_exact[%d] = %d: 0 or 1", k,

@@ -80,6 +80,7 @@ static const rc_wire_field_t decision_fields[] = {
     ARRAY("alternative_visits", RC_WIRE_INT64, "alternative_count"),
     ARRAY("alternative_value", RC_WIRE_DOUBLE, "alternative_count"),
     ARRAY("alternative_continuation_risk", RC_WIRE_DOUBLE, "alternative_count"),
+    ARRAY("alternative_continuation_success", RC_WIRE_DOUBLE, "alternative_count"),
     ARRAY("alternative_exact", RC_WIRE_INT16, "alternative_count"),
     SCALAR("status_code", RC_WIRE_INT32),
     STRING("status_text", RC_WIRE_TEXT_MAX),

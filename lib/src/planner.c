@@ -1203,16 +1203,23 @@ static void answer_actions(rc_planner_t *p, rc_plan_t *out) {
   out->search_return = p->nodes[first].value_sum / p->nodes[first].visits;
 }
 
+/* What an exact replay of a whole sequence gives besides its step risks. */
+typedef struct {
+  double summed_risk; /* sum of the step risks */
+  double success;     /* share of the particle weight never short */
+  double steps_met;   /* expected steps met before the first shortfall */
+  double loss;        /* the objective's loss, change penalties not included */
+} replay_totals_t;
+
 /* Replay plan[0..horizon-1] from the root on every particle (every group
- * stepped and scored): each step's risk into risk[] (if not NULL), their
- * sum into *summed, the fraction of particles never short into *success
- * and, if `out` is not NULL, the steps met and the objective's loss. */
-static rc_status_t replay_exact(rc_planner_t *p, const int *plan, double *risk, double *summed,
-                                double *success, rc_plan_t *out) {
+ * stepped and scored): each step's risk into risk[] (if not NULL), the
+ * totals into *tot. */
+static rc_status_t replay_exact(rc_planner_t *p, const int *plan, double *risk,
+                                replay_totals_t *tot) {
   rc_status_t st = rc_particles_copy(&p->scratch, p->root);
   memset(p->scratch_short, 0, p->cfg.particles);
-  double success_loss = 0.0, lost_steps = 0.0, loss = 0.0;
-  *summed = 0.0;
+  double success_loss = 0.0, lost_steps = 0.0;
+  *tot = (replay_totals_t){0.0, 0.0, 0.0, 0.0};
   for (size_t d = 0; st == RC_OK && d < p->horizon; d++) {
     const size_t t = p->step0 + d;
     step_outcome_t o = {0.0, 0.0, 0.0};
@@ -1223,16 +1230,13 @@ static rc_status_t replay_exact(rc_planner_t *p, const int *plan, double *risk, 
     if (risk != NULL) {
       risk[d] = o.risk;
     }
-    *summed += o.risk;
+    tot->summed_risk += o.risk;
     success_loss += o.first_short;
     lost_steps += o.lost;
-    loss += objective_loss(p, &o);
+    tot->loss += objective_loss(p, &o);
   }
-  *success = 1.0 - success_loss;
-  if (out != NULL) {
-    out->predicted_steps_met = (double)p->horizon - lost_steps;
-    out->predicted_loss = loss;
-  }
+  tot->success = 1.0 - success_loss;
+  tot->steps_met = (double)p->horizon - lost_steps;
   return st;
 }
 
@@ -1240,8 +1244,12 @@ static rc_status_t replay_exact(rc_planner_t *p, const int *plan, double *risk, 
  * consistent. */
 static rc_status_t extract_plan(rc_planner_t *p, rc_plan_t *out) {
   answer_actions(p, out);
-  rc_status_t st = replay_exact(p, out->plan, out->predicted_risk, &out->predicted_summed_risk,
-                                &out->predicted_success, out);
+  replay_totals_t tot;
+  rc_status_t st = replay_exact(p, out->plan, out->predicted_risk, &tot);
+  out->predicted_summed_risk = tot.summed_risk;
+  out->predicted_success = tot.success;
+  out->predicted_steps_met = tot.steps_met;
+  out->predicted_loss = tot.loss;
   out->chosen = out->plan[0];
   return st;
 }
@@ -1471,8 +1479,9 @@ static const node_t *root_child(const rc_planner_t *p, int action) {
 }
 
 /* One alternative per configuration the first step allows: the search's
- * statistics of its root child and the exact summed risk of the best
- * sequence kept for it (the plan itself for the chosen one). */
+ * statistics of its root child and the exact summed risk, success and
+ * objective's loss of the best sequence kept for it (the plan itself for the
+ * chosen one). */
 static rc_status_t explain_root(rc_planner_t *p, const rc_plan_t *plan) {
   const step_info_t *info = &p->info[0];
   for (size_t k = 0; k < info->allowed_count; k++) {
@@ -1485,9 +1494,13 @@ static rc_status_t explain_root(rc_planner_t *p, const rc_plan_t *plan) {
                             .value = child && child->visits ? child->value_sum / child->visits
                                                             : NAN,
                             .continuation_risk = NAN,
+                            .continuation_success = NAN,
+                            .continuation_loss = NAN,
                             .chosen = c == plan->chosen};
     if (a->chosen) {
       a->continuation_risk = plan->predicted_summed_risk;
+      a->continuation_success = plan->predicted_success;
+      a->continuation_loss = plan->predicted_loss;
       a->continuation_exact = 1;
       continue;
     }
@@ -1498,11 +1511,14 @@ static rc_status_t explain_root(rc_planner_t *p, const rc_plan_t *plan) {
     for (size_t d = 0; d < p->horizon; d++) {
       actions[d] = seq[d];
     }
-    double success;
-    rc_status_t st = replay_exact(p, actions, NULL, &a->continuation_risk, &success, NULL);
+    replay_totals_t tot;
+    rc_status_t st = replay_exact(p, actions, NULL, &tot);
     if (st != RC_OK) {
       return st;
     }
+    a->continuation_risk = tot.summed_risk;
+    a->continuation_success = tot.success;
+    a->continuation_loss = tot.loss;
     a->continuation_exact = rc_explain_exact(p->explain, (size_t)c);
   }
   p->alternative_count = info->allowed_count;

@@ -13,8 +13,9 @@ echo "check: the alternatives of step 12 explain the applied configuration"
 sim_ok run --policy mctsup --monitor none --particles 40 --iterations 300 --explain 12
 grep -q "^explain step 12: 9 allowed configurations, 300 iterations" run.out ||
   fail "no explanation header: $(grep explain run.out || true)"
-# the rows after the column header: chosen mark (optional), name, visits, value, risk, in_search
-awk '/^chosen configuration/{on=1; next} on && NF>=5 {print} on && NF<5 {on=0}' run.out >alt.txt
+# the rows after the column header: chosen mark (optional), name, visits, value, risk,
+# success, loss, in_search
+awk '/^chosen configuration/{on=1; next} on && NF>=7 {print} on && NF<7 {on=0}' run.out >alt.txt
 [ "$(wc -l <alt.txt)" -eq 9 ] || fail "expected 9 alternatives: $(cat alt.txt)"
 [ "$(awk '{print ($1=="*") ? $2 : $1}' alt.txt | sort -u | wc -l)" -eq 9 ] ||
   fail "an allowed configuration is missing or repeated"
@@ -24,7 +25,13 @@ visits=$(awk '{v += ($1=="*") ? $3 : $2} END {print v}' alt.txt)
 chosen=$(awk '$1=="*" {print $2}' alt.txt)
 applied=$(awk '$1 == "12" && $2 ~ /^[0-9.]+$/ {print $4}' run.out)
 [ "$chosen" = "$applied" ] || fail "chosen $chosen, but step 12 applied $applied"
-awk '$1=="*" && $6 != "exact" {exit 1}' alt.txt || fail "the chosen continuation is not exact"
+awk '$1=="*" && $8 != "exact" {exit 1}' alt.txt || fail "the chosen continuation is not exact"
+# the plan minimises the objective's loss: no exact alternative has less
+awk '$1=="*" {best=$7} $1!="*" && $7 == "exact" {alt[NR]=$6}
+     END {for (k in alt) if (alt[k] < best - 1e-6) exit 1}' alt.txt ||
+  fail "an exact alternative has less loss than the plan: $(cat alt.txt)"
+awk '{s = ($1=="*") ? $6 : $5; if (s < 0 || s > 1) exit 1}' alt.txt ||
+  fail "a success outside [0, 1]: $(cat alt.txt)"
 
 echo "check: bad STEP values and settings exit 2 naming the problem"
 for bad in 0 -1 x 1.5 "" 65 17; do

@@ -208,7 +208,8 @@ int main(int argc, char **argv) {
   static rc_alternative_t alt[RC_MAX_CONFIGURATIONS];
   for (size_t k = 0; k < alternatives; k++) {
     alt[k] = (rc_alternative_t){.configuration = allowed[k], .visits = 1, .value = -0.5,
-                                .continuation_risk = 0.5, .continuation_exact = k == 0,
+                                .continuation_risk = 0.5, .continuation_success = 0.5,
+                                .continuation_exact = k == 0,
                                 .chosen = k == 0};
   }
   rc_message_decision_fill(&dm, &storage, sys, &plan, -1, "m1", 3, 11, 1, 0, "planned");

@@ -201,6 +201,9 @@ typedef struct {
   double continuation_risk; /* summed step risk, replayed on every particle, of the best
                                sequence the search evaluated that starts with it (for the
                                chosen one: the plan itself); NAN when it has none */
+  double continuation_success; /* that sequence's probability of no shortfall (NAN: none) */
+  double continuation_loss; /* its loss under the planner's objective, the quantity the
+                               plan minimises, change penalties not included (NAN: none) */
   int continuation_exact;   /* 1: that sequence's return was known exactly during the
                                search; 0: only estimated on rollout particles */
   int chosen;               /* 1 for the plan's configuration */

@@ -119,6 +119,7 @@ typedef struct {
   int64_t alt_visits[RC_MAX_CONFIGURATIONS];
   double alt_value[RC_MAX_CONFIGURATIONS];
   double alt_risk[RC_MAX_CONFIGURATIONS];
+  double alt_success[RC_MAX_CONFIGURATIONS];
   int16_t alt_exact[RC_MAX_CONFIGURATIONS];
 } rc_decision_storage_t;
 
