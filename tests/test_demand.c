@@ -55,7 +55,7 @@ static void a_known_step_draws_the_mission_demand_exactly(void **state) {
   rc_rng_seed(&a, 5);
   rc_rng_seed(&b, 5);
   double u;
-  const rc_demand_t d = rc_demand_sample(&m, 3, &a, &u);
+  const rc_demand_t d = rc_demand_sample(&m, 3, 0, &a, &u);
   assert_memory_equal(&d, &m.demand[3], sizeof d);
   assert_true(u == m.speed_mps[3]);
   assert_true(rc_rng_next(&a) == rc_rng_next(&b)); /* the stream was not touched */

@@ -3,8 +3,10 @@
  *    the splitmix64 finaliser on it and on it with a second constant give
  *    two independent 53-bit uniforms in (0, 1).
  * 2. Normal: Box-Muller on the two uniforms, clamped to +-RC_DEMAND_Z_MAX.
- * 3. Demand: speed = mean + sd z clamped to [0, RC_MAX_SPEED_MPS], then the
- *    mission's cubic power law and electrical chain. */
+ * 3. Sea state: one more uniform from (seed, particle) alone, under another
+ *    salt, picks the particle's state for the whole mission.
+ * 4. Demand: speed = f (mean + sd z) clamped to [0, RC_MAX_SPEED_MPS], then
+ *    the mission's cubic power law and electrical chain. */
 #include "reconf/demand.h"
 
 #include <assert.h>
@@ -50,39 +52,65 @@ double rc_demand_normal(uint64_t seed, size_t particle, size_t step) {
   return fmax(-RC_DEMAND_Z_MAX, fmin(RC_DEMAND_Z_MAX, z));
 }
 
-/* mean + sd z on [0, RC_MAX_SPEED_MPS]. */
-static double speed_of(const rc_mission_t *mission, size_t step, double z) {
-  const double u = mission->speed_mps[step] + mission->speed_sd_mps[step] * z;
+double rc_demand_sea_uniform(uint64_t seed, size_t particle) {
+  const uint64_t key =
+      mix64(seed ^ 0x7365616472617773ULL) + (uint64_t)particle * 0x9E3779B97F4A7C15ULL;
+  return (double)(mix64(key) >> 11) * 0x1.0p-53; /* [0, 1) */
+}
+
+size_t rc_demand_sea_state(const rc_mission_t *mission, size_t particle) {
+  assert(mission != NULL);
+  return mission->sea_states == 0
+             ? 0
+             : rc_mission_sea_state_of(mission,
+                                       rc_demand_sea_uniform(mission->demand_seed, particle));
+}
+
+/* f (mean + sd z) on [0, RC_MAX_SPEED_MPS]. */
+static double speed_of(const rc_mission_t *mission, size_t step, double factor, double z) {
+  const double u = factor * (mission->speed_mps[step] + mission->speed_sd_mps[step] * z);
   return fmax(0.0, fmin(RC_MAX_SPEED_MPS, u));
+}
+
+/* The factor of sea state k, 1 when the mission has none. */
+static double factor_of(const rc_mission_t *mission, size_t k) {
+  return mission->sea_states > 0 ? mission->sea_factor[k] : 1.0;
 }
 
 double rc_demand_speed(const rc_mission_t *mission, size_t particle, size_t step) {
   assert(mission != NULL && step < mission->steps);
-  if (mission->speed_sd_mps[step] == 0.0) {
+  if (!rc_mission_step_uncertain(mission, step)) {
     return mission->speed_mps[step];
   }
-  return speed_of(mission, step, rc_demand_normal(mission->demand_seed, particle, step));
+  const double z = mission->speed_sd_mps[step] > 0.0
+                       ? rc_demand_normal(mission->demand_seed, particle, step)
+                       : 0.0;
+  return speed_of(mission, step, factor_of(mission, rc_demand_sea_state(mission, particle)), z);
 }
 
 rc_demand_t rc_demand_draw(const rc_mission_t *mission, size_t particle, size_t step) {
   assert(mission != NULL && step < mission->steps);
-  if (mission->speed_sd_mps[step] == 0.0) {
+  if (!rc_mission_step_uncertain(mission, step)) {
     return mission->demand[step];
   }
   return rc_mission_demand_at(mission, rc_demand_speed(mission, particle, step));
 }
 
-rc_demand_t rc_demand_sample(const rc_mission_t *mission, size_t step, rc_rng_t *rng,
-                             double *speed_mps) {
+rc_demand_t rc_demand_sample(const rc_mission_t *mission, size_t step, size_t sea_state,
+                             rc_rng_t *rng, double *speed_mps) {
   assert(mission != NULL && step < mission->steps && rng != NULL);
-  if (mission->speed_sd_mps[step] == 0.0) {
+  assert(mission->sea_states == 0 || sea_state < mission->sea_states);
+  if (!rc_mission_step_uncertain(mission, step)) {
     if (speed_mps != NULL) {
       *speed_mps = mission->speed_mps[step];
     }
     return mission->demand[step];
   }
-  const double z = rc_rng_normal(rng, 0.0, 1.0);
-  const double u = speed_of(mission, step, fmax(-RC_DEMAND_Z_MAX, fmin(RC_DEMAND_Z_MAX, z)));
+  double z = 0.0;
+  if (mission->speed_sd_mps[step] > 0.0) {
+    z = fmax(-RC_DEMAND_Z_MAX, fmin(RC_DEMAND_Z_MAX, rc_rng_normal(rng, 0.0, 1.0)));
+  }
+  const double u = speed_of(mission, step, factor_of(mission, sea_state), z);
   if (speed_mps != NULL) {
     *speed_mps = u;
   }

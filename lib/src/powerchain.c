@@ -11,10 +11,11 @@
  *    subsets, which is what the planner's history sharing relies on.
  * 4. Shortfall: a group is short when its running units cannot carry its
  *    demand at the end of the step (Eqs. 3, 9).
- * 5. Uncertain demand: at a step whose speed has a standard deviation,
- *    each particle carries its own drawn demand (demand.h) through steps 2
- *    to 4; at any other step every particle carries the step's demand and
- *    the code is exactly the one for a known mission. */
+ * 5. Uncertain demand: at an uncertain step (rc_mission_step_uncertain: a
+ *    speed standard deviation or sea states), each particle carries its own
+ *    drawn demand (demand.h) through steps 2 to 4; at any other step every
+ *    particle carries the step's demand and the code is exactly the one for
+ *    a known mission. */
 #include "reconf/powerchain.h"
 
 #include "reconf/demand.h"
@@ -446,7 +447,7 @@ static int subset_ok(const rc_system_t *sys, size_t g, unsigned subset) {
  * workspace (returns 1), or nothing at a step whose demand is known (0). */
 static int fill_drawn(rc_powerchain_t *pc, const rc_particles_t *set, const rc_mission_t *mission,
                       size_t step) {
-  if (mission->speed_sd_mps[step] == 0.0) {
+  if (!rc_mission_step_uncertain(mission, step)) {
     return 0;
   }
   for (size_t i = 0; i < set->count; i++) {
@@ -557,7 +558,7 @@ int rc_powerchain_is_short_drawn(const rc_system_t *sys, const rc_particles_t *s
 double rc_powerchain_risk_drawn(const rc_system_t *sys, const rc_particles_t *set, size_t c,
                                 const rc_mission_t *mission, size_t step) {
   assert(sys != NULL && set != NULL && mission != NULL && step < mission->steps);
-  if (mission->speed_sd_mps[step] == 0.0) {
+  if (!rc_mission_step_uncertain(mission, step)) {
     return rc_powerchain_risk(sys, set, c, &mission->demand[step]);
   }
   double short_weight = 0.0;
@@ -607,7 +608,7 @@ static rc_status_t m_step_group(void *self, rc_particles_t *set, size_t group, s
                                 const rc_mission_t *mission, size_t step) {
   rc_powerchain_t *pc = self;
   const unsigned subset = pc->sys.configuration[config].subset[group];
-  if (mission->speed_sd_mps[step] == 0.0) {
+  if (!rc_mission_step_uncertain(mission, step)) {
     return rc_powerchain_step_group(pc, set, group, subset, &mission->demand[step]);
   }
   if (set->count != pc->count || set->state_dim != pc->sys.state_dim) {
@@ -713,7 +714,7 @@ static void m_mark_short(const void *self, const rc_particles_t *set, size_t con
                          unsigned char *is_short) {
   const rc_system_t *sys = sys_of(self);
   const rc_demand_t *demand = &mission->demand[step];
-  if (mission->speed_sd_mps[step] != 0.0) {
+  if (rc_mission_step_uncertain(mission, step)) {
     mark_short_drawn(sys, set, config, mission, step, group_mask, is_short);
     return;
   }

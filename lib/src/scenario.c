@@ -33,6 +33,8 @@ typedef enum {
   RANGE_UNIT,       /* 0 <= x <= 1 */
   RANGE_EFFICIENCY, /* 0 < x <= 1 */
   RANGE_STEPS,      /* a whole number 0 .. RC_MAX_STEPS */
+  RANGE_SEA_WEIGHT, /* 0 < x <= RC_SEA_WEIGHT_MAX */
+  RANGE_SEA_FACTOR, /* 0 < x <= RC_SEA_FACTOR_MAX */
 } range_t;
 
 typedef enum {
@@ -91,6 +93,13 @@ static const key_def_t keys[] = {
     SCALAR("mission", "speed_sd_fraction", "1", speed_sd_fraction, RANGE_UNIT,
            "standard deviation of each step's speed as a fraction of the speed (instead of "
            "speeds_sd_mps)"),
+    LIST("mission", "sea_state_weights", "1", sea_state_weight, RC_MAX_SEA_STATES,
+         OFF(sea_states), RANGE_SEA_WEIGHT,
+         "weights of the sea states (uncertain demand; up to 8, none by default): a vehicle "
+         "is in state k for the whole mission with probability w_k / sum w"),
+    LIST("mission", "sea_state_speed_factors", "1", sea_state_speed_factor, RC_MAX_SEA_STATES,
+         OFF(sea_factors), RANGE_SEA_FACTOR,
+         "each sea state's speed factor: every step's speed times f_k (as many as weights)"),
     SCALAR("vessel", "mass_kg", "kg", vessel.mass_kg, RANGE_POSITIVE,
            "ship mass M (Eq. 10; no effect in steady state)"),
     SCALAR("vessel", "thrust_deduction", "1", vessel.thrust_deduction, RANGE_FRACTION,
@@ -449,6 +458,10 @@ static const char *range_text(range_t range) {
     return "must be in (0, 1]";
   case RANGE_STEPS:
     return "must be a whole number from 0 to 64";
+  case RANGE_SEA_WEIGHT:
+    return "must be in (0, 1e6]";
+  case RANGE_SEA_FACTOR:
+    return "must be in (0, 3]";
   }
   return "out of range";
 }
@@ -467,6 +480,10 @@ static int in_range(double x, range_t range) {
     return x > 0.0 && x <= 1.0;
   case RANGE_STEPS:
     return x >= 0.0 && x <= RC_MAX_STEPS && x == (double)(int)x;
+  case RANGE_SEA_WEIGHT:
+    return x > 0.0 && x <= RC_SEA_WEIGHT_MAX;
+  case RANGE_SEA_FACTOR:
+    return x > 0.0 && x <= RC_SEA_FACTOR_MAX;
   }
   return 0;
 }
@@ -1602,7 +1619,7 @@ static rc_status_t check_models(const rc_scenario_t *s, rc_scenario_error_t *err
 static const char *const group_wide[] = {"operating_hours", "rel_tol", "abs_tol_m2"};
 
 /* Uncertain demand: one standard deviation, or one per step, and not both
- * ways of giving it. */
+ * ways of giving it; one speed factor per sea-state weight. */
 static rc_status_t check_speed_sd(const rc_scenario_t *s, rc_scenario_error_t *err) {
   if (s->speed_sd_steps != 1 && s->speed_sd_steps != s->steps) {
     set_error(err, 0, "mission", "speeds_sd_mps",
@@ -1616,6 +1633,12 @@ static rc_status_t check_speed_sd(const rc_scenario_t *s, rc_scenario_error_t *e
                 "set either speed_sd_fraction or speeds_sd_mps, not both");
       return RC_E_INVALID_ARG;
     }
+  }
+  if (s->sea_states != s->sea_factors) {
+    set_error(err, 0, "mission", "sea_state_speed_factors",
+              "%zu speed factors for %zu sea_state_weights: give one factor per weight",
+              s->sea_factors, s->sea_states);
+    return RC_E_INVALID_ARG;
   }
   return RC_OK;
 }
@@ -1769,6 +1792,10 @@ rc_status_t rc_scenario_mission(const rc_scenario_t *s, rc_mission_t *mission) {
   if (st == RC_OK) {
     rc_scenario_speed_sd(s, s->speed_mps, s->steps, sd);
     st = rc_mission_set_speed_sd(&built, sd, s->steps);
+  }
+  if (st == RC_OK) {
+    st = rc_mission_set_sea_states(&built, s->sea_state_weight, s->sea_state_speed_factor,
+                                   s->sea_states);
   }
   if (st == RC_OK) {
     *mission = built;
@@ -1934,6 +1961,9 @@ size_t rc_scenario_dump(const rc_scenario_t *s, char *buf, size_t size) {
     const key_def_t *k = &keys[i];
     if (k->kind != NO_KIND || k->type != KEY_NUMBER || strcmp(k->info.section, "system") == 0) {
       continue; /* [system]'s number goes with its groups, below */
+    }
+    if (key_length(k, s) == 0) {
+      continue; /* an empty list (no sea states) is the default, and no value parses */
     }
     if (strcmp(section, k->info.section) != 0) {
       section = k->info.section;

@@ -14,7 +14,8 @@
  * it drew); without a monitor every particle draws its own (under the
  * mission's key). The planner gets the mission with a fresh key for its
  * particles' draws from the planner's stream at each decision, or the
- * mean mission (rc_sim_set_demand_model). Draws
+ * mean mission (rc_sim_set_demand_model). The true vehicle's sea state
+ * comes from one uniform of its own stream, drawn at start. Draws
  * happen only at uncertain steps, so a known mission's streams are
  * unchanged.
  *
@@ -43,6 +44,7 @@ struct rc_sim {
   rc_particles_t estimate, candidate, truth;
   rc_plan_t plan;
   rc_rng_t plan_rng, truth_rng, monitor_rng;
+  double sea_uniform;        /* the true vehicle's sea state (docs/demand.md) */
   int started;
   int previous;              /* the configuration of the step before */
   rc_particle_set_t particle_set; /* how the prior estimate is drawn */
@@ -180,6 +182,9 @@ rc_status_t rc_sim_start(rc_sim_t *sim, uint64_t seed, const rc_particles_t *est
   rc_rng_seed(&sim->plan_rng, seed);
   rc_rng_seed(&sim->truth_rng, seed ^ RC_SIM_TRUTH_STREAM);
   rc_rng_seed(&sim->monitor_rng, seed ^ RC_SIM_MONITOR_STREAM);
+  rc_rng_t sea_rng; /* its own stream: the others stay as they were */
+  rc_rng_seed(&sea_rng, seed ^ RC_SIM_SEA_STREAM);
+  sim->sea_uniform = rc_rng_uniform(&sea_rng);
   sim->started = 0;
   rc_status_t st;
   if (estimate != NULL) {
@@ -327,7 +332,9 @@ rc_status_t rc_sim_apply(rc_sim_t *sim, const rc_mission_t *mission, size_t step
   out->speed_mps = mission->speed_mps[step];
   /* the true vehicle's real demand: its own draw at an uncertain step */
   const rc_demand_t real =
-      pf ? rc_demand_sample(mission, step, &sim->truth_rng, &out->speed_mps) : mission->demand[step];
+      pf ? rc_demand_sample(mission, step, rc_mission_sea_state_of(mission, sim->sea_uniform),
+                            &sim->truth_rng, &out->speed_mps)
+         : mission->demand[step];
   out->power_kw = real.motor_power_kw;
   out->true_short = pf ? 1 : -1; /* with no configuration nothing runs: short */
   if (c >= 0) {

@@ -4,8 +4,9 @@
  * function of (the mission's demand_seed, i, t), computed when needed, never stored, so replays
  * of a sequence see the same demands, the draws do not depend on the order
  * or the thread they are made in, and nothing is allocated. Each step's
- * draw is independent of the others (docs/scenario.md, "Uncertain demand",
- * says why). */
+ * normal is independent of the others (docs/demand.md, "Independent
+ * steps", says why); a mission's sea state (mission.h) is drawn once per
+ * particle, keyed by (demand_seed, i) alone, and holds for every step. */
 #ifndef RECONF_DEMAND_H
 #define RECONF_DEMAND_H
 
@@ -33,20 +34,29 @@ rc_status_t rc_demand_model_parse(const char *name, rc_demand_model_t *out);
  * [-RC_DEMAND_Z_MAX, RC_DEMAND_Z_MAX]. */
 double rc_demand_normal(uint64_t seed, size_t particle, size_t step);
 
+/* Particle `particle`'s uniform in [0, 1) for its sea state under `seed`:
+ * a function of (seed, particle) only, independent of the normals. */
+double rc_demand_sea_uniform(uint64_t seed, size_t particle);
+
+/* Particle `particle`'s sea state under the mission's key: the state whose
+ * probability interval holds its uniform (0 when the mission has none). */
+size_t rc_demand_sea_state(const rc_mission_t *mission, size_t particle);
+
 /* Particle `particle`'s speed at `step` under the mission's key
- * (mission->demand_seed): the mean plus sd times its normal,
- * clamped to [0, RC_MAX_SPEED_MPS]; exactly the mean when the step's sd is
- * 0. */
+ * (mission->demand_seed): f (its sea state's factor, 1 with none) times
+ * the mean plus sd times its normal, clamped to [0, RC_MAX_SPEED_MPS];
+ * exactly the mean when the step is known (rc_mission_step_uncertain). */
 double rc_demand_speed(const rc_mission_t *mission, size_t particle, size_t step);
 
 /* Particle `particle`'s demand at `step`: mission->demand[step] exactly when
- * the step's sd is 0, else rc_mission_demand_at its drawn speed. */
+ * the step is known, else rc_mission_demand_at its drawn speed. */
 rc_demand_t rc_demand_draw(const rc_mission_t *mission, size_t particle, size_t step);
 
-/* A real speed for the simulated vehicle from `rng` (one normal deviate,
- * drawn only when the step's sd is not 0, so that known missions leave the
- * stream as it was), and its demand. */
-rc_demand_t rc_demand_sample(const rc_mission_t *mission, size_t step, rc_rng_t *rng,
-                             double *speed_mps);
+/* A real speed for the simulated vehicle in sea state `sea_state` (its own
+ * draw, once per mission; ignored when the mission has none) from `rng`
+ * (one normal deviate, drawn only when the step's sd is not 0, so that
+ * known missions leave the stream as it was), and its demand. */
+rc_demand_t rc_demand_sample(const rc_mission_t *mission, size_t step, size_t sea_state,
+                             rc_rng_t *rng, double *speed_mps);
 
 #endif

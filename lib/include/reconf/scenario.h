@@ -24,6 +24,12 @@ typedef struct {
   size_t speed_sd_steps;
   double speed_sd_mps[RC_MAX_STEPS];
   double speed_sd_fraction;
+  /* Sea states (docs/demand.md): sea_states weights and as many speed
+   * factors (sea_factors, checked equal); none by default. */
+  size_t sea_states;
+  double sea_state_weight[RC_MAX_SEA_STATES];
+  size_t sea_factors;
+  double sea_state_speed_factor[RC_MAX_SEA_STATES];
 } rc_scenario_t;
 
 /* Where and why a scenario text was rejected. */

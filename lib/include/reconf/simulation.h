@@ -45,12 +45,15 @@ rc_status_t rc_sim_monitor_parse(const char *name, rc_sim_monitor_t *out);
 
 /* The random streams of a run with seed S: the prior estimate and the
  * planner each from a generator seeded S, the true vehicle and its readings
- * from S ^ RC_SIM_TRUTH_STREAM, the filter from S ^ RC_SIM_MONITOR_STREAM.
+ * from S ^ RC_SIM_TRUTH_STREAM, the filter from S ^ RC_SIM_MONITOR_STREAM,
+ * the true vehicle's sea state (one uniform per run, used only when the
+ * mission has sea states) from S ^ RC_SIM_SEA_STREAM.
  * Separate streams keep the estimate's draws and the planner's the same with
  * or without a monitor; the planner's is seeded like reconfd's (--seed), so
  * reconf-sim's mctsup and a reconfd with the same seed decide alike. */
 #define RC_SIM_TRUTH_STREAM 0x7472756576656869ULL   /* "truevehi" */
 #define RC_SIM_MONITOR_STREAM 0x6d6f6e69746f7273ULL /* "monitors" */
+#define RC_SIM_SEA_STREAM 0x7365617374617465ULL     /* "seastate" */
 
 typedef struct rc_sim rc_sim_t;
 
