@@ -33,6 +33,8 @@ struct daemon_link {
   double speed_mps[RC_MAX_STEPS];
   double speed_sd_mps[RC_MAX_STEPS];
   int uncertain; /* some standard deviation is not 0: they are sent */
+  size_t sea_states;
+  double sea_weight[RC_MAX_SEA_STATES], sea_factor[RC_MAX_SEA_STATES];
   int mission_sent;
   /* the last status seen */
   int statuses;
@@ -240,6 +242,9 @@ static int publish_mission(daemon_link_t *link, size_t first_step) {
       .speed_mps = link->speed_mps + first_step,
       .speed_sd_count = link->uncertain ? (int32_t)(link->total_steps - first_step) : 0,
       .speed_sd_mps = link->speed_sd_mps + first_step,
+      .sea_state_count = (int32_t)link->sea_states,
+      .sea_state_weight = link->sea_weight,
+      .sea_state_speed_factor = link->sea_factor,
   };
   return reconf_mission_t_publish(link->lcm, link->channels.mission_channel, &m);
 }
@@ -250,6 +255,16 @@ void daemon_link_set_speed_sd(daemon_link_t *link, const double *sd_mps, size_t 
   for (size_t t = 0; t < steps; t++) {
     link->speed_sd_mps[t] = sd_mps[t];
     link->uncertain |= sd_mps[t] > 0.0;
+  }
+}
+
+void daemon_link_set_sea_states(daemon_link_t *link, const double *weights,
+                                const double *factors, size_t count) {
+  assert(link != NULL && count <= RC_MAX_SEA_STATES && (count == 0 || (weights && factors)));
+  link->sea_states = count;
+  for (size_t k = 0; k < count; k++) {
+    link->sea_weight[k] = weights[k];
+    link->sea_factor[k] = factors[k];
   }
 }
 

@@ -30,6 +30,11 @@ int daemon_link_send_mission(daemon_link_t *link, const char *mission_id, const 
  * demand, docs/demand.md; all 0 at open): `steps` values from step 0. */
 void daemon_link_set_speed_sd(daemon_link_t *link, const double *sd_mps, size_t steps);
 
+/* The mission's sea states (0..RC_MAX_SEA_STATES), sent with every mission
+ * message from now on (each message carries the whole set). */
+void daemon_link_set_sea_states(daemon_link_t *link, const double *weights,
+                                const double *factors, size_t count);
+
 /* Publish the estimate for `step` (laid out for the link's system) and wait
  * for its decision. Returns 0 with the configuration (index into the
  * system's list; -1 only when the step allows none) and the daemon's status

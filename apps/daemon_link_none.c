@@ -26,6 +26,14 @@ void daemon_link_set_speed_sd(daemon_link_t *link, const double *sd_mps, size_t 
   (void)steps;
 }
 
+void daemon_link_set_sea_states(daemon_link_t *link, const double *weights,
+                                const double *factors, size_t count) {
+  (void)link;
+  (void)weights;
+  (void)factors;
+  (void)count;
+}
+
 int daemon_link_send_mission(daemon_link_t *link, const char *mission_id, const double *speed_mps,
                              size_t total_steps, size_t first_step, char *why, size_t why_size) {
   (void)link;

@@ -592,6 +592,8 @@ static int reserve(const options_t *o, const rc_scenario_t *scenario, resources_
     rc_scenario_speed_sd(scenario, scenario->speed_mps, scenario->steps, sd);
     if (r->link != NULL) {
       daemon_link_set_speed_sd(r->link, sd, scenario->steps);
+      daemon_link_set_sea_states(r->link, scenario->sea_state_weight,
+                                 scenario->sea_state_speed_factor, scenario->sea_states);
     }
     if (r->link == NULL ||
         daemon_link_send_mission(r->link, r->mission_id, scenario->speed_mps, scenario->steps, 0,

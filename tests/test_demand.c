@@ -376,6 +376,144 @@ static void the_true_vehicle_draws_its_own_speed_from_the_truth_stream(void **st
   assert_memory_equal(speed[0], speed[1], sizeof speed[0]);
 }
 
+/* --- Sea states --- */
+
+static const double sea_weights[] = {0.6, 0.3, 0.1}, sea_factors[] = {1.0, 1.06, 1.12};
+
+static rc_mission_t sea_mission(void) {
+  rc_mission_t m = reference_mission();
+  assert_int_equal(rc_mission_set_sea_states(&m, sea_weights, sea_factors, 3), RC_OK);
+  return m;
+}
+
+static void sea_states_follow_the_weights_and_last_the_whole_mission(void **state) {
+  (void)state;
+  rc_mission_t m = sea_mission();
+  assert_true(rc_mission_uncertain(&m, 0) && rc_mission_step_uncertain(&m, m.steps - 1));
+  rc_mission_draw(&m, 2024, 0);
+  size_t count[3] = {0, 0, 0}, moved = 0;
+  for (size_t i = 0; i < SAMPLES; i++) {
+    const size_t k = rc_demand_sea_state(&m, i);
+    assert_true(k < 3);
+    count[k]++;
+    for (size_t t = 0; t < m.steps; t++) { /* the same state, its factor, at every step */
+      assert_true(rc_demand_speed(&m, i, t) == sea_factors[k] * m.speed_mps[t]);
+    }
+    assert_int_equal(rc_demand_sea_state(&m, i), k);
+    rc_mission_t other = m;
+    rc_mission_draw(&other, 2025, 0);
+    moved += rc_demand_sea_state(&other, i) != k;
+  }
+  for (size_t k = 0; k < 3; k++) { /* binomial: within 4 standard errors */
+    const double p = sea_weights[k];
+    assert_close((double)count[k] / SAMPLES, p, 0.0, 4.0 * sqrt(p * (1.0 - p) / SAMPLES));
+  }
+  assert_true(moved > SAMPLES / 4); /* another key, other states */
+  /* the fastest keyed draw of each step is its fastest state's */
+  rc_mission_draw(&m, 2024, 50);
+  for (size_t t = 0; t < m.steps; t++) {
+    assert_true(m.demand_max[t].motor_power_kw <= m.demand_bound[t].motor_power_kw);
+    assert_true(m.demand_max[t].motor_power_kw > m.demand[t].motor_power_kw);
+  }
+}
+
+static void sea_states_scale_the_normal_draws(void **state) {
+  (void)state;
+  rc_mission_t m = sea_mission();
+  double sd[RC_MAX_STEPS] = {0.0};
+  sd[2] = 0.3;
+  assert_int_equal(rc_mission_set_speed_sd(&m, sd, m.steps), RC_OK);
+  rc_mission_draw(&m, 77, 0);
+  for (size_t i = 0; i < 200; i++) {
+    const double f = sea_factors[rc_demand_sea_state(&m, i)];
+    const double z = rc_demand_normal(77, i, 2);
+    assert_true(rc_demand_speed(&m, i, 2) == fmax(0.0, f * (m.speed_mps[2] + 0.3 * z)));
+    assert_true(rc_demand_speed(&m, i, 3) == f * m.speed_mps[3]);
+  }
+  const double top = 1.12 * (m.speed_mps[2] + RC_DEMAND_Z_MAX * 0.3);
+  assert_close(m.demand_bound[2].motor_power_kw, rc_mission_demand_at(&m, top).motor_power_kw,
+               1e-15, 0.0);
+}
+
+static void sea_states_are_validated_and_removed_by_count_0(void **state) {
+  (void)state;
+  rc_mission_t m = reference_mission();
+  const rc_mission_t known = m;
+  double w[RC_MAX_SEA_STATES + 1], f[RC_MAX_SEA_STATES + 1];
+  for (size_t k = 0; k <= RC_MAX_SEA_STATES; k++) {
+    w[k] = 1.0;
+    f[k] = 1.0;
+  }
+  assert_int_equal(rc_mission_set_sea_states(&m, w, f, RC_MAX_SEA_STATES + 1), RC_E_INVALID_ARG);
+  assert_int_equal(rc_mission_set_sea_states(&m, NULL, f, 2), RC_E_INVALID_ARG);
+  const double bad_w[] = {0.0, -1.0, NAN, INFINITY, 2 * RC_SEA_WEIGHT_MAX};
+  for (size_t b = 0; b < sizeof bad_w / sizeof bad_w[0]; b++) {
+    w[1] = bad_w[b];
+    assert_int_equal(rc_mission_set_sea_states(&m, w, f, 2), RC_E_INVALID_ARG);
+  }
+  w[1] = 1.0;
+  const double bad_f[] = {0.0, -0.5, NAN, RC_SEA_FACTOR_MAX + 1e-9};
+  for (size_t b = 0; b < sizeof bad_f / sizeof bad_f[0]; b++) {
+    f[0] = bad_f[b];
+    assert_int_equal(rc_mission_set_sea_states(&m, w, f, 2), RC_E_INVALID_ARG);
+  }
+  assert_memory_equal(&m, &known, sizeof m);
+  f[0] = RC_SEA_FACTOR_MAX; /* the bound itself is allowed; fast states clamp */
+  assert_int_equal(rc_mission_set_sea_states(&m, w, f, RC_MAX_SEA_STATES), RC_OK);
+  assert_true(m.sea_cdf[RC_MAX_SEA_STATES - 1] == 1.0);
+  assert_int_equal(rc_mission_set_sea_states(&m, NULL, NULL, 0), RC_OK);
+  assert_false(rc_mission_uncertain(&m, 0));
+  for (size_t t = 0; t < m.steps; t++) {
+    assert_memory_equal(&m.demand_bound[t], &m.demand[t], sizeof m.demand[t]);
+  }
+}
+
+static void the_mean_model_takes_the_weighted_mean_factor(void **state) {
+  (void)state;
+  const rc_mission_t m = sea_mission();
+  const double mean = 0.6 * 1.0 + 0.3 * 1.06 + 0.1 * 1.12;
+  assert_close(rc_mission_mean_sea_factor(&m), mean, 1e-15, 0.0);
+  rc_mission_t planned;
+  rc_mission_mean(&planned, &m);
+  assert_int_equal(planned.sea_states, 0);
+  assert_false(rc_mission_uncertain(&planned, 0));
+  for (size_t t = 0; t < m.steps; t++) {
+    assert_close(planned.speed_mps[t], mean * m.speed_mps[t], 1e-15, 0.0);
+    const rc_demand_t want = rc_mission_demand_at(&m, planned.speed_mps[t]);
+    assert_memory_equal(&planned.demand[t], &want, sizeof want);
+    assert_memory_equal(&planned.demand_max[t], &want, sizeof want);
+  }
+}
+
+static void the_true_vehicle_keeps_one_sea_state_for_its_mission(void **state) {
+  (void)state;
+  rc_scenario_t s;
+  rc_scenario_default(&s);
+  rc_mission_t m = reference_mission();
+  const double w[] = {1.0, 1.0}, f[] = {1.0, 1.2};
+  assert_int_equal(rc_mission_set_sea_states(&m, w, f, 2), RC_OK);
+  int seen[2] = {0, 0};
+  for (uint64_t seed = 1; seed <= 16; seed++) {
+    rc_status_t st;
+    rc_sim_t *sim = rc_sim_create(&s.system, 10, RC_SIM_MONITOR_PF, NULL, &st);
+    assert_non_null(sim);
+    assert_int_equal(rc_sim_start(sim, seed, NULL), RC_OK);
+    double factor = 0.0;
+    for (size_t t = 0; t < 4; t++) {
+      rc_sim_decision_t d;
+      rc_sim_step_t out;
+      assert_int_equal(rc_sim_step(sim, RC_SIM_STANDARD, NULL, &m, t, &d, &out), RC_OK);
+      const double here = out.speed_mps / m.speed_mps[t];
+      assert_true(t == 0 || fabs(here - factor) < 1e-12); /* persistent */
+      factor = here;
+    }
+    assert_true(fabs(factor - 1.0) < 1e-12 || fabs(factor - 1.2) < 1e-12);
+    seen[factor > 1.1]++;
+    rc_sim_destroy(sim);
+  }
+  assert_true(seen[0] > 0 && seen[1] > 0); /* 2^-15 odds of one state in 16 fair draws */
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(normal_draws_are_a_function_of_key_particle_and_step),
@@ -390,6 +528,11 @@ int main(void) {
                                       teardown),
       cmocka_unit_test_setup_teardown(two_search_threads_see_the_same_draws, setup, teardown),
       cmocka_unit_test(the_true_vehicle_draws_its_own_speed_from_the_truth_stream),
+      cmocka_unit_test(sea_states_follow_the_weights_and_last_the_whole_mission),
+      cmocka_unit_test(sea_states_scale_the_normal_draws),
+      cmocka_unit_test(sea_states_are_validated_and_removed_by_count_0),
+      cmocka_unit_test(the_mean_model_takes_the_weighted_mean_factor),
+      cmocka_unit_test(the_true_vehicle_keeps_one_sea_state_for_its_mission),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -204,6 +204,60 @@ static void missions_carry_speed_standard_deviations(void **state) {
   }
 }
 
+/* Sea states: the message's set is the mission's; an update without them
+ * clears them; bad counts and values are refused and change nothing. */
+static void missions_carry_sea_states(void **state) {
+  fixture_t *f = *state;
+  double w[RC_MAX_SEA_STATES + 1] = {3.0, 1.0}, fac[RC_MAX_SEA_STATES + 1] = {1.0, 1.2};
+  reconf_mission_t m = mission_msg(f, "s1", 16, 0);
+  m.sea_state_count = 2;
+  m.sea_state_weight = w;
+  m.sea_state_speed_factor = fac;
+  assert_int_equal(apply(f, m), RC_OK);
+  const rc_mission_t *got = &f->mission.mission;
+  assert_int_equal(got->sea_states, 2);
+  assert_true(got->sea_factor[1] == 1.2 && got->sea_cdf[0] == 0.75 && got->sea_cdf[1] == 1.0);
+  assert_true(rc_mission_step_uncertain(got, 15));
+  assert_true(got->demand_bound[0].motor_power_kw > got->demand[0].motor_power_kw);
+  reconf_mission_t update = mission_msg(f, "s1", 16, 10);
+  assert_int_equal(apply(f, update), RC_OK);
+  assert_int_equal(f->mission.mission.sea_states, 0);
+  assert_false(rc_mission_uncertain(&f->mission.mission, 0));
+  assert_int_equal(apply(f, m), RC_OK);
+  const rc_mission_state_t before = f->mission;
+  const struct {
+    int count;
+    int at;
+    double weight, factor;
+    const char *needle;
+  } bad[] = {
+      {-1, 0, 1.0, 1.0, "sea_state_count -1 outside 0..8"},
+      {RC_MAX_SEA_STATES + 1, 0, 1.0, 1.0, "sea_state_count 9 outside 0..8"},
+      {2, 1, 0.0, 1.0, "sea_state_weight[1]"},
+      {2, 1, -1.0, 1.0, "sea_state_weight[1]"},
+      {2, 1, NAN, 1.0, "sea_state_weight[1]"},
+      {2, 1, INFINITY, 1.0, "sea_state_weight[1]"},
+      {2, 1, RC_SEA_WEIGHT_MAX * 2, 1.0, "sea_state_weight[1]"},
+      {2, 0, 1.0, 0.0, "sea_state_speed_factor[0]"},
+      {2, 0, 1.0, NAN, "sea_state_speed_factor[0]"},
+      {2, 0, 1.0, RC_SEA_FACTOR_MAX + 0.01, "sea_state_speed_factor[0] = 3.01"},
+  };
+  for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {
+    for (int j = 0; j <= RC_MAX_SEA_STATES; j++) {
+      w[j] = 1.0;
+      fac[j] = 1.0;
+    }
+    w[bad[k].at] = bad[k].weight;
+    fac[bad[k].at] = bad[k].factor;
+    m.sea_state_count = bad[k].count;
+    assert_int_equal(apply(f, m), RC_E_INVALID_ARG);
+    if (strstr(f->why, bad[k].needle) == NULL) {
+      fail_msg("case %zu: '%s' does not say '%s'", k, f->why, bad[k].needle);
+    }
+    assert_memory_equal(&f->mission, &before, sizeof before);
+  }
+}
+
 static rc_status_t read_health(fixture_t *f, int64_t last_sequence) {
   return rc_message_health_read(&f->msg, &f->mission, &f->scenario.system, last_sequence,
                                 &f->out, f->why, sizeof f->why);
@@ -878,6 +932,7 @@ int main(void) {
                                       teardown),
       cmocka_unit_test_setup_teardown(update_replaces_speeds_from_first_step, setup, teardown),
       cmocka_unit_test_setup_teardown(missions_carry_speed_standard_deviations, setup, teardown),
+      cmocka_unit_test_setup_teardown(missions_carry_sea_states, setup, teardown),
       cmocka_unit_test_setup_teardown(bad_missions_are_rejected_and_change_nothing, setup,
                                       teardown),
       cmocka_unit_test_setup_teardown(good_estimate_is_copied_exactly, setup, teardown),

@@ -310,6 +310,10 @@ static void dump_reports_full_length_and_truncates_safely(void **state) {
 static void every_documented_key_appears_in_the_dump_under_its_section(void **state) {
   (void)state;
   rc_scenario_t s = modified(16);
+  s.sea_states = s.sea_factors = 2; /* the dump leaves out an empty list */
+  s.sea_state_weight[0] = s.sea_state_weight[1] = 1.0;
+  s.sea_state_speed_factor[0] = 1.0;
+  s.sea_state_speed_factor[1] = 1.1;
   char *text = dump(&s);
   const size_t n = rc_scenario_key_count();
   assert_true(n >= 45);
@@ -426,6 +430,34 @@ static void speed_standard_deviations_reach_the_mission(void **state) {
   rc_scenario_t ref = reference();
   assert_int_equal(rc_scenario_mission(&ref, &m), RC_OK);
   assert_false(rc_mission_uncertain(&m, 0));
+}
+
+/* Sea states: weights and factors into the mission (with its normalised
+ * probabilities); the dump reads back identically, and leaves them out
+ * when there are none. */
+static void sea_states_reach_the_mission(void **state) {
+  (void)state;
+  rc_scenario_t got = parse_ok("[mission]\nsea_state_weights = 0.6, 0.3,\n  0.1\n"
+                               "sea_state_speed_factors = 1, 1.06, 1.12\n");
+  assert_int_equal(got.sea_states, 3);
+  rc_mission_t m;
+  assert_int_equal(rc_scenario_mission(&got, &m), RC_OK);
+  assert_int_equal(m.sea_states, 3);
+  assert_true(m.sea_factor[2] == 1.12 && m.sea_weight[1] == 0.3);
+  assert_close(m.sea_cdf[0], 0.6, 1e-15, 0.0);
+  assert_true(m.sea_cdf[2] == 1.0);
+  assert_true(rc_mission_uncertain(&m, 0) && m.speed_sd_mps[0] == 0.0);
+  assert_round_trip(&got);
+  char *text = dump(&got);
+  assert_non_null(strstr(text, "sea_state_speed_factors = 1, 1.06, 1.12\n"));
+  free(text);
+  rc_scenario_t ref = reference();
+  text = dump(&ref);
+  assert_null(strstr(text, "sea_state"));
+  free(text);
+  got = parse_ok("[mission]\nsea_state_weights = 5\nsea_state_speed_factors = 3\n");
+  assert_int_equal(rc_scenario_mission(&got, &m), RC_OK);
+  assert_true(m.sea_states == 1 && m.sea_cdf[0] == 1.0);
 }
 
 static void overriding_both_vibration_lists_changes_the_table_length(void **state) {
@@ -643,6 +675,25 @@ static const bad_case_t bad_cases[] = {
     {"speed sd as a list and a fraction",
      OK_PREFIX "[mission]\nspeeds_sd_mps = 0.2\nspeed_sd_fraction = 0.1\n", RC_E_INVALID_ARG, 0,
      "mission", "speed_sd_fraction"},
+    {"sea-state weight 0", OK_PREFIX "[mission]\nsea_state_weights = 1, 0\n",
+     RC_E_INVALID_ARG, 4, "mission", "sea_state_weights"},
+    {"negative sea-state weight", OK_PREFIX "[mission]\nsea_state_weights = -0.5\n",
+     RC_E_INVALID_ARG, 4, "mission", "sea_state_weights"},
+    {"sea-state weight above 1e6", OK_PREFIX "[mission]\nsea_state_weights = 2e6\n",
+     RC_E_INVALID_ARG, 4, "mission", "sea_state_weights"},
+    {"NaN sea-state weight", OK_PREFIX "[mission]\nsea_state_weights = nan\n", RC_E_PARSE, 4,
+     "mission", "sea_state_weights"},
+    {"sea-state factor 0", OK_PREFIX "[mission]\nsea_state_speed_factors = 0\n",
+     RC_E_INVALID_ARG, 4, "mission", "sea_state_speed_factors"},
+    {"sea-state factor above 3", OK_PREFIX "[mission]\nsea_state_speed_factors = 3.5\n",
+     RC_E_INVALID_ARG, 4, "mission", "sea_state_speed_factors"},
+    {"nine sea states", OK_PREFIX "[mission]\nsea_state_weights = 1, 1, 1, 1, 1, 1, 1, 1, 1\n",
+     RC_E_INVALID_ARG, 4, "mission", "sea_state_weights"},
+    {"sea-state weights without factors", OK_PREFIX "[mission]\nsea_state_weights = 1, 2\n",
+     RC_E_INVALID_ARG, 0, "mission", "sea_state_speed_factors"},
+    {"more sea-state factors than weights",
+     OK_PREFIX "[mission]\nsea_state_weights = 1\nsea_state_speed_factors = 1, 1.1\n",
+     RC_E_INVALID_ARG, 0, "mission", "sea_state_speed_factors"},
     {"negative initial eccentricity", OK_PREFIX "[motor.M2]\neccentricity = -1e-5\n",
      RC_E_INVALID_ARG, 4, "motor.M2", "eccentricity"},
     {"zero efficiency", OK_PREFIX "[motor]\ngrowth_base = 0.5\n[electrical]\nefficiency = 0\n",
@@ -1041,6 +1092,7 @@ int main(void) {
       cmocka_unit_test(overriding_one_key_changes_just_that_key),
       cmocka_unit_test(overriding_the_speed_list_sets_the_number_of_steps),
       cmocka_unit_test(speed_standard_deviations_reach_the_mission),
+      cmocka_unit_test(sea_states_reach_the_mission),
       cmocka_unit_test(overriding_both_vibration_lists_changes_the_table_length),
       cmocka_unit_test(three_gensets_and_two_motors_give_21_configurations),
       cmocka_unit_test(a_group_section_alone_can_change_its_units),

@@ -26,6 +26,29 @@ static int id_ok(const char *id) {
   return id != NULL && id[0] != '\0' && strlen(id) < RC_MISSION_ID_MAX;
 }
 
+/* The sea states: 0..RC_MAX_SEA_STATES, each weight and factor in range. */
+static rc_status_t check_sea_states(const reconf_mission_t *msg, char *why, size_t why_size) {
+  if (msg->sea_state_count < 0 || msg->sea_state_count > RC_MAX_SEA_STATES ||
+      (msg->sea_state_count > 0 &&
+       (msg->sea_state_weight == NULL || msg->sea_state_speed_factor == NULL))) {
+    return rc_message_reject(why, why_size, "sea_state_count %d outside 0..%d",
+                             msg->sea_state_count, RC_MAX_SEA_STATES);
+  }
+  for (int k = 0; k < msg->sea_state_count; k++) {
+    const double w = msg->sea_state_weight[k], f = msg->sea_state_speed_factor[k];
+    if (!(w > 0.0 && w <= RC_SEA_WEIGHT_MAX)) { /* NaN fails too */
+      return rc_message_reject(why, why_size, "sea_state_weight[%d] = %g: must be in (0, %g]", k,
+                               w, RC_SEA_WEIGHT_MAX);
+    }
+    if (!(f > 0.0 && f <= RC_SEA_FACTOR_MAX)) {
+      return rc_message_reject(why, why_size,
+                               "sea_state_speed_factor[%d] = %g: must be in (0, %g]", k, f,
+                               RC_SEA_FACTOR_MAX);
+    }
+  }
+  return RC_OK;
+}
+
 rc_status_t rc_message_mission_apply(rc_mission_state_t *state, const reconf_mission_t *msg,
                                      const rc_vessel_params_t *vessel, const rc_system_t *sys,
                                      char *why, size_t why_size) {
@@ -79,12 +102,21 @@ rc_status_t rc_message_mission_apply(rc_mission_state_t *state, const reconf_mis
                                t - msg->first_step, speeds[t], RC_MAX_SPEED_MPS);
     }
   }
+  rc_status_t st = check_sea_states(msg, why, why_size);
+  if (st != RC_OK) {
+    return st;
+  }
   rc_mission_t built;
   if (rc_mission_build(&built, vessel, sys, speeds, (size_t)msg->total_steps) != RC_OK ||
       rc_mission_set_speed_sd(&built, sd, (size_t)msg->total_steps) != RC_OK) {
     return rc_message_reject(why, why_size,
                              "speed_mps: the vessel model has no solution for these speeds");
   }
+  /* checked above: cannot fail; the message's set replaces the known one */
+  st = rc_mission_set_sea_states(&built, msg->sea_state_weight, msg->sea_state_speed_factor,
+                                 (size_t)msg->sea_state_count);
+  assert(st == RC_OK);
+  (void)st;
   state->mission = built;
   snprintf(state->id, sizeof state->id, "%s", msg->mission_id);
   state->known = 1;

@@ -53,6 +53,9 @@ static const rc_wire_field_t mission_fields[] = {
     {.name = "speed_sd_count", .kind = RC_WIRE_INT32, .bounded = 1, .min = 0,
      .max = RC_MAX_STEPS, .zero_or = "speed_count"},
     ARRAY("speed_sd_mps", RC_WIRE_DOUBLE, "speed_sd_count"),
+    COUNT("sea_state_count", RC_WIRE_INT32, 0, RC_MAX_SEA_STATES),
+    ARRAY("sea_state_weight", RC_WIRE_DOUBLE, "sea_state_count"),
+    ARRAY("sea_state_speed_factor", RC_WIRE_DOUBLE, "sea_state_count"),
 };
 
 static const rc_wire_field_t decision_fields[] = {

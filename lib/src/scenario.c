@@ -499,7 +499,8 @@ static int list_key(const char *section, const char *name) {
   }
   if (strcmp(section, "mission") == 0 || strcmp(section, "vessel") == 0 ||
       strcmp(section, "electrical") == 0) {
-    return strcmp(name, "speeds_mps") == 0 || strcmp(name, "speeds_sd_mps") == 0;
+    return strcmp(name, "speeds_mps") == 0 || strcmp(name, "speeds_sd_mps") == 0 ||
+           strcmp(name, "sea_state_weights") == 0 || strcmp(name, "sea_state_speed_factors") == 0;
   }
   if (strcmp(section, "system") == 0) {
     return strcmp(name, "groups") == 0;

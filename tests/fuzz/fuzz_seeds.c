@@ -183,6 +183,16 @@ int main(int argc, char **argv) {
   n = reconf_mission_t_encode(big, 0, sizeof big, &m);
   seed("mission_uncertain", 1, big, (size_t)n);
   patched("mission_speed_sd_count_3", 1, mt, big, (size_t)n, "speed_sd_count", 0, 3u);
+  /* sea states: two weighted states, and a count past RC_MAX_SEA_STATES */
+  double weights[] = {0.8, 0.2}, factors[] = {1.0, 1.1};
+  m.sea_state_count = 2;
+  m.sea_state_weight = weights;
+  m.sea_state_speed_factor = factors;
+  n = reconf_mission_t_encode(big, 0, sizeof big, &m);
+  seed("mission_sea_states", 1, big, (size_t)n);
+  patched("mission_sea_state_count_9", 1, mt, big, (size_t)n, "sea_state_count", 0, 9u);
+  patched("mission_sea_state_count_minus1", 1, mt, big, (size_t)n, "sea_state_count", 0,
+          0xffffffffu);
 
   /* a decision (a fallback) and a status, also sent on the health channel */
   reconf_decision_t dm;

@@ -40,7 +40,9 @@ typedef struct {
  * known) must start at first_step 0; an update of the known mission keeps
  * its total_steps and replaces the speeds from first_step on, with their
  * standard deviations (speed_sd_count 0: those speeds are known; the steps
- * before first_step keep theirs). The speeds are
+ * before first_step keep theirs) and the mission's sea states (the
+ * message's set replaces the known one, so an update with sea_state_count
+ * 0 clears them; docs/deployment.md says why). The speeds are
  * converted to demands with the vessel model and the system's electrical
  * chain (rc_mission_build). On error *state is unchanged and `why`
  * (why_size bytes) says which field. */
@@ -67,8 +69,8 @@ rc_status_t rc_message_health_decode(const void *data, size_t size, size_t max_p
                                      reconf_health_estimate_t *out, char *why, size_t why_size);
 
 /* A mission: mission_id 1..RC_MISSION_ID_MAX bytes, speed_count
- * 0..RC_MAX_STEPS, speed_sd_count 0 or speed_count
- * (rc_message_mission_apply checks the values). */
+ * 0..RC_MAX_STEPS, speed_sd_count 0 or speed_count, sea_state_count
+ * 0..RC_MAX_SEA_STATES (rc_message_mission_apply checks the values). */
 rc_status_t rc_message_mission_decode(const void *data, size_t size, reconf_mission_t *out,
                                       char *why, size_t why_size);
 

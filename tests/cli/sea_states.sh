@@ -1,0 +1,93 @@
+#!/usr/bin/env bash
+# Sea states (docs/demand.md, "Sea states"): a scenario with weighted sea
+# states runs with either --demand-model, reproducibly; the true vehicle
+# keeps one state (one speed factor) for the whole mission, the same whatever
+# the planner assumes; --dump-scenario writes the keys and reads back;
+# reconfd, sent the states by --policy daemon over udpm:// in a private
+# network namespace (tools/netns), decides as the in-process planner; bad
+# values exit 2 naming the key.
+#
+# usage: bash sea_states.sh DIR_WITH_RECONF_SIM PROJECT_SOURCE_DIR
+set -euo pipefail
+
+source "$(dirname "$0")/common.bash" "$@"
+
+# The CSV without its decision_s column (wall-clock time).
+untimed() { awk -F, '{ NF = NF - 2; print }' OFS=, "$1"; }
+
+printf '[mission]\nsea_state_weights = 1, 1\nsea_state_speed_factors = 1, 1.1\n' >sea.ini
+
+echo "check: both demand models run a sea-state scenario, reproducibly"
+for model in distribution mean; do
+  for run in a b; do
+    sim_ok "$model-$run" --scenario sea.ini --policy mctsup --iterations 100 --particles 30 \
+      --demand-model "$model" --seed 4 --csv "$model-$run.csv"
+  done
+  cmp -s <(untimed "$model-a.csv") <(untimed "$model-b.csv") || fail "$model: not reproducible"
+done
+cmp -s <(cut -d, -f2 distribution-a.csv) <(cut -d, -f2 mean-a.csv) || fail "true speeds differ"
+
+echo "check: the true vehicle keeps one sea state for its mission, and both states occur"
+sim_ok ref --policy standard --csv ref.csv
+factors=""
+for seed in 1 2 3 4 5 6 7 8; do
+  sim_ok "standard-$seed" --scenario sea.ini --policy standard --seed "$seed" --csv "s$seed.csv"
+  f="$(paste -d, <(grep -v '^#' ref.csv | cut -d, -f2) <(grep -v '^#' "s$seed.csv" | cut -d, -f2) |
+    awk -F, 'NR > 1 { r = sprintf("%.3f", $2 / $1); if (seen != "" && r != seen) bad = 1; seen = r }
+             END { if (bad) print "mixed"; else print seen }')"
+  [ "$f" = "1.000" ] || [ "$f" = "1.100" ] || fail "seed $seed: speed factors $f (want 1 or 1.1 throughout)"
+  factors="$factors $f"
+done
+case "$factors" in *1.000*) ;; *) fail "no calm mission in 8:$factors" ;; esac
+case "$factors" in *1.100*) ;; *) fail "no rough mission in 8:$factors" ;; esac
+
+echo "check: --dump-scenario writes the sea states, and the dump reads back the same"
+sim_ok dump --scenario sea.ini --dump-scenario
+grep -qx 'sea_state_weights = 1, 1' dump.out || fail "no weights in the dump"
+grep -qx 'sea_state_speed_factors = 1, 1.1' dump.out || fail "no factors in the dump"
+cp dump.out dumped.ini
+sim_ok again --scenario dumped.ini --dump-scenario
+cmp -s dump.out again.out || fail "the dump does not read back the same"
+
+echo "check: reconfd, sent the sea states by --policy daemon, decides as in-process"
+daemon="$(dirname "$sim")/reconfd"
+[ -x "$daemon" ] || fail "no executable reconfd next to reconf-sim"
+loop=(--scenario sea.ini --particles 30 --iterations 150 --seed 3)
+sim_ok inproc "${loop[@]}" --policy mctsup --csv inproc.csv
+cat >loop.sh <<EOS
+set -euo pipefail
+"$daemon" ${loop[*]} --max-age-ms $((5000 * time_scale)) >daemon.out 2>daemon.err &
+pid=\$!
+status=0
+"$sim" ${loop[*]} --policy daemon --daemon-timeout-ms $((20000 * time_scale)) --csv daemon.csv \
+  >sim.out 2>sim.err || status=\$?
+kill -TERM \$pid
+wait \$pid || status=\$?
+exit \$status
+EOS
+"$src/tools/netns" bash loop.sh || fail "the namespaced loop failed: $(cat sim.err daemon.err 2>/dev/null)"
+grep -qF "(0 fallbacks)" daemon.err || fail "daemon fell back: $(cat daemon.err)"
+cmp -s <(cut -d, -f1-5 inproc.csv) <(cut -d, -f1-5 daemon.csv) \
+  || fail "decisions differ: $(diff <(cut -d, -f1-5 inproc.csv) <(cut -d, -f1-5 daemon.csv))"
+
+echo "check: bad sea states exit 2 naming the key"
+expect_bad() {
+  local what="$1" needle="$2" text="$3"
+  printf '[mission]\n%b' "$text" >bad.ini
+  local status=0
+  "$sim" --scenario bad.ini >/dev/null 2>err.txt || status=$?
+  [ "$status" -eq 2 ] || fail "$what exited $status"
+  [ "$(wc -l <err.txt)" -eq 1 ] || fail "$what: not one line: $(cat err.txt)"
+  grep -q -- "$needle" err.txt || fail "$what: $(cat err.txt)"
+}
+expect_bad "factor 0" "sea_state_speed_factors" \
+  'sea_state_weights = 1\nsea_state_speed_factors = 0\n'
+expect_bad "factor above 3" "sea_state_speed_factors" \
+  'sea_state_weights = 1\nsea_state_speed_factors = 3.5\n'
+expect_bad "weight 0" "sea_state_weights" 'sea_state_weights = 0\nsea_state_speed_factors = 1\n'
+expect_bad "text weight" "sea_state_weights" 'sea_state_weights = calm\n'
+expect_bad "counts differ" "sea_state_speed_factors" \
+  'sea_state_weights = 1, 1\nsea_state_speed_factors = 1\n'
+expect_bad "nine states" "sea_state_weights" 'sea_state_weights = 1, 1, 1, 1, 1, 1, 1, 1, 1\n'
+expect_bad "unknown key" "sea_state_weight" 'sea_state_weight = 1\n'
+echo "sea_states: all checks passed"
