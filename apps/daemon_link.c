@@ -258,8 +258,8 @@ void daemon_link_set_speed_sd(daemon_link_t *link, const double *sd_mps, size_t 
   }
 }
 
-void daemon_link_set_sea_states(daemon_link_t *link, const double *weights,
-                                const double *factors, size_t count) {
+void daemon_link_set_sea_states(daemon_link_t *link, const double *weights, const double *factors,
+                                size_t count) {
   assert(link != NULL && count <= RC_MAX_SEA_STATES && (count == 0 || (weights && factors)));
   link->sea_states = count;
   for (size_t k = 0; k < count; k++) {

@@ -32,8 +32,8 @@ void daemon_link_set_speed_sd(daemon_link_t *link, const double *sd_mps, size_t 
 
 /* The mission's sea states (0..RC_MAX_SEA_STATES), sent with every mission
  * message from now on (each message carries the whole set). */
-void daemon_link_set_sea_states(daemon_link_t *link, const double *weights,
-                                const double *factors, size_t count);
+void daemon_link_set_sea_states(daemon_link_t *link, const double *weights, const double *factors,
+                                size_t count);
 
 /* Publish the estimate for `step` (laid out for the link's system) and wait
  * for its decision. Returns 0 with the configuration (index into the

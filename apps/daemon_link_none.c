@@ -26,8 +26,8 @@ void daemon_link_set_speed_sd(daemon_link_t *link, const double *sd_mps, size_t 
   (void)steps;
 }
 
-void daemon_link_set_sea_states(daemon_link_t *link, const double *weights,
-                                const double *factors, size_t count) {
+void daemon_link_set_sea_states(daemon_link_t *link, const double *weights, const double *factors,
+                                size_t count) {
   (void)link;
   (void)weights;
   (void)factors;

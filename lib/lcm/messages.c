@@ -37,13 +37,12 @@ static rc_status_t check_sea_states(const reconf_mission_t *msg, char *why, size
   for (int k = 0; k < msg->sea_state_count; k++) {
     const double w = msg->sea_state_weight[k], f = msg->sea_state_speed_factor[k];
     if (!(w > 0.0 && w <= RC_SEA_WEIGHT_MAX)) { /* NaN fails too */
-      return rc_message_reject(why, why_size, "sea_state_weight[%d] = %g: must be in (0, %g]", k,
-                               w, RC_SEA_WEIGHT_MAX);
+      return rc_message_reject(why, why_size, "sea_state_weight[%d] = %g: must be in (0, %g]", k, w,
+                               RC_SEA_WEIGHT_MAX);
     }
     if (!(f > 0.0 && f <= RC_SEA_FACTOR_MAX)) {
-      return rc_message_reject(why, why_size,
-                               "sea_state_speed_factor[%d] = %g: must be in (0, %g]", k, f,
-                               RC_SEA_FACTOR_MAX);
+      return rc_message_reject(why, why_size, "sea_state_speed_factor[%d] = %g: must be in (0, %g]",
+                               k, f, RC_SEA_FACTOR_MAX);
     }
   }
   return RC_OK;

@@ -71,8 +71,8 @@ static void set_bound(rc_mission_t *mission, size_t t) {
   if (!rc_mission_step_uncertain(mission, t)) {
     mission->demand_bound[t] = mission->demand[t];
   } else {
-    const double top =
-        max_sea_factor(mission) * (mission->speed_mps[t] + RC_DEMAND_Z_MAX * mission->speed_sd_mps[t]);
+    const double top = max_sea_factor(mission) *
+                       (mission->speed_mps[t] + RC_DEMAND_Z_MAX * mission->speed_sd_mps[t]);
     mission->demand_bound[t] = rc_mission_demand_at(mission, fmin(top, RC_MAX_SPEED_MPS));
   }
   mission->demand_max[t] = mission->demand_bound[t];

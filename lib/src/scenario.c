@@ -93,8 +93,8 @@ static const key_def_t keys[] = {
     SCALAR("mission", "speed_sd_fraction", "1", speed_sd_fraction, RANGE_UNIT,
            "standard deviation of each step's speed as a fraction of the speed (instead of "
            "speeds_sd_mps)"),
-    LIST("mission", "sea_state_weights", "1", sea_state_weight, RC_MAX_SEA_STATES,
-         OFF(sea_states), RANGE_SEA_WEIGHT,
+    LIST("mission", "sea_state_weights", "1", sea_state_weight, RC_MAX_SEA_STATES, OFF(sea_states),
+         RANGE_SEA_WEIGHT,
          "weights of the sea states (uncertain demand; up to 8, none by default): a vehicle "
          "is in state k for the whole mission with probability w_k / sum w"),
     LIST("mission", "sea_state_speed_factors", "1", sea_state_speed_factor, RC_MAX_SEA_STATES,

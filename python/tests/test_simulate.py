@@ -105,3 +105,23 @@ def test_uncertain_demand_is_reconf_sims(sim_run, tmp_path):
     assert not np.allclose(got.speed_mps, sc.speed_mps)
     with pytest.raises(reconf.InputError, match="demand_model: must be"):
         reconf.simulate(sc, demand_model="median")
+
+
+def test_sea_states_are_reconf_sims(sim_run, tmp_path):
+    """With sea states (docs/demand.md) the true vehicle's speeds are one
+    factor times the mission's for the whole run, the same as reconf-sim's
+    for the same seed, with either demand model."""
+    ini = tmp_path / "sea.ini"
+    ini.write_text("[mission]\nsea_state_weights = 1, 1\nsea_state_speed_factors = 1, 1.1\n")
+    sc = reconf.load(ini)
+    for model in ("distribution", "mean"):
+        run = sim_run("--scenario", ini, "--policy", "mctsup", "--seed", 2, "--particles", 30,
+                      "--iterations", 100, "--demand-model", model)
+        got = reconf.simulate(sc, policy="mctsup", seed=2, particles=30, iterations=100,
+                              demand_model=model)
+        np.testing.assert_allclose(got.speed_mps, run.column("speed_mps"), rtol=1e-5)
+        np.testing.assert_allclose(got.risk, run.column("risk"), rtol=1e-5, atol=1e-12)
+        assert got.configuration_name == run.column("configuration", str)
+        factor = np.asarray(got.speed_mps) / np.asarray(sc.speed_mps)
+        np.testing.assert_allclose(factor, factor[0], rtol=1e-12)
+        assert factor[0] == pytest.approx(1.0) or factor[0] == pytest.approx(1.1)

@@ -5,7 +5,8 @@
  * 0x10000000, a mission with speed_count 0x10000000, mission id lengths of
  * -1 and 0, unterminated strings, trailing bytes, a decision with
  * unit_count -1), a mission with uncertain demand (and a bad count of its
- * standard deviations), a planned decision with the root's alternatives
+ * standard deviations), one with two sea states (and counts 9 and -1), a
+ * planned decision with the root's alternatives
  * (and with their count over the bound), and an advice (good, and with
  * speed_count 0x10000000 and -1). fuzz_daemon's seeds carry the channel byte first (0
  * health, 1 mission). usage: fuzz_seeds CORPUS_DIR (it must hold messages/
@@ -184,10 +185,10 @@ int main(int argc, char **argv) {
   seed("mission_uncertain", 1, big, (size_t)n);
   patched("mission_speed_sd_count_3", 1, mt, big, (size_t)n, "speed_sd_count", 0, 3u);
   /* sea states: two weighted states, and a count past RC_MAX_SEA_STATES */
-  double weights[] = {0.8, 0.2}, factors[] = {1.0, 1.1};
+  double sea_weights[] = {0.8, 0.2}, sea_factors[] = {1.0, 1.1};
   m.sea_state_count = 2;
-  m.sea_state_weight = weights;
-  m.sea_state_speed_factor = factors;
+  m.sea_state_weight = sea_weights;
+  m.sea_state_speed_factor = sea_factors;
   n = reconf_mission_t_encode(big, 0, sizeof big, &m);
   seed("mission_sea_states", 1, big, (size_t)n);
   patched("mission_sea_state_count_9", 1, mt, big, (size_t)n, "sea_state_count", 0, 9u);
