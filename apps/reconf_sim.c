@@ -797,6 +797,9 @@ static int apply_mission_update(const options_t *o, const rc_scenario_t *scenari
   double sd[RC_MAX_STEPS]; /* the scenario's uncertain demand, for the new speeds */
   rc_scenario_speed_sd(scenario, speeds, mission->steps, sd);
   rc_status_t st = rc_mission_set_speed_sd(&updated, sd, mission->steps);
+  st = st ? st
+          : rc_mission_set_sea_states(&updated, mission->sea_weight, mission->sea_factor,
+                                      mission->sea_states); /* the weather stays */
   assert(st == RC_OK); /* the scenario's values were checked */
   (void)st;
   *mission = updated;

@@ -2,7 +2,8 @@
 # Sea states (docs/demand.md, "Sea states"): a scenario with weighted sea
 # states runs with either --demand-model, reproducibly; the true vehicle
 # keeps one state (one speed factor) for the whole mission, the same whatever
-# the planner assumes; --dump-scenario writes the keys and reads back;
+# the planner assumes, and through a --mission-update; --dump-scenario
+# writes the keys and reads back;
 # reconfd, sent the states by --policy daemon over udpm:// in a private
 # network namespace (tools/netns), decides as the in-process planner; bad
 # values exit 2 naming the key.
@@ -40,6 +41,13 @@ for seed in 1 2 3 4 5 6 7 8; do
 done
 case "$factors" in *1.000*) ;; *) fail "no calm mission in 8:$factors" ;; esac
 case "$factors" in *1.100*) ;; *) fail "no rough mission in 8:$factors" ;; esac
+
+echo "check: a --mission-update keeps the sea state"
+rough="$(echo $factors | tr ' ' '\n' | grep -n '^1.100$' | head -1 | cut -d: -f1)"
+sim_ok update --scenario sea.ini --policy standard --seed "$rough" \
+  --mission-update 9:5,5,5,5,5,5,5,5 --csv update.csv
+speeds="$(grep -v '^#' update.csv | awk -F, 'NR > 9 { printf "%s ", $2 }')"
+[ "$speeds" = "5.5 5.5 5.5 5.5 5.5 5.5 5.5 5.5 " ] || fail "updated steps' true speeds: $speeds"
 
 echo "check: --dump-scenario writes the sea states, and the dump reads back the same"
 sim_ok dump --scenario sea.ini --dump-scenario
