@@ -45,6 +45,8 @@ typedef struct {
   double speed_mps[RC_MAX_STEPS];
   int has_speed_sd; /* the speed_sds line was there (missions with uncertain speeds) */
   double speed_sd_mps[RC_MAX_STEPS];
+  size_t sea_states; /* 0, or the sea_states lines were there */
+  double sea_weight[RC_MAX_SEA_STATES], sea_factor[RC_MAX_SEA_STATES];
   int64_t last_sequence;
   int32_t last_step;
   int previous, step_previous;
@@ -269,6 +271,9 @@ static void save_snapshot_locked(const daemon_t *d, saved_t *s) {
   for (size_t t = 0; t < s->total_steps; t++) {
     s->has_speed_sd |= s->speed_sd_mps[t] > 0.0;
   }
+  s->sea_states = d->mission.mission.sea_states;
+  memcpy(s->sea_weight, d->mission.mission.sea_weight, sizeof s->sea_weight);
+  memcpy(s->sea_factor, d->mission.mission.sea_factor, sizeof s->sea_factor);
   s->last_sequence = d->last_sequence;
   s->last_step = d->last_step;
   s->previous = d->previous;
@@ -347,6 +352,18 @@ static int state_write(daemon_t *d, const saved_t *s, char *why, size_t why_size
     n += snprintf(buf + n, sizeof buf - (size_t)n, "\nspeed_sds");
     for (size_t t = 0; t < s->total_steps && n > 0 && (size_t)n < sizeof buf; t++) {
       n += snprintf(buf + n, sizeof buf - (size_t)n, " %a", s->speed_sd_mps[t]);
+    }
+  }
+  if (s->sea_states > 0 && n > 0 && (size_t)n < sizeof buf) { /* likewise */
+    n += snprintf(buf + n, sizeof buf - (size_t)n, "\nsea_states %zu\nsea_state_weights",
+                  s->sea_states);
+    for (size_t k = 0; k < s->sea_states && n > 0 && (size_t)n < sizeof buf; k++) {
+      n += snprintf(buf + n, sizeof buf - (size_t)n, " %a", s->sea_weight[k]);
+    }
+    n += n > 0 && (size_t)n < sizeof buf ? snprintf(buf + n, sizeof buf - (size_t)n,
+                                                    "\nsea_state_speed_factors") : 0;
+    for (size_t k = 0; k < s->sea_states && n > 0 && (size_t)n < sizeof buf; k++) {
+      n += snprintf(buf + n, sizeof buf - (size_t)n, " %a", s->sea_factor[k]);
     }
   }
   if (n > 0 && (size_t)n < sizeof buf) {
@@ -524,10 +541,10 @@ static int parse_rng_line(const char **p, const char *key, rc_rng_t *r) {
   return any != 0 ? 0 : -1; /* the generator's state is never all zero */
 }
 
-/* "KEY X_0 ... X_{n-1}\n": n finite values of at least 0, one space before
- * each (the range of a speed and of its standard deviation; the mission's
- * own checks follow in state_restore). */
-static int parse_speeds_line(const char **p, const char *key, size_t n, double *out) {
+/* "KEY X_0 ... X_{n-1}\n": exactly n finite values of at least 0, one space
+ * before each (the range of a speed, its standard deviation, a sea state's
+ * weight and factor; the mission's own checks follow in state_restore). */
+static int parse_values_line(const char **p, const char *key, size_t n, double *out) {
   const char *v = expect_key(p, key);
   if (v == NULL) {
     return -1;
@@ -596,14 +613,23 @@ static int state_parse(const daemon_t *d, const char *text, saved_t *s, int *sam
     BAD("bad session or total_steps");
   }
   s->total_steps = (size_t)x;
-  if (parse_speeds_line(&p, "speeds", s->total_steps, s->speed_mps) != 0) {
+  if (parse_values_line(&p, "speeds", s->total_steps, s->speed_mps) != 0) {
     BAD("bad speeds line: not total_steps finite speeds of at least 0");
   }
   if (strncmp(p, "speed_sds ", 10) == 0) {
-    if (parse_speeds_line(&p, "speed_sds", s->total_steps, s->speed_sd_mps) != 0) {
+    if (parse_values_line(&p, "speed_sds", s->total_steps, s->speed_sd_mps) != 0) {
       BAD("bad speed_sds line: not total_steps finite standard deviations of at least 0");
     }
     s->has_speed_sd = 1;
+  }
+  if (strncmp(p, "sea_states ", 11) == 0) {
+    if (parse_int_line(&p, "sea_states", 1, RC_MAX_SEA_STATES, &x) ||
+        parse_values_line(&p, "sea_state_weights", (size_t)x, s->sea_weight) ||
+        parse_values_line(&p, "sea_state_speed_factors", (size_t)x, s->sea_factor)) {
+      _Static_assert(RC_MAX_SEA_STATES == 8, "the message below says 1..8");
+      BAD("bad sea_states lines: a count of 1..8, then that many weights and factors");
+    }
+    s->sea_states = (size_t)x;
   }
   const int64_t configs = (int64_t)sys->configurations;
   const int64_t steps = (int64_t)s->total_steps;
@@ -676,7 +702,10 @@ static void state_restore(daemon_t *d) {
                         .total_steps = (int32_t)s.total_steps, .first_step = 0,
                         .speed_count = (int32_t)s.total_steps, .speed_mps = s.speed_mps,
                         .speed_sd_count = s.has_speed_sd ? (int32_t)s.total_steps : 0,
-                        .speed_sd_mps = s.speed_sd_mps};
+                        .speed_sd_mps = s.speed_sd_mps,
+                        .sea_state_count = (int32_t)s.sea_states,
+                        .sea_state_weight = s.sea_weight,
+                        .sea_state_speed_factor = s.sea_factor};
   rc_mission_state_t fresh;
   memset(&fresh, 0, sizeof fresh);
   if (d->pinned_id[0] && strcmp(s.mission_id, d->pinned_id) != 0) {

@@ -592,6 +592,8 @@ static int reserve(const options_t *o, const rc_scenario_t *scenario, resources_
     rc_scenario_speed_sd(scenario, scenario->speed_mps, scenario->steps, sd);
     if (r->link != NULL) {
       daemon_link_set_speed_sd(r->link, sd, scenario->steps);
+      daemon_link_set_sea_states(r->link, scenario->sea_state_weight,
+                                 scenario->sea_state_speed_factor, scenario->sea_states);
     }
     if (r->link == NULL ||
         daemon_link_send_mission(r->link, r->mission_id, scenario->speed_mps, scenario->steps, 0,
@@ -795,6 +797,9 @@ static int apply_mission_update(const options_t *o, const rc_scenario_t *scenari
   double sd[RC_MAX_STEPS]; /* the scenario's uncertain demand, for the new speeds */
   rc_scenario_speed_sd(scenario, speeds, mission->steps, sd);
   rc_status_t st = rc_mission_set_speed_sd(&updated, sd, mission->steps);
+  st = st ? st
+          : rc_mission_set_sea_states(&updated, mission->sea_weight, mission->sea_factor,
+                                      mission->sea_states); /* the weather stays */
   assert(st == RC_OK); /* the scenario's values were checked */
   (void)st;
   *mission = updated;

@@ -811,7 +811,9 @@ static void write_text(const char *path, const char *text) {
 /* The state file at `path` (a known mission's: no speed_sds line) with a
  * speed_sds line after its speeds: one of 0 per step is restored (the
  * mission as known), a short, negative, non-finite or line-crossing one
- * makes reconfd ignore the file. The valid file is put back. */
+ * makes reconfd ignore the file; likewise the sea_states lines (a count
+ * out of range, too few values, a factor the mission refuses, the lines out
+ * of order). The valid file is put back. */
 static void check_speed_sd_lines(const rc_scenario_t *scenario, const char *path) {
   static char valid[8192], text[8400];
   FILE *in = fopen(path, "r");
@@ -841,6 +843,24 @@ static void check_speed_sd_lines(const rc_scenario_t *scenario, const char *path
     const char *note = daemon_state_note(f->daemon);
     if ((strstr(note, "restored mission") != NULL) != (i == 0)) {
       fail_msg("speed_sds line %zu: %s", i, note);
+    }
+    close_fixture(f);
+  }
+  /* sea states: restored when whole and valid, else the file is ignored */
+  const char *sea[] = {
+      "sea_states 1\nsea_state_weights 0x1p+0\nsea_state_speed_factors 0x1.0cp+0\n",
+      "sea_states 9\nsea_state_weights 0x1p+0\nsea_state_speed_factors 0x1p+0\n",
+      "sea_states 2\nsea_state_weights 0x1p+0\nsea_state_speed_factors 0x1p+0 0x1p+0\n",
+      "sea_states 1\nsea_state_weights 0x1p+0\nsea_state_speed_factors 0x0p+0\n",
+      "sea_states 1\nsea_state_speed_factors 0x1p+0\nsea_state_weights 0x1p+0\n",
+  };
+  for (size_t i = 0; i < sizeof sea / sizeof sea[0]; i++) {
+    snprintf(text, sizeof text, "%.*s%s%s", head, valid, sea[i], valid + head);
+    write_text(path, text);
+    fixture_t *f = open_fixture(scenario, 0);
+    const char *note = daemon_state_note(f->daemon);
+    if ((strstr(note, "restored mission") != NULL) != (i == 0)) {
+      fail_msg("sea_states lines %zu: %s", i, note);
     }
     close_fixture(f);
   }
