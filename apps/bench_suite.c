@@ -48,6 +48,16 @@ static void configure_defaults(rc_planner_config_t *cfg) { (void)cfg; }
 /* The defaults with 16 restarts of the local search (what the kicks buy). */
 static void configure_kicks(rc_planner_config_t *cfg) { cfg->improve_kicks = 16; }
 
+/* The defaults with restarts bounded by work instead of count: as many as
+ * fit in a share of the work before them (improve_kick_share). */
+static void kick_share(rc_planner_config_t *cfg, double share) {
+  cfg->improve_kicks = RC_MAX_IMPROVE_KICKS;
+  cfg->improve_kick_share = share;
+}
+static void configure_share25(rc_planner_config_t *cfg) { kick_share(cfg, 0.25); }
+static void configure_share50(rc_planner_config_t *cfg) { kick_share(cfg, 0.5); }
+static void configure_share100(rc_planner_config_t *cfg) { kick_share(cfg, 1.0); }
+
 /* The defaults with each other objective (docs/planner.md, "Objectives"). */
 static void configure_summed(rc_planner_config_t *cfg) { cfg->objective = RC_OBJECTIVE_SUMMED_RISK; }
 static void configure_success(rc_planner_config_t *cfg) {
@@ -71,6 +81,12 @@ static const method_t methods[] = {
     {"defaults", "rc_planner_config_default", 1, configure_defaults, RC_INTEGRATOR_CVODE},
     {"kicks", "the defaults with 16 restarts of the local search (improve_kicks)", 1,
      configure_kicks, RC_INTEGRATOR_CVODE},
+    {"share25", "the defaults with restarts within 0.25 of the work before them", 1,
+     configure_share25, RC_INTEGRATOR_CVODE},
+    {"share50", "the defaults with restarts within 0.5 of the work before them", 1,
+     configure_share50, RC_INTEGRATOR_CVODE},
+    {"share100", "the defaults with restarts within the work before them", 1, configure_share100,
+     RC_INTEGRATOR_CVODE},
     {"rk4", "the defaults with RK4 rollouts (4 steps per mission step)", 1, configure_defaults,
      RC_INTEGRATOR_RK4},
     {"risk", "the defaults, objective summed-risk", 1, configure_summed,
@@ -143,8 +159,10 @@ static int parse_lists(const char *prog, const bench_suite_options_t *o, plan_t_
       k++;
     }
     if (k == METHODS || l->methods == MAX_METHODS) {
-      fprintf(stderr, "%s: --methods: unknown method '%s' (standard, greedy, vanilla, previous, "
-                      "defaults, kicks, rk4, risk, success, time, lex)\n", prog, tok);
+      fprintf(stderr,
+              "%s: --methods: unknown method '%s' (standard, greedy, vanilla, previous, "
+              "defaults, kicks, share25, share50, share100, rk4, risk, success, time, lex)\n",
+              prog, tok);
       return -1;
     }
     l->method[l->methods++] = &methods[k];

@@ -400,6 +400,65 @@ static void test_kicks_never_worsen_the_local_optimum(void **state) {
   rc_powerchain_destroy(roll);
 }
 
+/* Restarts bounded by work (improve_kick_share): their particle group
+ * steps never pass the share of the work before them, counted the same way;
+ * they never make the plan worse than without restarts; a larger share buys
+ * more work (or a plan without loss); and the same seed gives the same plan and the same
+ * counts (no clock is read). */
+static void plan_with_share(fixture_t *f, const rc_model_t *roll, double share, unsigned kicks,
+                            rc_plan_t *plan) {
+  rc_planner_config_t cfg;
+  rc_planner_config_default(&cfg, PARTICLES);
+  cfg.iterations = 50;
+  cfg.improve_kicks = kicks;
+  cfg.improve_kick_share = share;
+  rc_status_t st;
+  rc_planner_t *p = rc_planner_create(&cfg, &f->model, roll, f->arena, f->arena_size, &st);
+  assert_non_null(p);
+  rc_rng_t rng;
+  rc_rng_seed(&rng, 5);
+  assert_int_equal(rc_planner_plan(p, &f->root, &f->mission, 4, STANDARD(f), &rng, plan), RC_OK);
+}
+
+static void test_kick_share_bounds_the_work(void **state) {
+  fixture_t *f = *state;
+  use_three_gensets(f);
+  advance_standard(f, 4);
+  rc_powerchain_t *roll = rc_powerchain_create(&f->scenario.system, RC_DEFAULT_ROLLOUT_PARTICLES);
+  const rc_model_t roll_model = rc_powerchain_model(roll);
+  static rc_plan_t plain, small, large, again;
+  plan_with_share(f, &roll_model, 0.0, 0, &plain);
+  plan_with_share(f, &roll_model, 0.05, RC_MAX_IMPROVE_KICKS, &small);
+  plan_with_share(f, &roll_model, 0.5, RC_MAX_IMPROVE_KICKS, &large);
+  plan_with_share(f, &roll_model, 0.5, RC_MAX_IMPROVE_KICKS, &again);
+  const double without = replay_loss(f, plain.plan, 4, STANDARD(f), 0, 0.0);
+  assert_true(without > 0.0); /* else no restart would run */
+  assert_int_equal(plain.stats.kick_work, 0);
+  const rc_plan_t *with_share[] = {&small, &large};
+  const double share[] = {0.05, 0.5};
+  for (size_t k = 0; k < 2; k++) {
+    const rc_planner_stats_t *s = &with_share[k]->stats;
+    print_message("share %g: %llu kicks, %llu of %llu particle group steps\n", share[k],
+                  (unsigned long long)s->improve_kicks, (unsigned long long)s->kick_work,
+                  (unsigned long long)s->work_before_kicks);
+    assert_true(s->improve_kicks > 0);
+    assert_true(s->kick_work > 0);
+    assert_true((double)s->kick_work <= share[k] * (double)s->work_before_kicks);
+    /* the same search before the restarts */
+    assert_int_equal(s->work_before_kicks, plain.stats.work_before_kicks);
+    const double with = replay_loss(f, with_share[k]->plan, 4, STANDARD(f), 0, 0.0);
+    assert_true(fabs(with_share[k]->search_return + with) < 1e-12);
+    assert_true(with <= without + 1e-12);
+  }
+  assert_true(large.stats.kick_work > small.stats.kick_work ||
+              replay_loss(f, large.plan, 4, STANDARD(f), 0, 0.0) == 0.0);
+  assert_memory_equal(again.plan, large.plan, large.steps * sizeof large.plan[0]);
+  assert_int_equal(again.stats.kick_work, large.stats.kick_work);
+  assert_int_equal(again.stats.improve_kicks, large.stats.improve_kicks);
+  assert_true(again.search_return == large.search_return);
+  rc_powerchain_destroy(roll);
+}
+
 static void test_deadline_is_respected(void **state) {
   fixture_t *f = *state;
   rc_planner_config_t cfg;
@@ -582,6 +641,12 @@ static void test_bad_settings_are_rejected(void **state) {
   assert_int_equal(rc_planner_config_check(&cfg, &why), RC_E_INVALID_ARG);
   cfg = good, cfg.change_penalty = -0.5;
   assert_int_equal(rc_planner_config_check(&cfg, &why), RC_E_INVALID_ARG);
+  cfg = good, cfg.improve_kick_share = -0.1;
+  assert_int_equal(rc_planner_config_check(&cfg, &why), RC_E_INVALID_ARG);
+  cfg = good, cfg.improve_kick_share = 0.0 / 0.0;
+  assert_int_equal(rc_planner_config_check(&cfg, &why), RC_E_INVALID_ARG);
+  cfg = good, cfg.improve_kick_share = RC_MAX_IMPROVE_KICK_SHARE * 2.0;
+  assert_int_equal(rc_planner_config_check(&cfg, &why), RC_E_INVALID_ARG);
 
   rc_rollout_policy_t policy;
   assert_int_equal(rc_rollout_policy_parse("bogus", &policy), RC_E_NOT_FOUND);
@@ -634,6 +699,7 @@ int main(void) {
                                       teardown),
       cmocka_unit_test_setup_teardown(test_local_search_three_gensets, setup, teardown),
       cmocka_unit_test_setup_teardown(test_kicks_never_worsen_the_local_optimum, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_kick_share_bounds_the_work, setup, teardown),
       cmocka_unit_test_setup_teardown(test_change_penalty_keeps_configuration, setup, teardown),
       cmocka_unit_test_setup_teardown(test_three_gensets_plan_is_optimal, setup, teardown),
       cmocka_unit_test_setup_teardown(test_restricted_plan_is_optimal_and_allowed, setup,

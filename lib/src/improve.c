@@ -48,6 +48,10 @@ struct rc_improver {
     size_t start, len; /* len 0: nothing cached */
   } path[RC_MAX_GROUPS];
   rc_improve_stats_t stats;
+  /* While kicking: stats.particle_steps may not pass this; a step that would
+   * sets `spent` and fails with RC_E_DEADLINE, which ends the kicks. */
+  uint64_t work_limit;
+  int spent;
 };
 
 static size_t align_up(size_t x) { return (x + ALIGN - 1) / ALIGN * ALIGN; }
@@ -171,15 +175,19 @@ static rc_status_t step_trial(rc_improver_t *imp, const rc_improve_problem_t *pr
                               uint16_t action, unsigned groups) {
   for (size_t g = 0; g < imp->groups; g++) {
     if ((groups >> g) & 1u) {
+      if (imp->stats.particle_steps + imp->n > imp->work_limit) {
+        imp->spent = 1; /* checked before the step: the bound is never passed */
+        return RC_E_DEADLINE;
+      }
       rc_status_t st = imp->model.ops->step_group(imp->model.self, &imp->trial, g, action,
                                                   prob->mission, prob->step0 + d);
       if (st != RC_OK) {
         return st;
       }
       imp->stats.group_steps++;
+      imp->stats.particle_steps += imp->n;
     }
   }
-  imp->stats.particle_steps += imp->n;
   return RC_OK;
 }
 
@@ -584,6 +592,9 @@ static rc_status_t kick_once(rc_improver_t *imp, const rc_improve_problem_t *pro
   double r = -INFINITY;
   rc_status_t st = start_from(imp, prob, trial, &r);
   st = st ? st : descend(imp, prob, trial, &r);
+  if (st == RC_E_DEADLINE && imp->spent) {
+    st = RC_OK; /* the work bound stopped it: r is still trial's exact return */
+  }
   if (st == RC_OK && r > *ret + GAIN) {
     memcpy(actions, trial, prob->horizon * sizeof *trial);
     *ret = r;
@@ -606,14 +617,24 @@ rc_status_t rc_improver_run(rc_improver_t *imp, const rc_improve_problem_t *prob
   }
   imp->view.weight = prob->root->weight;
   copy_groups(imp, 0, (1u << imp->groups) - 1u, 1); /* checkpoint 0: the root's states */
+  imp->work_limit = UINT64_MAX;
+  imp->spent = 0;
   st = start_from(imp, prob, actions, ret);
   st = st ? st : descend(imp, prob, actions, ret);
+  /* The kicks' work bound: a share of everything before them, counted in
+   * particle group steps (deterministic, unlike time). */
+  const uint64_t first = imp->stats.particle_steps;
+  const double bound = prob->kick_share * ((double)prob->work_before + (double)first);
+  imp->stats.kick_limit = prob->kick_share > 0.0 && bound < 1.8e19 ? (uint64_t)bound : UINT64_MAX;
+  imp->work_limit =
+      imp->stats.kick_limit == UINT64_MAX ? UINT64_MAX : first + imp->stats.kick_limit;
   /* Iterated local search: kicks while the plan has a loss to remove. */
   for (unsigned k = 0; st == RC_OK && prob->rng != NULL && k < prob->kicks && *ret < 0.0 &&
-                       !out_of_time(prob);
+                       !imp->spent && !out_of_time(prob);
        k++) {
     st = kick_once(imp, prob, actions, ret);
   }
+  imp->stats.kick_work = imp->stats.particle_steps - first;
   if (stats != NULL) {
     *stats = imp->stats;
   }

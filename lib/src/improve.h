@@ -39,6 +39,9 @@ typedef struct {
   const atomic_int *cancel;   /* NULL or a flag that stops the search */
   unsigned kicks;             /* restarts of the local search from a kicked incumbent */
   rc_rng_t *rng;              /* the kicks' draws; NULL = no kicks */
+  double kick_share;          /* the kicks' work stops short of kick_share times work_before
+                                 plus the first descent's; 0 = no such bound */
+  uint64_t work_before;       /* particle group steps the caller spent before the improver */
   const rc_constraints_t *constraints; /* NULL: none; else every sequence keeps to them */
   const rc_history_t *history;         /* with constraints: the history before the first step */
 } rc_improve_problem_t;
@@ -50,7 +53,9 @@ typedef struct {
   uint64_t kicks;       /* restarts from a kicked incumbent */
   uint64_t kick_wins;   /* kicks whose descent beat the incumbent */
   uint64_t group_steps; /* group steps computed */
-  uint64_t particle_steps;
+  uint64_t particle_steps; /* particle group steps (a group of one particle stepped once) */
+  uint64_t kick_limit;     /* the kicks' work bound (UINT64_MAX: none) */
+  uint64_t kick_work;      /* particle group steps of the kicks */
 } rc_improve_stats_t;
 
 typedef struct rc_improver rc_improver_t;

@@ -137,6 +137,8 @@ struct rc_planner {
   uint64_t steps_of_group[RC_MAX_GROUPS];
   uint64_t particle_steps;
   uint64_t reused_group_steps;
+  uint64_t particle_group_steps; /* a group of one particle stepped once: the unit of
+                                   improve_kick_share */
   uint64_t exact_replays;
   /* The bound behind the shortcuts holds for this root (skip_safe_groups and
    * the model's bound_holds): safe groups are neither computed for scoring
@@ -184,6 +186,7 @@ void rc_planner_config_default(rc_planner_config_t *cfg, size_t particles) {
       .greedy_seed = 1,
       .search_share = 0.5,
       .improve_kicks = 0,
+      .improve_kick_share = 0.0,
       .exact_margin = 0.05,
       .share_group_states = 1,
       .skip_safe_groups = 1,
@@ -221,6 +224,9 @@ rc_status_t rc_planner_config_check(const rc_planner_config_t *cfg, const char *
     problem = "search share must be in (0, 1]";
   } else if (cfg->improve_kicks > RC_MAX_IMPROVE_KICKS) {
     problem = "improve kicks must be 0..100000";
+  } else if (!isfinite(cfg->improve_kick_share) || cfg->improve_kick_share < 0.0 ||
+             cfg->improve_kick_share > RC_MAX_IMPROVE_KICK_SHARE) {
+    problem = "improve kick share must be 0..1000";
   }
   if (why != NULL) {
     *why = problem;
@@ -488,6 +494,7 @@ static rc_status_t step_groups(rc_planner_t *p, const rc_model_t *m, rc_particle
       }
       p->group_steps++;
       p->steps_of_group[g]++;
+      p->particle_group_steps += set->count;
     }
   }
   p->particle_steps += groups ? set->count : 0;
@@ -1330,6 +1337,7 @@ static rc_status_t reset_search(rc_planner_t *p, const rc_particles_t *root,
   memset(p->steps_of_group, 0, sizeof p->steps_of_group);
   p->particle_steps = 0;
   p->reused_group_steps = 0;
+  p->particle_group_steps = 0;
   p->exact_replays = 0;
   for (size_t g = 0; g < p->groups; g++) {
     pool_t *pool = &p->pool[g];
@@ -1383,6 +1391,8 @@ static rc_improve_problem_t sequence_problem(const rc_planner_t *p, double start
       .cancel = p->cfg.cancel,
       .kicks = p->cfg.improve_kicks,
       .rng = p->rng,
+      .kick_share = p->cfg.improve_kick_share,
+      .work_before = p->particle_group_steps,
       .constraints = p->cons,
       .history = &p->history,
   };
@@ -1429,6 +1439,7 @@ static rc_status_t seed_best(rc_planner_t *p, double start_s) {
   }
   p->group_steps += steps;
   p->particle_steps += steps * p->cfg.particles;
+  p->particle_group_steps += steps * p->cfg.particles;
   /* A deadline that passes first leaves whatever was finished as the best. */
   return st == RC_E_DEADLINE ? RC_OK : st;
 }
@@ -1450,6 +1461,7 @@ static rc_status_t improve_best(rc_planner_t *p, double start_s) {
                                    &p->improve_stats);
   p->group_steps += p->improve_stats.group_steps;
   p->particle_steps += p->improve_stats.particle_steps;
+  p->particle_group_steps += p->improve_stats.particle_steps;
   /* The plan's steps still taken from the tree: those before the first change. */
   size_t same = 0;
   while (same < p->horizon && before[same] == p->best_actions[same]) {
@@ -1559,6 +1571,8 @@ static void fill_stats(const rc_planner_t *p, uint64_t done, double start_s, int
       .improve_skipped = p->improve_stats.skipped,
       .improve_kicks = p->improve_stats.kicks,
       .kick_wins = p->improve_stats.kick_wins,
+      .work_before_kicks = p->particle_group_steps - p->improve_stats.kick_work,
+      .kick_work = p->improve_stats.kick_work,
   };
   memcpy(s->steps_of_group, p->steps_of_group, sizeof s->steps_of_group);
 }

@@ -39,6 +39,8 @@ typedef enum {
 
 /* Most restarts of the local search a configuration may ask for. */
 #define RC_MAX_IMPROVE_KICKS 100000u
+/* Largest work share of the restarts (improve_kick_share). */
+#define RC_MAX_IMPROVE_KICK_SHARE 1000.0
 
 /* What the search maximises. */
 typedef enum {
@@ -80,6 +82,11 @@ typedef struct {
   unsigned improve_kicks;   /* with improve: restarts of the local search from the best
                                sequence with a random window changed (iterated local
                                search); the better result is kept */
+  double improve_kick_share; /* with improve_kicks: the restarts stop once their work (particle
+                                group steps, counted, not timed) would pass this many times
+                                the work before them (tree search, rollouts, first plan and
+                                first descent); 0 = no such bound, at most
+                                RC_MAX_IMPROVE_KICK_SHARE */
   double search_share;      /* with improve and a deadline: the share of the deadline the
                                tree search gets, (0, 1]; the local search has the rest */
   double exact_margin;      /* with rollouts on a subsample (rollout_particles < particles)
@@ -146,6 +153,9 @@ typedef struct {
   uint64_t improve_skipped; /* moves not tried: they change only groups never short */
   uint64_t improve_kicks;   /* restarts of the local search from a kicked best sequence */
   uint64_t kick_wins;       /* of them, those that found a better sequence */
+  uint64_t work_before_kicks; /* particle group steps (one group of one particle stepped once)
+                                 before the restarts: tree, rollouts, first plan, first descent */
+  uint64_t kick_work;         /* particle group steps of the restarts */
   double seconds;        /* wall-clock planning time */
   int arena_full;        /* the search stopped expanding for lack of nodes */
   int deadline_hit;      /* the deadline ended the search */
