@@ -54,6 +54,7 @@ static void kick_share(rc_planner_config_t *cfg, double share) {
   cfg->improve_kicks = RC_MAX_IMPROVE_KICKS;
   cfg->improve_kick_share = share;
 }
+static void configure_share10(rc_planner_config_t *cfg) { kick_share(cfg, 0.1); }
 static void configure_share25(rc_planner_config_t *cfg) { kick_share(cfg, 0.25); }
 static void configure_share50(rc_planner_config_t *cfg) { kick_share(cfg, 0.5); }
 static void configure_share100(rc_planner_config_t *cfg) { kick_share(cfg, 1.0); }
@@ -81,6 +82,8 @@ static const method_t methods[] = {
     {"defaults", "rc_planner_config_default", 1, configure_defaults, RC_INTEGRATOR_CVODE},
     {"kicks", "the defaults with 16 restarts of the local search (improve_kicks)", 1,
      configure_kicks, RC_INTEGRATOR_CVODE},
+    {"share10", "the defaults with restarts within 0.1 of the work before them", 1,
+     configure_share10, RC_INTEGRATOR_CVODE},
     {"share25", "the defaults with restarts within 0.25 of the work before them", 1,
      configure_share25, RC_INTEGRATOR_CVODE},
     {"share50", "the defaults with restarts within 0.5 of the work before them", 1,
@@ -161,7 +164,8 @@ static int parse_lists(const char *prog, const bench_suite_options_t *o, plan_t_
     if (k == METHODS || l->methods == MAX_METHODS) {
       fprintf(stderr,
               "%s: --methods: unknown method '%s' (standard, greedy, vanilla, previous, "
-              "defaults, kicks, share25, share50, share100, rk4, risk, success, time, lex)\n",
+              "defaults, kicks, share10, share25, share50, share100, rk4, risk, success, "
+              "time, lex)\n",
               prog, tok);
       return -1;
     }

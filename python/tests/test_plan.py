@@ -55,6 +55,7 @@ def test_the_defaults_are_the_librarys():
     assert d["iterations"] == 10000 and d["rollout"] == "balanced"
     assert d["rollout_particles"] == 20 and reconf.planner_defaults(10)["rollout_particles"] == 10
     assert d["max_stored_sets"] is None and d["answer"] == "best-sequence"
+    assert d["improve_kick_share"] == 0.0
     sc = reconf.Scenario()
     root = sc.sample(30, 1)
     explicit = reconf.plan(sc, root, **dict(reconf.planner_defaults(30), iterations=100))
@@ -76,6 +77,8 @@ def test_bad_settings_raise_with_the_librarys_message():
         reconf.plan(sc, root, exploration=float("nan"))
     with pytest.raises(reconf.InputError, match="rollout: must be one of 'uniform'"):
         reconf.plan(sc, root, rollout="random")
+    with pytest.raises(reconf.InputError, match="improve_kick_share"):
+        reconf.plan(sc, root, improve_kick_share=-0.5)
     with pytest.raises(reconf.InputError, match="greedy_seed: must be True or False"):
         reconf.plan(sc, root, greedy_seed=1)
     with pytest.raises(reconf.InputError, match="step 0..15"):

@@ -61,6 +61,10 @@ expect_bad "--particles 0" "--particles" "'0'" -- --particles 0
 expect_bad "--threads 0" "--threads" "'0'" -- --threads 0
 expect_bad "negative --exact-margin" "--exact-margin" "'-0.1'" -- --exact-margin -0.1
 expect_bad "NaN --exact-margin" "--exact-margin" "'nan'" -- --exact-margin nan
+expect_bad "negative --improve-kick-share" "--improve-kick-share" "'-0.5'" \
+  -- --improve-kick-share -0.5
+expect_bad "--improve-kick-share above 1000" "--improve-kick-share" "'1001'" "out of range" \
+  -- --improve-kick-share 1001
 expect_bad "--threads above the maximum" "--threads" "'17'" "out of range" -- --threads 17
 expect_bad "--particles not a number" "--particles" "'many'" -- --particles many
 expect_bad "--seed negative" "--seed" "'-1'" -- --seed -1
