@@ -412,6 +412,7 @@ static void plan_with_share(fixture_t *f, const rc_model_t *roll, double share, 
   rc_planner_config_t cfg;
   rc_planner_config_default(&cfg, PARTICLES);
   cfg.iterations = 50;
+  cfg.objective = RC_OBJECTIVE_SUMMED_RISK; /* replay_loss's */
   cfg.improve_kicks = kicks;
   cfg.improve_kick_share = share;
   rc_status_t st;
