@@ -6,7 +6,7 @@
 cmake_minimum_required(VERSION 3.16)
 project(reconf_consumer LANGUAGES C)
 
-find_package(reconf 0.1 REQUIRED OPTIONAL_COMPONENTS lcm)
+find_package(reconf 0.2 REQUIRED OPTIONAL_COMPONENTS lcm)
 
 add_executable(consumer consumer.c)
 target_link_libraries(consumer PRIVATE reconf::reconf)

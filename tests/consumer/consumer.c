@@ -180,6 +180,7 @@ int main(int argc, char **argv) {
   rc_planner_config_default(&cfg, PARTICLES);
   cfg.iterations = ITERATIONS;
   cfg.rollout_particles = PARTICLES; /* one model for tree and rollouts */
+  cfg.objective = RC_OBJECTIVE_SUMMED_RISK; /* what the exhaustive search below minimises */
   const rc_model_t model = rc_powerchain_model(pc);
   rc_status_t st;
   rc_planner_t *planner = rc_planner_create(&cfg, &model, &model, arena, ARENA_BYTES, &st);
