@@ -121,3 +121,23 @@ endif()
 if(CMAKE_CROSSCOMPILING AND CMAKE_CROSSCOMPILING_EMULATOR AND TEST cli.daemon_flood)
   set_tests_properties(cli.daemon_flood PROPERTIES DISABLED TRUE)
 endif()
+
+# Under AddressSanitizer and UBSan the programs run several times slower (the
+# three-gensets decisions of cli.daemon_scenarios take up to 4 s, and the
+# simulator's filter can take over a second to produce an estimate, which
+# then reaches reconfd past a 1 s age limit): the command-line tests' wall-clock
+# allowances (RECONF_TEST_TIME_SCALE, tests/cli/common.bash) grow five times
+# there. What they check is unchanged; only their time limits are longer.
+if(RECONF_SANITIZE AND NOT (CMAKE_CROSSCOMPILING AND CMAKE_CROSSCOMPILING_EMULATOR))
+  set(sanitized_cli_tests daemon_restart_constrained daemon_restart_uncertain
+                          daemon_restart_sea_states)
+  foreach(script ${RECONF_CLI_TESTS})
+    get_filename_component(name ${script} NAME_WE)
+    list(APPEND sanitized_cli_tests ${name})
+  endforeach()
+  foreach(name ${sanitized_cli_tests})
+    if(TEST cli.${name})
+      set_tests_properties(cli.${name} PROPERTIES ENVIRONMENT RECONF_TEST_TIME_SCALE=5)
+    endif()
+  endforeach()
+endif()
