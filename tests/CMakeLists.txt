@@ -48,49 +48,46 @@ foreach(source ${RECONF_UNIT_TESTS})
   reconf_unit_test(${module})
 endforeach()
 
+# The command-line tests' wall-clock allowances (RECONF_TEST_TIME_SCALE,
+# tests/cli/common.bash: the daemon's answer timeout and estimate age limit)
+# grow where the programs run slower; what the tests check is unchanged.
+# Under emulation they run 10 to 20 times slower (docs/cross.md); under
+# AddressSanitizer and UBSan several times (the three-gensets decisions of
+# cli.daemon_scenarios take up to 4 s, and the simulator's filter can take
+# over a second to produce an estimate, which then reached reconfd past a 1 s
+# age limit).
+set(RECONF_CLI_TIME_SCALE 1)
+if(CMAKE_CROSSCOMPILING AND CMAKE_CROSSCOMPILING_EMULATOR)
+  set(RECONF_CLI_TIME_SCALE 20)
+elseif(RECONF_SANITIZE)
+  set(RECONF_CLI_TIME_SCALE 5)
+endif()
+function(reconf_cli_test name)
+  add_test(NAME cli.${name} COMMAND bash ${ARGN})
+  if(NOT RECONF_CLI_TIME_SCALE EQUAL 1)
+    set_tests_properties(cli.${name} PROPERTIES ENVIRONMENT
+                         RECONF_TEST_TIME_SCALE=${RECONF_CLI_TIME_SCALE})
+  endif()
+endfunction()
+
 file(GLOB RECONF_CLI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.sh)
 foreach(script ${RECONF_CLI_TESTS})
   get_filename_component(name ${script} NAME_WE)
-  add_test(NAME cli.${name} COMMAND bash ${script} ${RECONF_CLI_BIN} ${PROJECT_SOURCE_DIR})
-  if(CMAKE_CROSSCOMPILING AND CMAKE_CROSSCOMPILING_EMULATOR)
-    set_tests_properties(cli.${name} PROPERTIES ENVIRONMENT RECONF_TEST_TIME_SCALE=20)
-  endif()
+  reconf_cli_test(${name} ${script} ${RECONF_CLI_BIN} ${PROJECT_SOURCE_DIR})
 endforeach()
 target_compile_definitions(test_scenario PRIVATE RECONF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-# The restart on a system with reconfiguration constraints (docs/constraints.md).
+# The restart on other systems and missions, whose state files hold more:
+# constraints (docs/constraints.md) make a decision depend on the history of
+# decisions before it; uncertain speeds and sea states (docs/demand.md) must be
+# restored, or the restarted daemon plans the mission as known. Each time the
+# decisions after the restart must be those of the undisturbed run.
 if(TEST cli.daemon_restart)
-  add_test(NAME cli.daemon_restart_constrained
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/daemon_restart.sh ${RECONF_CLI_BIN}
-                   ${PROJECT_SOURCE_DIR} 2 ${PROJECT_SOURCE_DIR}/scenarios/reference_constrained.ini)
-  if(CMAKE_CROSSCOMPILING AND CMAKE_CROSSCOMPILING_EMULATOR)
-    set_tests_properties(cli.daemon_restart_constrained PROPERTIES ENVIRONMENT
-                         RECONF_TEST_TIME_SCALE=20)
-  endif()
-endif()
-
-# The restart on a mission with uncertain speeds (docs/demand.md): the state
-# file keeps their standard deviations, so the decisions after the restart
-# are those of the undisturbed run.
-if(TEST cli.daemon_restart)
-  add_test(NAME cli.daemon_restart_uncertain
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/daemon_restart.sh ${RECONF_CLI_BIN}
-                   ${PROJECT_SOURCE_DIR} 2 ${PROJECT_SOURCE_DIR}/scenarios/reference_uncertain.ini)
-  if(CMAKE_CROSSCOMPILING AND CMAKE_CROSSCOMPILING_EMULATOR)
-    set_tests_properties(cli.daemon_restart_uncertain PROPERTIES ENVIRONMENT
-                         RECONF_TEST_TIME_SCALE=20)
-  endif()
-endif()
-
-# And on a mission with sea states: the state file keeps them.
-if(TEST cli.daemon_restart)
-  add_test(NAME cli.daemon_restart_sea_states
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/daemon_restart.sh ${RECONF_CLI_BIN}
-                   ${PROJECT_SOURCE_DIR} 2 ${PROJECT_SOURCE_DIR}/scenarios/reference_sea_states.ini)
-  if(CMAKE_CROSSCOMPILING AND CMAKE_CROSSCOMPILING_EMULATOR)
-    set_tests_properties(cli.daemon_restart_sea_states PROPERTIES ENVIRONMENT
-                         RECONF_TEST_TIME_SCALE=20)
-  endif()
+  foreach(variant constrained uncertain sea_states)
+    reconf_cli_test(daemon_restart_${variant} ${CMAKE_CURRENT_SOURCE_DIR}/cli/daemon_restart.sh
+                    ${RECONF_CLI_BIN} ${PROJECT_SOURCE_DIR} 2
+                    ${PROJECT_SOURCE_DIR}/scenarios/reference_${variant}.ini)
+  endforeach()
 endif()
 
 # Load tests run alone, so that the rest of the suite does not take their CPU
@@ -122,22 +119,3 @@ if(CMAKE_CROSSCOMPILING AND CMAKE_CROSSCOMPILING_EMULATOR AND TEST cli.daemon_fl
   set_tests_properties(cli.daemon_flood PROPERTIES DISABLED TRUE)
 endif()
 
-# Under AddressSanitizer and UBSan the programs run several times slower (the
-# three-gensets decisions of cli.daemon_scenarios take up to 4 s, and the
-# simulator's filter can take over a second to produce an estimate, which
-# then reaches reconfd past a 1 s age limit): the command-line tests' wall-clock
-# allowances (RECONF_TEST_TIME_SCALE, tests/cli/common.bash) grow five times
-# there. What they check is unchanged; only their time limits are longer.
-if(RECONF_SANITIZE AND NOT (CMAKE_CROSSCOMPILING AND CMAKE_CROSSCOMPILING_EMULATOR))
-  set(sanitized_cli_tests daemon_restart_constrained daemon_restart_uncertain
-                          daemon_restart_sea_states)
-  foreach(script ${RECONF_CLI_TESTS})
-    get_filename_component(name ${script} NAME_WE)
-    list(APPEND sanitized_cli_tests ${name})
-  endforeach()
-  foreach(name ${sanitized_cli_tests})
-    if(TEST cli.${name})
-      set_tests_properties(cli.${name} PROPERTIES ENVIRONMENT RECONF_TEST_TIME_SCALE=5)
-    endif()
-  endforeach()
-endif()
