@@ -58,25 +58,10 @@ sim_ok again --scenario dumped.ini --dump-scenario
 cmp -s dump.out again.out || fail "the dump does not read back the same"
 
 echo "check: reconfd, sent the sea states by --policy daemon, decides as in-process"
-daemon="$(dirname "$sim")/reconfd"
-[ -x "$daemon" ] || fail "no executable reconfd next to reconf-sim"
 loop=(--scenario sea.ini --particles 30 --iterations 150 --seed 3)
 sim_ok inproc "${loop[@]}" --policy mctsup --csv inproc.csv
-cat >loop.sh <<EOS
-set -euo pipefail
-"$daemon" ${loop[*]} --max-age-ms $((5000 * time_scale)) >daemon.out 2>daemon.err &
-pid=\$!
-status=0
-"$sim" ${loop[*]} --policy daemon --daemon-timeout-ms $((20000 * time_scale)) --csv daemon.csv \
-  >sim.out 2>sim.err || status=\$?
-kill -TERM \$pid
-wait \$pid || status=\$?
-exit \$status
-EOS
-"$src/tools/netns" bash loop.sh || fail "the namespaced loop failed: $(cat sim.err daemon.err 2>/dev/null)"
-grep -qF "(0 fallbacks)" daemon.err || fail "daemon fell back: $(cat daemon.err)"
-cmp -s <(cut -d, -f1-5 inproc.csv) <(cut -d, -f1-5 daemon.csv) \
-  || fail "decisions differ: $(diff <(cut -d, -f1-5 inproc.csv) <(cut -d, -f1-5 daemon.csv))"
+daemon_loop loop 5000 "${loop[@]}"
+same_decisions inproc.csv loop.daemon.csv
 
 echo "check: bad sea states exit 2 naming the key"
 expect_bad() {
