@@ -808,13 +808,26 @@ static void write_text(const char *path, const char *text) {
   assert_int_equal(fclose(fp), 0);
 }
 
+/* Write `text` as the state file at `path` and start a daemon on it: it
+ * must restore the mission when `restored`, else ignore the file. */
+static void expect_restore(const rc_scenario_t *scenario, const char *path, const char *text,
+                           int restored, const char *what, size_t i) {
+  write_text(path, text);
+  fixture_t *f = open_fixture(scenario, 0);
+  const char *note = daemon_state_note(f->daemon);
+  if ((strstr(note, "restored mission") != NULL) != (restored != 0)) {
+    fail_msg("%s %zu: %s", what, i, note);
+  }
+  close_fixture(f);
+}
+
 /* The state file at `path` (a known mission's: no speed_sds line) with a
  * speed_sds line after its speeds: one of 0 per step is restored (the
  * mission as known), a short, negative, non-finite or line-crossing one
  * makes reconfd ignore the file; likewise the sea_states lines (a count
  * out of range, too few values, a factor the mission refuses, the lines out
  * of order). The valid file is put back. */
-static void check_speed_sd_lines(const rc_scenario_t *scenario, const char *path) {
+static void check_uncertain_demand_lines(const rc_scenario_t *scenario, const char *path) {
   static char valid[8192], text[8400];
   FILE *in = fopen(path, "r");
   assert_non_null(in);
@@ -838,13 +851,7 @@ static void check_speed_sd_lines(const rc_scenario_t *scenario, const char *path
       n += snprintf(text + n, sizeof text - (size_t)n, " 0x0p+0");
     }
     snprintf(text + n, sizeof text - (size_t)n, "\n%s", valid + head);
-    write_text(path, text);
-    fixture_t *f = open_fixture(scenario, 0);
-    const char *note = daemon_state_note(f->daemon);
-    if ((strstr(note, "restored mission") != NULL) != (i == 0)) {
-      fail_msg("speed_sds line %zu: %s", i, note);
-    }
-    close_fixture(f);
+    expect_restore(scenario, path, text, i == 0, "speed_sds line", i);
   }
   /* sea states: restored when whole and valid, else the file is ignored */
   const char *sea[] = {
@@ -856,13 +863,7 @@ static void check_speed_sd_lines(const rc_scenario_t *scenario, const char *path
   };
   for (size_t i = 0; i < sizeof sea / sizeof sea[0]; i++) {
     snprintf(text, sizeof text, "%.*s%s%s", head, valid, sea[i], valid + head);
-    write_text(path, text);
-    fixture_t *f = open_fixture(scenario, 0);
-    const char *note = daemon_state_note(f->daemon);
-    if ((strstr(note, "restored mission") != NULL) != (i == 0)) {
-      fail_msg("sea_states lines %zu: %s", i, note);
-    }
-    close_fixture(f);
+    expect_restore(scenario, path, text, i == 0, "sea_states lines", i);
   }
   write_text(path, valid);
 }
@@ -920,7 +921,7 @@ static void state_survives_a_restart(void **state) {
 
   char path[128];
   snprintf(path, sizeof path, "%s/reconfd.state", state_dir);
-  check_speed_sd_lines(&scenario, path);
+  check_uncertain_demand_lines(&scenario, path);
   const char *broken[] = {
       "garbage\n",
       "reconfd-state 1\nfingerprint 0000000000000001\n",
