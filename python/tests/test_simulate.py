@@ -87,6 +87,20 @@ def test_bad_arguments_raise():
         reconf.simulate(sc, polcy="greedy")
 
 
+def simulated_as_reconf_sim(sim_run, sc, ini, model):
+    """reconf.simulate of MCTSUP on scenario `sc` (read from `ini`) with the
+    demand model, checked step by step against reconf-sim's run of the same
+    seed: the true speeds, the risks and the configurations. Returns it."""
+    run = sim_run("--scenario", ini, "--policy", "mctsup", "--seed", 2, "--particles", 30,
+                  "--iterations", 100, "--demand-model", model)
+    got = reconf.simulate(sc, policy="mctsup", seed=2, particles=30, iterations=100,
+                          demand_model=model)
+    np.testing.assert_allclose(got.speed_mps, run.column("speed_mps"), rtol=1e-5)
+    np.testing.assert_allclose(got.risk, run.column("risk"), rtol=1e-5, atol=1e-12)
+    assert got.configuration_name == run.column("configuration", str)
+    return got
+
+
 def test_uncertain_demand_is_reconf_sims(sim_run, tmp_path):
     """With a speed standard deviation the true vehicle's speeds are its own
     draws, the same as reconf-sim's for the same seed, with either demand
@@ -95,13 +109,7 @@ def test_uncertain_demand_is_reconf_sims(sim_run, tmp_path):
     ini.write_text("[mission]\nspeed_sd_fraction = 0.1\n")
     sc = reconf.load(ini)
     for model in ("distribution", "mean"):
-        run = sim_run("--scenario", ini, "--policy", "mctsup", "--seed", 2, "--particles", 30,
-                      "--iterations", 100, "--demand-model", model)
-        got = reconf.simulate(sc, policy="mctsup", seed=2, particles=30, iterations=100,
-                              demand_model=model)
-        np.testing.assert_allclose(got.speed_mps, run.column("speed_mps"), rtol=1e-5)
-        np.testing.assert_allclose(got.risk, run.column("risk"), rtol=1e-5, atol=1e-12)
-        assert got.configuration_name == run.column("configuration", str)
+        got = simulated_as_reconf_sim(sim_run, sc, ini, model)
     assert not np.allclose(got.speed_mps, sc.speed_mps)
     with pytest.raises(reconf.InputError, match="demand_model: must be"):
         reconf.simulate(sc, demand_model="median")
@@ -115,13 +123,7 @@ def test_sea_states_are_reconf_sims(sim_run, tmp_path):
     ini.write_text("[mission]\nsea_state_weights = 1, 1\nsea_state_speed_factors = 1, 1.1\n")
     sc = reconf.load(ini)
     for model in ("distribution", "mean"):
-        run = sim_run("--scenario", ini, "--policy", "mctsup", "--seed", 2, "--particles", 30,
-                      "--iterations", 100, "--demand-model", model)
-        got = reconf.simulate(sc, policy="mctsup", seed=2, particles=30, iterations=100,
-                              demand_model=model)
-        np.testing.assert_allclose(got.speed_mps, run.column("speed_mps"), rtol=1e-5)
-        np.testing.assert_allclose(got.risk, run.column("risk"), rtol=1e-5, atol=1e-12)
-        assert got.configuration_name == run.column("configuration", str)
+        got = simulated_as_reconf_sim(sim_run, sc, ini, model)
         factor = np.asarray(got.speed_mps) / np.asarray(sc.speed_mps)
         np.testing.assert_allclose(factor, factor[0], rtol=1e-12)
         assert factor[0] == pytest.approx(1.0) or factor[0] == pytest.approx(1.1)
