@@ -509,6 +509,79 @@ static void integrate_result_does_not_depend_on_off_entries_in_the_vector(void *
   rc_engine_integrator_destroy(one);
 }
 
+/* One entry alone, integrated by its own one-entry integrator. */
+static double integrate_alone(const rc_engine_params_t *p, double a0, double c_p, double c_n,
+                              double share_kw) {
+  rc_engine_integrator_t *one = rc_engine_integrator_create(p, 1, 1);
+  assert_non_null(one);
+  const unsigned char on = 1;
+  double a = a0;
+  assert_int_equal(rc_engine_integrate(one, &a, &c_p, &c_n, &share_kw, &on, STEP_S, NULL), RC_OK);
+  rc_engine_integrator_destroy(one);
+  return a;
+}
+
+static void integrate_packs_moving_entries_with_their_own_block_parameters(void **state) {
+  (void)state;
+  /* The integrator packs the entries that move (running, below A_L,max)
+   * into a shorter CVODE vector. Three blocks with different engines and
+   * running patterns of 1 to all 120 entries (so vectors of several
+   * lengths): every moving entry must match its own one-entry integration
+   * with its block's engine (both within the tight tolerances of the true
+   * solution), entries that are off or held must not change, and a
+   * pattern integrated again after the others must give the same bits. */
+  enum { BLOCK = 40, LEN = 3 * BLOCK, PATTERNS = 5 };
+  rc_engine_params_t p[3] = {tight(), tight(), tight()};
+  p[1].rated_power_kw = 80.0;
+  p[2].critical_leak_area_m2 = 0.003;
+  p[2].max_leak_area_m2 = 0.008;
+  rc_engine_integrator_t *integ = rc_engine_integrator_create(p, 3, BLOCK);
+  assert_non_null(integ);
+  static double a0[LEN], c_p[LEN], c_n[LEN], share[LEN], first[LEN];
+  static unsigned char running[LEN];
+  for (size_t k = 0; k < LEN; k++) {
+    a0[k] = k % 7 == 0 ? 0.0 : 1e-4 * (double)(k % 13);
+    a0[k] = k % 11 == 5 ? p[k / BLOCK].max_leak_area_m2 : a0[k]; /* held */
+    c_p[k] = 1.0e-12 * (1.0 + 0.01 * (double)(k % 17));
+    c_n[k] = 1.0e-8 * (1.0 + 0.02 * (double)(k % 5));
+    share[k] = 20.0 + (double)(k % 9) * 8.0;
+  }
+  for (int pass = 0; pass <= PATTERNS; pass++) {
+    const int pattern = pass % PATTERNS; /* the last pass repeats pattern 0 */
+    double a[LEN];
+    size_t moving = 0;
+    for (size_t k = 0; k < LEN; k++) {
+      running[k] = pattern == 0   ? k % 3 == 1
+                   : pattern == 1 ? 1
+                   : pattern == 2 ? k == 77
+                   : pattern == 3 ? k >= 2 * BLOCK
+                                  : k < BLOCK || k % 2 == 0;
+      a[k] = a0[k];
+      moving += running[k] && a0[k] < p[k / BLOCK].max_leak_area_m2;
+    }
+    assert_true(moving >= 1);
+    assert_int_equal(rc_engine_integrate(integ, a, c_p, c_n, share, running, STEP_S, NULL), RC_OK);
+    for (size_t k = 0; k < LEN; k++) {
+      const rc_engine_params_t *e = &p[k / BLOCK];
+      if (!running[k] || a0[k] >= e->max_leak_area_m2) {
+        assert_true(a[k] == a0[k]);
+        continue;
+      }
+      const double alone = integrate_alone(e, a0[k], c_p[k], c_n[k], share[k]);
+      assert_true(alone > a0[k]);
+      /* Observed within 1.1e-8 (loads that saturate mid-step); another
+       * block's engine would be off by percents. */
+      assert_close(a[k], alone, 1e-7, 1e-14);
+    }
+    if (pass == 0) {
+      memcpy(first, a, sizeof a);
+    } else if (pass == PATTERNS) {
+      assert_memory_equal(a, first, sizeof a);
+    }
+  }
+  rc_engine_integrator_destroy(integ);
+}
+
 static void integrate_zero_duration_changes_nothing(void **state) {
   (void)state;
   rc_engine_params_t p = defaults();
@@ -668,6 +741,7 @@ int main(void) {
       cmocka_unit_test(integrate_rk4_converges_to_the_reference),
       cmocka_unit_test(integrate_rk4_caps_and_rejects_bad_arguments),
       cmocka_unit_test(integrator_create_rejects_zero_length_and_null_params),
+      cmocka_unit_test(integrate_packs_moving_entries_with_their_own_block_parameters),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -39,28 +39,33 @@ static int oracle(rc_powerchain_t *pc, const rc_particles_t *set, const rc_deman
 /* Recorded from today's main before the system became generic: 40 prior
  * particles of the reference (seed 11), the greedy choice applied every
  * step of the reference mission. Per step: the choice, its risk and a
- * checksum (fixture_checksum) of the set after the step. */
+ * checksum (fixture_checksum) of the set after the step. The checksums were
+ * recorded again when the leak integrator began to pack the entries that
+ * move into a shorter CVODE vector (engine.c), which changes the order of
+ * the sums in CVODE's norms and so the last bits; the earlier ones are kept
+ * and the new ones must stay within rounding of them. */
 static const struct {
   int config;
   double risk;
   double checksum;
+  double checksum_unpacked; /* before the packing */
 } golden[16] = {
-    {1, 0x0p+0, 0x1.617f72558cdd8p+5},
-    {2, 0x0p+0, 0x1.646b303316c47p+5},
-    {1, 0x0p+0, 0x1.64e2aee6e9cf9p+5},
-    {8, 0x0p+0, 0x1.6c919be27cd86p+5},
-    {1, 0x0p+0, 0x1.6f34289126b7dp+5},
-    {8, 0x0p+0, 0x1.7d64c621e1e7fp+5},
-    {2, 0x0p+0, 0x1.80718b1d9fd55p+5},
-    {8, 0x0p+0, 0x1.adf8b2e5778dfp+5},
-    {2, 0x0p+0, 0x1.c03384904b555p+5},
-    {8, 0x0p+0, 0x1.1f9f88cb0afbp+6},
-    {2, 0x0p+0, 0x1.316cc18b59c43p+6},
-    {8, 0x0p+0, 0x1.184868c306ebcp+7},
-    {2, 0x0p+0, 0x1.2ca680dad53cap+7},
-    {8, 0x0p+0, 0x1.7aad28c720dap+8},
-    {2, 0x0p+0, 0x1.9e681a09cee0fp+8},
-    {8, 0x1.3333333333331p-3, 0x1.3e75ce746c0eap+10},
+    {1, 0x0p+0, 0x1.617f72558d8acp+5, 0x1.617f72558cdd8p+5},
+    {2, 0x0p+0, 0x1.646b30331751fp+5, 0x1.646b303316c47p+5},
+    {1, 0x0p+0, 0x1.64e2aee6ea52ap+5, 0x1.64e2aee6e9cf9p+5},
+    {8, 0x0p+0, 0x1.6c919be27d533p+5, 0x1.6c919be27cd86p+5},
+    {1, 0x0p+0, 0x1.6f342891272aap+5, 0x1.6f34289126b7dp+5},
+    {8, 0x0p+0, 0x1.7d64c621e2561p+5, 0x1.7d64c621e1e7fp+5},
+    {2, 0x0p+0, 0x1.80718b1da03e3p+5, 0x1.80718b1d9fd55p+5},
+    {8, 0x0p+0, 0x1.adf8b2e577f2cp+5, 0x1.adf8b2e5778dfp+5},
+    {2, 0x0p+0, 0x1.c03384904bb5dp+5, 0x1.c03384904b555p+5},
+    {8, 0x0p+0, 0x1.1f9f88cb0b299p+6, 0x1.1f9f88cb0afbp+6},
+    {2, 0x0p+0, 0x1.316cc18b59ee7p+6, 0x1.316cc18b59c43p+6},
+    {8, 0x0p+0, 0x1.184868c306fb4p+7, 0x1.184868c306ebcp+7},
+    {2, 0x0p+0, 0x1.2ca680dad5474p+7, 0x1.2ca680dad53cap+7},
+    {8, 0x0p+0, 0x1.7aad28c720dc7p+8, 0x1.7aad28c720dap+8},
+    {2, 0x0p+0, 0x1.9e681a09cee1ep+8, 0x1.9e681a09cee0fp+8},
+    {8, 0x1.3333333333331p-3, 0x1.3e75ce746c0eap+10, 0x1.3e75ce746c0eap+10},
 };
 
 static void reference_choices_are_todays_bit_for_bit(void **state) {
@@ -96,6 +101,7 @@ static void reference_choices_are_todays_bit_for_bit(void **state) {
       fail_msg("step %zu checksum %a, today %a", t, fixture_checksum(&set.set),
                golden[t].checksum);
     }
+    assert_close(golden[t].checksum, golden[t].checksum_unpacked, 1e-11, 0.0);
   }
   char name[RC_CONFIGURATION_NAME_MAX];
   assert_string_equal(rc_system_configuration_name(sys, 1, name, sizeof name), "E1/M2");

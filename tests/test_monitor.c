@@ -255,47 +255,52 @@ static void filter_tracks_every_unit_of_a_three_genset_system(void **state) {
 /* Recorded from today's main before the system became generic (the
  * two-engine, two-motor code): 30 particles (seed 7), a true vehicle (seed
  * 1007), configuration (5 t + 8) mod 9 at step t. Per step: the readings,
- * a checksum of the estimate (fixture_checksum) and the accepted moves. */
+ * a checksum of the estimate (fixture_checksum) and the accepted moves.
+ * The checksums were recorded again when the leak integrator began to pack
+ * the entries that move into a shorter CVODE vector (engine.c: the sums in
+ * CVODE's norms run in another order); the new ones must stay within
+ * rounding of the earlier ones, which are kept. */
 typedef struct {
   int config;
   double reading[4];
   double checksum;
+  double checksum_unpacked; /* recorded before the leak integrator packed its entries */
   size_t accepted;
 } golden_step_t;
 
 static const golden_step_t golden[16] = {
     {8, {0x1.33dedf9a45feap-11, 0x1.1bd9d60a9a2cp-11, 0x1.2d6d8f6121937p-9, 0x1.965abbba95a72p-17},
-     0x1.0778fb5ebdc88p+5, 56},
+     0x1.0778fb5ebdc88p+5, 0x1.0778fb5ebdc88p+5, 56},
     {4, {0x1.83057279034e6p-12, 0x1.6dd8290058294p-9, 0x1.518d08d97d28dp-9, 0x1.6c92b400ecddcp-14},
-     0x1.0ce3fa055426bp+5, 116},
+     0x1.0ce3fa055426bp+5, 0x1.0ce3fa055426bp+5, 116},
     {0, {0x1.9c4a5f08bfa03p-10, 0x1.65a8bd92785d5p-9, 0x1.e0c95c28a6849p-8, 0x1.5affd2ed79a4bp-14},
-     0x1.1121a7e65aa58p+5, 169},
+     0x1.1121a7e65aa58p+5, 0x1.1121a7e65aa58p+5, 169},
     {5, {0x1.a424f81f3c9dep-10, 0x1.29a9e26e2b4ddp-8, 0x1.3525c902cbbe7p-6, 0x1.b242b34984879p-13},
-     0x1.1a715ad3a6632p+5, 222},
+     0x1.1a715ad3a6632p+5, 0x1.1a715ad3a6632p+5, 222},
     {1, {0x1.5c060dbfa65cap-9, 0x1.30fb5bf30cfe2p-8, 0x1.4a8b3849d543dp-6, 0x1.8d9bc34df6209p-11},
-     0x1.1b1a91942bd8cp+5, 267},
+     0x1.1b1a91942bd8cp+5, 0x1.1b1a91942bd8cp+5, 267},
     {6, {0x1.ad2e778c25273p-9, 0x1.46834457a3b3p-8, 0x1.c536e7262a7f7p-4, 0x1.89c7ad0e79e8bp-11},
-     0x1.5c1e9e3968b85p+5, 321},
+     0x1.5c1e9e3968b85p+5, 0x1.5c1e9e3968b85p+5, 321},
     {2, {0x1.11fd009227e4cp-8, 0x1.4edb231d83cd3p-8, 0x1.ddd966bbb66b5p-4, 0x1.baff7aefed142p-11},
-     0x1.616a9afa95b0ap+5, 375},
+     0x1.616a9afa95b08p+5, 0x1.616a9afa95b0ap+5, 375},
     {7, {0x1.478060009c871p-8, 0x1.8bd98989f8666p-8, 0x1.f899f2edbee22p-4, 0x1.a74b9520ac94dp-8},
-     0x1.67753e3ebd22fp+5, 430},
+     0x1.67753e3ebd22fp+5, 0x1.67753e3ebd22fp+5, 430},
     {3, {0x1.351f026ab6902p-8, 0x1.b5df6ed291b1fp-8, 0x1.ae1f9724b1aafp-2, 0x1.a38533b7dd1fdp-8},
-     0x1.2212c14c075a2p+6, 480},
+     0x1.2212c14c075a2p+6, 0x1.2212c14c075a2p+6, 480},
     {8, {0x1.710d68b90aaa8p-8, 0x1.e8527d1a8d787p-8, 0x1.0b0f855661d64p+0, 0x1.c491e60ca8fb7p-7},
-     0x1.f3a7783c19003p+6, 536},
+     0x1.f3a7783c19003p+6, 0x1.f3a7783c19003p+6, 536},
     {4, {0x1.659718a78e5f5p-8, 0x1.06a76ba068bf2p-7, 0x1.c530069286a35p-1, 0x1.822a838a29aeap-5},
-     0x1.fde02ef55ad42p+6, 588},
+     0x1.fde02ef55ad42p+6, 0x1.fde02ef55ad42p+6, 588},
     {0, {0x1.bc5291fd03485p-8, 0x1.0602bed1d76ep-7, 0x1.0f2b1e067a1efp+3, 0x1.91cdcae045523p-5},
-     0x1.912a04c4b4cf1p+9, 647},
+     0x1.912a04c4b4cf1p+9, 0x1.912a04c4b4cf1p+9, 647},
     {5, {0x1.a5774fecc872ap-8, 0x1.1fcff4a21241p-7, 0x1.1c30249d7c216p+3, 0x1.b3df09879ceb4p-5},
-     0x1.b4406a77043dcp+9, 697},
+     0x1.b4406a77043dcp+9, 0x1.b4406a77043dcp+9, 697},
     {1, {0x1.f036b4994cc16p-8, 0x1.18d59f35c200ap-7, 0x1.25a8727fb9e12p+3, 0x1.077e88faf3b9fp-1},
-     0x1.cd9751b00fa8bp+9, 741},
+     0x1.cd9751b00fa8bp+9, 0x1.cd9751b00fa8bp+9, 741},
     {6, {0x1.fb733bfe841dfp-8, 0x1.2437911cb378bp-7, 0x1.d0de0c8771165p+4, 0x1.08f89147155bep-1},
-     0x1.4d75aff8f9fap+11, 785},
+     0x1.4d75aff8f9fap+11, 0x1.4d75aff8f9fap+11, 785},
     {2, {0x1.18d2d53dd6a51p-7, 0x1.252655642bbdp-7, 0x1.cc2835f6361c7p+4, 0x1.29fd572f71798p+2},
-     0x1.8d6c0502b71c2p+11, 829},
+     0x1.8d6c0502b71c2p+11, 0x1.8d6c0502b71c2p+11, 829},
 };
 
 static void reference_readings_and_estimates_are_todays_bit_for_bit(void **state) {
@@ -343,6 +348,7 @@ static void reference_readings_and_estimates_are_todays_bit_for_bit(void **state
       fail_msg("step %zu estimate checksum %a, today %a", t, fixture_checksum(&est.set),
                golden[t].checksum);
     }
+    assert_close(golden[t].checksum, golden[t].checksum_unpacked, 1e-11, 0.0);
     assert_int_equal(accepted, golden[t].accepted);
     assert_int_equal(resamplings, t + 1);
     assert_int_equal(proposed, (t + 1) * p.moves * n);

@@ -136,6 +136,23 @@ double rc_engine_leak_rate(const rc_engine_params_t *p, double leak_m2, double s
   return kernel_leak_rate(&k, leak_m2, share_kw, c_p, c_n);
 }
 
+/* One CVODE instance for vectors of one length. */
+typedef struct {
+  size_t length;
+  void *cvode;
+  N_Vector y;
+  SUNNonlinearSolver nls;
+} cvode_slot_t;
+
+/* Slot lengths fall by this factor from the full length down to
+ * SLOT_MIN_LENGTH (or RC_ENGINE_MAX_SLOTS slots): a call integrates its
+ * moving entries in the shortest slot that holds them, so the vector work is
+ * at most 1.5 times theirs, for at most 3 times one full-length instance's
+ * memory. */
+#define SLOT_SHRINK 1.5
+#define SLOT_MIN_LENGTH 8
+#define RC_ENGINE_MAX_SLOTS 48
+
 struct rc_engine_integrator {
   /* Entry k belongs to block k / block_length, which has its own engine
    * parameters and kernel; the tolerances are those of block 0. */
@@ -145,22 +162,23 @@ struct rc_engine_integrator {
   size_t block_length;
   size_t length;
   SUNContext ctx;
-  void *cvode;
-  N_Vector y;
-  SUNNonlinearSolver nls;
-  /* Per-entry inputs of the current call (the caller's arrays, valid only
-   * during rc_engine_integrate), so the RHS sees them through user data. */
-  const double *c_p;
-  const double *c_n;
-  const double *share_kw;
-  const unsigned char *running;
-  /* Entries integrated in the current call: running and below A_L,max. */
-  unsigned char *moving;
+  cvode_slot_t slot[RC_ENGINE_MAX_SLOTS]; /* slot[0] full length, then shorter */
+  size_t slots;
+  /* The current call's moving entries (running, below A_L,max), packed in
+   * entry order: packed entry j is entry index[j], and the entries of block b
+   * are packed[block_end[b-1] .. block_end[b]-1]. Entries from `active` to
+   * the slot's length are padding that never moves. */
+  double *c_p;
+  double *c_n;
+  double *share_kw;
+  size_t *index;
+  size_t block_end[RC_ENGINE_MAX_BLOCKS];
+  size_t active;
   long last_steps;
 };
 
-/* CVODE right-hand side: one independent leak ODE per entry, without the
- * hold at A_L,max. The hold would make the right-hand side jump to zero
+/* CVODE right-hand side: one independent leak ODE per packed entry, without
+ * the hold at A_L,max. The hold would make the right-hand side jump to zero
  * where a leak reaches A_L,max, and every such jump, at another time for
  * each particle, costs CVODE failed steps. The held solution is the free one
  * clamped at A_L,max (a scalar autonomous ODE's solution is monotone, so once
@@ -171,14 +189,15 @@ static int leak_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *user_data) {
   const rc_engine_integrator_t *integ = user_data;
   const double *a = N_VGetArrayPointer(y);
   double *da = N_VGetArrayPointer(ydot);
+  size_t j = 0;
   for (size_t b = 0; b < integ->blocks; b++) {
     const leak_kernel_t *kernel = &integ->kernel[b];
-    const size_t end = (b + 1) * integ->block_length;
-    for (size_t k = b * integ->block_length; k < end; k++) {
-      da[k] = integ->moving[k] ? kernel_free_rate(kernel, a[k], integ->share_kw[k], integ->c_p[k],
-                                                  integ->c_n[k])
-                               : 0.0;
+    for (; j < integ->block_end[b]; j++) {
+      da[j] = kernel_free_rate(kernel, a[j], integ->share_kw[j], integ->c_p[j], integ->c_n[j]);
     }
+  }
+  for (const size_t n = (size_t)NV_LENGTH_S(ydot); j < n; j++) {
+    da[j] = 0.0;
   }
   return 0;
 }
@@ -189,24 +208,68 @@ static void silent_error_handler(int code, const char *module, const char *funct
   (void)code, (void)module, (void)function, (void)msg, (void)data;
 }
 
-static int setup_cvode(rc_engine_integrator_t *integ) {
-  /* Before CVodeInit: CVODE and the nonlinear solver clone y, ops included. */
-  rc_engine_vector_install(integ->y);
-  integ->cvode = CVodeCreate(CV_ADAMS, integ->ctx); /* the leak ODE is not stiff */
-  if (integ->cvode == NULL) {
+static int setup_slot(rc_engine_integrator_t *integ, cvode_slot_t *slot, size_t length) {
+  slot->length = length;
+  slot->y = N_VNew_Serial((sunindextype)length, integ->ctx);
+  if (slot->y == NULL) {
     return -1;
   }
-  int flag = CVodeInit(integ->cvode, leak_rhs, 0.0, integ->y);
-  flag = flag ? flag : CVodeSetUserData(integ->cvode, integ);
-  flag = flag ? flag : CVodeSetErrHandlerFn(integ->cvode, silent_error_handler, NULL);
-  flag = flag ? flag : CVodeSStolerances(integ->cvode, integ->params[0].rel_tol,
+  N_VConst(0.0, slot->y);
+  /* Before CVodeInit: CVODE and the nonlinear solver clone y, ops included. */
+  rc_engine_vector_install(slot->y);
+  slot->cvode = CVodeCreate(CV_ADAMS, integ->ctx); /* the leak ODE is not stiff */
+  if (slot->cvode == NULL) {
+    return -1;
+  }
+  int flag = CVodeInit(slot->cvode, leak_rhs, 0.0, slot->y);
+  flag = flag ? flag : CVodeSetUserData(slot->cvode, integ);
+  flag = flag ? flag : CVodeSetErrHandlerFn(slot->cvode, silent_error_handler, NULL);
+  flag = flag ? flag : CVodeSStolerances(slot->cvode, integ->params[0].rel_tol,
                                          integ->params[0].abs_tol_m2);
-  flag = flag ? flag : CVodeSetMaxNumSteps(integ->cvode, 20000);
+  flag = flag ? flag : CVodeSetMaxNumSteps(slot->cvode, 20000);
   if (flag == 0) {
-    integ->nls = SUNNonlinSol_FixedPoint(integ->y, 0, integ->ctx);
-    flag = integ->nls ? CVodeSetNonlinearSolver(integ->cvode, integ->nls) : -1;
+    slot->nls = SUNNonlinSol_FixedPoint(slot->y, 0, integ->ctx);
+    flag = slot->nls ? CVodeSetNonlinearSolver(slot->cvode, slot->nls) : -1;
   }
   return flag;
+}
+
+static void free_slot(cvode_slot_t *slot) {
+  if (slot->cvode) {
+    CVodeFree(&slot->cvode);
+  }
+  if (slot->nls) {
+    SUNNonlinSolFree(slot->nls);
+  }
+  if (slot->y) {
+    N_VDestroy(slot->y);
+  }
+}
+
+/* slot[0] has the full length, each next one about 1 / SLOT_SHRINK of it. */
+static int setup_slots(rc_engine_integrator_t *integ) {
+  size_t length = integ->length;
+  integ->slots = 0;
+  while (integ->slots < RC_ENGINE_MAX_SLOTS) {
+    if (setup_slot(integ, &integ->slot[integ->slots++], length) != 0) {
+      return -1;
+    }
+    const size_t next = (size_t)ceil((double)length / SLOT_SHRINK);
+    if (length <= SLOT_MIN_LENGTH || next >= length) {
+      break;
+    }
+    length = next < SLOT_MIN_LENGTH ? SLOT_MIN_LENGTH : next;
+  }
+  return 0;
+}
+
+static int allocate_packed(rc_engine_integrator_t *integ) {
+  const size_t n = integ->length;
+  integ->c_p = malloc(n * sizeof(double));
+  integ->c_n = malloc(n * sizeof(double));
+  integ->share_kw = malloc(n * sizeof(double));
+  integ->index = malloc(n * sizeof(size_t));
+  return integ->c_p && integ->c_n && integ->share_kw && integ->index ? 0 : -1;
 }
 
 rc_engine_integrator_t *rc_engine_integrator_create(const rc_engine_params_t *params,
@@ -225,18 +288,10 @@ rc_engine_integrator_t *rc_engine_integrator_create(const rc_engine_params_t *pa
   }
   integ->blocks = blocks;
   integ->block_length = block_length;
-  const size_t length = blocks * block_length;
-  integ->length = length;
+  integ->length = blocks * block_length;
   int ok = SUNContext_Create(NULL, &integ->ctx) == 0;
-  if (ok) {
-    integ->moving = calloc(length, 1);
-    integ->y = N_VNew_Serial((sunindextype)length, integ->ctx);
-    ok = integ->y != NULL && integ->moving != NULL;
-  }
-  if (ok) {
-    N_VConst(0.0, integ->y);
-    ok = setup_cvode(integ) == 0;
-  }
+  ok = ok && allocate_packed(integ) == 0;
+  ok = ok && setup_slots(integ) == 0;
   if (!ok) {
     rc_engine_integrator_destroy(integ);
     return NULL;
@@ -248,19 +303,16 @@ void rc_engine_integrator_destroy(rc_engine_integrator_t *integ) {
   if (integ == NULL) {
     return;
   }
-  if (integ->cvode) {
-    CVodeFree(&integ->cvode);
-  }
-  if (integ->nls) {
-    SUNNonlinSolFree(integ->nls);
-  }
-  if (integ->y) {
-    N_VDestroy(integ->y);
+  for (size_t s = 0; s < integ->slots; s++) {
+    free_slot(&integ->slot[s]);
   }
   if (integ->ctx) {
     SUNContext_Free(&integ->ctx);
   }
-  free(integ->moving);
+  free(integ->c_p);
+  free(integ->c_n);
+  free(integ->share_kw);
+  free(integ->index);
   free(integ);
 }
 
@@ -293,12 +345,48 @@ static void clamp_blocks(const rc_engine_integrator_t *integ, double *leak_m2,
   }
 }
 
-/* Entries of engines that are off have zero error and would dilute CVODE's
- * weighted RMS norm by sqrt(active / length); scaling both tolerances by that
- * factor gives exactly the norm over the running entries. */
-static int set_tolerances(rc_engine_integrator_t *integ, size_t active) {
-  const double scale = sqrt((double)active / (double)integ->length);
-  return CVodeSStolerances(integ->cvode, integ->params[0].rel_tol * scale,
+/* Packs the moving entries (running and below A_L,max) in entry order into
+ * the integrator's arrays and `y`, which has room for all of them; returns
+ * their number. Entries that do not move have a zero right-hand side and
+ * zero error, so leaving them out changes no other entry's result beyond
+ * rounding: CVODE's norms below are taken over the moving entries either way. */
+static size_t pack_moving(rc_engine_integrator_t *integ, const double *leak_m2, const double *c_p,
+                          const double *c_n, const double *share_kw,
+                          const unsigned char *running) {
+  size_t j = 0;
+  for (size_t b = 0; b < integ->blocks; b++) {
+    const double cap = integ->params[b].max_leak_area_m2;
+    const size_t end = (b + 1) * integ->block_length;
+    for (size_t k = b * integ->block_length; k < end; k++) {
+      if (running[k] && leak_m2[k] < cap) {
+        integ->index[j] = k;
+        integ->c_p[j] = c_p[k];
+        integ->c_n[j] = c_n[k];
+        integ->share_kw[j] = share_kw[k];
+        j++;
+      }
+    }
+    integ->block_end[b] = j;
+  }
+  return j;
+}
+
+/* The shortest slot with room for `active` entries. */
+static cvode_slot_t *slot_for(rc_engine_integrator_t *integ, size_t active) {
+  size_t s = integ->slots - 1;
+  while (s > 0 && integ->slot[s].length < active) {
+    s--;
+  }
+  return &integ->slot[s];
+}
+
+/* Padding entries have zero error and would dilute CVODE's weighted RMS norm
+ * by sqrt(active / length); scaling both tolerances by that factor gives
+ * exactly the norm over the moving entries. */
+static int set_tolerances(const rc_engine_integrator_t *integ, cvode_slot_t *slot,
+                          size_t active) {
+  const double scale = sqrt((double)active / (double)slot->length);
+  return CVodeSStolerances(slot->cvode, integ->params[0].rel_tol * scale,
                            integ->params[0].abs_tol_m2 * scale);
 }
 
@@ -310,41 +398,32 @@ rc_status_t rc_engine_integrate(rc_engine_integrator_t *integ, double *leak_m2,
       running == NULL || !(duration_s >= 0.0) || !isfinite(duration_s)) {
     return RC_E_INVALID_ARG;
   }
-  const size_t n = integ->length;
-  size_t active = 0;
-  for (size_t k = 0; k < n; k++) {
-    const double cap = integ->params[k / integ->block_length].max_leak_area_m2;
-    integ->moving[k] = running[k] && leak_m2[k] < cap;
-    active += integ->moving[k];
-  }
+  const size_t active = pack_moving(integ, leak_m2, c_p, c_n, share_kw, running);
+  integ->active = active;
   integ->last_steps = 0;
   if (active == 0 || duration_s == 0.0) {
     clamp_blocks(integ, leak_m2, running);
     return RC_OK;
   }
-  integ->c_p = c_p;
-  integ->c_n = c_n;
-  integ->share_kw = share_kw;
-  integ->running = running;
-  double *y = N_VGetArrayPointer(integ->y);
-  memcpy(y, leak_m2, n * sizeof(double));
-
+  cvode_slot_t *slot = slot_for(integ, active);
+  double *y = N_VGetArrayPointer(slot->y);
+  for (size_t j = 0; j < slot->length; j++) {
+    y[j] = j < active ? leak_m2[integ->index[j]] : 0.0;
+  }
   sunrealtype t = 0.0;
-  int flag = CVodeReInit(integ->cvode, 0.0, integ->y);
-  flag = flag ? flag : set_tolerances(integ, active);
-  flag = flag ? flag : CVodeSetStopTime(integ->cvode, duration_s);
-  flag = flag ? flag : CVode(integ->cvode, duration_s, integ->y, &t, CV_NORMAL);
-  integ->c_p = integ->c_n = integ->share_kw = NULL;
-  integ->running = NULL;
+  int flag = CVodeReInit(slot->cvode, 0.0, slot->y);
+  flag = flag ? flag : set_tolerances(integ, slot, active);
+  flag = flag ? flag : CVodeSetStopTime(slot->cvode, duration_s);
+  flag = flag ? flag : CVode(slot->cvode, duration_s, slot->y, &t, CV_NORMAL);
   if (cvode_flag != NULL) {
     *cvode_flag = flag;
   }
   if (flag < 0) {
     return RC_E_SOLVER;
   }
-  CVodeGetNumSteps(integ->cvode, &integ->last_steps);
-  for (size_t k = 0; k < n; k++) {
-    leak_m2[k] = integ->moving[k] ? y[k] : leak_m2[k];
+  CVodeGetNumSteps(slot->cvode, &integ->last_steps);
+  for (size_t j = 0; j < active; j++) {
+    leak_m2[integ->index[j]] = y[j];
   }
   clamp_blocks(integ, leak_m2, running);
   return RC_OK;
