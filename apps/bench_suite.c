@@ -45,8 +45,17 @@ static void configure_previous(rc_planner_config_t *cfg) {
 
 static void configure_defaults(rc_planner_config_t *cfg) { (void)cfg; }
 
+/* The defaults without restarts of the local search (the defaults of 0.2.0). */
+static void configure_no_restarts(rc_planner_config_t *cfg) {
+  cfg->improve_kicks = 0;
+  cfg->improve_kick_share = 0.0;
+}
+
 /* The defaults with 16 restarts of the local search (what the kicks buy). */
-static void configure_kicks(rc_planner_config_t *cfg) { cfg->improve_kicks = 16; }
+static void configure_kicks(rc_planner_config_t *cfg) {
+  cfg->improve_kicks = 16;
+  cfg->improve_kick_share = 0.0; /* a count, not a work bound */
+}
 
 /* The defaults with restarts bounded by work instead of count: as many as
  * fit in a share of the work before them (improve_kick_share). */
@@ -81,6 +90,8 @@ static const method_t methods[] = {
      configure_previous, RC_INTEGRATOR_CVODE},
     {"defaults", "rc_planner_config_default, objective summed-risk (the suite's)", 1,
      configure_defaults, RC_INTEGRATOR_CVODE},
+    {"norestarts", "the defaults without restarts of the local search (0.2.0)", 1,
+     configure_no_restarts, RC_INTEGRATOR_CVODE},
     {"kicks", "the defaults with 16 restarts of the local search (improve_kicks)", 1,
      configure_kicks, RC_INTEGRATOR_CVODE},
     {"share10", "the defaults with restarts within 0.1 of the work before them", 1,
@@ -165,7 +176,7 @@ static int parse_lists(const char *prog, const bench_suite_options_t *o, plan_t_
     if (k == METHODS || l->methods == MAX_METHODS) {
       fprintf(stderr,
               "%s: --methods: unknown method '%s' (standard, greedy, vanilla, previous, "
-              "defaults, kicks, share10, share25, share50, share100, rk4, risk, success, "
+              "defaults, norestarts, kicks, share10, share25, share50, share100, rk4, risk, success, "
               "time, lex)\n",
               prog, tok);
       return -1;

@@ -142,7 +142,9 @@ static const app_option_t option_table[] = {
      .offset = OPT(suite.particles), .umin = 1, .umax = 10000, .def = "100",
      .help = "root particles of the suite's problems, %R"},
     {.name = "methods", .metavar = "LIST", .kind = APP_OPT_STRING, .offset = OPT(suite.methods),
-     .help = "of standard, greedy, vanilla, previous, defaults, rk4 (docs/suite.md)\n"
+     .help = "of standard, greedy, vanilla, previous, defaults, norestarts, kicks,\n"
+             "share10, share25, share50, share100, rk4, risk, success, time, lex\n"
+             "(docs/suite.md)   "
              "[standard,greedy,vanilla,previous,defaults]"},
     {.name = "budgets", .metavar = "LIST", .kind = APP_OPT_STRING, .offset = OPT(suite.budgets),
      .def = "10k,100ms,1s", .help = "per decision: N or Nk iterations, Nms or Ns of wall clock"},

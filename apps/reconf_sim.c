@@ -262,11 +262,11 @@ static const app_option_t option_table[] = {
     {.name = "improve-kicks", .metavar = "N", .kind = APP_OPT_UNSIGNED,
      .offset = OPT(planner.improve_kicks), .umin = 0, .umax = RC_MAX_IMPROVE_KICKS,
      .help = "restarts of the local search from the best plan with a\n"
-             "random window changed   [0]"},
+             "random window changed   [100000]"},
     {.name = "improve-kick-share", .metavar = "S", .kind = APP_OPT_DOUBLE,
      .offset = OPT(planner.improve_kick_share), .dmin = 0.0, .dmax = RC_MAX_IMPROVE_KICK_SHARE,
      .help = "the restarts stop before their work passes S times the\n"
-             "work before them (counted, not timed); 0 = no bound   [0]"},
+             "work before them (counted, not timed); 0 = no bound   [0.25]"},
     APP_OPTION_DEMAND_MODEL(OPT(demand_model)),
     APP_OPTION_MEMORY_MIB,
     {.name = "rollout-integrator", .metavar = "NAME", .kind = APP_OPT_CHOICE,

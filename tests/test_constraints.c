@@ -288,6 +288,7 @@ static void every_closed_loop_policy_keeps_to_the_constraints(void **state) {
     rc_planner_config_default(&cfg, SIM_N);
     cfg.iterations = 150;
     cfg.improve_kicks = 4;
+    cfg.improve_kick_share = 0.0; /* a count of restarts, no work bound */
     void *mem;
     rc_parallel_t *par = small_planner(&sc.system, &cfg, &mem);
     for (int p = 0; p < RC_SIM_POLICIES; p++) {
@@ -380,6 +381,7 @@ static void every_planner_variant_keeps_to_the_constraints(void **state) {
       cfg.improve = variant == 5 ? RC_IMPROVE_NONE : RC_IMPROVE_LOCAL;
       cfg.greedy_seed = variant != 6;
       cfg.improve_kicks = variant == 7 ? 8 : 0;
+      cfg.improve_kick_share = 0.0; /* a count of restarts, no work bound */
       cfg.change_penalty = variant == 3 ? 0.01 : 0.0;
       const size_t bytes = 8u << 20;
       void *mem = malloc(bytes);

@@ -279,6 +279,56 @@ static void test_safe_group_shortcuts_change_no_plan(void **state) {
   assert_true(fast.stats.group_steps < slow.stats.group_steps);
 }
 
+/* The local search's trials use the same bound: past the last step where a
+ * group it changed can fall short, a trial does not step it. The restarts
+ * (kicks) are the local search's work alone, so with the same draws they
+ * try the same sequences and adopt the same ones, with less work. */
+static void test_safe_group_shortcuts_shorten_local_search_trials(void **state) {
+  fixture_t *f = *state;
+  advance_standard(f, 8);
+  rc_planner_config_t cfg;
+  full_particle_config(&cfg, 300);
+  cfg.improve_kicks = 6;
+  cfg.improve_kick_share = 0.0; /* a count of restarts, no work bound */
+  static rc_plan_t fast, slow;
+  plan_once(f, &cfg, f->arena_size, 5, &fast);
+  cfg.skip_safe_groups = 0;
+  plan_once(f, &cfg, f->arena_size, 5, &slow);
+  assert_same_plan(&fast, &slow);
+  assert_true(fast.search_return == slow.search_return);
+  assert_int_equal(fast.stats.improve_kicks, 6);
+  assert_int_equal(fast.stats.improve_trials, slow.stats.improve_trials);
+  assert_int_equal(fast.stats.improvements, slow.stats.improvements);
+  assert_true(fast.stats.kick_work > 0);
+  assert_true(fast.stats.kick_work < slow.stats.kick_work);
+}
+
+/* The local search keeps the states of the group histories it stepped
+ * (with share_group_states): later passes and restarts copy them instead of
+ * stepping again, which gives the same states, so the same sequences are
+ * tried and adopted with fewer steps computed. */
+static void test_local_search_recalls_group_states_exactly(void **state) {
+  fixture_t *f = *state;
+  advance_standard(f, 8);
+  rc_planner_config_t cfg;
+  full_particle_config(&cfg, 300);
+  cfg.improve_kicks = 6;
+  cfg.improve_kick_share = 0.0; /* a count of restarts, no work bound */
+  static rc_plan_t shared, alone;
+  plan_once(f, &cfg, f->arena_size, 5, &shared);
+  cfg.share_group_states = 0;
+  plan_once(f, &cfg, f->arena_size, 5, &alone);
+  assert_same_plan(&shared, &alone);
+  assert_true(shared.search_return == alone.search_return);
+  assert_int_equal(shared.stats.improve_kicks, 6);
+  assert_int_equal(shared.stats.improve_trials, alone.stats.improve_trials);
+  assert_int_equal(shared.stats.improvements, alone.stats.improvements);
+  print_message("restarts' work: %llu particle group steps with recall, %llu without\n",
+                (unsigned long long)shared.stats.kick_work,
+                (unsigned long long)alone.stats.kick_work);
+  assert_true(shared.stats.kick_work < alone.stats.kick_work);
+}
+
 static void test_tiny_arena_still_answers(void **state) {
   fixture_t *f = *state;
   advance_standard(f, 8);
@@ -383,6 +433,7 @@ static void test_kicks_never_worsen_the_local_optimum(void **state) {
   static rc_plan_t kicked, plain;
   for (int kicks = 0; kicks < 2; kicks++) {
     cfg.improve_kicks = kicks ? 24 : 0;
+    cfg.improve_kick_share = 0.0; /* a count of restarts, no work bound */
     rc_status_t st;
     rc_planner_t *p = rc_planner_create(&cfg, &f->model, &roll_model, f->arena, f->arena_size, &st);
     assert_non_null(p);
@@ -400,6 +451,54 @@ static void test_kicks_never_worsen_the_local_optimum(void **state) {
   assert_true(kicked.stats.improve_trials > plain.stats.improve_trials);
   assert_true(kicked.stats.improve_kicks == 24 || with == 0.0);
   rc_powerchain_destroy(roll);
+}
+
+/* One planner, decisions at steps 0, 3, 6 and 9 of a mission with the
+ * restarts cut short by their work bound: every run of the local search
+ * rebuilds its sequence from the root, whatever the run or restart before
+ * it left in the paths, checkpoints and the store of group states, so the
+ * answer's return is exactly its replayed loss. (A rebuild that copied the
+ * states a cut-off run had left before its last path's start planned with
+ * another root's states: plans of several times the optimal risk.) */
+static void test_restarts_keep_the_return_exact(void **state) {
+  fixture_t *f = *state;
+  for (int system = 0; system < 2; system++) {
+    if (system == 1) {
+      use_three_gensets(f);
+    }
+    for (int objective = 0; objective < 2; objective++) {
+      rc_planner_config_t cfg;
+      full_particle_config(&cfg, 300);
+      cfg.objective = objective ? RC_OBJECTIVE_SUCCESS_THEN_TIME : RC_OBJECTIVE_SUMMED_RISK;
+      cfg.improve_kicks = 100000;
+      cfg.improve_kick_share = 0.5;
+      rc_planner_t *p = make_planner(f, &cfg, f->arena_size);
+      rc_rng_t rng;
+      rc_rng_seed(&rng, 3);
+      const int fallback = STANDARD(f);
+      uint64_t kicks = 0;
+      for (size_t step = 0; step < 12; step += 3) {
+        static rc_plan_t plan;
+        assert_int_equal(rc_planner_plan(p, &f->root, &f->mission, step, step ? fallback : -1,
+                                         &rng, &plan),
+                         RC_OK);
+        kicks += plan.stats.improve_kicks;
+        assert_true(fabs(plan.search_return + plan.predicted_loss) < 1e-12);
+        if (!objective) {
+          const double replayed = replay_loss(f, plan.plan, step, step ? fallback : -1, 0, 0.0);
+          assert_true(fabs(plan.search_return + replayed) < 1e-12);
+        }
+        for (size_t t = step; t < step + 3; t++) { /* the plan's first three steps */
+          assert_int_equal(rc_powerchain_transition(f->prop, &f->root, &f->root,
+                                                    (size_t)plan.plan[t - step],
+                                                    &f->mission.demand[t]),
+                           RC_OK);
+        }
+      }
+      assert_true(kicks > 0);
+      fixture_prepare(f); /* the root sampled again */
+    }
+  }
 }
 
 /* Restarts bounded by work (improve_kick_share): their particle group
@@ -691,6 +790,10 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_recomputed_states_equal_stored_states, setup,
                                       teardown),
       cmocka_unit_test_setup_teardown(test_safe_group_shortcuts_change_no_plan, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_safe_group_shortcuts_shorten_local_search_trials, setup,
+                                      teardown),
+      cmocka_unit_test_setup_teardown(test_local_search_recalls_group_states_exactly, setup,
+                                      teardown),
       cmocka_unit_test_setup_teardown(test_default_subsampled_rollouts_three_steps_optimal, setup,
                                       teardown),
       cmocka_unit_test_setup_teardown(test_default_subsampled_rollouts_four_steps_optimal, setup,
@@ -702,6 +805,7 @@ int main(void) {
                                       teardown),
       cmocka_unit_test_setup_teardown(test_local_search_three_gensets, setup, teardown),
       cmocka_unit_test_setup_teardown(test_kicks_never_worsen_the_local_optimum, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_restarts_keep_the_return_exact, setup, teardown),
       cmocka_unit_test_setup_teardown(test_kick_share_bounds_the_work, setup, teardown),
       cmocka_unit_test_setup_teardown(test_change_penalty_keeps_configuration, setup, teardown),
       cmocka_unit_test_setup_teardown(test_three_gensets_plan_is_optimal, setup, teardown),

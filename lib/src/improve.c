@@ -13,6 +13,8 @@
 #define CHECKPOINTS (RC_MAX_STEPS + 1)
 /* A trial must beat the incumbent by more than this (ties would cycle). */
 #define GAIN 1e-12
+/* At most this many recalled states per group (a power of two). */
+#define RECALL_MAX_ENTRIES 4096u
 
 struct rc_improver {
   rc_model_t model;
@@ -25,7 +27,6 @@ struct rc_improver {
   unsigned char *ever_short;
   double before[CHECKPOINTS];
   rc_particles_t trial; /* parameters of the root; states of the groups a trial changed */
-  rc_particles_t view;  /* a checkpoint seen as a set (its states, the root's rest) */
   unsigned char *trial_short;
   unsigned char *step_short;
   uint16_t cand[RC_MAX_STEPS];
@@ -35,7 +36,11 @@ struct rc_improver {
    * at least that much loss still to come. */
   double after[1u << RC_MAX_GROUPS][CHECKPOINTS];
   double at[1u << RC_MAX_GROUPS][CHECKPOINTS]; /* the same, at depth d alone */
-  unsigned char *group_short; /* per particle: a bit per group short at the depth */
+  /* The incumbent's shortfalls: for depth d and particle i, group_short[d * n
+   * + i] has bit g set when group g is short there. A trial reads those of
+   * the groups it did not change (their subsets and states are the
+   * incumbent's) instead of testing them again. */
+  unsigned char *group_short;
   /* The last trial's states of each group it changed, from the depth where
    * it changed the group (start) on: entry k holds the states after depth
    * start + k, stepped under subset[k]. A later trial that changes the group
@@ -44,9 +49,27 @@ struct rc_improver {
    * the same inputs give the same states. Valid for one incumbent. */
   struct {
     double *state;     /* CHECKPOINTS x dims x n */
+    unsigned char *flags; /* CHECKPOINTS x n: the group's particles short after each entry */
     unsigned subset[CHECKPOINTS];
     size_t start, len; /* len 0: nothing cached */
   } path[RC_MAX_GROUPS];
+  /* States of a group by its whole history, kept across trials, passes and
+   * restarts of one run: a pass after an improvement in another group, and
+   * a restart's replay of the part it did not kick, step the same histories
+   * again, and the same history gives the same states. Direct-mapped per
+   * group; an entry is checked against the history itself, the hash only
+   * picks the slot. No entries: no store. */
+  struct {
+    size_t entries;          /* a power of two, or 0 */
+    uint64_t *hash;          /* 0: empty */
+    unsigned char *depth;    /* the entry's states are those after this depth */
+    unsigned char *history;  /* entries x CHECKPOINTS: the group's subset at depths 0..depth */
+    double *state;           /* entries x dims x n */
+    unsigned char *flagged;  /* the entry's shortfall flags are known */
+    unsigned char *flags;    /* entries x n: the group's particles short at that depth */
+  } recall[RC_MAX_GROUPS];
+  unsigned char *own_short; /* groups x n: a trial's changed group's particles short at the depth */
+  double total_weight; /* the root's weights summed in particle order */
   rc_improve_stats_t stats;
   /* While kicking: stats.particle_steps may not pass this; a step that would
    * sets `spent` and fails with RC_E_DEADLINE, which ends the kicks. */
@@ -60,7 +83,8 @@ size_t rc_improver_bytes(const rc_model_t *m) {
   const size_t n = m->particles;
   return align_up(sizeof(rc_improver_t)) +
          2 * align_up(CHECKPOINTS * m->state_dim * n * sizeof(double)) + RC_MAX_GROUPS * ALIGN +
-         align_up(CHECKPOINTS * n) + 3 * align_up(n) +
+         2 * align_up(CHECKPOINTS * n) + 2 * align_up(n) + align_up(RC_MAX_GROUPS * n) +
+         m->ops->groups(m->self) * align_up(CHECKPOINTS * n) +
          rc_particles_bytes_dims(m->state_dim, m->param_dim, n) + 2 * ALIGN;
 }
 
@@ -80,30 +104,51 @@ rc_improver_t *rc_improver_create(const rc_model_t *m, rc_arena_t *arena) {
   imp->state = rc_arena_alloc(arena, CHECKPOINTS * m->state_dim * n * sizeof(double), ALIGN);
   for (size_t g = 0; g < imp->groups; g++) {
     imp->path[g].state = rc_arena_alloc(arena, CHECKPOINTS * imp->dims[g] * n * sizeof(double), ALIGN);
-    assert(imp->path[g].state != NULL);
+    imp->path[g].flags = rc_arena_alloc(arena, CHECKPOINTS * n, ALIGN);
+    assert(imp->path[g].state != NULL && imp->path[g].flags != NULL);
   }
   imp->ever_short = rc_arena_alloc(arena, CHECKPOINTS * n, ALIGN);
   imp->trial_short = rc_arena_alloc(arena, n, ALIGN);
   imp->step_short = rc_arena_alloc(arena, n, ALIGN);
-  imp->group_short = rc_arena_alloc(arena, n, ALIGN);
+  imp->group_short = rc_arena_alloc(arena, CHECKPOINTS * n, ALIGN);
+  imp->own_short = rc_arena_alloc(arena, RC_MAX_GROUPS * n, ALIGN);
   const size_t set_bytes = rc_particles_bytes_dims(m->state_dim, m->param_dim, n);
   void *mem = rc_arena_alloc(arena, set_bytes, ALIGN);
   rc_status_t st = rc_particles_init_dims(&imp->trial, m->state_dim, m->param_dim, n, mem, set_bytes);
   assert(st == RC_OK && imp->state && imp->ever_short && imp->trial_short && imp->step_short &&
-         imp->group_short);
+         imp->group_short && imp->own_short);
   (void)st;
   return imp;
 }
 
-static double *checkpoint(const rc_improver_t *imp, size_t d, size_t dim) {
-  return imp->state + (d * imp->model.state_dim + dim) * imp->n;
+size_t rc_improver_carve_recall(rc_improver_t *imp, rc_arena_t *arena, size_t max_bytes) {
+  size_t per_entry = 0; /* one entry of every group */
+  for (size_t g = 0; g < imp->groups; g++) {
+    per_entry += imp->dims[g] * imp->n * sizeof(double) + sizeof(uint64_t) + 2 + CHECKPOINTS +
+                 imp->n;
+  }
+  const size_t overhead = imp->groups * 6 * ALIGN;
+  size_t entries = RECALL_MAX_ENTRIES;
+  while (entries > 0 && (max_bytes < overhead || entries > (max_bytes - overhead) / per_entry)) {
+    entries /= 2;
+  }
+  for (size_t g = 0; g < imp->groups && entries > 0; g++) {
+    imp->recall[g].entries = entries;
+    imp->recall[g].hash = rc_arena_alloc(arena, entries * sizeof(uint64_t), ALIGN);
+    imp->recall[g].depth = rc_arena_alloc(arena, entries, ALIGN);
+    imp->recall[g].history = rc_arena_alloc(arena, entries * CHECKPOINTS, ALIGN);
+    imp->recall[g].state =
+        rc_arena_alloc(arena, entries * imp->dims[g] * imp->n * sizeof(double), ALIGN);
+    imp->recall[g].flagged = rc_arena_alloc(arena, entries, ALIGN);
+    imp->recall[g].flags = rc_arena_alloc(arena, entries * imp->n, ALIGN);
+    assert(imp->recall[g].hash && imp->recall[g].depth && imp->recall[g].history &&
+           imp->recall[g].state && imp->recall[g].flagged && imp->recall[g].flags); /* sized above */
+  }
+  return entries;
 }
 
-/* Point the view at checkpoint d (the states at the start of depth d). */
-static void view_at(rc_improver_t *imp, size_t d) {
-  for (size_t k = 0; k < imp->model.state_dim; k++) {
-    imp->view.state[k] = checkpoint(imp, d, k);
-  }
+static double *checkpoint(const rc_improver_t *imp, size_t d, size_t dim) {
+  return imp->state + (d * imp->model.state_dim + dim) * imp->n;
 }
 
 static void copy_groups(rc_improver_t *imp, size_t d, unsigned groups, int into_checkpoint) {
@@ -133,33 +178,36 @@ static unsigned differing_groups(const rc_improver_t *imp, uint16_t a, uint16_t 
   return mask;
 }
 
-/* The loss of depth d under `action`: the groups in `own` from the trial
- * set, the others from checkpoint d + 1 (the incumbent's states, which
- * those groups share). Updates `ever` (short on some step so far). */
+/* The loss of depth d: the shortfalls of the groups in `own` (those the
+ * trial changed) from imp->own_short, set when each was stepped, the
+ * others' those of the incumbent at depth d (group_short: they have its
+ * subsets and states there). Updates `ever` (short on some step so far). */
 static double step_loss(rc_improver_t *imp, const rc_improve_problem_t *prob, size_t d,
-                        uint16_t action, unsigned own, unsigned char *ever) {
-  const rc_model_t *m = &imp->model;
-  const unsigned all = (1u << imp->groups) - 1u;
-  const size_t t = prob->step0 + d;
-  memset(imp->step_short, 0, imp->n);
-  if (own) {
-    m->ops->mark_short(m->self, &imp->trial, action, prob->mission, t, own, imp->step_short);
+                        unsigned own, unsigned char *ever) {
+  const unsigned others = ((1u << imp->groups) - 1u) & ~own;
+  const unsigned char *bits = imp->group_short + d * imp->n;
+  const unsigned char *own_rows[RC_MAX_GROUPS];
+  size_t rows = 0;
+  for (size_t g = 0; g < imp->groups; g++) {
+    if ((own >> g) & 1u) {
+      own_rows[rows++] = imp->own_short + g * imp->n;
+    }
   }
-  if (all & ~own) {
-    view_at(imp, d + 1);
-    m->ops->mark_short(m->self, &imp->view, action, prob->mission, t, all & ~own, imp->step_short);
-  }
-  double short_w = 0.0, first_w = 0.0, lost_w = 0.0, total_w = 0.0;
+  /* One pass, without branches: this runs for every depth of every trial. */
+  double short_w = 0.0, first_w = 0.0, lost_w = 0.0;
   const double *w = prob->root->weight;
   for (size_t i = 0; i < imp->n; i++) {
-    total_w += w[i];
-    if (imp->step_short[i]) {
-      short_w += w[i];
-      first_w += ever[i] ? 0.0 : w[i];
-      ever[i] = 1;
+    unsigned is_short = (bits[i] & others) != 0;
+    for (size_t r = 0; r < rows; r++) {
+      is_short |= own_rows[r][i];
     }
-    lost_w += ever[i] ? w[i] : 0.0;
+    const unsigned was = ever[i];
+    short_w += is_short ? w[i] : 0.0;
+    first_w += is_short && !was ? w[i] : 0.0;
+    ever[i] = (unsigned char)(was | is_short);
+    lost_w += was | is_short ? w[i] : 0.0;
   }
+  const double total_w = imp->total_weight;
   if (!(total_w > 0.0)) {
     return 0.0;
   }
@@ -191,6 +239,91 @@ static rc_status_t step_trial(rc_improver_t *imp, const rc_improve_problem_t *pr
   return RC_OK;
 }
 
+/* Group g's subsets along seq[0..d] into h; returns its FNV-1a hash (never 0). */
+static uint64_t group_history(const rc_improver_t *imp, size_t g, size_t d, const uint16_t *seq,
+                              unsigned char *h) {
+  uint64_t hash = 14695981039346656037ull;
+  for (size_t e = 0; e <= d; e++) {
+    h[e] = (unsigned char)imp->model.ops->group_subset(imp->model.self, seq[e], g);
+    hash = (hash ^ h[e]) * 1099511628211ull;
+  }
+  return hash | 1u;
+}
+
+/* Step the trial's group g at depth d, where its history is seq[0..d]: the
+ * recalled states of that history when there are, else stepped and kept.
+ * *slot (if not NULL) is the entry that now holds that history, or
+ * NO_SLOT. */
+#define NO_SLOT SIZE_MAX
+static rc_status_t step_recalled(rc_improver_t *imp, const rc_improve_problem_t *prob, size_t g,
+                                 size_t d, const uint16_t *seq, size_t *slot_out) {
+  if (slot_out != NULL) {
+    *slot_out = NO_SLOT;
+  }
+  if (imp->recall[g].entries == 0) {
+    return step_trial(imp, prob, d, seq[d], 1u << g);
+  }
+  unsigned char h[CHECKPOINTS];
+  const uint64_t hash = group_history(imp, g, d, seq, h);
+  const size_t slot = (size_t)hash & (imp->recall[g].entries - 1);
+  const size_t block = imp->dims[g] * imp->n;
+  double *kept = imp->recall[g].state + slot * block;
+  unsigned char *kept_history = imp->recall[g].history + slot * CHECKPOINTS;
+  if (imp->recall[g].hash[slot] == hash && imp->recall[g].depth[slot] == d &&
+      memcmp(kept_history, h, d + 1) == 0) {
+    for (size_t k = 0; k < imp->dims[g]; k++) {
+      memcpy(imp->trial.state[imp->first_dim[g] + k], kept + k * imp->n, imp->n * sizeof(double));
+    }
+    imp->stats.recalled_steps++;
+    if (slot_out != NULL) {
+      *slot_out = slot;
+    }
+    return RC_OK;
+  }
+  rc_status_t st = step_trial(imp, prob, d, seq[d], 1u << g);
+  if (st == RC_OK) {
+    for (size_t k = 0; k < imp->dims[g]; k++) {
+      memcpy(kept + k * imp->n, imp->trial.state[imp->first_dim[g] + k], imp->n * sizeof(double));
+    }
+    imp->recall[g].hash[slot] = hash;
+    imp->recall[g].depth[slot] = (unsigned char)d;
+    imp->recall[g].flagged[slot] = 0;
+    memcpy(kept_history, h, d + 1);
+    if (slot_out != NULL) {
+      *slot_out = slot;
+    }
+  }
+  return st;
+}
+
+/* imp->own_short's row for group g: its particles short at depth d under
+ * `action` on the trial set, from the recall entry `slot` when it has them
+ * (the same history gives the same states and so the same shortfalls). */
+static void note_own_shortfalls(rc_improver_t *imp, const rc_improve_problem_t *prob, size_t g,
+                                size_t d, uint16_t action, size_t slot) {
+  unsigned char *flags = imp->own_short + g * imp->n;
+  unsigned char *kept = slot == NO_SLOT ? NULL : imp->recall[g].flags + slot * imp->n;
+  if (kept != NULL && imp->recall[g].flagged[slot]) {
+    memcpy(flags, kept, imp->n);
+    return;
+  }
+  memset(flags, 0, imp->n);
+  imp->model.ops->mark_short(imp->model.self, &imp->trial, action, prob->mission,
+                             prob->step0 + d, 1u << g, flags);
+  if (kept != NULL) {
+    memcpy(kept, flags, imp->n);
+    imp->recall[g].flagged[slot] = 1;
+  }
+}
+
+static void forget_recalled(rc_improver_t *imp) {
+  for (size_t g = 0; g < imp->groups; g++) {
+    if (imp->recall[g].entries) {
+      memset(imp->recall[g].hash, 0, imp->recall[g].entries * sizeof(uint64_t));
+    }
+  }
+}
+
 static void forget_paths(rc_improver_t *imp) {
   for (size_t g = 0; g < imp->groups; g++) {
     imp->path[g].len = 0;
@@ -212,33 +345,46 @@ static rc_status_t step_changed_group(rc_improver_t *imp, const rc_improve_probl
   for (size_t dim = imp->first_dim[g]; *reuse && dim < imp->first_dim[g] + imp->dims[g]; dim++) {
     memcpy(imp->trial.state[dim], path_entry(imp, g, k, dim), imp->n * sizeof(double));
   }
+  unsigned char *flags = imp->own_short + g * imp->n;
+  unsigned char *path_flags = imp->path[g].flags + k * imp->n;
   if (*reuse) {
+    memcpy(flags, path_flags, imp->n);
     return RC_OK;
   }
-  rc_status_t st = step_trial(imp, prob, d, action, 1u << g);
+  size_t slot;
+  rc_status_t st = step_recalled(imp, prob, g, d, imp->cand, &slot);
   for (size_t dim = imp->first_dim[g]; st == RC_OK && dim < imp->first_dim[g] + imp->dims[g];
        dim++) {
     memcpy(path_entry(imp, g, k, dim), imp->trial.state[dim], imp->n * sizeof(double));
+  }
+  if (st == RC_OK) {
+    note_own_shortfalls(imp, prob, g, d, action, slot);
+    memcpy(path_flags, flags, imp->n);
   }
   imp->path[g].subset[k] = s;
   imp->path[g].len = k + 1; /* what followed came from another path */
   return st;
 }
 
-/* imp->at[.][d]: for every group mask, the weight of the particles short at
- * depth d in one of its groups (the trial set holds the incumbent's states
- * at the end of depth d). */
+/* The incumbent's shortfalls at depth d, group by group, into
+ * imp->group_short (the trial set holds the incumbent's states at the end of
+ * depth d), and for the summed risk imp->at[.][d]: for every group mask, the
+ * weight of the particles short at depth d in one of its groups. */
 static void note_group_shortfalls(rc_improver_t *imp, const rc_improve_problem_t *prob, size_t d,
                                   uint16_t action) {
   const rc_model_t *m = &imp->model;
-  memset(imp->group_short, 0, imp->n);
+  unsigned char *bits = imp->group_short + d * imp->n;
+  memset(bits, 0, imp->n);
   for (size_t g = 0; g < imp->groups; g++) {
     memset(imp->step_short, 0, imp->n);
     m->ops->mark_short(m->self, &imp->trial, action, prob->mission, prob->step0 + d, 1u << g,
                        imp->step_short);
     for (size_t i = 0; i < imp->n; i++) {
-      imp->group_short[i] |= (unsigned char)(imp->step_short[i] << g);
+      bits[i] |= (unsigned char)(imp->step_short[i] << g);
     }
+  }
+  if (prob->objective != RC_OBJECTIVE_SUMMED_RISK) {
+    return;
   }
   const unsigned masks = 1u << imp->groups;
   double total_w = 0.0;
@@ -248,8 +394,8 @@ static void note_group_shortfalls(rc_improver_t *imp, const rc_improve_problem_t
   for (size_t i = 0; i < imp->n; i++) {
     const double w = prob->root->weight[i];
     total_w += w;
-    for (unsigned mask = 1; mask < masks && imp->group_short[i]; mask++) {
-      imp->at[mask][d] += (imp->group_short[i] & mask) ? w : 0.0;
+    for (unsigned mask = 1; mask < masks && bits[i]; mask++) {
+      imp->at[mask][d] += (bits[i] & mask) ? w : 0.0;
     }
   }
   for (unsigned mask = 0; mask < masks; mask++) {
@@ -261,7 +407,7 @@ static void note_group_shortfalls(rc_improver_t *imp, const rc_improve_problem_t
  * checkpoint where the group is unchanged there, the last trial's path where
  * it has one, else stepped. */
 static rc_status_t rebuild_group(rc_improver_t *imp, const rc_improve_problem_t *prob, size_t g,
-                                 size_t d, uint16_t action, unsigned changed) {
+                                 size_t d, const uint16_t *actions, unsigned changed) {
   const size_t k = d - imp->path[g].start;
   if (!((changed >> g) & 1u) || d < imp->path[g].start) {
     copy_groups(imp, d + 1, 1u << g, 0);
@@ -273,7 +419,7 @@ static rc_status_t rebuild_group(rc_improver_t *imp, const rc_improve_problem_t 
     }
     return RC_OK;
   }
-  return step_trial(imp, prob, d, action, 1u << g);
+  return step_recalled(imp, prob, g, d, actions, NULL);
 }
 
 /* Recompute the checkpoints after depth `from` for actions, which differ
@@ -287,19 +433,17 @@ static rc_status_t rebuild(rc_improver_t *imp, const rc_improve_problem_t *prob,
   for (size_t d = from; d < prob->horizon; d++) {
     rc_status_t st = RC_OK;
     for (size_t g = 0; st == RC_OK && g < imp->groups; g++) {
-      st = rebuild_group(imp, prob, g, d, actions[d], changed);
+      st = rebuild_group(imp, prob, g, d, actions, changed);
     }
     if (st != RC_OK) {
       return st;
     }
-    if (prob->objective == RC_OBJECTIVE_SUMMED_RISK) {
-      note_group_shortfalls(imp, prob, d, actions[d]);
-    }
+    note_group_shortfalls(imp, prob, d, actions[d]);
     copy_groups(imp, d + 1, changed, 1);
     unsigned char *ever = imp->ever_short + (d + 1) * imp->n;
     memcpy(ever, imp->ever_short + d * imp->n, imp->n);
     const int last = d ? actions[d - 1] : prob->previous;
-    imp->before[d + 1] = imp->before[d] - step_loss(imp, prob, d, actions[d], all, ever) -
+    imp->before[d + 1] = imp->before[d] - step_loss(imp, prob, d, 0, ever) -
                          change_cost(prob, last, actions[d]);
   }
   /* Every suffix sum: those before `from` include the new steps too. */
@@ -312,6 +456,35 @@ static rc_status_t rebuild(rc_improver_t *imp, const rc_improve_problem_t *prob,
     }
   }
   return RC_OK;
+}
+
+/* Group g is not stepped at depth d of a trial: its states there stay those
+ * of an earlier depth, which meet the step anyway (the group is safe there),
+ * and the cached path ends before d. */
+static void skip_safe_step(rc_improver_t *imp, size_t g, size_t d, int *reuse) {
+  const size_t k = d - imp->path[g].start;
+  memset(imp->own_short + g * imp->n, 0, imp->n); /* a safe group is never short */
+  imp->path[g].len = imp->path[g].len < k ? imp->path[g].len : k;
+  *reuse = 0;
+  imp->stats.safe_steps++;
+}
+
+/* One past the last depth from d on where group g can fall short under
+ * imp->cand (d when there is none): past it the group's states decide no
+ * loss of the trial, so it need not be stepped there (a trial that is
+ * adopted is rebuilt in full, so the checkpoints stay exact). */
+static size_t needed_until(const rc_improver_t *imp, const rc_improve_problem_t *prob, size_t g,
+                           size_t d) {
+  if (!prob->skip_safe) {
+    return prob->horizon;
+  }
+  const rc_model_t *m = &imp->model;
+  for (size_t e = prob->horizon; e > d; e--) {
+    if (!m->ops->group_safe(m->self, g, imp->cand[e - 1], prob->mission, prob->step0 + e - 1)) {
+      return e;
+    }
+  }
+  return d;
 }
 
 /* The return of imp->cand, which equals `actions` before depth `from` and
@@ -327,6 +500,7 @@ static rc_status_t trial_return(rc_improver_t *imp, const rc_improve_problem_t *
   double acc = imp->before[from];
   unsigned own = 0; /* groups whose history the trial changed */
   int reuse[RC_MAX_GROUPS];
+  size_t until[RC_MAX_GROUPS]; /* needed_until for the groups of `own` */
   int last = from ? imp->cand[from - 1] : prob->previous;
   for (size_t d = from; d < prob->horizon; d++) {
     const unsigned fresh = differing_groups(imp, imp->cand[d], actions[d]) & ~own;
@@ -338,15 +512,18 @@ static rc_status_t trial_return(rc_improver_t *imp, const rc_improve_problem_t *
         reuse[g] = imp->path[g].start == d;
         imp->path[g].len = reuse[g] ? imp->path[g].len : 0;
         imp->path[g].start = d;
+        until[g] = needed_until(imp, prob, g, d);
       }
-      if ((own >> g) & 1u) {
+      if (((own >> g) & 1u) && d < until[g]) {
         st = step_changed_group(imp, prob, g, d, imp->cand[d], &reuse[g]);
+      } else if ((own >> g) & 1u) {
+        skip_safe_step(imp, g, d, &reuse[g]);
       }
     }
     if (st != RC_OK) {
       return st;
     }
-    acc -= step_loss(imp, prob, d, imp->cand[d], own, imp->trial_short) +
+    acc -= step_loss(imp, prob, d, own, imp->trial_short) +
            change_cost(prob, last, imp->cand[d]);
     last = imp->cand[d];
     const double still = d >= last_change ? imp->after[all & ~own][d + 1] : 0.0;
@@ -527,7 +704,13 @@ static rc_status_t swap_pass(rc_improver_t *imp, const rc_improve_problem_t *pro
 static rc_status_t start_from(rc_improver_t *imp, const rc_improve_problem_t *prob,
                               const uint16_t *actions, double *ret) {
   memset(imp->ever_short, 0, imp->n);
-  forget_paths(imp);
+  /* Rebuild every group from the root: a path's start left from an earlier
+   * trial would make rebuild_group copy the checkpoints before it, which
+   * may be another sequence's (an earlier restart's). */
+  for (size_t g = 0; g < imp->groups; g++) {
+    imp->path[g].start = 0;
+    imp->path[g].len = 0;
+  }
   imp->before[0] = 0.0;
   rc_status_t st = rebuild(imp, prob, actions, 0, (1u << imp->groups) - 1u);
   *ret = st == RC_OK ? imp->before[prob->horizon] : *ret;
@@ -606,16 +789,15 @@ static rc_status_t kick_once(rc_improver_t *imp, const rc_improve_problem_t *pro
 rc_status_t rc_improver_run(rc_improver_t *imp, const rc_improve_problem_t *prob,
                             uint16_t *actions, double *ret, rc_improve_stats_t *stats) {
   memset(&imp->stats, 0, sizeof imp->stats);
+  forget_recalled(imp); /* they were another root's */
+  imp->total_weight = 0.0;
+  for (size_t i = 0; i < imp->n; i++) {
+    imp->total_weight += prob->root->weight[i];
+  }
   rc_status_t st = rc_particles_copy(&imp->trial, prob->root);
   if (st != RC_OK) {
     return st;
   }
-  /* The view shares the root's parameters and weights, read only. */
-  imp->view = imp->trial;
-  for (size_t k = 0; k < prob->root->param_dim; k++) {
-    imp->view.param[k] = prob->root->param[k];
-  }
-  imp->view.weight = prob->root->weight;
   copy_groups(imp, 0, (1u << imp->groups) - 1u, 1); /* checkpoint 0: the root's states */
   imp->work_limit = UINT64_MAX;
   imp->spent = 0;

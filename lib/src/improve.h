@@ -44,11 +44,16 @@ typedef struct {
   uint64_t work_before;       /* particle group steps the caller spent before the improver */
   const rc_constraints_t *constraints; /* NULL: none; else every sequence keeps to them */
   const rc_history_t *history;         /* with constraints: the history before the first step */
+  int skip_safe;              /* the model's group_safe bound holds for the root: a trial
+                                 need not step a group it changed past the last depth where
+                                 the group can fall short */
 } rc_improve_problem_t;
 
 typedef struct {
   uint64_t trials;      /* sequences tried */
   uint64_t skipped;     /* moves not tried: they change only groups never short */
+  uint64_t safe_steps;  /* group steps a trial left out: no later depth could use them */
+  uint64_t recalled_steps; /* group steps copied from states of the same group history */
   uint64_t improvements;
   uint64_t kicks;       /* restarts from a kicked incumbent */
   uint64_t kick_wins;   /* kicks whose descent beat the incumbent */
@@ -66,6 +71,12 @@ size_t rc_improver_bytes(const rc_model_t *model);
 /* Carve an improver for `model` (all particles) from `arena`; NULL when it
  * does not fit. */
 rc_improver_t *rc_improver_create(const rc_model_t *model, rc_arena_t *arena);
+
+/* Give the improver a store of group states by group history (at most
+ * max_bytes of `arena`, none if that is too little for one entry per
+ * group); returns its entries per group. Its results are bit for bit those
+ * of stepping again; it only saves the steps. */
+size_t rc_improver_carve_recall(rc_improver_t *imp, rc_arena_t *arena, size_t max_bytes);
 
 /* Improve actions[0..horizon-1], whose exact return is *ret (the planner's
  * return: minus the objective's losses and change penalties), in place,

@@ -105,6 +105,7 @@ struct rc_planner {
   double point_param[RC_MAX_PARAM_DIM]; /* and mean parameters (once per rollout) */
   node_t *nodes;
   size_t node_cap;
+  size_t recall_entries; /* the local search's store of group states, per group */
   size_t node_count;
   pool_t pool[RC_MAX_GROUPS];
   unsigned char *slots; /* slot_cap flag slots of slot_bytes */
@@ -185,8 +186,8 @@ void rc_planner_config_default(rc_planner_config_t *cfg, size_t particles) {
       .improve = RC_IMPROVE_LOCAL,
       .greedy_seed = 1,
       .search_share = 0.5,
-      .improve_kicks = 0,
-      .improve_kick_share = 0.0,
+      .improve_kicks = RC_MAX_IMPROVE_KICKS,
+      .improve_kick_share = RC_DEFAULT_IMPROVE_KICK_SHARE,
       .exact_margin = 0.05,
       .share_group_states = 1,
       .skip_safe_groups = 1,
@@ -332,6 +333,13 @@ static void carve_tree(rc_planner_t *p, rc_arena_t *arena) {
   p->nodes = rc_arena_alloc(arena, p->node_cap * sizeof(node_t), ALIGN);
   assert(p->nodes != NULL); /* guaranteed by the min_bytes check */
 
+  /* The local search's store of group states: a quarter of what the nodes
+   * left (it saves most of the local search's steps, docs/planner.md); the
+   * pools and slots get the rest. */
+  if (p->improver != NULL && p->cfg.share_group_states) {
+    p->recall_entries =
+        rc_improver_carve_recall(p->improver, arena, rc_arena_remaining(arena, ALIGN) / 4);
+  }
   const size_t n = p->cfg.particles;
   p->slot_bytes = align_up(n);
   size_t per_entry = p->slot_bytes + ALIGN;
@@ -1403,6 +1411,7 @@ static rc_improve_problem_t sequence_problem(const rc_planner_t *p, double start
       .work_before = p->particle_group_steps,
       .constraints = p->cons,
       .history = &p->history,
+      .skip_safe = p->shortcuts,
   };
 }
 

@@ -41,6 +41,11 @@ typedef enum {
 #define RC_MAX_IMPROVE_KICKS 100000u
 /* Largest work share of the restarts (improve_kick_share). */
 #define RC_MAX_IMPROVE_KICK_SHARE 1000.0
+/* The default: restarts while their work stays within a quarter of the work
+ * before them (docs/planner.md, "Restarts bounded by work"); their count is
+ * then RC_MAX_IMPROVE_KICKS, so a share of 0 with the default count asks for
+ * that many restarts. */
+#define RC_DEFAULT_IMPROVE_KICK_SHARE 0.25
 
 /* What the search maximises. */
 typedef enum {
