@@ -989,11 +989,13 @@ static void evaluation_settings(FILE *f, const options_t *o, const rc_scenario_t
   fprintf(f,
           " monitor=%s particles=%zu iterations=%llu deadline_ms=%.17g rollout=%s"
           " rollout_particles=%zu exploration=%.17g exact_margin=%.17g objective=%s"
-          " change_penalty=%.17g memory_mib=%.17g rollout_integrator=%s rk4_substeps=%u"
+          " change_penalty=%.17g improve_kicks=%u improve_kick_share=%.17g"
+          " memory_mib=%.17g rollout_integrator=%s rk4_substeps=%u"
           " threads=%u mission_update=%s demand_model=%s scenario=%s system=%016llx",
           monitor_names[o->monitor], o->particles, (unsigned long long)c->iterations,
           c->deadline_ms, rollout_names[o->rollout], c->rollout_particles, c->exploration,
-          c->exact_margin, app_objective_names[o->objective], c->change_penalty, o->shared.memory_mib,
+          c->exact_margin, app_objective_names[o->objective], c->change_penalty, c->improve_kicks,
+          c->improve_kick_share, o->shared.memory_mib,
           integrator_names[o->rollout_integrator], o->rk4_substeps, o->threads,
           o->mission_update ? o->mission_update : "none", app_demand_model_names[o->demand_model],
           o->shared.scenario_path ? o->shared.scenario_path : "built-in",
