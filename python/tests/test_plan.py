@@ -55,7 +55,7 @@ def test_the_defaults_are_the_librarys():
     assert d["iterations"] == 10000 and d["rollout"] == "balanced"
     assert d["rollout_particles"] == 20 and reconf.planner_defaults(10)["rollout_particles"] == 10
     assert d["max_stored_sets"] is None and d["answer"] == "best-sequence"
-    assert d["improve_kick_share"] == 0.0
+    assert d["improve_kicks"] == 100000 and d["improve_kick_share"] == 0.25
     sc = reconf.Scenario()
     root = sc.sample(30, 1)
     explicit = reconf.plan(sc, root, **dict(reconf.planner_defaults(30), iterations=100))
