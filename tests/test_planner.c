@@ -279,54 +279,47 @@ static void test_safe_group_shortcuts_change_no_plan(void **state) {
   assert_true(fast.stats.group_steps < slow.stats.group_steps);
 }
 
-/* The local search's trials use the same bound: past the last step where a
- * group it changed can fall short, a trial does not step it. The restarts
- * (kicks) are the local search's work alone, so with the same draws they
- * try the same sequences and adopt the same ones, with less work. */
-static void test_safe_group_shortcuts_shorten_local_search_trials(void **state) {
-  fixture_t *f = *state;
+/* Plans the reference from step 8 with 6 restarts (the local search's work
+ * alone), with a shortcut on and then switched off by `switch_off`: the
+ * same draws must try and adopt the same sequences and give the same plan,
+ * the shortcut only saving restart work. */
+static void check_shortcut_only_saves_restart_work(fixture_t *f, const char *what,
+                                                   void (*switch_off)(rc_planner_config_t *)) {
   advance_standard(f, 8);
   rc_planner_config_t cfg;
   full_particle_config(&cfg, 300);
   cfg.improve_kicks = 6;
   cfg.improve_kick_share = 0.0; /* a count of restarts, no work bound */
-  static rc_plan_t fast, slow;
-  plan_once(f, &cfg, f->arena_size, 5, &fast);
-  cfg.skip_safe_groups = 0;
-  plan_once(f, &cfg, f->arena_size, 5, &slow);
-  assert_same_plan(&fast, &slow);
-  assert_true(fast.search_return == slow.search_return);
-  assert_int_equal(fast.stats.improve_kicks, 6);
-  assert_int_equal(fast.stats.improve_trials, slow.stats.improve_trials);
-  assert_int_equal(fast.stats.improvements, slow.stats.improvements);
-  assert_true(fast.stats.kick_work > 0);
-  assert_true(fast.stats.kick_work < slow.stats.kick_work);
+  static rc_plan_t with, without;
+  plan_once(f, &cfg, f->arena_size, 5, &with);
+  switch_off(&cfg);
+  plan_once(f, &cfg, f->arena_size, 5, &without);
+  assert_same_plan(&with, &without);
+  assert_true(with.search_return == without.search_return);
+  assert_int_equal(with.stats.improve_kicks, 6);
+  assert_int_equal(with.stats.improve_trials, without.stats.improve_trials);
+  assert_int_equal(with.stats.improvements, without.stats.improvements);
+  print_message("restarts' work: %llu particle group steps with %s, %llu without\n",
+                (unsigned long long)with.stats.kick_work, what,
+                (unsigned long long)without.stats.kick_work);
+  assert_true(with.stats.kick_work > 0);
+  assert_true(with.stats.kick_work < without.stats.kick_work);
+}
+
+static void no_safe_group_shortcuts(rc_planner_config_t *cfg) { cfg->skip_safe_groups = 0; }
+static void no_shared_group_states(rc_planner_config_t *cfg) { cfg->share_group_states = 0; }
+
+/* The local search's trials use the same bound: past the last step where a
+ * group it changed can fall short, a trial does not step it. */
+static void test_safe_group_shortcuts_shorten_local_search_trials(void **state) {
+  check_shortcut_only_saves_restart_work(*state, "safe steps", no_safe_group_shortcuts);
 }
 
 /* The local search keeps the states of the group histories it stepped
  * (with share_group_states): later passes and restarts copy them instead of
- * stepping again, which gives the same states, so the same sequences are
- * tried and adopted with fewer steps computed. */
+ * stepping again, which gives the same states. */
 static void test_local_search_recalls_group_states_exactly(void **state) {
-  fixture_t *f = *state;
-  advance_standard(f, 8);
-  rc_planner_config_t cfg;
-  full_particle_config(&cfg, 300);
-  cfg.improve_kicks = 6;
-  cfg.improve_kick_share = 0.0; /* a count of restarts, no work bound */
-  static rc_plan_t shared, alone;
-  plan_once(f, &cfg, f->arena_size, 5, &shared);
-  cfg.share_group_states = 0;
-  plan_once(f, &cfg, f->arena_size, 5, &alone);
-  assert_same_plan(&shared, &alone);
-  assert_true(shared.search_return == alone.search_return);
-  assert_int_equal(shared.stats.improve_kicks, 6);
-  assert_int_equal(shared.stats.improve_trials, alone.stats.improve_trials);
-  assert_int_equal(shared.stats.improvements, alone.stats.improvements);
-  print_message("restarts' work: %llu particle group steps with recall, %llu without\n",
-                (unsigned long long)shared.stats.kick_work,
-                (unsigned long long)alone.stats.kick_work);
-  assert_true(shared.stats.kick_work < alone.stats.kick_work);
+  check_shortcut_only_saves_restart_work(*state, "recall", no_shared_group_states);
 }
 
 static void test_tiny_arena_still_answers(void **state) {

@@ -166,14 +166,13 @@ struct rc_engine_integrator {
   size_t slots;
   /* The current call's moving entries (running, below A_L,max), packed in
    * entry order: packed entry j is entry index[j], and the entries of block b
-   * are packed[block_end[b-1] .. block_end[b]-1]. Entries from `active` to
-   * the slot's length are padding that never moves. */
+   * are packed[block_end[b-1] .. block_end[b]-1]. Entries from the last
+   * block's end to the slot's length are padding that never moves. */
   double *c_p;
   double *c_n;
   double *share_kw;
   size_t *index;
   size_t block_end[RC_ENGINE_MAX_BLOCKS];
-  size_t active;
   long last_steps;
 };
 
@@ -399,7 +398,6 @@ rc_status_t rc_engine_integrate(rc_engine_integrator_t *integ, double *leak_m2,
     return RC_E_INVALID_ARG;
   }
   const size_t active = pack_moving(integ, leak_m2, c_p, c_n, share_kw, running);
-  integ->active = active;
   integ->last_steps = 0;
   if (active == 0 || duration_s == 0.0) {
     clamp_blocks(integ, leak_m2, running);

@@ -121,7 +121,7 @@ rc_improver_t *rc_improver_create(const rc_model_t *m, rc_arena_t *arena) {
   return imp;
 }
 
-size_t rc_improver_carve_recall(rc_improver_t *imp, rc_arena_t *arena, size_t max_bytes) {
+void rc_improver_carve_recall(rc_improver_t *imp, rc_arena_t *arena, size_t max_bytes) {
   size_t per_entry = 0; /* one entry of every group */
   for (size_t g = 0; g < imp->groups; g++) {
     per_entry += imp->dims[g] * imp->n * sizeof(double) + sizeof(uint64_t) + 2 + CHECKPOINTS +
@@ -144,7 +144,6 @@ size_t rc_improver_carve_recall(rc_improver_t *imp, rc_arena_t *arena, size_t ma
     assert(imp->recall[g].hash && imp->recall[g].depth && imp->recall[g].history &&
            imp->recall[g].state && imp->recall[g].flagged && imp->recall[g].flags); /* sized above */
   }
-  return entries;
 }
 
 static double *checkpoint(const rc_improver_t *imp, size_t d, size_t dim) {
@@ -274,7 +273,6 @@ static rc_status_t step_recalled(rc_improver_t *imp, const rc_improve_problem_t 
     for (size_t k = 0; k < imp->dims[g]; k++) {
       memcpy(imp->trial.state[imp->first_dim[g] + k], kept + k * imp->n, imp->n * sizeof(double));
     }
-    imp->stats.recalled_steps++;
     if (slot_out != NULL) {
       *slot_out = slot;
     }
@@ -466,7 +464,6 @@ static void skip_safe_step(rc_improver_t *imp, size_t g, size_t d, int *reuse) {
   memset(imp->own_short + g * imp->n, 0, imp->n); /* a safe group is never short */
   imp->path[g].len = imp->path[g].len < k ? imp->path[g].len : k;
   *reuse = 0;
-  imp->stats.safe_steps++;
 }
 
 /* One past the last depth from d on where group g can fall short under

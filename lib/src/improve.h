@@ -52,8 +52,6 @@ typedef struct {
 typedef struct {
   uint64_t trials;      /* sequences tried */
   uint64_t skipped;     /* moves not tried: they change only groups never short */
-  uint64_t safe_steps;  /* group steps a trial left out: no later depth could use them */
-  uint64_t recalled_steps; /* group steps copied from states of the same group history */
   uint64_t improvements;
   uint64_t kicks;       /* restarts from a kicked incumbent */
   uint64_t kick_wins;   /* kicks whose descent beat the incumbent */
@@ -74,9 +72,9 @@ rc_improver_t *rc_improver_create(const rc_model_t *model, rc_arena_t *arena);
 
 /* Give the improver a store of group states by group history (at most
  * max_bytes of `arena`, none if that is too little for one entry per
- * group); returns its entries per group. Its results are bit for bit those
- * of stepping again; it only saves the steps. */
-size_t rc_improver_carve_recall(rc_improver_t *imp, rc_arena_t *arena, size_t max_bytes);
+ * group). Its results are bit for bit those of stepping again; it only
+ * saves the steps. */
+void rc_improver_carve_recall(rc_improver_t *imp, rc_arena_t *arena, size_t max_bytes);
 
 /* Improve actions[0..horizon-1], whose exact return is *ret (the planner's
  * return: minus the objective's losses and change penalties), in place,

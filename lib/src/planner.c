@@ -105,7 +105,6 @@ struct rc_planner {
   double point_param[RC_MAX_PARAM_DIM]; /* and mean parameters (once per rollout) */
   node_t *nodes;
   size_t node_cap;
-  size_t recall_entries; /* the local search's store of group states, per group */
   size_t node_count;
   pool_t pool[RC_MAX_GROUPS];
   unsigned char *slots; /* slot_cap flag slots of slot_bytes */
@@ -337,8 +336,7 @@ static void carve_tree(rc_planner_t *p, rc_arena_t *arena) {
    * left (it saves most of the local search's steps, docs/planner.md); the
    * pools and slots get the rest. */
   if (p->improver != NULL && p->cfg.share_group_states) {
-    p->recall_entries =
-        rc_improver_carve_recall(p->improver, arena, rc_arena_remaining(arena, ALIGN) / 4);
+    rc_improver_carve_recall(p->improver, arena, rc_arena_remaining(arena, ALIGN) / 4);
   }
   const size_t n = p->cfg.particles;
   p->slot_bytes = align_up(n);
