@@ -266,7 +266,8 @@ static const app_option_t option_table[] = {
     {.name = "improve-kick-share", .metavar = "S", .kind = APP_OPT_DOUBLE,
      .offset = OPT(planner.improve_kick_share), .dmin = 0.0, .dmax = RC_MAX_IMPROVE_KICK_SHARE,
      .help = "the restarts stop before their work passes S times the\n"
-             "work before them (counted, not timed); 0 = no bound   [0.25]"},
+             "work before them (counted, not timed); 0 = no bound; with\n"
+             "--iterations 0 the deadline bounds them instead   [0.25]"},
     APP_OPTION_DEMAND_MODEL(OPT(demand_model)),
     APP_OPTION_MEMORY_MIB,
     {.name = "rollout-integrator", .metavar = "NAME", .kind = APP_OPT_CHOICE,

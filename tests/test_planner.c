@@ -346,9 +346,50 @@ static void test_tiny_arena_still_answers(void **state) {
   assert_int_equal(st, RC_E_NO_MEMORY);
 }
 
+/* The configuration allowed at `step` that is c with group g's subset set
+ * to `subset`, or -1. */
+static int with_subset(const rc_system_t *sys, int c, size_t g, unsigned subset, size_t step) {
+  rc_configuration_t want = sys->configuration[c];
+  want.subset[g] = (uint8_t)subset;
+  const int k = rc_system_configuration_index(sys, &want);
+  return k >= 0 && rc_system_allowed(sys, (size_t)k, step) ? k : -1;
+}
+
+/* No replacement of one group's subset by another at every step from some
+ * step on where the group has it (the other groups as they are) beats the
+ * plan; returns how many it replayed. */
+static size_t check_no_substitution_helps(fixture_t *f, const rc_plan_t *plan, size_t start,
+                                          int success, double penalty, double best) {
+  const rc_system_t *sys = &f->scenario.system;
+  int trial[RC_MAX_STEPS];
+  size_t tried = 0;
+  for (size_t g = 0; g < sys->groups; g++) {
+    for (size_t d = 0; d < plan->steps; d++) {
+      const unsigned old = sys->configuration[plan->plan[d]].subset[g];
+      for (unsigned subset = 0; subset < 1u << sys->group[g].units; subset++) {
+        memcpy(trial, plan->plan, plan->steps * sizeof *trial);
+        size_t changed = 0;
+        for (size_t u = d; u < plan->steps && subset != old; u++) {
+          const int c = sys->configuration[plan->plan[u]].subset[g] == old
+                            ? with_subset(sys, plan->plan[u], g, subset, start + u)
+                            : -1;
+          changed += c >= 0;
+          trial[u] = c >= 0 ? c : trial[u];
+        }
+        if (changed >= 2) {
+          tried++;
+          assert_true(replay_loss(f, trial, start, STANDARD(f), success, penalty) >= best - 1e-12);
+        }
+      }
+    }
+  }
+  return tried;
+}
+
 /* The local search on the best sequence (improve.c): with only the root's
  * children searched, it must end where no single change of one step helps
- * (checked by full replays of every such change), never worse than the
+ * and no substitution of one group's subset does (checked by full replays
+ * of every such change), never worse than the
  * search alone, with a return that is exactly the plan's replayed loss;
  * for each objective, with and without a change penalty, on the reference
  * and on three gensets (where the groups' histories differ more). */
@@ -390,6 +431,7 @@ static void check_local_optimum(fixture_t *f, size_t start, int success, double 
       assert_true(replay_loss(f, trial, start, previous, success, penalty) >= best - 1e-12);
     }
   }
+  assert_true(check_no_substitution_helps(f, &plan, start, success, penalty, best) > 0);
   rc_powerchain_destroy(roll);
 }
 
@@ -407,6 +449,59 @@ static void test_local_search_three_gensets(void **state) {
   fixture_t *f = *state;
   use_three_gensets(f);
   check_local_optimum(f, 4, 0, 0.0);
+}
+
+/* Plan a problem of the suite (scenarios/suite, docs/suite.md) on the
+ * fixture's particles from the greedy plan alone (one iteration, no
+ * restarts); *best is the answer's replayed summed risk, which must equal
+ * the planner's return. */
+static void plan_suite_problem(fixture_t *f, const char *file, rc_plan_t *plan, double *best) {
+  char path[1024];
+  snprintf(path, sizeof path, "%s/scenarios/suite/%s", RECONF_SOURCE_DIR, file);
+  FILE *in = fopen(path, "rb");
+  assert_non_null(in);
+  static char text[1 << 16];
+  const size_t len = fread(text, 1, sizeof text - 1, in);
+  fclose(in);
+  text[len] = '\0';
+  rc_scenario_default(&f->scenario);
+  rc_scenario_error_t err;
+  assert_int_equal(rc_scenario_parse(&f->scenario, text, &err), RC_OK);
+  fixture_prepare(f);
+  rc_planner_config_t cfg;
+  full_particle_config(&cfg, 1);
+  cfg.improve_kicks = 0;
+  cfg.objective = RC_OBJECTIVE_SUMMED_RISK;
+  const size_t arena_size = 64u << 20; /* up to seven units' sets over 30 steps */
+  void *arena = malloc(arena_size);
+  assert_non_null(arena);
+  rc_status_t st;
+  rc_planner_t *p = rc_planner_create(&cfg, &f->model, &f->model, arena, arena_size, &st);
+  assert_int_equal(st, RC_OK);
+  rc_rng_t rng;
+  rc_rng_seed(&rng, 3);
+  assert_int_equal(rc_planner_plan(p, &f->root, &f->mission, 0, STANDARD(f), &rng, plan), RC_OK);
+  free(arena);
+  *best = replay_loss(f, plan->plan, 0, STANDARD(f), 0, 0.0);
+  print_message("%s: summed risk %g after %llu trials\n", file, *best,
+                (unsigned long long)plan->stats.improve_trials);
+  assert_true(*best > 0.0);
+  assert_true(fabs(plan->search_return + *best) < 1e-12);
+}
+
+/* Two suite problems on which the other moves end where giving one group's
+ * work to other units wherever it comes still helps (p36: three gensets
+ * and three motors, which genset pair runs first; p47: two engines and
+ * three motors, which engine rests on alternate steps): the local search
+ * must end where no substitution helps. */
+static void test_local_search_substitutes_one_groups_subset(void **state) {
+  fixture_t *f = *state;
+  static rc_plan_t plan;
+  double best;
+  plan_suite_problem(f, "p36-gensets_motors-long_high-27.ini", &plan, &best);
+  assert_true(check_no_substitution_helps(f, &plan, 0, 0, 0.0, best) > 0);
+  plan_suite_problem(f, "p47-three_motors-alternating-15.ini", &plan, &best);
+  assert_true(check_no_substitution_helps(f, &plan, 0, 0, 0.0, best) > 0);
 }
 
 /* Restarts of the local search from kicked incumbents (improve_kicks):
@@ -714,6 +809,22 @@ static void test_cancel_stops_the_search(void **state) {
   assert_true(plan.stats.seconds >= 0.1);
   assert_true(plan.stats.seconds < 5.0 * UNIT_TIME_SCALE); /* generous: the machine is shared */
   assert_true(plan.chosen >= 0);
+  /* During the local search (the tree search's share of the deadline long
+   * past, restarts running to the deadline): the answer is the best plan so
+   * far, and the plan says it was cut short, so a daemon that is stopping
+   * can still fall back. */
+  cfg.search_share = 0.001; /* 20 ms of tree search */
+  p = make_planner(f, &cfg, f->arena_size);
+  atomic_store(&flag, 0);
+  c.delay_ms = 300 * UNIT_TIME_SCALE;
+  assert_int_equal(pthread_create(&thread, NULL, cancel_later, &c), 0);
+  assert_int_equal(rc_planner_plan(p, &f->root, &f->mission, 0, STANDARD(f), &rng, &plan), RC_OK);
+  assert_int_equal(pthread_join(thread, NULL), 0);
+  assert_true(plan.stats.cancelled);
+  assert_true(plan.stats.improve_trials > 0);
+  assert_true(plan.stats.seconds >= 0.3);
+  assert_true(plan.stats.seconds < 5.0 * UNIT_TIME_SCALE);
+  assert_true(plan.chosen >= 0);
 }
 
 static void test_bad_settings_are_rejected(void **state) {
@@ -797,6 +908,8 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_local_search_mission_success_with_penalty, setup,
                                       teardown),
       cmocka_unit_test_setup_teardown(test_local_search_three_gensets, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_local_search_substitutes_one_groups_subset, setup,
+                                      teardown),
       cmocka_unit_test_setup_teardown(test_kicks_never_worsen_the_local_optimum, setup, teardown),
       cmocka_unit_test_setup_teardown(test_restarts_keep_the_return_exact, setup, teardown),
       cmocka_unit_test_setup_teardown(test_kick_share_bounds_the_work, setup, teardown),

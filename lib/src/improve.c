@@ -678,6 +678,69 @@ static rc_status_t pair_pass(rc_improver_t *imp, const rc_improve_problem_t *pro
   return st;
 }
 
+/* Non-zero when configurations a and b differ in exactly one group, *g. */
+static int one_group_changed(const rc_improver_t *imp, uint16_t a, uint16_t b, size_t *g) {
+  const unsigned diff = differing_groups(imp, a, b);
+  if (diff == 0 || (diff & (diff - 1u)) != 0) {
+    return 0;
+  }
+  *g = 0;
+  while (!((diff >> *g) & 1u)) {
+    (*g)++;
+  }
+  return 1;
+}
+
+/* The configuration allowed at depth d that is `base` with group g's
+ * subset replaced by `subset`, or -1 when none is. */
+static int with_group_subset(const rc_improver_t *imp, const rc_improve_problem_t *prob, size_t d,
+                             uint16_t base, size_t g, unsigned subset) {
+  const unsigned others = ~(1u << g);
+  for (size_t k = 0; k < prob->allowed_count[d]; k++) {
+    const uint16_t c = prob->allowed[d][k];
+    if (imp->model.ops->group_subset(imp->model.self, c, g) == subset &&
+        (differing_groups(imp, c, base) & others) == 0) {
+      return c;
+    }
+  }
+  return -1;
+}
+
+/* One group's subset replaced by another at every step from d on where the
+ * group has it, the other groups as they are: the same work given to other
+ * units wherever it comes (resting E1 instead of E2 on every other step),
+ * which a run cannot reach when those steps are not adjacent. */
+static rc_status_t substitution_pass(rc_improver_t *imp, const rc_improve_problem_t *prob,
+                                     uint16_t *actions, double *ret, int *improved) {
+  rc_status_t st = RC_OK;
+  for (size_t d = prob->horizon; st == RC_OK && !*improved && d-- > 0;) {
+    for (size_t i = 0; st == RC_OK && !*improved && i < prob->allowed_count[d] && !out_of_time(prob);
+         i++) {
+      size_t g;
+      if (!one_group_changed(imp, prob->allowed[d][i], actions[d], &g)) {
+        continue;
+      }
+      const unsigned old = imp->model.ops->group_subset(imp->model.self, actions[d], g);
+      const unsigned subset = imp->model.ops->group_subset(imp->model.self, prob->allowed[d][i], g);
+      memcpy(imp->cand, actions, prob->horizon * sizeof *actions);
+      size_t changed = 0;
+      for (size_t u = d; u < prob->horizon; u++) {
+        const int c = imp->model.ops->group_subset(imp->model.self, actions[u], g) == old
+                          ? with_group_subset(imp, prob, u, actions[u], g, subset)
+                          : -1;
+        if (c >= 0) {
+          imp->cand[u] = (uint16_t)c;
+          changed++;
+        }
+      }
+      if (changed >= 2) { /* one step alone is the change pass's */
+        st = try_candidate(imp, prob, actions, d, ret, improved);
+      }
+    }
+  }
+  return st;
+}
+
 /* The configurations of two depths exchanged, where both are allowed. */
 static rc_status_t swap_pass(rc_improver_t *imp, const rc_improve_problem_t *prob,
                              uint16_t *actions, double *ret, int *improved) {
@@ -730,6 +793,9 @@ static rc_status_t descend(rc_improver_t *imp, const rc_improve_problem_t *prob,
     }
     if (st == RC_OK && !improved && prob->horizon > 1) {
       st = pair_pass(imp, prob, actions, ret, &improved);
+    }
+    if (st == RC_OK && !improved && prob->horizon > 1) {
+      st = substitution_pass(imp, prob, actions, ret, &improved);
     }
   }
   return st;

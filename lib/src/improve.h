@@ -2,8 +2,10 @@
  * particles (docs/planner.md, "Improving the best sequence"). Given the
  * root particles every transition is deterministic, so a sequence has one
  * exact return and the planner's best sequence can be improved by trying
- * changes to it: one step to another allowed configuration, or two steps'
- * configurations swapped. The states of every group at the start of every
+ * changes to it: one step to another allowed configuration, two steps'
+ * configurations swapped, one configuration over a run of steps, one
+ * group's subsets at two adjacent steps, or one group's subset replaced by
+ * another wherever it comes from some step on. The states of every group at the start of every
  * step of the incumbent are kept; a trial steps only the groups whose
  * history it changes and reads the others' states (and shortfalls) from
  * the incumbent, and it stops as soon as it cannot beat the incumbent

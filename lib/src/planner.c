@@ -184,7 +184,7 @@ void rc_planner_config_default(rc_planner_config_t *cfg, size_t particles) {
       .answer = RC_ANSWER_BEST_SEQUENCE,
       .improve = RC_IMPROVE_LOCAL,
       .greedy_seed = 1,
-      .search_share = 0.5,
+      .search_share = 0.1,
       .improve_kicks = RC_MAX_IMPROVE_KICKS,
       .improve_kick_share = RC_DEFAULT_IMPROVE_KICK_SHARE,
       .exact_margin = 0.05,
@@ -1405,7 +1405,8 @@ static rc_improve_problem_t sequence_problem(const rc_planner_t *p, double start
       .cancel = p->cfg.cancel,
       .kicks = p->cfg.improve_kicks,
       .rng = p->rng,
-      .kick_share = p->cfg.improve_kick_share,
+      /* A deadline alone is the budget: the restarts use what is left of it. */
+      .kick_share = p->cfg.iterations ? p->cfg.improve_kick_share : 0.0,
       .work_before = p->particle_group_steps,
       .constraints = p->cons,
       .history = &p->history,
@@ -1643,6 +1644,7 @@ rc_status_t rc_planner_plan(rc_planner_t *p, const rc_particles_t *root,
   }
   if (st == RC_OK && !cancelled) {
     st = improve_best(p, start_s);
+    cancelled = cancel_requested(p); /* the local search stops on it too */
   }
   if (st == RC_OK) {
     st = extract_plan(p, out);

@@ -91,7 +91,9 @@ typedef struct {
                                 group steps, counted, not timed) would pass this many times
                                 the work before them (tree search, rollouts, first plan and
                                 first descent); 0 = no such bound, at most
-                                RC_MAX_IMPROVE_KICK_SHARE */
+                                RC_MAX_IMPROVE_KICK_SHARE. Applies with an iteration
+                                budget: with a deadline alone (iterations 0) the restarts
+                                run until the deadline */
   double search_share;      /* with improve and a deadline: the share of the deadline the
                                tree search gets, (0, 1]; the local search has the rest */
   double exact_margin;      /* with rollouts on a subsample (rollout_particles < particles)
