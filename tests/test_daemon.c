@@ -7,16 +7,11 @@
  * for the reference with a motor in maintenance, whose decisions never run
  * it on those steps; a planner that misses its deadline answers with the
  * system's fallback for the step. */
-#include <math.h>
-#include <setjmp.h>
-#include <stdarg.h>
-#include <stddef.h>
-#include <stdint.h>
-#include <stdio.h>
+#include "unit.h"
+
 #include <stdlib.h>
 #include <string.h>
 
-#include <cmocka.h>
 #include <stdatomic.h>
 #include <time.h>
 #include <unistd.h>
@@ -829,11 +824,7 @@ static void expect_restore(const rc_scenario_t *scenario, const char *path, cons
  * of order). The valid file is put back. */
 static void check_uncertain_demand_lines(const rc_scenario_t *scenario, const char *path) {
   static char valid[8192], text[8400];
-  FILE *in = fopen(path, "r");
-  assert_non_null(in);
-  const size_t len = fread(valid, 1, sizeof valid - 1, in);
-  fclose(in);
-  valid[len] = '\0';
+  unit_read_text(path, valid, sizeof valid);
   assert_null(strstr(valid, "speed_sds"));
   const char *speeds = strstr(valid, "\nspeeds ");
   assert_non_null(speeds);

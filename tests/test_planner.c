@@ -458,12 +458,8 @@ static void test_local_search_three_gensets(void **state) {
 static void plan_suite_problem(fixture_t *f, const char *file, rc_plan_t *plan, double *best) {
   char path[1024];
   snprintf(path, sizeof path, "%s/scenarios/suite/%s", RECONF_SOURCE_DIR, file);
-  FILE *in = fopen(path, "rb");
-  assert_non_null(in);
   static char text[1 << 16];
-  const size_t len = fread(text, 1, sizeof text - 1, in);
-  fclose(in);
-  text[len] = '\0';
+  unit_read_text(path, text, sizeof text);
   rc_scenario_default(&f->scenario);
   rc_scenario_error_t err;
   assert_int_equal(rc_scenario_parse(&f->scenario, text, &err), RC_OK);

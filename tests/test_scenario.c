@@ -954,15 +954,9 @@ static void empty_text_changes_nothing(void **state) {
 /* --- scenarios/ --- */
 
 static char *read_text(const char *path) {
-  FILE *f = fopen(path, "rb");
-  if (f == NULL) {
-    fail_msg("cannot open %s", path);
-  }
   char *buf = malloc(1u << 20);
   assert_non_null(buf);
-  const size_t n = fread(buf, 1, (1u << 20) - 1, f);
-  fclose(f);
-  buf[n] = '\0';
+  unit_read_text(path, buf, 1u << 20);
   return buf;
 }
 

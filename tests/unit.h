@@ -11,6 +11,7 @@
 #include <cmocka.h>
 
 #include <math.h>
+#include <stdio.h>
 
 /* Wall-clock allowances of the deadline and cancellation tests are multiplied
  * by this: 1 natively; tests/CMakeLists.txt sets it for builds whose tests run
@@ -36,6 +37,23 @@ static inline void unit_assert_close(double actual, double expected, double rel_
                 actual, expected, err, abs_tol, rel_tol);
     _fail(file, line);
   }
+}
+
+/* The whole file at `path` into buf (size bytes, NUL-terminated); returns
+ * its length. Fails when the file cannot be opened or does not fit, so a
+ * long file is never read in part. */
+static inline size_t unit_read_text(const char *path, char *buf, size_t size) {
+  FILE *f = fopen(path, "rb");
+  if (f == NULL) {
+    fail_msg("cannot open %s", path);
+  }
+  const size_t n = fread(buf, 1, size, f);
+  fclose(f);
+  if (n >= size) {
+    fail_msg("%s does not fit in %zu bytes", path, size - 1);
+  }
+  buf[n] = '\0';
+  return n;
 }
 
 #endif
