@@ -57,6 +57,10 @@ static void configure_kicks(rc_planner_config_t *cfg) {
   cfg->improve_kick_share = 0.0; /* a count, not a work bound */
 }
 
+/* The defaults with the share alone bounding the restarts (0.2.0's): no
+ * floor of restarts whatever their work. */
+static void configure_no_floor(rc_planner_config_t *cfg) { cfg->improve_min_kicks = 0; }
+
 /* The defaults with restarts bounded by work instead of count: as many as
  * fit in a share of the work before them (improve_kick_share). */
 static void kick_share(rc_planner_config_t *cfg, double share) {
@@ -94,6 +98,8 @@ static const method_t methods[] = {
      configure_no_restarts, RC_INTEGRATOR_CVODE},
     {"kicks", "the defaults with 16 restarts of the local search (improve_kicks)", 1,
      configure_kicks, RC_INTEGRATOR_CVODE},
+    {"nofloor", "the defaults without the floor of 8 restarts (improve_min_kicks = 0)", 1,
+     configure_no_floor, RC_INTEGRATOR_CVODE},
     {"share10", "the defaults with restarts within 0.1 of the work before them", 1,
      configure_share10, RC_INTEGRATOR_CVODE},
     {"share25", "the defaults with restarts within 0.25 of the work before them", 1,
@@ -176,8 +182,8 @@ static int parse_lists(const char *prog, const bench_suite_options_t *o, plan_t_
     if (k == METHODS || l->methods == MAX_METHODS) {
       fprintf(stderr,
               "%s: --methods: unknown method '%s' (standard, greedy, vanilla, previous, "
-              "defaults, norestarts, kicks, share10, share25, share50, share100, rk4, risk, success, "
-              "time, lex)\n",
+              "defaults, norestarts, kicks, nofloor, share10, share25, share50, share100, rk4, risk, "
+              "success, time, lex)\n",
               prog, tok);
       return -1;
     }

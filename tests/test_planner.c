@@ -386,9 +386,37 @@ static size_t check_no_substitution_helps(fixture_t *f, const rc_plan_t *plan, s
   return tried;
 }
 
+/* No exchange of one group's subsets between two steps (the other groups
+ * as they are) beats the plan; returns how many it replayed. */
+static size_t check_no_group_swap_helps(fixture_t *f, const rc_plan_t *plan, size_t start,
+                                        int success, double penalty, double best) {
+  const rc_system_t *sys = &f->scenario.system;
+  int trial[RC_MAX_STEPS];
+  size_t tried = 0;
+  for (size_t g = 0; g < sys->groups; g++) {
+    for (size_t d = 0; d < plan->steps; d++) {
+      for (size_t u = d + 1; u < plan->steps; u++) {
+        const unsigned at_d = sys->configuration[plan->plan[d]].subset[g];
+        const unsigned at_u = sys->configuration[plan->plan[u]].subset[g];
+        const int cd = with_subset(sys, plan->plan[d], g, at_u, start + d);
+        const int cu = with_subset(sys, plan->plan[u], g, at_d, start + u);
+        if (at_d == at_u || cd < 0 || cu < 0) {
+          continue;
+        }
+        memcpy(trial, plan->plan, plan->steps * sizeof *trial);
+        trial[d] = cd;
+        trial[u] = cu;
+        tried++;
+        assert_true(replay_loss(f, trial, start, STANDARD(f), success, penalty) >= best - 1e-12);
+      }
+    }
+  }
+  return tried;
+}
+
 /* The local search on the best sequence (improve.c): with only the root's
  * children searched, it must end where no single change of one step helps
- * and no substitution of one group's subset does (checked by full replays
+ * and no substitution or exchange of one group's subsets does (checked by full replays
  * of every such change), never worse than the
  * search alone, with a return that is exactly the plan's replayed loss;
  * for each objective, with and without a change penalty, on the reference
@@ -432,6 +460,7 @@ static void check_local_optimum(fixture_t *f, size_t start, int success, double 
     }
   }
   assert_true(check_no_substitution_helps(f, &plan, start, success, penalty, best) > 0);
+  assert_true(check_no_group_swap_helps(f, &plan, start, success, penalty, best) > 0);
   rc_powerchain_destroy(roll);
 }
 
@@ -498,6 +527,18 @@ static void test_local_search_substitutes_one_groups_subset(void **state) {
   assert_true(check_no_substitution_helps(f, &plan, 0, 0, 0.0, best) > 0);
   plan_suite_problem(f, "p47-three_motors-alternating-15.ini", &plan, &best);
   assert_true(check_no_substitution_helps(f, &plan, 0, 0, 0.0, best) > 0);
+}
+
+/* A suite problem on which the other moves end where moving one group's
+ * subset from one step to another still helps (p08: two engines and two
+ * motors, whose rests the other moves cannot exchange where the engines
+ * differ too): the local search must end where no such exchange helps. */
+static void test_local_search_exchanges_one_groups_subsets(void **state) {
+  fixture_t *f = *state;
+  static rc_plan_t plan;
+  double best;
+  plan_suite_problem(f, "p08-small_engines-alternating-20.ini", &plan, &best);
+  assert_true(check_no_group_swap_helps(f, &plan, 0, 0, 0.0, best) > 0);
 }
 
 /* Restarts of the local search from kicked incumbents (improve_kicks):
@@ -591,13 +632,14 @@ static void test_restarts_keep_the_return_exact(void **state) {
  * more work (or a plan without loss); and the same seed gives the same plan and the same
  * counts (no clock is read). */
 static void plan_with_share(fixture_t *f, const rc_model_t *roll, double share, unsigned kicks,
-                            rc_plan_t *plan) {
+                            unsigned min_kicks, rc_plan_t *plan) {
   rc_planner_config_t cfg;
   rc_planner_config_default(&cfg, PARTICLES);
   cfg.iterations = 50;
   cfg.objective = RC_OBJECTIVE_SUMMED_RISK; /* replay_loss's */
   cfg.improve_kicks = kicks;
   cfg.improve_kick_share = share;
+  cfg.improve_min_kicks = min_kicks;
   rc_status_t st;
   rc_planner_t *p = rc_planner_create(&cfg, &f->model, roll, f->arena, f->arena_size, &st);
   assert_non_null(p);
@@ -612,11 +654,11 @@ static void test_kick_share_bounds_the_work(void **state) {
   advance_standard(f, 4);
   rc_powerchain_t *roll = rc_powerchain_create(&f->scenario.system, RC_DEFAULT_ROLLOUT_PARTICLES);
   const rc_model_t roll_model = rc_powerchain_model(roll);
-  static rc_plan_t plain, small, large, again;
-  plan_with_share(f, &roll_model, 0.0, 0, &plain);
-  plan_with_share(f, &roll_model, 0.05, RC_MAX_IMPROVE_KICKS, &small);
-  plan_with_share(f, &roll_model, 0.5, RC_MAX_IMPROVE_KICKS, &large);
-  plan_with_share(f, &roll_model, 0.5, RC_MAX_IMPROVE_KICKS, &again);
+  static rc_plan_t plain, small, large, again, floored;
+  plan_with_share(f, &roll_model, 0.0, 0, 0, &plain);
+  plan_with_share(f, &roll_model, 0.05, RC_MAX_IMPROVE_KICKS, 0, &small);
+  plan_with_share(f, &roll_model, 0.5, RC_MAX_IMPROVE_KICKS, 0, &large);
+  plan_with_share(f, &roll_model, 0.5, RC_MAX_IMPROVE_KICKS, 0, &again);
   const double without = replay_loss(f, plain.plan, 4, STANDARD(f), 0, 0.0);
   assert_true(without > 0.0); /* else no restart would run */
   assert_int_equal(plain.stats.kick_work, 0);
@@ -642,6 +684,21 @@ static void test_kick_share_bounds_the_work(void **state) {
   assert_int_equal(again.stats.kick_work, large.stats.kick_work);
   assert_int_equal(again.stats.improve_kicks, large.stats.improve_kicks);
   assert_true(again.search_return == large.search_return);
+  /* A floor of restarts (improve_min_kicks) the small share alone does not
+   * reach: exactly that many run, unless the plan loses nothing first or
+   * their work would pass the work before them; the share's bound still
+   * stops those after them. */
+  const unsigned floor = (unsigned)small.stats.improve_kicks + 3;
+  plan_with_share(f, &roll_model, 0.05, RC_MAX_IMPROVE_KICKS, floor, &floored);
+  const double with_floor = replay_loss(f, floored.plan, 4, STANDARD(f), 0, 0.0);
+  print_message("floor %u: %llu kicks, %llu particle group steps\n", floor,
+                (unsigned long long)floored.stats.improve_kicks,
+                (unsigned long long)floored.stats.kick_work);
+  assert_true(floored.stats.improve_kicks == floor || with_floor == 0.0);
+  assert_true(floored.stats.kick_work > small.stats.kick_work);
+  assert_true(floored.stats.kick_work <= floored.stats.work_before_kicks);
+  assert_true(with_floor <= replay_loss(f, small.plan, 4, STANDARD(f), 0, 0.0) + 1e-12);
+  assert_true(fabs(floored.search_return + with_floor) < 1e-12);
   rc_powerchain_destroy(roll);
 }
 
@@ -849,6 +906,8 @@ static void test_bad_settings_are_rejected(void **state) {
   assert_int_equal(rc_planner_config_check(&cfg, &why), RC_E_INVALID_ARG);
   cfg = good, cfg.improve_kick_share = RC_MAX_IMPROVE_KICK_SHARE * 2.0;
   assert_int_equal(rc_planner_config_check(&cfg, &why), RC_E_INVALID_ARG);
+  cfg = good, cfg.improve_min_kicks = RC_MAX_IMPROVE_KICKS + 1;
+  assert_int_equal(rc_planner_config_check(&cfg, &why), RC_E_INVALID_ARG);
 
   rc_rollout_policy_t policy;
   assert_int_equal(rc_rollout_policy_parse("bogus", &policy), RC_E_NOT_FOUND);
@@ -904,6 +963,8 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_local_search_mission_success_with_penalty, setup,
                                       teardown),
       cmocka_unit_test_setup_teardown(test_local_search_three_gensets, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_local_search_exchanges_one_groups_subsets, setup,
+                                      teardown),
       cmocka_unit_test_setup_teardown(test_local_search_substitutes_one_groups_subset, setup,
                                       teardown),
       cmocka_unit_test_setup_teardown(test_kicks_never_worsen_the_local_optimum, setup, teardown),

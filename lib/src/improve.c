@@ -760,6 +760,36 @@ static rc_status_t swap_pass(rc_improver_t *imp, const rc_improve_problem_t *pro
   return st;
 }
 
+/* One group's subsets exchanged between two depths, the other groups as
+ * they are: one unit's rest moved from one step to another. The whole swap
+ * cannot do that where the configurations differ in other groups too, and
+ * where they differ in one group alone it is the same move. */
+static rc_status_t group_swap_pass(rc_improver_t *imp, const rc_improve_problem_t *prob,
+                                   uint16_t *actions, double *ret, int *improved) {
+  rc_status_t st = RC_OK;
+  for (size_t d = prob->horizon; st == RC_OK && d-- > 0;) {
+    for (size_t u = d + 1; st == RC_OK && u < prob->horizon && !out_of_time(prob); u++) {
+      const unsigned differ = differing_groups(imp, actions[d], actions[u]);
+      for (size_t g = 0; st == RC_OK && (differ & (differ - 1u)) != 0 && g < imp->groups; g++) {
+        if (!((differ >> g) & 1u)) {
+          continue;
+        }
+        const unsigned at_d = imp->model.ops->group_subset(imp->model.self, actions[d], g);
+        const unsigned at_u = imp->model.ops->group_subset(imp->model.self, actions[u], g);
+        const int cd = with_group_subset(imp, prob, d, actions[d], g, at_u);
+        const int cu = with_group_subset(imp, prob, u, actions[u], g, at_d);
+        if (cd >= 0 && cu >= 0) {
+          memcpy(imp->cand, actions, prob->horizon * sizeof *actions);
+          imp->cand[d] = (uint16_t)cd;
+          imp->cand[u] = (uint16_t)cu;
+          st = try_candidate(imp, prob, actions, d, ret, improved);
+        }
+      }
+    }
+  }
+  return st;
+}
+
 /* Rebuild the checkpoints of actions from scratch; *ret its exact return. */
 static rc_status_t start_from(rc_improver_t *imp, const rc_improve_problem_t *prob,
                               const uint16_t *actions, double *ret) {
@@ -788,6 +818,9 @@ static rc_status_t descend(rc_improver_t *imp, const rc_improve_problem_t *prob,
     if (st == RC_OK && !improved) {
       st = swap_pass(imp, prob, actions, ret, &improved);
     }
+    if (st == RC_OK && !improved && imp->groups > 1) {
+      st = group_swap_pass(imp, prob, actions, ret, &improved);
+    }
     if (st == RC_OK && !improved) {
       st = run_pass(imp, prob, actions, ret, &improved);
     }
@@ -805,6 +838,9 @@ static rc_status_t descend(rc_improver_t *imp, const rc_improve_problem_t *prob,
  * allowed configurations (one for the whole window, or one per depth), so
  * that the next descent starts outside the incumbent's basin. */
 #define KICK_SPAN 4
+/* The floor of kicks (min_kicks) may spend this many times the work before
+ * them, where the share allows less. */
+#define FLOOR_SHARE 1.0
 
 static void kick(const rc_improve_problem_t *prob, uint16_t *actions) {
   rc_rng_t *rng = prob->rng;
@@ -849,6 +885,17 @@ static rc_status_t kick_once(rc_improver_t *imp, const rc_improve_problem_t *pro
   return st;
 }
 
+/* `share` times the work before the kicks (the caller's and the first
+ * descent's), or UINT64_MAX when prob has no work bound. */
+static uint64_t share_of_work(const rc_improve_problem_t *prob, uint64_t first, double share) {
+  const double bound = share * ((double)prob->work_before + (double)first);
+  return prob->kick_share > 0.0 && bound < 1.8e19 ? (uint64_t)bound : UINT64_MAX;
+}
+
+static uint64_t saturating_add(uint64_t a, uint64_t b) {
+  return b > UINT64_MAX - a ? UINT64_MAX : a + b;
+}
+
 rc_status_t rc_improver_run(rc_improver_t *imp, const rc_improve_problem_t *prob,
                             uint16_t *actions, double *ret, rc_improve_stats_t *stats) {
   memset(&imp->stats, 0, sizeof imp->stats);
@@ -869,14 +916,21 @@ rc_status_t rc_improver_run(rc_improver_t *imp, const rc_improve_problem_t *prob
   /* The kicks' work bound: a share of everything before them, counted in
    * particle group steps (deterministic, unlike time). */
   const uint64_t first = imp->stats.particle_steps;
-  const double bound = prob->kick_share * ((double)prob->work_before + (double)first);
-  imp->stats.kick_limit = prob->kick_share > 0.0 && bound < 1.8e19 ? (uint64_t)bound : UINT64_MAX;
-  imp->work_limit =
-      imp->stats.kick_limit == UINT64_MAX ? UINT64_MAX : first + imp->stats.kick_limit;
+  imp->stats.kick_limit = share_of_work(prob, first, prob->kick_share);
+  const uint64_t limit = saturating_add(first, imp->stats.kick_limit);
+  /* The first min_kicks may spend up to all the work before them: where the
+   * search before them was cheap, a share of it buys too few restarts to
+   * count on, and a decision's work at most doubles. */
+  const uint64_t floor_limit = saturating_add(
+      first, share_of_work(prob, first, fmax(prob->kick_share, FLOOR_SHARE)));
   /* Iterated local search: kicks while the plan has a loss to remove. */
   for (unsigned k = 0; st == RC_OK && prob->rng != NULL && k < prob->kicks && *ret < 0.0 &&
                        !imp->spent && !out_of_time(prob);
        k++) {
+    imp->work_limit = k < prob->min_kicks ? floor_limit : limit;
+    if (imp->stats.particle_steps >= imp->work_limit) {
+      break; /* the floor's kicks spent the share already */
+    }
     st = kick_once(imp, prob, actions, ret);
   }
   imp->stats.kick_work = imp->stats.particle_steps - first;

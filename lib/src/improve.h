@@ -3,9 +3,10 @@
  * root particles every transition is deterministic, so a sequence has one
  * exact return and the planner's best sequence can be improved by trying
  * changes to it: one step to another allowed configuration, two steps'
- * configurations swapped, one configuration over a run of steps, one
- * group's subsets at two adjacent steps, or one group's subset replaced by
- * another wherever it comes from some step on. The states of every group at the start of every
+ * configurations swapped, one group's subsets exchanged between two steps,
+ * one configuration over a run of steps, one group's subsets at two
+ * adjacent steps, or one group's subset replaced by another wherever it
+ * comes from some step on. The states of every group at the start of every
  * step of the incumbent are kept; a trial steps only the groups whose
  * history it changes and reads the others' states (and shortfalls) from
  * the incumbent, and it stops as soon as it cannot beat the incumbent
@@ -40,6 +41,8 @@ typedef struct {
   double deadline_s;          /* monotonic seconds; 0 = none */
   const atomic_int *cancel;   /* NULL or a flag that stops the search */
   unsigned kicks;             /* restarts of the local search from a kicked incumbent */
+  unsigned min_kicks;         /* the first this many are bounded by the work before them
+                                 (or kick_share's bound, if larger), not kick_share's */
   rc_rng_t *rng;              /* the kicks' draws; NULL = no kicks */
   double kick_share;          /* the kicks' work stops short of kick_share times work_before
                                  plus the first descent's; 0 = no such bound */

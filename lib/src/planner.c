@@ -187,6 +187,7 @@ void rc_planner_config_default(rc_planner_config_t *cfg, size_t particles) {
       .search_share = 0.1,
       .improve_kicks = RC_MAX_IMPROVE_KICKS,
       .improve_kick_share = RC_DEFAULT_IMPROVE_KICK_SHARE,
+      .improve_min_kicks = RC_DEFAULT_IMPROVE_MIN_KICKS,
       .exact_margin = 0.05,
       .share_group_states = 1,
       .skip_safe_groups = 1,
@@ -224,6 +225,8 @@ rc_status_t rc_planner_config_check(const rc_planner_config_t *cfg, const char *
     problem = "search share must be in (0, 1]";
   } else if (cfg->improve_kicks > RC_MAX_IMPROVE_KICKS) {
     problem = "improve kicks must be 0..100000";
+  } else if (cfg->improve_min_kicks > RC_MAX_IMPROVE_KICKS) {
+    problem = "improve min kicks must be 0..100000";
   } else if (!isfinite(cfg->improve_kick_share) || cfg->improve_kick_share < 0.0 ||
              cfg->improve_kick_share > RC_MAX_IMPROVE_KICK_SHARE) {
     problem = "improve kick share must be 0..1000";
@@ -1404,6 +1407,7 @@ static rc_improve_problem_t sequence_problem(const rc_planner_t *p, double start
       .deadline_s = p->cfg.deadline_ms > 0.0 ? start_s + p->cfg.deadline_ms / 1000.0 : 0.0,
       .cancel = p->cfg.cancel,
       .kicks = p->cfg.improve_kicks,
+      .min_kicks = p->cfg.improve_min_kicks,
       .rng = p->rng,
       /* A deadline alone is the budget: the restarts use what is left of it. */
       .kick_share = p->cfg.iterations ? p->cfg.improve_kick_share : 0.0,

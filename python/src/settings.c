@@ -58,6 +58,8 @@ static const setting_t planner_table[] = {
     {"improve", SET_CHOICE, PF(improve), 0, 0, 0, improve_names},
     {"greedy_seed", SET_BOOL, PF(s.cfg.greedy_seed), 0, 1, 0, NULL},
     {"improve_kicks", SET_UNSIGNED, PF(s.cfg.improve_kicks), 0, RC_MAX_IMPROVE_KICKS, 0, NULL},
+    {"improve_min_kicks", SET_UNSIGNED, PF(s.cfg.improve_min_kicks), 0, RC_MAX_IMPROVE_KICKS, 0,
+     NULL},
     {"improve_kick_share", SET_DOUBLE, PF(s.cfg.improve_kick_share), 0, RC_MAX_IMPROVE_KICK_SHARE,
      0, NULL},
     {"search_share", SET_DOUBLE, PF(s.cfg.search_share), 0, 1, 1, NULL},

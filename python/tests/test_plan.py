@@ -56,6 +56,7 @@ def test_the_defaults_are_the_librarys():
     assert d["rollout_particles"] == 20 and reconf.planner_defaults(10)["rollout_particles"] == 10
     assert d["max_stored_sets"] is None and d["answer"] == "best-sequence"
     assert d["improve_kicks"] == 100000 and d["improve_kick_share"] == 0.25
+    assert d["improve_min_kicks"] == 8
     sc = reconf.Scenario()
     root = sc.sample(30, 1)
     explicit = reconf.plan(sc, root, **dict(reconf.planner_defaults(30), iterations=100))
@@ -79,6 +80,8 @@ def test_bad_settings_raise_with_the_librarys_message():
         reconf.plan(sc, root, rollout="random")
     with pytest.raises(reconf.InputError, match="improve_kick_share"):
         reconf.plan(sc, root, improve_kick_share=-0.5)
+    with pytest.raises(reconf.InputError, match="improve_min_kicks"):
+        reconf.plan(sc, root, improve_min_kicks=100001)
     with pytest.raises(reconf.InputError, match="greedy_seed: must be True or False"):
         reconf.plan(sc, root, greedy_seed=1)
     with pytest.raises(reconf.InputError, match="step 0..15"):

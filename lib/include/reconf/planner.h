@@ -46,6 +46,10 @@ typedef enum {
  * then RC_MAX_IMPROVE_KICKS, so a share of 0 with the default count asks for
  * that many restarts. */
 #define RC_DEFAULT_IMPROVE_KICK_SHARE 0.25
+/* The default: the first 8 restarts may spend up to the work before them,
+ * whatever the share; the share bounds the ones after them (docs/planner.md,
+ * "A floor of restarts"). */
+#define RC_DEFAULT_IMPROVE_MIN_KICKS 8u
 
 /* What the search maximises. */
 typedef enum {
@@ -94,6 +98,11 @@ typedef struct {
                                 RC_MAX_IMPROVE_KICK_SHARE. Applies with an iteration
                                 budget: with a deadline alone (iterations 0) the restarts
                                 run until the deadline */
+  unsigned improve_min_kicks; /* with improve_kicks and improve_kick_share: the first this
+                                 many restarts (at most improve_kicks) stop only once their
+                                 work would pass the work before them (or the share's bound,
+                                 if larger); the share bounds those after them; a deadline
+                                 still stops them. At most RC_MAX_IMPROVE_KICKS */
   double search_share;      /* with improve and a deadline: the share of the deadline the
                                tree search gets, (0, 1]; the local search has the rest */
   double exact_margin;      /* with rollouts on a subsample (rollout_particles < particles)
