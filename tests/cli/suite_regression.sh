@@ -15,8 +15,9 @@ reference="$bin/reconf-reference"
 suite="$src/scenarios/suite"
 
 # Short problems of five systems; on p08, p11 and p23 the defaults before
-# the suite had regrets of 0.09, 0.83 and 0.19, greedy 0.06, 0.04, 0.31.
-subset=p02,p05,p08,p11,p14,p19,p23
+# the suite had regrets of 0.09, 0.83 and 0.19, greedy 0.06, 0.04, 0.31; on
+# p17 the defaults without the floor of restarts (improve_min_kicks) 0.03.
+subset=p02,p05,p08,p11,p14,p17,p19,p23
 # The limits: the issue's targets (mean 0.005, worst 0.02 of summed risk).
 max_mean=0.005
 max_worst=0.02
@@ -26,7 +27,7 @@ echo "check: the defaults stay within mean $max_mean and worst $max_worst on $su
   --check-mean "$max_mean" --check-worst "$max_worst" >defaults.out 2>defaults.err ||
   fail "regression: $(cat defaults.err) $(cat defaults.out)"
 rows=$(grep -c '^p[0-9][0-9]-' defaults.out)
-[ "$rows" -eq 7 ] || fail "expected 7 problem rows, got $rows: $(cat defaults.out)"
+[ "$rows" -eq 8 ] || fail "expected 8 problem rows, got $rows: $(cat defaults.out)"
 grep -q '^defaults   10k ' defaults.out || fail "no summary row: $(cat defaults.out)"
 
 echo "check: the check fails where the regret is above its limit (greedy on p11)"
