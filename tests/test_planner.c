@@ -851,7 +851,9 @@ static void test_cancel_stops_the_search(void **state) {
                    RC_E_CANCELLED);
   assert_true(plan.stats.cancelled);
   atomic_store(&flag, 0);
-  canceller_t c = {.flag = &flag, .delay_ms = 100 * UNIT_TIME_SCALE};
+  /* 400 ms: under AddressSanitizer on a loaded machine the root's children
+   * (the first answer) took more than 100 ms */
+  canceller_t c = {.flag = &flag, .delay_ms = 400 * UNIT_TIME_SCALE};
   pthread_t thread;
   assert_int_equal(pthread_create(&thread, NULL, cancel_later, &c), 0);
   assert_int_equal(rc_planner_plan(p, &f->root, &f->mission, 0, STANDARD(f), &rng, &plan), RC_OK);
@@ -859,7 +861,7 @@ static void test_cancel_stops_the_search(void **state) {
   assert_true(plan.stats.cancelled);
   assert_false(plan.stats.deadline_hit);
   assert_true(plan.stats.iterations > f->scenario.system.configurations);
-  assert_true(plan.stats.seconds >= 0.1);
+  assert_true(plan.stats.seconds >= 0.4);
   assert_true(plan.stats.seconds < 5.0 * UNIT_TIME_SCALE); /* generous: the machine is shared */
   assert_true(plan.chosen >= 0);
   /* During the local search (the tree search's share of the deadline long
