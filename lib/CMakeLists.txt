@@ -32,6 +32,17 @@ add_library(reconf STATIC
   src/vessel.c
 )
 add_library(reconf::reconf ALIAS reconf)
+# The leak-ODE integration (its right-hand side and CVODE's vector operations
+# on the particles) is most of a decision on systems with generators. GCC
+# vectorises those loops at -O3 and not at the -O2 of RelWithDebInfo or of a
+# distribution's flags, and the right-hand side's selects only where it may
+# assume that floating-point operations do not trap (reconf never reads the
+# exception flags), so these two files get -O3 -fno-trapping-math in every
+# optimised build (docs/performance.md, "The leak right-hand side").
+if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")
+  set_source_files_properties(src/engine.c src/engine_vector.c PROPERTIES
+    COMPILE_OPTIONS "$<$<NOT:$<CONFIG:Debug>>:-O3;-fno-trapping-math>")
+endif()
 target_include_directories(reconf PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>

@@ -28,23 +28,36 @@ static rc_engine_params_t defaults(void) {
 static double ref_g(double a) { return 1.0 / (1.0 + a / A_C); }
 static double ref_pmax(double a) { return P_RATED_KW * (F_MIN + (1.0 - F_MIN) * ref_g(a)); }
 
-/* Table 3 by linear interpolation, clamped outside. */
-static double ref_fn(double n_rpm) {
-  static const double x[] = {0.0, 800.0, 1000.0, 1800.0, 2000.0, 2500.0};
-  static const double y[] = {0.0, 0.1, 0.3, 0.1, 0.5, 1.0};
-  if (n_rpm <= x[0]) {
-    return y[0];
+/* A vibration table and the speed range it is read over. */
+typedef struct {
+  const double *x, *y;
+  int rows;
+  double idle_rpm, range_rpm;
+} ref_table_t;
+
+static const double TABLE3_X[] = {0.0, 800.0, 1000.0, 1800.0, 2000.0, 2500.0};
+static const double TABLE3_Y[] = {0.0, 0.1, 0.3, 0.1, 0.5, 1.0};
+static const ref_table_t TABLE3 = {TABLE3_X, TABLE3_Y, 6, 1000.0, 800.0};
+
+/* A table by linear interpolation, clamped outside. */
+static double ref_table(const ref_table_t *t, double n_rpm) {
+  if (n_rpm <= t->x[0]) {
+    return t->y[0];
   }
-  for (int i = 1; i < 6; i++) {
-    if (n_rpm <= x[i]) {
-      return y[i - 1] + (y[i] - y[i - 1]) * (n_rpm - x[i - 1]) / (x[i] - x[i - 1]);
+  for (int i = 1; i < t->rows; i++) {
+    if (n_rpm <= t->x[i]) {
+      return t->y[i - 1] + (t->y[i] - t->y[i - 1]) * (n_rpm - t->x[i - 1]) / (t->x[i] - t->x[i - 1]);
     }
   }
-  return y[5];
+  return t->y[t->rows - 1];
 }
 
-/* dA/dt for a running engine with power share `share_kw`. */
-static double ref_rate(double a, double share_kw, double c_p, double c_n) {
+/* Table 3. */
+static double ref_fn(double n_rpm) { return ref_table(&TABLE3, n_rpm); }
+
+/* dA/dt for a running engine with power share `share_kw`, table `t`. */
+static double ref_rate_on(const ref_table_t *t, double a, double share_kw, double c_p,
+                          double c_n) {
   if (a >= A_MAX) {
     return 0.0;
   }
@@ -53,32 +66,42 @@ static double ref_rate(double a, double share_kw, double c_p, double c_n) {
   u = u < 1.0 ? u : 1.0;
   const double p_int = P_AMB + DP_RATED * u * g;
   const double boost = (p_int * p_int - P_AMB * P_AMB) / P_AMB;
-  return c_p * (boost > 0.0 ? boost : 0.0) + c_n * ref_fn(1000.0 + 800.0 * u);
+  return c_p * (boost > 0.0 ? boost : 0.0) + c_n * ref_table(t, t->idle_rpm + t->range_rpm * u);
+}
+
+static double ref_rate(double a, double share_kw, double c_p, double c_n) {
+  return ref_rate_on(&TABLE3, a, share_kw, c_p, c_n);
 }
 
 /* Classical RK4 with `steps` equal steps, held at A_max once reached. */
-static double ref_rk4(double a, double share_kw, double c_p, double c_n, double t_end,
-                      long steps) {
+static double ref_rk4_on(const ref_table_t *t, double a, double share_kw, double c_p, double c_n,
+                         double t_end, long steps) {
   const double h = t_end / (double)steps;
   for (long i = 0; i < steps; i++) {
-    double k1 = ref_rate(a, share_kw, c_p, c_n);
-    double k2 = ref_rate(a + 0.5 * h * k1, share_kw, c_p, c_n);
-    double k3 = ref_rate(a + 0.5 * h * k2, share_kw, c_p, c_n);
-    double k4 = ref_rate(a + h * k3, share_kw, c_p, c_n);
+    double k1 = ref_rate_on(t, a, share_kw, c_p, c_n);
+    double k2 = ref_rate_on(t, a + 0.5 * h * k1, share_kw, c_p, c_n);
+    double k3 = ref_rate_on(t, a + 0.5 * h * k2, share_kw, c_p, c_n);
+    double k4 = ref_rate_on(t, a + h * k3, share_kw, c_p, c_n);
     a += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
     a = a < A_MAX ? a : A_MAX;
   }
   return a;
 }
 
+static double ref_rk4(double a, double share_kw, double c_p, double c_n, double t_end,
+                      long steps) {
+  return ref_rk4_on(&TABLE3, a, share_kw, c_p, c_n, t_end, steps);
+}
+
 /* A converged reference: the step count is doubled until two results agree
  * far below the tolerances the solver is held to. */
-static double ref_leak(double a0, double share_kw, double c_p, double c_n, double t_end) {
+static double ref_leak_on(const ref_table_t *t, double a0, double share_kw, double c_p,
+                          double c_n, double t_end) {
   long steps = 4096;
-  double coarse = ref_rk4(a0, share_kw, c_p, c_n, t_end, steps);
+  double coarse = ref_rk4_on(t, a0, share_kw, c_p, c_n, t_end, steps);
   for (int round = 0; round < 8; round++) {
     steps *= 2;
-    double fine = ref_rk4(a0, share_kw, c_p, c_n, t_end, steps);
+    double fine = ref_rk4_on(t, a0, share_kw, c_p, c_n, t_end, steps);
     if (fabs(fine - coarse) <= 1e-13 * fabs(fine)) {
       return fine;
     }
@@ -86,6 +109,10 @@ static double ref_leak(double a0, double share_kw, double c_p, double c_n, doubl
   }
   fail_msg("RK4 reference did not converge");
   return NAN;
+}
+
+static double ref_leak(double a0, double share_kw, double c_p, double c_n, double t_end) {
+  return ref_leak_on(&TABLE3, a0, share_kw, c_p, c_n, t_end);
 }
 
 /* --- Defaults and the algebraic surrogate --- */
@@ -582,6 +609,63 @@ static void integrate_packs_moving_entries_with_their_own_block_parameters(void 
   rc_engine_integrator_destroy(integ);
 }
 
+/* An engine whose table has rows inside its speed range, with the low end
+ * between two rows and a row at the high end: the integrator reads the table
+ * as pieces over that range (engine.c), which Table 3 alone (one piece) would
+ * not exercise. Leak rates and whole steps against the page's interpolation. */
+static const double PIECES_X[] = {0.0, 900.0, 1200.0, 1500.0, 1700.0, 1900.0, 2500.0};
+static const double PIECES_Y[] = {0.0, 0.2, 0.6, 0.1, 0.4, 0.9, 1.0};
+static const ref_table_t PIECES = {PIECES_X, PIECES_Y, 7, 1050.0, 850.0};
+
+static rc_engine_params_t pieces_engine(void) {
+  rc_engine_params_t p = tight();
+  p.vibration_points = 7;
+  memcpy(p.vibration_speed_rpm, PIECES_X, sizeof PIECES_X);
+  memcpy(p.vibration_factor, PIECES_Y, sizeof PIECES_Y);
+  p.idle_speed_rpm = PIECES.idle_rpm;
+  p.speed_range_rpm = PIECES.range_rpm;
+  return p;
+}
+
+static void integrate_reads_a_table_with_rows_inside_the_speed_range(void **state) {
+  (void)state;
+  const rc_engine_params_t p = pieces_engine();
+  for (double a = 0.0; a < A_MAX; a += 0.0007) {
+    for (double share = 0.0; share <= 120.0; share += 5.0) {
+      assert_close(rc_engine_leak_rate(&p, a, share, 1.4e-12, 1.2e-8),
+                   ref_rate_on(&PIECES, a, share, 1.4e-12, 1.2e-8), 1e-12, 0.0);
+    }
+  }
+  /* Loads from idle to saturated; with C_P = 0 the growth is the vibration
+   * term alone, so a wrong piece shows in full. */
+  enum { N = 12 };
+  double a[N], c_p[N], c_n[N], share[N];
+  unsigned char running[N];
+  for (size_t k = 0; k < N; k++) {
+    a[k] = 1e-4 * (double)(k % 4);
+    c_p[k] = k % 2 ? 1.4e-12 : 0.0;
+    c_n[k] = 1.2e-8;
+    share[k] = 10.0 * (double)k; /* 0 to 110 kW: u from 0 to saturated */
+    running[k] = 1;
+  }
+  double a0[N];
+  memcpy(a0, a, sizeof a);
+  rc_engine_integrator_t *integ = rc_engine_integrator_create(&p, 1, N);
+  assert_non_null(integ);
+  assert_int_equal(rc_engine_integrate(integ, a, c_p, c_n, share, running, STEP_S, NULL), RC_OK);
+  for (size_t k = 0; k < N; k++) {
+    /* The table's kinks, crossed mid-step as the leak grows, keep RK4 from
+     * converging to ref_leak's 1e-13, so a fixed fine step. Observed within
+     * 7e-9 (CVODE steps across the kinks); a wrong piece of the table would
+     * be off by percents. */
+    const double ref = ref_rk4_on(&PIECES, a0[k], share[k], c_p[k], c_n[k], STEP_S, 1L << 18);
+    print_message("share %5.1f: %.15e against %.15e\n", share[k], a[k], ref);
+    assert_true(ref > a0[k]);
+    assert_close(a[k], ref, 1e-7, 1e-14);
+  }
+  rc_engine_integrator_destroy(integ);
+}
+
 static void integrate_zero_duration_changes_nothing(void **state) {
   (void)state;
   rc_engine_params_t p = defaults();
@@ -735,6 +819,7 @@ int main(void) {
       cmocka_unit_test(integrate_around_the_moment_the_cap_is_reached),
       cmocka_unit_test(integrate_in_two_halves_equals_one_full_step),
       cmocka_unit_test(integrate_result_does_not_depend_on_off_entries_in_the_vector),
+      cmocka_unit_test(integrate_reads_a_table_with_rows_inside_the_speed_range),
       cmocka_unit_test(integrate_zero_duration_changes_nothing),
       cmocka_unit_test(integrate_rejects_bad_arguments_and_leaves_input),
       cmocka_unit_test(integrate_solver_failure_reports_flag_and_leaves_input),

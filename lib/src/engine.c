@@ -36,65 +36,146 @@ void rc_engine_params_default(rc_engine_params_t *p) {
 
 /* The leak ODE's right-hand side runs for every particle and engine dozens of
  * times a step, so its constants are derived once (per integrator, or per
- * call of the public functions that use them): the reciprocals of A_c and p_amb and the
- * slopes of Table 3, and it divides only once per entry. */
+ * call of the public functions that use them) and it divides only once per
+ * entry. Table 3 is kept as the pieces that matter: the speed only moves
+ * between N_idle (u = 0) and N_idle + N_range (u = 1), so f_N there is its
+ * value at the low end plus, for each row interval that overlaps that range,
+ * the interval's slope times the part of it below the speed. That sum has no
+ * search and no branch, which lets the compiler vectorise the loop over the
+ * particles (docs/performance.md, "The leak right-hand side"). */
+typedef struct {
+  double low_rpm;   /* where the piece starts */
+  double width_rpm; /* how long it is */
+  double slope;     /* f_N per rpm along it */
+} vibration_piece_t;
+
 typedef struct {
   const rc_engine_params_t *p;
+  double min_fraction, rated_kw, boost_pa, ambient_pa, idle_rpm, range_rpm;
   double inv_critical_leak_m2;
   double inv_ambient_pa;
-  double slope[RC_MAX_VIBRATION_POINTS]; /* slope[i]: Table 3 between rows i-1 and i */
+  double vibration_low; /* f_N at the lowest speed the engine runs at */
+  vibration_piece_t piece[RC_MAX_VIBRATION_POINTS - 1];
+  size_t pieces;
 } leak_kernel_t;
 
-static void leak_kernel_init(leak_kernel_t *k, const rc_engine_params_t *p) {
-  k->p = p;
-  k->inv_critical_leak_m2 = 1.0 / p->critical_leak_area_m2;
-  k->inv_ambient_pa = 1.0 / p->ambient_pressure_pa;
-  k->slope[0] = 0.0;
-  for (size_t i = 1; i < p->vibration_points; i++) {
-    k->slope[i] = (p->vibration_factor[i] - p->vibration_factor[i - 1]) /
-                  (p->vibration_speed_rpm[i] - p->vibration_speed_rpm[i - 1]);
-  }
-}
-
-static inline double kernel_vibration(const leak_kernel_t *k, double speed_rpm) {
-  const rc_engine_params_t *p = k->p;
+/* f_N by Table 3 at any speed: the rows' linear interpolation, held at the
+ * first and last rows. */
+static double table_vibration(const rc_engine_params_t *p, double speed_rpm) {
   const size_t last = p->vibration_points - 1;
   const double *x = p->vibration_speed_rpm;
+  const double *f = p->vibration_factor;
   if (speed_rpm <= x[0]) {
-    return p->vibration_factor[0];
+    return f[0];
   }
   if (speed_rpm >= x[last]) {
-    return p->vibration_factor[last];
+    return f[last];
   }
   size_t i = 1;
   while (i < last && speed_rpm > x[i]) {
     i++;
   }
-  return p->vibration_factor[i - 1] + (speed_rpm - x[i - 1]) * k->slope[i];
+  const double slope = (f[i] - f[i - 1]) / (x[i] - x[i - 1]);
+  return f[i - 1] + (speed_rpm - x[i - 1]) * slope;
 }
 
-/* Eq. 16's integrand without the hold at A_L,max. With s = 1 + A / A_c =
- * 1 / g(A) and w = P_rated (f s + 1 - f) = P_max(A) s, one reciprocal
- * 1 / (s w) gives u = P_e / P_max = P_e s^2 / (s w), g = w / (s w) and
- * u g = P_e s / (s w). */
+/* f_N at the low end of the speed range: a row's own value where it is a row
+ * (the interpolation up to it would round differently). */
+static double low_vibration(const rc_engine_params_t *p, double speed_rpm) {
+  for (size_t i = 0; i < p->vibration_points; i++) {
+    if (p->vibration_speed_rpm[i] == speed_rpm) {
+      return p->vibration_factor[i];
+    }
+  }
+  return table_vibration(p, speed_rpm);
+}
+
+static void leak_kernel_init(leak_kernel_t *k, const rc_engine_params_t *p) {
+  *k = (leak_kernel_t){
+      .p = p,
+      .min_fraction = p->min_power_fraction,
+      .rated_kw = p->rated_power_kw,
+      .boost_pa = p->boost_pressure_pa,
+      .ambient_pa = p->ambient_pressure_pa,
+      .idle_rpm = p->idle_speed_rpm,
+      .range_rpm = p->speed_range_rpm,
+      .inv_critical_leak_m2 = 1.0 / p->critical_leak_area_m2,
+      .inv_ambient_pa = 1.0 / p->ambient_pressure_pa,
+  };
+  const double low = fmin(p->idle_speed_rpm, p->idle_speed_rpm + p->speed_range_rpm);
+  const double high = fmax(p->idle_speed_rpm, p->idle_speed_rpm + p->speed_range_rpm);
+  k->vibration_low = low_vibration(p, low);
+  const double *x = p->vibration_speed_rpm;
+  for (size_t i = 1; i < p->vibration_points; i++) {
+    const double from = fmax(x[i - 1], low), to = fmin(x[i], high);
+    if (to > from) {
+      const double slope = (p->vibration_factor[i] - p->vibration_factor[i - 1]) / (x[i] - x[i - 1]);
+      k->piece[k->pieces++] = (vibration_piece_t){from, to - from, slope};
+    }
+  }
+}
+
+/* The part of a piece below `speed_rpm`, times its slope. */
+static inline double piece_rise(const vibration_piece_t *piece, double speed_rpm) {
+  double along = speed_rpm - piece->low_rpm;
+  along = along > 0.0 ? along : 0.0;
+  along = along < piece->width_rpm ? along : piece->width_rpm;
+  return piece->slope * along;
+}
+
+/* Eq. 16's pressure term (p_int^2 - p_amb^2) / p_amb, never negative, and the
+ * speed N, without the hold at A_L,max. With s = 1 + A / A_c = 1 / g(A) and
+ * w = P_rated (f s + 1 - f) = P_max(A) s, one reciprocal 1 / (s w) gives
+ * u = P_e / P_max = P_e s^2 / (s w), g = w / (s w) and u g = P_e s / (s w). */
+static inline double kernel_pressure(const leak_kernel_t *k, double leak_m2, double share_kw,
+                                     double *speed_rpm) {
+  const double s = 1.0 + leak_m2 * k->inv_critical_leak_m2;
+  const double w = k->rated_kw * (k->min_fraction * s + (1.0 - k->min_fraction));
+  const double inv = 1.0 / (s * w);
+  /* Every product before the choices: they are then selects, not branches. */
+  const double u_free = share_kw * s * s * inv;
+  const double u_g_free = share_kw * s * inv, u_g_saturated = w * inv;
+  const double u = u_free < 1.0 ? u_free : 1.0;
+  const double u_g = u_free < 1.0 ? u_g_free : u_g_saturated;
+  const double boost_pa = k->boost_pa * u_g; /* p_int - p_amb */
+  const double term = boost_pa * (2.0 * k->ambient_pa + boost_pa) * k->inv_ambient_pa;
+  *speed_rpm = k->idle_rpm + k->range_rpm * u;
+  return term > 0.0 ? term : 0.0;
+}
+
+/* Eq. 16's integrand for one entry, without the hold at A_L,max. */
 static inline double kernel_free_rate(const leak_kernel_t *k, double leak_m2, double share_kw,
                                       double c_p, double c_n) {
-  const rc_engine_params_t *p = k->p;
-  const double f = p->min_power_fraction;
-  const double s = 1.0 + leak_m2 * k->inv_critical_leak_m2;
-  const double w = p->rated_power_kw * (f * s + (1.0 - f));
-  const double inv = 1.0 / (s * w);
-  const double u_free = share_kw * s * s * inv;
-  const int saturated = !(u_free < 1.0);
-  const double u = saturated ? 1.0 : u_free;
-  const double u_g = saturated ? w * inv : share_kw * s * inv;
-  const double boost_pa = p->boost_pressure_pa * u_g; /* p_int - p_amb */
-  /* (p_int^2 - p_amb^2) / p_amb, never negative */
-  const double pressure_term = boost_pa * (2.0 * p->ambient_pressure_pa + boost_pa) *
-                               k->inv_ambient_pa;
-  const double speed_rpm = p->idle_speed_rpm + p->speed_range_rpm * u;
-  return c_p * (pressure_term > 0.0 ? pressure_term : 0.0) +
-         c_n * kernel_vibration(k, speed_rpm);
+  double speed_rpm;
+  const double pressure = kernel_pressure(k, leak_m2, share_kw, &speed_rpm);
+  double vibration = k->vibration_low;
+  for (size_t i = 0; i < k->pieces; i++) {
+    vibration += piece_rise(&k->piece[i], speed_rpm);
+  }
+  return c_p * pressure + c_n * vibration;
+}
+
+/* kernel_free_rate for n entries, in passes the compiler can vectorise and
+ * with the same operations in the same order: the pressure term and speed of
+ * every entry, f_N piece by piece, then the sum. `speed_rpm` and `vibration`
+ * are scratch of n doubles. */
+static void kernel_free_rates(const leak_kernel_t *k, size_t n, const double *restrict leak_m2,
+                              const double *restrict share_kw, const double *restrict c_p,
+                              const double *restrict c_n, double *restrict speed_rpm,
+                              double *restrict vibration, double *restrict rate) {
+  for (size_t j = 0; j < n; j++) {
+    rate[j] = c_p[j] * kernel_pressure(k, leak_m2[j], share_kw[j], &speed_rpm[j]);
+    vibration[j] = k->vibration_low;
+  }
+  for (size_t i = 0; i < k->pieces; i++) {
+    const vibration_piece_t piece = k->piece[i];
+    for (size_t j = 0; j < n; j++) {
+      vibration[j] += piece_rise(&piece, speed_rpm[j]);
+    }
+  }
+  for (size_t j = 0; j < n; j++) {
+    rate[j] += c_n[j] * vibration[j];
+  }
 }
 
 static inline double kernel_leak_rate(const leak_kernel_t *k, double leak_m2, double share_kw,
@@ -123,9 +204,7 @@ double rc_engine_load_fraction(const rc_engine_params_t *p, double leak_m2, doub
 
 double rc_engine_vibration_factor(const rc_engine_params_t *p, double speed_rpm) {
   assert(p != NULL && p->vibration_points >= 1);
-  leak_kernel_t k;
-  leak_kernel_init(&k, p);
-  return kernel_vibration(&k, speed_rpm);
+  return table_vibration(p, speed_rpm);
 }
 
 double rc_engine_leak_rate(const rc_engine_params_t *p, double leak_m2, double share_kw,
@@ -171,6 +250,7 @@ struct rc_engine_integrator {
   double *c_p;
   double *c_n;
   double *share_kw;
+  double *speed_rpm, *vibration; /* the right-hand side's scratch */
   size_t *index;
   size_t block_end[RC_ENGINE_MAX_BLOCKS];
   long last_steps;
@@ -190,10 +270,10 @@ static int leak_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *user_data) {
   double *da = N_VGetArrayPointer(ydot);
   size_t j = 0;
   for (size_t b = 0; b < integ->blocks; b++) {
-    const leak_kernel_t *kernel = &integ->kernel[b];
-    for (; j < integ->block_end[b]; j++) {
-      da[j] = kernel_free_rate(kernel, a[j], integ->share_kw[j], integ->c_p[j], integ->c_n[j]);
-    }
+    const size_t end = integ->block_end[b];
+    kernel_free_rates(&integ->kernel[b], end - j, a + j, integ->share_kw + j, integ->c_p + j,
+                      integ->c_n + j, integ->speed_rpm + j, integ->vibration + j, da + j);
+    j = end;
   }
   for (const size_t n = (size_t)NV_LENGTH_S(ydot); j < n; j++) {
     da[j] = 0.0;
@@ -267,8 +347,13 @@ static int allocate_packed(rc_engine_integrator_t *integ) {
   integ->c_p = malloc(n * sizeof(double));
   integ->c_n = malloc(n * sizeof(double));
   integ->share_kw = malloc(n * sizeof(double));
+  integ->speed_rpm = malloc(n * sizeof(double));
+  integ->vibration = malloc(n * sizeof(double));
   integ->index = malloc(n * sizeof(size_t));
-  return integ->c_p && integ->c_n && integ->share_kw && integ->index ? 0 : -1;
+  return integ->c_p && integ->c_n && integ->share_kw && integ->speed_rpm && integ->vibration &&
+                 integ->index
+             ? 0
+             : -1;
 }
 
 rc_engine_integrator_t *rc_engine_integrator_create(const rc_engine_params_t *params,
@@ -311,6 +396,8 @@ void rc_engine_integrator_destroy(rc_engine_integrator_t *integ) {
   free(integ->c_p);
   free(integ->c_n);
   free(integ->share_kw);
+  free(integ->speed_rpm);
+  free(integ->vibration);
   free(integ->index);
   free(integ);
 }
