@@ -51,6 +51,9 @@ typedef struct {
 
 typedef struct {
   const rc_engine_params_t *p;
+  /* p's numbers the right-hand side reads, copied: read through p, GCC no
+   * longer vectorises the pass over the entries (it cannot rule out that
+   * the stores change them). */
   double min_fraction, rated_kw, boost_pa, ambient_pa, idle_rpm, range_rpm;
   double inv_critical_leak_m2;
   double inv_ambient_pa;
@@ -59,8 +62,15 @@ typedef struct {
   size_t pieces;
 } leak_kernel_t;
 
+/* Table 3's slope between rows i - 1 and i. */
+static double row_slope(const rc_engine_params_t *p, size_t i) {
+  return (p->vibration_factor[i] - p->vibration_factor[i - 1]) /
+         (p->vibration_speed_rpm[i] - p->vibration_speed_rpm[i - 1]);
+}
+
 /* f_N by Table 3 at any speed: the rows' linear interpolation, held at the
- * first and last rows. */
+ * first and last rows. Each interval is read from its own first row, so at
+ * a row the value is that row's exactly. */
 static double table_vibration(const rc_engine_params_t *p, double speed_rpm) {
   const size_t last = p->vibration_points - 1;
   const double *x = p->vibration_speed_rpm;
@@ -72,22 +82,10 @@ static double table_vibration(const rc_engine_params_t *p, double speed_rpm) {
     return f[last];
   }
   size_t i = 1;
-  while (i < last && speed_rpm > x[i]) {
+  while (i < last && speed_rpm >= x[i]) {
     i++;
   }
-  const double slope = (f[i] - f[i - 1]) / (x[i] - x[i - 1]);
-  return f[i - 1] + (speed_rpm - x[i - 1]) * slope;
-}
-
-/* f_N at the low end of the speed range: a row's own value where it is a row
- * (the interpolation up to it would round differently). */
-static double low_vibration(const rc_engine_params_t *p, double speed_rpm) {
-  for (size_t i = 0; i < p->vibration_points; i++) {
-    if (p->vibration_speed_rpm[i] == speed_rpm) {
-      return p->vibration_factor[i];
-    }
-  }
-  return table_vibration(p, speed_rpm);
+  return f[i - 1] + (speed_rpm - x[i - 1]) * row_slope(p, i);
 }
 
 static void leak_kernel_init(leak_kernel_t *k, const rc_engine_params_t *p) {
@@ -104,13 +102,12 @@ static void leak_kernel_init(leak_kernel_t *k, const rc_engine_params_t *p) {
   };
   const double low = fmin(p->idle_speed_rpm, p->idle_speed_rpm + p->speed_range_rpm);
   const double high = fmax(p->idle_speed_rpm, p->idle_speed_rpm + p->speed_range_rpm);
-  k->vibration_low = low_vibration(p, low);
+  k->vibration_low = table_vibration(p, low);
   const double *x = p->vibration_speed_rpm;
   for (size_t i = 1; i < p->vibration_points; i++) {
     const double from = fmax(x[i - 1], low), to = fmin(x[i], high);
     if (to > from) {
-      const double slope = (p->vibration_factor[i] - p->vibration_factor[i - 1]) / (x[i] - x[i - 1]);
-      k->piece[k->pieces++] = (vibration_piece_t){from, to - from, slope};
+      k->piece[k->pieces++] = (vibration_piece_t){from, to - from, row_slope(p, i)};
     }
   }
 }
@@ -143,26 +140,15 @@ static inline double kernel_pressure(const leak_kernel_t *k, double leak_m2, dou
   return term > 0.0 ? term : 0.0;
 }
 
-/* Eq. 16's integrand for one entry, without the hold at A_L,max. */
-static inline double kernel_free_rate(const leak_kernel_t *k, double leak_m2, double share_kw,
-                                      double c_p, double c_n) {
-  double speed_rpm;
-  const double pressure = kernel_pressure(k, leak_m2, share_kw, &speed_rpm);
-  double vibration = k->vibration_low;
-  for (size_t i = 0; i < k->pieces; i++) {
-    vibration += piece_rise(&k->piece[i], speed_rpm);
-  }
-  return c_p * pressure + c_n * vibration;
-}
-
-/* kernel_free_rate for n entries, in passes the compiler can vectorise and
- * with the same operations in the same order: the pressure term and speed of
- * every entry, f_N piece by piece, then the sum. `speed_rpm` and `vibration`
- * are scratch of n doubles. */
-static void kernel_free_rates(const leak_kernel_t *k, size_t n, const double *restrict leak_m2,
-                              const double *restrict share_kw, const double *restrict c_p,
-                              const double *restrict c_n, double *restrict speed_rpm,
-                              double *restrict vibration, double *restrict rate) {
+/* Eq. 16's integrand for n entries, without the hold at A_L,max, in passes
+ * the compiler can vectorise: the pressure term and speed of every entry,
+ * f_N piece by piece, then the sum. `speed_rpm` and `vibration` are scratch
+ * of n doubles. */
+static inline void kernel_free_rates(const leak_kernel_t *k, size_t n,
+                                     const double *restrict leak_m2,
+                                     const double *restrict share_kw, const double *restrict c_p,
+                                     const double *restrict c_n, double *restrict speed_rpm,
+                                     double *restrict vibration, double *restrict rate) {
   for (size_t j = 0; j < n; j++) {
     rate[j] = c_p[j] * kernel_pressure(k, leak_m2[j], share_kw[j], &speed_rpm[j]);
     vibration[j] = k->vibration_low;
@@ -176,6 +162,14 @@ static void kernel_free_rates(const leak_kernel_t *k, size_t n, const double *re
   for (size_t j = 0; j < n; j++) {
     rate[j] += c_n[j] * vibration[j];
   }
+}
+
+/* The same for one entry (RK4 and the public rate). */
+static inline double kernel_free_rate(const leak_kernel_t *k, double leak_m2, double share_kw,
+                                      double c_p, double c_n) {
+  double speed_rpm, vibration, rate;
+  kernel_free_rates(k, 1, &leak_m2, &share_kw, &c_p, &c_n, &speed_rpm, &vibration, &rate);
+  return rate;
 }
 
 static inline double kernel_leak_rate(const leak_kernel_t *k, double leak_m2, double share_kw,

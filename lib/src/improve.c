@@ -770,7 +770,10 @@ static rc_status_t group_swap_pass(rc_improver_t *imp, const rc_improve_problem_
   for (size_t d = prob->horizon; st == RC_OK && d-- > 0;) {
     for (size_t u = d + 1; st == RC_OK && u < prob->horizon && !out_of_time(prob); u++) {
       const unsigned differ = differing_groups(imp, actions[d], actions[u]);
-      for (size_t g = 0; st == RC_OK && (differ & (differ - 1u)) != 0 && g < imp->groups; g++) {
+      if ((differ & (differ - 1u)) == 0) {
+        continue; /* at most one group differs: the whole swap's move */
+      }
+      for (size_t g = 0; st == RC_OK && g < imp->groups; g++) {
         if (!((differ >> g) & 1u)) {
           continue;
         }
