@@ -59,6 +59,7 @@ struct daemon_link {
   /* mission advice (docs/advice.md): the last one read, and the daemon's
    * last reported planning flag */
   int planning;
+  double heard_busy_s; /* when a status last said reconfd plans or has an estimate queued */
   int advice_ok;             /* 1: `advice` holds a checked advice */
   int64_t advice_sequence;   /* the estimate its decision answered */
   char advice_mission[RC_MISSION_ID_MAX];
@@ -148,6 +149,9 @@ static void on_status(const lcm_recv_buf_t *rbuf, const char *channel, void *use
   link->accepted = msg.accepted;
   link->rejected = msg.rejected;
   link->planning = msg.planning;
+  if (msg.planning || msg.queued) {
+    link->heard_busy_s = app_monotonic_s();
+  }
   link->lacks_mission = link->mission_sent &&
                         !(msg.mission_known && strcmp(msg.mission_id, link->mission_id) == 0 &&
                           msg.mission_session == link->session);
@@ -155,11 +159,23 @@ static void on_status(const lcm_recv_buf_t *rbuf, const char *channel, void *use
   reconf_status_t_decode_cleanup(&msg);
 }
 
-/* Handle messages until done(link) or the timeout; 0 when done. */
+/* The longest any one wait lasts, however busy reconfd says it is: a safety
+ * net against a daemon that plans forever, not a budget (docs/deployment.md). */
+#define LINK_MAX_WAIT_S 1800.0
+
+/* Handle messages until done(link); 0 when done, -1 once the timeout has
+ * passed since the later of `start_s` and the last status saying reconfd is
+ * busy (planning, or an estimate queued): a slow machine's long plan is
+ * waited for as long as its heartbeat says it is being made. */
 static int wait_for(daemon_link_t *link, int (*done)(const daemon_link_t *, const void *),
-                    const void *arg) {
-  const double end = app_monotonic_s() + link->timeout_ms / 1000.0;
+                    const void *arg, double start_s) {
+  const double cap = start_s + (link->timeout_ms / 1000.0 > LINK_MAX_WAIT_S
+                                    ? link->timeout_ms / 1000.0
+                                    : LINK_MAX_WAIT_S);
   while (!done(link, arg)) {
+    const double from = link->heard_busy_s > start_s ? link->heard_busy_s : start_s;
+    double end = from + link->timeout_ms / 1000.0;
+    end = end < cap ? end : cap;
     const double left_ms = (end - app_monotonic_s()) * 1000.0;
     if (left_ms <= 0.0) {
       return -1;
@@ -196,7 +212,7 @@ daemon_link_t *daemon_link_open(const char *url, const rc_system_t *sys, double 
       lcm_subscribe(link->lcm, link->channels.decision_channel, on_decision, link);
   link->status_sub = lcm_subscribe(link->lcm, link->channels.status_channel, on_status, link);
   link->advice_sub = lcm_subscribe(link->lcm, link->channels.advice_channel, on_advice, link);
-  if (wait_for(link, has_status, NULL) != 0) {
+  if (wait_for(link, has_status, NULL, app_monotonic_s()) != 0) {
     snprintf(why, why_size, "no heartbeat from reconfd on %s within %.0f ms",
              link->channels.status_channel, timeout_ms);
     daemon_link_close(link);
@@ -284,7 +300,7 @@ int daemon_link_send_mission(daemon_link_t *link, const char *mission_id, const 
   memcpy(link->speed_mps + first_step, speed_mps + first_step,
          (total_steps - first_step) * sizeof(double));
   link->mission_sent = 1;
-  const double end = app_monotonic_s() + link->timeout_ms / 1000.0;
+  const double start = app_monotonic_s();
   int64_t before[2];
   for (;;) {
     /* a daemon that restarts meanwhile gets the whole mission again */
@@ -296,12 +312,7 @@ int daemon_link_send_mission(daemon_link_t *link, const char *mission_id, const 
       snprintf(why, why_size, "publishing the mission failed");
       return -1;
     }
-    const double saved = link->timeout_ms;
-    const double left_ms = (end - app_monotonic_s()) * 1000.0;
-    link->timeout_ms = left_ms > 0.0 ? left_ms : 0.0;
-    const int got = wait_for(link, counted_or_restart, before);
-    link->timeout_ms = saved;
-    if (got != 0) {
+    if (wait_for(link, counted_or_restart, before, start) != 0) {
       snprintf(why, why_size, "reconfd did not acknowledge the mission within %.0f ms",
                link->timeout_ms);
       return -1;
@@ -338,7 +349,6 @@ int daemon_link_decide(daemon_link_t *link, const char *mission_id, const rc_par
                        size_t step, int *configuration, int *status_code, double *round_trip_s,
                        char *why, size_t why_size) {
   const double start = app_monotonic_s();
-  const double end = start + link->timeout_ms / 1000.0;
   int resends = 0;
   for (;;) {
     reconf_health_estimate_t h;
@@ -355,13 +365,10 @@ int daemon_link_decide(daemon_link_t *link, const char *mission_id, const rc_par
       return -1;
     }
     const wanted_t w = {.mission_id = mission_id, .sequence = h.sequence, .step = (int64_t)step};
-    const double left_ms = (end - app_monotonic_s()) * 1000.0;
-    const double saved = link->timeout_ms;
-    link->timeout_ms = left_ms > 0.0 ? left_ms : 0.0;
-    const int got = wait_for(link, answered_or_news, &w);
-    link->timeout_ms = saved;
-    if (got != 0) {
-      snprintf(why, why_size, "no decision within %.0f ms (last daemon error: %s)",
+    if (wait_for(link, answered_or_news, &w, start) != 0) {
+      snprintf(why, why_size,
+               "no decision, and no heartbeat saying reconfd plans, for %.0f ms (last daemon "
+               "error: %s)",
                link->timeout_ms, link->last_error[0] ? link->last_error : "none");
       return -1;
     }
@@ -386,7 +393,7 @@ int daemon_link_decide(daemon_link_t *link, const char *mission_id, const rc_par
       const int64_t before[2] = {link->accepted, link->rejected};
       link->lacks_mission = 0;
       if (publish_mission(link, 0) == 0) { /* the same session: the same time stamp */
-        (void)wait_for(link, counted, before);
+        (void)wait_for(link, counted, before, app_monotonic_s());
       }
     }
   }
@@ -411,7 +418,7 @@ static int advised_or_idle(const daemon_link_t *link, const void *arg) {
 
 int daemon_link_advice(daemon_link_t *link, rc_advice_t *out, char *why, size_t why_size) {
   const int statuses_then = link->statuses;
-  if (wait_for(link, advised_or_idle, &statuses_then) != 0) {
+  if (wait_for(link, advised_or_idle, &statuses_then, app_monotonic_s()) != 0) {
     snprintf(why, why_size, "neither an advice nor an idle status within %.0f ms",
              link->timeout_ms);
     return -1;

@@ -12,6 +12,13 @@
 
 typedef struct daemon_link daemon_link_t;
 
+/* Every wait below ends with a timeout once timeout_ms have passed since
+ * the later of its start and the last status saying reconfd is busy
+ * (planning, or an estimate queued): as long as the daemon's heartbeat says
+ * it is at work, the link waits for its answer, so a slow machine's long
+ * decision is not taken for a lost one. No wait lasts longer than 30
+ * minutes (or timeout_ms, if longer), a safety net. */
+
 /* Open LCM at `url` for the system `sys` (copied) and wait up to timeout_ms
  * for the daemon's heartbeat on the default status channel. NULL with a
  * reason on failure. */

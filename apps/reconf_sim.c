@@ -304,8 +304,10 @@ static const app_option_t option_table[] = {
      .def = "udpm://239.255.76.67:7667?ttl=0", .help = "LCM provider"},
     {.name = "daemon-timeout-ms", .metavar = "MS", .kind = APP_OPT_DOUBLE,
      .offset = OPT(daemon_timeout_ms), .dmin = 1.0, .dmax = 1e9, .def = "60000",
-     .help = "wait for each answer, then fall back to the standard\n"
-             "configuration with a warning (status daemon: ...)"},
+     .help = "wait for each answer while reconfd's heartbeat says it\n"
+             "plans, and MS past its last such word (at most 30 min),\n"
+             "then fall back to the standard configuration with a\n"
+             "warning (status daemon: ...)"},
 };
 
 static const app_options_spec_t options_spec = {

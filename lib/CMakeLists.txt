@@ -5,6 +5,7 @@ configure_file(version.h.in ${CMAKE_CURRENT_BINARY_DIR}/include/reconf/version.h
 add_library(reconf STATIC
   src/advice.c
   src/arena.c
+  src/clock.c
   src/constraints.c
   src/engine.c
   src/engine_vector.c

@@ -3,18 +3,30 @@
 
 # The command-line tests run the programs from bash. Cross-compiled
 # (cmake/toolchains/), they get a tree of wrappers that start each program
-# through the emulator (qemu-aarch64), laid out as the build tree is; the
-# unit tests' wall-clock allowances grow with the emulator's slowness.
+# through the emulator (qemu-aarch64), laid out as the build tree is.
 set(RECONF_CLI_BIN $<TARGET_FILE_DIR:reconf-sim>)
 if(CMAKE_CROSSCOMPILING AND CMAKE_CROSSCOMPILING_EMULATOR)
-  add_compile_definitions(UNIT_TIME_SCALE=20) # tests/unit.h
   set(RECONF_CLI_BIN ${CMAKE_BINARY_DIR}/emulated/apps)
   list(JOIN CMAKE_CROSSCOMPILING_EMULATOR "\" \"" emulator)
-  foreach(program reconf-sim reconf-bench reconfd reconf-flood reconf-reference reconf-decisions
-                  test_daemon)
-    if(NOT TARGET ${program})
-      continue()
+  # One wrapper for every program apps/ builds: the list is the build's own
+  # (the executables of that directory, which is configured before this
+  # one), not a copy kept here, which a program added later would miss
+  # (reconf-propagation did: cli.particle_set found no wrapper). tools/cross
+  # --smoke checks that every program in the built apps/ has its wrapper.
+  get_property(apps_targets DIRECTORY ${PROJECT_SOURCE_DIR}/apps PROPERTY BUILDSYSTEM_TARGETS)
+  set(programs)
+  foreach(target ${apps_targets})
+    get_target_property(type ${target} TYPE)
+    if(type STREQUAL "EXECUTABLE")
+      list(APPEND programs ${target})
     endif()
+  endforeach()
+  # test_daemon too (tests/cli/daemon_flood.sh runs ../tests/test_daemon). It
+  # is defined below, after this block, so it is looked for by its source.
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_daemon.c)
+    list(APPEND programs test_daemon)
+  endif()
+  foreach(program ${programs})
     set(wrapper ${RECONF_CLI_BIN}/${program})
     if(program STREQUAL "test_daemon") # tests/cli/daemon_flood.sh: ../tests/
       set(wrapper ${CMAKE_BINARY_DIR}/emulated/tests/${program})
@@ -39,6 +51,7 @@ function(reconf_unit_test module)
   endif()
   reconf_strict(test_${module})
   add_test(NAME unit.${module} COMMAND test_${module})
+  set_tests_properties(unit.${module} PROPERTIES LABELS quick) # tools/test --quick
 endfunction()
 
 file(GLOB RECONF_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.c)
@@ -48,25 +61,25 @@ foreach(source ${RECONF_UNIT_TESTS})
   reconf_unit_test(${module})
 endforeach()
 
-# The command-line tests' wall-clock allowances (RECONF_TEST_TIME_SCALE,
-# tests/cli/common.bash: the daemon's answer timeout and estimate age limit)
-# grow where the programs run slower; what the tests check is unchanged.
-# Under emulation they run 10 to 20 times slower (docs/cross.md); under
-# AddressSanitizer and UBSan several times (the three-gensets decisions of
-# cli.daemon_scenarios take up to 4 s, and the simulator's filter can take
-# over a second to produce an estimate, which then reached reconfd past a 1 s
-# age limit).
-set(RECONF_CLI_TIME_SCALE 1)
-if(CMAKE_CROSSCOMPILING AND CMAKE_CROSSCOMPILING_EMULATOR)
-  set(RECONF_CLI_TIME_SCALE 20)
-elseif(RECONF_SANITIZE)
-  set(RECONF_CLI_TIME_SCALE 5)
-endif()
+# The command-line tests. No verdict depends on the machine's speed
+# (docs/testing.md, "Time in tests"), so they run the same natively, under
+# the sanitizers and under emulation. In the sanitized build they get
+# RECONF_TEST_SANITIZED=1: the tests that replay whole missions at full
+# budgets for their figures then plan shorter ones (tests/cli/common.bash,
+# sanitized_budget), since the sanitizers need the code paths, not the
+# release runs' figures again.
+# tools/test --quick runs every unit test and the command-line tests that
+# take seconds: all but these, which replay many missions or run loads
+# (each 5 s to 3 minutes in the release build; docs/testing.md).
+set(RECONF_SLOW_CLI_TESTS advice all_scenarios daemon_advice daemon_flood daemon_scenarios
+    hostile_packets objectives sea_states suite_regression uncertain_demand unmeetable_mission)
 function(reconf_cli_test name)
   add_test(NAME cli.${name} COMMAND bash ${ARGN})
-  if(NOT RECONF_CLI_TIME_SCALE EQUAL 1)
-    set_tests_properties(cli.${name} PROPERTIES ENVIRONMENT
-                         RECONF_TEST_TIME_SCALE=${RECONF_CLI_TIME_SCALE})
+  if(RECONF_SANITIZE)
+    set_tests_properties(cli.${name} PROPERTIES ENVIRONMENT RECONF_TEST_SANITIZED=1)
+  endif()
+  if(NOT name IN_LIST RECONF_SLOW_CLI_TESTS)
+    set_tests_properties(cli.${name} PROPERTIES LABELS quick)
   endif()
 endfunction()
 
@@ -110,6 +123,7 @@ if(TARGET reconf_lcmtypes_jar)
            COMMAND ${Java_JAVA_EXECUTABLE} -Djava.awt.headless=true -cp
                    "${RECONF_LCM_JAR}:${RECONF_LCMTYPES_JAR}:${CMAKE_CURRENT_BINARY_DIR}/spy_types_check.jar"
                    SpyTypes)
+  set_tests_properties(unit.lcmtypes_java PROPERTIES LABELS quick)
 endif()
 
 # Under emulation reconfd plans 10 to 20 times slower than the host: the flood

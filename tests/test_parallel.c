@@ -1,7 +1,8 @@
 /* Root-parallel planner (reconf/parallel.h): one thread is exactly the
  * single planner; several are reproducible for a seed and a thread count,
  * find the exhaustive optimum on a short mission, split the budget and the
- * arena, keep the deadline, and reject bad settings. */
+ * arena, keep the deadline (on an injected clock, and on the real one
+ * with its documented fallback), and reject bad settings. */
 #include "unit.h"
 
 #include "planner_fixture.h"
@@ -141,30 +142,80 @@ static void two_threads_find_the_exhaustive_optimum(void **state) {
   rc_parallel_destroy(par);
 }
 
+/* The deadline on an injected clock of 0.1 ms a read, which both threads
+ * share: the same reads on any machine. Each search stops at its first read
+ * past the deadline, so the plan's time is the deadline and a few reads. */
 static void deadline_is_respected_with_two_threads(void **state) {
   fixture_t *f = *state;
   advance_standard(f, START);
+  unit_tick_clock_t ticks;
+  const rc_clock_t clock = unit_tick_clock(&ticks, 1e-4);
   rc_planner_config_t cfg;
   config(&cfg, 0);
-  cfg.deadline_ms = 20.0 * UNIT_TIME_SCALE;
-  /* The tree search alone: it has the whole deadline and must get past the
-   * root's children in it (even under the sanitizers). */
+  cfg.deadline_ms = 20.0;
+  cfg.clock = &clock;
+  /* The tree search alone: it has the whole deadline (200 reads between
+   * the threads) and gets past the root's children in it. */
   cfg.greedy_seed = 0;
   cfg.improve = RC_IMPROVE_NONE;
   static rc_plan_t plan;
   rc_parallel_t *par = make_parallel(f, &cfg, 2);
   assert_int_equal(plan_with(par, f, 6, &plan), RC_OK);
   assert_true(plan.stats.deadline_hit);
-  assert_true(plan.stats.seconds < 1.0 * UNIT_TIME_SCALE); /* generous: 20 ms asked */
+  assert_true(plan.stats.seconds >= 0.020);
+  assert_true(plan.stats.seconds < 0.021);
   assert_true(plan.stats.iterations > 9);
   rc_parallel_destroy(par);
   /* With the first plan and the local search, the deadline holds too. */
   config(&cfg, 0);
-  cfg.deadline_ms = 20.0 * UNIT_TIME_SCALE;
+  cfg.deadline_ms = 20.0;
+  cfg.clock = &clock;
   par = make_parallel(f, &cfg, 2);
   assert_int_equal(plan_with(par, f, 6, &plan), RC_OK);
-  assert_true(plan.stats.seconds < 1.0 * UNIT_TIME_SCALE);
+  assert_true(plan.stats.seconds < 0.021);
   assert_true(plan.chosen >= 0);
+  rc_parallel_destroy(par);
+}
+
+/* A deadline that passes before any search has an answer (the first read
+ * is past it): the documented RC_E_DEADLINE, which the caller turns into
+ * the system's fallback. */
+static void deadline_before_any_answer_is_reported(void **state) {
+  fixture_t *f = *state;
+  advance_standard(f, START);
+  unit_tick_clock_t ticks;
+  const rc_clock_t clock = unit_tick_clock(&ticks, 1e-3);
+  rc_planner_config_t cfg;
+  config(&cfg, 0);
+  cfg.deadline_ms = 0.5;
+  cfg.clock = &clock;
+  static rc_plan_t plan;
+  rc_parallel_t *par = make_parallel(f, &cfg, 2);
+  assert_int_equal(plan_with(par, f, 6, &plan), RC_E_DEADLINE);
+  assert_int_equal(rc_parallel_root_alternatives(par, NULL, 0), 0);
+  rc_parallel_destroy(par);
+}
+
+/* On the real clock (the threads as they run, for ThreadSanitizer): a
+ * 20 ms deadline gives an answer, or, on a machine too slow to finish the
+ * first plan in 20 ms, the documented RC_E_DEADLINE; an answer comes after
+ * the deadline passed. The upper bound is a safety net, not a budget. */
+static void deadline_on_the_real_clock_answers_or_falls_back(void **state) {
+  fixture_t *f = *state;
+  advance_standard(f, START);
+  rc_planner_config_t cfg;
+  config(&cfg, 0);
+  cfg.deadline_ms = 20.0;
+  static rc_plan_t plan;
+  rc_parallel_t *par = make_parallel(f, &cfg, 2);
+  const rc_status_t st = plan_with(par, f, 6, &plan);
+  assert_true(st == RC_OK || st == RC_E_DEADLINE);
+  if (st == RC_OK) {
+    assert_true(plan.stats.deadline_hit);
+    assert_true(plan.stats.seconds >= 0.020);
+    assert_true(plan.stats.seconds < 300.0);
+    assert_true(plan.chosen >= 0);
+  }
   rc_parallel_destroy(par);
 }
 
@@ -207,6 +258,9 @@ int main(void) {
       cmocka_unit_test_setup_teardown(threads_split_the_iterations_and_the_arena, setup, teardown),
       cmocka_unit_test_setup_teardown(two_threads_find_the_exhaustive_optimum, setup, teardown),
       cmocka_unit_test_setup_teardown(deadline_is_respected_with_two_threads, setup, teardown),
+      cmocka_unit_test_setup_teardown(deadline_before_any_answer_is_reported, setup, teardown),
+      cmocka_unit_test_setup_teardown(deadline_on_the_real_clock_answers_or_falls_back, setup,
+                                      teardown),
       cmocka_unit_test_setup_teardown(bad_settings_are_rejected, setup, teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);

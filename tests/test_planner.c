@@ -702,33 +702,84 @@ static void test_kick_share_bounds_the_work(void **state) {
   rc_powerchain_destroy(roll);
 }
 
+/* The deadline on an injected clock of 1 ms a read: the search stops at its
+ * first read past the deadline on any machine, so the plan's time is the
+ * deadline and a read or two, and the same clock gives the same plan. */
 static void test_deadline_is_respected(void **state) {
   fixture_t *f = *state;
+  unit_tick_clock_t ticks;
+  const rc_clock_t clock = unit_tick_clock(&ticks, 1e-3);
   rc_planner_config_t cfg;
   rc_planner_config_default(&cfg, PARTICLES);
   cfg.rollout_particles = PARTICLES;
   cfg.iterations = 0;
-  cfg.deadline_ms = 250.0 * UNIT_TIME_SCALE;
-  static rc_plan_t plan;
+  cfg.deadline_ms = 250.0;
+  cfg.clock = &clock;
+  static rc_plan_t plan, again;
   /* Without the local search, the tree search has the whole deadline. */
   cfg.improve = RC_IMPROVE_NONE;
   plan_once(f, &cfg, f->arena_size, 1, &plan);
   assert_true(plan.stats.deadline_hit);
   assert_true(plan.stats.iterations >= f->scenario.system.configurations);
-  /* generous: the machine is shared, and the plan's tail is computed after */
-  assert_true(plan.stats.seconds >= 0.250 * UNIT_TIME_SCALE);
-  assert_true(plan.stats.seconds < (0.250 + 1.0) * UNIT_TIME_SCALE);
+  assert_true(plan.stats.seconds >= 0.250);
+  assert_true(plan.stats.seconds <= 0.252);
   assert_true(plan.chosen >= 0);
+  /* the same seed and clock: the same iterations and plan */
+  (void)unit_tick_clock(&ticks, 1e-3);
+  plan_once(f, &cfg, f->arena_size, 1, &again);
+  assert_int_equal(again.stats.iterations, plan.stats.iterations);
+  assert_memory_equal(again.plan, plan.plan, plan.steps * sizeof plan.plan[0]);
   /* With it, the tree search stops at its share and the local search may
    * end sooner than the deadline (when nothing improves), never later. */
   cfg.improve = RC_IMPROVE_LOCAL;
   cfg.search_share = 0.5;
   plan_once(f, &cfg, f->arena_size, 1, &plan);
   assert_true(plan.stats.deadline_hit);
-  assert_true(plan.stats.seconds >= 0.125 * UNIT_TIME_SCALE);
-  assert_true(plan.stats.seconds < (0.250 + 1.0) * UNIT_TIME_SCALE);
+  assert_true(plan.stats.seconds >= 0.125);
+  assert_true(plan.stats.seconds <= 0.252);
   assert_true(plan.stats.improve_trials + plan.stats.improve_skipped > 0);
   assert_true(plan.chosen >= 0);
+}
+
+/* A deadline that passes before any answer exists (before the first plan
+ * is finished and the root's children exist): RC_E_DEADLINE, the status
+ * the daemon and the simulator turn into the system's fallback. */
+static void test_deadline_before_any_answer_is_reported(void **state) {
+  fixture_t *f = *state;
+  unit_tick_clock_t ticks;
+  const rc_clock_t clock = unit_tick_clock(&ticks, 1e-3);
+  rc_planner_config_t cfg;
+  full_particle_config(&cfg, 0);
+  cfg.deadline_ms = 0.5; /* the first read after the start is past it */
+  cfg.clock = &clock;
+  rc_planner_t *p = make_planner(f, &cfg, f->arena_size);
+  static rc_plan_t plan;
+  rc_rng_t rng;
+  rc_rng_seed(&rng, 1);
+  assert_int_equal(rc_planner_plan(p, &f->root, &f->mission, 0, STANDARD(f), &rng, &plan),
+                   RC_E_DEADLINE);
+  assert_true(plan.stats.deadline_hit);
+  assert_true(plan.stats.iterations < f->scenario.system.configurations);
+}
+
+/* The real clock, as a vehicle runs it: a 50 ms deadline answers after the
+ * deadline, or, on a machine too slow to finish the first plan in 50 ms,
+ * with the documented RC_E_DEADLINE. The upper bound is a safety net. */
+static void test_deadline_on_the_real_clock_answers_or_falls_back(void **state) {
+  fixture_t *f = *state;
+  rc_planner_config_t cfg;
+  full_particle_config(&cfg, 0);
+  cfg.deadline_ms = 50.0;
+  rc_planner_t *p = make_planner(f, &cfg, f->arena_size);
+  static rc_plan_t plan;
+  rc_rng_t rng;
+  rc_rng_seed(&rng, 1);
+  const rc_status_t st = rc_planner_plan(p, &f->root, &f->mission, 0, STANDARD(f), &rng, &plan);
+  assert_true(st == RC_OK || st == RC_E_DEADLINE);
+  assert_true(plan.stats.deadline_hit);
+  assert_true(plan.stats.seconds >= 0.050);
+  assert_true(plan.stats.seconds < 300.0);
+  assert_true(st != RC_OK || plan.chosen >= 0);
 }
 
 static void test_change_penalty_keeps_configuration(void **state) {
@@ -821,7 +872,10 @@ static void test_restricted_plan_is_optimal_and_allowed(void **state) {
 
 
 /* A cancel flag set before the search leaves no answer; set while it runs,
- * the search stops within an iteration and answers with its best plan. */
+ * the search stops within an iteration and answers with its best plan. The
+ * flag is set by the injected clock at a fixed read, so the point of the
+ * search where it comes is the same on every machine; one more case sets it
+ * from another thread, as a daemon's signal handler does. */
 typedef struct {
   atomic_int *flag;
   unsigned delay_ms;
@@ -839,9 +893,12 @@ static void test_cancel_stops_the_search(void **state) {
   fixture_t *f = *state;
   atomic_int flag;
   atomic_init(&flag, 1);
+  unit_tick_clock_t ticks;
+  const rc_clock_t clock = unit_tick_clock(&ticks, 1e-3);
   rc_planner_config_t cfg;
   full_particle_config(&cfg, 0);
-  cfg.deadline_ms = 20000.0; /* far beyond the test: only the flag ends it */
+  cfg.deadline_ms = 20000.0; /* 20,000 reads: far beyond the cancels */
+  cfg.clock = &clock;
   cfg.cancel = &flag;
   rc_planner_t *p = make_planner(f, &cfg, f->arena_size);
   static rc_plan_t plan;
@@ -850,36 +907,50 @@ static void test_cancel_stops_the_search(void **state) {
   assert_int_equal(rc_planner_plan(p, &f->root, &f->mission, 0, STANDARD(f), &rng, &plan),
                    RC_E_CANCELLED);
   assert_true(plan.stats.cancelled);
+  /* In the tree search: the 300th read comes long after the root's children
+   * (the first answer), about one read an iteration. */
   atomic_store(&flag, 0);
-  /* 400 ms: under AddressSanitizer on a loaded machine the root's children
-   * (the first answer) took more than 100 ms */
-  canceller_t c = {.flag = &flag, .delay_ms = 400 * UNIT_TIME_SCALE};
-  pthread_t thread;
-  assert_int_equal(pthread_create(&thread, NULL, cancel_later, &c), 0);
+  (void)unit_tick_clock(&ticks, 1e-3);
+  ticks.cancel = &flag;
+  ticks.cancel_at = 300;
   assert_int_equal(rc_planner_plan(p, &f->root, &f->mission, 0, STANDARD(f), &rng, &plan), RC_OK);
-  assert_int_equal(pthread_join(thread, NULL), 0);
   assert_true(plan.stats.cancelled);
   assert_false(plan.stats.deadline_hit);
   assert_true(plan.stats.iterations > f->scenario.system.configurations);
-  assert_true(plan.stats.seconds >= 0.4);
-  assert_true(plan.stats.seconds < 5.0 * UNIT_TIME_SCALE); /* generous: the machine is shared */
+  assert_true(unit_tick_reads(&ticks) <= 300 + 3); /* it stopped at the next check */
   assert_true(plan.chosen >= 0);
   /* During the local search (the tree search's share of the deadline long
    * past, restarts running to the deadline): the answer is the best plan so
    * far, and the plan says it was cut short, so a daemon that is stopping
    * can still fall back. */
-  cfg.search_share = 0.001; /* 20 ms of tree search */
+  cfg.search_share = 0.001; /* 20 reads of tree search, after the root's children */
   p = make_planner(f, &cfg, f->arena_size);
   atomic_store(&flag, 0);
-  c.delay_ms = 300 * UNIT_TIME_SCALE;
-  assert_int_equal(pthread_create(&thread, NULL, cancel_later, &c), 0);
+  (void)unit_tick_clock(&ticks, 1e-3);
+  ticks.cancel = &flag;
+  ticks.cancel_at = 600;
   assert_int_equal(rc_planner_plan(p, &f->root, &f->mission, 0, STANDARD(f), &rng, &plan), RC_OK);
-  assert_int_equal(pthread_join(thread, NULL), 0);
   assert_true(plan.stats.cancelled);
   assert_true(plan.stats.improve_trials > 0);
-  assert_true(plan.stats.seconds >= 0.3);
-  assert_true(plan.stats.seconds < 5.0 * UNIT_TIME_SCALE);
   assert_true(plan.chosen >= 0);
+  /* From another thread on the real clock: whenever it comes, the search
+   * stops on it (the deadline, ten minutes, does not end it); before the
+   * first answer that is RC_E_CANCELLED, after it the best plan so far. */
+  cfg.clock = NULL;
+  cfg.deadline_ms = 600000.0;
+  cfg.search_share = 0.1;
+  p = make_planner(f, &cfg, f->arena_size);
+  atomic_store(&flag, 0);
+  canceller_t c = {.flag = &flag, .delay_ms = 50};
+  pthread_t thread;
+  assert_int_equal(pthread_create(&thread, NULL, cancel_later, &c), 0);
+  const rc_status_t st = rc_planner_plan(p, &f->root, &f->mission, 0, STANDARD(f), &rng, &plan);
+  assert_int_equal(pthread_join(thread, NULL), 0);
+  assert_true(st == RC_OK || st == RC_E_CANCELLED);
+  assert_true(plan.stats.cancelled);
+  assert_false(plan.stats.deadline_hit);
+  assert_true(plan.stats.seconds >= 0.050);
+  assert_true(st != RC_OK || plan.chosen >= 0);
 }
 
 static void test_bad_settings_are_rejected(void **state) {
@@ -961,6 +1032,10 @@ int main(void) {
                                       teardown),
       cmocka_unit_test_setup_teardown(test_tiny_arena_still_answers, setup, teardown),
       cmocka_unit_test_setup_teardown(test_deadline_is_respected, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_deadline_before_any_answer_is_reported, setup,
+                                      teardown),
+      cmocka_unit_test_setup_teardown(test_deadline_on_the_real_clock_answers_or_falls_back,
+                                      setup, teardown),
       cmocka_unit_test_setup_teardown(test_local_search_ends_at_a_local_optimum, setup, teardown),
       cmocka_unit_test_setup_teardown(test_local_search_mission_success_with_penalty, setup,
                                       teardown),

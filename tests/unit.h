@@ -11,15 +11,47 @@
 #include <cmocka.h>
 
 #include <math.h>
+#include <stdatomic.h>
 #include <stdio.h>
 
-/* Wall-clock allowances of the deadline and cancellation tests are multiplied
- * by this: 1 natively; tests/CMakeLists.txt sets it for builds whose tests run
- * under an emulator (tools/cross: qemu-aarch64 runs the planner about 10 to 20
- * times slower than the host does). */
-#ifndef UNIT_TIME_SCALE
-#define UNIT_TIME_SCALE 1
-#endif
+#include "reconf/clock.h"
+
+/* A clock to inject into the planner (reconf/clock.h) in the deadline and
+ * cancellation tests: every read advances it by tick_s, so a deadline
+ * passes after a fixed number of reads, the same on every machine however
+ * fast or loaded (docs/testing.md, "Time in tests"). With `cancel` set, the
+ * read numbered cancel_at (from 1) also sets *cancel: a stop request at a
+ * point of the search fixed by its work, not by a sleeping thread. Safe to
+ * read from several threads at once. */
+typedef struct {
+  atomic_uint_fast64_t reads;
+  double tick_s;
+  atomic_int *cancel;
+  uint64_t cancel_at;
+} unit_tick_clock_t;
+
+static inline double unit_tick_now_s(void *ctx) {
+  unit_tick_clock_t *c = ctx;
+  const uint64_t read = (uint64_t)atomic_fetch_add(&c->reads, 1) + 1;
+  if (c->cancel != NULL && read == c->cancel_at) {
+    atomic_store(c->cancel, 1);
+  }
+  return c->tick_s * (double)read;
+}
+
+/* A tick clock of tick_s seconds a read, and the rc_clock_t that reads it. */
+static inline rc_clock_t unit_tick_clock(unit_tick_clock_t *c, double tick_s) {
+  atomic_init(&c->reads, 0);
+  c->tick_s = tick_s;
+  c->cancel = NULL;
+  c->cancel_at = 0;
+  return (rc_clock_t){.now_s = unit_tick_now_s, .ctx = c};
+}
+
+/* Clock reads so far. */
+static inline uint64_t unit_tick_reads(unit_tick_clock_t *c) {
+  return (uint64_t)atomic_load(&c->reads);
+}
 
 /* M_PI is POSIX, not C11. */
 #define UNIT_PI 3.14159265358979323846

@@ -124,6 +124,7 @@ class Link:
         self.statuses = []
         self.decisions = []
         self.malformed = 0
+        self.busy_at = 0.0  # when a status last said reconfd plans or has an estimate queued
         self.lc.subscribe("RECONF_STATUS", self._on_status)
         self.lc.subscribe("RECONF_DECISION", self._on_decision)
 
@@ -143,17 +144,26 @@ class Link:
 
     def _on_status(self, channel, data):
         self._keep(self.statuses, self.types.status_t.decode, data)
+        if self.statuses and (self.statuses[-1].planning or self.statuses[-1].queued):
+            self.busy_at = time.monotonic()
 
     def _on_decision(self, channel, data):
         self._keep(self.decisions, self.types.decision_t.decode, data)
 
+    MAX_WAIT_S = 1800.0  # a safety net against a daemon that plans forever
+
     def wait(self, done, timeout_s, what):
-        """Handle messages until done() or the timeout (BridgeError)."""
-        end = time.monotonic() + timeout_s
+        """Handle messages until done(), or until timeout_s have passed since
+        the later of the start and the last status saying reconfd is busy
+        (planning, or an estimate queued): a long plan on a slow machine is
+        waited for while the heartbeat says it is being made (BridgeError)."""
+        start = time.monotonic()
+        cap = start + max(timeout_s, self.MAX_WAIT_S)
         while not done():
+            end = min(max(start, self.busy_at) + timeout_s, cap)
             left = end - time.monotonic()
             if left <= 0:
-                raise BridgeError(f"no {what} within {timeout_s} s")
+                raise BridgeError(f"no {what}, and no status saying reconfd plans, for {timeout_s} s")
             ready, _, _ = select.select([self.lc.fileno()], [], [], min(left, 0.1))
             if ready:
                 self.lc.handle()

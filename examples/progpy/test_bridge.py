@@ -47,7 +47,7 @@ def reconfd(tmp_path_factory):
                                 stdout=subprocess.DEVNULL, stderr=f)
     try:
         fingerprint = None
-        for _ in range(100):
+        for _ in range(6000):  # a safety net of 5 minutes; it starts in milliseconds
             text = err.read_text()
             if "fingerprint " in text:
                 fingerprint = int(text.split("fingerprint ")[1].split()[0], 16)
@@ -57,7 +57,7 @@ def reconfd(tmp_path_factory):
         yield fingerprint, err
     finally:
         proc.terminate()
-        proc.wait(timeout=10)
+        proc.wait(timeout=300)
 
 
 class Capture:
@@ -131,7 +131,11 @@ def test_progpy_filter_drives_reconfd(types, reconfd):
     try:
         records = bridge.run(types, lcm, URL, fingerprint, STEPS, PARTICLES, SEED, 20.0,
                              log=lambda line: None)
-        time.sleep(0.2)
+        # until the capture has every estimate sent (a safety net of 5 minutes)
+        for _ in range(3000):
+            if len(capture.estimates) >= len(records):
+                break
+            time.sleep(0.1)
     finally:
         capture.stop = True
         capture.thread.join()

@@ -14,11 +14,10 @@
  * Every success figure is an exact replay with the power chain (CVODE) on
  * the whole root set; the plan reported is the one replayed. All memory is
  * reserved at create. */
-#define _POSIX_C_SOURCE 199309L /* clock_gettime */
 
 #include "reconf/advice.h"
 
-#include "monotonic.h"
+#include "reconf/clock.h"
 
 #include <assert.h>
 #include <math.h>
@@ -386,7 +385,7 @@ rc_status_t rc_advice_seek(rc_advisor_t *adv, rc_parallel_t *planner,
   if (adv == NULL || planner == NULL || req == NULL || out == NULL || !request_ok(adv, req)) {
     return RC_E_INVALID_ARG;
   }
-  const double start = rc_monotonic_s();
+  const double start = rc_clock_now_s(NULL);
   memset(out, 0, sizeof *out);
   out->step = req->step;
   out->success_before = req->plan->predicted_success;
@@ -440,7 +439,7 @@ rc_status_t rc_advice_seek(rc_advisor_t *adv, rc_parallel_t *planner,
   }
   st = st == RC_OK ? finish(adv, req, incumbent, &p, out) : st;
   out->replays = adv->replays;
-  out->seconds = rc_monotonic_s() - start;
+  out->seconds = rc_clock_now_s(NULL) - start;
   return st;
 }
 

@@ -1,8 +1,7 @@
 /* The greedy first incumbent of the planner (greedy_seed.h). */
-#define _POSIX_C_SOURCE 199309L /* clock_gettime */
 #include "greedy_seed.h"
 
-#include "monotonic.h"
+#include "reconf/clock.h"
 
 #include <assert.h>
 #include <math.h>
@@ -28,7 +27,7 @@ struct rc_greedy_seed {
 static size_t align_up(size_t x) { return (x + ALIGN - 1) / ALIGN * ALIGN; }
 
 static int past_deadline(const rc_improve_problem_t *prob) {
-  return prob->deadline_s > 0.0 && rc_monotonic_s() >= prob->deadline_s;
+  return prob->deadline_s > 0.0 && rc_clock_now_s(prob->clock) >= prob->deadline_s;
 }
 
 static size_t rows_of(const rc_model_t *m) {

@@ -1,9 +1,8 @@
 /* Local search on the planner's best sequence (improve.h). */
-#define _POSIX_C_SOURCE 199309L /* clock_gettime */
 
 #include "improve.h"
 
-#include "monotonic.h"
+#include "reconf/clock.h"
 
 #include <assert.h>
 #include <math.h>
@@ -19,6 +18,7 @@
 struct rc_improver {
   rc_model_t model;
   size_t n, groups;
+  int out_of_time; /* the run's deadline passed or its cancel came (out_of_time) */
   size_t first_dim[RC_MAX_GROUPS], dims[RC_MAX_GROUPS];
   /* The incumbent at the start of every depth d: every state (d x state_dim
    * x n doubles), the particles short on some step before d, the return of
@@ -542,11 +542,15 @@ static int is_allowed(const rc_improve_problem_t *prob, size_t d, uint16_t c) {
   return 0;
 }
 
-static int out_of_time(const rc_improve_problem_t *prob) {
-  if (prob->cancel != NULL && atomic_load_explicit(prob->cancel, memory_order_relaxed)) {
-    return 1;
+/* Once out of time, out for the rest of the run: the passes' outer loops
+ * then end without reading the clock again at every depth. */
+static int out_of_time(rc_improver_t *imp, const rc_improve_problem_t *prob) {
+  if (!imp->out_of_time) {
+    imp->out_of_time =
+        (prob->cancel != NULL && atomic_load_explicit(prob->cancel, memory_order_relaxed)) ||
+        (prob->deadline_s > 0.0 && rc_clock_now_s(prob->clock) >= prob->deadline_s);
   }
-  return prob->deadline_s > 0.0 && rc_monotonic_s() >= prob->deadline_s;
+  return imp->out_of_time;
 }
 
 /* Try imp->cand (equal to actions before `from`); adopt it if better. */
@@ -601,7 +605,7 @@ static rc_status_t change_pass(rc_improver_t *imp, const rc_improve_problem_t *p
                                uint16_t *actions, double *ret, int *improved) {
   rc_status_t st = RC_OK;
   for (size_t d = prob->horizon; st == RC_OK && d-- > 0;) {
-    for (size_t k = 0; st == RC_OK && k < prob->allowed_count[d] && !out_of_time(prob); k++) {
+    for (size_t k = 0; st == RC_OK && k < prob->allowed_count[d] && !out_of_time(imp, prob); k++) {
       const uint16_t c = prob->allowed[d][k];
       if (c == actions[d]) {
         continue;
@@ -621,7 +625,7 @@ static rc_status_t run_pass(rc_improver_t *imp, const rc_improve_problem_t *prob
                             uint16_t *actions, double *ret, int *improved) {
   rc_status_t st = RC_OK;
   for (size_t d = prob->horizon; st == RC_OK && d-- > 0;) {
-    for (size_t k = 0; st == RC_OK && k < prob->allowed_count[d] && !out_of_time(prob); k++) {
+    for (size_t k = 0; st == RC_OK && k < prob->allowed_count[d] && !out_of_time(imp, prob); k++) {
       const uint16_t c = prob->allowed[d][k];
       memcpy(imp->cand, actions, prob->horizon * sizeof *actions);
       size_t changed = actions[d] != c;
@@ -661,7 +665,7 @@ static rc_status_t pair_pass(rc_improver_t *imp, const rc_improve_problem_t *pro
           continue;
         }
         for (size_t j = 0; st == RC_OK && !*improved && j < prob->allowed_count[d + 1] &&
-                           !out_of_time(prob);
+                           !out_of_time(imp, prob);
              j++) {
           const uint16_t b = prob->allowed[d + 1][j];
           if (differing_groups(imp, b, actions[d + 1]) != 1u << g) {
@@ -714,7 +718,7 @@ static rc_status_t substitution_pass(rc_improver_t *imp, const rc_improve_proble
                                      uint16_t *actions, double *ret, int *improved) {
   rc_status_t st = RC_OK;
   for (size_t d = prob->horizon; st == RC_OK && !*improved && d-- > 0;) {
-    for (size_t i = 0; st == RC_OK && !*improved && i < prob->allowed_count[d] && !out_of_time(prob);
+    for (size_t i = 0; st == RC_OK && !*improved && i < prob->allowed_count[d] && !out_of_time(imp, prob);
          i++) {
       size_t g;
       if (!one_group_changed(imp, prob->allowed[d][i], actions[d], &g)) {
@@ -746,7 +750,7 @@ static rc_status_t swap_pass(rc_improver_t *imp, const rc_improve_problem_t *pro
                              uint16_t *actions, double *ret, int *improved) {
   rc_status_t st = RC_OK;
   for (size_t d = prob->horizon; st == RC_OK && d-- > 0;) {
-    for (size_t u = d + 1; st == RC_OK && u < prob->horizon && !out_of_time(prob); u++) {
+    for (size_t u = d + 1; st == RC_OK && u < prob->horizon && !out_of_time(imp, prob); u++) {
       if (actions[d] == actions[u] || !is_allowed(prob, d, actions[u]) ||
           !is_allowed(prob, u, actions[d])) {
         continue;
@@ -768,7 +772,7 @@ static rc_status_t group_swap_pass(rc_improver_t *imp, const rc_improve_problem_
                                    uint16_t *actions, double *ret, int *improved) {
   rc_status_t st = RC_OK;
   for (size_t d = prob->horizon; st == RC_OK && d-- > 0;) {
-    for (size_t u = d + 1; st == RC_OK && u < prob->horizon && !out_of_time(prob); u++) {
+    for (size_t u = d + 1; st == RC_OK && u < prob->horizon && !out_of_time(imp, prob); u++) {
       const unsigned differ = differing_groups(imp, actions[d], actions[u]);
       if ((differ & (differ - 1u)) == 0) {
         continue; /* at most one group differs: the whole swap's move */
@@ -815,7 +819,7 @@ static rc_status_t start_from(rc_improver_t *imp, const rc_improve_problem_t *pr
 static rc_status_t descend(rc_improver_t *imp, const rc_improve_problem_t *prob,
                            uint16_t *actions, double *ret) {
   rc_status_t st = RC_OK;
-  for (int improved = 1; st == RC_OK && improved && !out_of_time(prob);) {
+  for (int improved = 1; st == RC_OK && improved && !out_of_time(imp, prob);) {
     improved = 0;
     st = change_pass(imp, prob, actions, ret, &improved);
     if (st == RC_OK && !improved) {
@@ -902,6 +906,7 @@ static uint64_t saturating_add(uint64_t a, uint64_t b) {
 rc_status_t rc_improver_run(rc_improver_t *imp, const rc_improve_problem_t *prob,
                             uint16_t *actions, double *ret, rc_improve_stats_t *stats) {
   memset(&imp->stats, 0, sizeof imp->stats);
+  imp->out_of_time = 0;
   forget_recalled(imp); /* they were another root's */
   imp->total_weight = 0.0;
   for (size_t i = 0; i < imp->n; i++) {
@@ -928,7 +933,7 @@ rc_status_t rc_improver_run(rc_improver_t *imp, const rc_improve_problem_t *prob
       first, share_of_work(prob, first, fmax(prob->kick_share, FLOOR_SHARE)));
   /* Iterated local search: kicks while the plan has a loss to remove. */
   for (unsigned k = 0; st == RC_OK && prob->rng != NULL && k < prob->kicks && *ret < 0.0 &&
-                       !imp->spent && !out_of_time(prob);
+                       !imp->spent && !out_of_time(imp, prob);
        k++) {
     imp->work_limit = k < prob->min_kicks ? floor_limit : limit;
     if (imp->stats.particle_steps >= imp->work_limit) {

@@ -38,7 +38,8 @@ typedef struct {
   rc_loss_weights_t loss;     /* the objective's per-step weights (objective.h) */
   double change_penalty;
   int previous;
-  double deadline_s;          /* monotonic seconds; 0 = none */
+  double deadline_s;          /* seconds on `clock`; 0 = none */
+  const rc_clock_t *clock;    /* the planner's clock (NULL: the monotonic one) */
   const atomic_int *cancel;   /* NULL or a flag that stops the search */
   unsigned kicks;             /* restarts of the local search from a kicked incumbent */
   unsigned min_kicks;         /* the first this many are bounded by the work before them

@@ -1,7 +1,8 @@
-#define _POSIX_C_SOURCE 200809L /* pthreads, clock_gettime */
+#define _POSIX_C_SOURCE 200809L /* pthreads */
 #include "reconf/parallel.h"
 
-#include "monotonic.h"
+#include "planner_job.h"
+#include "reconf/clock.h"
 
 #include <assert.h>
 #include <pthread.h>
@@ -31,6 +32,7 @@ struct rc_parallel {
   const rc_mission_t *mission;
   size_t step;
   int previous;
+  double start_s; /* the job's start on the planners' clock */
   /* Workers wait for a new generation; the caller waits for pending == 0. */
   pthread_mutex_t lock;
   pthread_cond_t start;
@@ -42,9 +44,11 @@ struct rc_parallel {
   int answered; /* the search whose plan the last rc_parallel_plan returned; -1: none */
 };
 
+/* Every search's deadline counts from the job's start, so a thread that
+ * wakes late does not make the decision late. */
 static void run_search(rc_parallel_t *par, search_t *s, rc_rng_t *rng) {
-  s->status = rc_planner_plan(s->planner, par->root, par->mission, par->step, par->previous,
-                              rng, &s->plan);
+  s->status = rc_planner_plan_from(s->planner, par->root, par->mission, par->step,
+                                   par->previous, rng, par->start_s, &s->plan);
 }
 
 static void *worker_main(void *arg) {
@@ -270,7 +274,8 @@ rc_status_t rc_parallel_plan(rc_parallel_t *par, const rc_particles_t *root,
     par->answered = st == RC_OK ? 0 : -1;
     return st;
   }
-  const double start_s = rc_monotonic_s();
+  const double start_s = rc_clock_now_s(par->cfg.clock);
+  par->start_s = start_s;
   /* Seeds first, so the caller's generator is free for thread 0's search. */
   for (unsigned k = 1; k < par->threads; k++) {
     rc_rng_seed(&par->search[k].rng, rc_rng_next(rng));
@@ -292,7 +297,7 @@ rc_status_t rc_parallel_plan(rc_parallel_t *par, const rc_particles_t *root,
   pthread_mutex_unlock(&par->lock);
   rc_status_t st = merge(par, out);
   if (st == RC_OK) {
-    out->stats.seconds = rc_monotonic_s() - start_s;
+    out->stats.seconds = rc_clock_now_s(par->cfg.clock) - start_s;
   }
   return st;
 }

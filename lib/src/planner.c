@@ -16,11 +16,10 @@
  * one pool entry, and a group that cannot fall short at a step is not
  * computed until something needs it. All memory is carved from the
  * caller's arena at create; planning allocates nothing. */
-#define _POSIX_C_SOURCE 199309L /* clock_gettime */
 
 #include "reconf/planner.h"
 
-#include "monotonic.h"
+#include "reconf/clock.h"
 
 #include <assert.h>
 #include <math.h>
@@ -33,6 +32,7 @@
 #include "greedy_seed.h"
 #include "improve.h"
 #include "objective.h"
+#include "planner_job.h"
 
 #define NO_NODE (-1)
 #define ROOT 0
@@ -206,6 +206,8 @@ rc_status_t rc_planner_config_check(const rc_planner_config_t *cfg, const char *
     problem = "a positive iteration budget or deadline is needed";
   } else if (!isfinite(cfg->deadline_ms) || cfg->deadline_ms < 0.0) {
     problem = "deadline must be finite and >= 0 ms";
+  } else if (cfg->clock != NULL && cfg->clock->now_s == NULL) {
+    problem = "a clock needs its now_s function";
   } else if (!isfinite(cfg->exploration) || cfg->exploration < 0.0) {
     problem = "exploration must be finite and >= 0";
   } else if (!isfinite(cfg->exact_margin) || cfg->exact_margin < 0.0) {
@@ -1286,7 +1288,7 @@ static int budget_left(const rc_planner_t *p, uint64_t done, double start_s, int
   if (p->cfg.iterations && done >= p->cfg.iterations) {
     return 0;
   }
-  if (p->cfg.deadline_ms > 0.0 && (rc_monotonic_s() - start_s) * 1000.0 >= search_deadline_ms(p)) {
+  if (p->cfg.deadline_ms > 0.0 && (rc_clock_now_s(p->cfg.clock) - start_s) * 1000.0 >= search_deadline_ms(p)) {
     *deadline_hit = 1;
     return 0;
   }
@@ -1405,6 +1407,7 @@ static rc_improve_problem_t sequence_problem(const rc_planner_t *p, double start
       .change_penalty = p->cfg.change_penalty,
       .previous = p->previous,
       .deadline_s = p->cfg.deadline_ms > 0.0 ? start_s + p->cfg.deadline_ms / 1000.0 : 0.0,
+      .clock = p->cfg.clock,
       .cancel = p->cfg.cancel,
       .kicks = p->cfg.improve_kicks,
       .min_kicks = p->cfg.improve_min_kicks,
@@ -1591,7 +1594,7 @@ static void fill_stats(const rc_planner_t *p, uint64_t done, double start_s, int
       .rollout_skipped_groups = p->rollout_skip,
       .exact_replays = p->exact_replays,
       .particle_steps = p->particle_steps,
-      .seconds = rc_monotonic_s() - start_s,
+      .seconds = rc_clock_now_s(p->cfg.clock) - start_s,
       .arena_full = p->node_count >= p->node_cap,
       .deadline_hit = deadline_hit,
       .improve_trials = p->improve_stats.trials,
@@ -1608,6 +1611,13 @@ static void fill_stats(const rc_planner_t *p, uint64_t done, double start_s, int
 rc_status_t rc_planner_plan(rc_planner_t *p, const rc_particles_t *root,
                             const rc_mission_t *mission, size_t step, int previous, rc_rng_t *rng,
                             rc_plan_t *out) {
+  return rc_planner_plan_from(p, root, mission, step, previous, rng,
+                              rc_clock_now_s(p != NULL ? p->cfg.clock : NULL), out);
+}
+
+rc_status_t rc_planner_plan_from(rc_planner_t *p, const rc_particles_t *root,
+                                 const rc_mission_t *mission, size_t step, int previous,
+                                 rc_rng_t *rng, double start_s, rc_plan_t *out) {
   if (p == NULL || root == NULL || mission == NULL || rng == NULL || out == NULL ||
       step >= mission->steps || mission->steps > RC_MAX_STEPS ||
       previous >= (int)p->configurations) {
@@ -1621,7 +1631,6 @@ rc_status_t rc_planner_plan(rc_planner_t *p, const rc_particles_t *root,
     p->history_given = 0;
     return RC_E_INVALID_ARG;
   }
-  const double start_s = rc_monotonic_s();
   memset(out, 0, sizeof *out);
   rc_status_t st = reset_search(p, root, mission, step, previous, rng);
   st = st ? st : seed_best(p, start_s);
@@ -1636,7 +1645,7 @@ rc_status_t rc_planner_plan(rc_planner_t *p, const rc_particles_t *root,
       break;
     }
     if (root_open(p) && p->cfg.deadline_ms > 0.0 &&
-        (rc_monotonic_s() - start_s) * 1000.0 >= p->cfg.deadline_ms) {
+        (rc_clock_now_s(p->cfg.clock) - start_s) * 1000.0 >= p->cfg.deadline_ms) {
       /* An answer exists when the first plan was finished in time. */
       deadline_hit = 1;
       st = p->cfg.answer == RC_ANSWER_BEST_SEQUENCE && isfinite(p->best_total) ? RC_OK

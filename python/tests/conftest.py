@@ -27,7 +27,7 @@ class SimRun:
     def __init__(self, args, tmp_path):
         csv_path = tmp_path / "run.csv"
         proc = subprocess.run([str(reconf_sim_path()), *args, "--csv", str(csv_path)],
-                              capture_output=True, text=True, timeout=300)
+                              capture_output=True, text=True, timeout=900)
         assert proc.returncode == 0, proc.stderr
         with open(csv_path, newline="") as f:
             self.rows = list(csv.DictReader(f))
@@ -60,5 +60,5 @@ def sim_run(tmp_path):
 def run_reconf_sim_stderr(*args):
     """reconf-sim's exit status and stderr for a run expected to fail."""
     proc = subprocess.run([str(reconf_sim_path()), *map(str, args)], capture_output=True,
-                          text=True, timeout=60)
+                          text=True, timeout=300)
     return proc.returncode, proc.stderr.strip()

@@ -125,7 +125,7 @@ check_rows() {
   ' "$1" "$2"
 }
 
-quick=(--particles 30 --iterations 300 --seed 1)
+quick=(--particles "$(sanitized_or 30 20)" --iterations "$(sanitized_or 300 60)" --seed 1)
 
 for example in "${examples[@]}"; do
   name="$(basename "$example" .ini)"

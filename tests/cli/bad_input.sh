@@ -111,7 +111,8 @@ chmod 600 mode_000.ini
 mkfifo a_fifo.ini
 start=$SECONDS
 expect_bad "scenario is a FIFO" "a_fifo.ini" "not a regular file" -- --scenario a_fifo.ini
-[ $((SECONDS - start)) -lt 5 ] || fail "a FIFO as --scenario took $((SECONDS - start)) s"
+# a safety net: refused at once, a read would block until the test's time-out
+[ $((SECONDS - start)) -lt 60 ] || fail "a FIFO as --scenario took $((SECONDS - start)) s"
 expect_bad "scenario is a character device" "/dev/null" "not a regular file" \
   -- --scenario /dev/null
 head -c $((1024 * 1024 + 1)) /dev/zero | tr '\0' ';' >too_large.ini

@@ -21,14 +21,24 @@ fail() {
 
 [ -x "$sim" ] || fail "no executable reconf-sim in $1"
 
-# Wall-clock allowances (answer timeouts, estimate ages) are multiplied by
-# this: 1 natively; ctest sets it for builds whose programs run slower, under
-# an emulator (tools/cross, docs/cross.md) or the sanitizers (tests/CMakeLists.txt).
-time_scale=${RECONF_TEST_TIME_SCALE:-1}
-case "$time_scale" in
-  [1-9] | [1-9][0-9]) ;;
-  *) fail "RECONF_TEST_TIME_SCALE must be a whole number from 1 to 99, not '$time_scale'" ;;
-esac
+# Time in the closed-loop tests (docs/testing.md, "Time in tests"): what is
+# planned is decided by iteration budgets, and these two are safety nets,
+# the same on every machine. reconf-sim waits for each answer for as long as
+# reconfd's heartbeat says it plans, and loop_silence_ms past its last such
+# word; reconfd takes estimates up to loop_age_ms old (the age limit itself
+# is checked by unit.daemon, on an in-process transport).
+loop_silence_ms=20000
+loop_age_ms=60000
+
+# In the sanitized build (RECONF_TEST_SANITIZED=1, tests/CMakeLists.txt) the
+# tests that replay many missions plan them with smaller budgets: the
+# sanitizers need every code path, which small budgets still take (the tree,
+# rollouts, the first plan, the local search and its restarts), not the
+# release build's figures again. sanitized_or FULL SMALL prints the one that
+# applies.
+sanitized_or() {
+  if [ "${RECONF_TEST_SANITIZED:-0}" = 1 ]; then echo "$2"; else echo "$1"; fi
+}
 
 # sim_ok WHAT ARG...: run reconf-sim, which must succeed without a word on
 # stderr; stdout to WHAT.out, stderr to WHAT.err.
@@ -41,24 +51,23 @@ sim_ok() {
   [ ! -s "$what.err" ] || fail "$what: reconf-sim $* wrote on stderr: $(cat "$what.err")"
 }
 
-# daemon_loop NAME AGE_MS ARG...: reconfd ARG... (estimates at most AGE_MS
-# old) and reconf-sim ARG... --policy daemon over LCM udpm:// inside a
+# daemon_loop NAME ARG...: reconfd ARG... and reconf-sim ARG... --policy daemon over LCM udpm:// inside a
 # private network namespace (tools/netns); both must exit 0 and reconfd must
 # never fall back. Writes NAME.loop.sh, NAME.daemon.{out,err}, NAME.sim.{out,err}
 # and the simulator's NAME.daemon.csv.
 daemon_loop() {
-  local name="$1" age_ms="$2"
-  shift 2
+  local name="$1"
+  shift
   local daemon
   daemon="$(dirname "$sim")/reconfd"
   [ -x "$daemon" ] || fail "no executable reconfd next to reconf-sim"
   {
     echo 'set -euo pipefail'
-    printf '%q ' "$daemon" "$@" --max-age-ms $((age_ms * time_scale))
+    printf '%q ' "$daemon" "$@" --max-age-ms "$loop_age_ms"
     printf '>%q 2>%q &\n' "$name.daemon.out" "$name.daemon.err"
     echo 'pid=$!'
     echo 'status=0'
-    printf '%q ' "$sim" "$@" --policy daemon --daemon-timeout-ms $((20000 * time_scale)) \
+    printf '%q ' "$sim" "$@" --policy daemon --daemon-timeout-ms "$loop_silence_ms" \
       --csv "$name.daemon.csv"
     printf '>%q 2>%q || status=$?\n' "$name.sim.out" "$name.sim.err"
     echo 'kill -TERM $pid'

@@ -24,10 +24,10 @@ echo "check: reconfd's advice over udpm:// in a private network namespace"
 cat >loop.sh <<EOS
 set -euo pipefail
 "$daemon" --particles 40 --iterations 300 --seed $seed --min-success 0.99 \
-  --max-age-ms $((1000 * time_scale)) >daemon.out 2>daemon.err &
+  --max-age-ms $loop_age_ms >daemon.out 2>daemon.err &
 pid=\$!
 status=0
-"$sim" --policy daemon ${common[*]} --accept-advice --daemon-timeout-ms $((20000 * time_scale)) \
+"$sim" --policy daemon ${common[*]} --accept-advice --daemon-timeout-ms $loop_silence_ms \
   --csv daemon.csv >sim.out 2>sim.err || status=\$?
 kill -TERM \$pid
 wait \$pid || status=\$?

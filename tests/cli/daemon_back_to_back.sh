@@ -13,11 +13,11 @@ daemon="$(dirname "$sim")/reconfd"
 
 cat >run.sh <<EOS
 set -euo pipefail
-"$daemon" --particles 40 --iterations 800 --seed 2 --max-age-ms $((1000 * time_scale)) >d.out 2>d.err &
+"$daemon" --particles 40 --iterations 800 --seed 2 --max-age-ms $loop_age_ms >d.out 2>d.err &
 pid=\$!
 status=0
 for k in 1 2; do
-  "$sim" --policy daemon --particles 40 --seed 2 --daemon-timeout-ms $((20000 * time_scale)) --csv run\$k.csv \
+  "$sim" --policy daemon --particles 40 --seed 2 --daemon-timeout-ms $loop_silence_ms --csv run\$k.csv \
     >s\$k.out 2>s\$k.err || status=\$?
 done
 kill -TERM \$pid

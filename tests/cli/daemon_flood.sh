@@ -3,7 +3,8 @@
 # SECONDS; ctest: 1000/s for 5 s) inside a private network namespace: the
 # status counts every estimate exactly once (decisions + superseded + stale
 # + rejected = sent), every decision answers an estimate younger than the
-# age limit plus the longest plan, and the daemon's RSS stays flat.
+# age limit plus the longest plan (plus a 5 s safety net for the transport
+# on a loaded machine), and the daemon's RSS stays flat.
 #
 # usage: bash daemon_flood.sh DIR_WITH_RECONF_SIM PROJECT_SOURCE_DIR [RATE SECONDS]
 set -euo pipefail

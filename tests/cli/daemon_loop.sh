@@ -21,10 +21,10 @@ echo "check: in-process planner"
 echo "check: reconfd and reconf-sim over udpm:// in a private network namespace"
 cat >loop.sh <<EOS
 set -euo pipefail
-"$daemon" --particles 40 --iterations 1500 --seed $seed --max-age-ms $((1000 * time_scale)) >daemon.out 2>daemon.err &
+"$daemon" --particles 40 --iterations 1500 --seed $seed --max-age-ms $loop_age_ms >daemon.out 2>daemon.err &
 pid=\$!
 status=0
-"$sim" --policy daemon ${common[*]} --daemon-timeout-ms $((20000 * time_scale)) --csv daemon.csv \
+"$sim" --policy daemon ${common[*]} --daemon-timeout-ms $loop_silence_ms --csv daemon.csv \
   >sim.out 2>sim.err || status=\$?
 kill -TERM \$pid
 wait \$pid || status=\$?

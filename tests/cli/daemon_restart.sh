@@ -25,9 +25,9 @@ daemon="$(dirname "$sim")/reconfd"
 [ -x "$daemon" ] || fail "no executable reconfd next to reconf-sim"
 
 seed=5
-dflags=(--particles 40 --iterations 3000 --seed "$seed" --max-age-ms $((1000 * time_scale))
+dflags=(--particles 40 --iterations 3000 --seed "$seed" --max-age-ms $loop_age_ms
         "${scenario[@]}")
-sflags=(--policy daemon --particles 40 --seed "$seed" --daemon-timeout-ms $((20000 * time_scale))
+sflags=(--policy daemon --particles 40 --seed "$seed" --daemon-timeout-ms $loop_silence_ms
         "${scenario[@]}")
 
 cat >run.sh <<EOS
@@ -47,7 +47,7 @@ for k in \$(seq 1 \$trials); do
   spid=\$!
   # a random step of the mission: the daemon's state file says which it decided
   at=\$(( RANDOM % 12 ))
-  for _ in \$(seq 1 3000); do
+  for _ in \$(seq 1 30000); do # a safety net of 5 minutes
     decided=\$(sed -n 's/^decided_step //p' state\$k/reconfd.state 2>/dev/null || true)
     [ -n "\$decided" ] && [ "\$decided" -ge "\$at" ] && break
     sleep 0.01
@@ -58,7 +58,8 @@ for k in \$(seq 1 \$trials); do
   sleep 0.2
   "$daemon" ${dflags[*]} --state-dir state\$k >d\$k.b.out 2>d\$k.b.err &
   pid=\$!
-  sleep 0.3 # started (its SIGTERM handler installed) even if the simulator is done
+  # listening (its SIGTERM handler installed) even if the simulator is done
+  for _ in \$(seq 3000); do grep -q "listening on" d\$k.b.err && break; sleep 0.1; done
   status=0
   wait \$spid || status=\$?
   kill -TERM \$pid; wait \$pid || status=\$?

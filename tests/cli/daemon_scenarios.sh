@@ -9,14 +9,14 @@
 set -euo pipefail
 
 source "$(dirname "$0")/common.bash" "$@"
-common=(--particles 40 --iterations 600 --seed 7)
+common=(--particles "$(sanitized_or 40 20)" --iterations "$(sanitized_or 600 100)" --seed 7)
 for file in "$src"/scenarios/*.ini; do
   name=$(basename "$file" .ini)
   echo "check: $name in-process"
   "$sim" --policy mctsup --scenario "$file" "${common[@]}" --csv "$name.inproc.csv" \
     >"$name.inproc.out" 2>"$name.inproc.err" || fail "$name: in-process run failed: $(cat "$name.inproc.err")"
   echo "check: $name through reconfd in a private network namespace"
-  daemon_loop "$name" 1000 --scenario "$file" "${common[@]}"
+  daemon_loop "$name" --scenario "$file" "${common[@]}"
   steps=$(($(wc -l <"$name.inproc.csv") - 1))
   [ "$steps" -ge 1 ] || fail "$name: no steps"
   planned=$(awk -F, 'NR > 1 && $NF == "planned"' "$name.daemon.csv" | wc -l)

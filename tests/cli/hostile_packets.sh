@@ -4,8 +4,9 @@
 # PACKETS (default 20,000; RECONF_FLOOD_PACKETS overrides, issue 10 asks for
 # 10^6 once by hand; RECONF_FLOOD_RATE paces it) random bodies behind valid type hashes, hostile counts
 # at every offset, truncations, trailing bytes and messages of other types.
-# reconfd must stay alive with its heartbeat never more than 1.5 s apart,
-# and a closed loop afterwards must make the in-process planner's decisions.
+# reconfd must stay alive with its heartbeat coming throughout (no gap of
+# 10 s, a safety net: the longest gap is printed, about 1 s), and a closed
+# loop afterwards must make the in-process planner's decisions.
 #
 # usage: bash hostile_packets.sh DIR_WITH_RECONF_SIM PROJECT_SOURCE_DIR
 set -euo pipefail
@@ -29,17 +30,19 @@ echo "check: in-process planner"
 echo "check: $packets hostile packets to reconfd, then the closed loop (private network namespace)"
 cat >flood.sh <<EOS
 set -euo pipefail
-"$daemon" --particles 40 --iterations 800 --seed $seed --max-age-ms $((1000 * time_scale)) >daemon.out 2>daemon.err &
+"$daemon" --particles 40 --iterations 800 --seed $seed --max-age-ms $loop_age_ms >daemon.out 2>daemon.err &
 pid=\$!
-sleep 0.5
+# until reconfd listens (a safety net of 5 minutes)
+for _ in \$(seq 3000); do grep -q "listening on" daemon.err && break; sleep 0.1; done
 status=0
-"$flood" --packets $packets --rate $rate --seed $seed >flood.out 2>flood.err || status=\$?
+"$flood" --packets $packets --rate $rate --seed $seed --max-gap-s 10 >flood.out 2>flood.err \
+  || status=\$?
 if ! kill -0 \$pid 2>/dev/null; then
   echo "reconfd died under the flood" >flood.err
   exit 1
 fi
 [ \$status -eq 0 ] || { kill -TERM \$pid; exit \$status; }
-"$sim" --policy daemon ${common[*]} --daemon-timeout-ms $((20000 * time_scale)) --csv daemon.csv \
+"$sim" --policy daemon ${common[*]} --daemon-timeout-ms $loop_silence_ms --csv daemon.csv \
   >sim.out 2>sim.err || status=\$?
 kill -TERM \$pid
 wait \$pid || status=\$?

@@ -32,10 +32,11 @@ speeds_mps = 4.4, 5.35, 4.2, 5.55, 6.0, 6.1
 EOF
 settings=(--scenario short.ini --particles 40 --iterations 800 --seed 5)
 
-# wait_for FILE PATTERN WHAT: up to 10 s for a fixed string in a binary log.
+# wait_for FILE PATTERN WHAT: a fixed string in a binary log, waited for up
+# to 5 minutes (a safety net; it comes within a second).
 cat >wait_for.bash <<'EOS'
 wait_for() {
-  for _ in $(seq 100); do
+  for _ in $(seq 3000); do
     grep -aqF "$2" "$1" 2>/dev/null && return 0
     sleep 0.1
   done
@@ -57,7 +58,11 @@ wait_for run.lcmlog RECONF_STATUS "the first heartbeat in the log"
 status=0
 "$sim" --policy daemon ${settings[*]} --mission-update 5:6.1,4.2 --daemon-timeout-ms 20000 \
   --csv sim.csv >sim.out 2>sim.err || status=\$?
-sleep 0.3 # the last decision reaches the logger
+# until the last decision reaches the logger (a safety net of 5 minutes)
+for _ in \$(seq 3000); do
+  [ "\$("$apps/reconf-decisions" --log run.lcmlog 2>/dev/null | wc -l)" -ge 7 ] && break
+  sleep 0.1
+done
 kill -TERM \$daemon
 wait \$daemon || status=\$?
 kill -INT \$logger
@@ -92,9 +97,10 @@ wait_for replay.lcmlog RECONF_STATUS "the fresh daemon's first heartbeat"
 status=0
 lcm-logplayer --lcm-url='$url' -s "\$speed" -e '^RECONF_(MISSION|HEALTH)\$' run.lcmlog \
   >player.err 2>&1 || status=\$?
-# until the fresh daemon has answered the last recorded sequence (10 s)
+# until the fresh daemon has answered the last recorded sequence (a safety
+# net of 5 minutes)
 last=\$(tail -n 1 run.csv | cut -d, -f1)
-for _ in \$(seq 100); do
+for _ in \$(seq 3000); do
   "$apps/reconf-decisions" --log replay.lcmlog 2>/dev/null | cut -d, -f1 | grep -qx "\$last" && break
   sleep 0.1
 done
@@ -114,11 +120,11 @@ inputs_order run.lcmlog >run.order
 # that supersedes it) is planned differently. That happens when the fresh
 # daemon plans slower than the recorded one (a loaded machine), and shows in
 # the replay log as another order of inputs and decisions; then the replay
-# is run again at half the speed, down to 1/8. It starts at half speed:
+# is run again at half the speed, down to 1/32. It starts at half speed:
 # the simulator sends the next estimate within a millisecond of a decision,
 # and a fresh process's first plan is slower than the recorded one's.
 replayed=""
-for speed in 0.5 0.25 0.125; do
+for speed in 0.5 0.25 0.125 0.0625 0.03125; do
   "$src/tools/netns" bash replay.sh "$speed" \
     || fail "the replay failed: $(cat player.err daemon2.err logger2.err 2>/dev/null)"
   inputs_order replay.lcmlog >replay.order

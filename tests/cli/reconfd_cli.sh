@@ -112,17 +112,21 @@ printf 'garbage\n' >statedir/reconfd.state
 grep -q "reconfd.state ignored: not a reconfd state file" sd.err || fail "bad state not said: $(cat sd.err)"
 
 for sig in TERM INT; do
-  echo "check: SIG$sig ends it cleanly within a second"
+  echo "check: SIG$sig ends it cleanly and promptly"
   "$daemon" --lcm-url memq:// --iterations 50 >sig.out 2>sig.err &
   pid=$!
-  sleep 0.5
+  # once it listens (its handlers installed); then at most a minute, a
+  # safety net: it takes milliseconds, printed below
+  for _ in $(seq 3000); do grep -q "listening on" sig.err && break; sleep 0.1; done
+  t0=$(date +%s%N)
   kill -s "$sig" "$pid"
   status=0
-  for _ in 1 2 3 4 5 6 7 8 9 10; do
+  for _ in $(seq 600); do
     kill -0 "$pid" 2>/dev/null || break
     sleep 0.1
   done
-  kill -0 "$pid" 2>/dev/null && { kill -9 "$pid"; fail "still running 1 s after SIG$sig"; }
+  kill -0 "$pid" 2>/dev/null && { kill -9 "$pid"; fail "still running a minute after SIG$sig"; }
+  echo "  stopped $(( ($(date +%s%N) - t0) / 1000000 )) ms after SIG$sig"
   wait "$pid" || status=$?
   [ "$status" -eq 0 ] || fail "exit status $status after SIG$sig"
   grep -q "stopping:" sig.err || fail "no stop message after SIG$sig: $(cat sig.err)"

@@ -60,7 +60,7 @@ cmp -s dump.out again.out || fail "the dump does not read back the same"
 echo "check: reconfd, sent the sea states by --policy daemon, decides as in-process"
 loop=(--scenario sea.ini --particles 30 --iterations 150 --seed 3)
 sim_ok inproc "${loop[@]}" --policy mctsup --csv inproc.csv
-daemon_loop loop 5000 "${loop[@]}"
+daemon_loop loop "${loop[@]}"
 same_decisions inproc.csv loop.daemon.csv
 
 echo "check: bad sea states exit 2 naming the key"

@@ -38,7 +38,7 @@ cut -d, -f2 distribution-a.csv >drawn_speeds
 echo "check: reconfd, sent the distribution by --policy daemon, decides as in-process"
 loop=(--scenario sd.ini --particles 30 --iterations 150 --seed 3)
 sim_ok inproc "${loop[@]}" --policy mctsup --csv inproc.csv
-daemon_loop loop 5000 "${loop[@]}"
+daemon_loop loop "${loop[@]}"
 same_decisions inproc.csv loop.daemon.csv
 
 echo "check: bad demand settings exit 2 naming the key or flag"

@@ -37,7 +37,7 @@ def evaluate(tmp_path, *args):
     out = tmp_path / "eval.csv"
     proc = subprocess.run(TOOL + ["--runs", RUNS, "--sim", str(APPS / "reconf-sim"), "--out",
                                   str(out)] + list(args) + ["--"] + FLAGS,
-                          capture_output=True, text=True, timeout=120)
+                          capture_output=True, text=True, timeout=900)
     return proc, out
 
 
@@ -66,7 +66,7 @@ def test_scheduler_address_equals_single_machine(tmp_path, single):
     worker = subprocess.Popen([dask, "worker", address, "--host", "127.0.0.1", "--nworkers", "1",
                                "--nthreads", "2", "--no-dashboard"], stdout=log, stderr=log)
     try:
-        for _ in range(200):  # the worker registered (up to 20 s)
+        for _ in range(3000):  # the worker registered (a safety net of 5 minutes)
             if "Register worker" in (tmp_path / "cluster.log").read_text():
                 break
             time.sleep(0.1)
@@ -79,7 +79,7 @@ def test_scheduler_address_equals_single_machine(tmp_path, single):
     finally:
         for p in (worker, scheduler):
             p.terminate()
-            p.wait(timeout=20)
+            p.wait(timeout=300)
         log.close()
 
 
@@ -93,7 +93,7 @@ def test_scheduler_address_equals_single_machine(tmp_path, single):
 ])
 def test_bad_input_exits_2(tmp_path, args, message):
     cmd = TOOL + (["--runs", RUNS] if args[0] != "--runs" else []) + args
-    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=60)
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
     assert proc.returncode == 2
     assert message in proc.stderr
 
@@ -103,7 +103,7 @@ def test_failing_shard_is_reported(tmp_path):
     proc = subprocess.run(TOOL + ["--runs", RUNS, "--shards", "2", "--workers", "1", "--sim",
                                   str(APPS / "reconf-sim"), "--out", str(out), "--",
                                   "--particles", "0"],
-                          capture_output=True, text=True, timeout=120)
+                          capture_output=True, text=True, timeout=900)
     assert proc.returncode == 2
     assert "shard 1/2: reconf-sim exited 2: reconf-sim: --particles '0'" in proc.stderr
     assert not out.exists()

@@ -10,6 +10,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "reconf/clock.h"
 #include "reconf/constraints.h"
 #include "reconf/mission.h"
 #include "reconf/model.h"
@@ -75,6 +76,9 @@ typedef struct {
                                RC_DEFAULT_ROLLOUT_PARTICLES (or n if fewer) */
   uint64_t iterations;      /* iteration budget; 0 = none (then a deadline is needed) */
   double deadline_ms;       /* wall-clock budget; 0 = none */
+  const rc_clock_t *clock;  /* NULL (the default): CLOCK_MONOTONIC; else the clock read for
+                               the deadline and stats.seconds (the caller's, outliving the
+                               planner; tests inject one, docs/testing.md) */
   const atomic_int *cancel; /* NULL, or a flag another thread (or a signal handler) sets:
                                the search stops within one iteration of seeing it non-zero
                                and answers with the best plan so far */

@@ -4,6 +4,7 @@
 #define RECONF_RECONF_H
 
 #include "reconf/arena.h"
+#include "reconf/clock.h"
 #include "reconf/advice.h"
 #include "reconf/constraints.h"
 #include "reconf/demand.h"
