@@ -33,6 +33,20 @@ if(RECONF_SANITIZE)
   add_compile_options(${RECONF_SANITIZER_FLAGS})
   add_link_options(${RECONF_SANITIZER_FLAGS})
 endif()
+# Line and branch coverage of the unit tests (tools/coverage, docs/testing.md):
+# gcc --coverage on every target, read by gcovr. Meant for a Debug build
+# without sanitizers, where every source line keeps its own code. The
+# counters are updated atomically: the root-parallel planner and the daemon
+# run the same code on several threads, and plain increments lose counts
+# there (gcov then reports negative branch counts).
+option(RECONF_COVERAGE "Build everything with gcc --coverage (tools/coverage)" OFF)
+if(RECONF_COVERAGE)
+  if(RECONF_SANITIZE OR RECONF_SANITIZE_THREAD)
+    message(FATAL_ERROR "RECONF_COVERAGE is not meant to be combined with the sanitizers")
+  endif()
+  add_compile_options(--coverage -fprofile-update=atomic)
+  add_link_options(--coverage)
+endif()
 
 # Link-time optimisation in optimised builds: the per-particle model functions
 # live in their own modules (engine, motor, propulsion) and are called in the

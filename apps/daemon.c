@@ -175,7 +175,14 @@ static int stop_requested(const daemon_t *d) { return atomic_load(cancel_flag(d)
 
 /* ---- status --------------------------------------------------------- */
 
+/* The snapshot is taken under the publish lock, so statuses leave in the
+ * order their snapshots were taken: a heartbeat built before a mission was
+ * accepted cannot follow the status that says it was (a client would read
+ * it as "the daemon lacks the mission", seen on a loaded one-core machine).
+ * The publish lock is never taken with d->lock held, so the order
+ * publish_lock, then lock cannot deadlock. */
 static void publish_status(daemon_t *d) {
+  pthread_mutex_lock(&d->publish_lock);
   pthread_mutex_lock(&d->lock);
   const daemon_counts_t c = d->counts;
   char id[RC_MISSION_ID_MAX];
@@ -221,7 +228,6 @@ static void publish_status(daemon_t *d) {
   memcpy(last_error, c.last_error, sizeof last_error);
   s.last_error = last_error;
   pthread_mutex_unlock(&d->lock);
-  pthread_mutex_lock(&d->publish_lock);
   reconf_status_t_publish(d->lcm, d->cfg.status_channel, &s);
   pthread_mutex_unlock(&d->publish_lock);
 }

@@ -512,6 +512,41 @@ static void the_constrained_plan_is_the_feasible_optimum(void **state) {
   rc_powerchain_destroy(roll);
 }
 
+/* The picks and pushes at the edges: an empty list, no preference, a
+ * history broken by a step without a configuration (its switches kept), a
+ * minimum past a mission's length (it cannot count more than 64 steps). */
+static void picks_and_pushes_at_the_edges_of_the_rules(void **state) {
+  (void)state;
+  rc_system_t sys;
+  rc_system_reference(&sys);
+  sys.max_switches = 2.0;
+  sys.unit[2].min_on_steps = 1000.0; /* M1: clamped to 64 */
+  assert_true(rc_constraints_any(&sys));
+  rc_constraints_t k;
+  rc_constraints_from_system(&k, &sys);
+  assert_int_equal(k.min_on[2], RC_MAX_STEPS);
+  rc_history_t h;
+  uint16_t allowed[RC_MAX_CONFIGURATIONS];
+  const size_t n = rc_system_allowed_list(&sys, 0, allowed);
+  const int standard = rc_system_standard(&sys);
+  rc_history_start(&h, standard);
+  assert_int_equal(rc_constraints_pick(&k, &h, allowed, 0, standard), -1);
+  assert_int_equal(rc_constraints_filter(&k, &h, allowed, 0, NULL), 0);
+  assert_int_equal(rc_constraints_pick(&k, &h, allowed, n, -1), standard); /* stays */
+  int e1_m2 = -1;
+  assert_int_equal(rc_system_configuration_parse(&sys, "E1/M2", &e1_m2), RC_OK);
+  rc_history_push(&k, &h, e1_m2); /* M1 stops: allowed, it ran since before the mission */
+  assert_int_equal(h.switches, 1);
+  rc_history_push(&k, &h, -1); /* a step with nothing: the run lengths restart */
+  assert_int_equal(h.last, -1);
+  assert_int_equal(h.switches, 1);
+  /* with nothing before, any configuration is permitted; the preferred one
+   * when it is listed, else the first listed */
+  assert_true(rc_constraints_permits(&k, &h, standard));
+  assert_int_equal(rc_constraints_pick(&k, &h, allowed, n, standard), standard);
+  assert_int_equal(rc_constraints_pick(&k, &h, allowed + 1, n - 1, allowed[0]), allowed[1]);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(min_on_min_off_and_switches_follow_the_rules),
@@ -520,6 +555,7 @@ int main(void) {
       cmocka_unit_test(every_closed_loop_policy_keeps_to_the_constraints),
       cmocka_unit_test(policies_without_the_constraints_break_them),
       cmocka_unit_test(every_planner_variant_keeps_to_the_constraints),
+      cmocka_unit_test(picks_and_pushes_at_the_edges_of_the_rules),
       cmocka_unit_test_setup_teardown(a_history_that_is_not_the_previous_configuration_is_refused,
                                       setup, teardown),
       cmocka_unit_test_setup_teardown(the_constrained_plan_is_the_feasible_optimum, setup,

@@ -514,6 +514,43 @@ static void the_true_vehicle_keeps_one_sea_state_for_its_mission(void **state) {
   assert_true(seen[0] > 0 && seen[1] > 0); /* 2^-15 odds of one state in 16 fair draws */
 }
 
+static void demand_model_names_parse_back_and_unknown_ones_are_refused(void **state) {
+  (void)state;
+  for (int k = 0; k < RC_DEMAND_MODELS; k++) {
+    rc_demand_model_t got = RC_DEMAND_MODELS;
+    assert_int_equal(rc_demand_model_parse(rc_demand_model_name((rc_demand_model_t)k), &got),
+                     RC_OK);
+    assert_int_equal(got, k);
+  }
+  assert_null(rc_demand_model_name(RC_DEMAND_MODELS));
+  rc_demand_model_t got = RC_DEMAND_MODEL_MEAN;
+  assert_int_equal(rc_demand_model_parse("median", &got), RC_E_NOT_FOUND);
+  assert_int_equal(rc_demand_model_parse(NULL, &got), RC_E_NOT_FOUND);
+  assert_int_equal(rc_demand_model_parse("mean", NULL), RC_E_NOT_FOUND);
+  assert_int_equal(got, RC_DEMAND_MODEL_MEAN);
+}
+
+/* The true vehicle's draw may be taken without its speed: the demand is the
+ * same, on a known step and on an uncertain one. */
+static void a_sample_without_its_speed_is_the_same_demand(void **state) {
+  (void)state;
+  rc_mission_t m = reference_mission();
+  double sd[RC_MAX_STEPS] = {0};
+  sd[2] = 0.5;
+  assert_int_equal(rc_mission_set_speed_sd(&m, sd, m.steps), RC_OK);
+  for (size_t t = 1; t <= 2; t++) { /* known, then uncertain */
+    rc_rng_t a, b;
+    rc_rng_seed(&a, 9);
+    rc_rng_seed(&b, 9);
+    double u = -1.0;
+    const rc_demand_t with = rc_demand_sample(&m, t, 0, &a, &u);
+    const rc_demand_t without = rc_demand_sample(&m, t, 0, &b, NULL);
+    assert_memory_equal(&with, &without, sizeof with);
+    assert_true(rc_rng_next(&a) == rc_rng_next(&b)); /* the same draws were taken */
+    assert_true(t == 1 ? u == m.speed_mps[1] : u != m.speed_mps[2]);
+  }
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(normal_draws_are_a_function_of_key_particle_and_step),
@@ -533,6 +570,8 @@ int main(void) {
       cmocka_unit_test(sea_states_are_validated_and_removed_by_count_0),
       cmocka_unit_test(the_mean_model_takes_the_weighted_mean_factor),
       cmocka_unit_test(the_true_vehicle_keeps_one_sea_state_for_its_mission),
+      cmocka_unit_test(demand_model_names_parse_back_and_unknown_ones_are_refused),
+      cmocka_unit_test(a_sample_without_its_speed_is_the_same_demand),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -799,6 +799,37 @@ static void integrator_create_rejects_zero_length_and_null_params(void **state) 
   rc_engine_integrator_destroy(integ);
 }
 
+/* More blocks than an integrator holds, a length no buffer could hold, and
+ * every argument of the RK4 integration refused; a zero duration changes
+ * no leak. */
+static void integrator_and_rk4_refuse_impossible_requests(void **state) {
+  (void)state;
+  rc_engine_params_t p = defaults();
+  assert_null(rc_engine_integrator_create(&p, 0, 4));
+  assert_null(rc_engine_integrator_create(&p, RC_ENGINE_MAX_BLOCKS + 1, 4));
+  assert_null(rc_engine_integrator_create(&p, 1, SIZE_MAX / 2));
+  double leak[2] = {1e-4, 2e-4}, c_p[2] = {1.4e-12, 1.4e-12}, c_n[2] = {1.2e-8, 1.2e-8};
+  double share[2] = {50.0, 50.0};
+  unsigned char running[2] = {1, 1};
+  const double before[2] = {leak[0], leak[1]};
+  for (int missing = 0; missing < 10; missing++) {
+    const rc_engine_params_t *pp = missing == 0 ? NULL : &p;
+    double *l = missing == 1 ? NULL : leak;
+    const double *a = missing == 2 ? NULL : c_p, *b = missing == 3 ? NULL : c_n;
+    const double *s = missing == 4 ? NULL : share;
+    const unsigned char *r = missing == 5 ? NULL : running;
+    const unsigned substeps = missing == 6 ? 0 : 4;
+    const size_t blocks = missing == 7 ? 0 : 1;
+    const double duration = missing == 8 ? -1.0 : missing == 9 ? INFINITY : 3600.0;
+    assert_int_equal(rc_engine_integrate_rk4(pp, blocks, l, a, b, s, r, 2, duration, substeps),
+                     RC_E_INVALID_ARG);
+  }
+  assert_memory_equal(leak, before, sizeof leak);
+  assert_int_equal(rc_engine_integrate_rk4(&p, 1, leak, c_p, c_n, share, running, 2, 0.0, 4),
+                   RC_OK);
+  assert_memory_equal(leak, before, sizeof leak);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(default_params_are_the_reference_values),
@@ -827,6 +858,7 @@ int main(void) {
       cmocka_unit_test(integrate_rk4_caps_and_rejects_bad_arguments),
       cmocka_unit_test(integrator_create_rejects_zero_length_and_null_params),
       cmocka_unit_test(integrate_packs_moving_entries_with_their_own_block_parameters),
+      cmocka_unit_test(integrator_and_rk4_refuse_impossible_requests),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -934,6 +934,314 @@ static void advice_round_trips_and_bad_fields_are_refused(void **state) {
                    RC_E_INVALID_ARG);
 }
 
+/* Every entry point refuses a NULL where it needs an object, and a NULL
+ * buffer with a non-zero size, before reading anything. */
+static void null_arguments_are_refused_by_every_message_call(void **state) {
+  fixture_t *f = *state;
+  const rc_system_t *sys = &f->scenario.system;
+  const rc_vessel_params_t *v = &f->scenario.vessel;
+  reconf_mission_t m = mission_msg(f, "m1", 16, 0);
+  assert_int_equal(rc_message_mission_apply(NULL, &m, v, sys, NULL, 0), RC_E_INVALID_ARG);
+  assert_int_equal(rc_message_mission_apply(&f->mission, NULL, v, sys, NULL, 0), RC_E_INVALID_ARG);
+  assert_int_equal(rc_message_mission_apply(&f->mission, &m, NULL, sys, NULL, 0),
+                   RC_E_INVALID_ARG);
+  assert_int_equal(rc_message_mission_apply(&f->mission, &m, v, NULL, NULL, 0), RC_E_INVALID_ARG);
+  /* a bad message with nowhere to say why is still refused */
+  m.mission_id = "";
+  assert_int_equal(rc_message_mission_apply(&f->mission, &m, v, sys, NULL, 0), RC_E_INVALID_ARG);
+  assert_int_equal(rc_message_mission_apply(&f->mission, &m, v, sys, f->why, 0), RC_E_INVALID_ARG);
+
+  reconf_health_estimate_t h;
+  assert_int_equal(rc_message_health_decode("x", 1, 1, NULL, NULL, 0), RC_E_INVALID_ARG);
+  assert_int_equal(rc_message_health_decode(NULL, 1, 1, &h, NULL, 0), RC_E_INVALID_ARG);
+  reconf_mission_t mo;
+  reconf_decision_t d;
+  reconf_status_t s;
+  reconf_advice_t a;
+  assert_int_equal(rc_message_mission_decode("x", 1, NULL, NULL, 0), RC_E_INVALID_ARG);
+  assert_int_equal(rc_message_mission_decode(NULL, 1, &mo, NULL, 0), RC_E_INVALID_ARG);
+  assert_int_equal(rc_message_decision_decode("x", 1, NULL, NULL, 0), RC_E_INVALID_ARG);
+  assert_int_equal(rc_message_decision_decode(NULL, 1, &d, NULL, 0), RC_E_INVALID_ARG);
+  assert_int_equal(rc_message_status_decode("x", 1, NULL, NULL, 0), RC_E_INVALID_ARG);
+  assert_int_equal(rc_message_status_decode(NULL, 1, &s, NULL, 0), RC_E_INVALID_ARG);
+  assert_int_equal(rc_message_advice_decode("x", 1, NULL, NULL, 0), RC_E_INVALID_ARG);
+  assert_int_equal(rc_message_advice_decode(NULL, 1, &a, NULL, 0), RC_E_INVALID_ARG);
+
+  const rc_mission_state_t *ms = &f->mission;
+  assert_int_equal(rc_message_health_read(NULL, ms, sys, 0, &f->out, NULL, 0), RC_E_INVALID_ARG);
+  assert_int_equal(rc_message_health_read(&f->msg, NULL, sys, 0, &f->out, NULL, 0),
+                   RC_E_INVALID_ARG);
+  assert_int_equal(rc_message_health_read(&f->msg, ms, NULL, 0, &f->out, NULL, 0),
+                   RC_E_INVALID_ARG);
+  assert_int_equal(rc_message_health_read(&f->msg, ms, sys, 0, NULL, NULL, 0), RC_E_INVALID_ARG);
+
+  assert_int_equal(rc_message_health_fill(NULL, sys, &f->out, "m1", 1, 0, 0), RC_E_INVALID_ARG);
+  assert_int_equal(rc_message_health_fill(&h, NULL, &f->out, "m1", 1, 0, 0), RC_E_INVALID_ARG);
+  assert_int_equal(rc_message_health_fill(&h, sys, NULL, "m1", 1, 0, 0), RC_E_INVALID_ARG);
+  assert_int_equal(rc_message_health_fill(&h, sys, &f->out, NULL, 1, 0, 0), RC_E_INVALID_ARG);
+
+  int c = 0;
+  assert_int_equal(rc_message_decision_read(NULL, sys, 0, &c, NULL, 0), RC_E_INVALID_ARG);
+  assert_int_equal(rc_message_decision_read(&d, NULL, 0, &c, NULL, 0), RC_E_INVALID_ARG);
+  assert_int_equal(rc_message_decision_read(&d, sys, 0, NULL, NULL, 0), RC_E_INVALID_ARG);
+
+  double speed[RC_MAX_STEPS];
+  size_t steps = 0;
+  const double *cur = f->scenario.speed_mps;
+  assert_int_equal(rc_message_advice_read(NULL, sys, 0, cur, speed, &steps, NULL, 0),
+                   RC_E_INVALID_ARG);
+  assert_int_equal(rc_message_advice_read(&a, NULL, 0, cur, speed, &steps, NULL, 0),
+                   RC_E_INVALID_ARG);
+  assert_int_equal(rc_message_advice_read(&a, sys, 0, NULL, speed, &steps, NULL, 0),
+                   RC_E_INVALID_ARG);
+  assert_int_equal(rc_message_advice_read(&a, sys, 0, cur, NULL, &steps, NULL, 0),
+                   RC_E_INVALID_ARG);
+  assert_int_equal(rc_message_advice_read(&a, sys, 0, cur, speed, NULL, NULL, 0),
+                   RC_E_INVALID_ARG);
+  assert_int_equal(rc_message_advice_read(&a, sys, RC_MAX_STEPS, cur, speed, &steps, NULL, 0),
+                   RC_E_INVALID_ARG);
+}
+
+/* The mission rules the other test does not reach: missing arrays, a
+ * negative first step, an update of another length. */
+static void missions_with_missing_arrays_are_refused(void **state) {
+  fixture_t *f = *state;
+  const rc_mission_state_t before = f->mission;
+  double one[16] = {1.0};
+  reconf_mission_t m = mission_msg(f, "m2", 16, 0);
+  m.speed_mps = NULL;
+  assert_int_equal(apply(f, m), RC_E_INVALID_ARG);
+  assert_non_null(strstr(f->why, "speed_count"));
+  m = mission_msg(f, "m2", 16, 0), m.speed_sd_count = 16, m.speed_sd_mps = NULL;
+  assert_int_equal(apply(f, m), RC_E_INVALID_ARG);
+  assert_non_null(strstr(f->why, "speed_sd_count 16"));
+  m = mission_msg(f, "m2", 16, 0), m.sea_state_count = 1, m.sea_state_weight = one;
+  assert_int_equal(apply(f, m), RC_E_INVALID_ARG); /* no factors */
+  assert_non_null(strstr(f->why, "sea_state_count 1"));
+  m.sea_state_weight = NULL, m.sea_state_speed_factor = one;
+  assert_int_equal(apply(f, m), RC_E_INVALID_ARG);
+  m = mission_msg(f, "m1", 16, -1);
+  assert_int_equal(apply(f, m), RC_E_INVALID_ARG);
+  assert_non_null(strstr(f->why, "first_step -1"));
+  m = mission_msg(f, "m1", 17, 0);
+  assert_int_equal(apply(f, m), RC_E_INVALID_ARG);
+  assert_non_null(strstr(f->why, "differs from the known mission's 16"));
+  assert_memory_equal(&f->mission, &before, sizeof before);
+}
+
+/* The estimate rules the other tests do not reach: no id, no parameters,
+ * weights whose sum overflows; filling from an empty or foreign set. */
+static void estimates_with_missing_parts_are_refused(void **state) {
+  fixture_t *f = *state;
+  const reconf_health_estimate_t good = f->msg;
+  f->msg.mission_id = NULL;
+  assert_int_equal(read_health(f, 9), RC_E_INVALID_ARG);
+  assert_non_null(strstr(f->why, "mission_id '' is not the known mission 'm1'"));
+  f->msg = good, f->msg.params = NULL;
+  assert_int_equal(read_health(f, 9), RC_E_INVALID_ARG);
+  assert_non_null(strstr(f->why, "params: missing"));
+  double huge[N] = {1e308, 1e308, 1e308, 1e308}; /* each finite, their sum not */
+  f->msg = good, f->msg.weight_count = N, f->msg.weights = huge;
+  assert_int_equal(read_health(f, 9), RC_E_INVALID_ARG);
+  assert_non_null(strstr(f->why, "sum must be positive and finite"));
+  assert_int_equal(f->out.count, 0); /* nothing was read */
+
+  reconf_health_estimate_t h;
+  assert_int_equal(rc_message_health_fill(&h, &f->scenario.system, &f->out, "m1", 1, 0, 0),
+                   RC_E_INVALID_ARG); /* f->out is empty */
+  rc_system_t other;
+  three_gensets(&other);
+  assert_int_equal(rc_message_health_fill(&h, &other, &f->out, "m1", 1, 0, 0),
+                   RC_E_SIZE_MISMATCH);
+}
+
+/* A decision's name, units and alternatives each missing or of the wrong
+ * count is refused; a step that allows no configuration reads as -1. */
+static void decisions_with_missing_parts_are_refused(void **state) {
+  fixture_t *f = *state;
+  rc_system_t sys = f->scenario.system;
+  reconf_decision_t d;
+  rc_decision_storage_t storage;
+  int c = -5;
+  rc_message_decision_fill(&d, &storage, &sys, NULL, 0, "m1", 2, 1, 7, 1, "x");
+  const reconf_decision_t good = d;
+  d.configuration_name = NULL;
+  assert_int_equal(rc_message_decision_read(&d, &sys, 2, &c, f->why, sizeof f->why),
+                   RC_E_INVALID_ARG);
+  assert_non_null(strstr(f->why, "configuration_name ''"));
+  d = good, d.unit_count = -1;
+  assert_int_equal(rc_message_decision_read(&d, &sys, 2, &c, f->why, sizeof f->why),
+                   RC_E_INVALID_ARG);
+  d = good, d.unit_on = NULL;
+  assert_int_equal(rc_message_decision_read(&d, &sys, 2, &c, f->why, sizeof f->why),
+                   RC_E_INVALID_ARG);
+  assert_non_null(strstr(f->why, "unit_count 4"));
+  /* each alternatives array missing in turn, then a negative count */
+  rc_alternative_t alt[RC_MAX_CONFIGURATIONS];
+  uint16_t allowed[RC_MAX_CONFIGURATIONS];
+  const size_t n = rc_system_allowed_list(&sys, 2, allowed);
+  for (size_t k = 0; k < n; k++) {
+    alt[k] = (rc_alternative_t){.configuration = allowed[k], .visits = 0, .value = NAN,
+                                .continuation_risk = 0.0, .continuation_success = 1.0};
+  }
+  for (int missing = 0; missing <= 6; missing++) {
+    d = good;
+    rc_message_decision_explain(&d, &storage, alt, n);
+    assert_true(storage.alt_value[0] == 0.0); /* no visits: value 0 */
+    void *arrays[] = {&d.alternative_configuration, &d.alternative_visits,
+                      &d.alternative_value, &d.alternative_continuation_risk,
+                      &d.alternative_continuation_success, &d.alternative_exact};
+    if (missing < 6) {
+      memset(arrays[missing], 0, sizeof(void *));
+    } else {
+      d.alternative_count = -1;
+    }
+    assert_int_equal(rc_message_decision_read(&d, &sys, 2, &c, f->why, sizeof f->why),
+                     RC_E_INVALID_ARG);
+    assert_non_null(strstr(f->why, "alternative_count"));
+  }
+  assert_int_equal(c, -5);
+  /* both engines in maintenance at step 2: nothing is allowed, -1 is right */
+  sys.maintenance[0] = sys.maintenance[1] = 1u << 2;
+  assert_int_equal(rc_system_allowed_list(&sys, 2, allowed), 0);
+  rc_message_decision_fill(&d, &storage, &sys, NULL, -1, "m1", 2, 1, 7, 1, "x");
+  assert_int_equal(rc_message_decision_read(&d, &sys, 2, &c, f->why, sizeof f->why), RC_OK);
+  assert_int_equal(c, -1);
+}
+
+/* Every scalar rule of an advice, one bad field at a time, read directly. */
+static void advice_fields_are_each_checked(void **state) {
+  fixture_t *f = *state;
+  rc_system_t sys = f->scenario.system;
+  const rc_advice_t a = sample_advice(f);
+  reconf_advice_t good;
+  rc_advice_storage_t storage;
+  rc_message_advice_fill(&good, &storage, &sys, &a, "m1", 7, 1);
+  double speed[RC_MAX_STEPS];
+  size_t steps = 0;
+  const double *cur = f->scenario.speed_mps;
+  assert_int_equal(rc_message_advice_read(&good, &sys, 13, cur, speed, &steps, f->why,
+                                          sizeof f->why),
+                   RC_OK);
+  const struct {
+    int field;
+    double value;
+    const char *needle;
+  } bad[] = {
+      {0, -1, "step -1"},           {1, 0, "speed_count 0"},
+      {1, 52, "speed_count 52"},    {2, -0.1, "success_before"},
+      {3, NAN, "success_before"},   {4, NAN, "lowered_m"},
+      {5, -1.0, "lowered_m"},       {6, -1, "added_steps -1"},
+      {7, -1, "changed_steps -1"},  {7, 4, "changed_steps 4"},
+      {8, INFINITY, "advice_s"},    {9, -0.5, "speed_mps[2]"},
+      {10, -2, "plan_configuration[2] -2"}, {11, 1.5, "plan_risk[2]"},
+  };
+  for (size_t b = 0; b < sizeof bad / sizeof bad[0]; b++) {
+    reconf_advice_t msg = good;
+    rc_advice_storage_t s = storage;
+    msg.speed_mps = s.speed, msg.plan_configuration = s.configuration, msg.plan_risk = s.risk;
+    const double x = bad[b].value;
+    switch (bad[b].field) {
+    case 0: msg.step = (int32_t)x; break;
+    case 1: msg.speed_count = (int32_t)x; break;
+    case 2: msg.success_before = x; break;
+    case 3: msg.success = x; break;
+    case 4: msg.lowered_m = x; break;
+    case 5: msg.given_up_m = x; break;
+    case 6: msg.added_steps = (int32_t)x; break;
+    case 7: msg.changed_steps = (int32_t)x; break;
+    case 8: msg.advice_s = x; break;
+    case 9: s.speed[2] = x; break;
+    case 10: s.configuration[2] = (int16_t)x; break;
+    default: s.risk[2] = x; break;
+    }
+    steps = 0;
+    assert_int_equal(rc_message_advice_read(&msg, &sys, 13, cur, speed, &steps, f->why,
+                                            sizeof f->why),
+                     RC_E_INVALID_ARG);
+    if (strstr(f->why, bad[b].needle) == NULL) {
+      fail_msg("case %zu: '%s' does not say '%s'", b, f->why, bad[b].needle);
+    }
+    assert_int_equal(steps, 0);
+  }
+  /* a plan through a step where its configuration's unit is in maintenance */
+  sys.maintenance[0] = 1u << 14;
+  good.system_fingerprint = (int64_t)rc_system_fingerprint(&sys);
+  assert_int_equal(rc_message_advice_read(&good, &sys, 13, cur, speed, &steps, f->why,
+                                          sizeof f->why),
+                   RC_E_INVALID_ARG);
+  assert_non_null(strstr(f->why, "plan_configuration[1]"));
+  assert_non_null(strstr(f->why, "not allowed at step 14"));
+}
+
+/* The edges of what is accepted and how it is sent: an id one byte too
+ * long, a negative dimension, a plan of no steps (sent as one), an
+ * alternative whose value is not finite (sent as 0), more alternatives
+ * than a constrained step allows, an advice that plans no configuration
+ * (-1) or a speed past the limit. */
+static void message_edges_are_read_and_sent_as_documented(void **state) {
+  fixture_t *f = *state;
+  char long_id[RC_MISSION_ID_MAX + 1];
+  memset(long_id, 'a', RC_MISSION_ID_MAX);
+  long_id[RC_MISSION_ID_MAX] = '\0';
+  assert_int_equal(apply(f, mission_msg(f, long_id, 16, 0)), RC_E_INVALID_ARG);
+  assert_non_null(strstr(f->why, "mission_id"));
+  long_id[RC_MISSION_ID_MAX - 1] = '\0'; /* 63 characters: fits */
+  assert_int_equal(apply(f, mission_msg(f, long_id, 16, 0)), RC_OK);
+  assert_string_equal(f->mission.id, long_id);
+  assert_int_equal(apply(f, mission_msg(f, "m1", 16, 0)), RC_OK);
+  f->msg.param_dim = -1;
+  assert_int_equal(read_health(f, 9), RC_E_INVALID_ARG);
+  assert_non_null(strstr(f->why, "param_dim -1"));
+
+  rc_system_t sys = f->scenario.system;
+  static rc_plan_t plan;
+  memset(&plan, 0, sizeof plan);
+  plan.chosen = 1, plan.plan[0] = 1, plan.stats.iterations = 4;
+  reconf_decision_t d;
+  static rc_decision_storage_t storage;
+  rc_message_decision_fill(&d, &storage, &sys, &plan, -1, "m1", 2, 1, 7, 0, "planned");
+  assert_int_equal(d.plan_steps, 1);
+  assert_int_equal(d.plan_configuration[0], 1);
+  const rc_alternative_t nan_value = {.configuration = 1, .visits = 4, .value = NAN,
+                                      .continuation_risk = NAN, .continuation_success = NAN};
+  rc_message_decision_explain(&d, &storage, &nan_value, 1);
+  assert_true(storage.alt_value[0] == 0.0 && storage.alt_risk[0] == -1.0);
+  /* constrained: more alternatives than the step allows is a count error */
+  sys.max_switches = 2;
+  uint16_t allowed[RC_MAX_CONFIGURATIONS];
+  const size_t n = rc_system_allowed_list(&sys, 2, allowed);
+  rc_alternative_t alt[RC_MAX_CONFIGURATIONS + 1];
+  for (size_t k = 0; k <= n; k++) {
+    alt[k] = (rc_alternative_t){.configuration = allowed[k % n], .value = -0.5,
+                                .continuation_risk = 0.5};
+  }
+  plan.chosen = plan.plan[0] = allowed[0];
+  rc_message_decision_fill(&d, &storage, &sys, &plan, -1, "m1", 2, 1, 7, 0, "planned");
+  rc_message_decision_explain(&d, &storage, alt, n + 1);
+  int c = -5;
+  assert_int_equal(rc_message_decision_read(&d, &sys, 2, &c, f->why, sizeof f->why),
+                   RC_E_INVALID_ARG);
+  assert_non_null(strstr(f->why, "alternative_count"));
+
+  rc_advice_t a = sample_advice(f);
+  a.plan.plan[2] = -1; /* no configuration planned at the last step */
+  reconf_advice_t msg;
+  rc_advice_storage_t s;
+  rc_message_advice_fill(&msg, &s, &f->scenario.system, &a, "m1", 7, 1);
+  double speed[RC_MAX_STEPS];
+  size_t steps = 0;
+  assert_int_equal(rc_message_advice_read(&msg, &f->scenario.system, 13, f->scenario.speed_mps,
+                                          speed, &steps, f->why, sizeof f->why),
+                   RC_OK);
+  assert_int_equal(steps, 16);
+  s.speed[0] = RC_MAX_SPEED_MPS + 1.0;
+  assert_int_equal(rc_message_advice_read(&msg, &f->scenario.system, 13, f->scenario.speed_mps,
+                                          speed, &steps, f->why, sizeof f->why),
+                   RC_E_INVALID_ARG);
+  assert_non_null(strstr(f->why, "speed_mps[0]"));
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(new_mission_is_converted_with_the_vessel_model, setup,
@@ -959,6 +1267,14 @@ int main(void) {
       cmocka_unit_test_setup_teardown(constrained_decision_alternatives_may_be_fewer, setup,
                                       teardown),
       cmocka_unit_test_setup_teardown(decision_alternatives_are_sent_and_checked, setup,
+                                      teardown),
+      cmocka_unit_test_setup_teardown(null_arguments_are_refused_by_every_message_call, setup,
+                                      teardown),
+      cmocka_unit_test_setup_teardown(missions_with_missing_arrays_are_refused, setup, teardown),
+      cmocka_unit_test_setup_teardown(estimates_with_missing_parts_are_refused, setup, teardown),
+      cmocka_unit_test_setup_teardown(decisions_with_missing_parts_are_refused, setup, teardown),
+      cmocka_unit_test_setup_teardown(advice_fields_are_each_checked, setup, teardown),
+      cmocka_unit_test_setup_teardown(message_edges_are_read_and_sent_as_documented, setup,
                                       teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);

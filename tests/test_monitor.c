@@ -428,6 +428,108 @@ static void bad_input_is_refused_and_changes_nothing(void **state) {
   fixture_set_free(&set);
 }
 
+/* The refusals the other test leaves out: no particles, a workspace whose
+ * configuration list differs, a set of another system's dimensions, each
+ * missing argument; and a filter that has taken a whole mission's steps. */
+static void filter_refuses_other_layouts_and_a_step_past_the_longest_mission(void **state) {
+  (void)state;
+  rc_scenario_t sc;
+  rc_scenario_default(&sc);
+  const rc_system_t *sys = &sc.system;
+  rc_powerchain_t *pc = rc_powerchain_create(sys, 4);
+  rc_monitor_params_t p;
+  rc_monitor_params_default(&p);
+  p.moves = 1;
+  assert_null(rc_filter_create(&p, sys, pc, 0));
+  rc_system_t fewer = *sys;
+  unsigned char keep[RC_MAX_CONFIGURATIONS];
+  memset(keep, 1, sizeof keep);
+  keep[0] = 0;
+  assert_int_equal(rc_system_restrict(&fewer, keep), RC_OK);
+  assert_null(rc_filter_create(&p, &fewer, pc, 4)); /* 8 configurations against 9 */
+  rc_filter_t *filter = rc_filter_create(&p, sys, pc, 4);
+  assert_non_null(filter);
+  fixture_set_t set, other;
+  fixture_set(&set, sys, 4, 0);
+  rc_system_t gensets;
+  fixture_three_gensets(&gensets);
+  fixture_set(&other, &gensets, 4, 4);
+  rc_rng_t rng;
+  rc_rng_seed(&rng, 1);
+  assert_int_equal(rc_particles_sample_prior(&set.set, 4, sys, &rng), RC_OK);
+  assert_int_equal(rc_filter_start(NULL, &set.set), RC_E_INVALID_ARG);
+  assert_int_equal(rc_filter_start(filter, NULL), RC_E_INVALID_ARG);
+  assert_int_equal(rc_filter_start(filter, &other.set), RC_E_SIZE_MISMATCH);
+  assert_int_equal(rc_filter_start(filter, &set.set), RC_OK);
+  const rc_demand_t demand = {.motor_power_kw = 20.0, .electrical_demand_kw = 30.0};
+  double reading[RC_MAX_STATE_DIM] = {0.0, 0.0, 2e-3, 1e-5};
+  const int cfg = rc_system_standard(sys);
+  assert_int_equal(rc_filter_step(NULL, &set.set, cfg, &demand, reading, &rng), RC_E_INVALID_ARG);
+  assert_int_equal(rc_filter_step(filter, NULL, cfg, &demand, reading, &rng), RC_E_INVALID_ARG);
+  assert_int_equal(rc_filter_step(filter, &set.set, cfg, &demand, NULL, &rng), RC_E_INVALID_ARG);
+  assert_int_equal(rc_filter_step(filter, &set.set, cfg, &demand, reading, NULL),
+                   RC_E_INVALID_ARG);
+  assert_int_equal(rc_filter_step(filter, &other.set, cfg, &demand, reading, &rng),
+                   RC_E_SIZE_MISMATCH);
+  /* the filter keeps every step's reading: a 65th step has no room */
+  for (size_t t = 0; t < RC_MAX_STEPS; t++) {
+    assert_int_equal(rc_filter_step(filter, &set.set, cfg, &demand, reading, &rng), RC_OK);
+  }
+  assert_int_equal(rc_filter_step(filter, &set.set, cfg, &demand, reading, &rng), RC_E_CAPACITY);
+  rc_filter_destroy(filter);
+  rc_powerchain_destroy(pc);
+  fixture_set_free(&set);
+  fixture_set_free(&other);
+}
+
+/* A parameter whose prior has no spread stays where it is through the moves, and
+ * a particle with an eccentricity of 0 (below the log-normal's floor) is
+ * still weighted: every weight finite, their sum 1. */
+static void fixed_parameters_stay_and_zero_eccentricities_are_weighted(void **state) {
+  (void)state;
+  rc_scenario_t sc;
+  rc_scenario_default(&sc);
+  rc_system_t sys = sc.system;
+  const size_t m1 = (size_t)rc_system_find_unit(&sys, "M1");
+  sys.unit[m1].prior[0].sd = 0.0;
+  rc_powerchain_t *pc = rc_powerchain_create(&sys, 8);
+  rc_monitor_params_t p;
+  rc_monitor_params_default(&p);
+  rc_filter_t *filter = rc_filter_create(&p, &sys, pc, 8);
+  assert_non_null(filter);
+  fixture_set_t set;
+  fixture_set(&set, &sys, 8, 0);
+  rc_rng_t rng;
+  rc_rng_seed(&rng, 2);
+  assert_int_equal(rc_particles_sample_prior(&set.set, 8, &sys, &rng), RC_OK);
+  const size_t alpha = sys.unit[m1].param_dim, ecc = sys.unit[m1].state_dim;
+  const double fixed = set.set.param[alpha][0];
+  for (size_t i = 0; i < 8; i++) {
+    assert_true(set.set.param[alpha][i] == fixed); /* no spread: every draw the mean */
+  }
+  set.set.state[ecc][3] = 0.0;
+  assert_int_equal(rc_filter_start(filter, &set.set), RC_OK);
+  const rc_demand_t demand = {.motor_power_kw = 20.0, .electrical_demand_kw = 30.0};
+  double reading[RC_MAX_STATE_DIM] = {0.0, 0.0, 2e-3, 1e-5};
+  for (size_t t = 0; t < 3; t++) {
+    assert_int_equal(rc_filter_step(filter, &set.set, rc_system_standard(&sys), &demand, reading,
+                                    &rng),
+                     RC_OK);
+  }
+  double total = 0.0;
+  for (size_t i = 0; i < 8; i++) {
+    /* the moves' spread is computed, not known to be 0: it keeps the value
+     * to rounding (a mean of equal values that is not exact) */
+    assert_close(set.set.param[alpha][i], fixed, 1e-12, 0.0);
+    assert_true(isfinite(set.set.weight[i]));
+    total += set.set.weight[i];
+  }
+  assert_close(total, 1.0, 1e-12, 0.0);
+  rc_filter_destroy(filter);
+  rc_powerchain_destroy(pc);
+  fixture_set_free(&set);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(readings_follow_the_noise_model),
@@ -437,6 +539,8 @@ int main(void) {
       cmocka_unit_test(filter_tracks_every_unit_of_a_three_genset_system),
       cmocka_unit_test(reference_readings_and_estimates_are_todays_bit_for_bit),
       cmocka_unit_test(bad_input_is_refused_and_changes_nothing),
+      cmocka_unit_test(filter_refuses_other_layouts_and_a_step_past_the_longest_mission),
+      cmocka_unit_test(fixed_parameters_stay_and_zero_eccentricities_are_weighted),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

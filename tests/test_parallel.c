@@ -250,6 +250,97 @@ static void bad_settings_are_rejected(void **state) {
                    RC_E_INVALID_ARG);
 }
 
+/* Each missing argument is refused, and a planner that has not answered
+ * has no alternatives to give. */
+static void every_missing_argument_is_refused_and_nothing_is_answered(void **state) {
+  fixture_t *f = *state;
+  advance_standard(f, START);
+  rc_planner_config_t cfg;
+  config(&cfg, 50);
+  cfg.explain = 1; /* the alternatives are kept */
+  const rc_system_t *sys = &f->scenario.system;
+  assert_null(rc_parallel_create(NULL, 1, sys, RC_INTEGRATOR_CVODE, 4, f->arena, f->arena_size,
+                                 NULL));
+  assert_null(rc_parallel_create(&cfg, 1, NULL, RC_INTEGRATOR_CVODE, 4, f->arena, f->arena_size,
+                                 NULL));
+  assert_null(rc_parallel_create(&cfg, 1, sys, RC_INTEGRATOR_CVODE, 4, NULL, f->arena_size,
+                                 NULL));
+  rc_parallel_t *par = make_parallel(f, &cfg, 2);
+  rc_alternative_t alt[RC_MAX_CONFIGURATIONS];
+  assert_int_equal(rc_parallel_root_alternatives(par, alt, RC_MAX_CONFIGURATIONS), 0);
+  assert_int_equal(rc_parallel_root_alternatives(NULL, alt, RC_MAX_CONFIGURATIONS), 0);
+  assert_int_equal(rc_parallel_set_history(NULL, NULL), RC_E_INVALID_ARG);
+  static rc_plan_t plan;
+  rc_rng_t rng;
+  rc_rng_seed(&rng, 1);
+  const int standard = rc_system_standard(sys);
+  assert_int_equal(rc_parallel_plan(par, NULL, &f->mission, START, standard, &rng, &plan),
+                   RC_E_INVALID_ARG);
+  assert_int_equal(rc_parallel_plan(par, &f->root, NULL, START, standard, &rng, &plan),
+                   RC_E_INVALID_ARG);
+  assert_int_equal(rc_parallel_plan(par, &f->root, &f->mission, START, standard, NULL, &plan),
+                   RC_E_INVALID_ARG);
+  assert_int_equal(rc_parallel_plan(par, &f->root, &f->mission, START, standard, &rng, NULL),
+                   RC_E_INVALID_ARG);
+  assert_int_equal(rc_parallel_root_alternatives(par, alt, RC_MAX_CONFIGURATIONS), 0);
+  rc_history_t start; /* every search takes it (ignored here: no constraints) */
+  rc_history_start(&start, standard);
+  assert_int_equal(rc_parallel_set_history(par, &start), RC_OK);
+  assert_int_equal(plan_with(par, f, 1, &plan), RC_OK);
+  assert_true(rc_parallel_root_alternatives(par, alt, RC_MAX_CONFIGURATIONS) > 0);
+  rc_parallel_destroy(par);
+}
+
+/* With more threads than iterations every search still runs the budget of
+ * one: two threads' answer counts twice what one thread's search of that
+ * budget runs. */
+static void more_threads_than_iterations_each_still_answer(void **state) {
+  fixture_t *f = *state;
+  advance_standard(f, START);
+  rc_planner_config_t cfg;
+  config(&cfg, 1);
+  static rc_plan_t one, two;
+  rc_parallel_t *par = make_parallel(f, &cfg, 1);
+  assert_int_equal(plan_with(par, f, 3, &one), RC_OK);
+  rc_parallel_destroy(par);
+  par = make_parallel(f, &cfg, 2);
+  assert_int_equal(plan_with(par, f, 3, &two), RC_OK);
+  assert_true(one.stats.iterations >= 1);
+  assert_int_equal(two.stats.iterations, 2 * one.stats.iterations);
+  assert_int_equal(two.steps, f->mission.steps - START);
+  rc_parallel_destroy(par);
+}
+
+/* Rollouts on their own workspace (fewer particles, the RK4 integrator)
+ * are as reproducible as the tree's: the same seed gives the same plan on
+ * two planners made alike, with one thread and with two. */
+static void rollouts_on_their_own_workspace_are_reproducible(void **state) {
+  fixture_t *f = *state;
+  advance_standard(f, START);
+  rc_planner_config_t cfg;
+  config(&cfg, 100);
+  cfg.rollout_particles = PARTICLES / 2;
+  const size_t half = f->arena_size / 2;
+  unsigned char *arena = f->arena;
+  for (unsigned threads = 1; threads <= 2; threads++) {
+    static rc_plan_t a, b;
+    rc_status_t st = RC_E_STATE;
+    rc_parallel_t *p = rc_parallel_create(&cfg, threads, &f->scenario.system, RC_INTEGRATOR_RK4,
+                                          4, arena, half, &st);
+    assert_int_equal(st, RC_OK);
+    rc_parallel_t *q = rc_parallel_create(&cfg, threads, &f->scenario.system, RC_INTEGRATOR_RK4,
+                                          4, arena + half, half, &st);
+    assert_int_equal(st, RC_OK);
+    assert_int_equal(plan_with(p, f, 7, &a), RC_OK);
+    assert_int_equal(plan_with(q, f, 7, &b), RC_OK);
+    assert_int_equal(a.chosen, b.chosen);
+    assert_memory_equal(a.plan, b.plan, a.steps * sizeof a.plan[0]);
+    assert_memory_equal(a.predicted_risk, b.predicted_risk, a.steps * sizeof a.predicted_risk[0]);
+    rc_parallel_destroy(p);
+    rc_parallel_destroy(q);
+  }
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(one_thread_is_exactly_the_single_planner, setup, teardown),
@@ -262,6 +353,12 @@ int main(void) {
       cmocka_unit_test_setup_teardown(deadline_on_the_real_clock_answers_or_falls_back, setup,
                                       teardown),
       cmocka_unit_test_setup_teardown(bad_settings_are_rejected, setup, teardown),
+      cmocka_unit_test_setup_teardown(every_missing_argument_is_refused_and_nothing_is_answered,
+                                      setup, teardown),
+      cmocka_unit_test_setup_teardown(more_threads_than_iterations_each_still_answer, setup,
+                                      teardown),
+      cmocka_unit_test_setup_teardown(rollouts_on_their_own_workspace_are_reproducible, setup,
+                                      teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -654,6 +654,57 @@ static void outside_values_must_be_finite_and_not_negative(void **state) {
   assert_string_equal(rc_system_dim_label(&sys, 1, 4, label, sizeof label), "?");
 }
 
+/* The refusals the other tests leave out: dimensions past the largest, a
+ * capacity no buffer could hold, sets of other shapes, no generator; a
+ * reason asked for with no buffer is still a refusal. */
+static void init_and_resample_refuse_impossible_shapes(void **state) {
+  (void)state;
+  rc_particles_t set;
+  double mem[64];
+  assert_int_equal(rc_particles_init_dims(&set, RC_MAX_STATE_DIM + 1, 0, 1, mem, sizeof mem),
+                   RC_E_INVALID_ARG);
+  assert_int_equal(rc_particles_init_dims(&set, 0, RC_MAX_PARAM_DIM + 1, 1, mem, sizeof mem),
+                   RC_E_INVALID_ARG);
+  assert_int_equal(rc_particles_init_dims(&set, 1, 1, SIZE_MAX / 2, mem, sizeof mem),
+                   RC_E_INVALID_ARG);
+  assert_int_equal(rc_particles_init(&set, NULL, 1, mem, sizeof mem), RC_E_INVALID_ARG);
+  owned_set_t src, dst;
+  numbered_set(&src, 4);
+  make_set(&dst, 4);
+  rc_rng_t rng;
+  rc_rng_seed(&rng, 1);
+  assert_int_equal(rc_particles_resample(NULL, &src.set, 2, &rng, NULL), RC_E_INVALID_ARG);
+  assert_int_equal(rc_particles_resample(&dst.set, NULL, 2, &rng, NULL), RC_E_INVALID_ARG);
+  assert_int_equal(rc_particles_resample(&dst.set, &src.set, 2, NULL, NULL), RC_E_INVALID_ARG);
+  const size_t count = src.set.count;
+  src.set.count = 0;
+  assert_int_equal(rc_particles_resample(&dst.set, &src.set, 2, &rng, NULL), RC_E_INVALID_ARG);
+  src.set.count = count;
+  dst.set.param_dim--;
+  assert_int_equal(rc_particles_resample(&dst.set, &src.set, 2, &rng, NULL), RC_E_INVALID_ARG);
+  assert_int_equal(rc_particles_copy(&dst.set, &src.set), RC_E_SIZE_MISMATCH);
+  dst.set.param_dim++;
+  dst.set.state_dim--;
+  assert_int_equal(rc_particles_resample(&dst.set, &src.set, 2, &rng, NULL), RC_E_INVALID_ARG);
+  dst.set.state_dim++;
+  rc_system_t sys;
+  rc_system_reference(&sys);
+  src.set.param_dim--;
+  assert_int_equal(rc_particles_sample_prior(&src.set, 2, &sys, &rng), RC_E_SIZE_MISMATCH);
+  src.set.param_dim++;
+  /* an empty set's uniform weights touch nothing */
+  dst.set.count = 0;
+  dst.set.weight[0] = 7.0;
+  rc_particles_set_uniform_weights(&dst.set);
+  assert_true(dst.set.weight[0] == 7.0);
+  double bad = -1.0;
+  assert_int_equal(rc_particles_check_values("w", "x", &bad, 1, NULL, 0), RC_E_INVALID_ARG);
+  assert_int_equal(rc_particles_check_values("w", "x", NULL, 1, NULL, 0), RC_E_INVALID_ARG);
+  assert_int_equal(rc_particles_check_values("w", "x", NULL, 0, NULL, 0), RC_OK);
+  free(src.mem);
+  free(dst.mem);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(dimensions_follow_the_system),
@@ -676,6 +727,7 @@ int main(void) {
       cmocka_unit_test(resample_carries_every_dimension_of_a_larger_system),
       cmocka_unit_test(resample_rejects_bad_requests),
       cmocka_unit_test(outside_values_must_be_finite_and_not_negative),
+      cmocka_unit_test(init_and_resample_refuse_impossible_shapes),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -11,6 +11,7 @@
 #include <string.h>
 
 #include "reconf/powerchain.h"
+#include "reconf/scenario.h"
 #include "system_fixture.h"
 
 #define STEP_S (3.5 * 3600.0)
@@ -786,6 +787,60 @@ static void transition_rejects_invalid_configuration_and_demand(void **state) {
   fixture_set_free(&out);
 }
 
+/* The refusals the other test leaves out: more particles or groups than a
+ * workspace takes, an integrator that does not exist, a group step outside
+ * the system, transitions between sets of other shapes, a drawn transition
+ * past the mission. */
+static void workspaces_refuse_other_shapes_and_out_of_range_calls(void **state) {
+  (void)state;
+  const rc_system_t sys = three_gensets();
+  assert_null(rc_powerchain_create(&sys, RC_MAX_PARTICLES + 1));
+  rc_system_t no_groups = sys;
+  no_groups.groups = 0;
+  assert_null(rc_powerchain_create(&no_groups, 2));
+  no_groups.groups = RC_MAX_GROUPS + 1;
+  assert_null(rc_powerchain_create(&no_groups, 2));
+  rc_powerchain_t *pc = rc_powerchain_create(&sys, 2);
+  assert_non_null(pc);
+  assert_int_equal(rc_powerchain_set_integrator(NULL, RC_INTEGRATOR_RK4, 4), RC_E_INVALID_ARG);
+  assert_int_equal(rc_powerchain_set_integrator(pc, (rc_integrator_kind_t)(RC_INTEGRATOR_RK4 + 1),
+                                                4),
+                   RC_E_INVALID_ARG);
+  assert_int_equal(rc_powerchain_set_integrator(pc, RC_INTEGRATOR_RK4, 0), RC_E_INVALID_ARG);
+  fixture_set_t in, out, small;
+  varied_set(&in, &sys, 2);
+  fixture_set(&out, &sys, 2, 0);
+  fixture_set(&small, &sys, 1, 0);
+  const rc_demand_t ok = rc_powerchain_demand(&sys, 40.0);
+  assert_int_equal(rc_powerchain_step_group(NULL, &in.set, 0, 1, &ok), RC_E_INVALID_ARG);
+  assert_int_equal(rc_powerchain_step_group(pc, NULL, 0, 1, &ok), RC_E_INVALID_ARG);
+  assert_int_equal(rc_powerchain_step_group(pc, &in.set, sys.groups, 1, &ok), RC_E_INVALID_ARG);
+  assert_int_equal(rc_powerchain_step_group(pc, &in.set, 0, 0, &ok), RC_E_INVALID_ARG);
+  assert_int_equal(rc_powerchain_step_group(pc, &in.set, 0, 1u << sys.group[0].units, &ok),
+                   RC_E_INVALID_ARG);
+  assert_int_equal(rc_powerchain_step_group(pc, &small.set, 0, 1, &ok), RC_E_SIZE_MISMATCH);
+  assert_int_equal(rc_powerchain_transition(pc, NULL, &out.set, 0, &ok), RC_E_INVALID_ARG);
+  assert_int_equal(rc_powerchain_transition(pc, &in.set, NULL, 0, &ok), RC_E_INVALID_ARG);
+  assert_int_equal(rc_powerchain_transition(pc, &in.set, &small.set, 0, &ok),
+                   RC_E_SIZE_MISMATCH); /* no room for the result */
+  rc_mission_t m;
+  rc_scenario_t sc;
+  rc_scenario_default(&sc);
+  sc.system = sys;
+  assert_int_equal(rc_scenario_mission(&sc, &m), RC_OK);
+  assert_int_equal(rc_powerchain_transition_drawn(pc, &in.set, &out.set, 0, NULL, 0),
+                   RC_E_INVALID_ARG);
+  assert_int_equal(rc_powerchain_transition_drawn(pc, &in.set, &out.set, 0, &m, m.steps),
+                   RC_E_INVALID_ARG);
+  assert_int_equal(rc_powerchain_transition_drawn(pc, &in.set, &small.set, 0, &m, 0),
+                   RC_E_SIZE_MISMATCH);
+  assert_int_equal(out.set.count, 0); /* nothing was written */
+  rc_powerchain_destroy(pc);
+  fixture_set_free(&in);
+  fixture_set_free(&out);
+  fixture_set_free(&small);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(demand_is_power_over_efficiency_plus_hotel_load),
@@ -808,6 +863,7 @@ int main(void) {
       cmocka_unit_test(transition_in_place_equals_out_of_place),
       cmocka_unit_test(transition_rejects_wrong_particle_count),
       cmocka_unit_test(transition_rejects_invalid_configuration_and_demand),
+      cmocka_unit_test(workspaces_refuse_other_shapes_and_out_of_range_calls),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -1074,6 +1074,184 @@ static void values_that_break_the_models_are_refused_with_the_key(void **state) 
   assert_string_equal(err.key, "boost_pressure_pa");
 }
 
+/* The rules the first table leaves out: each range's other end, lists and
+ * names continued or repeated, maintenance and configuration entries that
+ * are not what they should be. */
+static void more_bad_inputs_get_their_status_line_and_key_and_change_nothing(void **state) {
+  (void)state;
+  static char too_long_number[128], too_long_name[512];
+  snprintf(too_long_number, sizeof too_long_number, OK_PREFIX "[vessel]\nmass_kg = 1.%070d\n", 1);
+  /* two lines of 150 characters, each ending with '+': a 300-character name */
+  int n = snprintf(too_long_name, sizeof too_long_name, OK_PREFIX "[configurations]\nallowed = ");
+  for (int line = 0; line < 2; line++) {
+    for (int i = 0; i < 50; i++) {
+      n += snprintf(too_long_name + n, sizeof too_long_name - (size_t)n, "E1+");
+    }
+    n += snprintf(too_long_name + n, sizeof too_long_name - (size_t)n, "\n  ");
+  }
+  snprintf(too_long_name + n, sizeof too_long_name - (size_t)n, "M1\n");
+  const bad_case_t cases[] = {
+      {"negative thrust deduction", OK_PREFIX "[vessel]\nthrust_deduction = -0.1\n",
+       RC_E_INVALID_ARG, 4, "vessel", "thrust_deduction"},
+      {"negative speed sd fraction", OK_PREFIX "[mission]\nspeed_sd_fraction = -0.5\n",
+       RC_E_INVALID_ARG, 4, "mission", "speed_sd_fraction"},
+      {"efficiency above 1", OK_PREFIX "efficiency = 1.5\n", RC_E_INVALID_ARG, 3, "electrical",
+       "efficiency"},
+      {"steps not whole", OK_PREFIX "[engine]\nmin_on_steps = 2.5\n", RC_E_INVALID_ARG, 4,
+       "engine", "min_on_steps"},
+      {"steps past 64", OK_PREFIX "[motor]\nmin_off_steps = 65\n", RC_E_INVALID_ARG, 4, "motor",
+       "min_off_steps"},
+      {"negative steps", OK_PREFIX "[system]\nmax_switches = -1\n", RC_E_INVALID_ARG, 4, "system",
+       "max_switches"},
+      {"number of 72 characters", too_long_number, RC_E_PARSE, 4, "vessel", "mass_kg"},
+      {"list line of a comma alone", OK_PREFIX "[mission]\nspeeds_mps = ,\n  4\n", RC_E_PARSE, 4,
+       "mission", "speeds_mps"},
+      {"list continued by another key",
+       OK_PREFIX "[mission]\nspeeds_mps = 4, 5,\nspeed_sd_fraction = 0.1\n", RC_E_PARSE, 5,
+       "mission", "speed_sd_fraction"},
+      {"maintenance step not a number", OK_PREFIX "[maintenance]\nM2 = x\n", RC_E_PARSE, 4,
+       "maintenance", "M2"},
+      {"maintenance range end not a number", OK_PREFIX "[maintenance]\nM2 = 2-x\n", RC_E_PARSE,
+       4, "maintenance", "M2"},
+      {"maintenance given twice", OK_PREFIX "[maintenance]\nM2 = 2\nM2 = 3\n", RC_E_PARSE, 5,
+       "maintenance", "M2"},
+      {"maintenance without steps", OK_PREFIX "[maintenance]\nM2 =\n", RC_E_PARSE, 4,
+       "maintenance", "M2"},
+      {"configuration with an invalid unit name", OK_PREFIX "[configurations]\nallowed = E$/M1\n",
+       RC_E_INVALID_ARG, 4, "configurations", "allowed"},
+      {"configuration with a name longer than a unit's",
+       OK_PREFIX "[configurations]\nallowed = E12345678901234567890/M1\n", RC_E_INVALID_ARG, 4,
+       "configurations", "allowed"},
+      {"allowed given twice", OK_PREFIX "[configurations]\nallowed = E1/M1\nallowed = E2/M2\n",
+       RC_E_PARSE, 5, "configurations", "allowed"},
+      {"no configuration given", OK_PREFIX "[configurations]\nforbidden =\n", RC_E_INVALID_ARG, 4,
+       "configurations", "forbidden"},
+      {"configuration name continued past its longest", too_long_name, RC_E_PARSE, 5,
+       "configurations", "allowed"},
+      {"groups given twice",
+       OK_PREFIX "[system]\ngroups = engine, motor\ngroups = engine, motor\n", RC_E_PARSE, 5,
+       "system", "groups"},
+      {"kind given twice", OK_PREFIX "[engine]\nkind = boost_leak\nkind = boost_leak\n",
+       RC_E_PARSE, 5, "engine", "kind"},
+      {"units given twice", OK_PREFIX "[engine]\nunits = E1\nunits = E2\n", RC_E_PARSE, 5,
+       "engine", "units"},
+      {"a unit taken from a group not described again", OK_PREFIX "[engine]\nunits = E1, M1\n",
+       RC_E_INVALID_ARG, 4, "engine", "units"},
+      {"unknown key of a motor group", OK_PREFIX "[motor]\nbogus = 1\n", RC_E_UNKNOWN_KEY, 4,
+       "motor", "bogus"},
+  };
+  int failures = 0;
+  for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+    failures += check_bad(&cases[i], cases[i].text);
+  }
+  assert_int_equal(failures, 0);
+}
+
+/* What the parser accepts around the edges: '-' in names, a last line with
+ * no newline, a comment after a tab on a continued line, lists of groups,
+ * units and configurations continued on the next line, a kind alone. */
+static void lists_names_and_comments_parse_across_lines(void **state) {
+  (void)state;
+  rc_scenario_t s = parse_ok("[engine]\nunits = E-1, E_2\n");
+  assert_string_equal(s.system.unit[0].name, "E-1");
+  assert_string_equal(s.system.unit[1].name, "E_2");
+  s = parse_ok("[vessel]\nmass_kg = 150000");
+  assert_true(s.vessel.mass_kg == 150000.0);
+  s = parse_ok("[mission]\nspeeds_mps = 4,\n  5\t; a comment after a tab\n");
+  assert_int_equal(s.steps, 2);
+  assert_true(s.speed_mps[0] == 4.0 && s.speed_mps[1] == 5.0);
+  s = parse_ok("[configurations]\nallowed = E1/M1, E2/\n  M2\n");
+  assert_int_equal(s.system.configurations, 2);
+  assert_string_equal(config_name(&s.system, 0), "E1/M1");
+  assert_string_equal(config_name(&s.system, 1), "E2/M2");
+  s = parse_ok("[system]\ngroups = engine,\n  motor\n[engine]\nkind = boost_leak\n"
+               "units = E1,\n  E2, E3\n[motor]\nkind = eccentricity\nunits = M1, M2\n");
+  assert_int_equal(s.system.groups, 2);
+  assert_int_equal(s.system.group[0].units, 3);
+  assert_int_equal(s.system.configurations, 21);
+  s = parse_ok("[engine]\nkind = boost_leak\n");
+  assert_int_equal(s.system.units, 4);
+  assert_int_equal(s.system.configurations, 9);
+}
+
+/* Every structural rule of rc_scenario_validate, on the reference broken
+ * one field at a time in code: the status, and the section and key named. */
+static void validate_rejects_malformed_systems_with_the_place_named(void **state) {
+  (void)state;
+  enum { CASES = 23 };
+  for (int c = 0; c < CASES; c++) {
+    rc_scenario_t s = reference();
+    rc_system_t *sys = &s.system;
+    const char *section = "system", *key = "groups";
+    switch (c) {
+    case 0: sys->groups = 0; break;
+    case 1: sys->groups = RC_MAX_GROUPS + 1; break;
+    /* a group's own faults: [group] units */
+    case 2: snprintf(sys->group[1].name, RC_NAME_MAX, "mo tor"), section = "mo tor"; break;
+    case 3: snprintf(sys->group[1].name, RC_NAME_MAX, "vessel"), section = "vessel"; break;
+    case 4: sys->group[1].kind = RC_KINDS, section = "motor"; break;
+    case 5: sys->group[1].units = 0, section = "motor"; break;
+    case 6: sys->group[1].units = RC_MAX_GROUP_UNITS + 1, section = "motor"; break;
+    case 7: sys->group[1].first_unit = 1, section = "motor"; break;
+    case 8: snprintf(sys->group[1].name, RC_NAME_MAX, "engine"); break;
+    case 9: sys->units = 5; break;
+    /* a unit's: its group's units, or [system] units when it has no group */
+    case 10: snprintf(sys->unit[0].name, RC_NAME_MAX, "E 1"), section = "engine"; break;
+    case 11: sys->unit[0].group = 7, key = "units"; break;
+    case 12: snprintf(sys->unit[1].name, RC_NAME_MAX, "E1"), section = "engine"; break;
+    case 13: sys->configurations = 0, section = "configurations", key = ""; break;
+    case 14:
+      sys->configurations = RC_MAX_CONFIGURATIONS + 1, section = "configurations", key = "";
+      break;
+    case 15: sys->configuration[3].subset[0] = 0, section = "configurations", key = ""; break;
+    case 16: sys->configuration[3].subset[1] = 4, section = "configurations", key = ""; break;
+    case 17: s.steps = 0, section = "mission", key = "speeds_mps"; break;
+    case 18: s.steps = RC_MAX_STEPS + 1, section = "mission", key = "speeds_mps"; break;
+    case 19: s.speed_sd_steps = 3, section = "mission", key = "speeds_sd_mps"; break;
+    case 20: sys->unit[0].engine.vibration_points = 0, section = "engine";
+      key = "vibration_speed_rpm";
+      break;
+    case 21: sys->unit[1].engine.vibration_points = RC_MAX_VIBRATION_POINTS + 1;
+      section = "engine.E2", key = "vibration_speed_rpm";
+      break;
+    default: s.sea_factors = 0, section = "mission", key = "sea_state_speed_factors"; break;
+    }
+    if ((c >= 2 && c <= 7) || c == 10 || c == 12) {
+      key = "units";
+    }
+    if (c == CASES - 1) {
+      s.sea_states = 1, s.sea_state_weight[0] = 1.0;
+    }
+    rc_scenario_error_t err;
+    memset(&err, 0, sizeof err);
+    if (rc_scenario_validate(&s, &err) != RC_E_INVALID_ARG || strcmp(err.section, section) != 0 ||
+        strcmp(err.key, key) != 0) {
+      fail_msg("case %d: [%s] %s (%s), expected [%s] %s", c, err.section, err.key, err.message,
+               section, key);
+    }
+    assert_true(err.message[0] != '\0');
+  }
+}
+
+/* A mission built from no scenario, a dump into no buffer and a dump of a
+ * number too large to print in full. */
+static void mission_and_dump_take_no_null_and_print_large_numbers(void **state) {
+  (void)state;
+  rc_scenario_t s = reference();
+  rc_mission_t m;
+  assert_int_equal(rc_scenario_mission(NULL, &m), RC_E_INVALID_ARG);
+  assert_int_equal(rc_scenario_mission(&s, NULL), RC_E_INVALID_ARG);
+  const size_t len = rc_scenario_dump(&s, NULL, 0);
+  char *text = dump(&s);
+  assert_int_equal(len, strlen(text)); /* the length without a buffer is the same */
+  free(text);
+  s.vessel.mass_kg = 1e10; /* an integer past 10^7: printed as %g, read back exactly */
+  text = dump(&s);
+  assert_non_null(strstr(text, "mass_kg = 1e+10\n"));
+  free(text);
+  assert_round_trip(&s);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(default_scenario_is_the_reference_vessel),
@@ -1105,6 +1283,10 @@ int main(void) {
       cmocka_unit_test(reference_example_is_the_built_in_scenario),
       cmocka_unit_test(the_examples_describe_their_systems),
       cmocka_unit_test(values_that_break_the_models_are_refused_with_the_key),
+      cmocka_unit_test(more_bad_inputs_get_their_status_line_and_key_and_change_nothing),
+      cmocka_unit_test(lists_names_and_comments_parse_across_lines),
+      cmocka_unit_test(validate_rejects_malformed_systems_with_the_place_named),
+      cmocka_unit_test(mission_and_dump_take_no_null_and_print_large_numbers),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -232,6 +232,216 @@ static void names_parse_back(void **state) {
   assert_null(rc_sim_policy_name(RC_SIM_POLICIES));
 }
 
+/* The arguments the other test leaves out, each refused without effect. */
+static void null_and_out_of_range_arguments_are_refused(void **state) {
+  (void)state;
+  rc_scenario_t sc;
+  rc_mission_t m;
+  reference(&sc, &m);
+  rc_status_t st = RC_OK;
+  assert_null(rc_sim_create(NULL, N, RC_SIM_MONITOR_NONE, NULL, &st));
+  assert_int_equal(st, RC_E_INVALID_ARG);
+  assert_null(rc_sim_create(&sc.system, RC_MAX_PARTICLES + 1, RC_SIM_MONITOR_NONE, NULL, NULL));
+  rc_sim_destroy(NULL); /* nothing to free */
+  rc_monitor_params_t params;
+  rc_monitor_params_default(&params);
+  rc_sim_t *sim = rc_sim_create(&sc.system, N, RC_SIM_MONITOR_PF, &params, NULL);
+  assert_non_null(sim);
+  assert_int_equal(rc_sim_set_particle_set(NULL, RC_PARTICLE_SET_RANDOM), RC_E_INVALID_ARG);
+  assert_int_equal(rc_sim_set_particle_set(sim, RC_PARTICLE_SETS), RC_E_INVALID_ARG);
+  assert_int_equal(rc_sim_set_demand_model(NULL, RC_DEMAND_MODEL_MEAN), RC_E_INVALID_ARG);
+  assert_int_equal(rc_sim_set_demand_model(sim, RC_DEMAND_MODELS), RC_E_INVALID_ARG);
+  assert_int_equal(rc_sim_start(NULL, 1, NULL), RC_E_INVALID_ARG);
+  assert_int_equal(rc_sim_start(sim, 1, NULL), RC_OK);
+  rc_sim_decision_t d;
+  rc_sim_step_t out;
+  assert_int_equal(rc_sim_decide(NULL, RC_SIM_STANDARD, NULL, &m, 0, &d), RC_E_INVALID_ARG);
+  assert_int_equal(rc_sim_decide(sim, RC_SIM_STANDARD, NULL, &m, 0, NULL), RC_E_INVALID_ARG);
+  assert_int_equal(rc_sim_decide(sim, RC_SIM_STANDARD, NULL, NULL, 0, &d), RC_E_INVALID_ARG);
+  assert_int_equal(rc_sim_decide(sim, RC_SIM_STANDARD, NULL, &m, 0, &d), RC_OK);
+  assert_int_equal(rc_sim_apply(NULL, &m, 0, &d, &out), RC_E_INVALID_ARG);
+  assert_int_equal(rc_sim_apply(sim, &m, 0, NULL, &out), RC_E_INVALID_ARG);
+  assert_int_equal(rc_sim_apply(sim, &m, 0, &d, NULL), RC_E_INVALID_ARG);
+  assert_int_equal(rc_sim_apply(sim, NULL, 0, &d, &out), RC_E_INVALID_ARG);
+  rc_sim_summary_t s;
+  rc_sim_summary(sim, &s);
+  assert_int_equal(s.steps, 0); /* none of the refused calls took a step */
+  assert_int_equal(rc_sim_step(sim, RC_SIM_STANDARD, NULL, &m, 1, &d, &out), RC_E_STATE);
+  rc_sim_destroy(sim);
+  /* names out of range, and parses with nowhere to write */
+  assert_null(rc_sim_monitor_name(RC_SIM_MONITORS));
+  rc_sim_monitor_t mon = RC_SIM_MONITOR_PF;
+  assert_int_equal(rc_sim_monitor_parse("kalman", &mon), RC_E_NOT_FOUND);
+  assert_int_equal(rc_sim_monitor_parse(NULL, &mon), RC_E_NOT_FOUND);
+  assert_int_equal(rc_sim_monitor_parse("pf", NULL), RC_E_NOT_FOUND);
+  assert_int_equal(mon, RC_SIM_MONITOR_PF);
+  assert_int_equal(rc_sim_policy_parse("standard", NULL), RC_E_NOT_FOUND);
+}
+
+/* The planner is told the mean mission under RC_DEMAND_MODEL_MEAN, and one
+ * draw of an uncertain mission (from the plan stream) otherwise: the
+ * decision is rc_parallel_plan's on that mission. */
+static void mctsup_is_told_the_mean_or_a_drawn_mission(void **state) {
+  (void)state;
+  rc_scenario_t sc;
+  rc_mission_t m;
+  reference(&sc, &m);
+  double sd[RC_MAX_STEPS];
+  for (size_t t = 0; t < m.steps; t++) {
+    sd[t] = 0.3;
+  }
+  assert_int_equal(rc_mission_set_speed_sd(&m, sd, m.steps), RC_OK);
+  rc_planner_config_t cfg;
+  rc_planner_config_default(&cfg, N);
+  cfg.iterations = 100;
+  const size_t bytes = 8u << 20;
+  void *mem = malloc(bytes);
+  rc_parallel_t *par = rc_parallel_create(&cfg, 1, &sc.system, RC_INTEGRATOR_CVODE, 4, mem, bytes,
+                                          NULL);
+  assert_non_null(par);
+  fixture_set_t est;
+  fixture_set(&est, &sc.system, N, 0);
+  rc_rng_t rng;
+  rc_rng_seed(&rng, 99);
+  assert_int_equal(rc_particles_sample_prior(&est.set, N, &sc.system, &rng), RC_OK);
+  rc_plan_t *plan = malloc(sizeof *plan);
+  for (int model = 0; model < RC_DEMAND_MODELS; model++) {
+    rc_sim_t *sim = rc_sim_create(&sc.system, N, RC_SIM_MONITOR_NONE, NULL, NULL);
+    assert_int_equal(rc_sim_set_demand_model(sim, (rc_demand_model_t)model), RC_OK);
+    assert_int_equal(rc_sim_start(sim, 5, &est.set), RC_OK);
+    rc_sim_decision_t d;
+    assert_int_equal(rc_sim_decide(sim, RC_SIM_MCTSUP, par, &m, 0, &d), RC_OK);
+    rc_mission_t told = m;
+    rc_rng_seed(&rng, 5);
+    if (model == RC_DEMAND_MODEL_MEAN) {
+      rc_mission_mean(&told, &m);
+    } else {
+      rc_mission_draw(&told, rc_rng_next(&rng), N);
+    }
+    assert_int_equal(rc_parallel_plan(par, &est.set, &told, 0, rc_system_standard(&sc.system),
+                                      &rng, plan),
+                     RC_OK);
+    assert_int_equal(d.configuration, plan->chosen);
+    for (size_t k = 0; k < m.steps; k++) {
+      assert_true(rc_sim_plan(sim)->predicted_risk[k] == plan->predicted_risk[k]);
+    }
+    rc_sim_destroy(sim);
+  }
+  free(plan);
+  rc_parallel_destroy(par);
+  free(mem);
+  fixture_set_free(&est);
+}
+
+/* With E1 in maintenance on the first step the standard policy runs what
+ * is left and says so; with a limit of one switch, spent on that step, it
+ * stays there (the constraints' pick), and the history counts the switch. */
+static void standard_policy_follows_maintenance_and_constraints(void **state) {
+  (void)state;
+  rc_scenario_t sc;
+  rc_mission_t m;
+  reference(&sc, &m);
+  sc.system.maintenance[0] = 1u; /* E1, step 0 */
+  sc.system.max_switches = 1.0;
+  rc_sim_t *sim = rc_sim_create(&sc.system, N, RC_SIM_MONITOR_NONE, NULL, NULL);
+  assert_int_equal(rc_sim_start(sim, 3, NULL), RC_OK);
+  rc_sim_decision_t d;
+  rc_sim_step_t out;
+  assert_int_equal(rc_sim_step(sim, RC_SIM_STANDARD, NULL, &m, 0, &d, &out), RC_OK);
+  int e2_both = -1;
+  assert_int_equal(rc_system_configuration_parse(&sc.system, "E2/M1+M2", &e2_both), RC_OK);
+  assert_int_equal(d.configuration, e2_both);
+  assert_string_equal(d.status, "all-units configuration not allowed");
+  /* the forced switch counts (constraints.h): with a limit of one the
+   * switch back to the standard configuration is not admitted, so the
+   * policy stays where maintenance put it */
+  for (size_t t = 1; t < 4; t++) {
+    assert_int_equal(rc_sim_step(sim, RC_SIM_STANDARD, NULL, &m, t, &d, &out), RC_OK);
+    assert_int_equal(d.configuration, e2_both);
+    assert_string_equal(d.status, "all-units configuration not allowed");
+  }
+  const rc_history_t *h = rc_sim_history(sim);
+  assert_int_equal(h->switches, 1);
+  rc_sim_summary_t s;
+  rc_sim_summary(sim, &s);
+  assert_int_equal(s.steps, 4);
+  rc_sim_destroy(sim);
+}
+
+/* A step on which every configuration runs a unit in maintenance has none:
+ * the policy says so, the true vehicle is short, each such step counts and
+ * the first stays the first. */
+static void steps_that_allow_nothing_are_short_each_time(void **state) {
+  (void)state;
+  rc_scenario_t sc;
+  rc_mission_t m;
+  reference(&sc, &m);
+  sc.system.maintenance[0] = sc.system.maintenance[1] = 3u; /* E1, E2: steps 0 and 1 */
+  rc_sim_t *sim = rc_sim_create(&sc.system, N, RC_SIM_MONITOR_PF, NULL, NULL);
+  assert_int_equal(rc_sim_start(sim, 3, NULL), RC_OK);
+  for (size_t t = 0; t < 2; t++) {
+    rc_sim_decision_t d;
+    rc_sim_step_t out;
+    assert_int_equal(rc_sim_step(sim, RC_SIM_STANDARD, NULL, &m, t, &d, &out), RC_OK);
+    assert_int_equal(d.configuration, -1);
+    assert_string_equal(d.status, "no allowed configuration");
+    assert_int_equal(out.true_short, 1);
+    assert_true(out.risk == 1.0);
+  }
+  rc_sim_summary_t s;
+  rc_sim_summary(sim, &s);
+  assert_int_equal(s.short_steps, 2);
+  assert_int_equal(s.first_short, 1);
+  assert_int_equal(s.unplannable, 2);
+  assert_false(s.success);
+  rc_sim_destroy(sim);
+}
+
+/* On a system with constraints the planner is given the history first: the
+ * decision is rc_parallel_plan's after rc_parallel_set_history with the
+ * mission's start. */
+static void mctsup_on_a_constrained_system_plans_from_the_history(void **state) {
+  (void)state;
+  rc_scenario_t sc;
+  rc_mission_t m;
+  reference(&sc, &m);
+  sc.system.max_switches = 2.0;
+  rc_planner_config_t cfg;
+  rc_planner_config_default(&cfg, N);
+  cfg.iterations = 100;
+  const size_t bytes = 8u << 20;
+  void *mem = malloc(bytes);
+  rc_parallel_t *par = rc_parallel_create(&cfg, 1, &sc.system, RC_INTEGRATOR_CVODE, 4, mem, bytes,
+                                          NULL);
+  assert_non_null(par);
+  fixture_set_t est;
+  fixture_set(&est, &sc.system, N, 0);
+  rc_rng_t rng;
+  rc_rng_seed(&rng, 99);
+  assert_int_equal(rc_particles_sample_prior(&est.set, N, &sc.system, &rng), RC_OK);
+  rc_sim_t *sim = rc_sim_create(&sc.system, N, RC_SIM_MONITOR_NONE, NULL, NULL);
+  assert_int_equal(rc_sim_start(sim, 5, &est.set), RC_OK);
+  rc_sim_decision_t d;
+  assert_int_equal(rc_sim_decide(sim, RC_SIM_MCTSUP, par, &m, 0, &d), RC_OK);
+  rc_history_t start;
+  rc_history_start(&start, rc_system_standard(&sc.system));
+  assert_int_equal(rc_parallel_set_history(par, &start), RC_OK);
+  rc_plan_t *plan = malloc(sizeof *plan);
+  rc_rng_seed(&rng, 5);
+  assert_int_equal(rc_parallel_plan(par, &est.set, &m, 0, rc_system_standard(&sc.system), &rng,
+                                    plan),
+                   RC_OK);
+  assert_int_equal(d.configuration, plan->chosen);
+  for (size_t k = 0; k < m.steps; k++) {
+    assert_int_equal(rc_sim_plan(sim)->plan[k], plan->plan[k]);
+  }
+  free(plan);
+  rc_sim_destroy(sim);
+  rc_parallel_destroy(par);
+  free(mem);
+  fixture_set_free(&est);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(standard_without_monitor_is_the_propagated_prior),
@@ -239,6 +449,11 @@ int main(void) {
       cmocka_unit_test(mctsup_decides_as_the_planner_on_a_given_estimate),
       cmocka_unit_test(bad_calls_are_refused),
       cmocka_unit_test(names_parse_back),
+      cmocka_unit_test(null_and_out_of_range_arguments_are_refused),
+      cmocka_unit_test(mctsup_is_told_the_mean_or_a_drawn_mission),
+      cmocka_unit_test(standard_policy_follows_maintenance_and_constraints),
+      cmocka_unit_test(steps_that_allow_nothing_are_short_each_time),
+      cmocka_unit_test(mctsup_on_a_constrained_system_plans_from_the_history),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

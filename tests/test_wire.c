@@ -526,6 +526,148 @@ static void refused_mission_packet_keeps_the_known_mission(void **state) {
   free(buf);
 }
 
+/* ---- made-up layouts: what the shipped ones do not use -------------------------------- */
+
+static int64_t made_up_hash(void) { return 0x0102030405060708; }
+
+/* n flags, n names, m (0 or n), a boolean: a boolean array and a string
+ * array, which no reconf type has, and a zero_or on an int16. */
+static const rc_wire_field_t made_up_fields[] = {
+    {.name = "n", .kind = RC_WIRE_INT8, .bounded = 1, .min = 0, .max = 4},
+    {.name = "flags", .kind = RC_WIRE_BOOLEAN, .dim = {"n", NULL}},
+    {.name = "names", .kind = RC_WIRE_STRING, .dim = {"n", NULL}, .max = 8},
+    {.name = "m", .kind = RC_WIRE_INT16, .bounded = 1, .min = 0, .max = 3, .zero_or = "n"},
+    {.name = "ok", .kind = RC_WIRE_BOOLEAN},
+};
+static const rc_wire_type_t made_up = {.name = "test.made_up_t", .hash = made_up_hash,
+                                       .field = made_up_fields, .fields = 5};
+
+/* hash, n = 2, flags {1, 0}, names {"ab", "c"}, m = 2, ok = 1 */
+static const unsigned char made_up_packet[] = {1, 2, 3, 4, 5, 6, 7, 8, 2, 1, 0,
+                                               0, 0, 0, 3, 'a', 'b', 0, 0, 0, 0, 2, 'c', 0,
+                                               0, 2, 1};
+enum { AT_FLAG1 = 10, AT_NAME1_LEN = 21, AT_M = 25 }; /* m: bytes 24, 25 */
+
+static rc_status_t check_made_up(const unsigned char *p, const rc_wire_override_t *o, size_t n,
+                                 char *why) {
+  return rc_wire_check(&made_up, p, sizeof made_up_packet, o, n, NULL, why, 256);
+}
+
+static void made_up_layout_checks_boolean_and_string_arrays(void **state) {
+  (void)state;
+  rc_wire_values_t v;
+  char why[256] = "";
+  assert_int_equal(rc_wire_check(&made_up, made_up_packet, sizeof made_up_packet, NULL, 0, &v,
+                                 why, sizeof why),
+                   RC_OK);
+  assert_true(v.value[0] == 2 && v.value[3] == 2 && v.value[4] == 1);
+  const struct {
+    size_t at;
+    unsigned char byte;
+    const char *needle;
+  } bad[] = {
+      {AT_FLAG1, 2, "test.made_up_t: flags[1] = 2: a boolean must be 0 or 1"},
+      {AT_NAME1_LEN, 9, "names[1]: length 9 outside 1..8"},
+      {AT_M, 1, "m 1: must be 0 or n 2"},
+      {AT_M, 0xff, "m 255 outside 0..3"},
+  };
+  for (size_t b = 0; b < sizeof bad / sizeof bad[0]; b++) {
+    unsigned char p[sizeof made_up_packet];
+    memcpy(p, made_up_packet, sizeof p);
+    p[bad[b].at] = bad[b].byte;
+    assert_int_equal(check_made_up(p, NULL, 0, why), RC_E_INVALID_ARG);
+    if (strstr(why, bad[b].needle) == NULL) {
+      fail_msg("case %zu: '%s' does not say '%s'", b, why, bad[b].needle);
+    }
+  }
+  /* m = 0 is the other value zero_or admits */
+  unsigned char zero_m[sizeof made_up_packet];
+  memcpy(zero_m, made_up_packet, sizeof zero_m);
+  zero_m[AT_M] = 0;
+  assert_int_equal(check_made_up(zero_m, NULL, 0, why), RC_OK);
+}
+
+/* Overrides only narrow a bound: a looser one, or one without a name, is
+ * ignored. */
+static void overrides_only_narrow_bounds(void **state) {
+  (void)state;
+  char why[256] = "";
+  const rc_wire_override_t looser[] = {{NULL, 0}, {"n", 100}, {"m", 0}};
+  assert_int_equal(check_made_up(made_up_packet, looser, 2, why), RC_OK);
+  const rc_wire_override_t narrower[] = {{"n", 1}};
+  assert_int_equal(check_made_up(made_up_packet, narrower, 1, why), RC_E_INVALID_ARG);
+  assert_non_null(strstr(why, "n 2 outside 0..1"));
+}
+
+/* A layout that names a field it cannot use is refused as a bad layout, not
+ * read; so are the caller's own errors. */
+static void bad_layouts_and_arguments_are_refused(void **state) {
+  (void)state;
+  char why[256] = "";
+  const rc_wire_field_t unbounded = {.name = "n", .kind = RC_WIRE_INT8};
+  const struct {
+    size_t field;
+    rc_wire_field_t replacement;
+    const char *needle;
+  } bad[] = {
+      {1, {.name = "flags", .kind = RC_WIRE_BOOLEAN, .dim = {"nope", NULL}},
+       "flags: bad layout (dimension nope)"},
+      {1, {.name = "flags", .kind = RC_WIRE_BOOLEAN, .dim = {"ok", NULL}},
+       "flags: bad layout (dimension ok)"}, /* a later field */
+      {0, unbounded, "flags: bad layout (dimension n)"},
+      {3, {.name = "m", .kind = RC_WIRE_INT16, .bounded = 1, .max = 3, .zero_or = "nope"},
+       "m: bad layout (nope)"},
+  };
+  for (size_t b = 0; b < sizeof bad / sizeof bad[0]; b++) {
+    rc_wire_field_t fields[5];
+    memcpy(fields, made_up_fields, sizeof fields);
+    fields[bad[b].field] = bad[b].replacement;
+    const rc_wire_type_t t = {.name = "test.made_up_t", .hash = made_up_hash, .field = fields,
+                              .fields = 5};
+    assert_int_equal(rc_wire_check(&t, made_up_packet, sizeof made_up_packet, NULL, 0, NULL, why,
+                                   sizeof why),
+                     RC_E_INVALID_ARG);
+    if (strstr(why, bad[b].needle) == NULL) {
+      fail_msg("case %zu: '%s' does not say '%s'", b, why, bad[b].needle);
+    }
+  }
+  const unsigned char *p = made_up_packet;
+  const size_t size = sizeof made_up_packet;
+  rc_wire_type_t too_many = made_up;
+  too_many.fields = RC_WIRE_MAX_FIELDS + 1;
+  assert_int_equal(rc_wire_check(NULL, p, size, NULL, 0, NULL, why, sizeof why), RC_E_INVALID_ARG);
+  assert_int_equal(rc_wire_check(&too_many, p, size, NULL, 0, NULL, why, sizeof why),
+                   RC_E_INVALID_ARG);
+  assert_int_equal(rc_wire_check(&made_up, NULL, 1, NULL, 0, NULL, why, sizeof why),
+                   RC_E_INVALID_ARG);
+  assert_int_equal(rc_wire_check(&made_up, p, size, NULL, 1, NULL, why, sizeof why),
+                   RC_E_INVALID_ARG);
+  /* a size no message has is refused before a byte is read */
+  assert_int_equal(rc_wire_check(&made_up, p, RC_WIRE_MAX_BYTES + 1, NULL, 0, NULL, why,
+                                 sizeof why),
+                   RC_E_INVALID_ARG);
+  assert_non_null(strstr(why, "larger than any message"));
+  assert_int_equal(rc_wire_field_index(NULL, "n"), -1);
+  assert_int_equal(rc_wire_field_index(&made_up, NULL), -1);
+  assert_int_equal(rc_wire_field_index(&made_up, "nope"), -1);
+  assert_int_equal(rc_wire_field_index(&made_up, "ok"), 4);
+}
+
+/* The reason is cut to the room given, and no room is no reason: the
+ * verdict is the same. */
+static void the_reason_fits_the_room_given(void **state) {
+  (void)state;
+  unsigned char p[sizeof made_up_packet];
+  memcpy(p, made_up_packet, sizeof p);
+  p[AT_FLAG1] = 2;
+  char why[8] = "xxxxxxx";
+  assert_int_equal(rc_wire_check(&made_up, p, sizeof p, NULL, 0, NULL, why, 5), RC_E_INVALID_ARG);
+  assert_string_equal(why, "test");
+  assert_int_equal(rc_wire_check(&made_up, p, sizeof p, NULL, 0, NULL, NULL, 0), RC_E_INVALID_ARG);
+  assert_int_equal(rc_wire_check(&made_up, p, sizeof p, NULL, 0, NULL, why, 0), RC_E_INVALID_ARG);
+  assert_string_equal(why, "test");
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(layouts_are_the_lcm_files),
@@ -535,6 +677,10 @@ int main(void) {
       cmocka_unit_test(hostile_counts_at_every_offset_and_random_bodies),
       cmocka_unit_test(another_type_is_refused),
       cmocka_unit_test(refused_mission_packet_keeps_the_known_mission),
+      cmocka_unit_test(made_up_layout_checks_boolean_and_string_arrays),
+      cmocka_unit_test(overrides_only_narrow_bounds),
+      cmocka_unit_test(bad_layouts_and_arguments_are_refused),
+      cmocka_unit_test(the_reason_fits_the_room_given),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -25,7 +25,7 @@ daemon="$(dirname "$sim")/reconfd"
 [ -x "$daemon" ] || fail "no executable reconfd next to reconf-sim"
 
 seed=5
-dflags=(--particles 40 --iterations 3000 --seed "$seed" --max-age-ms $loop_age_ms
+dflags=(--particles 40 --iterations "$(sanitized_or 3000 300)" --seed "$seed" --max-age-ms $loop_age_ms
         "${scenario[@]}")
 sflags=(--policy daemon --particles 40 --seed "$seed" --daemon-timeout-ms $loop_silence_ms
         "${scenario[@]}")
