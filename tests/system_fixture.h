@@ -112,6 +112,7 @@ static inline size_t fixture_config(const rc_system_t *sys, const char *name) {
   int index = -1;
   if (rc_system_configuration_parse(sys, name, &index) != RC_OK || index < 0) {
     fail_msg("no configuration %s", name);
+    return 0; /* not reached; says so to the compiler, which cannot see that */
   }
   return (size_t)index;
 }

@@ -315,6 +315,222 @@ static void the_advised_plan_keeps_to_the_constraints_history(void **state) {
   release(&c);
 }
 
+/* Every setting's each end is refused with its reason, and so is each
+ * missing or inconsistent part of an advisor or a request. */
+static void every_setting_and_request_part_is_checked(void **state) {
+  fixture_t *f = *state;
+  const struct {
+    int field;
+    double value;
+    const char *needle;
+  } bad[] = {
+      {0, -0.1, "min success"},      {0, NAN, "min success"},
+      {1, 2e12, "max distance loss"}, {2, -1.0, "added-step speed"},
+      {2, 51.0, "added-step speed"},  {3, 51.0, "speed step"},
+      {4, -1.0, "minimum speed"},     {4, 51.0, "minimum speed"},
+      {5, 0.0, "step duration"},      {5, 2e7, "step duration"},
+      {6, RC_ADVICE_MAX_MOVES + 1, "max moves"},
+  };
+  for (size_t b = 0; b < sizeof bad / sizeof bad[0]; b++) {
+    rc_advice_config_t cfg;
+    config(&cfg, 0.9, 1e6);
+    const double x = bad[b].value;
+    switch (bad[b].field) {
+    case 0: cfg.min_success = x; break;
+    case 1: cfg.max_loss_m = x; break;
+    case 2: cfg.added_speed_mps = x; break;
+    case 3: cfg.speed_step_mps = x; break;
+    case 4: cfg.min_speed_mps = x; break;
+    case 5: cfg.step_s = x; break;
+    default: cfg.max_moves = (unsigned)x; break;
+    }
+    const char *why = NULL;
+    assert_int_equal(rc_advice_config_check(&cfg, &why), RC_E_INVALID_ARG);
+    if (why == NULL || strstr(why, bad[b].needle) == NULL) {
+      fail_msg("case %zu: '%s' does not say '%s'", b, why ? why : "(none)", bad[b].needle);
+    }
+    assert_int_equal(rc_advice_config_check(&cfg, NULL), RC_E_INVALID_ARG);
+  }
+  const char *why = NULL;
+  assert_int_equal(rc_advice_config_check(NULL, &why), RC_E_INVALID_ARG);
+  assert_string_equal(why, "no configuration");
+  rc_advice_config_t cfg;
+  config(&cfg, 0.9, 1e6);
+  const rc_system_t *sys = &f->scenario.system;
+  const rc_vessel_params_t *v = &f->scenario.vessel;
+  assert_null(rc_advisor_create(&cfg, NULL, v, PARTICLES, NULL));
+  assert_null(rc_advisor_create(&cfg, sys, NULL, PARTICLES, NULL));
+  assert_null(rc_advisor_create(&cfg, sys, v, 0, NULL));
+  assert_null(rc_advisor_create(&cfg, sys, v, RC_MAX_PARTICLES + 1, NULL));
+  assert_null(rc_advisor_config(NULL));
+  assert_true(rc_advice_distance_m(NULL, 0, 1.0) == 0.0);
+  advice_case_t c;
+  prepare(f, &cfg, &c);
+  assert_int_equal(rc_advisor_set_max_loss(NULL, 1.0), RC_E_INVALID_ARG);
+  assert_int_equal(rc_advisor_set_max_loss(c.adv, -1.0), RC_E_INVALID_ARG);
+  assert_int_equal(rc_advisor_set_max_loss(c.adv, NAN), RC_E_INVALID_ARG);
+  assert_int_equal(rc_advisor_set_max_loss(c.adv, 2e12), RC_E_INVALID_ARG);
+  assert_true(rc_advisor_config(c.adv)->max_loss_m == 1e6); /* the refusals changed nothing */
+  assert_int_equal(rc_advisor_set_max_loss(c.adv, 5.0), RC_OK);
+  assert_true(rc_advisor_config(c.adv)->max_loss_m == 5.0);
+  rc_advice_t a;
+  rc_plan_t short_plan = c.plan;
+  short_plan.steps--;
+  for (int part = 0; part < 9; part++) {
+    rc_advice_request_t r = c.req;
+    rc_advisor_t *adv = c.adv;
+    rc_advice_request_t *req = &r;
+    rc_advice_t *out = &a;
+    switch (part) {
+    case 0: r.root = NULL; break;
+    case 1: r.mission = NULL; break;
+    case 2: r.plan = NULL; break;
+    case 3: r.plan = &short_plan; break; /* not the plan from the request's step */
+    case 4: r.given_up_m = NAN; break;
+    case 5: adv = NULL; break;
+    case 6: req = NULL; break;
+    case 7: out = NULL; break;
+    default: f->root.count--; break; /* an estimate of another size */
+    }
+    assert_int_equal(rc_advice_seek(adv, c.par, req, out), RC_E_INVALID_ARG);
+  }
+  f->root.count++;
+  const rc_advice_t sought = {.sought = 1, .steps = f->mission.steps};
+  rc_mission_t m;
+  assert_int_equal(rc_advice_mission(NULL, &sought, &m), RC_E_INVALID_ARG);
+  assert_int_equal(rc_advice_mission(c.adv, NULL, &m), RC_E_INVALID_ARG);
+  assert_int_equal(rc_advice_mission(c.adv, &sought, NULL), RC_E_INVALID_ARG);
+  release(&c);
+}
+
+/* A planner that never answers in time: one thread whose deadline passes
+ * at the first read of its tick clock (RC_E_DEADLINE before any answer, as
+ * a daemon's planner on a loaded machine). In its own arena of *mem. */
+typedef struct {
+  unit_tick_clock_t ticks;
+  rc_clock_t clock;
+  void *mem;
+  rc_parallel_t *par;
+} late_planner_t;
+
+static void late_planner_open(late_planner_t *l, const fixture_t *f) {
+  l->clock = unit_tick_clock(&l->ticks, 1e-3);
+  rc_planner_config_t pc;
+  rc_planner_config_default(&pc, PARTICLES);
+  pc.iterations = 0;
+  pc.deadline_ms = 0.5;
+  pc.clock = &l->clock;
+  const size_t bytes = 8u << 20;
+  l->mem = malloc(bytes);
+  assert_non_null(l->mem);
+  rc_status_t st = RC_E_STATE;
+  l->par = rc_parallel_create(&pc, 1, &f->scenario.system, RC_INTEGRATOR_CVODE, 4, l->mem, bytes,
+                              &st);
+  assert_int_equal(st, RC_OK);
+}
+
+static void late_planner_close(late_planner_t *l) {
+  rc_parallel_destroy(l->par);
+  free(l->mem);
+}
+
+/* When the advised mission gets no plan in time, the advice is the
+ * incumbent plan under the advised speeds (not an error): its
+ * configurations, its success raised by the moves alone. And a search of
+ * one move makes exactly one. */
+static void without_a_plan_in_time_the_incumbent_is_advised(void **state) {
+  fixture_t *f = *state;
+  rc_advice_config_t cfg;
+  config(&cfg, 0.95, 1e6);
+  advice_case_t c;
+  prepare(f, &cfg, &c);
+  late_planner_t late;
+  late_planner_open(&late, f);
+  rc_advice_t a;
+  assert_int_equal(rc_advice_seek(c.adv, late.par, &c.req, &a), RC_OK);
+  assert_true(a.sought);
+  assert_int_equal(a.plan.steps, c.plan.steps);
+  assert_memory_equal(a.plan.plan, c.plan.plan, c.plan.steps * sizeof c.plan.plan[0]);
+  assert_true(a.success > a.success_before);
+  assert_int_equal(a.reached, a.success >= cfg.min_success);
+  rc_advisor_destroy(c.adv);
+  cfg.min_success = 0.999; /* out of reach of one move */
+  cfg.max_moves = 1;
+  c.adv = rc_advisor_create(&cfg, &f->scenario.system, &f->scenario.vessel, PARTICLES, NULL);
+  assert_int_equal(rc_advice_seek(c.adv, late.par, &c.req, &a), RC_OK);
+  assert_int_equal(a.moves, 1);
+  assert_int_equal(a.changed_steps, 1);
+  assert_false(a.reached);
+  late_planner_close(&late);
+  release(&c);
+}
+
+/* A stopped planner (its cancel flag set, as reconfd's on a signal) is
+ * the same for the advice as a late one: the incumbent stays. And a
+ * distance bound of one speed step's distance allows one move of one
+ * speed step, however far from the threshold. */
+static void a_stopped_planner_and_the_distance_bound_leave_one_move(void **state) {
+  fixture_t *f = *state;
+  rc_advice_config_t cfg;
+  config(&cfg, 0.999, RC_ADVICE_DEFAULT_SPEED_STEP_MPS * RC_ADVICE_DEFAULT_STEP_S);
+  advice_case_t c;
+  prepare(f, &cfg, &c);
+  atomic_int stop;
+  atomic_init(&stop, 1);
+  rc_planner_config_t pc;
+  rc_planner_config_default(&pc, PARTICLES);
+  pc.cancel = &stop;
+  const size_t bytes = 8u << 20;
+  void *mem = malloc(bytes);
+  rc_status_t st = RC_E_STATE;
+  rc_parallel_t *stopped =
+      rc_parallel_create(&pc, 1, &f->scenario.system, RC_INTEGRATOR_CVODE, 4, mem, bytes, &st);
+  assert_int_equal(st, RC_OK);
+  rc_advice_t a;
+  assert_int_equal(rc_advice_seek(c.adv, stopped, &c.req, &a), RC_OK);
+  assert_int_equal(a.moves, 1);
+  assert_close(a.lowered_m, cfg.max_loss_m, 1e-12, 0.0);
+  assert_memory_equal(a.plan.plan, c.plan.plan, c.plan.steps * sizeof c.plan.plan[0]);
+  assert_false(a.reached);
+  rc_parallel_destroy(stopped);
+  free(mem);
+  release(&c);
+}
+
+/* Appended steps at a set speed, half a speed step: a move of one speed
+ * step needs exactly two of them, larger moves more. With one allowed no
+ * move fits, and nothing is advised; with two, one move of one speed step,
+ * sailed again in two steps at that speed. */
+static void appended_steps_at_a_set_speed_bound_the_moves(void **state) {
+  fixture_t *f = *state;
+  rc_advice_config_t cfg;
+  config(&cfg, 0.999, 1e6);
+  cfg.added_speed_mps = cfg.speed_step_mps / 2.0;
+  cfg.max_added_steps = 1;
+  advice_case_t c;
+  prepare(f, &cfg, &c);
+  late_planner_t late; /* the plans of the advised missions are not what is checked */
+  late_planner_open(&late, f);
+  rc_advice_t a;
+  assert_int_equal(rc_advice_seek(c.adv, late.par, &c.req, &a), RC_OK);
+  assert_true(a.sought);
+  assert_int_equal(a.moves, 0);
+  assert_int_equal(a.added_steps, 0);
+  assert_true(a.lowered_m == 0.0);
+  rc_advisor_destroy(c.adv);
+  cfg.max_added_steps = 2;
+  c.adv = rc_advisor_create(&cfg, &f->scenario.system, &f->scenario.vessel, PARTICLES, NULL);
+  assert_int_equal(rc_advice_seek(c.adv, late.par, &c.req, &a), RC_OK);
+  assert_int_equal(a.moves, 1);
+  assert_int_equal(a.added_steps, 2);
+  assert_close(a.lowered_m, cfg.speed_step_mps * cfg.step_s, 1e-12, 0.0);
+  for (size_t t = f->mission.steps; t < a.steps; t++) {
+    assert_close(a.speed_mps[t], cfg.added_speed_mps, 1e-12, 0.0);
+  }
+  late_planner_close(&late);
+  release(&c);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(advice_reaches_the_threshold_when_a_reduction_exists, setup,
@@ -333,6 +549,14 @@ int main(void) {
       cmocka_unit_test_setup_teardown(bad_settings_and_requests_are_rejected, setup, teardown),
       cmocka_unit_test_setup_teardown(the_advised_plan_keeps_to_the_constraints_history, setup,
                                       teardown),
+      cmocka_unit_test_setup_teardown(every_setting_and_request_part_is_checked, setup,
+                                      teardown),
+      cmocka_unit_test_setup_teardown(without_a_plan_in_time_the_incumbent_is_advised, setup,
+                                      teardown),
+      cmocka_unit_test_setup_teardown(appended_steps_at_a_set_speed_bound_the_moves, setup,
+                                      teardown),
+      cmocka_unit_test_setup_teardown(a_stopped_planner_and_the_distance_bound_leave_one_move,
+                                      setup, teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -91,6 +91,12 @@ static void speed_sd_is_validated_and_drawn_speeds_are_clamped(void **state) {
   sd[2] = RC_MAX_SPEED_MPS * 2.0;
   assert_int_equal(rc_mission_set_speed_sd(&m, sd, m.steps), RC_E_INVALID_ARG);
   assert_int_equal(rc_mission_set_speed_sd(&m, sd, m.steps + 1), RC_E_INVALID_ARG);
+  assert_int_equal(rc_mission_set_speed_sd(NULL, sd, 1), RC_E_INVALID_ARG);
+  assert_int_equal(rc_mission_set_speed_sd(&m, NULL, 1), RC_E_INVALID_ARG);
+  /* a mission rc_mission_build did not make (no efficiency): no demand to bound */
+  rc_mission_t unbuilt = m;
+  unbuilt.efficiency = 0.0;
+  assert_int_equal(rc_mission_set_speed_sd(&unbuilt, sd, 1), RC_E_INVALID_ARG);
   assert_memory_equal(&m, &before, sizeof m);
   sd[2] = 40.0; /* huge: many draws below 0 and above the largest speed */
   assert_int_equal(rc_mission_set_speed_sd(&m, sd, m.steps), RC_OK);
@@ -446,6 +452,11 @@ static void sea_states_are_validated_and_removed_by_count_0(void **state) {
   }
   assert_int_equal(rc_mission_set_sea_states(&m, w, f, RC_MAX_SEA_STATES + 1), RC_E_INVALID_ARG);
   assert_int_equal(rc_mission_set_sea_states(&m, NULL, f, 2), RC_E_INVALID_ARG);
+  assert_int_equal(rc_mission_set_sea_states(&m, w, NULL, 2), RC_E_INVALID_ARG);
+  assert_int_equal(rc_mission_set_sea_states(NULL, w, f, 2), RC_E_INVALID_ARG);
+  rc_mission_t unbuilt = m; /* no efficiency: no demand to scale */
+  unbuilt.efficiency = 0.0;
+  assert_int_equal(rc_mission_set_sea_states(&unbuilt, w, f, 2), RC_E_INVALID_ARG);
   const double bad_w[] = {0.0, -1.0, NAN, INFINITY, 2 * RC_SEA_WEIGHT_MAX};
   for (size_t b = 0; b < sizeof bad_w / sizeof bad_w[0]; b++) {
     w[1] = bad_w[b];

@@ -204,6 +204,36 @@ static void test_exact_sequences_replace_estimates(void **state) {
   assert_null(rc_explain_sequence(ex, 1));
 }
 
+/* explain.h: carved from arenas of every size up to rc_explain_bytes, the
+ * table is NULL until all of it fits (the bookkeeping, then each of its
+ * arrays), usable once it does, and always fits at rc_explain_bytes. */
+static void test_the_table_is_carved_whole_or_not_at_all(void **state) {
+  (void)state;
+  unsigned char mem[1 << 16] __attribute__((aligned(64)));
+  const size_t need = rc_explain_bytes(3);
+  assert_true(need <= sizeof mem);
+  size_t refused = 0, first_fit = 0;
+  for (size_t size = 0; size <= need; size += 8) {
+    rc_arena_t arena;
+    rc_arena_init(&arena, mem, size);
+    rc_explain_t *ex = rc_explain_create(3, &arena);
+    if (ex == NULL) {
+      assert_int_equal(first_fit, 0); /* a larger arena never fails where a smaller fit */
+      refused++;
+      continue;
+    }
+    first_fit = first_fit ? first_fit : size;
+    rc_explain_reset(ex, 2);
+    const uint16_t seq[2] = {2, 1};
+    rc_explain_record(ex, seq, -0.5, 1);
+    assert_int_equal(rc_explain_sequence(ex, 2)[1], 1);
+    assert_int_equal(rc_explain_exact(ex, 2), 1);
+  }
+  /* refused from the empty arena past the room for the bookkeeping alone */
+  assert_true(refused * 8 > 64);
+  assert_true(first_fit > 0 && first_fit <= need);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_exact_alternatives_explain_the_choice, setup, teardown),
@@ -211,6 +241,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_cap_and_off_write_nothing_more, setup, teardown),
       cmocka_unit_test_setup_teardown(test_parallel_gives_the_answering_search, setup, teardown),
       cmocka_unit_test(test_exact_sequences_replace_estimates),
+      cmocka_unit_test(test_the_table_is_carved_whole_or_not_at_all),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

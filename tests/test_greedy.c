@@ -314,6 +314,48 @@ static void added_degradation_sums_every_unit_over_its_own_failure_level(void **
   fixture_set_free(&after);
 }
 
+/* On a system with reconfiguration constraints (one switch a mission),
+ * the choice among what a history admits: after the one switch only the
+ * configuration applied stays admitted; without a history (or through
+ * rc_greedy_choose) nothing is restricted and the unconstrained choice,
+ * E1/M2 on the reference's first step (golden[0]), comes back. */
+static void without_a_history_the_constraints_restrict_nothing(void **state) {
+  (void)state;
+  rc_scenario_t sc;
+  rc_scenario_default(&sc);
+  sc.system.max_switches = 1;
+  rc_mission_t mission;
+  assert_int_equal(rc_scenario_mission(&sc, &mission), RC_OK);
+  const size_t n = 40;
+  rc_powerchain_t *pc = rc_powerchain_create(&sc.system, n);
+  assert_non_null(rc_powerchain_constraints(pc));
+  fixture_set_t set, scratch;
+  fixture_set(&set, &sc.system, n, 0);
+  fixture_set(&scratch, &sc.system, n, 0);
+  rc_rng_t rng;
+  rc_rng_seed(&rng, 11);
+  assert_int_equal(rc_particles_sample_prior(&set.set, n, &sc.system, &rng), RC_OK);
+  const int standard = rc_system_standard(&sc.system);
+  rc_history_t used_up;
+  rc_history_start(&used_up, standard);
+  used_up.switches = 1;
+  int chosen = -2;
+  assert_int_equal(rc_greedy_choose_admitted(pc, &set.set, &mission.demand[0], 0, &used_up,
+                                             &scratch.set, &chosen, NULL),
+                   RC_OK);
+  assert_int_equal(chosen, standard);
+  assert_int_equal(rc_greedy_choose_admitted(pc, &set.set, &mission.demand[0], 0, NULL,
+                                             &scratch.set, &chosen, NULL),
+                   RC_OK);
+  assert_int_equal(chosen, golden[0].config);
+  assert_int_equal(
+      rc_greedy_choose(pc, &set.set, &mission.demand[0], 0, &scratch.set, &chosen, NULL), RC_OK);
+  assert_int_equal(chosen, golden[0].config);
+  rc_powerchain_destroy(pc);
+  fixture_set_free(&set);
+  fixture_set_free(&scratch);
+}
+
 static void bad_arguments_are_refused(void **state) {
   (void)state;
   rc_system_t sys;
@@ -352,6 +394,7 @@ int main(void) {
       cmocka_unit_test(picks_the_least_risk_configuration_on_three_gensets),
       cmocka_unit_test(no_allowed_configuration_gives_minus_one_and_risk_one),
       cmocka_unit_test(added_degradation_sums_every_unit_over_its_own_failure_level),
+      cmocka_unit_test(without_a_history_the_constraints_restrict_nothing),
       cmocka_unit_test(bad_arguments_are_refused),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);

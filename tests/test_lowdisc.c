@@ -204,6 +204,10 @@ static void names_parse_both_ways(void **state) {
   assert_string_equal(rc_particle_set_name(RC_PARTICLE_SET_RANDOM), "random");
   assert_int_equal(rc_particle_set_parse("halton", &k), RC_E_NOT_FOUND);
   assert_int_equal(k, RC_PARTICLE_SET_SOBOL);
+  /* no name, or nowhere to put it: nothing found, nothing written */
+  assert_int_equal(rc_particle_set_parse(NULL, &k), RC_E_NOT_FOUND);
+  assert_int_equal(rc_particle_set_parse("random", NULL), RC_E_NOT_FOUND);
+  assert_int_equal(k, RC_PARTICLE_SET_SOBOL);
   assert_null(rc_particle_set_name(RC_PARTICLE_SETS));
 }
 

@@ -220,6 +220,27 @@ static void test_weights_and_epsilon(void **state) {
   assert_true(fabs(rc_objective_epsilon(&f->root) - 1.0 / 155.0) < 1e-15);
 }
 
+/* The edges: the lightest particle anywhere in the set, a set without
+ * weight (epsilon 0: nothing to divide), a plan of no steps (no per-step
+ * share), names out of range and parses without a destination. */
+static void test_epsilon_and_weights_at_the_edges(void **state) {
+  fixture_t *f = *state;
+  for (size_t i = 0; i < PARTICLES; i++) {
+    f->root.weight[i] = i == PARTICLES - 1 ? 0.5 : 2.0; /* the lightest comes last */
+  }
+  const double total = 2.0 * (PARTICLES - 1) + 0.5;
+  assert_true(fabs(rc_objective_epsilon(&f->root) - 0.5 / total) < 1e-15);
+  for (size_t i = 0; i < PARTICLES; i++) {
+    f->root.weight[i] = 0.0;
+  }
+  assert_true(rc_objective_epsilon(&f->root) == 0.0);
+  rc_particles_set_uniform_weights(&f->root);
+  const rc_loss_weights_t none = rc_objective_weights(RC_OBJECTIVE_TIME_TO_SHORTFALL, &f->root, 0);
+  assert_true(none.risk == 0.0 && none.first == 0.0 && none.lost == 0.0);
+  assert_null(rc_objective_name((rc_objective_t)-1));
+  assert_int_equal(rc_objective_parse("summed-risk", NULL), RC_E_INVALID_ARG);
+}
+
 /* With every particle in the rollouts, the search's return of its answer is
  * exactly minus the replayed loss, which is the oracle's value of that
  * sequence, and the answer is the oracle's optimum. */
@@ -368,6 +389,7 @@ int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_names_round_trip),
       cmocka_unit_test_setup_teardown(test_weights_and_epsilon, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_epsilon_and_weights_at_the_edges, setup, teardown),
       cmocka_unit_test_setup_teardown(test_summed_risk_exact_and_optimal, setup, teardown),
       cmocka_unit_test_setup_teardown(test_mission_success_exact_and_optimal, setup, teardown),
       cmocka_unit_test_setup_teardown(test_time_to_shortfall_exact_and_optimal, setup, teardown),

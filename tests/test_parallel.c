@@ -285,6 +285,7 @@ static void every_missing_argument_is_refused_and_nothing_is_answered(void **sta
   assert_int_equal(rc_parallel_root_alternatives(par, alt, RC_MAX_CONFIGURATIONS), 0);
   rc_history_t start; /* every search takes it (ignored here: no constraints) */
   rc_history_start(&start, standard);
+  assert_int_equal(rc_parallel_set_history(par, NULL), RC_E_INVALID_ARG); /* the first search's */
   assert_int_equal(rc_parallel_set_history(par, &start), RC_OK);
   assert_int_equal(plan_with(par, f, 1, &plan), RC_OK);
   assert_true(rc_parallel_root_alternatives(par, alt, RC_MAX_CONFIGURATIONS) > 0);

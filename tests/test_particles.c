@@ -448,6 +448,13 @@ static void prior_sample_rejects_bad_count_and_null(void **state) {
   assert_int_equal(rc_particles_sample_prior(&o.set, 5, NULL, &rng), RC_E_INVALID_ARG);
   assert_int_equal(rc_particles_sample_prior(&o.set, 5, &sys, NULL), RC_E_INVALID_ARG);
   assert_int_equal(rc_particles_sample_prior(NULL, 5, &sys, &rng), RC_E_INVALID_ARG);
+  /* a set laid out for another system: one dimension more of states, or of parameters */
+  o.set.state_dim++;
+  assert_int_equal(rc_particles_sample_prior(&o.set, 5, &sys, &rng), RC_E_SIZE_MISMATCH);
+  o.set.state_dim--;
+  o.set.param_dim++;
+  assert_int_equal(rc_particles_sample_prior(&o.set, 5, &sys, &rng), RC_E_SIZE_MISMATCH);
+  o.set.param_dim--;
   assert_int_equal(o.set.count, 0);
   free(o.mem);
 }
@@ -555,6 +562,12 @@ static void resample_of_equal_weights_keeps_every_particle_once(void **state) {
       assert_true(array_at(&dst.set, a)[k] == (double)k);
     }
     assert_true(dst.set.weight[k] == 0.1);
+  }
+  /* without the picked indices: the same draw, the same particles */
+  rc_rng_seed(&rng, 3);
+  assert_int_equal(rc_particles_resample(&dst.set, &src.set, 10, &rng, NULL), RC_OK);
+  for (size_t k = 0; k < 10; k++) {
+    assert_true(array_at(&dst.set, 0)[k] == (double)k);
   }
   free(src.mem);
   free(dst.mem);

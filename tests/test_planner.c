@@ -1,9 +1,11 @@
 /* MCTSUP planner: exhaustive search is the oracle on short missions; the
- * search is reproducible, lives in its arena, keeps its deadline and rejects
- * bad settings. */
+ * search is reproducible, lives in its arena, keeps its deadline, rejects
+ * bad settings, models, arguments and roots, and reports a failed
+ * transition wherever it comes. */
 #define _POSIX_C_SOURCE 200809L /* nanosleep */
 #include "unit.h"
 
+#include <float.h>
 #include <pthread.h>
 #include <stdatomic.h>
 #include <time.h>
@@ -1009,6 +1011,779 @@ static void test_bad_settings_are_rejected(void **state) {
                    RC_E_INVALID_ARG);
 }
 
+/* --- A model that can fail ---
+ * The fixture's power chain behind the model interface (model.h), every
+ * answer passed through, except that the group step numbered fail_at
+ * (counted from 1 over every instance sharing `steps`) fails with
+ * RC_E_SOLVER, as a CVODE failure inside a transition would; and groups()
+ * and configurations() report what the test sets, for models the planner
+ * must refuse. Its constraints op is NULL, which model.h allows (no
+ * constraints). */
+typedef struct {
+  rc_model_t inner;
+  uint64_t *steps;  /* group steps so far, shared by the tree's and the rollouts' instances */
+  uint64_t fail_at; /* 0: never */
+  size_t groups, configurations;
+} faulty_t;
+
+static const rc_model_t *inner_of(const void *self) { return &((const faulty_t *)self)->inner; }
+
+static size_t f_configurations(const void *self) {
+  return ((const faulty_t *)self)->configurations;
+}
+static int f_fallback(const void *self, size_t step) {
+  return inner_of(self)->ops->fallback(inner_of(self)->self, step);
+}
+static size_t f_allowed(const void *self, size_t step, uint16_t *out) {
+  return inner_of(self)->ops->allowed(inner_of(self)->self, step, out);
+}
+static size_t f_groups(const void *self) { return ((const faulty_t *)self)->groups; }
+static size_t f_group_states(const void *self, size_t group, size_t *first_dim) {
+  return inner_of(self)->ops->group_states(inner_of(self)->self, group, first_dim);
+}
+static unsigned f_group_subset(const void *self, size_t config, size_t group) {
+  return inner_of(self)->ops->group_subset(inner_of(self)->self, config, group);
+}
+static unsigned f_group_radix(const void *self, size_t group) {
+  return inner_of(self)->ops->group_radix(inner_of(self)->self, group);
+}
+static rc_status_t f_step_group(void *self, rc_particles_t *set, size_t group, size_t config,
+                                const rc_mission_t *mission, size_t step) {
+  faulty_t *m = self;
+  if (++*m->steps == m->fail_at) {
+    return RC_E_SOLVER;
+  }
+  return m->inner.ops->step_group(m->inner.self, set, group, config, mission, step);
+}
+static int f_bound_holds(const void *self, const rc_particles_t *root) {
+  return inner_of(self)->ops->bound_holds(inner_of(self)->self, root);
+}
+static int f_group_safe(const void *self, size_t group, size_t config,
+                        const rc_mission_t *mission, size_t step) {
+  return inner_of(self)->ops->group_safe(inner_of(self)->self, group, config, mission, step);
+}
+static void f_mark_short(const void *self, const rc_particles_t *set, size_t config,
+                         const rc_mission_t *mission, size_t step, unsigned group_mask,
+                         unsigned char *is_short) {
+  inner_of(self)->ops->mark_short(inner_of(self)->self, set, config, mission, step, group_mask,
+                                  is_short);
+}
+static int f_point_meets(const void *self, const double *state, size_t group, size_t config,
+                         const rc_mission_t *mission, size_t step) {
+  return inner_of(self)->ops->point_meets(inner_of(self)->self, state, group, config, mission,
+                                          step);
+}
+static double f_point_wear(const void *self, const double *state, const double *param,
+                           size_t group, size_t config, const rc_mission_t *mission,
+                           size_t step) {
+  return inner_of(self)->ops->point_wear(inner_of(self)->self, state, param, group, config,
+                                         mission, step);
+}
+static double f_state_wear(const void *self, size_t dim, double value) {
+  return inner_of(self)->ops->state_wear(inner_of(self)->self, dim, value);
+}
+
+static const rc_model_ops_t faulty_ops = {
+    .configurations = f_configurations,
+    .fallback = f_fallback,
+    .allowed = f_allowed,
+    .groups = f_groups,
+    .group_states = f_group_states,
+    .group_subset = f_group_subset,
+    .group_radix = f_group_radix,
+    .step_group = f_step_group,
+    .bound_holds = f_bound_holds,
+    .group_safe = f_group_safe,
+    .mark_short = f_mark_short,
+    .point_meets = f_point_meets,
+    .point_wear = f_point_wear,
+    .state_wear = f_state_wear,
+    .constraints = NULL,
+};
+
+/* `inner` behind the faulty interface, counting its steps into *steps. */
+static rc_model_t faulty_model(faulty_t *m, const rc_model_t *inner, uint64_t *steps) {
+  *m = (faulty_t){.inner = *inner,
+                  .steps = steps,
+                  .groups = inner->ops->groups(inner->self),
+                  .configurations = inner->ops->configurations(inner->self)};
+  rc_model_t out = *inner;
+  out.ops = &faulty_ops;
+  out.self = m;
+  return out;
+}
+
+/* A planner for `cfg` in `arena_size` bytes of the fixture's arena,
+ * planning from step `start`, on the faulty model (or, with `wrap` 0, on
+ * the power chain itself); the rollouts on an instance of their own when
+ * they use fewer particles. */
+typedef struct {
+  fixture_t *f;
+  size_t start;
+  rc_powerchain_t *roll;
+  faulty_t tree, rollout;
+  uint64_t steps;
+  rc_planner_t *planner;
+} faulty_planner_t;
+
+static void faulty_planner_init(faulty_planner_t *fp, fixture_t *f,
+                                const rc_planner_config_t *cfg, size_t arena_size, size_t start,
+                                int wrap) {
+  memset(fp, 0, sizeof *fp);
+  fp->f = f;
+  fp->start = start;
+  rc_model_t tree = f->model, rollout = f->model;
+  if (cfg->rollout_particles < cfg->particles) {
+    fp->roll = rc_powerchain_create(&f->scenario.system, cfg->rollout_particles);
+    assert_non_null(fp->roll);
+    rollout = rc_powerchain_model(fp->roll);
+  }
+  if (wrap) {
+    tree = faulty_model(&fp->tree, &tree, &fp->steps);
+    rollout = faulty_model(&fp->rollout, &rollout, &fp->steps);
+  }
+  rc_status_t st;
+  fp->planner = rc_planner_create(cfg, &tree, &rollout, f->arena, arena_size, &st);
+  assert_int_equal(st, RC_OK);
+}
+
+/* One plan with the group step numbered fail_at failing (0: none); the
+ * steps it made are left in fp->steps. */
+static rc_status_t faulty_plan(faulty_planner_t *fp, uint64_t fail_at, rc_plan_t *plan) {
+  fp->steps = 0;
+  fp->tree.fail_at = fp->rollout.fail_at = fail_at;
+  rc_rng_t rng;
+  rc_rng_seed(&rng, 5);
+  return rc_planner_plan(fp->planner, &fp->f->root, &fp->f->mission, fp->start, STANDARD(fp->f),
+                         &rng, plan);
+}
+
+/* A transition that fails anywhere in a plan (the first plan, the tree,
+ * the rollouts, the local search and its restarts, the answer's replay,
+ * the alternatives' replays) is reported as RC_E_SOLVER, never swallowed,
+ * and nothing more is stepped after it: each group step of a whole plan
+ * fails in turn. Without failures the faulty model plans exactly as the
+ * power chain, and after them the same planner still does. */
+static void check_every_failing_step_is_reported(fixture_t *f, const rc_planner_config_t *cfg,
+                                                 size_t arena_size, size_t start) {
+  advance_standard(f, start);
+  static rc_plan_t plain, clean, plan;
+  faulty_planner_t fp;
+  faulty_planner_init(&fp, f, cfg, arena_size, start, 0);
+  assert_int_equal(faulty_plan(&fp, 0, &plain), RC_OK);
+  rc_powerchain_destroy(fp.roll);
+  faulty_planner_init(&fp, f, cfg, arena_size, start, 1);
+  assert_int_equal(faulty_plan(&fp, 0, &clean), RC_OK);
+  assert_same_plan(&plain, &clean);
+  const uint64_t total = fp.steps;
+  assert_true(total > 0);
+  for (uint64_t k = 1; k <= total; k++) {
+    if (faulty_plan(&fp, k, &plan) != RC_E_SOLVER) {
+      fail_msg("group step %llu of %llu failed, the plan did not say so",
+               (unsigned long long)k, (unsigned long long)total);
+    }
+    assert_int_equal(fp.steps, k);
+  }
+  assert_int_equal(faulty_plan(&fp, 0, &plan), RC_OK);
+  assert_same_plan(&clean, &plan);
+  rc_powerchain_destroy(fp.roll);
+}
+
+/* At the defaults (subsampled rollouts with exact replays, the greedy
+ * first plan, the local search and a few restarts), from four steps before
+ * the end, where the restarts step states their store has not kept (from
+ * three it holds every one). */
+static void test_a_failing_transition_anywhere_is_reported(void **state) {
+  fixture_t *f = *state;
+  rc_planner_config_t cfg;
+  rc_planner_config_default(&cfg, PARTICLES);
+  cfg.iterations = 12;
+  cfg.improve_kicks = 2;
+  cfg.improve_kick_share = 0.0; /* a count of restarts */
+  check_every_failing_step_is_reported(f, &cfg, f->arena_size, 12);
+}
+
+/* In the smallest arena nodes keep no states: every descent recomputes
+ * them from the root, and so do rollouts from a full arena. Uniform
+ * rollouts need the engines' states, which the tree computes only where a
+ * step needs them (lazily); the most-visited answer, explained (a replay of
+ * each alternative). The failures then come in recomputations and in the
+ * explanation too. */
+static void test_a_failing_transition_in_a_recomputation_is_reported(void **state) {
+  fixture_t *f = *state;
+  rc_planner_config_t cfg;
+  rc_planner_config_default(&cfg, PARTICLES);
+  cfg.iterations = 15; /* the root's nine children, then six from a full arena */
+  cfg.rollout = RC_ROLLOUT_UNIFORM;
+  cfg.answer = RC_ANSWER_MOST_VISITED;
+  cfg.explain = 1;
+  check_every_failing_step_is_reported(f, &cfg, rc_planner_min_bytes(&cfg, &f->model), 13);
+}
+
+/* --- Refusals ---
+ * Every setting rc_planner_config_check refuses, with the reason it gives:
+ * a caller (reconfd's config, reconf-sim's flags) shows that reason, so
+ * each must name what is wrong. */
+typedef struct {
+  void (*spoil)(rc_planner_config_t *);
+  const char *reason; /* a word the reason must contain */
+} bad_setting_t;
+
+static void no_particles(rc_planner_config_t *c) { c->particles = 0; }
+static void no_rollout_particles(rc_planner_config_t *c) { c->rollout_particles = 0; }
+static void endless_deadline(rc_planner_config_t *c) { c->deadline_ms = INFINITY; }
+static void clock_without_time(rc_planner_config_t *c) {
+  static const rc_clock_t broken = {.now_s = NULL, .ctx = NULL};
+  c->clock = &broken;
+}
+static void negative_exploration(rc_planner_config_t *c) { c->exploration = -1.0; }
+static void undefined_margin(rc_planner_config_t *c) { c->exact_margin = NAN; }
+static void negative_margin(rc_planner_config_t *c) { c->exact_margin = -0.1; }
+static void undefined_penalty(rc_planner_config_t *c) { c->change_penalty = NAN; }
+static void unknown_rollout(rc_planner_config_t *c) { c->rollout = RC_ROLLOUT_POLICIES; }
+static void unknown_answer(rc_planner_config_t *c) { c->answer = (rc_answer_t)2; }
+static void unknown_objective(rc_planner_config_t *c) {
+  c->objective = (rc_objective_t)RC_OBJECTIVES;
+}
+static void unknown_improvement(rc_planner_config_t *c) { c->improve = (rc_improve_t)2; }
+static void undefined_share(rc_planner_config_t *c) { c->search_share = NAN; }
+static void no_share(rc_planner_config_t *c) { c->search_share = 0.0; }
+static void more_than_all(rc_planner_config_t *c) { c->search_share = 1.5; }
+static void too_many_kicks(rc_planner_config_t *c) { c->improve_kicks = RC_MAX_IMPROVE_KICKS + 1; }
+
+static void test_each_bad_setting_is_refused_with_its_reason(void **state) {
+  fixture_t *f = *state;
+  const bad_setting_t bad[] = {
+      {no_particles, "particles"},
+      {no_rollout_particles, "rollout particles"},
+      {endless_deadline, "deadline"},
+      {clock_without_time, "clock"},
+      {negative_exploration, "exploration"},
+      {undefined_margin, "margin"},
+      {negative_margin, "margin"},
+      {undefined_penalty, "penalty"},
+      {unknown_rollout, "rollout policy"},
+      {unknown_answer, "answer"},
+      {unknown_objective, "objective"},
+      {unknown_improvement, "improvement"},
+      {undefined_share, "share"},
+      {no_share, "share"},
+      {more_than_all, "share"},
+      {too_many_kicks, "kicks"},
+  };
+  for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {
+    rc_planner_config_t cfg;
+    rc_planner_config_default(&cfg, PARTICLES);
+    bad[k].spoil(&cfg);
+    const char *why = NULL;
+    assert_int_equal(rc_planner_config_check(&cfg, &why), RC_E_INVALID_ARG);
+    assert_non_null(why);
+    if (strstr(why, bad[k].reason) == NULL) {
+      fail_msg("setting %zu refused as \"%s\", which does not name the %s", k, why,
+               bad[k].reason);
+    }
+    /* nothing to lay out for it either */
+    assert_int_equal(rc_planner_min_bytes(&cfg, &f->model), 0);
+  }
+  const char *why = NULL;
+  assert_int_equal(rc_planner_config_check(NULL, &why), RC_E_INVALID_ARG);
+  assert_string_equal(why, "no configuration");
+}
+
+/* Models the planner cannot lay out: NULL, without functions, with more
+ * dimensions, groups or configurations than it has room for, or none. The
+ * groups and configurations are the faulty model's lies. Each is refused
+ * with RC_E_INVALID_ARG as the tree's model and as the rollouts', and has
+ * no size. */
+static void check_unusable_model(fixture_t *f, const rc_model_t *bad) {
+  rc_planner_config_t cfg;
+  full_particle_config(&cfg, 10);
+  rc_status_t st = RC_OK;
+  assert_null(rc_planner_create(&cfg, bad, &f->model, f->arena, f->arena_size, &st));
+  assert_int_equal(st, RC_E_INVALID_ARG);
+  st = RC_OK;
+  assert_null(rc_planner_create(&cfg, &f->model, bad, f->arena, f->arena_size, &st));
+  assert_int_equal(st, RC_E_INVALID_ARG);
+  assert_int_equal(rc_planner_min_bytes(&cfg, bad), 0);
+}
+
+static void test_models_the_planner_cannot_lay_out_are_refused(void **state) {
+  fixture_t *f = *state;
+  rc_planner_config_t cfg;
+  full_particle_config(&cfg, 10);
+  assert_int_equal(rc_planner_min_bytes(&cfg, NULL), 0);
+  rc_model_t bad = f->model;
+  bad.ops = NULL;
+  check_unusable_model(f, &bad);
+  bad = f->model;
+  bad.state_dim = RC_MAX_STATE_DIM + 1;
+  check_unusable_model(f, &bad);
+  bad = f->model;
+  bad.param_dim = RC_MAX_PARAM_DIM + 1;
+  check_unusable_model(f, &bad);
+  uint64_t steps = 0;
+  faulty_t lying;
+  const size_t lies[][2] = {{0, 9}, {RC_MAX_GROUPS + 1, 9}, {2, 0}, {2, RC_MAX_CONFIGURATIONS + 1}};
+  for (size_t k = 0; k < sizeof lies / sizeof lies[0]; k++) {
+    bad = faulty_model(&lying, &f->model, &steps);
+    lying.groups = lies[k][0];
+    lying.configurations = lies[k][1];
+    check_unusable_model(f, &bad);
+  }
+  rc_status_t st = RC_OK;
+  assert_null(rc_planner_create(&cfg, &f->model, &f->model, NULL, f->arena_size, &st));
+  assert_int_equal(st, RC_E_INVALID_ARG);
+}
+
+/* Models that do not fit the configuration or each other: the tree's of
+ * another particle count, rollouts' of other dimensions. */
+static void test_models_of_the_wrong_size_are_refused(void **state) {
+  fixture_t *f = *state;
+  rc_planner_config_t cfg;
+  full_particle_config(&cfg, 10);
+  rc_model_t other = f->model;
+  other.particles = PARTICLES / 2;
+  rc_status_t st = RC_OK;
+  assert_null(rc_planner_create(&cfg, &other, &f->model, f->arena, f->arena_size, &st));
+  assert_int_equal(st, RC_E_SIZE_MISMATCH);
+  other = f->model;
+  other.state_dim -= 1;
+  st = RC_OK;
+  assert_null(rc_planner_create(&cfg, &f->model, &other, f->arena, f->arena_size, &st));
+  assert_int_equal(st, RC_E_SIZE_MISMATCH);
+  other = f->model;
+  other.param_dim -= 1;
+  st = RC_OK;
+  assert_null(rc_planner_create(&cfg, &f->model, &other, f->arena, f->arena_size, &st));
+  assert_int_equal(st, RC_E_SIZE_MISMATCH);
+}
+
+/* A set of PARTICLES particles of the given dimensions (prior values are
+ * not needed: it is refused before it is read). */
+static void *odd_set(rc_particles_t *set, size_t state_dim, size_t param_dim) {
+  const size_t bytes = rc_particles_bytes_dims(state_dim, param_dim, PARTICLES);
+  void *mem = calloc(1, bytes);
+  assert_non_null(mem);
+  assert_int_equal(rc_particles_init_dims(set, state_dim, param_dim, PARTICLES, mem, bytes), RC_OK);
+  set->count = PARTICLES;
+  rc_particles_set_uniform_weights(set);
+  return mem;
+}
+
+/* rc_planner_plan's arguments, each wrong in turn: NULL pointers, a
+ * mission longer than a plan holds, roots of another size. None of them
+ * touches the planner, which then plans as if they had not come. */
+static void test_bad_plan_arguments_are_refused(void **state) {
+  fixture_t *f = *state;
+  rc_planner_config_t cfg;
+  full_particle_config(&cfg, 20);
+  rc_planner_t *p = make_planner(f, &cfg, f->arena_size);
+  static rc_plan_t plan, before;
+  rc_rng_t rng;
+  rc_rng_seed(&rng, 1);
+  assert_int_equal(rc_planner_plan(p, &f->root, &f->mission, 8, STANDARD(f), &rng, &before),
+                   RC_OK);
+  const rc_mission_t *m = &f->mission;
+  assert_int_equal(rc_planner_plan(NULL, &f->root, m, 8, -1, &rng, &plan), RC_E_INVALID_ARG);
+  assert_int_equal(rc_planner_plan(p, NULL, m, 8, -1, &rng, &plan), RC_E_INVALID_ARG);
+  assert_int_equal(rc_planner_plan(p, &f->root, NULL, 8, -1, &rng, &plan), RC_E_INVALID_ARG);
+  assert_int_equal(rc_planner_plan(p, &f->root, m, 8, -1, NULL, &plan), RC_E_INVALID_ARG);
+  assert_int_equal(rc_planner_plan(p, &f->root, m, 8, -1, &rng, NULL), RC_E_INVALID_ARG);
+  static rc_mission_t longer;
+  longer = f->mission;
+  longer.steps = RC_MAX_STEPS + 1;
+  assert_int_equal(rc_planner_plan(p, &f->root, &longer, 8, -1, &rng, &plan), RC_E_INVALID_ARG);
+  rc_particles_t fewer = f->root;
+  fewer.count = PARTICLES - 1;
+  assert_int_equal(rc_planner_plan(p, &fewer, m, 8, -1, &rng, &plan), RC_E_SIZE_MISMATCH);
+  const size_t dims[2][2] = {{f->root.state_dim - 1, f->root.param_dim},
+                             {f->root.state_dim, f->root.param_dim - 1}};
+  for (size_t k = 0; k < 2; k++) {
+    rc_particles_t odd;
+    void *mem = odd_set(&odd, dims[k][0], dims[k][1]);
+    assert_int_equal(rc_planner_plan(p, &odd, m, 8, -1, &rng, &plan), RC_E_SIZE_MISMATCH);
+    free(mem);
+  }
+  rc_rng_seed(&rng, 1);
+  assert_int_equal(rc_planner_plan(p, &f->root, m, 8, STANDARD(f), &rng, &plan), RC_OK);
+  assert_same_plan(&before, &plan);
+}
+
+/* Weights the planner cannot plan with: all zero, one negative, one NaN,
+ * two so large that their sum is infinite. RC_E_INVALID_ARG, as the LCM
+ * adapter refuses them (messages.h). Before that check the planner took
+ * them, and the rollouts' resampling refused them deep in the search: an
+ * assert in a debug build, rollouts from stale particles otherwise. */
+static void spoil_weights(rc_particles_t *set, size_t how) {
+  const double spoilt[] = {0.0, -1.0 / PARTICLES, NAN, DBL_MAX};
+  for (size_t i = 0; i < PARTICLES; i++) {
+    set->weight[i] = how == 0 ? 0.0 : 1.0 / PARTICLES;
+  }
+  set->weight[PARTICLES / 2] = spoilt[how];
+  set->weight[PARTICLES / 2 + 1] = how == 3 ? DBL_MAX : set->weight[PARTICLES / 2 + 1];
+}
+
+static void test_weights_that_are_no_distribution_are_refused(void **state) {
+  fixture_t *f = *state;
+  rc_planner_config_t cfg;
+  rc_planner_config_default(&cfg, PARTICLES); /* rollouts resample the root */
+  cfg.iterations = 20;
+  rc_powerchain_t *roll = rc_powerchain_create(&f->scenario.system, cfg.rollout_particles);
+  const rc_model_t roll_model = rc_powerchain_model(roll);
+  rc_status_t st;
+  rc_planner_t *p = rc_planner_create(&cfg, &f->model, &roll_model, f->arena, f->arena_size, &st);
+  assert_non_null(p);
+  static rc_plan_t plan;
+  rc_rng_t rng;
+  rc_rng_seed(&rng, 1);
+  for (size_t how = 0; how < 4; how++) {
+    spoil_weights(&f->root, how);
+    assert_int_equal(rc_planner_plan(p, &f->root, &f->mission, 8, -1, &rng, &plan),
+                     RC_E_INVALID_ARG);
+  }
+  rc_particles_set_uniform_weights(&f->root);
+  assert_int_equal(rc_planner_plan(p, &f->root, &f->mission, 8, -1, &rng, &plan), RC_OK);
+  rc_powerchain_destroy(roll);
+}
+
+/* rc_planner_set_history refuses what it cannot keep. */
+static void test_a_history_the_planner_cannot_keep_is_refused(void **state) {
+  fixture_t *f = *state;
+  rc_planner_config_t cfg;
+  full_particle_config(&cfg, 10);
+  rc_planner_t *p = make_planner(f, &cfg, f->arena_size);
+  rc_history_t h;
+  rc_history_start(&h, STANDARD(f));
+  assert_int_equal(rc_planner_set_history(NULL, &h), RC_E_INVALID_ARG);
+  assert_int_equal(rc_planner_set_history(p, NULL), RC_E_INVALID_ARG);
+  rc_history_start(&h, (int)f->scenario.system.configurations);
+  assert_int_equal(rc_planner_set_history(p, &h), RC_E_INVALID_ARG);
+  rc_history_start(&h, STANDARD(f));
+  assert_int_equal(rc_planner_set_history(p, &h), RC_OK);
+}
+
+/* A remaining step that allows no configuration (both motors out of
+ * service on the last step; the scenario parser refuses such a system, the
+ * API does not) is refused with RC_E_INVALID_ARG, and the refusal leaves
+ * the planner as it was: the mission cut before that step then plans as on
+ * a fresh planner. */
+static void test_a_step_that_allows_nothing_is_refused(void **state) {
+  fixture_t *f = *state;
+  use_three_gensets(f);
+  rc_system_t *sys = &f->scenario.system;
+  const uint64_t last = UINT64_C(1) << 15;
+  sys->maintenance[rc_system_find_unit(sys, "M1")] = last;
+  sys->maintenance[rc_system_find_unit(sys, "M2")] = last;
+  fixture_prepare(f);
+  advance_standard(f, 12);
+  rc_planner_config_t cfg;
+  full_particle_config(&cfg, 50);
+  static rc_plan_t plan, fresh;
+  rc_mission_t shorter = f->mission;
+  shorter.steps = 15;
+  rc_rng_t rng;
+  rc_rng_seed(&rng, 8);
+  assert_int_equal(rc_planner_plan(make_planner(f, &cfg, f->arena_size), &f->root, &shorter, 12,
+                                   -1, &rng, &fresh),
+                   RC_OK);
+  rc_planner_t *p = make_planner(f, &cfg, f->arena_size);
+  assert_int_equal(rc_planner_plan(p, &f->root, &f->mission, 12, -1, &rng, &plan),
+                   RC_E_INVALID_ARG);
+  assert_int_equal(rc_planner_plan(p, &f->root, &f->mission, 15, -1, &rng, &plan),
+                   RC_E_INVALID_ARG);
+  rc_rng_seed(&rng, 8);
+  assert_int_equal(rc_planner_plan(p, &f->root, &shorter, 12, -1, &rng, &plan), RC_OK);
+  assert_same_plan(&fresh, &plan);
+}
+
+/* The plan is the library's greedy baseline (greedy.h) step by step from
+ * `start`: each step the least risk, ties to the least added degradation. */
+static void check_is_the_greedy_baseline(fixture_t *f, const rc_plan_t *plan, size_t start) {
+  const rc_system_t *sys = &f->scenario.system;
+  fixture_set_t set, scratch;
+  fixture_set(&set, sys, PARTICLES, PARTICLES);
+  fixture_set(&scratch, sys, PARTICLES, PARTICLES);
+  assert_int_equal(rc_particles_copy(&set.set, &f->root), RC_OK);
+  for (size_t t = start; t < f->mission.steps; t++) {
+    int c = -1;
+    assert_int_equal(rc_greedy_choose(f->prop, &set.set, &f->mission.demand[t], t, &scratch.set,
+                                      &c, NULL),
+                     RC_OK);
+    assert_int_equal(plan->plan[t - start], c);
+    assert_int_equal(
+        rc_powerchain_transition(f->prop, &set.set, &set.set, (size_t)c, &f->mission.demand[t]),
+        RC_OK);
+  }
+  fixture_set_free(&set);
+  fixture_set_free(&scratch);
+}
+
+/* --- Deadlines between the first plan and the root's children --- */
+
+/* A deadline that passes after the greedy first plan but before the root
+ * has its children (the tick clock: a read at the start, one for each of
+ * the greedy plan's three steps, the next, in the fallback's replay, past
+ * it): the answer is the greedy plan, the library's greedy baseline step by
+ * step, with no iteration run, and the explanation says that no
+ * alternative was searched. */
+static void test_a_deadline_before_the_root_s_children_answers_with_the_first_plan(void **state) {
+  fixture_t *f = *state;
+  const size_t start = 13, horizon = f->mission.steps - start;
+  advance_standard(f, start);
+  unit_tick_clock_t ticks;
+  const rc_clock_t clock = unit_tick_clock(&ticks, 1e-3);
+  rc_planner_config_t cfg;
+  full_particle_config(&cfg, 0);
+  cfg.deadline_ms = (double)horizon + 0.5; /* in ms: reads 2..4 before it, read 5 past it */
+  cfg.clock = &clock;
+  cfg.objective = RC_OBJECTIVE_SUMMED_RISK; /* the greedy baseline's */
+  cfg.explain = 1;
+  rc_planner_t *p = make_planner(f, &cfg, f->arena_size);
+  static rc_plan_t plan;
+  rc_rng_t rng;
+  rc_rng_seed(&rng, 1);
+  assert_int_equal(rc_planner_plan(p, &f->root, &f->mission, start, STANDARD(f), &rng, &plan),
+                   RC_OK);
+  assert_true(plan.stats.deadline_hit);
+  assert_int_equal(plan.stats.iterations, 0);
+  assert_int_equal(plan.stats.nodes, 1);
+  check_is_the_greedy_baseline(f, &plan, start);
+  rc_alternative_t alt[RC_MAX_CONFIGURATIONS];
+  const size_t n = rc_planner_root_alternatives(p, alt, RC_MAX_CONFIGURATIONS);
+  assert_int_equal(n, f->scenario.system.configurations);
+  for (size_t k = 0; k < n; k++) {
+    assert_int_equal(alt[k].visits, 0);
+    assert_true(isnan(alt[k].value));
+    assert_int_equal(alt[k].chosen, alt[k].configuration == plan.chosen);
+    assert_true(alt[k].chosen ? alt[k].continuation_risk == plan.predicted_summed_risk
+                              : isnan(alt[k].continuation_risk));
+  }
+}
+
+/* With the most-visited answer nothing follows the tree search, so it has
+ * the whole deadline, not search_share of it (0.1 by default, which the
+ * local search would have shared), though the local search is configured. */
+static void test_the_most_visited_answer_searches_the_whole_deadline(void **state) {
+  fixture_t *f = *state;
+  unit_tick_clock_t ticks;
+  const rc_clock_t clock = unit_tick_clock(&ticks, 1e-3);
+  rc_planner_config_t cfg;
+  rc_planner_config_default(&cfg, PARTICLES);
+  cfg.iterations = 0;
+  cfg.deadline_ms = 100.0;
+  cfg.clock = &clock;
+  cfg.answer = RC_ANSWER_MOST_VISITED;
+  assert_int_equal(cfg.improve, RC_IMPROVE_LOCAL);
+  rc_powerchain_t *roll = rc_powerchain_create(&f->scenario.system, cfg.rollout_particles);
+  const rc_model_t roll_model = rc_powerchain_model(roll);
+  rc_status_t st;
+  rc_planner_t *p = rc_planner_create(&cfg, &f->model, &roll_model, f->arena, f->arena_size, &st);
+  assert_non_null(p);
+  static rc_plan_t plan;
+  rc_rng_t rng;
+  rc_rng_seed(&rng, 1);
+  assert_int_equal(rc_planner_plan(p, &f->root, &f->mission, 8, STANDARD(f), &rng, &plan), RC_OK);
+  assert_true(plan.stats.deadline_hit);
+  assert_true(plan.stats.seconds >= 0.100);
+  /* about one read an iteration: far more than a tenth of the deadline's */
+  assert_true(plan.stats.iterations > 50);
+  assert_int_equal(plan.stats.improve_trials, 0);
+  assert_int_equal(plan.stats.exact_replays, 0); /* only the best-sequence answer needs them */
+  rc_powerchain_destroy(roll);
+}
+
+/* --- Systems and roots the shortcuts and keys must handle --- */
+
+/* A root with one engine past its largest leak area lies outside the bound
+ * behind the safe-group shortcuts (the model's bound_holds): the planner
+ * must plan without them, exactly as with skip_safe_groups off, with the
+ * same group steps. */
+static void test_a_root_outside_the_bound_plans_without_the_shortcuts(void **state) {
+  fixture_t *f = *state;
+  advance_standard(f, 8);
+  const rc_unit_t *e1 = &f->scenario.system.unit[0];
+  f->root.state[e1->state_dim][PARTICLES - 1] = 1.5 * e1->engine.max_leak_area_m2;
+  assert_false(f->model.ops->bound_holds(f->model.self, &f->root));
+  rc_planner_config_t cfg;
+  full_particle_config(&cfg, 40);
+  static rc_plan_t with, without;
+  plan_once(f, &cfg, f->arena_size, 5, &with);
+  cfg.skip_safe_groups = 0;
+  plan_once(f, &cfg, f->arena_size, 5, &without);
+  assert_same_plan(&with, &without);
+  assert_int_equal(with.stats.rollout_skipped_groups, 0);
+  assert_int_equal(with.stats.group_steps, without.stats.group_steps);
+}
+
+/* The fixture's system replaced by `groups` groups of `spec`, on the
+ * default mission. */
+static void use_system(fixture_t *f, size_t groups, const fixture_group_t *spec) {
+  fixture_build(&f->scenario.system, groups, spec);
+  fixture_prepare(f);
+}
+
+/* Three small gensets and no motors: one group, whose states every move
+ * changes (the local search has no other group to exchange, the improver
+ * no group exchange to try). The plan is the exhaustive optimum, which
+ * has risk to minimise. */
+static void test_a_system_of_one_group_plans_the_optimum(void **state) {
+  fixture_t *f = *state;
+  const fixture_group_t gensets = {.name = "genset",
+                                   .kind = RC_KIND_BOOST_LEAK,
+                                   .units = 3,
+                                   .unit = {"G1", "G2", "G3"},
+                                   .rated_kw = {30.0, 30.0, 25.0}};
+  use_system(f, 1, &gensets);
+  assert_int_equal(f->scenario.system.configurations, 7);
+  check_planner_matches_oracle(state, 13, 400, RC_OBJECTIVE_SUMMED_RISK,
+                               RC_ANSWER_BEST_SEQUENCE);
+}
+
+/* Engines, motors and a second pair of motors (a second shaft): three
+ * groups, so that an exchange of one group's subsets between two steps can
+ * meet a group both steps run alike. The local search still ends at a
+ * local optimum of every move. */
+static void test_local_search_three_groups(void **state) {
+  fixture_t *f = *state;
+  const fixture_group_t spec[3] = {
+      {.name = "engine", .kind = RC_KIND_BOOST_LEAK, .units = 2, .unit = {"E1", "E2"}},
+      {.name = "motor", .kind = RC_KIND_ECCENTRICITY, .units = 2, .unit = {"M1", "M2"}},
+      {.name = "aft", .kind = RC_KIND_ECCENTRICITY, .units = 2, .unit = {"A1", "A2"}},
+  };
+  use_system(f, 3, spec);
+  assert_int_equal(f->scenario.system.configurations, 27);
+  check_local_optimum(f, 12, 0, 0.0);
+}
+
+/* The summed risk with a change penalty: the local search may no longer
+ * skip moves on groups never short (a change costs even there). */
+static void test_local_search_summed_risk_with_penalty(void **state) {
+  check_local_optimum(*state, 12, 0, 0.01);
+}
+
+/* Eight gensets in one group: a group's history is a base-256 number, so a
+ * key names histories only up to depth 7 (planner.c, keyed_depth_for) and
+ * deeper nodes get keys of their own. The system keeps two configurations
+ * (all units, all but G8) and G8 is out of service on the first nine of
+ * twelve steps: the tree is a chain to depth 9, then branches. Sharing
+ * group states or not, the search is the same, and its value of the
+ * answer is exactly the answer's replayed risk. */
+static void use_eight_gensets(fixture_t *f) {
+  fixture_group_t spec[2] = {
+      {.name = "genset", .kind = RC_KIND_BOOST_LEAK, .units = 8,
+       .unit = {"G1", "G2", "G3", "G4", "G5", "G6", "G7", "G8"}},
+      {.name = "motor", .kind = RC_KIND_ECCENTRICITY, .units = 2, .unit = {"M1", "M2"}},
+  };
+  for (size_t k = 0; k < 8; k++) {
+    spec[0].rated_kw[k] = 9.0; /* small: the plans carry risk */
+  }
+  rc_system_t *sys = &f->scenario.system;
+  fixture_build(sys, 2, spec);
+  unsigned char keep[RC_MAX_CONFIGURATIONS] = {0};
+  keep[fixture_config(sys, "G1+G2+G3+G4+G5+G6+G7+G8/M1+M2")] = 1;
+  keep[fixture_config(sys, "G1+G2+G3+G4+G5+G6+G7/M1+M2")] = 1;
+  assert_int_equal(rc_system_restrict(sys, keep), RC_OK);
+  sys->maintenance[rc_system_find_unit(sys, "G8")] = (UINT64_C(1) << 9) - 1;
+  fixture_prepare(f);
+  f->mission.steps = 12;
+  /* Eight leak integrations a step: the fixed-step integrator keeps the
+   * test short (its states are as deterministic as CVODE's). */
+  assert_int_equal(rc_powerchain_set_integrator(f->prop, RC_INTEGRATOR_RK4, 4), RC_OK);
+}
+
+static void test_histories_deeper_than_a_key_keep_exact_states(void **state) {
+  fixture_t *f = *state;
+  use_eight_gensets(f);
+  rc_planner_config_t cfg;
+  full_particle_config(&cfg, 40);
+  cfg.objective = RC_OBJECTIVE_SUMMED_RISK;
+  cfg.improve = RC_IMPROVE_NONE; /* the tree's states are what is checked */
+  static rc_plan_t shared, own;
+  rc_rng_t rng;
+  rc_rng_seed(&rng, 2);
+  assert_int_equal(rc_planner_plan(make_planner(f, &cfg, f->arena_size), &f->root, &f->mission, 0,
+                                   -1, &rng, &shared),
+                   RC_OK);
+  /* the whole tree: the root, the chain of nine, 2 + 4 + 8 branching */
+  assert_int_equal(shared.stats.nodes, 1 + 9 + 14);
+  cfg.share_group_states = 0;
+  rc_rng_seed(&rng, 2);
+  assert_int_equal(rc_planner_plan(make_planner(f, &cfg, f->arena_size), &f->root, &f->mission, 0,
+                                   -1, &rng, &own),
+                   RC_OK);
+  assert_same_plan(&shared, &own);
+  print_message("eight gensets: summed risk %g\n", shared.predicted_summed_risk);
+  assert_true(shared.predicted_summed_risk > 0.0);
+  assert_true(fabs(shared.search_return + shared.predicted_summed_risk) < 1e-12);
+}
+
+/* The arena the planner lives in (arena.h): without memory it holds
+ * nothing; when what is left is shorter than an alignment's padding, none
+ * of it is there at that alignment. */
+static void test_an_arena_holds_no_more_than_its_memory(void **state) {
+  (void)state;
+  rc_arena_t arena;
+  rc_arena_init(&arena, NULL, 4096);
+  assert_int_equal(rc_arena_remaining(&arena, 8), 0);
+  assert_null(rc_arena_alloc(&arena, 1, 8));
+  static unsigned char mem[64] __attribute__((aligned(64)));
+  rc_arena_init(&arena, mem, sizeof mem);
+  assert_non_null(rc_arena_alloc(&arena, 60, 1));
+  assert_int_equal(rc_arena_remaining(&arena, 4), 4);
+  assert_int_equal(rc_arena_remaining(&arena, 64), 0);
+  assert_null(rc_arena_alloc(&arena, 1, 64));
+}
+
+/* --- Rollout policies (rollout.h) --- */
+
+static void test_rollout_policy_names_round_trip(void **state) {
+  (void)state;
+  for (int k = 0; k < RC_ROLLOUT_POLICIES; k++) {
+    rc_rollout_policy_t policy = RC_ROLLOUT_POLICIES;
+    assert_int_equal(rc_rollout_policy_parse(rc_rollout_policy_name((rc_rollout_policy_t)k),
+                                             &policy),
+                     RC_OK);
+    assert_int_equal(policy, k);
+  }
+  assert_string_equal(rc_rollout_policy_name(RC_ROLLOUT_POLICIES), "?");
+  rc_rollout_policy_t policy;
+  assert_int_equal(rc_rollout_policy_parse(NULL, &policy), RC_E_INVALID_ARG);
+  assert_int_equal(rc_rollout_policy_parse("uniform", NULL), RC_E_INVALID_ARG);
+}
+
+/* A step whose engines cannot fall short with both running, where no
+ * allowed configuration runs both (E2 in maintenance, say): the balanced
+ * policy has no candidate, so it takes the model's fallback and needs the
+ * engines' states after all. A value past the policies chooses as the
+ * standard policy does, and no steps leave no group out. */
+static void test_balanced_rollouts_without_a_candidate_fall_back(void **state) {
+  fixture_t *f = *state;
+  const rc_system_t *sys = &f->scenario.system;
+  const uint16_t allowed[2] = {(uint16_t)fixture_config(sys, "E1/M1+M2"),
+                               (uint16_t)fixture_config(sys, "E1/M2")};
+  uint16_t candidates[2];
+  double point[RC_MAX_STATE_DIM] = {0.0}, param[RC_MAX_PARAM_DIM] = {0.0};
+  rc_rollout_view_t view = {.model = &f->model,
+                            .mission = &f->mission,
+                            .step = 0,
+                            .allowed = allowed,
+                            .allowed_count = 2,
+                            .safe_all = 1u, /* the engines */
+                            .candidates = candidates,
+                            .state = point,
+                            .param = param};
+  view.candidate_count = rc_rollout_candidates(&view, candidates);
+  assert_int_equal(view.candidate_count, 0);
+  rc_rng_t rng;
+  rc_rng_seed(&rng, 1);
+  const int fallback = f->model.ops->fallback(f->model.self, 0);
+  assert_int_equal(rc_rollout_choose(RC_ROLLOUT_BALANCED, &view, &rng), fallback);
+  assert_int_equal(rc_rollout_unneeded_groups(RC_ROLLOUT_BALANCED, &view, 1), 0u);
+  assert_int_equal(rc_rollout_choose(RC_ROLLOUT_POLICIES, &view, &rng), fallback);
+  assert_int_equal(rc_rollout_choose(RC_ROLLOUT_POLICIES + 1, &view, &rng), fallback);
+  assert_int_equal(rc_rollout_unneeded_groups(RC_ROLLOUT_STANDARD, &view, 0), 0u);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_three_step_plan_is_optimal, setup, teardown),
@@ -1053,6 +1828,37 @@ int main(void) {
                                       teardown),
       cmocka_unit_test_setup_teardown(test_cancel_stops_the_search, setup, teardown),
       cmocka_unit_test_setup_teardown(test_bad_settings_are_rejected, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_a_failing_transition_anywhere_is_reported, setup,
+                                      teardown),
+      cmocka_unit_test_setup_teardown(test_a_failing_transition_in_a_recomputation_is_reported,
+                                      setup, teardown),
+      cmocka_unit_test_setup_teardown(test_each_bad_setting_is_refused_with_its_reason, setup,
+                                      teardown),
+      cmocka_unit_test_setup_teardown(test_models_the_planner_cannot_lay_out_are_refused, setup,
+                                      teardown),
+      cmocka_unit_test_setup_teardown(test_models_of_the_wrong_size_are_refused, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_bad_plan_arguments_are_refused, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_weights_that_are_no_distribution_are_refused, setup,
+                                      teardown),
+      cmocka_unit_test_setup_teardown(test_a_history_the_planner_cannot_keep_is_refused, setup,
+                                      teardown),
+      cmocka_unit_test_setup_teardown(test_a_step_that_allows_nothing_is_refused, setup, teardown),
+      cmocka_unit_test_setup_teardown(
+          test_a_deadline_before_the_root_s_children_answers_with_the_first_plan, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_the_most_visited_answer_searches_the_whole_deadline,
+                                      setup, teardown),
+      cmocka_unit_test_setup_teardown(test_a_root_outside_the_bound_plans_without_the_shortcuts,
+                                      setup, teardown),
+      cmocka_unit_test_setup_teardown(test_a_system_of_one_group_plans_the_optimum, setup,
+                                      teardown),
+      cmocka_unit_test_setup_teardown(test_local_search_three_groups, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_local_search_summed_risk_with_penalty, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_histories_deeper_than_a_key_keep_exact_states, setup,
+                                      teardown),
+      cmocka_unit_test(test_an_arena_holds_no_more_than_its_memory),
+      cmocka_unit_test(test_rollout_policy_names_round_trip),
+      cmocka_unit_test_setup_teardown(test_balanced_rollouts_without_a_candidate_fall_back, setup,
+                                      teardown),
   };
   const char *only = getenv("RECONF_TEST_FILTER"); /* e.g. "*oracle*", for debugging */
   if (only != NULL) {

@@ -217,6 +217,14 @@ static void parameters_without_positive_root_are_rejected(void **state) {
   assert_int_equal(rc_vessel_operating_point(&p, 5.0, &op), RC_E_INVALID_ARG);
   p.kt_intercept = -0.1;
   assert_int_equal(rc_vessel_operating_point(&p, 5.0, &op), RC_E_INVALID_ARG);
+  /* an undefined wake fraction: no root to compare; a resistance so large
+   * that the root overflows: no finite propeller speed */
+  rc_vessel_params_default(&p);
+  p.wake_fraction = NAN;
+  assert_int_equal(rc_vessel_operating_point(&p, 5.0, &op), RC_E_INVALID_ARG);
+  rc_vessel_params_default(&p);
+  p.water_resistance_coeff = 1e300;
+  assert_int_equal(rc_vessel_operating_point(&p, 5.0, &op), RC_E_INVALID_ARG);
 }
 
 int main(void) {

@@ -1608,6 +1608,20 @@ static void fill_stats(const rc_planner_t *p, uint64_t done, double start_s, int
   memcpy(s->steps_of_group, p->steps_of_group, sizeof s->steps_of_group);
 }
 
+/* Weights the search can use: each finite and >= 0, their sum positive and
+ * finite (the rule the LCM adapter applies to a message's weights). The
+ * rollouts resample them, which fails on any other. */
+static int weights_ok(const rc_particles_t *set) {
+  double total = 0.0;
+  for (size_t i = 0; i < set->count; i++) {
+    if (!isfinite(set->weight[i]) || set->weight[i] < 0.0) {
+      return 0;
+    }
+    total += set->weight[i];
+  }
+  return total > 0.0 && isfinite(total);
+}
+
 rc_status_t rc_planner_plan(rc_planner_t *p, const rc_particles_t *root,
                             const rc_mission_t *mission, size_t step, int previous, rc_rng_t *rng,
                             rc_plan_t *out) {
@@ -1626,6 +1640,9 @@ rc_status_t rc_planner_plan_from(rc_planner_t *p, const rc_particles_t *root,
   if (root->count != p->cfg.particles || root->state_dim != p->state_dim ||
       root->param_dim != p->param_dim) {
     return RC_E_SIZE_MISMATCH;
+  }
+  if (!weights_ok(root)) {
+    return RC_E_INVALID_ARG;
   }
   if (p->history_given && p->cons != NULL && p->history.last != previous) {
     p->history_given = 0;

@@ -203,12 +203,14 @@ typedef struct {
 /* Plan from `root` (cfg->particles particles, the estimate at the start of
  * step `step` of `mission`), `previous` being the configuration applied in
  * the step before (for the change penalty; -1 for none). Uses `rng` for
- * every random draw. A step that allows no configuration is planned as the
- * loss of every particle still in the mission (risk 1) with configuration
- * -1. RC_E_DEADLINE if the deadline passed (RC_E_CANCELLED if cfg.cancel
- * was set) before any answer existed: before the first plan (greedy_seed)
- * was finished and the root's children existed; RC_E_SOLVER if a transition failed; RC_E_INVALID_ARG for a step
- * outside the mission or a set of the wrong size. */
+ * every random draw. RC_E_DEADLINE if the deadline passed (RC_E_CANCELLED
+ * if cfg.cancel was set) before any answer existed: before the first plan
+ * (greedy_seed) was finished and the root's children existed; RC_E_SOLVER
+ * if a transition failed; RC_E_INVALID_ARG for a step outside the mission,
+ * a remaining step that allows no configuration (the scenario parser
+ * refuses such systems), or weights that are negative, not finite or do not
+ * sum to a positive finite total; RC_E_SIZE_MISMATCH for a set of the wrong
+ * size. */
 rc_status_t rc_planner_plan(rc_planner_t *planner, const rc_particles_t *root,
                             const rc_mission_t *mission, size_t step, int previous, rc_rng_t *rng,
                             rc_plan_t *out);
