@@ -94,6 +94,10 @@ static const app_option_t option_table[] = {
      .help = "an arrival delay: up to N steps appended, %R"},
     {.name = "objective", .metavar = "NAME", .kind = APP_OPT_CHOICE, .offset = OPT(cfg.objective),
      .choices = app_objective_names, .help = "what the planner maximises: %C"},
+    {.name = "improve-kicks", .metavar = "N", .kind = APP_OPT_UNSIGNED,
+     .offset = OPT(cfg.improve_kicks), .umin = 0, .umax = RC_MAX_IMPROVE_KICKS,
+     .help = "restarts of the local search, %R; 0 = none (the\n"
+             "library's default, bounded by their work: docs/planner.md)"},
     APP_OPT_HEADING("sessions, freshness and state (docs/deployment.md)"),
     {.name = "mission-id", .metavar = "ID", .kind = APP_OPT_STRING, .offset = OPT(cfg.mission_id),
      .help = "take only missions with this id (default: any mission\n"

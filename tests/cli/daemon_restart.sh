@@ -25,7 +25,10 @@ daemon="$(dirname "$sim")/reconfd"
 [ -x "$daemon" ] || fail "no executable reconfd next to reconf-sim"
 
 seed=5
-dflags=(--particles 40 --iterations "$(sanitized_or 3000 300)" --seed "$seed" --max-age-ms $loop_age_ms
+# (under the sanitizers a smaller budget and no restarts of the local search:
+# tests/cli/daemon_scenarios.sh says why)
+dflags=(--particles 40 --iterations "$(sanitized_or 3000 300)" $(sanitized_or "" "--improve-kicks 0")
+        --seed "$seed" --max-age-ms $loop_age_ms
         "${scenario[@]}")
 sflags=(--policy daemon --particles 40 --seed "$seed" --daemon-timeout-ms $loop_silence_ms
         "${scenario[@]}")

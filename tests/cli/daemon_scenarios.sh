@@ -9,7 +9,12 @@
 set -euo pipefail
 
 source "$(dirname "$0")/common.bash" "$@"
-common=(--particles "$(sanitized_or 40 20)" --iterations "$(sanitized_or 600 100)" --seed 7)
+# Under the sanitizers smaller budgets, and no restarts of the local search
+# on either side (reconfd --improve-kicks), which cost most of a
+# small-budget decision: their paths are the unit tests' and the release
+# run's; here what is checked is that the daemon decides as in-process.
+common=(--particles "$(sanitized_or 40 20)" --iterations "$(sanitized_or 600 100)" --seed 7
+        $(sanitized_or "" "--improve-kicks 0"))
 for file in "$src"/scenarios/*.ini; do
   name=$(basename "$file" .ini)
   echo "check: $name in-process"

@@ -15,8 +15,8 @@ echo "check: --help lists every setting"
 "$daemon" --help >help.txt || fail "--help failed"
 for flag in --config --lcm-url --health-channel --mission-channel --decision-channel \
             --status-channel --scenario --particles --max-particles --iterations --deadline-ms \
-            --memory-mib --seed --threads --objective --run-seconds --mission-id --max-age-ms \
-            --state-dir; do
+            --memory-mib --seed --threads --objective --improve-kicks --run-seconds --mission-id \
+            --max-age-ms --state-dir; do
   grep -q -- "$flag" help.txt || fail "--help does not mention $flag"
 done
 
@@ -57,6 +57,7 @@ for case in particles=0 particles=100001 particles=abc max-particles=0 max-parti
             iterations=-1 iterations=4294967296 iterations=1e3 deadline-ms=-1 deadline-ms=nan \
             deadline-ms=1e10 memory-mib=0 memory-mib=inf memory-mib=2x seed=-3 \
             seed=18446744073709551616 seed=1.5 threads=0 threads=17 threads=two run-seconds=-1 \
+            improve-kicks=-1 improve-kicks=100001 \
             run-seconds=nan run-seconds=1e10 max-age-ms=-1 max-age-ms=nan max-age-ms=1e10 \
             demand-model=bogus demand-model=1; do
   flag=${case%%=*}
