@@ -63,11 +63,11 @@ endforeach()
 
 # The command-line tests. No verdict depends on the machine's speed
 # (docs/testing.md, "Time in tests"), so they run the same natively, under
-# the sanitizers and under emulation. In the sanitized build they get
-# RECONF_TEST_SANITIZED=1: the tests that replay whole missions at full
-# budgets for their figures then plan shorter ones (tests/cli/common.bash,
-# sanitized_budget), since the sanitizers need the code paths, not the
-# release runs' figures again.
+# the sanitizers and under emulation. In the sanitized build and under
+# emulation they get RECONF_TEST_SMALL=1: the tests that replay many
+# missions then plan them with small budgets (tests/cli/common.bash,
+# small_or), since those builds need the code paths (and, under qemu, the
+# target's arithmetic), not the release run's figures again.
 # tools/test --quick runs every unit test and the command-line tests that
 # take seconds: all but these, which replay many missions or run loads
 # (each 5 s to 3 minutes in the release build; docs/testing.md).
@@ -76,8 +76,8 @@ set(RECONF_SLOW_CLI_TESTS advice all_scenarios daemon_advice daemon_flood daemon
     suite_regression uncertain_demand unmeetable_mission)
 function(reconf_cli_test name)
   add_test(NAME cli.${name} COMMAND bash ${ARGN})
-  if(RECONF_SANITIZE)
-    set_tests_properties(cli.${name} PROPERTIES ENVIRONMENT RECONF_TEST_SANITIZED=1)
+  if(RECONF_SANITIZE OR (CMAKE_CROSSCOMPILING AND CMAKE_CROSSCOMPILING_EMULATOR))
+    set_tests_properties(cli.${name} PROPERTIES ENVIRONMENT RECONF_TEST_SMALL=1)
   endif()
   if(NOT name IN_LIST RECONF_SLOW_CLI_TESTS)
     set_tests_properties(cli.${name} PROPERTIES LABELS quick)

@@ -125,12 +125,12 @@ check_rows() {
   ' "$1" "$2"
 }
 
-# Under the sanitizers also without the local search's restarts, which cost
+# Under the sanitizers and qemu (RECONF_TEST_SMALL) also without the local search's restarts, which cost
 # most of a small-budget decision (8 s of 8.3 s for MCTSUP on the sea-state
 # example at 20 particles and 60 iterations): the unit tests and the release
 # runs take their paths; here what is checked is the configurations applied.
-quick=(--particles "$(sanitized_or 30 20)" --iterations "$(sanitized_or 300 60)" --seed 1
-       $(sanitized_or "" "--improve-kicks 0"))
+quick=(--particles "$(small_or 30 20)" --iterations "$(small_or 300 60)" --seed 1
+       $(small_or "" "--improve-kicks 0"))
 
 for example in "${examples[@]}"; do
   name="$(basename "$example" .ini)"

@@ -30,14 +30,15 @@ fail() {
 loop_silence_ms=20000
 loop_age_ms=60000
 
-# In the sanitized build (RECONF_TEST_SANITIZED=1, tests/CMakeLists.txt) the
-# tests that replay many missions plan them with smaller budgets: the
-# sanitizers need every code path, which small budgets still take (the tree,
-# rollouts, the first plan, the local search and its restarts), not the
-# release build's figures again. sanitized_or FULL SMALL prints the one that
-# applies.
-sanitized_or() {
-  if [ "${RECONF_TEST_SANITIZED:-0}" = 1 ]; then echo "$2"; else echo "$1"; fi
+# In the sanitized build and under emulation (RECONF_TEST_SMALL=1,
+# tests/CMakeLists.txt) the tests that replay many missions plan them with
+# small budgets and without the local search's restarts: those builds need
+# every code path, which small budgets still take (the tree, rollouts, the
+# first plan, the local search; the restarts' paths are the unit tests'),
+# not the release build's figures again. small_or FULL SMALL prints the one
+# that applies.
+small_or() {
+  if [ "${RECONF_TEST_SMALL:-0}" = 1 ]; then echo "$2"; else echo "$1"; fi
 }
 
 # sim_ok WHAT ARG...: run reconf-sim, which must succeed without a word on

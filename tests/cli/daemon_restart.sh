@@ -25,9 +25,9 @@ daemon="$(dirname "$sim")/reconfd"
 [ -x "$daemon" ] || fail "no executable reconfd next to reconf-sim"
 
 seed=5
-# (under the sanitizers a smaller budget and no restarts of the local search:
+# (under the sanitizers and qemu, RECONF_TEST_SMALL, a smaller budget and no restarts of the local search:
 # tests/cli/daemon_scenarios.sh says why)
-dflags=(--particles 40 --iterations "$(sanitized_or 3000 300)" $(sanitized_or "" "--improve-kicks 0")
+dflags=(--particles 40 --iterations "$(small_or 3000 300)" $(small_or "" "--improve-kicks 0")
         --seed "$seed" --max-age-ms $loop_age_ms
         "${scenario[@]}")
 sflags=(--policy daemon --particles 40 --seed "$seed" --daemon-timeout-ms $loop_silence_ms

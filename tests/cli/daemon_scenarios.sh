@@ -9,12 +9,12 @@
 set -euo pipefail
 
 source "$(dirname "$0")/common.bash" "$@"
-# Under the sanitizers smaller budgets, and no restarts of the local search
+# Under the sanitizers and qemu (RECONF_TEST_SMALL) smaller budgets, and no restarts of the local search
 # on either side (reconfd --improve-kicks), which cost most of a
 # small-budget decision: their paths are the unit tests' and the release
 # run's; here what is checked is that the daemon decides as in-process.
-common=(--particles "$(sanitized_or 40 20)" --iterations "$(sanitized_or 600 100)" --seed 7
-        $(sanitized_or "" "--improve-kicks 0"))
+common=(--particles "$(small_or 40 20)" --iterations "$(small_or 600 100)" --seed 7
+        $(small_or "" "--improve-kicks 0"))
 for file in "$src"/scenarios/*.ini; do
   name=$(basename "$file" .ini)
   echo "check: $name in-process"

@@ -16,10 +16,10 @@ grep -qF -- "--objective NAME   what the search maximises: ${names// /, }   [suc
   <("$sim" --help) || fail "reconf-sim --help does not list the objectives and the default"
 for o in $names; do
   echo "check: reconf-sim --objective $o"
-  # (under the sanitizers one run of a smaller budget without restarts: the
+  # (under the sanitizers and qemu, RECONF_TEST_SMALL, one run of a smaller budget without restarts: the
   # settings line is what is checked)
-  "$sim" --policy mctsup --runs "$(sanitized_or 2 1)" --monitor none --particles 20 \
-    --iterations "$(sanitized_or 200 50)" $(sanitized_or "" "--improve-kicks 0") \
+  "$sim" --policy mctsup --runs "$(small_or 2 1)" --monitor none --particles 20 \
+    --iterations "$(small_or 200 50)" $(small_or "" "--improve-kicks 0") \
     --objective "$o" --csv "$o.csv" >"$o.out" 2>"$o.err" || fail "$o: exited $?: $(cat "$o.err")"
   grep -q "^# settings: .* objective=$o " "$o.csv" || fail "$o: not in the settings line: $(head -1 "$o.csv")"
 done

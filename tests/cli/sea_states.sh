@@ -22,7 +22,7 @@ echo "check: both demand models run a sea-state scenario, reproducibly"
 for model in distribution mean; do
   for run in a b; do
     sim_ok "$model-$run" --scenario sea.ini --policy mctsup --iterations 100 --particles 30 \
-      --demand-model "$model" --seed 4 --csv "$model-$run.csv" $(sanitized_or "" "--improve-kicks 0")
+      --demand-model "$model" --seed 4 --csv "$model-$run.csv" $(small_or "" "--improve-kicks 0")
   done
   cmp -s <(untimed "$model-a.csv") <(untimed "$model-b.csv") || fail "$model: not reproducible"
 done
@@ -58,9 +58,9 @@ sim_ok again --scenario dumped.ini --dump-scenario
 cmp -s dump.out again.out || fail "the dump does not read back the same"
 
 echo "check: reconfd, sent the sea states by --policy daemon, decides as in-process"
-# (under the sanitizers without the local search's restarts, on both sides:
+# (under the sanitizers and qemu, RECONF_TEST_SMALL, without the local search's restarts, on both sides:
 # tests/cli/daemon_scenarios.sh says why)
-loop=(--scenario sea.ini --particles 30 --iterations 150 --seed 3 $(sanitized_or "" "--improve-kicks 0"))
+loop=(--scenario sea.ini --particles 30 --iterations 150 --seed 3 $(small_or "" "--improve-kicks 0"))
 sim_ok inproc "${loop[@]}" --policy mctsup --csv inproc.csv
 daemon_loop loop "${loop[@]}"
 same_decisions inproc.csv loop.daemon.csv

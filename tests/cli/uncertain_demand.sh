@@ -24,9 +24,9 @@ echo "check: with sd the true vehicle draws its own speeds, the same for the sam
 printf '[mission]\nspeed_sd_fraction = 0.1\n' >sd.ini
 for model in distribution mean; do
   sim_ok "$model-a" --scenario sd.ini --policy mctsup --iterations 100 --particles 30 \
-    --demand-model "$model" --csv "$model-a.csv" $(sanitized_or "" "--improve-kicks 0")
+    --demand-model "$model" --csv "$model-a.csv" $(small_or "" "--improve-kicks 0")
   sim_ok "$model-b" --scenario sd.ini --policy mctsup --iterations 100 --particles 30 \
-    --demand-model "$model" --csv "$model-b.csv" $(sanitized_or "" "--improve-kicks 0")
+    --demand-model "$model" --csv "$model-b.csv" $(small_or "" "--improve-kicks 0")
   cmp -s <(untimed "$model-a.csv") <(untimed "$model-b.csv") || fail "$model: not reproducible"
 done
 # the same true speeds whatever the planner assumes (the truth stream is its own)
@@ -36,9 +36,9 @@ cut -d, -f2 distribution-a.csv >drawn_speeds
 ! cmp -s mean_speeds drawn_speeds || fail "the true vehicle kept the mean speeds"
 
 echo "check: reconfd, sent the distribution by --policy daemon, decides as in-process"
-# (under the sanitizers without the local search's restarts, on both sides:
+# (under the sanitizers and qemu, RECONF_TEST_SMALL, without the local search's restarts, on both sides:
 # tests/cli/daemon_scenarios.sh says why)
-loop=(--scenario sd.ini --particles 30 --iterations 150 --seed 3 $(sanitized_or "" "--improve-kicks 0"))
+loop=(--scenario sd.ini --particles 30 --iterations 150 --seed 3 $(small_or "" "--improve-kicks 0"))
 sim_ok inproc "${loop[@]}" --policy mctsup --csv inproc.csv
 daemon_loop loop "${loop[@]}"
 same_decisions inproc.csv loop.daemon.csv
