@@ -1,4 +1,4 @@
-#define _POSIX_C_SOURCE 200809L /* clock_gettime, O_CLOEXEC */
+#define _POSIX_C_SOURCE 200809L /* O_CLOEXEC */
 
 #include "app_common.h"
 
@@ -10,14 +10,11 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
-#include <time.h>
 #include <unistd.h>
 
-double app_monotonic_s(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
+#include "reconf/clock.h"
+
+double app_monotonic_s(void) { return rc_clock_now_s(NULL); }
 
 int app_parse_u64(const char *text, uint64_t min, uint64_t max, uint64_t *out, const char **why) {
   if (text == NULL || *text == '\0' || *text == '-' || *text == '+' || *text == ' ') {

@@ -16,6 +16,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "reconf/clock.h"
 #include "reconf/messages.h"
 #include "reconf_decision_t.h"
 #include "reconf_health_estimate_t.h"
@@ -162,11 +163,7 @@ int64_t daemon_now_us(void) {
   return (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
 }
 
-static double mono_s(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
-}
+static double mono_s(void) { return rc_clock_now_s(NULL); }
 
 static const atomic_int *cancel_flag(const daemon_t *d) {
   return d->cfg.stop ? d->cfg.stop : &d->cancel;

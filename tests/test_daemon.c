@@ -1,4 +1,4 @@
-#define _POSIX_C_SOURCE 200809L /* mkdtemp, clock_gettime */
+#define _POSIX_C_SOURCE 200809L /* mkdtemp */
 /* reconfd's core on LCM's in-process memq:// provider: a stream of
  * malformed and hostile messages (an estimate for another system among
  * them) is rejected one by one with a status saying why, the daemon keeps
@@ -13,7 +13,6 @@
 #include <string.h>
 
 #include <stdatomic.h>
-#include <time.h>
 #include <unistd.h>
 
 #include "daemon.h"
@@ -951,11 +950,7 @@ static void background_endless(daemon_config_t *cfg) {
   cfg->deadline_ms = 600000;
 }
 
-static double now_s(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
-}
+static double now_s(void) { return rc_clock_now_s(NULL); }
 
 static void pump_for(fixture_t *f, double seconds) {
   const double end = now_s() + seconds;
@@ -964,14 +959,36 @@ static void pump_for(fixture_t *f, double seconds) {
   }
 }
 
-/* Handles messages until *count reaches `want`; the wait is a safety net
- * of minutes, never a budget: what is checked is that it comes. */
-static void pump_until(fixture_t *f, const int *count, int want) {
+/* Handles messages until done(f, want); the wait is a safety net of
+ * minutes, never a budget: what is checked is that it comes. */
+static void pump_until(fixture_t *f, int (*done)(fixture_t *, int), int want) {
   const double end = now_s() + 300.0;
-  while (*count < want && now_s() < end) {
+  while (!done(f, want) && now_s() < end) {
     lcm_handle_timeout(f->lcm, 10);
   }
-  assert_true(*count >= want);
+  assert_true(done(f, want));
+}
+
+static int decisions_seen(fixture_t *f, int want) { return f->in.decisions >= want; }
+
+static int plans_running(fixture_t *f, int want) {
+  daemon_counts_t c;
+  daemon_counts(f->daemon, &c);
+  return c.planning == want;
+}
+
+/* A daemon in background mode with the settings `tweak` makes, the
+ * reference's mission accepted. */
+static fixture_t *open_background(void (*tweak)(daemon_config_t *cfg)) {
+  rc_scenario_t scenario;
+  rc_scenario_default(&scenario);
+  atomic_store(&stop_flag, 0);
+  tweak_config = tweak;
+  fixture_t *f = open_fixture(&scenario, 0);
+  tweak_config = NULL;
+  send_mission_at(f, "trial", 1);
+  pump_for(f, 0.05);
+  return f;
 }
 
 /* Latest wins: while a 1.5 s plan runs, four more estimates come; three
@@ -981,20 +998,13 @@ static void pump_until(fixture_t *f, const int *count, int want) {
  * microseconds of each other, long before the first plan ends. */
 static void background_queue_and_heartbeat(void **state) {
   (void)state;
-  rc_scenario_t scenario;
-  rc_scenario_default(&scenario);
-  atomic_store(&stop_flag, 0);
-  tweak_config = background_long;
-  fixture_t *f = open_fixture(&scenario, 0);
-  tweak_config = NULL;
-  send_mission_at(f, "trial", 1);
-  pump_for(f, 0.05);
+  fixture_t *f = open_background(background_long);
   const int before = f->in.statuses;
   const double start = now_s();
   for (int k = 1; k <= 5; k++) {
     send_at(f, k, 0);
   }
-  pump_until(f, &f->in.decisions, 2);
+  pump_until(f, decisions_seen, 2);
   const double planned_s = now_s() - start;
   assert_true(planned_s >= 3.0); /* two plans of 1.5 s, one after the other */
   /* 1 Hz: at least one status a full 1.5 s of planning */
@@ -1017,25 +1027,12 @@ static void background_queue_and_heartbeat(void **state) {
  * (status 3) for its step. The time it took is printed, not judged. */
 static void background_stop_ends_a_plan_with_a_fallback(void **state) {
   (void)state;
-  rc_scenario_t scenario;
-  rc_scenario_default(&scenario);
-  atomic_store(&stop_flag, 0);
-  tweak_config = background_endless;
-  fixture_t *f = open_fixture(&scenario, 0);
-  tweak_config = NULL;
-  send_mission_at(f, "trial", 1);
-  pump_for(f, 0.05);
+  fixture_t *f = open_background(background_endless);
   send_at(f, 1, 1);
-  daemon_counts_t c;
-  const double end = now_s() + 300.0;
-  do {
-    lcm_handle_timeout(f->lcm, 10);
-    daemon_counts(f->daemon, &c);
-  } while (c.planning != 1 && now_s() < end);
-  assert_int_equal(c.planning, 1);
+  pump_until(f, plans_running, 1);
   const double t0 = now_s();
   atomic_store(&stop_flag, 1);
-  pump_until(f, &f->in.decisions, 1);
+  pump_until(f, decisions_seen, 1);
   print_message("the stopped plan answered %.1f ms after the stop request\n",
                 (now_s() - t0) * 1000.0);
   assert_int_equal(f->in.last.status_code, 3);

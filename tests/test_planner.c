@@ -87,6 +87,18 @@ static void full_particle_config(rc_planner_config_t *cfg, uint64_t iterations) 
   cfg->iterations = iterations;
 }
 
+/* A planner of cfg in arena_size bytes of the fixture's arena, planning the
+ * fixture's root at `step` after the standard configuration with a
+ * generator seeded `seed`: the plan's status. */
+static rc_status_t plan_at(fixture_t *f, const rc_planner_config_t *cfg, size_t arena_size,
+                           size_t step, uint64_t seed, rc_plan_t *plan) {
+  rc_planner_config_t c = *cfg;
+  rc_planner_t *p = make_planner(f, &c, arena_size);
+  rc_rng_t rng;
+  rc_rng_seed(&rng, seed);
+  return rc_planner_plan(p, &f->root, &f->mission, step, STANDARD(f), &rng, plan);
+}
+
 static void check_planner_matches_oracle(void **state, size_t start, uint64_t iterations,
                                          rc_objective_t objective, rc_answer_t answer) {
   fixture_t *f = *state;
@@ -97,13 +109,8 @@ static void check_planner_matches_oracle(void **state, size_t start, uint64_t it
   full_particle_config(&cfg, iterations);
   cfg.objective = objective;
   cfg.answer = answer;
-  rc_planner_t *p = make_planner(f, &cfg, f->arena_size);
   static rc_plan_t plan;
-  rc_rng_t rng;
-  rc_rng_seed(&rng, 5);
-  assert_int_equal(
-      rc_planner_plan(p, &f->root, &f->mission, start, STANDARD(f), &rng, &plan),
-      RC_OK);
+  assert_int_equal(plan_at(f, &cfg, f->arena_size, start, 5, &plan), RC_OK);
   assert_int_equal(plan.steps, f->mission.steps - start);
   double achieved = success ? 1.0 - plan.predicted_success : plan.predicted_summed_risk;
   /* Rollouts ran on the tree's workspace with every particle, so the search's
@@ -185,13 +192,8 @@ static void test_better_than_standard_on_the_whole_mission(void **state) {
   rc_planner_config_default(&cfg, PARTICLES);
   cfg.rollout_particles = PARTICLES;
   cfg.iterations = 2000;
-  rc_planner_t *p = make_planner(f, &cfg, f->arena_size);
   static rc_plan_t plan;
-  rc_rng_t rng;
-  rc_rng_seed(&rng, 2);
-  assert_int_equal(
-      rc_planner_plan(p, &f->root, &f->mission, 0, STANDARD(f), &rng, &plan),
-      RC_OK);
+  assert_int_equal(plan_at(f, &cfg, f->arena_size, 0, 2, &plan), RC_OK);
   /* the standard plan's risk, computed directly */
   double standard = 0.0;
   for (size_t t = 0; t < f->mission.steps; t++) {
@@ -212,13 +214,7 @@ static void test_better_than_standard_on_the_whole_mission(void **state) {
 
 static void plan_once(fixture_t *f, const rc_planner_config_t *cfg, size_t arena_size,
                       uint64_t seed, rc_plan_t *plan) {
-  rc_planner_config_t c = *cfg;
-  rc_planner_t *p = make_planner(f, &c, arena_size);
-  rc_rng_t rng;
-  rc_rng_seed(&rng, seed);
-  assert_int_equal(
-      rc_planner_plan(p, &f->root, &f->mission, 8, STANDARD(f), &rng, plan),
-      RC_OK);
+  assert_int_equal(plan_at(f, cfg, arena_size, 8, seed, plan), RC_OK);
 }
 
 static void test_same_seed_same_plan(void **state) {
@@ -754,32 +750,27 @@ static void test_deadline_before_any_answer_is_reported(void **state) {
   full_particle_config(&cfg, 0);
   cfg.deadline_ms = 0.5; /* the first read after the start is past it */
   cfg.clock = &clock;
-  rc_planner_t *p = make_planner(f, &cfg, f->arena_size);
   static rc_plan_t plan;
-  rc_rng_t rng;
-  rc_rng_seed(&rng, 1);
-  assert_int_equal(rc_planner_plan(p, &f->root, &f->mission, 0, STANDARD(f), &rng, &plan),
-                   RC_E_DEADLINE);
+  assert_int_equal(plan_at(f, &cfg, f->arena_size, 0, 1, &plan), RC_E_DEADLINE);
   assert_true(plan.stats.deadline_hit);
   assert_true(plan.stats.iterations < f->scenario.system.configurations);
 }
 
-/* The real clock, as a vehicle runs it: a 50 ms deadline answers after the
- * deadline, or, on a machine too slow to finish the first plan in 50 ms,
- * with the documented RC_E_DEADLINE. The upper bound is a safety net. */
+/* The real clock, as a vehicle runs it: a 50 ms deadline gives an answer
+ * (the local search may end before the deadline when nothing is left to
+ * improve), or, on a machine too slow to finish the first plan in 50 ms,
+ * the documented RC_E_DEADLINE, which comes after the deadline passed. The
+ * upper bound is a safety net. */
 static void test_deadline_on_the_real_clock_answers_or_falls_back(void **state) {
   fixture_t *f = *state;
   rc_planner_config_t cfg;
   full_particle_config(&cfg, 0);
   cfg.deadline_ms = 50.0;
-  rc_planner_t *p = make_planner(f, &cfg, f->arena_size);
   static rc_plan_t plan;
-  rc_rng_t rng;
-  rc_rng_seed(&rng, 1);
-  const rc_status_t st = rc_planner_plan(p, &f->root, &f->mission, 0, STANDARD(f), &rng, &plan);
+  const rc_status_t st = plan_at(f, &cfg, f->arena_size, 0, 1, &plan);
   assert_true(st == RC_OK || st == RC_E_DEADLINE);
   assert_true(plan.stats.deadline_hit);
-  assert_true(plan.stats.seconds >= 0.050);
+  assert_true(st != RC_E_DEADLINE || plan.stats.seconds >= 0.050);
   assert_true(plan.stats.seconds < 300.0);
   assert_true(st != RC_OK || plan.chosen >= 0);
 }
@@ -936,11 +927,13 @@ static void test_cancel_stops_the_search(void **state) {
   assert_true(plan.stats.improve_trials > 0);
   assert_true(plan.chosen >= 0);
   /* From another thread on the real clock: whenever it comes, the search
-   * stops on it (the deadline, ten minutes, does not end it); before the
-   * first answer that is RC_E_CANCELLED, after it the best plan so far. */
+   * stops on it (the deadline, ten minutes, does not end it, and the tree
+   * search alone cannot end sooner, as a local search with nothing left to
+   * improve could); before the first answer that is RC_E_CANCELLED, after
+   * it the best plan so far. */
   cfg.clock = NULL;
   cfg.deadline_ms = 600000.0;
-  cfg.search_share = 0.1;
+  cfg.improve = RC_IMPROVE_NONE;
   p = make_planner(f, &cfg, f->arena_size);
   atomic_store(&flag, 0);
   canceller_t c = {.flag = &flag, .delay_ms = 50};
@@ -951,7 +944,6 @@ static void test_cancel_stops_the_search(void **state) {
   assert_true(st == RC_OK || st == RC_E_CANCELLED);
   assert_true(plan.stats.cancelled);
   assert_false(plan.stats.deadline_hit);
-  assert_true(plan.stats.seconds >= 0.050);
   assert_true(st != RC_OK || plan.chosen >= 0);
 }
 

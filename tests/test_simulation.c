@@ -132,6 +132,36 @@ static void greedy_with_filter_follows_the_documented_streams(void **state) {
   rc_sim_destroy(sim);
 }
 
+/* The mctsup tests' planner and estimate: a one-thread planner of
+ * `iterations` for sc's system in its own arena, and an estimate of N prior
+ * particles drawn with seed 99 (not a run's seed: the estimate is the
+ * caller's). */
+typedef struct {
+  void *mem;
+  rc_parallel_t *par;
+  fixture_set_t est;
+} mctsup_fixture_t;
+
+static void mctsup_open(mctsup_fixture_t *x, const rc_scenario_t *sc, uint64_t iterations) {
+  rc_planner_config_t cfg;
+  rc_planner_config_default(&cfg, N);
+  cfg.iterations = iterations;
+  const size_t bytes = 8u << 20;
+  x->mem = malloc(bytes);
+  x->par = rc_parallel_create(&cfg, 1, &sc->system, RC_INTEGRATOR_CVODE, 4, x->mem, bytes, NULL);
+  assert_non_null(x->par);
+  fixture_set(&x->est, &sc->system, N, 0);
+  rc_rng_t rng;
+  rc_rng_seed(&rng, 99);
+  assert_int_equal(rc_particles_sample_prior(&x->est.set, N, &sc->system, &rng), RC_OK);
+}
+
+static void mctsup_close(mctsup_fixture_t *x) {
+  rc_parallel_destroy(x->par);
+  free(x->mem);
+  fixture_set_free(&x->est);
+}
+
 /* mctsup: the planner's answer on the estimate, from a generator seeded
  * with the run's seed; the caller's estimate replaces the prior sample. */
 static void mctsup_decides_as_the_planner_on_a_given_estimate(void **state) {
@@ -139,27 +169,17 @@ static void mctsup_decides_as_the_planner_on_a_given_estimate(void **state) {
   rc_scenario_t sc;
   rc_mission_t m;
   reference(&sc, &m);
-  rc_planner_config_t cfg;
-  rc_planner_config_default(&cfg, N);
-  cfg.iterations = 200;
-  const size_t bytes = 8u << 20;
-  void *mem = malloc(bytes);
-  rc_parallel_t *par = rc_parallel_create(&cfg, 1, &sc.system, RC_INTEGRATOR_CVODE, 4, mem, bytes,
-                                          NULL);
-  assert_non_null(par);
-  fixture_set_t est;
-  fixture_set(&est, &sc.system, N, 0);
+  mctsup_fixture_t x;
+  mctsup_open(&x, &sc, 200);
   rc_rng_t rng;
-  rc_rng_seed(&rng, 99); /* not the run's seed: the estimate is the caller's */
-  assert_int_equal(rc_particles_sample_prior(&est.set, N, &sc.system, &rng), RC_OK);
   rc_sim_t *sim = rc_sim_create(&sc.system, N, RC_SIM_MONITOR_NONE, NULL, NULL);
-  assert_int_equal(rc_sim_start(sim, 5, &est.set), RC_OK);
+  assert_int_equal(rc_sim_start(sim, 5, &x.est.set), RC_OK);
   rc_sim_decision_t d;
-  assert_int_equal(rc_sim_decide(sim, RC_SIM_MCTSUP, par, &m, 0, &d), RC_OK);
+  assert_int_equal(rc_sim_decide(sim, RC_SIM_MCTSUP, x.par, &m, 0, &d), RC_OK);
 
   rc_plan_t *plan = malloc(sizeof *plan);
   rc_rng_seed(&rng, 5);
-  assert_int_equal(rc_parallel_plan(par, &est.set, &m, 0, rc_system_standard(&sc.system), &rng,
+  assert_int_equal(rc_parallel_plan(x.par, &x.est.set, &m, 0, rc_system_standard(&sc.system), &rng,
                                     plan),
                    RC_OK);
   assert_int_equal(d.configuration, plan->chosen);
@@ -170,9 +190,7 @@ static void mctsup_decides_as_the_planner_on_a_given_estimate(void **state) {
   }
   free(plan);
   rc_sim_destroy(sim);
-  rc_parallel_destroy(par);
-  free(mem);
-  fixture_set_free(&est);
+  mctsup_close(&x);
 }
 
 static void bad_calls_are_refused(void **state) {
@@ -291,26 +309,16 @@ static void mctsup_is_told_the_mean_or_a_drawn_mission(void **state) {
     sd[t] = 0.3;
   }
   assert_int_equal(rc_mission_set_speed_sd(&m, sd, m.steps), RC_OK);
-  rc_planner_config_t cfg;
-  rc_planner_config_default(&cfg, N);
-  cfg.iterations = 100;
-  const size_t bytes = 8u << 20;
-  void *mem = malloc(bytes);
-  rc_parallel_t *par = rc_parallel_create(&cfg, 1, &sc.system, RC_INTEGRATOR_CVODE, 4, mem, bytes,
-                                          NULL);
-  assert_non_null(par);
-  fixture_set_t est;
-  fixture_set(&est, &sc.system, N, 0);
+  mctsup_fixture_t x;
+  mctsup_open(&x, &sc, 100);
   rc_rng_t rng;
-  rc_rng_seed(&rng, 99);
-  assert_int_equal(rc_particles_sample_prior(&est.set, N, &sc.system, &rng), RC_OK);
   rc_plan_t *plan = malloc(sizeof *plan);
   for (int model = 0; model < RC_DEMAND_MODELS; model++) {
     rc_sim_t *sim = rc_sim_create(&sc.system, N, RC_SIM_MONITOR_NONE, NULL, NULL);
     assert_int_equal(rc_sim_set_demand_model(sim, (rc_demand_model_t)model), RC_OK);
-    assert_int_equal(rc_sim_start(sim, 5, &est.set), RC_OK);
+    assert_int_equal(rc_sim_start(sim, 5, &x.est.set), RC_OK);
     rc_sim_decision_t d;
-    assert_int_equal(rc_sim_decide(sim, RC_SIM_MCTSUP, par, &m, 0, &d), RC_OK);
+    assert_int_equal(rc_sim_decide(sim, RC_SIM_MCTSUP, x.par, &m, 0, &d), RC_OK);
     rc_mission_t told = m;
     rc_rng_seed(&rng, 5);
     if (model == RC_DEMAND_MODEL_MEAN) {
@@ -318,7 +326,7 @@ static void mctsup_is_told_the_mean_or_a_drawn_mission(void **state) {
     } else {
       rc_mission_draw(&told, rc_rng_next(&rng), N);
     }
-    assert_int_equal(rc_parallel_plan(par, &est.set, &told, 0, rc_system_standard(&sc.system),
+    assert_int_equal(rc_parallel_plan(x.par, &x.est.set, &told, 0, rc_system_standard(&sc.system),
                                       &rng, plan),
                      RC_OK);
     assert_int_equal(d.configuration, plan->chosen);
@@ -328,9 +336,7 @@ static void mctsup_is_told_the_mean_or_a_drawn_mission(void **state) {
     rc_sim_destroy(sim);
   }
   free(plan);
-  rc_parallel_destroy(par);
-  free(mem);
-  fixture_set_free(&est);
+  mctsup_close(&x);
 }
 
 /* With E1 in maintenance on the first step the standard policy runs what
@@ -406,29 +412,19 @@ static void mctsup_on_a_constrained_system_plans_from_the_history(void **state) 
   rc_mission_t m;
   reference(&sc, &m);
   sc.system.max_switches = 2.0;
-  rc_planner_config_t cfg;
-  rc_planner_config_default(&cfg, N);
-  cfg.iterations = 100;
-  const size_t bytes = 8u << 20;
-  void *mem = malloc(bytes);
-  rc_parallel_t *par = rc_parallel_create(&cfg, 1, &sc.system, RC_INTEGRATOR_CVODE, 4, mem, bytes,
-                                          NULL);
-  assert_non_null(par);
-  fixture_set_t est;
-  fixture_set(&est, &sc.system, N, 0);
+  mctsup_fixture_t x;
+  mctsup_open(&x, &sc, 100);
   rc_rng_t rng;
-  rc_rng_seed(&rng, 99);
-  assert_int_equal(rc_particles_sample_prior(&est.set, N, &sc.system, &rng), RC_OK);
   rc_sim_t *sim = rc_sim_create(&sc.system, N, RC_SIM_MONITOR_NONE, NULL, NULL);
-  assert_int_equal(rc_sim_start(sim, 5, &est.set), RC_OK);
+  assert_int_equal(rc_sim_start(sim, 5, &x.est.set), RC_OK);
   rc_sim_decision_t d;
-  assert_int_equal(rc_sim_decide(sim, RC_SIM_MCTSUP, par, &m, 0, &d), RC_OK);
+  assert_int_equal(rc_sim_decide(sim, RC_SIM_MCTSUP, x.par, &m, 0, &d), RC_OK);
   rc_history_t start;
   rc_history_start(&start, rc_system_standard(&sc.system));
-  assert_int_equal(rc_parallel_set_history(par, &start), RC_OK);
+  assert_int_equal(rc_parallel_set_history(x.par, &start), RC_OK);
   rc_plan_t *plan = malloc(sizeof *plan);
   rc_rng_seed(&rng, 5);
-  assert_int_equal(rc_parallel_plan(par, &est.set, &m, 0, rc_system_standard(&sc.system), &rng,
+  assert_int_equal(rc_parallel_plan(x.par, &x.est.set, &m, 0, rc_system_standard(&sc.system), &rng,
                                     plan),
                    RC_OK);
   assert_int_equal(d.configuration, plan->chosen);
@@ -437,9 +433,7 @@ static void mctsup_on_a_constrained_system_plans_from_the_history(void **state) 
   }
   free(plan);
   rc_sim_destroy(sim);
-  rc_parallel_destroy(par);
-  free(mem);
-  fixture_set_free(&est);
+  mctsup_close(&x);
 }
 
 int main(void) {

@@ -718,8 +718,8 @@ static rc_status_t substitution_pass(rc_improver_t *imp, const rc_improve_proble
                                      uint16_t *actions, double *ret, int *improved) {
   rc_status_t st = RC_OK;
   for (size_t d = prob->horizon; st == RC_OK && !*improved && d-- > 0;) {
-    for (size_t i = 0; st == RC_OK && !*improved && i < prob->allowed_count[d] && !out_of_time(imp, prob);
-         i++) {
+    for (size_t i = 0;
+         st == RC_OK && !*improved && i < prob->allowed_count[d] && !out_of_time(imp, prob); i++) {
       size_t g;
       if (!one_group_changed(imp, prob->allowed[d][i], actions[d], &g)) {
         continue;

@@ -1284,11 +1284,16 @@ static double search_deadline_ms(const rc_planner_t *p) {
              : p->cfg.deadline_ms;
 }
 
+/* Seconds on the planner's clock since start_s. */
+static double elapsed_s(const rc_planner_t *p, double start_s) {
+  return rc_clock_now_s(p->cfg.clock) - start_s;
+}
+
 static int budget_left(const rc_planner_t *p, uint64_t done, double start_s, int *deadline_hit) {
   if (p->cfg.iterations && done >= p->cfg.iterations) {
     return 0;
   }
-  if (p->cfg.deadline_ms > 0.0 && (rc_clock_now_s(p->cfg.clock) - start_s) * 1000.0 >= search_deadline_ms(p)) {
+  if (p->cfg.deadline_ms > 0.0 && elapsed_s(p, start_s) * 1000.0 >= search_deadline_ms(p)) {
     *deadline_hit = 1;
     return 0;
   }
@@ -1594,7 +1599,7 @@ static void fill_stats(const rc_planner_t *p, uint64_t done, double start_s, int
       .rollout_skipped_groups = p->rollout_skip,
       .exact_replays = p->exact_replays,
       .particle_steps = p->particle_steps,
-      .seconds = rc_clock_now_s(p->cfg.clock) - start_s,
+      .seconds = elapsed_s(p, start_s),
       .arena_full = p->node_count >= p->node_cap,
       .deadline_hit = deadline_hit,
       .improve_trials = p->improve_stats.trials,
@@ -1662,7 +1667,7 @@ rc_status_t rc_planner_plan_from(rc_planner_t *p, const rc_particles_t *root,
       break;
     }
     if (root_open(p) && p->cfg.deadline_ms > 0.0 &&
-        (rc_clock_now_s(p->cfg.clock) - start_s) * 1000.0 >= p->cfg.deadline_ms) {
+        elapsed_s(p, start_s) * 1000.0 >= p->cfg.deadline_ms) {
       /* An answer exists when the first plan was finished in time. */
       deadline_hit = 1;
       st = p->cfg.answer == RC_ANSWER_BEST_SEQUENCE && isfinite(p->best_total) ? RC_OK
