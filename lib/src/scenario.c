@@ -530,8 +530,8 @@ static void trim(char *s) {
  * indented lines that continue it, so cut it here as inih would. */
 static void clean_value(const char *raw, char value[VALUE_MAX]) {
   snprintf(value, VALUE_MAX, "%s", raw);
-  for (char *c = value + 1; *c; c++) {
-    if (*c == ';' && (c[-1] == ' ' || c[-1] == '\t')) {
+  for (char *c = value; *c; c++) { /* from the start: an empty value has no c[1] */
+    if (c > value && *c == ';' && (c[-1] == ' ' || c[-1] == '\t')) {
       *c = '\0';
       break;
     }
