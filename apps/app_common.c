@@ -257,8 +257,7 @@ const char *app_configuration_name(const rc_system_t *sys, int c, char *buf, siz
 }
 
 const char *app_unit_state_name(const rc_system_t *sys, size_t u) {
-  return sys->group[sys->unit[u].group].kind == RC_KIND_BOOST_LEAK ? "leak_area_m2"
-                                                                    : "eccentricity";
+  return rc_system_unit_kind(sys, u)->state[0].label; /* its first, the one shown */
 }
 
 /* The least arena a thread needs for `cfg` on `sys` (a workspace is made to

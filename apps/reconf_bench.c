@@ -13,6 +13,7 @@
 #include "app_common.h"
 #include "bench_suite.h"
 #include "app_options.h"
+#include "reconf/kinds_builtin.h"
 #include "reconf/reconf.h"
 
 static const char *prog = "reconf-bench";
@@ -583,7 +584,7 @@ static int run_integrators(const options_t *o, const rc_scenario_t *s, const rc_
   const rc_system_t *sys = &s->system;
   size_t leaks = 0;
   for (size_t u = 0; u < sys->units; u++) {
-    leaks += sys->group[sys->unit[u].group].kind == RC_KIND_BOOST_LEAK;
+    leaks += rc_system_unit_kind(sys, u) == &rc_kind_boost_leak;
   }
   if (leaks == 0) {
     printf("reconf-bench --integrators: the system has no boost_leak unit, no leak ODE\n");
@@ -593,8 +594,12 @@ static int run_integrators(const options_t *o, const rc_scenario_t *s, const rc_
   static rc_system_t tight;
   tight = *sys;
   for (size_t u = 0; u < tight.units; u++) {
-    tight.unit[u].engine.rel_tol = 1e-10;
-    tight.unit[u].engine.abs_tol_m2 = 1e-14;
+    if (rc_system_unit_kind(&tight, u) == &rc_kind_boost_leak) {
+      rc_boost_leak_t b = rc_boost_leak_get(&tight.unit[u].model);
+      b.engine.rel_tol = 1e-10;
+      b.engine.abs_tol_m2 = 1e-14;
+      rc_boost_leak_set(&tight.unit[u].model, &b);
+    }
   }
   const size_t bytes = rc_particles_bytes(sys, n);
   rc_powerchain_t *ref = rc_powerchain_create(&tight, n);
@@ -645,13 +650,14 @@ static int run_integrators(const options_t *o, const rc_scenario_t *s, const rc_
           break;
         }
         for (size_t u = 0; u < sys->units; u++) {
-          if (sys->group[sys->unit[u].group].kind != RC_KIND_BOOST_LEAK) {
+          if (rc_system_unit_kind(sys, u) != &rc_kind_boost_leak) {
             continue;
           }
           const size_t d = sys->unit[u].state_dim;
           for (size_t i = 0; i < n; i++) {
             const double e = fabs(b.state[d][i] - a.state[d][i]);
-            const double rel = e / sys->unit[u].engine.max_leak_area_m2;
+            const double rel =
+                e / rc_boost_leak_get(&sys->unit[u].model).engine.max_leak_area_m2;
             worst = e > worst ? e : worst;
             worst_relative = rel > worst_relative ? rel : worst_relative;
           }

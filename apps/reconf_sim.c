@@ -36,6 +36,7 @@ typedef struct {
   app_shared_options_t shared; /* first: --scenario, --seed, --memory-mib */
   const char *csv_path;
   int dump_scenario;
+  int kind_keys;
   policy_t policy;
   int monitor;                 /* monitor_t */
   size_t particles;
@@ -189,6 +190,9 @@ static const app_option_t option_table[] = {
     APP_OPTION_SCENARIO,
     {.name = "dump-scenario", .kind = APP_OPT_FLAG, .offset = OPT(dump_scenario),
      .help = "print the effective scenario as a scenario file and exit"},
+    {.name = "kind-keys", .kind = APP_OPT_FLAG, .offset = OPT(kind_keys),
+     .help = "print every built-in kind's key table (Markdown, as docs/scenario.md has it)\n"
+             "and exit"},
     {.name = "policy", .metavar = "NAME", .kind = APP_OPT_CUSTOM, .parse = parse_policies,
      .def = "standard",
      .help = "standard: the configuration running every unit (when allowed);\n"
@@ -518,6 +522,25 @@ static int dump_scenario(const rc_scenario_t *scenario) {
   rc_scenario_dump(scenario, text, need + 1);
   fputs(text, stdout);
   free(text);
+  return 0;
+}
+
+/* Each built-in kind's key table, from its table (docs/scenario.md). */
+static int print_kind_keys(void) {
+  rc_kinds_t kinds;
+  rc_kinds_builtin(&kinds);
+  for (size_t i = 0; i < kinds.count; i++) {
+    const size_t need = rc_scenario_kind_keys_markdown(kinds.kind[i], NULL, 0);
+    char *text = malloc(need + 1);
+    if (text == NULL) {
+      fprintf(stderr, "%s: out of memory\n", prog);
+      return APP_EXIT_FAILURE;
+    }
+    rc_scenario_kind_keys_markdown(kinds.kind[i], text, need + 1);
+    printf("%s#### Kind `%s`\n\n%s.\n\n%s", i ? "\n" : "", kinds.kind[i]->name,
+           kinds.kind[i]->summary, text);
+    free(text);
+  }
   return 0;
 }
 
@@ -1147,6 +1170,9 @@ static int sim_main(int argc, char **argv) {
   int rc = parse_args(argc, argv, &o);
   if (rc >= 0) {
     return rc;
+  }
+  if (o.kind_keys) {
+    return print_kind_keys();
   }
   static rc_scenario_t scenario;
   if (app_load_scenario(prog, o.shared.scenario_path, &scenario) != 0) {

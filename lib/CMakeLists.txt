@@ -16,9 +16,13 @@ add_library(reconf STATIC
   src/monitor.c
   src/motor.c
   src/parallel.c
+  src/parallel_powerchain.c
   src/particles.c
   src/greedy_seed.c
   src/improve.c
+  src/kind.c
+  src/kinds/boost_leak.c
+  src/kinds/eccentricity.c
   src/lowdisc.c
   src/objective.c
   src/planner.c

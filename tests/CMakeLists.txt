@@ -50,6 +50,13 @@ function(reconf_unit_test module)
                                                  SUNDIALS::nvecserial_shared)
   endif()
   reconf_strict(test_${module})
+  # The tests read and set a built-in unit's numbers through its kind's
+  # struct (BOOST() and ECC() in system_fixture.h) for brevity; the library
+  # copies blocks instead (kind.h), as C's effective-type rules require, so
+  # only the tests need the compiler told that such casts alias.
+  if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")
+    target_compile_options(test_${module} PRIVATE -fno-strict-aliasing)
+  endif()
   add_test(NAME unit.${module} COMMAND test_${module})
   set_tests_properties(unit.${module} PROPERTIES LABELS quick) # tools/test --quick
 endfunction()

@@ -9,14 +9,22 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "reconf/kinds_builtin.h"
 #include "reconf/particles.h"
 #include "reconf/system.h"
+
+/* A built-in unit's numbers by name: BOOST(sys.unit[0]).engine.rated_power_kw,
+ * ECC(sys.unit[2]).alpha_mean (the caller knows the unit's kind). A cast
+ * into the block, which the tests compile with -fno-strict-aliasing for
+ * (tests/CMakeLists.txt); programs copy blocks (rc_boost_leak_get, ...). */
+#define BOOST(unit) (*(rc_boost_leak_t *)(void *)(unit).model.bytes)
+#define ECC(unit) (*(rc_eccentricity_t *)(void *)(unit).model.bytes)
 
 /* One group of a system to build: its name and kind, its units' names, and
  * optionally their rated powers (0: the template unit's). */
 typedef struct {
   const char *name;
-  rc_model_kind_t kind;
+  const rc_kind_t *kind;
   size_t units;
   const char *unit[RC_MAX_GROUP_UNITS];
   double rated_kw[RC_MAX_GROUP_UNITS];
@@ -25,7 +33,7 @@ typedef struct {
 /* The reference unit a new unit of `kind` at position `k` of its group
  * copies: the k-th unit of the reference's group of that kind (E1, E2 / M1,
  * M2), the group's first unit past its end. */
-static inline rc_unit_t fixture_template_unit(rc_model_kind_t kind, size_t k) {
+static inline rc_unit_t fixture_template_unit(const rc_kind_t *kind, size_t k) {
   rc_system_t ref;
   rc_system_reference(&ref);
   for (size_t g = 0; g < ref.groups; g++) {
@@ -34,8 +42,13 @@ static inline rc_unit_t fixture_template_unit(rc_model_kind_t kind, size_t k) {
       return ref.unit[ref.group[g].first_unit + at];
     }
   }
-  fail_msg("the reference has no group of kind %d", (int)kind);
+  fail_msg("the reference has no group of kind %s", kind->name);
   return ref.unit[0];
+}
+
+/* A group's stage: its kind's default. */
+static inline void parse_stage_for_fixture(const rc_kind_t *kind, rc_stage_t *stage) {
+  *stage = strcmp(kind->delivers, "electrical") == 0 ? RC_STAGE_ELECTRICAL : RC_STAGE_SHAFT;
 }
 
 /* Build `sys`: the reference's electrical chain and every unit's values
@@ -52,6 +65,7 @@ static inline void fixture_build(rc_system_t *sys, size_t groups, const fixture_
     memset(group->name, 0, sizeof group->name);
     snprintf(group->name, sizeof group->name, "%s", spec[g].name);
     group->kind = spec[g].kind;
+    parse_stage_for_fixture(spec[g].kind, &group->stage);
     group->first_unit = u;
     group->units = spec[g].units;
     for (size_t k = 0; k < spec[g].units; k++, u++) {
@@ -61,10 +75,10 @@ static inline void fixture_build(rc_system_t *sys, size_t groups, const fixture_
       snprintf(unit.name, sizeof unit.name, "%s", spec[g].unit[k]);
       unit.group = g;
       if (spec[g].rated_kw[k] > 0.0) {
-        if (spec[g].kind == RC_KIND_BOOST_LEAK) {
-          unit.engine.rated_power_kw = spec[g].rated_kw[k];
+        if (spec[g].kind == &rc_kind_boost_leak) {
+          BOOST(unit).engine.rated_power_kw = spec[g].rated_kw[k];
         } else {
-          unit.motor.rated_power_kw = spec[g].rated_kw[k];
+          ECC(unit).motor.rated_power_kw = spec[g].rated_kw[k];
         }
       }
       sys->unit[u] = unit;
@@ -83,11 +97,11 @@ static inline void fixture_build(rc_system_t *sys, size_t groups, const fixture_
 static inline void fixture_three_gensets(rc_system_t *sys) {
   const fixture_group_t spec[2] = {
       {.name = "generator",
-       .kind = RC_KIND_BOOST_LEAK,
+       .kind = &rc_kind_boost_leak,
        .units = 3,
        .unit = {"G1", "G2", "G3"},
        .rated_kw = {0.0, 0.0, 60.0}},
-      {.name = "motor", .kind = RC_KIND_ECCENTRICITY, .units = 2, .unit = {"M1", "M2"}},
+      {.name = "motor", .kind = &rc_kind_eccentricity, .units = 2, .unit = {"M1", "M2"}},
   };
   fixture_build(sys, 2, spec);
 }
@@ -96,9 +110,9 @@ static inline void fixture_three_gensets(rc_system_t *sys) {
  * (20 kW): 3 x 7 = 21 configurations. */
 static inline void fixture_three_motors(rc_system_t *sys) {
   const fixture_group_t spec[2] = {
-      {.name = "engine", .kind = RC_KIND_BOOST_LEAK, .units = 2, .unit = {"E1", "E2"}},
+      {.name = "engine", .kind = &rc_kind_boost_leak, .units = 2, .unit = {"E1", "E2"}},
       {.name = "motor",
-       .kind = RC_KIND_ECCENTRICITY,
+       .kind = &rc_kind_eccentricity,
        .units = 3,
        .unit = {"M1", "M2", "M3"},
        .rated_kw = {0.0, 0.0, 20.0}},

@@ -198,9 +198,9 @@ static void constraints_change_the_fingerprint_only_when_set(void **state) {
 static void random_case(rc_rng_t *rng, rc_scenario_t *sc, rc_mission_t *m) {
   rc_scenario_default(sc);
   fixture_group_t spec[2] = {
-      {.name = "gen", .kind = RC_KIND_BOOST_LEAK, .units = 1 + rc_rng_below(rng, 3),
+      {.name = "gen", .kind = &rc_kind_boost_leak, .units = 1 + rc_rng_below(rng, 3),
        .unit = {"G1", "G2", "G3"}},
-      {.name = "mot", .kind = RC_KIND_ECCENTRICITY, .units = 1 + rc_rng_below(rng, 3),
+      {.name = "mot", .kind = &rc_kind_eccentricity, .units = 1 + rc_rng_below(rng, 3),
        .unit = {"M1", "M2", "M3"}},
   };
   rc_system_t *s = &sc->system;

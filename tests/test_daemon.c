@@ -368,7 +368,7 @@ static void hostile_stream_is_rejected_then_a_good_estimate_is_answered(void **s
   /* our dims, another system's fingerprint (a scenario with one value changed) */
   bad = f->health;
   rc_system_t tweaked = f->scenario.system;
-  tweaked.unit[3].motor.rated_power_kw = 30.0;
+  ECC(tweaked.unit[3]).motor.rated_power_kw = 30.0;
   bad.system_fingerprint = (int64_t)rc_system_fingerprint(&tweaked);
   send_health(f, &bad);
   expect_rejected(f, &rejected, "another system");

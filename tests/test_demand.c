@@ -205,9 +205,9 @@ static void each_particle_falls_short_against_its_own_demand(void **state) {
   /* a mean speed at the edge of what E1 and the motors carry when new:
    * about half the draws exceed it */
   rc_mission_t m = reference_mission();
-  const double cap_kw = rc_engine_max_power_kw(&ch.sys.unit[0].engine, 0.0);
+  const double cap_kw = rc_engine_max_power_kw(&BOOST(ch.sys.unit[0]).engine, 0.0);
   const double motors_new_kw =
-      ch.sys.unit[2].motor.rated_power_kw + ch.sys.unit[3].motor.rated_power_kw;
+      ECC(ch.sys.unit[2]).motor.rated_power_kw + ECC(ch.sys.unit[3]).motor.rated_power_kw;
   const double p_kw = fmin((cap_kw - m.hotel_load_kw) * m.efficiency, motors_new_kw);
   m.speed_mps[0] = cbrt(p_kw / m.power_per_speed3_kw) * (1.0 - 1e-9);
   m.demand[0] = rc_mission_demand_at(&m, m.speed_mps[0]);

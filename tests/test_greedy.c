@@ -198,8 +198,8 @@ static void picks_the_least_risk_configuration_on_three_gensets(void **state) {
   assert_int_equal(rc_particles_sample_prior(&set.set, n, &sys, &rng), RC_OK);
   const size_t g3 = sys.unit[2].state_dim, m1 = sys.unit[3].state_dim;
   for (size_t i = 0; i < n; i++) {
-    set.set.state[g3][i] = sys.unit[2].engine.max_leak_area_m2;
-    set.set.state[m1][i] = 10.0 * sys.unit[3].motor.failure_eccentricity;
+    set.set.state[g3][i] = BOOST(sys.unit[2]).engine.max_leak_area_m2;
+    set.set.state[m1][i] = 10.0 * ECC(sys.unit[3]).motor.failure_eccentricity;
   }
   const rc_demand_t demand = rc_powerchain_demand(&sys, 30.0);
   int chosen = -2;
@@ -286,8 +286,8 @@ static void added_degradation_sums_every_unit_over_its_own_failure_level(void **
   (void)state;
   rc_system_t sys;
   fixture_three_motors(&sys); /* E1 E2 M1 M2 M3 */
-  sys.unit[1].engine.max_leak_area_m2 = 0.02;
-  sys.unit[4].motor.failure_eccentricity = 5.0;
+  BOOST(sys.unit[1]).engine.max_leak_area_m2 = 0.02;
+  ECC(sys.unit[4]).motor.failure_eccentricity = 5.0;
   fixture_set_t before, after;
   fixture_set(&before, &sys, 2, 2);
   fixture_set(&after, &sys, 2, 2);

@@ -215,9 +215,9 @@ static void names_parse_both_ways(void **state) {
 static void priors_by_dim(const rc_system_t *sys, rc_normal_prior_t *of) {
   for (size_t u = 0; u < sys->units; u++) {
     const rc_unit_t *unit = &sys->unit[u];
-    of[unit->param_dim] = unit->prior[0];
-    if (sys->group[unit->group].kind == RC_KIND_BOOST_LEAK) {
-      of[unit->param_dim + 1] = unit->prior[1];
+    of[unit->param_dim] = rc_system_prior(sys, u, 0);
+    if (sys->group[unit->group].kind == &rc_kind_boost_leak) {
+      of[unit->param_dim + 1] = rc_system_prior(sys, u, 1);
     }
   }
 }
@@ -226,7 +226,7 @@ static void sobol_set_has_the_priors_moments_and_bounds(void **state) {
   (void)state;
   rc_system_t sys;
   fixture_three_gensets(&sys);
-  sys.unit[4].prior[0] = (rc_normal_prior_t){0.2, 0.01};
+  ECC(sys.unit[4]).alpha_mean = 0.2, ECC(sys.unit[4]).alpha_sd = 0.01;
   enum { N = 1024 };
   fixture_set_t o;
   fixture_set(&o, &sys, N, 0);
@@ -254,7 +254,7 @@ static void sobol_set_has_the_priors_moments_and_bounds(void **state) {
   }
   for (size_t u = 0; u < sys.units; u++) {
     for (size_t i = 0; i < N; i++) {
-      assert_true(o.set.state[sys.unit[u].state_dim][i] == sys.unit[u].initial_state);
+      assert_true(o.set.state[sys.unit[u].state_dim][i] == rc_system_initial_state(&sys, u, 0));
       assert_true(o.set.weight[i] == 1.0 / N);
     }
   }
@@ -265,7 +265,7 @@ static void sobol_set_clamps_at_zero_and_extends_with_the_same_seed(void **state
   (void)state;
   rc_system_t sys;
   rc_system_reference(&sys);
-  sys.unit[2].prior[0] = (rc_normal_prior_t){0.0, 1.0}; /* M1 alpha: half below zero */
+  ECC(sys.unit[2]).alpha_mean = 0.0, ECC(sys.unit[2]).alpha_sd = 1.0; /* half below zero */
   fixture_set_t small, big;
   fixture_set(&small, &sys, 50, 0);
   fixture_set(&big, &sys, 512, 0);

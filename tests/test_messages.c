@@ -387,7 +387,7 @@ static void estimate_for_another_system_is_rejected_with_the_reason(void **state
 
   /* same dims, one parameter changed: still another system */
   rc_system_t tweaked = f->scenario.system;
-  tweaked.unit[1].engine.rated_power_kw = 60.0;
+  BOOST(tweaked.unit[1]).engine.rated_power_kw = 60.0;
   f->msg = good;
   f->msg.system_fingerprint = (int64_t)rc_system_fingerprint(&tweaked);
   assert_true((uint64_t)f->msg.system_fingerprint != ours);
@@ -545,7 +545,7 @@ static void raw_estimate_bytes_are_checked_before_decoding(void **state) {
       {count_at, 0x7fffff00u, "particle_count 2147483392 outside 1..8"},
       {count_at, 0u, "particle_count 0"},
       {count_at, 0xffffffffu, "particle_count -1"},
-      {count_at + 4, 17u, "state_dim 17 outside 0..16"},
+      {count_at + 4, 33u, "state_dim 33 outside 0..32"},
       {count_at + 4, 0x80000000u, "state_dim -2147483648"},
       {count_at + 8, 33u, "param_dim 33 outside 0..32"},
       {count_at + 8, 7u, "truncated"},

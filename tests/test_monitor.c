@@ -16,12 +16,19 @@
 #define N 100
 
 static int is_leak(const rc_system_t *sys, size_t u) {
-  return sys->group[sys->unit[u].group].kind == RC_KIND_BOOST_LEAK;
+  return sys->group[sys->unit[u].group].kind == &rc_kind_boost_leak;
+}
+
+/* The unit's reading noise: its scenario key (reading_sd_m2 of a
+ * boost_leak unit, reading_log_sd of an eccentricity one). */
+static double noise_of(rc_system_t *sys, size_t u) {
+  return is_leak(sys, u) ? BOOST(sys->unit[u]).reading_sd_m2 : ECC(sys->unit[u]).reading_log_sd;
 }
 
 /* 20000 readings of one true state: leak readings unbiased with sd
- * leak_sd_m2, eccentricity readings log-normal with sd ecc_log_sd. */
-static void check_noise_model(const rc_system_t *sys, const double *truth_state) {
+ * reading_sd_m2, eccentricity readings log-normal with sd reading_log_sd,
+ * each unit's own. */
+static void check_noise_model(rc_system_t *sys, const double *truth_state) {
   fixture_set_t truth;
   fixture_set(&truth, sys, 1, 1);
   for (size_t d = 0; d < sys->state_dim; d++) {
@@ -51,7 +58,7 @@ static void check_noise_model(const rc_system_t *sys, const double *truth_state)
     const size_t d = sys->unit[u].state_dim;
     const double mean = sum[d] / draws;
     const double sd = sqrt(sq[d] / draws - mean * mean);
-    const double want = is_leak(sys, u) ? p.leak_sd_m2 : p.ecc_log_sd;
+    const double want = noise_of(sys, u);
     assert_true(fabs(mean) < 4.0 * want / sqrt(draws));
     assert_true(fabs(sd - want) < 0.03 * want);
   }
@@ -65,6 +72,8 @@ static void readings_follow_the_noise_model(void **state) {
   const double ref[] = {3e-3, 1e-3, 0.5, 2e-4};
   check_noise_model(&sys, ref);
   fixture_three_gensets(&sys); /* G1 G2 G3 M1 M2 */
+  BOOST(sys.unit[2]).reading_sd_m2 = 3e-4; /* a noisier sensor on G3, a better one on M2 */
+  ECC(sys.unit[4]).reading_log_sd = 0.01;
   const double gensets[] = {3e-3, 1e-3, 5e-3, 0.5, 2e-4};
   check_noise_model(&sys, gensets);
   fixture_three_motors(&sys); /* E1 E2 M1 M2 M3 */
@@ -94,10 +103,10 @@ static void readings_draw_once_per_unit_in_unit_order(void **state) {
   for (size_t u = 0; u < sys.units; u++) {
     const size_t d = sys.unit[u].state_dim;
     if (is_leak(&sys, u)) {
-      assert_true(r[d] == rc_rng_normal(&mirror, s[d], p.leak_sd_m2));
+      assert_true(r[d] == rc_rng_normal(&mirror, s[d], noise_of(&sys, u)));
     } else {
       const double e = s[d] > 1e-300 ? s[d] : 1e-300;
-      assert_true(r[d] == e * exp(rc_rng_normal(&mirror, 0.0, p.ecc_log_sd)));
+      assert_true(r[d] == e * exp(rc_rng_normal(&mirror, 0.0, noise_of(&sys, u))));
       assert_true(r[d] > 0.0);
     }
   }
@@ -241,9 +250,9 @@ static void filter_tracks_every_unit_of_a_three_genset_system(void **state) {
   fixture_three_gensets(&sys);
   rc_unit_t *g3 = &sys.unit[2];
   assert_string_equal(g3->name, "G3");
-  g3->prior[0].mean *= 1.5; /* C_P */
-  g3->prior[1].sd *= 2.0;   /* C_N */
-  g3->initial_state = 1e-3;
+  BOOST(*g3).c_p_mean *= 1.5;
+  BOOST(*g3).c_n_sd *= 2.0;
+  BOOST(*g3).leak_area_m2 = 1e-3;
   coverage_t c = run_filter(&sys, 20, 3);
   assert_int_equal(c.cases, 20 * 16 * 5);
   const double coverage = (double)c.covered / (double)c.cases;
@@ -491,7 +500,7 @@ static void fixed_parameters_stay_and_zero_eccentricities_are_weighted(void **st
   rc_scenario_default(&sc);
   rc_system_t sys = sc.system;
   const size_t m1 = (size_t)rc_system_find_unit(&sys, "M1");
-  sys.unit[m1].prior[0].sd = 0.0;
+  ECC(sys.unit[m1]).alpha_sd = 0.0;
   rc_powerchain_t *pc = rc_powerchain_create(&sys, 8);
   rc_monitor_params_t p;
   rc_monitor_params_default(&p);

@@ -252,6 +252,66 @@ static void bad_settings_are_rejected(void **state) {
 
 /* Each missing argument is refused, and a planner that has not answered
  * has no alternatives to give. */
+/* A factory that counts what it makes and frees, and fails on request. */
+typedef struct {
+  const rc_system_t *sys;
+  int opened, closed, released;
+  int fail_at; /* the open call that fails (1-based); 0: none */
+} counting_factory_t;
+
+static int counting_open(void *ctx, size_t particles, int rollout, rc_model_t *out) {
+  counting_factory_t *c = ctx;
+  (void)rollout;
+  if (++c->opened == c->fail_at) {
+    return 0;
+  }
+  rc_powerchain_t *pc = rc_powerchain_create(c->sys, particles);
+  assert_non_null(pc);
+  *out = rc_powerchain_model(pc);
+  return 1;
+}
+
+static void counting_close(void *ctx, rc_model_t *model) {
+  ((counting_factory_t *)ctx)->closed++;
+  rc_powerchain_destroy(model->self);
+}
+
+static void counting_release(void *ctx) { ((counting_factory_t *)ctx)->released++; }
+
+/* The planner takes its models from the caller's factory: one per thread
+ * (and one more per thread for rollouts of another particle count), all
+ * closed and the factory released at destroy; a failed open is
+ * RC_E_NO_MEMORY, closes what was made and leaves the factory to the caller. */
+static void models_come_from_the_callers_factory(void **state) {
+  fixture_t *f = *state;
+  advance_standard(f, START);
+  rc_planner_config_t cfg;
+  config(&cfg, 200);
+  cfg.rollout_particles = PARTICLES / 2;
+  counting_factory_t c = {.sys = &f->scenario.system};
+  const rc_model_factory_t factory = {
+      .open = counting_open, .close = counting_close, .release = counting_release, .ctx = &c};
+  rc_status_t st = RC_E_STATE;
+  rc_parallel_t *par = rc_parallel_create_with(&cfg, 2, &factory, f->arena, f->arena_size, &st);
+  assert_int_equal(st, RC_OK);
+  assert_int_equal(c.opened, 4); /* tree and rollouts, two threads */
+  static rc_plan_t plan;
+  assert_int_equal(plan_with(par, f, 1, &plan), RC_OK);
+  assert_true(plan.chosen >= 0);
+  rc_parallel_destroy(par);
+  assert_int_equal(c.closed, 4);
+  assert_int_equal(c.released, 1);
+  c = (counting_factory_t){.sys = &f->scenario.system, .fail_at = 3};
+  assert_null(rc_parallel_create_with(&cfg, 2, &factory, f->arena, f->arena_size, &st));
+  assert_int_equal(st, RC_E_NO_MEMORY);
+  assert_int_equal(c.closed, 2); /* what it made before the failure */
+  assert_int_equal(c.released, 0);
+  rc_model_factory_t half = factory;
+  half.close = NULL;
+  assert_null(rc_parallel_create_with(&cfg, 2, &half, f->arena, f->arena_size, &st));
+  assert_int_equal(st, RC_E_INVALID_ARG);
+}
+
 static void every_missing_argument_is_refused_and_nothing_is_answered(void **state) {
   fixture_t *f = *state;
   advance_standard(f, START);
@@ -354,6 +414,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(deadline_on_the_real_clock_answers_or_falls_back, setup,
                                       teardown),
       cmocka_unit_test_setup_teardown(bad_settings_are_rejected, setup, teardown),
+      cmocka_unit_test_setup_teardown(models_come_from_the_callers_factory, setup, teardown),
       cmocka_unit_test_setup_teardown(every_missing_argument_is_refused_and_nothing_is_answered,
                                       setup, teardown),
       cmocka_unit_test_setup_teardown(more_threads_than_iterations_each_still_answer, setup,

@@ -54,10 +54,10 @@ enum { L1, L2, E1, E2 };
 static rc_system_t three_gensets(void) {
   rc_system_t sys;
   fixture_three_gensets(&sys);
-  sys.unit[2].prior[0] = (rc_normal_prior_t){2.8e-12, 1e-13}; /* C_P */
-  sys.unit[2].prior[1] = (rc_normal_prior_t){0.6e-8, 3e-9};   /* C_N */
-  sys.unit[2].initial_state = 1e-3;
-  sys.unit[4].prior[0] = (rc_normal_prior_t){0.2, 0.01}; /* M2's alpha */
+  BOOST(sys.unit[2]).c_p_mean = 2.8e-12, BOOST(sys.unit[2]).c_p_sd = 1e-13;
+  BOOST(sys.unit[2]).c_n_mean = 0.6e-8, BOOST(sys.unit[2]).c_n_sd = 3e-9;
+  BOOST(sys.unit[2]).leak_area_m2 = 1e-3;
+  ECC(sys.unit[4]).alpha_mean = 0.2, ECC(sys.unit[4]).alpha_sd = 0.01; /* M2's alpha */
   return sys;
 }
 
@@ -65,9 +65,9 @@ static rc_system_t three_gensets(void) {
 static void priors_by_dim(const rc_system_t *sys, rc_normal_prior_t *of) {
   for (size_t u = 0; u < sys->units; u++) {
     const rc_unit_t *unit = &sys->unit[u];
-    of[unit->param_dim] = unit->prior[0];
-    if (sys->group[unit->group].kind == RC_KIND_BOOST_LEAK) {
-      of[unit->param_dim + 1] = unit->prior[1];
+    of[unit->param_dim] = rc_system_prior(sys, u, 0);
+    if (sys->group[unit->group].kind == &rc_kind_boost_leak) {
+      of[unit->param_dim + 1] = rc_system_prior(sys, u, 1);
     }
   }
 }
@@ -94,7 +94,7 @@ static void dimensions_follow_the_system(void **state) {
   for (size_t u = 0; u < sys.units; u++) {
     assert_int_equal(sys.unit[u].state_dim, u);
     assert_int_equal(sys.unit[u].param_dim, param);
-    param += sys.group[sys.unit[u].group].kind == RC_KIND_BOOST_LEAK ? 2 : 1;
+    param += sys.group[sys.unit[u].group].kind == &rc_kind_boost_leak ? 2 : 1;
   }
   assert_int_equal(param, 8);
 }
@@ -361,7 +361,7 @@ static void prior_sample_starts_at_initial_state_with_equal_weights(void **state
     double total = 0.0;
     for (size_t i = 0; i < 999; i++) {
       for (size_t u = 0; u < sys->units; u++) {
-        assert_true(o.set.state[sys->unit[u].state_dim][i] == sys->unit[u].initial_state);
+        assert_true(o.set.state[sys->unit[u].state_dim][i] == rc_system_initial_state(sys, u, 0));
       }
       assert_close(o.set.weight[i], 1.0 / 999.0, 1e-15, 0.0);
       total += o.set.weight[i];
@@ -372,9 +372,9 @@ static void prior_sample_starts_at_initial_state_with_equal_weights(void **state
   /* Eq. 19 on the reference: no leaks, e1 = 2e-3, e2 = 1e-5. */
   const double eq19[4] = {0.0, 0.0, 2e-3, 1e-5};
   for (size_t u = 0; u < 4; u++) {
-    assert_true(systems[0].unit[u].initial_state == eq19[u]);
+    assert_true(rc_system_initial_state(&systems[0], u, 0) == eq19[u]);
   }
-  assert_true(systems[1].unit[2].initial_state == 1e-3);
+  assert_true(rc_system_initial_state(&systems[1], 2, 0) == 1e-3);
 }
 
 static void prior_sample_clamps_negative_draws_to_zero(void **state) {
@@ -384,7 +384,11 @@ static void prior_sample_clamps_negative_draws_to_zero(void **state) {
   const double sd = 2.0;
   rc_system_t sys = three_gensets();
   for (size_t u = 0; u < sys.units; u++) {
-    sys.unit[u].prior[0] = sys.unit[u].prior[1] = (rc_normal_prior_t){0.0, sd};
+    const rc_kind_t *kind = rc_system_unit_kind(&sys, u);
+    for (size_t k = 0; k < kind->params; k++) {
+      rc_kind_set_value(&sys.unit[u].model, kind->param[k].mean_offset, 0.0);
+      rc_kind_set_value(&sys.unit[u].model, kind->param[k].sd_offset, sd);
+    }
   }
   owned_set_t o;
   make_set_of(&o, &sys, PRIOR_N);

@@ -1594,7 +1594,7 @@ static void test_a_root_outside_the_bound_plans_without_the_shortcuts(void **sta
   fixture_t *f = *state;
   advance_standard(f, 8);
   const rc_unit_t *e1 = &f->scenario.system.unit[0];
-  f->root.state[e1->state_dim][PARTICLES - 1] = 1.5 * e1->engine.max_leak_area_m2;
+  f->root.state[e1->state_dim][PARTICLES - 1] = 1.5 * BOOST(*e1).engine.max_leak_area_m2;
   assert_false(f->model.ops->bound_holds(f->model.self, &f->root));
   rc_planner_config_t cfg;
   full_particle_config(&cfg, 40);
@@ -1621,7 +1621,7 @@ static void use_system(fixture_t *f, size_t groups, const fixture_group_t *spec)
 static void test_a_system_of_one_group_plans_the_optimum(void **state) {
   fixture_t *f = *state;
   const fixture_group_t gensets = {.name = "genset",
-                                   .kind = RC_KIND_BOOST_LEAK,
+                                   .kind = &rc_kind_boost_leak,
                                    .units = 3,
                                    .unit = {"G1", "G2", "G3"},
                                    .rated_kw = {30.0, 30.0, 25.0}};
@@ -1638,9 +1638,9 @@ static void test_a_system_of_one_group_plans_the_optimum(void **state) {
 static void test_local_search_three_groups(void **state) {
   fixture_t *f = *state;
   const fixture_group_t spec[3] = {
-      {.name = "engine", .kind = RC_KIND_BOOST_LEAK, .units = 2, .unit = {"E1", "E2"}},
-      {.name = "motor", .kind = RC_KIND_ECCENTRICITY, .units = 2, .unit = {"M1", "M2"}},
-      {.name = "aft", .kind = RC_KIND_ECCENTRICITY, .units = 2, .unit = {"A1", "A2"}},
+      {.name = "engine", .kind = &rc_kind_boost_leak, .units = 2, .unit = {"E1", "E2"}},
+      {.name = "motor", .kind = &rc_kind_eccentricity, .units = 2, .unit = {"M1", "M2"}},
+      {.name = "aft", .kind = &rc_kind_eccentricity, .units = 2, .unit = {"A1", "A2"}},
   };
   use_system(f, 3, spec);
   assert_int_equal(f->scenario.system.configurations, 27);
@@ -1662,9 +1662,9 @@ static void test_local_search_summed_risk_with_penalty(void **state) {
  * answer is exactly the answer's replayed risk. */
 static void use_eight_gensets(fixture_t *f) {
   fixture_group_t spec[2] = {
-      {.name = "genset", .kind = RC_KIND_BOOST_LEAK, .units = 8,
+      {.name = "genset", .kind = &rc_kind_boost_leak, .units = 8,
        .unit = {"G1", "G2", "G3", "G4", "G5", "G6", "G7", "G8"}},
-      {.name = "motor", .kind = RC_KIND_ECCENTRICITY, .units = 2, .unit = {"M1", "M2"}},
+      {.name = "motor", .kind = &rc_kind_eccentricity, .units = 2, .unit = {"M1", "M2"}},
   };
   for (size_t k = 0; k < 8; k++) {
     spec[0].rated_kw[k] = 9.0; /* small: the plans carry risk */

@@ -35,7 +35,7 @@ static rc_system_t three_motors(void) {
 }
 
 static int is_leak(const rc_system_t *sys, size_t u) {
-  return sys->group[sys->unit[u].group].kind == RC_KIND_BOOST_LEAK;
+  return sys->group[sys->unit[u].group].kind == &rc_kind_boost_leak;
 }
 
 /* P_max(A) from the page for an engine rated `rated` kW:
@@ -120,7 +120,7 @@ static void generators_must_supply_d_and_motors_deliver_p(void **state) {
     const rc_system_t *sys = &systems[k];
     const rc_demand_t d = rc_powerchain_demand(sys, 40.0);
     for (size_t g = 0; g < sys->groups; g++) {
-      const double want = sys->group[g].kind == RC_KIND_BOOST_LEAK ? d.electrical_demand_kw
+      const double want = sys->group[g].kind == &rc_kind_boost_leak ? d.electrical_demand_kw
                                                                    : d.motor_power_kw;
       assert_true(rc_powerchain_group_demand_kw(sys, g, &d) == want);
     }
@@ -195,8 +195,8 @@ static void motor_shortfall_with_one_failed_motor(void **state) {
 static void shortfall_sums_the_running_units_own_ratings(void **state) {
   (void)state;
   const rc_system_t gens = three_gensets(); /* G1, G2 108 kW, G3 60 kW */
-  assert_true(gens.unit[2].engine.rated_power_kw == 60.0);
-  assert_true(gens.unit[0].engine.rated_power_kw == 108.0);
+  assert_true(BOOST(gens.unit[2]).engine.rated_power_kw == 60.0);
+  assert_true(BOOST(gens.unit[0]).engine.rated_power_kw == 108.0);
   fixture_set_t o;
   fixture_set(&o, &gens, 1, 1); /* no leaks: P_max = rated */
   rc_demand_t d = {.motor_power_kw = 0.0, .electrical_demand_kw = 168.0};
@@ -402,14 +402,14 @@ static void risk_is_zero_when_every_particle_copes_and_one_when_none_does(void *
 static void wear_is_the_state_over_the_units_own_failure_level(void **state) {
   (void)state;
   rc_system_t sys = three_gensets();
-  sys.unit[2].engine.max_leak_area_m2 = 0.02;
-  sys.unit[4].motor.failure_eccentricity = 5.0;
-  assert_close(rc_powerchain_unit_wear(&sys, 0, 0.0), 0.0, 0.0, 0.0);
-  assert_close(rc_powerchain_unit_wear(&sys, 0, 0.005), 0.5, 1e-15, 0.0);
-  assert_close(rc_powerchain_unit_wear(&sys, 2, 0.005), 0.25, 1e-15, 0.0);
-  assert_close(rc_powerchain_unit_wear(&sys, 3, 2.5), 0.25, 1e-15, 0.0);
-  assert_close(rc_powerchain_unit_wear(&sys, 4, 2.5), 0.5, 1e-15, 0.0);
-  assert_close(rc_powerchain_unit_wear(&sys, 4, 5.0), 1.0, 1e-15, 0.0);
+  BOOST(sys.unit[2]).engine.max_leak_area_m2 = 0.02;
+  ECC(sys.unit[4]).motor.failure_eccentricity = 5.0;
+  assert_close(rc_powerchain_unit_wear(&sys, 0, (const double[]){0.0}), 0.0, 0.0, 0.0);
+  assert_close(rc_powerchain_unit_wear(&sys, 0, (const double[]){0.005}), 0.5, 1e-15, 0.0);
+  assert_close(rc_powerchain_unit_wear(&sys, 2, (const double[]){0.005}), 0.25, 1e-15, 0.0);
+  assert_close(rc_powerchain_unit_wear(&sys, 3, (const double[]){2.5}), 0.25, 1e-15, 0.0);
+  assert_close(rc_powerchain_unit_wear(&sys, 4, (const double[]){2.5}), 0.5, 1e-15, 0.0);
+  assert_close(rc_powerchain_unit_wear(&sys, 4, (const double[]){5.0}), 1.0, 1e-15, 0.0);
 }
 
 /* --- Transition --- */
@@ -427,7 +427,7 @@ static void transition_copies_parameters_and_weights_unchanged(void **state) {
   assert_ptr_not_equal(copy, &sys);
   assert_int_equal(copy->configurations, 21);
   assert_string_equal(copy->unit[2].name, "G3");
-  assert_true(copy->unit[2].engine.rated_power_kw == 60.0);
+  assert_true(BOOST(copy->unit[2]).engine.rated_power_kw == 60.0);
   const rc_demand_t d = rc_powerchain_demand(&sys, 40.0);
   for (size_t c = 0; c < sys.configurations; c++) {
     assert_int_equal(rc_powerchain_transition(pc, &in.set, &out.set, c, &d), RC_OK);
@@ -483,7 +483,7 @@ static void running_generators_share_demand_in_proportion_to_rating(void **state
         const size_t p = sys.unit[u].param_dim;
         const double want = ref_leak(a0, d.electrical_demand_kw * cases[k].share[u],
                                      in.set.param[p][i], in.set.param[p + 1][i],
-                                     sys.unit[u].engine.rated_power_kw);
+                                     BOOST(sys.unit[u]).engine.rated_power_kw);
         assert_true(want > a0);
         assert_close(out.set.state[u][i], want, 0.0, 1e-5 * (want - a0) + 1e-10);
       }
@@ -507,7 +507,7 @@ static void reference_splits_exactly_in_halves_as_today(void **state) {
   fixture_set(&out, &sys, n, 0);
   rc_powerchain_t *pc = rc_powerchain_create(&sys, n);
   assert_non_null(pc);
-  const rc_engine_params_t engines_params[2] = {sys.unit[0].engine, sys.unit[1].engine};
+  const rc_engine_params_t engines_params[2] = {BOOST(sys.unit[0]).engine, BOOST(sys.unit[1]).engine};
   rc_engine_integrator_t *integ = rc_engine_integrator_create(engines_params, 2, n);
   assert_non_null(integ);
   const rc_demand_t d = rc_powerchain_demand(&sys, 50.0);
@@ -529,13 +529,13 @@ static void reference_splits_exactly_in_halves_as_today(void **state) {
       }
     }
     assert_int_equal(rc_engine_integrate(integ, leak, c_p, c_n, share, running,
-                                         sys.unit[0].engine.operating_hours * 3600.0, NULL),
+                                         BOOST(sys.unit[0]).engine.operating_hours * 3600.0, NULL),
                      RC_OK);
     assert_int_equal(rc_powerchain_transition(pc, &in.set, &out.set, c, &d), RC_OK);
     for (size_t u = 0; u < 2; u++) {
       assert_memory_equal(out.set.state[u], leak + u * n, n * sizeof(double));
     }
-    const rc_motor_params_t *mp = &sys.unit[2].motor;
+    const rc_motor_params_t *mp = &ECC(sys.unit[2]).motor;
     const int both = motors == 0x3;
     for (size_t i = 0; i < n; i++) {
       for (size_t m = 0; m < 2; m++) {
@@ -572,7 +572,7 @@ static void a_failed_motor_carries_nothing(void **state) {
   assert_int_equal(rc_powerchain_transition(pc, &in.set, &out.set, 8, &d), RC_OK);
   for (size_t i = 0; i < 3; i++) {
     assert_true(out.set.state[2][i] == in.set.state[2][i]);
-    const double want = rc_motor_next_eccentricity(&ref.unit[3].motor, in.set.state[3][i],
+    const double want = rc_motor_next_eccentricity(&ECC(ref.unit[3]).motor, in.set.state[3][i],
                                                    in.set.param[5][i], 30.0, 1.0);
     assert_true(out.set.state[3][i] == want); /* M2 carries all of P alone */
   }
@@ -594,7 +594,7 @@ static void a_failed_motor_carries_nothing(void **state) {
     for (size_t m = 0; m < 3; m++) {
       const rc_unit_t *unit = &sys.unit[2 + m];
       const double phi = rated[m] / 90.0;
-      const double want = rc_motor_next_eccentricity(&unit->motor, in.set.state[2 + m][i],
+      const double want = rc_motor_next_eccentricity(&ECC(*unit).motor, in.set.state[2 + m][i],
                                                      in.set.param[unit->param_dim][i],
                                                      45.0 * phi, phi);
       assert_close(out.set.state[2 + m][i], want, 1e-14, 0.0);
@@ -610,7 +610,7 @@ static void a_failed_motor_carries_nothing(void **state) {
     for (size_t m = 1; m < 3; m++) {
       const rc_unit_t *unit = &sys.unit[2 + m];
       const double phi = rated[m] / 55.0;
-      const double want = rc_motor_next_eccentricity(&unit->motor, in.set.state[2 + m][i],
+      const double want = rc_motor_next_eccentricity(&ECC(*unit).motor, in.set.state[2 + m][i],
                                                      in.set.param[unit->param_dim][i],
                                                      45.0 * phi, phi);
       assert_close(out.set.state[2 + m][i], want, 1e-14, 0.0);

@@ -12,6 +12,7 @@
 #include <string.h>
 
 #include "reconf/scenario.h"
+#include "system_fixture.h"
 
 #ifndef RECONF_SOURCE_DIR
 #error "tests/CMakeLists.txt passes RECONF_SOURCE_DIR for the scenarios/ folder"
@@ -41,25 +42,9 @@ static void assert_same_unit(const rc_unit_t *a, const rc_unit_t *b) {
   SAME(group);
   SAME(state_dim);
   SAME(param_dim);
-  SAME(engine.rated_power_kw);
-  SAME(engine.min_power_fraction);
-  SAME(engine.critical_leak_area_m2);
-  SAME(engine.max_leak_area_m2);
-  SAME(engine.boost_pressure_pa);
-  SAME(engine.ambient_pressure_pa);
-  SAME(engine.idle_speed_rpm);
-  SAME(engine.speed_range_rpm);
-  SAME(engine.vibration_points);
-  SAME(engine.vibration_speed_rpm);
-  SAME(engine.vibration_factor);
-  SAME(engine.operating_hours);
-  SAME(engine.rel_tol);
-  SAME(engine.abs_tol_m2);
-  SAME(motor.rated_power_kw);
-  SAME(motor.failure_eccentricity);
-  SAME(motor.growth_base);
-  SAME(prior);
-  SAME(initial_state);
+  SAME(model);
+  SAME(min_on_steps);
+  SAME(min_off_steps);
   assert_memory_equal(a, b, sizeof *a);
 }
 
@@ -161,9 +146,9 @@ static void default_scenario_is_the_reference_vessel(void **state) {
   assert_true(sys->electrical.efficiency == 0.85 && sys->electrical.hotel_load_kw == 6.0);
   assert_int_equal(sys->groups, 2);
   assert_string_equal(sys->group[0].name, "engine");
-  assert_int_equal(sys->group[0].kind, RC_KIND_BOOST_LEAK);
+  assert_int_equal(sys->group[0].kind, &rc_kind_boost_leak);
   assert_string_equal(sys->group[1].name, "motor");
-  assert_int_equal(sys->group[1].kind, RC_KIND_ECCENTRICITY);
+  assert_int_equal(sys->group[1].kind, &rc_kind_eccentricity);
   assert_int_equal(sys->units, 4);
   const char *names[] = {"E1", "E2", "M1", "M2"};
   for (size_t u = 0; u < 4; u++) {
@@ -171,18 +156,18 @@ static void default_scenario_is_the_reference_vessel(void **state) {
   }
   for (size_t u = 0; u < 2; u++) {
     const rc_unit_t *e = &sys->unit[u];
-    assert_true(e->engine.rated_power_kw == 108.0 && e->engine.min_power_fraction == 0.25);
-    assert_true(e->engine.critical_leak_area_m2 == 0.002 && e->engine.max_leak_area_m2 == 0.01);
-    assert_true(e->engine.operating_hours == 3.5 && e->engine.vibration_points == 6);
-    assert_true(e->prior[0].mean == 1.4e-12 && e->prior[0].sd == 2e-13);
-    assert_true(e->prior[1].mean == 1.2e-8 && e->prior[1].sd == 2e-9);
-    assert_true(e->initial_state == 0.0);
+    assert_true(BOOST(*e).engine.rated_power_kw == 108.0 && BOOST(*e).engine.min_power_fraction == 0.25);
+    assert_true(BOOST(*e).engine.critical_leak_area_m2 == 0.002 && BOOST(*e).engine.max_leak_area_m2 == 0.01);
+    assert_true(BOOST(*e).engine.operating_hours == 3.5 && BOOST(*e).engine.vibration_points == 6);
+    assert_true(BOOST(*e).c_p_mean == 1.4e-12 && BOOST(*e).c_p_sd == 2e-13);
+    assert_true(BOOST(*e).c_n_mean == 1.2e-8 && BOOST(*e).c_n_sd == 2e-9);
+    assert_true(BOOST(*e).leak_area_m2 == 0.0);
     const rc_unit_t *m = &sys->unit[2 + u];
-    assert_true(m->motor.rated_power_kw == 35.0 && m->motor.failure_eccentricity == 10.0);
-    assert_true(m->motor.growth_base == 0.6);
-    assert_true(m->prior[0].mean == 0.1 && m->prior[0].sd == 3e-3);
+    assert_true(ECC(*m).motor.rated_power_kw == 35.0 && ECC(*m).motor.failure_eccentricity == 10.0);
+    assert_true(ECC(*m).motor.growth_base == 0.6);
+    assert_true(ECC(*m).alpha_mean == 0.1 && ECC(*m).alpha_sd == 3e-3);
   }
-  assert_true(sys->unit[2].initial_state == 2e-3 && sys->unit[3].initial_state == 1e-5);
+  assert_true(ECC(sys->unit[2]).eccentricity == 2e-3 && ECC(sys->unit[3]).eccentricity == 1e-5);
   assert_int_equal(sys->configurations, 9);
   assert_string_equal(config_name(sys, 0), "E1/M1");
   assert_string_equal(config_name(sys, 8), "E1+E2/M1+M2");
@@ -254,11 +239,11 @@ static void dump_of_modified_scenario_with_40_steps_parses_back_identically(void
   rc_scenario_t s = modified(40);
   assert_int_equal(s.steps, 40);
   assert_true(s.speed_mps[5] == 3.0 + 0.0731 * 5.0 + 1e-13 * 25.0);
-  assert_true(s.system.unit[0].engine.vibration_points == 9);
-  assert_true(s.system.unit[1].engine.vibration_points == 1);
-  assert_true(s.system.unit[1].engine.rated_power_kw == 123.456);
-  assert_true(s.system.unit[1].initial_state == 2.5e-4);
-  assert_true(s.system.unit[3].motor.rated_power_kw == 40.0);
+  assert_true(BOOST(s.system.unit[0]).engine.vibration_points == 9);
+  assert_true(BOOST(s.system.unit[1]).engine.vibration_points == 1);
+  assert_true(BOOST(s.system.unit[1]).engine.rated_power_kw == 123.456);
+  assert_true(BOOST(s.system.unit[1]).leak_area_m2 == 2.5e-4);
+  assert_true(ECC(s.system.unit[3]).motor.rated_power_kw == 40.0);
   assert_int_equal(s.system.configurations, 7);
   assert_int_equal(rc_scenario_validate(&s, NULL), RC_OK);
   assert_round_trip(&s);
@@ -316,7 +301,7 @@ static void every_documented_key_appears_in_the_dump_under_its_section(void **st
   s.sea_state_speed_factor[1] = 1.1;
   char *text = dump(&s);
   const size_t n = rc_scenario_key_count();
-  assert_true(n >= 45);
+  assert_true(n >= 25); /* the fixed sections' keys; the kinds' are below */
   assert_null(rc_scenario_key_info(n));
   for (size_t i = 0; i < n; i++) {
     const rc_scenario_key_info_t *k = rc_scenario_key_info(i);
@@ -346,6 +331,26 @@ static void every_documented_key_appears_in_the_dump_under_its_section(void **st
       fail_msg("key %s not under [%s] in the dump", k->key, k->section);
     }
   }
+  /* Every key of each group's kind, and the structure, in its section. */
+  static const char *const group_keys[] = {"kind", "units", "delivers", "min_on_steps",
+                                           "min_off_steps"};
+  for (size_t g = 0; g < s.system.groups; g++) {
+    const rc_kind_t *kind = s.system.group[g].kind;
+    char header[64];
+    snprintf(header, sizeof header, "\n[%s]\n", s.system.group[g].name);
+    const char *sec = strstr(text, header);
+    assert_non_null(sec);
+    const char *next_sec = strstr(sec + 1, "\n[");
+    for (size_t i = 0; i < kind->keys + 5; i++) {
+      const char *name = i < kind->keys ? kind->key[i].name : group_keys[i - kind->keys];
+      char line[80];
+      snprintf(line, sizeof line, "\n%s = ", name);
+      const char *key = strstr(sec, line);
+      if (key == NULL || (next_sec != NULL && key > next_sec)) {
+        fail_msg("key %s not under [%s] in the dump", name, s.system.group[g].name);
+      }
+    }
+  }
   free(text);
 }
 
@@ -365,23 +370,23 @@ static void overriding_one_key_changes_just_that_key(void **state) {
 
   /* A group default applies to every unit of the group. */
   expected = reference();
-  expected.system.unit[2].motor.rated_power_kw = 40.0;
-  expected.system.unit[3].motor.rated_power_kw = 40.0;
+  ECC(expected.system.unit[2]).motor.rated_power_kw = 40.0;
+  ECC(expected.system.unit[3]).motor.rated_power_kw = 40.0;
   got = parse_ok("[motor]\nrated_power_kw = 40\n"); /* not the engine's key of that name */
   assert_same_scenario(&expected, &got);
 
   /* A unit section overrides one unit, whatever the order of the sections. */
   expected = reference();
-  expected.system.unit[0].initial_state = 1e-4;
-  expected.system.unit[1].initial_state = 2e-4;
-  expected.system.unit[1].prior[0].sd = 1e-13;
+  BOOST(expected.system.unit[0]).leak_area_m2 = 1e-4;
+  BOOST(expected.system.unit[1]).leak_area_m2 = 2e-4;
+  BOOST(expected.system.unit[1]).c_p_sd = 1e-13;
   got = parse_ok(
       "[engine.E2]\nleak_area_m2 = 2e-4\nc_p_sd = 1e-13\n[engine]\nleak_area_m2 = 1e-4\n");
   assert_same_scenario(&expected, &got);
 
   expected = reference();
-  expected.system.unit[2].initial_state = 0.5;
-  expected.system.unit[3].initial_state = 0.25;
+  ECC(expected.system.unit[2]).eccentricity = 0.5;
+  ECC(expected.system.unit[3]).eccentricity = 0.25;
   got = parse_ok("[motor]\neccentricity = 0.5\n[motor.M2]\neccentricity = 0.25\n");
   assert_same_scenario(&expected, &got);
 }
@@ -465,20 +470,20 @@ static void overriding_both_vibration_lists_changes_the_table_length(void **stat
   rc_scenario_t got =
       parse_ok("[engine]\nvibration_speed_rpm = 0, 1000, 2000\nvibration_factor = 0, 0.5, 1\n");
   for (size_t u = 0; u < 2; u++) {
-    const rc_engine_params_t *e = &got.system.unit[u].engine;
+    const rc_engine_params_t *e = &BOOST(got.system.unit[u]).engine;
     assert_int_equal(e->vibration_points, 3);
     assert_true(e->vibration_speed_rpm[1] == 1000.0 && e->vibration_factor[2] == 1.0);
     assert_true(e->vibration_speed_rpm[3] == 0.0); /* no stale rows */
   }
   /* A same-length override of one list keeps the other. */
   got = parse_ok("[engine]\nvibration_factor = 0, 0.2, 0.4, 0.2, 0.6, 1.1\n");
-  assert_int_equal(got.system.unit[1].engine.vibration_points, 6);
-  assert_true(got.system.unit[1].engine.vibration_factor[5] == 1.1);
-  assert_true(got.system.unit[1].engine.vibration_speed_rpm[5] == 2500.0);
+  assert_int_equal(BOOST(got.system.unit[1]).engine.vibration_points, 6);
+  assert_true(BOOST(got.system.unit[1]).engine.vibration_factor[5] == 1.1);
+  assert_true(BOOST(got.system.unit[1]).engine.vibration_speed_rpm[5] == 2500.0);
   /* One unit's own table. */
   got = parse_ok("[engine.E2]\nvibration_speed_rpm = 0, 2500\nvibration_factor = 0, 1\n");
-  assert_int_equal(got.system.unit[0].engine.vibration_points, 6);
-  assert_int_equal(got.system.unit[1].engine.vibration_points, 2);
+  assert_int_equal(BOOST(got.system.unit[0]).engine.vibration_points, 6);
+  assert_int_equal(BOOST(got.system.unit[1]).engine.vibration_points, 2);
 }
 
 /* --- Other systems --- */
@@ -505,20 +510,20 @@ static void three_gensets_and_two_motors_give_21_configurations(void **state) {
   assert_string_equal(config_name(sys, 20), "G1+G2+G3/M1+M2");
   assert_int_equal(rc_system_standard(sys), 20);
   /* Ratings per unit; the rest from the reference's E1 and M1. */
-  assert_true(sys->unit[0].engine.rated_power_kw == 108.0);
-  assert_true(sys->unit[1].engine.rated_power_kw == 108.0);
-  assert_true(sys->unit[2].engine.rated_power_kw == 60.0);
+  assert_true(BOOST(sys->unit[0]).engine.rated_power_kw == 108.0);
+  assert_true(BOOST(sys->unit[1]).engine.rated_power_kw == 108.0);
+  assert_true(BOOST(sys->unit[2]).engine.rated_power_kw == 60.0);
   const rc_scenario_t ref_scenario = reference();
   const rc_system_t *ref = &ref_scenario.system;
   for (size_t u = 0; u < 3; u++) {
     rc_unit_t expected = ref->unit[0];
-    expected.engine.rated_power_kw = sys->unit[u].engine.rated_power_kw;
+    BOOST(expected).engine.rated_power_kw = BOOST(sys->unit[u]).engine.rated_power_kw;
     snprintf(expected.name, sizeof expected.name, "G%zu", u + 1);
     expected.state_dim = u;
     expected.param_dim = 2 * u;
     assert_same_unit(&expected, &sys->unit[u]);
   }
-  assert_true(sys->unit[3].initial_state == 2e-3 && sys->unit[4].initial_state == 1e-5);
+  assert_true(ECC(sys->unit[3]).eccentricity == 2e-3 && ECC(sys->unit[4]).eccentricity == 1e-5);
   assert_int_equal(sys->unit[3].param_dim, 6);
   assert_int_equal(rc_scenario_validate(&s, NULL), RC_OK);
   assert_round_trip(&s);
@@ -532,7 +537,7 @@ static void a_group_section_alone_can_change_its_units(void **state) {
   assert_int_equal(s.system.units, 5);
   assert_int_equal(s.system.configurations, 21);
   assert_string_equal(s.system.unit[2].name, "E3");
-  assert_true(s.system.unit[4].initial_state == 1e-5);
+  assert_true(ECC(s.system.unit[4]).eccentricity == 1e-5);
   assert_round_trip(&s);
 }
 
@@ -593,7 +598,7 @@ static void restricted_reference_example_forbids_e2_m1_and_rests_m2(void **state
 static void a_mission_no_configuration_can_meet_is_not_an_error(void **state) {
   (void)state;
   rc_scenario_t s = parse_ok("[engine]\nrated_power_kw = 1\n[motor]\nrated_power_kw = 1\n");
-  assert_true(s.system.unit[0].engine.rated_power_kw == 1.0);
+  assert_true(BOOST(s.system.unit[0]).engine.rated_power_kw == 1.0);
   assert_int_equal(rc_scenario_validate(&s, NULL), RC_OK);
 }
 
@@ -750,7 +755,7 @@ static const bad_case_t bad_cases[] = {
      "engine.E2", "units"},
     {"kind in a unit section", OK_PREFIX "[motor.M1]\nkind = eccentricity\n", RC_E_INVALID_ARG, 4,
      "motor.M1", "kind"},
-    {"key of the other kind", OK_PREFIX "[motor]\nleak_area_m2 = 0\n", RC_E_UNKNOWN_KEY, 4,
+    {"key of another kind", OK_PREFIX "[motor]\nleak_area_m2 = 0\n", RC_E_UNKNOWN_KEY, 4,
      "motor", "leak_area_m2"},
     {"unknown kind", OK_PREFIX "[engine]\nkind = diesel\n", RC_E_INVALID_ARG, 4, "engine", "kind"},
     {"group with no units",
@@ -917,7 +922,7 @@ static void validate_rejects_inconsistent_systems_built_in_code(void **state) {
   (void)state;
   rc_scenario_error_t err;
   rc_scenario_t s = reference();
-  s.system.unit[1].engine.operating_hours = 4.0; /* group-wide, must agree */
+  BOOST(s.system.unit[1]).engine.operating_hours = 4.0; /* group-wide, must agree */
   assert_int_equal(rc_scenario_validate(&s, &err), RC_E_INVALID_ARG);
   assert_string_equal(err.section, "engine");
   assert_string_equal(err.key, "operating_hours");
@@ -926,7 +931,7 @@ static void validate_rejects_inconsistent_systems_built_in_code(void **state) {
   assert_int_equal(rc_scenario_validate(&s, &err), RC_E_INVALID_ARG);
   assert_string_equal(err.key, "M1");
   s = reference();
-  s.system.unit[1].engine.vibration_speed_rpm[2] = 100.0;
+  BOOST(s.system.unit[1]).engine.vibration_speed_rpm[2] = 100.0;
   assert_int_equal(rc_scenario_validate(&s, &err), RC_E_INVALID_ARG);
   assert_string_equal(err.section, "engine.E2");
   assert_string_equal(err.key, "vibration_speed_rpm");
@@ -1005,7 +1010,7 @@ static void the_examples_describe_their_systems(void **state) {
   (void)state;
   rc_scenario_t s = parse_file("three_gensets.ini");
   assert_int_equal(s.system.configurations, 21);
-  assert_true(s.system.unit[2].engine.rated_power_kw == 60.0);
+  assert_true(BOOST(s.system.unit[2]).engine.rated_power_kw == 60.0);
   rc_scenario_t g = parse_ok(three_gensets);
   assert_same_scenario(&g, &s);
 
@@ -1016,9 +1021,9 @@ static void the_examples_describe_their_systems(void **state) {
   s = parse_file("three_motors.ini");
   assert_int_equal(s.system.group[1].units, 3);
   assert_int_equal(s.system.configurations, 21);
-  assert_true(s.system.unit[2].motor.rated_power_kw == 35.0);
-  assert_true(s.system.unit[4].motor.rated_power_kw == 20.0);
-  assert_true(s.system.unit[2].initial_state == 2e-3 && s.system.unit[4].initial_state == 1e-5);
+  assert_true(ECC(s.system.unit[2]).motor.rated_power_kw == 35.0);
+  assert_true(ECC(s.system.unit[4]).motor.rated_power_kw == 20.0);
+  assert_true(ECC(s.system.unit[2]).eccentricity == 2e-3 && ECC(s.system.unit[4]).eccentricity == 1e-5);
 }
 
 /* In-range values the models cannot take are refused at load, with the key
@@ -1068,7 +1073,7 @@ static void values_that_break_the_models_are_refused_with_the_key(void **state) 
   }
   /* A scenario built in code is checked the same way. */
   rc_scenario_default(&s);
-  s.system.unit[0].engine.boost_pressure_pa = 1e300;
+  BOOST(s.system.unit[0]).engine.boost_pressure_pa = 1e300;
   rc_scenario_error_t err;
   assert_int_equal(rc_scenario_validate(&s, &err), RC_E_INVALID_ARG);
   assert_string_equal(err.key, "boost_pressure_pa");
@@ -1189,7 +1194,7 @@ static void validate_rejects_malformed_systems_with_the_place_named(void **state
     /* a group's own faults: [group] units */
     case 2: snprintf(sys->group[1].name, RC_NAME_MAX, "mo tor"), section = "mo tor"; break;
     case 3: snprintf(sys->group[1].name, RC_NAME_MAX, "vessel"), section = "vessel"; break;
-    case 4: sys->group[1].kind = RC_KINDS, section = "motor"; break;
+    case 4: sys->group[1].kind = NULL, section = "motor"; break;
     case 5: sys->group[1].units = 0, section = "motor"; break;
     case 6: sys->group[1].units = RC_MAX_GROUP_UNITS + 1, section = "motor"; break;
     case 7: sys->group[1].first_unit = 1, section = "motor"; break;
@@ -1208,10 +1213,10 @@ static void validate_rejects_malformed_systems_with_the_place_named(void **state
     case 17: s.steps = 0, section = "mission", key = "speeds_mps"; break;
     case 18: s.steps = RC_MAX_STEPS + 1, section = "mission", key = "speeds_mps"; break;
     case 19: s.speed_sd_steps = 3, section = "mission", key = "speeds_sd_mps"; break;
-    case 20: sys->unit[0].engine.vibration_points = 0, section = "engine";
+    case 20: BOOST(sys->unit[0]).engine.vibration_points = 0, section = "engine";
       key = "vibration_speed_rpm";
       break;
-    case 21: sys->unit[1].engine.vibration_points = RC_MAX_VIBRATION_POINTS + 1;
+    case 21: BOOST(sys->unit[1]).engine.vibration_points = RC_MAX_VIBRATION_POINTS + 1;
       section = "engine.E2", key = "vibration_speed_rpm";
       break;
     default: s.sea_factors = 0, section = "mission", key = "sea_state_speed_factors"; break;

@@ -10,17 +10,28 @@
 
 #include "reconf/system.h"
 
-static void kind_names_parse_back_and_unknown_ones_are_refused(void **state) {
+static void the_reference_is_built_from_the_kinds_defaults(void **state) {
   (void)state;
-  rc_model_kind_t kind = RC_KINDS;
-  for (int k = 0; k < RC_KINDS; k++) {
-    assert_int_equal(rc_model_kind_parse(rc_model_kind_name((rc_model_kind_t)k), &kind), RC_OK);
-    assert_int_equal(kind, k);
+  rc_system_t sys;
+  rc_system_reference(&sys);
+  assert_ptr_equal(sys.group[0].kind, &rc_kind_boost_leak);
+  assert_ptr_equal(sys.group[1].kind, &rc_kind_eccentricity);
+  assert_int_equal(sys.group[0].stage, RC_STAGE_ELECTRICAL);
+  assert_int_equal(sys.group[1].stage, RC_STAGE_SHAFT);
+  /* Eq. 19: E1, E2 without a leak; M1 2e-3 (the kind's default), M2 1e-5. */
+  const double eq19[] = {0.0, 0.0, 2e-3, 1e-5};
+  for (size_t u = 0; u < sys.units; u++) {
+    assert_true(rc_system_initial_state(&sys, u, 0) == eq19[u]);
   }
-  assert_string_equal(rc_model_kind_name(RC_KINDS), "?");
-  assert_int_equal(rc_model_kind_parse("diesel", &kind), RC_E_NOT_FOUND);
-  assert_int_equal(rc_model_kind_parse(NULL, &kind), RC_E_INVALID_ARG);
-  assert_int_equal(rc_model_kind_parse("boost_leak", NULL), RC_E_INVALID_ARG);
+  /* Eq. 21's priors, by parameter. */
+  assert_true(rc_system_prior(&sys, 0, 0).mean == 1.4e-12 && rc_system_prior(&sys, 0, 0).sd == 2e-13);
+  assert_true(rc_system_prior(&sys, 1, 1).mean == 1.2e-8 && rc_system_prior(&sys, 1, 1).sd == 2e-9);
+  assert_true(rc_system_prior(&sys, 3, 0).mean == 0.1 && rc_system_prior(&sys, 3, 0).sd == 3e-3);
+  char label[64];
+  assert_string_equal(rc_system_dim_label(&sys, 1, 3, label, sizeof label), "M2 eccentricity");
+  assert_string_equal(rc_system_dim_label(&sys, 0, 3, label, sizeof label), "E2 c_n");
+  assert_string_equal(rc_system_dim_label(&sys, 0, 5, label, sizeof label), "M2 alpha");
+  assert_string_equal(rc_system_dim_label(&sys, 0, 6, label, sizeof label), "?");
 }
 
 /* Each layout the library cannot number is refused with its reason. */
@@ -34,7 +45,7 @@ static void layouts_that_cannot_be_numbered_are_refused_with_the_reason(void **s
     const char *needle;
   } bad[] = {
       {0, "1 to 4 groups"}, {1, "1 to 4 groups"},    {2, "1 to 8 units"},
-      {3, "1 to 8 units"},  {4, "unknown failure"}, {5, "more than 16 units"},
+      {3, "1 to 8 units"},  {4, "without a kind"}, {5, "more than 16 units"},
       {6, "more than 1024 configurations"},
   };
   for (size_t b = 0; b < sizeof bad / sizeof bad[0]; b++) {
@@ -45,9 +56,10 @@ static void layouts_that_cannot_be_numbered_are_refused_with_the_reason(void **s
     case 1: sys.groups = RC_MAX_GROUPS + 1; break;
     case 2: sys.group[1].units = 0; break;
     case 3: sys.group[1].units = RC_MAX_GROUP_UNITS + 1; break;
-    case 4: sys.group[1].kind = RC_KINDS; break;
+    case 4: sys.group[1].kind = NULL; break;
     case 5: /* 8 + 8 + 1 units in three groups */
       sys.groups = 3, sys.group[0].units = sys.group[1].units = 8, sys.group[2].units = 1;
+      sys.group[2].kind = &rc_kind_eccentricity;
       break;
     default: /* 255 x 7 combinations */
       sys.group[0].units = 8, sys.group[1].units = 3;
@@ -223,7 +235,7 @@ static void the_fingerprint_covers_each_constraint(void **state) {
 
 int main(void) {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(kind_names_parse_back_and_unknown_ones_are_refused),
+      cmocka_unit_test(the_reference_is_built_from_the_kinds_defaults),
       cmocka_unit_test(layouts_that_cannot_be_numbered_are_refused_with_the_reason),
       cmocka_unit_test(restricting_keeps_the_chosen_in_order_and_never_none),
       cmocka_unit_test(lookups_of_nothing_find_nothing),

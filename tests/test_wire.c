@@ -381,7 +381,7 @@ static void crash_inputs_are_refused_with_the_field_named(void **state) {
   } cases[] = {
       {HEALTH, "weight_count", 0, 0x10000000u, "weight_count 268435456 outside 0..1000"},
       {HEALTH, "particle_count", 0, 0x10000000u, "particle_count 268435456 outside 1..1000"},
-      {HEALTH, "state_dim", 0, 0x10000000u, "state_dim 268435456 outside 0..16"},
+      {HEALTH, "state_dim", 0, 0x10000000u, "state_dim 268435456 outside 0..32"},
       {HEALTH, "mission_id", 0, 0xffffffffu, "mission_id: length -1 outside 1..64"},
       {HEALTH, "mission_id", 0, 0u, "mission_id: length 0"},
       {MISSION, "speed_count", 0, 0x10000000u, "speed_count 268435456 outside 0..64"},

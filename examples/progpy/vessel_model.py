@@ -123,7 +123,7 @@ class VesselHealth(PrognosticsModel):
             "E1_c_p": 2e-14, "E1_c_n": 2e-10, "E2_c_p": 2e-14, "E2_c_n": 2e-10,
             "M1_alpha": 3e-4, "M2_alpha": 3e-4,
         },
-        # docs/monitor.md's readings: leak_sd_m2 and ecc_log_sd
+        # docs/monitor.md's readings: the units' reading_sd_m2 and reading_log_sd
         "measurement_noise": {
             "E1_leak_area_m2": 1e-4, "E2_leak_area_m2": 1e-4,
             "M1_log_eccentricity": 0.05, "M2_log_eccentricity": 0.05,

@@ -185,9 +185,17 @@ double rc_engine_boost_retention(const rc_engine_params_t *p, double leak_m2) {
   return 1.0 / (1.0 + leak_m2 / p->critical_leak_area_m2);
 }
 
+double rc_engine_max_power_of(double rated_kw, double min_fraction, double critical_m2,
+                              double leak_m2) {
+  assert(critical_m2 > 0.0);
+  const double f = min_fraction;
+  return rated_kw * (f + (1.0 - f) * (1.0 / (1.0 + leak_m2 / critical_m2)));
+}
+
 double rc_engine_max_power_kw(const rc_engine_params_t *p, double leak_m2) {
-  const double f = p->min_power_fraction;
-  return p->rated_power_kw * (f + (1.0 - f) * rc_engine_boost_retention(p, leak_m2));
+  assert(p != NULL);
+  return rc_engine_max_power_of(p->rated_power_kw, p->min_power_fraction,
+                                p->critical_leak_area_m2, leak_m2);
 }
 
 double rc_engine_load_fraction(const rc_engine_params_t *p, double leak_m2, double share_kw) {

@@ -7,7 +7,7 @@
 #include <math.h>
 #include <string.h>
 
-#include "reconf/system.h"
+#include "reconf/model.h" /* RC_MAX_STEPS: the search sees the model only */
 
 #define ALIGN 64
 

@@ -4,21 +4,22 @@
 #include <math.h>
 #include <stdint.h>
 
-/* The failure level a unit's state is measured against. */
-static double failure_scale(const rc_system_t *sys, size_t u) {
-  const rc_unit_t *unit = &sys->unit[u];
-  return sys->group[unit->group].kind == RC_KIND_BOOST_LEAK ? unit->engine.max_leak_area_m2
-                                                            : unit->motor.failure_eccentricity;
-}
 
 double rc_greedy_added_degradation(const rc_system_t *sys, const rc_particles_t *before,
                                    const rc_particles_t *after) {
   assert(sys != NULL && before != NULL && after != NULL && before->count == after->count);
   double added = 0.0;
   for (size_t u = 0; u < sys->units; u++) {
-    const size_t d = sys->unit[u].state_dim;
-    double delta = rc_particles_state_mean(after, d) - rc_particles_state_mean(before, d);
-    added += delta / failure_scale(sys, u);
+    const rc_kind_t *kind = rc_system_unit_kind(sys, u);
+    for (size_t k = 0; kind->wear_range != NULL && k < kind->states; k++) {
+      double fresh = 0.0, failed = 1.0;
+      if (!kind->wear_range(&sys->unit[u].model, k, &fresh, &failed)) {
+        continue; /* not a measure of wear */
+      }
+      const size_t d = sys->unit[u].state_dim + k;
+      const double delta = rc_particles_state_mean(after, d) - rc_particles_state_mean(before, d);
+      added += delta / (failed - fresh); /* wear is linear in the state (kind.h) */
+    }
   }
   return added;
 }

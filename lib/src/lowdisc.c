@@ -232,12 +232,16 @@ rc_status_t rc_lowdisc_sample_prior(rc_particles_t *set, size_t count, const rc_
   set->count = count;
   for (size_t u = 0; u < sys->units; u++) {
     const rc_unit_t *unit = &sys->unit[u];
-    for (size_t i = 0; i < count; i++) {
-      set->state[unit->state_dim][i] = unit->initial_state;
+    const rc_kind_t *kind = rc_system_unit_kind(sys, u);
+    for (size_t d = 0; d < kind->states; d++) {
+      const double x0 = rc_system_initial_state(sys, u, d);
+      for (size_t i = 0; i < count; i++) {
+        set->state[unit->state_dim + d][i] = x0;
+      }
     }
-    const size_t params = sys->group[unit->group].kind == RC_KIND_BOOST_LEAK ? 2 : 1;
-    for (size_t k = 0; k < params; k++) {
-      fill_dimension(set, count, &sobol, unit->param_dim + k, &unit->prior[k]);
+    for (size_t k = 0; k < kind->params; k++) {
+      const rc_normal_prior_t prior = rc_system_prior(sys, u, k);
+      fill_dimension(set, count, &sobol, unit->param_dim + k, &prior);
     }
   }
   rc_particles_set_uniform_weights(set);

@@ -5,17 +5,30 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* Eccentricities are positive; this floor keeps their logarithm finite. */
-#define ECC_FLOOR 1e-300
+/* A log-normal reading's floor: it keeps the logarithm finite. */
+#define LOG_FLOOR 1e-300
 
 void rc_monitor_params_default(rc_monitor_params_t *params) {
   assert(params != NULL);
-  *params = (rc_monitor_params_t){
-      .leak_sd_m2 = 1e-4, .ecc_log_sd = 0.05, .move_scale = 0.5, .moves = 3};
+  *params = (rc_monitor_params_t){.move_scale = 0.5, .moves = 3};
 }
 
-static rc_model_kind_t unit_kind(const rc_system_t *sys, size_t u) {
-  return sys->group[sys->unit[u].group].kind;
+/* How state dimension `dim` is read (its kind's table) and its noise s (the
+ * unit's own key). */
+static rc_reading_t dim_reading(const rc_system_t *sys, size_t dim, double *noise) {
+  for (size_t u = 0; u < sys->units; u++) {
+    const rc_kind_t *kind = rc_system_unit_kind(sys, u);
+    const size_t first = sys->unit[u].state_dim;
+    if (dim >= first && dim < first + kind->states) {
+      const rc_kind_state_t *st = &kind->state[dim - first];
+      *noise = st->reading == RC_READING_NONE
+                   ? 0.0
+                   : rc_kind_value(&sys->unit[u].model, st->noise_offset);
+      return st->reading;
+    }
+  }
+  *noise = 0.0;
+  return RC_READING_NONE;
 }
 
 void rc_monitor_read(const rc_monitor_params_t *params, const rc_system_t *sys,
@@ -23,13 +36,20 @@ void rc_monitor_read(const rc_monitor_params_t *params, const rc_system_t *sys,
                      double reading[RC_MAX_STATE_DIM]) {
   assert(params != NULL && sys != NULL && truth != NULL && rng != NULL && reading != NULL &&
          i < truth->count && truth->state_dim == sys->state_dim);
-  for (size_t u = 0; u < sys->units; u++) {
-    const size_t d = sys->unit[u].state_dim;
-    if (unit_kind(sys, u) == RC_KIND_BOOST_LEAK) {
-      reading[d] = rc_rng_normal(rng, truth->state[d][i], params->leak_sd_m2);
-    } else {
-      const double e = truth->state[d][i] > ECC_FLOOR ? truth->state[d][i] : ECC_FLOOR;
-      reading[d] = e * exp(rc_rng_normal(rng, 0.0, params->ecc_log_sd));
+  (void)params;
+  for (size_t d = 0; d < sys->state_dim; d++) {
+    double s = 0.0;
+    const double x = truth->state[d][i];
+    switch (dim_reading(sys, d, &s)) {
+    case RC_READING_NORMAL:
+      reading[d] = rc_rng_normal(rng, x, s);
+      break;
+    case RC_READING_LOG_NORMAL:
+      reading[d] = (x > LOG_FLOOR ? x : LOG_FLOOR) * exp(rc_rng_normal(rng, 0.0, s));
+      break;
+    case RC_READING_NONE:
+      reading[d] = NAN; /* no sensor: no draw */
+      break;
     }
   }
 }
@@ -41,8 +61,9 @@ struct rc_filter {
   size_t state_dim;
   size_t param_dim;
   size_t configurations;
-  /* Per state dimension: non-zero for an eccentricity (log-normal reading). */
-  unsigned char log_normal[RC_MAX_STATE_DIM];
+  /* Per state dimension: how it is read and the reading's noise. */
+  rc_reading_t reading_kind[RC_MAX_STATE_DIM];
+  double noise[RC_MAX_STATE_DIM];
   /* Per parameter dimension: its unit's prior (Eq. 21). */
   rc_normal_prior_t prior[RC_MAX_PARAM_DIM];
   size_t steps;
@@ -62,17 +83,16 @@ struct rc_filter {
 
 static double reading_loglik(const rc_filter_t *f, const rc_particles_t *set, size_t i,
                              const double *reading) {
-  const rc_monitor_params_t *p = &f->params;
   double ll = 0.0;
   for (size_t d = 0; d < f->state_dim; d++) {
-    if (!f->log_normal[d]) {
-      const double z = (reading[d] - set->state[d][i]) / p->leak_sd_m2;
-      ll -= 0.5 * z * z;
-    } else {
-      const double e = set->state[d][i] > ECC_FLOOR ? set->state[d][i] : ECC_FLOOR;
-      const double z = (log(reading[d]) - log(e)) / p->ecc_log_sd;
-      ll -= 0.5 * z * z;
+    const double x = set->state[d][i];
+    double z = 0.0;
+    if (f->reading_kind[d] == RC_READING_NORMAL) {
+      z = (reading[d] - x) / f->noise[d];
+    } else if (f->reading_kind[d] == RC_READING_LOG_NORMAL) {
+      z = (log(reading[d]) - log(x > LOG_FLOOR ? x : LOG_FLOOR)) / f->noise[d];
     }
+    ll -= 0.5 * z * z;
   }
   return ll;
 }
@@ -99,7 +119,8 @@ static int same_layout(const rc_system_t *a, const rc_system_t *b) {
     return 0;
   }
   for (size_t u = 0; u < a->units; u++) {
-    if (unit_kind(a, u) != unit_kind(b, u) || a->unit[u].state_dim != b->unit[u].state_dim ||
+    if (rc_system_unit_kind(a, u) != rc_system_unit_kind(b, u) ||
+        a->unit[u].state_dim != b->unit[u].state_dim ||
         a->unit[u].param_dim != b->unit[u].param_dim) {
       return 0;
     }
@@ -125,13 +146,12 @@ rc_filter_t *rc_filter_create(const rc_monitor_params_t *params, const rc_system
   f->state_dim = sys->state_dim;
   f->param_dim = sys->param_dim;
   f->configurations = sys->configurations;
+  for (size_t d = 0; d < sys->state_dim; d++) {
+    f->reading_kind[d] = dim_reading(sys, d, &f->noise[d]);
+  }
   for (size_t u = 0; u < sys->units; u++) {
-    const rc_unit_t *unit = &sys->unit[u];
-    const int leak = unit_kind(sys, u) == RC_KIND_BOOST_LEAK;
-    f->log_normal[unit->state_dim] = (unsigned char)!leak;
-    f->prior[unit->param_dim] = unit->prior[0]; /* C_P, or alpha */
-    if (leak) {
-      f->prior[unit->param_dim + 1] = unit->prior[1]; /* C_N */
+    for (size_t k = 0; k < rc_system_unit_kind(sys, u)->params; k++) {
+      f->prior[sys->unit[u].param_dim + k] = rc_system_prior(sys, u, k);
     }
   }
   f->loglik = calloc(particles, sizeof(double));
@@ -299,7 +319,9 @@ rc_status_t rc_filter_step(rc_filter_t *f, rc_particles_t *set, int config,
     return RC_E_SIZE_MISMATCH;
   }
   for (size_t d = 0; d < f->state_dim; d++) {
-    if (!isfinite(reading[d]) || (f->log_normal[d] && !(reading[d] > 0.0))) {
+    if (f->reading_kind[d] != RC_READING_NONE &&
+        (!isfinite(reading[d]) ||
+         (f->reading_kind[d] == RC_READING_LOG_NORMAL && !(reading[d] > 0.0)))) {
       return RC_E_INVALID_ARG;
     }
   }

@@ -3,6 +3,7 @@
 
 #include "planner_job.h"
 #include "reconf/clock.h"
+#include "reconf/model.h"
 
 #include <assert.h>
 #include <pthread.h>
@@ -13,8 +14,9 @@
 typedef struct {
   struct rc_parallel *par;
   rc_planner_t *planner;
-  rc_powerchain_t *tree;
-  rc_powerchain_t *rollout; /* NULL: the tree's workspace */
+  rc_model_t tree;
+  rc_model_t rollout;
+  int tree_open, rollout_open; /* rollout_open 0: rollouts use the tree's instance */
   rc_rng_t rng;
   rc_plan_t plan;
   rc_status_t status;
@@ -25,6 +27,7 @@ typedef struct {
 
 struct rc_parallel {
   rc_planner_config_t cfg;
+  rc_model_factory_t factory;
   unsigned threads;
   search_t search[RC_MAX_THREADS];
   /* The current job, read by every search while it runs. */
@@ -79,9 +82,8 @@ static uint64_t iterations_of(uint64_t total, unsigned threads, unsigned k) {
   return total / threads + (k < total % threads ? 1 : 0);
 }
 
-static rc_status_t open_search(rc_parallel_t *par, unsigned k, const rc_system_t *sys,
-                               rc_integrator_kind_t rollout_integrator, unsigned rk4_substeps,
-                               unsigned char *mem, size_t share) {
+static rc_status_t open_search(rc_parallel_t *par, unsigned k, unsigned char *mem,
+                               size_t share) {
   search_t *s = &par->search[k];
   s->par = par;
   rc_planner_config_t cfg = par->cfg;
@@ -89,24 +91,20 @@ static rc_status_t open_search(rc_parallel_t *par, unsigned k, const rc_system_t
   if (par->cfg.iterations > 0 && cfg.iterations == 0) {
     cfg.iterations = 1; /* more threads than iterations: each still answers */
   }
-  s->tree = rc_powerchain_create(sys, cfg.particles);
-  if (s->tree == NULL) {
+  const rc_model_factory_t *f = &par->factory;
+  s->tree_open = f->open(f->ctx, cfg.particles, 0, &s->tree);
+  if (!s->tree_open) {
     return RC_E_NO_MEMORY;
   }
-  if (cfg.rollout_particles != cfg.particles || rollout_integrator != RC_INTEGRATOR_CVODE) {
-    s->rollout = rc_powerchain_create(sys, cfg.rollout_particles);
-    if (s->rollout == NULL) {
+  if (cfg.rollout_particles != cfg.particles || f->rollout_differs) {
+    s->rollout_open = f->open(f->ctx, cfg.rollout_particles, 1, &s->rollout);
+    if (!s->rollout_open) {
       return RC_E_NO_MEMORY;
-    }
-    rc_status_t st = rc_powerchain_set_integrator(s->rollout, rollout_integrator, rk4_substeps);
-    if (st != RC_OK) {
-      return st;
     }
   }
   rc_status_t st = RC_OK;
-  const rc_model_t tree = rc_powerchain_model(s->tree);
-  const rc_model_t rollout = rc_powerchain_model(s->rollout ? s->rollout : s->tree);
-  s->planner = rc_planner_create(&cfg, &tree, &rollout, mem, share, &st);
+  s->planner = rc_planner_create(&cfg, &s->tree, s->rollout_open ? &s->rollout : &s->tree, mem,
+                                 share, &st);
   return s->planner ? RC_OK : st;
 }
 
@@ -134,14 +132,14 @@ static rc_status_t start_workers(rc_parallel_t *par) {
   return RC_OK;
 }
 
-rc_parallel_t *rc_parallel_create(const rc_planner_config_t *cfg, unsigned threads,
-                                  const rc_system_t *sys,
-                                  rc_integrator_kind_t rollout_integrator, unsigned rk4_substeps,
-                                  void *mem, size_t mem_size, rc_status_t *status) {
+rc_parallel_t *rc_parallel_create_with(const rc_planner_config_t *cfg, unsigned threads,
+                                       const rc_model_factory_t *factory, void *mem,
+                                       size_t mem_size, rc_status_t *status) {
   rc_status_t st = RC_OK;
   rc_parallel_t *par = NULL;
   /* A share too small for a planner is found by rc_planner_create. */
-  if (cfg == NULL || sys == NULL || mem == NULL || threads < 1 || threads > RC_MAX_THREADS ||
+  if (cfg == NULL || factory == NULL || factory->open == NULL || factory->close == NULL ||
+      mem == NULL || threads < 1 || threads > RC_MAX_THREADS ||
       rc_planner_config_check(cfg, NULL) != RC_OK) {
     st = RC_E_INVALID_ARG;
   } else if ((par = calloc(1, sizeof *par)) == NULL) {
@@ -149,14 +147,15 @@ rc_parallel_t *rc_parallel_create(const rc_planner_config_t *cfg, unsigned threa
   }
   if (par != NULL) {
     par->cfg = *cfg;
+    par->factory = *factory;
     par->threads = threads;
     const size_t share = (mem_size / threads) & ~(size_t)63; /* keep each share aligned */
     for (unsigned k = 0; k < threads && st == RC_OK; k++) {
-      st = open_search(par, k, sys, rollout_integrator, rk4_substeps,
-                       (unsigned char *)mem + k * share, share);
+      st = open_search(par, k, (unsigned char *)mem + k * share, share);
     }
     st = st == RC_OK ? start_workers(par) : st;
     if (st != RC_OK) {
+      par->factory.release = NULL; /* on failure the caller keeps the factory */
       rc_parallel_destroy(par);
       par = NULL;
     }
@@ -182,13 +181,20 @@ void rc_parallel_destroy(rc_parallel_t *par) {
     if (s->started) {
       pthread_join(s->thread, NULL);
     }
-    rc_powerchain_destroy(s->rollout);
-    rc_powerchain_destroy(s->tree);
+    if (s->rollout_open) {
+      par->factory.close(par->factory.ctx, &s->rollout);
+    }
+    if (s->tree_open) {
+      par->factory.close(par->factory.ctx, &s->tree);
+    }
   }
   if (par->sync_ready) {
     pthread_cond_destroy(&par->done);
     pthread_cond_destroy(&par->start);
     pthread_mutex_destroy(&par->lock);
+  }
+  if (par->factory.release != NULL) {
+    par->factory.release(par->factory.ctx);
   }
   free(par);
 }

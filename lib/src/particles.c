@@ -153,13 +153,14 @@ rc_status_t rc_particles_sample_prior(rc_particles_t *set, size_t count, const r
    * so a larger set extends a smaller one drawn with the same seed. */
   for (size_t i = 0; i < count; i++) {
     for (size_t u = 0; u < sys->units; u++) {
-      set->state[sys->unit[u].state_dim][i] = sys->unit[u].initial_state;
+      for (size_t d = 0; d < rc_system_unit_kind(sys, u)->states; d++) {
+        set->state[sys->unit[u].state_dim + d][i] = rc_system_initial_state(sys, u, d);
+      }
     }
     for (size_t u = 0; u < sys->units; u++) {
-      const rc_unit_t *unit = &sys->unit[u];
-      const size_t params = sys->group[unit->group].kind == RC_KIND_BOOST_LEAK ? 2 : 1;
-      for (size_t k = 0; k < params; k++) {
-        set->param[unit->param_dim + k][i] = draw_nonnegative(rng, &unit->prior[k]);
+      for (size_t k = 0; k < rc_system_unit_kind(sys, u)->params; k++) {
+        const rc_normal_prior_t prior = rc_system_prior(sys, u, k);
+        set->param[sys->unit[u].param_dim + k][i] = draw_nonnegative(rng, &prior);
       }
     }
   }

@@ -1,14 +1,18 @@
 /* The power chain (powerchain.h). Every group is a stage that carries the
- * whole power flowing through it: generator groups D_t, motor groups P.
+ * whole power flowing through it: groups delivering the electrical stage
+ * D_t, groups delivering the shaft stage P. The chain knows no failure
+ * model: it reaches a group's units only through their kind (kind.h).
  * 1. Demand: D_t = P / eta + hotel (the electrical chain).
- * 2. Sharing: the running units of a group (for motors, those not failed)
- *    share the group's demand in proportion to their rated power, the
- *    fraction r_u / sum r computed first so that equal ratings split
- *    exactly in halves, thirds, ...
- * 3. Transition: each generator group's leak ODE (Eq. 16) is integrated by
- *    CVODE over all its particles and units as one vector; motors follow
- *    Eq. 17 particle by particle. A group's states depend only on its own
- *    subsets, which is what the planner's history sharing relies on.
+ * 2. Sharing: the running units of a group that have not failed share the
+ *    group's demand in proportion to their rating, the fraction r_u / sum r
+ *    computed first so that equal ratings split exactly in halves, thirds,
+ *    ...; for a kind whose units never fail outright the fractions are one
+ *    per unit, else one per mask of units failed, from a table filled on
+ *    first use.
+ * 3. Transition: each group's kind steps its units over all particles at
+ *    once (the boost leak's ODE by CVODE as one vector, Eq. 16; Eq. 17 in
+ *    closed form). A group's states depend only on its own subsets, which is
+ *    what the planner's history sharing relies on.
  * 4. Shortfall: a group is short when its running units cannot carry its
  *    demand at the end of the step (Eqs. 3, 9).
  * 5. Uncertain demand: at an uncertain step (rc_mission_step_uncertain: a
@@ -25,8 +29,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-_Static_assert(RC_ENGINE_MAX_BLOCKS == RC_MAX_GROUP_UNITS, "one integrator block per unit");
-
 rc_demand_t rc_powerchain_demand(const rc_system_t *sys, double motor_power_kw) {
   assert(sys != NULL && sys->electrical.efficiency > 0.0);
   return (rc_demand_t){
@@ -36,41 +38,45 @@ rc_demand_t rc_powerchain_demand(const rc_system_t *sys, double motor_power_kw) 
   };
 }
 
-static int is_generator(const rc_system_t *sys, size_t group) {
-  return sys->group[group].kind == RC_KIND_BOOST_LEAK;
+/* The demand of a stage. */
+static double stage_demand(rc_stage_t stage, const rc_demand_t *demand) {
+  return stage == RC_STAGE_ELECTRICAL ? demand->electrical_demand_kw : demand->motor_power_kw;
 }
 
 double rc_powerchain_group_demand_kw(const rc_system_t *sys, size_t group,
                                      const rc_demand_t *demand) {
   assert(sys != NULL && group < sys->groups && demand != NULL);
-  return is_generator(sys, group) ? demand->electrical_demand_kw : demand->motor_power_kw;
+  return stage_demand(sys->group[group].stage, demand);
 }
 
-/* The power a running unit of kind `kind` can deliver at state `x`: P_max(A)
- * for a generator, the rating for a motor that has not failed. */
-static double unit_capacity_kw(rc_model_kind_t kind, const rc_unit_t *u, double x) {
-  if (kind == RC_KIND_BOOST_LEAK) {
-    return rc_engine_max_power_kw(&u->engine, x);
+/* Unit u's state dimensions in particle i, gathered from the set's rows. */
+static void gather(const rc_system_t *sys, const double *const *state, size_t i, size_t u,
+                   double *x) {
+  const rc_unit_t *unit = &sys->unit[u];
+  const size_t n = sys->group[unit->group].kind->states;
+  for (size_t d = 0; d < n; d++) {
+    x[d] = state[unit->state_dim + d][i];
   }
-  return rc_motor_failed(&u->motor, x) ? 0.0 : u->motor.rated_power_kw;
 }
 
 /* The power group `group` can carry with `subset` running at the states of
- * particle i of `state` (an array per state dimension). */
+ * particle i of `state` (an array per state dimension), summed in unit
+ * order. */
 static double group_capacity_kw(const rc_system_t *sys, const double *const *state, size_t i,
                                 size_t group, unsigned subset) {
   const rc_group_t *grp = &sys->group[group];
-  double kw = 0.0;
+  double kw = 0.0, x[RC_KIND_MAX_STATES];
   for (size_t k = 0; k < grp->units; k++) {
     if ((subset >> k) & 1u) {
-      const rc_unit_t *u = &sys->unit[grp->first_unit + k];
-      kw += unit_capacity_kw(grp->kind, u, state[u->state_dim][i]);
+      gather(sys, state, i, grp->first_unit + k, x);
+      kw += grp->kind->capacity(&sys->unit[grp->first_unit + k].model, x);
     }
   }
   return kw;
 }
 
-/* The same for a point estimate: `point` holds one value per state dimension. */
+/* The same for a point estimate: `point` holds one value per state
+ * dimension (a unit's are contiguous). */
 static double point_capacity_kw(const rc_system_t *sys, const double *point, size_t group,
                                 unsigned subset) {
   const rc_group_t *grp = &sys->group[group];
@@ -78,7 +84,7 @@ static double point_capacity_kw(const rc_system_t *sys, const double *point, siz
   for (size_t k = 0; k < grp->units; k++) {
     if ((subset >> k) & 1u) {
       const rc_unit_t *u = &sys->unit[grp->first_unit + k];
-      kw += unit_capacity_kw(grp->kind, u, point[u->state_dim]);
+      kw += grp->kind->capacity(&u->model, point + u->state_dim);
     }
   }
   return kw;
@@ -113,25 +119,33 @@ int rc_powerchain_group_always_meets(const rc_system_t *sys, size_t group, unsig
                                      const rc_demand_t *demand) {
   assert(sys != NULL && group < sys->groups && demand != NULL);
   const rc_group_t *grp = &sys->group[group];
-  double worst_kw = 0.0; /* motors: every one failed */
-  if (grp->kind == RC_KIND_BOOST_LEAK) {
-    for (size_t k = 0; k < grp->units; k++) {
-      if ((subset >> k) & 1u) {
-        const rc_engine_params_t *e = &sys->unit[grp->first_unit + k].engine;
-        worst_kw += rc_engine_max_power_kw(e, e->max_leak_area_m2);
-      }
+  double worst_kw = 0.0;
+  for (size_t k = 0; k < grp->units; k++) {
+    if ((subset >> k) & 1u) {
+      worst_kw += grp->kind->worst_capacity(&sys->unit[grp->first_unit + k].model);
     }
   }
   return worst_kw >= rc_powerchain_group_demand_kw(sys, group, demand);
 }
 
+/* What group `group` with `subset` running delivers with every unit new. */
+static double new_capacity_kw(const rc_system_t *sys, size_t group, unsigned subset) {
+  const rc_group_t *grp = &sys->group[group];
+  double kw = 0.0;
+  for (size_t k = 0; k < grp->units; k++) {
+    if ((subset >> k) & 1u) {
+      kw += grp->kind->new_capacity(&sys->unit[grp->first_unit + k].model);
+    }
+  }
+  return kw;
+}
+
 int rc_powerchain_step_can_be_met(const rc_system_t *sys, size_t step, const rc_demand_t *demand) {
   assert(sys != NULL && demand != NULL);
-  const double fresh[RC_MAX_STATE_DIM] = {0.0}; /* no leak, no eccentricity */
   for (size_t c = 0; c < sys->configurations; c++) {
     int met = rc_system_allowed(sys, c, step);
     for (size_t g = 0; met && g < sys->groups; g++) {
-      met = point_capacity_kw(sys, fresh, g, sys->configuration[c].subset[g]) >=
+      met = new_capacity_kw(sys, g, sys->configuration[c].subset[g]) >=
             rc_powerchain_group_demand_kw(sys, g, demand);
     }
     if (met) {
@@ -155,67 +169,103 @@ double rc_powerchain_risk(const rc_system_t *sys, const rc_particles_t *set, siz
   return total_weight > 0.0 ? short_weight / total_weight : 0.0;
 }
 
-double rc_powerchain_unit_wear(const rc_system_t *sys, size_t unit, double state) {
-  assert(sys != NULL && unit < sys->units);
-  const rc_unit_t *u = &sys->unit[unit];
-  return is_generator(sys, u->group) ? state / u->engine.max_leak_area_m2
-                                     : state / u->motor.failure_eccentricity;
+double rc_powerchain_unit_wear(const rc_system_t *sys, size_t unit, const double *x) {
+  assert(sys != NULL && unit < sys->units && x != NULL);
+  return rc_kind_unit_wear(rc_system_unit_kind(sys, unit), &sys->unit[unit].model, x);
 }
 
 /* --- The workspace --- */
 
-/* One generator group's integrator and its vectors (units * n entries,
- * unit-major: unit k's particles at [k n, (k + 1) n)). */
+/* One group's kind workspace and the loads and shares its step reads
+ * (units * count each, unit-major: unit k's particles at [k n, (k + 1) n)). */
 typedef struct {
-  rc_engine_integrator_t *integrator;
-  double *leak_m2;
-  double *c_p;
-  double *c_n;
-  double *share_kw;
-  unsigned char *running;
-} generator_work_t;
+  void *kind_work;
+  double *load;
+  double *fraction;
+} group_work_t;
+
+/* Each running unit's fractions for one mask of units running and not
+ * failed (bit k: unit k), computed on first use. */
+typedef struct {
+  double fraction[1u << RC_MAX_GROUP_UNITS][RC_MAX_GROUP_UNITS];
+  unsigned char filled[1u << RC_MAX_GROUP_UNITS];
+} share_table_t;
 
 struct rc_powerchain {
   rc_system_t sys;
   size_t count;
-  generator_work_t gen[RC_MAX_GROUPS];
-  rc_engine_params_t unit_engine[RC_MAX_GROUPS][RC_MAX_GROUP_UNITS];
-  rc_integrator_kind_t integrator_kind;
+  group_work_t work[RC_MAX_GROUPS];
+  unsigned cheap_substeps; /* 0: each kind's exact integrator; else RK4 substeps */
   unsigned rk4_substeps;
   rc_constraints_t constraints; /* the system's reconfiguration rules */
-  double *drawn_electrical_kw; /* each particle's D_t at an uncertain step */
-  double *drawn_motor_kw;      /* and its P */
+  double *drawn_kw[RC_STAGES];  /* each particle's demand per stage at an uncertain step */
+  double *next_state[RC_MAX_STATE_DIM]; /* a transition's states, kept until it succeeds */
+  size_t dim_unit[RC_MAX_STATE_DIM];    /* the unit of each state dimension */
+  share_table_t *shares;                /* scratch for the per-mask fractions */
+  /* Scratch of the shortfall and sharing loops (count entries each). The
+   * model interface passes the workspace const to mark_short; these are
+   * its scratch, not its state, so that path casts the const away. */
+  double *capacity_kw;
+  unsigned *running;
 };
 
-static void free_generator(generator_work_t *w) {
-  rc_engine_integrator_destroy(w->integrator);
-  free(w->leak_m2);
-  free(w->c_p);
-  free(w->c_n);
-  free(w->share_kw);
-  free(w->running);
+static void free_group(rc_powerchain_t *pc, size_t g) {
+  group_work_t *w = &pc->work[g];
+  if (w->kind_work != NULL) {
+    pc->sys.group[g].kind->destroy(w->kind_work);
+  }
+  free(w->load);
+  free(w->fraction);
   memset(w, 0, sizeof *w);
 }
 
-static int alloc_generator(rc_powerchain_t *pc, size_t g) {
+static int alloc_group(rc_powerchain_t *pc, size_t g) {
   const rc_group_t *grp = &pc->sys.group[g];
-  for (size_t k = 0; k < grp->units; k++) {
-    pc->unit_engine[g][k] = pc->sys.unit[grp->first_unit + k].engine;
-  }
-  generator_work_t *w = &pc->gen[g];
+  group_work_t *w = &pc->work[g];
   const size_t len = grp->units * pc->count;
-  w->integrator = rc_engine_integrator_create(pc->unit_engine[g], grp->units, pc->count);
-  w->leak_m2 = calloc(len, sizeof(double));
-  w->c_p = calloc(len, sizeof(double));
-  w->c_n = calloc(len, sizeof(double));
-  w->share_kw = calloc(len, sizeof(double));
-  w->running = calloc(len, 1);
-  return w->integrator && w->leak_m2 && w->c_p && w->c_n && w->share_kw && w->running;
+  w->load = calloc(len, sizeof(double));
+  w->fraction = calloc(len, sizeof(double));
+  if (grp->kind->create != NULL) {
+    const rc_kind_block_t *blocks[RC_MAX_GROUP_UNITS];
+    for (size_t k = 0; k < grp->units; k++) {
+      blocks[k] = &pc->sys.unit[grp->first_unit + k].model;
+    }
+    w->kind_work = grp->kind->create(blocks, grp->units, pc->count);
+    if (w->kind_work == NULL) {
+      return 0;
+    }
+  }
+  return w->load != NULL && w->fraction != NULL;
+}
+
+static int alloc_rows(rc_powerchain_t *pc) {
+  for (size_t s = 0; s < RC_STAGES; s++) {
+    pc->drawn_kw[s] = calloc(pc->count, sizeof(double));
+    if (pc->drawn_kw[s] == NULL) {
+      return 0;
+    }
+  }
+  for (size_t d = 0; d < pc->sys.state_dim; d++) {
+    pc->next_state[d] = calloc(pc->count, sizeof(double));
+    if (pc->next_state[d] == NULL) {
+      return 0;
+    }
+  }
+  for (size_t u = 0; u < pc->sys.units; u++) {
+    const rc_unit_t *unit = &pc->sys.unit[u];
+    for (size_t d = 0; d < pc->sys.group[unit->group].kind->states; d++) {
+      pc->dim_unit[unit->state_dim + d] = u;
+    }
+  }
+  pc->shares = malloc(sizeof *pc->shares);
+  pc->capacity_kw = calloc(pc->count, sizeof(double));
+  pc->running = calloc(pc->count, sizeof(unsigned));
+  return pc->shares != NULL && pc->capacity_kw != NULL && pc->running != NULL;
 }
 
 rc_powerchain_t *rc_powerchain_create(const rc_system_t *sys, size_t particle_count) {
   if (sys == NULL || particle_count == 0 || particle_count > RC_MAX_PARTICLES ||
-      sys->groups == 0 || sys->groups > RC_MAX_GROUPS) {
+      sys->groups == 0 || sys->groups > RC_MAX_GROUPS || sys->state_dim > RC_MAX_STATE_DIM) {
     return NULL;
   }
   rc_powerchain_t *pc = calloc(1, sizeof *pc);
@@ -224,20 +274,16 @@ rc_powerchain_t *rc_powerchain_create(const rc_system_t *sys, size_t particle_co
   }
   pc->sys = *sys;
   pc->count = particle_count;
-  pc->integrator_kind = RC_INTEGRATOR_CVODE;
+  pc->cheap_substeps = 0;
   pc->rk4_substeps = 8;
   rc_constraints_from_system(&pc->constraints, sys);
-  pc->drawn_electrical_kw = calloc(particle_count, sizeof(double));
-  pc->drawn_motor_kw = calloc(particle_count, sizeof(double));
-  if (pc->drawn_electrical_kw == NULL || pc->drawn_motor_kw == NULL) {
+  int ok = alloc_rows(pc);
+  for (size_t g = 0; ok && g < sys->groups; g++) {
+    ok = alloc_group(pc, g);
+  }
+  if (!ok) {
     rc_powerchain_destroy(pc);
     return NULL;
-  }
-  for (size_t g = 0; g < sys->groups; g++) {
-    if (is_generator(sys, g) && !alloc_generator(pc, g)) {
-      rc_powerchain_destroy(pc);
-      return NULL;
-    }
   }
   return pc;
 }
@@ -246,11 +292,18 @@ void rc_powerchain_destroy(rc_powerchain_t *pc) {
   if (pc == NULL) {
     return;
   }
-  for (size_t g = 0; g < RC_MAX_GROUPS; g++) {
-    free_generator(&pc->gen[g]);
+  for (size_t g = 0; g < pc->sys.groups; g++) {
+    free_group(pc, g);
   }
-  free(pc->drawn_electrical_kw);
-  free(pc->drawn_motor_kw);
+  for (size_t s = 0; s < RC_STAGES; s++) {
+    free(pc->drawn_kw[s]);
+  }
+  for (size_t d = 0; d < RC_MAX_STATE_DIM; d++) {
+    free(pc->next_state[d]);
+  }
+  free(pc->shares);
+  free(pc->capacity_kw);
+  free(pc->running);
   free(pc);
 }
 
@@ -259,8 +312,8 @@ rc_status_t rc_powerchain_set_integrator(rc_powerchain_t *pc, rc_integrator_kind
   if (pc == NULL || kind > RC_INTEGRATOR_RK4 || rk4_substeps == 0) {
     return RC_E_INVALID_ARG;
   }
-  pc->integrator_kind = kind;
   pc->rk4_substeps = rk4_substeps;
+  pc->cheap_substeps = kind == RC_INTEGRATOR_RK4 ? rk4_substeps : 0;
   return RC_OK;
 }
 
@@ -275,162 +328,131 @@ const rc_system_t *rc_powerchain_system(const rc_powerchain_t *pc) {
 }
 
 /* Each running unit's fraction of its group's demand, r_u / sum r over the
- * running units (for motors, those not failed). It reads on[0..units-1]
- * only; callers zero the whole array anyway, as GCC cannot see that when it
- * compiles the library's fat LTO objects (CMakeLists.txt). */
+ * units with on[k] set. It reads on[0..units-1] only; callers zero the whole
+ * array anyway, as GCC cannot see that when it compiles the library's fat
+ * LTO objects (CMakeLists.txt). */
 static void share_fractions(const rc_system_t *sys, size_t group, const unsigned char *on,
                             double *fraction) {
   const rc_group_t *grp = &sys->group[group];
   double total_kw = 0.0;
   for (size_t k = 0; k < grp->units; k++) {
-    const rc_unit_t *u = &sys->unit[grp->first_unit + k];
-    total_kw += on[k] ? (is_generator(sys, group) ? u->engine.rated_power_kw
-                                                  : u->motor.rated_power_kw)
-                      : 0.0;
+    total_kw += on[k] ? grp->kind->rating(&sys->unit[grp->first_unit + k].model) : 0.0;
   }
   for (size_t k = 0; k < grp->units; k++) {
-    const rc_unit_t *u = &sys->unit[grp->first_unit + k];
-    const double r =
-        is_generator(sys, group) ? u->engine.rated_power_kw : u->motor.rated_power_kw;
+    const double r = grp->kind->rating(&sys->unit[grp->first_unit + k].model);
     fraction[k] = on[k] && total_kw > 0.0 ? r / total_kw : 0.0;
   }
 }
 
-/* Eq. 16 for every unit of generator group g: the running units share D_t
- * in proportion to their rating. The new leak areas stay in the group's
- * workspace vectors. */
-static rc_status_t integrate_generators(rc_powerchain_t *pc, const rc_particles_t *in, size_t g,
-                                        unsigned subset, const rc_demand_t *demand,
-                                        const double *drawn_kw) {
+/* The fractions for `mask` (bit k: unit k runs and has not failed). */
+static const double *mask_fractions(share_table_t *t, const rc_system_t *sys, size_t g,
+                                    unsigned mask) {
+  if (!t->filled[mask]) {
+    unsigned char on[RC_MAX_GROUP_UNITS] = {0};
+    for (size_t k = 0; k < sys->group[g].units; k++) {
+      on[k] = (mask >> k) & 1u;
+    }
+    share_fractions(sys, g, on, t->fraction[mask]);
+    t->filled[mask] = 1;
+  }
+  return t->fraction[mask];
+}
+
+/* The units of group g in particle i that run under `subset` and have not
+ * failed. */
+static unsigned running_mask(const rc_system_t *sys, const double *const *state, size_t i,
+                             size_t g, unsigned subset) {
+  const rc_group_t *grp = &sys->group[g];
+  unsigned mask = 0;
+  double x[RC_KIND_MAX_STATES];
+  for (size_t k = 0; k < grp->units; k++) {
+    if ((subset >> k) & 1u) {
+      gather(sys, state, i, grp->first_unit + k, x);
+      mask |= grp->kind->failed(&sys->unit[grp->first_unit + k].model, x) ? 0u : 1u << k;
+    }
+  }
+  return mask;
+}
+
+/* Every unit's load and fraction in every particle of `set` for group g
+ * with `subset` commanded: the demand (the step's, or each particle's drawn
+ * one) times the unit's fraction. */
+static void fill_loads(rc_powerchain_t *pc, const rc_particles_t *set, size_t g, unsigned subset,
+                       const rc_demand_t *demand, const double *drawn_kw) {
   const rc_system_t *sys = &pc->sys;
   const rc_group_t *grp = &sys->group[g];
-  generator_work_t *w = &pc->gen[g];
+  group_work_t *w = &pc->work[g];
   const size_t n = pc->count;
-  unsigned char on[RC_MAX_GROUP_UNITS] = {0};
-  double fraction[RC_MAX_GROUP_UNITS];
-  for (size_t k = 0; k < grp->units; k++) {
-    on[k] = (subset >> k) & 1u;
+  const double need = stage_demand(grp->stage, demand);
+  if (grp->kind->failed == NULL) { /* the commanded units share it alike in every particle */
+    unsigned char on[RC_MAX_GROUP_UNITS] = {0};
+    double fraction[RC_MAX_GROUP_UNITS];
+    for (size_t k = 0; k < grp->units; k++) {
+      on[k] = (subset >> k) & 1u;
+    }
+    share_fractions(sys, g, on, fraction);
+    for (size_t k = 0; k < grp->units; k++) {
+      const double share = need * fraction[k];
+      for (size_t i = 0; i < n; i++) {
+        w->fraction[k * n + i] = fraction[k];
+        w->load[k * n + i] = drawn_kw != NULL ? drawn_kw[i] * fraction[k] : share;
+      }
+    }
+    return;
   }
-  share_fractions(sys, g, on, fraction);
-  for (size_t k = 0; k < grp->units; k++) {
-    const rc_unit_t *u = &sys->unit[grp->first_unit + k];
-    const size_t off = k * n;
-    const double share_kw = demand->electrical_demand_kw * fraction[k];
-    memcpy(w->leak_m2 + off, in->state[u->state_dim], n * sizeof(double));
-    memcpy(w->c_p + off, in->param[u->param_dim], n * sizeof(double));
-    memcpy(w->c_n + off, in->param[u->param_dim + 1], n * sizeof(double));
-    memset(w->running + off, on[k], n);
-    for (size_t i = 0; i < n; i++) {
-      w->share_kw[off + i] = drawn_kw != NULL ? drawn_kw[i] * fraction[k] : share_kw;
+  share_table_t *t = pc->shares;
+  memset(t->filled, 0, (size_t)1 << grp->units);
+  const double *const *state = (const double *const *)set->state;
+  const int rows = grp->kind->running_set != NULL;
+  if (rows) { /* the masks of all particles at once */
+    memset(pc->running, 0, n * sizeof *pc->running);
+    for (size_t k = 0; k < grp->units; k++) {
+      const rc_unit_t *u = &sys->unit[grp->first_unit + k];
+      if ((subset >> k) & 1u) {
+        grp->kind->running_set(&u->model, state + u->state_dim, n, (unsigned)k, pc->running);
+      }
     }
   }
-  const rc_engine_params_t *first = &pc->unit_engine[g][0];
-  const double duration_s = first->operating_hours * 3600.0;
-  if (pc->integrator_kind == RC_INTEGRATOR_RK4) {
-    return rc_engine_integrate_rk4(pc->unit_engine[g], grp->units, w->leak_m2, w->c_p, w->c_n,
-                                   w->share_kw, w->running, n, duration_s, pc->rk4_substeps);
-  }
-  return rc_engine_integrate(w->integrator, w->leak_m2, w->c_p, w->c_n, w->share_kw, w->running,
-                             duration_s, NULL);
-}
-
-/* The leak areas integrate_generators left for group g, into `out`. */
-static void put_leaks(const rc_powerchain_t *pc, size_t g, rc_particles_t *out) {
-  const rc_group_t *grp = &pc->sys.group[g];
-  for (size_t k = 0; k < grp->units; k++) {
-    const rc_unit_t *u = &pc->sys.unit[grp->first_unit + k];
-    memcpy(out->state[u->state_dim], pc->gen[g].leak_m2 + k * pc->count,
-           pc->count * sizeof(double));
+  for (size_t i = 0; i < n; i++) {
+    const unsigned mask = rows ? pc->running[i] : running_mask(sys, state, i, g, subset);
+    const double *fraction = mask_fractions(t, sys, g, mask);
+    const double d = drawn_kw != NULL ? drawn_kw[i] : need;
+    for (size_t k = 0; k < grp->units; k++) {
+      w->fraction[k * n + i] = fraction[k];
+      w->load[k * n + i] = d * fraction[k];
+    }
   }
 }
 
-/* Each running motor's share and power for one mask of motors running (bit
- * k: unit k commanded and not failed), computed on first use. */
-typedef struct {
-  double share[1u << RC_MAX_GROUP_UNITS][RC_MAX_GROUP_UNITS];
-  double power[1u << RC_MAX_GROUP_UNITS][RC_MAX_GROUP_UNITS];
-  unsigned char filled[1u << RC_MAX_GROUP_UNITS];
-} share_table_t;
-
-static void fill_shares(share_table_t *t, const rc_system_t *sys, size_t g, unsigned mask,
-                        const rc_demand_t *demand) {
-  const size_t units = sys->group[g].units;
-  unsigned char on[RC_MAX_GROUP_UNITS] = {0};
-  for (size_t k = 0; k < units; k++) {
-    on[k] = (mask >> k) & 1u;
-  }
-  share_fractions(sys, g, on, t->share[mask]);
-  for (size_t k = 0; k < units; k++) {
-    t->power[mask][k] = on[k] ? demand->motor_power_kw * t->share[mask][k] : 0.0;
-  }
-  t->filled[mask] = 1;
-}
-
-static inline const double *shares_for(share_table_t *t, const rc_system_t *sys, size_t g,
-                                       unsigned mask, const rc_demand_t *demand) {
-  if (!t->filled[mask]) {
-    fill_shares(t, sys, g, mask, demand);
-  }
-  return t->power[mask];
-}
-
-/* Eq. 17 for every motor of group g of every particle: the commanded motors
- * that have not failed share P in proportion to their rating; the others do
- * not degrade. The shares depend only on which commanded motors have not
- * failed, so they come from a table over those masks, filled on first use,
- * instead of divisions per particle. */
-static void step_motors(const rc_system_t *sys, rc_particles_t *set, size_t g, unsigned subset,
-                        const rc_demand_t *demand, const double *drawn_kw) {
+/* Step group g of `set` (its states read from `set`, written to the rows
+ * `into`, which may be set's own) under `subset`. */
+static rc_status_t step_group_into(rc_powerchain_t *pc, const rc_particles_t *set, size_t g,
+                                   unsigned subset, const rc_demand_t *demand,
+                                   const double *drawn_kw, double *const *into) {
+  const rc_system_t *sys = &pc->sys;
   const rc_group_t *grp = &sys->group[g];
-  const size_t units = grp->units;
-  double *e[RC_MAX_GROUP_UNITS];
-  const double *alpha[RC_MAX_GROUP_UNITS];
-  const rc_motor_params_t *mp[RC_MAX_GROUP_UNITS];
-  double fail[RC_MAX_GROUP_UNITS];
-  for (size_t k = 0; k < units; k++) {
+  group_work_t *w = &pc->work[g];
+  const size_t n = pc->count;
+  fill_loads(pc, set, g, subset, demand, drawn_kw);
+  rc_kind_step_t s = {.count = n, .units = grp->units, .cheap_substeps = pc->cheap_substeps};
+  const rc_kind_block_t *blocks[RC_MAX_GROUP_UNITS];
+  for (size_t k = 0; k < grp->units; k++) {
     const rc_unit_t *u = &sys->unit[grp->first_unit + k];
-    e[k] = set->state[u->state_dim];
-    alpha[k] = set->param[u->param_dim];
-    mp[k] = &u->motor;
-    /* a unit not commanded never counts as running */
-    fail[k] = ((subset >> k) & 1u) ? u->motor.failure_eccentricity : -INFINITY;
-  }
-  share_table_t t;
-  memset(t.filled, 0, (size_t)1 << units);
-  if (drawn_kw != NULL) { /* uncertain demand: the table holds the shares of a 1 kW demand */
-    const rc_demand_t one_kw = {.motor_power_kw = 1.0, .electrical_demand_kw = 1.0};
-    for (size_t i = 0; i < set->count; i++) {
-      unsigned mask = 0;
-      for (size_t k = 0; k < units; k++) {
-        mask |= (e[k][i] < fail[k]) ? 1u << k : 0u;
+    blocks[k] = &u->model;
+    for (size_t d = 0; d < grp->kind->states; d++) {
+      if (into[u->state_dim + d] != set->state[u->state_dim + d]) {
+        memcpy(into[u->state_dim + d], set->state[u->state_dim + d], n * sizeof(double));
       }
-      const double *per_kw = shares_for(&t, sys, g, mask, &one_kw), *share = t.share[mask];
-      for (size_t k = 0; k < units; k++) {
-        e[k][i] = rc_motor_next_eccentricity(mp[k], e[k][i], alpha[k][i], drawn_kw[i] * per_kw[k],
-                                             share[k]);
-      }
+      s.state[k][d] = into[u->state_dim + d];
     }
-    return;
+    for (size_t d = 0; d < grp->kind->params; d++) {
+      s.param[k][d] = set->param[u->param_dim + d];
+    }
+    s.load[k] = w->load + k * n;
+    s.fraction[k] = w->fraction + k * n;
+    s.running[k] = (subset >> k) & 1u;
   }
-  if (units == 2) { /* the common case, unrolled: the same operations as the loop below */
-    for (size_t i = 0; i < set->count; i++) {
-      const unsigned mask = (e[0][i] < fail[0] ? 1u : 0u) | (e[1][i] < fail[1] ? 2u : 0u);
-      const double *power = shares_for(&t, sys, g, mask, demand), *share = t.share[mask];
-      e[0][i] = rc_motor_next_eccentricity(mp[0], e[0][i], alpha[0][i], power[0], share[0]);
-      e[1][i] = rc_motor_next_eccentricity(mp[1], e[1][i], alpha[1][i], power[1], share[1]);
-    }
-    return;
-  }
-  for (size_t i = 0; i < set->count; i++) {
-    unsigned mask = 0;
-    for (size_t k = 0; k < units; k++) {
-      mask |= (e[k][i] < fail[k]) ? 1u << k : 0u;
-    }
-    const double *power = shares_for(&t, sys, g, mask, demand), *share = t.share[mask];
-    for (size_t k = 0; k < units; k++) {
-      e[k][i] = rc_motor_next_eccentricity(mp[k], e[k][i], alpha[k][i], power[k], share[k]);
-    }
-  }
+  return grp->kind->step(w->kind_work, blocks, &s);
 }
 
 static int demand_ok(const rc_demand_t *demand) {
@@ -443,7 +465,7 @@ static int subset_ok(const rc_system_t *sys, size_t g, unsigned subset) {
   return subset > 0 && subset < (1u << sys->group[g].units);
 }
 
-/* Each particle's drawn D_t and P at an uncertain `step` into the
+/* Each particle's drawn demand per stage at an uncertain `step` into the
  * workspace (returns 1), or nothing at a step whose demand is known (0). */
 static int fill_drawn(rc_powerchain_t *pc, const rc_particles_t *set, const rc_mission_t *mission,
                       size_t step) {
@@ -452,25 +474,19 @@ static int fill_drawn(rc_powerchain_t *pc, const rc_particles_t *set, const rc_m
   }
   for (size_t i = 0; i < set->count; i++) {
     const rc_demand_t d = rc_demand_draw(mission, i, step);
-    pc->drawn_electrical_kw[i] = d.electrical_demand_kw;
-    pc->drawn_motor_kw[i] = d.motor_power_kw;
+    for (size_t s = 0; s < RC_STAGES; s++) {
+      pc->drawn_kw[s][i] = stage_demand((rc_stage_t)s, &d);
+    }
   }
   return 1;
 }
 
-/* One group's step with the step's demand, or each particle's drawn one. */
+/* One group's step in place with the step's demand, or each particle's
+ * drawn one. */
 static rc_status_t step_group_with(rc_powerchain_t *pc, rc_particles_t *set, size_t group,
                                    unsigned subset, const rc_demand_t *demand, int drawn) {
-  if (!is_generator(&pc->sys, group)) {
-    step_motors(&pc->sys, set, group, subset, demand, drawn ? pc->drawn_motor_kw : NULL);
-    return RC_OK;
-  }
-  rc_status_t st = integrate_generators(pc, set, group, subset, demand,
-                                        drawn ? pc->drawn_electrical_kw : NULL);
-  if (st == RC_OK) {
-    put_leaks(pc, group, set);
-  }
-  return st;
+  const double *drawn_kw = drawn ? pc->drawn_kw[pc->sys.group[group].stage] : NULL;
+  return step_group_into(pc, set, group, subset, demand, drawn_kw, set->state);
 }
 
 rc_status_t rc_powerchain_step_group(rc_powerchain_t *pc, rc_particles_t *set, size_t group,
@@ -497,30 +513,25 @@ static rc_status_t check_transition(const rc_powerchain_t *pc, const rc_particle
   return RC_OK;
 }
 
-/* The transition with the step's demand, or each particle's drawn one. */
+/* The transition with the step's demand, or each particle's drawn one:
+ * every group steps into the workspace's rows first, so that a solver
+ * failure changes nothing. */
 static rc_status_t transition_with(rc_powerchain_t *pc, const rc_particles_t *in,
                                    rc_particles_t *out, size_t c, const rc_demand_t *demand,
                                    int drawn) {
   const rc_configuration_t *cfg = &pc->sys.configuration[c];
-  /* Integrate into the workspaces first so a solver failure changes nothing. */
   for (size_t g = 0; g < pc->sys.groups; g++) {
-    if (is_generator(&pc->sys, g)) {
-      rc_status_t st = integrate_generators(pc, in, g, cfg->subset[g], demand,
-                                            drawn ? pc->drawn_electrical_kw : NULL);
-      if (st != RC_OK) {
-        return st;
-      }
+    const double *drawn_kw = drawn ? pc->drawn_kw[pc->sys.group[g].stage] : NULL;
+    rc_status_t st = step_group_into(pc, in, g, cfg->subset[g], demand, drawn_kw, pc->next_state);
+    if (st != RC_OK) {
+      return st;
     }
   }
   rc_status_t st = rc_particles_copy(out, in); /* Eq. 8: parameters and weights unchanged */
   assert(st == RC_OK);
   (void)st;
-  for (size_t g = 0; g < pc->sys.groups; g++) {
-    if (is_generator(&pc->sys, g)) {
-      put_leaks(pc, g, out);
-    } else {
-      step_motors(&pc->sys, out, g, cfg->subset[g], demand, drawn ? pc->drawn_motor_kw : NULL);
-    }
+  for (size_t d = 0; d < pc->sys.state_dim; d++) {
+    memcpy(out->state[d], pc->next_state[d], pc->count * sizeof(double));
   }
   return RC_OK;
 }
@@ -593,7 +604,7 @@ static size_t m_groups(const void *self) { return sys_of(self)->groups; }
 static size_t m_group_states(const void *self, size_t group, size_t *first_dim) {
   const rc_system_t *sys = sys_of(self);
   *first_dim = sys->unit[sys->group[group].first_unit].state_dim;
-  return sys->group[group].units;
+  return sys->group[group].units * sys->group[group].kind->states;
 }
 
 static unsigned m_group_subset(const void *self, size_t config, size_t group) {
@@ -618,18 +629,16 @@ static rc_status_t m_step_group(void *self, rc_particles_t *set, size_t group, s
   return step_group_with(pc, set, group, subset, &mission->demand[step], drawn);
 }
 
-/* Running generators hold their leak at A_L,max, so the worst reachable
- * leak is A_L,max only if no particle starts above it. */
+/* The kinds' worst capacities hold only where they were derived (a
+ * boost leak's A <= A_L,max): every particle of the root must lie there. */
 static int m_bound_holds(const void *self, const rc_particles_t *root) {
   const rc_system_t *sys = sys_of(self);
+  double x[RC_KIND_MAX_STATES];
   for (size_t u = 0; u < sys->units; u++) {
-    if (!is_generator(sys, sys->unit[u].group)) {
-      continue;
-    }
-    const double cap = sys->unit[u].engine.max_leak_area_m2;
-    const double *x = root->state[sys->unit[u].state_dim];
-    for (size_t i = 0; i < root->count; i++) {
-      if (!(x[i] <= cap)) {
+    const rc_kind_t *kind = rc_system_unit_kind(sys, u);
+    for (size_t i = 0; kind->bounded != NULL && i < root->count; i++) {
+      gather(sys, (const double *const *)root->state, i, u, x);
+      if (!kind->bounded(&sys->unit[u].model, x)) {
         return 0;
       }
     }
@@ -646,50 +655,29 @@ static int m_group_safe(const void *self, size_t group, size_t config,
                                           rc_mission_demand_max(mission, particles, step));
 }
 
-/* The shortfall of one group for every particle, with its running units'
- * constants taken out of the particle loop; the power is summed in unit
- * order, as group_capacity_kw does. */
-static void mark_group_short(const rc_system_t *sys, const rc_particles_t *set, size_t g,
+/* The shortfall of one group for every particle: the capacities of its
+ * running units summed in unit order, as group_capacity_kw does. */
+static void mark_group_short(rc_powerchain_t *pc, const rc_particles_t *set, size_t g,
                              unsigned subset, double need_kw, unsigned char *is_short) {
+  const rc_system_t *sys = &pc->sys;
   const rc_group_t *grp = &sys->group[g];
-  const double *x[RC_MAX_GROUP_UNITS];
-  const rc_unit_t *unit[RC_MAX_GROUP_UNITS];
-  size_t running = 0;
+  const double *const *state = (const double *const *)set->state;
+  if (grp->kind->capacity_add == NULL || set->count > pc->count) {
+    for (size_t i = 0; i < set->count; i++) {
+      is_short[i] |= group_capacity_kw(sys, state, i, g, subset) < need_kw;
+    }
+    return;
+  }
+  double *kw = pc->capacity_kw; /* the same sums, unit by unit over all particles */
+  memset(kw, 0, set->count * sizeof *kw);
   for (size_t k = 0; k < grp->units; k++) {
     if ((subset >> k) & 1u) {
-      unit[running] = &sys->unit[grp->first_unit + k];
-      x[running] = set->state[unit[running]->state_dim];
-      running++;
+      const rc_unit_t *u = &sys->unit[grp->first_unit + k];
+      grp->kind->capacity_add(&u->model, state + u->state_dim, set->count, kw);
     }
-  }
-  if (grp->kind == RC_KIND_BOOST_LEAK) {
-    for (size_t i = 0; i < set->count; i++) {
-      double kw = 0.0;
-      for (size_t k = 0; k < running; k++) {
-        kw += rc_engine_max_power_kw(&unit[k]->engine, x[k][i]);
-      }
-      is_short[i] |= kw < need_kw;
-    }
-    return;
-  }
-  double rated[RC_MAX_GROUP_UNITS], fail[RC_MAX_GROUP_UNITS];
-  for (size_t k = 0; k < running; k++) {
-    rated[k] = unit[k]->motor.rated_power_kw;
-    fail[k] = unit[k]->motor.failure_eccentricity;
-  }
-  if (running == 2) { /* the common case, unrolled: the same sum as the loop below */
-    for (size_t i = 0; i < set->count; i++) {
-      const double kw = (x[0][i] < fail[0] ? rated[0] : 0.0) + (x[1][i] < fail[1] ? rated[1] : 0.0);
-      is_short[i] |= kw < need_kw;
-    }
-    return;
   }
   for (size_t i = 0; i < set->count; i++) {
-    double kw = 0.0;
-    for (size_t k = 0; k < running; k++) {
-      kw += x[k][i] < fail[k] ? rated[k] : 0.0;
-    }
-    is_short[i] |= kw < need_kw;
+    is_short[i] |= kw[i] < need_kw;
   }
 }
 
@@ -720,7 +708,7 @@ static void m_mark_short(const void *self, const rc_particles_t *set, size_t con
   }
   for (size_t g = 0; g < sys->groups; g++) {
     if ((group_mask >> g) & 1u) {
-      mark_group_short(sys, set, g, sys->configuration[config].subset[g],
+      mark_group_short((rc_powerchain_t *)self, set, g, sys->configuration[config].subset[g],
                        rc_powerchain_group_demand_kw(sys, g, demand), is_short);
     }
   }
@@ -733,77 +721,43 @@ static int m_point_meets(const void *self, const double *state, size_t group, si
          rc_powerchain_group_demand_kw(sys, group, &mission->demand[step]);
 }
 
-/* Worst wear of generator group g after one step on the point estimate
- * (RK4 with 4 substeps on the leak ODE). */
-static double point_generator_wear(const rc_powerchain_t *pc, const double *state,
-                                   const double *param, size_t g, unsigned subset,
-                                   const rc_demand_t *demand) {
-  const rc_system_t *sys = &pc->sys;
-  const rc_group_t *grp = &sys->group[g];
-  double leak[RC_MAX_GROUP_UNITS], c_p[RC_MAX_GROUP_UNITS], c_n[RC_MAX_GROUP_UNITS];
-  double share[RC_MAX_GROUP_UNITS], fraction[RC_MAX_GROUP_UNITS];
-  unsigned char on[RC_MAX_GROUP_UNITS] = {0};
-  for (size_t k = 0; k < grp->units; k++) {
-    on[k] = (subset >> k) & 1u;
-  }
-  share_fractions(sys, g, on, fraction);
-  for (size_t k = 0; k < grp->units; k++) {
-    const rc_unit_t *u = &sys->unit[grp->first_unit + k];
-    leak[k] = state[u->state_dim];
-    c_p[k] = param[u->param_dim];
-    c_n[k] = param[u->param_dim + 1];
-    share[k] = demand->electrical_demand_kw * fraction[k];
-  }
-  const double duration_s = pc->unit_engine[g][0].operating_hours * 3600.0;
-  rc_status_t st = rc_engine_integrate_rk4(pc->unit_engine[g], grp->units, leak, c_p, c_n, share,
-                                           on, 1, duration_s, 4);
-  assert(st == RC_OK);
-  (void)st;
-  double worst = 0.0;
-  for (size_t k = 0; k < grp->units; k++) {
-    const double wear = rc_powerchain_unit_wear(sys, grp->first_unit + k, leak[k]);
-    worst = wear > worst ? wear : worst;
-  }
-  return worst;
-}
-
-/* Worst wear of motor group g after one step on the point estimate (Eq. 17). */
-static double point_motor_wear(const rc_system_t *sys, const double *state, const double *param,
-                               size_t g, unsigned subset, const rc_demand_t *demand) {
-  const rc_group_t *grp = &sys->group[g];
-  unsigned char on[RC_MAX_GROUP_UNITS] = {0};
-  double fraction[RC_MAX_GROUP_UNITS];
-  for (size_t k = 0; k < grp->units; k++) {
-    const rc_unit_t *u = &sys->unit[grp->first_unit + k];
-    on[k] = ((subset >> k) & 1u) && !rc_motor_failed(&u->motor, state[u->state_dim]);
-  }
-  share_fractions(sys, g, on, fraction);
-  double worst = 0.0;
-  for (size_t k = 0; k < grp->units; k++) {
-    const rc_unit_t *u = &sys->unit[grp->first_unit + k];
-    const double power_kw = on[k] ? demand->motor_power_kw * fraction[k] : 0.0;
-    const double next = rc_motor_next_eccentricity(&u->motor, state[u->state_dim],
-                                                   param[u->param_dim], power_kw, fraction[k]);
-    const double wear = rc_powerchain_unit_wear(sys, grp->first_unit + k, next);
-    worst = wear > worst ? wear : worst;
-  }
-  return worst;
-}
-
+/* Worst wear of group g's units after one step on the point estimate
+ * (`state` and `param` per dimension): the running units that have not
+ * failed share the demand, and each unit's kind steps it alone. */
 static double m_point_wear(const void *self, const double *state, const double *param,
                            size_t group, size_t config, const rc_mission_t *mission,
                            size_t step) {
   const rc_powerchain_t *pc = self;
-  const unsigned subset = pc->sys.configuration[config].subset[group];
-  const rc_demand_t *demand = &mission->demand[step];
-  return is_generator(&pc->sys, group)
-             ? point_generator_wear(pc, state, param, group, subset, demand)
-             : point_motor_wear(&pc->sys, state, param, group, subset, demand);
+  const rc_system_t *sys = &pc->sys;
+  const rc_group_t *grp = &sys->group[group];
+  const unsigned subset = sys->configuration[config].subset[group];
+  const double need = stage_demand(grp->stage, &mission->demand[step]);
+  unsigned char on[RC_MAX_GROUP_UNITS] = {0};
+  double fraction[RC_MAX_GROUP_UNITS];
+  for (size_t k = 0; k < grp->units; k++) {
+    const rc_unit_t *u = &sys->unit[grp->first_unit + k];
+    on[k] = ((subset >> k) & 1u) &&
+            !(grp->kind->failed != NULL && grp->kind->failed(&u->model, state + u->state_dim));
+  }
+  share_fractions(sys, group, on, fraction);
+  double worst = 0.0;
+  for (size_t k = 0; k < grp->units; k++) {
+    const rc_unit_t *u = &sys->unit[grp->first_unit + k];
+    double x[RC_KIND_MAX_STATES];
+    memcpy(x, state + u->state_dim, grp->kind->states * sizeof(double));
+    grp->kind->point_step(&u->model, x, param + u->param_dim, on[k] ? need * fraction[k] : 0.0,
+                          fraction[k], on[k]);
+    const double wear = rc_kind_unit_wear(grp->kind, &u->model, x);
+    worst = wear > worst ? wear : worst;
+  }
+  return worst;
 }
 
 static double m_state_wear(const void *self, size_t dim, double value) {
   const rc_powerchain_t *pc = self;
-  return rc_powerchain_unit_wear(&pc->sys, dim, value); /* one state per unit, in unit order */
+  const size_t u = pc->dim_unit[dim];
+  return rc_kind_state_wear(rc_system_unit_kind(&pc->sys, u), &pc->sys.unit[u].model,
+                            dim - pc->sys.unit[u].state_dim, value);
 }
 
 const rc_constraints_t *rc_powerchain_constraints(const rc_powerchain_t *pc) {

@@ -25,23 +25,15 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* What a key's values must satisfy. */
-typedef enum {
-  RANGE_NONNEG,     /* x >= 0 */
-  RANGE_POSITIVE,   /* x > 0 */
-  RANGE_FRACTION,   /* 0 <= x < 1 */
-  RANGE_UNIT,       /* 0 <= x <= 1 */
-  RANGE_EFFICIENCY, /* 0 < x <= 1 */
-  RANGE_STEPS,      /* a whole number 0 .. RC_MAX_STEPS */
-  RANGE_SEA_WEIGHT, /* 0 < x <= RC_SEA_WEIGHT_MAX */
-  RANGE_SEA_FACTOR, /* 0 < x <= RC_SEA_FACTOR_MAX */
-} range_t;
+/* What a key's values must satisfy: kind.h's ranges. */
+typedef rc_range_t range_t;
 
 typedef enum {
   KEY_NUMBER,      /* numbers at `offset` */
   KEY_GROUPS,      /* [system] groups */
   KEY_KIND,        /* a group's kind */
   KEY_UNITS,       /* a group's unit names */
+  KEY_DELIVERS,    /* a group's stage */
   KEY_ALLOWED,     /* [configurations] allowed */
   KEY_FORBIDDEN,   /* [configurations] forbidden */
   KEY_MAINTENANCE, /* [maintenance] UNIT */
@@ -50,11 +42,13 @@ typedef enum {
 #define NO_KIND (-1)
 
 /* One key. Numbers of the fixed sections (mission, vessel, electrical) live
- * at `offset` in rc_scenario_t; model numbers (kind != NO_KIND) at `offset`
- * in rc_unit_t, documented under the reference group of their kind
- * ([engine] or [motor]) but valid in every group section of that kind. A
+ * at `offset` in rc_scenario_t; model numbers (kind != NO_KIND: an index
+ * into the key table's kinds) at `offset` in rc_unit_t, documented under
+ * their kind's name and valid in every group section of that kind. A
  * scalar has max_len 1 and no count; a list stores its length at
- * count_offset (in the same struct). */
+ * count_offset (in the same struct). `lo` and `hi` are the sane limits on
+ * top of the range (the smallest non-zero value, 0 for none, and the
+ * largest) where `bounded`. */
 typedef struct {
   rc_scenario_key_info_t info;
   key_type_t type;
@@ -64,155 +58,137 @@ typedef struct {
   size_t max_len;
   size_t count_offset;
   range_t range;
+  int bounded;
+  double lo, hi;
 } key_def_t;
 
 #define NO_COUNT SIZE_MAX
+
+/* A key's numbers and a list's length live at offsets in a struct or in a
+ * unit's block, which is read and written by copying (kind.h). */
+static double read_double(const void *base, size_t offset) {
+  double x;
+  memcpy(&x, (const char *)base + offset, sizeof x);
+  return x;
+}
+
+static void write_double(void *base, size_t offset, double x) {
+  memcpy((char *)base + offset, &x, sizeof x);
+}
+
+static size_t read_size(const void *base, size_t offset) {
+  size_t n;
+  memcpy(&n, (const char *)base + offset, sizeof n);
+  return n;
+}
+
+static void write_size(void *base, size_t offset, size_t n) {
+  memcpy((char *)base + offset, &n, sizeof n);
+}
 #define OFF(member) offsetof(rc_scenario_t, member)
 #define UOFF(member) offsetof(rc_unit_t, member)
 #define SCALAR(sec, name, unit, member, range, meaning)                                       \
-  {{sec, name, unit, meaning}, KEY_NUMBER, NO_KIND, 0, OFF(member), 1, NO_COUNT, range}
+  {{sec, name, unit, meaning}, KEY_NUMBER, NO_KIND, 0, OFF(member), 1, NO_COUNT, range, 0, 0, 0}
 #define LIST(sec, name, unit, member, hi, count, range, meaning)                               \
-  {{sec, name, unit, meaning}, KEY_NUMBER, NO_KIND, 0, OFF(member), hi, count, range}
-#define MODEL(sec, kind, only, name, unit, member, range, meaning)                            \
-  {{sec, name, unit, meaning}, KEY_NUMBER, kind, only, UOFF(member), 1, NO_COUNT, range}
-#define MODEL_LIST(sec, kind, name, unit, member, hi, count, range, meaning)                  \
-  {{sec, name, unit, meaning}, KEY_NUMBER, kind, 0, UOFF(member), hi, UOFF(count), range}
-#define STRUCTURE(sec, name, unit, type, kind, meaning)                                       \
-  {{sec, name, unit, meaning}, type, kind, 1, 0, 0, NO_COUNT, RANGE_NONNEG}
+  {{sec, name, unit, meaning}, KEY_NUMBER, NO_KIND, 0, OFF(member), hi, count, range, 0, 0, 0}
+#define UNIT_NUMBER(name, unit, member, range, meaning)                                       \
+  {{"", name, unit, meaning}, KEY_NUMBER, NO_KIND, 0, UOFF(member), 1, NO_COUNT, range, 0, 0, 0}
+#define STRUCTURE(sec, name, unit, type, meaning)                                             \
+  {{sec, name, unit, meaning}, type, NO_KIND, 1, 0, 0, NO_COUNT, RC_RANGE_NONNEG, 0, 0, 0}
 
-#define BL RC_KIND_BOOST_LEAK
-#define EC RC_KIND_ECCENTRICITY
-
-static const key_def_t keys[] = {
-    LIST("mission", "speeds_mps", "m/s", speed_mps, RC_MAX_STEPS, OFF(steps), RANGE_NONNEG,
+/* The fixed sections' keys. */
+static const key_def_t fixed_keys[] = {
+    LIST("mission", "speeds_mps", "m/s", speed_mps, RC_MAX_STEPS, OFF(steps), RC_RANGE_NONNEG,
          "required speed of each step; the list's length is the number of steps"),
     LIST("mission", "speeds_sd_mps", "m/s", speed_sd_mps, RC_MAX_STEPS, OFF(speed_sd_steps),
-         RANGE_NONNEG,
+         RC_RANGE_NONNEG,
          "standard deviation of each step's speed (uncertain demand): one value per step, "
          "or one for every step"),
-    SCALAR("mission", "speed_sd_fraction", "1", speed_sd_fraction, RANGE_UNIT,
+    SCALAR("mission", "speed_sd_fraction", "1", speed_sd_fraction, RC_RANGE_UNIT,
            "standard deviation of each step's speed as a fraction of the speed (instead of "
            "speeds_sd_mps)"),
     LIST("mission", "sea_state_weights", "1", sea_state_weight, RC_MAX_SEA_STATES, OFF(sea_states),
-         RANGE_SEA_WEIGHT,
+         RC_RANGE_SEA_WEIGHT,
          "weights of the sea states (uncertain demand; up to 8, none by default): a vehicle "
          "is in state k for the whole mission with probability w_k / sum w"),
     LIST("mission", "sea_state_speed_factors", "1", sea_state_speed_factor, RC_MAX_SEA_STATES,
-         OFF(sea_factors), RANGE_SEA_FACTOR,
+         OFF(sea_factors), RC_RANGE_SEA_FACTOR,
          "each sea state's speed factor: every step's speed times f_k (as many as weights)"),
-    SCALAR("vessel", "mass_kg", "kg", vessel.mass_kg, RANGE_POSITIVE,
+    SCALAR("vessel", "mass_kg", "kg", vessel.mass_kg, RC_RANGE_POSITIVE,
            "ship mass M (Eq. 10; no effect in steady state)"),
-    SCALAR("vessel", "thrust_deduction", "1", vessel.thrust_deduction, RANGE_FRACTION,
+    SCALAR("vessel", "thrust_deduction", "1", vessel.thrust_deduction, RC_RANGE_FRACTION,
            "thrust deduction coefficient t_d"),
     SCALAR("vessel", "water_resistance_coeff", "1", vessel.water_resistance_coeff,
-           RANGE_NONNEG, "C_F + C_R"),
-    SCALAR("vessel", "air_resistance_coeff", "1", vessel.air_resistance_coeff, RANGE_NONNEG,
+           RC_RANGE_NONNEG, "C_F + C_R"),
+    SCALAR("vessel", "air_resistance_coeff", "1", vessel.air_resistance_coeff, RC_RANGE_NONNEG,
            "C_air"),
-    SCALAR("vessel", "frontal_area_m2", "m^2", vessel.frontal_area_m2, RANGE_NONNEG,
+    SCALAR("vessel", "frontal_area_m2", "m^2", vessel.frontal_area_m2, RC_RANGE_NONNEG,
            "advance facing area in the air A_T"),
-    SCALAR("vessel", "wetted_area_m2", "m^2", vessel.wetted_area_m2, RANGE_NONNEG,
+    SCALAR("vessel", "wetted_area_m2", "m^2", vessel.wetted_area_m2, RC_RANGE_NONNEG,
            "wetted area S"),
     SCALAR("vessel", "water_density_kg_m3", "kg/m^3", vessel.water_density_kg_m3,
-           RANGE_POSITIVE, "sea water density rho_w"),
-    SCALAR("vessel", "air_density_kg_m3", "kg/m^3", vessel.air_density_kg_m3, RANGE_NONNEG,
+           RC_RANGE_POSITIVE, "sea water density rho_w"),
+    SCALAR("vessel", "air_density_kg_m3", "kg/m^3", vessel.air_density_kg_m3, RC_RANGE_NONNEG,
            "air density rho_air"),
-    SCALAR("vessel", "loss_factor", "1", vessel.loss_factor, RANGE_POSITIVE,
+    SCALAR("vessel", "loss_factor", "1", vessel.loss_factor, RC_RANGE_POSITIVE,
            "propeller loss factor beta"),
-    SCALAR("vessel", "propeller_diameter_m", "m", vessel.propeller_diameter_m, RANGE_POSITIVE,
+    SCALAR("vessel", "propeller_diameter_m", "m", vessel.propeller_diameter_m, RC_RANGE_POSITIVE,
            "propeller diameter D"),
-    SCALAR("vessel", "wake_fraction", "1", vessel.wake_fraction, RANGE_FRACTION,
+    SCALAR("vessel", "wake_fraction", "1", vessel.wake_fraction, RC_RANGE_FRACTION,
            "wakefield w"),
-    SCALAR("vessel", "propellers", "1", vessel.propellers, RANGE_POSITIVE,
+    SCALAR("vessel", "propellers", "1", vessel.propellers, RC_RANGE_POSITIVE,
            "propellers sharing the thrust equally"),
-    SCALAR("vessel", "kt_intercept", "1", vessel.kt_intercept, RANGE_POSITIVE,
+    SCALAR("vessel", "kt_intercept", "1", vessel.kt_intercept, RC_RANGE_POSITIVE,
            "K_T = kt_intercept - kt_slope J"),
-    SCALAR("vessel", "kt_slope", "1", vessel.kt_slope, RANGE_NONNEG, "see kt_intercept"),
-    SCALAR("vessel", "kp_intercept", "1", vessel.kp_intercept, RANGE_POSITIVE,
+    SCALAR("vessel", "kt_slope", "1", vessel.kt_slope, RC_RANGE_NONNEG, "see kt_intercept"),
+    SCALAR("vessel", "kp_intercept", "1", vessel.kp_intercept, RC_RANGE_POSITIVE,
            "K_P = kp_intercept - kp_slope J"),
-    SCALAR("vessel", "kp_slope", "1", vessel.kp_slope, RANGE_NONNEG, "see kp_intercept"),
-    SCALAR("electrical", "efficiency", "1", system.electrical.efficiency, RANGE_EFFICIENCY,
+    SCALAR("vessel", "kp_slope", "1", vessel.kp_slope, RC_RANGE_NONNEG, "see kp_intercept"),
+    SCALAR("electrical", "efficiency", "1", system.electrical.efficiency, RC_RANGE_EFFICIENCY,
            "generator-to-motor efficiency eta"),
-    SCALAR("electrical", "hotel_load_kw", "kW", system.electrical.hotel_load_kw, RANGE_NONNEG,
+    SCALAR("electrical", "hotel_load_kw", "kW", system.electrical.hotel_load_kw, RC_RANGE_NONNEG,
            "ship's own load, always drawn from the generators"),
-    STRUCTURE("system", "groups", "names", KEY_GROUPS, NO_KIND,
+    STRUCTURE("system", "groups", "names", KEY_GROUPS,
               "the groups of units, in order; each has its own section"),
-    SCALAR("system", "max_switches", "1", system.max_switches, RANGE_STEPS,
+    SCALAR("system", "max_switches", "1", system.max_switches, RC_RANGE_STEPS,
            "configuration switches a mission allows (docs/constraints.md); 0: no limit"),
-    /* boost_leak groups (the reference's [engine]) */
-    STRUCTURE("engine", "kind", "name", KEY_KIND, BL,
-              "failure model of the group: boost_leak or eccentricity"),
-    STRUCTURE("engine", "units", "names", KEY_UNITS, BL, "the group's units, 1 to 8 names"),
-    MODEL("engine", BL, 0, "rated_power_kw", "kW", engine.rated_power_kw, RANGE_POSITIVE,
-          "P_rated of the engine"),
-    MODEL("engine", BL, 0, "min_power_fraction", "1", engine.min_power_fraction, RANGE_UNIT,
-          "f: share of P_rated left with no boost"),
-    MODEL("engine", BL, 0, "critical_leak_area_m2", "m^2", engine.critical_leak_area_m2,
-          RANGE_POSITIVE, "A_c in g(A) = 1 / (1 + A / A_c)"),
-    MODEL("engine", BL, 0, "max_leak_area_m2", "m^2", engine.max_leak_area_m2, RANGE_POSITIVE,
-          "A_L,max: the leak stops growing there"),
-    MODEL("engine", BL, 0, "boost_pressure_pa", "Pa", engine.boost_pressure_pa, RANGE_NONNEG,
-          "dp_rated: boost at full load with no leak"),
-    MODEL("engine", BL, 0, "ambient_pressure_pa", "Pa", engine.ambient_pressure_pa,
-          RANGE_POSITIVE, "p_amb"),
-    MODEL("engine", BL, 0, "idle_speed_rpm", "rpm", engine.idle_speed_rpm, RANGE_NONNEG,
-          "engine speed at zero load"),
-    MODEL("engine", BL, 0, "speed_range_rpm", "rpm", engine.speed_range_rpm, RANGE_NONNEG,
-          "speed added from zero to full load: N = idle + range u"),
-    MODEL_LIST("engine", BL, "vibration_speed_rpm", "rpm", engine.vibration_speed_rpm,
-               RC_MAX_VIBRATION_POINTS, engine.vibration_points, RANGE_NONNEG,
-               "Table 3 speeds, strictly increasing"),
-    MODEL_LIST("engine", BL, "vibration_factor", "1", engine.vibration_factor,
-               RC_MAX_VIBRATION_POINTS, engine.vibration_points, RANGE_NONNEG,
-               "Table 3 scaling factors f_N, one per speed"),
-    MODEL("engine", BL, 1, "operating_hours", "h", engine.operating_hours, RANGE_NONNEG,
-          "engine operation integrated per step (group-wide)"),
-    MODEL("engine", BL, 1, "rel_tol", "1", engine.rel_tol, RANGE_POSITIVE,
-          "CVODE relative tolerance (group-wide)"),
-    MODEL("engine", BL, 1, "abs_tol_m2", "m^2", engine.abs_tol_m2, RANGE_POSITIVE,
-          "CVODE absolute tolerance on leak area (group-wide)"),
-    MODEL("engine", BL, 0, "c_p_mean", "m^2/(Pa s)", prior[0].mean, RANGE_NONNEG,
-          "mean of the prior of C_P (Eq. 21)"),
-    MODEL("engine", BL, 0, "c_p_sd", "m^2/(Pa s)", prior[0].sd, RANGE_NONNEG,
-          "standard deviation of the prior of C_P"),
-    MODEL("engine", BL, 0, "c_n_mean", "m^2/s", prior[1].mean, RANGE_NONNEG,
-          "mean of the prior of C_N"),
-    MODEL("engine", BL, 0, "c_n_sd", "m^2/s", prior[1].sd, RANGE_NONNEG,
-          "standard deviation of the prior of C_N"),
-    MODEL("engine", BL, 0, "leak_area_m2", "m^2", initial_state, RANGE_NONNEG,
-          "initial leak area (Eq. 19)"),
-    MODEL("engine", BL, 0, "min_on_steps", "steps", min_on_steps, RANGE_STEPS,
-          "steps the unit runs at least once started (docs/constraints.md); 0: any"),
-    MODEL("engine", BL, 0, "min_off_steps", "steps", min_off_steps, RANGE_STEPS,
-          "steps the unit stays off at least once stopped; 0: any"),
-    /* eccentricity groups (the reference's [motor]) */
-    STRUCTURE("motor", "kind", "name", KEY_KIND, EC,
-              "failure model of the group: boost_leak or eccentricity"),
-    STRUCTURE("motor", "units", "names", KEY_UNITS, EC, "the group's units, 1 to 8 names"),
-    MODEL("motor", EC, 0, "rated_power_kw", "kW", motor.rated_power_kw, RANGE_NONNEG,
-          "rating of the motor"),
-    MODEL("motor", EC, 0, "failure_eccentricity", "1", motor.failure_eccentricity,
-          RANGE_POSITIVE, "eccentricity at which the motor fails"),
-    MODEL("motor", EC, 0, "growth_base", "1", motor.growth_base, RANGE_NONNEG,
-          "the 0.6 of Eq. 17"),
-    MODEL("motor", EC, 0, "alpha_mean", "1/kW", prior[0].mean, RANGE_NONNEG,
-          "mean of the prior of alpha (Eq. 21)"),
-    MODEL("motor", EC, 0, "alpha_sd", "1/kW", prior[0].sd, RANGE_NONNEG,
-          "standard deviation of the prior of alpha"),
-    MODEL("motor", EC, 0, "eccentricity", "1", initial_state, RANGE_NONNEG,
-          "initial eccentricity (Eq. 19)"),
-    MODEL("motor", EC, 0, "min_on_steps", "steps", min_on_steps, RANGE_STEPS,
-          "steps the unit runs at least once started (docs/constraints.md); 0: any"),
-    MODEL("motor", EC, 0, "min_off_steps", "steps", min_off_steps, RANGE_STEPS,
-          "steps the unit stays off at least once stopped; 0: any"),
-    STRUCTURE("configurations", "allowed", "names", KEY_ALLOWED, NO_KIND,
+    STRUCTURE("configurations", "allowed", "names", KEY_ALLOWED,
               "the only configurations the planner may choose, e.g. E1+E2/M2"),
-    STRUCTURE("configurations", "forbidden", "names", KEY_FORBIDDEN, NO_KIND,
+    STRUCTURE("configurations", "forbidden", "names", KEY_FORBIDDEN,
               "configurations the planner may not choose (not with allowed)"),
-    STRUCTURE("maintenance", "<unit>", "steps", KEY_MAINTENANCE, NO_KIND,
+    STRUCTURE("maintenance", "<unit>", "steps", KEY_MAINTENANCE,
               "1-based steps (N or N-M, comma-separated) on which the unit is out of service"),
 };
 
-#define KEY_COUNT (sizeof keys / sizeof keys[0])
+
+#define FIXED_KEYS (sizeof fixed_keys / sizeof fixed_keys[0])
+
+/* Every kind's group sections have these keys too: the structure first,
+ * then the kind's own, then the reconfiguration constraints. */
+static const key_def_t kind_structure_keys[] = {
+    STRUCTURE("", "kind", "name", KEY_KIND, "failure model of the group (docs/kinds.md)"),
+    STRUCTURE("", "units", "names", KEY_UNITS, "the group's units, 1 to 8 names"),
+    STRUCTURE("", "delivers", "name",  KEY_DELIVERS,
+              "the stage the group delivers to: electrical (D_t) or shaft (P); default: the "
+              "kind's"),
+};
+static const key_def_t unit_keys[] = {
+    UNIT_NUMBER("min_on_steps", "steps", min_on_steps, RC_RANGE_STEPS,
+                "steps the unit runs at least once started (docs/constraints.md); 0: any"),
+    UNIT_NUMBER("min_off_steps", "steps", min_off_steps, RC_RANGE_STEPS,
+                "steps the unit stays off at least once stopped; 0: any"),
+};
+#define KIND_EXTRA_KEYS 5
+#define MAX_KEYS (FIXED_KEYS + RC_KINDS_MAX * (RC_KIND_MAX_KEYS + KIND_EXTRA_KEYS))
+
+/* The keys a text may set: the fixed ones, then each kind's. */
+typedef struct {
+  size_t count;
+  size_t kinds;
+  const rc_kind_t *kind[RC_KINDS_MAX];
+  key_def_t key[MAX_KEYS];
+} key_table_t;
+
 
 /* Sane physical limits on top of each key's range: values the range admits
  * but the models cannot take (a boost pressure of 1e300 Pa overflows the
@@ -243,32 +219,9 @@ static const bound_t bounds[] = {
     {"vessel", "kp_slope", 0.0, 10.0},
     {"electrical", "efficiency", 0.01, 1.0},
     {"electrical", "hotel_load_kw", 0.0, 1e6},
-    {"engine", "rated_power_kw", 1e-3, 1e6},
-    {"engine", "critical_leak_area_m2", 1e-9, 10.0},
-    {"engine", "max_leak_area_m2", 1e-9, 10.0},
-    {"engine", "boost_pressure_pa", 0.0, 1e7},
-    {"engine", "ambient_pressure_pa", 1e3, 1e7},
-    {"engine", "idle_speed_rpm", 0.0, 1e5},
-    {"engine", "speed_range_rpm", 0.0, 1e5},
-    {"engine", "vibration_speed_rpm", 0.0, 1e5},
-    {"engine", "vibration_factor", 0.0, 1e3},
-    {"engine", "operating_hours", 1e-6, 1e4},
-    {"engine", "rel_tol", 1e-12, 0.1},
-    {"engine", "abs_tol_m2", 1e-20, 1e-2},
-    {"engine", "c_p_mean", 0.0, 1e-8},
-    {"engine", "c_p_sd", 0.0, 1e-8},
-    {"engine", "c_n_mean", 0.0, 1e-3},
-    {"engine", "c_n_sd", 0.0, 1e-3},
-    {"engine", "leak_area_m2", 0.0, 10.0},
-    {"motor", "rated_power_kw", 0.0, 1e6},
-    {"motor", "failure_eccentricity", 1e-9, 1e6},
-    {"motor", "growth_base", 0.0, 10.0},
-    {"motor", "alpha_mean", 0.0, 1e3},
-    {"motor", "alpha_sd", 0.0, 1e3},
-    {"motor", "eccentricity", 0.0, 1e6},
 };
 
-static const bound_t *key_bound(const key_def_t *k) {
+static const bound_t *fixed_bound(const key_def_t *k) {
   for (size_t i = 0; i < sizeof bounds / sizeof bounds[0]; i++) {
     if (strcmp(bounds[i].section, k->info.section) == 0 &&
         strcmp(bounds[i].key, k->info.key) == 0) {
@@ -278,10 +231,88 @@ static const bound_t *key_bound(const key_def_t *k) {
   return NULL;
 }
 
-size_t rc_scenario_key_count(void) { return KEY_COUNT; }
+static void add_key(key_table_t *t, key_def_t k) {
+  assert(t->count < MAX_KEYS);
+  t->key[t->count++] = k;
+}
+
+/* A kind's keys, as key_def_t (section: the kind's name). */
+static void add_kind(key_table_t *t, const rc_kind_t *kind) {
+  for (size_t i = 0; i < t->kinds; i++) {
+    if (t->kind[i] == kind || strcmp(t->kind[i]->name, kind->name) == 0) {
+      return;
+    }
+  }
+  if (t->kinds >= RC_KINDS_MAX) {
+    return; /* a registry holds no more; a system's kinds are in it */
+  }
+  const int index = (int)t->kinds;
+  t->kind[t->kinds++] = kind;
+  for (size_t i = 0; i < sizeof kind_structure_keys / sizeof kind_structure_keys[0]; i++) {
+    key_def_t k = kind_structure_keys[i];
+    k.info.section = kind->name;
+    k.kind = index;
+    add_key(t, k);
+  }
+  const size_t model = offsetof(rc_unit_t, model);
+  for (size_t i = 0; i < kind->keys; i++) {
+    const rc_kind_key_t *kk = &kind->key[i];
+    add_key(t, (key_def_t){{kind->name, kk->name, kk->unit, kk->meaning},
+                           KEY_NUMBER,
+                           index,
+                           kk->group_wide,
+                           model + kk->offset,
+                           kk->max_len,
+                           kk->max_len > 1 ? model + kk->count_offset : NO_COUNT,
+                           kk->range,
+                           1,
+                           kk->lo,
+                           kk->hi});
+  }
+  for (size_t i = 0; i < sizeof unit_keys / sizeof unit_keys[0]; i++) {
+    key_def_t k = unit_keys[i];
+    k.info.section = kind->name;
+    k.kind = index;
+    add_key(t, k);
+  }
+}
+
+/* The fixed keys, then the keys of every kind of `kinds` and of `sys` (a
+ * scenario's own kinds, which a registry may lack). */
+static void build_keys(key_table_t *t, const rc_kinds_t *kinds, const rc_system_t *sys) {
+  t->count = t->kinds = 0;
+  for (size_t i = 0; i < FIXED_KEYS; i++) {
+    key_def_t k = fixed_keys[i];
+    const bound_t *b = fixed_bound(&k);
+    if (b != NULL) {
+      k.bounded = 1, k.lo = b->lo, k.hi = b->hi;
+    }
+    add_key(t, k);
+  }
+  for (size_t i = 0; kinds != NULL && i < kinds->count; i++) {
+    add_kind(t, kinds->kind[i]);
+  }
+  for (size_t g = 0; sys != NULL && g < sys->groups; g++) {
+    if (sys->group[g].kind != NULL) {
+      add_kind(t, sys->group[g].kind);
+    }
+  }
+}
+
+/* The table's index of a kind, or NO_KIND. */
+static int kind_index(const key_table_t *t, const rc_kind_t *kind) {
+  for (size_t i = 0; i < t->kinds; i++) {
+    if (t->kind[i] == kind) {
+      return (int)i;
+    }
+  }
+  return NO_KIND;
+}
+
+size_t rc_scenario_key_count(void) { return FIXED_KEYS; }
 
 const rc_scenario_key_info_t *rc_scenario_key_info(size_t i) {
-  return i < KEY_COUNT ? &keys[i].info : NULL;
+  return i < FIXED_KEYS ? &fixed_keys[i].info : NULL;
 }
 
 void rc_scenario_default(rc_scenario_t *s) {
@@ -384,7 +415,8 @@ typedef struct {
   int pass;
   const rc_scenario_t *base; /* the scenario the text applies to */
   rc_scenario_t work;        /* edits go here; copied out only on success */
-  rc_system_t reference;     /* source of a new unit's values */
+  const rc_kinds_t *kinds;   /* the kinds a group may name */
+  key_table_t table;         /* every key a text may set */
   rc_scenario_error_t error; /* the first error */
   int failed;
   rc_status_t status; /* the first error's code */
@@ -399,15 +431,17 @@ typedef struct {
   char group_name[RC_MAX_GROUPS][RC_NAME_MAX];
   /* Pass 2: each group's kind and units. */
   int kind_line[RC_MAX_GROUPS];
-  rc_model_kind_t kind[RC_MAX_GROUPS];
+  const rc_kind_t *kind[RC_MAX_GROUPS];
+  int delivers_line[RC_MAX_GROUPS];
+  rc_stage_t stage[RC_MAX_GROUPS];
   int units_line[RC_MAX_GROUPS];
   size_t units[RC_MAX_GROUPS];
   char unit_name[RC_MAX_GROUPS][RC_MAX_GROUP_UNITS][RC_NAME_MAX];
   int relaid; /* the structure was described anew: configurations reset */
   /* Pass 3: values. Numbers of scoped keys go to scratch[scope]. */
   rc_unit_t scratch[SCOPES];
-  size_t given_len[SCOPES][KEY_COUNT]; /* values parsed; 0 = not given */
-  int given_line[SCOPES][KEY_COUNT];
+  size_t given_len[SCOPES][MAX_KEYS]; /* values parsed; 0 = not given */
+  int given_line[SCOPES][MAX_KEYS];
   int allowed_line, forbidden_line;
   char pending[PENDING_MAX]; /* a configuration name continued after '+' or '/' */
   size_t listed_count;
@@ -446,21 +480,21 @@ static int fail_at(parse_ctx_t *ctx, int line, rc_status_t status, const char *s
 
 static const char *range_text(range_t range) {
   switch (range) {
-  case RANGE_NONNEG:
+  case RC_RANGE_NONNEG:
     return "must be >= 0";
-  case RANGE_POSITIVE:
+  case RC_RANGE_POSITIVE:
     return "must be > 0";
-  case RANGE_FRACTION:
+  case RC_RANGE_FRACTION:
     return "must be in [0, 1)";
-  case RANGE_UNIT:
+  case RC_RANGE_UNIT:
     return "must be in [0, 1]";
-  case RANGE_EFFICIENCY:
+  case RC_RANGE_EFFICIENCY:
     return "must be in (0, 1]";
-  case RANGE_STEPS:
+  case RC_RANGE_STEPS:
     return "must be a whole number from 0 to 64";
-  case RANGE_SEA_WEIGHT:
+  case RC_RANGE_SEA_WEIGHT:
     return "must be in (0, 1e6]";
-  case RANGE_SEA_FACTOR:
+  case RC_RANGE_SEA_FACTOR:
     return "must be in (0, 3]";
   }
   return "out of range";
@@ -468,21 +502,21 @@ static const char *range_text(range_t range) {
 
 static int in_range(double x, range_t range) {
   switch (range) {
-  case RANGE_NONNEG:
+  case RC_RANGE_NONNEG:
     return x >= 0.0;
-  case RANGE_POSITIVE:
+  case RC_RANGE_POSITIVE:
     return x > 0.0;
-  case RANGE_FRACTION:
+  case RC_RANGE_FRACTION:
     return x >= 0.0 && x < 1.0;
-  case RANGE_UNIT:
+  case RC_RANGE_UNIT:
     return x >= 0.0 && x <= 1.0;
-  case RANGE_EFFICIENCY:
+  case RC_RANGE_EFFICIENCY:
     return x > 0.0 && x <= 1.0;
-  case RANGE_STEPS:
+  case RC_RANGE_STEPS:
     return x >= 0.0 && x <= RC_MAX_STEPS && x == (double)(int)x;
-  case RANGE_SEA_WEIGHT:
+  case RC_RANGE_SEA_WEIGHT:
     return x > 0.0 && x <= RC_SEA_WEIGHT_MAX;
-  case RANGE_SEA_FACTOR:
+  case RC_RANGE_SEA_FACTOR:
     return x > 0.0 && x <= RC_SEA_FACTOR_MAX;
   }
   return 0;
@@ -651,7 +685,7 @@ static int parse_names(parse_ctx_t *ctx, const char *section, const char *name,
 /* Numbers of one key, appended to dst[*count]. */
 typedef struct {
   const key_def_t *k;
-  double *dst;
+  void *base; /* the values go at base + k->offset */
   size_t *count;
   const char *value;
 } number_list_t;
@@ -673,17 +707,16 @@ static int number_item(parse_ctx_t *ctx, const char *section, const char *name,
     return fail(ctx, RC_E_INVALID_ARG, section, name, "value %g %s (unit %s)", x,
                 range_text(k->range), k->info.unit);
   }
-  const bound_t *b = key_bound(k);
-  if (b != NULL && (x > b->hi || (x != 0.0 && x < b->lo))) {
+  if (k->bounded && (x > k->hi || (x != 0.0 && x < k->lo))) {
     return fail(ctx, RC_E_INVALID_ARG, section, name,
                 "value %g outside the model's limits: must be %s%g to %g (unit %s; "
                 "docs/scenario.md, Limits)",
-                x, b->lo > 0.0 && k->range != RANGE_POSITIVE && k->range != RANGE_EFFICIENCY
+                x, k->lo > 0.0 && k->range != RC_RANGE_POSITIVE && k->range != RC_RANGE_EFFICIENCY
                        ? "0 or "
                        : "",
-                b->lo, b->hi, k->info.unit);
+                k->lo, k->hi, k->info.unit);
   }
-  list->dst[(*list->count)++] = x;
+  write_double(list->base, k->offset + (*list->count)++ * sizeof(double), x);
   return 1;
 }
 
@@ -691,7 +724,7 @@ static int number_item(parse_ctx_t *ctx, const char *section, const char *name,
 static int parse_numbers(parse_ctx_t *ctx, const char *section, const char *name,
                          const char *value, int cont, const key_def_t *k, size_t scope,
                          void *base) {
-  const size_t index = (size_t)(k - keys);
+  const size_t index = (size_t)(k - ctx->table.key);
   size_t *n = &ctx->given_len[scope][index];
   if (*n > 0 && !cont) {
     return fail(ctx, RC_E_PARSE, section, name, "key given twice");
@@ -702,7 +735,7 @@ static int parse_numbers(parse_ctx_t *ctx, const char *section, const char *name
       return fail(ctx, RC_E_PARSE, section, name, "empty value");
     }
   }
-  number_list_t list = {k, (double *)(void *)((char *)base + k->offset), n, value};
+  number_list_t list = {k, base, n, value};
   if (!is_list(k)) {
     /* A scalar: one number; "1, 2" is a list where none belongs. */
     if (strchr(value, ',') != NULL) {
@@ -877,6 +910,27 @@ static int plan_find_group(const parse_ctx_t *ctx, const char *name) {
   return -1;
 }
 
+/* "boost_leak, eccentricity": the kinds a text may name. */
+static void kind_names(const key_table_t *t, char *buf, size_t size) {
+  size_t len = 0;
+  buf[0] = '\0';
+  for (size_t i = 0; i < t->kinds && len < size; i++) {
+    len += (size_t)snprintf(buf + len, size - len, "%s%s", i ? ", " : "", t->kind[i]->name);
+  }
+}
+
+static const char *const stage_names[RC_STAGES] = {"shaft", "electrical"};
+
+static int parse_stage(const char *name, rc_stage_t *out) {
+  for (size_t s = 0; s < RC_STAGES; s++) {
+    if (strcmp(name, stage_names[s]) == 0) {
+      *out = (rc_stage_t)s;
+      return 1;
+    }
+  }
+  return 0;
+}
+
 static int pass_groups(parse_ctx_t *ctx, const char *section, const char *name,
                        const char *value, int cont) {
   const int g = plan_find_group(ctx, section);
@@ -888,10 +942,25 @@ static int pass_groups(parse_ctx_t *ctx, const char *section, const char *name,
       return fail(ctx, RC_E_PARSE, section, name, "key given twice");
     }
     ctx->kind_line[g] = ctx->stream.line;
-    if (rc_model_kind_parse(value, &ctx->kind[g]) != RC_OK) {
+    for (size_t i = 0; i < ctx->table.kinds; i++) {
+      if (strcmp(ctx->table.kind[i]->name, value) == 0) {
+        ctx->kind[g] = ctx->table.kind[i];
+        return 1;
+      }
+    }
+    char known[RC_KINDS_MAX * RC_KIND_NAME_MAX];
+    kind_names(&ctx->table, known, sizeof known);
+    return fail(ctx, RC_E_INVALID_ARG, section, name, "unknown kind \"%s\": one of %s", value,
+                known);
+  }
+  if (strcmp(name, "delivers") == 0) {
+    if (ctx->delivers_line[g]) {
+      return fail(ctx, RC_E_PARSE, section, name, "key given twice");
+    }
+    ctx->delivers_line[g] = ctx->stream.line;
+    if (!parse_stage(value, &ctx->stage[g])) {
       return fail(ctx, RC_E_INVALID_ARG, section, name,
-                  "unknown kind \"%s\": boost_leak (generators) or eccentricity (motors)",
-                  value);
+                  "unknown stage \"%s\": electrical or shaft", value);
     }
     return 1;
   }
@@ -908,17 +977,6 @@ static int pass_groups(parse_ctx_t *ctx, const char *section, const char *name,
   return 1;
 }
 
-static const rc_unit_t *reference_unit(const parse_ctx_t *ctx, rc_model_kind_t kind) {
-  const rc_system_t *ref = &ctx->reference;
-  for (size_t u = 0; u < ref->units; u++) {
-    if (ref->group[ref->unit[u].group].kind == kind) {
-      return &ref->unit[u];
-    }
-  }
-  assert(0 && "the reference has a unit of every kind");
-  return &ref->unit[0];
-}
-
 /* After pass 2: the system's structure, laid out when described anew. */
 static int build_structure(parse_ctx_t *ctx) {
   const rc_system_t *base = &ctx->base->system;
@@ -932,7 +990,7 @@ static int build_structure(parse_ctx_t *ctx) {
       char message[160];
       snprintf(message, sizeof message,
                "group \"%s\" of [system] groups needs %s in its section [%s]", name,
-               !ctx->kind_line[g] ? "kind = boost_leak or eccentricity" : "units = NAME, ...",
+               !ctx->kind_line[g] ? "kind = NAME (docs/kinds.md)" : "units = NAME, ...",
                name);
       return fail_at(ctx, ctx->groups_line, RC_E_INVALID_ARG, name,
                      !ctx->kind_line[g] ? "kind" : "units", message);
@@ -941,6 +999,10 @@ static int build_structure(parse_ctx_t *ctx) {
       if (!ctx->kind_line[g]) {
         ctx->kind[g] = base->group[g].kind;
       }
+      if (!ctx->delivers_line[g] && !ctx->kind_line[g]) {
+        ctx->stage[g] = base->group[g].stage;
+        ctx->delivers_line[g] = -1; /* kept from the base */
+      }
       if (!ctx->units_line[g]) {
         ctx->units[g] = base->group[g].units;
         for (size_t k = 0; k < base->group[g].units; k++) {
@@ -948,6 +1010,9 @@ static int build_structure(parse_ctx_t *ctx) {
                    base->unit[base->group[g].first_unit + k].name);
         }
       }
+    }
+    if (ctx->delivers_line[g] == 0) { /* not given: the kind's */
+      parse_stage(ctx->kind[g]->delivers, &ctx->stage[g]);
     }
     fresh[g] = ctx->groups_line || ctx->kind_line[g] || ctx->units_line[g];
     any_fresh |= fresh[g];
@@ -979,6 +1044,9 @@ static int build_structure(parse_ctx_t *ctx) {
     }
   }
   if (!any_fresh) {
+    for (size_t g = 0; g < groups; g++) { /* a stage alone changes no layout */
+      ctx->work.system.group[g].stage = ctx->stage[g];
+    }
     return 1; /* the base's structure, configurations and maintenance */
   }
   rc_system_t *sys = &ctx->work.system;
@@ -990,12 +1058,17 @@ static int build_structure(parse_ctx_t *ctx) {
   for (size_t g = 0; g < groups; g++) {
     snprintf(sys->group[g].name, RC_NAME_MAX, "%s", plan_group_name(ctx, g));
     sys->group[g].kind = ctx->kind[g];
+    sys->group[g].stage = ctx->stage[g];
     sys->group[g].units = ctx->units[g];
     sys->group[g].first_unit = u;
     for (size_t k = 0; k < ctx->units[g]; k++, u++) {
       const int old = rc_system_find_unit(base, ctx->unit_name[g][k]);
-      sys->unit[u] = fresh[g] || old < 0 ? *reference_unit(ctx, ctx->kind[g]) : base->unit[old];
-      snprintf(sys->unit[u].name, RC_NAME_MAX, "%s", ctx->unit_name[g][k]);
+      const int keep = !(ctx->groups_line || ctx->kind_line[g] || ctx->units_line[g]) && old >= 0;
+      if (keep) {
+        sys->unit[u] = base->unit[old];
+      } else {
+        rc_system_unit_defaults(&sys->unit[u], ctx->kind[g], ctx->unit_name[g][k]);
+      }
       sys->unit[u].group = g;
     }
   }
@@ -1023,14 +1096,15 @@ static int build_structure(parse_ctx_t *ctx) {
 
 /* --- Pass 3: values --- */
 
-static const key_def_t *find_fixed_key(const char *section, const char *name, int *known) {
+static const key_def_t *find_fixed_key(const key_table_t *t, const char *section,
+                                       const char *name, int *known) {
   *known = 0;
-  for (size_t i = 0; i < KEY_COUNT; i++) {
-    if (keys[i].kind == NO_KIND && keys[i].type == KEY_NUMBER &&
-        strcmp(keys[i].info.section, section) == 0) {
+  for (size_t i = 0; i < t->count; i++) {
+    const key_def_t *k = &t->key[i];
+    if (k->kind == NO_KIND && k->type == KEY_NUMBER && strcmp(k->info.section, section) == 0) {
       *known = 1;
-      if (strcmp(keys[i].info.key, name) == 0) {
-        return &keys[i];
+      if (strcmp(k->info.key, name) == 0) {
+        return k;
       }
     }
   }
@@ -1038,15 +1112,18 @@ static const key_def_t *find_fixed_key(const char *section, const char *name, in
 }
 
 /* A key of a group or unit section of this kind: a model number, or kind /
- * units. *other_kind: the name is a key of another kind. */
-static const key_def_t *find_model_key(rc_model_kind_t kind, const char *name, int *other_kind) {
+ * units / delivers. *other_kind: the name is a key of another kind. */
+static const key_def_t *find_model_key(const key_table_t *t, const rc_kind_t *kind,
+                                       const char *name, int *other_kind) {
   *other_kind = 0;
-  for (size_t i = 0; i < KEY_COUNT; i++) {
-    if (keys[i].kind == NO_KIND || strcmp(keys[i].info.key, name) != 0) {
+  const int want = kind_index(t, kind);
+  for (size_t i = 0; i < t->count; i++) {
+    const key_def_t *k = &t->key[i];
+    if (k->kind == NO_KIND || strcmp(k->info.key, name) != 0) {
       continue;
     }
-    if (keys[i].kind == (int)kind) {
-      return &keys[i];
+    if (k->kind == want) {
+      return k;
     }
     *other_kind = 1;
   }
@@ -1055,17 +1132,17 @@ static const key_def_t *find_model_key(rc_model_kind_t kind, const char *name, i
 
 static int model_value(parse_ctx_t *ctx, const char *section, const char *name,
                        const char *value, int cont, size_t g, int unit) {
-  const rc_model_kind_t kind = ctx->work.system.group[g].kind;
+  const rc_kind_t *kind = ctx->work.system.group[g].kind;
   int other_kind = 0;
-  const key_def_t *k = find_model_key(kind, name, &other_kind);
+  const key_def_t *k = find_model_key(&ctx->table, kind, name, &other_kind);
   if (k == NULL) {
     return fail(ctx, RC_E_UNKNOWN_KEY, section, name,
-                other_kind ? "not a key of kind %s (it belongs to the other kind)"
+                other_kind ? "not a key of kind %s (it belongs to another kind)"
                            : "unknown key for a group of kind %s",
-                rc_model_kind_name(kind));
+                kind->name);
   }
   if (k->type != KEY_NUMBER) {
-    /* kind and units, read in pass 2; a unit section may not set them */
+    /* kind, units and delivers, read in pass 2; a unit section may not set them */
     if (unit >= 0) {
       return fail(ctx, RC_E_INVALID_ARG, section, name,
                   "%s belongs to the group: set it in [%s]", name,
@@ -1120,7 +1197,7 @@ static int pass_values(parse_ctx_t *ctx, const char *section, const char *name,
     return for_each_item(ctx, section, name, value, step_item, &unit);
   }
   int known = 0;
-  const key_def_t *k = find_fixed_key(section, name, &known);
+  const key_def_t *k = find_fixed_key(&ctx->table, section, name, &known);
   if (k != NULL) {
     return parse_numbers(ctx, section, name, value, cont, k, SCOPE_FIXED, &ctx->work);
   }
@@ -1231,20 +1308,18 @@ static int run_pass(parse_ctx_t *ctx, const char *text, int pass) {
 
 /* Copy one key's values given in `scope` into the unit. */
 static void apply_values(parse_ctx_t *ctx, size_t scope, size_t index, rc_unit_t *unit) {
-  const key_def_t *k = &keys[index];
+  const key_def_t *k = &ctx->table.key[index];
   const size_t n = ctx->given_len[scope][index];
-  double *dst = (double *)(void *)((char *)unit + k->offset);
-  const double *src = (const double *)(const void *)((const char *)&ctx->scratch[scope] +
-                                                     k->offset);
-  memcpy(dst, src, n * sizeof *dst);
+  memcpy((char *)unit + k->offset, (const char *)&ctx->scratch[scope] + k->offset,
+         n * sizeof(double));
   for (size_t i = n; i < k->max_len; i++) {
-    dst[i] = 0.0; /* a shorter table leaves no stale values behind */
+    write_double(unit, k->offset + i * sizeof(double), 0.0); /* no stale rows behind */
   }
 }
 
-static size_t key_index(const char *section, const char *name) {
-  for (size_t i = 0; i < KEY_COUNT; i++) {
-    if (strcmp(keys[i].info.section, section) == 0 && strcmp(keys[i].info.key, name) == 0) {
+static size_t key_index(const key_table_t *t, const char *section, const char *name) {
+  for (size_t i = 0; i < t->count; i++) {
+    if (strcmp(t->key[i].info.section, section) == 0 && strcmp(t->key[i].info.key, name) == 0) {
       return i;
     }
   }
@@ -1252,62 +1327,100 @@ static size_t key_index(const char *section, const char *name) {
   return 0;
 }
 
+/* What was given for one list key of a unit: its length, line and layer
+ * (0 not given, 1 the group section, 2 the unit section). */
+typedef struct {
+  size_t index, len;
+  int line;
+  size_t layer;
+} given_list_t;
+
+/* Lists that share a length (a table's columns) must be given alike; the
+ * error names the more specific of two that differ (the later when equal). */
+static int lists_agree(parse_ctx_t *ctx, size_t u, const given_list_t *a,
+                       const given_list_t *b) {
+  if (a->len == b->len) {
+    return 1;
+  }
+  const rc_system_t *sys = &ctx->work.system;
+  const given_list_t *which =
+      b->layer > a->layer || (b->layer == a->layer && b->line > a->line) ? b : a;
+  const given_list_t *other = which == a ? b : a;
+  char section[48];
+  if (which->layer == 2) {
+    unit_section(sys, u, section, sizeof section);
+  } else {
+    snprintf(section, sizeof section, "%s", sys->group[sys->unit[u].group].name);
+  }
+  char message[160];
+  snprintf(message, sizeof message,
+           "%zu values, but %s has %zu; the two lists must have the same length", which->len,
+           ctx->table.key[other->index].info.key, other->len);
+  return fail_at(ctx, which->line, RC_E_INVALID_ARG, section,
+                 ctx->table.key[which->index].info.key, message);
+}
+
+/* One unit's values: the group section's, then the unit section's; then
+ * each list's length, checked against the lists that share it. */
+static int compose_unit(parse_ctx_t *ctx, size_t u) {
+  rc_unit_t *unit = &ctx->work.system.unit[u];
+  const size_t g = unit->group;
+  const key_table_t *t = &ctx->table;
+  const int kind = kind_index(t, ctx->work.system.group[g].kind);
+  const size_t layers[2] = {SCOPE_GROUP(g), SCOPE_UNIT(u)};
+  given_list_t list[RC_KIND_MAX_KEYS];
+  size_t lists = 0;
+  for (size_t i = 0; i < t->count; i++) {
+    const key_def_t *k = &t->key[i];
+    if (k->kind != kind || k->type != KEY_NUMBER) {
+      continue;
+    }
+    given_list_t *l = NULL;
+    if (k->count_offset != NO_COUNT && lists < RC_KIND_MAX_KEYS) {
+      l = &list[lists++];
+      *l = (given_list_t){i, read_size(unit, k->count_offset), 0, 0};
+    }
+    for (size_t layer = 0; layer < 2; layer++) {
+      if (ctx->given_len[layers[layer]][i] == 0) {
+        continue;
+      }
+      apply_values(ctx, layers[layer], i, unit);
+      if (l != NULL) {
+        *l = (given_list_t){i, ctx->given_len[layers[layer]][i],
+                            ctx->given_line[layers[layer]][i], layer + 1};
+      }
+    }
+  }
+  for (size_t a = 0; a < lists; a++) {
+    for (size_t b = a + 1; b < lists; b++) {
+      if (t->key[list[a].index].count_offset == t->key[list[b].index].count_offset &&
+          !lists_agree(ctx, u, &list[a], &list[b])) {
+        return 0;
+      }
+    }
+  }
+  for (size_t a = 0; a < lists; a++) {
+    write_size(unit, t->key[list[a].index].count_offset, list[a].len);
+  }
+  return 1;
+}
+
 /* After pass 3: the values given, onto the work scenario. */
 static int compose(parse_ctx_t *ctx) {
   rc_scenario_t *s = &ctx->work;
   rc_system_t *sys = &s->system;
   /* Fixed lists: their length. */
-  for (size_t i = 0; i < KEY_COUNT; i++) {
-    if (keys[i].kind == NO_KIND && keys[i].count_offset != NO_COUNT &&
+  const key_table_t *t = &ctx->table;
+  for (size_t i = 0; i < t->count; i++) {
+    if (t->key[i].kind == NO_KIND && t->key[i].count_offset != NO_COUNT &&
         ctx->given_len[SCOPE_FIXED][i] > 0) {
-      *(size_t *)(void *)((char *)s + keys[i].count_offset) = ctx->given_len[SCOPE_FIXED][i];
+      write_size(s, t->key[i].count_offset, ctx->given_len[SCOPE_FIXED][i]);
     }
   }
-  const size_t speeds = key_index("engine", "vibration_speed_rpm");
-  const size_t factors = key_index("engine", "vibration_factor");
   for (size_t u = 0; u < sys->units; u++) {
-    rc_unit_t *unit = &sys->unit[u];
-    const size_t g = unit->group;
-    const size_t layers[2] = {SCOPE_GROUP(g), SCOPE_UNIT(u)};
-    size_t len[2] = {unit->engine.vibration_points, unit->engine.vibration_points};
-    int line[2] = {0, 0};
-    size_t layer_of[2] = {0, 0};
-    for (size_t l = 0; l < 2; l++) {
-      for (size_t i = 0; i < KEY_COUNT; i++) {
-        if (keys[i].kind != (int)sys->group[g].kind || keys[i].type != KEY_NUMBER ||
-            ctx->given_len[layers[l]][i] == 0) {
-          continue;
-        }
-        apply_values(ctx, layers[l], i, unit);
-        if (i == speeds || i == factors) {
-          const size_t which = i == speeds ? 0 : 1;
-          len[which] = ctx->given_len[layers[l]][i];
-          line[which] = ctx->given_line[layers[l]][i];
-          layer_of[which] = l + 1;
-        }
-      }
+    if (!compose_unit(ctx, u)) {
+      return 0;
     }
-    if (sys->group[g].kind != RC_KIND_BOOST_LEAK) {
-      continue;
-    }
-    if (len[0] != len[1]) {
-      /* Name the more specific of the two keys (the later when equal). */
-      const size_t which =
-          layer_of[1] > layer_of[0] || (layer_of[1] == layer_of[0] && line[1] > line[0]) ? 1 : 0;
-      char section[48];
-      if (layer_of[which] == 2) {
-        unit_section(sys, u, section, sizeof section);
-      } else {
-        snprintf(section, sizeof section, "%s", sys->group[g].name);
-      }
-      char message[160];
-      snprintf(message, sizeof message,
-               "%zu values, but %s has %zu; the two lists must have the same length",
-               len[which], keys[which ? speeds : factors].info.key, len[1 - which]);
-      return fail_at(ctx, line[which], RC_E_INVALID_ARG, section,
-                     keys[which ? factors : speeds].info.key, message);
-    }
-    unit->engine.vibration_points = len[0];
   }
   /* Configurations. */
   if (ctx->allowed_line || ctx->forbidden_line) {
@@ -1352,7 +1465,7 @@ static int compose(parse_ctx_t *ctx) {
 static int where_given(const parse_ctx_t *ctx, const rc_system_t *sys, size_t u,
                        const char *key, char *section, size_t size) {
   const size_t g = sys->unit[u].group;
-  const size_t i = key_index(sys->group[g].kind == RC_KIND_BOOST_LEAK ? "engine" : "motor", key);
+  const size_t i = ctx ? key_index(&ctx->table, sys->group[g].kind->name, key) : 0;
   if (ctx && ctx->given_len[SCOPE_UNIT(u)][i]) {
     unit_section(sys, u, section, size);
     return ctx->given_line[SCOPE_UNIT(u)][i];
@@ -1377,7 +1490,8 @@ static rc_status_t check_system(const rc_system_t *sys, rc_scenario_error_t *err
   size_t u = 0;
   for (size_t g = 0; g < sys->groups; g++) {
     const rc_group_t *grp = &sys->group[g];
-    if (!valid_name(grp->name) || is_reserved(grp->name) || grp->kind >= RC_KINDS ||
+    if (!valid_name(grp->name) || is_reserved(grp->name) || grp->kind == NULL ||
+        grp->stage >= RC_STAGES ||
         grp->units == 0 || grp->units > RC_MAX_GROUP_UNITS || grp->first_unit != u) {
       set_error(err, 0, grp->name, "units", "invalid group (name, kind or 1 to %d units)",
                 RC_MAX_GROUP_UNITS);
@@ -1443,91 +1557,35 @@ static int vessel_ok(const rc_scenario_t *s) {
   return 1;
 }
 
-#define WORST_SD 4.0 /* priors are checked up to mean + 4 sd */
-
-/* One step of the leak ODE of a boost_leak unit, from its initial leak and
- * from just below A_L,max, idle and at full load, with the priors' means
- * and high draws: CVODE succeeds and every result is finite. */
-static int engine_ok(const rc_unit_t *unit) {
-  /* every combination of 3 leaks, 4 loads, 4 C_P and 4 C_N in one system, as
-   * a particle set is integrated */
-  enum { LEAKS = 3, LOADS = 4, DRAWS = 4, N = LEAKS * LOADS * DRAWS * DRAWS };
-  const rc_engine_params_t *e = &unit->engine;
-  const double leak_at[LEAKS] = {unit->initial_state, 0.5 * e->max_leak_area_m2,
-                                 0.99 * e->max_leak_area_m2};
-  const double load_at[LOADS] = {0.0, 0.25, 0.5, 1.0};
-  const double sd_at[DRAWS] = {-1.0, 0.0, 1.0, WORST_SD}; /* -1: a draw clamped to 0 */
-  static double leak[N], c_p[N], c_n[N], share[N];
-  static unsigned char running[N];
-  size_t k = 0;
-  for (size_t a = 0; a < LEAKS; a++) {
-    for (size_t l = 0; l < LOADS; l++) {
-      for (size_t p = 0; p < DRAWS; p++) {
-        for (size_t n = 0; n < DRAWS; n++, k++) {
-          leak[k] = leak_at[a];
-          share[k] = load_at[l] * e->rated_power_kw;
-          c_p[k] = sd_at[p] < 0.0 ? 0.0 : unit->prior[0].mean + sd_at[p] * unit->prior[0].sd;
-          c_n[k] = sd_at[n] < 0.0 ? 0.0 : unit->prior[1].mean + sd_at[n] * unit->prior[1].sd;
-          running[k] = 1;
-        }
-      }
-    }
-  }
-  rc_engine_integrator_t *integ = rc_engine_integrator_create(e, 1, N);
-  if (integ == NULL) {
-    return 0;
-  }
-  rc_status_t st = rc_engine_integrate(integ, leak, c_p, c_n, share, running,
-                                       e->operating_hours * 3600.0, NULL);
-  rc_engine_integrator_destroy(integ);
-  for (k = 0; st == RC_OK && k < N; k++) {
-    if (!isfinite(leak[k])) {
-      st = RC_E_SOLVER;
-    }
-  }
-  return st == RC_OK;
-}
-
-/* Eq. 17 over the mission for an eccentricity unit alone at its rating (or
- * the largest step power) with a high draw of alpha: finite until it fails. */
-static int motor_ok(const rc_unit_t *unit, size_t steps, double power_kw) {
-  const double alpha = unit->prior[0].mean + WORST_SD * unit->prior[0].sd;
-  const double power = unit->motor.rated_power_kw > power_kw ? unit->motor.rated_power_kw
-                                                              : power_kw;
-  double e = unit->initial_state;
-  for (size_t t = 0; t < steps && !rc_motor_failed(&unit->motor, e); t++) {
-    e = rc_motor_next_eccentricity(&unit->motor, e, alpha, power, 1.0);
-    if (!isfinite(e)) {
-      return 0;
-    }
-  }
-  return 1;
-}
-
-static double max_motor_power(const rc_scenario_t *s) {
+/* The most a unit of group g may carry: its stage's largest demand. */
+static double max_load(const rc_scenario_t *s, size_t g) {
   rc_mission_t mission;
   double most = 0.0;
   if (rc_scenario_mission(s, &mission) == RC_OK) {
     for (size_t t = 0; t < mission.steps; t++) {
-      most = mission.demand[t].motor_power_kw > most ? mission.demand[t].motor_power_kw : most;
+      const double d = s->system.group[g].stage == RC_STAGE_ELECTRICAL
+                           ? mission.demand[t].electrical_demand_kw
+                           : mission.demand[t].motor_power_kw;
+      most = d > most ? d : most;
     }
   }
   return most;
 }
 
-static int unit_ok(const rc_scenario_t *s, const rc_unit_t *unit, double motor_power) {
-  return s->system.group[unit->group].kind == RC_KIND_BOOST_LEAK
-             ? engine_ok(unit)
-             : motor_ok(unit, s->steps, motor_power);
+/* The unit's kind finds its model sound at the scenario's extremes. */
+static int unit_ok(const rc_scenario_t *s, const rc_unit_t *unit, const char **why) {
+  const rc_kind_t *kind = s->system.group[unit->group].kind;
+  return kind->check(&unit->model, s->steps, max_load(s, unit->group), why);
 }
 
-/* The key that breaks a model: the first whose reference value makes the
- * check pass. For the vessel (unit == SIZE_MAX) the fixed sections' keys,
- * for a unit its kind's keys. KEY_COUNT when none alone does. */
-static size_t culprit_key(const rc_scenario_t *s, size_t unit) {
+/* The key that breaks a model: the first whose default makes the check
+ * pass. For the vessel (unit == SIZE_MAX) the fixed sections' keys (the
+ * reference scenario's values), for a unit its kind's keys (the kind's
+ * defaults). t->count when none alone does. */
+static size_t culprit_key(const key_table_t *t, const rc_scenario_t *s, size_t unit) {
   rc_scenario_t *trial = malloc(sizeof *trial);
   rc_scenario_t *ref = malloc(sizeof *ref);
-  size_t found = KEY_COUNT;
+  size_t found = t->count;
   if (trial == NULL || ref == NULL) {
     free(trial);
     free(ref);
@@ -1535,36 +1593,34 @@ static size_t culprit_key(const rc_scenario_t *s, size_t unit) {
   }
   rc_scenario_default(ref);
   const rc_system_t *sys = &s->system;
-  const int kind = unit == SIZE_MAX ? NO_KIND : (int)sys->group[sys->unit[unit].group].kind;
-  const rc_unit_t *ref_unit = NULL;
-  for (size_t u = 0; kind != NO_KIND && u < ref->system.units; u++) {
-    if ((int)ref->system.group[ref->system.unit[u].group].kind == kind) {
-      ref_unit = &ref->system.unit[u];
-      break;
-    }
+  const rc_kind_t *kind = unit == SIZE_MAX ? NULL : sys->group[sys->unit[unit].group].kind;
+  const int index = kind == NULL ? NO_KIND : kind_index(t, kind);
+  rc_unit_t fresh;
+  if (kind != NULL) {
+    rc_system_unit_defaults(&fresh, kind, sys->unit[unit].name);
   }
-  const double motor_power = max_motor_power(s);
-  for (size_t i = 0; i < KEY_COUNT && found == KEY_COUNT; i++) {
-    const key_def_t *k = &keys[i];
-    if (k->type != KEY_NUMBER || k->kind != kind) {
+  for (size_t i = 0; i < t->count && found == t->count; i++) {
+    const key_def_t *k = &t->key[i];
+    if (k->type != KEY_NUMBER || k->kind != index) {
       continue;
     }
     *trial = *s;
-    if (kind == NO_KIND) {
+    const char *why = NULL;
+    if (kind == NULL) {
       const size_t n = key_length(k, ref);
       memcpy((char *)trial + k->offset, (const char *)ref + k->offset, n * sizeof(double));
       if (k->count_offset != NO_COUNT) {
-        *(size_t *)(void *)((char *)trial + k->count_offset) = n;
+        write_size(trial, k->count_offset, n);
       }
       found = vessel_ok(trial) ? i : found;
-    } else if (ref_unit != NULL) {
-      rc_unit_t *t = &trial->system.unit[unit];
-      const size_t n = key_length(k, ref_unit);
-      memcpy((char *)t + k->offset, (const char *)ref_unit + k->offset, n * sizeof(double));
+    } else {
+      rc_unit_t *u = &trial->system.unit[unit];
+      const size_t n = key_length(k, &fresh);
+      memcpy((char *)u + k->offset, (const char *)&fresh + k->offset, n * sizeof(double));
       if (k->count_offset != NO_COUNT) {
-        *(size_t *)(void *)((char *)t + k->count_offset) = n;
+        write_size(u, k->count_offset, n);
       }
-      found = unit_ok(trial, t, motor_power) ? i : found;
+      found = unit_ok(trial, u, &why) ? i : found;
     }
   }
   free(trial);
@@ -1572,43 +1628,40 @@ static size_t culprit_key(const rc_scenario_t *s, size_t unit) {
   return found;
 }
 
-/* The vessel, every generator's leak ODE and every motor's growth at the
- * scenario's extremes; on failure the key named is the one whose reference
- * value would make the model work. */
-static rc_status_t check_models(const rc_scenario_t *s, rc_scenario_error_t *err,
-                                const parse_ctx_t *ctx) {
+/* The vessel and every unit's model (its kind's check) at the scenario's
+ * extremes; on failure the key named is the one whose reference value
+ * would make the model work. */
+static rc_status_t check_models(const key_table_t *t, const rc_scenario_t *s,
+                                rc_scenario_error_t *err, const parse_ctx_t *ctx) {
   const rc_system_t *sys = &s->system;
   if (!vessel_ok(s)) {
-    const size_t i = culprit_key(s, SIZE_MAX);
-    if (i == KEY_COUNT) {
+    const size_t i = culprit_key(t, s, SIZE_MAX);
+    if (i == t->count) {
       set_error(err, 0, "vessel", "",
                 "the vessel model gives no finite, non-negative power for the mission's "
                 "speeds");
     } else {
-      set_error(err, ctx ? ctx->given_line[SCOPE_FIXED][i] : 0, keys[i].info.section,
-                keys[i].info.key,
+      set_error(err, ctx ? ctx->given_line[SCOPE_FIXED][i] : 0, t->key[i].info.section,
+                t->key[i].info.key,
                 "the vessel model gives no finite, non-negative power for the mission's "
                 "speeds with this value (the reference value works)");
     }
     return RC_E_INVALID_ARG;
   }
-  const double motor_power = max_motor_power(s);
   for (size_t u = 0; u < sys->units; u++) {
     const rc_unit_t *unit = &sys->unit[u];
-    if (unit_ok(s, unit, motor_power)) {
+    const char *what = "the model fails";
+    if (unit_ok(s, unit, &what)) {
       continue;
     }
-    const int leak = sys->group[unit->group].kind == RC_KIND_BOOST_LEAK;
-    const char *what = leak ? "the leak ODE fails (solver failure) within one step at full load"
-                            : "the eccentricity overflows within the mission";
-    const size_t i = culprit_key(s, u);
+    const size_t i = culprit_key(t, s, u);
     char section[48];
-    if (i == KEY_COUNT) {
+    if (i == t->count) {
       unit_section(sys, u, section, sizeof section);
       set_error(err, 0, section, "", "unit %s: %s", unit->name, what);
     } else {
-      const int line = where_given(ctx, sys, u, keys[i].info.key, section, sizeof section);
-      set_error(err, line, section, keys[i].info.key,
+      const int line = where_given(ctx, sys, u, t->key[i].info.key, section, sizeof section);
+      set_error(err, line, section, t->key[i].info.key,
                 "unit %s: %s with this value (the reference value works)", unit->name,
                 what);
     }
@@ -1617,7 +1670,44 @@ static rc_status_t check_models(const rc_scenario_t *s, rc_scenario_error_t *err
   return RC_OK;
 }
 
-static const char *const group_wide[] = {"operating_hours", "rel_tol", "abs_tol_m2"};
+/* Keys set for a whole group hold one value for all its units. */
+static rc_status_t check_group_wide(const key_table_t *t, const rc_system_t *sys, size_t u,
+                                    rc_scenario_error_t *err) {
+  const rc_group_t *grp = &sys->group[sys->unit[u].group];
+  const int index = kind_index(t, grp->kind);
+  const rc_unit_t *first = &sys->unit[grp->first_unit];
+  for (size_t i = 0; i < t->count; i++) {
+    const key_def_t *k = &t->key[i];
+    if (k->kind != index || k->type != KEY_NUMBER || !k->group_only) {
+      continue;
+    }
+    const size_t n = key_length(k, first);
+    if (n != key_length(k, &sys->unit[u]) ||
+        memcmp((const char *)first + k->offset, (const char *)&sys->unit[u] + k->offset,
+               n * sizeof(double)) != 0) {
+      set_error(err, 0, grp->name, k->info.key,
+                "must be the same for every unit of the group (unit %s differs)",
+                sys->unit[u].name);
+      return RC_E_INVALID_ARG;
+    }
+  }
+  return RC_OK;
+}
+
+/* The kind's checks across keys (an ordered table). */
+static rc_status_t check_unit_keys(const parse_ctx_t *ctx, const rc_system_t *sys, size_t u,
+                                   rc_scenario_error_t *err) {
+  const rc_kind_t *kind = rc_system_unit_kind(sys, u);
+  const char *why = NULL;
+  const char *key = kind->check_keys ? kind->check_keys(&sys->unit[u].model, &why) : NULL;
+  if (key == NULL) {
+    return RC_OK;
+  }
+  char section[48];
+  const int line = where_given(ctx, sys, u, key, section, sizeof section);
+  set_error(err, line, section, key, "%s", why ? why : "inconsistent values");
+  return RC_E_INVALID_ARG;
+}
 
 /* Uncertain demand: one standard deviation, or one per step, and not both
  * ways of giving it; one speed factor per sea-state weight. */
@@ -1644,8 +1734,8 @@ static rc_status_t check_speed_sd(const rc_scenario_t *s, rc_scenario_error_t *e
   return RC_OK;
 }
 
-static rc_status_t check_scenario(const rc_scenario_t *s, rc_scenario_error_t *err,
-                                  const parse_ctx_t *ctx) {
+static rc_status_t check_scenario(const key_table_t *t, const rc_scenario_t *s,
+                                  rc_scenario_error_t *err, const parse_ctx_t *ctx) {
   const rc_system_t *sys = &s->system;
   if (s->steps == 0 || s->steps > RC_MAX_STEPS) {
     set_error(err, 0, "mission", "speeds_mps", "a mission has 1 to %d steps", RC_MAX_STEPS);
@@ -1656,37 +1746,11 @@ static rc_status_t check_scenario(const rc_scenario_t *s, rc_scenario_error_t *e
   if (st != RC_OK) {
     return st;
   }
-  char section[48];
   for (size_t u = 0; u < sys->units; u++) {
-    const rc_group_t *grp = &sys->group[sys->unit[u].group];
-    if (grp->kind != RC_KIND_BOOST_LEAK) {
-      continue;
-    }
-    const rc_engine_params_t *e = &sys->unit[u].engine;
-    if (e->vibration_points == 0 || e->vibration_points > RC_MAX_VIBRATION_POINTS) {
-      int line = where_given(ctx, sys, u, "vibration_speed_rpm", section, sizeof section);
-      set_error(err, line, section, "vibration_speed_rpm", "1 to %d table rows needed",
-                RC_MAX_VIBRATION_POINTS);
-      return RC_E_INVALID_ARG;
-    }
-    for (size_t i = 1; i < e->vibration_points; i++) {
-      if (!(e->vibration_speed_rpm[i] > e->vibration_speed_rpm[i - 1])) {
-        int line = where_given(ctx, sys, u, "vibration_speed_rpm", section, sizeof section);
-        set_error(err, line, section, "vibration_speed_rpm",
-                  "speeds must be strictly increasing");
-        return RC_E_INVALID_ARG;
-      }
-    }
-    const rc_engine_params_t *first = &sys->unit[grp->first_unit].engine;
-    const double mine[] = {e->operating_hours, e->rel_tol, e->abs_tol_m2};
-    const double theirs[] = {first->operating_hours, first->rel_tol, first->abs_tol_m2};
-    for (size_t i = 0; i < 3; i++) {
-      if (mine[i] != theirs[i]) {
-        set_error(err, 0, grp->name, group_wide[i],
-                  "must be the same for every unit of the group (unit %s differs)",
-                  sys->unit[u].name);
-        return RC_E_INVALID_ARG;
-      }
+    st = check_unit_keys(ctx, sys, u, err);
+    st = st ? st : check_group_wide(t, sys, u, err);
+    if (st != RC_OK) {
+      return st;
     }
   }
   for (size_t u = 0; u < sys->units; u++) {
@@ -1736,19 +1800,44 @@ static rc_status_t check_scenario(const rc_scenario_t *s, rc_scenario_error_t *e
                                     "the mission's speeds");
     return RC_E_INVALID_ARG;
   }
-  return check_models(s, err, ctx);
+  return check_models(t, s, err, ctx);
+}
+
+/* A system whose every group names a kind (a key table can be built). */
+static int kinds_set(const rc_system_t *sys) {
+  for (size_t g = 0; g < sys->groups && g < RC_MAX_GROUPS; g++) {
+    if (sys->group[g].kind == NULL) {
+      return 0;
+    }
+  }
+  return 1;
 }
 
 rc_status_t rc_scenario_validate(const rc_scenario_t *s, rc_scenario_error_t *err) {
   if (s == NULL) {
     return RC_E_INVALID_ARG;
   }
-  return check_scenario(s, err, NULL);
+  key_table_t *t = malloc(sizeof *t);
+  if (t == NULL) {
+    set_error(err, 0, "", "", "out of memory");
+    return RC_E_NO_MEMORY;
+  }
+  /* A malformed system (a group without a kind) is found by the checks. */
+  const int sound = s->system.groups <= RC_MAX_GROUPS && kinds_set(&s->system);
+  build_keys(t, NULL, sound ? &s->system : NULL);
+  rc_status_t st = check_scenario(t, s, err, NULL);
+  free(t);
+  return st;
 }
 
 rc_status_t rc_scenario_parse(rc_scenario_t *scenario, const char *text,
                               rc_scenario_error_t *err) {
-  if (scenario == NULL || text == NULL) {
+  return rc_scenario_parse_kinds(scenario, text, NULL, err);
+}
+
+rc_status_t rc_scenario_parse_kinds(rc_scenario_t *scenario, const char *text,
+                                    const rc_kinds_t *kinds, rc_scenario_error_t *err) {
+  if (scenario == NULL || text == NULL || !kinds_set(&scenario->system)) {
     return RC_E_INVALID_ARG;
   }
   if (err) {
@@ -1764,7 +1853,10 @@ rc_status_t rc_scenario_parse(rc_scenario_t *scenario, const char *text,
   }
   ctx->base = scenario;
   ctx->work = *scenario;
-  rc_system_reference(&ctx->reference);
+  rc_kinds_t builtin;
+  rc_kinds_builtin(&builtin);
+  ctx->kinds = kinds != NULL ? kinds : &builtin;
+  build_keys(&ctx->table, ctx->kinds, &scenario->system);
   ctx->status = RC_E_PARSE;
   rc_status_t st = RC_OK;
   if (!run_pass(ctx, text, PASS_SYSTEM) || !run_pass(ctx, text, PASS_GROUPS) ||
@@ -1774,7 +1866,7 @@ rc_status_t rc_scenario_parse(rc_scenario_t *scenario, const char *text,
       *err = ctx->error;
     }
   } else {
-    st = check_scenario(&ctx->work, err, ctx);
+    st = check_scenario(&ctx->table, &ctx->work, err, ctx);
     if (st == RC_OK) {
       *scenario = ctx->work;
     }
@@ -1863,9 +1955,10 @@ static void put_number(writer_t *w, double x) {
   put(w, "%s", text);
 }
 
-static void put_numbers(writer_t *w, const double *v, size_t n) {
+/* A key's n numbers at base + k->offset. */
+static void put_numbers(writer_t *w, const key_def_t *k, const void *base, size_t n) {
   for (size_t j = 0; j < n; j++) {
-    put_number(w, v[j]);
+    put_number(w, read_double(base, k->offset + j * sizeof(double)));
     /* Eight values per line keeps every line within inih's limit. */
     put(w, "%s", j + 1 == n ? "" : ((j + 1) % 8 == 0 ? ",\n    " : ", "));
   }
@@ -1873,19 +1966,13 @@ static void put_numbers(writer_t *w, const double *v, size_t n) {
 }
 
 static size_t key_length(const key_def_t *k, const void *base) {
-  return k->count_offset == NO_COUNT ? 1
-                                     : *(const size_t *)(const void *)((const char *)base +
-                                                                       k->count_offset);
-}
-
-static const double *key_values(const key_def_t *k, const void *base) {
-  return (const double *)(const void *)((const char *)base + k->offset);
+  return k->count_offset == NO_COUNT ? 1 : read_size(base, k->count_offset);
 }
 
 static int same_values(const key_def_t *k, const rc_unit_t *a, const rc_unit_t *b) {
   const size_t n = key_length(k, a);
-  return n == key_length(k, b) &&
-         memcmp(key_values(k, a), key_values(k, b), n * sizeof(double)) == 0;
+  return n == key_length(k, b) && memcmp((const char *)a + k->offset,
+                                         (const char *)b + k->offset, n * sizeof(double)) == 0;
 }
 
 /* Line width of the wrapped lists (configurations); well within inih's. */
@@ -1948,6 +2035,63 @@ static size_t full_configurations(const rc_system_t *sys) {
   return total;
 }
 
+/* A group section: its structure and every number of its first unit. */
+static void put_group(writer_t *w, const key_table_t *t, const rc_system_t *sys, size_t g) {
+  const rc_group_t *grp = &sys->group[g];
+  const rc_unit_t *first = &sys->unit[grp->first_unit];
+  const int index = kind_index(t, grp->kind);
+  put(w, "\n[%s]\n", grp->name);
+  for (size_t i = 0; i < t->count; i++) {
+    const key_def_t *k = &t->key[i];
+    if (k->kind != index) {
+      continue;
+    }
+    put(w, "; %s [%s]\n%s = ", k->info.meaning, k->info.unit, k->info.key);
+    if (k->type == KEY_KIND) {
+      put(w, "%s\n", grp->kind->name);
+    } else if (k->type == KEY_DELIVERS) {
+      put(w, "%s\n", stage_names[grp->stage]);
+    } else if (k->type == KEY_UNITS) {
+      for (size_t u = 0; u < grp->units; u++) {
+        put(w, "%s%s", u ? ", " : "", sys->unit[grp->first_unit + u].name);
+      }
+      put(w, "\n");
+    } else {
+      put_numbers(w, k, first, key_length(k, first));
+    }
+  }
+}
+
+/* A unit section with the values where the unit differs from the group's
+ * first (lists that share a length go together). */
+static void put_unit(writer_t *w, const key_table_t *t, const rc_system_t *sys, size_t u) {
+  const rc_group_t *grp = &sys->group[sys->unit[u].group];
+  const rc_unit_t *unit = &sys->unit[u], *first = &sys->unit[grp->first_unit];
+  const int index = kind_index(t, grp->kind);
+  int header = 0;
+  for (size_t i = 0; i < t->count; i++) {
+    const key_def_t *k = &t->key[i];
+    if (k->kind != index || k->type != KEY_NUMBER || k->group_only) {
+      continue;
+    }
+    int differs = !same_values(k, unit, first);
+    for (size_t j = 0; k->count_offset != NO_COUNT && j < t->count; j++) {
+      if (t->key[j].kind == index && t->key[j].count_offset == k->count_offset) {
+        differs |= !same_values(&t->key[j], unit, first);
+      }
+    }
+    if (!differs) {
+      continue;
+    }
+    if (!header) {
+      put(w, "\n[%s.%s]\n", grp->name, unit->name);
+      header = 1;
+    }
+    put(w, "%s = ", k->info.key);
+    put_numbers(w, k, unit, key_length(k, unit));
+  }
+}
+
 size_t rc_scenario_dump(const rc_scenario_t *s, char *buf, size_t size) {
   assert(s != NULL);
   const rc_system_t *sys = &s->system;
@@ -1955,11 +2099,17 @@ size_t rc_scenario_dump(const rc_scenario_t *s, char *buf, size_t size) {
   if (buf && size) {
     buf[0] = '\0';
   }
+  key_table_t *t = malloc(sizeof *t);
+  if (t == NULL || !kinds_set(sys)) {
+    free(t);
+    return 0;
+  }
+  build_keys(t, NULL, sys);
   put(&w, "# reconf scenario: every key with its effective value (docs/scenario.md,\n"
           "# docs/system.md)\n");
   const char *section = "";
-  for (size_t i = 0; i < KEY_COUNT; i++) {
-    const key_def_t *k = &keys[i];
+  for (size_t i = 0; i < t->count; i++) {
+    const key_def_t *k = &t->key[i];
     if (k->kind != NO_KIND || k->type != KEY_NUMBER || strcmp(k->info.section, "system") == 0) {
       continue; /* [system]'s number goes with its groups, below */
     }
@@ -1971,69 +2121,26 @@ size_t rc_scenario_dump(const rc_scenario_t *s, char *buf, size_t size) {
       put(&w, "\n[%s]\n", section);
     }
     put(&w, "; %s [%s]\n%s = ", k->info.meaning, k->info.unit, k->info.key);
-    put_numbers(&w, key_values(k, s), key_length(k, s));
+    put_numbers(&w, k, s, key_length(k, s));
   }
-  put(&w, "\n[system]\n; %s\ngroups = ", keys[key_index("system", "groups")].info.meaning);
+  put(&w, "\n[system]\n; %s\ngroups = ", t->key[key_index(t, "system", "groups")].info.meaning);
   for (size_t g = 0; g < sys->groups; g++) {
     put(&w, "%s%s", g ? ", " : "", sys->group[g].name);
   }
-  const key_def_t *switches = &keys[key_index("system", "max_switches")];
+  const key_def_t *switches = &t->key[key_index(t, "system", "max_switches")];
   put(&w, "\n; %s [%s]\n%s = ", switches->info.meaning, switches->info.unit,
       switches->info.key);
-  put_numbers(&w, key_values(switches, s), 1);
+  put_numbers(&w, switches, s, 1);
   for (size_t g = 0; g < sys->groups; g++) {
-    const rc_group_t *grp = &sys->group[g];
-    const rc_unit_t *first = &sys->unit[grp->first_unit];
-    put(&w, "\n[%s]\n", grp->name);
-    for (size_t i = 0; i < KEY_COUNT; i++) {
-      const key_def_t *k = &keys[i];
-      if (k->kind != (int)grp->kind) {
-        continue;
-      }
-      put(&w, "; %s [%s]\n%s = ", k->info.meaning, k->info.unit, k->info.key);
-      if (k->type == KEY_KIND) {
-        put(&w, "%s\n", rc_model_kind_name(grp->kind));
-      } else if (k->type == KEY_UNITS) {
-        for (size_t u = 0; u < grp->units; u++) {
-          put(&w, "%s%s", u ? ", " : "", sys->unit[grp->first_unit + u].name);
-        }
-        put(&w, "\n");
-      } else {
-        put_numbers(&w, key_values(k, first), key_length(k, first));
-      }
-    }
-    for (size_t u = grp->first_unit + 1; u < grp->first_unit + grp->units; u++) {
-      const rc_unit_t *unit = &sys->unit[u];
-      int header = 0;
-      for (size_t i = 0; i < KEY_COUNT; i++) {
-        const key_def_t *k = &keys[i];
-        if (k->kind != (int)grp->kind || k->type != KEY_NUMBER || k->group_only) {
-          continue;
-        }
-        int differs = !same_values(k, unit, first);
-        if (k->count_offset != NO_COUNT) {
-          /* the two Table 3 lists go together, so their lengths agree */
-          for (size_t j = 0; j < KEY_COUNT; j++) {
-            if (keys[j].kind == k->kind && keys[j].count_offset == k->count_offset) {
-              differs |= !same_values(&keys[j], unit, first);
-            }
-          }
-        }
-        if (!differs) {
-          continue;
-        }
-        if (!header) {
-          put(&w, "\n[%s.%s]\n", grp->name, unit->name);
-          header = 1;
-        }
-        put(&w, "%s = ", k->info.key);
-        put_numbers(&w, key_values(k, unit), key_length(k, unit));
-      }
+    put_group(&w, t, sys, g);
+    for (size_t u = sys->group[g].first_unit + 1;
+         u < sys->group[g].first_unit + sys->group[g].units; u++) {
+      put_unit(&w, t, sys, u);
     }
   }
   if (sys->configurations != full_configurations(sys)) {
     put(&w, "\n[configurations]\n; %s\nallowed = ",
-        keys[key_index("configurations", "allowed")].info.meaning);
+        t->key[key_index(t, "configurations", "allowed")].info.meaning);
     put_configuration_list(&w, sys);
   }
   int header = 0;
@@ -2042,11 +2149,75 @@ size_t rc_scenario_dump(const rc_scenario_t *s, char *buf, size_t size) {
       continue;
     }
     if (!header) {
-      put(&w, "\n[maintenance]\n; %s\n", keys[key_index("maintenance", "<unit>")].info.meaning);
+      put(&w, "\n[maintenance]\n; %s\n",
+          t->key[key_index(t, "maintenance", "<unit>")].info.meaning);
       header = 1;
     }
     put(&w, "%s = ", sys->unit[u].name);
     put_steps(&w, sys->maintenance[u]);
   }
+  free(t);
+  return w.len;
+}
+
+/* --- A kind's key table, for the docs --- */
+
+/* A key's range as the docs say it (the parser's words, without "must be"). */
+static const char *range_doc(range_t range) {
+  const char *text = range_text(range);
+  return strncmp(text, "must be ", 8) == 0 ? text + 8 : text;
+}
+
+size_t rc_scenario_kind_keys_markdown(const rc_kind_t *kind, char *buf, size_t size) {
+  writer_t w = {.buf = buf, .size = size, .len = 0, .col = 0};
+  if (buf && size) {
+    buf[0] = '\0';
+  }
+  if (kind == NULL) {
+    return 0;
+  }
+  rc_unit_t fresh;
+  rc_system_unit_defaults(&fresh, kind, "U");
+  key_table_t *t = malloc(sizeof *t);
+  if (t == NULL) {
+    return 0;
+  }
+  t->count = t->kinds = 0;
+  add_kind(t, kind);
+  put(&w, "| Key | Unit | Default | Range | Limits | Meaning |\n"
+          "| --- | --- | --- | --- | --- | --- |\n");
+  for (size_t i = 0; i < t->count; i++) {
+    const key_def_t *k = &t->key[i];
+    put(&w, "| `%s` | %s | `", k->info.key, k->info.unit);
+    if (k->type == KEY_KIND) {
+      put(&w, "%s` | a kind's name | - |", kind->name);
+    } else if (k->type == KEY_UNITS) {
+      put(&w, "-` | 1 to %d names | - |", RC_MAX_GROUP_UNITS);
+    } else if (k->type == KEY_DELIVERS) {
+      put(&w, "%s` | electrical or shaft | - |", kind->delivers);
+    } else {
+      const size_t n = key_length(k, &fresh);
+      for (size_t j = 0; j < n; j++) {
+        put(&w, "%s", j ? ", " : "");
+        put_number(&w, read_double(&fresh, k->offset + j * sizeof(double)));
+      }
+      put(&w, "` | %s%s |", range_doc(k->range), k->max_len > 1 ? "; a list" : "");
+      if (k->bounded) {
+        put(&w, " ");
+        if (k->lo > 0.0) {
+          put_number(&w, k->lo);
+        } else {
+          put(&w, "0");
+        }
+        put(&w, " to ");
+        put_number(&w, k->hi);
+        put(&w, " |");
+      } else {
+        put(&w, " - |");
+      }
+    }
+    put(&w, " %s%s |\n", k->info.meaning, k->group_only ? " (group only)" : "");
+  }
+  free(t);
   return w.len;
 }

@@ -7,61 +7,58 @@
  *    maintenance bits exclude more, step by step (rc_system_allowed). */
 #include "reconf/system.h"
 
+#include "reconf/kinds_builtin.h"
+
 #include <assert.h>
 #include <ctype.h>
 #include <stdio.h>
 #include <string.h>
 
-static const char *const kind_names[RC_KINDS] = {"boost_leak", "eccentricity"};
-
-const char *rc_model_kind_name(rc_model_kind_t kind) {
-  return kind < RC_KINDS ? kind_names[kind] : "?";
-}
-
-rc_status_t rc_model_kind_parse(const char *name, rc_model_kind_t *out) {
-  if (name == NULL || out == NULL) {
-    return RC_E_INVALID_ARG;
-  }
-  for (int k = 0; k < RC_KINDS; k++) {
-    if (strcmp(name, kind_names[k]) == 0) {
-      *out = (rc_model_kind_t)k;
-      return RC_OK;
-    }
-  }
-  return RC_E_NOT_FOUND;
-}
-
-static void set_group(rc_system_t *sys, size_t g, const char *name, rc_model_kind_t kind,
-                      size_t units) {
+static void set_group(rc_system_t *sys, size_t g, const char *name, const rc_kind_t *kind,
+                      rc_stage_t stage, size_t units) {
   snprintf(sys->group[g].name, sizeof sys->group[g].name, "%s", name);
   sys->group[g].kind = kind;
+  sys->group[g].stage = stage;
   sys->group[g].units = units;
 }
 
-static void set_unit(rc_unit_t *u, const char *name, rc_model_kind_t kind, double initial) {
-  memset(u, 0, sizeof *u);
-  snprintf(u->name, sizeof u->name, "%s", name);
-  rc_engine_params_default(&u->engine);
-  rc_motor_params_default(&u->motor);
-  if (kind == RC_KIND_BOOST_LEAK) {
-    u->prior[0] = (rc_normal_prior_t){1.4e-12, 2e-13}; /* C_P, Eq. 21 */
-    u->prior[1] = (rc_normal_prior_t){1.2e-8, 2e-9};   /* C_N */
-  } else {
-    u->prior[0] = (rc_normal_prior_t){0.1, 3e-3}; /* alpha */
-  }
-  u->initial_state = initial;
+void rc_system_unit_defaults(rc_unit_t *unit, const rc_kind_t *kind, const char *name) {
+  assert(unit != NULL && kind != NULL && name != NULL);
+  memset(unit, 0, sizeof *unit);
+  snprintf(unit->name, sizeof unit->name, "%s", name);
+  kind->defaults(&unit->model);
+}
+
+const rc_kind_t *rc_system_unit_kind(const rc_system_t *sys, size_t unit) {
+  assert(sys != NULL && unit < sys->units);
+  return sys->group[sys->unit[unit].group].kind;
+}
+
+double rc_system_initial_state(const rc_system_t *sys, size_t unit, size_t d) {
+  const rc_kind_t *kind = rc_system_unit_kind(sys, unit);
+  assert(d < kind->states);
+  return rc_kind_value(&sys->unit[unit].model, kind->state[d].initial_offset);
+}
+
+rc_normal_prior_t rc_system_prior(const rc_system_t *sys, size_t unit, size_t d) {
+  const rc_kind_t *kind = rc_system_unit_kind(sys, unit);
+  assert(d < kind->params);
+  const rc_kind_block_t *b = &sys->unit[unit].model;
+  return (rc_normal_prior_t){rc_kind_value(b, kind->param[d].mean_offset),
+                             rc_kind_value(b, kind->param[d].sd_offset)};
 }
 
 void rc_system_reference(rc_system_t *sys) {
   assert(sys != NULL);
   memset(sys, 0, sizeof *sys);
   sys->groups = 2;
-  set_group(sys, 0, "engine", RC_KIND_BOOST_LEAK, 2);
-  set_group(sys, 1, "motor", RC_KIND_ECCENTRICITY, 2);
-  set_unit(&sys->unit[0], "E1", RC_KIND_BOOST_LEAK, 0.0);
-  set_unit(&sys->unit[1], "E2", RC_KIND_BOOST_LEAK, 0.0);
-  set_unit(&sys->unit[2], "M1", RC_KIND_ECCENTRICITY, 2e-3); /* Eq. 19 */
-  set_unit(&sys->unit[3], "M2", RC_KIND_ECCENTRICITY, 1e-5);
+  set_group(sys, 0, "engine", &rc_kind_boost_leak, RC_STAGE_ELECTRICAL, 2);
+  set_group(sys, 1, "motor", &rc_kind_eccentricity, RC_STAGE_SHAFT, 2);
+  rc_system_unit_defaults(&sys->unit[0], &rc_kind_boost_leak, "E1");
+  rc_system_unit_defaults(&sys->unit[1], &rc_kind_boost_leak, "E2");
+  rc_system_unit_defaults(&sys->unit[2], &rc_kind_eccentricity, "M1"); /* e = 2e-3 (Eq. 19) */
+  rc_system_unit_defaults(&sys->unit[3], &rc_kind_eccentricity, "M2");
+  rc_kind_set_value(&sys->unit[3].model, offsetof(rc_eccentricity_t, eccentricity), 1e-5);
   sys->electrical = (rc_electrical_params_t){.efficiency = 0.85, .hotel_load_kw = 6.0};
   const char *why = NULL;
   rc_status_t st = rc_system_layout(sys, &why);
@@ -69,35 +66,39 @@ void rc_system_reference(rc_system_t *sys) {
   (void)st;
 }
 
-static size_t params_of(rc_model_kind_t kind) { return kind == RC_KIND_BOOST_LEAK ? 2 : 1; }
-
 /* Unit indices and dimensions from the groups' unit counts. */
 static rc_status_t number_units(rc_system_t *sys, const char **why) {
-  size_t unit = 0, param = 0;
+  size_t unit = 0, state = 0, param = 0;
   for (size_t g = 0; g < sys->groups; g++) {
     rc_group_t *grp = &sys->group[g];
     if (grp->units == 0 || grp->units > RC_MAX_GROUP_UNITS) {
       *why = "a group needs 1 to 8 units";
       return RC_E_INVALID_ARG;
     }
-    if (grp->kind >= RC_KINDS) {
-      *why = "unknown failure-model kind";
+    if (grp->kind == NULL || grp->stage >= RC_STAGES) {
+      *why = "a group without a kind or stage";
       return RC_E_INVALID_ARG;
     }
     if (unit + grp->units > RC_MAX_UNITS) {
       *why = "more than 16 units in all";
       return RC_E_INVALID_ARG;
     }
+    if (state + grp->units * grp->kind->states > RC_MAX_STATE_DIM ||
+        param + grp->units * grp->kind->params > RC_MAX_PARAM_DIM) {
+      *why = "more than 32 state or 32 parameter dimensions in all";
+      return RC_E_INVALID_ARG;
+    }
     grp->first_unit = unit;
     for (size_t k = 0; k < grp->units; k++, unit++) {
       sys->unit[unit].group = g;
-      sys->unit[unit].state_dim = unit;
+      sys->unit[unit].state_dim = state;
       sys->unit[unit].param_dim = param;
-      param += params_of(grp->kind);
+      state += grp->kind->states;
+      param += grp->kind->params;
     }
   }
   sys->units = unit;
-  sys->state_dim = unit;
+  sys->state_dim = state;
   sys->param_dim = param;
   return RC_OK;
 }
@@ -385,29 +386,43 @@ static uint64_t fnv_size(uint64_t h, size_t x) {
   return fnv_bytes(h, &v, sizeof v);
 }
 
-static uint64_t fnv_engine(uint64_t h, const rc_engine_params_t *e) {
-  const double scalars[] = {e->rated_power_kw,   e->min_power_fraction,  e->critical_leak_area_m2,
-                            e->max_leak_area_m2, e->boost_pressure_pa,   e->ambient_pressure_pa,
-                            e->idle_speed_rpm,   e->speed_range_rpm,     e->operating_hours,
-                            e->rel_tol,          e->abs_tol_m2};
-  for (size_t i = 0; i < sizeof scalars / sizeof scalars[0]; i++) {
-    h = fnv_double(h, scalars[i]);
+/* Non-zero when a key holds a prior, an initial state or a reading's
+ * noise: what the particles carry or the monitor uses, not the model the
+ * planner steps. */
+static int particle_key(const rc_kind_t *kind, const rc_kind_key_t *k) {
+  for (size_t d = 0; d < kind->states; d++) {
+    if (k->offset == kind->state[d].initial_offset ||
+        (kind->state[d].reading != RC_READING_NONE && k->offset == kind->state[d].noise_offset)) {
+      return 1;
+    }
   }
-  h = fnv_size(h, e->vibration_points);
-  for (size_t i = 0; i < e->vibration_points && i < RC_MAX_VIBRATION_POINTS; i++) {
-    h = fnv_double(fnv_double(h, e->vibration_speed_rpm[i]), e->vibration_factor[i]);
+  for (size_t d = 0; d < kind->params; d++) {
+    if (k->offset == kind->param[d].mean_offset || k->offset == kind->param[d].sd_offset) {
+      return 1;
+    }
   }
-  return h;
+  return 0;
 }
 
+/* A unit's name and its model keys' values, in table order (a list with its
+ * length). */
 static uint64_t fnv_unit(uint64_t h, const rc_system_t *sys, const rc_unit_t *u) {
+  const rc_kind_t *kind = sys->group[u->group].kind;
   h = fnv_bytes(h, u->name, strlen(u->name) + 1);
-  if (sys->group[u->group].kind == RC_KIND_BOOST_LEAK) {
-    h = fnv_engine(h, &u->engine);
-  } else {
-    h = fnv_double(h, u->motor.rated_power_kw);
-    h = fnv_double(h, u->motor.failure_eccentricity);
-    h = fnv_double(h, u->motor.growth_base);
+  for (size_t i = 0; i < kind->keys; i++) {
+    const rc_kind_key_t *k = &kind->key[i];
+    if (particle_key(kind, k)) {
+      continue;
+    }
+    size_t n = 1;
+    if (k->max_len > 1) {
+      memcpy(&n, u->model.bytes + k->count_offset, sizeof n);
+      n = n < k->max_len ? n : k->max_len;
+      h = fnv_size(h, n);
+    }
+    for (size_t j = 0; j < n; j++) {
+      h = fnv_double(h, rc_kind_value(&u->model, k->offset + j * sizeof(double)));
+    }
   }
   return h;
 }
@@ -434,7 +449,8 @@ uint64_t rc_system_fingerprint(const rc_system_t *sys) {
   h = fnv_size(h, sys->groups);
   for (size_t g = 0; g < sys->groups; g++) {
     h = fnv_bytes(h, sys->group[g].name, strlen(sys->group[g].name) + 1);
-    h = fnv_size(fnv_size(h, (size_t)sys->group[g].kind), sys->group[g].units);
+    h = fnv_bytes(h, sys->group[g].kind->name, strlen(sys->group[g].kind->name) + 1);
+    h = fnv_size(fnv_size(h, (size_t)sys->group[g].stage), sys->group[g].units);
   }
   for (size_t u = 0; u < sys->units; u++) {
     h = fnv_unit(h, sys, &sys->unit[u]);
@@ -454,19 +470,12 @@ const char *rc_system_dim_label(const rc_system_t *sys, int is_state, size_t dim
                                 size_t size) {
   for (size_t u = 0; u < sys->units; u++) {
     const rc_unit_t *unit = &sys->unit[u];
-    const rc_model_kind_t kind = sys->group[unit->group].kind;
-    if (is_state && unit->state_dim == dim) {
+    const rc_kind_t *kind = sys->group[unit->group].kind;
+    const size_t first = is_state ? unit->state_dim : unit->param_dim;
+    const size_t n = is_state ? kind->states : kind->params;
+    if (dim >= first && dim < first + n) {
       snprintf(buf, size, "%s %s", unit->name,
-               kind == RC_KIND_BOOST_LEAK ? "leak_area_m2" : "eccentricity");
-      return buf;
-    }
-    if (!is_state && kind == RC_KIND_BOOST_LEAK &&
-        (dim == unit->param_dim || dim == unit->param_dim + 1)) {
-      snprintf(buf, size, "%s %s", unit->name, dim == unit->param_dim ? "c_p" : "c_n");
-      return buf;
-    }
-    if (!is_state && kind == RC_KIND_ECCENTRICITY && dim == unit->param_dim) {
-      snprintf(buf, size, "%s alpha", unit->name);
+               is_state ? kind->state[dim - first].label : kind->param[dim - first].label);
       return buf;
     }
   }

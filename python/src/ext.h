@@ -131,7 +131,8 @@ typedef struct {
  * exception set for a bad value. */
 int ext_planner_settings(PyObject *kwargs, size_t particles, ext_planner_settings_t *out);
 
-/* Monitor settings (leak_sd_m2, ecc_log_sd, move_scale, moves): the
+/* Monitor settings (move_scale, moves; the reading noise is each unit's
+ * scenario key): the
  * library's defaults, then those present in `kwargs`, popped. */
 int ext_monitor_params(PyObject *kwargs, rc_monitor_params_t *out);
 

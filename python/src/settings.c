@@ -75,8 +75,6 @@ static const setting_t planner_table[] = {
 
 /* Moves per step are bounded (each re-simulates the history so far). */
 static const setting_t monitor_table[] = {
-    {"leak_sd_m2", SET_DOUBLE, MP(leak_sd_m2), 0, 1, 1, NULL},
-    {"ecc_log_sd", SET_DOUBLE, MP(ecc_log_sd), 0, 10, 1, NULL},
     {"move_scale", SET_DOUBLE, MP(move_scale), 0, 100, 0, NULL},
     {"moves", SET_UNSIGNED, MP(moves), 0, 100, 0, NULL},
 };

@@ -33,10 +33,10 @@ def test_the_monitored_mission_spelt_out_is_reconf_sims(sim_run):
 
 
 def test_readings_follow_the_noise_model():
-    sc = reconf.Scenario()
+    sc = reconf.Scenario("[engine]\nreading_sd_m2 = 1e-5\n")  # each unit's sensor noise
     truth = sc.sample(1, 2)
     rng = reconf.Rng(1)
-    r = np.array([sc.read(truth, rng, leak_sd_m2=1e-5) for _ in range(2000)])
+    r = np.array([sc.read(truth, rng) for _ in range(2000)])
     assert r.shape == (2000, 4)
     assert abs(r[:, 0].mean() - truth.states[0, 0]) < 1e-6
     assert r[:, 0].std() == pytest.approx(1e-5, rel=0.1)
@@ -62,5 +62,7 @@ def test_a_bad_reading_is_refused_and_changes_nothing():
         f.step(8, 0, [np.nan, 1e-4, 1e-3, 1e-5])
     np.testing.assert_array_equal(f.particles.states, before.states)
     assert f.steps == 0
-    with pytest.raises(reconf.InputError, match="ecc_log_sd"):
-        reconf.Filter(sc, before, ecc_log_sd=-1)
+    with pytest.raises(reconf.InputError, match="move_scale"):
+        reconf.Filter(sc, before, move_scale=-1)
+    with pytest.raises(reconf.InputError, match="reading_log_sd"):
+        reconf.Scenario("[motor]\nreading_log_sd = -1\n")

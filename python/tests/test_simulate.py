@@ -79,8 +79,8 @@ def test_bad_arguments_raise():
         reconf.simulate(sc, particles=0)
     with pytest.raises(reconf.InputError, match="estimate: its count"):
         reconf.simulate(sc, particles=10, estimate=sc.sample(11, 1))
-    with pytest.raises(reconf.InputError, match="leak_sd_m2: must be a finite number above 0"):
-        reconf.simulate(sc, leak_sd_m2=0.0)
+    with pytest.raises(reconf.InputError, match="move_scale: must be a finite number"):
+        reconf.simulate(sc, move_scale=-1.0)
     with pytest.raises(reconf.InputError, match="seed"):
         reconf.simulate(sc, seed=-1)
     with pytest.raises(TypeError, match="unexpected keyword argument 'polcy'"):

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # docs/scenario.md documents every scenario key: each `key = value` of
 # `reconf-sim --dump-scenario` has a row `key` in the table under its section's
-# heading (### [section]), and the row's Default column (the third) holds the
+# heading (### [section]; a group section's keys under its kind's heading,
+# #### Kind `NAME`, as reconf-sim --kind-keys prints them, and that part of the
+# page is exactly that output), and the row's Default column (the third) holds the
 # same values (numbers compared as numbers, so 1e+02 and 100 agree; names such
 # as `boost_leak` or `E1, E2` as text). A unit section of the dump
 # ([motor.M2]) overrides keys of its group's section: those keys must be
@@ -18,12 +20,23 @@ source "$(dirname "$0")/common.bash" "$@"
 doc="$src/docs/scenario.md"
 [ -f "$doc" ] || fail "$doc does not exist"
 
+echo "check: the kind tables of $doc are reconf-sim --kind-keys, unchanged"
+"$sim" --kind-keys >kinds.md 2>kinds.err || fail "--kind-keys failed: $(cat kinds.err)"
+awk '/^<!-- end of kind keys -->/ { inside = 0 } inside { print } /^<!-- kind keys: generated/ { inside = 1 }' \
+  "$doc" | sed -e '1{/^$/d}' -e '${/^$/d}' >doc_kinds.md
+diff -u kinds.md doc_kinds.md >kinds.diff ||
+  fail "docs/scenario.md's kind tables differ from reconf-sim --kind-keys (paste its output between the markers):"$'\n'"$(cat kinds.diff)"
+
 echo "check: reconf-sim --dump-scenario succeeds"
 "$sim" --dump-scenario >dump.ini 2>dump.err || fail "--dump-scenario failed: $(cat dump.err)"
 
+# The dump's group sections and their kinds ("engine boost_leak").
+awk '/^\[/ { s = substr($0, 2, index($0, "]") - 2) } /^kind = / { print s, $3 }' dump.ini >groups.txt
+
 # dump.ini -> "section.key<TAB>v1,v2,..." (continuation lines joined, unit
-# comments dropped).
-awk '
+# comments dropped; a group section's keys as "kind:NAME.key").
+awk -v kind_of_file=groups.txt '
+  BEGIN { while ((getline line < kind_of_file) > 0) { split(line, f, " "); kind_of[f[1]] = f[2] } }
   function flush() { if (name != "") print name "\t" values; name = "" }
   function take(text) {
     sub(/;.*/, "", text); gsub(/[ \t]/, "", text); values = values text
@@ -34,6 +47,7 @@ awk '
     flush(); section = substr($0, 2, index($0, "]") - 2); continuing = 0
     unit = (index(section, ".") > 0)
     if (unit) section = substr(section, 1, index(section, ".") - 1)
+    if (section in kind_of) section = "kind:" kind_of[section]
     next
   }
   /^[ \t]/ && continuing { take($0); next }
@@ -50,6 +64,7 @@ count="$(wc -l <dump.keys)"
 # scenario.md -> "section.key<TAB>default" from table rows under "### [section]".
 awk '
   /^#+[ \t]+\[[A-Za-z0-9_.-]+\][ \t]*$/ { section = $0; sub(/^#+[ \t]+\[/, "", section); sub(/\].*/, "", section); next }
+  /^#### Kind `[a-z0-9_]+`/ { section = $0; sub(/^#### Kind `/, "kind:", section); sub(/`.*/, "", section); next }
   /^#/ { section = ""; next }
   section != "" && /^\|[ \t]*`[^`]+`[ \t]*\|/ {
     n = split($0, cell, "|")
@@ -82,6 +97,7 @@ awk -F'\t' '
         same = 0
       }
     }
+    if (doc[$1] == "-") same = 1 # the units of a group: no default
     if (!same) wrong = wrong "\n  " $1 ": doc default \"" doc[$1] "\", --dump-scenario \"" $2 "\""
   }
   END {

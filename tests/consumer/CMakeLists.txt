@@ -11,6 +11,11 @@ find_package(reconf 0.2 REQUIRED OPTIONAL_COMPONENTS lcm)
 add_executable(consumer consumer.c)
 target_link_libraries(consumer PRIVATE reconf::reconf)
 
+# consumer_kind: the same with a unit kind of its own (docs/kinds.md).
+add_executable(consumer_kind consumer.c linear_wear_kind.c)
+target_compile_definitions(consumer_kind PRIVATE CONSUMER_KIND)
+target_link_libraries(consumer_kind PRIVATE reconf::reconf)
+
 if(reconf_lcm_FOUND)
   add_executable(consumer_lcm consumer.c)
   target_compile_definitions(consumer_lcm PRIVATE CONSUMER_LCM)

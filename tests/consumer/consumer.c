@@ -13,7 +13,10 @@
  *      the reference it rests motor 1 at step 15, unlike the standard
  *      configuration), and that replaying the plan gives the step risks it
  *      predicted.
- * With CONSUMER_LCM (reconf::lcm, reconf-lcm.pc) the decision also goes
+ * With CONSUMER_KIND the program first registers a unit kind of its own
+ * (linear_wear_kind.c, the example of docs/kinds.md) and reads the scenario
+ * with it, so that the same checks hold for a failure model reconf does not
+ * ship. With CONSUMER_LCM (reconf::lcm, reconf-lcm.pc) the decision also goes
  * through reconfd's decision message: encoded, decoded by the checked
  * decoder and read back to the same configuration.
  * Prints "reconf VERSION: ..." and exits 0 when every check holds, 1 when
@@ -26,6 +29,9 @@
 #include <reconf/reconf.h>
 #ifdef CONSUMER_LCM
 #include <reconf/messages.h>
+#endif
+#ifdef CONSUMER_KIND
+#include "linear_wear_kind.h"
 #endif
 
 #define PARTICLES 200
@@ -56,8 +62,17 @@ static int load_scenario(const char *path, rc_scenario_t *scenario) {
   }
   fclose(f);
   text[n] = '\0';
+  rc_kinds_t kinds;
+  rc_kinds_builtin(&kinds);
+#ifdef CONSUMER_KIND
+  const char *why = NULL;
+  if (rc_kinds_add(&kinds, &linear_wear_kind, &why) != RC_OK) {
+    fprintf(stderr, "consumer: the kind is refused: %s\n", why);
+    return 1;
+  }
+#endif
   rc_scenario_error_t err;
-  if (rc_scenario_parse(scenario, text, &err) != RC_OK ||
+  if (rc_scenario_parse_kinds(scenario, text, &kinds, &err) != RC_OK ||
       rc_scenario_validate(scenario, &err) != RC_OK) {
     fprintf(stderr, "consumer: %s:%d: %s\n", path, err.line, err.message);
     return 2;

@@ -37,8 +37,11 @@ void rc_engine_params_default(rc_engine_params_t *params);
 /* Boost retention g(A) in (0, 1]. */
 double rc_engine_boost_retention(const rc_engine_params_t *p, double leak_m2);
 
-/* Available power P_max(A) in kW. */
+/* Available power P_max(A) in kW, and the same from the three numbers it
+ * needs (P_rated, f, A_c). */
 double rc_engine_max_power_kw(const rc_engine_params_t *p, double leak_m2);
+double rc_engine_max_power_of(double rated_kw, double min_fraction, double critical_m2,
+                              double leak_m2);
 
 /* Load fraction u = min(P_e / P_max(A), 1) for a power share P_e >= 0. */
 double rc_engine_load_fraction(const rc_engine_params_t *p, double leak_m2, double share_kw);

@@ -80,4 +80,19 @@ typedef struct {
   size_t param_dim;
 } rc_model_t;
 
+/* Makes model instances: a search on several threads needs its own per
+ * thread (an instance holds its workspaces), and the caller, who knows the
+ * model, says how they are made. `open` makes one for sets of `particles`
+ * particles, for the tree (rollout 0) or for rollouts (1), into *out, and
+ * returns non-zero on success; `close` frees one it made. Rollouts use the
+ * tree's instance when their particle count is the tree's, unless
+ * `rollout_differs` (a cheaper integrator for rollouts, say). */
+typedef struct {
+  int (*open)(void *ctx, size_t particles, int rollout, rc_model_t *out);
+  void (*close)(void *ctx, rc_model_t *model);
+  void (*release)(void *ctx); /* when the user is done with the factory; may be NULL */
+  void *ctx;
+  int rollout_differs;
+} rc_model_factory_t;
+
 #endif

@@ -1,8 +1,9 @@
 /* Health monitor: noisy readings of a (simulated) true vehicle, and the
  * particle filter over states and parameters whose particles are the health
- * estimate. Both work on any system (system.h): one reading per unit, the
- * noise given by the unit's failure-model kind. docs/monitor.md describes
- * the noise model and the filter. */
+ * estimate. Both work on any system (system.h): one reading per state
+ * dimension, read as its kind's table says (kind.h: Gaussian, log-normal or
+ * not at all) with the noise the unit's own key gives. docs/monitor.md
+ * describes the noise model and the filter. */
 #ifndef RECONF_MONITOR_H
 #define RECONF_MONITOR_H
 
@@ -16,8 +17,6 @@
 #include "reconf/system.h"
 
 typedef struct {
-  double leak_sd_m2;  /* additive Gaussian noise on each leak-area reading (boost_leak), m^2 */
-  double ecc_log_sd;  /* log-normal noise on each eccentricity reading (sd of its log) */
   double move_scale;  /* random-walk proposal sd, in posterior standard deviations */
   unsigned moves;     /* Metropolis-Hastings moves per resampling */
 } rc_monitor_params_t;
@@ -25,11 +24,13 @@ typedef struct {
 /* The documented defaults. */
 void rc_monitor_params_default(rc_monitor_params_t *params);
 
-/* One reading of every unit's state of particle `i` of `truth` (a set of
- * `sys`'s dimensions), by state dimension into `reading`: units in unit
- * order, one random draw each (boost_leak: additive Gaussian with sd
- * leak_sd_m2; eccentricity: log-normal with sd ecc_log_sd of its log).
- * Entries past sys->state_dim are left alone. */
+/* One reading of every state of particle `i` of `truth` (a set of `sys`'s
+ * dimensions), by state dimension into `reading`, in dimension order, one
+ * random draw each for a dimension that is read (normal: x + N(0, s^2);
+ * log-normal: max(x, 1e-300) exp(N(0, s^2)); s the unit's noise key, e.g.
+ * reading_sd_m2 of a boost_leak unit, reading_log_sd of an eccentricity
+ * one) and NAN without a draw for one that is not. Entries past
+ * sys->state_dim are left alone. */
 void rc_monitor_read(const rc_monitor_params_t *params, const rc_system_t *sys,
                      const rc_particles_t *truth, size_t i, rc_rng_t *rng,
                      double reading[RC_MAX_STATE_DIM]);
@@ -45,8 +46,8 @@ void rc_monitor_read(const rc_monitor_params_t *params, const rc_system_t *sys,
  * weighted. Opaque; all memory at create, none in a step. */
 typedef struct rc_filter rc_filter_t;
 
-/* A filter for sets of exactly `particles` particles of `sys` (its priors,
- * sys->unit[u].prior, are copied); `pc` must be a transition workspace for
+/* A filter for sets of exactly `particles` particles of `sys` (its priors
+ * and reading noise are copied); `pc` must be a transition workspace for
  * that count and a system of the same layout (caller-owned, outlives the
  * filter). NULL for bad arguments or on allocation failure. */
 rc_filter_t *rc_filter_create(const rc_monitor_params_t *params, const rc_system_t *sys,

@@ -1,5 +1,6 @@
 /* Root-parallel MCTSUP: `threads` independent searches of the same root, each
- * with its own share of the arena, its own CVODE workspaces and its own
+ * with its own share of the arena, its own model instances (made by the
+ * caller's factory, model.h) and its own
  * random stream, run on worker threads started once at create, and merged by
  * keeping the best plan. Planning allocates nothing and starts no thread. The
  * answer depends only on the inputs, the caller's generator and the thread
@@ -8,6 +9,7 @@
 #ifndef RECONF_PARALLEL_H
 #define RECONF_PARALLEL_H
 
+#include "reconf/model.h"
 #include "reconf/planner.h"
 #include "reconf/powerchain.h"
 
@@ -19,11 +21,19 @@ typedef struct rc_parallel rc_parallel_t;
  * each thread gets mem_size / threads bytes of `mem` (caller-owned, not freed
  * here) for its planner and cfg->iterations / threads of the iteration
  * budget (the first ones one more for the remainder); the deadline applies
- * to each. The CVODE workspaces are created here from `sys`, the
- * rollouts' with `rollout_integrator` (RK4 with `rk4_substeps`). On failure
+ * to each. Each thread's model instances come from `factory` (copied; its
+ * context must outlive the planner, which calls its release, if any, in
+ * rc_parallel_destroy; on failure it is not released). On failure
  * returns NULL and sets *status (if not NULL): RC_E_INVALID_ARG for a bad
  * config or thread count, RC_E_NO_MEMORY when a thread's share is below
  * rc_planner_min_bytes or memory or a thread cannot be had. */
+rc_parallel_t *rc_parallel_create_with(const rc_planner_config_t *cfg, unsigned threads,
+                                       const rc_model_factory_t *factory, void *mem,
+                                       size_t mem_size, rc_status_t *status);
+
+/* rc_parallel_create_with for a system's power chain (powerchain.h): every
+ * thread's workspaces are created from `sys` (copied), the rollouts' with
+ * `rollout_integrator` (RK4 with `rk4_substeps`). */
 rc_parallel_t *rc_parallel_create(const rc_planner_config_t *cfg, unsigned threads,
                                   const rc_system_t *sys,
                                   rc_integrator_kind_t rollout_integrator, unsigned rk4_substeps,

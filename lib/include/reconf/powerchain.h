@@ -1,7 +1,8 @@
-/* The power chain: generator groups supply the electrical demand D_t =
- * P / eta + hotel, motor groups deliver the propulsion power P; the running
- * units of a group share its demand in proportion to their rated power (a
- * failed motor carries nothing). Transition T(s, a, m; theta) over a whole
+/* The power chain: groups of the electrical stage supply the demand D_t =
+ * P / eta + hotel, groups of the shaft stage deliver the propulsion power P;
+ * the running units of a group that have not failed share its demand in
+ * proportion to their rating. What a unit delivers, how it wears and fails
+ * is its kind's (kind.h). Transition T(s, a, m; theta) over a whole
  * particle set (Eqs. 7-8), shortfall and risk (Eqs. 3, 9), and the bounds
  * and point estimates behind the planner's model interface (model.h). */
 #ifndef RECONF_POWERCHAIN_H
@@ -18,21 +19,21 @@
 /* D_t for a propulsion power P >= 0 (the electrical chain). */
 rc_demand_t rc_powerchain_demand(const rc_system_t *sys, double motor_power_kw);
 
-/* The power a group must deliver at a step: D_t for generators, P for motors. */
+/* The power a group must deliver at a step: D_t for the electrical stage, P
+ * for the shaft. */
 double rc_powerchain_group_demand_kw(const rc_system_t *sys, size_t group,
                                      const rc_demand_t *demand);
 
 /* The power group `group` can carry with units `subset` running at the
- * states of particle `i` of `set`: the summed P_max(A) of its running
- * generators, or the summed ratings of its running motors that have not
- * failed. A particle is short in the group when this is below the group's
- * demand. */
+ * states of particle `i` of `set`: its running units' capacities (their
+ * kind's), summed in unit order. A particle is short in the group when
+ * this is below the group's demand. */
 double rc_powerchain_group_capacity_kw(const rc_system_t *sys, const rc_particles_t *set, size_t i,
                                        size_t group, unsigned subset);
 
 /* Non-zero when particle `i` of `set` (end-of-step states) is short in group
- * `group` with units `subset` running: generators' summed P_max(A) below
- * D_t, or the running motors that have not failed rated below P. */
+ * `group` with units `subset` running: their summed capacity below the
+ * group's demand. */
 int rc_powerchain_group_short(const rc_system_t *sys, const rc_particles_t *set, size_t i,
                               size_t group, unsigned subset, const rc_demand_t *demand);
 
@@ -41,15 +42,16 @@ int rc_powerchain_is_short(const rc_system_t *sys, const rc_particles_t *set, si
                            const rc_demand_t *demand);
 
 /* Non-zero when group `group` with `subset` running meets `demand` even at
- * its worst reachable degradation: for generators, every leak at A_L,max
- * (P_max falls with A, and A never exceeds A_L,max once it starts below);
- * for motors, every motor failed (so only a zero demand). */
+ * its worst reachable degradation: the summed worst capacities of its
+ * running units (their kind's; for a boost leak every leak at A_L,max,
+ * which holds while no leak starts above it; for motors every motor
+ * failed, so only a zero demand). */
 int rc_powerchain_group_always_meets(const rc_system_t *sys, size_t group, unsigned subset,
                                      const rc_demand_t *demand);
 
 /* Non-zero when some configuration allowed at `step` meets `demand` with
- * every unit new (leak area 0, eccentricity below failure): otherwise every
- * particle is short at that step whatever the plan (risk 1). */
+ * every unit new (its kind's new capacity): otherwise every particle is
+ * short at that step whatever the plan (risk 1). */
 int rc_powerchain_step_can_be_met(const rc_system_t *sys, size_t step, const rc_demand_t *demand);
 
 /* Step risk: weighted fraction of particles short under `c` (Eq. 9 with the
@@ -57,13 +59,14 @@ int rc_powerchain_step_can_be_met(const rc_system_t *sys, size_t step, const rc_
 double rc_powerchain_risk(const rc_system_t *sys, const rc_particles_t *set, size_t c,
                           const rc_demand_t *demand);
 
-/* Wear of a unit with state `state`, 0 new to 1 failed: leak area over
- * A_L,max, eccentricity over the failure eccentricity. */
-double rc_powerchain_unit_wear(const rc_system_t *sys, size_t unit, double state);
+/* Wear of unit `unit` in state x (its state dimensions), 0 new to 1
+ * failed (kind.h: leak area over A_L,max, eccentricity over the failure
+ * eccentricity). */
+double rc_powerchain_unit_wear(const rc_system_t *sys, size_t unit, const double *x);
 
-/* Opaque transition workspace: one CVODE integrator per generator group for
- * one particle count and the scratch vectors they need, all allocated at
- * create. */
+/* Opaque transition workspace: each group's kind workspace (a boost leak
+ * group's CVODE integrator) for one particle count and the scratch vectors
+ * the chain needs, all allocated at create. */
 typedef struct rc_powerchain rc_powerchain_t;
 
 /* Create a workspace for sets of exactly `particle_count` particles of
@@ -72,10 +75,10 @@ rc_powerchain_t *rc_powerchain_create(const rc_system_t *sys, size_t particle_co
 
 void rc_powerchain_destroy(rc_powerchain_t *pc);
 
-/* Which integrator the workspace uses for the leak ODE. */
+/* Which integrator the kinds use (those with a choice: the boost leak). */
 typedef enum {
-  RC_INTEGRATOR_CVODE, /* adaptive, tolerances from the group's parameters (default) */
-  RC_INTEGRATOR_RK4,   /* fixed-step Runge-Kutta, for cheap rollouts */
+  RC_INTEGRATOR_CVODE, /* each kind's exact one: for the leak ODE adaptive CVODE (default) */
+  RC_INTEGRATOR_RK4,   /* a fixed-step one (Runge-Kutta), for cheap rollouts */
 } rc_integrator_kind_t;
 
 /* Switch the workspace's integrator; `rk4_substeps` >= 1 is used by RK4. */
@@ -92,11 +95,11 @@ const rc_system_t *rc_powerchain_system(const rc_powerchain_t *pc);
 const rc_constraints_t *rc_powerchain_constraints(const rc_powerchain_t *pc);
 
 /* One step of every particle under configuration `c` and `demand`: Eq. 7
- * for the states (the leak ODE by CVODE over all particles of a generator
- * group as one vector, Eq. 17 for the motors), Eq. 8 for the parameters
- * (copied unchanged). `in` and `out` may be the same set. RC_E_INVALID_ARG
+ * for the states (each group's kind steps its units over all particles:
+ * the leak ODE by CVODE as one vector, Eq. 17 for the motors), Eq. 8 for
+ * the parameters (copied unchanged). `in` and `out` may be the same set. RC_E_INVALID_ARG
  * for a bad configuration or demand, RC_E_SIZE_MISMATCH if in->count is not
- * the workspace's count or `out` is too small, RC_E_SOLVER if CVODE fails
+ * the workspace's count or `out` is too small, RC_E_SOLVER if a kind's integrator fails
  * (out is then unchanged unless out == in, in which case its states are
  * unchanged too). */
 rc_status_t rc_powerchain_transition(rc_powerchain_t *pc, const rc_particles_t *in,

@@ -51,6 +51,11 @@ void rc_scenario_default(rc_scenario_t *scenario);
 rc_status_t rc_scenario_parse(rc_scenario_t *scenario, const char *text,
                               rc_scenario_error_t *err);
 
+/* The same with the kinds a group may name given by a registry (kind.h;
+ * NULL: the built-in kinds). The scenario's own kinds are always known. */
+rc_status_t rc_scenario_parse_kinds(rc_scenario_t *scenario, const char *text,
+                                    const rc_kinds_t *kinds, rc_scenario_error_t *err);
+
 /* Checks that involve several keys (list lengths that must agree, ordered
  * tables, a mission the vessel model can solve). */
 rc_status_t rc_scenario_validate(const rc_scenario_t *scenario, rc_scenario_error_t *err);
@@ -70,7 +75,8 @@ size_t rc_scenario_dump(const rc_scenario_t *scenario, char *buf, size_t size);
 /* Build the mission (powers and demands per step) of a scenario. */
 rc_status_t rc_scenario_mission(const rc_scenario_t *scenario, rc_mission_t *mission);
 
-/* One documented key, for docs and tests. */
+/* One documented key of the fixed sections, for docs and tests (a kind's
+ * keys are in its table, kind.h). */
 typedef struct {
   const char *section;
   const char *key;
@@ -78,8 +84,14 @@ typedef struct {
   const char *meaning;
 } rc_scenario_key_info_t;
 
-/* The number of keys, and key number `i` (NULL when out of range). */
+/* The number of fixed keys, and key number `i` (NULL when out of range). */
 size_t rc_scenario_key_count(void);
 const rc_scenario_key_info_t *rc_scenario_key_info(size_t i);
+
+/* The Markdown table of every key a group of `kind` has (the structure, the
+ * kind's own keys with their defaults, ranges and limits, the constraints),
+ * as docs/scenario.md carries it. Returns the length the full text needs,
+ * like rc_scenario_dump. */
+size_t rc_scenario_kind_keys_markdown(const rc_kind_t *kind, char *buf, size_t size);
 
 #endif

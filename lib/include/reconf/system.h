@@ -3,46 +3,35 @@
  * configurations (one non-empty subset of every group) the planner may
  * choose from, step by step. docs/system.md explains how to describe one.
  *
- * Generators (failure model `boost_leak`, Eq. 16) supply the electrical
- * demand D_t = P / eta + hotel; motors (`eccentricity`, Eq. 17) deliver the
- * propulsion power P. The reference vessel is the system with groups
- * `engine` (E1, E2) and `motor` (M1, M2): rc_system_reference().
+ * Every group is of one kind (kind.h: its units' failure model) and
+ * delivers to one stage of the chain: the shaft power P the mission asks
+ * for, or the electrical demand D_t = P / eta + hotel that feeds it. The
+ * reference vessel is the system with groups `engine` (E1, E2, boost_leak
+ * generators) and `motor` (M1, M2, eccentricity motors):
+ * rc_system_reference().
  *
- * Particle layout: every unit has one state dimension (its leak area or
- * eccentricity), numbered in unit order, and one (eccentricity) or two
- * (boost leak: C_P then C_N) parameter dimensions, numbered in unit order. */
+ * Particle layout: every unit has its kind's state and parameter
+ * dimensions, numbered in unit order (a unit's are contiguous). */
 #ifndef RECONF_SYSTEM_H
 #define RECONF_SYSTEM_H
 
 #include <stddef.h>
 #include <stdint.h>
 
-#include "reconf/engine.h"
-#include "reconf/motor.h"
+#include "reconf/kind.h"
 #include "reconf/status.h"
 
 /* Compile-time upper bounds; every size is computed from the system. */
 #define RC_MAX_GROUPS 4
-#define RC_MAX_GROUP_UNITS 8
+#define RC_MAX_GROUP_UNITS RC_KIND_MAX_GROUP_UNITS
 #define RC_MAX_UNITS 16           /* over all groups */
 #define RC_MAX_CONFIGURATIONS 1024
 #define RC_MAX_STEPS 64
-#define RC_MAX_STATE_DIM RC_MAX_UNITS
+#define RC_MAX_STATE_DIM (2 * RC_MAX_UNITS)
 #define RC_MAX_PARAM_DIM (2 * RC_MAX_UNITS)
 #define RC_NAME_MAX 16            /* unit and group names, NUL included */
 /* Longest configuration name: every unit name, '+' or '/' between, NUL. */
 #define RC_CONFIGURATION_NAME_MAX (RC_MAX_UNITS * RC_NAME_MAX + 1)
-
-/* A group's failure model, which also fixes its role in the power chain. */
-typedef enum {
-  RC_KIND_BOOST_LEAK,   /* generators: diesel engines with a boost leak (Eq. 16) */
-  RC_KIND_ECCENTRICITY, /* motors with eccentricity growth (Eq. 17) */
-  RC_KINDS
-} rc_model_kind_t;
-
-/* "boost_leak", "eccentricity"; "?" otherwise. */
-const char *rc_model_kind_name(rc_model_kind_t kind);
-rc_status_t rc_model_kind_parse(const char *name, rc_model_kind_t *out);
 
 /* A normal prior; draws below zero are clamped to zero (Eq. 21). */
 typedef struct {
@@ -52,13 +41,10 @@ typedef struct {
 
 typedef struct {
   char name[RC_NAME_MAX];
-  size_t group;                /* its group's index */
-  size_t state_dim;            /* its state dimension in a particle set */
-  size_t param_dim;            /* its first parameter dimension */
-  rc_engine_params_t engine;   /* boost_leak units */
-  rc_motor_params_t motor;     /* eccentricity units */
-  rc_normal_prior_t prior[2];  /* boost_leak: C_P, C_N; eccentricity: alpha */
-  double initial_state;        /* leak area (m^2) or eccentricity at step 0 (Eq. 19) */
+  size_t group;           /* its group's index */
+  size_t state_dim;       /* its first state dimension in a particle set */
+  size_t param_dim;       /* its first parameter dimension */
+  rc_kind_block_t model;  /* its numbers, as its group's kind lays them out (kind.h) */
   /* Reconfiguration constraints (reconf/constraints.h), whole numbers of
    * steps kept as doubles for the scenario's key table: once started the
    * unit runs at least min_on_steps steps, once stopped it stays off at
@@ -67,11 +53,21 @@ typedef struct {
   double min_off_steps;
 } rc_unit_t;
 
+/* The stages of the power chain a group may deliver to: the mission's own
+ * demand (the shaft power P), and the stage that feeds it (the electrical
+ * demand D_t = P / eta + hotel). */
+typedef enum {
+  RC_STAGE_SHAFT,
+  RC_STAGE_ELECTRICAL,
+  RC_STAGES
+} rc_stage_t;
+
 typedef struct {
   char name[RC_NAME_MAX];
-  rc_model_kind_t kind;
-  size_t first_unit; /* its units are first_unit .. first_unit + units - 1 */
-  size_t units;      /* 1 .. RC_MAX_GROUP_UNITS */
+  const rc_kind_t *kind; /* its units' failure model (kind.h) */
+  rc_stage_t stage;      /* what it delivers */
+  size_t first_unit;     /* its units are first_unit .. first_unit + units - 1 */
+  size_t units;          /* 1 .. RC_MAX_GROUP_UNITS */
 } rc_group_t;
 
 /* One configuration: for every group, the bit mask of its units that run
@@ -104,6 +100,15 @@ typedef struct {
    * number; 0: no limit. */
   double max_switches;
 } rc_system_t;
+
+/* A unit's kind, its state at step 0 in dimension d of its own (0 ..
+ * kind->states - 1), and the prior of its parameter d. */
+const rc_kind_t *rc_system_unit_kind(const rc_system_t *sys, size_t unit);
+double rc_system_initial_state(const rc_system_t *sys, size_t unit, size_t d);
+rc_normal_prior_t rc_system_prior(const rc_system_t *sys, size_t unit, size_t d);
+
+/* Set a unit up as its kind's defaults (kind.h) with this name. */
+void rc_system_unit_defaults(rc_unit_t *unit, const rc_kind_t *kind, const char *name);
 
 /* The reference vessel: groups engine (E1, E2, boost_leak) and motor (M1,
  * M2, eccentricity), every value of the reference scenario, 9 configurations. */
