@@ -251,7 +251,7 @@ static PyObject *get_groups(PyObject *self, void *unused) {
                        PyUnicode_FromString(sys->unit[group->first_unit + k].name));
     }
     PyObject *entry = units ? Py_BuildValue("(ssN)", group->name,
-                                            rc_model_kind_name(group->kind), units)
+                                            group->kind->name, units)
                             : NULL;
     if (entry == NULL) {
       Py_CLEAR(t);
