@@ -32,57 +32,116 @@ static void the_built_in_tables_are_sound(void **state) {
   assert_null(rc_kind_find_key(&rc_kind_boost_leak, "alpha_mean"));
 }
 
-/* A copy of the eccentricity table to break one field at a time. */
-static rc_kind_t broken(int what, rc_kind_key_t *keys) {
-  rc_kind_t k = rc_kind_eccentricity;
-  memcpy(keys, k.key, k.keys * sizeof *keys);
-  k.key = keys;
+/* A copy of the eccentricity table with one field broken, and what the
+ * refusal must say. */
+typedef struct {
+  rc_kind_t kind;
+  rc_kind_key_t keys[RC_KIND_MAX_KEYS];
+  rc_kind_state_t states[RC_KIND_MAX_STATES];
+  rc_kind_param_t params[RC_KIND_MAX_PARAMS];
+} broken_t;
+
+static void broken(int what, broken_t *b) {
+  rc_kind_t *k = &b->kind;
+  *k = rc_kind_eccentricity;
+  k->name = "renamed"; /* not refused for its name unless the case says */
+  memcpy(b->keys, k->key, k->keys * sizeof b->keys[0]);
+  memcpy(b->states, k->state, k->states * sizeof b->states[0]);
+  memcpy(b->params, k->param, k->params * sizeof b->params[0]);
+  k->key = b->keys, k->state = b->states, k->param = b->params;
   switch (what) {
-  case 0: k.name = ""; break;
-  case 1: k.name = "a_name_of_twenty_four_ch"; break;
-  case 2: k.delivers = "water"; break;
-  case 3: k.states = 0; break;
-  case 4: k.states = RC_KIND_MAX_STATES + 1; break;
-  case 5: k.block_bytes = RC_KIND_BLOCK_BYTES + 1; break;
-  case 6: k.step = NULL; break;
-  case 7: k.create = rc_kind_boost_leak.create; break; /* without destroy */
-  case 8: keys[0].offset = k.block_bytes; break;        /* past the block */
-  case 9: keys[1].name = keys[0].name; break;           /* two of one name */
-  case 10: keys[0].lo = 2.0, keys[0].hi = 1.0; break;
-  default: keys[0].offset = 3; break; /* not a double's alignment */
+  case 0: k->name = ""; break;
+  case 1: k->name = "a_name_of_twenty_four_ch"; break;
+  case 2: k->delivers = "water"; break;
+  case 3: k->states = 0; break;
+  case 4: k->states = RC_KIND_MAX_STATES + 1; break;
+  case 5: k->block_bytes = RC_KIND_BLOCK_BYTES + 1; break;
+  case 6: k->step = NULL; break;
+  case 7: k->create = rc_kind_boost_leak.create; break; /* without destroy */
+  case 8: b->keys[0].offset = k->block_bytes; break;    /* past the block */
+  case 9: b->keys[1].name = b->keys[0].name; break;     /* two of one name */
+  case 10: b->keys[0].lo = 2.0, b->keys[0].hi = 1.0; break;
+  case 11: b->keys[0].offset = 3; break; /* not a double's alignment */
+  case 12: k->name = NULL; break;
+  case 13: k->summary = NULL; break;
+  case 14: k->capacity_unit = NULL; break;
+  case 15: k->delivers = NULL; break;
+  case 16: k->block_bytes = 0; break;
+  case 17: k->state = NULL; break;
+  case 18: k->params = RC_KIND_MAX_PARAMS + 1; break;
+  case 19: k->param = NULL; break;
+  case 20: k->keys = RC_KIND_MAX_KEYS + 1; break;
+  case 21: k->key = NULL; break;
+  case 22: k->defaults = NULL; break;
+  case 23: k->check = NULL; break;
+  case 24: k->rating = NULL; break;
+  case 25: k->capacity = NULL; break;
+  case 26: k->new_capacity = NULL; break;
+  case 27: k->worst_capacity = NULL; break;
+  case 28: k->point_step = NULL; break;
+  case 29: k->destroy = rc_kind_boost_leak.destroy; break; /* without create */
+  case 30: b->keys[0].name = NULL; break;
+  case 31: b->keys[0].name = ""; break;
+  case 32: b->keys[0].unit = NULL; break;
+  case 33: b->keys[0].meaning = NULL; break;
+  case 34: b->keys[0].max_len = 0; break;
+  case 35: b->keys[0].max_len = 2, b->keys[0].count_offset = 3; break;
+  case 36: b->keys[0].max_len = 2, b->keys[0].count_offset = k->block_bytes; break;
+  case 37: b->keys[0].lo = -1.0; break;
+  case 38: b->states[0].label = NULL; break;
+  case 39: b->states[0].unit = NULL; break;
+  case 40: b->states[0].initial_offset = k->block_bytes; break;
+  case 41: b->states[0].reading = (rc_reading_t)7; break;
+  case 42: b->states[0].noise_offset = k->block_bytes; break;
+  case 43: b->params[0].label = NULL; break;
+  case 44: b->params[0].unit = NULL; break;
+  case 45: b->params[0].mean_offset = k->block_bytes; break;
+  case 46: b->params[0].sd_offset = k->block_bytes; break;
+  case -1: break; /* the sound copy */
+  default: b->keys[0].max_len = k->block_bytes; break; /* more values than the block holds */
   }
-  return k;
 }
 
 static void the_registry_refuses_unsound_tables_and_repeated_names(void **state) {
   (void)state;
-  static const char *const needle[] = {"name", "name", "delivers", "states", "states",
-                                       "block", "lacks", "lacks", "outside", "two keys",
-                                       "limits", "outside"};
-  for (int b = 0; b < 12; b++) {
-    rc_kind_key_t keys[RC_KIND_MAX_KEYS];
-    rc_kind_t k = broken(b, keys);
+  static const char *const needle[] = {
+      "name",    "name",    "delivers", "states",   "states",   "block",    "lacks",
+      "lacks",   "outside", "two keys", "limits",   "outside",  "name",     "summary",
+      "unit",    "delivers", "block",   "states",   "parameters", "parameters", "keys",
+      "keys",    "lacks",   "lacks",    "lacks",    "lacks",    "lacks",    "lacks",
+      "lacks",   "lacks",   "name",     "name",     "unit",     "meaning",  "outside",
+      "outside", "outside", "limits",   "state",    "state",    "state",    "state",
+      "state",   "parameter", "parameter", "parameter", "parameter", "outside"};
+  const int cases = (int)(sizeof needle / sizeof needle[0]);
+  for (int c = 0; c < cases; c++) {
+    static broken_t b;
+    broken(c, &b);
     rc_kinds_t kinds;
     rc_kinds_builtin(&kinds);
-    if (b == 1 || b >= 8) {
-      k.name = "renamed"; /* not refused for its name */
-      if (b == 1) {
-        k.name = "a_name_of_twenty_four_ch";
-      }
-    }
     const char *why = NULL;
-    assert_int_equal(rc_kinds_add(&kinds, &k, &why), RC_E_INVALID_ARG);
-    if (why == NULL || strstr(why, needle[b]) == NULL) {
-      fail_msg("case %d: '%s' does not say '%s'", b, why ? why : "(none)", needle[b]);
+    assert_int_equal(rc_kinds_add(&kinds, &b.kind, &why), RC_E_INVALID_ARG);
+    if (why == NULL || strstr(why, needle[c]) == NULL) {
+      fail_msg("case %d: '%s' does not say '%s'", c, why ? why : "(none)", needle[c]);
     }
     assert_int_equal(kinds.count, 2);
+    assert_false(rc_kind_valid(&b.kind, NULL)); /* why may be NULL */
   }
+  assert_false(rc_kind_valid(NULL, NULL));
+  static broken_t fine;
+  broken(-1, &fine);
+  fine.kind.keys = 0, fine.kind.key = NULL; /* a kind without keys is sound */
+  assert_true(rc_kind_valid(&fine.kind, NULL));
+  assert_null(rc_kind_find_key(&fine.kind, "rated_power_kw"));
+  assert_null(rc_kind_find_key(NULL, "rated_power_kw"));
+  assert_null(rc_kind_find_key(&rc_kind_eccentricity, NULL));
   rc_kinds_t kinds;
   rc_kinds_builtin(&kinds);
   const char *why = NULL;
   assert_int_equal(rc_kinds_add(&kinds, &rc_kind_eccentricity, &why), RC_E_INVALID_ARG);
   assert_non_null(strstr(why, "registered already"));
   assert_int_equal(rc_kinds_add(NULL, &rc_kind_eccentricity, &why), RC_E_INVALID_ARG);
+  assert_int_equal(rc_kinds_add(&kinds, NULL, NULL), RC_E_INVALID_ARG);
+  assert_null(rc_kinds_find(NULL, "boost_leak"));
   /* Full: 16 kinds of distinct names. */
   static rc_kind_t many[RC_KINDS_MAX];
   static char names[RC_KINDS_MAX][RC_KIND_NAME_MAX];
@@ -153,6 +212,28 @@ static void the_boost_leak_step_is_the_leak_ode(void **state) {
                                            e->operating_hours * 3600.0, 4),
                    RC_OK);
   assert_true(x == one && x > 1e-3);
+  /* A rollout's cheaper integrator: RK4 with the substeps asked for. */
+  double rk4[UNITS * N];
+  for (size_t k = 0; k < UNITS; k++) {
+    for (size_t i = 0; i < N; i++) {
+      rk4[k * N + i] = leak[k][i];
+    }
+  }
+  s.cheap_substeps = 3;
+  assert_int_equal(rc_kind_boost_leak.step(work, blocks, &s), RC_OK);
+  assert_int_equal(rc_engine_integrate_rk4(both, UNITS, rk4, flat_cp, flat_cn, flat_load, running,
+                                           N, e->operating_hours * 3600.0, 3),
+                   RC_OK);
+  for (size_t k = 0; k < UNITS; k++) {
+    for (size_t i = 0; i < N; i++) {
+      assert_true(leak[k][i] == rk4[k * N + i]);
+    }
+  }
+  s.cheap_substeps = 0;
+  /* A workspace for no units or too many is refused; destroying none is fine. */
+  assert_null(rc_kind_boost_leak.create(blocks, 0, N));
+  assert_null(rc_kind_boost_leak.create(blocks, RC_KIND_MAX_GROUP_UNITS + 1, N));
+  rc_kind_boost_leak.destroy(NULL);
   /* A mismatched set is refused and changes nothing. */
   s.count = N - 1;
   const double before = leak[0][3];
@@ -220,6 +301,13 @@ static void the_kinds_checks_find_what_breaks_a_model(void **state) {
   assert_string_equal(rc_kind_boost_leak.check_keys(&sys.unit[0].model, &why),
                       "vibration_speed_rpm");
   assert_non_null(strstr(why, "strictly increasing"));
+  const size_t rows[] = {0, RC_MAX_VIBRATION_POINTS + 1};
+  for (size_t r = 0; r < 2; r++) {
+    BOOST(sys.unit[1]).engine.vibration_points = rows[r];
+    assert_string_equal(rc_kind_boost_leak.check_keys(&sys.unit[1].model, &why),
+                        "vibration_speed_rpm");
+    assert_non_null(strstr(why, "1 to 16 table rows"));
+  }
 }
 
 /* A kind of the test's own: a unit that never wears, delivering its rating
@@ -448,6 +536,73 @@ static void a_kinds_key_table_is_printed_from_its_table(void **state) {
   free(text);
 }
 
+/* rc_parallel_create: the power chain's factory, refused arguments and a
+ * failed create release what it made. */
+static void the_power_chain_factory_refuses_what_it_cannot_build(void **state) {
+  (void)state;
+  rc_system_t sys;
+  rc_system_reference(&sys);
+  rc_planner_config_t cfg;
+  rc_planner_config_default(&cfg, 20);
+  cfg.iterations = 50;
+  const size_t bytes = 8u << 20;
+  void *arena = malloc(bytes);
+  assert_non_null(arena);
+  rc_status_t st = RC_OK;
+  assert_null(rc_parallel_create(&cfg, 1, NULL, RC_INTEGRATOR_CVODE, 4, arena, bytes, &st));
+  assert_int_equal(st, RC_E_INVALID_ARG);
+  assert_null(rc_parallel_create(&cfg, 1, NULL, RC_INTEGRATOR_CVODE, 4, arena, bytes, NULL));
+  assert_null(rc_parallel_create(&cfg, 0, &sys, RC_INTEGRATOR_CVODE, 4, arena, bytes, &st));
+  assert_int_equal(st, RC_E_INVALID_ARG); /* and its context is freed (ASan sees a leak else) */
+  assert_null(rc_parallel_create(&cfg, 1, &sys, RC_INTEGRATOR_RK4, 0, arena, bytes, &st));
+  assert_int_equal(st, RC_E_NO_MEMORY); /* the rollouts' integrator refused: no workspace */
+  rc_parallel_t *par = rc_parallel_create(&cfg, 1, &sys, RC_INTEGRATOR_RK4, 4, arena, bytes, &st);
+  assert_non_null(par);
+  assert_int_equal(st, RC_OK);
+  rc_parallel_destroy(par);
+  free(arena);
+}
+
+/* The chain refuses a workspace or a step it cannot make, whatever the kind. */
+static void the_chain_refuses_bad_workspaces_and_steps(void **state) {
+  (void)state;
+  rc_system_t sys;
+  rc_system_reference(&sys);
+  assert_null(rc_powerchain_create(NULL, 4));
+  assert_null(rc_powerchain_create(&sys, 0));
+  assert_null(rc_powerchain_create(&sys, RC_MAX_PARTICLES + 1));
+  rc_system_t bad = sys;
+  bad.groups = 0;
+  assert_null(rc_powerchain_create(&bad, 4));
+  bad.groups = RC_MAX_GROUPS + 1;
+  assert_null(rc_powerchain_create(&bad, 4));
+  bad = sys;
+  bad.state_dim = RC_MAX_STATE_DIM + 1;
+  assert_null(rc_powerchain_create(&bad, 4));
+  rc_powerchain_t *pc = rc_powerchain_create(&sys, 4);
+  assert_non_null(pc);
+  fixture_set_t set, small;
+  fixture_set(&set, &sys, 4, 4);
+  fixture_set(&small, &sys, 4, 3);
+  const rc_demand_t d = rc_powerchain_demand(&sys, 30.0);
+  const rc_demand_t nan_demand = {.motor_power_kw = NAN, .electrical_demand_kw = 1.0};
+  assert_int_equal(rc_powerchain_step_group(NULL, &set.set, 0, 1u, &d), RC_E_INVALID_ARG);
+  assert_int_equal(rc_powerchain_step_group(pc, NULL, 0, 1u, &d), RC_E_INVALID_ARG);
+  assert_int_equal(rc_powerchain_step_group(pc, &set.set, 0, 1u, &nan_demand), RC_E_INVALID_ARG);
+  assert_int_equal(rc_powerchain_step_group(pc, &set.set, 2, 1u, &d), RC_E_INVALID_ARG);
+  assert_int_equal(rc_powerchain_step_group(pc, &set.set, 0, 0u, &d), RC_E_INVALID_ARG);
+  assert_int_equal(rc_powerchain_step_group(pc, &set.set, 0, 4u, &d), RC_E_INVALID_ARG);
+  assert_int_equal(rc_powerchain_step_group(pc, &small.set, 0, 1u, &d), RC_E_SIZE_MISMATCH);
+  assert_int_equal(rc_powerchain_step_group(pc, &set.set, 1, 3u, &d), RC_OK);
+  assert_int_equal(rc_powerchain_transition(pc, &small.set, &set.set, 8, &d), RC_E_SIZE_MISMATCH);
+  assert_int_equal(rc_powerchain_transition(pc, &set.set, &set.set, 99, &d), RC_E_INVALID_ARG);
+  assert_int_equal(rc_powerchain_transition(NULL, &set.set, &set.set, 8, &d), RC_E_INVALID_ARG);
+  rc_powerchain_destroy(pc);
+  rc_powerchain_destroy(NULL);
+  fixture_set_free(&set);
+  fixture_set_free(&small);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(the_built_in_tables_are_sound),
@@ -458,6 +613,8 @@ int main(void) {
       cmocka_unit_test(a_registered_kind_describes_a_group_and_is_planned),
       cmocka_unit_test(a_failed_unit_of_any_kind_hands_its_share_on),
       cmocka_unit_test(a_kinds_key_table_is_printed_from_its_table),
+      cmocka_unit_test(the_power_chain_factory_refuses_what_it_cannot_build),
+      cmocka_unit_test(the_chain_refuses_bad_workspaces_and_steps),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
