@@ -603,6 +603,51 @@ static void the_chain_refuses_bad_workspaces_and_steps(void **state) {
   fixture_set_free(&small);
 }
 
+/* `delivers` in a group section: once, a known stage, not in a unit
+ * section; and a system whose kinds have more state dimensions than a set
+ * may hold is refused with the reason. */
+static void a_stage_and_the_dimensions_are_checked_when_read(void **state) {
+  (void)state;
+  rc_scenario_t s;
+  rc_scenario_default(&s);
+  rc_scenario_error_t err;
+  assert_int_equal(rc_scenario_parse(&s, "[motor]\ndelivers = shaft\ndelivers = shaft\n", &err),
+                   RC_E_PARSE);
+  assert_non_null(strstr(err.message, "given twice"));
+  assert_int_equal(rc_scenario_parse(&s, "[motor]\ndelivers = water\n", &err), RC_E_INVALID_ARG);
+  assert_non_null(strstr(err.message, "unknown stage"));
+  assert_int_equal(rc_scenario_parse(&s, "[motor.M2]\ndelivers = shaft\n", &err),
+                   RC_E_INVALID_ARG);
+  assert_non_null(strstr(err.message, "belongs to the group"));
+  /* A stage alone keeps the layout: the same 9 configurations. */
+  assert_int_equal(rc_scenario_parse(&s, "[motor]\ndelivers = electrical\n", &err), RC_OK);
+  assert_int_equal(s.system.group[1].stage, RC_STAGE_ELECTRICAL);
+  assert_int_equal(s.system.configurations, 9);
+  /* Four states a unit, nine units: 36 state dimensions, more than 32. */
+  static rc_kind_state_t four[4];
+  for (size_t d = 0; d < 4; d++) {
+    four[d] = steady_states[0];
+  }
+  rc_kind_t wide = steady_kind;
+  wide.name = "wide";
+  wide.states = 4;
+  wide.state = four;
+  rc_kinds_t kinds;
+  rc_kinds_builtin(&kinds);
+  const char *why = NULL;
+  assert_int_equal(rc_kinds_add(&kinds, &wide, &why), RC_OK);
+  rc_scenario_default(&s);
+  assert_int_equal(rc_scenario_parse_kinds(&s,
+                                           "[system]\ngroups = a, b, c\n"
+                                           "[a]\nkind = wide\nunits = A1, A2, A3\n"
+                                           "[b]\nkind = wide\nunits = B1, B2, B3\n"
+                                           "[c]\nkind = wide\nunits = C1, C2, C3\n",
+                                           &kinds, &err),
+                   RC_E_INVALID_ARG);
+  assert_non_null(strstr(err.message, "more than 32 state"));
+  assert_string_equal(err.section, "system");
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(the_built_in_tables_are_sound),
@@ -615,6 +660,7 @@ int main(void) {
       cmocka_unit_test(a_kinds_key_table_is_printed_from_its_table),
       cmocka_unit_test(the_power_chain_factory_refuses_what_it_cannot_build),
       cmocka_unit_test(the_chain_refuses_bad_workspaces_and_steps),
+      cmocka_unit_test(a_stage_and_the_dimensions_are_checked_when_read),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
