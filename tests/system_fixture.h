@@ -46,11 +46,6 @@ static inline rc_unit_t fixture_template_unit(const rc_kind_t *kind, size_t k) {
   return ref.unit[0];
 }
 
-/* A group's stage: its kind's default. */
-static inline void parse_stage_for_fixture(const rc_kind_t *kind, rc_stage_t *stage) {
-  *stage = strcmp(kind->delivers, "electrical") == 0 ? RC_STAGE_ELECTRICAL : RC_STAGE_SHAFT;
-}
-
 /* Build `sys`: the reference's electrical chain and every unit's values
  * from fixture_template_unit, groups and units as in `spec`, laid out with
  * every combination as its configurations. Fails the test when the layout
@@ -65,7 +60,7 @@ static inline void fixture_build(rc_system_t *sys, size_t groups, const fixture_
     memset(group->name, 0, sizeof group->name);
     snprintf(group->name, sizeof group->name, "%s", spec[g].name);
     group->kind = spec[g].kind;
-    parse_stage_for_fixture(spec[g].kind, &group->stage);
+    assert_true(rc_stage_parse(spec[g].kind->delivers, &group->stage)); /* its kind's */
     group->first_unit = u;
     group->units = spec[g].units;
     for (size_t k = 0; k < spec[g].units; k++, u++) {

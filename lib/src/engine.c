@@ -180,16 +180,21 @@ static inline double kernel_leak_rate(const leak_kernel_t *k, double leak_m2, do
   return kernel_free_rate(k, leak_m2, share_kw, c_p, c_n);
 }
 
+/* g(A) = 1 / (1 + A / A_c), the one expression both public forms use. */
+static double retention_of(double critical_m2, double leak_m2) {
+  return 1.0 / (1.0 + leak_m2 / critical_m2);
+}
+
 double rc_engine_boost_retention(const rc_engine_params_t *p, double leak_m2) {
   assert(p != NULL && p->critical_leak_area_m2 > 0.0);
-  return 1.0 / (1.0 + leak_m2 / p->critical_leak_area_m2);
+  return retention_of(p->critical_leak_area_m2, leak_m2);
 }
 
 double rc_engine_max_power_of(double rated_kw, double min_fraction, double critical_m2,
                               double leak_m2) {
   assert(critical_m2 > 0.0);
   const double f = min_fraction;
-  return rated_kw * (f + (1.0 - f) * (1.0 / (1.0 + leak_m2 / critical_m2)));
+  return rated_kw * (f + (1.0 - f) * retention_of(critical_m2, leak_m2));
 }
 
 double rc_engine_max_power_kw(const rc_engine_params_t *p, double leak_m2) {

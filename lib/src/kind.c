@@ -3,6 +3,8 @@
  * functions afterwards. */
 #include "reconf/kind.h"
 
+#include "reconf/system.h" /* the stage names a kind delivers to */
+
 #include <string.h>
 
 double rc_kind_state_wear(const rc_kind_t *kind, const rc_kind_block_t *block, size_t d,
@@ -80,10 +82,11 @@ static int dims_valid(const rc_kind_t *kind, const char **why) {
 int rc_kind_valid(const rc_kind_t *kind, const char **why) {
   const char *dummy = NULL;
   why = why ? why : &dummy;
+  rc_stage_t stage;
   if (kind == NULL || kind->name == NULL || kind->name[0] == '\0' ||
       strlen(kind->name) >= RC_KIND_NAME_MAX || kind->summary == NULL ||
       kind->capacity_unit == NULL || kind->delivers == NULL ||
-      (strcmp(kind->delivers, "electrical") != 0 && strcmp(kind->delivers, "shaft") != 0)) {
+      !rc_stage_parse(kind->delivers, &stage)) {
     *why = "a kind needs a name (shorter than 24 characters), a summary, a capacity unit and "
            "what it delivers (electrical or shaft)";
     return 0;

@@ -919,18 +919,6 @@ static void kind_names(const key_table_t *t, char *buf, size_t size) {
   }
 }
 
-static const char *const stage_names[RC_STAGES] = {"shaft", "electrical"};
-
-static int parse_stage(const char *name, rc_stage_t *out) {
-  for (size_t s = 0; s < RC_STAGES; s++) {
-    if (strcmp(name, stage_names[s]) == 0) {
-      *out = (rc_stage_t)s;
-      return 1;
-    }
-  }
-  return 0;
-}
-
 static int pass_groups(parse_ctx_t *ctx, const char *section, const char *name,
                        const char *value, int cont) {
   const int g = plan_find_group(ctx, section);
@@ -958,7 +946,7 @@ static int pass_groups(parse_ctx_t *ctx, const char *section, const char *name,
       return fail(ctx, RC_E_PARSE, section, name, "key given twice");
     }
     ctx->delivers_line[g] = ctx->stream.line;
-    if (!parse_stage(value, &ctx->stage[g])) {
+    if (!rc_stage_parse(value, &ctx->stage[g])) {
       return fail(ctx, RC_E_INVALID_ARG, section, name,
                   "unknown stage \"%s\": electrical or shaft", value);
     }
@@ -1012,7 +1000,7 @@ static int build_structure(parse_ctx_t *ctx) {
       }
     }
     if (ctx->delivers_line[g] == 0) { /* not given: the kind's */
-      parse_stage(ctx->kind[g]->delivers, &ctx->stage[g]);
+      rc_stage_parse(ctx->kind[g]->delivers, &ctx->stage[g]); /* checked when registered */
     }
     fresh[g] = ctx->groups_line || ctx->kind_line[g] || ctx->units_line[g];
     any_fresh |= fresh[g];
@@ -2050,7 +2038,7 @@ static void put_group(writer_t *w, const key_table_t *t, const rc_system_t *sys,
     if (k->type == KEY_KIND) {
       put(w, "%s\n", grp->kind->name);
     } else if (k->type == KEY_DELIVERS) {
-      put(w, "%s\n", stage_names[grp->stage]);
+      put(w, "%s\n", rc_stage_name(grp->stage));
     } else if (k->type == KEY_UNITS) {
       for (size_t u = 0; u < grp->units; u++) {
         put(w, "%s%s", u ? ", " : "", sys->unit[grp->first_unit + u].name);

@@ -14,6 +14,22 @@
 #include <stdio.h>
 #include <string.h>
 
+static const char *const stage_names[RC_STAGES] = {"shaft", "electrical"};
+
+const char *rc_stage_name(rc_stage_t stage) {
+  return (size_t)stage < RC_STAGES ? stage_names[stage] : "?";
+}
+
+int rc_stage_parse(const char *name, rc_stage_t *out) {
+  for (size_t s = 0; name != NULL && s < RC_STAGES; s++) {
+    if (strcmp(name, stage_names[s]) == 0) {
+      *out = (rc_stage_t)s;
+      return 1;
+    }
+  }
+  return 0;
+}
+
 static void set_group(rc_system_t *sys, size_t g, const char *name, const rc_kind_t *kind,
                       rc_stage_t stage, size_t units) {
   snprintf(sys->group[g].name, sizeof sys->group[g].name, "%s", name);

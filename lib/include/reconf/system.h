@@ -62,6 +62,12 @@ typedef enum {
   RC_STAGES
 } rc_stage_t;
 
+/* A stage's name ("shaft", "electrical"; "?" otherwise), and the stage of
+ * a name: non-zero when it is one. A kind's `delivers` and a scenario's
+ * `delivers =` are these names. */
+const char *rc_stage_name(rc_stage_t stage);
+int rc_stage_parse(const char *name, rc_stage_t *out);
+
 typedef struct {
   char name[RC_NAME_MAX];
   const rc_kind_t *kind; /* its units' failure model (kind.h) */
