@@ -29,8 +29,8 @@
 #include "reconf/status.h"
 
 /* Per unit: state and parameter dimensions, scenario keys, block bytes. */
-#define RC_KIND_MAX_STATES 4
-#define RC_KIND_MAX_PARAMS 4
+#define RC_KIND_MAX_STATES 8
+#define RC_KIND_MAX_PARAMS 8
 #define RC_KIND_MAX_KEYS 40
 #define RC_KIND_BLOCK_BYTES 640
 /* Units of one group (every group is of one kind). */
