@@ -718,7 +718,8 @@ static void state_restore(daemon_t *d) {
              d->pinned_id);
     return;
   }
-  if (rc_message_mission_apply(&fresh, &m, &d->scenario.vessel, &d->scenario.system, why,
+  if (rc_message_mission_apply_form(&fresh, &m, d->scenario.mission_form, &d->scenario.vessel,
+                                    &d->scenario.system, why,
                                sizeof why) != RC_OK) {
     snprintf(d->state_note, sizeof d->state_note, "state %s ignored: its mission: %s", path,
              why);
@@ -1151,7 +1152,8 @@ static void on_mission(const lcm_recv_buf_t *rbuf, const char *channel, void *us
     } else {
       next = d->mission;
     }
-    if (rc_message_mission_apply(&next, &m, &d->scenario.vessel, &d->scenario.system, why,
+    if (rc_message_mission_apply_form(&next, &m, d->scenario.mission_form, &d->scenario.vessel,
+                                      &d->scenario.system, why,
                                  sizeof why) != RC_OK) {
       reject_locked(d, &c->rejected_mission_invalid, "mission rejected: %s", why);
     } else {
@@ -1266,6 +1268,7 @@ static int open_advisor(daemon_t *d, char *why, size_t why_size) {
   ac.min_success = d->cfg.min_success;
   ac.max_added_steps = d->cfg.max_added_steps;
   ac.max_loss_m = d->cfg.loss_fraction ? 0.0 : d->cfg.loss_value;
+  ac.form = d->scenario.mission_form;
   const char *problem = NULL;
   rc_status_t st = RC_E_INVALID_ARG;
   if (!(d->cfg.loss_fraction ? d->cfg.loss_value <= 1.0 : 1) ||

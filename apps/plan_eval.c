@@ -238,10 +238,10 @@ static void fill_short_bits(plan_eval_t *ev, const rc_particles_t *set, size_t f
     for (unsigned s = 1; s < subsets; s++) {
       double *cap = ev->capacity + ((size_t)g * SUBSETS + s) * ev->n;
       for (size_t i = 0; i < set->count; i++) {
-        cap[i] = rc_powerchain_group_capacity_kw(ev->sys, set, i, g, s);
+        cap[i] = rc_powerchain_group_capacity(ev->sys, set, i, g, s);
       }
       for (size_t t = from; t < ev->steps; t++) {
-        const double need = rc_powerchain_group_demand_kw(ev->sys, g, &ev->mission->demand[t]);
+        const double need = rc_powerchain_group_demand(ev->sys, g, &ev->mission->demand[t]);
         uint64_t *bits = ev->shortbits + ((t * groups + g) * SUBSETS + s) * ev->words;
         memset(bits, 0, ev->words * sizeof *bits);
         for (size_t i = 0; i < set->count; i++) {

@@ -155,7 +155,8 @@ static int parse_mission_update(const char *text, void *options, char *why, size
       snprintf(why, why_size, "more speeds than the longest mission");
       return -1;
     }
-    if (app_parse_double(tok, 0.0, RC_MAX_SPEED_MPS, &o->update_speeds[o->update_count++],
+    /* the scenario says later whether these are speeds or demands */
+    if (app_parse_double(tok, 0.0, RC_MAX_DEMAND, &o->update_speeds[o->update_count++],
                          &reason) != 0) {
       snprintf(why, why_size, "speed '%s': %s", tok, reason);
       return -1;
@@ -644,9 +645,11 @@ static int reserve(const options_t *o, const rc_scenario_t *scenario, resources_
   if (!wants_planner) {
     return 0;
   }
+  rc_advice_config_t advice = o->advice;
+  advice.form = scenario->mission_form; /* its speeds are the mission's values */
   if (o->advice.min_success > 0.0 &&
       ((r->advice = malloc(sizeof *r->advice)) == NULL ||
-       (r->advisor = rc_advisor_create(&o->advice, sys, &scenario->vessel, n, &st)) == NULL)) {
+       (r->advisor = rc_advisor_create(&advice, sys, &scenario->vessel, n, &st)) == NULL)) {
     fprintf(stderr, "%s: cannot create the advisor: %s\n", prog, rc_strerror(st));
     return APP_EXIT_FAILURE;
   }
@@ -693,8 +696,9 @@ static void choose_daemon(const rc_system_t *sys, resources_t *r, const rc_missi
 static rc_status_t accept_advice(resources_t *r, const rc_advice_t *a, rc_mission_t *mission,
                                  rc_sim_decision_t *d) {
   rc_mission_t advised;
-  rc_status_t st = rc_mission_build(&advised, &r->scenario->vessel, &r->scenario->system,
-                                    a->speed_mps, a->steps);
+  rc_status_t st = rc_mission_build_form(&advised, r->scenario->mission_form,
+                                         &r->scenario->vessel, &r->scenario->system,
+                                         a->speed_mps, a->steps);
   if (st != RC_OK) {
     return st;
   }
@@ -823,9 +827,12 @@ static int apply_mission_update(const options_t *o, const rc_scenario_t *scenari
   memcpy(speeds, mission->speed_mps, sizeof speeds);
   memcpy(speeds + o->update_step - 1, o->update_speeds, o->update_count * sizeof(double));
   rc_mission_t updated;
-  if (rc_mission_build(&updated, &scenario->vessel, &scenario->system, speeds, mission->steps) !=
-      RC_OK) {
-    fprintf(stderr, "%s: --mission-update: the vessel model has no solution\n", prog);
+  if (rc_mission_build_form(&updated, scenario->mission_form, &scenario->vessel,
+                            &scenario->system, speeds, mission->steps) != RC_OK) {
+    fprintf(stderr, "%s: --mission-update: %s\n", prog,
+            scenario->mission_form == RC_MISSION_DEMANDS
+                ? "a demand above the largest a mission may ask for"
+                : "a speed above 50 m/s, or one the vessel model has no solution for");
     return APP_EXIT_USAGE;
   }
   double sd[RC_MAX_STEPS]; /* the scenario's uncertain demand, for the new speeds */
@@ -870,7 +877,7 @@ static void print_unmeetable_steps(const rc_system_t *sys, const rc_mission_t *m
     if (!rc_powerchain_step_can_be_met(sys, t, &mission->demand[t])) {
       printf("step %zu: no allowed configuration can deliver %.2f kW (%.2f kW from the "
              "generators) even with every unit new: risk 1 whatever the plan\n",
-             t + 1, mission->demand[t].motor_power_kw, mission->demand[t].electrical_demand_kw);
+             t + 1, mission->demand[t].stage[0], mission->demand[t].stage[1]);
     }
   }
 }
@@ -1195,6 +1202,15 @@ static int sim_main(int argc, char **argv) {
             o.update_step <= mission.steps ? mission.steps - o.update_step + 1 : 0,
             o.update_count);
     return APP_EXIT_USAGE;
+  }
+  for (size_t k = 0; k < o.update_count; k++) { /* speeds or demands: the scenario says */
+    if (o.update_speeds[k] > mission.value_max) {
+      fprintf(stderr, "%s: --mission-update '%s': %s %g is out of range: 0 to %g %s\n", prog,
+              o.mission_update, mission.form == RC_MISSION_DEMANDS ? "demand" : "speed",
+              o.update_speeds[k], mission.value_max,
+              mission.form == RC_MISSION_DEMANDS ? scenario.system.stage[0].unit : "m/s");
+      return APP_EXIT_USAGE;
+    }
   }
   if (o.explain_step > mission.steps) {
     fprintf(stderr, "%s: --explain %zu: the mission has %zu steps\n", prog, o.explain_step,

@@ -60,7 +60,9 @@ static inline void fixture_build(rc_system_t *sys, size_t groups, const fixture_
     memset(group->name, 0, sizeof group->name);
     snprintf(group->name, sizeof group->name, "%s", spec[g].name);
     group->kind = spec[g].kind;
-    assert_true(rc_stage_parse(spec[g].kind->delivers, &group->stage)); /* its kind's */
+    const int stage = rc_system_find_stage(sys, spec[g].kind->delivers); /* its kind's */
+    assert_true(stage >= 0);
+    group->stage = (size_t)stage;
     group->first_unit = u;
     group->units = spec[g].units;
     for (size_t k = 0; k < spec[g].units; k++, u++) {

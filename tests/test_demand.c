@@ -72,10 +72,10 @@ static void the_cubic_power_law_is_the_vessel_model(void **state) {
   for (size_t k = 0; k < sizeof speeds / sizeof speeds[0]; k++) {
     rc_vessel_operating_point_t op;
     assert_int_equal(rc_vessel_operating_point(&v, speeds[k], &op), RC_OK);
-    const rc_demand_t want = rc_powerchain_demand(&sys, op.power_kw);
+    const rc_demand_t want = rc_chain_demand(&sys, op.power_kw);
     const rc_demand_t got = rc_mission_demand_at(&m, speeds[k]);
-    assert_close(got.motor_power_kw, want.motor_power_kw, 1e-12, 0.0);
-    assert_close(got.electrical_demand_kw, want.electrical_demand_kw, 1e-12, 0.0);
+    assert_close(got.stage[0], want.stage[0], 1e-12, 0.0);
+    assert_close(got.stage[1], want.stage[1], 1e-12, 0.0);
   }
 }
 
@@ -93,9 +93,9 @@ static void speed_sd_is_validated_and_drawn_speeds_are_clamped(void **state) {
   assert_int_equal(rc_mission_set_speed_sd(&m, sd, m.steps + 1), RC_E_INVALID_ARG);
   assert_int_equal(rc_mission_set_speed_sd(NULL, sd, 1), RC_E_INVALID_ARG);
   assert_int_equal(rc_mission_set_speed_sd(&m, NULL, 1), RC_E_INVALID_ARG);
-  /* a mission rc_mission_build did not make (no efficiency): no demand to bound */
+  /* a mission rc_mission_build did not make (no chain): no demand to bound */
   rc_mission_t unbuilt = m;
-  unbuilt.efficiency = 0.0;
+  unbuilt.stages = 0;
   assert_int_equal(rc_mission_set_speed_sd(&unbuilt, sd, 1), RC_E_INVALID_ARG);
   assert_memory_equal(&m, &before, sizeof m);
   sd[2] = 40.0; /* huge: many draws below 0 and above the largest speed */
@@ -110,8 +110,8 @@ static void speed_sd_is_validated_and_drawn_speeds_are_clamped(void **state) {
     high += u == RC_MAX_SPEED_MPS;
   }
   assert_true(low > 100 && high > 100);
-  assert_close(m.demand_bound[2].motor_power_kw,
-               rc_mission_demand_at(&m, RC_MAX_SPEED_MPS).motor_power_kw, 1e-15, 0.0);
+  assert_close(m.demand_bound[2].stage[0],
+               rc_mission_demand_at(&m, RC_MAX_SPEED_MPS).stage[0], 1e-15, 0.0);
 }
 
 static void keyed_draws_bound_every_particle_and_reach_the_bound(void **state) {
@@ -129,11 +129,11 @@ static void keyed_draws_bound_every_particle_and_reach_the_bound(void **state) {
     double most = 0.0;
     for (size_t i = 0; i < 50; i++) {
       const rc_demand_t d = rc_demand_draw(&m, i, t);
-      assert_true(d.electrical_demand_kw <= m.demand_max[t].electrical_demand_kw);
-      most = fmax(most, d.electrical_demand_kw);
+      assert_true(d.stage[1] <= m.demand_max[t].stage[1]);
+      most = fmax(most, d.stage[1]);
     }
-    assert_true(most == m.demand_max[t].electrical_demand_kw);
-    assert_true(m.demand_max[t].electrical_demand_kw <= m.demand_bound[t].electrical_demand_kw);
+    assert_true(most == m.demand_max[t].stage[1]);
+    assert_true(m.demand_max[t].stage[1] <= m.demand_bound[t].stage[1]);
   }
 }
 
@@ -208,8 +208,8 @@ static void each_particle_falls_short_against_its_own_demand(void **state) {
   const double cap_kw = rc_engine_max_power_kw(&BOOST(ch.sys.unit[0]).engine, 0.0);
   const double motors_new_kw =
       ECC(ch.sys.unit[2]).motor.rated_power_kw + ECC(ch.sys.unit[3]).motor.rated_power_kw;
-  const double p_kw = fmin((cap_kw - m.hotel_load_kw) * m.efficiency, motors_new_kw);
-  m.speed_mps[0] = cbrt(p_kw / m.power_per_speed3_kw) * (1.0 - 1e-9);
+  const double p_kw = fmin((cap_kw - m.stage_load[1]) * m.stage_efficiency[1], motors_new_kw);
+  m.speed_mps[0] = cbrt(p_kw / m.value_coeff) * (1.0 - 1e-9);
   m.demand[0] = rc_mission_demand_at(&m, m.speed_mps[0]);
   double sd[1] = {0.3};
   assert_int_equal(rc_mission_set_speed_sd(&m, sd, 1), RC_OK);
@@ -222,8 +222,8 @@ static void each_particle_falls_short_against_its_own_demand(void **state) {
   for (size_t i = 0; i < 200; i++) {
     const rc_demand_t own = rc_demand_draw(&m, i, 0);
     const int s = rc_powerchain_is_short_drawn(&ch.sys, &ch.set, i, c, &m, 0);
-    const double motors_kw = rc_powerchain_group_capacity_kw(&ch.sys, &ch.set, i, 1, 3u);
-    assert_int_equal(s, own.electrical_demand_kw > cap_kw || own.motor_power_kw > motors_kw);
+    const double motors_kw = rc_powerchain_group_capacity(&ch.sys, &ch.set, i, 1, 3u);
+    assert_int_equal(s, own.stage[1] > cap_kw || own.stage[0] > motors_kw);
     assert_int_equal(s, rc_powerchain_is_short(&ch.sys, &ch.set, i, c, &own));
     shorts += (size_t)s;
     weight += s ? ch.set.weight[i] : 0.0;
@@ -374,7 +374,7 @@ static void the_true_vehicle_draws_its_own_speed_from_the_truth_stream(void **st
       assert_int_equal(rc_sim_step(sim, RC_SIM_STANDARD, NULL, &m, t, &d, &out), RC_OK);
       speed[run][t] = out.speed_mps;
       assert_true(out.speed_mps != m.speed_mps[t]);
-      assert_close(out.power_kw, rc_mission_demand_at(&m, out.speed_mps).motor_power_kw, 1e-15,
+      assert_close(out.power_kw, rc_mission_demand_at(&m, out.speed_mps).stage[0], 1e-15,
                    0.0);
     }
     rc_sim_destroy(sim);
@@ -418,8 +418,8 @@ static void sea_states_follow_the_weights_and_last_the_whole_mission(void **stat
   /* the fastest keyed draw of each step is its fastest state's */
   rc_mission_draw(&m, 2024, 50);
   for (size_t t = 0; t < m.steps; t++) {
-    assert_true(m.demand_max[t].motor_power_kw <= m.demand_bound[t].motor_power_kw);
-    assert_true(m.demand_max[t].motor_power_kw > m.demand[t].motor_power_kw);
+    assert_true(m.demand_max[t].stage[0] <= m.demand_bound[t].stage[0]);
+    assert_true(m.demand_max[t].stage[0] > m.demand[t].stage[0]);
   }
 }
 
@@ -437,7 +437,7 @@ static void sea_states_scale_the_normal_draws(void **state) {
     assert_true(rc_demand_speed(&m, i, 3) == f * m.speed_mps[3]);
   }
   const double top = 1.12 * (m.speed_mps[2] + RC_DEMAND_Z_MAX * 0.3);
-  assert_close(m.demand_bound[2].motor_power_kw, rc_mission_demand_at(&m, top).motor_power_kw,
+  assert_close(m.demand_bound[2].stage[0], rc_mission_demand_at(&m, top).stage[0],
                1e-15, 0.0);
 }
 
@@ -454,8 +454,8 @@ static void sea_states_are_validated_and_removed_by_count_0(void **state) {
   assert_int_equal(rc_mission_set_sea_states(&m, NULL, f, 2), RC_E_INVALID_ARG);
   assert_int_equal(rc_mission_set_sea_states(&m, w, NULL, 2), RC_E_INVALID_ARG);
   assert_int_equal(rc_mission_set_sea_states(NULL, w, f, 2), RC_E_INVALID_ARG);
-  rc_mission_t unbuilt = m; /* no efficiency: no demand to scale */
-  unbuilt.efficiency = 0.0;
+  rc_mission_t unbuilt = m; /* no chain: no demand to scale */
+  unbuilt.stages = 0;
   assert_int_equal(rc_mission_set_sea_states(&unbuilt, w, f, 2), RC_E_INVALID_ARG);
   const double bad_w[] = {0.0, -1.0, NAN, INFINITY, 2 * RC_SEA_WEIGHT_MAX};
   for (size_t b = 0; b < sizeof bad_w / sizeof bad_w[0]; b++) {

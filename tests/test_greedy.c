@@ -201,7 +201,7 @@ static void picks_the_least_risk_configuration_on_three_gensets(void **state) {
     set.set.state[g3][i] = BOOST(sys.unit[2]).engine.max_leak_area_m2;
     set.set.state[m1][i] = 10.0 * ECC(sys.unit[3]).motor.failure_eccentricity;
   }
-  const rc_demand_t demand = rc_powerchain_demand(&sys, 30.0);
+  const rc_demand_t demand = rc_chain_demand(&sys, 30.0);
   int chosen = -2;
   double risk = -1.0;
   assert_int_equal(rc_greedy_choose(pc, &set.set, &demand, 0, &scratch.set, &chosen, &risk),
@@ -260,7 +260,7 @@ static void no_allowed_configuration_gives_minus_one_and_risk_one(void **state) 
   rc_rng_t rng;
   rc_rng_seed(&rng, 4);
   assert_int_equal(rc_particles_sample_prior(&set.set, n, &sys, &rng), RC_OK);
-  const rc_demand_t demand = rc_powerchain_demand(&sys, 40.0);
+  const rc_demand_t demand = rc_chain_demand(&sys, 40.0);
   int chosen = 7;
   double risk = 0.5;
   assert_int_equal(rc_greedy_choose(pc, &set.set, &demand, 3, &scratch.set, &chosen, &risk),
@@ -365,7 +365,7 @@ static void bad_arguments_are_refused(void **state) {
   fixture_set_t set, scratch;
   fixture_set(&set, &sys, 2, 2);
   fixture_set(&scratch, &sys, 2, 0);
-  const rc_demand_t demand = rc_powerchain_demand(&sys, 40.0);
+  const rc_demand_t demand = rc_chain_demand(&sys, 40.0);
   int chosen;
   double risk;
   assert_int_equal(rc_greedy_choose(NULL, &set.set, &demand, 0, &scratch.set, &chosen, &risk),

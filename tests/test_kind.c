@@ -52,7 +52,7 @@ static void broken(int what, broken_t *b) {
   switch (what) {
   case 0: k->name = ""; break;
   case 1: k->name = "a_name_of_twenty_four_ch"; break;
-  case 2: k->delivers = "water"; break;
+  case 2: k->delivers = ""; break;
   case 3: k->states = 0; break;
   case 4: k->states = RC_KIND_MAX_STATES + 1; break;
   case 5: k->block_bytes = RC_KIND_BLOCK_BYTES + 1; break;
@@ -409,7 +409,7 @@ static void a_registered_kind_describes_a_group_and_is_planned(void **state) {
   }
   const rc_system_t *sys = &s.system;
   assert_ptr_equal(sys->group[1].kind, &steady_kind);
-  assert_int_equal(sys->group[1].stage, RC_STAGE_SHAFT);
+  assert_int_equal(sys->group[1].stage, 0u);
   assert_true(steady(&sys->unit[2].model)->rated_kw == 40.0);
   assert_true(steady(&sys->unit[3].model)->level == 0.25);
   assert_int_equal(rc_scenario_validate(&s, &err), RC_OK);
@@ -489,7 +489,7 @@ static void a_failed_unit_of_any_kind_hands_its_share_on(void **state) {
   const rc_system_t *sys = &s.system;
   rc_mission_t mission;
   assert_int_equal(rc_scenario_mission(&s, &mission), RC_OK);
-  const double p_kw = mission.demand[0].motor_power_kw;
+  const double p_kw = mission.demand[0].stage[0];
   fixture_set_t set;
   fixture_set(&set, sys, 4, 4);
   for (size_t i = 0; i < 4; i++) {
@@ -584,8 +584,8 @@ static void the_chain_refuses_bad_workspaces_and_steps(void **state) {
   fixture_set_t set, small;
   fixture_set(&set, &sys, 4, 4);
   fixture_set(&small, &sys, 4, 3);
-  const rc_demand_t d = rc_powerchain_demand(&sys, 30.0);
-  const rc_demand_t nan_demand = {.motor_power_kw = NAN, .electrical_demand_kw = 1.0};
+  const rc_demand_t d = rc_chain_demand(&sys, 30.0);
+  const rc_demand_t nan_demand = {.stage = {NAN, 1.0}};
   assert_int_equal(rc_powerchain_step_group(NULL, &set.set, 0, 1u, &d), RC_E_INVALID_ARG);
   assert_int_equal(rc_powerchain_step_group(pc, NULL, 0, 1u, &d), RC_E_INVALID_ARG);
   assert_int_equal(rc_powerchain_step_group(pc, &set.set, 0, 1u, &nan_demand), RC_E_INVALID_ARG);
@@ -615,13 +615,13 @@ static void a_stage_and_the_dimensions_are_checked_when_read(void **state) {
                    RC_E_PARSE);
   assert_non_null(strstr(err.message, "given twice"));
   assert_int_equal(rc_scenario_parse(&s, "[motor]\ndelivers = water\n", &err), RC_E_INVALID_ARG);
-  assert_non_null(strstr(err.message, "unknown stage"));
+  assert_non_null(strstr(err.message, "no such stage (it has shaft, electrical)"));
   assert_int_equal(rc_scenario_parse(&s, "[motor.M2]\ndelivers = shaft\n", &err),
                    RC_E_INVALID_ARG);
   assert_non_null(strstr(err.message, "belongs to the group"));
   /* A stage alone keeps the layout: the same 9 configurations. */
   assert_int_equal(rc_scenario_parse(&s, "[motor]\ndelivers = electrical\n", &err), RC_OK);
-  assert_int_equal(s.system.group[1].stage, RC_STAGE_ELECTRICAL);
+  assert_int_equal(s.system.group[1].stage, 1u);
   assert_int_equal(s.system.configurations, 9);
   /* Four states a unit, nine units: 36 state dimensions, more than 32. */
   static rc_kind_state_t four[4];

@@ -109,22 +109,22 @@ static void new_mission_is_converted_with_the_vessel_model(void **state) {
   assert_string_equal(f->mission.id, "m1");
   assert_int_equal(f->mission.mission.steps, 16);
   for (size_t t = 0; t < 16; t++) {
-    assert_true(f->mission.mission.demand[t].motor_power_kw == expected.demand[t].motor_power_kw);
-    assert_true(f->mission.mission.demand[t].electrical_demand_kw ==
-                expected.demand[t].electrical_demand_kw);
+    assert_true(f->mission.mission.demand[t].stage[0] == expected.demand[t].stage[0]);
+    assert_true(f->mission.mission.demand[t].stage[1] ==
+                expected.demand[t].stage[1]);
   }
 }
 
 static void update_replaces_speeds_from_first_step(void **state) {
   fixture_t *f = *state;
-  const double before = f->mission.mission.demand[9].motor_power_kw;
+  const double before = f->mission.mission.demand[9].stage[0];
   double later[6] = {6.1, 6.1, 6.1, 6.1, 6.1, 6.1};
   reconf_mission_t m = mission_msg(f, "m1", 16, 10);
   m.speed_mps = later;
   assert_int_equal(apply(f, m), RC_OK);
-  assert_true(f->mission.mission.demand[9].motor_power_kw == before);
+  assert_true(f->mission.mission.demand[9].stage[0] == before);
   assert_true(f->mission.mission.speed_mps[10] == 6.1);
-  assert_true(f->mission.mission.demand[10].motor_power_kw > 60.0);
+  assert_true(f->mission.mission.demand[10].stage[0] > 60.0);
 }
 
 /* Each bad mission message, and the known mission is untouched. */
@@ -218,7 +218,7 @@ static void missions_carry_sea_states(void **state) {
   assert_int_equal(got->sea_states, 2);
   assert_true(got->sea_factor[1] == 1.2 && got->sea_cdf[0] == 0.75 && got->sea_cdf[1] == 1.0);
   assert_true(rc_mission_step_uncertain(got, 15));
-  assert_true(got->demand_bound[0].motor_power_kw > got->demand[0].motor_power_kw);
+  assert_true(got->demand_bound[0].stage[0] > got->demand[0].stage[0]);
   reconf_mission_t update = mission_msg(f, "s1", 16, 10);
   assert_int_equal(apply(f, update), RC_OK);
   assert_int_equal(f->mission.mission.sea_states, 0);

@@ -42,7 +42,7 @@ static void default_mission_powers_lie_between_19_6_and_60_2_kw(void **state) {
   assert_int_equal(mission.steps, 16);
   double lo = INFINITY, hi = -INFINITY;
   for (size_t t = 0; t < 16; t++) {
-    const double p = mission.demand[t].motor_power_kw;
+    const double p = mission.demand[t].stage[0];
     assert_true(mission.speed_mps[t] == page_speeds[t]);
     assert_close(p, page_power_kw(page_speeds[t]), 1e-10, 0.0);
     lo = p < lo ? p : lo;
@@ -60,15 +60,15 @@ static void demand_follows_the_electrical_chain(void **state) {
   assert_int_equal(rc_mission_build(&mission, &m.vessel, &m.sys, page_speeds, 16), RC_OK);
   for (size_t t = 0; t < 16; t++) {
     const rc_demand_t *d = &mission.demand[t];
-    assert_close(d->electrical_demand_kw, d->motor_power_kw / 0.85 + 6.0, 1e-14, 0.0);
+    assert_close(d->stage[1], d->stage[0] / 0.85 + 6.0, 1e-14, 0.0);
   }
   /* Other electrical parameters are used, not the defaults. */
-  m.sys.electrical.efficiency = 0.9;
-  m.sys.electrical.hotel_load_kw = 12.0;
+  m.sys.stage[1].efficiency = 0.9;
+  m.sys.stage[1].load = 12.0;
   assert_int_equal(rc_mission_build(&mission, &m.vessel, &m.sys, page_speeds, 3), RC_OK);
   for (size_t t = 0; t < 3; t++) {
     const rc_demand_t *d = &mission.demand[t];
-    assert_close(d->electrical_demand_kw, page_power_kw(page_speeds[t]) / 0.9 + 12.0, 1e-10, 0.0);
+    assert_close(d->stage[1], page_power_kw(page_speeds[t]) / 0.9 + 12.0, 1e-10, 0.0);
   }
 }
 
@@ -86,7 +86,7 @@ static void demand_does_not_depend_on_the_units(void **state) {
   /* The reference's D_t = P / 0.85 + 6, computed in that order. */
   for (size_t t = 0; t < 16; t++) {
     const rc_demand_t *d = &reference.demand[t];
-    assert_true(d->electrical_demand_kw == d->motor_power_kw / 0.85 + 6.0);
+    assert_true(d->stage[1] == d->stage[0] / 0.85 + 6.0);
   }
 }
 
@@ -96,10 +96,10 @@ static void zero_speed_step_needs_only_the_hotel_load(void **state) {
   const double speeds[] = {5.0, 0.0, 7.0};
   rc_mission_t mission;
   assert_int_equal(rc_mission_build(&mission, &m.vessel, &m.sys, speeds, 3), RC_OK);
-  assert_true(mission.demand[1].motor_power_kw == 0.0);
-  assert_close(mission.demand[1].electrical_demand_kw, 6.0, 1e-15, 0.0);
-  assert_close(mission.demand[0].motor_power_kw, page_power_kw(5.0), 1e-10, 0.0);
-  assert_close(mission.demand[2].motor_power_kw, page_power_kw(7.0), 1e-10, 0.0);
+  assert_true(mission.demand[1].stage[0] == 0.0);
+  assert_close(mission.demand[1].stage[1], 6.0, 1e-15, 0.0);
+  assert_close(mission.demand[0].stage[0], page_power_kw(5.0), 1e-10, 0.0);
+  assert_close(mission.demand[2].stage[0], page_power_kw(7.0), 1e-10, 0.0);
 }
 
 static void longest_mission_fits_and_one_more_step_is_capacity_error(void **state) {
@@ -112,7 +112,7 @@ static void longest_mission_fits_and_one_more_step_is_capacity_error(void **stat
   rc_mission_t mission;
   assert_int_equal(rc_mission_build(&mission, &m.vessel, &m.sys, speeds, RC_MAX_STEPS), RC_OK);
   assert_int_equal(mission.steps, RC_MAX_STEPS);
-  assert_close(mission.demand[RC_MAX_STEPS - 1].motor_power_kw,
+  assert_close(mission.demand[RC_MAX_STEPS - 1].stage[0],
                page_power_kw(speeds[RC_MAX_STEPS - 1]), 1e-10, 0.0);
   rc_mission_t before = mission;
   assert_int_equal(rc_mission_build(&mission, &m.vessel, &m.sys, speeds, RC_MAX_STEPS + 1),

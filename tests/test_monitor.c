@@ -470,7 +470,7 @@ static void filter_refuses_other_layouts_and_a_step_past_the_longest_mission(voi
   assert_int_equal(rc_filter_start(filter, NULL), RC_E_INVALID_ARG);
   assert_int_equal(rc_filter_start(filter, &other.set), RC_E_SIZE_MISMATCH);
   assert_int_equal(rc_filter_start(filter, &set.set), RC_OK);
-  const rc_demand_t demand = {.motor_power_kw = 20.0, .electrical_demand_kw = 30.0};
+  const rc_demand_t demand = {.stage = {20.0, 30.0}};
   double reading[RC_MAX_STATE_DIM] = {0.0, 0.0, 2e-3, 1e-5};
   const int cfg = rc_system_standard(sys);
   assert_int_equal(rc_filter_step(NULL, &set.set, cfg, &demand, reading, &rng), RC_E_INVALID_ARG);
@@ -518,7 +518,7 @@ static void fixed_parameters_stay_and_zero_eccentricities_are_weighted(void **st
   }
   set.set.state[ecc][3] = 0.0;
   assert_int_equal(rc_filter_start(filter, &set.set), RC_OK);
-  const rc_demand_t demand = {.motor_power_kw = 20.0, .electrical_demand_kw = 30.0};
+  const rc_demand_t demand = {.stage = {20.0, 30.0}};
   double reading[RC_MAX_STATE_DIM] = {0.0, 0.0, 2e-3, 1e-5};
   for (size_t t = 0; t < 3; t++) {
     assert_int_equal(rc_filter_step(filter, &set.set, rc_system_standard(&sys), &demand, reading,

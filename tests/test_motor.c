@@ -164,7 +164,7 @@ static void transition_failed_motor_stops_and_other_takes_all_power(void **state
   s->state[E1][2] = 2e-3, s->state[E2][2] = 1e-5;
   rc_powerchain_t *prop = rc_powerchain_create(&params, 3);
   assert_non_null(prop);
-  const rc_demand_t demand = rc_powerchain_demand(&params, 40.0);
+  const rc_demand_t demand = rc_chain_demand(&params, 40.0);
   const size_t m12 = (size_t)rc_system_standard(&params);
   assert_int_equal(rc_powerchain_transition(prop, s, &out.set, m12, &demand), RC_OK);
   const rc_particles_t *o = &out.set;
@@ -195,7 +195,7 @@ static void transition_motor_failing_in_one_step_leaves_the_next_to_the_other(vo
   a.set.state[E2][0] = 1e-3;
   rc_powerchain_t *prop = rc_powerchain_create(&params, 1);
   assert_non_null(prop);
-  const rc_demand_t demand = rc_powerchain_demand(&params, 40.0);
+  const rc_demand_t demand = rc_chain_demand(&params, 40.0);
   const size_t m12 = (size_t)rc_system_standard(&params);
   assert_int_equal(rc_powerchain_transition(prop, &a.set, &b.set, m12, &demand), RC_OK);
   assert_close(b.set.state[E1][0], 8.8, 1e-14, 0.0);
@@ -227,7 +227,7 @@ static void transition_motor_not_commanded_keeps_its_eccentricity(void **state) 
   in.set.state[E2][0] = 1e-5;
   rc_powerchain_t *prop = rc_powerchain_create(&params, 1);
   assert_non_null(prop);
-  const rc_demand_t demand = rc_powerchain_demand(&params, 30.0);
+  const rc_demand_t demand = rc_chain_demand(&params, 30.0);
   int e12_m2 = -1;
   assert_int_equal(rc_system_configuration_parse(&params, "E1+E2/M2", &e12_m2), RC_OK);
   assert_int_equal(rc_powerchain_transition(prop, &in.set, &out.set, (size_t)e12_m2, &demand), RC_OK);

@@ -100,17 +100,17 @@ static void varied_set(fixture_set_t *o, const rc_system_t *sys, size_t n) {
 static void demand_is_power_over_efficiency_plus_hotel_load(void **state) {
   (void)state;
   rc_system_t sys = reference();
-  assert_true(sys.electrical.efficiency == 0.85);
-  assert_true(sys.electrical.hotel_load_kw == 6.0);
+  assert_true(sys.stage[1].efficiency == 0.85);
+  assert_true(sys.stage[1].load == 6.0);
   const double powers[] = {0.0, 19.6, 33.1, 60.2, 91.0};
   for (size_t i = 0; i < sizeof powers / sizeof powers[0]; i++) {
-    rc_demand_t d = rc_powerchain_demand(&sys, powers[i]);
-    assert_true(d.motor_power_kw == powers[i]);
-    assert_true(d.electrical_demand_kw == powers[i] / 0.85 + 6.0);
+    rc_demand_t d = rc_chain_demand(&sys, powers[i]);
+    assert_true(d.stage[0] == powers[i]);
+    assert_true(d.stage[1] == powers[i] / 0.85 + 6.0);
   }
-  sys.electrical.efficiency = 0.5;
-  sys.electrical.hotel_load_kw = 10.0;
-  assert_close(rc_powerchain_demand(&sys, 20.0).electrical_demand_kw, 50.0, 1e-15, 0.0);
+  sys.stage[1].efficiency = 0.5;
+  sys.stage[1].load = 10.0;
+  assert_close(rc_chain_demand(&sys, 20.0).stage[1], 50.0, 1e-15, 0.0);
 }
 
 static void generators_must_supply_d_and_motors_deliver_p(void **state) {
@@ -118,11 +118,11 @@ static void generators_must_supply_d_and_motors_deliver_p(void **state) {
   const rc_system_t systems[2] = {reference(), three_gensets()};
   for (size_t k = 0; k < 2; k++) {
     const rc_system_t *sys = &systems[k];
-    const rc_demand_t d = rc_powerchain_demand(sys, 40.0);
+    const rc_demand_t d = rc_chain_demand(sys, 40.0);
     for (size_t g = 0; g < sys->groups; g++) {
-      const double want = sys->group[g].kind == &rc_kind_boost_leak ? d.electrical_demand_kw
-                                                                   : d.motor_power_kw;
-      assert_true(rc_powerchain_group_demand_kw(sys, g, &d) == want);
+      const double want = sys->group[g].kind == &rc_kind_boost_leak ? d.stage[1]
+                                                                   : d.stage[0];
+      assert_true(rc_powerchain_group_demand(sys, g, &d) == want);
     }
   }
 }
@@ -140,7 +140,7 @@ static void generator_shortfall_with_one_engine_degraded(void **state) {
   o.set.state[2][0] = 1e-3;
   o.set.state[3][0] = 1e-3;
   /* D = 50 kW: engine 2 alone is short, engine 1 alone and both are not. */
-  rc_demand_t d = {.motor_power_kw = 30.0, .electrical_demand_kw = 50.0};
+  rc_demand_t d = {.stage = {30.0, 50.0}};
   assert_false(rc_powerchain_group_short(&sys, &o.set, 0, 0, 0x1, &d));
   assert_true(rc_powerchain_group_short(&sys, &o.set, 0, 0, 0x2, &d));
   assert_false(rc_powerchain_group_short(&sys, &o.set, 0, 0, 0x3, &d));
@@ -152,14 +152,14 @@ static void generator_shortfall_with_one_engine_degraded(void **state) {
   assert_true(rc_powerchain_is_short(&sys, &o.set, 0, e2, &d));
   assert_false(rc_powerchain_is_short(&sys, &o.set, 0, e12, &d));
   /* D = 120 kW: only the pair (155.25 kW) copes. */
-  d.electrical_demand_kw = 120.0;
+  d.stage[1] = 120.0;
   assert_true(rc_powerchain_is_short(&sys, &o.set, 0, e1, &d));
   assert_true(rc_powerchain_is_short(&sys, &o.set, 0, e2, &d));
   assert_false(rc_powerchain_is_short(&sys, &o.set, 0, e12, &d));
   /* Just above and exactly at the pair's sum: short only when above. */
-  d.electrical_demand_kw = 155.25 + 1e-9;
+  d.stage[1] = 155.25 + 1e-9;
   assert_true(rc_powerchain_is_short(&sys, &o.set, 0, e12, &d));
-  d.electrical_demand_kw = 155.25;
+  d.stage[1] = 155.25;
   assert_false(rc_powerchain_is_short(&sys, &o.set, 0, e12, &d));
   fixture_set_free(&o);
 }
@@ -174,18 +174,18 @@ static void motor_shortfall_with_one_failed_motor(void **state) {
   const size_t m1 = fixture_config(&sys, "E1+E2/M1"), m2 = fixture_config(&sys, "E1+E2/M2"),
                m12 = fixture_config(&sys, "E1+E2/M1+M2");
   /* 40 kW needs both 35 kW motors; one has failed. */
-  rc_demand_t d = rc_powerchain_demand(&sys, 40.0);
+  rc_demand_t d = rc_chain_demand(&sys, 40.0);
   assert_true(rc_powerchain_is_short(&sys, &o.set, 0, m12, &d));
   assert_true(rc_powerchain_is_short(&sys, &o.set, 0, m2, &d));
   assert_true(rc_powerchain_group_short(&sys, &o.set, 0, 1, 0x3, &d));
   /* 30 kW: motor 2 alone suffices; motor 1 alone delivers nothing. */
-  d = rc_powerchain_demand(&sys, 30.0);
+  d = rc_chain_demand(&sys, 30.0);
   assert_false(rc_powerchain_is_short(&sys, &o.set, 0, m12, &d));
   assert_false(rc_powerchain_is_short(&sys, &o.set, 0, m2, &d));
   assert_true(rc_powerchain_is_short(&sys, &o.set, 0, m1, &d));
   /* Healthy again: 40 kW with both is fine, with one is short. */
   o.set.state[2][0] = 9.99;
-  d = rc_powerchain_demand(&sys, 40.0);
+  d = rc_chain_demand(&sys, 40.0);
   assert_false(rc_powerchain_is_short(&sys, &o.set, 0, m12, &d));
   assert_true(rc_powerchain_is_short(&sys, &o.set, 0, m1, &d));
   fixture_set_free(&o);
@@ -199,26 +199,26 @@ static void shortfall_sums_the_running_units_own_ratings(void **state) {
   assert_true(BOOST(gens.unit[0]).engine.rated_power_kw == 108.0);
   fixture_set_t o;
   fixture_set(&o, &gens, 1, 1); /* no leaks: P_max = rated */
-  rc_demand_t d = {.motor_power_kw = 0.0, .electrical_demand_kw = 168.0};
+  rc_demand_t d = {.stage = {0.0, 168.0}};
   assert_false(rc_powerchain_group_short(&gens, &o.set, 0, 0, 0x5, &d)); /* G1+G3: 168 */
   assert_false(rc_powerchain_group_short(&gens, &o.set, 0, 0, 0x3, &d)); /* G1+G2: 216 */
   assert_true(rc_powerchain_group_short(&gens, &o.set, 0, 0, 0x4, &d));  /* G3: 60 */
-  d.electrical_demand_kw = 168.0 + 1e-9;
+  d.stage[1] = 168.0 + 1e-9;
   assert_true(rc_powerchain_group_short(&gens, &o.set, 0, 0, 0x5, &d));
   assert_true(rc_powerchain_group_short(&gens, &o.set, 0, 0, 0x6, &d));
   assert_false(rc_powerchain_group_short(&gens, &o.set, 0, 0, 0x7, &d));
   /* G3 worn out: 60 (0.25 + 0.125) = 22.5 kW left. */
   o.set.state[2][0] = 0.01;
-  d.electrical_demand_kw = 108.0 + 22.0;
+  d.stage[1] = 108.0 + 22.0;
   assert_false(rc_powerchain_group_short(&gens, &o.set, 0, 0, 0x5, &d));
-  d.electrical_demand_kw = 108.0 + 23.0;
+  d.stage[1] = 108.0 + 23.0;
   assert_true(rc_powerchain_group_short(&gens, &o.set, 0, 0, 0x5, &d));
   fixture_set_free(&o);
 
   const rc_system_t motors = three_motors(); /* M1, M2 35 kW, M3 20 kW */
   fixture_set(&o, &motors, 1, 1);
   o.set.state[2][0] = o.set.state[3][0] = o.set.state[4][0] = 1e-3;
-  d = rc_powerchain_demand(&motors, 55.0);
+  d = rc_chain_demand(&motors, 55.0);
   assert_false(rc_powerchain_group_short(&motors, &o.set, 0, 1, 0x5, &d)); /* M1+M3: 55 */
   assert_false(rc_powerchain_group_short(&motors, &o.set, 0, 1, 0x6, &d)); /* M2+M3: 55 */
   assert_true(rc_powerchain_group_short(&motors, &o.set, 0, 1, 0x4, &d));  /* M3: 20 */
@@ -226,7 +226,7 @@ static void shortfall_sums_the_running_units_own_ratings(void **state) {
   assert_true(rc_powerchain_group_short(&motors, &o.set, 0, 1, 0x5, &d));  /* M3: 20 */
   assert_false(rc_powerchain_group_short(&motors, &o.set, 0, 1, 0x7, &d)); /* M2+M3: 55 */
   assert_true(rc_powerchain_group_short(&motors, &o.set, 0, 1, 0x3, &d));  /* M2: 35 */
-  d = rc_powerchain_demand(&motors, 20.0);
+  d = rc_chain_demand(&motors, 20.0);
   assert_false(rc_powerchain_group_short(&motors, &o.set, 0, 1, 0x5, &d)); /* M3 alone copes */
   assert_true(rc_powerchain_group_short(&motors, &o.set, 0, 1, 0x1, &d));
   fixture_set_free(&o);
@@ -249,7 +249,7 @@ static void is_short_is_some_group_short(void **state) {
     }
     size_t short_count = 0;
     for (double p = 0.0; p <= 90.0; p += 7.5) {
-      const rc_demand_t d = rc_powerchain_demand(sys, p);
+      const rc_demand_t d = rc_chain_demand(sys, p);
       for (size_t c = 0; c < sys->configurations; c++) {
         for (size_t i = 0; i < 5; i++) {
           int any = 0;
@@ -272,15 +272,15 @@ static void is_short_is_some_group_short(void **state) {
 static void step_can_be_met_up_to_the_new_units_ratings(void **state) {
   (void)state;
   rc_system_t sys = reference();
-  rc_demand_t d = {.motor_power_kw = 70.0, .electrical_demand_kw = 216.0};
+  rc_demand_t d = {.stage = {70.0, 216.0}};
   assert_true(rc_powerchain_step_can_be_met(&sys, 0, &d));
-  d.motor_power_kw = 70.0 + 1e-9;
+  d.stage[0] = 70.0 + 1e-9;
   assert_false(rc_powerchain_step_can_be_met(&sys, 0, &d));
-  d = (rc_demand_t){.motor_power_kw = 10.0, .electrical_demand_kw = 216.0 + 1e-9};
+  d = (rc_demand_t){.stage = {10.0, 216.0 + 1e-9}};
   assert_false(rc_powerchain_step_can_be_met(&sys, 0, &d));
   /* With M2 in maintenance on step 3, M1 alone carries at most 35 kW there. */
   sys.maintenance[3] = UINT64_C(1) << 2;
-  d = (rc_demand_t){.motor_power_kw = 40.0, .electrical_demand_kw = 60.0};
+  d = (rc_demand_t){.stage = {40.0, 60.0}};
   assert_true(rc_powerchain_step_can_be_met(&sys, 1, &d));
   assert_false(rc_powerchain_step_can_be_met(&sys, 2, &d));
 }
@@ -292,49 +292,49 @@ static void group_always_meets_exactly_up_to_its_worst_power(void **state) {
   (void)state;
   const rc_system_t sys = reference();
   assert_close(ref_pmax(0.01, 108.0), 40.5, 1e-14, 0.0);
-  rc_demand_t d = {.motor_power_kw = 0.0, .electrical_demand_kw = 40.5};
+  rc_demand_t d = {.stage = {0.0, 40.5}};
   assert_true(rc_powerchain_group_always_meets(&sys, 0, 0x1, &d));
   assert_true(rc_powerchain_group_always_meets(&sys, 0, 0x2, &d));
-  d.electrical_demand_kw = 40.5 + 1e-9;
+  d.stage[1] = 40.5 + 1e-9;
   assert_false(rc_powerchain_group_always_meets(&sys, 0, 0x1, &d));
   assert_true(rc_powerchain_group_always_meets(&sys, 0, 0x3, &d));
-  d.electrical_demand_kw = 81.0 + 1e-9;
+  d.stage[1] = 81.0 + 1e-9;
   assert_false(rc_powerchain_group_always_meets(&sys, 0, 0x3, &d));
   /* Where it holds, no leak up to A_L,max makes the group short. */
   fixture_set_t o;
   fixture_set(&o, &sys, 1, 1);
-  d.electrical_demand_kw = 81.0;
+  d.stage[1] = 81.0;
   assert_true(rc_powerchain_group_always_meets(&sys, 0, 0x3, &d));
   o.set.state[0][0] = o.set.state[1][0] = 0.01;
   assert_false(rc_powerchain_group_short(&sys, &o.set, 0, 0, 0x3, &d));
   fixture_set_free(&o);
   /* Motors may all have failed: safe only when nothing is asked. */
-  d = rc_powerchain_demand(&sys, 0.0);
+  d = rc_chain_demand(&sys, 0.0);
   assert_true(rc_powerchain_group_always_meets(&sys, 1, 0x3, &d));
-  d = rc_powerchain_demand(&sys, 1e-9);
+  d = rc_chain_demand(&sys, 1e-9);
   assert_false(rc_powerchain_group_always_meets(&sys, 1, 0x3, &d));
   assert_false(rc_powerchain_group_always_meets(&sys, 1, 0x1, &d));
 
   const rc_system_t gens = three_gensets();
   assert_close(ref_pmax(0.01, 60.0), 22.5, 1e-14, 0.0);
-  d = (rc_demand_t){.motor_power_kw = 0.0, .electrical_demand_kw = 22.5 - 1e-9};
+  d = (rc_demand_t){.stage = {0.0, 22.5 - 1e-9}};
   assert_true(rc_powerchain_group_always_meets(&gens, 0, 0x4, &d));
-  d.electrical_demand_kw = 22.5 + 1e-9;
+  d.stage[1] = 22.5 + 1e-9;
   assert_false(rc_powerchain_group_always_meets(&gens, 0, 0x4, &d));
   assert_true(rc_powerchain_group_always_meets(&gens, 0, 0x1, &d));
-  d.electrical_demand_kw = 63.0 - 1e-9; /* G1 + G3 */
+  d.stage[1] = 63.0 - 1e-9; /* G1 + G3 */
   assert_true(rc_powerchain_group_always_meets(&gens, 0, 0x5, &d));
-  d.electrical_demand_kw = 63.0 + 1e-9;
+  d.stage[1] = 63.0 + 1e-9;
   assert_false(rc_powerchain_group_always_meets(&gens, 0, 0x5, &d));
   assert_true(rc_powerchain_group_always_meets(&gens, 0, 0x3, &d));
-  d.electrical_demand_kw = 103.5 - 1e-9; /* all three */
+  d.stage[1] = 103.5 - 1e-9; /* all three */
   assert_true(rc_powerchain_group_always_meets(&gens, 0, 0x7, &d));
-  d.electrical_demand_kw = 103.5 + 1e-9;
+  d.stage[1] = 103.5 + 1e-9;
   assert_false(rc_powerchain_group_always_meets(&gens, 0, 0x7, &d));
   /* Where it holds, every running unit at A_L,max copes. */
   fixture_set(&o, &gens, 1, 1);
   o.set.state[0][0] = o.set.state[1][0] = o.set.state[2][0] = 0.01;
-  d.electrical_demand_kw = 103.5 - 1e-9;
+  d.stage[1] = 103.5 - 1e-9;
   assert_false(rc_powerchain_group_short(&gens, &o.set, 0, 0, 0x7, &d));
   fixture_set_free(&o);
 }
@@ -357,13 +357,13 @@ static void risk_is_the_weighted_fraction_of_short_particles(void **state) {
   o.set.state[2][3] = 11.0;
   const size_t std_cfg = 8, e2 = fixture_config(&sys, "E2/M1+M2"),
                m1 = fixture_config(&sys, "E1+E2/M1");
-  rc_demand_t d = rc_powerchain_demand(&sys, 40.0); /* D = 53.06 kW */
+  rc_demand_t d = rc_chain_demand(&sys, 40.0); /* D = 53.06 kW */
   /* Standard configuration: only particle 3 (motors 35 < 40) is short. */
   assert_close(rc_powerchain_risk(&sys, &o.set, std_cfg, &d), 0.4, 1e-15, 0.0);
   /* Engine 2 alone: particle 1 (40.5 < 53.06) and particle 3 (motors). */
   assert_close(rc_powerchain_risk(&sys, &o.set, e2, &d), 0.2 + 0.4, 1e-15, 0.0);
   /* A light step: 30 kW; motor 2 alone copes, so only engine 2 matters. */
-  d = rc_powerchain_demand(&sys, 30.0); /* D = 41.29 kW > 40.5 */
+  d = rc_chain_demand(&sys, 30.0); /* D = 41.29 kW > 40.5 */
   assert_close(rc_powerchain_risk(&sys, &o.set, e2, &d), 0.2, 1e-15, 0.0);
   /* Motor 1 alone: particle 3 has nothing left. */
   assert_close(rc_powerchain_risk(&sys, &o.set, m1, &d), 0.4, 1e-15, 0.0);
@@ -384,13 +384,13 @@ static void risk_is_zero_when_every_particle_copes_and_one_when_none_does(void *
     o.set.state[3][i] = 2e-3;
     o.set.state[4][i] = 1e-5;
   }
-  rc_demand_t d = rc_powerchain_demand(&sys, 60.2);
+  rc_demand_t d = rc_chain_demand(&sys, 60.2);
   assert_true(rc_powerchain_risk(&sys, &o.set, all, &d) == 0.0);
   /* Every particle short: risk 1. */
-  d = rc_powerchain_demand(&sys, 71.0); /* more than two motors' 70 kW */
+  d = rc_chain_demand(&sys, 71.0); /* more than two motors' 70 kW */
   assert_close(rc_powerchain_risk(&sys, &o.set, all, &d), 1.0, 1e-15, 0.0);
   /* G3 alone at 60.2 kW: D = 76.8 > 60. */
-  d = rc_powerchain_demand(&sys, 60.2);
+  d = rc_chain_demand(&sys, 60.2);
   assert_close(rc_powerchain_risk(&sys, &o.set, fixture_config(&sys, "G3/M1+M2"), &d), 1.0,
                1e-15, 0.0);
   /* An empty set carries no risk. */
@@ -428,7 +428,7 @@ static void transition_copies_parameters_and_weights_unchanged(void **state) {
   assert_int_equal(copy->configurations, 21);
   assert_string_equal(copy->unit[2].name, "G3");
   assert_true(BOOST(copy->unit[2]).engine.rated_power_kw == 60.0);
-  const rc_demand_t d = rc_powerchain_demand(&sys, 40.0);
+  const rc_demand_t d = rc_chain_demand(&sys, 40.0);
   for (size_t c = 0; c < sys.configurations; c++) {
     assert_int_equal(rc_powerchain_transition(pc, &in.set, &out.set, c, &d), RC_OK);
     assert_int_equal(out.set.count, 6);
@@ -460,7 +460,7 @@ static void running_generators_share_demand_in_proportion_to_rating(void **state
   fixture_set(&out, &sys, 2, 0);
   rc_powerchain_t *pc = rc_powerchain_create(&sys, 2);
   assert_non_null(pc);
-  const rc_demand_t d = rc_powerchain_demand(&sys, 50.0); /* D = 64.82 kW */
+  const rc_demand_t d = rc_chain_demand(&sys, 50.0); /* D = 64.82 kW */
   const struct {
     const char *name;
     double share[3]; /* of D, per genset */
@@ -481,7 +481,7 @@ static void running_generators_share_demand_in_proportion_to_rating(void **state
           continue;
         }
         const size_t p = sys.unit[u].param_dim;
-        const double want = ref_leak(a0, d.electrical_demand_kw * cases[k].share[u],
+        const double want = ref_leak(a0, d.stage[1] * cases[k].share[u],
                                      in.set.param[p][i], in.set.param[p + 1][i],
                                      BOOST(sys.unit[u]).engine.rated_power_kw);
         assert_true(want > a0);
@@ -510,7 +510,7 @@ static void reference_splits_exactly_in_halves_as_today(void **state) {
   const rc_engine_params_t engines_params[2] = {BOOST(sys.unit[0]).engine, BOOST(sys.unit[1]).engine};
   rc_engine_integrator_t *integ = rc_engine_integrator_create(engines_params, 2, n);
   assert_non_null(integ);
-  const rc_demand_t d = rc_powerchain_demand(&sys, 50.0);
+  const rc_demand_t d = rc_chain_demand(&sys, 50.0);
   const char *names[] = {"E1+E2/M1+M2", "E1/M1+M2", "E2/M2"};
   for (size_t k = 0; k < 3; k++) {
     const size_t c = fixture_config(&sys, names[k]);
@@ -518,7 +518,7 @@ static void reference_splits_exactly_in_halves_as_today(void **state) {
     const unsigned motors = sys.configuration[c].subset[1];
     double leak[10], c_p[10], c_n[10], share[10];
     unsigned char running[10];
-    const double engine_share = d.electrical_demand_kw / (double)((engines & 1u) + (engines >> 1));
+    const double engine_share = d.stage[1] / (double)((engines & 1u) + (engines >> 1));
     for (size_t u = 0; u < 2; u++) {
       for (size_t i = 0; i < n; i++) {
         leak[u * n + i] = in.set.state[u][i];
@@ -543,7 +543,7 @@ static void reference_splits_exactly_in_halves_as_today(void **state) {
         const double alpha = in.set.param[4 + m][i];
         const int on = (motors >> m) & 1u;
         const double want = rc_motor_next_eccentricity(
-            mp, e, alpha, on ? (both ? d.motor_power_kw / 2 : d.motor_power_kw) : 0.0,
+            mp, e, alpha, on ? (both ? d.stage[0] / 2 : d.stage[0]) : 0.0,
             on ? (both ? 0.5 : 1.0) : 0.0);
         assert_true(out.set.state[2 + m][i] == want);
       }
@@ -568,7 +568,7 @@ static void a_failed_motor_carries_nothing(void **state) {
   }
   rc_powerchain_t *pc = rc_powerchain_create(&ref, 3);
   assert_non_null(pc);
-  const rc_demand_t d = rc_powerchain_demand(&ref, 30.0);
+  const rc_demand_t d = rc_chain_demand(&ref, 30.0);
   assert_int_equal(rc_powerchain_transition(pc, &in.set, &out.set, 8, &d), RC_OK);
   for (size_t i = 0; i < 3; i++) {
     assert_true(out.set.state[2][i] == in.set.state[2][i]);
@@ -586,7 +586,7 @@ static void a_failed_motor_carries_nothing(void **state) {
   fixture_set(&out, &sys, 3, 0);
   pc = rc_powerchain_create(&sys, 3);
   assert_non_null(pc);
-  const rc_demand_t p = rc_powerchain_demand(&sys, 45.0);
+  const rc_demand_t p = rc_chain_demand(&sys, 45.0);
   const size_t all = fixture_config(&sys, "E1+E2/M1+M2+M3");
   assert_int_equal(rc_powerchain_transition(pc, &in.set, &out.set, all, &p), RC_OK);
   const double rated[3] = {35.0, 35.0, 20.0};
@@ -635,7 +635,7 @@ static void transition_equals_step_group_for_every_group(void **state) {
     varied_set(&in, sys, n);
     fixture_set(&out, sys, n, 0);
     fixture_set(&by_group, sys, n, 0);
-    const rc_demand_t d = rc_powerchain_demand(sys, 45.0);
+    const rc_demand_t d = rc_chain_demand(sys, 45.0);
     for (size_t c = 0; c < sys->configurations; c++) {
       assert_int_equal(rc_powerchain_transition(pc, &in.set, &out.set, c, &d), RC_OK);
       assert_int_equal(rc_particles_copy(&by_group.set, &in.set), RC_OK);
@@ -677,7 +677,7 @@ static void transition_with_fine_rk4_agrees_with_cvode(void **state) {
     fixture_set(&by_rk4, sys, 4, 0);
     rc_powerchain_t *pc = rc_powerchain_create(sys, 4);
     assert_non_null(pc);
-    const rc_demand_t d = rc_powerchain_demand(sys, 50.0);
+    const rc_demand_t d = rc_chain_demand(sys, 50.0);
     const size_t c = fixture_config(sys, alone[k]);
     assert_int_equal(rc_powerchain_transition(pc, &in.set, &by_cvode.set, c, &d), RC_OK);
     assert_int_equal(rc_powerchain_set_integrator(pc, RC_INTEGRATOR_RK4, 1024), RC_OK);
@@ -710,7 +710,7 @@ static void transition_in_place_equals_out_of_place(void **state) {
   const rc_system_t sys = three_gensets();
   rc_powerchain_t *pc = rc_powerchain_create(&sys, 7);
   assert_non_null(pc);
-  const rc_demand_t d = rc_powerchain_demand(&sys, 45.0);
+  const rc_demand_t d = rc_chain_demand(&sys, 45.0);
   for (size_t c = 0; c < sys.configurations; c++) {
     fixture_set_t a, out;
     varied_set(&a, &sys, 7);
@@ -736,7 +736,7 @@ static void transition_rejects_wrong_particle_count(void **state) {
   const rc_system_t sys = reference();
   rc_powerchain_t *pc = rc_powerchain_create(&sys, 4);
   assert_non_null(pc);
-  const rc_demand_t d = rc_powerchain_demand(&sys, 40.0);
+  const rc_demand_t d = rc_chain_demand(&sys, 40.0);
   fixture_set_t three, four, small_out, out, big;
   varied_set(&three, &sys, 3);
   varied_set(&four, &sys, 4);
@@ -768,10 +768,10 @@ static void transition_rejects_invalid_configuration_and_demand(void **state) {
   fixture_set_t in, out;
   varied_set(&in, &sys, 2);
   fixture_set(&out, &sys, 2, 0);
-  const rc_demand_t ok = rc_powerchain_demand(&sys, 40.0);
+  const rc_demand_t ok = rc_chain_demand(&sys, 40.0);
   assert_int_equal(rc_powerchain_transition(pc, &in.set, &out.set, sys.configurations, &ok),
                    RC_E_INVALID_ARG);
-  const rc_demand_t bad[] = {{-1.0, 10.0}, {10.0, -1.0}, {NAN, 10.0}, {10.0, INFINITY}};
+  const rc_demand_t bad[] = {{{-1.0, 10.0}}, {{10.0, -1.0}}, {{NAN, 10.0}}, {{10.0, INFINITY}}};
   for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
     assert_int_equal(rc_powerchain_transition(pc, &in.set, &out.set, 0, &bad[i]),
                      RC_E_INVALID_ARG);
@@ -811,7 +811,7 @@ static void workspaces_refuse_other_shapes_and_out_of_range_calls(void **state) 
   varied_set(&in, &sys, 2);
   fixture_set(&out, &sys, 2, 0);
   fixture_set(&small, &sys, 1, 0);
-  const rc_demand_t ok = rc_powerchain_demand(&sys, 40.0);
+  const rc_demand_t ok = rc_chain_demand(&sys, 40.0);
   assert_int_equal(rc_powerchain_step_group(NULL, &in.set, 0, 1, &ok), RC_E_INVALID_ARG);
   assert_int_equal(rc_powerchain_step_group(pc, NULL, 0, 1, &ok), RC_E_INVALID_ARG);
   assert_int_equal(rc_powerchain_step_group(pc, &in.set, sys.groups, 1, &ok), RC_E_INVALID_ARG);

@@ -79,8 +79,8 @@ static void assert_same_scenario(const rc_scenario_t *a, const rc_scenario_t *b)
   for (size_t u = 0; u < RC_MAX_UNITS; u++) {
     assert_same_unit(&sa->unit[u], &sb->unit[u]);
   }
-  SAME(system.electrical.efficiency);
-  SAME(system.electrical.hotel_load_kw);
+  SAME(system.stage[1].efficiency);
+  SAME(system.stage[1].load);
   SAME(system.state_dim);
   SAME(system.param_dim);
   assert_int_equal(sa->configurations, sb->configurations);
@@ -143,7 +143,7 @@ static void default_scenario_is_the_reference_vessel(void **state) {
   assert_true(s.vessel.thrust_deduction == 0.2);
   assert_true(s.vessel.propeller_diameter_m == 1.4);
   const rc_system_t *sys = &s.system;
-  assert_true(sys->electrical.efficiency == 0.85 && sys->electrical.hotel_load_kw == 6.0);
+  assert_true(sys->stage[1].efficiency == 0.85 && sys->stage[1].load == 6.0);
   assert_int_equal(sys->groups, 2);
   assert_string_equal(sys->group[0].name, "engine");
   assert_int_equal(sys->group[0].kind, &rc_kind_boost_leak);
@@ -183,8 +183,8 @@ static void default_scenario_mission_has_16_steps_from_its_speeds(void **state) 
   for (size_t t = 0; t < 16; t++) {
     rc_vessel_operating_point_t op;
     assert_int_equal(rc_vessel_operating_point(&s.vessel, s.speed_mps[t], &op), RC_OK);
-    assert_true(m.demand[t].motor_power_kw == op.power_kw);
-    assert_close(m.demand[t].electrical_demand_kw, op.power_kw / 0.85 + 6.0, 1e-14, 0.0);
+    assert_true(m.demand[t].stage[0] == op.power_kw);
+    assert_close(m.demand[t].stage[1], op.power_kw / 0.85 + 6.0, 1e-14, 0.0);
   }
 }
 
@@ -299,7 +299,23 @@ static void every_documented_key_appears_in_the_dump_under_its_section(void **st
   s.sea_state_weight[0] = s.sea_state_weight[1] = 1.0;
   s.sea_state_speed_factor[0] = 1.0;
   s.sea_state_speed_factor[1] = 1.1;
-  char *text = dump(&s);
+  char *speeds = dump(&s);
+  /* the same with a demand mission on a chain of its own */
+  rc_scenario_error_t err;
+  assert_int_equal(rc_scenario_parse(&s,
+                                     "[chain]\nstages = shaft, bus\nunits = kW, kW\n"
+                                     "[engine]\ndelivers = bus\n"
+                                     "[mission]\ndemands = 30, 40, 30, 40, 30, 40, 30, 40,\n"
+                                     "  30, 40, 30, 40, 30, 40, 30, 40\ndemands_sd = 1\n"
+                                     "sea_state_weights = 1, 2\nsea_state_demand_factors = 1, 1.2\n",
+                                     &err),
+                   RC_OK);
+  char *demands = dump(&s);
+  char *text = malloc(strlen(speeds) + strlen(demands) + 1);
+  assert_non_null(text);
+  strcat(strcpy(text, speeds), demands);
+  free(speeds);
+  free(demands);
   const size_t n = rc_scenario_key_count();
   assert_true(n >= 25); /* the fixed sections' keys; the kinds' are below */
   assert_null(rc_scenario_key_info(n));
@@ -321,14 +337,17 @@ static void every_documented_key_appears_in_the_dump_under_its_section(void **st
     } else {
       snprintf(line, sizeof line, "\n%s = ", k->key);
     }
-    const char *sec = strstr(text, header);
-    if (sec == NULL) {
-      fail_msg("no section [%s] in the dump", k->section);
+    /* in the speeds dump or the demand dump (a key of one form only, or
+     * [chain] for a chain of its own) */
+    int found = 0;
+    for (const char *sec = strstr(text, header); sec != NULL && !found;
+         sec = strstr(sec + 1, header)) {
+      const char *next_sec = strstr(sec + 1, "\n[");
+      const char *key = strstr(sec, line);
+      found = key != NULL && (next_sec == NULL || key < next_sec);
     }
-    const char *next_sec = strstr(sec + 1, "\n[");
-    const char *key = strstr(sec, line);
-    if (key == NULL || (next_sec != NULL && key > next_sec)) {
-      fail_msg("key %s not under [%s] in the dump", k->key, k->section);
+    if (!found) {
+      fail_msg("key %s not under [%s] in the dumps", k->key, k->section);
     }
   }
   /* Every key of each group's kind, and the structure, in its section. */
@@ -359,7 +378,7 @@ static void every_documented_key_appears_in_the_dump_under_its_section(void **st
 static void overriding_one_key_changes_just_that_key(void **state) {
   (void)state;
   rc_scenario_t expected = reference();
-  expected.system.electrical.hotel_load_kw = 9.0;
+  expected.system.stage[1].load = 9.0;
   rc_scenario_t got = parse_ok("[electrical]\nhotel_load_kw = 9\n");
   assert_same_scenario(&expected, &got);
 
@@ -418,7 +437,7 @@ static void speed_standard_deviations_reach_the_mission(void **state) {
   rc_mission_t m;
   assert_int_equal(rc_scenario_mission(&got, &m), RC_OK);
   assert_true(m.speed_sd_mps[0] == 0.1 && m.speed_sd_mps[1] == 0.0 && m.speed_sd_mps[2] == 0.3);
-  assert_true(m.demand_bound[2].motor_power_kw > m.demand[2].motor_power_kw);
+  assert_true(m.demand_bound[2].stage[0] > m.demand[2].stage[0]);
   assert_memory_equal(&m.demand_bound[1], &m.demand[1], sizeof m.demand[1]);
   assert_round_trip(&got);
   got = parse_ok("[mission]\nspeeds_sd_mps = 0.25\n");

@@ -16,8 +16,8 @@ static void the_reference_is_built_from_the_kinds_defaults(void **state) {
   rc_system_reference(&sys);
   assert_ptr_equal(sys.group[0].kind, &rc_kind_boost_leak);
   assert_ptr_equal(sys.group[1].kind, &rc_kind_eccentricity);
-  assert_int_equal(sys.group[0].stage, RC_STAGE_ELECTRICAL);
-  assert_int_equal(sys.group[1].stage, RC_STAGE_SHAFT);
+  assert_int_equal(sys.group[0].stage, 1u);
+  assert_int_equal(sys.group[1].stage, 0u);
   /* Eq. 19: E1, E2 without a leak; M1 2e-3 (the kind's default), M2 1e-5. */
   const double eq19[] = {0.0, 0.0, 2e-3, 1e-5};
   for (size_t u = 0; u < sys.units; u++) {

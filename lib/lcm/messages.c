@@ -51,9 +51,30 @@ static rc_status_t check_sea_states(const reconf_mission_t *msg, char *why, size
 rc_status_t rc_message_mission_apply(rc_mission_state_t *state, const reconf_mission_t *msg,
                                      const rc_vessel_params_t *vessel, const rc_system_t *sys,
                                      char *why, size_t why_size) {
-  if (state == NULL || msg == NULL || vessel == NULL || sys == NULL) {
+  return rc_message_mission_apply_form(state, msg, RC_MISSION_SPEEDS, vessel, sys, why,
+                                       why_size);
+}
+
+/* The mission built from the message's values (speeds through the vessel,
+ * or stage 0's demands) with their standard deviations. */
+static rc_status_t build_mission(rc_mission_t *built, rc_mission_form_t form,
+                                 const rc_vessel_params_t *vessel, const rc_system_t *sys,
+                                 const double *values, const double *sd, size_t steps) {
+  rc_status_t st = rc_mission_build_form(built, form, vessel, sys, values, steps);
+  return st != RC_OK ? st : rc_mission_set_speed_sd(built, sd, steps);
+}
+
+rc_status_t rc_message_mission_apply_form(rc_mission_state_t *state, const reconf_mission_t *msg,
+                                          rc_mission_form_t form,
+                                          const rc_vessel_params_t *vessel,
+                                          const rc_system_t *sys, char *why, size_t why_size) {
+  if (state == NULL || msg == NULL || vessel == NULL || sys == NULL ||
+      (form != RC_MISSION_SPEEDS && form != RC_MISSION_DEMANDS)) {
     return RC_E_INVALID_ARG;
   }
+  /* a demand mission's speed_mps[] are stage 0's demands, in its unit */
+  const double most = form == RC_MISSION_DEMANDS ? RC_MAX_DEMAND : RC_MAX_SPEED_MPS;
+  const char *unit = form == RC_MISSION_DEMANDS ? sys->stage[0].unit : "m/s";
   if (!id_ok(msg->mission_id)) {
     return rc_message_reject(why, why_size, "mission_id: empty or longer than %d characters",
                              RC_MISSION_ID_MAX - 1);
@@ -88,17 +109,17 @@ rc_status_t rc_message_mission_apply(rc_mission_state_t *state, const reconf_mis
     sd[t] = t < msg->first_step ? state->mission.speed_sd_mps[t]
             : msg->speed_sd_count ? msg->speed_sd_mps[t - msg->first_step]
                                   : 0.0;
-    if (!isfinite(sd[t]) || sd[t] < 0.0 || sd[t] > RC_MAX_SPEED_MPS) {
-      return rc_message_reject(why, why_size, "speed_sd_mps[%d] = %g: must be finite, 0 to %g m/s",
-                               t - msg->first_step, sd[t], RC_MAX_SPEED_MPS);
+    if (!isfinite(sd[t]) || sd[t] < 0.0 || sd[t] > most) {
+      return rc_message_reject(why, why_size, "speed_sd_mps[%d] = %g: must be finite, 0 to %g %s",
+                               t - msg->first_step, sd[t], most, unit);
     }
   }
   for (int t = 0; t < msg->total_steps; t++) {
     speeds[t] = t < msg->first_step ? state->mission.speed_mps[t]
                                     : msg->speed_mps[t - msg->first_step];
-    if (!isfinite(speeds[t]) || speeds[t] < 0.0 || speeds[t] > RC_MAX_SPEED_MPS) {
-      return rc_message_reject(why, why_size, "speed_mps[%d] = %g: must be finite, 0 to %g m/s",
-                               t - msg->first_step, speeds[t], RC_MAX_SPEED_MPS);
+    if (!isfinite(speeds[t]) || speeds[t] < 0.0 || speeds[t] > most) {
+      return rc_message_reject(why, why_size, "speed_mps[%d] = %g: must be finite, 0 to %g %s",
+                               t - msg->first_step, speeds[t], most, unit);
     }
   }
   rc_status_t st = check_sea_states(msg, why, why_size);
@@ -106,8 +127,7 @@ rc_status_t rc_message_mission_apply(rc_mission_state_t *state, const reconf_mis
     return st;
   }
   rc_mission_t built;
-  if (rc_mission_build(&built, vessel, sys, speeds, (size_t)msg->total_steps) != RC_OK ||
-      rc_mission_set_speed_sd(&built, sd, (size_t)msg->total_steps) != RC_OK) {
+  if (build_mission(&built, form, vessel, sys, speeds, sd, (size_t)msg->total_steps) != RC_OK) {
     return rc_message_reject(why, why_size,
                              "speed_mps: the vessel model has no solution for these speeds");
   }

@@ -65,6 +65,11 @@ void rc_advice_config_default(rc_advice_config_t *cfg) {
   };
 }
 
+/* The largest value a step of the advised missions may take. */
+static double value_max(const rc_advice_config_t *cfg) {
+  return cfg->form == RC_MISSION_DEMANDS ? RC_MAX_DEMAND : RC_MAX_SPEED_MPS;
+}
+
 rc_status_t rc_advice_config_check(const rc_advice_config_t *cfg, const char **why) {
   const char *problem = NULL;
   if (cfg == NULL) {
@@ -75,12 +80,14 @@ rc_status_t rc_advice_config_check(const rc_advice_config_t *cfg, const char **w
     problem = "max distance loss must be 0..1e12 m";
   } else if (cfg->max_added_steps > RC_MAX_STEPS) {
     problem = "max added steps must be 0..64";
-  } else if (!(cfg->added_speed_mps >= 0.0 && cfg->added_speed_mps <= RC_MAX_SPEED_MPS)) {
-    problem = "added-step speed must be 0..50 m/s";
-  } else if (!(cfg->speed_step_mps > 0.0 && cfg->speed_step_mps <= RC_MAX_SPEED_MPS)) {
-    problem = "speed step must be in (0, 50] m/s";
-  } else if (!(cfg->min_speed_mps >= 0.0 && cfg->min_speed_mps <= RC_MAX_SPEED_MPS)) {
-    problem = "minimum speed must be 0..50 m/s";
+  } else if (cfg->form != RC_MISSION_SPEEDS && cfg->form != RC_MISSION_DEMANDS) {
+    problem = "the mission form must be speeds or demands";
+  } else if (!(cfg->added_speed_mps >= 0.0 && cfg->added_speed_mps <= value_max(cfg))) {
+    problem = cfg->form ? "added-step demand must be 0..1e9" : "added-step speed must be 0..50 m/s";
+  } else if (!(cfg->speed_step_mps > 0.0 && cfg->speed_step_mps <= value_max(cfg))) {
+    problem = cfg->form ? "demand step must be in (0, 1e9]" : "speed step must be in (0, 50] m/s";
+  } else if (!(cfg->min_speed_mps >= 0.0 && cfg->min_speed_mps <= value_max(cfg))) {
+    problem = cfg->form ? "minimum demand must be 0..1e9" : "minimum speed must be 0..50 m/s";
   } else if (!(cfg->step_s > 0.0 && cfg->step_s <= 1e7)) {
     problem = "step duration must be in (0, 1e7] s";
   } else if (cfg->max_moves == 0 || cfg->max_moves > RC_ADVICE_MAX_MOVES) {
@@ -238,7 +245,7 @@ static rc_status_t compose(const rc_advisor_t *adv, const rc_advice_request_t *r
       left_m -= d;
     }
   }
-  return rc_mission_build(out, &adv->vessel, &adv->sys, speed, steps);
+  return rc_mission_build_form(out, adv->cfg.form, &adv->vessel, &adv->sys, speed, steps);
 }
 
 /* The incumbent's actions on a mission of `steps` steps: its plan, then the
@@ -375,6 +382,7 @@ static rc_status_t finish(rc_advisor_t *adv, const rc_advice_request_t *req,
 
 static int request_ok(const rc_advisor_t *adv, const rc_advice_request_t *req) {
   return req->root != NULL && req->mission != NULL && req->plan != NULL &&
+         req->mission->form == adv->cfg.form &&
          req->root->count == adv->n && req->step < req->mission->steps &&
          req->plan->steps == req->mission->steps - req->step && isfinite(req->given_up_m) &&
          req->given_up_m >= 0.0;
@@ -448,5 +456,6 @@ rc_status_t rc_advice_mission(const rc_advisor_t *adv, const rc_advice_t *advice
   if (adv == NULL || advice == NULL || out == NULL || !advice->sought) {
     return RC_E_INVALID_ARG;
   }
-  return rc_mission_build(out, &adv->vessel, &adv->sys, advice->speed_mps, advice->steps);
+  return rc_mission_build_form(out, adv->cfg.form, &adv->vessel, &adv->sys, advice->speed_mps,
+                               advice->steps);
 }

@@ -5,8 +5,8 @@
  * 2. Normal: Box-Muller on the two uniforms, clamped to +-RC_DEMAND_Z_MAX.
  * 3. Sea state: one more uniform from (seed, particle) alone, under another
  *    salt, picks the particle's state for the whole mission.
- * 4. Demand: speed = f (mean + sd z) clamped to [0, RC_MAX_SPEED_MPS], then
- *    the mission's cubic power law and electrical chain. */
+ * 4. Demand: value = f (mean + sd z) clamped to [0, value_max] (a speed or
+ *    stage 0's demand), then the mission's law and chain (mission.h). */
 #include "reconf/demand.h"
 
 #include <assert.h>
@@ -66,10 +66,10 @@ size_t rc_demand_sea_state(const rc_mission_t *mission, size_t particle) {
                                        rc_demand_sea_uniform(mission->demand_seed, particle));
 }
 
-/* f (mean + sd z) on [0, RC_MAX_SPEED_MPS]. */
+/* f (mean + sd z) on [0, value_max]. */
 static double speed_of(const rc_mission_t *mission, size_t step, double factor, double z) {
   const double u = factor * (mission->speed_mps[step] + mission->speed_sd_mps[step] * z);
-  return fmax(0.0, fmin(RC_MAX_SPEED_MPS, u));
+  return fmax(0.0, fmin(mission->value_max, u));
 }
 
 /* The factor of sea state k, 1 when the mission has none. */

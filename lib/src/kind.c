@@ -82,20 +82,20 @@ static int dims_valid(const rc_kind_t *kind, const char **why) {
 int rc_kind_valid(const rc_kind_t *kind, const char **why) {
   const char *dummy = NULL;
   why = why ? why : &dummy;
-  rc_stage_t stage;
   if (kind == NULL || kind->name == NULL || kind->name[0] == '\0' ||
       strlen(kind->name) >= RC_KIND_NAME_MAX || kind->summary == NULL ||
-      kind->capacity_unit == NULL || kind->delivers == NULL ||
-      !rc_stage_parse(kind->delivers, &stage)) {
-    *why = "a kind needs a name (shorter than 24 characters), a summary, a capacity unit and "
-           "what it delivers (electrical or shaft)";
+      kind->capacity_unit == NULL || kind->capacity_unit[0] == '\0' ||
+      strlen(kind->capacity_unit) >= RC_STAGE_UNIT_MAX || kind->delivers == NULL ||
+      kind->delivers[0] == '\0' || strlen(kind->delivers) >= RC_NAME_MAX) {
+    *why = "a kind needs a name (shorter than 24 characters), a summary, a capacity unit "
+           "(shorter than 16) and the stage it delivers (a name shorter than 16)";
     return 0;
   }
   if (kind->block_bytes == 0 || kind->block_bytes > RC_KIND_BLOCK_BYTES ||
       kind->states == 0 || kind->states > RC_KIND_MAX_STATES || kind->state == NULL ||
       kind->params > RC_KIND_MAX_PARAMS || (kind->params > 0 && kind->param == NULL) ||
       kind->keys > RC_KIND_MAX_KEYS || (kind->keys > 0 && kind->key == NULL)) {
-    *why = "a kind's block, states (1 to 4), parameters (0 to 4) or keys (up to 40) are out of "
+    *why = "a kind's block, states (1 to 8), parameters (0 to 8) or keys (up to 40) are out of "
            "bounds";
     return 0;
   }

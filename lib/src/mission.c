@@ -1,7 +1,8 @@
-/* The mission (mission.h): each step's mean speed converted to power with
- * the vessel model (Eq. 15) and to D_t with the electrical chain, and the
- * optional speed standard deviations and sea states of uncertain demand. The vessel's
- * power is exactly cubic in the speed (resistance grows with U^2 and the
+/* The mission (mission.h): each step's value (a mean speed converted to
+ * power with the vessel model, Eq. 15, or stage 0's demand itself) taken
+ * through the chain to every stage's demand, and the optional standard
+ * deviations and sea states of uncertain demand. The vessel's power is
+ * exactly cubic in the speed (resistance grows with U^2 and the
  * propeller's rate with U, so the advance ratio is constant), so one
  * coefficient k = P(1 m/s) gives a drawn speed's power without the vessel. */
 #include "reconf/mission.h"
@@ -12,24 +13,68 @@
 #include <assert.h>
 #include <math.h>
 
+rc_demand_t rc_chain_demand(const rc_system_t *sys, double last) {
+  assert(sys != NULL && sys->stages >= 1 && sys->stages <= RC_MAX_STAGES);
+  rc_demand_t d = {{0.0}};
+  d.stage[0] = last + sys->stage[0].load;
+  for (size_t k = 1; k < sys->stages; k++) {
+    d.stage[k] = d.stage[k - 1] / sys->stage[k].efficiency + sys->stage[k].load;
+  }
+  return d;
+}
+
+/* A mission of `steps` steps of the given form with the system's chain,
+ * no step yet. */
+static rc_status_t start(rc_mission_t *built, const rc_system_t *sys, size_t steps,
+                         rc_mission_form_t form) {
+  if (steps > RC_MAX_STEPS) {
+    return RC_E_CAPACITY;
+  }
+  if (sys->stages == 0 || sys->stages > RC_MAX_STAGES) {
+    return RC_E_INVALID_ARG;
+  }
+  *built = (rc_mission_t){.steps = steps,
+                          .form = form,
+                          .value_coeff = 1.0,
+                          .value_max = form == RC_MISSION_SPEEDS ? RC_MAX_SPEED_MPS : RC_MAX_DEMAND,
+                          .stages = sys->stages};
+  for (size_t k = 0; k < sys->stages; k++) {
+    if (!(sys->stage[k].efficiency > 0.0)) {
+      return RC_E_INVALID_ARG;
+    }
+    built->stage_efficiency[k] = sys->stage[k].efficiency;
+    built->stage_load[k] = sys->stage[k].load;
+  }
+  return RC_OK;
+}
+
+/* Step t's value x, its demand (`demand`: stage 0's, from the vessel model
+ * or given), and the bounds that equal it while the step is known. */
+static void set_step(rc_mission_t *built, const rc_system_t *sys, size_t t, double value,
+                     double demand) {
+  built->speed_mps[t] = value;
+  built->demand[t] = rc_chain_demand(sys, demand);
+  built->demand_bound[t] = built->demand[t];
+  built->demand_max[t] = built->demand[t];
+}
+
 rc_status_t rc_mission_build(rc_mission_t *mission, const rc_vessel_params_t *vessel,
                              const rc_system_t *sys, const double *speed_mps, size_t steps) {
   if (mission == NULL || vessel == NULL || sys == NULL || speed_mps == NULL ||
       steps == 0) {
     return RC_E_INVALID_ARG;
   }
-  if (steps > RC_MAX_STEPS) {
-    return RC_E_CAPACITY;
-  }
-  rc_mission_t built = {.steps = steps,
-                        .efficiency = sys->electrical.efficiency,
-                        .hotel_load_kw = sys->electrical.hotel_load_kw};
-  rc_vessel_operating_point_t unit;
-  rc_status_t st = rc_vessel_operating_point(vessel, 1.0, &unit);
+  rc_mission_t built;
+  rc_status_t st = start(&built, sys, steps, RC_MISSION_SPEEDS);
   if (st != RC_OK) {
     return st;
   }
-  built.power_per_speed3_kw = unit.power_kw;
+  rc_vessel_operating_point_t unit;
+  st = rc_vessel_operating_point(vessel, 1.0, &unit);
+  if (st != RC_OK) {
+    return st;
+  }
+  built.value_coeff = unit.power_kw;
   for (size_t t = 0; t < steps; t++) {
     if (!(speed_mps[t] >= 0.0 && speed_mps[t] <= RC_MAX_SPEED_MPS)) {
       return RC_E_INVALID_ARG;
@@ -39,21 +84,53 @@ rc_status_t rc_mission_build(rc_mission_t *mission, const rc_vessel_params_t *ve
     if (st != RC_OK) {
       return st;
     }
-    built.speed_mps[t] = speed_mps[t];
-    built.demand[t] = rc_powerchain_demand(sys, op.power_kw);
-    built.demand_bound[t] = built.demand[t];
-    built.demand_max[t] = built.demand[t];
+    set_step(&built, sys, t, speed_mps[t], op.power_kw);
   }
-  assert(built.steps == steps);
   *mission = built;
   return RC_OK;
 }
 
-rc_demand_t rc_mission_demand_at(const rc_mission_t *mission, double speed_mps) {
-  assert(mission != NULL && speed_mps >= 0.0 && mission->efficiency > 0.0);
-  const double p_kw = mission->power_per_speed3_kw * speed_mps * speed_mps * speed_mps;
-  return (rc_demand_t){.motor_power_kw = p_kw,
-                       .electrical_demand_kw = p_kw / mission->efficiency + mission->hotel_load_kw};
+rc_status_t rc_mission_build_demands(rc_mission_t *mission, const rc_system_t *sys,
+                                     const double *demand, size_t steps) {
+  if (mission == NULL || sys == NULL || demand == NULL || steps == 0) {
+    return RC_E_INVALID_ARG;
+  }
+  rc_mission_t built;
+  rc_status_t st = start(&built, sys, steps, RC_MISSION_DEMANDS);
+  if (st != RC_OK) {
+    return st;
+  }
+  for (size_t t = 0; t < steps; t++) {
+    if (!(demand[t] >= 0.0 && demand[t] <= RC_MAX_DEMAND)) {
+      return RC_E_INVALID_ARG;
+    }
+    set_step(&built, sys, t, demand[t], demand[t]);
+  }
+  *mission = built;
+  return RC_OK;
+}
+
+rc_status_t rc_mission_build_form(rc_mission_t *mission, rc_mission_form_t form,
+                                  const rc_vessel_params_t *vessel, const rc_system_t *sys,
+                                  const double *values, size_t steps) {
+  if (form == RC_MISSION_DEMANDS) {
+    return rc_mission_build_demands(mission, sys, values, steps);
+  }
+  return form == RC_MISSION_SPEEDS ? rc_mission_build(mission, vessel, sys, values, steps)
+                                   : RC_E_INVALID_ARG;
+}
+
+rc_demand_t rc_mission_demand_at(const rc_mission_t *mission, double value) {
+  assert(mission != NULL && value >= 0.0 && mission->stages >= 1);
+  const double x = value;
+  const double last = mission->form == RC_MISSION_SPEEDS ? mission->value_coeff * x * x * x
+                                                         : mission->value_coeff * x;
+  rc_demand_t d = {{0.0}};
+  d.stage[0] = last + mission->stage_load[0];
+  for (size_t k = 1; k < mission->stages; k++) {
+    d.stage[k] = d.stage[k - 1] / mission->stage_efficiency[k] + mission->stage_load[k];
+  }
+  return d;
 }
 
 /* The largest speed factor of the mission's sea states (1 with none). */
@@ -73,18 +150,17 @@ static void set_bound(rc_mission_t *mission, size_t t) {
   } else {
     const double top = max_sea_factor(mission) *
                        (mission->speed_mps[t] + RC_DEMAND_Z_MAX * mission->speed_sd_mps[t]);
-    mission->demand_bound[t] = rc_mission_demand_at(mission, fmin(top, RC_MAX_SPEED_MPS));
+    mission->demand_bound[t] = rc_mission_demand_at(mission, fmin(top, mission->value_max));
   }
   mission->demand_max[t] = mission->demand_bound[t];
 }
 
 rc_status_t rc_mission_set_speed_sd(rc_mission_t *mission, const double *sd_mps, size_t steps) {
-  if (mission == NULL || sd_mps == NULL || steps > mission->steps ||
-      !(mission->efficiency > 0.0)) {
+  if (mission == NULL || sd_mps == NULL || steps > mission->steps || mission->stages == 0) {
     return RC_E_INVALID_ARG;
   }
   for (size_t t = 0; t < steps; t++) {
-    if (!(sd_mps[t] >= 0.0 && sd_mps[t] <= RC_MAX_SPEED_MPS)) {
+    if (!(sd_mps[t] >= 0.0 && sd_mps[t] <= mission->value_max)) {
       return RC_E_INVALID_ARG;
     }
   }
@@ -99,7 +175,7 @@ rc_status_t rc_mission_set_speed_sd(rc_mission_t *mission, const double *sd_mps,
 rc_status_t rc_mission_set_sea_states(rc_mission_t *mission, const double *weights,
                                       const double *factors, size_t count) {
   if (mission == NULL || count > RC_MAX_SEA_STATES ||
-      (count > 0 && (weights == NULL || factors == NULL)) || !(mission->efficiency > 0.0)) {
+      (count > 0 && (weights == NULL || factors == NULL)) || mission->stages == 0) {
     return RC_E_INVALID_ARG;
   }
   double total = 0.0;
@@ -168,7 +244,7 @@ void rc_mission_mean(rc_mission_t *out, const rc_mission_t *mission) {
   const double factor = rc_mission_mean_sea_factor(mission);
   for (size_t t = 0; t < out->steps; t++) {
     if (mission->sea_states > 0) { /* the mean state's speed: see docs/demand.md */
-      out->speed_mps[t] = fmin(factor * mission->speed_mps[t], RC_MAX_SPEED_MPS);
+      out->speed_mps[t] = fmin(factor * mission->speed_mps[t], mission->value_max);
       out->demand[t] = rc_mission_demand_at(mission, out->speed_mps[t]);
     }
     out->speed_sd_mps[t] = 0.0;

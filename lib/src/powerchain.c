@@ -1,8 +1,9 @@
-/* The power chain (powerchain.h). Every group is a stage that carries the
- * whole power flowing through it: groups delivering the electrical stage
- * D_t, groups delivering the shaft stage P. The chain knows no failure
- * model: it reaches a group's units only through their kind (kind.h).
- * 1. Demand: D_t = P / eta + hotel (the electrical chain).
+/* The power chain (powerchain.h). The groups delivering a stage carry
+ * the whole quantity flowing through it (in the reference: the electrical
+ * stage's D_t, the shaft stage's P). The chain knows no failure model: it
+ * reaches a group's units only through their kind (kind.h).
+ * 1. Demand: each stage's, from the mission (mission.h: D_0 from the step's
+ *    value, D_k = D_{k-1} / efficiency_k + load_k).
  * 2. Sharing: the running units of a group that have not failed share the
  *    group's demand in proportion to their rating, the fraction r_u / sum r
  *    computed first so that equal ratings split exactly in halves, thirds,
@@ -29,21 +30,12 @@
 #include <stdlib.h>
 #include <string.h>
 
-rc_demand_t rc_powerchain_demand(const rc_system_t *sys, double motor_power_kw) {
-  assert(sys != NULL && sys->electrical.efficiency > 0.0);
-  return (rc_demand_t){
-      .motor_power_kw = motor_power_kw,
-      .electrical_demand_kw =
-          motor_power_kw / sys->electrical.efficiency + sys->electrical.hotel_load_kw,
-  };
-}
-
 /* The demand of a stage. */
-static double stage_demand(rc_stage_t stage, const rc_demand_t *demand) {
-  return stage == RC_STAGE_ELECTRICAL ? demand->electrical_demand_kw : demand->motor_power_kw;
+static double stage_demand(size_t stage, const rc_demand_t *demand) {
+  return demand->stage[stage];
 }
 
-double rc_powerchain_group_demand_kw(const rc_system_t *sys, size_t group,
+double rc_powerchain_group_demand(const rc_system_t *sys, size_t group,
                                      const rc_demand_t *demand) {
   assert(sys != NULL && group < sys->groups && demand != NULL);
   return stage_demand(sys->group[group].stage, demand);
@@ -90,7 +82,7 @@ static double point_capacity_kw(const rc_system_t *sys, const double *point, siz
   return kw;
 }
 
-double rc_powerchain_group_capacity_kw(const rc_system_t *sys, const rc_particles_t *set, size_t i,
+double rc_powerchain_group_capacity(const rc_system_t *sys, const rc_particles_t *set, size_t i,
                                        size_t group, unsigned subset) {
   assert(sys != NULL && set != NULL && i < set->count && group < sys->groups);
   return group_capacity_kw(sys, (const double *const *)set->state, i, group, subset);
@@ -101,7 +93,7 @@ int rc_powerchain_group_short(const rc_system_t *sys, const rc_particles_t *set,
   assert(sys != NULL && set != NULL && demand != NULL && i < set->count && group < sys->groups);
   const double *const *state = (const double *const *)set->state;
   return group_capacity_kw(sys, state, i, group, subset) <
-         rc_powerchain_group_demand_kw(sys, group, demand);
+         rc_powerchain_group_demand(sys, group, demand);
 }
 
 int rc_powerchain_is_short(const rc_system_t *sys, const rc_particles_t *set, size_t i, size_t c,
@@ -125,7 +117,7 @@ int rc_powerchain_group_always_meets(const rc_system_t *sys, size_t group, unsig
       worst_kw += grp->kind->worst_capacity(&sys->unit[grp->first_unit + k].model);
     }
   }
-  return worst_kw >= rc_powerchain_group_demand_kw(sys, group, demand);
+  return worst_kw >= rc_powerchain_group_demand(sys, group, demand);
 }
 
 /* What group `group` with `subset` running delivers with every unit new. */
@@ -146,7 +138,7 @@ int rc_powerchain_step_can_be_met(const rc_system_t *sys, size_t step, const rc_
     int met = rc_system_allowed(sys, c, step);
     for (size_t g = 0; met && g < sys->groups; g++) {
       met = new_capacity_kw(sys, g, sys->configuration[c].subset[g]) >=
-            rc_powerchain_group_demand_kw(sys, g, demand);
+            rc_powerchain_group_demand(sys, g, demand);
     }
     if (met) {
       return 1;
@@ -198,7 +190,7 @@ struct rc_powerchain {
   unsigned cheap_substeps; /* 0: each kind's exact integrator; else RK4 substeps */
   unsigned rk4_substeps;
   rc_constraints_t constraints; /* the system's reconfiguration rules */
-  double *drawn_kw[RC_STAGES];  /* each particle's demand per stage at an uncertain step */
+  double *drawn_kw[RC_MAX_STAGES]; /* each particle's demand per stage at an uncertain step */
   double *next_state[RC_MAX_STATE_DIM]; /* a transition's states, kept until it succeeds */
   size_t dim_unit[RC_MAX_STATE_DIM];    /* the unit of each state dimension */
   share_table_t *shares;                /* scratch for the per-mask fractions */
@@ -239,7 +231,7 @@ static int alloc_group(rc_powerchain_t *pc, size_t g) {
 }
 
 static int alloc_rows(rc_powerchain_t *pc) {
-  for (size_t s = 0; s < RC_STAGES; s++) {
+  for (size_t s = 0; s < RC_MAX_STAGES; s++) {
     pc->drawn_kw[s] = calloc(pc->count, sizeof(double));
     if (pc->drawn_kw[s] == NULL) {
       return 0;
@@ -295,7 +287,7 @@ void rc_powerchain_destroy(rc_powerchain_t *pc) {
   for (size_t g = 0; g < pc->sys.groups; g++) {
     free_group(pc, g);
   }
-  for (size_t s = 0; s < RC_STAGES; s++) {
+  for (size_t s = 0; s < RC_MAX_STAGES; s++) {
     free(pc->drawn_kw[s]);
   }
   for (size_t d = 0; d < RC_MAX_STATE_DIM; d++) {
@@ -455,10 +447,13 @@ static rc_status_t step_group_into(rc_powerchain_t *pc, const rc_particles_t *se
   return grp->kind->step(w->kind_work, blocks, &s);
 }
 
-static int demand_ok(const rc_demand_t *demand) {
-  return demand != NULL && isfinite(demand->electrical_demand_kw) &&
-         isfinite(demand->motor_power_kw) && demand->electrical_demand_kw >= 0.0 &&
-         demand->motor_power_kw >= 0.0;
+static int demand_ok(const rc_system_t *sys, const rc_demand_t *demand) {
+  for (size_t k = 0; demand != NULL && k < sys->stages; k++) {
+    if (!(isfinite(demand->stage[k]) && demand->stage[k] >= 0.0)) {
+      return 0;
+    }
+  }
+  return demand != NULL;
 }
 
 static int subset_ok(const rc_system_t *sys, size_t g, unsigned subset) {
@@ -474,8 +469,8 @@ static int fill_drawn(rc_powerchain_t *pc, const rc_particles_t *set, const rc_m
   }
   for (size_t i = 0; i < set->count; i++) {
     const rc_demand_t d = rc_demand_draw(mission, i, step);
-    for (size_t s = 0; s < RC_STAGES; s++) {
-      pc->drawn_kw[s][i] = stage_demand((rc_stage_t)s, &d);
+    for (size_t s = 0; s < pc->sys.stages; s++) {
+      pc->drawn_kw[s][i] = stage_demand(s, &d);
     }
   }
   return 1;
@@ -491,7 +486,7 @@ static rc_status_t step_group_with(rc_powerchain_t *pc, rc_particles_t *set, siz
 
 rc_status_t rc_powerchain_step_group(rc_powerchain_t *pc, rc_particles_t *set, size_t group,
                                      unsigned subset, const rc_demand_t *demand) {
-  if (pc == NULL || set == NULL || !demand_ok(demand) || group >= pc->sys.groups ||
+  if (pc == NULL || set == NULL || !demand_ok(&pc->sys, demand) || group >= pc->sys.groups ||
       !subset_ok(&pc->sys, group, subset)) {
     return RC_E_INVALID_ARG;
   }
@@ -538,7 +533,7 @@ static rc_status_t transition_with(rc_powerchain_t *pc, const rc_particles_t *in
 
 rc_status_t rc_powerchain_transition(rc_powerchain_t *pc, const rc_particles_t *in,
                                      rc_particles_t *out, size_t c, const rc_demand_t *demand) {
-  if (!demand_ok(demand)) {
+  if (pc == NULL || !demand_ok(&pc->sys, demand)) {
     return RC_E_INVALID_ARG;
   }
   rc_status_t st = check_transition(pc, in, out, c);
@@ -548,7 +543,8 @@ rc_status_t rc_powerchain_transition(rc_powerchain_t *pc, const rc_particles_t *
 rc_status_t rc_powerchain_transition_drawn(rc_powerchain_t *pc, const rc_particles_t *in,
                                            rc_particles_t *out, size_t c,
                                            const rc_mission_t *mission, size_t step) {
-  if (mission == NULL || step >= mission->steps || !demand_ok(&mission->demand[step])) {
+  if (pc == NULL || mission == NULL || step >= mission->steps ||
+      !demand_ok(&pc->sys, &mission->demand[step])) {
     return RC_E_INVALID_ARG;
   }
   rc_status_t st = check_transition(pc, in, out, c);
@@ -709,7 +705,7 @@ static void m_mark_short(const void *self, const rc_particles_t *set, size_t con
   for (size_t g = 0; g < sys->groups; g++) {
     if ((group_mask >> g) & 1u) {
       mark_group_short((rc_powerchain_t *)self, set, g, sys->configuration[config].subset[g],
-                       rc_powerchain_group_demand_kw(sys, g, demand), is_short);
+                       rc_powerchain_group_demand(sys, g, demand), is_short);
     }
   }
 }
@@ -718,7 +714,7 @@ static int m_point_meets(const void *self, const double *state, size_t group, si
                          const rc_mission_t *mission, size_t step) {
   const rc_system_t *sys = sys_of(self);
   return point_capacity_kw(sys, state, group, sys->configuration[config].subset[group]) >=
-         rc_powerchain_group_demand_kw(sys, group, &mission->demand[step]);
+         rc_powerchain_group_demand(sys, group, &mission->demand[step]);
 }
 
 /* Worst wear of group g's units after one step on the point estimate

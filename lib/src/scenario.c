@@ -34,6 +34,7 @@ typedef enum {
   KEY_KIND,        /* a group's kind */
   KEY_UNITS,       /* a group's unit names */
   KEY_DELIVERS,    /* a group's stage */
+  KEY_CHAIN,       /* [chain] stages, units, efficiencies, loads (pass 1) */
   KEY_ALLOWED,     /* [configurations] allowed */
   KEY_FORBIDDEN,   /* [configurations] forbidden */
   KEY_MAINTENANCE, /* [maintenance] UNIT */
@@ -107,6 +108,16 @@ static const key_def_t fixed_keys[] = {
     SCALAR("mission", "speed_sd_fraction", "1", speed_sd_fraction, RC_RANGE_UNIT,
            "standard deviation of each step's speed as a fraction of the speed (instead of "
            "speeds_sd_mps)"),
+    LIST("mission", "demands", "stage 0's unit", speed_mps, RC_MAX_STEPS, OFF(steps),
+         RC_RANGE_NONNEG,
+         "a demand mission (no vessel): the demand of the chain's first stage at each step, "
+         "in its unit; the list's length is the number of steps"),
+    LIST("mission", "demands_sd", "stage 0's unit", speed_sd_mps, RC_MAX_STEPS,
+         OFF(speed_sd_steps), RC_RANGE_NONNEG,
+         "standard deviation of each step's demand: one value per step, or one for every step"),
+    SCALAR("mission", "demand_sd_fraction", "1", speed_sd_fraction, RC_RANGE_UNIT,
+           "standard deviation of each step's demand as a fraction of the demand (instead of "
+           "demands_sd)"),
     LIST("mission", "sea_state_weights", "1", sea_state_weight, RC_MAX_SEA_STATES, OFF(sea_states),
          RC_RANGE_SEA_WEIGHT,
          "weights of the sea states (uncertain demand; up to 8, none by default): a vehicle "
@@ -114,6 +125,9 @@ static const key_def_t fixed_keys[] = {
     LIST("mission", "sea_state_speed_factors", "1", sea_state_speed_factor, RC_MAX_SEA_STATES,
          OFF(sea_factors), RC_RANGE_SEA_FACTOR,
          "each sea state's speed factor: every step's speed times f_k (as many as weights)"),
+    LIST("mission", "sea_state_demand_factors", "1", sea_state_speed_factor, RC_MAX_SEA_STATES,
+         OFF(sea_factors), RC_RANGE_SEA_FACTOR,
+         "in a demand mission, each sea state's demand factor: every step's demand times f_k"),
     SCALAR("vessel", "mass_kg", "kg", vessel.mass_kg, RC_RANGE_POSITIVE,
            "ship mass M (Eq. 10; no effect in steady state)"),
     SCALAR("vessel", "thrust_deduction", "1", vessel.thrust_deduction, RC_RANGE_FRACTION,
@@ -144,10 +158,17 @@ static const key_def_t fixed_keys[] = {
     SCALAR("vessel", "kp_intercept", "1", vessel.kp_intercept, RC_RANGE_POSITIVE,
            "K_P = kp_intercept - kp_slope J"),
     SCALAR("vessel", "kp_slope", "1", vessel.kp_slope, RC_RANGE_NONNEG, "see kp_intercept"),
-    SCALAR("electrical", "efficiency", "1", system.electrical.efficiency, RC_RANGE_EFFICIENCY,
-           "generator-to-motor efficiency eta"),
-    SCALAR("electrical", "hotel_load_kw", "kW", system.electrical.hotel_load_kw, RC_RANGE_NONNEG,
+    SCALAR("electrical", "efficiency", "1", system.stage[1].efficiency, RC_RANGE_EFFICIENCY,
+           "generator-to-motor efficiency eta (the reference chain's electrical stage)"),
+    SCALAR("electrical", "hotel_load_kw", "kW", system.stage[1].load, RC_RANGE_NONNEG,
            "ship's own load, always drawn from the generators"),
+    STRUCTURE("chain", "stages", "names", KEY_CHAIN,
+              "the chain's stages, the mission's first; each feeds the one before it"),
+    STRUCTURE("chain", "units", "units", KEY_CHAIN, "each stage's unit (kW, m^3/h, ...)"),
+    STRUCTURE("chain", "efficiencies", "1", KEY_CHAIN,
+              "each stage's efficiency into the stage it feeds, (0, 1]; the first 1"),
+    STRUCTURE("chain", "loads", "stage's unit", KEY_CHAIN,
+              "each stage's own load, drawn whatever the next stage asks, >= 0"),
     STRUCTURE("system", "groups", "names", KEY_GROUPS,
               "the groups of units, in order; each has its own section"),
     SCALAR("system", "max_switches", "1", system.max_switches, RC_RANGE_STEPS,
@@ -169,8 +190,8 @@ static const key_def_t kind_structure_keys[] = {
     STRUCTURE("", "kind", "name", KEY_KIND, "failure model of the group (docs/kinds.md)"),
     STRUCTURE("", "units", "names", KEY_UNITS, "the group's units, 1 to 8 names"),
     STRUCTURE("", "delivers", "name",  KEY_DELIVERS,
-              "the stage the group delivers to: electrical (D_t) or shaft (P); default: the "
-              "kind's"),
+              "the chain stage the group delivers to (in the reference electrical, D_t, or "
+              "shaft, P); default: the kind's"),
 };
 static const key_def_t unit_keys[] = {
     UNIT_NUMBER("min_on_steps", "steps", min_on_steps, RC_RANGE_STEPS,
@@ -203,6 +224,8 @@ typedef struct {
 static const bound_t bounds[] = {
     {"mission", "speeds_mps", 0.0, RC_MAX_SPEED_MPS},
     {"mission", "speeds_sd_mps", 0.0, RC_MAX_SPEED_MPS},
+    {"mission", "demands", 0.0, RC_MAX_DEMAND},
+    {"mission", "demands_sd", 0.0, RC_MAX_DEMAND},
     {"vessel", "mass_kg", 1.0, 1e10},
     {"vessel", "water_resistance_coeff", 0.0, 1.0},
     {"vessel", "air_resistance_coeff", 0.0, 10.0},
@@ -343,9 +366,9 @@ static void set_error(rc_scenario_error_t *err, int line, const char *section, c
 
 /* --- Names --- */
 
-static const char *const reserved_sections[] = {"mission",        "vessel",      "electrical",
-                                                "system",         "configurations",
-                                                "maintenance",    "priors",      "initial"};
+static const char *const reserved_sections[] = {"mission",     "vessel",         "electrical",
+                                                "chain",       "system",         "configurations",
+                                                "maintenance", "priors",         "initial"};
 
 static int is_reserved(const char *name) {
   for (size_t i = 0; i < sizeof reserved_sections / sizeof reserved_sections[0]; i++) {
@@ -425,7 +448,13 @@ typedef struct {
   char cont_char; /* that separator */
   char cont_section[64];
   char cont_name[64];
-  /* Pass 1: [system] groups. */
+  /* Pass 1: [chain] (stage names, units, efficiencies, loads) and
+   * [system] groups. */
+  int chain_line[4]; /* where each [chain] key was given; 0: not */
+  size_t chain_count[4];
+  char stage_name[RC_MAX_STAGES][RC_NAME_MAX];
+  char stage_unit[RC_MAX_STAGES][RC_STAGE_UNIT_MAX];
+  double stage_number[2][RC_MAX_STAGES]; /* efficiencies, loads */
   int groups_line;
   size_t groups;
   char group_name[RC_MAX_GROUPS][RC_NAME_MAX];
@@ -433,7 +462,7 @@ typedef struct {
   int kind_line[RC_MAX_GROUPS];
   const rc_kind_t *kind[RC_MAX_GROUPS];
   int delivers_line[RC_MAX_GROUPS];
-  rc_stage_t stage[RC_MAX_GROUPS];
+  char delivers[RC_MAX_GROUPS][RC_NAME_MAX]; /* the stage's name */
   int units_line[RC_MAX_GROUPS];
   size_t units[RC_MAX_GROUPS];
   char unit_name[RC_MAX_GROUPS][RC_MAX_GROUP_UNITS][RC_NAME_MAX];
@@ -534,7 +563,12 @@ static int list_key(const char *section, const char *name) {
   if (strcmp(section, "mission") == 0 || strcmp(section, "vessel") == 0 ||
       strcmp(section, "electrical") == 0) {
     return strcmp(name, "speeds_mps") == 0 || strcmp(name, "speeds_sd_mps") == 0 ||
-           strcmp(name, "sea_state_weights") == 0 || strcmp(name, "sea_state_speed_factors") == 0;
+           strcmp(name, "sea_state_weights") == 0 || strcmp(name, "sea_state_speed_factors") == 0 ||
+           strcmp(name, "demands") == 0 || strcmp(name, "demands_sd") == 0 ||
+           strcmp(name, "sea_state_demand_factors") == 0;
+  }
+  if (strcmp(section, "chain") == 0) {
+    return 1; /* every key of [chain] is a list */
   }
   if (strcmp(section, "system") == 0) {
     return strcmp(name, "groups") == 0;
@@ -867,10 +901,145 @@ static int parse_configurations(parse_ctx_t *ctx, const char *section, const cha
   return for_each_item(ctx, section, name, text, configuration_item, NULL);
 }
 
-/* --- Pass 1: [system] --- */
+/* The reference's chain shape (shaft fed by electrical, both kW): the
+ * one whose electrical stage [electrical] sets, and that the dump writes
+ * as [electrical] rather than [chain]. */
+static int reference_chain(const rc_system_t *sys) {
+  return sys->stages == 2 && strcmp(sys->stage[0].name, "shaft") == 0 &&
+         strcmp(sys->stage[0].unit, "kW") == 0 && sys->stage[0].load == 0.0 &&
+         strcmp(sys->stage[1].name, "electrical") == 0 && strcmp(sys->stage[1].unit, "kW") == 0;
+}
+
+/* --- Pass 1: [chain] and [system] --- */
+
+enum { CHAIN_STAGES, CHAIN_UNITS, CHAIN_EFFICIENCIES, CHAIN_LOADS, CHAIN_KEYS };
+static const char *const chain_keys[CHAIN_KEYS] = {"stages", "units", "efficiencies", "loads"};
+
+/* A unit's text: 1 to 15 printable characters, none of them a space, a
+ * separator or an INI character ("kW", "m^3/h", "L/s"). */
+static int valid_unit_text(const char *s) {
+  size_t n = 0;
+  for (; s[n]; n++) {
+    if (!isgraph((unsigned char)s[n]) || strchr(",;=[]#\"", s[n]) != NULL) {
+      return 0;
+    }
+  }
+  return n > 0 && n < RC_STAGE_UNIT_MAX;
+}
+
+static int chain_item(parse_ctx_t *ctx, const char *section, const char *name, const char *item,
+                      void *data) {
+  const size_t key = *(const size_t *)data;
+  size_t *n = &ctx->chain_count[key];
+  if (*n >= RC_MAX_STAGES) {
+    return fail(ctx, RC_E_INVALID_ARG, section, name, "more than %d stages", RC_MAX_STAGES);
+  }
+  const char *why = NULL;
+  double x = 0.0;
+  if (key == CHAIN_STAGES) {
+    if (!valid_name(item) || is_reserved(item)) {
+      return fail(ctx, RC_E_PARSE, section, name,
+                  "\"%s\" is not a valid stage name: 1 to %d letters, digits, '_' or '-', not "
+                  "a section's name", item, RC_NAME_MAX - 1);
+    }
+    for (size_t k = 0; k < *n; k++) {
+      if (strcmp(ctx->stage_name[k], item) == 0) {
+        return fail(ctx, RC_E_INVALID_ARG, section, name, "\"%s\" is named twice", item);
+      }
+    }
+    snprintf(ctx->stage_name[*n], RC_NAME_MAX, "%s", item);
+  } else if (key == CHAIN_UNITS) {
+    if (!valid_unit_text(item)) {
+      return fail(ctx, RC_E_PARSE, section, name,
+                  "\"%s\" is not a unit: 1 to %d characters without spaces or , ; = [ ] #",
+                  item, RC_STAGE_UNIT_MAX - 1);
+    }
+    snprintf(ctx->stage_unit[*n], RC_STAGE_UNIT_MAX, "%s", item);
+  } else if (!parse_number(item, &x, &why)) {
+    return fail(ctx, RC_E_PARSE, section, name, "\"%s\": %s", item, why);
+  } else if (key == CHAIN_EFFICIENCIES ? !(x > 0.0 && x <= 1.0) : !(x >= 0.0 && x <= 1e12)) {
+    return fail(ctx, RC_E_INVALID_ARG, section, name, "%s: must be %s", item,
+                key == CHAIN_EFFICIENCIES ? "in (0, 1]" : "0 to 1e12");
+  } else {
+    ctx->stage_number[key - CHAIN_EFFICIENCIES][*n] = x;
+  }
+  (*n)++;
+  return 1;
+}
+
+static int pass_chain(parse_ctx_t *ctx, const char *section, const char *name,
+                      const char *value, int cont) {
+  size_t key = 0;
+  while (key < CHAIN_KEYS && strcmp(chain_keys[key], name) != 0) {
+    key++;
+  }
+  if (key == CHAIN_KEYS) {
+    return fail(ctx, RC_E_UNKNOWN_KEY, section, name,
+                "unknown key ([chain] has stages, units, efficiencies and loads)");
+  }
+  if (ctx->chain_line[key] && !cont) {
+    return fail(ctx, RC_E_PARSE, section, name, "key given twice");
+  }
+  if (!ctx->chain_line[key]) {
+    ctx->chain_line[key] = ctx->stream.line;
+    if (value[0] == '\0') {
+      return fail(ctx, RC_E_PARSE, section, name, "empty value");
+    }
+  }
+  return for_each_item(ctx, section, name, value, chain_item, &key);
+}
+
+/* After pass 1: a chain the text describes replaces the base's. Every list
+ * has one entry per stage; units must be given, efficiencies default to 1
+ * and loads to 0; the first stage is the mission's, its efficiency 1. */
+static int build_chain(parse_ctx_t *ctx) {
+  if (!ctx->chain_line[CHAIN_STAGES]) {
+    for (size_t key = 1; key < CHAIN_KEYS; key++) {
+      if (ctx->chain_line[key]) {
+        return fail_at(ctx, ctx->chain_line[key], RC_E_INVALID_ARG, "chain", chain_keys[key],
+                       "[chain] describes a chain anew: give its stages = NAME, ... too");
+      }
+    }
+    return 1;
+  }
+  const size_t n = ctx->chain_count[CHAIN_STAGES];
+  if (!ctx->chain_line[CHAIN_UNITS]) {
+    return fail_at(ctx, ctx->chain_line[CHAIN_STAGES], RC_E_INVALID_ARG, "chain", "units",
+                   "each stage needs its unit: units = kW, ... (one per stage)");
+  }
+  for (size_t key = 1; key < CHAIN_KEYS; key++) {
+    if (ctx->chain_line[key] && ctx->chain_count[key] != n) {
+      char message[96];
+      snprintf(message, sizeof message, "%zu values for %zu stages: give one per stage",
+               ctx->chain_count[key], n);
+      return fail_at(ctx, ctx->chain_line[key], RC_E_INVALID_ARG, "chain", chain_keys[key],
+                     message);
+    }
+  }
+  rc_system_t *sys = &ctx->work.system;
+  memset(sys->stage, 0, sizeof sys->stage);
+  sys->stages = n;
+  for (size_t k = 0; k < n; k++) {
+    rc_stage_t *st = &sys->stage[k];
+    snprintf(st->name, sizeof st->name, "%s", ctx->stage_name[k]);
+    snprintf(st->unit, sizeof st->unit, "%s", ctx->stage_unit[k]);
+    st->efficiency = ctx->chain_line[CHAIN_EFFICIENCIES] ? ctx->stage_number[0][k] : 1.0;
+    st->load = ctx->chain_line[CHAIN_LOADS] ? ctx->stage_number[1][k] : 0.0;
+  }
+  if (sys->stage[0].efficiency != 1.0) {
+    return fail_at(ctx, ctx->chain_line[CHAIN_EFFICIENCIES], RC_E_INVALID_ARG, "chain",
+                   "efficiencies",
+                   "the first stage is the mission's: nothing converts into it, its efficiency "
+                   "is 1");
+  }
+  return 1;
+}
 
 static int pass_system(parse_ctx_t *ctx, const char *section, const char *name,
                        const char *value, int cont) {
+  if (strcmp(section, "chain") == 0) {
+    return pass_chain(ctx, section, name, value, cont);
+  }
   if (strcmp(section, "system") != 0) {
     return 1;
   }
@@ -946,10 +1115,10 @@ static int pass_groups(parse_ctx_t *ctx, const char *section, const char *name,
       return fail(ctx, RC_E_PARSE, section, name, "key given twice");
     }
     ctx->delivers_line[g] = ctx->stream.line;
-    if (!rc_stage_parse(value, &ctx->stage[g])) {
-      return fail(ctx, RC_E_INVALID_ARG, section, name,
-                  "unknown stage \"%s\": electrical or shaft", value);
+    if (!valid_name(value)) {
+      return fail(ctx, RC_E_PARSE, section, name, "\"%s\" is not a stage name", value);
     }
+    snprintf(ctx->delivers[g], RC_NAME_MAX, "%.*s", RC_NAME_MAX - 1, value);
     return 1;
   }
   if (strcmp(name, "units") == 0) {
@@ -962,6 +1131,38 @@ static int pass_groups(parse_ctx_t *ctx, const char *section, const char *name,
     name_list_t list = {ctx->unit_name[g], &ctx->units[g], RC_MAX_GROUP_UNITS, "units", 0};
     return parse_names(ctx, section, name, value, &list);
   }
+  return 1;
+}
+
+/* Group g's stage: the one its `delivers` (given, kept or its kind's)
+ * names in the chain, carrying the unit its kind's capacity is in. */
+static int resolve_stage(parse_ctx_t *ctx, size_t g, size_t *out) {
+  const rc_system_t *sys = &ctx->work.system;
+  const char *group = plan_group_name(ctx, g);
+  const int line = ctx->delivers_line[g] > 0 ? ctx->delivers_line[g]
+                   : ctx->kind_line[g]       ? ctx->kind_line[g]
+                                             : ctx->groups_line;
+  const int k = rc_system_find_stage(sys, ctx->delivers[g]);
+  char message[200];
+  if (k < 0) {
+    char known[RC_MAX_STAGES * (RC_NAME_MAX + 2)] = "";
+    for (size_t i = 0; i < sys->stages; i++) {
+      strcat(strcat(known, i ? ", " : ""), sys->stage[i].name);
+    }
+    snprintf(message, sizeof message,
+             "the group delivers \"%s\"%s but the chain has no such stage (it has %s): name "
+             "one with delivers = or add it to [chain] stages",
+             ctx->delivers[g], ctx->delivers_line[g] > 0 ? "" : " (its kind's)", known);
+    return fail_at(ctx, line, RC_E_INVALID_ARG, group, "delivers", message);
+  }
+  const rc_kind_t *kind = ctx->kind[g];
+  if (strcmp(kind->capacity_unit, sys->stage[k].unit) != 0) {
+    snprintf(message, sizeof message,
+             "kind %s delivers %s but stage %s carries %s: choose a stage of that unit",
+             kind->name, kind->capacity_unit, sys->stage[k].name, sys->stage[k].unit);
+    return fail_at(ctx, line, RC_E_INVALID_ARG, group, "delivers", message);
+  }
+  *out = (size_t)k;
   return 1;
 }
 
@@ -988,7 +1189,7 @@ static int build_structure(parse_ctx_t *ctx) {
         ctx->kind[g] = base->group[g].kind;
       }
       if (!ctx->delivers_line[g] && !ctx->kind_line[g]) {
-        ctx->stage[g] = base->group[g].stage;
+        snprintf(ctx->delivers[g], RC_NAME_MAX, "%s", base->stage[base->group[g].stage].name);
         ctx->delivers_line[g] = -1; /* kept from the base */
       }
       if (!ctx->units_line[g]) {
@@ -1000,7 +1201,7 @@ static int build_structure(parse_ctx_t *ctx) {
       }
     }
     if (ctx->delivers_line[g] == 0) { /* not given: the kind's */
-      rc_stage_parse(ctx->kind[g]->delivers, &ctx->stage[g]); /* checked when registered */
+      snprintf(ctx->delivers[g], RC_NAME_MAX, "%s", ctx->kind[g]->delivers);
     }
     fresh[g] = ctx->groups_line || ctx->kind_line[g] || ctx->units_line[g];
     any_fresh |= fresh[g];
@@ -1031,22 +1232,31 @@ static int build_structure(parse_ctx_t *ctx) {
                      RC_E_INVALID_ARG, plan_group_name(ctx, g), "units", message);
     }
   }
+  size_t stage[RC_MAX_GROUPS];
+  for (size_t g = 0; g < groups; g++) {
+    if (!resolve_stage(ctx, g, &stage[g])) {
+      return 0;
+    }
+  }
   if (!any_fresh) {
     for (size_t g = 0; g < groups; g++) { /* a stage alone changes no layout */
-      ctx->work.system.group[g].stage = ctx->stage[g];
+      ctx->work.system.group[g].stage = stage[g];
     }
     return 1; /* the base's structure, configurations and maintenance */
   }
   rc_system_t *sys = &ctx->work.system;
-  const rc_electrical_params_t electrical = sys->electrical;
+  rc_stage_t chain[RC_MAX_STAGES];
+  const size_t stages = sys->stages;
+  memcpy(chain, sys->stage, sizeof chain);
   memset(sys, 0, sizeof *sys);
-  sys->electrical = electrical;
+  sys->stages = stages;
+  memcpy(sys->stage, chain, sizeof chain);
   sys->groups = groups;
   size_t u = 0;
   for (size_t g = 0; g < groups; g++) {
     snprintf(sys->group[g].name, RC_NAME_MAX, "%s", plan_group_name(ctx, g));
     sys->group[g].kind = ctx->kind[g];
-    sys->group[g].stage = ctx->stage[g];
+    sys->group[g].stage = stage[g];
     sys->group[g].units = ctx->units[g];
     sys->group[g].first_unit = u;
     for (size_t k = 0; k < ctx->units[g]; k++, u++) {
@@ -1150,8 +1360,14 @@ static int model_value(parse_ctx_t *ctx, const char *section, const char *name,
 static int pass_values(parse_ctx_t *ctx, const char *section, const char *name,
                        const char *value, int cont) {
   rc_system_t *sys = &ctx->work.system;
-  if (strcmp(section, "system") == 0 && strcmp(name, "max_switches") != 0) {
+  if ((strcmp(section, "system") == 0 && strcmp(name, "max_switches") != 0) ||
+      strcmp(section, "chain") == 0) {
     return 1; /* pass 1 */
+  }
+  if (strcmp(section, "electrical") == 0 && !reference_chain(sys)) {
+    return fail(ctx, RC_E_INVALID_ARG, section, name,
+                "[electrical] sets the reference chain's electrical stage; this chain is "
+                "described in [chain]: set its efficiencies and loads there");
   }
   if (strcmp(section, "priors") == 0 || strcmp(section, "initial") == 0) {
     return fail(ctx, RC_E_UNKNOWN_KEY, section, name,
@@ -1446,6 +1662,78 @@ static int compose(parse_ctx_t *ctx) {
   return 1;
 }
 
+/* The two forms' own keys of [mission] (mission.h): a text gives one
+ * form's. The vessel's keys belong to the speeds. */
+#define FORM_KEYS 4
+static const char *const form_keys[2][FORM_KEYS] = {
+    {"speeds_mps", "speeds_sd_mps", "speed_sd_fraction", "sea_state_speed_factors"},
+    {"demands", "demands_sd", "demand_sd_fraction", "sea_state_demand_factors"},
+};
+
+/* The line of the fixed key section/name in this text, 0 when not given. */
+static int fixed_line(const parse_ctx_t *ctx, const char *section, const char *name) {
+  const size_t i = key_index(&ctx->table, section, name);
+  return ctx->given_len[SCOPE_FIXED][i] ? ctx->given_line[SCOPE_FIXED][i] : 0;
+}
+
+/* A key of the fixed sections that only one form has: its form, else -1. */
+static int key_form(const key_def_t *k) {
+  if (strcmp(k->info.section, "vessel") == 0) {
+    return RC_MISSION_SPEEDS;
+  }
+  for (int f = 0; f < 2 && strcmp(k->info.section, "mission") == 0; f++) {
+    for (size_t i = 0; i < FORM_KEYS; i++) {
+      if (strcmp(form_keys[f][i], k->info.key) == 0) {
+        return f;
+      }
+    }
+  }
+  return -1;
+}
+
+/* After pass 3: the mission's form is the one whose list the text gives
+ * (demands or speeds_mps), else the base's; the other form's keys, and the
+ * vessel's in a demand mission, are refused. A mission that changes form
+ * starts with no uncertainty but what the text gives. */
+static int settle_form(parse_ctx_t *ctx) {
+  rc_scenario_t *s = &ctx->work;
+  const int demands = fixed_line(ctx, "mission", "demands") != 0;
+  const int speeds = fixed_line(ctx, "mission", "speeds_mps") != 0;
+  const rc_mission_form_t form = demands   ? RC_MISSION_DEMANDS
+                                 : speeds ? RC_MISSION_SPEEDS
+                                          : ctx->base->mission_form;
+  for (size_t i = 0; i < ctx->table.count; i++) {
+    const key_def_t *k = &ctx->table.key[i];
+    const int line = ctx->given_len[SCOPE_FIXED][i] ? ctx->given_line[SCOPE_FIXED][i] : 0;
+    if (k->kind != NO_KIND || line == 0 || key_form(k) < 0 || key_form(k) == (int)form) {
+      continue;
+    }
+    return fail_at(ctx, line, RC_E_INVALID_ARG, k->info.section, k->info.key,
+                   form == RC_MISSION_DEMANDS
+                       ? "a demand mission (demands) has no speeds and no vessel: use demands_sd, "
+                         "demand_sd_fraction and sea_state_demand_factors"
+                       : "this key belongs to a demand mission: give demands = ... (instead of "
+                         "speeds_mps)");
+  }
+  if (form != ctx->base->mission_form) {
+    if (!fixed_line(ctx, "mission", form_keys[form][1])) {
+      s->speed_sd_steps = 1;
+      memset(s->speed_sd_mps, 0, sizeof s->speed_sd_mps);
+    }
+    if (!fixed_line(ctx, "mission", form_keys[form][2])) {
+      s->speed_sd_fraction = 0.0;
+    }
+    if (!fixed_line(ctx, "mission", form_keys[form][3])) {
+      s->sea_factors = 0;
+    }
+    if (!fixed_line(ctx, "mission", "sea_state_weights")) {
+      s->sea_states = 0;
+    }
+  }
+  s->mission_form = form;
+  return 1;
+}
+
 /* --- Whole-scenario checks --- */
 
 /* Where a unit's key was given, for error reports: the unit section, else
@@ -1479,7 +1767,7 @@ static rc_status_t check_system(const rc_system_t *sys, rc_scenario_error_t *err
   for (size_t g = 0; g < sys->groups; g++) {
     const rc_group_t *grp = &sys->group[g];
     if (!valid_name(grp->name) || is_reserved(grp->name) || grp->kind == NULL ||
-        grp->stage >= RC_STAGES ||
+        grp->stage >= sys->stages ||
         grp->units == 0 || grp->units > RC_MAX_GROUP_UNITS || grp->first_unit != u) {
       set_error(err, 0, grp->name, "units", "invalid group (name, kind or 1 to %d units)",
                 RC_MAX_GROUP_UNITS);
@@ -1536,10 +1824,11 @@ static int vessel_ok(const rc_scenario_t *s) {
     return 0;
   }
   for (size_t t = 0; t < mission.steps; t++) {
-    const rc_demand_t *d = &mission.demand[t];
-    if (!isfinite(d->motor_power_kw) || d->motor_power_kw < 0.0 ||
-        !isfinite(d->electrical_demand_kw) || d->electrical_demand_kw < 0.0) {
-      return 0;
+    for (size_t k = 0; k < s->system.stages; k++) {
+      const double d = mission.demand[t].stage[k];
+      if (!isfinite(d) || d < 0.0) {
+        return 0;
+      }
     }
   }
   return 1;
@@ -1551,9 +1840,7 @@ static double max_load(const rc_scenario_t *s, size_t g) {
   double most = 0.0;
   if (rc_scenario_mission(s, &mission) == RC_OK) {
     for (size_t t = 0; t < mission.steps; t++) {
-      const double d = s->system.group[g].stage == RC_STAGE_ELECTRICAL
-                           ? mission.demand[t].electrical_demand_kw
-                           : mission.demand[t].motor_power_kw;
+      const double d = mission.demand[t].stage[s->system.group[g].stage];
       most = d > most ? d : most;
     }
   }
@@ -1700,22 +1987,22 @@ static rc_status_t check_unit_keys(const parse_ctx_t *ctx, const rc_system_t *sy
 /* Uncertain demand: one standard deviation, or one per step, and not both
  * ways of giving it; one speed factor per sea-state weight. */
 static rc_status_t check_speed_sd(const rc_scenario_t *s, rc_scenario_error_t *err) {
+  const char *const *keys = form_keys[s->mission_form == RC_MISSION_DEMANDS];
   if (s->speed_sd_steps != 1 && s->speed_sd_steps != s->steps) {
-    set_error(err, 0, "mission", "speeds_sd_mps",
+    set_error(err, 0, "mission", keys[1],
               "%zu values for %zu steps: give one for every step, or one per step",
               s->speed_sd_steps, s->steps);
     return RC_E_INVALID_ARG;
   }
   for (size_t t = 0; s->speed_sd_fraction > 0.0 && t < s->speed_sd_steps; t++) {
     if (s->speed_sd_mps[t] > 0.0) {
-      set_error(err, 0, "mission", "speed_sd_fraction",
-                "set either speed_sd_fraction or speeds_sd_mps, not both");
+      set_error(err, 0, "mission", keys[2], "set either %s or %s, not both", keys[2], keys[1]);
       return RC_E_INVALID_ARG;
     }
   }
   if (s->sea_states != s->sea_factors) {
-    set_error(err, 0, "mission", "sea_state_speed_factors",
-              "%zu speed factors for %zu sea_state_weights: give one factor per weight",
+    set_error(err, 0, "mission", keys[3],
+              "%zu factors for %zu sea_state_weights: give one factor per weight",
               s->sea_factors, s->sea_states);
     return RC_E_INVALID_ARG;
   }
@@ -1725,8 +2012,9 @@ static rc_status_t check_speed_sd(const rc_scenario_t *s, rc_scenario_error_t *e
 static rc_status_t check_scenario(const key_table_t *t, const rc_scenario_t *s,
                                   rc_scenario_error_t *err, const parse_ctx_t *ctx) {
   const rc_system_t *sys = &s->system;
-  if (s->steps == 0 || s->steps > RC_MAX_STEPS) {
-    set_error(err, 0, "mission", "speeds_mps", "a mission has 1 to %d steps", RC_MAX_STEPS);
+  if (s->steps == 0 || s->steps > RC_MAX_STEPS || (unsigned)s->mission_form > 1) {
+    set_error(err, 0, "mission", form_keys[s->mission_form == RC_MISSION_DEMANDS][0],
+              "a mission has 1 to %d steps", RC_MAX_STEPS);
     return RC_E_INVALID_ARG;
   }
   rc_status_t st = check_speed_sd(s, err);
@@ -1784,8 +2072,12 @@ static rc_status_t check_scenario(const key_table_t *t, const rc_scenario_t *s,
   }
   rc_mission_t mission;
   if (rc_scenario_mission(s, &mission) != RC_OK) {
-    set_error(err, 0, "vessel", "", "the vessel model has no positive propeller speed for "
-                                    "the mission's speeds");
+    if (s->mission_form == RC_MISSION_DEMANDS) {
+      set_error(err, 0, "mission", "demands", "a demand outside 0 to %g", RC_MAX_DEMAND);
+    } else {
+      set_error(err, 0, "vessel", "", "the vessel model has no positive propeller speed for "
+                                      "the mission's speeds");
+    }
     return RC_E_INVALID_ARG;
   }
   return check_models(t, s, err, ctx);
@@ -1847,8 +2139,9 @@ rc_status_t rc_scenario_parse_kinds(rc_scenario_t *scenario, const char *text,
   build_keys(&ctx->table, ctx->kinds, &scenario->system);
   ctx->status = RC_E_PARSE;
   rc_status_t st = RC_OK;
-  if (!run_pass(ctx, text, PASS_SYSTEM) || !run_pass(ctx, text, PASS_GROUPS) ||
-      !build_structure(ctx) || !run_pass(ctx, text, PASS_VALUES) || !compose(ctx)) {
+  if (!run_pass(ctx, text, PASS_SYSTEM) || !build_chain(ctx) ||
+      !run_pass(ctx, text, PASS_GROUPS) || !build_structure(ctx) ||
+      !run_pass(ctx, text, PASS_VALUES) || !compose(ctx) || !settle_form(ctx)) {
     st = ctx->status;
     if (err) {
       *err = ctx->error;
@@ -1868,7 +2161,10 @@ rc_status_t rc_scenario_mission(const rc_scenario_t *s, rc_mission_t *mission) {
     return RC_E_INVALID_ARG;
   }
   rc_mission_t built;
-  rc_status_t st = rc_mission_build(&built, &s->vessel, &s->system, s->speed_mps, s->steps);
+  rc_status_t st =
+      s->mission_form == RC_MISSION_DEMANDS
+          ? rc_mission_build_demands(&built, &s->system, s->speed_mps, s->steps)
+          : rc_mission_build(&built, &s->vessel, &s->system, s->speed_mps, s->steps);
   double sd[RC_MAX_STEPS];
   if (st == RC_OK) {
     rc_scenario_speed_sd(s, s->speed_mps, s->steps, sd);
@@ -2023,6 +2319,24 @@ static size_t full_configurations(const rc_system_t *sys) {
   return total;
 }
 
+/* [chain]: every stage's name, unit, efficiency and load. */
+static void put_chain(writer_t *w, const key_table_t *t, const rc_system_t *sys) {
+  put(w, "\n[chain]\n");
+  for (size_t key = 0; key < CHAIN_KEYS; key++) {
+    put(w, "; %s\n%s = ", t->key[key_index(t, "chain", chain_keys[key])].info.meaning,
+        chain_keys[key]);
+    for (size_t k = 0; k < sys->stages; k++) {
+      put(w, "%s", k ? ", " : "");
+      if (key == CHAIN_STAGES || key == CHAIN_UNITS) {
+        put(w, "%s", key == CHAIN_STAGES ? sys->stage[k].name : sys->stage[k].unit);
+      } else {
+        put_number(w, key == CHAIN_EFFICIENCIES ? sys->stage[k].efficiency : sys->stage[k].load);
+      }
+    }
+    put(w, "\n");
+  }
+}
+
 /* A group section: its structure and every number of its first unit. */
 static void put_group(writer_t *w, const key_table_t *t, const rc_system_t *sys, size_t g) {
   const rc_group_t *grp = &sys->group[g];
@@ -2038,7 +2352,7 @@ static void put_group(writer_t *w, const key_table_t *t, const rc_system_t *sys,
     if (k->type == KEY_KIND) {
       put(w, "%s\n", grp->kind->name);
     } else if (k->type == KEY_DELIVERS) {
-      put(w, "%s\n", rc_stage_name(grp->stage));
+      put(w, "%s\n", sys->stage[grp->stage].name);
     } else if (k->type == KEY_UNITS) {
       for (size_t u = 0; u < grp->units; u++) {
         put(w, "%s%s", u ? ", " : "", sys->unit[grp->first_unit + u].name);
@@ -2101,6 +2415,10 @@ size_t rc_scenario_dump(const rc_scenario_t *s, char *buf, size_t size) {
     if (k->kind != NO_KIND || k->type != KEY_NUMBER || strcmp(k->info.section, "system") == 0) {
       continue; /* [system]'s number goes with its groups, below */
     }
+    if ((key_form(k) >= 0 && key_form(k) != (int)s->mission_form) ||
+        (strcmp(k->info.section, "electrical") == 0 && !reference_chain(sys))) {
+      continue; /* the other form's keys; a chain of its own goes in [chain], below */
+    }
     if (key_length(k, s) == 0) {
       continue; /* an empty list (no sea states) is the default, and no value parses */
     }
@@ -2110,6 +2428,9 @@ size_t rc_scenario_dump(const rc_scenario_t *s, char *buf, size_t size) {
     }
     put(&w, "; %s [%s]\n%s = ", k->info.meaning, k->info.unit, k->info.key);
     put_numbers(&w, k, s, key_length(k, s));
+  }
+  if (!reference_chain(sys)) {
+    put_chain(&w, t, sys);
   }
   put(&w, "\n[system]\n; %s\ngroups = ", t->key[key_index(t, "system", "groups")].info.meaning);
   for (size_t g = 0; g < sys->groups; g++) {
@@ -2182,7 +2503,7 @@ size_t rc_scenario_kind_keys_markdown(const rc_kind_t *kind, char *buf, size_t s
     } else if (k->type == KEY_UNITS) {
       put(&w, "-` | 1 to %d names | - |", RC_MAX_GROUP_UNITS);
     } else if (k->type == KEY_DELIVERS) {
-      put(&w, "%s` | electrical or shaft | - |", kind->delivers);
+      put(&w, "%s` | a stage of the chain | - |", kind->delivers);
     } else {
       const size_t n = key_length(k, &fresh);
       for (size_t j = 0; j < n; j++) {

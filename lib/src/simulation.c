@@ -335,7 +335,7 @@ rc_status_t rc_sim_apply(rc_sim_t *sim, const rc_mission_t *mission, size_t step
       pf ? rc_demand_sample(mission, step, rc_mission_sea_state_of(mission, sim->sea_uniform),
                             &sim->truth_rng, &out->speed_mps)
          : mission->demand[step];
-  out->power_kw = real.motor_power_kw;
+  out->power_kw = real.stage[0];
   out->true_short = pf ? 1 : -1; /* with no configuration nothing runs: short */
   if (c >= 0) {
     st = pf ? advance_filter(sim, &real, (size_t)c, &out->true_short)

@@ -14,24 +14,25 @@
 #include <stdio.h>
 #include <string.h>
 
-static const char *const stage_names[RC_STAGES] = {"shaft", "electrical"};
-
-const char *rc_stage_name(rc_stage_t stage) {
-  return (size_t)stage < RC_STAGES ? stage_names[stage] : "?";
-}
-
-int rc_stage_parse(const char *name, rc_stage_t *out) {
-  for (size_t s = 0; name != NULL && s < RC_STAGES; s++) {
-    if (strcmp(name, stage_names[s]) == 0) {
-      *out = (rc_stage_t)s;
-      return 1;
+int rc_system_find_stage(const rc_system_t *sys, const char *name) {
+  for (size_t k = 0; sys != NULL && name != NULL && k < sys->stages; k++) {
+    if (strcmp(sys->stage[k].name, name) == 0) {
+      return (int)k;
     }
   }
-  return 0;
+  return -1;
+}
+
+void rc_system_reference_chain(rc_system_t *sys) {
+  assert(sys != NULL);
+  memset(sys->stage, 0, sizeof sys->stage);
+  sys->stages = 2;
+  sys->stage[0] = (rc_stage_t){"shaft", "kW", 1.0, 0.0};
+  sys->stage[1] = (rc_stage_t){"electrical", "kW", 0.85, 6.0}; /* eta and the hotel load */
 }
 
 static void set_group(rc_system_t *sys, size_t g, const char *name, const rc_kind_t *kind,
-                      rc_stage_t stage, size_t units) {
+                      size_t stage, size_t units) {
   snprintf(sys->group[g].name, sizeof sys->group[g].name, "%s", name);
   sys->group[g].kind = kind;
   sys->group[g].stage = stage;
@@ -68,18 +69,43 @@ void rc_system_reference(rc_system_t *sys) {
   assert(sys != NULL);
   memset(sys, 0, sizeof *sys);
   sys->groups = 2;
-  set_group(sys, 0, "engine", &rc_kind_boost_leak, RC_STAGE_ELECTRICAL, 2);
-  set_group(sys, 1, "motor", &rc_kind_eccentricity, RC_STAGE_SHAFT, 2);
+  set_group(sys, 0, "engine", &rc_kind_boost_leak, 1, 2); /* electrical */
+  set_group(sys, 1, "motor", &rc_kind_eccentricity, 0, 2);  /* shaft */
   rc_system_unit_defaults(&sys->unit[0], &rc_kind_boost_leak, "E1");
   rc_system_unit_defaults(&sys->unit[1], &rc_kind_boost_leak, "E2");
   rc_system_unit_defaults(&sys->unit[2], &rc_kind_eccentricity, "M1"); /* e = 2e-3 (Eq. 19) */
   rc_system_unit_defaults(&sys->unit[3], &rc_kind_eccentricity, "M2");
   rc_kind_set_value(&sys->unit[3].model, offsetof(rc_eccentricity_t, eccentricity), 1e-5);
-  sys->electrical = (rc_electrical_params_t){.efficiency = 0.85, .hotel_load_kw = 6.0};
+  rc_system_reference_chain(sys);
   const char *why = NULL;
   rc_status_t st = rc_system_layout(sys, &why);
   assert(st == RC_OK);
   (void)st;
+}
+
+/* 1 to RC_MAX_STAGES named stages, each efficiency in (0, 1] (stage 0's
+ * exactly 1: nothing converts into the mission), each load finite >= 0. */
+static rc_status_t check_chain(const rc_system_t *sys, const char **why) {
+  if (sys->stages == 0 || sys->stages > RC_MAX_STAGES) {
+    *why = "a chain needs 1 to 4 stages";
+    return RC_E_INVALID_ARG;
+  }
+  for (size_t k = 0; k < sys->stages; k++) {
+    const rc_stage_t *st = &sys->stage[k];
+    if (st->name[0] == '\0' || st->unit[0] == '\0') {
+      *why = "a stage without a name or a unit";
+      return RC_E_INVALID_ARG;
+    }
+    if (!(st->efficiency > 0.0 && st->efficiency <= 1.0) || (k == 0 && st->efficiency != 1.0)) {
+      *why = "a stage's efficiency must be in (0, 1] (the mission's stage: 1)";
+      return RC_E_INVALID_ARG;
+    }
+    if (!(st->load >= 0.0 && st->load <= 1e12)) {
+      *why = "a stage's load must be finite and >= 0";
+      return RC_E_INVALID_ARG;
+    }
+  }
+  return RC_OK;
 }
 
 /* Unit indices and dimensions from the groups' unit counts. */
@@ -91,7 +117,7 @@ static rc_status_t number_units(rc_system_t *sys, const char **why) {
       *why = "a group needs 1 to 8 units";
       return RC_E_INVALID_ARG;
     }
-    if (grp->kind == NULL || grp->stage >= RC_STAGES) {
+    if (grp->kind == NULL || grp->stage >= sys->stages) {
       *why = "a group without a kind or stage";
       return RC_E_INVALID_ARG;
     }
@@ -126,7 +152,10 @@ rc_status_t rc_system_layout(rc_system_t *sys, const char **why) {
     *why = "a system needs 1 to 4 groups";
     return RC_E_INVALID_ARG;
   }
-  rc_status_t st = number_units(sys, why);
+  rc_status_t st = check_chain(sys, why);
+  if (st == RC_OK) {
+    st = number_units(sys, why);
+  }
   if (st != RC_OK) {
     return st;
   }
@@ -471,7 +500,13 @@ uint64_t rc_system_fingerprint(const rc_system_t *sys) {
   for (size_t u = 0; u < sys->units; u++) {
     h = fnv_unit(h, sys, &sys->unit[u]);
   }
-  h = fnv_double(fnv_double(h, sys->electrical.efficiency), sys->electrical.hotel_load_kw);
+  h = fnv_size(h, sys->stages);
+  for (size_t k = 0; k < sys->stages; k++) {
+    const rc_stage_t *st = &sys->stage[k];
+    h = fnv_bytes(h, st->name, strlen(st->name) + 1);
+    h = fnv_bytes(h, st->unit, strlen(st->unit) + 1);
+    h = fnv_double(fnv_double(h, st->efficiency), st->load);
+  }
   h = fnv_size(h, sys->configurations);
   for (size_t c = 0; c < sys->configurations; c++) {
     h = fnv_bytes(h, sys->configuration[c].subset, sys->groups);

@@ -179,13 +179,13 @@ static PyObject *get_speed(PyObject *self, void *unused) {
 
 static PyObject *get_power(PyObject *self, void *unused) {
   (void)unused;
-  return vector(MISSION(self)->steps, &MISSION(self)->demand[0].motor_power_kw,
+  return vector(MISSION(self)->steps, &MISSION(self)->demand[0].stage[0],
                 sizeof(rc_demand_t));
 }
 
 static PyObject *get_demand(PyObject *self, void *unused) {
   (void)unused;
-  return vector(MISSION(self)->steps, &MISSION(self)->demand[0].electrical_demand_kw,
+  return vector(MISSION(self)->steps, &MISSION(self)->demand[0].stage[1],
                 sizeof(rc_demand_t));
 }
 

@@ -86,7 +86,7 @@ expect_bad "an empty entry in --mission-update" "--mission-update" "'3:1,,2'" "e
   -- --mission-update 3:1,,2
 expect_bad "a trailing comma in --mission-update" "--mission-update" "empty entry" \
   -- --mission-update 15:1,2,
-expect_bad "an absurd speed in --mission-update" "--mission-update" "speed '1e6'" "out of range" \
+expect_bad "an absurd speed in --mission-update" "--mission-update '15:1e6,2'" "speed 1e+06" "out of range" \
   -- --mission-update 15:1e6,2
 expect_bad "an empty entry in --policy" "--policy" "empty entry" -- --policy standard,,greedy
 

@@ -39,6 +39,12 @@ typedef struct {
   double min_speed_mps;     /* no step is lowered below this, >= 0 */
   double step_s;            /* sailing time per step: distance = speed x step_s */
   unsigned max_moves;       /* accepted moves per search, 1..RC_ADVICE_MAX_MOVES */
+  /* The missions it advises on (mission.h). With RC_MISSION_DEMANDS every
+   * "speed" above is stage 0's demand (in its unit, limits 0 ..
+   * RC_MAX_DEMAND) and every "distance" that demand times step_s (the
+   * amount delivered: a volume pumped, an energy); the default (0) is
+   * speeds. */
+  rc_mission_form_t form;
 } rc_advice_config_t;
 
 /* Off (min_success 0), 0 m, no delay, the defaults above, floor 0 m/s. */

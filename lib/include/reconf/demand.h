@@ -44,7 +44,7 @@ size_t rc_demand_sea_state(const rc_mission_t *mission, size_t particle);
 
 /* Particle `particle`'s speed at `step` under the mission's key
  * (mission->demand_seed): f (its sea state's factor, 1 with none) times
- * the mean plus sd times its normal, clamped to [0, RC_MAX_SPEED_MPS];
+ * the mean plus sd times its normal, clamped to [0, value_max];
  * exactly the mean when the step is known (rc_mission_step_uncertain). */
 double rc_demand_speed(const rc_mission_t *mission, size_t particle, size_t step);
 

@@ -121,9 +121,9 @@ typedef struct {
 struct rc_kind {
   const char *name;    /* what a scenario's `kind =` names */
   const char *summary; /* one line for the docs */
-  /* The quantity its capacity and load are in ("kW", "m^3/h"), and the
-   * stage of the chain its groups deliver to unless a group says otherwise
-   * (`delivers`, docs/system.md): "electrical" or "shaft". */
+  /* The unit its capacity and load are in ("kW", "m^3/h"), and the name of
+   * the chain stage its groups deliver to unless a group says otherwise
+   * (`delivers`, docs/system.md): the stage must carry the same unit. */
   const char *capacity_unit;
   const char *delivers;
   size_t block_bytes; /* sizeof the kind's struct, <= RC_KIND_BLOCK_BYTES */

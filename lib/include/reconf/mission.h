@@ -1,5 +1,13 @@
-/* The mission: required speed per step and what each step asks of the
- * power chain (section 4.1; the reference scenario's speed list). */
+/* The mission: what each step asks of the chain. Two forms (docs/demand.md,
+ * "Missions"): a vessel's required speed per step, turned into shaft power
+ * by the vessel model (section 4.1; the reference scenario's speed list),
+ * or the demand of the chain's stage 0 per step, given directly in that
+ * stage's unit (a pumping station's flow, a rover's shaft power). Either
+ * way a step is one number, its *value* x_t (a speed in m/s, or a demand),
+ * and stage 0's demand is k x^p + load_0 (speeds: k = P at 1 m/s, p = 3;
+ * demands: k = 1, p = 1); every later stage's follows the chain. The
+ * arrays keep the names of the speed form (speed_mps, speed_sd_mps): in a
+ * demand mission they hold demands, in stage 0's unit. */
 #ifndef RECONF_MISSION_H
 #define RECONF_MISSION_H
 
@@ -14,16 +22,28 @@
  * beyond any surface vessel; faster is an input error, not a plan). */
 #define RC_MAX_SPEED_MPS 50.0
 
-/* What one mission step asks of the system. */
+/* The largest demand a step of a demand mission may ask for (in stage 0's
+ * unit; larger is an input error). */
+#define RC_MAX_DEMAND 1e9
+
+/* What one mission step asks of the system: the demand of every stage of
+ * the chain (system.h), stage 0 first. In the reference stage[0] is the
+ * shaft power P (Eq. 15) the motors deliver and stage[1] the electrical
+ * demand D_t = P / eta + hotel the generators supply. */
 typedef struct {
-  double motor_power_kw;       /* P from Eq. 15: the motor groups must deliver this */
-  double electrical_demand_kw; /* D_t = P / eta + hotel: the generator groups supply this */
+  double stage[RC_MAX_STAGES];
 } rc_demand_t;
 
-/* Uncertain demand (docs/scenario.md, "Uncertain demand"): a step's speed
+/* The two forms of a mission. */
+typedef enum {
+  RC_MISSION_SPEEDS,  /* values are speeds, m/s, through the vessel model */
+  RC_MISSION_DEMANDS, /* values are stage 0's demand, in its unit */
+} rc_mission_form_t;
+
+/* Uncertain demand (docs/scenario.md, "Uncertain demand"): a step's value
  * may be normal with mean speed_mps[t] and standard deviation
  * speed_sd_mps[t]; draws are truncated at RC_DEMAND_Z_MAX standard
- * deviations and clamped to [0, RC_MAX_SPEED_MPS]. */
+ * deviations and clamped to [0, value_max]. */
 #define RC_DEMAND_Z_MAX 4.0
 
 /* Sea states (docs/demand.md, "Sea states"): a mission may carry up to
@@ -57,9 +77,16 @@ typedef struct {
   double sea_weight[RC_MAX_SEA_STATES];
   double sea_factor[RC_MAX_SEA_STATES];
   double sea_cdf[RC_MAX_SEA_STATES];
-  double power_per_speed3_kw; /* P = k U^3 (Eqs. 11-15 give P exactly cubic in U) */
-  double efficiency;          /* the electrical chain's eta and hotel load, for D_t */
-  double hotel_load_kw;
+  rc_mission_form_t form;
+  /* Stage 0's demand (before its own load) is value_coeff x^3 for speeds
+   * (k U^3: Eqs. 11-15 give P exactly cubic in U), value_coeff x (k = 1)
+   * for demands. */
+  double value_coeff;
+  double value_max; /* RC_MAX_SPEED_MPS or RC_MAX_DEMAND: draws are clamped here */
+  /* The chain, for every stage's demand (copied from the system). */
+  size_t stages;
+  double stage_efficiency[RC_MAX_STAGES];
+  double stage_load[RC_MAX_STAGES];
 } rc_mission_t;
 
 /* Build a mission of `steps` (1..RC_MAX_STEPS) steps from the required
@@ -70,8 +97,21 @@ typedef struct {
 rc_status_t rc_mission_build(rc_mission_t *mission, const rc_vessel_params_t *vessel,
                              const rc_system_t *sys, const double *speed_mps, size_t steps);
 
-/* Give the first `steps` steps (<= mission->steps) the speed standard
- * deviations sd_mps[] (finite, 0..RC_MAX_SPEED_MPS); later steps keep
+/* Build a demand mission of `steps` steps: stage 0's demand per step
+ * (finite, 0 .. RC_MAX_DEMAND, in its unit), every later stage's from the
+ * chain. Errors as rc_mission_build. */
+rc_status_t rc_mission_build_demands(rc_mission_t *mission, const rc_system_t *sys,
+                                     const double *demand, size_t steps);
+
+/* rc_mission_build or rc_mission_build_demands, as `form` says (`vessel`
+ * is not used for demands and may then be NULL): a mission rebuilt from
+ * new values keeps its form. */
+rc_status_t rc_mission_build_form(rc_mission_t *mission, rc_mission_form_t form,
+                                  const rc_vessel_params_t *vessel, const rc_system_t *sys,
+                                  const double *values, size_t steps);
+
+/* Give the first `steps` steps (<= mission->steps) the value standard
+ * deviations sd_mps[] (finite, 0..value_max); later steps keep
  * theirs. RC_E_INVALID_ARG for bad arguments, the mission unchanged. */
 rc_status_t rc_mission_set_speed_sd(rc_mission_t *mission, const double *sd_mps, size_t steps);
 
@@ -97,8 +137,13 @@ size_t rc_mission_sea_state_of(const rc_mission_t *mission, double u);
 /* The probability-weighted mean of the sea states' factors (1 when none). */
 double rc_mission_mean_sea_factor(const rc_mission_t *mission);
 
-/* The demand at speed `speed_mps` (>= 0) on the mission's cubic power law. */
-rc_demand_t rc_mission_demand_at(const rc_mission_t *mission, double speed_mps);
+/* The demand of every stage at value x (>= 0: a speed, or stage 0's
+ * demand), on the mission's law k x^p and its chain. */
+rc_demand_t rc_mission_demand_at(const rc_mission_t *mission, double value);
+
+/* The demand of every stage when stage 0's is `last` (the chain alone):
+ * D_0 = last + load_0, D_k = D_{k-1} / efficiency_k + load_k. */
+rc_demand_t rc_chain_demand(const rc_system_t *sys, double last);
 
 /* Key the mission's draws with `seed` for sets of up to `particles`
  * particles: demand_max[t] becomes the largest demand those particles draw

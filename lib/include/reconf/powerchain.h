@@ -1,6 +1,7 @@
-/* The power chain: groups of the electrical stage supply the demand D_t =
- * P / eta + hotel, groups of the shaft stage deliver the propulsion power P;
- * the running units of a group that have not failed share its demand in
+/* The power chain: every group supplies its stage's demand (mission.h's
+ * rc_chain_demand: in the reference, groups of the electrical stage supply
+ * D_t = P / eta + hotel, groups of the shaft stage deliver the propulsion
+ * power P); the running units of a group that have not failed share its demand in
  * proportion to their rating. What a unit delivers, how it wears and fails
  * is its kind's (kind.h). Transition T(s, a, m; theta) over a whole
  * particle set (Eqs. 7-8), shortfall and risk (Eqs. 3, 9), and the bounds
@@ -16,19 +17,17 @@
 #include "reconf/status.h"
 #include "reconf/system.h"
 
-/* D_t for a propulsion power P >= 0 (the electrical chain). */
-rc_demand_t rc_powerchain_demand(const rc_system_t *sys, double motor_power_kw);
-
-/* The power a group must deliver at a step: D_t for the electrical stage, P
- * for the shaft. */
-double rc_powerchain_group_demand_kw(const rc_system_t *sys, size_t group,
+/* What a group must deliver at a step: its stage's demand (in the
+ * reference D_t for the electrical stage, P for the shaft), in the stage's
+ * unit. */
+double rc_powerchain_group_demand(const rc_system_t *sys, size_t group,
                                      const rc_demand_t *demand);
 
-/* The power group `group` can carry with units `subset` running at the
+/* What group `group` can carry (in its stage's unit) with units `subset` running at the
  * states of particle `i` of `set`: its running units' capacities (their
  * kind's), summed in unit order. A particle is short in the group when
  * this is below the group's demand. */
-double rc_powerchain_group_capacity_kw(const rc_system_t *sys, const rc_particles_t *set, size_t i,
+double rc_powerchain_group_capacity(const rc_system_t *sys, const rc_particles_t *set, size_t i,
                                        size_t group, unsigned subset);
 
 /* Non-zero when particle `i` of `set` (end-of-step states) is short in group

@@ -14,8 +14,12 @@
 #include "reconf/vessel.h"
 
 typedef struct {
-  rc_vessel_params_t vessel;
-  rc_system_t system; /* units, models, priors, initial states, configurations */
+  rc_vessel_params_t vessel; /* used by a mission of speeds only */
+  rc_system_t system; /* its chain, units, models, priors, initial states, configurations */
+  /* The mission (mission.h): speeds through the vessel model, or stage 0's
+   * demands (`[mission] demands`); in a demand mission the speed arrays
+   * below hold demands, in stage 0's unit. */
+  rc_mission_form_t mission_form;
   size_t steps;
   double speed_mps[RC_MAX_STEPS];
   /* Uncertain demand (docs/scenario.md): one standard deviation per step,

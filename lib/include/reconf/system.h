@@ -4,8 +4,9 @@
  * choose from, step by step. docs/system.md explains how to describe one.
  *
  * Every group is of one kind (kind.h: its units' failure model) and
- * delivers to one stage of the chain: the shaft power P the mission asks
- * for, or the electrical demand D_t = P / eta + hotel that feeds it. The
+ * delivers to one stage of the chain (rc_stage_t): in the reference the
+ * shaft power P the mission asks for, or the electrical demand D_t = P /
+ * eta + hotel that feeds it; in general any named quantity. The
  * reference vessel is the system with groups `engine` (E1, E2, boost_leak
  * generators) and `motor` (M1, M2, eccentricity motors):
  * rc_system_reference().
@@ -53,25 +54,25 @@ typedef struct {
   double min_off_steps;
 } rc_unit_t;
 
-/* The stages of the power chain a group may deliver to: the mission's own
- * demand (the shaft power P), and the stage that feeds it (the electrical
- * demand D_t = P / eta + hotel). */
-typedef enum {
-  RC_STAGE_SHAFT,
-  RC_STAGE_ELECTRICAL,
-  RC_STAGES
+/* The chain's stages (docs/system.md, "The chain"): stage 0 is the
+ * mission's, whose demand the mission gives at every step; stage k > 0
+ * feeds stage k - 1, so its demand is D_k = D_{k-1} / efficiency_k +
+ * load_k. Each stage carries one named quantity in its own unit ("shaft",
+ * kW; "flow", m^3/h). The reference chain: shaft (P, the motors') fed by
+ * electrical (D_t = P / eta + hotel, the generators'). */
+#define RC_MAX_STAGES 4
+#define RC_STAGE_UNIT_MAX 16 /* "m^3/h", NUL included */
+typedef struct {
+  char name[RC_NAME_MAX];
+  char unit[RC_STAGE_UNIT_MAX];
+  double efficiency; /* of its conversion into stage k - 1, in (0, 1]; 1 for stage 0 */
+  double load;       /* its own load, drawn whatever the stage it feeds asks; 0 for stage 0 */
 } rc_stage_t;
-
-/* A stage's name ("shaft", "electrical"; "?" otherwise), and the stage of
- * a name: non-zero when it is one. A kind's `delivers` and a scenario's
- * `delivers =` are these names. */
-const char *rc_stage_name(rc_stage_t stage);
-int rc_stage_parse(const char *name, rc_stage_t *out);
 
 typedef struct {
   char name[RC_NAME_MAX];
   const rc_kind_t *kind; /* its units' failure model (kind.h) */
-  rc_stage_t stage;      /* what it delivers */
+  size_t stage;          /* the chain stage it delivers (its index in sys->stage) */
   size_t first_unit;     /* its units are first_unit .. first_unit + units - 1 */
   size_t units;          /* 1 .. RC_MAX_GROUP_UNITS */
 } rc_group_t;
@@ -83,16 +84,12 @@ typedef struct {
 } rc_configuration_t;
 
 typedef struct {
-  double efficiency;    /* generator-to-motor efficiency eta, in (0, 1] */
-  double hotel_load_kw; /* the ship's own load, always drawn from the generators */
-} rc_electrical_params_t;
-
-typedef struct {
   size_t groups;
   rc_group_t group[RC_MAX_GROUPS];
   size_t units;
   rc_unit_t unit[RC_MAX_UNITS];
-  rc_electrical_params_t electrical;
+  size_t stages; /* 1 .. RC_MAX_STAGES */
+  rc_stage_t stage[RC_MAX_STAGES];
   size_t state_dim; /* == units */
   size_t param_dim;
   /* The configurations, in enumeration order (first group's subset most
@@ -106,6 +103,14 @@ typedef struct {
    * number; 0: no limit. */
   double max_switches;
 } rc_system_t;
+
+/* The index of the stage with this name in `sys`'s chain, or -1. */
+int rc_system_find_stage(const rc_system_t *sys, const char *name);
+
+/* Set the chain to the reference's: shaft (kW) fed by electrical (kW) with
+ * efficiency eta 0.85 and hotel load 6 kW. */
+void rc_system_reference_chain(rc_system_t *sys);
+
 
 /* A unit's kind, its state at step 0 in dimension d of its own (0 ..
  * kind->states - 1), and the prior of its parameter d. */

@@ -50,6 +50,16 @@ rc_status_t rc_message_mission_apply(rc_mission_state_t *state, const reconf_mis
                                      const rc_vessel_params_t *vessel, const rc_system_t *sys,
                                      char *why, size_t why_size);
 
+/* The same for a mission of either form (mission.h): for a demand mission
+ * the message's speed_mps[] and speed_sd_mps[] are stage 0's demands and
+ * their standard deviations, in its unit, 0 to RC_MAX_DEMAND, and the sea
+ * states' factors scale the demands (the vessel is not used).
+ * rc_message_mission_apply is this with RC_MISSION_SPEEDS. */
+rc_status_t rc_message_mission_apply_form(rc_mission_state_t *state, const reconf_mission_t *msg,
+                                          rc_mission_form_t form,
+                                          const rc_vessel_params_t *vessel,
+                                          const rc_system_t *sys, char *why, size_t why_size);
+
 /* Decoding raw packet bytes. Every decoder below first checks the bytes
  * against the type's wire layout with the daemon's limits (rc_wire_check,
  * reconf/wire.h: the LCM type hash, every count inside its bounds and
