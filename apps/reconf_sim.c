@@ -319,9 +319,10 @@ static const app_options_spec_t options_spec = {
     .prog = "reconf-sim",
     .synopsis = "[options]",
     .description = "Closed-loop simulation of a mission under a reconfiguration policy.",
-    .epilogue = "Per step, the table and --csv give step, speed_mps, power_kw, configuration,\n"
-                "risk, the quartiles of every unit's state (E1_leak_area_m2_q25, ...),\n"
-                "decision_s and status (planned, or why a fallback was taken).\n"
+    .epilogue = "Per step, the table and --csv give step, speed_mps, power_kw (a demand\n"
+                "mission: demand, stage0), configuration, risk, the quartiles of every\n"
+                "unit's state (E1_leak_area_m2_q25, ...), decision_s and status (planned,\n"
+                "or why a fallback was taken).\n"
                 "Exit status: 0 done, 1 failure while running, 2 bad input.",
     .table = option_table,
     .count = sizeof option_table / sizeof option_table[0],
@@ -406,14 +407,19 @@ typedef struct {
   const rc_system_t *sys;
   char state_name[RC_MAX_UNITS][RC_NAME_MAX + 16]; /* "E1_leak_area_m2" */
   int configuration_width;
+  /* The step's value and stage 0's demand: speed_mps and power_kw for a
+   * vessel's mission, demand and stage0 for a demand mission. */
+  const char *value_label, *demand_label;
 } columns_t;
 
 static const char *const quartile_suffix[3] = {"q25", "q50", "q75"};
 #define QUARTILE_WIDTH 9 /* "%.3e" */
 #define UNIT_SPAN (3 * QUARTILE_WIDTH + 2)
 
-static void columns_init(columns_t *c, const rc_system_t *sys) {
+static void columns_init(columns_t *c, const rc_system_t *sys, rc_mission_form_t form) {
   c->sys = sys;
+  c->value_label = form == RC_MISSION_DEMANDS ? "demand" : "speed_mps";
+  c->demand_label = form == RC_MISSION_DEMANDS ? "stage0" : "power_kw";
   c->configuration_width = (int)strlen("configuration");
   for (size_t i = 0; i < sys->configurations; i++) {
     char name[RC_CONFIGURATION_NAME_MAX];
@@ -449,7 +455,8 @@ static void print_header(const columns_t *c) {
     printf("%*s%s", pad, "", c->state_name[u]);
     column += pad + len;
   }
-  printf("\n%4s %9s %9s %-*s %6s", "step", "speed_mps", "power_kw", c->configuration_width,
+  printf("\n%4s %9s %9s %-*s %6s", "step", c->value_label, c->demand_label,
+         c->configuration_width,
          "configuration", "risk");
   for (size_t u = 0; u < c->sys->units; u++) {
     for (int k = 0; k < 3; k++) {
@@ -474,7 +481,7 @@ static void print_row(const columns_t *c, const step_row_t *row) {
 }
 
 static void csv_header(FILE *f, const columns_t *c) {
-  fprintf(f, "step,speed_mps,power_kw,configuration,risk");
+  fprintf(f, "step,%s,%s,configuration,risk", c->value_label, c->demand_label);
   for (size_t u = 0; u < c->sys->units; u++) {
     for (int k = 0; k < 3; k++) {
       fprintf(f, ",%s_%s", c->state_name[u], quartile_suffix[k]);
@@ -898,7 +905,7 @@ static void print_explanation(const options_t *o, const rc_system_t *sys, const 
          o->explain_step, r->alternative_count, (unsigned long long)r->explained_iterations,
          app_objective_names[o->objective]);
   columns_t columns;
-  columns_init(&columns, sys);
+  columns_init(&columns, sys, r->scenario->mission_form);
   const int width = columns.configuration_width;
   printf("%6s %-*s %10s %10s %17s %8s %10s %s\n", "chosen", width, "configuration", "visits",
          "value", "continuation_risk", "success", "loss", "in_search");
@@ -927,7 +934,7 @@ static int run(const options_t *o, const rc_scenario_t *scenario, const rc_missi
   }
   const int table = !o->quiet;
   static columns_t columns;
-  columns_init(&columns, sys);
+  columns_init(&columns, sys, r->scenario->mission_form);
   if (table) {
     printf("reconf-sim: %zu steps, %zu particles (%s), seed %llu, policy %s, monitor %s\n",
            mission->steps, o->particles, particle_set_names[o->particle_set],
