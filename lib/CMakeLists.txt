@@ -22,6 +22,7 @@ add_library(reconf STATIC
   src/improve.c
   src/kind.c
   src/kinds/boost_leak.c
+  src/kinds/centrifugal_pump.c
   src/kinds/eccentricity.c
   src/lowdisc.c
   src/objective.c
