@@ -50,3 +50,8 @@ reconf_strict(reconf-reference)
 add_executable(reconf-propagation reconf_propagation.c)
 target_link_libraries(reconf-propagation PRIVATE reconf_suite)
 reconf_strict(reconf-propagation)
+# One unit of a kind over a load profile, as CSV (docs/kinds.md; the
+# agreement tests against ProgPy, tests/python/test_progpy_*.py).
+add_executable(reconf-kind reconf_kind.c)
+target_link_libraries(reconf-kind PRIVATE reconf_app_common)
+reconf_strict(reconf-kind)

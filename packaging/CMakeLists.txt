@@ -71,7 +71,7 @@ endforeach()
 # --- runtime: applications, scenarios, docs ---
 # reconf-flood (hostile packets for the tests) is not installed.
 if(RECONF_BUILD_APPS)
-  set(apps reconf-sim reconf-bench reconf-reference)
+  set(apps reconf-sim reconf-bench reconf-reference reconf-kind)
   if(RECONF_WITH_LCM)
     list(APPEND apps reconfd reconf-decisions)
   endif()

@@ -522,6 +522,26 @@ static int in_range(double x, range_t range) {
   return 0;
 }
 
+/* Non-zero when number x breaks a key's range or (when bounded) its limits
+ * lo .. hi, with the message in buf: one wording for the parser and
+ * rc_scenario_set_kind_key. */
+static int value_problem(range_t range, int bounded, double lo, double hi, const char *unit,
+                         double x, char *buf, size_t size) {
+  if (!in_range(x, range)) {
+    snprintf(buf, size, "value %g %s (unit %s)", x, range_text(range), unit);
+    return 1;
+  }
+  if (bounded && (x > hi || (x != 0.0 && x < lo))) {
+    snprintf(buf, size,
+             "value %g outside the model's limits: must be %s%g to %g (unit %s; "
+             "docs/scenario.md, Limits)",
+             x, lo > 0.0 && range != RC_RANGE_POSITIVE && range != RC_RANGE_EFFICIENCY ? "0 or " : "",
+             lo, hi, unit);
+    return 1;
+  }
+  return 0;
+}
+
 static int is_list(const key_def_t *k) {
   return k->type == KEY_NUMBER ? k->max_len > 1 : k->type != KEY_KIND;
 }
@@ -703,18 +723,10 @@ static int number_item(parse_ctx_t *ctx, const char *section, const char *name,
   if (!parse_number(item, &x, &why)) {
     return fail(ctx, RC_E_PARSE, section, name, "%s in \"%s\"", why, list->value);
   }
-  if (!in_range(x, k->range)) {
-    return fail(ctx, RC_E_INVALID_ARG, section, name, "value %g %s (unit %s)", x,
-                range_text(k->range), k->info.unit);
-  }
-  if (k->bounded && (x > k->hi || (x != 0.0 && x < k->lo))) {
-    return fail(ctx, RC_E_INVALID_ARG, section, name,
-                "value %g outside the model's limits: must be %s%g to %g (unit %s; "
-                "docs/scenario.md, Limits)",
-                x, k->lo > 0.0 && k->range != RC_RANGE_POSITIVE && k->range != RC_RANGE_EFFICIENCY
-                       ? "0 or "
-                       : "",
-                k->lo, k->hi, k->info.unit);
+  char problem[160];
+  if (value_problem(k->range, k->bounded, k->lo, k->hi, k->info.unit, x, problem,
+                    sizeof problem)) {
+    return fail(ctx, RC_E_INVALID_ARG, section, name, "%s", problem);
   }
   write_double(list->base, k->offset + (*list->count)++ * sizeof(double), x);
   return 1;
@@ -1566,11 +1578,41 @@ static int unit_ok(const rc_scenario_t *s, const rc_unit_t *unit, const char **w
   return kind->check(&unit->model, s->steps, max_load(s, unit->group), why);
 }
 
+/* The key of `kind` that breaks unit block b's check over `steps` steps at
+ * `max_load`: the first whose default (the kind's) makes it pass; kind->keys
+ * when none alone does. */
+static size_t kind_culprit(const rc_kind_t *kind, const rc_kind_block_t *b, size_t steps,
+                           double max_load) {
+  rc_kind_block_t fresh;
+  kind->defaults(&fresh);
+  for (size_t j = 0; j < kind->keys; j++) {
+    const rc_kind_key_t *k = &kind->key[j];
+    rc_kind_block_t trial = *b;
+    const size_t n = k->max_len > 1 ? read_size(&fresh, k->count_offset) : 1;
+    memcpy(trial.bytes + k->offset, fresh.bytes + k->offset, n * sizeof(double));
+    if (k->max_len > 1) {
+      write_size(&trial, k->count_offset, n);
+    }
+    const char *why = NULL;
+    if (kind->check(&trial, steps, max_load, &why)) {
+      return j;
+    }
+  }
+  return kind->keys;
+}
+
 /* The key that breaks a model: the first whose default makes the check
  * pass. For the vessel (unit == SIZE_MAX) the fixed sections' keys (the
  * reference scenario's values), for a unit its kind's keys (the kind's
  * defaults). t->count when none alone does. */
 static size_t culprit_key(const key_table_t *t, const rc_scenario_t *s, size_t unit) {
+  const rc_system_t *sys = &s->system;
+  if (unit != SIZE_MAX) {
+    const rc_unit_t *u = &sys->unit[unit];
+    const rc_kind_t *kind = sys->group[u->group].kind;
+    const size_t j = kind_culprit(kind, &u->model, s->steps, max_load(s, u->group));
+    return j == kind->keys ? t->count : key_index(t, kind->name, kind->key[j].name);
+  }
   rc_scenario_t *trial = malloc(sizeof *trial);
   rc_scenario_t *ref = malloc(sizeof *ref);
   size_t found = t->count;
@@ -1580,36 +1622,18 @@ static size_t culprit_key(const key_table_t *t, const rc_scenario_t *s, size_t u
     return found;
   }
   rc_scenario_default(ref);
-  const rc_system_t *sys = &s->system;
-  const rc_kind_t *kind = unit == SIZE_MAX ? NULL : sys->group[sys->unit[unit].group].kind;
-  const int index = kind == NULL ? NO_KIND : kind_index(t, kind);
-  rc_unit_t fresh;
-  if (kind != NULL) {
-    rc_system_unit_defaults(&fresh, kind, sys->unit[unit].name);
-  }
   for (size_t i = 0; i < t->count && found == t->count; i++) {
     const key_def_t *k = &t->key[i];
-    if (k->type != KEY_NUMBER || k->kind != index) {
+    if (k->type != KEY_NUMBER || k->kind != NO_KIND) {
       continue;
     }
     *trial = *s;
-    const char *why = NULL;
-    if (kind == NULL) {
-      const size_t n = key_length(k, ref);
-      memcpy((char *)trial + k->offset, (const char *)ref + k->offset, n * sizeof(double));
-      if (k->count_offset != NO_COUNT) {
-        write_size(trial, k->count_offset, n);
-      }
-      found = vessel_ok(trial) ? i : found;
-    } else {
-      rc_unit_t *u = &trial->system.unit[unit];
-      const size_t n = key_length(k, &fresh);
-      memcpy((char *)u + k->offset, (const char *)&fresh + k->offset, n * sizeof(double));
-      if (k->count_offset != NO_COUNT) {
-        write_size(u, k->count_offset, n);
-      }
-      found = unit_ok(trial, u, &why) ? i : found;
+    const size_t n = key_length(k, ref);
+    memcpy((char *)trial + k->offset, (const char *)ref + k->offset, n * sizeof(double));
+    if (k->count_offset != NO_COUNT) {
+      write_size(trial, k->count_offset, n);
     }
+    found = vessel_ok(trial) ? i : found;
   }
   free(trial);
   free(ref);
@@ -2146,6 +2170,110 @@ size_t rc_scenario_dump(const rc_scenario_t *s, char *buf, size_t size) {
   }
   free(t);
   return w.len;
+}
+
+/* --- One unit of a kind, key by key (reconf-kind) --- */
+
+/* The error for key `key` of `kind`: no line, the kind's name as section. */
+static rc_status_t kind_key_error(rc_scenario_error_t *err, rc_status_t st, const rc_kind_t *kind,
+                                  const char *key, const char *fmt, ...) {
+  if (err != NULL) {
+    err->line = 0;
+    snprintf(err->section, sizeof err->section, "%s", kind->name);
+    snprintf(err->key, sizeof err->key, "%s", key);
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(err->message, sizeof err->message, fmt, ap);
+    va_end(ap);
+  }
+  return st;
+}
+
+/* Another list of the kind that shares k's length, or NULL. */
+static const rc_kind_key_t *length_partner(const rc_kind_t *kind, const rc_kind_key_t *k) {
+  for (size_t j = 0; k->max_len > 1 && j < kind->keys; j++) {
+    const rc_kind_key_t *o = &kind->key[j];
+    if (o != k && o->max_len > 1 && o->count_offset == k->count_offset) {
+      return o;
+    }
+  }
+  return NULL;
+}
+
+rc_status_t rc_scenario_set_kind_key(const rc_kind_t *kind, rc_kind_block_t *block,
+                                     const char *key, const char *value,
+                                     rc_scenario_error_t *err) {
+  assert(kind != NULL && block != NULL && key != NULL && value != NULL);
+  const rc_kind_key_t *k = rc_kind_find_key(kind, key);
+  if (k == NULL) {
+    return kind_key_error(err, RC_E_UNKNOWN_KEY, kind, key, "unknown key for a unit of kind %s",
+                          kind->name);
+  }
+  char buf[PENDING_MAX];
+  if (strlen(value) >= sizeof buf) {
+    return kind_key_error(err, RC_E_PARSE, kind, key, "value too long");
+  }
+  snprintf(buf, sizeof buf, "%s", value);
+  rc_kind_block_t work = *block;
+  size_t n = 0;
+  for (char *p = buf, *comma = buf; comma != NULL; p = comma + 1) {
+    comma = strchr(p, ',');
+    if (comma != NULL) {
+      *comma = '\0';
+    }
+    trim(p);
+    const char *why = NULL;
+    double x = 0.0;
+    char problem[160];
+    if (n >= k->max_len) {
+      return kind_key_error(err, RC_E_INVALID_ARG, kind, key, "more than %zu value%s",
+                            k->max_len, k->max_len == 1 ? "" : "s");
+    }
+    if (!parse_number(p, &x, &why)) {
+      return kind_key_error(err, RC_E_PARSE, kind, key, "%s in \"%s\"", why, value);
+    }
+    if (value_problem(k->range, 1, k->lo, k->hi, k->unit, x, problem, sizeof problem)) {
+      return kind_key_error(err, RC_E_INVALID_ARG, kind, key, "%s", problem);
+    }
+    rc_kind_set_value(&work, k->offset + n++ * sizeof(double), x);
+  }
+  if (k->max_len > 1) {
+    const rc_kind_key_t *partner = length_partner(kind, k);
+    const size_t had = read_size(&work, k->count_offset);
+    if (partner != NULL && n != had) {
+      return kind_key_error(err, RC_E_INVALID_ARG, kind, key,
+                            "%zu values, but %s has %zu; the two lists must have the same length",
+                            n, partner->name, had);
+    }
+    for (size_t i = n; i < k->max_len; i++) {
+      rc_kind_set_value(&work, k->offset + i * sizeof(double), 0.0); /* no stale rows */
+    }
+    write_size(&work, k->count_offset, n);
+  }
+  *block = work;
+  return RC_OK;
+}
+
+rc_status_t rc_scenario_check_kind_unit(const rc_kind_t *kind, const rc_kind_block_t *block,
+                                        size_t steps, double max_load,
+                                        rc_scenario_error_t *err) {
+  assert(kind != NULL && block != NULL);
+  const char *why = NULL;
+  const char *key = kind->check_keys ? kind->check_keys(block, &why) : NULL;
+  if (key != NULL) {
+    return kind_key_error(err, RC_E_INVALID_ARG, kind, key, "%s",
+                          why ? why : "inconsistent values");
+  }
+  why = "the model fails";
+  if (kind->check(block, steps, max_load, &why)) {
+    return RC_OK;
+  }
+  const size_t j = kind_culprit(kind, block, steps, max_load);
+  if (j == kind->keys) {
+    return kind_key_error(err, RC_E_INVALID_ARG, kind, "", "%s", why);
+  }
+  return kind_key_error(err, RC_E_INVALID_ARG, kind, kind->key[j].name,
+                        "%s with this value (the kind's default works)", why);
 }
 
 /* --- A kind's key table, for the docs --- */

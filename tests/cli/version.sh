@@ -11,7 +11,7 @@ source "$(dirname "$0")/common.bash" "$@"
 bin="$(dirname "$sim")"
 version=$(sed -n 's/^project(reconf VERSION \([0-9][0-9.]*\) .*/\1/p' "$src/CMakeLists.txt")
 [ -n "$version" ] || fail "no project(reconf VERSION ...) in $src/CMakeLists.txt"
-for app in reconf-sim reconfd reconf-bench reconf-reference reconf-decisions reconf-flood; do
+for app in reconf-sim reconfd reconf-bench reconf-reference reconf-decisions reconf-flood reconf-kind; do
   [ -x "$bin/$app" ] || fail "no $app in $bin"
   status=0
   "$bin/$app" --version >out.txt 2>err.txt || status=$?
@@ -25,7 +25,7 @@ for app in reconf-sim reconfd reconf-bench reconf-reference reconf-decisions rec
     [ "$status" -eq 1 ] || fail "$app --version to a full disk exited with $status, not 1"
   fi
 done
-for app in reconf-sim reconfd reconf-bench reconf-reference reconf-decisions; do
+for app in reconf-sim reconfd reconf-bench reconf-reference reconf-decisions reconf-kind; do
   "$bin/$app" --help >help.txt
   grep -q -- '--version' help.txt || fail "$app --help does not list --version"
 done

@@ -75,6 +75,25 @@ size_t rc_scenario_dump(const rc_scenario_t *scenario, char *buf, size_t size);
 /* Build the mission (powers and demands per step) of a scenario. */
 rc_status_t rc_scenario_mission(const rc_scenario_t *scenario, rc_mission_t *mission);
 
+/* One key of a unit of `kind` set from its text as a group section of a
+ * scenario sets it: a number, or a comma-separated list for a list key,
+ * each value checked against the key's range and limits (a list that
+ * shares its length with another keeps that length). On error *block is
+ * unchanged and *err (if not NULL) names the kind (section) and the key:
+ * RC_E_UNKNOWN_KEY, RC_E_PARSE or RC_E_INVALID_ARG. */
+rc_status_t rc_scenario_set_kind_key(const rc_kind_t *kind, rc_kind_block_t *block,
+                                     const char *key, const char *value,
+                                     rc_scenario_error_t *err);
+
+/* The checks a scenario makes on a unit once its keys are set: the kind's
+ * checks across keys, then its model check over `steps` steps with the
+ * unit carrying up to `max_load`. RC_E_INVALID_ARG with *err naming the key
+ * at fault (for the model check: the first whose default makes it work,
+ * "" when none alone does). */
+rc_status_t rc_scenario_check_kind_unit(const rc_kind_t *kind, const rc_kind_block_t *block,
+                                        size_t steps, double max_load,
+                                        rc_scenario_error_t *err);
+
 /* One documented key of the fixed sections, for docs and tests (a kind's
  * keys are in its table, kind.h). */
 typedef struct {
