@@ -249,8 +249,8 @@ static double capacity_m3s(const pump_t *p, const double *x) {
     return 0.0;
   }
   const double w = speed_limit(p, x[S_RADIAL], x[S_THRUST]);
-  const double out = flow_at(p, x[S_AREA], w) - p->leak_m3s;
-  return out > 0.0 ? out : 0.0;
+  const double q = flow_at(p, x[S_AREA], w);
+  return q > 0.0 ? q - p->leak_m3s : 0.0; /* no lift, no flow (not even the leak's) */
 }
 
 /* How a running pump spends a step: the time it runs (the step, or until
