@@ -21,6 +21,7 @@ add_library(reconf STATIC
   src/greedy_seed.c
   src/improve.c
   src/kind.c
+  src/kinds/battery_eol.c
   src/kinds/boost_leak.c
   src/kinds/eccentricity.c
   src/lowdisc.c

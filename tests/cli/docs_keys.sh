@@ -9,9 +9,11 @@
 # ([motor.M2]) overrides keys of its group's section: those keys must be
 # documented there, and their values are the unit's own, not defaults. The
 # doc must not document keys the program does not know either (but for
-# [configurations] and [maintenance], which the reference does not use, and
-# keys documented with the default `none`: empty lists, such as the sea
-# states, which a dump leaves out; tests/cli/sea_states.sh dumps them).
+# [configurations] and [maintenance], which the reference does not use, the
+# keys of kinds the reference does not use, whose tables are checked as the
+# --kind-keys output, and keys documented with the default `none`: empty
+# lists, such as the sea states, which a dump leaves out;
+# tests/cli/sea_states.sh dumps them).
 #
 # usage: bash docs_keys.sh DIR_WITH_RECONF_SIM PROJECT_SOURCE_DIR
 set -euo pipefail
@@ -103,7 +105,14 @@ awk -F'\t' '
   END {
     # [configurations] and [maintenance] appear in a dump only when the
     # system restricts its configurations, never in the reference.
-    for (k in doc) if (!(k in dumped) && k !~ /^(configurations|maintenance)\./ && doc[k] != "none") extra = extra "\n  " k
+    # A kind the reference does not use has no keys in the dump: its table
+    # is the --kind-keys output, checked above.
+    for (k in dumped) if (k ~ /^kind:/) { d = k; sub(/\..*/, "", d); used[d] = 1 }
+    for (k in doc) {
+      d = k; sub(/\..*/, "", d)
+      if (d ~ /^kind:/ && !(d in used)) continue
+      if (!(k in dumped) && k !~ /^(configurations|maintenance)\./ && doc[k] != "none") extra = extra "\n  " k
+    }
     if (missing != "") printf "keys missing from the doc (section.key):%s\n", missing
     if (wrong != "") printf "keys whose documented default is wrong:%s\n", wrong
     if (extra != "") printf "keys in the doc that --dump-scenario does not know:%s\n", extra

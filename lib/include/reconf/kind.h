@@ -225,7 +225,8 @@ typedef struct {
   const rc_kind_t *kind[RC_KINDS_MAX];
 } rc_kinds_t;
 
-/* A registry with the built-in kinds: boost_leak and eccentricity. */
+/* A registry with the built-in kinds: boost_leak, eccentricity,
+ * battery_eol and paris_crack. */
 void rc_kinds_builtin(rc_kinds_t *kinds);
 
 /* Add a kind (kept by pointer: it must outlive every system that uses it).
@@ -239,5 +240,6 @@ const rc_kind_t *rc_kinds_find(const rc_kinds_t *kinds, const char *name);
 /* The built-in kinds' tables. */
 extern const rc_kind_t rc_kind_boost_leak;
 extern const rc_kind_t rc_kind_eccentricity;
+extern const rc_kind_t rc_kind_battery_eol;
 
 #endif

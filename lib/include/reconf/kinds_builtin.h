@@ -29,6 +29,41 @@ typedef struct {
   double reading_log_sd;       /* sd of an eccentricity reading's log */
 } rc_eccentricity_t;
 
+/* A battery pack whose cells age with the charge through them (ProgPy's
+ * BatteryElectroChemEOL, docs/kind_battery_eol.md): three states per cell
+ * (qMax, Ro, D), two parameters (q_fade = -wq, wr). */
+typedef struct {
+  double series, parallel;     /* cells in series, strings in parallel */
+  double cell_voltage_v;       /* nominal cell voltage */
+  double max_sag_v;            /* largest allowed drop across a cell's Ro */
+  double rated_power_kw;       /* the pack's power electronics limit */
+  double usable_fraction;      /* share of a full cell's charge a step may use */
+  double step_hours;           /* duration of one mission step (group-wide) */
+  double q_fade_mean, q_fade_sd; /* prior of q_fade = -wq, C lost per C through */
+  double wr_mean, wr_sd;       /* prior of wr, ohm per C through */
+  double wd;                   /* s per C through */
+  double qmax_c, ro_ohm, d_s;  /* a cell's state at step 0 */
+  double new_qmax_c;           /* a new cell's qMax (wear 0) */
+  double qmax_threshold_c;     /* failed below it (InsufficientCapacity) */
+  double reading_sd_c;         /* noise of a qMax reading (capacity estimation) */
+} rc_battery_eol_t;
+
+/* A drive unit whose shaft grows a fatigue crack by Paris' law (ProgPy's
+ * ParisLawCrackGrowth, docs/kind_paris_crack.md): one state (the crack
+ * length), one parameter (Paris' c). */
+typedef struct {
+  double rated_power_kw;        /* delivered until the crack reaches its limit */
+  double stress_per_kw;         /* nominal stress range per kW carried, MPa/kW */
+  double geometry_factor;       /* Y in dK = Y dS sqrt(pi a) */
+  double paris_m;               /* Paris exponent m */
+  double cycles_per_hour;       /* stress cycles per hour of operation (dN/dt) */
+  double step_hours;            /* duration of one mission step (group-wide) */
+  double c_mean, c_sd;          /* prior of Paris' c */
+  double crack_m;               /* crack length at step 0 */
+  double crack_limit_m;         /* failed above it (CGF) */
+  double reading_sd_m;          /* noise of a crack-length reading (inspection) */
+} rc_paris_crack_t;
+
 /* A unit's block copied out as its kind's struct, and back in (the caller
  * knows the kind; kind.h says why a block is copied, not cast). */
 static inline rc_boost_leak_t rc_boost_leak_get(const rc_kind_block_t *block) {
