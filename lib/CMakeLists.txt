@@ -21,6 +21,7 @@ add_library(reconf STATIC
   src/greedy_seed.c
   src/improve.c
   src/kind.c
+  src/kinds/battery_eol.c
   src/kinds/boost_leak.c
   src/kinds/centrifugal_pump.c
   src/kinds/eccentricity.c

@@ -225,8 +225,8 @@ typedef struct {
   const rc_kind_t *kind[RC_KINDS_MAX];
 } rc_kinds_t;
 
-/* A registry with the built-in kinds: boost_leak, eccentricity and
- * centrifugal_pump. */
+/* A registry with the built-in kinds: boost_leak, eccentricity,
+ * battery_eol, paris_crack and centrifugal_pump. */
 void rc_kinds_builtin(rc_kinds_t *kinds);
 
 /* Add a kind (kept by pointer: it must outlive every system that uses it).
@@ -240,6 +240,7 @@ const rc_kind_t *rc_kinds_find(const rc_kinds_t *kinds, const char *name);
 /* The built-in kinds' tables. */
 extern const rc_kind_t rc_kind_boost_leak;
 extern const rc_kind_t rc_kind_eccentricity;
+extern const rc_kind_t rc_kind_battery_eol;
 extern const rc_kind_t rc_kind_centrifugal_pump;
 
 #endif
