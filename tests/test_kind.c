@@ -19,16 +19,7 @@ static void the_built_in_tables_are_sound(void **state) {
   assert_int_equal(kinds.count, 4); /* boost_leak, eccentricity, battery_eol, centrifugal_pump */
   for (size_t i = 0; i < kinds.count; i++) {
     const char *why = NULL;
-    /* The pump delivers "flow", a stage the chain does not name yet (issue
-     * 25 part 2): its table is sound once its stage is one of today's. */
-    rc_kind_t copy = *kinds.kind[i];
-    rc_stage_t stage;
-    if (!rc_stage_parse(copy.delivers, &stage)) {
-      assert_string_equal(copy.name, "centrifugal_pump");
-      assert_false(rc_kind_valid(&copy, NULL));
-      copy.delivers = "shaft";
-    }
-    if (!rc_kind_valid(&copy, &why)) {
+    if (!rc_kind_valid(kinds.kind[i], &why)) {
       fail_msg("%s: %s", kinds.kind[i]->name, why);
     }
     assert_ptr_equal(rc_kinds_find(&kinds, kinds.kind[i]->name), kinds.kind[i]);

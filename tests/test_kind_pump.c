@@ -21,14 +21,10 @@ static void fresh(rc_kind_block_t *b, double *x) {
   }
 }
 
-static void the_table_is_sound_but_for_its_stage(void **state) {
+static void the_table_is_sound(void **state) {
   (void)state;
   const char *why = NULL;
-  rc_kind_t copy = *K;
-  assert_false(rc_kind_valid(K, &why)); /* "flow" is not a stage name yet */
-  assert_non_null(strstr(why, "delivers"));
-  copy.delivers = "shaft";
-  if (!rc_kind_valid(&copy, &why)) {
+  if (!rc_kind_valid(K, &why)) {
     fail_msg("%s", why);
   }
   assert_int_equal(K->states, 8);
@@ -249,7 +245,7 @@ static void keys_out_of_range_are_refused_by_name(void **state) {
 
 int main(void) {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(the_table_is_sound_but_for_its_stage),
+      cmocka_unit_test(the_table_is_sound),
       cmocka_unit_test(a_new_pump_delivers_its_rating_and_wears_with_flow),
       cmocka_unit_test(each_limit_fails_the_pump),
       cmocka_unit_test(the_vectorised_forms_are_the_point_forms),
