@@ -24,6 +24,7 @@ add_library(reconf STATIC
   src/kinds/battery_eol.c
   src/kinds/boost_leak.c
   src/kinds/eccentricity.c
+  src/kinds/paris_crack.c
   src/lowdisc.c
   src/objective.c
   src/planner.c

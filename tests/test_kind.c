@@ -16,7 +16,7 @@ static void the_built_in_tables_are_sound(void **state) {
   (void)state;
   rc_kinds_t kinds;
   rc_kinds_builtin(&kinds);
-  assert_int_equal(kinds.count, 3); /* boost_leak, eccentricity, battery_eol */
+  assert_int_equal(kinds.count, 4); /* boost_leak, eccentricity, battery_eol, paris_crack */
   for (size_t i = 0; i < kinds.count; i++) {
     const char *why = NULL;
     if (!rc_kind_valid(kinds.kind[i], &why)) {
@@ -123,7 +123,7 @@ static void the_registry_refuses_unsound_tables_and_repeated_names(void **state)
     if (why == NULL || strstr(why, needle[c]) == NULL) {
       fail_msg("case %d: '%s' does not say '%s'", c, why ? why : "(none)", needle[c]);
     }
-    assert_int_equal(kinds.count, 3); /* unchanged */
+    assert_int_equal(kinds.count, 4); /* unchanged */
     assert_false(rc_kind_valid(&b.kind, NULL)); /* why may be NULL */
   }
   assert_false(rc_kind_valid(NULL, NULL));
@@ -399,7 +399,8 @@ static void a_registered_kind_describes_a_group_and_is_planned(void **state) {
   rc_scenario_default(&s);
   rc_scenario_error_t err;
   assert_int_equal(rc_scenario_parse(&s, text, &err), RC_E_INVALID_ARG); /* not registered */
-  assert_non_null(strstr(err.message, "unknown kind \"steady\": one of boost_leak, eccentricity, battery_eol"));
+  assert_non_null(strstr(err.message, "unknown kind \"steady\": one of boost_leak, eccentricity, battery_eol, "
+                                       "paris_crack"));
   rc_kinds_t kinds;
   rc_kinds_builtin(&kinds);
   const char *why = NULL;

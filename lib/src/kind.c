@@ -119,8 +119,9 @@ const rc_kind_key_t *rc_kind_find_key(const rc_kind_t *kind, const char *name) {
 }
 
 void rc_kinds_builtin(rc_kinds_t *kinds) {
-  *kinds = (rc_kinds_t){.count = 3,
-                        .kind = {&rc_kind_boost_leak, &rc_kind_eccentricity, &rc_kind_battery_eol}};
+  *kinds = (rc_kinds_t){.count = 4,
+                        .kind = {&rc_kind_boost_leak, &rc_kind_eccentricity, &rc_kind_battery_eol,
+                                 &rc_kind_paris_crack}};
 }
 
 rc_status_t rc_kinds_add(rc_kinds_t *kinds, const rc_kind_t *kind, const char **why) {

@@ -241,5 +241,6 @@ const rc_kind_t *rc_kinds_find(const rc_kinds_t *kinds, const char *name);
 extern const rc_kind_t rc_kind_boost_leak;
 extern const rc_kind_t rc_kind_eccentricity;
 extern const rc_kind_t rc_kind_battery_eol;
+extern const rc_kind_t rc_kind_paris_crack;
 
 #endif
