@@ -97,6 +97,16 @@ static void a_runaway_crack_is_held_and_failed(void **state) {
   const char *why = NULL;
   assert_false(kind->check(&b, 10, 1e300, &why)); /* dK^m overflows */
   assert_non_null(strstr(why, "overflows"));
+  /* As a scenario checks a unit: the key whose default makes it work, or
+   * none when no default alone does. */
+  rc_scenario_error_t err;
+  assert_int_equal(rc_scenario_check_kind_unit(kind, &b, 10, 1e300, &err), RC_E_INVALID_ARG);
+  assert_string_equal(err.key, "");
+  assert_non_null(strstr(err.message, "overflows"));
+  assert_int_equal(rc_scenario_set_kind_key(kind, &b, "paris_m", "10", &err), RC_OK);
+  assert_int_equal(rc_scenario_check_kind_unit(kind, &b, 10, 1e35, &err), RC_E_INVALID_ARG);
+  assert_string_equal(err.key, "paris_m");
+  assert_non_null(strstr(err.message, "the kind's default works"));
 }
 
 /* Failed strictly beyond crack_limit (ProgPy's CGF); wear a / limit. */
@@ -189,6 +199,32 @@ static void a_scenario_refuses_bad_keys_naming_them(void **state) {
   free(s);
 }
 
+/* rc_scenario_set_kind_key on a list (a boost leak's Table 3 columns,
+ * which share one length): the same length is taken, another refused. */
+static void a_list_key_keeps_the_length_it_shares(void **state) {
+  (void)state;
+  rc_kind_block_t b;
+  rc_kind_boost_leak.defaults(&b);
+  const size_t n = rc_boost_leak_get(&b).engine.vibration_points;
+  char text[512] = "", item[32];
+  for (size_t i = 0; i < n; i++) {
+    snprintf(item, sizeof item, "%s%zu", i ? ", " : "", 100 * (i + 1));
+    strncat(text, item, sizeof text - strlen(text) - 1);
+  }
+  rc_scenario_error_t err;
+  assert_int_equal(rc_scenario_set_kind_key(&rc_kind_boost_leak, &b, "vibration_speed_rpm", text,
+                                            &err),
+                   RC_OK);
+  assert_true(rc_boost_leak_get(&b).engine.vibration_speed_rpm[n - 1] == 100.0 * (double)n);
+  assert_int_equal(rc_scenario_set_kind_key(&rc_kind_boost_leak, &b, "vibration_speed_rpm", "1, 2",
+                                            &err),
+                   RC_E_INVALID_ARG);
+  assert_non_null(strstr(err.message, "vibration_factor"));
+  assert_int_equal(rc_scenario_set_kind_key(&rc_kind_boost_leak, &b, "vibration_factor", "1,,2",
+                                            &err),
+                   RC_E_PARSE);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(the_table_is_sound_and_built_in),
@@ -197,6 +233,7 @@ int main(void) {
       cmocka_unit_test(capacity_and_failure_follow_the_crack_limit),
       cmocka_unit_test(the_vectorised_step_is_point_step),
       cmocka_unit_test(a_scenario_refuses_bad_keys_naming_them),
+      cmocka_unit_test(a_list_key_keeps_the_length_it_shares),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
