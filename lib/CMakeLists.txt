@@ -25,6 +25,7 @@ add_library(reconf STATIC
   src/kinds/boost_leak.c
   src/kinds/centrifugal_pump.c
   src/kinds/eccentricity.c
+  src/kinds/paris_crack.c
   src/lowdisc.c
   src/objective.c
   src/planner.c

@@ -242,5 +242,6 @@ extern const rc_kind_t rc_kind_boost_leak;
 extern const rc_kind_t rc_kind_eccentricity;
 extern const rc_kind_t rc_kind_battery_eol;
 extern const rc_kind_t rc_kind_centrifugal_pump;
+extern const rc_kind_t rc_kind_paris_crack;
 
 #endif
