@@ -467,6 +467,38 @@ static void a_registered_kind_describes_a_group_and_is_planned(void **state) {
   fixture_set_free(&set);
 }
 
+/* A kind built while a program runs gives its defaults as data: a group of
+ * it starts from a copy of that block, and a kind with neither is refused. */
+static void a_kind_may_give_its_defaults_as_a_block(void **state) {
+  (void)state;
+  static rc_kind_block_t block;
+  memset(&block, 0, sizeof block);
+  *(steady_t *)(void *)block.bytes = (steady_t){12.0, 0.5, 0.5, 0.1, 0.01};
+  rc_kind_t data = steady_kind;
+  data.name = "steady_data";
+  data.defaults = NULL;
+  data.default_block = &block;
+  rc_kinds_t kinds;
+  rc_kinds_builtin(&kinds);
+  const char *why = NULL;
+  assert_int_equal(rc_kinds_add(&kinds, &data, &why), RC_OK);
+  rc_scenario_t s;
+  rc_scenario_default(&s);
+  rc_scenario_error_t err;
+  static const char text[] = "[motor]\nkind = steady_data\nunits = S1, S2\n[motor.S2]\n"
+                             "rated_power_kw = 40\n";
+  if (rc_scenario_parse_kinds(&s, text, &kinds, &err) != RC_OK) {
+    fail_msg("line %d [%s] %s: %s", err.line, err.section, err.key, err.message);
+  }
+  assert_true(steady(&s.system.unit[2].model)->rated_kw == 12.0);
+  assert_true(steady(&s.system.unit[2].model)->level == 0.5);
+  assert_true(steady(&s.system.unit[3].model)->rated_kw == 40.0);
+  data.default_block = NULL;
+  data.name = "steady_none";
+  assert_int_equal(rc_kinds_add(&kinds, &data, &why), RC_E_INVALID_ARG);
+  assert_non_null(strstr(why, "default block"));
+}
+
 /* The chain's sharing for a kind with failed() and no vectorised forms:
  * a failed unit carries nothing and its share goes to the others. */
 static void a_failed_unit_of_any_kind_hands_its_share_on(void **state) {
@@ -658,6 +690,7 @@ int main(void) {
       cmocka_unit_test(a_registered_kind_describes_a_group_and_is_planned),
       cmocka_unit_test(a_failed_unit_of_any_kind_hands_its_share_on),
       cmocka_unit_test(a_kinds_key_table_is_printed_from_its_table),
+      cmocka_unit_test(a_kind_may_give_its_defaults_as_a_block),
       cmocka_unit_test(the_power_chain_factory_refuses_what_it_cannot_build),
       cmocka_unit_test(the_chain_refuses_bad_workspaces_and_steps),
       cmocka_unit_test(a_stage_and_the_dimensions_are_checked_when_read),

@@ -136,6 +136,11 @@ struct rc_kind {
 
   /* The block of a unit nobody has described: every key at its default. */
   void (*defaults)(rc_kind_block_t *block);
+  /* The same as data, used when `defaults` is NULL: a kind built while the
+   * program runs (a Python kind, docs/python.md) has no function of its own
+   * to write it, and its block carries what its functions need to find
+   * their kind (they are given only the block). */
+  const rc_kind_block_t *default_block;
   /* The model at the block's extremes, once every key is in its range and
    * limits: non-zero when it works over a mission of `steps` steps with a
    * unit carrying up to `max_load` (and up to its rating); else 0 with *why
