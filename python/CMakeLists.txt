@@ -8,6 +8,7 @@ find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module NumPy
 python_add_library(_reconf MODULE WITH_SOABI
   src/module.c
   src/filter.c
+  src/kinds.c
   src/particles.c
   src/planning.c
   src/scenario.c

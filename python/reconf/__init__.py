@@ -22,6 +22,8 @@ from ._reconf import (
     Error,
     Filter,
     InputError,
+    KindError,
+    KindTable,
     Particles,
     Rng,
     Scenario,
@@ -30,9 +32,12 @@ from ._reconf import (
     planner_defaults,
 )
 from . import _reconf
+from .kinds import Key, Kind, Param, State
+from .progpy_kind import progpy_kind
 
 __all__ = [
-    "Error", "InputError", "Rng", "Scenario", "Particles", "Filter", "Plan", "Simulation",
+    "Error", "InputError", "KindError", "Kind", "Key", "State", "Param", "KindTable",
+    "progpy_kind", "Rng", "Scenario", "Particles", "Filter", "Plan", "Simulation",
     "load", "plan", "simulate", "planner_defaults", "monitor_defaults",
     "TRUTH_STREAM", "MONITOR_STREAM", "MAX_PARTICLES", "MAX_STEPS", "MAX_THREADS",
     "MAX_SCENARIO_BYTES", "__version__",
@@ -48,9 +53,10 @@ def _file_error(path: str, why: str) -> InputError:
     return err
 
 
-def load(path: "os.PathLike[str] | str") -> Scenario:
+def load(path: "os.PathLike[str] | str", kinds=None) -> Scenario:
     """The scenario or system file at `path`, applied on top of the built-in
-    reference (as reconf-sim --scenario). Only a regular file of at most
+    reference (as reconf-sim --scenario); `kinds`: reconf.Kind objects its
+    groups may name besides the built-in kinds. Only a regular file of at most
     MAX_SCENARIO_BYTES of UTF-8 text is read; a FIFO or device is refused
     without blocking. Raises InputError with the library's
     'path:line: [section] key: message' for bad contents."""
@@ -70,7 +76,7 @@ def load(path: "os.PathLike[str] | str") -> Scenario:
         text = data.decode("utf-8")
     except UnicodeDecodeError as exc:
         raise _file_error(path, f"not UTF-8 text ({exc.reason} at byte {exc.start})") from None
-    return Scenario(text, path=path)
+    return Scenario(text, path=path, kinds=kinds)
 
 
 @dataclass(frozen=True)

@@ -59,14 +59,41 @@ int ext_rng_arg(PyObject *arg, rc_rng_t *local, rc_rng_t **out);
  * (rc_particle_set_parse). -1 with ValueError otherwise. */
 int ext_particle_set_arg(PyObject *arg, rc_particle_set_t *out);
 
+/* --- Kinds written in Python (kinds.c) --- */
+
+/* reconf.KindError (Error): a Python kind's code failed. */
+extern PyObject *ext_kind_error;
+
+/* reconf.KindTable: the C table of a reconf.Kind, its functions calling
+ * the kind's methods. */
+typedef struct ext_kind ext_kind_t;
+extern PyTypeObject ext_kind_type;
+
+/* The table of a made KindTable, or NULL. */
+const rc_kind_t *ext_kind_table(PyObject *table);
+
+/* Forget the errors the tables of `kinds` (a tuple of KindTable, or NULL)
+ * kept; call before running the library with them. */
+void ext_kinds_reset(PyObject *kinds);
+
+/* After the library returned: when a table kept an error, raise it (in
+ * place of any exception set) and return -1; else 0. */
+int ext_kinds_raise(PyObject *kinds);
+
 /* --- Scenarios (scenario.c) --- */
 
 typedef struct {
   PyObject_HEAD
   rc_scenario_t *scenario;
   rc_mission_t mission;
-  PyObject *path; /* str: where it came from ("<reference>", a file, "<text>") */
+  PyObject *path;  /* str: where it came from ("<reference>", a file, "<text>") */
+  PyObject *kinds; /* tuple of KindTable the scenario was parsed with (they must outlive it) */
 } ext_scenario_t;
+
+/* Reset, and after the library returned raise, the errors of the
+ * scenario's Python kinds (ext_kinds_reset, ext_kinds_raise). */
+#define EXT_KINDS_RESET(sc) ext_kinds_reset((sc)->kinds)
+#define EXT_KINDS_RAISE(sc) ext_kinds_raise((sc)->kinds)
 
 extern PyTypeObject ext_scenario_type;
 

@@ -136,11 +136,15 @@ static PyObject *filter_step(PyObject *self, PyObject *args, PyObject *kwargs) {
   rc_status_t st;
   rc_rng_t *rng = &((ext_rng_t *)f->rng)->rng, work = *rng;
   f->busy = 1;
+  EXT_KINDS_RESET(sc);
   Py_BEGIN_ALLOW_THREADS;
   st = rc_filter_step(f->filter, &f->set.set, c, &sc->mission.demand[step], reading, &work);
   Py_END_ALLOW_THREADS;
   f->busy = 0;
   *rng = work;
+  if (EXT_KINDS_RAISE(sc) != 0) {
+    return NULL;
+  }
   if (st != RC_OK) {
     return ext_raise(st, "Filter.step",
                      st == RC_E_INVALID_ARG ? "a reading that is not finite, or an eccentricity "

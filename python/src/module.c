@@ -1,7 +1,7 @@
 /* reconf._reconf: the module itself. It defines the two exception classes,
  * the random generator type and the helpers for keyword arguments, and
  * registers every type and function of the other sources (scenario.c,
- * particles.c, planning.c, simulate.c, filter.c). */
+ * particles.c, planning.c, simulate.c, filter.c, kinds.c). */
 #define RECONF_EXT_MODULE_C
 #include "ext.h"
 
@@ -223,13 +223,23 @@ static int add_exceptions(PyObject *module) {
                                 bases, NULL)
                           : NULL;
   Py_XDECREF(bases);
-  if (ext_input_error == NULL) {
+  ext_kind_error = ext_input_error ? PyErr_NewExceptionWithDoc(
+                                         "reconf.KindError",
+                                         "A kind written in Python failed (an exception, a result "
+                                         "of the wrong shape or dtype, a NaN):\nthe message names "
+                                         "the kind and the call. Attributes: kind, call; the\n"
+                                         "user's exception, if any, is its __cause__.",
+                                         ext_error, NULL)
+                                   : NULL;
+  if (ext_kind_error == NULL) {
     return -1;
   }
   Py_INCREF(ext_error);
   Py_INCREF(ext_input_error);
+  Py_INCREF(ext_kind_error);
   return PyModule_AddObject(module, "Error", ext_error) < 0 ||
-                 PyModule_AddObject(module, "InputError", ext_input_error) < 0
+                 PyModule_AddObject(module, "InputError", ext_input_error) < 0 ||
+                 PyModule_AddObject(module, "KindError", ext_kind_error) < 0
              ? -1
              : 0;
 }
@@ -261,7 +271,8 @@ PyMODINIT_FUNC PyInit__reconf(void) {
       add_type(module, &ext_rng_type, "Rng") < 0 ||
       add_type(module, &ext_scenario_type, "Scenario") < 0 ||
       add_type(module, &ext_particles_type, "Particles") < 0 ||
-      add_type(module, &ext_filter_type, "Filter") < 0) {
+      add_type(module, &ext_filter_type, "Filter") < 0 ||
+      add_type(module, &ext_kind_type, "KindTable") < 0) {
     Py_DECREF(module);
     return NULL;
   }

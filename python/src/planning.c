@@ -154,11 +154,14 @@ PyObject *ext_plan(PyObject *self, PyObject *args, PyObject *kwargs) {
    * the same Rng meanwhile without a race (and sees its state of before). */
   rc_status_t st;
   rc_rng_t work = *rng;
+  EXT_KINDS_RESET(sc);
   Py_BEGIN_ALLOW_THREADS;
   st = rc_parallel_plan(ep.par, &root.set, &sc->mission, step, previous, &work, plan);
   Py_END_ALLOW_THREADS;
   *rng = work;
-  out = st == RC_OK ? ext_plan_dict(&sc->scenario->system, plan) : ext_raise(st, "plan", NULL);
+  out = EXT_KINDS_RAISE(sc) ? NULL
+        : st == RC_OK       ? ext_plan_dict(&sc->scenario->system, plan)
+                            : ext_raise(st, "plan", NULL);
 done:
   ext_planner_close(&ep);
   ext_set_free(&root);

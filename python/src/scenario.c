@@ -11,6 +11,7 @@ static void scenario_dealloc(PyObject *self) {
   ext_scenario_t *s = (ext_scenario_t *)self;
   PyMem_Free(s->scenario);
   Py_XDECREF(s->path);
+  Py_XDECREF(s->kinds);
   Py_TYPE(self)->tp_free(self);
 }
 
@@ -32,13 +33,57 @@ static void raise_parse_error(rc_status_t st, PyObject *path, const rc_scenario_
   }
 }
 
+/* The KindTables of a `kinds` argument (None, or a sequence of KindTable
+ * or of objects whose table() makes one: reconf.Kind), as a tuple, and the
+ * registry of the built-in kinds and them. NULL with an exception set. */
+static PyObject *kinds_arg(PyObject *arg, rc_kinds_t *registry) {
+  rc_kinds_builtin(registry);
+  PyObject *seq = arg == Py_None ? PyTuple_New(0)
+                                 : PySequence_Fast(arg, "Scenario: kinds must be a sequence of "
+                                                        "reconf.Kind");
+  const Py_ssize_t n = seq ? PySequence_Fast_GET_SIZE(seq) : 0;
+  PyObject *tables = seq ? PyTuple_New(n) : NULL;
+  for (Py_ssize_t i = 0; tables != NULL && i < n; i++) {
+    PyObject *item = PySequence_Fast_GET_ITEM(seq, i);
+    PyObject *t = PyObject_TypeCheck(item, &ext_kind_type) ? Py_NewRef(item)
+                                                           : PyObject_CallMethod(item, "table", NULL);
+    if (t != NULL && (!PyObject_TypeCheck(t, &ext_kind_type) || ext_kind_table(t) == NULL)) {
+      PyErr_SetString(PyExc_TypeError, "Scenario: kinds must be reconf.Kind objects");
+      Py_CLEAR(t);
+    }
+    if (t == NULL) {
+      Py_CLEAR(tables);
+      break;
+    }
+    PyTuple_SET_ITEM(tables, i, t);
+    const char *why = NULL;
+    const rc_kind_t *kind = ext_kind_table(t);
+    const rc_status_t st = rc_kinds_add(registry, kind, &why);
+    if (st != RC_OK) {
+      PyObject *what = PyUnicode_FromFormat("kind '%s'", kind->name);
+      ext_raise(st, what ? PyUnicode_AsUTF8(what) : "kind", why);
+      Py_XDECREF(what);
+      Py_CLEAR(tables);
+    }
+  }
+  Py_XDECREF(seq);
+  return tables;
+}
+
 static int scenario_init(PyObject *self, PyObject *args, PyObject *kwargs) {
-  static char *keywords[] = {"text", "path", NULL};
+  static char *keywords[] = {"text", "path", "kinds", NULL};
   ext_scenario_t *s = (ext_scenario_t *)self;
-  PyObject *text = Py_None, *path = NULL;
-  if (!PyArg_ParseTupleAndKeywords(args, kwargs, "|O$U:Scenario", keywords, &text, &path)) {
+  PyObject *text = Py_None, *path = NULL, *kinds_obj = Py_None;
+  if (!PyArg_ParseTupleAndKeywords(args, kwargs, "|O$UO:Scenario", keywords, &text, &path,
+                                   &kinds_obj)) {
     return -1;
   }
+  rc_kinds_t registry;
+  PyObject *tables = kinds_arg(kinds_obj, &registry);
+  if (tables == NULL) {
+    return -1;
+  }
+  Py_XSETREF(s->kinds, tables);
   if (text != Py_None && !PyUnicode_Check(text)) {
     PyErr_SetString(PyExc_TypeError, "Scenario(text): text must be a str or None");
     return -1;
@@ -68,9 +113,12 @@ static int scenario_init(PyObject *self, PyObject *args, PyObject *kwargs) {
       return -1;
     }
     rc_scenario_error_t err;
-    rc_status_t st = rc_scenario_parse(sc, utf8, &err);
+    ext_kinds_reset(tables);
+    rc_status_t st = rc_scenario_parse_kinds(sc, utf8, &registry, &err);
     if (st != RC_OK) {
       raise_parse_error(st, s->path, &err);
+    }
+    if (ext_kinds_raise(tables) != 0 || st != RC_OK) {
       return -1;
     }
   }
@@ -393,6 +441,8 @@ static PyObject *scenario_propagate(PyObject *self, PyObject *args, PyObject *kw
     return NULL;
   }
   rc_status_t st = RC_E_NO_MEMORY;
+  ext_scenario_t *sc = (ext_scenario_t *)self;
+  EXT_KINDS_RESET(sc);
   rc_powerchain_t *pc = rc_powerchain_create(SYSTEM(self), set.set.count);
   if (pc != NULL) {
     Py_BEGIN_ALLOW_THREADS;
@@ -400,7 +450,9 @@ static PyObject *scenario_propagate(PyObject *self, PyObject *args, PyObject *kw
     Py_END_ALLOW_THREADS;
   }
   rc_powerchain_destroy(pc);
-  PyObject *out = st == RC_OK ? ext_particles_from_set(&set.set) : ext_raise(st, "propagate", NULL);
+  PyObject *out = EXT_KINDS_RAISE(sc)  ? NULL
+                  : st == RC_OK ? ext_particles_from_set(&set.set)
+                                : ext_raise(st, "propagate", NULL);
   ext_set_free(&set);
   return out;
 }
@@ -412,10 +464,11 @@ static PyObject *scenario_risk(PyObject *self, PyObject *args, PyObject *kwargs)
   if (step_args(self, args, kwargs, "OOO:risk", &set, &c, &step) != 0) {
     return NULL;
   }
+  EXT_KINDS_RESET((ext_scenario_t *)self);
   const double risk =
       rc_powerchain_risk(SYSTEM(self), &set.set, (size_t)c, &MISSION(self)->demand[step]);
   ext_set_free(&set);
-  return PyFloat_FromDouble(risk);
+  return EXT_KINDS_RAISE((ext_scenario_t *)self) ? NULL : PyFloat_FromDouble(risk);
 }
 
 static PyObject *scenario_short(PyObject *self, PyObject *args, PyObject *kwargs) {
@@ -427,11 +480,15 @@ static PyObject *scenario_short(PyObject *self, PyObject *args, PyObject *kwargs
   }
   npy_intp dims[1] = {(npy_intp)set.set.count};
   PyObject *a = PyArray_SimpleNew(1, dims, NPY_BOOL);
+  EXT_KINDS_RESET((ext_scenario_t *)self);
   for (size_t i = 0; a != NULL && i < set.set.count; i++) {
     ((npy_bool *)PyArray_DATA((PyArrayObject *)a))[i] = (npy_bool)rc_powerchain_is_short(
         SYSTEM(self), &set.set, i, (size_t)c, &MISSION(self)->demand[step]);
   }
   ext_set_free(&set);
+  if (EXT_KINDS_RAISE((ext_scenario_t *)self)) {
+    Py_CLEAR(a);
+  }
   return a;
 }
 

@@ -204,6 +204,7 @@ PyObject *ext_simulate(PyObject *self, PyObject *args, PyObject *kwargs) {
     goto done;
   }
   rc_status_t st = RC_OK;
+  EXT_KINDS_RESET(sc);
   sim = rc_sim_create(sys, a.particles, a.monitor, &mp, &st);
   scratch = PyMem_Malloc(a.particles * sizeof *scratch);
   st = sim == NULL ? st : scratch == NULL ? RC_E_NO_MEMORY : RC_OK;
@@ -211,13 +212,18 @@ PyObject *ext_simulate(PyObject *self, PyObject *args, PyObject *kwargs) {
   st = st ? st : rc_sim_set_demand_model(sim, a.demand_model);
   st = st ? st : rc_sim_start(sim, a.seed, a.estimate.mem ? &a.estimate.set : NULL);
   if (st != RC_OK) {
-    ext_raise(st, "simulate", NULL);
+    if (EXT_KINDS_RAISE(sc) == 0) {
+      ext_raise(st, "simulate", NULL);
+    }
     goto done;
   }
   size_t failed = 0;
   Py_BEGIN_ALLOW_THREADS;
   st = run(sim, a.policy, ep.par, sys, &sc->mission, scratch, rec, &failed);
   Py_END_ALLOW_THREADS;
+  if (EXT_KINDS_RAISE(sc) != 0) {
+    goto done;
+  }
   if (st != RC_OK) {
     char what[64];
     snprintf(what, sizeof what, "simulate: step %zu", failed + 1);

@@ -1,0 +1,3 @@
+"""placeholder"""
+def progpy_kind(*a, **k):
+    raise NotImplementedError
