@@ -37,7 +37,7 @@ struct ext_kind {
   rc_kind_block_t defaults;
   size_t rating_offset;
   PyObject *error; /* the first KindError since the last reset, or NULL */
-  char why[256];   /* check()'s refusal, for the parser's message */
+  char why[256];   /* check()'s first refusal since the reset, for the parser's message */
 };
 
 /* The block's layout: the table's address, then key i's value. */
@@ -91,10 +91,15 @@ static void record_exception(ext_kind_t *k, const char *call) {
   PyErr_Fetch(&type, &value, &tb);
   PyErr_NormalizeException(&type, &value, &tb);
   PyObject *text = value ? PyObject_Str(value) : NULL;
-  PyObject *message = PyUnicode_FromFormat(
-      "kind '%s', call '%s': %s: %U", k->table.name, call,
-      type ? ((PyTypeObject *)type)->tp_name : "error",
-      text ? text : PyUnicode_FromString("(no message)"));
+  if (text == NULL) {
+    PyErr_Clear();
+    text = PyUnicode_FromString("(no message)");
+  }
+  PyObject *message = text ? PyUnicode_FromFormat("kind '%s', call '%s': %s: %U", k->table.name,
+                                                  call, type ? ((PyTypeObject *)type)->tp_name
+                                                             : "error",
+                                                  text)
+                           : NULL;
   Py_XDECREF(text);
   PyErr_Restore(type, value, tb);
   record_message(k, call, message);
@@ -188,8 +193,10 @@ static PyArrayObject *float_result(ext_kind_t *k, const char *call, PyObject *re
   }
   if (!(PyArray_ISFLOAT(any) || PyArray_ISINTEGER(any) || PyArray_ISBOOL(any)) ||
       PyArray_ISCOMPLEX(any)) {
+    PyObject *dtype = PyObject_Str((PyObject *)PyArray_DESCR(any));
     record_format(k, call, "returned an array of dtype %s where real numbers (float64) were "
-                           "expected", PyArray_DESCR(any)->typeobj->tp_name);
+                           "expected", dtype ? PyUnicode_AsUTF8(dtype) : "?");
+    Py_XDECREF(dtype);
     Py_DECREF(any);
     return NULL;
   }
@@ -240,8 +247,10 @@ static PyArrayObject *bool_result(ext_kind_t *k, const char *call, PyObject *res
   if (!PyArray_ISBOOL(a) || PyArray_NDIM(a) != 1 || PyArray_DIM(a, 0) != n) {
     char got[96];
     shape_text(got, sizeof got, PyArray_NDIM(a), PyArray_DIMS(a));
+    PyObject *dtype = PyObject_Str((PyObject *)PyArray_DESCR(a));
     record_format(k, call, "returned a %s array of shape %s where a bool array of shape (%ld,) "
-                           "was expected", PyArray_DESCR(a)->typeobj->tp_name, got, (long)n);
+                           "was expected", dtype ? PyUnicode_AsUTF8(dtype) : "?", got, (long)n);
+    Py_XDECREF(dtype);
     Py_DECREF(a);
     return NULL;
   }
@@ -427,7 +436,9 @@ static int t_check(const rc_kind_block_t *b, size_t steps, double max_load, cons
   ext_kind_t *k = owner(b);
   int ok = 0;
   PyGILState_STATE g = PyGILState_Ensure();
-  snprintf(k->why, sizeof k->why, "the kind's check() failed (the KindError says why)");
+  /* The parser asks again with keys at their defaults to find the key at
+   * fault, and quotes the first refusal: that one is kept until the reset. */
+  const int first = k->why[0] == '\0';
   if (k->error == NULL) {
     PyObject *keys = unit_keys(k, b);
     PyObject *r = keys ? call(k, "check", "(Ond)", keys, (Py_ssize_t)steps, max_load) : NULL;
@@ -436,13 +447,18 @@ static int t_check(const rc_kind_block_t *b, size_t steps, double max_load, cons
     } else if (r == Py_None) {
       ok = 1;
     } else if (PyUnicode_Check(r)) {
-      snprintf(k->why, sizeof k->why, "%s", PyUnicode_AsUTF8(r));
+      if (first) {
+        snprintf(k->why, sizeof k->why, "%s", PyUnicode_AsUTF8(r));
+      }
     } else {
       record_format(k, "check", "returned %s where None or a str was expected",
                     Py_TYPE(r)->tp_name);
     }
     Py_XDECREF(r);
     Py_XDECREF(keys);
+  }
+  if (!ok && k->why[0] == '\0') {
+    snprintf(k->why, sizeof k->why, "the kind's check() failed (the KindError says why)");
   }
   *why = k->why;
   PyGILState_Release(g);
@@ -586,7 +602,7 @@ static const char *keep(ext_kind_t *k, PyObject *obj, const char *what) {
 /* An index into the keys (a key's position), checked. */
 static int key_index(const ext_kind_t *k, Py_ssize_t i, size_t *offset, const char *what) {
   if (i < 0 || (size_t)i >= k->table.keys) {
-    PyErr_Format(PyExc_ValueError, "kind: %s names no key", what);
+    PyErr_Format(ext_input_error, "kind: %s names no key", what);
     return -1;
   }
   *offset = KEY_OFFSET(i);
@@ -596,7 +612,7 @@ static int key_index(const ext_kind_t *k, Py_ssize_t i, size_t *offset, const ch
 static int parse_keys(ext_kind_t *k, PyObject *keys) {
   const Py_ssize_t n = PySequence_Fast_GET_SIZE(keys);
   if (n > RC_KIND_MAX_KEYS) {
-    PyErr_Format(PyExc_ValueError, "kind: at most %d keys", RC_KIND_MAX_KEYS);
+    PyErr_Format(ext_input_error, "kind: at most %d keys", RC_KIND_MAX_KEYS);
     return -1;
   }
   k->table.keys = (size_t)n;
@@ -610,7 +626,7 @@ static int parse_keys(ext_kind_t *k, PyObject *keys) {
       return -1;
     }
     if (range < RC_RANGE_NONNEG || range > RC_RANGE_SEA_FACTOR) {
-      PyErr_SetString(PyExc_ValueError, "kind: a key's range is not one of reconf's");
+      PyErr_SetString(ext_input_error, "kind: a key's range is not one of reconf's");
       return -1;
     }
     rc_kind_key_t *key = &k->key[i];
@@ -632,7 +648,7 @@ static int parse_keys(ext_kind_t *k, PyObject *keys) {
 static int parse_states(ext_kind_t *k, PyObject *states) {
   const Py_ssize_t n = PySequence_Fast_GET_SIZE(states);
   if (n < 1 || n > RC_KIND_MAX_STATES) {
-    PyErr_Format(PyExc_ValueError, "kind: 1 to %d states", RC_KIND_MAX_STATES);
+    PyErr_Format(ext_input_error, "kind: 1 to %d states", RC_KIND_MAX_STATES);
     return -1;
   }
   k->table.states = (size_t)n;
@@ -650,7 +666,7 @@ static int parse_states(ext_kind_t *k, PyObject *states) {
     if (!s->label || !s->unit || key_index(k, initial, &s->initial_offset, "a state's initial") ||
         reading < RC_READING_NONE || reading > RC_READING_LOG_NORMAL) {
       if (!PyErr_Occurred()) {
-        PyErr_SetString(PyExc_ValueError, "kind: a state's reading is not one of reconf's");
+        PyErr_SetString(ext_input_error, "kind: a state's reading is not one of reconf's");
       }
       return -1;
     }
@@ -666,7 +682,7 @@ static int parse_states(ext_kind_t *k, PyObject *states) {
 static int parse_params(ext_kind_t *k, PyObject *params) {
   const Py_ssize_t n = PySequence_Fast_GET_SIZE(params);
   if (n > RC_KIND_MAX_PARAMS) {
-    PyErr_Format(PyExc_ValueError, "kind: at most %d parameters", RC_KIND_MAX_PARAMS);
+    PyErr_Format(ext_input_error, "kind: at most %d parameters", RC_KIND_MAX_PARAMS);
     return -1;
   }
   k->table.params = (size_t)n;
@@ -802,7 +818,9 @@ const rc_kind_t *ext_kind_table(PyObject *table) {
 
 void ext_kinds_reset(PyObject *kinds) {
   for (Py_ssize_t i = 0; kinds != NULL && i < PyTuple_GET_SIZE(kinds); i++) {
-    Py_CLEAR(((ext_kind_t *)PyTuple_GET_ITEM(kinds, i))->error);
+    ext_kind_t *k = (ext_kind_t *)PyTuple_GET_ITEM(kinds, i);
+    Py_CLEAR(k->error);
+    k->why[0] = '\0';
   }
 }
 

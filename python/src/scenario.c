@@ -46,7 +46,8 @@ static PyObject *kinds_arg(PyObject *arg, rc_kinds_t *registry) {
   for (Py_ssize_t i = 0; tables != NULL && i < n; i++) {
     PyObject *item = PySequence_Fast_GET_ITEM(seq, i);
     PyObject *t = PyObject_TypeCheck(item, &ext_kind_type) ? Py_NewRef(item)
-                                                           : PyObject_CallMethod(item, "table", NULL);
+                  : PyObject_HasAttrString(item, "table") ? PyObject_CallMethod(item, "table", NULL)
+                                                          : Py_NewRef(Py_None);
     if (t != NULL && (!PyObject_TypeCheck(t, &ext_kind_type) || ext_kind_table(t) == NULL)) {
       PyErr_SetString(PyExc_TypeError, "Scenario: kinds must be reconf.Kind objects");
       Py_CLEAR(t);
