@@ -155,7 +155,7 @@ static int parse_loads(const char *text, const char *flag, double *loads, size_t
 /* Each --set applied in order, then the scenario's checks on the unit. */
 static int configure_unit(const rc_kind_t *kind, const options_t *o, rc_kind_block_t *block,
                           size_t steps, double max_load) {
-  kind->defaults(block);
+  rc_kind_defaults(kind, block);
   rc_scenario_error_t err;
   for (size_t i = 0; i < o->sets; i++) {
     char key[64];

@@ -25,6 +25,14 @@ double rc_kind_unit_wear(const rc_kind_t *kind, const rc_kind_block_t *block, co
   return worst;
 }
 
+void rc_kind_defaults(const rc_kind_t *kind, rc_kind_block_t *block) {
+  if (kind->defaults != NULL) {
+    kind->defaults(block);
+  } else {
+    *block = *kind->default_block;
+  }
+}
+
 /* Non-zero when `n` doubles at `offset` lie inside the kind's block. */
 static int fits(const rc_kind_t *kind, size_t offset, size_t n) {
   return offset % sizeof(double) == 0 && n <= kind->block_bytes / sizeof(double) &&

@@ -1584,7 +1584,7 @@ static int unit_ok(const rc_scenario_t *s, const rc_unit_t *unit, const char **w
 static size_t kind_culprit(const rc_kind_t *kind, const rc_kind_block_t *b, size_t steps,
                            double max_load) {
   rc_kind_block_t fresh;
-  kind->defaults(&fresh);
+  rc_kind_defaults(kind, &fresh);
   for (size_t j = 0; j < kind->keys; j++) {
     const rc_kind_key_t *k = &kind->key[j];
     rc_kind_block_t trial = *b;

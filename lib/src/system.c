@@ -42,11 +42,7 @@ void rc_system_unit_defaults(rc_unit_t *unit, const rc_kind_t *kind, const char 
   assert(unit != NULL && kind != NULL && name != NULL);
   memset(unit, 0, sizeof *unit);
   snprintf(unit->name, sizeof unit->name, "%s", name);
-  if (kind->defaults != NULL) {
-    kind->defaults(&unit->model);
-  } else {
-    unit->model = *kind->default_block;
-  }
+  rc_kind_defaults(kind, &unit->model);
 }
 
 const rc_kind_t *rc_system_unit_kind(const rc_system_t *sys, size_t unit) {

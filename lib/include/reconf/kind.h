@@ -217,6 +217,10 @@ double rc_kind_state_wear(const rc_kind_t *kind, const rc_kind_block_t *block, s
                           double value);
 double rc_kind_unit_wear(const rc_kind_t *kind, const rc_kind_block_t *block, const double *x);
 
+/* Fill `block` with the kind's defaults: its defaults function, or a copy
+ * of its default block. Every caller goes through here. */
+void rc_kind_defaults(const rc_kind_t *kind, rc_kind_block_t *block);
+
 /* Non-zero when the table is usable: a name, dimensions within bounds, the
  * functions a kind must have, every offset inside its block; *why otherwise. */
 int rc_kind_valid(const rc_kind_t *kind, const char **why);
