@@ -25,6 +25,14 @@ double rc_kind_unit_wear(const rc_kind_t *kind, const rc_kind_block_t *block, co
   return worst;
 }
 
+void rc_kind_defaults(const rc_kind_t *kind, rc_kind_block_t *block) {
+  if (kind->defaults != NULL) {
+    kind->defaults(block);
+  } else {
+    *block = *kind->default_block;
+  }
+}
+
 /* Non-zero when `n` doubles at `offset` lie inside the kind's block. */
 static int fits(const rc_kind_t *kind, size_t offset, size_t n) {
   return offset % sizeof(double) == 0 && n <= kind->block_bytes / sizeof(double) &&
@@ -99,11 +107,11 @@ int rc_kind_valid(const rc_kind_t *kind, const char **why) {
            "bounds";
     return 0;
   }
-  if (kind->defaults == NULL || kind->check == NULL || kind->rating == NULL || kind->capacity == NULL ||
+  if ((kind->defaults == NULL && kind->default_block == NULL) || kind->check == NULL || kind->rating == NULL || kind->capacity == NULL ||
       kind->new_capacity == NULL || kind->worst_capacity == NULL || kind->step == NULL ||
       kind->point_step == NULL || (kind->create == NULL) != (kind->destroy == NULL)) {
-    *why = "a kind lacks one of defaults, check, rating, capacity, new_capacity, worst_capacity, step, "
-           "point_step, or has create without destroy";
+    *why = "a kind lacks one of defaults (or a default block), check, rating, capacity, "
+           "new_capacity, worst_capacity, step, point_step, or has create without destroy";
     return 0;
   }
   return dims_valid(kind, why) && keys_valid(kind, why);

@@ -136,6 +136,11 @@ struct rc_kind {
 
   /* The block of a unit nobody has described: every key at its default. */
   void (*defaults)(rc_kind_block_t *block);
+  /* The same as data, used when `defaults` is NULL: a kind built while the
+   * program runs (a Python kind, docs/python.md) has no function of its own
+   * to write it, and its block carries what its functions need to find
+   * their kind (they are given only the block). */
+  const rc_kind_block_t *default_block;
   /* The model at the block's extremes, once every key is in its range and
    * limits: non-zero when it works over a mission of `steps` steps with a
    * unit carrying up to `max_load` (and up to its rating); else 0 with *why
@@ -211,6 +216,10 @@ static inline void rc_kind_set_value(rc_kind_block_t *block, size_t offset, doub
 double rc_kind_state_wear(const rc_kind_t *kind, const rc_kind_block_t *block, size_t d,
                           double value);
 double rc_kind_unit_wear(const rc_kind_t *kind, const rc_kind_block_t *block, const double *x);
+
+/* Fill `block` with the kind's defaults: its defaults function, or a copy
+ * of its default block. Every caller goes through here. */
+void rc_kind_defaults(const rc_kind_t *kind, rc_kind_block_t *block);
 
 /* Non-zero when the table is usable: a name, dimensions within bounds, the
  * functions a kind must have, every offset inside its block; *why otherwise. */
