@@ -107,8 +107,8 @@ int rc_kind_valid(const rc_kind_t *kind, const char **why) {
            "bounds";
     return 0;
   }
-  if ((kind->defaults == NULL && kind->default_block == NULL) || kind->check == NULL || kind->rating == NULL || kind->capacity == NULL ||
-      kind->new_capacity == NULL || kind->worst_capacity == NULL || kind->step == NULL ||
+  if ((kind->defaults == NULL && kind->default_block == NULL) || kind->check == NULL ||
+      kind->rating == NULL || kind->capacity == NULL || kind->new_capacity == NULL || kind->worst_capacity == NULL || kind->step == NULL ||
       kind->point_step == NULL || (kind->create == NULL) != (kind->destroy == NULL)) {
     *why = "a kind lacks one of defaults (or a default block), check, rating, capacity, "
            "new_capacity, worst_capacity, step, point_step, or has create without destroy";
