@@ -949,10 +949,10 @@ static int chain_item(parse_ctx_t *ctx, const char *section, const char *name, c
   const char *why = NULL;
   double x = 0.0;
   if (key == CHAIN_STAGES) {
-    if (!valid_name(item) || is_reserved(item)) {
+    if (!valid_name(item)) {
       return fail(ctx, RC_E_PARSE, section, name,
-                  "\"%s\" is not a valid stage name: 1 to %d letters, digits, '_' or '-', not "
-                  "a section's name", item, RC_NAME_MAX - 1);
+                  "\"%s\" is not a valid stage name: 1 to %d letters, digits, '_' or '-'", item,
+                  RC_NAME_MAX - 1);
     }
     for (size_t k = 0; k < *n; k++) {
       if (strcmp(ctx->stage_name[k], item) == 0) {

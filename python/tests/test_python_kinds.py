@@ -257,7 +257,7 @@ def bad_kind(**attrs):
     (bad_kind(keys=PyEccentricity.keys + (reconf.Key("neg", "1", -1.0),)), "default -1.0"),
     (bad_kind(keys=PyEccentricity.keys + (reconf.Key("x", "1", 1.0, range="odd"),)), "range"),
     (bad_kind(states=()), "states"),
-    (bad_kind(delivers="water"), "delivers"),
+    (bad_kind(delivers=""), "delivers"),
     (bad_kind(name="eccentricity"), "registered already"),
     (bad_kind(name="a_name_much_longer_than_the_limit"), "name"),
 ])
