@@ -9,8 +9,11 @@
  * planned decision with the root's alternatives
  * (and with their count over the bound), and an advice (good, and with
  * speed_count 0x10000000 and -1). fuzz_daemon's seeds carry the channel byte first (0
- * health, 1 mission). usage: fuzz_seeds CORPUS_DIR (it must hold messages/
- * and daemon/) */
+ * health, 1 mission). For fuzz_scenario, one scenario per built-in kind,
+ * written from the kind's own table: a group of two units of the kind on
+ * a chain of the one stage it delivers, every key at its default (the
+ * dump), a demand mission. usage: fuzz_seeds CORPUS_DIR (it must hold
+ * messages/, daemon/ and scenario/) */
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -43,6 +46,35 @@ static void seed(const char *name, int channel, const unsigned char *buf, size_t
   put("messages", name, -1, buf, size);
   if (channel >= 0) {
     put("daemon", name, channel, buf, size);
+  }
+}
+
+/* scenario/kind_NAME.ini for every built-in kind (see the header). */
+static void kind_seeds(void) {
+  rc_kinds_t kinds;
+  rc_kinds_builtin(&kinds);
+  static char text[1 << 15], dumped[1 << 17];
+  for (size_t i = 0; i < kinds.count; i++) {
+    const rc_kind_t *k = kinds.kind[i];
+    snprintf(text, sizeof text,
+             "[chain]\nstages = %s\nunits = %s\n[mission]\ndemands = 1, 2, 3\n"
+             "[system]\ngroups = g\n[g]\nkind = %s\nunits = U1, U2\n",
+             k->delivers, k->capacity_unit, k->name);
+    rc_scenario_t s;
+    rc_scenario_default(&s);
+    rc_scenario_error_t err;
+    if (rc_scenario_parse(&s, text, &err) != RC_OK) {
+      fprintf(stderr, "fuzz_seeds: kind %s: %s\n", k->name, err.message);
+      exit(1);
+    }
+    const size_t n = rc_scenario_dump(&s, dumped, sizeof dumped);
+    if (n == 0 || n >= sizeof dumped) {
+      fprintf(stderr, "fuzz_seeds: kind %s: the dump does not fit\n", k->name);
+      exit(1);
+    }
+    char name[64];
+    snprintf(name, sizeof name, "kind_%s.ini", k->name);
+    put("scenario", name, -1, (const unsigned char *)dumped, n);
   }
 }
 
@@ -109,6 +141,7 @@ int main(int argc, char **argv) {
     return 2;
   }
   dir = argv[1];
+  kind_seeds();
   rc_scenario_t scenario;
   rc_scenario_default(&scenario);
   const rc_system_t *sys = &scenario.system;
