@@ -4,11 +4,11 @@ is the model's next_state, and MCTSUP plans three pumps with it. Then the
 same decision with the C port (kind centrifugal_pump) and the cost per
 decision of each (docs/python.md, "ProgPy models as kinds").
 
-Until named stages ("[stage flow]") reach this branch the pumps stand in
-the shaft group of the reference vessel, whose demand (kW) they share as
-if it were flow: the capacity below is the pump's rating times the flow it
-can deliver at full speed relative to a new pump's, so impeller wear (A
-falling) takes capacity away. A mission step is 10 s of pump time (ten
+The station is a chain of one stage, `flow` (m^3/h), and a demand mission
+(no vessel; docs/system.md, "The chain"). The capacity below is the pump's
+rating (m^3/h) times the flow it can deliver at full speed relative to a new
+pump's, so impeller wear (A falling) takes capacity away. A mission step is
+10 s of pump time (ten
 ProgPy steps of 1 s) with wear rates drawn large enough (wA ~ N(1, 0.3))
 that the impeller wears within the mission: time compressed so that wear
 decides the plan.
@@ -53,12 +53,16 @@ def capacity(x, keys):
 
 
 pump = reconf.progpy_kind(model, name="pump_progpy", inputs=inputs, capacity=capacity,
-                          rating_kw=30.0, params={"wA": (1.0, 0.3)}, dt=1.0, substeps=10,
+                          rating_kw=400.0, capacity_unit="m^3/h", delivers="flow",
+                          params={"wA": (1.0, 0.3)}, dt=1.0, substeps=10,
                           states=["w", "Q", "Tt", "Tr", "To", "A", "rRadial", "rThrust"],
                           units={"w": "rad/s", "Q": "m^3/s", "Tt": "K", "Tr": "K", "To": "K",
                                  "A": "Pa s^2", "rRadial": "N m s", "rThrust": "N m s"})
 
-SYSTEM = "[motor]\nkind = {kind}\nunits = P1, P2, P3\n"
+SYSTEM = ("[chain]\nstages = flow\nunits = m^3/h\n"
+          "[mission]\ndemands = 560, 700, 520, 760, 580, 680, 520, 760,\n"
+          "  560, 720, 540, 860, 520, 900, 520, 950\n"
+          "[system]\ngroups = pumps\n[pumps]\nkind = {kind}\nunits = P1, P2, P3\n")
 
 
 def decide(scenario, iterations, particles, seed=1):

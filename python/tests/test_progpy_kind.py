@@ -45,4 +45,4 @@ def test_the_planner_plans_with_the_progpy_object():
     sc = reconf.Scenario(example.SYSTEM.format(kind="pump_progpy"), kinds=[example.pump])
     plan = reconf.plan(sc, sc.sample(10, 1), rng=1, iterations=8)
     assert plan.chosen >= 0 and len(plan.configurations) == sc.steps
-    assert sc.groups[1] == ("motor", "pump_progpy", ("P1", "P2", "P3"))
+    assert sc.groups == (("pumps", "pump_progpy", ("P1", "P2", "P3")),)
