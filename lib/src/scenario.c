@@ -1376,7 +1376,10 @@ static int pass_values(parse_ctx_t *ctx, const char *section, const char *name,
       strcmp(section, "chain") == 0) {
     return 1; /* pass 1 */
   }
-  if (strcmp(section, "electrical") == 0 && !reference_chain(sys)) {
+  /* a [chain] in the text describes the chain anew, even of the reference's shape: its
+   * efficiencies and loads are the chain's, [electrical] would give them twice */
+  if (strcmp(section, "electrical") == 0 &&
+      (ctx->chain_line[CHAIN_STAGES] || !reference_chain(sys))) {
     return fail(ctx, RC_E_INVALID_ARG, section, name,
                 "[electrical] sets the reference chain's electrical stage; this chain is "
                 "described in [chain]: set its efficiencies and loads there");
