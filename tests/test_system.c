@@ -233,6 +233,119 @@ static void the_fingerprint_covers_each_constraint(void **state) {
   assert_true(rc_system_fingerprint(&same) == plain);
 }
 
+/* --- The chain --- */
+
+static void stages_are_found_by_name_and_the_reference_chain_is_set_whole(void **state) {
+  (void)state;
+  rc_system_t sys;
+  rc_system_reference(&sys);
+  assert_int_equal(sys.stages, 2);
+  assert_int_equal(rc_system_find_stage(&sys, "shaft"), 0);
+  assert_int_equal(rc_system_find_stage(&sys, "electrical"), 1);
+  assert_int_equal(rc_system_find_stage(&sys, "flow"), -1);
+  assert_int_equal(rc_system_find_stage(&sys, "Shaft"), -1);
+  assert_int_equal(rc_system_find_stage(&sys, ""), -1);
+  assert_int_equal(rc_system_find_stage(NULL, "shaft"), -1);
+  assert_int_equal(rc_system_find_stage(&sys, NULL), -1);
+  /* a name past the chain's stages is not one of its stages */
+  snprintf(sys.stage[2].name, RC_NAME_MAX, "fuel");
+  assert_int_equal(rc_system_find_stage(&sys, "fuel"), -1);
+  sys.stages = 3;
+  assert_int_equal(rc_system_find_stage(&sys, "fuel"), 2);
+  /* the reference chain replaces every stage, the third cleared */
+  for (size_t k = 0; k < RC_MAX_STAGES; k++) {
+    sys.stage[k] = (rc_stage_t){"x", "L/s", 0.5, 9.0};
+  }
+  sys.stages = RC_MAX_STAGES;
+  rc_system_reference_chain(&sys);
+  assert_int_equal(sys.stages, 2);
+  assert_string_equal(sys.stage[0].name, "shaft");
+  assert_string_equal(sys.stage[0].unit, "kW");
+  assert_true(sys.stage[0].efficiency == 1.0 && sys.stage[0].load == 0.0);
+  assert_string_equal(sys.stage[1].name, "electrical");
+  assert_string_equal(sys.stage[1].unit, "kW");
+  assert_true(sys.stage[1].efficiency == 0.85 && sys.stage[1].load == 6.0);
+  rc_stage_t zero;
+  memset(&zero, 0, sizeof zero);
+  assert_memory_equal(&sys.stage[2], &zero, sizeof zero);
+  assert_memory_equal(&sys.stage[3], &zero, sizeof zero);
+  const char *why = "untouched";
+  assert_int_equal(rc_system_layout(&sys, &why), RC_OK);
+  /* the fingerprint covers every stage's name, unit, efficiency and load */
+  const uint64_t h = rc_system_fingerprint(&sys);
+  for (int change = 0; change < 5; change++) {
+    rc_system_t other = sys;
+    switch (change) {
+    case 0: other.stage[1].name[0] = 'E'; break;
+    case 1: snprintf(other.stage[0].unit, RC_STAGE_UNIT_MAX, "MW"); break;
+    case 2: other.stage[1].efficiency = 0.86; break;
+    case 3: other.stage[1].load = 6.5; break;
+    default: other.stages = 1; break;
+    }
+    assert_true(rc_system_fingerprint(&other) != h);
+  }
+}
+
+/* Each chain the layout cannot carry a mission on is refused with its
+ * reason; so is a group that delivers a stage past the chain. */
+static void chains_that_cannot_carry_a_mission_are_refused_with_the_reason(void **state) {
+  (void)state;
+  const char *chains = "1 to 4 stages", *named = "without a name or a unit",
+             *eff = "efficiency must be in (0, 1]", *load = "load must be finite",
+             *group = "without a kind or stage";
+  const struct {
+    int change;
+    const char *needle;
+  } bad[] = {
+      {0, chains}, {1, chains}, {2, named}, {3, named}, {4, named}, {5, eff}, {6, eff},
+      {7, eff},    {8, eff},    {9, eff},   {10, load}, {11, load}, {12, load}, {13, group},
+      {14, group},
+  };
+  for (size_t b = 0; b < sizeof bad / sizeof bad[0]; b++) {
+    rc_system_t sys;
+    rc_system_reference(&sys);
+    switch (bad[b].change) {
+    case 0: sys.stages = 0; break;
+    case 1: sys.stages = RC_MAX_STAGES + 1; break;
+    case 2: sys.stage[1].name[0] = '\0'; break;
+    case 3: sys.stage[0].unit[0] = '\0'; break;
+    case 4: sys.stages = 3; break; /* a third stage never described */
+    case 5: sys.stage[1].efficiency = 0.0; break;
+    case 6: sys.stage[1].efficiency = 1.0 + 1e-12; break;
+    case 7: sys.stage[1].efficiency = NAN; break;
+    case 8: sys.stage[0].efficiency = 0.9; break; /* nothing converts into the mission's */
+    case 9: sys.stage[1].efficiency = -0.5; break;
+    case 10: sys.stage[1].load = -1e-9; break;
+    case 11: sys.stage[0].load = NAN; break;
+    case 12: sys.stage[1].load = INFINITY; break;
+    case 13: sys.group[0].stage = 2; break; /* the engines deliver past the two stages */
+    default: sys.stages = 1; break;         /* the engines' electrical stage taken away */
+    }
+    const char *why = NULL;
+    assert_int_equal(rc_system_layout(&sys, &why), RC_E_INVALID_ARG);
+    if (why == NULL || strstr(why, bad[b].needle) == NULL) {
+      fail_msg("case %zu: '%s' does not say '%s'", b, why ? why : "(none)", bad[b].needle);
+    }
+    assert_int_equal(rc_system_layout(&sys, NULL), RC_E_INVALID_ARG);
+  }
+  /* The edges are chains: efficiency 1 on every stage, a load of 1e12, four
+   * stages, one stage with every group on it. */
+  rc_system_t sys;
+  rc_system_reference(&sys);
+  sys.stage[1].efficiency = 1.0;
+  sys.stage[1].load = 1e12;
+  sys.stage[0].load = 0.5;
+  assert_int_equal(rc_system_layout(&sys, NULL), RC_OK);
+  sys.stages = RC_MAX_STAGES;
+  sys.stage[2] = (rc_stage_t){"fuel", "kg/h", 0.3, 0.0};
+  sys.stage[3] = (rc_stage_t){"tank", "kg/h", 1e-9, 2.0};
+  sys.group[0].stage = 3;
+  assert_int_equal(rc_system_layout(&sys, NULL), RC_OK);
+  sys.stages = 1;
+  sys.group[0].stage = 0;
+  assert_int_equal(rc_system_layout(&sys, NULL), RC_OK);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(the_reference_is_built_from_the_kinds_defaults),
@@ -243,6 +356,8 @@ int main(void) {
       cmocka_unit_test(malformed_configuration_texts_say_what_is_wrong),
       cmocka_unit_test(every_dimension_is_labelled_with_its_unit),
       cmocka_unit_test(the_fingerprint_covers_each_constraint),
+      cmocka_unit_test(stages_are_found_by_name_and_the_reference_chain_is_set_whole),
+      cmocka_unit_test(chains_that_cannot_carry_a_mission_are_refused_with_the_reason),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
