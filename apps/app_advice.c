@@ -29,14 +29,17 @@ double app_advice_loss_m(int fraction, double value, const rc_mission_t *mission
   return fraction ? value * rc_advice_distance_m(mission, 0, step_s) : value;
 }
 
-void app_advice_print(FILE *f, const rc_advice_t *a, int accepted) {
+void app_advice_print(FILE *f, const rc_advice_t *a, int accepted, rc_mission_form_t form) {
+  /* a demand mission's "distance" is its demand times the step's seconds */
+  const int demands = form == RC_MISSION_DEMANDS;
+  const char *amount = demands ? " (demand x s)" : " m";
   fprintf(f,
-          "advice step %zu: success %.3f -> %.3f (%s), %.0f m lowered on %u step%s, %.0f m "
-          "given up, %u step%s added, %.3f s; %s; speeds",
+          "advice step %zu: success %.3f -> %.3f (%s), %.0f%s lowered on %u step%s, %.0f%s "
+          "given up, %u step%s added, %.3f s; %s; %s",
           a->step + 1, a->success_before, a->success, a->reached ? "reached" : "not reached",
-          a->lowered_m, a->changed_steps, a->changed_steps == 1 ? "" : "s", a->given_up_m,
-          a->added_steps, a->added_steps == 1 ? "" : "s", a->seconds,
-          accepted ? "accepted" : "not applied");
+          a->lowered_m, amount, a->changed_steps, a->changed_steps == 1 ? "" : "s", a->given_up_m,
+          amount, a->added_steps, a->added_steps == 1 ? "" : "s", a->seconds,
+          accepted ? "accepted" : "not applied", demands ? "demands" : "speeds");
   for (size_t t = a->step; t < a->steps; t++) {
     fprintf(f, "%s%.2f", t == a->step ? " " : ",", a->speed_mps[t]);
   }

@@ -19,6 +19,6 @@ double app_advice_loss_m(int fraction, double value, const rc_mission_t *mission
 
 /* "advice step N: ..." and the advised speeds from the advice's step, one
  * line (docs/advice.md reads it). */
-void app_advice_print(FILE *f, const rc_advice_t *a, int accepted);
+void app_advice_print(FILE *f, const rc_advice_t *a, int accepted, rc_mission_form_t form);
 
 #endif

@@ -747,7 +747,7 @@ static rc_status_t advise(const options_t *o, resources_t *r, rc_mission_t *miss
     st = accept_advice(r, a, mission, d);
   }
   if (!o->quiet) {
-    app_advice_print(stdout, a, accept);
+    app_advice_print(stdout, a, accept, r->scenario->mission_form);
   }
   return st;
 }
@@ -775,7 +775,7 @@ static void daemon_advice(resources_t *r, rc_mission_t *mission, size_t t, rc_si
     accept = 0;
   }
   accept = accept && accept_advice(r, a, mission, d) == RC_OK;
-  app_advice_print(stdout, a, accept);
+  app_advice_print(stdout, a, accept, r->scenario->mission_form);
 }
 
 /* One step of the mission: the policy's choice (the library's, or reconfd's)
