@@ -1276,6 +1276,352 @@ static void mission_and_dump_take_no_null_and_print_large_numbers(void **state) 
   assert_round_trip(&s);
 }
 
+/* --- Chains of named stages, demand missions --- */
+
+/* A valid override that a chain of its own allows (OK_PREFIX's
+ * [electrical] does not), and a chain the reference's groups can deliver
+ * to that is not the reference's shape. */
+#define CHAIN_OK "[system]\nmax_switches = 3\n"
+#define THREE "[chain]\nstages = shaft, electrical, fuel\nunits = kW, kW, kg/h\n"
+
+static void chain_and_form_errors_get_their_status_line_and_key_and_change_nothing(void **state) {
+  (void)state;
+  const bad_case_t cases[] = {
+      {"unknown [chain] key", CHAIN_OK "[chain]\nstages = shaft\nsizes = 1\n", RC_E_UNKNOWN_KEY,
+       5, "chain", "sizes"},
+      {"[chain] stages given twice",
+       CHAIN_OK "[chain]\nstages = shaft, electrical\nunits = kW, kW\nstages = shaft\n",
+       RC_E_PARSE, 6, "chain", "stages"},
+      {"[chain] units given twice",
+       CHAIN_OK "[chain]\nunits = kW\nstages = shaft\n[chain]\nunits = kW\n", RC_E_PARSE, 7,
+       "chain", "units"},
+      {"[chain] empty stages", CHAIN_OK "[chain]\nstages =\n", RC_E_PARSE, 4, "chain", "stages"},
+      {"[chain] empty loads", CHAIN_OK THREE "loads =\n", RC_E_PARSE, 6, "chain", "loads"},
+      {"[chain] invalid stage name", CHAIN_OK "[chain]\nstages = shaft, elec trical\n",
+       RC_E_PARSE, 4, "chain", "stages"},
+      {"[chain] stage name too long", CHAIN_OK "[chain]\nstages = s234567890123456\n",
+       RC_E_PARSE, 4, "chain", "stages"},
+      {"[chain] unit with a space",
+       CHAIN_OK "[chain]\nstages = flow, shaft\nunits = m^3 /h, kW\n", RC_E_PARSE, 5, "chain",
+       "units"},
+      {"[chain] unit with a bracket", CHAIN_OK "[chain]\nstages = flow\nunits = [kW]\n",
+       RC_E_PARSE, 5, "chain", "units"},
+      {"[chain] unit of 16 characters", CHAIN_OK "[chain]\nstages = flow\nunits = abcdefghijklmnop\n",
+       RC_E_PARSE, 5, "chain", "units"},
+      {"[chain] stage named twice", CHAIN_OK "[chain]\nstages = shaft, fuel,\n  shaft\n",
+       RC_E_INVALID_ARG, 5, "chain", "stages"},
+      {"[chain] five stages", CHAIN_OK "[chain]\nstages = a, b, c, d, e\n", RC_E_INVALID_ARG, 4,
+       "chain", "stages"},
+      {"[chain] five units", CHAIN_OK "[chain]\nunits = kW, kW, kW, kW, kW\n", RC_E_INVALID_ARG, 4,
+       "chain", "units"},
+      {"[chain] efficiency 0", CHAIN_OK THREE "efficiencies = 1, 0, 0.5\n", RC_E_INVALID_ARG, 6,
+       "chain", "efficiencies"},
+      {"[chain] efficiency above 1", CHAIN_OK THREE "efficiencies = 1, 1.5, 0.5\n",
+       RC_E_INVALID_ARG, 6, "chain", "efficiencies"},
+      {"[chain] efficiency not a number", CHAIN_OK THREE "efficiencies = 1, high, 0.5\n",
+       RC_E_PARSE, 6, "chain", "efficiencies"},
+      {"[chain] NaN efficiency", CHAIN_OK THREE "efficiencies = 1, nan, 0.5\n", RC_E_PARSE, 6,
+       "chain", "efficiencies"},
+      {"[chain] negative load", CHAIN_OK THREE "loads = 0, -6, 0\n", RC_E_INVALID_ARG, 6, "chain",
+       "loads"},
+      {"[chain] load above 1e12", CHAIN_OK THREE "loads = 0, 2e12, 0\n", RC_E_INVALID_ARG, 6,
+       "chain", "loads"},
+      {"[chain] fewer units than stages", CHAIN_OK "[chain]\nstages = shaft, electrical\nunits = kW\n",
+       RC_E_INVALID_ARG, 5, "chain", "units"},
+      {"[chain] more efficiencies than stages", CHAIN_OK THREE "efficiencies = 1, 0.9, 0.8, 0.7\n",
+       RC_E_INVALID_ARG, 6, "chain", "efficiencies"},
+      {"[chain] fewer loads than stages", CHAIN_OK THREE "loads = 0, 6\n", RC_E_INVALID_ARG, 6,
+       "chain", "loads"},
+      {"[chain] without units", CHAIN_OK "[chain]\n\nstages = shaft, electrical\n",
+       RC_E_INVALID_ARG, 5, "chain", "units"},
+      {"[chain] units without stages", CHAIN_OK "[chain]\nunits = kW, kW\n", RC_E_INVALID_ARG, 4,
+       "chain", "units"},
+      {"[chain] loads without stages", CHAIN_OK "[chain]\nloads = 0, 6\n", RC_E_INVALID_ARG, 4,
+       "chain", "loads"},
+      {"[chain] first stage's efficiency not 1", CHAIN_OK THREE "efficiencies = 0.9, 0.9, 0.9\n",
+       RC_E_INVALID_ARG, 6, "chain", "efficiencies"},
+      /* groups and their stages */
+      {"a group's own stage missing from the chain",
+       CHAIN_OK "[chain]\nstages = shaft, power\nunits = kW, kW\n", RC_E_INVALID_ARG, 0, "engine",
+       "delivers"},
+      {"a group delivering a stage the chain does not have",
+       CHAIN_OK THREE "[motor]\ndelivers = thrust\n", RC_E_INVALID_ARG, 7, "motor", "delivers"},
+      {"a kind delivering a stage of another unit", CHAIN_OK THREE "[engine]\n\ndelivers = fuel\n",
+       RC_E_INVALID_ARG, 8, "engine", "delivers"},
+      {"a kind whose own stage has another unit",
+       CHAIN_OK "[chain]\nstages = shaft, electrical\nunits = kW, MW\n", RC_E_INVALID_ARG, 0,
+       "engine", "delivers"},
+      {"[electrical] on a chain of its own", CHAIN_OK THREE "[electrical]\nhotel_load_kw = 9\n",
+       RC_E_INVALID_ARG, 7, "electrical", "hotel_load_kw"},
+      {"[electrical] with a [chain] of the reference's shape",
+       CHAIN_OK "[chain]\nstages = shaft, electrical\nunits = kW, kW\nefficiencies = 1, 0.9\n"
+                "[electrical]\nefficiency = 0.8\n",
+       RC_E_INVALID_ARG, 8, "electrical", "efficiency"},
+      /* the two forms' keys */
+      {"demands and speeds", CHAIN_OK "[mission]\ndemands = 10, 20\nspeeds_mps = 4, 5\n",
+       RC_E_INVALID_ARG, 5, "mission", "speeds_mps"},
+      {"demands with a speed sd", CHAIN_OK "[mission]\ndemands = 10, 20\nspeeds_sd_mps = 1\n",
+       RC_E_INVALID_ARG, 5, "mission", "speeds_sd_mps"},
+      {"demands with a speed sd fraction",
+       CHAIN_OK "[mission]\nspeed_sd_fraction = 0.1\ndemands = 10, 20\n", RC_E_INVALID_ARG, 4,
+       "mission", "speed_sd_fraction"},
+      {"demands with sea-state speed factors",
+       CHAIN_OK "[mission]\ndemands = 10, 20\nsea_state_weights = 1\n"
+                "sea_state_speed_factors = 1.1\n",
+       RC_E_INVALID_ARG, 6, "mission", "sea_state_speed_factors"},
+      {"demands with a vessel key", CHAIN_OK "[vessel]\nmass_kg = 1e5\n[mission]\ndemands = 10\n",
+       RC_E_INVALID_ARG, 4, "vessel", "mass_kg"},
+      {"speeds with a demand sd", CHAIN_OK "[mission]\nspeeds_mps = 4, 5\ndemands_sd = 1\n",
+       RC_E_INVALID_ARG, 5, "mission", "demands_sd"},
+      {"speeds with a demand sd fraction", CHAIN_OK "[mission]\ndemand_sd_fraction = 0.1\n",
+       RC_E_INVALID_ARG, 4, "mission", "demand_sd_fraction"},
+      {"speeds with sea-state demand factors",
+       CHAIN_OK "[mission]\nsea_state_weights = 1\nsea_state_demand_factors = 1.1\n",
+       RC_E_INVALID_ARG, 5, "mission", "sea_state_demand_factors"},
+      /* a demand mission's own limits */
+      {"a negative demand", CHAIN_OK "[mission]\ndemands = 10, -1\n", RC_E_INVALID_ARG, 4,
+       "mission", "demands"},
+      {"a demand above 1e9", CHAIN_OK "[mission]\ndemands = 10, 1.5e9\n", RC_E_INVALID_ARG, 4,
+       "mission", "demands"},
+      {"a demand sd above 1e9", CHAIN_OK "[mission]\ndemands = 10\ndemands_sd = 2e9\n",
+       RC_E_INVALID_ARG, 5, "mission", "demands_sd"},
+      {"demand sds of another length", CHAIN_OK "[mission]\ndemands = 10, 20, 30\ndemands_sd = 1, 2\n",
+       RC_E_INVALID_ARG, 0, "mission", "demands_sd"},
+      {"a demand sd and a fraction",
+       CHAIN_OK "[mission]\ndemands = 10\ndemands_sd = 1\ndemand_sd_fraction = 0.1\n",
+       RC_E_INVALID_ARG, 0, "mission", "demand_sd_fraction"},
+      {"sea-state weights without demand factors",
+       CHAIN_OK "[mission]\ndemands = 10\nsea_state_weights = 1, 2\n", RC_E_INVALID_ARG, 0,
+       "mission", "sea_state_demand_factors"},
+      {"a demand factor above 3",
+       CHAIN_OK "[mission]\ndemands = 10\nsea_state_weights = 1\nsea_state_demand_factors = 4\n",
+       RC_E_INVALID_ARG, 6, "mission", "sea_state_demand_factors"},
+  };
+  int failures = 0;
+  for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+    failures += check_bad(&cases[i], cases[i].text);
+  }
+  assert_int_equal(failures, 0);
+}
+
+/* The messages name what is wrong: the stages a chain has, the two units. */
+static void stage_errors_name_the_stages_and_the_units(void **state) {
+  (void)state;
+  rc_scenario_t s = reference();
+  rc_scenario_error_t err;
+  assert_int_equal(rc_scenario_parse(&s, THREE "[motor]\ndelivers = thrust\n", &err),
+                   RC_E_INVALID_ARG);
+  assert_non_null(strstr(err.message, "\"thrust\""));
+  assert_non_null(strstr(err.message, "shaft, electrical, fuel"));
+  assert_null(strstr(err.message, "its kind's"));
+  assert_int_equal(
+      rc_scenario_parse(&s,
+                        "[chain]\nstages = drive, fuel\nunits = kW, kW\n[system]\ngroups = motor\n"
+                        "[motor]\nkind = eccentricity\nunits = M1\n",
+                        &err),
+      RC_E_INVALID_ARG);
+  assert_string_equal(err.section, "motor");
+  assert_non_null(strstr(err.message, "\"shaft\" (its kind's)"));
+  assert_non_null(strstr(err.message, "drive, fuel"));
+  assert_int_equal(rc_scenario_parse(&s, THREE "[engine]\ndelivers = fuel\n", &err),
+                   RC_E_INVALID_ARG);
+  assert_non_null(strstr(err.message, "boost_leak"));
+  assert_non_null(strstr(err.message, "delivers kW"));
+  assert_non_null(strstr(err.message, "fuel carries kg/h"));
+  assert_int_equal(rc_scenario_parse(&s, "[chain]\nstages = flow\nunits = L/s\n[system]\n"
+                                         "groups = pumps\n[pumps]\nkind = centrifugal_pump\n"
+                                         "units = P1\n",
+                                     &err),
+                   RC_E_INVALID_ARG);
+  assert_non_null(strstr(err.message, "m^3/h"));
+  assert_non_null(strstr(err.message, "L/s"));
+  /* the stages named in a chain's error report */
+  assert_int_equal(rc_scenario_parse(&s, "[chain]\nstages = flow\n", &err), RC_E_INVALID_ARG);
+  assert_non_null(strstr(err.message, "units = "));
+  assert_int_equal(rc_scenario_parse(&s, "[chain]\nstages = a, b\nunits = kW\n", &err),
+                   RC_E_INVALID_ARG);
+  assert_non_null(strstr(err.message, "1 values for 2 stages"));
+  rc_scenario_t ref = reference();
+  assert_same_scenario(&s, &ref);
+}
+
+/* A chain the text describes: its stages, their units, efficiencies (1
+ * unless given) and loads (0 unless given); each group on the stage its
+ * kind names or the one it says; the base's stages when no [chain]. */
+static void a_chain_is_read_with_its_defaults_and_groups_find_their_stages(void **state) {
+  (void)state;
+  rc_scenario_t s = parse_ok(THREE "loads = 0.5, 6, 0\n[motor]\ndelivers = shaft\n");
+  const rc_system_t *sys = &s.system;
+  assert_int_equal(sys->stages, 3);
+  assert_string_equal(sys->stage[2].name, "fuel");
+  assert_string_equal(sys->stage[2].unit, "kg/h");
+  for (size_t k = 0; k < 3; k++) {
+    assert_true(sys->stage[k].efficiency == 1.0);
+  }
+  assert_true(sys->stage[0].load == 0.5 && sys->stage[1].load == 6.0 && sys->stage[2].load == 0.0);
+  assert_int_equal(sys->group[0].stage, 1);
+  assert_int_equal(sys->group[1].stage, 0);
+  rc_mission_t m;
+  assert_int_equal(rc_scenario_mission(&s, &m), RC_OK);
+  assert_int_equal(m.stages, 3);
+  assert_true(m.demand[0].stage[1] == m.demand[0].stage[0] + 6.0);
+  assert_round_trip(&s);
+  /* the chain kept from the base of a later text */
+  rc_scenario_t later = s;
+  rc_scenario_error_t err;
+  assert_int_equal(rc_scenario_parse(&later, "[motor.M2]\neccentricity = 2e-5\n", &err), RC_OK);
+  assert_memory_equal(later.system.stage, s.system.stage, sizeof s.system.stage);
+  assert_int_equal(later.system.stages, 3);
+  /* a group moved to another stage of the same unit, structure kept */
+  s = parse_ok("[motor]\ndelivers = electrical\n");
+  assert_int_equal(s.system.group[1].stage, 1);
+  assert_int_equal(s.system.configurations, 9);
+  assert_round_trip(&s);
+  /* the reference's shape written as [chain] is the reference */
+  s = parse_ok("[chain]\nstages = shaft, electrical\nunits = kW, kW\nefficiencies = 1, 0.85\n"
+               "loads = 0, 6\n");
+  rc_scenario_t ref = reference();
+  assert_same_scenario(&s, &ref);
+}
+
+/* A demand mission: its values are stage 0's demands; the form switch
+ * leaves none of the base's uncertainty but what the text gives. */
+static void a_demand_mission_starts_with_no_uncertainty_but_its_own(void **state) {
+  (void)state;
+  rc_scenario_t base =
+      parse_ok("[mission]\nspeed_sd_fraction = 0.1\nsea_state_weights = 1, 2\n"
+               "sea_state_speed_factors = 0.9, 1.1\n");
+  assert_true(base.speed_sd_fraction == 0.1 && base.sea_states == 2);
+  rc_scenario_t s = base;
+  rc_scenario_error_t err;
+  assert_int_equal(rc_scenario_parse(&s, "[mission]\ndemands = 10, 200, 3000\n", &err), RC_OK);
+  assert_int_equal(s.mission_form, RC_MISSION_DEMANDS);
+  assert_int_equal(s.steps, 3);
+  assert_true(s.speed_sd_fraction == 0.0);
+  assert_int_equal(s.sea_states, 0);
+  assert_int_equal(s.sea_factors, 0);
+  assert_int_equal(s.speed_sd_steps, 1);
+  assert_true(s.speed_sd_mps[0] == 0.0);
+  rc_mission_t m;
+  assert_int_equal(rc_scenario_mission(&s, &m), RC_OK);
+  assert_int_equal(m.form, RC_MISSION_DEMANDS);
+  assert_false(rc_mission_uncertain(&m, 0));
+  assert_true(m.demand[2].stage[0] == 3000.0); /* a demand, not a speed cubed */
+  assert_close(m.demand[2].stage[1], 3000.0 / 0.85 + 6.0, 1e-15, 0.0);
+  /* what the text gives is kept */
+  s = base;
+  assert_int_equal(rc_scenario_parse(&s, "[mission]\ndemands = 10, 200\nsea_state_weights = 1\n"
+                                         "sea_state_demand_factors = 1.2\n",
+                                     &err),
+                   RC_OK);
+  assert_int_equal(s.sea_states, 1);
+  assert_true(s.sea_state_speed_factor[0] == 1.2 && s.speed_sd_fraction == 0.0);
+  s = base;
+  assert_int_equal(rc_scenario_parse(&s, "[mission]\ndemands = 10, 200\ndemand_sd_fraction = 0.25\n",
+                                     &err),
+                   RC_OK);
+  assert_true(s.speed_sd_fraction == 0.25 && s.sea_states == 0);
+  /* back to speeds from a demand mission with its uncertainty */
+  rc_scenario_t demands = s;
+  assert_int_equal(rc_scenario_parse(&demands, "[mission]\ndemands_sd = 5\n", &err), RC_E_INVALID_ARG);
+  assert_int_equal(rc_scenario_parse(&demands, "[mission]\ndemand_sd_fraction = 0\ndemands_sd = 5, 6\n",
+                                     &err),
+                   RC_OK);
+  assert_true(demands.speed_sd_mps[1] == 6.0);
+  s = demands;
+  assert_int_equal(rc_scenario_parse(&s, "[mission]\nspeeds_mps = 4, 5\n", &err), RC_OK);
+  assert_int_equal(s.mission_form, RC_MISSION_SPEEDS);
+  assert_true(s.speed_sd_mps[0] == 0.0 && s.speed_sd_mps[1] == 0.0 && s.speed_sd_fraction == 0.0);
+  /* a demand mission kept from its base takes its keys, not the speeds' */
+  s = demands;
+  assert_int_equal(rc_scenario_parse(&s, "[mission]\nspeeds_sd_mps = 1\n", &err),
+                   RC_E_INVALID_ARG);
+  assert_string_equal(err.key, "speeds_sd_mps");
+  assert_int_equal(rc_scenario_parse(&s, "[mission]\ndemands_sd = 1.5\n", &err), RC_OK);
+  assert_int_equal(s.mission_form, RC_MISSION_DEMANDS);
+  assert_true(s.speed_sd_mps[0] == 1.5);
+  /* a demand mission's limits are 0 to 1e9, in stage 0's unit */
+  s = parse_ok("[mission]\ndemands = 0, 1e9\ndemands_sd = 1e9\n");
+  assert_true(s.speed_mps[1] == RC_MAX_DEMAND && s.speed_sd_mps[0] == RC_MAX_DEMAND);
+}
+
+/* A demand mission on a chain of its own with every kind of uncertainty
+ * dumps to a text that parses back to it. */
+static void a_demand_mission_on_a_chain_of_its_own_round_trips(void **state) {
+  (void)state;
+  const char *const texts[] = {
+      "[chain]\nstages = flow, shaft, electrical\nunits = m^3/h, kW, kW\n"
+      "efficiencies = 1, 0.7, 0.93000000000000005\nloads = 1.5, 0, 0.25\n"
+      "[mission]\ndemands = 410, 395.5, 450, 520.25, 1e6\n"
+      "demands_sd = 10, 0, 12.5, 3, 0.1\n"
+      "sea_state_weights = 1, 3\nsea_state_demand_factors = 0.9, 1.1499999999999999\n"
+      "[system]\ngroups = pumps, motor\n"
+      "[pumps]\nkind = centrifugal_pump\nunits = P1, P2\n"
+      "[motor]\nkind = eccentricity\nunits = M1\n",
+  };
+  for (size_t i = 0; i < sizeof texts / sizeof texts[0]; i++) {
+    rc_scenario_t s = parse_ok(texts[i]);
+    assert_int_equal(s.mission_form, RC_MISSION_DEMANDS);
+    assert_int_equal(s.system.stages, 3);
+    assert_int_equal(s.steps, 5);
+    assert_int_equal(s.sea_states, 2);
+    assert_int_equal(s.system.group[0].stage, 0);
+    assert_int_equal(s.system.group[1].stage, 1);
+    assert_true(s.system.stage[2].efficiency == 0.93000000000000005);
+    assert_int_equal(rc_scenario_validate(&s, NULL), RC_OK);
+    char *text = dump(&s);
+    assert_non_null(strstr(text, "\n[chain]\n"));
+    assert_non_null(strstr(text, "\ndemands = "));
+    assert_null(strstr(text, "[vessel]"));
+    assert_null(strstr(text, "[electrical]"));
+    assert_null(strstr(text, "speeds_mps"));
+    free(text);
+    assert_round_trip(&s);
+  }
+  rc_scenario_t s = parse_ok("[chain]\nstages = load\nunits = m^3/h\n"
+                             "[mission]\ndemands = 4, 5\ndemand_sd_fraction = 0.125\n"
+                             "[system]\ngroups = pumps\n[pumps]\nkind = centrifugal_pump\n"
+                             "delivers = load\nunits = P1\n");
+  assert_true(s.speed_sd_fraction == 0.125);
+  assert_round_trip(&s);
+}
+
+/* The two example systems with chains of their own: a pumping station
+ * (one flow stage) and a rover (shaft fed by electrical at 92%, 0.4 kW). */
+static void the_demand_examples_describe_their_chains(void **state) {
+  (void)state;
+  rc_scenario_t s = parse_file("pumping_station.ini");
+  assert_int_equal(s.mission_form, RC_MISSION_DEMANDS);
+  assert_int_equal(s.steps, 30);
+  assert_true(s.speed_mps[0] == 520.0 && s.speed_mps[29] == 870.0);
+  assert_int_equal(s.system.stages, 1);
+  assert_string_equal(s.system.stage[0].name, "flow");
+  assert_string_equal(s.system.stage[0].unit, "m^3/h");
+  assert_int_equal(s.system.groups, 1);
+  assert_int_equal(s.system.group[0].units, 3);
+  assert_int_equal(s.system.group[0].stage, 0);
+  assert_int_equal(s.system.configurations, 7);
+  rc_mission_t m;
+  assert_int_equal(rc_scenario_mission(&s, &m), RC_OK);
+  assert_true(m.demand[25].stage[0] == 960.0);
+  assert_round_trip(&s);
+
+  s = parse_file("rover.ini");
+  assert_int_equal(s.mission_form, RC_MISSION_DEMANDS);
+  assert_int_equal(s.steps, 24);
+  assert_int_equal(s.system.stages, 2);
+  assert_string_equal(s.system.stage[0].name, "shaft");
+  assert_string_equal(s.system.stage[1].name, "electrical");
+  assert_true(s.system.stage[1].efficiency == 0.92 && s.system.stage[1].load == 0.4);
+  assert_int_equal(s.system.group[0].stage, 1); /* the packs feed the electrical stage */
+  assert_int_equal(s.system.group[1].stage, 0); /* the drives the shaft */
+  assert_int_equal(s.system.configurations, 7 * 15);
+  assert_int_equal(rc_scenario_mission(&s, &m), RC_OK);
+  assert_true(m.demand[22].stage[0] == 40.0);
+  assert_close(m.demand[22].stage[1], 40.0 / 0.92 + 0.4, 1e-15, 0.0);
+  assert_round_trip(&s); /* its chain has the reference's shape: dumped as [electrical] */
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(default_scenario_is_the_reference_vessel),
@@ -1311,6 +1657,12 @@ int main(void) {
       cmocka_unit_test(lists_names_and_comments_parse_across_lines),
       cmocka_unit_test(validate_rejects_malformed_systems_with_the_place_named),
       cmocka_unit_test(mission_and_dump_take_no_null_and_print_large_numbers),
+      cmocka_unit_test(chain_and_form_errors_get_their_status_line_and_key_and_change_nothing),
+      cmocka_unit_test(stage_errors_name_the_stages_and_the_units),
+      cmocka_unit_test(a_chain_is_read_with_its_defaults_and_groups_find_their_stages),
+      cmocka_unit_test(a_demand_mission_starts_with_no_uncertainty_but_its_own),
+      cmocka_unit_test(a_demand_mission_on_a_chain_of_its_own_round_trips),
+      cmocka_unit_test(the_demand_examples_describe_their_chains),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
