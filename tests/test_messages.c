@@ -1242,6 +1242,99 @@ static void message_edges_are_read_and_sent_as_documented(void **state) {
   assert_non_null(strstr(f->why, "speed_mps[0]"));
 }
 
+/* A demand mission (RC_MISSION_DEMANDS): the message's values are stage
+ * 0's demands, so 400 is accepted where a speed of 400 m/s is not, up to
+ * RC_MAX_DEMAND, refused past it naming stage 0's unit; the mission is
+ * rc_mission_build_demands' with the message's standard deviations, and
+ * its sea states scale the demands. An unknown form is refused. */
+static void demand_missions_take_demands_in_stage_0s_unit(void **state) {
+  fixture_t *f = *state;
+  rc_system_t sys = f->scenario.system;
+  snprintf(sys.stage[0].unit, RC_STAGE_UNIT_MAX, "m^3/h");
+  double demand[16], sd[16];
+  for (int t = 0; t < 16; t++) {
+    demand[t] = 400.0 + 35.0 * t;
+    sd[t] = t % 3 ? 0.0 : 60.0; /* above any speed's */
+  }
+  demand[5] = RC_MAX_DEMAND;
+  reconf_mission_t m = mission_msg(f, "d1", 16, 0);
+  m.speed_mps = demand;
+  m.speed_sd_count = 16;
+  m.speed_sd_mps = sd;
+  rc_mission_state_t st;
+  memset(&st, 0, sizeof st);
+  assert_int_equal(rc_message_mission_apply_form(&st, &m, RC_MISSION_DEMANDS, &f->scenario.vessel,
+                                                 &sys, f->why, sizeof f->why),
+                   RC_OK);
+  assert_true(st.known);
+  rc_mission_t expected;
+  assert_int_equal(rc_mission_build_demands(&expected, &sys, demand, 16), RC_OK);
+  assert_int_equal(rc_mission_set_speed_sd(&expected, sd, 16), RC_OK);
+  assert_memory_equal(&st.mission, &expected, sizeof expected);
+  assert_int_equal(st.mission.form, RC_MISSION_DEMANDS);
+  assert_true(st.mission.demand[1].stage[0] == 435.0);
+  /* the same values as speeds are refused, in m/s */
+  rc_mission_state_t speeds;
+  memset(&speeds, 0, sizeof speeds);
+  assert_int_equal(rc_message_mission_apply_form(&speeds, &m, RC_MISSION_SPEEDS,
+                                                 &f->scenario.vessel, &sys, f->why,
+                                                 sizeof f->why),
+                   RC_E_INVALID_ARG);
+  assert_non_null(strstr(f->why, "0 to 50 m/s"));
+  assert_false(speeds.known);
+  /* an update keeps the steps before it; its sea states scale the demands */
+  double later[6] = {100.0, 200.0, 300.0, 400.0, 500.0, 600.0};
+  double w[2] = {1.0, 1.0}, fac[2] = {0.5, 1.5};
+  reconf_mission_t update = mission_msg(f, "d1", 16, 10);
+  update.speed_mps = later;
+  update.sea_state_count = 2;
+  update.sea_state_weight = w;
+  update.sea_state_speed_factor = fac;
+  assert_int_equal(rc_message_mission_apply_form(&st, &update, RC_MISSION_DEMANDS,
+                                                 &f->scenario.vessel, &sys, f->why,
+                                                 sizeof f->why),
+                   RC_OK);
+  assert_true(st.mission.speed_mps[9] == demand[9] && st.mission.speed_sd_mps[9] == sd[9]);
+  assert_true(st.mission.speed_mps[10] == 100.0 && st.mission.speed_sd_mps[10] == 0.0);
+  assert_int_equal(st.mission.sea_states, 2);
+  assert_true(st.mission.demand_bound[11].stage[0] == 1.5 * 200.0);
+  /* past the largest demand: refused naming the unit, nothing changed */
+  const rc_mission_state_t before = st;
+  const double bad[] = {RC_MAX_DEMAND * (1.0 + 1e-12), 2e9, -1.0, NAN};
+  for (size_t b = 0; b < sizeof bad / sizeof bad[0]; b++) {
+    demand[4] = bad[b];
+    assert_int_equal(rc_message_mission_apply_form(&st, &m, RC_MISSION_DEMANDS,
+                                                   &f->scenario.vessel, &sys, f->why,
+                                                   sizeof f->why),
+                     RC_E_INVALID_ARG);
+    assert_non_null(strstr(f->why, "speed_mps[4]"));
+    assert_non_null(strstr(f->why, "0 to 1e+09 m^3/h"));
+    assert_memory_equal(&st, &before, sizeof st);
+  }
+  demand[4] = 10.0;
+  sd[3] = 2e9;
+  assert_int_equal(rc_message_mission_apply_form(&st, &m, RC_MISSION_DEMANDS, &f->scenario.vessel,
+                                                 &sys, f->why, sizeof f->why),
+                   RC_E_INVALID_ARG);
+  assert_non_null(strstr(f->why, "speed_sd_mps[3]"));
+  assert_non_null(strstr(f->why, "m^3/h"));
+  sd[3] = 0.0;
+  for (int form = -1; form <= 2; form += 3) { /* the caller's error, not the message's */
+    f->why[0] = '\0';
+    assert_int_equal(rc_message_mission_apply_form(&st, &m, (rc_mission_form_t)form,
+                                                   &f->scenario.vessel, &sys, f->why,
+                                                   sizeof f->why),
+                     RC_E_INVALID_ARG);
+    assert_string_equal(f->why, "");
+  }
+  assert_memory_equal(&st, &before, sizeof st);
+  /* the whole mission again from step 0: accepted */
+  assert_int_equal(rc_message_mission_apply_form(&st, &m, RC_MISSION_DEMANDS, &f->scenario.vessel,
+                                                 &sys, f->why, sizeof f->why),
+                   RC_OK);
+  assert_true(st.mission.speed_mps[4] == 10.0);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(new_mission_is_converted_with_the_vessel_model, setup,
@@ -1249,6 +1342,8 @@ int main(void) {
       cmocka_unit_test_setup_teardown(update_replaces_speeds_from_first_step, setup, teardown),
       cmocka_unit_test_setup_teardown(missions_carry_speed_standard_deviations, setup, teardown),
       cmocka_unit_test_setup_teardown(missions_carry_sea_states, setup, teardown),
+      cmocka_unit_test_setup_teardown(demand_missions_take_demands_in_stage_0s_unit, setup,
+                                      teardown),
       cmocka_unit_test_setup_teardown(bad_missions_are_rejected_and_change_nothing, setup,
                                       teardown),
       cmocka_unit_test_setup_teardown(good_estimate_is_copied_exactly, setup, teardown),
