@@ -531,6 +531,85 @@ static void appended_steps_at_a_set_speed_bound_the_moves(void **state) {
   release(&c);
 }
 
+/* Advice on demand missions (cfg.form RC_MISSION_DEMANDS): every "speed"
+ * setting is a demand, 0 to 1e9, so a step of 100 is one and 2e9 is not; a
+ * form that is neither is refused; a request on a mission of the other
+ * form is refused; the advised mission is the demand mission of the
+ * advised values. */
+static void demand_advice_takes_demands_and_missions_of_its_form(void **state) {
+  fixture_t *f = *state;
+  rc_advice_config_t cfg;
+  const char *why = NULL;
+  config(&cfg, 0.9, 1e6);
+  cfg.speed_step_mps = 100.0;
+  assert_int_equal(rc_advice_config_check(&cfg, &why), RC_E_INVALID_ARG);
+  assert_non_null(strstr(why, "speed step must be in (0, 50] m/s"));
+  cfg.form = RC_MISSION_DEMANDS;
+  cfg.added_speed_mps = 5e8;
+  cfg.min_speed_mps = 1e3;
+  why = NULL;
+  assert_int_equal(rc_advice_config_check(&cfg, &why), RC_OK);
+  assert_null(why);
+  const struct {
+    int field;
+    double value;
+    const char *needle;
+  } bad[] = {
+      {0, 2e9, "demand step must be in (0, 1e9]"}, {0, 0.0, "demand step"},
+      {1, 2e9, "added-step demand must be 0..1e9"}, {1, -1.0, "added-step demand"},
+      {2, 2e9, "minimum demand must be 0..1e9"},    {2, NAN, "minimum demand"},
+  };
+  for (size_t b = 0; b < sizeof bad / sizeof bad[0]; b++) {
+    rc_advice_config_t c = cfg;
+    switch (bad[b].field) {
+    case 0: c.speed_step_mps = bad[b].value; break;
+    case 1: c.added_speed_mps = bad[b].value; break;
+    default: c.min_speed_mps = bad[b].value; break;
+    }
+    why = NULL;
+    assert_int_equal(rc_advice_config_check(&c, &why), RC_E_INVALID_ARG);
+    if (why == NULL || strstr(why, bad[b].needle) == NULL) {
+      fail_msg("case %zu: '%s' does not say '%s'", b, why ? why : "(none)", bad[b].needle);
+    }
+  }
+  for (int form = -1; form <= 2; form += 3) {
+    rc_advice_config_t c = cfg;
+    c.form = (rc_mission_form_t)form;
+    assert_int_equal(rc_advice_config_check(&c, &why), RC_E_INVALID_ARG);
+    assert_non_null(strstr(why, "speeds or demands"));
+    rc_status_t st = RC_OK;
+    assert_null(rc_advisor_create(&c, &f->scenario.system, &f->scenario.vessel, PARTICLES, &st));
+    assert_int_equal(st, RC_E_INVALID_ARG);
+  }
+  /* An advisor of demand missions, asked about the fixture's speed mission. */
+  cfg.speed_step_mps = 0.5;
+  cfg.added_speed_mps = 0.0;
+  cfg.min_speed_mps = 0.0;
+  advice_case_t c;
+  prepare(f, &cfg, &c);
+  rc_advice_t a;
+  assert_int_equal(f->mission.form, RC_MISSION_SPEEDS);
+  assert_int_equal(rc_advice_seek(c.adv, c.par, &c.req, &a), RC_E_INVALID_ARG);
+  /* the same values as demands: a mission of the advisor's form is taken */
+  rc_mission_t demands;
+  assert_int_equal(rc_mission_build_demands(&demands, &f->scenario.system, f->mission.speed_mps,
+                                            f->mission.steps),
+                   RC_OK);
+  rc_advice_request_t req = c.req;
+  req.mission = &demands;
+  assert_int_equal(rc_advice_seek(c.adv, c.par, &req, &a), RC_OK);
+  /* the advised mission is a demand mission of the advised values */
+  rc_advice_t sought = {.sought = 1, .steps = 3};
+  sought.speed_mps[0] = 75.0, sought.speed_mps[1] = 400.0, sought.speed_mps[2] = 0.0;
+  rc_mission_t got, expected;
+  assert_int_equal(rc_advice_mission(c.adv, &sought, &got), RC_OK);
+  assert_int_equal(rc_mission_build_demands(&expected, &f->scenario.system, sought.speed_mps, 3),
+                   RC_OK);
+  assert_memory_equal(&got, &expected, sizeof got);
+  assert_int_equal(got.form, RC_MISSION_DEMANDS);
+  release(&c);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(advice_reaches_the_threshold_when_a_reduction_exists, setup,
@@ -557,6 +636,8 @@ int main(void) {
                                       teardown),
       cmocka_unit_test_setup_teardown(a_stopped_planner_and_the_distance_bound_leave_one_move,
                                       setup, teardown),
+      cmocka_unit_test_setup_teardown(demand_advice_takes_demands_and_missions_of_its_form, setup,
+                                      teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
