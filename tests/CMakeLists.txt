@@ -79,8 +79,8 @@ endforeach()
 # take seconds: all but these, which replay many missions or run loads
 # (each 5 s to 3 minutes in the release build; docs/testing.md).
 set(RECONF_SLOW_CLI_TESTS advice all_scenarios daemon_advice daemon_flood daemon_restart_uncertain
-    daemon_restart_sea_states daemon_scenarios hostile_packets objectives sea_states
-    suite_regression uncertain_demand unmeetable_mission)
+    daemon_restart_sea_states daemon_scenarios example_systems hostile_packets objectives
+    sea_states suite_regression uncertain_demand unmeetable_mission)
 function(reconf_cli_test name)
   add_test(NAME cli.${name} COMMAND bash ${ARGN})
   if(RECONF_SANITIZE OR (CMAKE_CROSSCOMPILING AND CMAKE_CROSSCOMPILING_EMULATOR))
