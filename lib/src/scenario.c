@@ -1162,8 +1162,9 @@ static int resolve_stage(parse_ctx_t *ctx, size_t g, size_t *out) {
       strcat(strcat(known, i ? ", " : ""), sys->stage[i].name);
     }
     snprintf(message, sizeof message,
-             "the group delivers \"%s\"%s but the chain has no such stage (it has %s): name "
-             "one with delivers = or add it to [chain] stages",
+             /* at most 198 characters: the error report's message holds 199 */
+             "group delivers \"%s\"%s; the chain has no such stage (it has %s): set "
+             "delivers = or add it to [chain] stages",
              ctx->delivers[g], ctx->delivers_line[g] > 0 ? "" : " (its kind's)", known);
     return fail_at(ctx, line, RC_E_INVALID_ARG, group, "delivers", message);
   }
