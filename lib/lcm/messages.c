@@ -68,8 +68,9 @@ rc_status_t rc_message_mission_apply_form(rc_mission_state_t *state, const recon
                                           rc_mission_form_t form,
                                           const rc_vessel_params_t *vessel,
                                           const rc_system_t *sys, char *why, size_t why_size) {
-  if (state == NULL || msg == NULL || vessel == NULL || sys == NULL ||
-      (form != RC_MISSION_SPEEDS && form != RC_MISSION_DEMANDS)) {
+  if (state == NULL || msg == NULL || sys == NULL ||
+      (form != RC_MISSION_SPEEDS && form != RC_MISSION_DEMANDS) ||
+      (vessel == NULL && form == RC_MISSION_SPEEDS)) { /* a demand mission needs none */
     return RC_E_INVALID_ARG;
   }
   /* a demand mission's speed_mps[] are stage 0's demands, in its unit */

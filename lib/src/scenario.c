@@ -1165,7 +1165,11 @@ static int resolve_stage(parse_ctx_t *ctx, size_t g, size_t *out) {
              /* at most 198 characters: the error report's message holds 199 */
              "group delivers \"%s\"%s; the chain has no such stage (it has %s): set "
              "delivers = or add it to [chain] stages",
-             ctx->delivers[g], ctx->delivers_line[g] > 0 ? "" : " (its kind's)", known);
+             ctx->delivers[g],
+             ctx->delivers_line[g] > 0   ? ""
+             : ctx->delivers_line[g] < 0 ? " (as before)"
+                                         : " (its kind's)",
+             known);
     return fail_at(ctx, line, RC_E_INVALID_ARG, group, "delivers", message);
   }
   const rc_kind_t *kind = ctx->kind[g];

@@ -53,7 +53,7 @@ rc_status_t rc_message_mission_apply(rc_mission_state_t *state, const reconf_mis
 /* The same for a mission of either form (mission.h): for a demand mission
  * the message's speed_mps[] and speed_sd_mps[] are stage 0's demands and
  * their standard deviations, in its unit, 0 to RC_MAX_DEMAND, and the sea
- * states' factors scale the demands (the vessel is not used).
+ * states' factors scale the demands (the vessel is not used and may be NULL).
  * rc_message_mission_apply is this with RC_MISSION_SPEEDS. */
 rc_status_t rc_message_mission_apply_form(rc_mission_state_t *state, const reconf_mission_t *msg,
                                           rc_mission_form_t form,
