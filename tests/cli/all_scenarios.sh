@@ -56,17 +56,27 @@ system_of() {
   ' "$1"
 }
 
-# header_of SYSTEM: the CSV header the system's runs must have.
+# header_of SYSTEM DUMP: the CSV header the system's runs must have: the
+# mission's columns (a demand mission's are demand and stage0) and each
+# unit's first state, as its kind labels it (the header of reconf-kind).
 header_of() {
-  awk '
+  local values="speed_mps,power_kw" kind
+  grep -q '^demands = ' "$2" && values="demand,stage0"
+  : >"$1.labels"
+  for kind in $(awk '$1 == "group" { print $3 }' "$1" | sort -u); do
+    echo "$kind $("$(dirname "$sim")/reconf-kind" --kind "$kind" --loads 0 | head -n 1 |
+      cut -d, -f3)" >>"$1.labels"
+  done
+  awk -v values="$values" '
+    FNR == NR { label[$1] = $2; next }
     $1 == "group" {
-      state = ($3 == "boost_leak") ? "leak_area_m2" : "eccentricity"
+      state = label[$3]
       n = split($4, u, ",")
       for (i = 1; i <= n; i++)
         cols = cols "," u[i] "_" state "_q25," u[i] "_" state "_q50," u[i] "_" state "_q75"
     }
-    END { print "step,speed_mps,power_kw,configuration,risk" cols ",decision_s,status" }
-  ' "$1"
+    END { print "step," values ",configuration,risk" cols ",decision_s,status" }
+  ' "$1.labels" "$1"
 }
 
 # check_rows SYSTEM CSV POLICY: every row of CSV against the system.
@@ -137,7 +147,7 @@ for example in "${examples[@]}"; do
   sim_ok "$name.dump" --scenario "$example" --dump-scenario
   system_of "$name.dump.out" >"$name.system"
   grep -q '^group ' "$name.system" || fail "$name: no groups in the dump: $(cat "$name.dump.out")"
-  header="$(header_of "$name.system")"
+  header="$(header_of "$name.system" "$name.dump.out")"
   for policy in standard greedy mctsup; do
     for monitor in none pf; do
       run="$name.$policy.$monitor"
