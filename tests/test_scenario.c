@@ -1620,6 +1620,20 @@ static void the_demand_examples_describe_their_chains(void **state) {
   assert_true(m.demand[22].stage[0] == 40.0);
   assert_close(m.demand[22].stage[1], 40.0 / 0.92 + 0.4, 1e-15, 0.0);
   assert_round_trip(&s); /* its chain has the reference's shape: dumped as [electrical] */
+
+  /* That dump reads the same onto a base of another chain (the pumping
+   * station's): [electrical] brings the reference chain's shape with it. */
+  char *text = dump(&s);
+  rc_scenario_t onto = parse_file("pumping_station.ini");
+  rc_scenario_error_t err;
+  if (rc_scenario_parse(&onto, text, &err) != RC_OK) {
+    fail_msg("the rover's dump onto the pumping station: %s", err.message);
+  }
+  assert_int_equal(onto.system.stages, 2);
+  char *again = dump(&onto);
+  assert_string_equal(again, text);
+  free(again);
+  free(text);
 }
 
 int main(void) {

@@ -455,6 +455,7 @@ typedef struct {
   char stage_name[RC_MAX_STAGES][RC_NAME_MAX];
   char stage_unit[RC_MAX_STAGES][RC_STAGE_UNIT_MAX];
   double stage_number[2][RC_MAX_STAGES]; /* efficiencies, loads */
+  int electrical_line; /* the first line of [electrical]: the reference chain */
   int groups_line;
   size_t groups;
   char group_name[RC_MAX_GROUPS][RC_NAME_MAX];
@@ -1005,6 +1006,13 @@ static int pass_chain(parse_ctx_t *ctx, const char *section, const char *name,
  * has one entry per stage; units must be given, efficiencies default to 1
  * and loads to 0; the first stage is the mission's, its efficiency 1. */
 static int build_chain(parse_ctx_t *ctx) {
+  if (!ctx->chain_line[CHAIN_STAGES] && ctx->electrical_line &&
+      !reference_chain(&ctx->work.system)) {
+    /* [electrical] belongs to the reference chain: a text that sets it on a
+     * base of another chain describes that chain (a dump is read the same
+     * whatever the base it is read onto) */
+    rc_system_reference_chain(&ctx->work.system);
+  }
   if (!ctx->chain_line[CHAIN_STAGES]) {
     for (size_t key = 1; key < CHAIN_KEYS; key++) {
       if (ctx->chain_line[key]) {
@@ -1051,6 +1059,9 @@ static int pass_system(parse_ctx_t *ctx, const char *section, const char *name,
                        const char *value, int cont) {
   if (strcmp(section, "chain") == 0) {
     return pass_chain(ctx, section, name, value, cont);
+  }
+  if (strcmp(section, "electrical") == 0 && !ctx->electrical_line) {
+    ctx->electrical_line = ctx->stream.line; /* the reference chain's: build_chain */
   }
   if (strcmp(section, "system") != 0) {
     return 1;
