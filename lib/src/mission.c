@@ -13,14 +13,26 @@
 #include <assert.h>
 #include <math.h>
 
-rc_demand_t rc_chain_demand(const rc_system_t *sys, double last) {
-  assert(sys != NULL && sys->stages >= 1 && sys->stages <= RC_MAX_STAGES);
+/* The chain's one formula (mission.h): D_0 = last + load_0, D_k = D_(k-1)
+ * / efficiency_k + load_k. */
+static rc_demand_t chain_demand(double last, size_t stages, const double *efficiency,
+                                const double *load) {
   rc_demand_t d = {{0.0}};
-  d.stage[0] = last + sys->stage[0].load;
-  for (size_t k = 1; k < sys->stages; k++) {
-    d.stage[k] = d.stage[k - 1] / sys->stage[k].efficiency + sys->stage[k].load;
+  d.stage[0] = last + load[0];
+  for (size_t k = 1; k < stages; k++) {
+    d.stage[k] = d.stage[k - 1] / efficiency[k] + load[k];
   }
   return d;
+}
+
+rc_demand_t rc_chain_demand(const rc_system_t *sys, double last) {
+  assert(sys != NULL && sys->stages >= 1 && sys->stages <= RC_MAX_STAGES);
+  double efficiency[RC_MAX_STAGES], load[RC_MAX_STAGES];
+  for (size_t k = 0; k < sys->stages; k++) {
+    efficiency[k] = sys->stage[k].efficiency;
+    load[k] = sys->stage[k].load;
+  }
+  return chain_demand(last, sys->stages, efficiency, load);
 }
 
 /* A mission of `steps` steps of the given form with the system's chain,
@@ -125,12 +137,7 @@ rc_demand_t rc_mission_demand_at(const rc_mission_t *mission, double value) {
   const double x = value;
   const double last = mission->form == RC_MISSION_SPEEDS ? mission->value_coeff * x * x * x
                                                          : mission->value_coeff * x;
-  rc_demand_t d = {{0.0}};
-  d.stage[0] = last + mission->stage_load[0];
-  for (size_t k = 1; k < mission->stages; k++) {
-    d.stage[k] = d.stage[k - 1] / mission->stage_efficiency[k] + mission->stage_load[k];
-  }
-  return d;
+  return chain_demand(last, mission->stages, mission->stage_efficiency, mission->stage_load);
 }
 
 /* The largest speed factor of the mission's sea states (1 with none). */
