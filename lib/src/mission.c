@@ -27,7 +27,9 @@ static rc_demand_t chain_demand(double last, size_t stages, const double *effici
 
 rc_demand_t rc_chain_demand(const rc_system_t *sys, double last) {
   assert(sys != NULL && sys->stages >= 1 && sys->stages <= RC_MAX_STAGES);
-  double efficiency[RC_MAX_STAGES], load[RC_MAX_STAGES];
+  /* Zeroed so that an optimiser that cannot see stages >= 1 (the assert is
+   * gone under NDEBUG) has nothing uninitialised to warn about. */
+  double efficiency[RC_MAX_STAGES] = {0.0}, load[RC_MAX_STAGES] = {0.0};
   for (size_t k = 0; k < sys->stages; k++) {
     efficiency[k] = sys->stage[k].efficiency;
     load[k] = sys->stage[k].load;
