@@ -69,6 +69,8 @@ typedef struct {
   size_t arena_used, arena_size;
   long peak_rss_bytes;
   double summed_risk; /* mission: applied; first step: the plan's predicted */
+  double phase_s[5];  /* the last repeat's: first plan, exact, tree, descent, restarts */
+  int exact;          /* the last repeat was solved exactly */
 } result_t;
 
 /* "10,100,1000": 1..MAX_CASES particle counts. */
@@ -335,6 +337,11 @@ static void fill_stats(result_t *r, const char *kind, size_t n, const rc_plan_t 
   r->kind = kind;
   r->group_steps = plan->stats.group_steps;
   r->reused_group_steps = plan->stats.reused_group_steps;
+  const rc_planner_stats_t *ps = &plan->stats;
+  const double phases[5] = {ps->first_plan_seconds, ps->exact_seconds, ps->tree_seconds,
+                            ps->descent_seconds, ps->restart_seconds};
+  memcpy(r->phase_s, phases, sizeof phases);
+  r->exact = ps->exact;
   memcpy(r->steps_of_group, plan->stats.steps_of_group, sizeof r->steps_of_group);
   r->group_sets = plan->stats.group_sets;
   r->stored_sets = plan->stats.stored_sets;
@@ -462,6 +469,10 @@ static void print_table(const options_t *o, const scenario_info_t *info, const r
     }
     printf("), %llu reused, %zu group sets\n", (unsigned long long)r[i].reused_group_steps,
            r[i].group_sets);
+    printf("%-10s phases (s): first plan %.4f, exact %.4f%s, tree %.4f, descent %.4f, "
+           "restarts %.4f\n",
+           "", r[i].phase_s[0], r[i].phase_s[1], r[i].exact ? " (solved)" : "", r[i].phase_s[2],
+           r[i].phase_s[3], r[i].phase_s[4]);
     const result_t *single = first_step_case(r[i].particles, r, count);
     if (strcmp(r[i].kind, "parallel") == 0 && single != NULL) {
       printf("%-10s %u threads: %.2fx faster than one, plan risk %.4f (one thread: %.4f)\n",

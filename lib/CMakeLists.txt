@@ -18,6 +18,7 @@ add_library(reconf STATIC
   src/parallel.c
   src/parallel_powerchain.c
   src/particles.c
+  src/exact.c
   src/greedy_seed.c
   src/improve.c
   src/kind.c

@@ -98,6 +98,7 @@ foreach(script ${RECONF_CLI_TESTS})
 endforeach()
 target_compile_definitions(test_scenario PRIVATE RECONF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_compile_definitions(test_planner PRIVATE RECONF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(test_exact PRIVATE RECONF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The restart on other systems and missions, whose state files hold more:
 # constraints (docs/constraints.md) make a decision depend on the history of

@@ -12,6 +12,9 @@
 static void config(rc_planner_config_t *cfg, uint64_t iterations) {
   rc_planner_config_default(cfg, PARTICLES);
   cfg->iterations = iterations;
+  /* The root-parallel tree search is what is checked: three steps are few
+   * enough sequences for the exact solution, which would answer alone. */
+  cfg->exact_sequences = 0;
 }
 
 static rc_parallel_t *make_parallel(fixture_t *f, const rc_planner_config_t *cfg,

@@ -109,6 +109,7 @@ static void check_planner_matches_oracle(void **state, size_t start, uint64_t it
   full_particle_config(&cfg, iterations);
   cfg.objective = objective;
   cfg.answer = answer;
+  cfg.exact_sequences = 0; /* the tree search is checked (test_exact.c: the exact solution) */
   static rc_plan_t plan;
   assert_int_equal(plan_at(f, &cfg, f->arena_size, start, 5, &plan), RC_OK);
   assert_int_equal(plan.steps, f->mission.steps - start);
@@ -135,6 +136,7 @@ static void check_default_planner_matches_oracle(void **state, size_t start) {
   rc_planner_config_default(&cfg, PARTICLES);
   cfg.iterations = 3000;
   cfg.objective = RC_OBJECTIVE_SUMMED_RISK; /* the oracle's; the default's is test_objective's */
+  cfg.exact_sequences = 0; /* the tree search is checked (test_exact.c: the exact solution) */
   assert_int_equal(cfg.rollout_particles, RC_DEFAULT_ROLLOUT_PARTICLES);
   assert_true(cfg.rollout_particles < PARTICLES);
   rc_powerchain_t *roll = rc_powerchain_create(&f->scenario.system, cfg.rollout_particles);
@@ -705,6 +707,7 @@ static void test_kick_share_bounds_the_work(void **state) {
  * deadline and a read or two, and the same clock gives the same plan. */
 static void test_deadline_is_respected(void **state) {
   fixture_t *f = *state;
+  advance_standard(f, 8); /* risk ahead: a first plan that lost nothing would be the answer */
   unit_tick_clock_t ticks;
   const rc_clock_t clock = unit_tick_clock(&ticks, 1e-3);
   rc_planner_config_t cfg;
@@ -737,6 +740,38 @@ static void test_deadline_is_respected(void **state) {
   assert_true(plan.stats.seconds <= 0.252);
   assert_true(plan.stats.improve_trials + plan.stats.improve_skipped > 0);
   assert_true(plan.chosen >= 0);
+}
+
+/* A first plan that loses nothing is an optimum (returns are never
+ * positive): the planner answers with it at once, growing only the root's
+ * children when explain asks for the alternatives; with risk ahead it
+ * searches as before. */
+static void test_a_lossless_first_plan_is_the_answer(void **state) {
+  fixture_t *f = *state;
+  rc_planner_config_t cfg;
+  full_particle_config(&cfg, 10000);
+  static rc_plan_t plan;
+  plan_once(f, &cfg, f->arena_size, 1, &plan); /* new units at step 8: nothing is short */
+  assert_true(plan.stats.first_plan_lossless);
+  assert_true(plan.predicted_loss == 0.0 && plan.search_return == 0.0);
+  assert_int_equal(plan.stats.iterations, 0);
+  assert_int_equal(plan.stats.improve_trials, 0);
+  assert_true(replay_loss(f, plan.plan, 8, STANDARD(f), 0, 0.0) == 0.0);
+  cfg.explain = 1;
+  rc_planner_t *p = make_planner(f, &cfg, f->arena_size);
+  rc_rng_t rng;
+  rc_rng_seed(&rng, 1);
+  assert_int_equal(rc_planner_plan(p, &f->root, &f->mission, 8, STANDARD(f), &rng, &plan), RC_OK);
+  assert_true(plan.stats.first_plan_lossless);
+  const size_t allowed = rc_planner_root_alternatives(p, NULL, 0);
+  assert_int_equal(plan.stats.iterations, allowed); /* one per root child */
+  assert_int_equal(allowed, f->scenario.system.configurations);
+  advance_standard(f, 8);
+  cfg.explain = 0;
+  plan_once(f, &cfg, f->arena_size, 1, &plan);
+  assert_false(plan.stats.first_plan_lossless);
+  assert_true(plan.stats.iterations > 0);
+  assert_true(plan.predicted_loss > 0.0);
 }
 
 /* A deadline that passes before any answer exists (before the first plan
@@ -1690,6 +1725,7 @@ static void test_histories_deeper_than_a_key_keep_exact_states(void **state) {
   full_particle_config(&cfg, 40);
   cfg.objective = RC_OBJECTIVE_SUMMED_RISK;
   cfg.improve = RC_IMPROVE_NONE; /* the tree's states are what is checked */
+  cfg.exact_sequences = 0;        /* (the steps allow few sequences) */
   static rc_plan_t shared, own;
   rc_rng_t rng;
   rc_rng_seed(&rng, 2);
@@ -1799,6 +1835,7 @@ int main(void) {
                                       teardown),
       cmocka_unit_test_setup_teardown(test_tiny_arena_still_answers, setup, teardown),
       cmocka_unit_test_setup_teardown(test_deadline_is_respected, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_a_lossless_first_plan_is_the_answer, setup, teardown),
       cmocka_unit_test_setup_teardown(test_deadline_before_any_answer_is_reported, setup,
                                       teardown),
       cmocka_unit_test_setup_teardown(test_deadline_on_the_real_clock_answers_or_falls_back,

@@ -919,8 +919,10 @@ rc_status_t rc_improver_run(rc_improver_t *imp, const rc_improve_problem_t *prob
   copy_groups(imp, 0, (1u << imp->groups) - 1u, 1); /* checkpoint 0: the root's states */
   imp->work_limit = UINT64_MAX;
   imp->spent = 0;
+  const double started_s = rc_clock_now_s(NULL);
   st = start_from(imp, prob, actions, ret);
   st = st ? st : descend(imp, prob, actions, ret);
+  const double descended_s = rc_clock_now_s(NULL);
   /* The kicks' work bound: a share of everything before them, counted in
    * particle group steps (deterministic, unlike time). */
   const uint64_t first = imp->stats.particle_steps;
@@ -942,6 +944,8 @@ rc_status_t rc_improver_run(rc_improver_t *imp, const rc_improve_problem_t *prob
     st = kick_once(imp, prob, actions, ret);
   }
   imp->stats.kick_work = imp->stats.particle_steps - first;
+  imp->stats.descent_seconds = descended_s - started_s;
+  imp->stats.kick_seconds = rc_clock_now_s(NULL) - descended_s;
   if (stats != NULL) {
     *stats = imp->stats;
   }

@@ -65,6 +65,9 @@ typedef struct {
   uint64_t particle_steps; /* particle group steps (a group of one particle stepped once) */
   uint64_t kick_limit;     /* the kicks' work bound (UINT64_MAX: none) */
   uint64_t kick_work;      /* particle group steps of the kicks */
+  double descent_seconds;  /* the first descent, on the monotonic clock (not the problem's:
+                              these are diagnostics, and an injected clock counts reads) */
+  double kick_seconds;     /* the kicks, the same way */
 } rc_improve_stats_t;
 
 typedef struct rc_improver rc_improver_t;

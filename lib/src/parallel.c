@@ -238,6 +238,17 @@ static void add_stats(rc_planner_stats_t *sum, const rc_planner_stats_t *s) {
   sum->arena_full |= s->arena_full;
   sum->deadline_hit |= s->deadline_hit;
   sum->cancelled |= s->cancelled;
+  sum->exact |= s->exact;
+  sum->first_plan_lossless |= s->first_plan_lossless;
+  sum->first_plan_seconds += s->first_plan_seconds; /* summed over the threads */
+  sum->exact_seconds += s->exact_seconds;
+  sum->tree_seconds += s->tree_seconds;
+  sum->descent_seconds += s->descent_seconds;
+  sum->restart_seconds += s->restart_seconds;
+  sum->exact_complete |= s->exact_complete;
+  sum->exact_nodes += s->exact_nodes;
+  sum->exact_leaves += s->exact_leaves;
+  sum->exact_pruned += s->exact_pruned;
 }
 
 /* The best plan of the searches that answered, into out. */

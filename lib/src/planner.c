@@ -28,6 +28,7 @@
 
 #include "reconf/arena.h"
 
+#include "exact.h"
 #include "explain.h"
 #include "greedy_seed.h"
 #include "improve.h"
@@ -150,7 +151,11 @@ struct rc_planner {
                                 choice does not run those groups fully */
   rc_improver_t *improver;   /* with cfg.improve: local search on the best sequence */
   rc_greedy_seed_t *seeder;  /* with cfg.greedy_seed: the first best sequence */
+  rc_exact_t *exact;         /* with cfg.exact_sequences: the exact solution of small problems */
   rc_improve_stats_t improve_stats;
+  rc_exact_stats_t exact_stats;
+  int solved_exactly;        /* this search's answer came from `exact` */
+  int first_plan_lossless;   /* this search's first plan lost nothing: it is the answer */
   rc_explain_t *explain;          /* with cfg.explain: best sequence per first configuration */
   rc_alternative_t *alternatives; /* with cfg.explain: the last plan's, `configurations` room */
   size_t alternative_count;       /* 0 until a plan succeeds */
@@ -191,6 +196,7 @@ void rc_planner_config_default(rc_planner_config_t *cfg, size_t particles) {
       .exact_margin = 0.05,
       .share_group_states = 1,
       .skip_safe_groups = 1,
+      .exact_sequences = RC_DEFAULT_EXACT_SEQUENCES,
   };
 }
 
@@ -232,6 +238,8 @@ rc_status_t rc_planner_config_check(const rc_planner_config_t *cfg, const char *
   } else if (!isfinite(cfg->improve_kick_share) || cfg->improve_kick_share < 0.0 ||
              cfg->improve_kick_share > RC_MAX_IMPROVE_KICK_SHARE) {
     problem = "improve kick share must be 0..1000";
+  } else if (cfg->exact_sequences > RC_MAX_EXACT_SEQUENCES) {
+    problem = "exact sequences must be 0..1000000";
   }
   if (why != NULL) {
     *why = problem;
@@ -269,6 +277,10 @@ static size_t explain_bytes(const rc_planner_config_t *cfg, const rc_model_t *m)
                       : 0;
 }
 
+static int uses_exact(const rc_planner_config_t *cfg) {
+  return cfg->exact_sequences > 0 && cfg->answer == RC_ANSWER_BEST_SEQUENCE;
+}
+
 static size_t fixed_bytes(const rc_planner_config_t *cfg, const rc_model_t *m) {
   return align_up(sizeof(struct rc_planner)) + 2 * set_bytes(m, cfg->particles) +
          set_bytes(m, cfg->rollout_particles) + 3 * align_up(cfg->particles) +
@@ -276,6 +288,7 @@ static size_t fixed_bytes(const rc_planner_config_t *cfg, const rc_model_t *m) {
          allowed_bytes(m) + 12 * ALIGN +
          (cfg->improve == RC_IMPROVE_LOCAL ? rc_improver_bytes(m) : 0) +
          (cfg->greedy_seed ? rc_greedy_seed_bytes(m) : 0) + explain_bytes(cfg, m) +
+         (uses_exact(cfg) ? rc_exact_bytes(m) : 0) +
          constraint_bytes(m);
 }
 
@@ -422,6 +435,10 @@ rc_planner_t *rc_planner_create(const rc_planner_config_t *cfg, const rc_model_t
   if (cfg->greedy_seed) {
     p->seeder = rc_greedy_seed_create(tree, &arena);
     assert(p->seeder != NULL); /* min_bytes ensures it */
+  }
+  if (uses_exact(cfg)) {
+    p->exact = rc_exact_create(tree, &arena);
+    assert(p->exact != NULL); /* min_bytes ensures it */
   }
   if (cfg->explain) {
     p->explain = rc_explain_create(p->configurations, &arena);
@@ -1363,6 +1380,10 @@ static rc_status_t reset_search(rc_planner_t *p, const rc_particles_t *root,
   p->reused_group_steps = 0;
   p->particle_group_steps = 0;
   p->exact_replays = 0;
+  memset(&p->improve_stats, 0, sizeof p->improve_stats);
+  memset(&p->exact_stats, 0, sizeof p->exact_stats);
+  p->solved_exactly = 0;
+  p->first_plan_lossless = 0;
   for (size_t g = 0; g < p->groups; g++) {
     pool_t *pool = &p->pool[g];
     pool->count = 0;
@@ -1499,6 +1520,36 @@ static rc_status_t improve_best(rc_planner_t *p, double start_s) {
   return st;
 }
 
+/* When what remains is small enough to enumerate (exact.h), its optimum:
+ * from the first plan, every sequence the bound cannot rule out is
+ * evaluated on all particles. *solved is set when the solver took the
+ * problem; the tree search and the local search are then not run. */
+static rc_status_t solve_exactly(rc_planner_t *p, double start_s, int *solved) {
+  *solved = 0;
+  if (p->exact == NULL) {
+    return RC_OK;
+  }
+  const uint16_t *allowed[RC_MAX_STEPS];
+  size_t allowed_count[RC_MAX_STEPS];
+  const rc_improve_problem_t prob = sequence_problem(p, start_s, allowed, allowed_count);
+  /* With an iteration budget, never more nodes than the search would expand. */
+  if (!rc_exact_applies(&prob, p->cfg.exact_sequences, p->cfg.iterations)) {
+    return RC_OK;
+  }
+  *solved = 1;
+  p->solved_exactly = 1;
+  rc_status_t st = rc_exact_solve(p->exact, &prob, p->explain, p->best_actions, &p->best_total,
+                                  &p->exact_stats);
+  p->best_tree_depth = 0;
+  p->group_steps += p->exact_stats.group_steps;
+  p->particle_steps += p->exact_stats.particle_steps;
+  p->particle_group_steps += p->exact_stats.particle_steps;
+  if (st == RC_OK && !isfinite(p->best_total)) { /* stopped before any sequence was whole */
+    st = cancel_requested(p) ? RC_E_CANCELLED : RC_E_DEADLINE;
+  }
+  return st;
+}
+
 /* --- The root's alternatives (cfg.explain) --- */
 
 static const node_t *root_child(const rc_planner_t *p, int action) {
@@ -1609,6 +1660,12 @@ static void fill_stats(const rc_planner_t *p, uint64_t done, double start_s, int
       .kick_wins = p->improve_stats.kick_wins,
       .work_before_kicks = p->particle_group_steps - p->improve_stats.kick_work,
       .kick_work = p->improve_stats.kick_work,
+      .exact = p->solved_exactly,
+      .first_plan_lossless = p->first_plan_lossless,
+      .exact_complete = p->exact_stats.complete,
+      .exact_nodes = p->exact_stats.nodes,
+      .exact_leaves = p->exact_stats.leaves,
+      .exact_pruned = p->exact_stats.pruned,
   };
   memcpy(s->steps_of_group, p->steps_of_group, sizeof s->steps_of_group);
 }
@@ -1655,13 +1712,30 @@ rc_status_t rc_planner_plan_from(rc_planner_t *p, const rc_particles_t *root,
   }
   memset(out, 0, sizeof *out);
   rc_status_t st = reset_search(p, root, mission, step, previous, rng);
+  double phase_s[4]; /* the phases' ends on the monotonic clock (stats) */
+  phase_s[0] = rc_clock_now_s(NULL);
   st = st ? st : seed_best(p, start_s);
+  phase_s[1] = rc_clock_now_s(NULL);
+  int solved = 0;
+  st = st ? st : solve_exactly(p, start_s, &solved);
+  phase_s[2] = rc_clock_now_s(NULL);
+  /* Returns are never positive, so a first plan that loses nothing is an
+   * optimum no search can improve: the tree grows only the root's children
+   * then, for the alternatives explain reports, and the local search does
+   * not run. */
+  const int lossless = st == RC_OK && !solved && p->cfg.answer == RC_ANSWER_BEST_SEQUENCE &&
+                       p->best_total >= 0.0;
+  p->first_plan_lossless = lossless;
+  if (lossless && p->explain == NULL) {
+    solved = 1;
+  }
   out->steps = p->horizon;
   uint64_t done = 0;
-  int deadline_hit = 0;
+  int deadline_hit = solved && !p->exact_stats.complete && !cancel_requested(p);
   /* The root's children come first whatever the budget: they are the answer. */
-  int cancelled = 0;
-  while (st == RC_OK && (root_open(p) || budget_left(p, done, start_s, &deadline_hit))) {
+  int cancelled = solved ? cancel_requested(p) : 0;
+  while (st == RC_OK && !solved &&
+         (root_open(p) || (!lossless && budget_left(p, done, start_s, &deadline_hit)))) {
     if ((cancelled = cancel_requested(p)) != 0) {
       st = root_open(p) ? RC_E_CANCELLED : RC_OK; /* answer with what there is */
       break;
@@ -1677,7 +1751,8 @@ rc_status_t rc_planner_plan_from(rc_planner_t *p, const rc_particles_t *root,
     st = iterate(p);
     done++;
   }
-  if (st == RC_OK && !cancelled) {
+  phase_s[3] = rc_clock_now_s(NULL);
+  if (st == RC_OK && !cancelled && !solved && !lossless) {
     st = improve_best(p, start_s);
     cancelled = cancel_requested(p); /* the local search stops on it too */
   }
@@ -1689,5 +1764,10 @@ rc_status_t rc_planner_plan_from(rc_planner_t *p, const rc_particles_t *root,
   }
   fill_stats(p, done, start_s, deadline_hit, &out->stats);
   out->stats.cancelled = cancelled;
+  out->stats.first_plan_seconds = phase_s[1] - phase_s[0];
+  out->stats.exact_seconds = phase_s[2] - phase_s[1];
+  out->stats.tree_seconds = phase_s[3] - phase_s[2];
+  out->stats.descent_seconds = p->improve_stats.descent_seconds;
+  out->stats.restart_seconds = p->improve_stats.kick_seconds;
   return st;
 }

@@ -52,6 +52,13 @@ typedef enum {
  * "A floor of restarts"). */
 #define RC_DEFAULT_IMPROVE_MIN_KICKS 8u
 
+/* The default bound of the exact solution (exact_sequences): a remaining
+ * problem of at most this many configuration sequences is solved by
+ * enumerating them (docs/planner.md, "Small problems solved exactly"). */
+#define RC_DEFAULT_EXACT_SEQUENCES 4096u
+/* Largest bound a configuration may ask for. */
+#define RC_MAX_EXACT_SEQUENCES 1000000u
+
 /* What the search maximises. */
 typedef enum {
   RC_OBJECTIVE_SUMMED_RISK,     /* the paper: reward -risk_t, summed */
@@ -118,6 +125,13 @@ typedef struct {
   int skip_safe_groups;   /* skip the states of groups that cannot fall short: their
                              shortfall checks, and their steps in rollouts that need
                              them nowhere */
+  uint64_t exact_sequences; /* with the best-sequence answer: when the remaining steps allow
+                               at most this many configuration sequences (and, with an
+                               iteration budget, their whole tree has at most `iterations`
+                               nodes), every sequence is evaluated on all particles with
+                               branch and bound and the best is the answer, without the
+                               tree search or the local search; 0 = never; at most
+                               RC_MAX_EXACT_SEQUENCES */
   int explain;            /* keep, for each configuration the first step allows, the best
                              sequence starting with it and replay it on every particle
                              after the search, for rc_planner_root_alternatives; 0 = off
@@ -177,9 +191,28 @@ typedef struct {
                                  before the restarts: tree, rollouts, first plan, first descent */
   uint64_t kick_work;         /* particle group steps of the restarts */
   double seconds;        /* wall-clock planning time */
+  /* Where it went, in seconds on the monotonic clock whatever cfg.clock is
+   * (diagnostics: docs/performance.md, "Where a decision's time goes"): the
+   * first plan (greedy and standard sequences), the exact solution, the
+   * tree search with its rollouts and replays, the local search's first
+   * descent and its restarts. */
+  double first_plan_seconds;
+  double exact_seconds;
+  double tree_seconds;
+  double descent_seconds;
+  double restart_seconds;
   int arena_full;        /* the search stopped expanding for lack of nodes */
   int deadline_hit;      /* the deadline ended the search */
   int cancelled;         /* cfg.cancel ended the search */
+  int exact;             /* the answer came from the exact solution (cfg.exact_sequences) */
+  int first_plan_lossless; /* the first plan (greedy or standard) lost nothing, so it is an
+                              optimum: no tree search beyond the root's children (with
+                              explain) and no local search ran */
+  int exact_complete;    /* with exact: every sequence was decided (the answer is the
+                            optimum); 0 when the deadline or cancel cut it short */
+  uint64_t exact_nodes;  /* with exact: sequence prefixes evaluated on all particles */
+  uint64_t exact_leaves; /* whole sequences among them */
+  uint64_t exact_pruned; /* prefixes not continued: they could not beat the best */
 } rc_planner_stats_t;
 
 typedef struct {
