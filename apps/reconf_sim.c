@@ -277,6 +277,10 @@ static const app_option_t option_table[] = {
      .offset = OPT(planner.improve_min_kicks), .umin = 0, .umax = RC_MAX_IMPROVE_KICKS,
      .help = "the first N restarts may spend up to the work before\n"
              "them; the share bounds those after them   [8]"},
+    {.name = "exact-sequences", .metavar = "N", .kind = APP_OPT_U64,
+     .offset = OPT(planner.exact_sequences), .umin = 0, .umax = RC_MAX_EXACT_SEQUENCES,
+     .help = "remaining steps of at most N sequences are solved exactly\n"
+             "(every sequence, no tree search); 0 = never   [4096]"},
     APP_OPTION_DEMAND_MODEL(OPT(demand_model)),
     APP_OPTION_MEMORY_MIB,
     {.name = "rollout-integrator", .metavar = "NAME", .kind = APP_OPT_CHOICE,
@@ -1035,12 +1039,14 @@ static void evaluation_settings(FILE *f, const options_t *o, const rc_scenario_t
           " rollout_particles=%zu exploration=%.17g exact_margin=%.17g objective=%s"
           " change_penalty=%.17g improve_kicks=%u improve_kick_share=%.17g"
           " improve_min_kicks=%u memory_mib=%.17g rollout_integrator=%s rk4_substeps=%u"
-          " threads=%u mission_update=%s demand_model=%s scenario=%s system=%016llx",
+          " exact_sequences=%llu threads=%u mission_update=%s demand_model=%s scenario=%s"
+          " system=%016llx",
           monitor_names[o->monitor], o->particles, (unsigned long long)c->iterations,
           c->deadline_ms, rollout_names[o->rollout], c->rollout_particles, c->exploration,
           c->exact_margin, app_objective_names[o->objective], c->change_penalty, c->improve_kicks,
           c->improve_kick_share, c->improve_min_kicks, o->shared.memory_mib,
-          integrator_names[o->rollout_integrator], o->rk4_substeps, o->threads,
+          integrator_names[o->rollout_integrator], o->rk4_substeps,
+          (unsigned long long)c->exact_sequences, o->threads,
           o->mission_update ? o->mission_update : "none", app_demand_model_names[o->demand_model],
           o->shared.scenario_path ? o->shared.scenario_path : "built-in",
           (unsigned long long)rc_system_fingerprint(&scenario->system));

@@ -156,6 +156,8 @@ struct rc_planner {
   rc_exact_stats_t exact_stats;
   int solved_exactly;        /* this search's answer came from `exact` */
   int first_plan_lossless;   /* this search's first plan lost nothing: it is the answer */
+  uint64_t iterations_done;  /* of this search's tree */
+  uint64_t improved_at;      /* iterations_done when the best sequence last improved */
   rc_explain_t *explain;          /* with cfg.explain: best sequence per first configuration */
   rc_alternative_t *alternatives; /* with cfg.explain: the last plan's, `configurations` room */
   size_t alternative_count;       /* 0 until a plan succeeds */
@@ -1115,6 +1117,7 @@ static void record_sequence(rc_planner_t *p, const int32_t *path, size_t len, do
   p->best_total = total;
   p->best_tree_depth = len - 1;
   path_sequence(p, path, len, p->best_actions);
+  p->improved_at = p->iterations_done;
 }
 
 /* With cfg.explain, offer the iteration's sequence as its first
@@ -1310,6 +1313,9 @@ static int budget_left(const rc_planner_t *p, uint64_t done, double start_s, int
   if (p->cfg.iterations && done >= p->cfg.iterations) {
     return 0;
   }
+  if (p->cfg.stall_iterations && done - p->improved_at >= p->cfg.stall_iterations) {
+    return 0; /* the tree has stopped finding better sequences */
+  }
   if (p->cfg.deadline_ms > 0.0 && elapsed_s(p, start_s) * 1000.0 >= search_deadline_ms(p)) {
     *deadline_hit = 1;
     return 0;
@@ -1384,6 +1390,8 @@ static rc_status_t reset_search(rc_planner_t *p, const rc_particles_t *root,
   memset(&p->exact_stats, 0, sizeof p->exact_stats);
   p->solved_exactly = 0;
   p->first_plan_lossless = 0;
+  p->iterations_done = 0;
+  p->improved_at = 0;
   for (size_t g = 0; g < p->groups; g++) {
     pool_t *pool = &p->pool[g];
     pool->count = 0;
@@ -1661,6 +1669,7 @@ static void fill_stats(const rc_planner_t *p, uint64_t done, double start_s, int
       .work_before_kicks = p->particle_group_steps - p->improve_stats.kick_work,
       .kick_work = p->improve_stats.kick_work,
       .exact = p->solved_exactly,
+      .tree_improved_at = p->improved_at,
       .first_plan_lossless = p->first_plan_lossless,
       .exact_complete = p->exact_stats.complete,
       .exact_nodes = p->exact_stats.nodes,
@@ -1749,7 +1758,7 @@ rc_status_t rc_planner_plan_from(rc_planner_t *p, const rc_particles_t *root,
       break;
     }
     st = iterate(p);
-    done++;
+    p->iterations_done = ++done;
   }
   phase_s[3] = rc_clock_now_s(NULL);
   if (st == RC_OK && !cancelled && !solved && !lossless) {

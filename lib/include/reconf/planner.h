@@ -125,6 +125,9 @@ typedef struct {
   int skip_safe_groups;   /* skip the states of groups that cannot fall short: their
                              shortfall checks, and their steps in rollouts that need
                              them nowhere */
+  uint64_t stall_iterations; /* the tree search also ends once this many iterations in a row
+                               have not improved the best sequence (exact returns); 0 =
+                               never (the iteration budget or deadline alone) */
   uint64_t exact_sequences; /* with the best-sequence answer: when the remaining steps allow
                                at most this many configuration sequences (and, with an
                                iteration budget, their whole tree has at most `iterations`
@@ -205,6 +208,8 @@ typedef struct {
   int deadline_hit;      /* the deadline ended the search */
   int cancelled;         /* cfg.cancel ended the search */
   int exact;             /* the answer came from the exact solution (cfg.exact_sequences) */
+  uint64_t tree_improved_at; /* the tree iterations run when the search last improved its best
+                                sequence (0: the first plan was never beaten in the tree) */
   int first_plan_lossless; /* the first plan (greedy or standard) lost nothing, so it is an
                               optimum: no tree search beyond the root's children (with
                               explain) and no local search ran */
