@@ -570,16 +570,37 @@ typedef struct {
   const char *name;
   rc_integrator_kind_t kind;
   unsigned substeps;
+  /* The leak ODE's integrator and its tolerances (0: the scenario's). */
+  rc_leak_integrator_t leak;
+  double rel_tol, abs_tol_m2;
 } integrator_case_t;
+
+/* `sys` with every boost_leak unit's leak integrator and, where given,
+ * tolerances set as the case says. */
+static void set_leak_integrator(rc_system_t *sys, const integrator_case_t *c) {
+  for (size_t u = 0; u < sys->units; u++) {
+    if (rc_system_unit_kind(sys, u) == &rc_kind_boost_leak) {
+      rc_boost_leak_t b = rc_boost_leak_get(&sys->unit[u].model);
+      b.engine.integrator = c->leak;
+      b.engine.rel_tol = c->rel_tol > 0.0 ? c->rel_tol : b.engine.rel_tol;
+      b.engine.abs_tol_m2 = c->abs_tol_m2 > 0.0 ? c->abs_tol_m2 : b.engine.abs_tol_m2;
+      rc_boost_leak_set(&sys->unit[u].model, &b);
+    }
+  }
+}
 
 /* Whole missions of every pattern for all particles, each integrator free
  * running (errors compound as they would in a rollout), compared with CVODE
  * at rel 1e-10 / abs 1e-14, over the leak areas of every boost_leak unit. */
 static int run_integrators(const options_t *o, const rc_scenario_t *s, const rc_mission_t *m) {
   static const integrator_case_t cases[] = {
-      {"CVODE (defaults)", RC_INTEGRATOR_CVODE, 1}, {"RK4, 2 steps", RC_INTEGRATOR_RK4, 2},
-      {"RK4, 4 steps", RC_INTEGRATOR_RK4, 4},
-      {"RK4, 8 steps", RC_INTEGRATOR_RK4, 8},       {"RK4, 16 steps", RC_INTEGRATOR_RK4, 16},
+      {"CVODE (defaults)", RC_INTEGRATOR_CVODE, 1, RC_LEAK_INTEGRATOR_CVODE, 0, 0},
+      {"DP54 (defaults)", RC_INTEGRATOR_CVODE, 1, RC_LEAK_INTEGRATOR_DP54, 0, 0},
+      {"DP54, rel 1e-8 abs 1e-12", RC_INTEGRATOR_CVODE, 1, RC_LEAK_INTEGRATOR_DP54, 1e-8, 1e-12},
+      {"RK4, 2 steps", RC_INTEGRATOR_RK4, 2, RC_LEAK_INTEGRATOR_CVODE, 0, 0},
+      {"RK4, 4 steps", RC_INTEGRATOR_RK4, 4, RC_LEAK_INTEGRATOR_CVODE, 0, 0},
+      {"RK4, 8 steps", RC_INTEGRATOR_RK4, 8, RC_LEAK_INTEGRATOR_CVODE, 0, 0},
+      {"RK4, 16 steps", RC_INTEGRATOR_RK4, 16, RC_LEAK_INTEGRATOR_CVODE, 0, 0},
   };
   const rc_system_t *sys = &s->system;
   size_t leaks = 0;
@@ -592,21 +613,15 @@ static int run_integrators(const options_t *o, const rc_scenario_t *s, const rc_
   }
   const size_t n = o->particles[0];
   static rc_system_t tight;
+  static const integrator_case_t reference = {"reference", RC_INTEGRATOR_CVODE, 1,
+                                               RC_LEAK_INTEGRATOR_CVODE, 1e-10, 1e-14};
   tight = *sys;
-  for (size_t u = 0; u < tight.units; u++) {
-    if (rc_system_unit_kind(&tight, u) == &rc_kind_boost_leak) {
-      rc_boost_leak_t b = rc_boost_leak_get(&tight.unit[u].model);
-      b.engine.rel_tol = 1e-10;
-      b.engine.abs_tol_m2 = 1e-14;
-      rc_boost_leak_set(&tight.unit[u].model, &b);
-    }
-  }
+  set_leak_integrator(&tight, &reference); /* CVODE whichever the default is */
   const size_t bytes = rc_particles_bytes(sys, n);
   rc_powerchain_t *ref = rc_powerchain_create(&tight, n);
-  rc_powerchain_t *pc = rc_powerchain_create(sys, n);
   void *mem[3] = {malloc(bytes), malloc(bytes), malloc(bytes)};
   int rc = 0;
-  if (!ref || !pc || !mem[0] || !mem[1] || !mem[2]) {
+  if (!ref || !mem[0] || !mem[1] || !mem[2]) {
     fprintf(stderr, "%s: cannot reserve memory for %zu particles\n", prog, n);
     rc = APP_EXIT_FAILURE;
   }
@@ -627,7 +642,16 @@ static int run_integrators(const options_t *o, const rc_scenario_t *s, const rc_
     printf("%-32s %18s %16s %14s\n", "integrator", "max_leak_error_m2", "of_A_max",
            "us/transition");
   }
+  static rc_system_t variant;
   for (size_t c = 0; rc == 0 && c < sizeof cases / sizeof cases[0]; c++) {
+    variant = *sys;
+    set_leak_integrator(&variant, &cases[c]);
+    rc_powerchain_t *pc = rc_powerchain_create(&variant, n);
+    if (pc == NULL) {
+      fprintf(stderr, "%s: cannot create the power chain for %s\n", prog, cases[c].name);
+      rc = APP_EXIT_FAILURE;
+      break;
+    }
     rc_powerchain_set_integrator(pc, cases[c].kind, cases[c].substeps);
     double worst = 0.0, worst_relative = 0.0, seconds = 0.0;
     size_t transitions = 0;
@@ -668,9 +692,9 @@ static int run_integrators(const options_t *o, const rc_scenario_t *s, const rc_
       printf("%-32s %18.3e %16.2e %14.1f\n", cases[c].name, worst, worst_relative,
              transitions ? 1e6 * seconds / (double)transitions : 0.0);
     }
+    rc_powerchain_destroy(pc);
   }
   rc_powerchain_destroy(ref);
-  rc_powerchain_destroy(pc);
   free(mem[0]);
   free(mem[1]);
   free(mem[2]);

@@ -8,6 +8,7 @@ add_library(reconf STATIC
   src/clock.c
   src/constraints.c
   src/engine.c
+  src/engine_rk.c
   src/engine_vector.c
   src/explain.c
   src/greedy.c
@@ -50,6 +51,11 @@ add_library(reconf::reconf ALIAS reconf)
 if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")
   set_source_files_properties(src/engine.c src/engine_vector.c PROPERTIES
     COMPILE_OPTIONS "$<$<NOT:$<CONFIG:Debug>>:-O3;-fno-trapping-math>")
+  # The Runge-Kutta pair's step-size rule takes square roots in its pass over
+  # the entries; reconf never reads errno either, and with it set by sqrt the
+  # pass has a call and a branch per entry.
+  set_source_files_properties(src/engine_rk.c PROPERTIES
+    COMPILE_OPTIONS "$<$<NOT:$<CONFIG:Debug>>:-O3;-fno-trapping-math;-fno-math-errno>")
 endif()
 target_include_directories(reconf PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

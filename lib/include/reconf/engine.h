@@ -12,6 +12,14 @@
 /* Engines (blocks of entries with their own parameters) one integrator holds. */
 #define RC_ENGINE_MAX_BLOCKS 8
 
+/* The integrator of the leak ODE (rc_engine_integrate; docs/performance.md,
+ * "Integrators for the leak ODE"). */
+typedef enum {
+  RC_LEAK_INTEGRATOR_CVODE = 0, /* one CVODE (Adams) system over every entry */
+  RC_LEAK_INTEGRATOR_DP54 = 1,  /* Dormand-Prince 5(4), each entry its own steps */
+} rc_leak_integrator_t;
+#define RC_LEAK_INTEGRATORS 2
+
 typedef struct {
   double rated_power_kw;        /* P_rated */
   double min_power_fraction;    /* f: share of P_rated left with no boost at all */
@@ -27,6 +35,7 @@ typedef struct {
   double operating_hours;       /* hours of operation integrated per step */
   double rel_tol;               /* CVODE relative tolerance */
   double abs_tol_m2;            /* CVODE absolute tolerance on leak area */
+  rc_leak_integrator_t integrator; /* of the leak ODE; params[0]'s for a whole integrator */
 } rc_engine_params_t;
 
 /* The reference scenario's values. */

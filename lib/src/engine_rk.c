@@ -1,0 +1,371 @@
+/* The leak ODE by an embedded explicit Runge-Kutta pair with per-entry error
+ * control and step sizes (engine_rk.h; the method, its constants and its
+ * measurements: docs/performance.md, "Integrators for the leak ODE"). */
+#include "engine_rk.h"
+
+#include <assert.h>
+#include <math.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define MAX_STAGES 7
+
+/* An embedded pair with the first-same-as-last property: the last stage is
+ * evaluated at the new solution (its row of `a` is the weights b), so an
+ * accepted step's last rate is the next step's first. `e` = b - b_hat, the
+ * weights of the error estimate; `order` = p_hat + 1, the order in h of the
+ * estimated local error. */
+typedef struct {
+  unsigned stages;
+  unsigned order;
+  double a[MAX_STAGES][MAX_STAGES - 1];
+  double e[MAX_STAGES];
+} rk_pair_t;
+
+/* Dormand and Prince's 5(4) pair (J. Comput. Appl. Math. 6, 1980): the
+ * fifth-order solution is propagated, the fourth-order one only estimates
+ * the error. */
+static const rk_pair_t dormand_prince = {
+    .stages = 7,
+    .order = 5,
+    .a = {{0.0},
+          {1.0 / 5.0},
+          {3.0 / 40.0, 9.0 / 40.0},
+          {44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0},
+          {19372.0 / 6561.0, -25360.0 / 2187.0, 64448.0 / 6561.0, -212.0 / 729.0},
+          {9017.0 / 3168.0, -355.0 / 33.0, 46732.0 / 5247.0, 49.0 / 176.0, -5103.0 / 18656.0},
+          {35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0}},
+    .e = {71.0 / 57600.0, 0.0, -71.0 / 16695.0, 71.0 / 1920.0, -17253.0 / 339200.0, 22.0 / 525.0,
+          -1.0 / 40.0},
+};
+
+/* Step-size rule h_new = h min(GROW, max(SHRINK, SAFETY r^(-1/4))) with
+ * r = |err| / (abs_tol + rel_tol max(|A|, |A_new|)); a rejected step
+ * (r > 1) never grows. */
+#define SAFETY 0.9
+#define SHRINK 0.2
+#define GROW 5.0
+/* A step that lands on the kink ends it once the entry is within LANDED
+ * times its error tolerance below it; else the next step lands again. */
+#define LANDED 100.0
+/* The first step: the local error of a step that moves A by x (A_c + A)
+ * (the rate's length scale in A) is about (A_c + A) x^(p + 1) for a pair
+ * of order p; the step moves A by x = FIRST_FRACTION (tolerance / (A_c +
+ * A))^(1/4), the same root as the step-size rule's. */
+#define FIRST_FRACTION 1.0
+/* An entry still active after this many rounds fails the call (CVODE's own
+ * limit is 20000 steps; the leak ODE takes tens). */
+#define MAX_ROUNDS 5000
+
+struct leak_rk {
+  size_t length;
+  const rk_pair_t *pair;
+  /* Active entries, packed in block order; block b's are
+   * [block_end[b - 1], block_end[b]). */
+  double *a, *t, *h, *kink, *slope, *y, *sum;
+  double *k[MAX_STAGES];
+  double *c_p, *c_n, *share_kw, *speed_rpm, *vibration;
+  size_t *entry;  /* the entry (index into the caller's arrays) of packed j */
+  size_t *moved;  /* every entry packed this call, in packing order */
+  double *result; /* by entry: its integrated leak once it finished */
+  double *landing; /* 1: this step is shortened to end on the kink, else 0 */
+  size_t block_end[RC_ENGINE_MAX_BLOCKS];
+  size_t blocks;
+};
+
+static double *doubles(size_t n) { return malloc(n * sizeof(double)); }
+
+leak_rk_t *leak_rk_create(size_t length, rc_leak_integrator_t method) {
+  if (length == 0 || length > SIZE_MAX / sizeof(double) || method != RC_LEAK_INTEGRATOR_DP54) {
+    return NULL;
+  }
+  leak_rk_t *rk = calloc(1, sizeof *rk);
+  if (rk == NULL) {
+    return NULL;
+  }
+  rk->length = length;
+  rk->pair = &dormand_prince;
+  double **arrays[] = {&rk->a,   &rk->t,        &rk->h,         &rk->kink,
+                       &rk->slope, &rk->y,      &rk->sum,       &rk->c_p,
+                       &rk->c_n, &rk->share_kw, &rk->speed_rpm, &rk->vibration,
+                       &rk->result, &rk->landing};
+  int ok = 1;
+  for (size_t i = 0; i < sizeof arrays / sizeof arrays[0]; i++) {
+    ok = ok && (*arrays[i] = doubles(length)) != NULL;
+  }
+  for (size_t s = 0; s < MAX_STAGES; s++) {
+    ok = ok && (rk->k[s] = doubles(length)) != NULL;
+  }
+  ok = ok && (rk->entry = malloc(length * sizeof(size_t))) != NULL;
+  ok = ok && (rk->moved = malloc(length * sizeof(size_t))) != NULL;
+  if (!ok) {
+    leak_rk_destroy(rk);
+    return NULL;
+  }
+  return rk;
+}
+
+void leak_rk_destroy(leak_rk_t *rk) {
+  if (rk == NULL) {
+    return;
+  }
+  double *arrays[] = {rk->a,         rk->t,     rk->h,        rk->kink,
+                      rk->slope,     rk->y,     rk->sum,      rk->c_p,
+                      rk->c_n,       rk->share_kw, rk->speed_rpm, rk->vibration,
+                      rk->result, rk->landing};
+  for (size_t i = 0; i < sizeof arrays / sizeof arrays[0]; i++) {
+    free(arrays[i]);
+  }
+  for (size_t s = 0; s < MAX_STAGES; s++) {
+    free(rk->k[s]);
+  }
+  free(rk->entry);
+  free(rk->moved);
+  free(rk);
+}
+
+/* rate = F(at) for every active entry, block by block. */
+static void evaluate(leak_rk_t *rk, const leak_kernel_t *kernel, const double *at,
+                     double *rate) {
+  size_t j = 0;
+  for (size_t b = 0; b < rk->blocks; b++) {
+    const size_t end = rk->block_end[b];
+    kernel_free_rates(&kernel[b], end - j, at + j, rk->share_kw + j, rk->c_p + j, rk->c_n + j,
+                      rk->speed_rpm + j, rk->vibration + j, rate + j);
+    j = end;
+  }
+}
+
+/* Step 1: the moving entries in block order, each at t = 0 with its rate
+ * and first step; returns their number. */
+static size_t pack(leak_rk_t *rk, const leak_kernel_t *kernel, size_t blocks,
+                   size_t block_length, const double *leak_m2, const double *c_p,
+                   const double *c_n, const double *share_kw, const unsigned char *running) {
+  size_t j = 0;
+  for (size_t b = 0; b < blocks; b++) {
+    const double cap = kernel[b].p->max_leak_area_m2;
+    for (size_t k = b * block_length, end = k + block_length; k < end; k++) {
+      if (running[k] && leak_m2[k] < cap) {
+        rk->entry[j] = rk->moved[j] = k;
+        rk->a[j] = leak_m2[k];
+        rk->c_p[j] = c_p[k];
+        rk->c_n[j] = c_n[k];
+        rk->share_kw[j] = share_kw[k];
+        rk->t[j] = 0.0;
+        j++;
+      }
+    }
+    rk->block_end[b] = j;
+  }
+  rk->blocks = blocks;
+  return j;
+}
+
+/* The step from `a` (rate `rate`, rate slope dF/dA `slope`) that ends on
+ * the kink at `kink`, or +inf when there is no kink ahead: the root of the
+ * quadratic model D = h F + h^2 F F' / 2 of the distance D to the kink,
+ * in the form 2 D / (F + sqrt(F^2 + 2 F F' D)) that has no cancellation;
+ * +inf where the model never gets there. */
+static inline double landing_step(double a, double rate, double slope, double kink) {
+  const double distance = kink - a;
+  const double disc = rate * rate + 2.0 * rate * slope * distance;
+  /* Computed whatever the case, then chosen: a select, not a branch. */
+  const double root = 2.0 * distance / (rate + sqrt(disc > 0.0 ? disc : 0.0));
+  const int reaches = (distance > 0.0) & (rate > 0.0) & (disc > 0.0);
+  return reaches ? root : INFINITY;
+}
+
+/* The first step of every entry (see FIRST_FRACTION) and its saturation
+ * kink (with no slope known yet, the landing is Euler's). */
+static void first_steps(leak_rk_t *rk, const leak_kernel_t *kernel, double duration_s,
+                        double rel_tol, double abs_tol) {
+  size_t j = 0;
+  for (size_t b = 0; b < rk->blocks; b++) {
+    const double critical = 1.0 / kernel[b].inv_critical_leak_m2;
+    for (const size_t end = rk->block_end[b]; j < end; j++) {
+      const double scale = critical + fabs(rk->a[j]);
+      const double x = FIRST_FRACTION * sqrt(sqrt((abs_tol + rel_tol * fabs(rk->a[j])) / scale));
+      const double rate = rk->k[0][j];
+      const double h = rate * duration_s > x * scale ? x * scale / rate : duration_s;
+      const double kink = kernel_saturation_leak(&kernel[b], rk->share_kw[j]);
+      rk->kink[j] = kink > rk->a[j] ? kink : INFINITY;
+      rk->slope[j] = 0.0;
+      const double land = landing_step(rk->a[j], rate, 0.0, rk->kink[j]);
+      rk->landing[j] = land < h ? 1.0 : 0.0;
+      rk->h[j] = land < h ? land : h;
+    }
+  }
+}
+
+/* Step 2: stages 2..s at each entry's own step, from k[0] = F(A). The last
+ * stage's argument, left in rk->y, is the new solution. */
+static void stages(leak_rk_t *rk, const leak_kernel_t *kernel, size_t n) {
+  const rk_pair_t *pair = rk->pair;
+  double *restrict sum = rk->sum, *restrict y = rk->y;
+  const double *restrict a = rk->a, *restrict h = rk->h;
+  for (unsigned s = 1; s < pair->stages; s++) {
+    const double *restrict k0 = rk->k[0];
+    const double a0 = pair->a[s][0];
+    for (size_t j = 0; j < n; j++) {
+      sum[j] = a0 * k0[j];
+    }
+    for (unsigned i = 1; i < s; i++) {
+      const double *restrict ki = rk->k[i];
+      const double ai = pair->a[s][i];
+      for (size_t j = 0; j < n; j++) {
+        sum[j] += ai * ki[j];
+      }
+    }
+    for (size_t j = 0; j < n; j++) {
+      y[j] = a[j] + h[j] * sum[j];
+    }
+    evaluate(rk, kernel, y, rk->k[s]);
+  }
+}
+
+/* The error estimate h sum e_i k_i of every entry, into rk->sum. */
+static void error_estimates(leak_rk_t *rk, size_t n) {
+  const rk_pair_t *pair = rk->pair;
+  double *restrict sum = rk->sum;
+  for (size_t j = 0; j < n; j++) {
+    sum[j] = 0.0;
+  }
+  for (unsigned i = 0; i < pair->stages; i++) {
+    const double *restrict ki = rk->k[i];
+    const double ei = pair->e[i];
+    for (size_t j = 0; j < n; j++) {
+      sum[j] += ei * ki[j];
+    }
+  }
+  for (size_t j = 0; j < n; j++) {
+    sum[j] *= rk->h[j];
+  }
+}
+
+/* Step 3 for the entries [from, to) of one block: accept or reject every
+ * step and size the next one. Every choice is a select and every store
+ * unconditional, so that the compiler vectorises the loop. Returns how
+ * many entries finished (reached the duration or A_L,max). */
+static size_t control_block(leak_rk_t *rk, size_t from, size_t to, double cap,
+                            double duration_s, double rel_tol, double abs_tol) {
+  double *restrict a = rk->a, *restrict t = rk->t, *restrict h = rk->h;
+  double *restrict kink = rk->kink, *restrict slope = rk->slope;
+  double *restrict landing = rk->landing, *restrict k0 = rk->k[0];
+  const double *restrict a_new = rk->y, *restrict err = rk->sum;
+  const double *restrict last = rk->k[rk->pair->stages - 1];
+  size_t finished = 0;
+  for (size_t j = from; j < to; j++) {
+    /* Every load first and unconditional: a load under a condition could
+     * trap, and the compiler would not vectorise. */
+    const double a0 = a[j], a1 = a_new[j], f0 = k0[j], f1 = last[j];
+    const double t0 = t[j], step = h[j], kink0 = kink[j], slope0 = slope[j];
+    const int was_landing = landing[j] != 0.0;
+    const double big = fabs(a0) > fabs(a1) ? fabs(a0) : fabs(a1);
+    const double tol = abs_tol + rel_tol * big;
+    const double r = fabs(err[j]) / tol;
+    const int ok = r <= 1.0;
+    /* SAFETY r^(-1/4), clamped; r = 0 grows most, a NaN r shrinks. */
+    const double raw = SAFETY / sqrt(sqrt(r));
+    const double ceiling = ok ? GROW : 1.0;
+    double factor = (raw < SHRINK) | (raw != raw) ? SHRINK : raw;
+    factor = factor > ceiling ? ceiling : factor;
+    /* The accepted state: time, rate slope dF/dA, leak, rate, kink. */
+    const double t1 = step >= duration_s - t0 ? duration_s : t0 + step;
+    const double moved = a1 - a0;
+    const double slope1 = moved != 0.0 ? (f1 - f0) / moved : 0.0;
+    const int landed = was_landing & (kink0 - a1 <= LANDED * tol);
+    const double tn = ok ? t1 : t0;
+    const double an = ok ? a1 : a0;
+    const double kn = ok ? f1 : f0;
+    const double sn = ok ? slope1 : slope0;
+    const double kinkn = ok & landed ? INFINITY : kink0;
+    /* The next step: the rule's, cut to end at the duration or on the kink. */
+    const double left = duration_s - tn;
+    double next = step * factor;
+    next = next < left ? next : left;
+    const double land = landing_step(an, kn, sn, kinkn);
+    const int done = (left <= 0.0) | (ok & (an >= cap));
+    a[j] = an;
+    k0[j] = kn;
+    slope[j] = sn;
+    kink[j] = kinkn;
+    landing[j] = land < next ? 1.0 : 0.0;
+    h[j] = land < next ? land : next;
+    t[j] = done ? -1.0 : tn; /* the mark compaction looks for */
+    finished += (size_t)done;
+  }
+  return finished;
+}
+
+static size_t control(leak_rk_t *rk, const leak_kernel_t *kernel, double duration_s,
+                      double rel_tol, double abs_tol) {
+  size_t finished = 0, from = 0;
+  for (size_t b = 0; b < rk->blocks; b++) {
+    finished += control_block(rk, from, rk->block_end[b], kernel[b].p->max_leak_area_m2,
+                              duration_s, rel_tol, abs_tol);
+    from = rk->block_end[b];
+  }
+  return finished;
+}
+
+/* Step 4: the finished entries' results out, the rest packed down in order. */
+static size_t compact(leak_rk_t *rk, size_t n) {
+  size_t kept = 0, j = 0;
+  for (size_t b = 0; b < rk->blocks; b++) {
+    for (const size_t end = rk->block_end[b]; j < end; j++) {
+      if (rk->t[j] < 0.0) {
+        rk->result[rk->entry[j]] = rk->a[j];
+        continue;
+      }
+      rk->a[kept] = rk->a[j];
+      rk->t[kept] = rk->t[j];
+      rk->h[kept] = rk->h[j];
+      rk->kink[kept] = rk->kink[j];
+      rk->slope[kept] = rk->slope[j];
+      rk->k[0][kept] = rk->k[0][j];
+      rk->landing[kept] = rk->landing[j];
+      rk->c_p[kept] = rk->c_p[j];
+      rk->c_n[kept] = rk->c_n[j];
+      rk->share_kw[kept] = rk->share_kw[j];
+      rk->entry[kept] = rk->entry[j];
+      kept++;
+    }
+    rk->block_end[b] = kept;
+  }
+  assert(j == n);
+  (void)n;
+  return kept;
+}
+
+rc_status_t leak_rk_integrate(leak_rk_t *rk, const leak_kernel_t *kernel, size_t blocks,
+                              size_t block_length, double *leak_m2, const double *c_p,
+                              const double *c_n, const double *share_kw,
+                              const unsigned char *running, double duration_s, double rel_tol,
+                              double abs_tol, long *rounds) {
+  assert(rk != NULL && kernel != NULL && blocks >= 1 && blocks <= RC_ENGINE_MAX_BLOCKS);
+  assert(blocks * block_length <= rk->length && duration_s >= 0.0);
+  *rounds = 0;
+  const size_t moved = pack(rk, kernel, blocks, block_length, leak_m2, c_p, c_n, share_kw,
+                            running);
+  size_t n = moved;
+  if (n == 0 || duration_s == 0.0) {
+    return RC_OK;
+  }
+  evaluate(rk, kernel, rk->a, rk->k[0]);
+  first_steps(rk, kernel, duration_s, rel_tol, abs_tol);
+  while (n > 0) {
+    if (++*rounds > MAX_ROUNDS) {
+      return RC_E_SOLVER;
+    }
+    stages(rk, kernel, n);
+    error_estimates(rk, n);
+    if (control(rk, kernel, duration_s, rel_tol, abs_tol) > 0) {
+      n = compact(rk, n);
+    }
+  }
+  for (size_t p = 0; p < moved; p++) {
+    leak_m2[rk->moved[p]] = rk->result[rk->moved[p]];
+  }
+  return RC_OK;
+}
