@@ -14,11 +14,9 @@
 /* An embedded pair with the first-same-as-last property: the last stage is
  * evaluated at the new solution (its row of `a` is the weights b), so an
  * accepted step's last rate is the next step's first. `e` = b - b_hat, the
- * weights of the error estimate; `order` = p_hat + 1, the order in h of the
- * estimated local error. */
+ * weights of the error estimate. */
 typedef struct {
   unsigned stages;
-  unsigned order;
   double a[MAX_STAGES][MAX_STAGES - 1];
   double e[MAX_STAGES];
 } rk_pair_t;
@@ -28,7 +26,6 @@ typedef struct {
  * the error. */
 static const rk_pair_t dormand_prince = {
     .stages = 7,
-    .order = 5,
     .a = {{0.0},
           {1.0 / 5.0},
           {3.0 / 40.0, 9.0 / 40.0},
