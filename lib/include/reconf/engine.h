@@ -92,8 +92,11 @@ size_t rc_engine_integrator_length(const rc_engine_integrator_t *integ);
  * integrated without the hold and then clamped, which is the held solution
  * (the solution of a scalar autonomous ODE is monotone) without the jump in
  * the right-hand side. Arrays have the integrator's length.
- * Returns RC_E_SOLVER (with the CVODE flag in *cvode_flag if not NULL) when
- * CVODE fails; the input is then left unchanged. */
+ * The integrator is params[0].integrator's: CVODE, or the Dormand-Prince
+ * 5(4) pair with each entry's own steps and error test (docs/performance.md).
+ * Returns RC_E_SOLVER (with the CVODE flag in *cvode_flag if not NULL; -1
+ * for the pair, 0 when it succeeds) when the integrator fails; the input is
+ * then left unchanged. */
 rc_status_t rc_engine_integrate(rc_engine_integrator_t *integ, double *leak_m2,
                                 const double *c_p, const double *c_n, const double *share_kw,
                                 const unsigned char *running, double duration_s,
@@ -109,7 +112,8 @@ rc_status_t rc_engine_integrate_rk4(const rc_engine_params_t *params, size_t blo
                                     const double *share_kw, const unsigned char *running,
                                     size_t block_length, double duration_s, unsigned substeps);
 
-/* Number of internal CVODE steps taken by the last successful integration. */
+/* Number of internal CVODE steps taken by the last successful integration
+ * (for the Runge-Kutta pair: its rounds, the steps of the slowest entry). */
 long rc_engine_integrator_last_steps(const rc_engine_integrator_t *integ);
 
 #endif
