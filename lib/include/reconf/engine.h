@@ -12,6 +12,14 @@
 /* Engines (blocks of entries with their own parameters) one integrator holds. */
 #define RC_ENGINE_MAX_BLOCKS 8
 
+/* The integrator of the leak ODE (rc_engine_integrate; docs/performance.md,
+ * "Integrators for the leak ODE"). */
+typedef enum {
+  RC_LEAK_INTEGRATOR_CVODE = 0, /* one CVODE (Adams) system over every entry */
+  RC_LEAK_INTEGRATOR_DP54 = 1,  /* Dormand-Prince 5(4), each entry its own steps */
+} rc_leak_integrator_t;
+#define RC_LEAK_INTEGRATORS 2
+
 typedef struct {
   double rated_power_kw;        /* P_rated */
   double min_power_fraction;    /* f: share of P_rated left with no boost at all */
@@ -27,6 +35,7 @@ typedef struct {
   double operating_hours;       /* hours of operation integrated per step */
   double rel_tol;               /* CVODE relative tolerance */
   double abs_tol_m2;            /* CVODE absolute tolerance on leak area */
+  rc_leak_integrator_t integrator; /* of the leak ODE; params[0]'s for a whole integrator */
 } rc_engine_params_t;
 
 /* The reference scenario's values. */
@@ -83,8 +92,11 @@ size_t rc_engine_integrator_length(const rc_engine_integrator_t *integ);
  * integrated without the hold and then clamped, which is the held solution
  * (the solution of a scalar autonomous ODE is monotone) without the jump in
  * the right-hand side. Arrays have the integrator's length.
- * Returns RC_E_SOLVER (with the CVODE flag in *cvode_flag if not NULL) when
- * CVODE fails; the input is then left unchanged. */
+ * The integrator is params[0].integrator's: CVODE, or the Dormand-Prince
+ * 5(4) pair with each entry's own steps and error test (docs/performance.md).
+ * Returns RC_E_SOLVER (with the CVODE flag in *cvode_flag if not NULL; -1
+ * for the pair, 0 when it succeeds) when the integrator fails; the input is
+ * then left unchanged. */
 rc_status_t rc_engine_integrate(rc_engine_integrator_t *integ, double *leak_m2,
                                 const double *c_p, const double *c_n, const double *share_kw,
                                 const unsigned char *running, double duration_s,
@@ -100,7 +112,8 @@ rc_status_t rc_engine_integrate_rk4(const rc_engine_params_t *params, size_t blo
                                     const double *share_kw, const unsigned char *running,
                                     size_t block_length, double duration_s, unsigned substeps);
 
-/* Number of internal CVODE steps taken by the last successful integration. */
+/* Number of internal CVODE steps taken by the last successful integration
+ * (for the Runge-Kutta pair: its rounds, the steps of the slowest entry). */
 long rc_engine_integrator_last_steps(const rc_engine_integrator_t *integ);
 
 #endif
