@@ -277,6 +277,10 @@ static const app_option_t option_table[] = {
      .offset = OPT(planner.improve_min_kicks), .umin = 0, .umax = RC_MAX_IMPROVE_KICKS,
      .help = "the first N restarts may spend up to the work before\n"
              "them; the share bounds those after them   [8]"},
+    {.name = "stall-iterations", .metavar = "N", .kind = APP_OPT_U64,
+     .offset = OPT(planner.stall_iterations), .umin = 0, .umax = UINT32_MAX,
+     .help = "the tree search also ends after N iterations in a row\n"
+             "without a better plan; 0 = never   [500]"},
     {.name = "exact-sequences", .metavar = "N", .kind = APP_OPT_U64,
      .offset = OPT(planner.exact_sequences), .umin = 0, .umax = RC_MAX_EXACT_SEQUENCES,
      .help = "remaining steps of at most N sequences are solved exactly\n"

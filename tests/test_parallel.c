@@ -15,6 +15,7 @@ static void config(rc_planner_config_t *cfg, uint64_t iterations) {
   /* The root-parallel tree search is what is checked: three steps are few
    * enough sequences for the exact solution, which would answer alone. */
   cfg->exact_sequences = 0;
+  cfg->stall_iterations = 0; /* and it runs its whole budget */
 }
 
 static rc_parallel_t *make_parallel(fixture_t *f, const rc_planner_config_t *cfg,

@@ -774,6 +774,28 @@ static void test_a_lossless_first_plan_is_the_answer(void **state) {
   assert_true(plan.predicted_loss > 0.0);
 }
 
+/* The tree search ends once stall_iterations iterations in a row have not
+ * improved the best sequence: exactly that many after the last
+ * improvement, unless the budget ends it first; 0 runs the whole budget. */
+static void test_a_stalled_tree_search_ends(void **state) {
+  fixture_t *f = *state;
+  advance_standard(f, 8);
+  rc_planner_config_t cfg;
+  full_particle_config(&cfg, 10000);
+  cfg.improve = RC_IMPROVE_NONE;
+  static rc_plan_t plan, full;
+  cfg.stall_iterations = 200;
+  plan_once(f, &cfg, f->arena_size, 1, &plan);
+  assert_true(plan.stats.iterations < 10000);
+  assert_int_equal(plan.stats.iterations - plan.stats.tree_improved_at, 200);
+  cfg.stall_iterations = 0;
+  plan_once(f, &cfg, f->arena_size, 1, &full);
+  assert_int_equal(full.stats.iterations, 10000);
+  /* the same search up to the stall: it had found what the full one has by then */
+  assert_true(full.search_return >= plan.search_return);
+  assert_true(full.stats.tree_improved_at >= plan.stats.tree_improved_at);
+}
+
 /* A deadline that passes before any answer exists (before the first plan
  * is finished and the root's children exist): RC_E_DEADLINE, the status
  * the daemon and the simulator turn into the system's fallback. */
@@ -928,6 +950,7 @@ static void test_cancel_stops_the_search(void **state) {
   cfg.deadline_ms = 20000.0; /* 20,000 reads: far beyond the cancels */
   cfg.clock = &clock;
   cfg.cancel = &flag;
+  cfg.stall_iterations = 0; /* the tree search runs until the cancel, not until it stalls */
   rc_planner_t *p = make_planner(f, &cfg, f->arena_size);
   static rc_plan_t plan;
   rc_rng_t rng;
@@ -1836,6 +1859,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_tiny_arena_still_answers, setup, teardown),
       cmocka_unit_test_setup_teardown(test_deadline_is_respected, setup, teardown),
       cmocka_unit_test_setup_teardown(test_a_lossless_first_plan_is_the_answer, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_a_stalled_tree_search_ends, setup, teardown),
       cmocka_unit_test_setup_teardown(test_deadline_before_any_answer_is_reported, setup,
                                       teardown),
       cmocka_unit_test_setup_teardown(test_deadline_on_the_real_clock_answers_or_falls_back,

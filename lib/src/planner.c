@@ -199,6 +199,7 @@ void rc_planner_config_default(rc_planner_config_t *cfg, size_t particles) {
       .share_group_states = 1,
       .skip_safe_groups = 1,
       .exact_sequences = RC_DEFAULT_EXACT_SEQUENCES,
+      .stall_iterations = RC_DEFAULT_STALL_ITERATIONS,
   };
 }
 

@@ -63,6 +63,7 @@ static const setting_t planner_table[] = {
     {"improve_kick_share", SET_DOUBLE, PF(s.cfg.improve_kick_share), 0, RC_MAX_IMPROVE_KICK_SHARE,
      0, NULL},
     {"search_share", SET_DOUBLE, PF(s.cfg.search_share), 0, 1, 1, NULL},
+    {"stall_iterations", SET_U64, PF(s.cfg.stall_iterations), 0, 4294967295.0, 0, NULL},
     {"exact_sequences", SET_U64, PF(s.cfg.exact_sequences), 0, RC_MAX_EXACT_SEQUENCES, 0, NULL},
     {"share_group_states", SET_BOOL, PF(s.cfg.share_group_states), 0, 1, 0, NULL},
     {"skip_safe_groups", SET_BOOL, PF(s.cfg.skip_safe_groups), 0, 1, 0, NULL},

@@ -58,6 +58,9 @@ typedef enum {
 #define RC_DEFAULT_EXACT_SEQUENCES 4096u
 /* Largest bound a configuration may ask for. */
 #define RC_MAX_EXACT_SEQUENCES 1000000u
+/* The default: the tree search ends after 500 iterations in a row without
+ * a better sequence (docs/planner.md, "When the tree stops finding"). */
+#define RC_DEFAULT_STALL_ITERATIONS 500u
 
 /* What the search maximises. */
 typedef enum {
