@@ -60,7 +60,7 @@ static void configure_kicks(rc_planner_config_t *cfg) {
 /* The defaults with the share alone bounding the restarts (0.2.0's): no
  * floor of restarts whatever their work. */
 static void configure_no_floor(rc_planner_config_t *cfg) { cfg->improve_min_kicks = 0; }
-static void configure_stall500(rc_planner_config_t *cfg) { cfg->stall_iterations = 500; }
+static void configure_no_stall(rc_planner_config_t *cfg) { cfg->stall_iterations = 0; }
 static void configure_stall2k(rc_planner_config_t *cfg) { cfg->stall_iterations = 2000; }
 
 /* The defaults with restarts bounded by work instead of count: as many as
@@ -102,8 +102,8 @@ static const method_t methods[] = {
      configure_kicks, RC_INTEGRATOR_CVODE},
     {"nofloor", "the defaults without the floor of 8 restarts (improve_min_kicks = 0)", 1,
      configure_no_floor, RC_INTEGRATOR_CVODE},
-    {"stall500", "the defaults, the tree search ending after 500 iterations without a better "
-     "sequence", 1, configure_stall500, RC_INTEGRATOR_CVODE},
+    {"nostall", "the defaults, the tree search running its whole budget (stall_iterations = 0)",
+     1, configure_no_stall, RC_INTEGRATOR_CVODE},
     {"stall2k", "the defaults, the tree search ending after 2,000 iterations without a better "
      "sequence", 1, configure_stall2k, RC_INTEGRATOR_CVODE},
     {"share10", "the defaults with restarts within 0.1 of the work before them", 1,

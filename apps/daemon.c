@@ -155,6 +155,7 @@ void daemon_config_default(daemon_config_t *cfg) {
   rc_planner_config_default(&pc, cfg->particles);
   cfg->objective = (int)pc.objective; /* the library's default */
   cfg->improve_kicks = pc.improve_kicks;
+  cfg->stall_iterations = pc.stall_iterations;
 }
 
 int64_t daemon_now_us(void) {
@@ -1383,6 +1384,7 @@ daemon_t *daemon_open(lcm_t *lcm, const daemon_config_t *cfg, const rc_scenario_
   pc.deadline_ms = cfg->deadline_ms;
   pc.objective = (rc_objective_t)cfg->objective;
   pc.improve_kicks = cfg->improve_kicks;
+  pc.stall_iterations = cfg->stall_iterations;
   pc.explain = 1; /* every decision carries the root's alternatives */
   pc.cancel = cancel_flag(d);
   const char *problem = NULL;

@@ -47,6 +47,8 @@ typedef struct {
   int objective;        /* rc_objective_t: what the planner maximises */
   unsigned improve_kicks; /* restarts of the local search (rc_planner_config_t); the
                              library's default unless set */
+  uint64_t stall_iterations; /* the tree search's end without a better plan (the same);
+                                the library's default unless set */
   int demand_model;     /* rc_demand_model_t: what the planner knows of an uncertain demand */
   double max_age_ms;    /* estimates older (timestamp_us vs now) are refused as stale; 0 = no limit */
   const char *mission_id; /* NULL: any mission on mission_channel; else only this id */

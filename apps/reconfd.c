@@ -98,6 +98,10 @@ static const app_option_t option_table[] = {
      .offset = OPT(cfg.improve_kicks), .umin = 0, .umax = RC_MAX_IMPROVE_KICKS,
      .help = "restarts of the local search, %R; 0 = none (the\n"
              "library's default, bounded by their work: docs/planner.md)"},
+    {.name = "stall-iterations", .metavar = "N", .kind = APP_OPT_U64,
+     .offset = OPT(cfg.stall_iterations), .umin = 0, .umax = UINT32_MAX,
+     .help = "the tree search also ends after N iterations in a row\n"
+             "without a better plan, %R; 0 = never (docs/planner.md)"},
     APP_OPT_HEADING("sessions, freshness and state (docs/deployment.md)"),
     {.name = "mission-id", .metavar = "ID", .kind = APP_OPT_STRING, .offset = OPT(cfg.mission_id),
      .help = "take only missions with this id (default: any mission\n"
