@@ -311,6 +311,10 @@ static void the_bounds_saturate(void **state) {
   rc_improve_problem_t prob = {.allowed = allowed, .allowed_count = count, .horizon = 64};
   assert_true(rc_exact_sequences(&prob) == UINT64_MAX);
   assert_false(rc_exact_applies(&prob, UINT64_MAX, 0));
+  prob.horizon = RC_EXACT_MAX_DEPTH; /* 1024^12 sequences: the products saturate */
+  assert_true(rc_exact_sequences(&prob) == UINT64_MAX);
+  assert_true(rc_exact_applies(&prob, UINT64_MAX, 0));
+  assert_false(rc_exact_applies(&prob, UINT64_MAX, UINT64_MAX - 1));
   prob.horizon = 2;
   assert_true(rc_exact_sequences(&prob) == (uint64_t)RC_MAX_CONFIGURATIONS * RC_MAX_CONFIGURATIONS);
   assert_true(rc_exact_applies(&prob, UINT64_MAX, 0));
@@ -367,6 +371,98 @@ static void three_gensets_last_steps(void **state) {
   check_optimum(f, 14, RC_OBJECTIVE_MISSION_SUCCESS, 0.0);
 }
 
+/* A cancel that comes during the walk (the injected clock sets it at a
+ * fixed read): the best sequence so far, the walk marked incomplete. */
+static void a_cancel_stops_the_walk(void **state) {
+  fixture_t *f = *state;
+  advance_standard(f, 13);
+  atomic_int flag;
+  atomic_init(&flag, 0);
+  unit_tick_clock_t ticks;
+  const rc_clock_t clock = unit_tick_clock(&ticks, 1e-3);
+  ticks.cancel = &flag;
+  ticks.cancel_at = 20;
+  rc_planner_config_t cfg;
+  exact_config(&cfg);
+  cfg.deadline_ms = 1e6;
+  cfg.clock = &clock;
+  cfg.cancel = &flag;
+  static rc_plan_t plan;
+  assert_int_equal(plan_from(f, &cfg, 13, &plan), RC_OK);
+  assert_true(plan.stats.exact && plan.stats.cancelled);
+  assert_false(plan.stats.exact_complete);
+  assert_false(plan.stats.deadline_hit);
+  assert_true(plan.chosen >= 0);
+}
+
+/* A model whose step fails at its k-th call (the fixture's otherwise). */
+typedef struct {
+  rc_model_t inner;
+  unsigned calls, fail_at;
+} failing_t;
+
+static failing_t failing;
+
+static rc_status_t failing_step(void *self, rc_particles_t *set, size_t group, size_t config,
+                                const rc_mission_t *mission, size_t step) {
+  (void)self;
+  if (++failing.calls == failing.fail_at) {
+    return RC_E_SOLVER;
+  }
+  return failing.inner.ops->step_group(failing.inner.self, set, group, config, mission, step);
+}
+
+/* A failing step anywhere in the walk is the plan's error. */
+static void a_failing_step_is_reported(void **state) {
+  fixture_t *f = *state;
+  advance_standard(f, 14);
+  static rc_model_ops_t ops;
+  ops = *f->model.ops;
+  ops.step_group = failing_step;
+  failing.inner = f->model;
+  rc_model_t model = f->model;
+  model.ops = &ops;
+  rc_planner_config_t cfg;
+  exact_config(&cfg);
+  cfg.greedy_seed = 0; /* the walk makes every step */
+  for (unsigned k = 1; k <= 40; k += 13) {
+    failing.calls = 0;
+    failing.fail_at = k;
+    rc_status_t st;
+    rc_planner_t *p = rc_planner_create(&cfg, &model, &model, f->arena, f->arena_size, &st);
+    assert_non_null(p);
+    rc_rng_t rng;
+    rc_rng_seed(&rng, 4);
+    static rc_plan_t plan;
+    assert_int_equal(rc_planner_plan(p, &f->root, &f->mission, 14, STANDARD(f), &rng, &plan),
+                     RC_E_SOLVER);
+  }
+}
+
+/* The solver's own refusals: a horizon it does not hold, an arena too
+ * small for it. */
+static void the_solver_refuses_what_it_cannot_hold(void **state) {
+  fixture_t *f = *state;
+  rc_arena_t arena;
+  rc_arena_init(&arena, f->arena, 64);
+  assert_null(rc_exact_create(&f->model, &arena));
+  rc_arena_init(&arena, f->arena, f->arena_size);
+  rc_exact_t *ex = rc_exact_create(&f->model, &arena);
+  assert_non_null(ex);
+  const uint16_t *allowed[RC_MAX_STEPS] = {0};
+  size_t count[RC_MAX_STEPS] = {0};
+  rc_improve_problem_t prob = {.root = &f->root, .mission = &f->mission, .allowed = allowed,
+                               .allowed_count = count, .previous = -1};
+  uint16_t actions[RC_MAX_STEPS];
+  double ret = -INFINITY;
+  rc_exact_stats_t stats;
+  prob.horizon = 0;
+  assert_int_equal(rc_exact_solve(ex, &prob, NULL, actions, &ret, &stats), RC_E_INVALID_ARG);
+  prob.horizon = RC_EXACT_MAX_DEPTH + 1;
+  assert_int_equal(rc_exact_solve(ex, &prob, NULL, actions, &ret, &stats), RC_E_INVALID_ARG);
+  assert_true(ret == -INFINITY);
+}
+
 static void bad_bound_is_refused(void **state) {
   (void)state;
   rc_planner_config_t cfg;
@@ -390,6 +486,9 @@ int main(void) {
       cmocka_unit_test(the_bounds_saturate),
       cmocka_unit_test_setup_teardown(a_deadline_cuts_the_walk_short, setup, teardown),
       cmocka_unit_test_setup_teardown(three_gensets_last_steps, setup, teardown),
+      cmocka_unit_test_setup_teardown(a_cancel_stops_the_walk, setup, teardown),
+      cmocka_unit_test_setup_teardown(a_failing_step_is_reported, setup, teardown),
+      cmocka_unit_test_setup_teardown(the_solver_refuses_what_it_cannot_hold, setup, teardown),
       cmocka_unit_test(bad_bound_is_refused),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);

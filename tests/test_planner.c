@@ -743,9 +743,9 @@ static void test_deadline_is_respected(void **state) {
 }
 
 /* A first plan that loses nothing is an optimum (returns are never
- * positive): the planner answers with it at once, growing only the root's
- * children when explain asks for the alternatives; with risk ahead it
- * searches as before. */
+ * positive): the planner answers with it, growing only the root's children
+ * (the same with explain on or off, so explain changes no draw); with risk
+ * ahead it searches as before. */
 static void test_a_lossless_first_plan_is_the_answer(void **state) {
   fixture_t *f = *state;
   rc_planner_config_t cfg;
@@ -754,8 +754,9 @@ static void test_a_lossless_first_plan_is_the_answer(void **state) {
   plan_once(f, &cfg, f->arena_size, 1, &plan); /* new units at step 8: nothing is short */
   assert_true(plan.stats.first_plan_lossless);
   assert_true(plan.predicted_loss == 0.0 && plan.search_return == 0.0);
-  assert_int_equal(plan.stats.iterations, 0);
+  assert_int_equal(plan.stats.iterations, f->scenario.system.configurations);
   assert_int_equal(plan.stats.improve_trials, 0);
+  const rc_plan_t quiet = plan;
   assert_true(replay_loss(f, plan.plan, 8, STANDARD(f), 0, 0.0) == 0.0);
   cfg.explain = 1;
   rc_planner_t *p = make_planner(f, &cfg, f->arena_size);
@@ -766,6 +767,7 @@ static void test_a_lossless_first_plan_is_the_answer(void **state) {
   const size_t allowed = rc_planner_root_alternatives(p, NULL, 0);
   assert_int_equal(plan.stats.iterations, allowed); /* one per root child */
   assert_int_equal(allowed, f->scenario.system.configurations);
+  assert_memory_equal(plan.plan, quiet.plan, plan.steps * sizeof plan.plan[0]);
   advance_standard(f, 8);
   cfg.explain = 0;
   plan_once(f, &cfg, f->arena_size, 1, &plan);

@@ -71,35 +71,38 @@ struct leak_rk {
   size_t blocks;
 };
 
-static double *doubles(size_t n) { return malloc(n * sizeof(double)); }
+/* The arrays of one length, in the order create lays them out of its one
+ * block (which is rk->a's: destroy frees that). */
+#define RK_DOUBLE_ARRAYS (14 + MAX_STAGES)
+_Static_assert(_Alignof(size_t) <= _Alignof(double), "size_t arrays follow the doubles");
 
 leak_rk_t *leak_rk_create(size_t length, rc_leak_integrator_t method) {
-  if (length == 0 || length > SIZE_MAX / sizeof(double) || method != RC_LEAK_INTEGRATOR_DP54) {
+  const size_t per_entry = RK_DOUBLE_ARRAYS * sizeof(double) + 2 * sizeof(size_t);
+  if (length == 0 || length > SIZE_MAX / per_entry || method != RC_LEAK_INTEGRATOR_DP54) {
     return NULL;
   }
   leak_rk_t *rk = calloc(1, sizeof *rk);
-  if (rk == NULL) {
+  double *block = malloc(length * per_entry);
+  if (rk == NULL || block == NULL) {
+    free(rk);
+    free(block);
     return NULL;
   }
   rk->length = length;
   rk->pair = &dormand_prince;
-  double **arrays[] = {&rk->a,   &rk->t,        &rk->h,         &rk->kink,
-                       &rk->slope, &rk->y,      &rk->sum,       &rk->c_p,
-                       &rk->c_n, &rk->share_kw, &rk->speed_rpm, &rk->vibration,
-                       &rk->result, &rk->landing};
-  int ok = 1;
-  for (size_t i = 0; i < sizeof arrays / sizeof arrays[0]; i++) {
-    ok = ok && (*arrays[i] = doubles(length)) != NULL;
-  }
+  double **arrays[RK_DOUBLE_ARRAYS] = {&rk->a,        &rk->t,       &rk->h,         &rk->kink,
+                                       &rk->slope,    &rk->y,       &rk->sum,       &rk->c_p,
+                                       &rk->c_n,      &rk->share_kw, &rk->speed_rpm, &rk->vibration,
+                                       &rk->result,   &rk->landing};
   for (size_t s = 0; s < MAX_STAGES; s++) {
-    ok = ok && (rk->k[s] = doubles(length)) != NULL;
+    arrays[14 + s] = &rk->k[s];
   }
-  ok = ok && (rk->entry = malloc(length * sizeof(size_t))) != NULL;
-  ok = ok && (rk->moved = malloc(length * sizeof(size_t))) != NULL;
-  if (!ok) {
-    leak_rk_destroy(rk);
-    return NULL;
+  for (size_t i = 0; i < RK_DOUBLE_ARRAYS; i++) {
+    *arrays[i] = block + i * length;
   }
+  /* size_t after the doubles: their alignment divides a double's here */
+  rk->entry = (size_t *)(void *)(block + RK_DOUBLE_ARRAYS * length);
+  rk->moved = rk->entry + length;
   return rk;
 }
 
@@ -107,18 +110,7 @@ void leak_rk_destroy(leak_rk_t *rk) {
   if (rk == NULL) {
     return;
   }
-  double *arrays[] = {rk->a,         rk->t,     rk->h,        rk->kink,
-                      rk->slope,     rk->y,     rk->sum,      rk->c_p,
-                      rk->c_n,       rk->share_kw, rk->speed_rpm, rk->vibration,
-                      rk->result, rk->landing};
-  for (size_t i = 0; i < sizeof arrays / sizeof arrays[0]; i++) {
-    free(arrays[i]);
-  }
-  for (size_t s = 0; s < MAX_STAGES; s++) {
-    free(rk->k[s]);
-  }
-  free(rk->entry);
-  free(rk->moved);
+  free(rk->a); /* the one block of every array */
   free(rk);
 }
 

@@ -47,6 +47,7 @@ struct rc_exact {
                                                                   step into that depth */
   unsigned char *ever[RC_EXACT_MAX_DEPTH + 1]; /* short on a step before that depth */
   uint16_t *lists;                             /* per depth: what the history admits */
+  double total_weight;                         /* the root's, per solve */
 };
 
 /* The walk's position: per depth the configurations to try, the next one,
@@ -62,13 +63,27 @@ typedef struct {
 
 static size_t align_up(size_t x) { return (x + ALIGN - 1) / ALIGN * ALIGN; }
 
-size_t rc_exact_bytes(const rc_model_t *m) {
+/* The solver's arrays after its struct, in one block: the root's copy,
+ * then each depth's states, then each depth's `ever` and group flags, then
+ * the lists. Every piece is a multiple of ALIGN, so each starts aligned. */
+static size_t block_bytes(const rc_model_t *m) {
   const size_t n = m->particles, groups = m->ops->groups(m->self);
   const size_t configurations = m->ops->configurations(m->self);
-  return align_up(sizeof(rc_exact_t)) + rc_particles_bytes_dims(m->state_dim, m->param_dim, n) +
+  return rc_particles_bytes_dims(m->state_dim, m->param_dim, n) +
          RC_EXACT_MAX_DEPTH * m->state_dim * align_up(n * sizeof(double)) +
          (RC_EXACT_MAX_DEPTH + 1) * (groups + 1) * align_up(n) +
-         align_up(RC_EXACT_MAX_DEPTH * configurations * sizeof(uint16_t)) + 4 * ALIGN;
+         align_up(RC_EXACT_MAX_DEPTH * configurations * sizeof(uint16_t));
+}
+
+size_t rc_exact_bytes(const rc_model_t *m) {
+  return align_up(sizeof(rc_exact_t)) + block_bytes(m) + 2 * ALIGN;
+}
+
+/* The next `bytes` of the block. */
+static void *take(unsigned char **cursor, size_t bytes) {
+  void *piece = *cursor;
+  *cursor += bytes;
+  return piece;
 }
 
 rc_exact_t *rc_exact_create(const rc_model_t *m, rc_arena_t *arena) {
@@ -76,7 +91,8 @@ rc_exact_t *rc_exact_create(const rc_model_t *m, rc_arena_t *arena) {
     return NULL;
   }
   rc_exact_t *ex = rc_arena_alloc(arena, sizeof *ex, ALIGN);
-  memset(ex, 0, sizeof *ex);
+  unsigned char *cursor = rc_arena_alloc(arena, block_bytes(m), ALIGN);
+  memset(ex, 0, sizeof *ex); /* both fit: the size was checked */
   ex->model = *m;
   ex->n = m->particles;
   ex->groups = m->ops->groups(m->self);
@@ -85,29 +101,23 @@ rc_exact_t *rc_exact_create(const rc_model_t *m, rc_arena_t *arena) {
   for (size_t g = 0; g < ex->groups; g++) {
     ex->dims[g] = m->ops->group_states(m->self, g, &ex->first_dim[g]);
   }
-  const size_t bytes = rc_particles_bytes_dims(m->state_dim, m->param_dim, ex->n);
-  void *mem = rc_arena_alloc(arena, bytes, ALIGN);
-  int ok = mem != NULL && rc_particles_init_dims(&ex->base, m->state_dim, m->param_dim, ex->n,
-                                                 mem, bytes) == RC_OK;
+  const size_t set = rc_particles_bytes_dims(m->state_dim, m->param_dim, ex->n);
+  /* Cannot fail: the piece has the bytes the same function asks for. */
+  (void)rc_particles_init_dims(&ex->base, m->state_dim, m->param_dim, ex->n, take(&cursor, set),
+                               set);
   for (size_t d = 1; d <= RC_EXACT_MAX_DEPTH; d++) {
     ex->view[d] = ex->base; /* the parameters and weights are base's; the states are own */
     for (size_t k = 0; k < m->state_dim; k++) {
-      ex->view[d].state[k] = rc_arena_alloc(arena, ex->n * sizeof(double), ALIGN);
-      ok = ok && ex->view[d].state[k] != NULL;
+      ex->view[d].state[k] = take(&cursor, align_up(ex->n * sizeof(double)));
     }
   }
   for (size_t d = 0; d <= RC_EXACT_MAX_DEPTH; d++) {
-    ex->ever[d] = rc_arena_alloc(arena, ex->n, ALIGN);
-    ok = ok && ex->ever[d] != NULL;
+    ex->ever[d] = take(&cursor, align_up(ex->n));
     for (size_t g = 0; g < ex->groups; g++) {
-      ex->flags[d][g] = rc_arena_alloc(arena, ex->n, ALIGN);
-      ok = ok && ex->flags[d][g] != NULL;
+      ex->flags[d][g] = take(&cursor, align_up(ex->n));
     }
   }
-  ex->lists =
-      rc_arena_alloc(arena, RC_EXACT_MAX_DEPTH * ex->configurations * sizeof(uint16_t), ALIGN);
-  assert(ok && ex->lists != NULL); /* the size was checked */
-  (void)ok;
+  ex->lists = take(&cursor, align_up(RC_EXACT_MAX_DEPTH * ex->configurations * sizeof(uint16_t)));
   return ex;
 }
 
@@ -198,7 +208,7 @@ static double step_loss(rc_exact_t *ex, const rc_improve_problem_t *prob, size_t
   const double *weight = ex->base.weight;
   const unsigned char *before = ex->ever[d];
   unsigned char *after = ex->ever[d + 1];
-  double risk = 0.0, first = 0.0, lost = 0.0, total = 0.0;
+  double risk = 0.0, first = 0.0, lost = 0.0;
   for (size_t i = 0; i < ex->n; i++) {
     unsigned char is_short = 0;
     for (size_t g = 0; g < ex->groups; g++) {
@@ -206,15 +216,11 @@ static double step_loss(rc_exact_t *ex, const rc_improve_problem_t *prob, size_t
     }
     is_short = is_short != 0;
     after[i] = (unsigned char)(before[i] | is_short);
-    total += weight[i];
     risk += is_short ? weight[i] : 0.0;
     first += is_short && !before[i] ? weight[i] : 0.0;
     lost += after[i] ? weight[i] : 0.0;
   }
-  if (!(total > 0.0)) {
-    *lost_share = 0.0;
-    return 0.0;
-  }
+  const double total = ex->total_weight; /* positive: the planner checks the root's weights */
   *lost_share = lost / total;
   return rc_objective_step_loss(&prob->loss, risk / total, first / total, lost / total);
 }
@@ -291,6 +297,10 @@ static rc_status_t start(rc_exact_t *ex, const rc_improve_problem_t *prob, walk_
   memset(ex->version, 0, sizeof ex->version);
   memset(ex->origin, 0, sizeof ex->origin);
   memset(ex->ever[0], 0, ex->n);
+  ex->total_weight = 0.0;
+  for (size_t i = 0; i < ex->n; i++) {
+    ex->total_weight += ex->base.weight[i];
+  }
   w->versions = 0;
   for (size_t g = 0; g < ex->groups; g++) {
     ex->version[0][g] = ++w->versions; /* versions start at 1: origin 0 matches nothing */

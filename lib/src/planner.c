@@ -1731,14 +1731,12 @@ rc_status_t rc_planner_plan_from(rc_planner_t *p, const rc_particles_t *root,
   phase_s[2] = rc_clock_now_s(NULL);
   /* Returns are never positive, so a first plan that loses nothing is an
    * optimum no search can improve: the tree grows only the root's children
-   * then, for the alternatives explain reports, and the local search does
-   * not run. */
+   * then (the alternatives explain reports; with explain off too, so that
+   * explain changes no draw and no later decision), and the local search
+   * does not run. */
   const int lossless = st == RC_OK && !solved && p->cfg.answer == RC_ANSWER_BEST_SEQUENCE &&
                        p->best_total >= 0.0;
   p->first_plan_lossless = lossless;
-  if (lossless && p->explain == NULL) {
-    solved = 1;
-  }
   out->steps = p->horizon;
   uint64_t done = 0;
   int deadline_hit = solved && !p->exact_stats.complete && !cancel_requested(p);
