@@ -257,7 +257,7 @@ static size_t control_block(leak_rk_t *rk, size_t from, size_t to, double cap,
     /* SAFETY r^(-1/4), clamped; r = 0 grows most, a NaN r shrinks. */
     const double raw = SAFETY / sqrt(sqrt(r));
     const double ceiling = ok ? GROW : 1.0;
-    double factor = (raw < SHRINK) | (raw != raw) ? SHRINK : raw;
+    double factor = ((raw < SHRINK) | (raw != raw)) ? SHRINK : raw;
     factor = factor > ceiling ? ceiling : factor;
     /* The accepted state: time, rate slope dF/dA, leak, rate, kink. */
     const double t1 = step >= duration_s - t0 ? duration_s : t0 + step;
