@@ -88,15 +88,26 @@ static void exact_config(rc_planner_config_t *cfg) {
   cfg->rollout_particles = PARTICLES;
 }
 
-static rc_status_t plan_from(fixture_t *f, const rc_planner_config_t *cfg, size_t start,
-                             rc_plan_t *plan) {
+/* A planner of cfg over `model` in the fixture's arena (into *planner when
+ * not NULL), planning the fixture's root at `start` with seed 4. */
+static rc_status_t plan_model(fixture_t *f, const rc_model_t *model,
+                              const rc_planner_config_t *cfg, size_t start, rc_plan_t *plan,
+                              rc_planner_t **planner) {
   rc_planner_config_t c = *cfg;
   rc_status_t st;
-  rc_planner_t *p = rc_planner_create(&c, &f->model, &f->model, f->arena, f->arena_size, &st);
+  rc_planner_t *p = rc_planner_create(&c, model, model, f->arena, f->arena_size, &st);
   assert_non_null(p);
+  if (planner != NULL) {
+    *planner = p;
+  }
   rc_rng_t rng;
   rc_rng_seed(&rng, 4);
   return rc_planner_plan(p, &f->root, &f->mission, start, STANDARD(f), &rng, plan);
+}
+
+static rc_status_t plan_from(fixture_t *f, const rc_planner_config_t *cfg, size_t start,
+                             rc_plan_t *plan) {
+  return plan_model(f, &f->model, cfg, start, plan, NULL);
 }
 
 /* The sequences the steps from `start` allow, and their whole tree's nodes. */
@@ -115,7 +126,8 @@ static void tree_size(const fixture_t *f, size_t start, uint64_t *sequences, uin
 
 /* The answer is the brute force's optimum, found without the tree, with
  * fewer prefixes than the whole tree where the bound cuts. */
-static void check_optimum(fixture_t *f, size_t start, rc_objective_t objective, double penalty) {
+static const rc_plan_t *check_optimum(fixture_t *f, size_t start, rc_objective_t objective,
+                                      double penalty) {
   rc_planner_config_t cfg;
   exact_config(&cfg);
   cfg.objective = objective;
@@ -144,6 +156,7 @@ static void check_optimum(fixture_t *f, size_t start, rc_objective_t objective, 
   const double replayed = replay_loss(f, seq, start, STANDARD(f), b.mission_success, penalty);
   assert_true(fabs(replayed - b.best) < 1e-12);
   assert_true(fabs(plan.search_return + replayed) < 1e-12);
+  return &plan;
 }
 
 static void the_last_steps_are_the_brute_force_optimum(void **state) {
@@ -164,13 +177,7 @@ static void the_last_steps_are_the_brute_force_optimum(void **state) {
 static void the_bound_cuts_but_keeps_the_optimum(void **state) {
   fixture_t *f = *state;
   advance_standard(f, 13);
-  rc_planner_config_t cfg;
-  exact_config(&cfg);
-  cfg.objective = RC_OBJECTIVE_SUMMED_RISK;
-  static rc_plan_t plan;
-  assert_int_equal(plan_from(f, &cfg, 13, &plan), RC_OK);
-  assert_true(plan.stats.exact_pruned > 0);
-  check_optimum(f, 13, RC_OBJECTIVE_SUMMED_RISK, 0.0);
+  assert_true(check_optimum(f, 13, RC_OBJECTIVE_SUMMED_RISK, 0.0)->stats.exact_pruned > 0);
 }
 
 static void a_change_penalty_is_part_of_the_optimum(void **state) {
@@ -189,13 +196,9 @@ static void each_alternative_is_its_first_configurations_optimum(void **state) {
   exact_config(&cfg);
   cfg.objective = RC_OBJECTIVE_SUMMED_RISK;
   cfg.explain = 1;
-  rc_status_t st;
-  rc_planner_t *p = rc_planner_create(&cfg, &f->model, &f->model, f->arena, f->arena_size, &st);
-  assert_non_null(p);
-  rc_rng_t rng;
-  rc_rng_seed(&rng, 4);
+  rc_planner_t *p;
   static rc_plan_t plan;
-  assert_int_equal(rc_planner_plan(p, &f->root, &f->mission, 14, STANDARD(f), &rng, &plan), RC_OK);
+  assert_int_equal(plan_model(f, &f->model, &cfg, 14, &plan, &p), RC_OK);
   assert_true(plan.stats.exact);
   static brute_t b;
   memset(&b, 0, sizeof b);
@@ -428,14 +431,8 @@ static void a_failing_step_is_reported(void **state) {
   for (unsigned k = 1; k <= 40; k += 13) {
     failing.calls = 0;
     failing.fail_at = k;
-    rc_status_t st;
-    rc_planner_t *p = rc_planner_create(&cfg, &model, &model, f->arena, f->arena_size, &st);
-    assert_non_null(p);
-    rc_rng_t rng;
-    rc_rng_seed(&rng, 4);
     static rc_plan_t plan;
-    assert_int_equal(rc_planner_plan(p, &f->root, &f->mission, 14, STANDARD(f), &rng, &plan),
-                     RC_E_SOLVER);
+    assert_int_equal(plan_model(f, &model, &cfg, 14, &plan, NULL), RC_E_SOLVER);
   }
 }
 
