@@ -70,7 +70,32 @@ PyObject *ext_configuration_names(const rc_system_t *sys, const int *configs, si
   return list;
 }
 
+static PyObject *stats_counts(const rc_planner_stats_t *s);
+
+/* The search's statistics; the phases' and the exact solution's added to
+ * the dict of the counts. */
 static PyObject *stats_dict(const rc_planner_stats_t *s) {
+  PyObject *d = stats_counts(s);
+  PyObject *more = d == NULL ? NULL : Py_BuildValue(
+      "{sNsNsNsKsKsKsKsKsdsdsdsdsd}", "exact", PyBool_FromLong(s->exact), "exact_complete",
+      PyBool_FromLong(s->exact_complete), "first_plan_lossless",
+      PyBool_FromLong(s->first_plan_lossless), "exact_nodes", (unsigned long long)s->exact_nodes,
+      "exact_leaves", (unsigned long long)s->exact_leaves, "exact_pruned",
+      (unsigned long long)s->exact_pruned, "tree_improved_at",
+      (unsigned long long)s->tree_improved_at, "improve_kicks",
+      (unsigned long long)s->improve_kicks, "first_plan_seconds", s->first_plan_seconds,
+      "exact_seconds", s->exact_seconds, "tree_seconds", s->tree_seconds, "descent_seconds",
+      s->descent_seconds, "restart_seconds", s->restart_seconds);
+  if (more == NULL || PyDict_Update(d, more) != 0) {
+    Py_XDECREF(more);
+    Py_XDECREF(d);
+    return NULL;
+  }
+  Py_DECREF(more);
+  return d;
+}
+
+static PyObject *stats_counts(const rc_planner_stats_t *s) {
   return Py_BuildValue(
       "{sKsnsnsnsnsnsnsnsnsKsKsIsKsKsKsKsKsdsNsNsN}", "iterations",
       (unsigned long long)s->iterations, "nodes", (Py_ssize_t)s->nodes, "node_capacity",

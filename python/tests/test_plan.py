@@ -137,3 +137,18 @@ def test_the_lost_mission_objectives_plan_as_reconf_sim(sim_run, objective):
     assert plan.predicted_loss == pytest.approx(expected, abs=1e-12)
     with pytest.raises(reconf.InputError, match="objective: must be one of 'summed-risk'"):
         reconf.plan(sc, sc.sample(30, 1), objective="lexicographic")
+
+
+def test_the_last_steps_are_solved_exactly():
+    sc = reconf.Scenario()
+    root = sc.sample(30, 1)
+    last = reconf.plan(sc, root, step=sc.steps - 2)
+    assert last.stats["exact"] and last.stats["exact_complete"]
+    assert last.stats["iterations"] == 0 and last.stats["exact_leaves"] <= 81
+    searched = reconf.plan(sc, root, step=sc.steps - 2, exact_sequences=0)
+    assert not searched.stats["exact"] and searched.stats["iterations"] > 0
+    # the optimum: no search does better on the same particles
+    assert last.predicted_loss <= searched.predicted_loss + 1e-12
+    whole = reconf.plan(sc, root, iterations=300)
+    assert not whole.stats["exact"]
+    assert set(["tree_seconds", "restart_seconds", "tree_improved_at"]) <= set(whole.stats)
