@@ -20,7 +20,7 @@ def pair(extra=""):
 
 
 def plan_fields(p):
-    stats = {k: v for k, v in p.stats.items() if k != "seconds"}
+    stats = {k: v for k, v in p.stats.items() if not k.endswith("seconds")}  # times vary
     return (p.chosen, p.configurations, p.indices.tolist(), p.predicted_risk.tolist(),
             p.predicted_summed_risk, p.predicted_success, p.predicted_steps_met,
             p.predicted_loss, p.tree_depth, p.search_return, stats)
