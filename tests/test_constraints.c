@@ -438,6 +438,40 @@ static void a_history_that_is_not_the_previous_configuration_is_refused(void **s
   assert_int_equal(rc_planner_set_history(NULL, &h), RC_E_INVALID_ARG);
 }
 
+/* With the mission's switches used up only the standard configuration may
+ * follow, over 16 steps (more than the exact solution holds, so the tree
+ * and the local search run): every restart's kick is undone by the rules,
+ * costs no particle step and so passes the work bound; the restarts stop
+ * after a few such kicks in a row instead of running all improve_kicks. */
+static void restarts_stop_when_the_rules_leave_no_room(void **state) {
+  fixture_t *f = *state;
+  f->scenario.system.max_switches = 2;
+  fixture_prepare(f);
+  rc_planner_config_t cfg;
+  rc_planner_config_default(&cfg, PARTICLES);
+  cfg.rollout_particles = PARTICLES;
+  rc_status_t st;
+  rc_planner_t *p = rc_planner_create(&cfg, &f->model, &f->model, f->arena, f->arena_size, &st);
+  assert_non_null(p);
+  const int standard = rc_system_standard(&f->scenario.system);
+  rc_history_t h;
+  rc_history_start(&h, standard);
+  h.switches = 2;
+  assert_int_equal(rc_planner_set_history(p, &h), RC_OK);
+  rc_rng_t rng;
+  rc_rng_seed(&rng, 1);
+  static rc_plan_t plan;
+  assert_int_equal(rc_planner_plan(p, &f->root, &f->mission, 0, standard, &rng, &plan), RC_OK);
+  for (size_t k = 0; k < plan.steps; k++) {
+    assert_int_equal(plan.plan[k], standard);
+  }
+  assert_false(plan.stats.exact);
+  assert_true(plan.predicted_summed_risk > 0.0); /* a loss left, so the restarts do run */
+  assert_true(plan.stats.improve_kicks > 0);
+  assert_true(plan.stats.improve_kicks <= 64);
+  assert_true(plan.stats.improve_kicks < cfg.improve_kicks);
+}
+
 /* --- Optimality against every feasible sequence ------------------------- */
 
 #define PREFIX 12
@@ -556,6 +590,8 @@ int main(void) {
       cmocka_unit_test(policies_without_the_constraints_break_them),
       cmocka_unit_test(every_planner_variant_keeps_to_the_constraints),
       cmocka_unit_test(picks_and_pushes_at_the_edges_of_the_rules),
+      cmocka_unit_test_setup_teardown(restarts_stop_when_the_rules_leave_no_room, setup,
+                                      teardown),
       cmocka_unit_test_setup_teardown(a_history_that_is_not_the_previous_configuration_is_refused,
                                       setup, teardown),
       cmocka_unit_test_setup_teardown(the_constrained_plan_is_the_feasible_optimum, setup,

@@ -217,9 +217,9 @@ static void each_alternative_is_its_first_configurations_optimum(void **state) {
   assert_true(distinct > 0); /* the alternatives differ, so the check has teeth */
 }
 
-/* With constraints the answer is the best sequence they admit. */
-static void constraints_bound_the_optimum(void **state) {
-  fixture_t *f = *state;
+/* The fixture on scenarios/reference_constrained.ini, advanced to `step`
+ * under the standard configuration. */
+static void load_constrained(fixture_t *f, size_t step) {
   char path[1024];
   snprintf(path, sizeof path, "%s/scenarios/reference_constrained.ini", RECONF_SOURCE_DIR);
   static char text[1 << 16];
@@ -228,7 +228,13 @@ static void constraints_bound_the_optimum(void **state) {
   rc_scenario_error_t err;
   assert_int_equal(rc_scenario_parse(&f->scenario, text, &err), RC_OK);
   fixture_prepare(f);
-  advance_standard(f, 13);
+  advance_standard(f, step);
+}
+
+/* With constraints the answer is the best sequence they admit. */
+static void constraints_bound_the_optimum(void **state) {
+  fixture_t *f = *state;
+  load_constrained(f, 13);
   rc_planner_config_t cfg;
   exact_config(&cfg);
   cfg.objective = RC_OBJECTIVE_SUMMED_RISK;
@@ -257,6 +263,40 @@ static void constraints_bound_the_optimum(void **state) {
   }
   assert_true(rc_constraints_sequence_ok(&cons, &admitted.history, seq, plan.steps, lists,
                                          admitted.count));
+}
+
+/* With constraints the sequences the rules admit count, not the product of
+ * the steps' configurations: the solver takes a remainder whose admitted
+ * sequences fit the bound though the product does not, and leaves it to the
+ * search when one fewer is allowed. */
+static void the_rules_admitted_sequences_count(void **state) {
+  fixture_t *f = *state;
+  load_constrained(f, 13);
+  static rc_constraints_t cons;
+  rc_constraints_from_system(&cons, &f->scenario.system);
+  static brute_t admitted;
+  memset(&admitted, 0, sizeof admitted);
+  admitted.cons = &cons;
+  brute_force(&admitted, f, 13);
+  uint64_t sequences, nodes;
+  tree_size(f, 13, &sequences, &nodes);
+  assert_true(admitted.sequences < sequences);
+  rc_planner_config_t cfg;
+  exact_config(&cfg);
+  cfg.objective = RC_OBJECTIVE_SUMMED_RISK;
+  cfg.exact_sequences = admitted.sequences;
+  static rc_plan_t plan;
+  assert_int_equal(plan_from(f, &cfg, 13, &plan), RC_OK);
+  assert_true(plan.stats.exact && plan.stats.exact_complete);
+  assert_true(fabs(replay_loss(f, plan.plan, 13, STANDARD(f), 0, 0.0) - admitted.best) < 1e-12);
+  cfg.exact_sequences = admitted.sequences - 1;
+  assert_int_equal(plan_from(f, &cfg, 13, &plan), RC_OK);
+  assert_false(plan.stats.exact);
+  /* the admitted tree's prefixes count against an iteration budget too */
+  cfg.exact_sequences = admitted.sequences;
+  cfg.iterations = admitted.sequences;
+  assert_int_equal(plan_from(f, &cfg, 13, &plan), RC_OK);
+  assert_false(plan.stats.exact);
 }
 
 /* Off, over its sequence bound or over the iteration budget's nodes, the
@@ -313,24 +353,24 @@ static void the_bounds_saturate(void **state) {
   }
   rc_improve_problem_t prob = {.allowed = allowed, .allowed_count = count, .horizon = 64};
   assert_true(rc_exact_sequences(&prob) == UINT64_MAX);
-  assert_false(rc_exact_applies(&prob, UINT64_MAX, 0));
+  assert_false(rc_exact_applies(NULL, &prob, UINT64_MAX, 0));
   prob.horizon = RC_EXACT_MAX_DEPTH; /* 1024^12 sequences: the products saturate */
   assert_true(rc_exact_sequences(&prob) == UINT64_MAX);
-  assert_true(rc_exact_applies(&prob, UINT64_MAX, 0));
-  assert_false(rc_exact_applies(&prob, UINT64_MAX, UINT64_MAX - 1));
+  assert_true(rc_exact_applies(NULL, &prob, UINT64_MAX, 0));
+  assert_false(rc_exact_applies(NULL, &prob, UINT64_MAX, UINT64_MAX - 1));
   prob.horizon = 2;
   assert_true(rc_exact_sequences(&prob) == (uint64_t)RC_MAX_CONFIGURATIONS * RC_MAX_CONFIGURATIONS);
-  assert_true(rc_exact_applies(&prob, UINT64_MAX, 0));
-  assert_false(rc_exact_applies(&prob, UINT64_MAX, RC_MAX_CONFIGURATIONS));
+  assert_true(rc_exact_applies(NULL, &prob, UINT64_MAX, 0));
+  assert_false(rc_exact_applies(NULL, &prob, UINT64_MAX, RC_MAX_CONFIGURATIONS));
   for (size_t d = 0; d < RC_MAX_STEPS; d++) {
     count[d] = 1;
   }
   prob.horizon = RC_EXACT_MAX_DEPTH;
-  assert_true(rc_exact_applies(&prob, 1, 0));
+  assert_true(rc_exact_applies(NULL, &prob, 1, 0));
   prob.horizon = RC_EXACT_MAX_DEPTH + 1; /* one sequence, but deeper than the solver holds */
-  assert_false(rc_exact_applies(&prob, 1, 0));
+  assert_false(rc_exact_applies(NULL, &prob, 1, 0));
   prob.horizon = 0;
-  assert_false(rc_exact_applies(&prob, 1, 0));
+  assert_false(rc_exact_applies(NULL, &prob, 1, 0));
 }
 
 /* A deadline on an injected clock (1 ms a read) that passes during the
@@ -479,6 +519,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(each_alternative_is_its_first_configurations_optimum, setup,
                                       teardown),
       cmocka_unit_test_setup_teardown(constraints_bound_the_optimum, setup, teardown),
+      cmocka_unit_test_setup_teardown(the_rules_admitted_sequences_count, setup, teardown),
       cmocka_unit_test_setup_teardown(the_search_answers_outside_the_bounds, setup, teardown),
       cmocka_unit_test(the_bounds_saturate),
       cmocka_unit_test_setup_teardown(a_deadline_cuts_the_walk_short, setup, teardown),

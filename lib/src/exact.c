@@ -134,27 +134,6 @@ uint64_t rc_exact_sequences(const rc_improve_problem_t *prob) {
   return count;
 }
 
-int rc_exact_applies(const rc_improve_problem_t *prob, uint64_t max_sequences,
-                     uint64_t max_nodes) {
-  if (prob->horizon == 0 || prob->horizon > RC_EXACT_MAX_DEPTH ||
-      rc_exact_sequences(prob) > max_sequences) {
-    return 0;
-  }
-  uint64_t level = 1, nodes = 0; /* the whole tree's nodes below the root */
-  for (size_t d = 0; d < prob->horizon; d++) {
-    level = times(level, prob->allowed_count[d]);
-    nodes = nodes > UINT64_MAX - level ? UINT64_MAX : nodes + level;
-  }
-  return max_nodes == 0 || nodes <= max_nodes;
-}
-
-static int must_stop(const rc_improve_problem_t *prob) {
-  if (prob->cancel != NULL && atomic_load(prob->cancel) != 0) {
-    return 1;
-  }
-  return prob->deadline_s > 0.0 && rc_clock_now_s(prob->clock) >= prob->deadline_s;
-}
-
 /* Depth d's configurations: the problem's, filtered by the history when
  * there are constraints. */
 static void fill_list(rc_exact_t *ex, const rc_improve_problem_t *prob, walk_t *w, size_t d) {
@@ -168,6 +147,78 @@ static void fill_list(rc_exact_t *ex, const rc_improve_problem_t *prob, walk_t *
   w->count[d] = rc_constraints_filter(prob->constraints, &w->hist[d], prob->allowed[d],
                                       prob->allowed_count[d], out);
   w->list[d] = out;
+}
+
+/* The whole tree's nodes below the root, without the constraints. */
+static uint64_t tree_nodes(const rc_improve_problem_t *prob) {
+  uint64_t level = 1, nodes = 0;
+  for (size_t d = 0; d < prob->horizon; d++) {
+    level = times(level, prob->allowed_count[d]);
+    nodes = nodes > UINT64_MAX - level ? UINT64_MAX : nodes + level;
+  }
+  return nodes;
+}
+
+/* With constraints, whether the sequences the rules admit are at most
+ * `max_sequences` and their tree's nodes at most `max_nodes` (0: any): a
+ * depth-first count over the histories, as the walk filters them, that
+ * stops as soon as a cap is passed. Every prefix has a continuation (the
+ * filter gives every configuration when the rules admit none), so it
+ * visits at most horizon times max_sequences prefixes. Where the rules have
+ * used up the switches, a long remainder can leave a single sequence. */
+static int admitted_within(rc_exact_t *ex, const rc_improve_problem_t *prob,
+                           uint64_t max_sequences, uint64_t max_nodes) {
+  walk_t w;
+  w.hist[0] = *prob->history;
+  fill_list(ex, prob, &w, 0);
+  uint64_t sequences = 0, nodes = 0;
+  const size_t last = prob->horizon - 1;
+  for (size_t d = 0;;) {
+    if (d == last) { /* the leaves, counted at once */
+      sequences += w.count[d];
+      nodes += w.count[d];
+      if (sequences > max_sequences || (max_nodes != 0 && nodes > max_nodes)) {
+        return 0;
+      }
+      w.next[d] = w.count[d];
+    }
+    if (w.next[d] == w.count[d]) {
+      if (d == 0) {
+        return 1;
+      }
+      d--;
+      continue;
+    }
+    const uint16_t c = w.list[d][w.next[d]++];
+    if (max_nodes != 0 && ++nodes > max_nodes) {
+      return 0;
+    }
+    d++;
+    w.hist[d] = w.hist[d - 1];
+    rc_history_push(prob->constraints, &w.hist[d], c);
+    fill_list(ex, prob, &w, d);
+  }
+}
+
+int rc_exact_applies(rc_exact_t *ex, const rc_improve_problem_t *prob, uint64_t max_sequences,
+                     uint64_t max_nodes) {
+  if (prob->horizon == 0 || prob->horizon > RC_EXACT_MAX_DEPTH) {
+    return 0;
+  }
+  if (rc_exact_sequences(prob) <= max_sequences &&
+      (max_nodes == 0 || tree_nodes(prob) <= max_nodes)) {
+    return 1;
+  }
+  /* Over the bound without the rules: the rules may still admit few. */
+  return ex != NULL && prob->constraints != NULL &&
+         admitted_within(ex, prob, max_sequences, max_nodes);
+}
+
+static int must_stop(const rc_improve_problem_t *prob) {
+  if (prob->cancel != NULL && atomic_load(prob->cancel) != 0) {
+    return 1;
+  }
+  return prob->deadline_s > 0.0 && rc_clock_now_s(prob->clock) >= prob->deadline_s;
 }
 
 /* Depth d + 1's states and flags of group g under c: recomputed unless they

@@ -46,10 +46,14 @@ rc_exact_t *rc_exact_create(const rc_model_t *model, rc_arena_t *arena);
  * constraints (an upper bound with them), saturated at UINT64_MAX. */
 uint64_t rc_exact_sequences(const rc_improve_problem_t *prob);
 
-/* Whether the solver can take `prob`: at most `max_sequences` sequences,
- * at most RC_EXACT_MAX_DEPTH steps, and, when `max_nodes` is not 0, a whole
- * tree of at most that many nodes. */
-int rc_exact_applies(const rc_improve_problem_t *prob, uint64_t max_sequences,
+/* Whether the solver can take `prob`: at most RC_EXACT_MAX_DEPTH steps, at
+ * most `max_sequences` sequences and, when `max_nodes` is not 0, a whole
+ * tree of at most that many nodes. Without constraints the counts are the
+ * products of the steps' allowed configurations; with them, when those
+ * exceed the caps, the sequences the rules admit are counted (a depth-first
+ * count that stops at the caps, in `ex`'s scratch; with `ex` NULL, only
+ * the products are used). */
+int rc_exact_applies(rc_exact_t *ex, const rc_improve_problem_t *prob, uint64_t max_sequences,
                      uint64_t max_nodes);
 
 /* The best sequence of `prob` into actions[0..horizon-1] and its return

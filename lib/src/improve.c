@@ -75,6 +75,7 @@ struct rc_improver {
    * sets `spent` and fails with RC_E_DEADLINE, which ends the kicks. */
   uint64_t work_limit;
   int spent;
+  unsigned idle_kicks; /* kicks in a row that gave back the incumbent */
 };
 
 static size_t align_up(size_t x) { return (x + ALIGN - 1) / ALIGN * ALIGN; }
@@ -848,6 +849,14 @@ static rc_status_t descend(rc_improver_t *imp, const rc_improve_problem_t *prob,
 /* The floor of kicks (min_kicks) may spend this many times the work before
  * them, where the share allows less. */
 #define FLOOR_SHARE 1.0
+/* Kicks in a row that gave back the incumbent (the rules, or a step with a
+ * single configuration, undid them) before the kicks stop: such a kick
+ * costs no particle step, so the work bound alone would let it run up to
+ * `kicks` times. A kick that changes a step with two choices gives the
+ * incumbent with probability at most 1/2, so where every step has a choice
+ * 32 in a row happen once in 4e9; where a few steps alone have one, the
+ * kicks stop sooner, and those steps are what the descent's moves cover. */
+#define MAX_IDLE_KICKS 32
 
 static void kick(const rc_improve_problem_t *prob, uint16_t *actions) {
   rc_rng_t *rng = prob->rng;
@@ -878,6 +887,11 @@ static rc_status_t kick_once(rc_improver_t *imp, const rc_improve_problem_t *pro
   memcpy(trial, actions, prob->horizon * sizeof *trial);
   kick(prob, trial);
   imp->stats.kicks++;
+  if (memcmp(trial, actions, prob->horizon * sizeof *trial) == 0) {
+    imp->idle_kicks++; /* nothing to descend from: the incumbent is a local optimum */
+    return RC_OK;
+  }
+  imp->idle_kicks = 0;
   double r = -INFINITY;
   rc_status_t st = start_from(imp, prob, trial, &r);
   st = st ? st : descend(imp, prob, trial, &r);
@@ -934,8 +948,9 @@ rc_status_t rc_improver_run(rc_improver_t *imp, const rc_improve_problem_t *prob
   const uint64_t floor_limit = saturating_add(
       first, share_of_work(prob, first, fmax(prob->kick_share, FLOOR_SHARE)));
   /* Iterated local search: kicks while the plan has a loss to remove. */
+  imp->idle_kicks = 0;
   for (unsigned k = 0; st == RC_OK && prob->rng != NULL && k < prob->kicks && *ret < 0.0 &&
-                       !imp->spent && !out_of_time(imp, prob);
+                       !imp->spent && imp->idle_kicks < MAX_IDLE_KICKS && !out_of_time(imp, prob);
        k++) {
     imp->work_limit = k < prob->min_kicks ? floor_limit : limit;
     if (imp->stats.particle_steps >= imp->work_limit) {

@@ -1542,7 +1542,7 @@ static rc_status_t solve_exactly(rc_planner_t *p, double start_s, int *solved) {
   size_t allowed_count[RC_MAX_STEPS];
   const rc_improve_problem_t prob = sequence_problem(p, start_s, allowed, allowed_count);
   /* With an iteration budget, never more nodes than the search would expand. */
-  if (!rc_exact_applies(&prob, p->cfg.exact_sequences, p->cfg.iterations)) {
+  if (!rc_exact_applies(p->exact, &prob, p->cfg.exact_sequences, p->cfg.iterations)) {
     return RC_OK;
   }
   *solved = 1;
