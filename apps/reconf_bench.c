@@ -47,6 +47,7 @@ typedef struct {
   int json;
   int ablation;
   int integrators;
+  int cost_model;
   unsigned threads; /* parallel cases with this many threads; 1 = none */
   bench_suite_options_t suite; /* --suite: plan quality instead of timing */
 } options_t;
@@ -71,6 +72,7 @@ typedef struct {
   double summed_risk; /* mission: applied; first step: the plan's predicted */
   double phase_s[5];  /* the last repeat's: first plan, exact, tree, descent, restarts */
   int exact;          /* the last repeat was solved exactly */
+  uint64_t work;      /* the last repeat's particle group steps, restarts included */
 } result_t;
 
 /* "10,100,1000": 1..MAX_CASES particle counts. */
@@ -136,6 +138,9 @@ static const app_option_t option_table[] = {
     {.name = "integrators", .kind = APP_OPT_FLAG, .offset = OPT(integrators),
      .help = "instead: leak-ODE integrators against a tight CVODE reference\n"
              "over whole missions (error and time per transition)"},
+    {.name = "cost-model", .kind = APP_OPT_FLAG, .offset = OPT(cost_model),
+     .help = "instead: the first decision at the first particle count against its\n"
+             "floor: phases, work, and each group's step in a tight loop"},
     APP_OPT_HEADING("plan quality (docs/suite.md)"),
     {.name = "suite", .metavar = "DIR", .kind = APP_OPT_STRING, .offset = OPT(suite.dir),
      .help = "instead: the regret of each method on the suite in DIR (scenarios/suite):\n"
@@ -342,6 +347,7 @@ static void fill_stats(result_t *r, const char *kind, size_t n, const rc_plan_t 
                             ps->descent_seconds, ps->restart_seconds};
   memcpy(r->phase_s, phases, sizeof phases);
   r->exact = ps->exact;
+  r->work = ps->work_before_kicks + ps->kick_work;
   memcpy(r->steps_of_group, plan->stats.steps_of_group, sizeof r->steps_of_group);
   r->group_sets = plan->stats.group_sets;
   r->stored_sets = plan->stats.stored_sets;
@@ -744,6 +750,88 @@ static int run_ablation(const options_t *o, const rc_scenario_t *s, const rc_mis
   return 0;
 }
 
+/* Seconds per particle of one step of group g under configuration c at
+ * step 0, from the root's states each time (copied in, not timed): the
+ * median of 5 batches, each of at least 20 steps and 0.05 s; NAN when the
+ * step fails. */
+static double tight_step_s(bench_t *b, const rc_mission_t *m, size_t g, size_t c) {
+  const rc_model_t model = rc_powerchain_model(b->tree);
+  const size_t n = b->root.count;
+  double batch[5];
+  for (int k = 0; k < 5; k++) {
+    double spent = 0.0;
+    unsigned steps = 0;
+    while (steps < 20 || spent < 0.05) {
+      rc_particles_copy(&b->estimate, &b->root);
+      const double t0 = app_monotonic_s();
+      if (model.ops->step_group(model.self, &b->estimate, g, c, m, 0) != RC_OK) {
+        return NAN;
+      }
+      spent += app_monotonic_s() - t0;
+      steps++;
+    }
+    batch[k] = spent / ((double)steps * (double)n);
+  }
+  qsort(batch, 5, sizeof batch[0], compare_doubles);
+  return batch[2];
+}
+
+/* The first decision against its floor (docs/performance.md, "A cost model
+ * and the floor"): the least work a decision can do is to score, exactly on
+ * all particles, one sequence to the mission's end for each configuration
+ * the first step allows (that is what the answer compares), every group at
+ * every step; priced at each group's step in a tight loop. The decision's
+ * time over the floor is its work over that least work times its time per
+ * particle group step over the tight loop's. */
+static int run_cost_model(const options_t *o, const rc_scenario_t *s, const rc_mission_t *m) {
+  const size_t n = o->particles[0];
+  const rc_system_t *sys = &s->system;
+  result_t r;
+  memset(&r, 0, sizeof r);
+  int rc = run_first_step(o, s, m, n, &default_variant, &r);
+  bench_t b;
+  rc = rc ? rc : bench_open(&b, o, s, n, &default_variant);
+  if (rc != 0) {
+    return rc;
+  }
+  static uint16_t allowed[RC_MAX_CONFIGURATIONS];
+  const size_t first = rc_system_allowed_list(sys, 0, allowed);
+  const size_t standard = (size_t)rc_system_standard(sys);
+  double step_s = 0.0; /* one particle stepped once in every group */
+  printf("reconf-bench --cost-model: %zu particles, %llu iterations, first decision (median of "
+         "%u)\n",
+         n, (unsigned long long)o->iterations, o->repeats);
+  for (size_t g = 0; g < sys->groups; g++) {
+    const double c = tight_step_s(&b, m, g, standard);
+    if (!isfinite(c)) {
+      fprintf(stderr, "%s: stepping group %s failed\n", prog, sys->group[g].name);
+      bench_close(&b);
+      return APP_EXIT_FAILURE;
+    }
+    step_s += c;
+    printf("tight loop: group %-12s %8.3f us per particle step (%zu particles, the standard "
+           "configuration, step 1)\n",
+           sys->group[g].name, 1e6 * c, n);
+  }
+  bench_close(&b);
+  const double least_work = (double)first * (double)m->steps * (double)n * (double)sys->groups;
+  const double floor_s = (double)first * (double)m->steps * (double)n * step_s;
+  const double per_step = r.work > 0 ? r.median_s / (double)r.work : 0.0;
+  const double mean_step = step_s / (double)sys->groups;
+  printf("decision: %.4f s; first plan %.4f, exact %.4f, tree %.4f, descent %.4f, restarts "
+         "%.4f\n",
+         r.median_s, r.phase_s[0], r.phase_s[1], r.phase_s[2], r.phase_s[3], r.phase_s[4]);
+  printf("work: %llu particle group steps = %.1f x the least (%zu first configurations x %zu "
+         "steps x %zu particles x %zu groups)\n",
+         (unsigned long long)r.work, (double)r.work / least_work, first, m->steps, n,
+         sys->groups);
+  printf("time per particle group step: %.3f us in the decision, %.3f us in the tight loop "
+         "(%.2f x)\n",
+         1e6 * per_step, 1e6 * mean_step, mean_step > 0.0 ? per_step / mean_step : 0.0);
+  printf("floor: %.5f s; decision / floor = %.0f\n", floor_s, r.median_s / floor_s);
+  return 0;
+}
+
 static int bench_main(int argc, char **argv) {
   options_t o;
   int rc = parse_args(argc, argv, &o);
@@ -771,6 +859,9 @@ static int bench_main(int argc, char **argv) {
   }
   if (o.integrators) {
     return run_integrators(&o, &scenario, &mission);
+  }
+  if (o.cost_model) {
+    return run_cost_model(&o, &scenario, &mission);
   }
   static result_t results[2 * MAX_CASES + 1];
   size_t count = 0;
