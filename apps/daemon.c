@@ -142,7 +142,9 @@ void daemon_config_default(daemon_config_t *cfg) {
       .particles = 100,
       .max_particles = 10000,
       .iterations = 10000,
-      .deadline_ms = 0.0,
+      /* the apps' default, equal to the default max_age_ms below: a later
+       * decision is one on an estimate reconfd would refuse as stale */
+      .deadline_ms = RC_DEFAULT_DEADLINE_MS,
       .memory_mib = 64.0,
       .seed = 1,
       .threads = 1,

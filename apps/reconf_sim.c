@@ -342,6 +342,9 @@ static int parse_args(int argc, char **argv, options_t *o) {
   memset(o, 0, sizeof *o);
   o->shard_index = o->shard_count = 1;
   rc_planner_config_default(&o->planner, 100);
+  /* the apps' default deadline (reconfd's), not the library's none: a
+   * simulated mission decides as the vehicle would */
+  o->planner.deadline_ms = RC_DEFAULT_DEADLINE_MS;
   rc_advice_config_default(&o->advice);
   o->rollout = (int)o->planner.rollout;
   o->objective = (int)o->planner.objective;

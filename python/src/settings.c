@@ -222,6 +222,7 @@ static PyObject *table_dict(const setting_t *table, size_t count, const void *ba
 static void planner_fields_default(planner_fields_t *f, size_t particles) {
   memset(f, 0, sizeof *f);
   rc_planner_config_default(&f->s.cfg, particles);
+  f->s.cfg.deadline_ms = RC_DEFAULT_DEADLINE_MS; /* reconf-sim's and reconfd's */
   f->s.threads = 1;
   f->s.memory_mib = 64.0;
   f->s.integrator = (int)RC_INTEGRATOR_CVODE;

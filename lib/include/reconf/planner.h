@@ -61,6 +61,13 @@ typedef enum {
 /* The default: the tree search ends after 500 iterations in a row without
  * a better sequence (docs/planner.md, "When the tree stops finding"). */
 #define RC_DEFAULT_STALL_ITERATIONS 500u
+/* The apps' default deadline per decision (reconfd, reconf-sim's in-process
+ * planners, the Python package's plan and simulate), not the library's:
+ * rc_planner_config_default keeps none, for a library caller to choose. It
+ * equals reconfd's default freshness bound (--max-age-ms 1000): a decision
+ * that takes longer is one on an estimate the daemon itself would by then
+ * refuse as stale (docs/deployment.md, "Memory and time"). */
+#define RC_DEFAULT_DEADLINE_MS 1000.0
 
 /* What the search maximises. */
 typedef enum {
