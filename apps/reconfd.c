@@ -311,7 +311,8 @@ static int parse_args(int argc, char **argv, options_t *o, daemon_config_t *cfg)
     return app_options_fail(&options_spec, why);
   }
   if (o->cfg.iterations == 0 && !(o->cfg.deadline_ms > 0.0)) {
-    return app_options_fail(&options_spec, "--iterations 0 needs a --deadline-ms");
+    /* without either budget a plan would never end */
+    return app_options_fail(&options_spec, "--iterations 0 needs a --deadline-ms above 0");
   }
   const char *reason = NULL;
   if (app_advice_parse_loss(o->max_distance_loss, &o->cfg.loss_fraction, &o->cfg.loss_value,
@@ -386,11 +387,15 @@ static int reconfd_main(int argc, char **argv) {
     snprintf(groups + used, sizeof groups - used, "%s%s (%zu)", g ? ", " : "",
              sys->group[g].name, sys->group[g].units);
   }
+  char deadline[48] = "no deadline"; /* said at start: it decides whether runs reproduce */
+  if (cfg.deadline_ms > 0.0) {
+    snprintf(deadline, sizeof deadline, "deadline %g ms", cfg.deadline_ms);
+  }
   fprintf(stderr,
-          "%s: listening on %s (%s, %s), %zu particles, %llu iterations; system: %s, %zu "
+          "%s: listening on %s (%s, %s), %zu particles, %llu iterations, %s; system: %s, %zu "
           "configurations, fingerprint %016llx\n",
           prog, o.lcm_url, cfg.health_channel, cfg.mission_channel, cfg.particles,
-          (unsigned long long)cfg.iterations, groups, sys->configurations,
+          (unsigned long long)cfg.iterations, deadline, groups, sys->configurations,
           (unsigned long long)rc_system_fingerprint(sys));
   if (daemon_state_note(d)[0]) {
     fprintf(stderr, "%s: %s\n", prog, daemon_state_note(d));

@@ -11,7 +11,10 @@ set -euo pipefail
 
 source "$(dirname "$0")/common.bash" "$@"
 reconfd="$(dirname "$sim")/reconfd"
-base=(--policy mctsup --monitor none --particles 40 --iterations 300)
+# --deadline-ms 0: what is checked (an advice that reaches 0.99, the distance it
+# lowers) depends on the plans, which the default deadline may cut short on a
+# slow or busy machine (docs/deployment.md, "Memory and time").
+base=(--policy mctsup --monitor none --particles 40 --iterations 300 --deadline-ms 0)
 
 echo "check: off by default, and sought below the threshold"
 sim_ok plain "${base[@]}"

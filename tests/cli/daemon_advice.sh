@@ -14,7 +14,9 @@ daemon="$(dirname "$sim")/reconfd"
 [ -x "$daemon" ] || fail "no executable reconfd next to reconf-sim"
 
 seed=3
-common=(--monitor none --particles 40 --iterations 300 --seed "$seed")
+# --deadline-ms 0 on both sides: advice and decisions are compared, and the
+# default deadline binds on a slow or busy machine (docs/deployment.md).
+common=(--monitor none --particles 40 --iterations 300 --deadline-ms 0 --seed "$seed")
 
 echo "check: in-process planner with advice"
 sim_ok inproc --policy mctsup "${common[@]}" --min-success 0.99 --accept-advice --csv inproc.csv
@@ -23,7 +25,7 @@ grep -q "^advice step .*accepted" inproc.out || fail "no accepted advice in proc
 echo "check: reconfd's advice over udpm:// in a private network namespace"
 cat >loop.sh <<EOS
 set -euo pipefail
-"$daemon" --particles 40 --iterations 300 --seed $seed --min-success 0.99 \
+"$daemon" --particles 40 --iterations 300 --deadline-ms 0 --seed $seed --min-success 0.99 \
   --max-age-ms $loop_age_ms >daemon.out 2>daemon.err &
 pid=\$!
 status=0

@@ -11,9 +11,11 @@ source "$(dirname "$0")/common.bash" "$@"
 daemon="$(dirname "$sim")/reconfd"
 [ -x "$daemon" ] || fail "no executable reconfd next to reconf-sim"
 
+# --deadline-ms 0: the two runs' decisions are compared, and the default
+# deadline binds on a slow or busy machine (docs/deployment.md).
 cat >run.sh <<EOS
 set -euo pipefail
-"$daemon" --particles 40 --iterations 800 --seed 2 --max-age-ms $loop_age_ms >d.out 2>d.err &
+"$daemon" --particles 40 --iterations 800 --deadline-ms 0 --seed 2 --max-age-ms $loop_age_ms >d.out 2>d.err &
 pid=\$!
 status=0
 for k in 1 2; do

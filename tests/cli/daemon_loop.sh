@@ -12,7 +12,11 @@ daemon="$(dirname "$sim")/reconfd"
 [ -x "$daemon" ] || fail "no executable reconfd next to reconf-sim"
 
 seed=3
-common=(--particles 40 --iterations 1500 --seed "$seed" --mission-update 12:6.1,4.2,6.1,4.2,6.1)
+# --deadline-ms 0 on both sides: the decisions are compared, and the apps'
+# default deadline (1000 ms) binds on a slow or busy machine, where it ends
+# the two searches at different points (docs/deployment.md, "Memory and time").
+common=(--particles 40 --iterations 1500 --deadline-ms 0 --seed "$seed"
+        --mission-update 12:6.1,4.2,6.1,4.2,6.1)
 
 echo "check: in-process planner"
 "$sim" --policy mctsup "${common[@]}" --csv inproc.csv >inproc.out 2>inproc.err \
@@ -21,7 +25,7 @@ echo "check: in-process planner"
 echo "check: reconfd and reconf-sim over udpm:// in a private network namespace"
 cat >loop.sh <<EOS
 set -euo pipefail
-"$daemon" --particles 40 --iterations 1500 --seed $seed --max-age-ms $loop_age_ms >daemon.out 2>daemon.err &
+"$daemon" --particles 40 --iterations 1500 --deadline-ms 0 --seed $seed --max-age-ms $loop_age_ms >daemon.out 2>daemon.err &
 pid=\$!
 status=0
 "$sim" --policy daemon ${common[*]} --daemon-timeout-ms $loop_silence_ms --csv daemon.csv \

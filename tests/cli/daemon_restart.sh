@@ -26,8 +26,10 @@ daemon="$(dirname "$sim")/reconfd"
 
 seed=5
 # (under the sanitizers and qemu, RECONF_TEST_SMALL, a smaller budget and no restarts of the local search:
-# tests/cli/daemon_scenarios.sh says why)
-dflags=(--particles 40 --iterations "$(small_or 3000 300)" $(small_or "" "--improve-kicks 0")
+# tests/cli/daemon_scenarios.sh says why; --deadline-ms 0: the decisions after
+# the restart are compared with the undisturbed run's, and the default deadline
+# binds on a slow or busy machine)
+dflags=(--particles 40 --iterations "$(small_or 3000 300)" --deadline-ms 0 $(small_or "" "--improve-kicks 0")
         --seed "$seed" --max-age-ms $loop_age_ms
         "${scenario[@]}")
 sflags=(--policy daemon --particles 40 --seed "$seed" --daemon-timeout-ms $loop_silence_ms

@@ -13,7 +13,9 @@ source "$(dirname "$0")/common.bash" "$@"
 # on either side (reconfd --improve-kicks), which cost most of a
 # small-budget decision: their paths are the unit tests' and the release
 # run's; here what is checked is that the daemon decides as in-process.
-common=(--particles "$(small_or 40 20)" --iterations "$(small_or 600 100)" --seed 7
+# --deadline-ms 0 on both sides: the decisions are compared, and the default
+# deadline binds on a slow or busy machine (docs/deployment.md, "Memory and time").
+common=(--particles "$(small_or 40 20)" --iterations "$(small_or 600 100)" --deadline-ms 0 --seed 7
         $(small_or "" "--improve-kicks 0"))
 for file in "$src"/scenarios/*.ini; do
   name=$(basename "$file" .ini)

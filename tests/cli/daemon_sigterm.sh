@@ -2,7 +2,8 @@
 # SIGTERM while reconfd plans: the running plan is cancelled, a fallback
 # decision (status 3) goes out for that step, and reconfd exits 0, long
 # before the plan's own budget (4,000,000 iterations with no end at a
-# stall: many minutes) would have ended it. Inside a private network namespace (tools/netns). The
+# stall and no deadline, --deadline-ms 0: many minutes; the default
+# deadline would end it within a second, racing the signal) would have ended it. Inside a private network namespace (tools/netns). The
 # signal goes once a status says reconfd plans (test_daemon --wait-busy),
 # not after a guessed sleep. Prints the measured time from the signal to the
 # exit; the bound checked (60 s) is a safety net: speed is measured, not
@@ -19,7 +20,7 @@ watcher="$(dirname "$sim")/../tests/test_daemon"
 
 cat >run.sh <<EOS
 set -euo pipefail
-"$daemon" --particles 100 --iterations 4000000 --stall-iterations 0 >d.out 2>d.err &
+"$daemon" --particles 100 --iterations 4000000 --stall-iterations 0 --deadline-ms 0 >d.out 2>d.err &
 pid=\$!
 "$sim" --policy daemon --particles 100 --daemon-timeout-ms 30000 --csv sim.csv \
   >s.out 2>s.err &

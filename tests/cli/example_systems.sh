@@ -13,7 +13,9 @@
 set -euo pipefail
 
 source "$(dirname "$0")/common.bash" "$@"
-common=(--particles 20 --iterations 200 --seed 7)
+# --deadline-ms 0: runs are compared (the same seed twice, in-process and
+# reconfd), and the default deadline binds on a slow or busy machine.
+common=(--particles 20 --iterations 200 --deadline-ms 0 --seed 7)
 
 # The CSV without its decision_s column (wall-clock time), for comparing runs.
 without_times() {

@@ -10,7 +10,9 @@ set -euo pipefail
 source "$(dirname "$0")/common.bash" "$@"
 
 echo "check: the alternatives of step 12 explain the applied configuration"
-sim_ok run --policy mctsup --monitor none --particles 40 --iterations 300 --explain 12
+# (--deadline-ms 0: the visits must add up to the whole budget, which the
+# default deadline may cut short on a slow or busy machine)
+sim_ok run --policy mctsup --monitor none --particles 40 --iterations 300 --deadline-ms 0 --explain 12
 grep -q "^explain step 12: 9 allowed configurations, 300 iterations" run.out ||
   fail "no explanation header: $(grep explain run.out || true)"
 # the rows after the column header: chosen mark (optional), name, visits, value, risk,

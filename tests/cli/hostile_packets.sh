@@ -21,7 +21,9 @@ packets="${RECONF_FLOOD_PACKETS:-20000}"
 rate="${RECONF_FLOOD_RATE:-0}" # packets/s, 0: as fast as the sender can
 
 seed=5
-common=(--particles 40 --iterations 800 --seed "$seed")
+# --deadline-ms 0 on both sides: the decisions are compared, and the default
+# deadline binds on a slow or busy machine (docs/deployment.md).
+common=(--particles 40 --iterations 800 --deadline-ms 0 --seed "$seed")
 
 echo "check: in-process planner"
 "$sim" --policy mctsup "${common[@]}" --csv inproc.csv >inproc.out 2>inproc.err \
@@ -30,7 +32,7 @@ echo "check: in-process planner"
 echo "check: $packets hostile packets to reconfd, then the closed loop (private network namespace)"
 cat >flood.sh <<EOS
 set -euo pipefail
-"$daemon" --particles 40 --iterations 800 --seed $seed --max-age-ms $loop_age_ms >daemon.out 2>daemon.err &
+"$daemon" --particles 40 --iterations 800 --deadline-ms 0 --seed $seed --max-age-ms $loop_age_ms >daemon.out 2>daemon.err &
 pid=\$!
 # until reconfd listens (a safety net of 5 minutes)
 for _ in \$(seq 3000); do grep -q "listening on" daemon.err && break; sleep 0.1; done

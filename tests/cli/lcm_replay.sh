@@ -30,7 +30,9 @@ cat >short.ini <<'EOF'
 [mission]
 speeds_mps = 4.4, 5.35, 4.2, 5.55, 6.0, 6.1
 EOF
-settings=(--scenario short.ini --particles 40 --iterations 800 --seed 5)
+# --deadline-ms 0: the replay's decisions are compared with the recording's,
+# and the default deadline binds on a slow or busy machine (docs/deployment.md).
+settings=(--scenario short.ini --particles 40 --iterations 800 --deadline-ms 0 --seed 5)
 
 # wait_for FILE PATTERN WHAT: a fixed string in a binary log, waited for up
 # to 5 minutes (a safety net; it comes within a second).

@@ -19,9 +19,11 @@ untimed() { awk -F, '{ NF = NF - 2; print }' OFS=, "$1"; }
 printf '[mission]\nsea_state_weights = 1, 1\nsea_state_speed_factors = 1, 1.1\n' >sea.ini
 
 echo "check: both demand models run a sea-state scenario, reproducibly"
+# (--deadline-ms 0 here and in the loop below: runs are compared, and the
+# default deadline binds on a slow or busy machine, docs/deployment.md)
 for model in distribution mean; do
   for run in a b; do
-    sim_ok "$model-$run" --scenario sea.ini --policy mctsup --iterations 100 --particles 30 \
+    sim_ok "$model-$run" --scenario sea.ini --policy mctsup --iterations 100 --deadline-ms 0 --particles 30 \
       --demand-model "$model" --seed 4 --csv "$model-$run.csv" $(small_or "" "--improve-kicks 0")
   done
   cmp -s <(untimed "$model-a.csv") <(untimed "$model-b.csv") || fail "$model: not reproducible"
@@ -60,7 +62,7 @@ cmp -s dump.out again.out || fail "the dump does not read back the same"
 echo "check: reconfd, sent the sea states by --policy daemon, decides as in-process"
 # (under the sanitizers and qemu, RECONF_TEST_SMALL, without the local search's restarts, on both sides:
 # tests/cli/daemon_scenarios.sh says why)
-loop=(--scenario sea.ini --particles 30 --iterations 150 --seed 3 $(small_or "" "--improve-kicks 0"))
+loop=(--scenario sea.ini --particles 30 --iterations 150 --deadline-ms 0 --seed 3 $(small_or "" "--improve-kicks 0"))
 sim_ok inproc "${loop[@]}" --policy mctsup --csv inproc.csv
 daemon_loop loop "${loop[@]}"
 same_decisions inproc.csv loop.daemon.csv

@@ -15,17 +15,19 @@ source "$(dirname "$0")/common.bash" "$@"
 untimed() { awk -F, '{ NF = NF - 2; print }' OFS=, "$1"; }
 
 echo "check: sd 0 given explicitly plans exactly as the reference"
+# (--deadline-ms 0 in every run compared here: the default deadline binds on a
+# slow or busy machine, docs/deployment.md)
 printf '[mission]\nspeeds_sd_mps = 0\n' >zero.ini
-sim_ok ref --policy mctsup --iterations 200 --particles 40 --csv ref.csv
-sim_ok zero --scenario zero.ini --policy mctsup --iterations 200 --particles 40 --csv zero.csv
+sim_ok ref --policy mctsup --iterations 200 --deadline-ms 0 --particles 40 --csv ref.csv
+sim_ok zero --scenario zero.ini --policy mctsup --iterations 200 --deadline-ms 0 --particles 40 --csv zero.csv
 cmp -s <(untimed ref.csv) <(untimed zero.csv) || fail "sd 0 changed the plan or the states"
 
 echo "check: with sd the true vehicle draws its own speeds, the same for the same seed"
 printf '[mission]\nspeed_sd_fraction = 0.1\n' >sd.ini
 for model in distribution mean; do
-  sim_ok "$model-a" --scenario sd.ini --policy mctsup --iterations 100 --particles 30 \
+  sim_ok "$model-a" --scenario sd.ini --policy mctsup --iterations 100 --deadline-ms 0 --particles 30 \
     --demand-model "$model" --csv "$model-a.csv" $(small_or "" "--improve-kicks 0")
-  sim_ok "$model-b" --scenario sd.ini --policy mctsup --iterations 100 --particles 30 \
+  sim_ok "$model-b" --scenario sd.ini --policy mctsup --iterations 100 --deadline-ms 0 --particles 30 \
     --demand-model "$model" --csv "$model-b.csv" $(small_or "" "--improve-kicks 0")
   cmp -s <(untimed "$model-a.csv") <(untimed "$model-b.csv") || fail "$model: not reproducible"
 done
@@ -38,7 +40,7 @@ cut -d, -f2 distribution-a.csv >drawn_speeds
 echo "check: reconfd, sent the distribution by --policy daemon, decides as in-process"
 # (under the sanitizers and qemu, RECONF_TEST_SMALL, without the local search's restarts, on both sides:
 # tests/cli/daemon_scenarios.sh says why)
-loop=(--scenario sd.ini --particles 30 --iterations 150 --seed 3 $(small_or "" "--improve-kicks 0"))
+loop=(--scenario sd.ini --particles 30 --iterations 150 --deadline-ms 0 --seed 3 $(small_or "" "--improve-kicks 0"))
 sim_ok inproc "${loop[@]}" --policy mctsup --csv inproc.csv
 daemon_loop loop "${loop[@]}"
 same_decisions inproc.csv loop.daemon.csv

@@ -28,7 +28,9 @@ def summary(text):
 def single(tmp_path_factory):
     """The single-machine run: its CSV and its summary."""
     out = tmp_path_factory.mktemp("single") / "all.csv"
-    proc = subprocess.run([str(APPS / "reconf-sim"), "--runs", RUNS, "--csv", str(out)] + FLAGS,
+    # evaluate_dask plans without a deadline unless told (docs/results.md)
+    proc = subprocess.run([str(APPS / "reconf-sim"), "--runs", RUNS, "--csv", str(out),
+                           "--deadline-ms", "0"] + FLAGS,
                           capture_output=True, text=True, check=True)
     return out.read_text(), summary(proc.stdout)
 

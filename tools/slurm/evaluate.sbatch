@@ -29,6 +29,7 @@ m=${SLURM_ARRAY_TASK_COUNT:?run this with sbatch --array=1-M}
 out=build/results/slurm/eval.shard$k.csv
 # write to a temporary name first: a task killed half-way leaves no shard
 # that merge_eval could take for a whole one
+# (--deadline-ms 0, a flag after it wins: the rows must not depend on the node)
 build/apps/reconf-sim --runs "$runs" --shard "$k/$m" --policy standard,greedy,mctsup \
-  --seed 1 --csv "$out.part" "$@" >/dev/null
+  --seed 1 --deadline-ms 0 --csv "$out.part" "$@" >/dev/null
 mv "$out.part" "$out"
