@@ -244,8 +244,9 @@ static const app_option_t option_table[] = {
      .umin = 0, .umax = UINT32_MAX, .help = "iterations per decision, 0 = deadline only"},
     {.name = "deadline-ms", .metavar = "MS", .kind = APP_OPT_DOUBLE,
      .offset = OPT(planner.deadline_ms), .dmin = 0.0, .dmax = 1e9,
-     .help = "wall-clock budget per decision, 0 = none; when it passes\n"
-             "before any answer, the step falls back (status deadline)"},
+     .help = "wall-clock budget per decision (reconfd's default; --policy\n"
+             "daemon: reconfd's own), 0 = none; when it passes before any\n"
+             "answer, the step falls back (status deadline)"},
     {.name = "rollout", .metavar = "NAME", .kind = APP_OPT_CHOICE, .offset = OPT(rollout),
      .choices = rollout_names, .help = "how rollouts choose: %C"},
     {.name = "rollout-particles", .metavar = "N", .kind = APP_OPT_SIZE,
@@ -379,6 +380,10 @@ static int parse_args(int argc, char **argv, options_t *o) {
   }
   if (o->runs && o->csv_path == NULL) {
     return app_options_fail(&options_spec, "--runs needs --csv FILE for the per-run results");
+  }
+  if (o->planner.iterations == 0 && !(o->planner.deadline_ms > 0.0)) {
+    /* without either budget a plan would never end (reconfd says the same) */
+    return app_options_fail(&options_spec, "--iterations 0 needs a --deadline-ms above 0");
   }
   o->planner.particles = o->particles;
   o->planner.rollout = (rc_rollout_policy_t)o->rollout;
