@@ -68,7 +68,8 @@ SYSTEM = ("[chain]\nstages = flow\nunits = m^3/h\n"
 def decide(scenario, iterations, particles, seed=1):
     root = scenario.sample(particles, seed)
     t0 = time.perf_counter()
-    plan = reconf.plan(scenario, root, rng=seed, iterations=iterations)
+    # deadline_ms=0: the time of `iterations`, not the default deadline's cut
+    plan = reconf.plan(scenario, root, rng=seed, iterations=iterations, deadline_ms=0)
     return plan, time.perf_counter() - t0
 
 

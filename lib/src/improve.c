@@ -546,9 +546,12 @@ static int is_allowed(const rc_improve_problem_t *prob, size_t d, uint16_t c) {
  * then end without reading the clock again at every depth. */
 static int out_of_time(rc_improver_t *imp, const rc_improve_problem_t *prob) {
   if (!imp->out_of_time) {
-    imp->out_of_time =
-        (prob->cancel != NULL && atomic_load_explicit(prob->cancel, memory_order_relaxed)) ||
-        (prob->deadline_s > 0.0 && rc_clock_now_s(prob->clock) >= prob->deadline_s);
+    const int cancelled =
+        prob->cancel != NULL && atomic_load_explicit(prob->cancel, memory_order_relaxed);
+    /* the clock is read only when no cancel came, as before: tests count reads */
+    imp->stats.timed_out =
+        !cancelled && prob->deadline_s > 0.0 && rc_clock_now_s(prob->clock) >= prob->deadline_s;
+    imp->out_of_time = cancelled || imp->stats.timed_out;
   }
   return imp->out_of_time;
 }

@@ -68,6 +68,8 @@ typedef struct {
   double descent_seconds;  /* the first descent, on the monotonic clock (not the problem's:
                               these are diagnostics, and an injected clock counts reads) */
   double kick_seconds;     /* the kicks, the same way */
+  int timed_out;           /* the deadline (not a cancel) ended the run: the planner's
+                              stats.deadline_hit says so for the whole decision */
 } rc_improve_stats_t;
 
 typedef struct rc_improver rc_improver_t;

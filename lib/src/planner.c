@@ -1763,6 +1763,8 @@ rc_status_t rc_planner_plan_from(rc_planner_t *p, const rc_particles_t *root,
   if (st == RC_OK && !cancelled && !solved && !lossless) {
     st = improve_best(p, start_s);
     cancelled = cancel_requested(p); /* the local search stops on it too */
+    /* a local search the deadline cut short is a decision the deadline bound */
+    deadline_hit = deadline_hit || p->improve_stats.timed_out;
   }
   if (st == RC_OK) {
     st = extract_plan(p, out);

@@ -1,6 +1,10 @@
 """reconf.plan: the planner of reconf-sim on the same particles and seed, the
 plan's risks the exact ones of its configurations, settings with the
-library's defaults and its checks, and failures as reconf exceptions."""
+library's defaults (the deadline the apps') and its checks, and failures as
+reconf exceptions. Plans that are compared with another plan or run pass
+deadline_ms=0 (and reconf-sim --deadline-ms 0): the default deadline, 1000
+ms, binds on a slow or busy machine, and then ends the searches at
+different points (docs/python.md)."""
 import threading
 
 import numpy as np
@@ -12,13 +16,14 @@ from conftest import SCENARIOS
 
 @pytest.mark.parametrize("scenario,seed", [(None, 1), (None, 2), ("three_gensets.ini", 3)])
 def test_the_first_decision_is_reconf_sims(sim_run, scenario, seed):
-    args = ["--policy", "mctsup", "--monitor", "none", "--seed", seed, "--iterations", 300]
+    args = ["--policy", "mctsup", "--monitor", "none", "--seed", seed, "--iterations", 300,
+            "--deadline-ms", 0]
     sc = reconf.Scenario()
     if scenario:
         args += ["--scenario", SCENARIOS / scenario]
         sc = reconf.load(SCENARIOS / scenario)
     run = sim_run(*args)
-    plan = reconf.plan(sc, sc.sample(100, seed), rng=seed, iterations=300)
+    plan = reconf.plan(sc, sc.sample(100, seed), rng=seed, iterations=300, deadline_ms=0)
     assert plan.chosen_name == run.rows[0]["configuration"]
     assert plan.configurations[0] == sc.configurations[plan.chosen]
     assert plan.predicted_risk[0] == pytest.approx(float(run.rows[0]["risk"]), rel=1e-5, abs=1e-12)
@@ -42,10 +47,10 @@ def test_the_predicted_risks_are_those_of_the_plan_replayed():
 def test_the_same_seed_plans_the_same_and_threads_agree_with_the_library():
     sc = reconf.Scenario()
     root = sc.sample(80, 6)
-    a = reconf.plan(sc, root, rng=4, iterations=150)
-    b = reconf.plan(sc, root, rng=4, iterations=150)
+    a = reconf.plan(sc, root, rng=4, iterations=150, deadline_ms=0)
+    b = reconf.plan(sc, root, rng=4, iterations=150, deadline_ms=0)
     np.testing.assert_array_equal(a.indices, b.indices)
-    two = reconf.plan(sc, root, rng=4, iterations=150, threads=2)
+    two = reconf.plan(sc, root, rng=4, iterations=150, threads=2, deadline_ms=0)
     assert two.stats["iterations"] == 150 and two.chosen in sc.allowed(0)
     assert two.predicted_summed_risk <= b.predicted_summed_risk + 0.2
 
@@ -57,18 +62,36 @@ def test_the_defaults_are_the_librarys():
     assert d["max_stored_sets"] is None and d["answer"] == "best-sequence"
     assert d["improve_kicks"] == 100000 and d["improve_kick_share"] == 0.25
     assert d["improve_min_kicks"] == 8
+    assert d["deadline_ms"] == 1000  # not the library's none: reconfd's and reconf-sim's
     sc = reconf.Scenario()
     root = sc.sample(30, 1)
-    explicit = reconf.plan(sc, root, **dict(reconf.planner_defaults(30), iterations=100))
-    implicit = reconf.plan(sc, root, iterations=100)
+    explicit = reconf.plan(sc, root, **dict(reconf.planner_defaults(30), iterations=100,
+                                            deadline_ms=0))
+    implicit = reconf.plan(sc, root, iterations=100, deadline_ms=0)
     np.testing.assert_array_equal(explicit.indices, implicit.indices)
+
+
+def test_the_default_deadline_bounds_a_plan_and_0_switches_it_off():
+    """Without an iteration budget the default deadline (1000 ms) is the
+    budget: the plan ends at it, not before, and says so; deadline_ms=0
+    with an iteration budget never says so. Only lower bounds of time are
+    checked (the deadline cannot pass early), so no verdict depends on the
+    machine's speed."""
+    sc = reconf.Scenario()
+    root = sc.sample(30, 1)
+    bounded = reconf.plan(sc, root, iterations=0)
+    assert bounded.stats["deadline_hit"] is True
+    assert bounded.stats["seconds"] >= 1.0
+    assert bounded.chosen in sc.allowed(0)
+    off = reconf.plan(sc, root, iterations=100, deadline_ms=0)
+    assert off.stats["deadline_hit"] is False and off.stats["iterations"] <= 100
 
 
 def test_bad_settings_raise_with_the_librarys_message():
     sc = reconf.Scenario()
     root = sc.sample(30, 1)
     with pytest.raises(reconf.InputError) as info:
-        reconf.plan(sc, root, iterations=0)
+        reconf.plan(sc, root, iterations=0, deadline_ms=0)
     assert str(info.value) == \
         "planner settings: a positive iteration budget or deadline is needed"
     assert info.value.status == "RC_E_INVALID_ARG"
@@ -106,11 +129,11 @@ def test_a_deadline_before_any_answer_is_a_reconf_error():
 def test_plans_in_threads_at_once_are_the_plans_made_one_by_one():
     sc = reconf.Scenario()
     roots = [sc.sample(50, seed) for seed in (1, 2, 3)]
-    alone = [reconf.plan(sc, r, rng=7, iterations=100).indices for r in roots]
+    alone = [reconf.plan(sc, r, rng=7, iterations=100, deadline_ms=0).indices for r in roots]
     together = [None] * 3
 
     def work(k):
-        together[k] = reconf.plan(sc, roots[k], rng=7, iterations=100).indices
+        together[k] = reconf.plan(sc, roots[k], rng=7, iterations=100, deadline_ms=0).indices
 
     threads = [threading.Thread(target=work, args=(k,)) for k in range(3)]
     for t in threads:
@@ -124,9 +147,10 @@ def test_plans_in_threads_at_once_are_the_plans_made_one_by_one():
 @pytest.mark.parametrize("objective", ["time-to-shortfall", "success-then-time"])
 def test_the_lost_mission_objectives_plan_as_reconf_sim(sim_run, objective):
     run = sim_run("--policy", "mctsup", "--monitor", "none", "--seed", 2, "--iterations", 300,
-                  "--objective", objective)
+                  "--deadline-ms", 0, "--objective", objective)
     sc = reconf.Scenario()
-    plan = reconf.plan(sc, sc.sample(100, 2), rng=2, iterations=300, objective=objective)
+    plan = reconf.plan(sc, sc.sample(100, 2), rng=2, iterations=300, deadline_ms=0,
+                       objective=objective)
     assert plan.chosen_name == run.rows[0]["configuration"]
     # the loss is the objective's (docs/planner.md): the steps lost over the
     # mission's, with mission failure before it for the lexicographic one
@@ -142,10 +166,11 @@ def test_the_lost_mission_objectives_plan_as_reconf_sim(sim_run, objective):
 def test_the_last_steps_are_solved_exactly():
     sc = reconf.Scenario()
     root = sc.sample(30, 1)
-    last = reconf.plan(sc, root, step=sc.steps - 2)
+    # (deadline_ms=0: the walk must complete and the two are compared)
+    last = reconf.plan(sc, root, step=sc.steps - 2, deadline_ms=0)
     assert last.stats["exact"] and last.stats["exact_complete"]
     assert last.stats["iterations"] == 0 and last.stats["exact_leaves"] <= 81
-    searched = reconf.plan(sc, root, step=sc.steps - 2, exact_sequences=0)
+    searched = reconf.plan(sc, root, step=sc.steps - 2, exact_sequences=0, deadline_ms=0)
     assert not searched.stats["exact"] and searched.stats["iterations"] > 0
     # the optimum: no search does better on the same particles
     assert last.predicted_loss <= searched.predicted_loss + 1e-12

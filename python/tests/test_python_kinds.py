@@ -33,7 +33,9 @@ def test_a_python_copy_of_eccentricity_plans_as_the_c_kind(seed):
     assert sc_p.state_labels == sc_c.state_labels and sc_p.param_labels == sc_c.param_labels
     root = sc_c.sample(100, seed)
     assert np.array_equal(sc_p.sample(100, seed).params, root.params)
-    plans = [reconf.plan(sc, root, rng=seed, iterations=300) for sc in (sc_c, sc_p)]
+    # (deadline_ms=0 in every comparison here: the Python kind is slower, so
+    # the default deadline would end its search at another point)
+    plans = [reconf.plan(sc, root, rng=seed, iterations=300, deadline_ms=0) for sc in (sc_c, sc_p)]
     assert plan_fields(plans[0]) == plan_fields(plans[1])
     assert plans[0].stats["iterations"] == 300
 
@@ -41,7 +43,8 @@ def test_a_python_copy_of_eccentricity_plans_as_the_c_kind(seed):
 def test_threads_take_the_gil_and_agree_with_the_c_kind():
     sc_c, sc_p = pair()
     root = sc_c.sample(60, 4)
-    plans = [reconf.plan(sc, root, rng=4, iterations=200, threads=2) for sc in (sc_c, sc_p)]
+    plans = [reconf.plan(sc, root, rng=4, iterations=200, threads=2, deadline_ms=0)
+             for sc in (sc_c, sc_p)]
     assert plan_fields(plans[0]) == plan_fields(plans[1])
 
 
@@ -63,7 +66,7 @@ def test_one_step_risk_and_shortfall_agree():
 def test_a_closed_loop_mission_with_the_filter_agrees():
     sc_c, sc_p = pair()
     runs = [reconf.simulate(sc, policy="mctsup", monitor="pf", particles=40, seed=2,
-                            iterations=60) for sc in (sc_c, sc_p)]
+                            iterations=60, deadline_ms=0) for sc in (sc_c, sc_p)]
     assert runs[0].configuration_name == runs[1].configuration_name
     assert runs[0].summed_risk == runs[1].summed_risk
     assert np.array_equal(runs[0].state_quartiles, runs[1].state_quartiles)

@@ -1,6 +1,8 @@
 """reconf.simulate: the same mission as reconf-sim for the same seed and
 policy, step by step (configuration, risk, quartiles, status, the true
-vehicle) and in its summed risk."""
+vehicle) and in its summed risk; the default deadline and a deadline that
+passes at once. Runs compared with reconf-sim's pass deadline_ms=0 and
+--deadline-ms 0: the default deadline binds on a slow or busy machine."""
 import numpy as np
 import pytest
 
@@ -21,14 +23,14 @@ CASES = [
 def test_the_mission_is_reconf_sims(sim_run, policy, monitor, scenario):
     seed, particles = 3, 60
     args = ["--policy", policy, "--monitor", monitor, "--seed", seed, "--particles", particles,
-            "--iterations", 200]
+            "--iterations", 200, "--deadline-ms", 0]
     sc = reconf.Scenario()
     if scenario:
         args += ["--scenario", SCENARIOS / scenario]
         sc = reconf.load(SCENARIOS / scenario)
     run = sim_run(*args)
     got = reconf.simulate(sc, policy=policy, monitor=monitor, seed=seed, particles=particles,
-                          iterations=200)
+                          iterations=200, deadline_ms=0)
     assert got.configuration_name == run.column("configuration", str)
     np.testing.assert_allclose(got.risk, run.column("risk"), rtol=1e-5, atol=1e-12)
     assert got.status == run.column("status", str)
@@ -55,8 +57,9 @@ def test_the_summed_risk_is_reconf_sims_over_seeds(sim_run):
     sc = reconf.Scenario()
     for seed in (1, 2):
         run = sim_run("--policy", "mctsup", "--monitor", "pf", "--seed", seed,
-                      "--iterations", 100)
-        got = reconf.simulate(sc, policy="mctsup", monitor="pf", seed=seed, iterations=100)
+                      "--iterations", 100, "--deadline-ms", 0)
+        got = reconf.simulate(sc, policy="mctsup", monitor="pf", seed=seed, iterations=100,
+                              deadline_ms=0)
         assert round(got.summed_risk, 4) == run.summed_risk
         assert got.decision_s_total > 0 and np.all(got.decision_s > 0)
 
@@ -67,6 +70,20 @@ def test_a_given_estimate_replaces_the_prior_sample():
     b = reconf.simulate(sc, policy="greedy", monitor="none", seed=99, estimate=sc.sample(40, 5))
     np.testing.assert_array_equal(a.configuration, b.configuration)
     np.testing.assert_array_equal(a.risk, b.risk)
+
+
+def test_a_deadline_that_passes_at_once_still_decides_every_step():
+    """simulate shares plan's settings, the default deadline (1000 ms)
+    included; a deadline that passes before any answer falls back, as
+    reconf-sim does (status "deadline"), so every step has a configuration.
+    Either status is accepted: no verdict depends on the machine's speed."""
+    sc = reconf.Scenario()
+    got = reconf.simulate(sc, policy="mctsup", monitor="none", particles=20, iterations=0,
+                          deadline_ms=1e-6)
+    assert len(got.status) == sc.steps
+    assert set(got.status) <= {"planned", "deadline"}
+    assert all(c in sc.allowed(k) for k, c in enumerate(got.configuration))
+    assert reconf.planner_defaults(20)["deadline_ms"] == 1000
 
 
 def test_bad_arguments_raise():
@@ -92,9 +109,9 @@ def simulated_as_reconf_sim(sim_run, sc, ini, model):
     demand model, checked step by step against reconf-sim's run of the same
     seed: the true speeds, the risks and the configurations. Returns it."""
     run = sim_run("--scenario", ini, "--policy", "mctsup", "--seed", 2, "--particles", 30,
-                  "--iterations", 100, "--demand-model", model)
+                  "--iterations", 100, "--deadline-ms", 0, "--demand-model", model)
     got = reconf.simulate(sc, policy="mctsup", seed=2, particles=30, iterations=100,
-                          demand_model=model)
+                          deadline_ms=0, demand_model=model)
     np.testing.assert_allclose(got.speed_mps, run.column("speed_mps"), rtol=1e-5)
     np.testing.assert_allclose(got.risk, run.column("risk"), rtol=1e-5, atol=1e-12)
     assert got.configuration_name == run.column("configuration", str)

@@ -215,7 +215,8 @@ typedef struct {
   double descent_seconds;
   double restart_seconds;
   int arena_full;        /* the search stopped expanding for lack of nodes */
-  int deadline_hit;      /* the deadline ended the search */
+  int deadline_hit;      /* the deadline ended the search: the tree search, the exact
+                            solution or the local search (its restarts included) */
   int cancelled;         /* cfg.cancel ended the search */
   int exact;             /* the answer came from the exact solution (cfg.exact_sequences) */
   uint64_t tree_improved_at; /* the tree iterations run when the search last improved its best
