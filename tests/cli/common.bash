@@ -22,7 +22,9 @@ fail() {
 [ -x "$sim" ] || fail "no executable reconf-sim in $1"
 
 # Time in the closed-loop tests (docs/testing.md, "Time in tests"): what is
-# planned is decided by iteration budgets, and these two are safety nets,
+# planned is decided by iteration budgets (with --deadline-ms 0 wherever runs
+# are compared: the apps' default deadline binds on a slow or busy machine),
+# and these two are safety nets,
 # the same on every machine. reconf-sim waits for each answer for as long as
 # reconfd's heartbeat says it plans, and loop_silence_ms past its last such
 # word; reconfd takes estimates up to loop_age_ms old (the age limit itself
@@ -55,10 +57,13 @@ sim_ok() {
 # daemon_loop NAME ARG...: reconfd ARG... and reconf-sim ARG... --policy daemon over LCM udpm:// inside a
 # private network namespace (tools/netns); both must exit 0 and reconfd must
 # never fall back. Writes NAME.loop.sh, NAME.daemon.{out,err}, NAME.sim.{out,err}
-# and the simulator's NAME.daemon.csv.
+# and the simulator's NAME.daemon.csv. Its callers compare the decisions with an
+# in-process run, so ARG... must switch the default deadline off (--deadline-ms 0).
 daemon_loop() {
   local name="$1"
   shift
+  [[ " $* " == *" --deadline-ms 0 "* ]] ||
+    fail "$name: daemon_loop needs --deadline-ms 0 (its decisions are compared; docs/testing.md)"
   local daemon
   daemon="$(dirname "$sim")/reconfd"
   [ -x "$daemon" ] || fail "no executable reconfd next to reconf-sim"
