@@ -161,96 +161,145 @@ static void defaults(rc_kind_block_t *b) {
   rc_centrifugal_pump_set(b, &u);
 }
 
-/* What the per-particle arithmetic needs, worked out once per unit: the
- * head the pump lifts, the leak, and the steady temperature rises per watt
- * of friction heat. At dT/dt = 0 ProgPy's three thermal equations are
- * linear in the heats qt = rThrust w^2 and qr = rRadial w^2:
+/* What the per-particle arithmetic needs, worked out once per call (once
+ * per unit and particle block on the vectorised paths): the keys it reads,
+ * the head the pump lifts, the leak, and the steady temperature rises per
+ * watt of friction heat. The fields are read from the block one by one
+ * (not the whole struct copied out), and the products the equations take
+ * of keys alone (c^2, c^4, 4 c^2, wmax^2, the step in seconds) are taken
+ * here: each is the same subexpression, in the same order, that the point
+ * arithmetic evaluates, so the results are the same bits.
+ *
+ * At dT/dt = 0 ProgPy's three thermal equations are linear in the heats
+ * qt = rThrust w^2 and qr = rRadial w^2:
  *   theta_o = (HOil1 qt / Gt + HOil2 qr / Gr) / Geff,
  *   theta_t = (qt + HThrust2 theta_o) / Gt, theta_r = (qr + HRadial2 theta_o) / Gr,
  * with theta = T - Tamb, Gt = HThrust1 + HThrust2, Gr = HRadial1 + HRadial2
  * and Geff = HOil3 + HOil1 HThrust1 / Gt + HOil2 HRadial1 / Gr > 0. */
 typedef struct {
-  rc_centrifugal_pump_t u;
-  double lift_pa;   /* pdisch - psuc > 0 (check_keys) */
-  double leak_m3s;  /* ProgPy's QLeak: negative, the discharge leaks back */
-  double k[3][2];   /* theta of (Tt, Tr, To) per watt of (qt, qr) */
-  double rise[3];   /* limit - Tamb of (Tt, Tr, To) */
+  double k[3][2];  /* theta of (Tt, Tr, To) per watt of (qt, qr) */
+  double rise[3];  /* limit - Tamb of (Tt, Tr, To) */
+  double ambient_k;
+} thermal_t;
+
+typedef struct {
+  thermal_t th;
+  double step_s;         /* step_hours in seconds */
+  double max_speed;      /* max_speed_rad_s */
+  double max_w2;         /* its square: speed_limit's start */
+  double head_b, flow_c; /* b and c */
+  double c2, c4, c2x4;   /* c^2, c^2 c^2 and 4 c^2 (flow_at, speed_for) */
+  double lift_pa;        /* pdisch - psuc > 0 (check_keys) */
+  double leak_m3s;       /* ProgPy's QLeak: negative, the discharge leaks back */
+  double area_limit, limit_k[3]; /* the four failure limits: A; Tt, Tr, To */
 } pump_t;
+
+static double key(const rc_kind_block_t *b, size_t offset) { return rc_kind_value(b, offset); }
+
+static thermal_t thermal_of(const rc_kind_block_t *b) {
+  const double h_thrust_amb = key(b, AT(h_thrust_amb)), h_thrust_oil = key(b, AT(h_thrust_oil));
+  const double h_radial_amb = key(b, AT(h_radial_amb)), h_radial_oil = key(b, AT(h_radial_oil));
+  const double h_oil_thrust = key(b, AT(h_oil_thrust)), h_oil_radial = key(b, AT(h_oil_radial));
+  const double gt = h_thrust_amb + h_thrust_oil, gr = h_radial_amb + h_radial_oil;
+  const double geff =
+      key(b, AT(h_oil_amb)) + h_oil_thrust * h_thrust_amb / gt + h_oil_radial * h_radial_amb / gr;
+  const double oil_t = h_oil_thrust / (gt * geff), oil_r = h_oil_radial / (gr * geff);
+  thermal_t t;
+  t.k[0][0] = (1.0 + h_thrust_oil * oil_t) / gt;
+  t.k[0][1] = h_thrust_oil * oil_r / gt;
+  t.k[1][0] = h_radial_oil * oil_t / gr;
+  t.k[1][1] = (1.0 + h_radial_oil * oil_r) / gr;
+  t.k[2][0] = oil_t;
+  t.k[2][1] = oil_r;
+  t.ambient_k = key(b, AT(ambient_k));
+  t.rise[0] = key(b, AT(thrust_limit_k)) - t.ambient_k;
+  t.rise[1] = key(b, AT(radial_limit_k)) - t.ambient_k;
+  t.rise[2] = key(b, AT(oil_limit_k)) - t.ambient_k;
+  return t;
+}
 
 static pump_t pump_of(const rc_kind_block_t *b) {
   pump_t p;
-  p.u = rc_centrifugal_pump_get(b);
-  const rc_centrifugal_pump_t *u = &p.u;
-  p.lift_pa = u->discharge_pa - u->suction_pa;
-  p.leak_m3s = -u->leak_c * sqrt(fabs(p.lift_pa));
-  const double gt = u->h_thrust_amb + u->h_thrust_oil, gr = u->h_radial_amb + u->h_radial_oil;
-  const double geff = u->h_oil_amb + u->h_oil_thrust * u->h_thrust_amb / gt +
-                      u->h_oil_radial * u->h_radial_amb / gr;
-  const double oil_t = u->h_oil_thrust / (gt * geff), oil_r = u->h_oil_radial / (gr * geff);
-  p.k[0][0] = (1.0 + u->h_thrust_oil * oil_t) / gt;
-  p.k[0][1] = u->h_thrust_oil * oil_r / gt;
-  p.k[1][0] = u->h_radial_oil * oil_t / gr;
-  p.k[1][1] = (1.0 + u->h_radial_oil * oil_r) / gr;
-  p.k[2][0] = oil_t;
-  p.k[2][1] = oil_r;
-  p.rise[0] = u->thrust_limit_k - u->ambient_k;
-  p.rise[1] = u->radial_limit_k - u->ambient_k;
-  p.rise[2] = u->oil_limit_k - u->ambient_k;
+  p.th = thermal_of(b);
+  p.step_s = key(b, AT(step_hours)) * SECONDS_PER_HOUR;
+  p.max_speed = key(b, AT(max_speed_rad_s));
+  p.max_w2 = p.max_speed * p.max_speed;
+  p.head_b = key(b, AT(head_b));
+  p.flow_c = key(b, AT(flow_c));
+  p.c2 = p.flow_c * p.flow_c;
+  p.c4 = p.c2 * p.c2;
+  p.c2x4 = 4.0 * p.c2;
+  p.lift_pa = key(b, AT(discharge_pa)) - key(b, AT(suction_pa));
+  p.leak_m3s = -key(b, AT(leak_c)) * sqrt(fabs(p.lift_pa));
+  p.area_limit = key(b, AT(area_limit));
+  p.limit_k[0] = key(b, AT(thrust_limit_k));
+  p.limit_k[1] = key(b, AT(radial_limit_k));
+  p.limit_k[2] = key(b, AT(oil_limit_k));
   return p;
 }
 
 /* The steady flow at speed w (ProgPy's dQ/dt = 0: Q = c sqrt(A w^2 + b w Q
  * - lift)): the larger root of Q^2 / c^2 - b w Q - (A w^2 - lift) = 0, the
  * stable one; 0 when there is none (the pump cannot lift the head). */
-static double flow_at(const pump_t *p, double area, double w) {
-  const double c2 = p->u.flow_c * p->u.flow_c, bw = p->u.head_b * w;
-  const double disc = c2 * c2 * bw * bw + 4.0 * c2 * (area * w * w - p->lift_pa);
-  return disc < 0.0 ? 0.0 : 0.5 * (c2 * bw + sqrt(disc));
+static inline double flow_at(const pump_t *p, double area, double w) {
+  const double bw = p->head_b * w;
+  const double disc = p->c4 * bw * bw + p->c2x4 * (area * w * w - p->lift_pa);
+  return disc < 0.0 ? 0.0 : 0.5 * (p->c2 * bw + sqrt(disc));
 }
 
 /* The speed at which the pump passes flow q (m^3/s) against the lift: the
  * positive root of A w^2 + b q w - (q^2 / c^2 + lift) = 0 (the roots'
  * product is negative, so there is one). */
-static double speed_for(const pump_t *p, double area, double q) {
-  const double c = p->u.flow_c, bq = p->u.head_b * q;
-  return (-bq + sqrt(bq * bq + 4.0 * area * (q * q / (c * c) + p->lift_pa))) / (2.0 * area);
+static inline double speed_for(const pump_t *p, double area, double q) {
+  const double bq = p->head_b * q;
+  return (-bq + sqrt(bq * bq + 4.0 * area * (q * q / p->c2 + p->lift_pa))) / (2.0 * area);
 }
 
 /* The steady temperatures (Tt, Tr, To) at speed w with frictions rr, rt. */
-static void temperatures(const pump_t *p, double rr, double rt, double w, double *t) {
+static inline void temperatures(const thermal_t *th, double rr, double rt, double w, double *t) {
   const double qt = rt * w * w, qr = rr * w * w;
   for (int j = 0; j < 3; j++) {
-    t[j] = p->u.ambient_k + p->k[j][0] * qt + p->k[j][1] * qr;
+    t[j] = th->ambient_k + th->k[j][0] * qt + th->k[j][1] * qr;
   }
 }
 
 /* The fastest the pump may turn with frictions rr, rt: its speed limit, or
  * the speed at which a temperature reaches its limit (each rises as w^2). */
-static double speed_limit(const pump_t *p, double rr, double rt) {
-  double w2 = p->u.max_speed_rad_s * p->u.max_speed_rad_s;
+static inline double speed_limit(const pump_t *p, double rr, double rt) {
+  double w2 = p->max_w2;
   for (int j = 0; j < 3; j++) {
-    const double per_w2 = p->k[j][0] * rt + p->k[j][1] * rr;
-    if (per_w2 > 0.0 && p->rise[j] < w2 * per_w2) {
-      w2 = p->rise[j] / per_w2;
+    const double per_w2 = p->th.k[j][0] * rt + p->th.k[j][1] * rr;
+    if (per_w2 > 0.0 && p->th.rise[j] < w2 * per_w2) {
+      w2 = p->th.rise[j] / per_w2;
     }
   }
   return sqrt(w2 > 0.0 ? w2 : 0.0);
 }
 
-static int failed_of(const pump_t *p, const double *x) {
-  const rc_centrifugal_pump_t *u = &p->u;
-  return x[S_AREA] <= u->area_limit || x[S_THRUST_K] >= u->thrust_limit_k ||
-         x[S_RADIAL_K] >= u->radial_limit_k || x[S_OIL_K] >= u->oil_limit_k;
+/* ProgPy's four limits on A and the temperatures (Tt, Tr, To); | not ||,
+ * so that a loop over particles has no branch. */
+static inline int failed_at(const pump_t *p, double area, double tt, double tr, double to) {
+  return (area <= p->area_limit) | (tt >= p->limit_k[0]) | (tr >= p->limit_k[1]) |
+         (to >= p->limit_k[2]);
+}
+
+static inline int failed_of(const pump_t *p, const double *x) {
+  return failed_at(p, x[S_AREA], x[S_THRUST_K], x[S_RADIAL_K], x[S_OIL_K]);
+}
+
+/* The largest delivered flow (m^3/s) of a pump that has not failed: at the
+ * speed limit w (given), with A as it is. */
+static inline double flow_at_limit(const pump_t *p, double area, double w) {
+  const double q = flow_at(p, area, w);
+  return q > 0.0 ? q - p->leak_m3s : 0.0; /* no lift, no flow (not even the leak's) */
 }
 
 /* The largest delivered flow (m^3/s): at the speed limit, with A as it is. */
-static double capacity_m3s(const pump_t *p, const double *x) {
+static inline double capacity_m3s(const pump_t *p, const double *x) {
   if (failed_of(p, x)) {
     return 0.0;
   }
-  const double w = speed_limit(p, x[S_RADIAL], x[S_THRUST]);
-  const double q = flow_at(p, x[S_AREA], w);
-  return q > 0.0 ? q - p->leak_m3s : 0.0; /* no lift, no flow (not even the leak's) */
+  return flow_at_limit(p, x[S_AREA], speed_limit(p, x[S_RADIAL], x[S_THRUST]));
 }
 
 /* How a running pump spends a step: the time it runs (the step, or until
@@ -262,17 +311,19 @@ typedef struct {
 
 /* The flow held through the step: at Q constant, dA/dt = -wA Q^2 is linear
  * in time, and w follows A (speed_for); the integral of w^2 is the
- * trapezoid between the two ends. */
-static run_t held_flow(const pump_t *p, double area0, double q, double out, double wa,
-                       double seconds) {
-  const double fall = wa * q * q, margin = area0 - p->u.area_limit;
+ * trapezoid between the two ends. The caller has the speed w_end at A =
+ * end_area (its test whether the flow can be held), which is the end's
+ * speed whenever the step ends there: then it is not taken again. */
+static inline run_t held_flow(const pump_t *p, double area0, double q, double out, double wa,
+                              double end_area, double w_end) {
+  const double seconds = p->step_s, fall = wa * q * q, margin = area0 - p->area_limit;
   run_t r = {.seconds = seconds, .area = area0 - fall * seconds, .out = out};
   if (fall * seconds >= margin) { /* then fall > 0: margin > 0 for a pump that runs */
     r.seconds = margin / fall;
-    r.area = p->u.area_limit;
+    r.area = p->area_limit;
   }
   const double w0 = speed_for(p, area0, q);
-  r.speed = speed_for(p, r.area, q);
+  r.speed = r.area == end_area ? w_end : speed_for(p, r.area, q);
   r.w2_dt = 0.5 * (w0 * w0 + r.speed * r.speed) * r.seconds;
   return r;
 }
@@ -280,8 +331,9 @@ static run_t held_flow(const pump_t *p, double area0, double q, double out, doub
 /* Flat out, at the speed limit w the whole step: Q falls with A, and
  * dA/dt = -wA Q(A)^2 is taken by Heun's scheme (Q at the start and at the
  * Euler-predicted end). */
-static run_t flat_out(const pump_t *p, double area0, double w, double wa, double seconds) {
-  const double margin = area0 - p->u.area_limit, q0 = flow_at(p, area0, w);
+static inline run_t flat_out(const pump_t *p, double area0, double w, double wa) {
+  const double seconds = p->step_s;
+  const double margin = area0 - p->area_limit, q0 = flow_at(p, area0, w);
   const double predicted = area0 - wa * q0 * q0 * seconds;
   const double q1 = flow_at(p, predicted > 0.0 ? predicted : 0.0, w);
   const double fall = 0.5 * wa * (q0 * q0 + q1 * q1), out = 0.5 * (q0 + q1) - p->leak_m3s;
@@ -289,7 +341,7 @@ static run_t flat_out(const pump_t *p, double area0, double w, double wa, double
              .out = out > 0.0 ? out : 0.0};
   if (fall * seconds >= margin) {
     r.seconds = margin / fall;
-    r.area = p->u.area_limit;
+    r.area = p->area_limit;
   }
   r.w2_dt = w * w * r.seconds;
   return r;
@@ -302,28 +354,37 @@ static run_t flat_out(const pump_t *p, double area0, double w, double wa, double
  * to its capacity: it holds that flow through the step when it can do so
  * within its speed limit, and otherwise runs flat out (a conservative
  * choice: it wears at least as much as a pump that holds the flow until its
- * speed reaches the limit). */
-static void pump_step(const pump_t *p, double *x, const double *theta, double load, int running) {
-  const double cap = capacity_m3s(p, x);
+ * speed reaches the limit). An off unit or a load of at most 0 needs no
+ * capacity (the delivered flow, at most the load, is not positive): it is
+ * not worked out for them. */
+static inline void pump_step(const pump_t *p, double *x, const double *theta, double load,
+                             int running) {
   double out = load / SECONDS_PER_HOUR;
-  out = out < cap ? out : cap;
-  if (!running || !(out > 0.0)) {
+  if (!running || out <= 0.0 || failed_of(p, x)) { /* a failed pump's capacity is 0 */
     x[S_SPEED] = 0.0;
     x[S_FLOW] = 0.0;
     return;
   }
-  const double seconds = p->u.step_hours * SECONDS_PER_HOUR, area0 = x[S_AREA];
-  const double q = out + p->leak_m3s > 0.0 ? out + p->leak_m3s : 0.0; /* Q = Qout + QLeak */
   const double wlim = speed_limit(p, x[S_RADIAL], x[S_THRUST]);
-  const double end = area0 - theta[P_WA] * q * q * seconds;
-  const run_t r = speed_for(p, end > p->u.area_limit ? end : p->u.area_limit, q) <= wlim
-                      ? held_flow(p, area0, q, out, theta[P_WA], seconds)
-                      : flat_out(p, area0, wlim, theta[P_WA], seconds);
+  const double cap = flow_at_limit(p, x[S_AREA], wlim);
+  out = out < cap ? out : cap;
+  if (!(out > 0.0)) {
+    x[S_SPEED] = 0.0;
+    x[S_FLOW] = 0.0;
+    return;
+  }
+  const double area0 = x[S_AREA];
+  const double q = out + p->leak_m3s > 0.0 ? out + p->leak_m3s : 0.0; /* Q = Qout + QLeak */
+  const double end = area0 - theta[P_WA] * q * q * p->step_s;
+  const double end_area = end > p->area_limit ? end : p->area_limit;
+  const double w_end = speed_for(p, end_area, q);
+  const run_t r = w_end <= wlim ? held_flow(p, area0, q, out, theta[P_WA], end_area, w_end)
+                                : flat_out(p, area0, wlim, theta[P_WA]);
   const double gr = theta[P_WRADIAL] * r.w2_dt, gt = theta[P_WTHRUST] * r.w2_dt;
   x[S_AREA] = r.area;
   x[S_RADIAL] *= exp(gr < MAX_GROWTH_EXPONENT ? gr : MAX_GROWTH_EXPONENT);
   x[S_THRUST] *= exp(gt < MAX_GROWTH_EXPONENT ? gt : MAX_GROWTH_EXPONENT);
-  temperatures(p, x[S_RADIAL], x[S_THRUST], r.speed, x + S_THRUST_K);
+  temperatures(&p->th, x[S_RADIAL], x[S_THRUST], r.speed, x + S_THRUST_K);
   x[S_SPEED] = r.speed;
   x[S_FLOW] = r.out * SECONDS_PER_HOUR;
 }
@@ -345,29 +406,29 @@ static void initial_state(const rc_centrifugal_pump_t *u, double *x) {
  * limit below every temperature limit and deliver there. */
 static const char *check_keys(const rc_kind_block_t *b, const char **why) {
   const pump_t p = pump_of(b);
-  const rc_centrifugal_pump_t *u = &p.u;
-  if (!(u->discharge_pa > u->suction_pa)) {
+  const rc_centrifugal_pump_t u = rc_centrifugal_pump_get(b);
+  if (!(u.discharge_pa > u.suction_pa)) {
     *why = "the discharge pressure must exceed the suction pressure (a pump lifts)";
     return "discharge_pressure_pa";
   }
-  if (!(u->area_limit < u->area)) {
+  if (!(u.area_limit < u.area)) {
     *why = "the impeller's limit must be below the new impeller's A";
     return "impeller_area_limit";
   }
   static const char *const limit_key[3] = {"thrust_limit_k", "radial_limit_k", "oil_limit_k"};
   for (int j = 0; j < 3; j++) {
-    if (!(p.rise[j] > 0.0)) {
+    if (!(p.th.rise[j] > 0.0)) {
       *why = "a temperature limit must be above the ambient temperature";
       return limit_key[j];
     }
   }
   double x[RC_KIND_MAX_STATES];
-  initial_state(u, x);
-  if (speed_limit(&p, u->r_radial, u->r_thrust) < u->max_speed_rad_s) {
+  initial_state(&u, x);
+  if (speed_limit(&p, u.r_radial, u.r_thrust) < u.max_speed_rad_s) {
     *why = "a new pump at its maximum speed overheats a bearing or the oil";
     return "max_speed_rad_s";
   }
-  x[S_THRUST_K] = x[S_RADIAL_K] = x[S_OIL_K] = u->ambient_k;
+  x[S_THRUST_K] = x[S_RADIAL_K] = x[S_OIL_K] = u.ambient_k;
   if (!(capacity_m3s(&p, x) > 0.0)) {
     *why = "a new pump at its maximum speed cannot lift the discharge pressure";
     return "max_speed_rad_s";
@@ -381,12 +442,12 @@ static const char *check_keys(const rc_kind_block_t *b, const char **why) {
  * unit's capacity caps it): every state stays finite or the pump fails. */
 static int check(const rc_kind_block_t *b, size_t steps, double max_load, const char **why) {
   const pump_t p = pump_of(b);
-  const rc_centrifugal_pump_t *u = &p.u;
-  const double theta[3] = {u->w_a_mean + WORST_SD * u->w_a_sd,
-                           u->w_radial_mean + WORST_SD * u->w_radial_sd,
-                           u->w_thrust_mean + WORST_SD * u->w_thrust_sd};
+  const rc_centrifugal_pump_t u = rc_centrifugal_pump_get(b);
+  const double theta[3] = {u.w_a_mean + WORST_SD * u.w_a_sd,
+                           u.w_radial_mean + WORST_SD * u.w_radial_sd,
+                           u.w_thrust_mean + WORST_SD * u.w_thrust_sd};
   double x[RC_KIND_MAX_STATES];
-  initial_state(u, x);
+  initial_state(&u, x);
   const double load = max_load > 0.0 ? max_load : capacity_m3s(&p, x) * SECONDS_PER_HOUR;
   for (size_t t = 0; t < steps && !failed_of(&p, x); t++) {
     pump_step(&p, x, theta, load, 1);
@@ -400,50 +461,56 @@ static int check(const rc_kind_block_t *b, size_t steps, double max_load, const 
   return 1;
 }
 
+/* The point forms are called per unit and particle (rollouts, the point
+ * estimate's wear): each reads only the keys it needs. */
 static int failed(const rc_kind_block_t *b, const double *x) {
-  const pump_t p = pump_of(b);
-  return failed_of(&p, x);
+  return (x[S_AREA] <= key(b, AT(area_limit))) | (x[S_THRUST_K] >= key(b, AT(thrust_limit_k))) |
+         (x[S_RADIAL_K] >= key(b, AT(radial_limit_k))) |
+         (x[S_OIL_K] >= key(b, AT(oil_limit_k)));
 }
 
 static double capacity(const rc_kind_block_t *b, const double *x) {
+  if (failed(b, x)) {
+    return 0.0;
+  }
   const pump_t p = pump_of(b);
   return capacity_m3s(&p, x) * SECONDS_PER_HOUR;
 }
 
-/* A particle's state x[d][i] gathered into one vector. */
-static void gather(const double *const *x, size_t i, double *xi) {
-  for (size_t d = 0; d < RC_KIND_MAX_STATES; d++) {
-    xi[d] = x[d][i];
-  }
-}
-
+/* The vectorised forms: the unit's constants once, then one plain loop over
+ * the particles' rows (struct of arrays), no call through a pointer in it. */
 static void capacity_add(const rc_kind_block_t *b, const double *const *x, size_t n,
                          double *acc) {
   const pump_t p = pump_of(b);
-  double xi[RC_KIND_MAX_STATES];
+  const double *area = x[S_AREA], *rr = x[S_RADIAL], *rt = x[S_THRUST];
+  const double *tt = x[S_THRUST_K], *tr = x[S_RADIAL_K], *to = x[S_OIL_K];
   for (size_t i = 0; i < n; i++) {
-    gather(x, i, xi);
-    acc[i] += capacity_m3s(&p, xi) * SECONDS_PER_HOUR;
+    const double q = failed_at(&p, area[i], tt[i], tr[i], to[i])
+                         ? 0.0
+                         : flow_at_limit(&p, area[i], speed_limit(&p, rr[i], rt[i]));
+    acc[i] += q * SECONDS_PER_HOUR;
   }
 }
 
 static void running_set(const rc_kind_block_t *b, const double *const *x, size_t n, unsigned bit,
                         unsigned *mask) {
   const pump_t p = pump_of(b);
-  double xi[RC_KIND_MAX_STATES];
+  const double *area = x[S_AREA], *tt = x[S_THRUST_K], *tr = x[S_RADIAL_K], *to = x[S_OIL_K];
+  const unsigned on = 1u << bit;
   for (size_t i = 0; i < n; i++) {
-    gather(x, i, xi);
-    mask[i] |= failed_of(&p, xi) ? 0u : 1u << bit;
+    mask[i] |= failed_at(&p, area[i], tt[i], tr[i], to[i]) ? 0u : on;
   }
 }
 
 /* A new pump delivers its capacity; the shares follow it. */
 static double new_capacity(const rc_kind_block_t *b) {
   const pump_t p = pump_of(b);
-  double x[RC_KIND_MAX_STATES];
-  initial_state(&p.u, x);
-  x[S_THRUST_K] = x[S_RADIAL_K] = x[S_OIL_K] = p.u.ambient_k;
-  return capacity_m3s(&p, x) * SECONDS_PER_HOUR;
+  const double area = key(b, AT(area));
+  if (failed_at(&p, area, p.th.ambient_k, p.th.ambient_k, p.th.ambient_k)) {
+    return 0.0;
+  }
+  const double w = speed_limit(&p, key(b, AT(r_radial)), key(b, AT(r_thrust)));
+  return flow_at_limit(&p, area, w) * SECONDS_PER_HOUR;
 }
 
 /* At worst every pump has failed. */
@@ -455,49 +522,68 @@ static double worst_capacity(const rc_kind_block_t *b) {
 /* Wear: A from new to its limit; a bearing's friction from new to the value
  * at which, the other bearing new, the first temperature reaches its limit
  * at the speed limit (the pump can no longer run flat out). The
- * temperatures, the speed and the flow measure no wear. */
+ * temperatures, the speed and the flow measure no wear (answered before any
+ * constant is worked out: a unit's wear asks every dimension). */
 static int wear_range(const rc_kind_block_t *b, size_t d, double *new_value,
                       double *failed_value) {
-  const pump_t p = pump_of(b);
-  const rc_centrifugal_pump_t *u = &p.u;
   if (d == S_AREA) {
-    *new_value = u->area;
-    *failed_value = u->area_limit;
+    *new_value = key(b, AT(area));
+    *failed_value = key(b, AT(area_limit));
     return 1;
   }
   if (d != S_RADIAL && d != S_THRUST) {
     return 0;
   }
+  const thermal_t th = thermal_of(b);
   const int own = d == S_THRUST ? 0 : 1; /* the column of k this friction heats */
-  const double other = d == S_THRUST ? u->r_radial : u->r_thrust;
-  const double w2 = u->max_speed_rad_s * u->max_speed_rad_s;
+  const double r_radial = key(b, AT(r_radial)), r_thrust = key(b, AT(r_thrust));
+  const double other = d == S_THRUST ? r_radial : r_thrust;
+  const double max_speed = key(b, AT(max_speed_rad_s));
+  const double w2 = max_speed * max_speed;
   double worst = HUGE_VAL;
   for (int j = 0; j < 3; j++) {
-    const double r = (p.rise[j] / w2 - p.k[j][1 - own] * other) / p.k[j][own];
+    const double r = (th.rise[j] / w2 - th.k[j][1 - own] * other) / th.k[j][own];
     worst = r < worst ? r : worst;
   }
-  *new_value = d == S_THRUST ? u->r_thrust : u->r_radial;
+  *new_value = d == S_THRUST ? r_thrust : r_radial;
   *failed_value = worst;
   return 1;
 }
 
-/* Every unit of every particle, by the point arithmetic. */
+/* One unit over every particle: the unit's constants once; an off unit
+ * only stands still (its speed and flow rows 0), as do the particles with
+ * no load; the others go through the point arithmetic, their states read
+ * from and written to the rows. */
+static void step_unit(const pump_t *p, double *const *state, const double *const *param,
+                      const double *load, size_t n, int running) {
+  double *speed = state[S_SPEED], *flow = state[S_FLOW];
+  for (size_t i = 0; running && i < n; i++) {
+    if (!(load[i] <= 0.0)) {
+      double x[RC_KIND_MAX_STATES];
+      for (size_t d = 0; d < RC_KIND_MAX_STATES; d++) {
+        x[d] = state[d][i];
+      }
+      const double theta[3] = {param[P_WA][i], param[P_WRADIAL][i], param[P_WTHRUST][i]};
+      pump_step(p, x, theta, load[i], 1);
+      for (size_t d = 0; d < RC_KIND_MAX_STATES; d++) {
+        state[d][i] = x[d];
+      }
+    } else {
+      speed[i] = 0.0;
+      flow[i] = 0.0;
+    }
+  }
+  for (size_t i = 0; !running && i < n; i++) {
+    speed[i] = 0.0;
+    flow[i] = 0.0;
+  }
+}
+
 static rc_status_t step(void *self, const rc_kind_block_t *const *blocks, rc_kind_step_t *s) {
   (void)self;
   for (size_t k = 0; k < s->units; k++) {
     const pump_t p = pump_of(blocks[k]);
-    double x[RC_KIND_MAX_STATES];
-    for (size_t i = 0; i < s->count; i++) {
-      for (size_t d = 0; d < RC_KIND_MAX_STATES; d++) {
-        x[d] = s->state[k][d][i];
-      }
-      const double theta[3] = {s->param[k][P_WA][i], s->param[k][P_WRADIAL][i],
-                               s->param[k][P_WTHRUST][i]};
-      pump_step(&p, x, theta, s->load[k][i], s->running[k]);
-      for (size_t d = 0; d < RC_KIND_MAX_STATES; d++) {
-        s->state[k][d][i] = x[d];
-      }
-    }
+    step_unit(&p, s->state[k], s->param[k], s->load[k], s->count, s->running[k]);
   }
   return RC_OK;
 }
@@ -505,6 +591,11 @@ static rc_status_t step(void *self, const rc_kind_block_t *const *blocks, rc_kin
 static void point_step(const rc_kind_block_t *b, double *x, const double *theta, double load,
                        double fraction, int running) {
   (void)fraction;
+  if (!running || load <= 0.0 || failed(b, x)) { /* pump_step's stand-still, without constants */
+    x[S_SPEED] = 0.0;
+    x[S_FLOW] = 0.0;
+    return;
+  }
   const pump_t p = pump_of(b);
   pump_step(&p, x, theta, load, running);
 }
