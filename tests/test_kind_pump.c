@@ -2,7 +2,8 @@
  * docs/kind_centrifugal_pump.md): its table is sound but for its stage
  * ("flow", which the stage names do not hold yet), its functions agree with
  * each other (vectorised step == point_step, capacity_add == capacity,
- * running_set == failed), its four limits fail it, its closed forms are
+ * running_set == failed), its fast paths are its equations point by point
+ * over a block of varied units and particles, its four limits fail it, its closed forms are
  * what the docs say, and its keys refuse values out of range by name. */
 #include "unit.h"
 
@@ -193,6 +194,297 @@ static void the_vectorised_forms_are_the_point_forms(void **state) {
   }
 }
 
+/* The kind's equations point by point, as docs/kind_centrifugal_pump.md
+ * writes them and in the order it writes them, every constant taken from
+ * the keys at each use: the definition the kind's fast paths (constants
+ * once per block, the held flow's end speed reused, off units skipped)
+ * must reproduce. */
+typedef struct {
+  rc_centrifugal_pump_t u;
+  double lift, leak, k[3][2], rise[3];
+} ref_pump_t;
+
+static ref_pump_t ref_pump(const rc_kind_block_t *b) {
+  ref_pump_t p;
+  p.u = rc_centrifugal_pump_get(b);
+  const rc_centrifugal_pump_t *u = &p.u;
+  p.lift = u->discharge_pa - u->suction_pa;
+  p.leak = -u->leak_c * sqrt(fabs(p.lift)); /* QLeak: negative */
+  const double gt = u->h_thrust_amb + u->h_thrust_oil, gr = u->h_radial_amb + u->h_radial_oil;
+  const double geff = u->h_oil_amb + u->h_oil_thrust * u->h_thrust_amb / gt +
+                      u->h_oil_radial * u->h_radial_amb / gr;
+  const double oil_t = u->h_oil_thrust / (gt * geff), oil_r = u->h_oil_radial / (gr * geff);
+  p.k[0][0] = (1.0 + u->h_thrust_oil * oil_t) / gt; /* theta_t per watt of qt */
+  p.k[0][1] = u->h_thrust_oil * oil_r / gt;
+  p.k[1][0] = u->h_radial_oil * oil_t / gr;
+  p.k[1][1] = (1.0 + u->h_radial_oil * oil_r) / gr;
+  p.k[2][0] = oil_t;
+  p.k[2][1] = oil_r;
+  p.rise[0] = u->thrust_limit_k - u->ambient_k;
+  p.rise[1] = u->radial_limit_k - u->ambient_k;
+  p.rise[2] = u->oil_limit_k - u->ambient_k;
+  return p;
+}
+
+/* Q = (c^2 b w + sqrt(c^4 b^2 w^2 + 4 c^2 (A w^2 - lift))) / 2, none below 0. */
+static double ref_flow(const ref_pump_t *p, double area, double w) {
+  const double c2 = p->u.flow_c * p->u.flow_c, bw = p->u.head_b * w;
+  const double disc = c2 * c2 * bw * bw + 4.0 * c2 * (area * w * w - p->lift);
+  return disc < 0.0 ? 0.0 : 0.5 * (c2 * bw + sqrt(disc));
+}
+
+/* w = (-b Q + sqrt(b^2 Q^2 + 4 A (Q^2 / c^2 + lift))) / (2 A). */
+static double ref_speed(const ref_pump_t *p, double area, double q) {
+  const double c = p->u.flow_c, bq = p->u.head_b * q;
+  return (-bq + sqrt(bq * bq + 4.0 * area * (q * q / (c * c) + p->lift))) / (2.0 * area);
+}
+
+/* w_cap^2 = min(wmax^2, min over the three of rise / theta per w^2). */
+static double ref_speed_limit(const ref_pump_t *p, double rr, double rt) {
+  double w2 = p->u.max_speed_rad_s * p->u.max_speed_rad_s;
+  for (int j = 0; j < 3; j++) {
+    const double per_w2 = p->k[j][0] * rt + p->k[j][1] * rr;
+    if (per_w2 > 0.0 && p->rise[j] < w2 * per_w2) {
+      w2 = p->rise[j] / per_w2;
+    }
+  }
+  return sqrt(w2 > 0.0 ? w2 : 0.0);
+}
+
+static int ref_failed(const ref_pump_t *p, const double *x) {
+  return x[0] <= p->u.area_limit || x[3] >= p->u.thrust_limit_k ||
+         x[4] >= p->u.radial_limit_k || x[5] >= p->u.oil_limit_k;
+}
+
+/* m^3/s: Q(w_cap, A) - QLeak, 0 when failed or unable to lift. */
+static double ref_capacity(const ref_pump_t *p, const double *x) {
+  if (ref_failed(p, x)) {
+    return 0.0;
+  }
+  const double q = ref_flow(p, x[0], ref_speed_limit(p, x[1], x[2]));
+  return q > 0.0 ? q - p->leak : 0.0;
+}
+
+/* One step: the flow held (A linear in time, the trapezoid of w^2) when
+ * the speed at the step's end is within the limit, else flat out (Heun on
+ * A at w_cap); a step ends early when A reaches its limit. */
+static void ref_step(const ref_pump_t *p, double *x, const double *th, double load, int on) {
+  const double cap = ref_capacity(p, x);
+  double out = load / 3600.0;
+  out = out < cap ? out : cap;
+  if (!on || !(out > 0.0)) {
+    x[6] = x[7] = 0.0;
+    return;
+  }
+  const double h = p->u.step_hours * 3600.0, a0 = x[0], lim = p->u.area_limit;
+  const double q = out + p->leak > 0.0 ? out + p->leak : 0.0;
+  const double wlim = ref_speed_limit(p, x[1], x[2]);
+  const double end = a0 - th[0] * q * q * h;
+  double secs = h, area, speed, w2dt, qout;
+  if (ref_speed(p, end > lim ? end : lim, q) <= wlim) {
+    const double fall = th[0] * q * q;
+    area = a0 - fall * h;
+    if (fall * h >= a0 - lim) {
+      secs = (a0 - lim) / fall;
+      area = lim;
+    }
+    const double w0 = ref_speed(p, a0, q);
+    speed = ref_speed(p, area, q);
+    w2dt = 0.5 * (w0 * w0 + speed * speed) * secs;
+    qout = out;
+  } else {
+    const double q0 = ref_flow(p, a0, wlim), pred = a0 - th[0] * q0 * q0 * h;
+    const double q1 = ref_flow(p, pred > 0.0 ? pred : 0.0, wlim);
+    const double fall = 0.5 * th[0] * (q0 * q0 + q1 * q1);
+    qout = 0.5 * (q0 + q1) - p->leak;
+    qout = qout > 0.0 ? qout : 0.0;
+    area = a0 - fall * h;
+    if (fall * h >= a0 - lim) {
+      secs = (a0 - lim) / fall;
+      area = lim;
+    }
+    speed = wlim;
+    w2dt = wlim * wlim * secs;
+  }
+  const double gr = th[1] * w2dt, gt = th[2] * w2dt;
+  x[0] = area;
+  x[1] *= exp(gr < 700.0 ? gr : 700.0);
+  x[2] *= exp(gt < 700.0 ? gt : 700.0);
+  const double qt = x[2] * speed * speed, qr = x[1] * speed * speed;
+  for (int j = 0; j < 3; j++) {
+    x[3 + j] = p->u.ambient_k + p->k[j][0] * qt + p->k[j][1] * qr;
+  }
+  x[6] = speed;
+  x[7] = qout * 3600.0;
+}
+
+/* Same arithmetic, so the same bits where the compiler evaluates it as
+ * written (GCC in ISO C mode does not contract a * b + c into an FMA). A
+ * compiler that contracts may fuse differently in the two: at most an ulp
+ * per fused operation, no worse than tenfold through the speed's
+ * -b Q + sqrt(...), so well within 1e-12 relative; an error in an
+ * equation (a coefficient 0.1 % off) is 1e9 times larger. */
+#define SAME_REL 1e-12
+#define SAME_ABS 1e-300
+
+static void same(double got, double want, size_t unit, size_t i, size_t d, size_t *exact) {
+  if (!(fabs(got - want) <= SAME_ABS + SAME_REL * fabs(want))) {
+    fail_msg("unit %zu particle %zu state %zu: %.17g, the equations give %.17g", unit, i, d, got,
+             want);
+  }
+  *exact += got == want;
+}
+
+enum { BLOCK_UNITS = 5, BLOCK_N = 40 };
+
+/* Five units whose keys differ (a new pump, P2's slow drive and hot thrust
+ * bearing, a high lift that a worn impeller cannot reach, a short hot step
+ * with other conductances, and one that is off) and forty particles
+ * spanning the states the branches turn on: worn impellers, some within a
+ * step of their limit, hot bearings that bring the speed limit below the
+ * drive's, each failure, loads from none to more than the capacity. */
+static void block_units(rc_kind_block_t *b) {
+  static const char *const keys[BLOCK_UNITS][4][2] = {
+      {{NULL, NULL}},
+      {{"max_speed_rad_s", "314.159265359"}, {"r_thrust", "3.8e-6"}, {NULL, NULL}},
+      {{"suction_pressure_pa", "0"}, {"discharge_pressure_pa", "1.5e6"}, {"impeller_area", "12"},
+       {NULL, NULL}},
+      {{"step_hours", "2"}, {"ambient_temperature_k", "305"}, {"h_oil_radial", "2.2"},
+       {"head_coefficient", "15000"}},
+      {{"impeller_area", "10.25"}, {NULL, NULL}},
+  };
+  for (size_t k = 0; k < BLOCK_UNITS; k++) {
+    K->defaults(&b[k]);
+    for (size_t j = 0; j < 4 && keys[k][j][0] != NULL; j++) {
+      if (keys[k][j][1] == NULL) {
+        continue;
+      }
+      rc_scenario_error_t err;
+      assert_int_equal(rc_scenario_set_kind_key(K, &b[k], keys[k][j][0], keys[k][j][1], &err),
+                       RC_OK);
+    }
+    const char *why = NULL;
+    assert_null(K->check_keys(&b[k], &why));
+  }
+}
+
+static void block_particles(const rc_kind_block_t *b, double rows[][BLOCK_N],
+                            double th[][BLOCK_N], double *load) {
+  const rc_centrifugal_pump_t u = rc_centrifugal_pump_get(b);
+  for (size_t i = 0; i < BLOCK_N; i++) {
+    const double f = (double)i / (double)(BLOCK_N - 1); /* 0 .. 1 */
+    rows[0][i] = u.area - (u.area - u.area_limit) * (0.999 * f);
+    rows[1][i] = u.r_radial * (1.0 + 3.0 * f * f);
+    rows[2][i] = u.r_thrust * (1.0 + 2.5 * (double)(i % 5) / 4.0);
+    rows[3][i] = u.ambient_k + 30.0 * f;
+    rows[4][i] = u.ambient_k + 20.0 * (1.0 - f);
+    rows[5][i] = u.ambient_k + 15.0 * f;
+    rows[6][i] = 100.0 * f;
+    rows[7][i] = 200.0 * (1.0 - f);
+    th[0][i] = 7e-5 * (0.5 + (double)(i % 7) / 3.0) * (i % 9 == 4 ? 60.0 : 1.0);
+    th[1][i] = 6e-13 * (0.5 + (double)(i % 3));
+    th[2][i] = 8e-13 * (0.5 + (double)(i % 4)) * (i % 11 == 7 ? 300.0 : 1.0);
+    static const double loads[8] = {0.0, 120.0, 250.0, 330.0, 400.0, 1e4, -5.0, 290.0};
+    load[i] = loads[i % 8];
+  }
+  rows[0][3] = u.area_limit;         /* failed: impeller */
+  rows[3][11] = u.thrust_limit_k;    /* failed: thrust bearing */
+  rows[4][19] = u.radial_limit_k + 1.0; /* failed: radial bearing */
+  rows[5][27] = u.oil_limit_k;       /* failed: oil */
+}
+
+static void the_fast_paths_are_the_equations_over_a_block(void **state) {
+  (void)state;
+  rc_kind_block_t b[BLOCK_UNITS];
+  block_units(b);
+  static double rows[BLOCK_UNITS][RC_KIND_MAX_STATES][BLOCK_N], th[BLOCK_UNITS][3][BLOCK_N],
+      load[BLOCK_UNITS][BLOCK_N], frac[BLOCK_N];
+  double want[BLOCK_UNITS][BLOCK_N][RC_KIND_MAX_STATES];
+  double want_cap[BLOCK_UNITS][BLOCK_N];
+  rc_kind_step_t s = {.count = BLOCK_N, .units = BLOCK_UNITS};
+  const rc_kind_block_t *blocks[BLOCK_UNITS];
+  size_t exact = 0, values = 0, held = 0, flat = 0, ended = 0, limited = 0, none = 0;
+  for (size_t k = 0; k < BLOCK_UNITS; k++) {
+    block_particles(&b[k], rows[k], th[k], load[k]);
+    const ref_pump_t p = ref_pump(&b[k]);
+    const int on = k != 4;
+    for (size_t i = 0; i < BLOCK_N; i++) {
+      double x[RC_KIND_MAX_STATES];
+      for (size_t d = 0; d < RC_KIND_MAX_STATES; d++) {
+        x[d] = want[k][i][d] = rows[k][d][i];
+      }
+      want_cap[k][i] = ref_capacity(&p, x) * 3600.0;
+      limited += ref_speed_limit(&p, x[1], x[2]) < p.u.max_speed_rad_s;
+      none += !ref_failed(&p, x) && want_cap[k][i] == 0.0;
+      const double theta[3] = {th[k][0][i], th[k][1][i], th[k][2][i]};
+      ref_step(&p, want[k][i], theta, load[k][i], on);
+      if (want[k][i][6] > 0.0) {
+        held += want[k][i][6] < ref_speed_limit(&p, x[1], x[2]);
+        flat += want[k][i][6] == ref_speed_limit(&p, x[1], x[2]);
+        ended += want[k][i][0] == p.u.area_limit;
+      }
+    }
+    blocks[k] = &b[k];
+    for (size_t d = 0; d < RC_KIND_MAX_STATES; d++) {
+      s.state[k][d] = rows[k][d];
+    }
+    for (size_t d = 0; d < 3; d++) {
+      s.param[k][d] = th[k][d];
+    }
+    s.load[k] = load[k];
+    s.fraction[k] = frac;
+    s.running[k] = (unsigned char)on;
+  }
+  /* The block spans the branches: held and flat out, ended at the impeller
+   * limit, a temperature below the drive's limit, no lift. */
+  assert_true(held > 10 && flat > 3 && ended > 1 && limited > 3 && none > 0);
+  for (size_t k = 0; k < BLOCK_UNITS; k++) {
+    const double *cx[RC_KIND_MAX_STATES];
+    for (size_t d = 0; d < RC_KIND_MAX_STATES; d++) {
+      cx[d] = rows[k][d];
+    }
+    double acc[BLOCK_N] = {0};
+    unsigned mask[BLOCK_N] = {0};
+    K->capacity_add(&b[k], cx, BLOCK_N, acc);
+    K->running_set(&b[k], cx, BLOCK_N, 1u, mask);
+    const ref_pump_t p = ref_pump(&b[k]);
+    for (size_t i = 0; i < BLOCK_N; i++) {
+      double x[RC_KIND_MAX_STATES];
+      for (size_t d = 0; d < RC_KIND_MAX_STATES; d++) {
+        x[d] = rows[k][d][i];
+      }
+      same(acc[i], want_cap[k][i], k, i, 8, &exact);
+      same(K->capacity(&b[k], x), want_cap[k][i], k, i, 8, &exact);
+      assert_int_equal(mask[i], ref_failed(&p, x) ? 0u : 2u);
+      assert_int_equal(K->failed(&b[k], x) != 0, ref_failed(&p, x));
+      const double theta[3] = {th[k][0][i], th[k][1][i], th[k][2][i]};
+      K->point_step(&b[k], x, theta, load[k][i], 1.0, s.running[k]);
+      for (size_t d = 0; d < RC_KIND_MAX_STATES; d++) {
+        same(x[d], want[k][i][d], k, i, d, &exact);
+      }
+      values += 2 + RC_KIND_MAX_STATES;
+    }
+    double x0[RC_KIND_MAX_STATES];
+    for (size_t d = 0; d < RC_KIND_MAX_STATES; d++) {
+      x0[d] = rc_kind_value(&b[k], K->state[d].initial_offset);
+    }
+    x0[3] = x0[4] = x0[5] = p.u.ambient_k; /* a new pump at rest: its rating */
+    same(K->new_capacity(&b[k]), ref_capacity(&p, x0) * 3600.0, k, 0, 8, &exact);
+    values++;
+  }
+  assert_int_equal(K->step(NULL, blocks, &s), RC_OK);
+  for (size_t k = 0; k < BLOCK_UNITS; k++) {
+    for (size_t i = 0; i < BLOCK_N; i++) {
+      for (size_t d = 0; d < RC_KIND_MAX_STATES; d++) {
+        same(rows[k][d][i], want[k][i][d], k, i, d, &exact);
+      }
+      values += RC_KIND_MAX_STATES;
+    }
+  }
+  print_message("%zu of %zu values bit for bit the equations' (the rest within %.0e)\n", exact,
+                values, SAME_REL);
+}
+
 static void keys_out_of_range_are_refused_by_name(void **state) {
   (void)state;
   static const char *const bad[][2] = {
@@ -249,6 +541,7 @@ int main(void) {
       cmocka_unit_test(a_new_pump_delivers_its_rating_and_wears_with_flow),
       cmocka_unit_test(each_limit_fails_the_pump),
       cmocka_unit_test(the_vectorised_forms_are_the_point_forms),
+      cmocka_unit_test(the_fast_paths_are_the_equations_over_a_block),
       cmocka_unit_test(keys_out_of_range_are_refused_by_name),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);

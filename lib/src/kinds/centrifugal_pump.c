@@ -188,7 +188,7 @@ typedef struct {
   double max_speed;      /* max_speed_rad_s */
   double max_w2;         /* its square: speed_limit's start */
   double head_b, flow_c; /* b and c */
-  double c2, c4, c2x4;   /* c^2, c^2 c^2 and 4 c^2 (flow_at, speed_for) */
+  double c2, c4, c2x4;   /* c^2, c^2 c^2 and 4 c^2 (flow_at, flow_terms) */
   double lift_pa;        /* pdisch - psuc > 0 (check_keys) */
   double leak_m3s;       /* ProgPy's QLeak: negative, the discharge leaks back */
   double area_limit, limit_k[3]; /* the four failure limits: A; Tt, Tr, To */
@@ -249,10 +249,20 @@ static inline double flow_at(const pump_t *p, double area, double w) {
 
 /* The speed at which the pump passes flow q (m^3/s) against the lift: the
  * positive root of A w^2 + b q w - (q^2 / c^2 + lift) = 0 (the roots'
- * product is negative, so there is one). */
-static inline double speed_for(const pump_t *p, double area, double q) {
+ * product is negative, so there is one). A held flow asks it at two values
+ * of A: the terms of q alone (b q, (b q)^2, q^2 / c^2 + lift) are taken
+ * once (flow_terms), the same subexpressions in the same order. */
+typedef struct {
+  double bq, bq2, head;
+} flow_terms_t;
+
+static inline flow_terms_t flow_terms(const pump_t *p, double q) {
   const double bq = p->head_b * q;
-  return (-bq + sqrt(bq * bq + 4.0 * area * (q * q / p->c2 + p->lift_pa))) / (2.0 * area);
+  return (flow_terms_t){.bq = bq, .bq2 = bq * bq, .head = q * q / p->c2 + p->lift_pa};
+}
+
+static inline double speed_at(const flow_terms_t *f, double area) {
+  return (-f->bq + sqrt(f->bq2 + 4.0 * area * f->head)) / (2.0 * area);
 }
 
 /* The steady temperatures (Tt, Tr, To) at speed w with frictions rr, rt. */
@@ -310,20 +320,20 @@ typedef struct {
 } run_t;
 
 /* The flow held through the step: at Q constant, dA/dt = -wA Q^2 is linear
- * in time, and w follows A (speed_for); the integral of w^2 is the
+ * in time, and w follows A (speed_at); the integral of w^2 is the
  * trapezoid between the two ends. The caller has the speed w_end at A =
  * end_area (its test whether the flow can be held), which is the end's
  * speed whenever the step ends there: then it is not taken again. */
 static inline run_t held_flow(const pump_t *p, double area0, double q, double out, double wa,
-                              double end_area, double w_end) {
+                              const flow_terms_t *f, double end_area, double w_end) {
   const double seconds = p->step_s, fall = wa * q * q, margin = area0 - p->area_limit;
   run_t r = {.seconds = seconds, .area = area0 - fall * seconds, .out = out};
   if (fall * seconds >= margin) { /* then fall > 0: margin > 0 for a pump that runs */
     r.seconds = margin / fall;
     r.area = p->area_limit;
   }
-  const double w0 = speed_for(p, area0, q);
-  r.speed = r.area == end_area ? w_end : speed_for(p, r.area, q);
+  const double w0 = speed_at(f, area0);
+  r.speed = r.area == end_area ? w_end : speed_at(f, r.area);
   r.w2_dt = 0.5 * (w0 * w0 + r.speed * r.speed) * r.seconds;
   return r;
 }
@@ -377,8 +387,9 @@ static inline void pump_step(const pump_t *p, double *x, const double *theta, do
   const double q = out + p->leak_m3s > 0.0 ? out + p->leak_m3s : 0.0; /* Q = Qout + QLeak */
   const double end = area0 - theta[P_WA] * q * q * p->step_s;
   const double end_area = end > p->area_limit ? end : p->area_limit;
-  const double w_end = speed_for(p, end_area, q);
-  const run_t r = w_end <= wlim ? held_flow(p, area0, q, out, theta[P_WA], end_area, w_end)
+  const flow_terms_t f = flow_terms(p, q);
+  const double w_end = speed_at(&f, end_area);
+  const run_t r = w_end <= wlim ? held_flow(p, area0, q, out, theta[P_WA], &f, end_area, w_end)
                                 : flat_out(p, area0, wlim, theta[P_WA]);
   const double gr = theta[P_WRADIAL] * r.w2_dt, gt = theta[P_WTHRUST] * r.w2_dt;
   x[S_AREA] = r.area;
