@@ -600,19 +600,124 @@ static void set_leak_integrator(rc_system_t *sys, const integrator_case_t *c) {
   }
 }
 
-/* Whole missions of every pattern for all particles, each integrator free
- * running (errors compound as they would in a rollout), compared with CVODE
- * at rel 1e-10 / abs 1e-14, over the leak areas of every boost_leak unit. */
+#define INTEGRATOR_CASES 16
+
+/* The largest error over every boost_leak unit's leak areas of `b` against
+ * the reference `a`, absolute and as a share of that unit's A_L,max. */
+static void leak_errors(const rc_system_t *sys, const rc_particles_t *a, const rc_particles_t *b,
+                        double *worst, double *worst_relative) {
+  for (size_t u = 0; u < sys->units; u++) {
+    if (rc_system_unit_kind(sys, u) != &rc_kind_boost_leak) {
+      continue;
+    }
+    const size_t d = sys->unit[u].state_dim;
+    const double cap = rc_boost_leak_get(&sys->unit[u].model).engine.max_leak_area_m2;
+    for (size_t i = 0; i < a->count; i++) {
+      const double e = fabs(b->state[d][i] - a->state[d][i]);
+      *worst = e > *worst ? e : *worst;
+      *worst_relative = e / cap > *worst_relative ? e / cap : *worst_relative;
+    }
+  }
+}
+
+/* Case c's whole missions of every pattern, free running (errors compound
+ * as in a rollout) against the reference `ref`: its worst leak errors. */
+static rc_status_t integrator_error(rc_powerchain_t *ref, rc_powerchain_t *pc,
+                                    const rc_particles_t *root, rc_particles_t *a,
+                                    rc_particles_t *b, const rc_mission_t *m, double *worst,
+                                    double *worst_relative) {
+  const rc_system_t *sys = rc_powerchain_system(ref);
+  *worst = *worst_relative = 0.0;
+  for (int k = 0; k < 10; k++) {
+    rc_particles_copy(a, root);
+    rc_particles_copy(b, root);
+    for (size_t t = 0; t < m->steps; t++) {
+      const int cfg = pattern_config(sys, k, t);
+      if (cfg < 0) {
+        continue;
+      }
+      rc_status_t st = rc_powerchain_transition(ref, a, a, (size_t)cfg, &m->demand[t]);
+      st = st ? st : rc_powerchain_transition(pc, b, b, (size_t)cfg, &m->demand[t]);
+      if (st != RC_OK) {
+        return st;
+      }
+      leak_errors(sys, a, b, worst, worst_relative);
+    }
+  }
+  return RC_OK;
+}
+
+/* The generator groups' transitions alone (rc_powerchain_step_group, the
+ * leak ODE of every running unit over the whole set), from the reference's
+ * states along the same missions: at each group transition every case
+ * steps a copy `scratch` of it in turn, `rounds` times, the first case
+ * rotating round by round, so that the machine's load falls on all alike.
+ * seconds[c * rounds + r]: case c's total in round r. */
+static rc_status_t integrator_times(rc_powerchain_t *ref, rc_powerchain_t *const *pc,
+                                    size_t cases, const rc_particles_t *root, rc_particles_t *a,
+                                    rc_particles_t *scratch, const rc_mission_t *m,
+                                    unsigned rounds, double *seconds, size_t *group_steps) {
+  const rc_system_t *sys = rc_powerchain_system(ref);
+  memset(seconds, 0, cases * rounds * sizeof *seconds);
+  *group_steps = 0;
+  for (int k = 0; k < 10; k++) {
+    rc_particles_copy(a, root);
+    for (size_t t = 0; t < m->steps; t++) {
+      const int cfg = pattern_config(sys, k, t);
+      if (cfg < 0) {
+        continue;
+      }
+      for (size_t g = 0; g < sys->groups; g++) {
+        const unsigned subset = sys->configuration[cfg].subset[g];
+        if (sys->group[g].kind != &rc_kind_boost_leak || subset == 0) {
+          continue;
+        }
+        ++*group_steps;
+        for (unsigned r = 0; r < rounds; r++) {
+          for (size_t i = 0; i < cases; i++) {
+            const size_t c = (i + r) % cases;
+            rc_particles_copy(scratch, a);
+            const double t0 = app_monotonic_s();
+            const rc_status_t st = rc_powerchain_step_group(pc[c], scratch, g, subset,
+                                                            &m->demand[t]);
+            seconds[c * rounds + r] += app_monotonic_s() - t0;
+            if (st != RC_OK) {
+              return st;
+            }
+          }
+        }
+      }
+      const rc_status_t st = rc_powerchain_transition(ref, a, a, (size_t)cfg, &m->demand[t]);
+      if (st != RC_OK) {
+        return st;
+      }
+    }
+  }
+  return RC_OK;
+}
+
+static double median_of(double *x, size_t n) {
+  qsort(x, n, sizeof *x, compare_doubles);
+  return n % 2 ? x[n / 2] : 0.5 * (x[n / 2 - 1] + x[n / 2]);
+}
+
+/* One row per case: its worst leak error over whole missions against CVODE
+ * at rel 1e-10 / abs 1e-14, the median over rounds of its time per
+ * generator-group transition, and the median over rounds of its round's
+ * time over the first case's (CVODE at the defaults) in the same round. */
 static int run_integrators(const options_t *o, const rc_scenario_t *s, const rc_mission_t *m) {
   static const integrator_case_t cases[] = {
       {"CVODE (defaults)", RC_INTEGRATOR_CVODE, 1, RC_LEAK_INTEGRATOR_CVODE, 0, 0},
       {"DP54 (defaults)", RC_INTEGRATOR_CVODE, 1, RC_LEAK_INTEGRATOR_DP54, 0, 0},
+      {"DP54, rel 1e-5 abs 1e-9", RC_INTEGRATOR_CVODE, 1, RC_LEAK_INTEGRATOR_DP54, 1e-5, 1e-9},
       {"DP54, rel 1e-8 abs 1e-12", RC_INTEGRATOR_CVODE, 1, RC_LEAK_INTEGRATOR_DP54, 1e-8, 1e-12},
       {"RK4, 2 steps", RC_INTEGRATOR_RK4, 2, RC_LEAK_INTEGRATOR_CVODE, 0, 0},
       {"RK4, 4 steps", RC_INTEGRATOR_RK4, 4, RC_LEAK_INTEGRATOR_CVODE, 0, 0},
       {"RK4, 8 steps", RC_INTEGRATOR_RK4, 8, RC_LEAK_INTEGRATOR_CVODE, 0, 0},
       {"RK4, 16 steps", RC_INTEGRATOR_RK4, 16, RC_LEAK_INTEGRATOR_CVODE, 0, 0},
   };
+  enum { CASES = sizeof cases / sizeof cases[0] };
+  _Static_assert(CASES <= INTEGRATOR_CASES, "room for every case");
   const rc_system_t *sys = &s->system;
   size_t leaks = 0;
   for (size_t u = 0; u < sys->units; u++) {
@@ -623,18 +728,29 @@ static int run_integrators(const options_t *o, const rc_scenario_t *s, const rc_
     return 0;
   }
   const size_t n = o->particles[0];
-  static rc_system_t tight;
+  const unsigned rounds = o->repeats;
+  static rc_system_t tight, variant[CASES];
   static const integrator_case_t reference = {"reference", RC_INTEGRATOR_CVODE, 1,
                                                RC_LEAK_INTEGRATOR_CVODE, 1e-10, 1e-14};
   tight = *sys;
   set_leak_integrator(&tight, &reference); /* CVODE whichever the default is */
   const size_t bytes = rc_particles_bytes(sys, n);
   rc_powerchain_t *ref = rc_powerchain_create(&tight, n);
+  rc_powerchain_t *pc[CASES] = {0};
   void *mem[3] = {malloc(bytes), malloc(bytes), malloc(bytes)};
-  int rc = 0;
-  if (!ref || !mem[0] || !mem[1] || !mem[2]) {
+  static double seconds[INTEGRATOR_CASES * MAX_REPEATS];
+  int rc = ref && mem[0] && mem[1] && mem[2] ? 0 : APP_EXIT_FAILURE;
+  for (size_t c = 0; rc == 0 && c < CASES; c++) {
+    variant[c] = *sys;
+    set_leak_integrator(&variant[c], &cases[c]);
+    pc[c] = rc_powerchain_create(&variant[c], n);
+    rc = pc[c] ? 0 : APP_EXIT_FAILURE;
+    if (rc == 0) {
+      rc_powerchain_set_integrator(pc[c], cases[c].kind, cases[c].substeps);
+    }
+  }
+  if (rc != 0) {
     fprintf(stderr, "%s: cannot reserve memory for %zu particles\n", prog, n);
-    rc = APP_EXIT_FAILURE;
   }
   rc_particles_t root, a, b;
   rc_rng_t rng;
@@ -646,64 +762,37 @@ static int run_integrators(const options_t *o, const rc_scenario_t *s, const rc_
     fprintf(stderr, "%s: cannot sample %zu particles\n", prog, n);
     rc = APP_EXIT_FAILURE;
   }
+  size_t group_steps = 0;
+  rc_status_t st = RC_OK;
   if (rc == 0) {
-    printf("reconf-bench --integrators: %zu particles, 10 missions of %zu steps (the fallback "
-           "and 9 cycles through the allowed configurations), %zu leak areas\n",
-           n, m->steps, leaks);
-    printf("%-32s %18s %16s %14s\n", "integrator", "max_leak_error_m2", "of_A_max",
-           "us/transition");
+    st = integrator_times(ref, pc, CASES, &root, &a, &b, m, rounds, seconds, &group_steps);
   }
-  static rc_system_t variant;
-  for (size_t c = 0; rc == 0 && c < sizeof cases / sizeof cases[0]; c++) {
-    variant = *sys;
-    set_leak_integrator(&variant, &cases[c]);
-    rc_powerchain_t *pc = rc_powerchain_create(&variant, n);
-    if (pc == NULL) {
-      fprintf(stderr, "%s: cannot create the power chain for %s\n", prog, cases[c].name);
-      rc = APP_EXIT_FAILURE;
-      break;
+  if (rc == 0 && st == RC_OK) {
+    printf("reconf-bench --integrators: %zu particles, 10 missions of %zu steps (the fallback "
+           "and 9 cycles through the allowed configurations), %zu leak areas; %zu generator-"
+           "group transitions timed alone, the cases in turn, median of %u rounds\n",
+           n, m->steps, leaks, group_steps, rounds);
+    printf("%-32s %18s %10s %16s %10s\n", "integrator", "max_leak_error_m2", "of_A_max",
+           "us/group_step", "x_CVODE");
+  }
+  for (size_t c = 0; rc == 0 && st == RC_OK && c < CASES; c++) {
+    double worst, worst_relative, per_round[MAX_REPEATS], ratio[MAX_REPEATS];
+    st = integrator_error(ref, pc[c], &root, &a, &b, m, &worst, &worst_relative);
+    for (unsigned r = 0; r < rounds; r++) {
+      per_round[r] = 1e6 * seconds[c * rounds + r] / (double)(group_steps ? group_steps : 1);
+      ratio[r] = seconds[c * rounds + r] / seconds[r];
     }
-    rc_powerchain_set_integrator(pc, cases[c].kind, cases[c].substeps);
-    double worst = 0.0, worst_relative = 0.0, seconds = 0.0;
-    size_t transitions = 0;
-    for (int k = 0; rc == 0 && k < 10; k++) {
-      rc_particles_copy(&a, &root);
-      rc_particles_copy(&b, &root);
-      for (size_t t = 0; rc == 0 && t < m->steps; t++) {
-        const int cfg = pattern_config(sys, k, t);
-        if (cfg < 0) {
-          continue;
-        }
-        rc_status_t st = rc_powerchain_transition(ref, &a, &a, (size_t)cfg, &m->demand[t]);
-        double t0 = app_monotonic_s();
-        st = st ? st : rc_powerchain_transition(pc, &b, &b, (size_t)cfg, &m->demand[t]);
-        seconds += app_monotonic_s() - t0;
-        transitions++;
-        if (st != RC_OK) {
-          fprintf(stderr, "%s: %s failed: %s\n", prog, cases[c].name, rc_strerror(st));
-          rc = APP_EXIT_FAILURE;
-          break;
-        }
-        for (size_t u = 0; u < sys->units; u++) {
-          if (rc_system_unit_kind(sys, u) != &rc_kind_boost_leak) {
-            continue;
-          }
-          const size_t d = sys->unit[u].state_dim;
-          for (size_t i = 0; i < n; i++) {
-            const double e = fabs(b.state[d][i] - a.state[d][i]);
-            const double rel =
-                e / rc_boost_leak_get(&sys->unit[u].model).engine.max_leak_area_m2;
-            worst = e > worst ? e : worst;
-            worst_relative = rel > worst_relative ? rel : worst_relative;
-          }
-        }
-      }
+    if (st == RC_OK) {
+      printf("%-32s %18.3e %10.2e %16.1f %10.3f\n", cases[c].name, worst, worst_relative,
+             median_of(per_round, rounds), median_of(ratio, rounds));
     }
-    if (rc == 0) {
-      printf("%-32s %18.3e %16.2e %14.1f\n", cases[c].name, worst, worst_relative,
-             transitions ? 1e6 * seconds / (double)transitions : 0.0);
-    }
-    rc_powerchain_destroy(pc);
+  }
+  if (st != RC_OK) {
+    fprintf(stderr, "%s: an integrator failed: %s\n", prog, rc_strerror(st));
+    rc = APP_EXIT_FAILURE;
+  }
+  for (size_t c = 0; c < CASES; c++) {
+    rc_powerchain_destroy(pc[c]);
   }
   rc_powerchain_destroy(ref);
   free(mem[0]);
