@@ -600,8 +600,6 @@ static void set_leak_integrator(rc_system_t *sys, const integrator_case_t *c) {
   }
 }
 
-#define INTEGRATOR_CASES 16
-
 /* The largest error over every boost_leak unit's leak areas of `b` against
  * the reference `a`, absolute and as a share of that unit's A_L,max. */
 static void leak_errors(const rc_system_t *sys, const rc_particles_t *a, const rc_particles_t *b,
@@ -651,14 +649,15 @@ static rc_status_t integrator_error(rc_powerchain_t *ref, rc_powerchain_t *pc,
  * leak ODE of every running unit over the whole set), from the reference's
  * states along the same missions: at each group transition every case
  * steps a copy `scratch` of it in turn, `rounds` times, the first case
- * rotating round by round, so that the machine's load falls on all alike.
- * seconds[c * rounds + r]: case c's total in round r. */
+ * rotating round by round. seconds[(c * capacity + i) * rounds + r]: case
+ * c's time at group transition i in round r; *group_steps of them
+ * (at most `capacity`). */
 static rc_status_t integrator_times(rc_powerchain_t *ref, rc_powerchain_t *const *pc,
                                     size_t cases, const rc_particles_t *root, rc_particles_t *a,
                                     rc_particles_t *scratch, const rc_mission_t *m,
-                                    unsigned rounds, double *seconds, size_t *group_steps) {
+                                    unsigned rounds, size_t capacity, double *seconds,
+                                    size_t *group_steps) {
   const rc_system_t *sys = rc_powerchain_system(ref);
-  memset(seconds, 0, cases * rounds * sizeof *seconds);
   *group_steps = 0;
   for (int k = 0; k < 10; k++) {
     rc_particles_copy(a, root);
@@ -667,20 +666,20 @@ static rc_status_t integrator_times(rc_powerchain_t *ref, rc_powerchain_t *const
       if (cfg < 0) {
         continue;
       }
-      for (size_t g = 0; g < sys->groups; g++) {
+      for (size_t g = 0; g < sys->groups && *group_steps < capacity; g++) {
         const unsigned subset = sys->configuration[cfg].subset[g];
         if (sys->group[g].kind != &rc_kind_boost_leak || subset == 0) {
           continue;
         }
-        ++*group_steps;
+        const size_t i = (*group_steps)++;
         for (unsigned r = 0; r < rounds; r++) {
-          for (size_t i = 0; i < cases; i++) {
-            const size_t c = (i + r) % cases;
+          for (size_t q = 0; q < cases; q++) {
+            const size_t c = (q + r) % cases;
             rc_particles_copy(scratch, a);
             const double t0 = app_monotonic_s();
             const rc_status_t st = rc_powerchain_step_group(pc[c], scratch, g, subset,
                                                             &m->demand[t]);
-            seconds[c * rounds + r] += app_monotonic_s() - t0;
+            seconds[(c * capacity + i) * rounds + r] = app_monotonic_s() - t0;
             if (st != RC_OK) {
               return st;
             }
@@ -701,10 +700,22 @@ static double median_of(double *x, size_t n) {
   return n % 2 ? x[n / 2] : 0.5 * (x[n / 2 - 1] + x[n / 2]);
 }
 
+/* Case c's time summed over the group transitions, each transition's the
+ * median of its rounds: a time slice lost to another process lands in one
+ * round of one transition and moves no median. */
+static double summed_medians(double *seconds, size_t c, size_t capacity, size_t group_steps,
+                             unsigned rounds) {
+  double sum = 0.0;
+  for (size_t i = 0; i < group_steps; i++) {
+    sum += median_of(seconds + (c * capacity + i) * rounds, rounds);
+  }
+  return sum;
+}
+
 /* One row per case: its worst leak error over whole missions against CVODE
- * at rel 1e-10 / abs 1e-14, the median over rounds of its time per
- * generator-group transition, and the median over rounds of its round's
- * time over the first case's (CVODE at the defaults) in the same round. */
+ * at rel 1e-10 / abs 1e-14, its time per generator-group transition (each
+ * transition's median over the rounds, averaged) and that time over the
+ * first case's (CVODE at the defaults). */
 static int run_integrators(const options_t *o, const rc_scenario_t *s, const rc_mission_t *m) {
   static const integrator_case_t cases[] = {
       {"CVODE (defaults)", RC_INTEGRATOR_CVODE, 1, RC_LEAK_INTEGRATOR_CVODE, 0, 0},
@@ -717,7 +728,6 @@ static int run_integrators(const options_t *o, const rc_scenario_t *s, const rc_
       {"RK4, 16 steps", RC_INTEGRATOR_RK4, 16, RC_LEAK_INTEGRATOR_CVODE, 0, 0},
   };
   enum { CASES = sizeof cases / sizeof cases[0] };
-  _Static_assert(CASES <= INTEGRATOR_CASES, "room for every case");
   const rc_system_t *sys = &s->system;
   size_t leaks = 0;
   for (size_t u = 0; u < sys->units; u++) {
@@ -738,8 +748,9 @@ static int run_integrators(const options_t *o, const rc_scenario_t *s, const rc_
   rc_powerchain_t *ref = rc_powerchain_create(&tight, n);
   rc_powerchain_t *pc[CASES] = {0};
   void *mem[3] = {malloc(bytes), malloc(bytes), malloc(bytes)};
-  static double seconds[INTEGRATOR_CASES * MAX_REPEATS];
-  int rc = ref && mem[0] && mem[1] && mem[2] ? 0 : APP_EXIT_FAILURE;
+  const size_t capacity = 10 * m->steps * sys->groups;
+  double *seconds = malloc(CASES * capacity * rounds * sizeof *seconds);
+  int rc = ref && mem[0] && mem[1] && mem[2] && seconds ? 0 : APP_EXIT_FAILURE;
   for (size_t c = 0; rc == 0 && c < CASES; c++) {
     variant[c] = *sys;
     set_leak_integrator(&variant[c], &cases[c]);
@@ -765,26 +776,26 @@ static int run_integrators(const options_t *o, const rc_scenario_t *s, const rc_
   size_t group_steps = 0;
   rc_status_t st = RC_OK;
   if (rc == 0) {
-    st = integrator_times(ref, pc, CASES, &root, &a, &b, m, rounds, seconds, &group_steps);
+    st = integrator_times(ref, pc, CASES, &root, &a, &b, m, rounds, capacity, seconds,
+                          &group_steps);
   }
   if (rc == 0 && st == RC_OK) {
     printf("reconf-bench --integrators: %zu particles, 10 missions of %zu steps (the fallback "
            "and 9 cycles through the allowed configurations), %zu leak areas; %zu generator-"
-           "group transitions timed alone, the cases in turn, median of %u rounds\n",
+           "group transitions timed alone, the cases in turn, each the median of %u rounds\n",
            n, m->steps, leaks, group_steps, rounds);
     printf("%-32s %18s %10s %16s %10s\n", "integrator", "max_leak_error_m2", "of_A_max",
            "us/group_step", "x_CVODE");
   }
+  const double cvode_total =
+      rc == 0 && st == RC_OK ? summed_medians(seconds, 0, capacity, group_steps, rounds) : 1.0;
   for (size_t c = 0; rc == 0 && st == RC_OK && c < CASES; c++) {
-    double worst, worst_relative, per_round[MAX_REPEATS], ratio[MAX_REPEATS];
+    double worst, worst_relative;
     st = integrator_error(ref, pc[c], &root, &a, &b, m, &worst, &worst_relative);
-    for (unsigned r = 0; r < rounds; r++) {
-      per_round[r] = 1e6 * seconds[c * rounds + r] / (double)(group_steps ? group_steps : 1);
-      ratio[r] = seconds[c * rounds + r] / seconds[r];
-    }
+    const double total = summed_medians(seconds, c, capacity, group_steps, rounds);
     if (st == RC_OK) {
-      printf("%-32s %18.3e %10.2e %16.1f %10.3f\n", cases[c].name, worst, worst_relative,
-             median_of(per_round, rounds), median_of(ratio, rounds));
+      printf("%-32s %18.3e %10.2e %16.2f %10.3f\n", cases[c].name, worst, worst_relative,
+             1e6 * total / (double)(group_steps ? group_steps : 1), total / cvode_total);
     }
   }
   if (st != RC_OK) {
@@ -798,6 +809,7 @@ static int run_integrators(const options_t *o, const rc_scenario_t *s, const rc_
   free(mem[0]);
   free(mem[1]);
   free(mem[2]);
+  free(seconds);
   return rc;
 }
 

@@ -46,11 +46,6 @@ static const rk_pair_t dormand_prince = {
 /* A step that lands on the kink ends it once the entry is within LANDED
  * times its error tolerance below it; else the next step lands again. */
 #define LANDED 100.0
-/* The first step: the local error of a step that moves A by x (A_c + A)
- * (the rate's length scale in A) is about (A_c + A) x^(p + 1) for a pair
- * of order p; the step moves A by x = FIRST_FRACTION (tolerance / (A_c +
- * A))^(1/4), the same root as the step-size rule's. */
-#define FIRST_FRACTION 1.0
 /* An entry still active after this many rounds fails the call (CVODE's own
  * limit is 20000 steps; the leak ODE takes tens). */
 #define MAX_ROUNDS 5000
@@ -165,24 +160,21 @@ static inline double landing_step(double a, double rate, double slope, double ki
   return reaches ? root : INFINITY;
 }
 
-/* The first step of every entry (see FIRST_FRACTION) and its saturation
- * kink (with no slope known yet, the landing is Euler's). */
-static void first_steps(leak_rk_t *rk, const leak_kernel_t *kernel, double duration_s,
-                        double rel_tol, double abs_tol) {
+/* The first step of every entry: the whole duration, cut to land on its
+ * saturation kink (with no slope known yet, the landing is Euler's). Within
+ * a mission step most leaks move little enough that one step of the whole
+ * duration passes the error test; an entry whose first step fails is
+ * rejected once, and the step-size rule sizes its next from the estimate. */
+static void first_steps(leak_rk_t *rk, const leak_kernel_t *kernel, double duration_s) {
   size_t j = 0;
   for (size_t b = 0; b < rk->blocks; b++) {
-    const double critical = 1.0 / kernel[b].inv_critical_leak_m2;
     for (const size_t end = rk->block_end[b]; j < end; j++) {
-      const double scale = critical + fabs(rk->a[j]);
-      const double x = FIRST_FRACTION * sqrt(sqrt((abs_tol + rel_tol * fabs(rk->a[j])) / scale));
-      const double rate = rk->k[0][j];
-      const double h = rate * duration_s > x * scale ? x * scale / rate : duration_s;
       const double kink = kernel_saturation_leak(&kernel[b], rk->share_kw[j]);
       rk->kink[j] = kink > rk->a[j] ? kink : INFINITY;
       rk->slope[j] = 0.0;
-      const double land = landing_step(rk->a[j], rate, 0.0, rk->kink[j]);
-      rk->landing[j] = land < h ? 1.0 : 0.0;
-      rk->h[j] = land < h ? land : h;
+      const double land = landing_step(rk->a[j], rk->k[0][j], 0.0, rk->kink[j]);
+      rk->landing[j] = land < duration_s ? 1.0 : 0.0;
+      rk->h[j] = land < duration_s ? land : duration_s;
     }
   }
 }
@@ -342,7 +334,7 @@ rc_status_t leak_rk_integrate(leak_rk_t *rk, const leak_kernel_t *kernel, size_t
     return RC_OK;
   }
   evaluate(rk, kernel, rk->a, rk->k[0]);
-  first_steps(rk, kernel, duration_s, rel_tol, abs_tol);
+  first_steps(rk, kernel, duration_s);
   while (n > 0) {
     if (++*rounds > MAX_ROUNDS) {
       return RC_E_SOLVER;
