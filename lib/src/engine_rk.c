@@ -154,10 +154,12 @@ static size_t pack(leak_rk_t *rk, const leak_kernel_t *kernel, size_t blocks,
 static inline double landing_step(double a, double rate, double slope, double kink) {
   const double distance = kink - a;
   const double disc = rate * rate + 2.0 * rate * slope * distance;
-  /* Computed whatever the case, then chosen: a select, not a branch. */
+  /* Computed whatever the case, then chosen by selects of doubles: GCC
+   * vectorises those, and not an int mask of the three tests. */
   const double root = 2.0 * distance / (rate + sqrt(disc > 0.0 ? disc : 0.0));
-  const int reaches = (distance > 0.0) & (rate > 0.0) & (disc > 0.0);
-  return reaches ? root : INFINITY;
+  double step = disc > 0.0 ? root : INFINITY;
+  step = rate > 0.0 ? step : INFINITY;
+  return distance > 0.0 ? step : INFINITY;
 }
 
 /* The first step of every entry: the whole duration, cut to land on its
@@ -224,70 +226,80 @@ static void error_estimates(leak_rk_t *rk, size_t n) {
   }
 }
 
-/* Step 3 for the entries [from, to) of one block: accept or reject every
- * step and size the next one. Every choice is a select and every store
- * unconditional, so that the compiler vectorises the loop. Returns how
- * many entries finished (reached the duration or A_L,max). */
-static size_t control_block(leak_rk_t *rk, size_t from, size_t to, double cap,
-                            double duration_s, double rel_tol, double abs_tol) {
-  double *restrict a = rk->a, *restrict t = rk->t, *restrict h = rk->h;
-  double *restrict kink = rk->kink, *restrict slope = rk->slope;
-  double *restrict landing = rk->landing, *restrict k0 = rk->k[0];
-  const double *restrict a_new = rk->y, *restrict err = rk->sum;
-  const double *restrict last = rk->k[rk->pair->stages - 1];
-  size_t finished = 0;
-  for (size_t j = from; j < to; j++) {
+/* Step 3 for the n entries of one block: accept or reject every
+ * step and size the next one, and mark the entries that finished (reached
+ * the duration or A_L,max) with t = -1. Every choice is a select and every
+ * store unconditional, so that the compiler vectorises the loop; it counts
+ * nothing (a count of the finished ones kept GCC from vectorising it). */
+typedef struct {
+  double cap, duration_s, rel_tol, abs_tol;
+} control_limits_t;
+
+/* The arrays are restrict parameters, not locals copied from rk: GCC takes
+ * restrict from parameters only, and without it the loop's ten arrays are
+ * more than it checks for overlap at run time, so it did not vectorise. */
+static void control_block(size_t n, const control_limits_t *lim, double *restrict a,
+                          double *restrict t, double *restrict h, double *restrict kink,
+                          double *restrict slope, double *restrict landing,
+                          double *restrict k0, const double *restrict a_new,
+                          const double *restrict err, const double *restrict last) {
+  const double cap = lim->cap, duration_s = lim->duration_s;
+  const double rel_tol = lim->rel_tol, abs_tol = lim->abs_tol;
+  for (size_t j = 0; j < n; j++) {
     /* Every load first and unconditional: a load under a condition could
      * trap, and the compiler would not vectorise. */
     const double a0 = a[j], a1 = a_new[j], f0 = k0[j], f1 = last[j];
     const double t0 = t[j], step = h[j], kink0 = kink[j], slope0 = slope[j];
-    const int was_landing = landing[j] != 0.0;
+    const double landing0 = landing[j];
+    /* Every test is a comparison of doubles chosen on directly: with int
+     * flags between them GCC found no vector type for the loop. */
     const double big = fabs(a0) > fabs(a1) ? fabs(a0) : fabs(a1);
     const double tol = abs_tol + rel_tol * big;
-    const double r = fabs(err[j]) / tol;
-    const int ok = r <= 1.0;
+    const double r = fabs(err[j]) / tol; /* accepted: r <= 1 */
     /* SAFETY r^(-1/4), clamped; r = 0 grows most, a NaN r shrinks. */
     const double raw = SAFETY / sqrt(sqrt(r));
-    const double ceiling = ok ? GROW : 1.0;
-    double factor = ((raw < SHRINK) | (raw != raw)) ? SHRINK : raw;
+    const double ceiling = r <= 1.0 ? GROW : 1.0;
+    double factor = raw >= SHRINK ? raw : SHRINK;
     factor = factor > ceiling ? ceiling : factor;
-    /* The accepted state: time, rate slope dF/dA, leak, rate, kink. */
+    /* The accepted state: time, rate slope dF/dA, leak, rate, kink (passed
+     * once a landing step ended close enough below it). */
     const double t1 = step >= duration_s - t0 ? duration_s : t0 + step;
     const double moved = a1 - a0;
     const double slope1 = moved != 0.0 ? (f1 - f0) / moved : 0.0;
-    const int landed = was_landing & (kink0 - a1 <= LANDED * tol);
-    const double tn = ok ? t1 : t0;
-    const double an = ok ? a1 : a0;
-    const double kn = ok ? f1 : f0;
-    const double sn = ok ? slope1 : slope0;
-    const double kinkn = ok & landed ? INFINITY : kink0;
+    double kink1 = kink0 - a1 <= LANDED * tol ? INFINITY : kink0;
+    kink1 = landing0 != 0.0 ? kink1 : kink0;
+    const double tn = r <= 1.0 ? t1 : t0;
+    const double an = r <= 1.0 ? a1 : a0;
+    const double kn = r <= 1.0 ? f1 : f0;
+    const double sn = r <= 1.0 ? slope1 : slope0;
+    const double kinkn = r <= 1.0 ? kink1 : kink0;
     /* The next step: the rule's, cut to end at the duration or on the kink. */
     const double left = duration_s - tn;
     double next = step * factor;
     next = next < left ? next : left;
     const double land = landing_step(an, kn, sn, kinkn);
-    const int done = (left <= 0.0) | (ok & (an >= cap));
+    const double capped = r <= 1.0 ? an : -INFINITY; /* an accepted step at A_L,max */
     a[j] = an;
     k0[j] = kn;
     slope[j] = sn;
     kink[j] = kinkn;
     landing[j] = land < next ? 1.0 : 0.0;
     h[j] = land < next ? land : next;
-    t[j] = done ? -1.0 : tn; /* the mark compaction looks for */
-    finished += (size_t)done;
+    /* the mark compaction looks for */
+    t[j] = left <= 0.0 ? -1.0 : (capped >= cap ? -1.0 : tn);
   }
-  return finished;
 }
 
-static size_t control(leak_rk_t *rk, const leak_kernel_t *kernel, double duration_s,
-                      double rel_tol, double abs_tol) {
-  size_t finished = 0, from = 0;
+static void control(leak_rk_t *rk, const leak_kernel_t *kernel, double duration_s,
+                    double rel_tol, double abs_tol) {
+  size_t j = 0;
   for (size_t b = 0; b < rk->blocks; b++) {
-    finished += control_block(rk, from, rk->block_end[b], kernel[b].p->max_leak_area_m2,
-                              duration_s, rel_tol, abs_tol);
-    from = rk->block_end[b];
+    const control_limits_t lim = {kernel[b].p->max_leak_area_m2, duration_s, rel_tol, abs_tol};
+    control_block(rk->block_end[b] - j, &lim, rk->a + j, rk->t + j, rk->h + j, rk->kink + j,
+                  rk->slope + j, rk->landing + j, rk->k[0] + j, rk->y + j, rk->sum + j,
+                  rk->k[rk->pair->stages - 1] + j);
+    j = rk->block_end[b];
   }
-  return finished;
 }
 
 /* Step 4: the finished entries' results out, the rest packed down in order. */
@@ -341,9 +353,8 @@ rc_status_t leak_rk_integrate(leak_rk_t *rk, const leak_kernel_t *kernel, size_t
     }
     stages(rk, kernel, n);
     error_estimates(rk, n);
-    if (control(rk, kernel, duration_s, rel_tol, abs_tol) > 0) {
-      n = compact(rk, n);
-    }
+    control(rk, kernel, duration_s, rel_tol, abs_tol);
+    n = compact(rk, n);
   }
   for (size_t p = 0; p < moved; p++) {
     leak_m2[rk->moved[p]] = rk->result[rk->moved[p]];
