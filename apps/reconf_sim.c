@@ -14,6 +14,7 @@
 #include "app_common.h"
 #include "app_options.h"
 #include "daemon_link.h"
+#include "reconf/kinds_builtin.h"
 #include "reconf/reconf.h"
 
 static const char *prog = "reconf-sim";
@@ -31,6 +32,9 @@ static const char *const particle_set_names[] = {"random", "sobol", NULL};
  * main; the objectives' names are app_objective_names). */
 static const char *const rollout_names[] = {"uniform", "feasible", "standard", "balanced", NULL};
 static const char *const integrator_names[] = {"cvode", "rk4", NULL};
+/* --leak-integrator: "default" leaves every boost_leak unit's as the
+ * library sets it; the others are rc_leak_integrator_t + 1. */
+static const char *const leak_integrator_names[] = {"default", "cvode", "dp54", NULL};
 
 typedef struct {
   app_shared_options_t shared; /* first: --scenario, --seed, --memory-mib */
@@ -45,6 +49,7 @@ typedef struct {
   int rollout;                 /* rc_rollout_policy_t */
   int objective;               /* rc_objective_t */
   int rollout_integrator;      /* rc_integrator_kind_t */
+  int leak_integrator;         /* leak_integrator_names */
   unsigned rk4_substeps;
   unsigned threads;            /* root-parallel searches of the planner */
   int demand_model;            /* rc_demand_model_t */
@@ -290,6 +295,11 @@ static const app_option_t option_table[] = {
     {.name = "rollout-integrator", .metavar = "NAME", .kind = APP_OPT_CHOICE,
      .offset = OPT(rollout_integrator), .choices = integrator_names, .def = "cvode",
      .help = "leak ODE in rollouts: %C"},
+    {.name = "leak-integrator", .metavar = "NAME", .kind = APP_OPT_CHOICE,
+     .offset = OPT(leak_integrator), .choices = leak_integrator_names, .def = "default",
+     .help = "the leak ODE's integrator everywhere it is exact (the tree,\n"
+             "the rollouts' CVODE and the replay): %C\n"
+             "(default: the library's, docs/performance.md)"},
     {.name = "rk4-substeps", .metavar = "N", .kind = APP_OPT_UNSIGNED, .offset = OPT(rk4_substeps),
      .umin = 1, .umax = 1000, .def = "4", .help = "RK4 steps per mission step, %R"},
     {.name = "threads", .metavar = "T", .kind = APP_OPT_UNSIGNED, .offset = OPT(threads),
@@ -542,6 +552,18 @@ static int dump_scenario(const rc_scenario_t *scenario) {
 }
 
 /* Each built-in kind's key table, from its table (docs/scenario.md). */
+/* --leak-integrator: every boost_leak unit's engine integrates its leak
+ * with the one named (0, "default": as the library set it). */
+static void set_leak_integrator(rc_system_t *sys, int choice) {
+  for (size_t u = 0; choice > 0 && u < sys->units; u++) {
+    if (rc_system_unit_kind(sys, u) == &rc_kind_boost_leak) {
+      rc_boost_leak_t b = rc_boost_leak_get(&sys->unit[u].model);
+      b.engine.integrator = (rc_leak_integrator_t)(choice - 1);
+      rc_boost_leak_set(&sys->unit[u].model, &b);
+    }
+  }
+}
+
 static int print_kind_keys(void) {
   rc_kinds_t kinds;
   rc_kinds_builtin(&kinds);
@@ -1042,14 +1064,16 @@ static void evaluation_settings(FILE *f, const options_t *o, const rc_scenario_t
           " monitor=%s particles=%zu iterations=%llu deadline_ms=%.17g rollout=%s"
           " rollout_particles=%zu exploration=%.17g exact_margin=%.17g objective=%s"
           " change_penalty=%.17g improve_kicks=%u improve_kick_share=%.17g"
-          " improve_min_kicks=%u memory_mib=%.17g rollout_integrator=%s rk4_substeps=%u"
+          " improve_min_kicks=%u memory_mib=%.17g rollout_integrator=%s leak_integrator=%s"
+          " rk4_substeps=%u"
           " exact_sequences=%llu threads=%u mission_update=%s demand_model=%s scenario=%s"
           " system=%016llx",
           monitor_names[o->monitor], o->particles, (unsigned long long)c->iterations,
           c->deadline_ms, rollout_names[o->rollout], c->rollout_particles, c->exploration,
           c->exact_margin, app_objective_names[o->objective], c->change_penalty, c->improve_kicks,
           c->improve_kick_share, c->improve_min_kicks, o->shared.memory_mib,
-          integrator_names[o->rollout_integrator], o->rk4_substeps,
+          integrator_names[o->rollout_integrator], leak_integrator_names[o->leak_integrator],
+          o->rk4_substeps,
           (unsigned long long)c->exact_sequences, o->threads,
           o->mission_update ? o->mission_update : "none", app_demand_model_names[o->demand_model],
           o->shared.scenario_path ? o->shared.scenario_path : "built-in",
@@ -1202,6 +1226,7 @@ static int sim_main(int argc, char **argv) {
   if (app_load_scenario(prog, o.shared.scenario_path, &scenario) != 0) {
     return APP_EXIT_USAGE;
   }
+  set_leak_integrator(&scenario.system, o.leak_integrator);
   if (o.dump_scenario) {
     return dump_scenario(&scenario);
   }

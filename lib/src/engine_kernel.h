@@ -154,11 +154,11 @@ static inline double kernel_free_rate(const leak_kernel_t *k, double leak_m2, do
  * below 0 where it already has (P_e >= P_rated). */
 static inline double kernel_saturation_leak(const leak_kernel_t *k, double share_kw) {
   const double excess_kw = share_kw - k->min_fraction * k->rated_kw;
-  if (!(excess_kw > 0.0)) {
-    return INFINITY;
-  }
   const double s = k->rated_kw * (1.0 - k->min_fraction) / excess_kw;
-  return (s - 1.0) / k->inv_critical_leak_m2;
+  const double leak_m2 = (s - 1.0) / k->inv_critical_leak_m2;
+  /* Computed whatever the case, then chosen: a select the pass over the
+   * entries vectorises (no trap is read: the build does not trap). */
+  return excess_kw > 0.0 ? leak_m2 : INFINITY;
 }
 
 #endif

@@ -166,18 +166,80 @@ static inline double landing_step(double a, double rate, double slope, double ki
  * saturation kink (with no slope known yet, the landing is Euler's). Within
  * a mission step most leaks move little enough that one step of the whole
  * duration passes the error test; an entry whose first step fails is
- * rejected once, and the step-size rule sizes its next from the estimate. */
+ * rejected once, and the step-size rule sizes its next from the estimate.
+ * One block's n entries; restrict parameters, so that GCC vectorises it. */
+static void first_steps_block(const leak_kernel_t *kernel, size_t n, double duration_s,
+                              const double *restrict a, const double *restrict rate,
+                              const double *restrict share_kw, double *restrict kink,
+                              double *restrict slope, double *restrict landing,
+                              double *restrict h) {
+  for (size_t j = 0; j < n; j++) {
+    const double saturation = kernel_saturation_leak(kernel, share_kw[j]);
+    const double ahead = saturation > a[j] ? saturation : INFINITY;
+    kink[j] = ahead;
+    slope[j] = 0.0;
+    const double land = landing_step(a[j], rate[j], 0.0, ahead);
+    landing[j] = land < duration_s ? 1.0 : 0.0;
+    h[j] = land < duration_s ? land : duration_s;
+  }
+}
+
 static void first_steps(leak_rk_t *rk, const leak_kernel_t *kernel, double duration_s) {
   size_t j = 0;
   for (size_t b = 0; b < rk->blocks; b++) {
-    for (const size_t end = rk->block_end[b]; j < end; j++) {
-      const double kink = kernel_saturation_leak(&kernel[b], rk->share_kw[j]);
-      rk->kink[j] = kink > rk->a[j] ? kink : INFINITY;
-      rk->slope[j] = 0.0;
-      const double land = landing_step(rk->a[j], rk->k[0][j], 0.0, rk->kink[j]);
-      rk->landing[j] = land < duration_s ? 1.0 : 0.0;
-      rk->h[j] = land < duration_s ? land : duration_s;
+    first_steps_block(&kernel[b], rk->block_end[b] - j, duration_s, rk->a + j, rk->k[0] + j,
+                      rk->share_kw + j, rk->kink + j, rk->slope + j, rk->landing + j,
+                      rk->h + j);
+    j = rk->block_end[b];
+  }
+}
+
+/* The sums sum_i c_i k_i[j] of the first 1..MAX_STAGES stages, each in
+ * one pass over the entries (a pass per term was a load and a store of the
+ * sum per term), added left to right as a loop over the terms would. */
+#define TERMS1 c[0] * k[0][j]
+#define TERMS2 TERMS1 + c[1] * k[1][j]
+#define TERMS3 TERMS2 + c[2] * k[2][j]
+#define TERMS4 TERMS3 + c[3] * k[3][j]
+#define TERMS5 TERMS4 + c[4] * k[4][j]
+#define TERMS6 TERMS5 + c[5] * k[5][j]
+#define TERMS7 TERMS6 + c[6] * k[6][j]
+#define COMBINE(terms, expr)                                                                     \
+  case terms:                                                                                    \
+    for (size_t j = 0; j < n; j++) {                                                             \
+      out[j] = expr;                                                                             \
+    }                                                                                            \
+    break;
+_Static_assert(MAX_STAGES == 7, "one case per stage count");
+
+/* out = base + h sum_{i < terms} c_i k_i, entry by entry; base NULL: 0. */
+static void combine(size_t n, unsigned terms, const double *c, double *const *k,
+                    const double *restrict base, const double *restrict h,
+                    double *restrict out) {
+  if (base != NULL) {
+    switch (terms) {
+      COMBINE(1, base[j] + h[j] * (TERMS1))
+      COMBINE(2, base[j] + h[j] * (TERMS2))
+      COMBINE(3, base[j] + h[j] * (TERMS3))
+      COMBINE(4, base[j] + h[j] * (TERMS4))
+      COMBINE(5, base[j] + h[j] * (TERMS5))
+      COMBINE(6, base[j] + h[j] * (TERMS6))
+      COMBINE(7, base[j] + h[j] * (TERMS7))
+    default:
+      assert(0);
     }
+    return;
+  }
+  switch (terms) {
+    COMBINE(1, h[j] * (TERMS1))
+    COMBINE(2, h[j] * (TERMS2))
+    COMBINE(3, h[j] * (TERMS3))
+    COMBINE(4, h[j] * (TERMS4))
+    COMBINE(5, h[j] * (TERMS5))
+    COMBINE(6, h[j] * (TERMS6))
+    COMBINE(7, h[j] * (TERMS7))
+  default:
+    assert(0);
   }
 }
 
@@ -185,45 +247,15 @@ static void first_steps(leak_rk_t *rk, const leak_kernel_t *kernel, double durat
  * stage's argument, left in rk->y, is the new solution. */
 static void stages(leak_rk_t *rk, const leak_kernel_t *kernel, size_t n) {
   const rk_pair_t *pair = rk->pair;
-  double *restrict sum = rk->sum, *restrict y = rk->y;
-  const double *restrict a = rk->a, *restrict h = rk->h;
   for (unsigned s = 1; s < pair->stages; s++) {
-    const double *restrict k0 = rk->k[0];
-    const double a0 = pair->a[s][0];
-    for (size_t j = 0; j < n; j++) {
-      sum[j] = a0 * k0[j];
-    }
-    for (unsigned i = 1; i < s; i++) {
-      const double *restrict ki = rk->k[i];
-      const double ai = pair->a[s][i];
-      for (size_t j = 0; j < n; j++) {
-        sum[j] += ai * ki[j];
-      }
-    }
-    for (size_t j = 0; j < n; j++) {
-      y[j] = a[j] + h[j] * sum[j];
-    }
-    evaluate(rk, kernel, y, rk->k[s]);
+    combine(n, s, pair->a[s], rk->k, rk->a, rk->h, rk->y);
+    evaluate(rk, kernel, rk->y, rk->k[s]);
   }
 }
 
 /* The error estimate h sum e_i k_i of every entry, into rk->sum. */
 static void error_estimates(leak_rk_t *rk, size_t n) {
-  const rk_pair_t *pair = rk->pair;
-  double *restrict sum = rk->sum;
-  for (size_t j = 0; j < n; j++) {
-    sum[j] = 0.0;
-  }
-  for (unsigned i = 0; i < pair->stages; i++) {
-    const double *restrict ki = rk->k[i];
-    const double ei = pair->e[i];
-    for (size_t j = 0; j < n; j++) {
-      sum[j] += ei * ki[j];
-    }
-  }
-  for (size_t j = 0; j < n; j++) {
-    sum[j] *= rk->h[j];
-  }
+  combine(n, rk->pair->stages, rk->pair->e, rk->k, NULL, rk->h, rk->sum);
 }
 
 /* Step 3 for the n entries of one block: accept or reject every
