@@ -335,6 +335,119 @@ static void steps_grow_with_the_accuracy_asked(void **state) {
   assert_true(rounds[0] >= 1 && rounds[0] < rounds[1] && rounds[1] < rounds[2]);
 }
 
+/* The leak of one entry alone after one step at `p`, and the rounds it took
+ * (an entry alone: its own steps, accepted and rejected). */
+static double step_alone(const rc_engine_params_t *p, double a0, double c_p, double c_n,
+                         double share, long *steps) {
+  rc_engine_integrator_t *integ = rc_engine_integrator_create(p, 1, 1);
+  assert_non_null(integ);
+  const unsigned char on = 1;
+  double a = a0;
+  assert_int_equal(rc_engine_integrate(integ, &a, &c_p, &c_n, &share, &on, STEP_S, NULL), RC_OK);
+  *steps = rc_engine_integrator_last_steps(integ);
+  rc_engine_integrator_destroy(integ);
+  return a;
+}
+
+static void whole_missions_at_the_defaults_beat_cvode_at_the_defaults(void **state) {
+  (void)state;
+  /* 16 steps of the grid's entries, the load changing from step to step
+   * (0.4 to 1.2 times the grid's), each integrator free running so that its
+   * errors compound as in a rollout, against CVODE at rel 1e-10 / abs
+   * 1e-14 free running too. */
+  static double a0[MAX_N], c_p[MAX_N], c_n[MAX_N], base[MAX_N], share[MAX_N];
+  static double exact[MAX_N], dp[MAX_N], cv[MAX_N];
+  static unsigned char running[MAX_N];
+  const size_t n = grid(a0, c_p, c_n, base, running);
+  const rc_engine_params_t ref = engine(RC_LEAK_INTEGRATOR_CVODE, 1e-10, 1e-14);
+  const rc_engine_params_t dp54 = engine(RC_LEAK_INTEGRATOR_DP54, 1e-6, 1e-10);
+  const rc_engine_params_t cvode = engine(RC_LEAK_INTEGRATOR_CVODE, 1e-6, 1e-10);
+  memcpy(exact, a0, n * sizeof(double));
+  memcpy(dp, a0, n * sizeof(double));
+  memcpy(cv, a0, n * sizeof(double));
+  double dp_worst = 0.0, cv_worst = 0.0;
+  for (int t = 0; t < 16; t++) {
+    for (size_t k = 0; k < n; k++) {
+      share[k] = base[k] * (0.4 + 0.2 * (double)((t + (int)k) % 5));
+    }
+    step_all(&ref, 1, n, exact, c_p, c_n, share, running);
+    step_all(&dp54, 1, n, dp, c_p, c_n, share, running);
+    step_all(&cvode, 1, n, cv, c_p, c_n, share, running);
+    for (size_t k = 0; k < n; k++) {
+      dp_worst = fmax(dp_worst, fabs(dp[k] - exact[k]));
+      cv_worst = fmax(cv_worst, fabs(cv[k] - exact[k]));
+    }
+  }
+  print_message("whole missions: DP54 %.3e, CVODE %.3e m^2\n", dp_worst, cv_worst);
+  /* The bound docs/performance.md states for the defaults: 5e-8 m^2 over a
+   * mission (0.0005% of A_L,max); CVODE's error is larger. */
+  assert_true(dp_worst <= cv_worst);
+  assert_true(dp_worst <= 5e-8);
+}
+
+static void a_slowly_moving_entry_takes_one_whole_step(void **state) {
+  (void)state;
+  /* Two engines sharing a moderate load move their leak by a few percent of
+   * A_c in a step: the first step is the whole step and it passes, and the
+   * result is within the tolerance of tight CVODE's. A stiffer first-step
+   * rule would take two or more. */
+  const rc_engine_params_t p = engine(RC_LEAK_INTEGRATOR_DP54, 1e-6, 1e-10);
+  const rc_engine_params_t tight = engine(RC_LEAK_INTEGRATOR_DP54, 1e-10, 1e-14);
+  for (int i = 0; i < 3; i++) { /* below P_max(a0) all along: no kink */
+    const double a0 = 0.001 * i, share = 30.0 + 10.0 * i;
+    long steps, tight_steps;
+    const double a = step_alone(&p, a0, 1.4e-12, 1.2e-8, share, &steps);
+    const double exact = step_alone(&tight, a0, 1.4e-12, 1.2e-8, share, &tight_steps);
+    print_message("a0 %g share %g: %ld steps (tight %ld), moved %.3e\n", a0, share, steps,
+                  tight_steps, a - a0);
+    assert_int_equal(steps, 1);
+    assert_true(tight_steps > 1); /* the step is long enough to need several there */
+    assert_true(a > a0 && fabs(a - exact) <= 1e-10 + 1e-6 * a);
+  }
+}
+
+static void an_entry_with_a_zero_rate_stays_exactly(void **state) {
+  (void)state;
+  /* C_P = C_N = 0: the rate is zero at every leak and load; one step of the
+   * whole duration (zero error) leaves the leak's every bit. */
+  const rc_engine_params_t p = engine(RC_LEAK_INTEGRATOR_DP54, 1e-6, 1e-10);
+  const double leaks[] = {0.0, 0.0031, 0.0099};
+  for (size_t i = 0; i < sizeof leaks / sizeof leaks[0]; i++) {
+    long steps;
+    assert_true(step_alone(&p, leaks[i], 0.0, 0.0, 80.0, &steps) == leaks[i]);
+    assert_int_equal(steps, 1);
+  }
+}
+
+static void an_entry_is_the_same_bits_whichever_others_run(void **state) {
+  (void)state;
+  /* The grid (one step for some entries, several rejections or landings on
+   * the kink for others, A_L,max reached for the fastest) integrated
+   * together and each entry alone: the same bits, and the rounds together
+   * are the most any entry alone took. */
+  static double a0[MAX_N], c_p[MAX_N], c_n[MAX_N], share[MAX_N], a[MAX_N];
+  static unsigned char running[MAX_N];
+  const size_t n = grid(a0, c_p, c_n, share, running);
+  const rc_engine_params_t p = engine(RC_LEAK_INTEGRATOR_DP54, 1e-6, 1e-10);
+  rc_engine_integrator_t *integ = rc_engine_integrator_create(&p, 1, n);
+  memcpy(a, a0, n * sizeof(double));
+  assert_int_equal(rc_engine_integrate(integ, a, c_p, c_n, share, running, STEP_S, NULL), RC_OK);
+  const long together = rc_engine_integrator_last_steps(integ);
+  rc_engine_integrator_destroy(integ);
+  long most = 0, one_step = 0;
+  for (size_t k = 0; k < n; k++) {
+    long steps;
+    const double alone = step_alone(&p, a0[k], c_p[k], c_n[k], share[k], &steps);
+    assert_memory_equal(&alone, &a[k], sizeof alone);
+    most = steps > most ? steps : most;
+    one_step += steps == 1;
+  }
+  print_message("together %ld rounds; alone at most %ld steps, %ld of %zu in one\n", together,
+                most, one_step, n);
+  assert_int_equal(together, most);
+  assert_true(most > 1 && one_step > 0); /* both kinds of entry are there */
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(tight_dp54_agrees_with_tight_cvode_over_loads_and_leaks),
@@ -347,6 +460,10 @@ int main(void) {
       cmocka_unit_test(failure_reports_and_leaves_input),
       cmocka_unit_test(create_refuses_unknown_integrators),
       cmocka_unit_test(steps_grow_with_the_accuracy_asked),
+      cmocka_unit_test(whole_missions_at_the_defaults_beat_cvode_at_the_defaults),
+      cmocka_unit_test(a_slowly_moving_entry_takes_one_whole_step),
+      cmocka_unit_test(an_entry_with_a_zero_rate_stays_exactly),
+      cmocka_unit_test(an_entry_is_the_same_bits_whichever_others_run),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
