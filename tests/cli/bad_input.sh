@@ -75,6 +75,8 @@ expect_bad "--rollout unknown" "--rollout" "'nosuch'" "known: uniform, feasible,
 expect_bad "--objective unknown" "--objective" "'best'" "summed-risk, mission-success, time-to-shortfall, success-then-time" \
   -- --objective best
 expect_bad "--rk4-substeps 0" "--rk4-substeps" "'0'" "1..1000" -- --rk4-substeps 0
+expect_bad "--leak-integrator unknown" "--leak-integrator" "'rk45'" "known: default, cvode, dp54" \
+  -- --leak-integrator rk45
 expect_bad "a value given with '='" "--particles" "'0'" "1..100000" -- --particles=0
 expect_bad "--shard malformed" "--shard" "'3'" "K/M" -- --shard 3
 expect_bad "--daemon-timeout-ms 0" "--daemon-timeout-ms" "'0'" -- --daemon-timeout-ms 0
