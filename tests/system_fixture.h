@@ -20,6 +20,17 @@
 #define BOOST(unit) (*(rc_boost_leak_t *)(void *)(unit).model.bytes)
 #define ECC(unit) (*(rc_eccentricity_t *)(void *)(unit).model.bytes)
 
+/* Every boost_leak unit of `sys` on the CVODE leak integrator: the tests
+ * that pin today's bits (golden checksums) pin CVODE's, the reference
+ * integrator, whatever the library's default. */
+static inline void fixture_leaks_on_cvode(rc_system_t *sys) {
+  for (size_t u = 0; u < sys->units; u++) {
+    if (rc_system_unit_kind(sys, u) == &rc_kind_boost_leak) {
+      BOOST(sys->unit[u]).engine.integrator = RC_LEAK_INTEGRATOR_CVODE;
+    }
+  }
+}
+
 /* One group of a system to build: its name and kind, its units' names, and
  * optionally their rated powers (0: the template unit's). */
 typedef struct {

@@ -72,6 +72,7 @@ static void reference_choices_are_todays_bit_for_bit(void **state) {
   (void)state;
   rc_scenario_t sc;
   rc_scenario_default(&sc);
+  fixture_leaks_on_cvode(&sc.system);
   const rc_system_t *sys = &sc.system;
   rc_mission_t mission;
   assert_int_equal(rc_scenario_mission(&sc, &mission), RC_OK);

@@ -31,8 +31,11 @@ void rc_engine_params_default(rc_engine_params_t *p) {
       .operating_hours = 3.5,
       .rel_tol = 1e-6,
       .abs_tol_m2 = 1e-10,
-      /* The default integrator of the leak ODE: this line switches it. */
-      .integrator = RC_LEAK_INTEGRATOR_CVODE,
+      /* The default integrator of the leak ODE: this line switches it. The
+       * Dormand-Prince pair gave the same plans as CVODE at 5.5 times less
+       * cost per group step (docs/performance.md); CVODE stays selectable
+       * and is the reference the tests compare with. */
+      .integrator = RC_LEAK_INTEGRATOR_DP54,
   };
   memcpy(p->vibration_speed_rpm, speed_rpm, sizeof speed_rpm);
   memcpy(p->vibration_factor, factor, sizeof factor);

@@ -1,9 +1,10 @@
 /* The boost_leak kind (kind.h): a diesel generator whose charge air leaks
  * through a growing hole (paper Eq. 16, docs/models.md). State: the leak
  * area A; parameters: C_P and C_N. A running unit delivers up to P_max(A);
- * it never fails outright, its power falls. The group's leak ODE is one
- * CVODE system over every particle and unit (engine.h), or RK4 when a
- * rollout asks for the cheaper integrator. */
+ * it never fails outright, its power falls. The group's leak ODE is
+ * integrated over every particle and unit by the engine's integrator
+ * (engine.h: the Dormand-Prince 5(4) pair with per-entry steps by default,
+ * or one CVODE system), or RK4 when a rollout asks for it. */
 #include "reconf/kinds_builtin.h"
 
 #include <math.h>
@@ -37,9 +38,9 @@ static const rc_kind_key_t keys[] = {
      1e3, 0, ENGINE(vibration_factor), RC_MAX_VIBRATION_POINTS, ENGINE(vibration_points)},
     {"operating_hours", "h", "engine operation integrated per step (group-wide)",
      RC_RANGE_NONNEG, 1e-6, 1e4, 1, ENGINE(operating_hours), 1, 0},
-    {"rel_tol", "1", "CVODE relative tolerance (group-wide)", RC_RANGE_POSITIVE, 1e-12, 0.1, 1,
+    {"rel_tol", "1", "leak integrator's relative tolerance (group-wide)", RC_RANGE_POSITIVE, 1e-12, 0.1, 1,
      ENGINE(rel_tol), 1, 0},
-    {"abs_tol_m2", "m^2", "CVODE absolute tolerance on leak area (group-wide)", RC_RANGE_POSITIVE,
+    {"abs_tol_m2", "m^2", "leak integrator's absolute tolerance on leak area (group-wide)", RC_RANGE_POSITIVE,
      1e-20, 1e-2, 1, ENGINE(abs_tol_m2), 1, 0},
     {"c_p_mean", "m^2/(Pa s)", "mean of the prior of C_P (Eq. 21)", RC_RANGE_NONNEG, 0.0, 1e-8, 0,
      AT(c_p_mean), 1, 0},
@@ -86,7 +87,7 @@ static void defaults(rc_kind_block_t *b) {
 /* One step of the leak ODE from the initial leak and from half and just
  * below A_L,max, idle to full load, with the priors' means, high draws and
  * draws clamped to 0, all in one system as a particle set is integrated:
- * CVODE succeeds and every result is finite. */
+ * the integrator succeeds and every result is finite. */
 static int check(const rc_kind_block_t *b, size_t steps, double max_load, const char **why) {
   (void)steps; /* one step tells: the ODE's extremes do not move along a mission */
   (void)max_load; /* the load is tried up to the rating, all a generator can take */
