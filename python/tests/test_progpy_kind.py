@@ -43,6 +43,8 @@ def test_a_step_is_the_models_next_state_at_the_units_share():
 
 def test_the_planner_plans_with_the_progpy_object():
     sc = reconf.Scenario(example.SYSTEM.format(kind="pump_progpy"), kinds=[example.pump])
-    plan = reconf.plan(sc, sc.sample(10, 1), rng=1, iterations=8)
+    # A ProgPy object per call is slow: on a busy machine the default 1 s deadline
+    # can pass before the first plan exists; the 8 iterations bound it instead.
+    plan = reconf.plan(sc, sc.sample(10, 1), rng=1, iterations=8, deadline_ms=0)
     assert plan.chosen >= 0 and len(plan.configurations) == sc.steps
     assert sc.groups == (("pumps", "pump_progpy", ("P1", "P2", "P3")),)

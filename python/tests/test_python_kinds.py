@@ -225,7 +225,8 @@ def test_the_filter_raises_it_and_the_scenario_works_again_afterwards():
         f.step(sc.standard, 0, sc.read(truth, rng=2))
     kind.where = None  # fixed: the next calls run
     f.step(sc.standard, 0, sc.read(truth, rng=2))
-    ok = reconf.plan(sc, root, rng=1, iterations=50)
+    # a Python kind is slow: the iterations bound the plan, not the default deadline
+    ok = reconf.plan(sc, root, rng=1, iterations=50, deadline_ms=0)
     assert ok.chosen >= 0
 
 
