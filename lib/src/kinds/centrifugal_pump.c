@@ -475,9 +475,8 @@ static int check(const rc_kind_block_t *b, size_t steps, double max_load, const 
 /* The point forms are called per unit and particle (rollouts, the point
  * estimate's wear): each reads only the keys it needs. */
 static int failed(const rc_kind_block_t *b, const double *x) {
-  return (x[S_AREA] <= key(b, AT(area_limit))) | (x[S_THRUST_K] >= key(b, AT(thrust_limit_k))) |
-         (x[S_RADIAL_K] >= key(b, AT(radial_limit_k))) |
-         (x[S_OIL_K] >= key(b, AT(oil_limit_k)));
+  return x[S_AREA] <= key(b, AT(area_limit)) || x[S_THRUST_K] >= key(b, AT(thrust_limit_k)) ||
+         x[S_RADIAL_K] >= key(b, AT(radial_limit_k)) || x[S_OIL_K] >= key(b, AT(oil_limit_k));
 }
 
 static double capacity(const rc_kind_block_t *b, const double *x) {
