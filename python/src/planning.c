@@ -77,13 +77,15 @@ static PyObject *stats_counts(const rc_planner_stats_t *s);
 static PyObject *stats_dict(const rc_planner_stats_t *s) {
   PyObject *d = stats_counts(s);
   PyObject *more = d == NULL ? NULL : Py_BuildValue(
-      "{sNsNsNsKsKsKsKsKsdsdsdsdsd}", "exact", PyBool_FromLong(s->exact), "exact_complete",
+      "{sNsNsNsKsKsKsKsKsKsKsKsdsdsdsdsd}", "exact", PyBool_FromLong(s->exact), "exact_complete",
       PyBool_FromLong(s->exact_complete), "first_plan_lossless",
       PyBool_FromLong(s->first_plan_lossless), "exact_nodes", (unsigned long long)s->exact_nodes,
       "exact_leaves", (unsigned long long)s->exact_leaves, "exact_pruned",
       (unsigned long long)s->exact_pruned, "tree_improved_at",
       (unsigned long long)s->tree_improved_at, "improve_kicks",
-      (unsigned long long)s->improve_kicks, "first_plan_seconds", s->first_plan_seconds,
+      (unsigned long long)s->improve_kicks, "kick_wins", (unsigned long long)s->kick_wins,
+      "work_before_kicks", (unsigned long long)s->work_before_kicks, "kick_work",
+      (unsigned long long)s->kick_work, "first_plan_seconds", s->first_plan_seconds,
       "exact_seconds", s->exact_seconds, "tree_seconds", s->tree_seconds, "descent_seconds",
       s->descent_seconds, "restart_seconds", s->restart_seconds);
   if (more == NULL || PyDict_Update(d, more) != 0) {

@@ -177,3 +177,7 @@ def test_the_last_steps_are_solved_exactly():
     whole = reconf.plan(sc, root, iterations=300)
     assert not whole.stats["exact"]
     assert set(["tree_seconds", "restart_seconds", "tree_improved_at"]) <= set(whole.stats)
+    # the restarts' work: bounded by all the work before them (the floor of restarts)
+    st = whole.stats
+    assert st["improve_kicks"] > 0 and 0 <= st["kick_wins"] <= st["improve_kicks"]
+    assert 0 < st["kick_work"] <= st["work_before_kicks"]
