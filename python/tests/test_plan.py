@@ -181,3 +181,42 @@ def test_the_last_steps_are_solved_exactly():
     st = whole.stats
     assert st["improve_kicks"] > 0 and 0 <= st["kick_wins"] <= st["improve_kicks"]
     assert 0 < st["kick_work"] <= st["work_before_kicks"]
+
+
+
+EXAMPLES = sorted(SCENARIOS.glob("*.ini")) + sorted((SCENARIOS / "advice").glob("*.ini"))
+
+
+def test_every_examples_last_steps_are_answered_at_once():
+    # The last one and two steps of every example, from the prior carried there
+    # under the fallback configuration: where their sequences fit the default
+    # bound (4,096, and a tree within the 10,000 iterations), the exact
+    # solution's walk answers, complete, or a first plan that loses nothing (an
+    # optimum too); never the tree's iterations beyond the root's children, the
+    # local search or its restarts. (The rover's last two steps, 105^2
+    # sequences, are over the bound: the search answers them.)
+    exact = cases = 0
+    for path in EXAMPLES:
+        sc = reconf.load(path)
+        root = sc.sample(100, 1)
+        for t in range(sc.steps - 2):
+            root = sc.propagate(root, sc.fallback(t), t)
+        for first in (sc.steps - 2, sc.steps - 1):
+            if first == sc.steps - 1:
+                root = sc.propagate(root, sc.fallback(first - 1), first - 1)
+            counts = [len(sc.allowed(t)) for t in range(first, sc.steps)]
+            sequences = int(np.prod(counts))
+            if sequences > 4096 or sum(np.cumprod(counts)) > 10000:
+                continue
+            cases += 1
+            st = reconf.plan(sc, root, step=first, deadline_ms=0).stats
+            if st["exact"]:
+                exact += 1
+                assert st["exact_complete"] and st["iterations"] == 0, path.name
+                # every prefix at most once (the bound may cut them all: the first plan stands)
+                assert st["exact_leaves"] <= sequences, path.name
+                assert 0 < st["exact_nodes"] <= sum(np.cumprod(counts)), path.name
+            else:
+                assert st["first_plan_lossless"] and st["iterations"] <= counts[0], path.name
+            assert st["improve_trials"] == 0 and st["improve_kicks"] == 0, path.name
+    assert cases >= 2 * len(EXAMPLES) - 1 and exact >= cases // 2
