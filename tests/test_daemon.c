@@ -118,7 +118,7 @@ static fixture_t *open_fixture_with(const rc_scenario_t *scenario, int32_t step,
   f->cfg.iterations = 300;
   f->cfg.memory_mib = 8;
   f->cfg.seed = 4;
-  /* No deadline but the test's own: the daemon's default (1000 ms) could bind
+  /* No deadline but the test's own: the daemon's default (5000 ms) could bind
    * under the sanitizers or a busy machine, and the tests compare its
    * decisions with the planner's without one. */
   f->cfg.deadline_ms = 0.0;
@@ -165,16 +165,15 @@ static void close_fixture(fixture_t *f) {
   free(f);
 }
 
-/* The daemon's default deadline is the apps' (RC_DEFAULT_DEADLINE_MS, 1000
- * ms), equal to its default freshness bound, while the library's default
- * stays without one (docs/deployment.md, "Memory and time"). */
-static void the_default_deadline_is_the_freshness_bound(void **state) {
+/* The daemon's default deadline is the apps' (RC_DEFAULT_DEADLINE_MS, 5000
+ * ms), the deployed configuration's, while the library's default stays
+ * without one (docs/deployment.md, "Memory and time"). */
+static void the_default_deadline_is_the_apps(void **state) {
   (void)state;
   daemon_config_t cfg;
   daemon_config_default(&cfg);
-  assert_true(cfg.deadline_ms == 1000.0);
+  assert_true(cfg.deadline_ms == 5000.0);
   assert_true(cfg.deadline_ms == RC_DEFAULT_DEADLINE_MS);
-  assert_true(cfg.deadline_ms == cfg.max_age_ms);
   assert_true(cfg.iterations > 0); /* with the iteration budget: the first to run out */
   rc_planner_config_t pc;
   rc_planner_config_default(&pc, PARTICLES);
@@ -1281,7 +1280,7 @@ int main(int argc, char **argv) {
     return flood_main(argc, argv);
   }
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(the_default_deadline_is_the_freshness_bound),
+      cmocka_unit_test(the_default_deadline_is_the_apps),
       cmocka_unit_test_setup_teardown(hostile_stream_is_rejected_then_a_good_estimate_is_answered,
                                       setup, teardown),
       cmocka_unit_test_setup_teardown(heartbeat_reports_counts, setup, teardown),

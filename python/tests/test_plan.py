@@ -2,8 +2,8 @@
 plan's risks the exact ones of its configurations, settings with the
 library's defaults (the deadline the apps') and its checks, and failures as
 reconf exceptions. Plans that are compared with another plan or run pass
-deadline_ms=0 (and reconf-sim --deadline-ms 0): the default deadline, 1000
-ms, binds on a slow or busy machine, and then ends the searches at
+deadline_ms=0 (and reconf-sim --deadline-ms 0): the default deadline, 5000
+ms, can bind on a slow or busy machine, and then ends the searches at
 different points (docs/python.md)."""
 import threading
 
@@ -62,7 +62,7 @@ def test_the_defaults_are_the_librarys():
     assert d["max_stored_sets"] is None and d["answer"] == "best-sequence"
     assert d["improve_kicks"] == 100000 and d["improve_kick_share"] == 0.25
     assert d["improve_min_kicks"] == 8
-    assert d["deadline_ms"] == 1000  # not the library's none: reconfd's and reconf-sim's
+    assert d["deadline_ms"] == 5000  # not the library's none: reconfd's and reconf-sim's
     sc = reconf.Scenario()
     root = sc.sample(30, 1)
     explicit = reconf.plan(sc, root, **dict(reconf.planner_defaults(30), iterations=100,
@@ -72,7 +72,7 @@ def test_the_defaults_are_the_librarys():
 
 
 def test_the_default_deadline_bounds_a_plan_and_0_switches_it_off():
-    """Without an iteration budget the default deadline (1000 ms) is the
+    """Without an iteration budget the default deadline (5000 ms) is the
     budget: the plan ends at it, not before, and says so; deadline_ms=0
     with an iteration budget never says so. Only lower bounds of time are
     checked (the deadline cannot pass early), so no verdict depends on the
@@ -81,7 +81,7 @@ def test_the_default_deadline_bounds_a_plan_and_0_switches_it_off():
     root = sc.sample(30, 1)
     bounded = reconf.plan(sc, root, iterations=0)
     assert bounded.stats["deadline_hit"] is True
-    assert bounded.stats["seconds"] >= 1.0
+    assert bounded.stats["seconds"] >= 5.0
     assert bounded.chosen in sc.allowed(0)
     off = reconf.plan(sc, root, iterations=100, deadline_ms=0)
     assert off.stats["deadline_hit"] is False and off.stats["iterations"] <= 100

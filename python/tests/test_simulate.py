@@ -73,7 +73,7 @@ def test_a_given_estimate_replaces_the_prior_sample():
 
 
 def test_a_deadline_that_passes_at_once_still_decides_every_step():
-    """simulate shares plan's settings, the default deadline (1000 ms)
+    """simulate shares plan's settings, the default deadline (5000 ms)
     included; a deadline that passes before any answer falls back, as
     reconf-sim does (status "deadline"), so every step has a configuration.
     Either status is accepted: no verdict depends on the machine's speed."""
@@ -83,7 +83,7 @@ def test_a_deadline_that_passes_at_once_still_decides_every_step():
     assert len(got.status) == sc.steps
     assert set(got.status) <= {"planned", "deadline"}
     assert all(c in sc.allowed(k) for k, c in enumerate(got.configuration))
-    assert reconf.planner_defaults(20)["deadline_ms"] == 1000
+    assert reconf.planner_defaults(20)["deadline_ms"] == 5000
 
 
 def test_bad_arguments_raise():

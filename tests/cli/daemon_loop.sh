@@ -13,7 +13,7 @@ daemon="$(dirname "$sim")/reconfd"
 
 seed=3
 # --deadline-ms 0 on both sides: the decisions are compared, and the apps'
-# default deadline (1000 ms) binds on a slow or busy machine, where it ends
+# default deadline (5000 ms) can bind on a slow or busy machine, where it ends
 # the two searches at different points (docs/deployment.md, "Memory and time").
 common=(--particles 40 --iterations 1500 --deadline-ms 0 --seed "$seed"
         --mission-update 12:6.1,4.2,6.1,4.2,6.1)

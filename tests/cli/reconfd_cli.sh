@@ -88,22 +88,22 @@ grep -q "21 configurations" scn.err || fail "the file's scenario not used: $(cat
   >scn.out 2>scn.err || fail "reconfd --scenario over the file failed: $(cat scn.err)"
 grep -q " 9 configurations" scn.err || fail "--scenario does not win over the file: $(cat scn.err)"
 
-echo "check: the default deadline is 1000 ms, --deadline-ms 0 switches it off"
-# (docs/deployment.md, "Memory and time": the freshness bound, --max-age-ms)
-grep -qE -- "^  --deadline-ms MS +planner wall-clock budget, 0 = none +\[1000\]$" help.txt ||
-  fail "--help does not show the default deadline 1000: $(grep -- --deadline-ms help.txt)"
+echo "check: the default deadline is 5000 ms, --deadline-ms 0 switches it off"
+# (docs/deployment.md, "Memory and time"; the freshness bound, --max-age-ms, is 1000)
+grep -qE -- "^  --deadline-ms MS +planner wall-clock budget, 0 = none +\[5000\]$" help.txt ||
+  fail "--help does not show the default deadline 5000: $(grep -- --deadline-ms help.txt)"
 grep -A1 -- "^  --max-age-ms MS" help.txt | grep -qF "no limit   [1000]" ||
   fail "--help does not show the freshness bound 1000: $(grep -A1 -- --max-age-ms help.txt)"
 "$daemon" --lcm-url memq:// --iterations 50 --run-seconds 0.2 >dl.out 2>dl.err ||
   fail "reconfd without --deadline-ms failed: $(cat dl.err)"
-grep -q " 50 iterations, deadline 1000 ms; " dl.err || fail "not the default deadline: $(cat dl.err)"
+grep -q " 50 iterations, deadline 5000 ms; " dl.err || fail "not the default deadline: $(cat dl.err)"
 "$daemon" --lcm-url memq:// --iterations 50 --deadline-ms 0 --run-seconds 0.2 >dl.out 2>dl.err ||
   fail "reconfd --deadline-ms 0 failed: $(cat dl.err)"
 grep -q " 50 iterations, no deadline; " dl.err || fail "--deadline-ms 0 kept a deadline: $(cat dl.err)"
 # the default deadline alone is a budget: --iterations 0 needs no flag more
 "$daemon" --lcm-url memq:// --iterations 0 --run-seconds 0.2 >dl.out 2>dl.err ||
   fail "reconfd --iterations 0 with the default deadline failed: $(cat dl.err)"
-grep -q " 0 iterations, deadline 1000 ms; " dl.err || fail "--iterations 0: $(cat dl.err)"
+grep -q " 0 iterations, deadline 5000 ms; " dl.err || fail "--iterations 0: $(cat dl.err)"
 printf '[reconfd]\nlcm_url = memq://\niterations = 50\ndeadline_ms = 0\n' >no_deadline.ini
 "$daemon" --config no_deadline.ini --run-seconds 0.2 >dl.out 2>dl.err ||
   fail "deadline_ms = 0 in a file failed: $(cat dl.err)"

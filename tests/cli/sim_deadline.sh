@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # reconf-sim's deadline (docs/deployment.md, "Memory and time"): by default
-# 1000 ms per decision, reconfd's, as --help and an evaluation's settings
+# 5000 ms per decision, reconfd's, as --help and an evaluation's settings
 # line say; --deadline-ms 0 switches it off and --iterations 0 then needs
 # one; a deadline that passes before any answer still gives every step a
 # configuration (the fallback, status deadline, or the answer that was in
@@ -12,17 +12,17 @@ set -euo pipefail
 
 source "$(dirname "$0")/common.bash" "$@"
 
-echo "check: --help shows the default deadline, 1000 ms"
+echo "check: --help shows the default deadline, 5000 ms"
 "$sim" --help >help.txt || fail "--help failed"
-grep -A2 -- "^  --deadline-ms MS" help.txt | grep -qF "(status deadline)   [1000]" ||
-  fail "--help does not show the default 1000: $(grep -A2 -- --deadline-ms help.txt)"
+grep -A2 -- "^  --deadline-ms MS" help.txt | grep -qF "(status deadline)   [5000]" ||
+  fail "--help does not show the default 5000: $(grep -A2 -- --deadline-ms help.txt)"
 
-echo "check: the settings line says deadline_ms=1000 by default, 0 with --deadline-ms 0"
+echo "check: the settings line says deadline_ms=5000 by default, 0 with --deadline-ms 0"
 # (the standard policy: the settings line is what is checked)
 # (an evaluation reports its progress on stderr)
 "$sim" --runs 1 --policy standard --particles 20 --csv default.csv >/dev/null 2>default.err ||
   fail "default: $(cat default.err)"
-grep -q "^# settings: .* deadline_ms=1000 " default.csv || fail "default: $(head -1 default.csv)"
+grep -q "^# settings: .* deadline_ms=5000 " default.csv || fail "default: $(head -1 default.csv)"
 "$sim" --runs 1 --policy standard --particles 20 --deadline-ms 0 --csv off.csv >/dev/null 2>off.err ||
   fail "--deadline-ms 0: $(cat off.err)"
 grep -q "^# settings: .* deadline_ms=0 " off.csv || fail "--deadline-ms 0: $(head -1 off.csv)"

@@ -63,11 +63,12 @@ typedef enum {
 #define RC_DEFAULT_STALL_ITERATIONS 500u
 /* The apps' default deadline per decision (reconfd, reconf-sim's in-process
  * planners, the Python package's plan and simulate), not the library's:
- * rc_planner_config_default keeps none, for a library caller to choose. It
- * equals reconfd's default freshness bound (--max-age-ms 1000): a decision
- * that takes longer is one on an estimate the daemon itself would by then
- * refuse as stale (docs/deployment.md, "Memory and time"). */
-#define RC_DEFAULT_DEADLINE_MS 1000.0
+ * rc_planner_config_default keeps none, for a library caller to choose. A
+ * bound, not a budget: the examples' decisions take up to about 1.3 s on the
+ * project's machines, and a deadline that binds there cuts their search
+ * short (1000 ms was measured to: docs/deployment.md, "Memory and time"),
+ * while a mission step lasts minutes to hours, so 5 s old is still fresh. */
+#define RC_DEFAULT_DEADLINE_MS 5000.0
 
 /* What the search maximises. */
 typedef enum {
