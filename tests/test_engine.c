@@ -17,9 +17,15 @@
 #define P_AMB 1.01325e5
 #define STEP_S (3.5 * 3600.0)
 
+/* The leak integrator the tests' parameters use: main runs the whole group
+ * once per integrator, CVODE (the reference) and the Dormand-Prince pair
+ * (the default), so every property below holds for both. */
+static rc_leak_integrator_t integrator_under_test = RC_LEAK_INTEGRATOR_CVODE;
+
 static rc_engine_params_t defaults(void) {
   rc_engine_params_t p;
   rc_engine_params_default(&p);
+  p.integrator = integrator_under_test;
   return p;
 }
 
@@ -860,5 +866,13 @@ int main(void) {
       cmocka_unit_test(integrate_packs_moving_entries_with_their_own_block_parameters),
       cmocka_unit_test(integrator_and_rk4_refuse_impossible_requests),
   };
-  return cmocka_run_group_tests(tests, NULL, NULL);
+  int failed = 0;
+  static const rc_leak_integrator_t integrators[] = {RC_LEAK_INTEGRATOR_CVODE,
+                                                     RC_LEAK_INTEGRATOR_DP54};
+  for (size_t k = 0; k < sizeof integrators / sizeof integrators[0]; k++) {
+    integrator_under_test = integrators[k];
+    print_message("leak integrator %s\n", k == 0 ? "CVODE" : "DP54");
+    failed += cmocka_run_group_tests(tests, NULL, NULL);
+  }
+  return failed;
 }

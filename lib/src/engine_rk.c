@@ -212,34 +212,29 @@ static void first_steps(leak_rk_t *rk, const leak_kernel_t *kernel, double durat
     break;
 _Static_assert(MAX_STAGES == 7, "one case per stage count");
 
-/* out = base + h sum_{i < terms} c_i k_i, entry by entry; base NULL: 0. */
+/* out = base + h sum_{i < terms} c_i k_i, entry by entry: a stage's
+ * argument, from the 1 to MAX_STAGES - 1 stages before it. */
 static void combine(size_t n, unsigned terms, const double *c, double *const *k,
                     const double *restrict base, const double *restrict h,
                     double *restrict out) {
-  if (base != NULL) {
-    switch (terms) {
-      COMBINE(1, base[j] + h[j] * (TERMS1))
-      COMBINE(2, base[j] + h[j] * (TERMS2))
-      COMBINE(3, base[j] + h[j] * (TERMS3))
-      COMBINE(4, base[j] + h[j] * (TERMS4))
-      COMBINE(5, base[j] + h[j] * (TERMS5))
-      COMBINE(6, base[j] + h[j] * (TERMS6))
-      COMBINE(7, base[j] + h[j] * (TERMS7))
-    default:
-      assert(0);
-    }
-    return;
-  }
   switch (terms) {
-    COMBINE(1, h[j] * (TERMS1))
-    COMBINE(2, h[j] * (TERMS2))
-    COMBINE(3, h[j] * (TERMS3))
-    COMBINE(4, h[j] * (TERMS4))
-    COMBINE(5, h[j] * (TERMS5))
-    COMBINE(6, h[j] * (TERMS6))
-    COMBINE(7, h[j] * (TERMS7))
+    COMBINE(1, base[j] + h[j] * (TERMS1))
+    COMBINE(2, base[j] + h[j] * (TERMS2))
+    COMBINE(3, base[j] + h[j] * (TERMS3))
+    COMBINE(4, base[j] + h[j] * (TERMS4))
+    COMBINE(5, base[j] + h[j] * (TERMS5))
+    COMBINE(6, base[j] + h[j] * (TERMS6))
   default:
     assert(0);
+  }
+}
+
+/* out = h sum_i c_i k_i over all MAX_STAGES stages (the error estimate:
+ * the pair's every stage has a weight in it). */
+static void error_sum(size_t n, const double *c, double *const *k, const double *restrict h,
+                      double *restrict out) {
+  for (size_t j = 0; j < n; j++) {
+    out[j] = h[j] * (TERMS7);
   }
 }
 
@@ -255,7 +250,8 @@ static void stages(leak_rk_t *rk, const leak_kernel_t *kernel, size_t n) {
 
 /* The error estimate h sum e_i k_i of every entry, into rk->sum. */
 static void error_estimates(leak_rk_t *rk, size_t n) {
-  combine(n, rk->pair->stages, rk->pair->e, rk->k, NULL, rk->h, rk->sum);
+  assert(rk->pair->stages == MAX_STAGES);
+  error_sum(n, rk->pair->e, rk->k, rk->h, rk->sum);
 }
 
 /* Step 3 for the n entries of one block: accept or reject every
