@@ -1644,6 +1644,35 @@ static void test_the_most_visited_answer_searches_the_whole_deadline(void **stat
   rc_powerchain_destroy(roll);
 }
 
+/* Under a deadline alone the tree search gets search_share of it (0.1);
+ * with an iteration budget too, at least half: the iterations bound the
+ * tree already and the deadline is a safety bound, which must not cut a
+ * tree the budget would let finish. On a clock of 1 ms a read. */
+static void test_with_an_iteration_budget_the_tree_gets_half_the_deadline(void **state) {
+  fixture_t *f = *state;
+  advance_standard(f, 8); /* a root with losses ahead: the tree runs */
+  uint64_t iterations[2];
+  for (int k = 0; k < 2; k++) {
+    unit_tick_clock_t ticks;
+    const rc_clock_t clock = unit_tick_clock(&ticks, 1e-3);
+    rc_planner_config_t cfg;
+    rc_planner_config_default(&cfg, PARTICLES);
+    cfg.rollout_particles = PARTICLES;
+    cfg.iterations = k == 0 ? 0 : 1000000;
+    cfg.stall_iterations = 0;
+    cfg.deadline_ms = 400.0;
+    cfg.clock = &clock;
+    static rc_plan_t plan;
+    assert_int_equal(plan_at(f, &cfg, f->arena_size, 8, 1, &plan), RC_OK);
+    assert_true(plan.stats.deadline_hit);
+    iterations[k] = plan.stats.iterations;
+  }
+  print_message("tree iterations: deadline alone %llu, with a budget %llu\n",
+                (unsigned long long)iterations[0], (unsigned long long)iterations[1]);
+  assert_true(iterations[0] > 0);
+  assert_true(iterations[1] > 3 * iterations[0]);
+}
+
 /* --- Systems and roots the shortcuts and keys must handle --- */
 
 /* A root with one engine past its largest leak area lies outside the bound
@@ -1900,6 +1929,8 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_a_step_that_allows_nothing_is_refused, setup, teardown),
       cmocka_unit_test_setup_teardown(
           test_a_deadline_before_the_root_s_children_answers_with_the_first_plan, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_with_an_iteration_budget_the_tree_gets_half_the_deadline,
+                                      setup, teardown),
       cmocka_unit_test_setup_teardown(test_the_most_visited_answer_searches_the_whole_deadline,
                                       setup, teardown),
       cmocka_unit_test_setup_teardown(test_a_root_outside_the_bound_plans_without_the_shortcuts,

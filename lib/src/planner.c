@@ -1297,12 +1297,24 @@ static int cancel_requested(const rc_planner_t *p) {
   return p->cfg.cancel != NULL && atomic_load_explicit(p->cfg.cancel, memory_order_relaxed);
 }
 
+/* With an iteration budget too, the tree search's share of the deadline is
+ * at least this: the budget and the stall bound the tree already, and the
+ * deadline is a safety bound there (the apps' default), so it must not cut
+ * a tree that its iterations would let finish; on a machine slow enough for
+ * it to bind, the time is split evenly between finding a start and
+ * improving it. */
+#define TREE_SHARE_WITH_ITERATIONS 0.5
+
 /* With an improvement to follow, the tree search gets search_share of the
- * deadline and the local search the rest. */
+ * deadline (at least TREE_SHARE_WITH_ITERATIONS with an iteration budget)
+ * and the local search the rest. */
 static double search_deadline_ms(const rc_planner_t *p) {
-  return p->improver && p->cfg.answer == RC_ANSWER_BEST_SEQUENCE
-             ? p->cfg.deadline_ms * p->cfg.search_share
-             : p->cfg.deadline_ms;
+  if (!p->improver || p->cfg.answer != RC_ANSWER_BEST_SEQUENCE) {
+    return p->cfg.deadline_ms;
+  }
+  const double share = p->cfg.iterations ? fmax(p->cfg.search_share, TREE_SHARE_WITH_ITERATIONS)
+                                         : p->cfg.search_share;
+  return p->cfg.deadline_ms * share;
 }
 
 /* Seconds on the planner's clock since start_s. */
