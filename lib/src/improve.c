@@ -853,9 +853,9 @@ static rc_status_t descend(rc_improver_t *imp, const rc_improve_problem_t *prob,
  * them, where the share allows less. */
 #define FLOOR_SHARE 1.0
 /* Kicks in a row that gave back the incumbent (the rules, or a step with a
- * single configuration, undid them) before the kicks stop: such a kick
- * costs no particle step, so the work bound alone would let it run up to
- * `kicks` times. A kick that changes a step with two choices gives the
+ * single configuration, undid them) before the kicks stop: where the rules
+ * leave no move, such a kick's descent costs no particle step, so the work
+ * bound alone would let it run up to `kicks` times. A kick that changes a step with two choices gives the
  * incumbent with probability at most 1/2, so where every step has a choice
  * 32 in a row happen once in 4e9; where a few steps alone have one, the
  * kicks stop sooner, and those steps are what the descent's moves cover. */
@@ -890,11 +890,12 @@ static rc_status_t kick_once(rc_improver_t *imp, const rc_improve_problem_t *pro
   memcpy(trial, actions, prob->horizon * sizeof *trial);
   kick(prob, trial);
   imp->stats.kicks++;
-  if (memcmp(trial, actions, prob->horizon * sizeof *trial) == 0) {
-    imp->idle_kicks++; /* nothing to descend from: the incumbent is a local optimum */
-    return RC_OK;
-  }
-  imp->idle_kicks = 0;
+  /* A kick that gives back the incumbent is still descended (a descent from
+   * a local optimum tries one round and finds nothing), so that plans stay
+   * what they were; it is counted, and MAX_IDLE_KICKS in a row end the
+   * restarts. */
+  const int idle = memcmp(trial, actions, prob->horizon * sizeof *trial) == 0;
+  imp->idle_kicks = idle ? imp->idle_kicks + 1 : 0;
   double r = -INFINITY;
   rc_status_t st = start_from(imp, prob, trial, &r);
   st = st ? st : descend(imp, prob, trial, &r);
