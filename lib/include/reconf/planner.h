@@ -64,7 +64,7 @@ typedef enum {
 /* The apps' default deadline per decision (reconfd, reconf-sim's in-process
  * planners, the Python package's plan and simulate), not the library's:
  * rc_planner_config_default keeps none, for a library caller to choose. A
- * bound, not a budget: the examples' decisions take up to about 1.3 s on the
+ * bound, not a budget: the examples' decisions take up to about 1.8 s on the
  * project's machines, and a deadline that binds there cuts their search
  * short (1000 ms was measured to: docs/deployment.md, "Memory and time"),
  * while a mission step lasts minutes to hours, so 5 s old is still fresh. */
