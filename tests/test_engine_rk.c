@@ -107,26 +107,46 @@ static void tight_dp54_agrees_with_tight_cvode_over_loads_and_leaks(void **state
   assert_true(grew == n); /* every entry has a positive rate */
 }
 
-static void default_dp54_is_no_less_accurate_than_default_cvode(void **state) {
-  (void)state;
-  static double a0[MAX_N], c_p[MAX_N], c_n[MAX_N], share[MAX_N], exact[MAX_N], dp[MAX_N],
-      cv[MAX_N];
-  static unsigned char running[MAX_N];
-  const size_t n = grid(a0, c_p, c_n, share, running);
+/* The grid's entries run by three integrators side by side, each from its
+ * own states: CVODE at rel 1e-10 / abs 1e-14 (the reference), and DP54 and
+ * CVODE at the defaults' tolerances, with the defaults' worst errors
+ * against the reference so far. */
+typedef struct {
+  double exact[MAX_N], dp[MAX_N], cv[MAX_N];
+  double dp_worst, cv_worst;
+} side_by_side_t;
+
+static void side_by_side_start(side_by_side_t *r, const double *a0, size_t n) {
+  memcpy(r->exact, a0, n * sizeof(double));
+  memcpy(r->dp, a0, n * sizeof(double));
+  memcpy(r->cv, a0, n * sizeof(double));
+  r->dp_worst = r->cv_worst = 0.0;
+}
+
+/* One step of all three, then the worst errors updated. */
+static void side_by_side_step(side_by_side_t *r, size_t n, const double *c_p, const double *c_n,
+                              const double *share, const unsigned char *running) {
   const rc_engine_params_t ref = engine(RC_LEAK_INTEGRATOR_CVODE, 1e-10, 1e-14);
   const rc_engine_params_t dp54 = engine(RC_LEAK_INTEGRATOR_DP54, 1e-6, 1e-10);
   const rc_engine_params_t cvode = engine(RC_LEAK_INTEGRATOR_CVODE, 1e-6, 1e-10);
-  memcpy(exact, a0, n * sizeof(double));
-  memcpy(dp, a0, n * sizeof(double));
-  memcpy(cv, a0, n * sizeof(double));
-  step_all(&ref, 1, n, exact, c_p, c_n, share, running);
-  step_all(&dp54, 1, n, dp, c_p, c_n, share, running);
-  step_all(&cvode, 1, n, cv, c_p, c_n, share, running);
-  double dp_worst = 0.0, cv_worst = 0.0;
+  step_all(&ref, 1, n, r->exact, c_p, c_n, share, running);
+  step_all(&dp54, 1, n, r->dp, c_p, c_n, share, running);
+  step_all(&cvode, 1, n, r->cv, c_p, c_n, share, running);
   for (size_t k = 0; k < n; k++) {
-    dp_worst = fmax(dp_worst, fabs(dp[k] - exact[k]));
-    cv_worst = fmax(cv_worst, fabs(cv[k] - exact[k]));
+    r->dp_worst = fmax(r->dp_worst, fabs(r->dp[k] - r->exact[k]));
+    r->cv_worst = fmax(r->cv_worst, fabs(r->cv[k] - r->exact[k]));
   }
+}
+
+static void default_dp54_is_no_less_accurate_than_default_cvode(void **state) {
+  (void)state;
+  static double a0[MAX_N], c_p[MAX_N], c_n[MAX_N], share[MAX_N];
+  static unsigned char running[MAX_N];
+  static side_by_side_t r;
+  const size_t n = grid(a0, c_p, c_n, share, running);
+  side_by_side_start(&r, a0, n);
+  side_by_side_step(&r, n, c_p, c_n, share, running);
+  const double dp_worst = r.dp_worst, cv_worst = r.cv_worst;
   print_message("defaults: DP54 %.3e, CVODE %.3e m^2\n", dp_worst, cv_worst);
   /* Observed DP54 1.4e-8, CVODE 1.1e-7. */
   assert_true(dp_worst <= cv_worst);
@@ -356,28 +376,17 @@ static void whole_missions_at_the_defaults_beat_cvode_at_the_defaults(void **sta
    * errors compound as in a rollout, against CVODE at rel 1e-10 / abs
    * 1e-14 free running too. */
   static double a0[MAX_N], c_p[MAX_N], c_n[MAX_N], base[MAX_N], share[MAX_N];
-  static double exact[MAX_N], dp[MAX_N], cv[MAX_N];
   static unsigned char running[MAX_N];
+  static side_by_side_t r;
   const size_t n = grid(a0, c_p, c_n, base, running);
-  const rc_engine_params_t ref = engine(RC_LEAK_INTEGRATOR_CVODE, 1e-10, 1e-14);
-  const rc_engine_params_t dp54 = engine(RC_LEAK_INTEGRATOR_DP54, 1e-6, 1e-10);
-  const rc_engine_params_t cvode = engine(RC_LEAK_INTEGRATOR_CVODE, 1e-6, 1e-10);
-  memcpy(exact, a0, n * sizeof(double));
-  memcpy(dp, a0, n * sizeof(double));
-  memcpy(cv, a0, n * sizeof(double));
-  double dp_worst = 0.0, cv_worst = 0.0;
+  side_by_side_start(&r, a0, n);
   for (int t = 0; t < 16; t++) {
     for (size_t k = 0; k < n; k++) {
       share[k] = base[k] * (0.4 + 0.2 * (double)((t + (int)k) % 5));
     }
-    step_all(&ref, 1, n, exact, c_p, c_n, share, running);
-    step_all(&dp54, 1, n, dp, c_p, c_n, share, running);
-    step_all(&cvode, 1, n, cv, c_p, c_n, share, running);
-    for (size_t k = 0; k < n; k++) {
-      dp_worst = fmax(dp_worst, fabs(dp[k] - exact[k]));
-      cv_worst = fmax(cv_worst, fabs(cv[k] - exact[k]));
-    }
+    side_by_side_step(&r, n, c_p, c_n, share, running);
   }
+  const double dp_worst = r.dp_worst, cv_worst = r.cv_worst;
   print_message("whole missions: DP54 %.3e, CVODE %.3e m^2\n", dp_worst, cv_worst);
   /* The bound docs/performance.md states for the defaults: 5e-8 m^2 over a
    * mission (0.0005% of A_L,max); CVODE's error is larger. */
