@@ -855,10 +855,11 @@ static rc_status_t descend(rc_improver_t *imp, const rc_improve_problem_t *prob,
 /* Kicks in a row that gave back the incumbent (the rules, or a step with a
  * single configuration, undid them) before the kicks stop: where the rules
  * leave no move, such a kick's descent costs no particle step, so the work
- * bound alone would let it run up to `kicks` times. A kick that changes a step with two choices gives the
- * incumbent with probability at most 1/2, so where every step has a choice
- * 32 in a row happen once in 4e9; where a few steps alone have one, the
- * kicks stop sooner, and those steps are what the descent's moves cover. */
+ * bound alone would let it run up to `kicks` times. A kick that changes a
+ * step with two choices gives the incumbent with probability at most 1/2,
+ * so where every step has a choice 32 in a row happen once in 4e9; where a
+ * few steps alone have one, the kicks stop sooner, and those steps are what
+ * the descent's moves cover. */
 #define MAX_IDLE_KICKS 32
 
 static void kick(const rc_improve_problem_t *prob, uint16_t *actions) {
