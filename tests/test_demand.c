@@ -235,6 +235,69 @@ static void each_particle_falls_short_against_its_own_demand(void **state) {
   chain_close(&ch);
 }
 
+/* Check that the model's mark_short of every group under configuration c
+ * at step t flags exactly the particles rc_powerchain_is_short_drawn does;
+ * returns how many it flags. */
+static size_t assert_marks_as_drawn(const rc_model_t *model, const rc_system_t *sys,
+                                  const rc_particles_t *set, size_t c, const rc_mission_t *m,
+                                  size_t t) {
+  unsigned char flags[80] = {0};
+  assert_true(set->count <= sizeof flags);
+  model->ops->mark_short(model->self, set, c, m, t, (1u << sys->groups) - 1u, flags);
+  size_t flagged = 0;
+  for (size_t i = 0; i < set->count; i++) {
+    assert_int_equal(flags[i] != 0, rc_powerchain_is_short_drawn(sys, set, i, c, m, t));
+    flagged += flags[i] != 0;
+  }
+  return flagged;
+}
+
+/* The chain draws each uncertain step's demands once per key: stepping its
+ * groups and scoring the step reuse them, a step already drawn is not drawn
+ * again, and a changed key (another standard deviation with the same seed,
+ * another seed) draws anew, with the demands the new key gives. */
+static void a_steps_draws_are_made_once_per_key(void **state) {
+  (void)state;
+  enum { N = 40 };
+  chain_t ch, big;
+  chain_open(&ch, N, 6);
+  chain_open(&big, 2 * N, 7);
+  rc_mission_t m = reference_mission();
+  double sd[RC_MAX_STEPS];
+  for (size_t t = 0; t < m.steps; t++) {
+    sd[t] = t == 5 ? 0.0 : 0.1 * m.speed_mps[t];
+  }
+  assert_int_equal(rc_mission_set_speed_sd(&m, sd, m.steps), RC_OK);
+  rc_mission_draw(&m, 99, N);
+  const rc_model_t model = rc_powerchain_model(ch.pc);
+  const size_t all = (size_t)rc_system_standard(&ch.sys), one = e1_alone(&ch.sys);
+  assert_true(rc_powerchain_draws(ch.pc) == 0);
+  for (size_t g = 0; g < ch.sys.groups; g++) {
+    assert_int_equal(model.ops->step_group(model.self, &ch.set, g, one, &m, 3), RC_OK);
+  }
+  assert_marks_as_drawn(&model, &ch.sys, &ch.set, all, &m, 3);
+  const size_t flagged = assert_marks_as_drawn(&model, &ch.sys, &ch.set, one, &m, 3);
+  assert_true(flagged > 0 && flagged < N); /* the draws decide: some short, some not */
+  assert_true(rc_powerchain_draws(ch.pc) == N); /* two group steps, two scorings: one draw */
+  assert_int_equal(model.ops->step_group(model.self, &ch.set, 0, all, &m, 4), RC_OK);
+  assert_int_equal(model.ops->step_group(model.self, &ch.set, 0, all, &m, 5), RC_OK);
+  assert_marks_as_drawn(&model, &ch.sys, &ch.set, one, &m, 3);
+  assert_true(rc_powerchain_draws(ch.pc) == 2 * N); /* step 4's; step 5 is known */
+  sd[3] *= 2.0; /* the same seed, another distribution at step 3 */
+  assert_int_equal(rc_mission_set_speed_sd(&m, sd, m.steps), RC_OK);
+  rc_mission_draw(&m, 99, N);
+  assert_marks_as_drawn(&model, &ch.sys, &ch.set, one, &m, 3);
+  assert_true(rc_powerchain_draws(ch.pc) == 3 * N);
+  rc_mission_draw(&m, 100, N);
+  assert_marks_as_drawn(&model, &ch.sys, &ch.set, one, &m, 3);
+  assert_true(rc_powerchain_draws(ch.pc) == 4 * N);
+  /* a set larger than the workspace's is scored by drawing as it goes */
+  assert_marks_as_drawn(&model, &ch.sys, &big.set, one, &m, 3);
+  assert_true(rc_powerchain_draws(ch.pc) == 4 * N);
+  chain_close(&ch);
+  chain_close(&big);
+}
+
 static void each_particle_degrades_under_its_own_demand(void **state) {
   (void)state;
   chain_t all, one;
@@ -572,6 +635,7 @@ int main(void) {
       cmocka_unit_test(sd_zero_drawn_transitions_are_todays_exactly),
       cmocka_unit_test(each_particle_falls_short_against_its_own_demand),
       cmocka_unit_test(each_particle_degrades_under_its_own_demand),
+      cmocka_unit_test(a_steps_draws_are_made_once_per_key),
       cmocka_unit_test_setup_teardown(planner_exact_returns_equal_an_independent_replay, setup,
                                       teardown),
       cmocka_unit_test_setup_teardown(two_search_threads_see_the_same_draws, setup, teardown),

@@ -96,6 +96,34 @@ rc_demand_t rc_demand_draw(const rc_mission_t *mission, size_t particle, size_t 
   return rc_mission_demand_at(mission, rc_demand_speed(mission, particle, step));
 }
 
+void rc_demand_step_key(const rc_mission_t *mission, size_t step, rc_demand_key_t *key) {
+  assert(mission != NULL && step < mission->steps && key != NULL);
+  memset(key, 0, sizeof *key); /* unused entries compare equal */
+  key->seed = mission->demand_seed;
+  key->step = step;
+  key->uncertain = (uint64_t)rc_mission_step_uncertain(mission, step);
+  key->mean = mission->speed_mps[step];
+  key->sd = mission->speed_sd_mps[step];
+  key->sea_states = mission->sea_states;
+  for (size_t k = 0; k < mission->sea_states && k < RC_MAX_SEA_STATES; k++) {
+    key->sea_factor[k] = mission->sea_factor[k];
+    key->sea_cdf[k] = mission->sea_cdf[k];
+  }
+  key->form = (uint64_t)mission->form;
+  key->value_coeff = mission->value_coeff;
+  key->value_max = mission->value_max;
+  key->stages = mission->stages;
+  for (size_t s = 0; s < mission->stages && s < RC_MAX_STAGES; s++) {
+    key->stage_efficiency[s] = mission->stage_efficiency[s];
+    key->stage_load[s] = mission->stage_load[s];
+  }
+}
+
+int rc_demand_key_equal(const rc_demand_key_t *a, const rc_demand_key_t *b) {
+  assert(a != NULL && b != NULL);
+  return memcmp(a, b, sizeof *a) == 0;
+}
+
 rc_demand_t rc_demand_sample(const rc_mission_t *mission, size_t step, size_t sea_state,
                              rc_rng_t *rng, double *speed_mps) {
   assert(mission != NULL && step < mission->steps && rng != NULL);

@@ -183,6 +183,18 @@ typedef struct {
   unsigned char filled[1u << RC_MAX_GROUP_UNITS];
 } share_table_t;
 
+/* The drawn demands of one uncertain step: every stage's for particles
+ * 0..count-1, valid while `filled` and drawn under `key`. */
+typedef struct {
+  rc_demand_key_t key;
+  int filled;
+  double *kw[RC_MAX_STAGES];
+} draw_slot_t;
+
+/* How many drawn demands a workspace keeps at most (2 MiB): every step of a
+ * mission up to that, fewer steps (at least one) for very large sets. */
+#define DRAW_MEMO_VALUES ((size_t)1 << 18)
+
 struct rc_powerchain {
   rc_system_t sys;
   size_t count;
@@ -190,7 +202,14 @@ struct rc_powerchain {
   unsigned cheap_substeps; /* 0: each kind's exact integrator; else RK4 substeps */
   unsigned rk4_substeps;
   rc_constraints_t constraints; /* the system's reconfiguration rules */
-  double *drawn_kw[RC_MAX_STAGES]; /* each particle's demand per stage at an uncertain step */
+  /* The particles' drawn demands of recent uncertain steps (draw_slot_t):
+   * a step's draws are a fixed function of its key (demand.h), and drawing
+   * one (a hash, a logarithm, a cosine and the chain) costs more than a
+   * motor's step, so each step's are drawn once and kept under their key. */
+  draw_slot_t *draw_slots;
+  size_t draw_slot_count;
+  double *draw_store; /* draw_slot_count * sys.stages * count values */
+  uint64_t draws;     /* particle demands drawn (rc_powerchain_draws) */
   double *next_state[RC_MAX_STATE_DIM]; /* a transition's states, kept until it succeeds */
   size_t dim_unit[RC_MAX_STATE_DIM];    /* the unit of each state dimension */
   share_table_t *shares;                /* scratch for the per-mask fractions */
@@ -230,12 +249,28 @@ static int alloc_group(rc_powerchain_t *pc, size_t g) {
   return w->load != NULL && w->fraction != NULL;
 }
 
-static int alloc_rows(rc_powerchain_t *pc) {
-  for (size_t s = 0; s < RC_MAX_STAGES; s++) {
-    pc->drawn_kw[s] = calloc(pc->count, sizeof(double));
-    if (pc->drawn_kw[s] == NULL) {
-      return 0;
+/* The slots of the drawn demands' memo: one per step while they fit. */
+static int alloc_draws(rc_powerchain_t *pc) {
+  const size_t per_step = pc->count * pc->sys.stages;
+  size_t slots = DRAW_MEMO_VALUES / per_step;
+  slots = slots < 1 ? 1 : slots > RC_MAX_STEPS ? RC_MAX_STEPS : slots;
+  pc->draw_slots = calloc(slots, sizeof *pc->draw_slots);
+  pc->draw_store = calloc(slots * per_step, sizeof(double));
+  if (pc->draw_slots == NULL || pc->draw_store == NULL) {
+    return 0;
+  }
+  pc->draw_slot_count = slots;
+  for (size_t k = 0; k < slots; k++) {
+    for (size_t s = 0; s < pc->sys.stages; s++) {
+      pc->draw_slots[k].kw[s] = pc->draw_store + (k * pc->sys.stages + s) * pc->count;
     }
+  }
+  return 1;
+}
+
+static int alloc_rows(rc_powerchain_t *pc) {
+  if (!alloc_draws(pc)) {
+    return 0;
   }
   for (size_t d = 0; d < pc->sys.state_dim; d++) {
     pc->next_state[d] = calloc(pc->count, sizeof(double));
@@ -287,9 +322,8 @@ void rc_powerchain_destroy(rc_powerchain_t *pc) {
   for (size_t g = 0; g < pc->sys.groups; g++) {
     free_group(pc, g);
   }
-  for (size_t s = 0; s < RC_MAX_STAGES; s++) {
-    free(pc->drawn_kw[s]);
-  }
+  free(pc->draw_slots);
+  free(pc->draw_store);
   for (size_t d = 0; d < RC_MAX_STATE_DIM; d++) {
     free(pc->next_state[d]);
   }
@@ -460,28 +494,49 @@ static int subset_ok(const rc_system_t *sys, size_t g, unsigned subset) {
   return subset > 0 && subset < (1u << sys->group[g].units);
 }
 
-/* Each particle's drawn demand per stage at an uncertain `step` into the
- * workspace (returns 1), or nothing at a step whose demand is known (0). */
-static int fill_drawn(rc_powerchain_t *pc, const rc_particles_t *set, const rc_mission_t *mission,
-                      size_t step) {
+/* Each particle's drawn demand per stage at an uncertain `step` (the
+ * workspace's count particles), or NULL at a step whose demand is known.
+ * The memo's slot for the step is drawn again only when its key differs:
+ * the same values as drawing them now, bit for bit. */
+static const draw_slot_t *fill_drawn(rc_powerchain_t *pc, const rc_mission_t *mission,
+                                     size_t step) {
   if (!rc_mission_step_uncertain(mission, step)) {
-    return 0;
+    return NULL;
   }
-  for (size_t i = 0; i < set->count; i++) {
+  rc_demand_key_t key;
+  rc_demand_step_key(mission, step, &key);
+  draw_slot_t *slot = &pc->draw_slots[step % pc->draw_slot_count];
+  if (slot->filled && rc_demand_key_equal(&slot->key, &key)) {
+    return slot;
+  }
+  for (size_t i = 0; i < pc->count; i++) {
     const rc_demand_t d = rc_demand_draw(mission, i, step);
     for (size_t s = 0; s < pc->sys.stages; s++) {
-      pc->drawn_kw[s][i] = stage_demand(s, &d);
+      slot->kw[s][i] = stage_demand(s, &d);
     }
   }
-  return 1;
+  pc->draws += pc->count;
+  slot->key = key;
+  slot->filled = 1;
+  return slot;
+}
+
+/* The drawn demands of group g's stage in `drawn`, or NULL with none. */
+static const double *drawn_of(const rc_powerchain_t *pc, const draw_slot_t *drawn, size_t g) {
+  return drawn != NULL ? drawn->kw[pc->sys.group[g].stage] : NULL;
+}
+
+uint64_t rc_powerchain_draws(const rc_powerchain_t *pc) {
+  assert(pc != NULL);
+  return pc->draws;
 }
 
 /* One group's step in place with the step's demand, or each particle's
  * drawn one. */
 static rc_status_t step_group_with(rc_powerchain_t *pc, rc_particles_t *set, size_t group,
-                                   unsigned subset, const rc_demand_t *demand, int drawn) {
-  const double *drawn_kw = drawn ? pc->drawn_kw[pc->sys.group[group].stage] : NULL;
-  return step_group_into(pc, set, group, subset, demand, drawn_kw, set->state);
+                                   unsigned subset, const rc_demand_t *demand,
+                                   const draw_slot_t *drawn) {
+  return step_group_into(pc, set, group, subset, demand, drawn_of(pc, drawn, group), set->state);
 }
 
 rc_status_t rc_powerchain_step_group(rc_powerchain_t *pc, rc_particles_t *set, size_t group,
@@ -493,7 +548,7 @@ rc_status_t rc_powerchain_step_group(rc_powerchain_t *pc, rc_particles_t *set, s
   if (set->count != pc->count || set->state_dim != pc->sys.state_dim) {
     return RC_E_SIZE_MISMATCH;
   }
-  return step_group_with(pc, set, group, subset, demand, 0);
+  return step_group_with(pc, set, group, subset, demand, NULL);
 }
 
 static rc_status_t check_transition(const rc_powerchain_t *pc, const rc_particles_t *in,
@@ -513,11 +568,11 @@ static rc_status_t check_transition(const rc_powerchain_t *pc, const rc_particle
  * failure changes nothing. */
 static rc_status_t transition_with(rc_powerchain_t *pc, const rc_particles_t *in,
                                    rc_particles_t *out, size_t c, const rc_demand_t *demand,
-                                   int drawn) {
+                                   const draw_slot_t *drawn) {
   const rc_configuration_t *cfg = &pc->sys.configuration[c];
   for (size_t g = 0; g < pc->sys.groups; g++) {
-    const double *drawn_kw = drawn ? pc->drawn_kw[pc->sys.group[g].stage] : NULL;
-    rc_status_t st = step_group_into(pc, in, g, cfg->subset[g], demand, drawn_kw, pc->next_state);
+    rc_status_t st = step_group_into(pc, in, g, cfg->subset[g], demand, drawn_of(pc, drawn, g),
+                                     pc->next_state);
     if (st != RC_OK) {
       return st;
     }
@@ -537,7 +592,7 @@ rc_status_t rc_powerchain_transition(rc_powerchain_t *pc, const rc_particles_t *
     return RC_E_INVALID_ARG;
   }
   rc_status_t st = check_transition(pc, in, out, c);
-  return st ? st : transition_with(pc, in, out, c, demand, 0);
+  return st ? st : transition_with(pc, in, out, c, demand, NULL);
 }
 
 rc_status_t rc_powerchain_transition_drawn(rc_powerchain_t *pc, const rc_particles_t *in,
@@ -551,8 +606,7 @@ rc_status_t rc_powerchain_transition_drawn(rc_powerchain_t *pc, const rc_particl
   if (st != RC_OK) {
     return st;
   }
-  const int drawn = fill_drawn(pc, in, mission, step);
-  return transition_with(pc, in, out, c, &mission->demand[step], drawn);
+  return transition_with(pc, in, out, c, &mission->demand[step], fill_drawn(pc, mission, step));
 }
 
 int rc_powerchain_is_short_drawn(const rc_system_t *sys, const rc_particles_t *set, size_t i,
@@ -621,8 +675,8 @@ static rc_status_t m_step_group(void *self, rc_particles_t *set, size_t group, s
   if (set->count != pc->count || set->state_dim != pc->sys.state_dim) {
     return RC_E_SIZE_MISMATCH;
   }
-  const int drawn = fill_drawn(pc, set, mission, step);
-  return step_group_with(pc, set, group, subset, &mission->demand[step], drawn);
+  return step_group_with(pc, set, group, subset, &mission->demand[step],
+                         fill_drawn(pc, mission, step));
 }
 
 /* The kinds' worst capacities hold only where they were derived (a
@@ -652,15 +706,18 @@ static int m_group_safe(const void *self, size_t group, size_t config,
 }
 
 /* The shortfall of one group for every particle: the capacities of its
- * running units summed in unit order, as group_capacity_kw does. */
+ * running units summed in unit order, as group_capacity_kw does, against
+ * need_kw, or each particle's own need_each[i] when it is not NULL. */
 static void mark_group_short(rc_powerchain_t *pc, const rc_particles_t *set, size_t g,
-                             unsigned subset, double need_kw, unsigned char *is_short) {
+                             unsigned subset, double need_kw, const double *need_each,
+                             unsigned char *is_short) {
   const rc_system_t *sys = &pc->sys;
   const rc_group_t *grp = &sys->group[g];
   const double *const *state = (const double *const *)set->state;
   if (grp->kind->capacity_add == NULL || set->count > pc->count) {
     for (size_t i = 0; i < set->count; i++) {
-      is_short[i] |= group_capacity_kw(sys, state, i, g, subset) < need_kw;
+      is_short[i] |= group_capacity_kw(sys, state, i, g, subset) <
+                     (need_each != NULL ? need_each[i] : need_kw);
     }
     return;
   }
@@ -673,15 +730,27 @@ static void mark_group_short(rc_powerchain_t *pc, const rc_particles_t *set, siz
     }
   }
   for (size_t i = 0; i < set->count; i++) {
-    is_short[i] |= kw[i] < need_kw;
+    is_short[i] |= kw[i] < (need_each != NULL ? need_each[i] : need_kw);
   }
 }
 
 /* mark_short at an uncertain step: each particle against its own drawn
- * demand, by the same test as rc_powerchain_is_short_drawn. */
-static void mark_short_drawn(const rc_system_t *sys, const rc_particles_t *set, size_t config,
+ * demand, by the same test as rc_powerchain_is_short_drawn (a set larger
+ * than the workspace's draws each particle's demand here). */
+static void mark_short_drawn(rc_powerchain_t *pc, const rc_particles_t *set, size_t config,
                              const rc_mission_t *mission, size_t step, unsigned group_mask,
                              unsigned char *is_short) {
+  const rc_system_t *sys = &pc->sys;
+  if (set->count <= pc->count) {
+    const draw_slot_t *drawn = fill_drawn(pc, mission, step);
+    for (size_t g = 0; g < sys->groups; g++) {
+      if ((group_mask >> g) & 1u) {
+        mark_group_short(pc, set, g, sys->configuration[config].subset[g], 0.0,
+                         drawn_of(pc, drawn, g), is_short);
+      }
+    }
+    return;
+  }
   for (size_t i = 0; i < set->count; i++) {
     const rc_demand_t d = rc_demand_draw(mission, i, step);
     for (size_t g = 0; g < sys->groups && !is_short[i]; g++) {
@@ -698,14 +767,17 @@ static void m_mark_short(const void *self, const rc_particles_t *set, size_t con
                          unsigned char *is_short) {
   const rc_system_t *sys = sys_of(self);
   const rc_demand_t *demand = &mission->demand[step];
+  /* The memo of the draws is scratch too (its values are a function of
+   * their key), so this path casts the const away as mark_group_short's. */
+  rc_powerchain_t *pc = (rc_powerchain_t *)self;
   if (rc_mission_step_uncertain(mission, step)) {
-    mark_short_drawn(sys, set, config, mission, step, group_mask, is_short);
+    mark_short_drawn(pc, set, config, mission, step, group_mask, is_short);
     return;
   }
   for (size_t g = 0; g < sys->groups; g++) {
     if ((group_mask >> g) & 1u) {
-      mark_group_short((rc_powerchain_t *)self, set, g, sys->configuration[config].subset[g],
-                       rc_powerchain_group_demand(sys, g, demand), is_short);
+      mark_group_short(pc, set, g, sys->configuration[config].subset[g],
+                       rc_powerchain_group_demand(sys, g, demand), NULL, is_short);
     }
   }
 }

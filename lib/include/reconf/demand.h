@@ -52,6 +52,35 @@ double rc_demand_speed(const rc_mission_t *mission, size_t particle, size_t step
  * the step is known, else rc_mission_demand_at its drawn speed. */
 rc_demand_t rc_demand_draw(const rc_mission_t *mission, size_t particle, size_t step);
 
+/* Everything the particles' draws at one step depend on (rc_demand_draw:
+ * the key, the step, its mean and standard deviation, the sea states, the
+ * value's law and the chain). Where two missions' keys at a step are equal
+ * (rc_demand_key_equal) every particle draws the same demand there, so a
+ * workspace may keep a step's draws and reuse them (powerchain.c). Every
+ * field is 8 bytes and unused entries are 0, so the keys compare as bytes. */
+typedef struct {
+  uint64_t seed;
+  uint64_t step;
+  uint64_t uncertain;
+  double mean;
+  double sd;
+  uint64_t sea_states;
+  double sea_factor[RC_MAX_SEA_STATES];
+  double sea_cdf[RC_MAX_SEA_STATES];
+  uint64_t form;
+  double value_coeff;
+  double value_max;
+  uint64_t stages;
+  double stage_efficiency[RC_MAX_STAGES];
+  double stage_load[RC_MAX_STAGES];
+} rc_demand_key_t;
+
+/* The key of `step`'s draws under the mission (step < mission->steps). */
+void rc_demand_step_key(const rc_mission_t *mission, size_t step, rc_demand_key_t *key);
+
+/* Non-zero when both keys are the same, bit for bit. */
+int rc_demand_key_equal(const rc_demand_key_t *a, const rc_demand_key_t *b);
+
 /* A real speed for the simulated vehicle in sea state `sea_state` (its own
  * draw, once per mission; ignored when the mission has none) from `rng`
  * (one normal deviate, drawn only when the step's sd is not 0, so that

@@ -74,6 +74,12 @@ rc_powerchain_t *rc_powerchain_create(const rc_system_t *sys, size_t particle_co
 
 void rc_powerchain_destroy(rc_powerchain_t *pc);
 
+/* How many particle demands the workspace has drawn at uncertain steps
+ * since it was created (demand.h): it keeps each step's draws under their
+ * key and draws a step again only when its key changes (a new plan's
+ * demand_seed, another mission), so this counts draws, not their uses. */
+uint64_t rc_powerchain_draws(const rc_powerchain_t *pc);
+
 /* Which integrator the kinds use (those with a choice: the boost leak). */
 typedef enum {
   RC_INTEGRATOR_CVODE, /* each kind's exact one: for the leak ODE adaptive CVODE (default) */
