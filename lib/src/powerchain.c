@@ -191,8 +191,9 @@ typedef struct {
   double *kw[RC_MAX_STAGES];
 } draw_slot_t;
 
-/* How many drawn demands a workspace keeps at most (2 MiB): every step of a
- * mission up to that, fewer steps (at least one) for very large sets. */
+/* How many drawn demands a workspace keeps (2 MiB): every step of a mission
+ * while they fit, fewer steps for larger sets, and one step's when even
+ * that is more (as many as the single row per stage kept before). */
 #define DRAW_MEMO_VALUES ((size_t)1 << 18)
 
 struct rc_powerchain {

@@ -1,9 +1,11 @@
 /* Uncertain demand: each particle's own draw of a step's speed, and so of
  * its power demand, from the mission's distribution (mission.h). The draws
  * are counter-based: particle i's standard normal at step t is a fixed
- * function of (the mission's demand_seed, i, t), computed when needed, never stored, so replays
+ * function of (the mission's demand_seed, i, t), computed when needed, so replays
  * of a sequence see the same demands, the draws do not depend on the order
- * or the thread they are made in, and nothing is allocated. Each step's
+ * or the thread they are made in, and nothing is allocated here (a power
+ * chain keeps a step's draws under their key, rc_demand_step_key, because
+ * it is a function of that key). Each step's
  * normal is independent of the others (docs/demand.md, "Independent
  * steps", says why); a mission's sea state (mission.h) is drawn once per
  * particle, keyed by (demand_seed, i) alone, and holds for every step. */
