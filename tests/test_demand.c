@@ -254,8 +254,9 @@ static size_t assert_marks_as_drawn(const rc_model_t *model, const rc_system_t *
 
 /* The chain draws each uncertain step's demands once per key: stepping its
  * groups and scoring the step reuse them, a step already drawn is not drawn
- * again, and a changed key (another standard deviation with the same seed,
- * another seed) draws anew, with the demands the new key gives. */
+ * again, and a changed key (another standard deviation or sea states with
+ * the same seed, another seed) draws anew, with the demands the new key
+ * gives. */
 static void a_steps_draws_are_made_once_per_key(void **state) {
   (void)state;
   enum { N = 40 };
@@ -291,9 +292,14 @@ static void a_steps_draws_are_made_once_per_key(void **state) {
   rc_mission_draw(&m, 100, N);
   assert_marks_as_drawn(&model, &ch.sys, &ch.set, one, &m, 3);
   assert_true(rc_powerchain_draws(ch.pc) == 4 * N);
+  const double weights[2] = {1.0, 1.0}, factors[2] = {1.0, 1.1}; /* the same seed again */
+  assert_int_equal(rc_mission_set_sea_states(&m, weights, factors, 2), RC_OK);
+  rc_mission_draw(&m, 100, N);
+  assert_marks_as_drawn(&model, &ch.sys, &ch.set, one, &m, 3);
+  assert_true(rc_powerchain_draws(ch.pc) == 5 * N);
   /* a set larger than the workspace's is scored by drawing as it goes */
   assert_marks_as_drawn(&model, &ch.sys, &big.set, one, &m, 3);
-  assert_true(rc_powerchain_draws(ch.pc) == 4 * N);
+  assert_true(rc_powerchain_draws(ch.pc) == 5 * N);
   chain_close(&ch);
   chain_close(&big);
 }
