@@ -1,0 +1,131 @@
+"""tools/benchmark and tools/reconf_pomdp.py (docs/benchmark.md): the
+benchmark's closed loop is reconf-sim's, POMCP's model is reconf's models,
+the summary's statistics are right, and bad input is refused.
+Run by tools/test: tools/netns build/pyvenv/bin/python -m pytest -q tests/python
+"""
+
+import importlib.machinery
+import importlib.util
+import pathlib
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import reconf
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "tools"))
+import reconf_pomdp  # noqa: E402
+
+# four steps of the reference: the last one hard enough to lose vehicles
+SHORT = reconf.Scenario("[mission]\nspeeds_mps = 5.5, 5.9, 6.0, 6.1\n")
+
+
+def load_tool():
+    loader = importlib.machinery.SourceFileLoader("benchmark", str(ROOT / "tools" / "benchmark"))
+    spec = importlib.util.spec_from_loader("benchmark", loader)
+    mod = importlib.util.module_from_spec(spec)
+    loader.exec_module(mod)
+    return mod
+
+
+bench = load_tool()
+
+
+@pytest.mark.parametrize("seed", [3, 8])
+def test_the_loop_is_reconf_sims(seed):
+    """The Python loop drives the vehicle reconf.simulate drives: the same
+    planner on the same estimates gives the same configurations and the same
+    true shortfalls (so POMCP, ce and oracle meet the same vehicles)."""
+    settings = {"iterations": 200, "deadline_ms": 0}
+    run = reconf.simulate(reconf.Scenario(), policy="mctsup", monitor="pf", seed=seed,
+                          particles=40, **settings)
+    rng = reconf.Rng(seed)
+    loop = bench.Loop(reconf.Scenario(), seed, 40)
+    shorts, took = loop.run(lambda est, t, prev, truth: reconf.plan(
+        reconf.Scenario(), est, step=t, previous=prev, rng=rng, **settings).chosen)
+    assert loop.configurations == [int(c) for c in run.configuration]
+    assert shorts == [bool(s) for s in run.true_short]
+    assert len(took) == 16
+
+
+def test_wilson_intervals():
+    lo, hi = bench.wilson(5, 10)
+    assert (round(lo, 4), round(hi, 4)) == (0.2366, 0.7634)
+    assert bench.wilson(0, 10)[0] == 0.0 and round(bench.wilson(0, 10)[1], 4) == 0.2775
+    assert round(bench.wilson(10, 10)[0], 4) == 0.7225 and bench.wilson(10, 10)[1] == 1.0
+
+
+def test_the_pomdp_is_reconfs_models():
+    sc = reconf.Scenario()
+    est = sc.sample(5, 2)
+    s = reconf_pomdp.VehicleState(0, tuple(est.states[:, 1]), tuple(est.params[:, 1]))
+    c = reconf_pomdp.Configuration(sc.standard)
+    nxt = reconf_pomdp.Transition(sc).sample(s, c)
+    expect = sc.propagate(s.particles(), sc.standard, 0)
+    assert nxt.t == 1 and nxt.params == s.params
+    np.testing.assert_array_equal(np.array(nxt.states), expect.states[:, 0])
+    r = reconf_pomdp.Reward(sc).sample(s, c, nxt)
+    assert r == (-1.0 if sc.short(expect, sc.standard, 0)[0] else 0.0)
+    # the actions are the step's allowed configurations
+    acts = reconf_pomdp.Policy(sc).get_all_actions(s)
+    assert sorted(a.index for a in acts) == sorted(int(a) for a in sc.allowed(0))
+
+
+def test_readings_are_binned_on_a_log_grid():
+    b = reconf_pomdp.bin_reading
+    assert b([1.0, 1.05, 1.2], 0.1) == (0, 0, 1)
+    assert b([0.0, -1.0], 0.1) == (None, None)
+    assert b([1.0, 5.0], 0.0) == ()  # one bin: the tree ignores readings
+
+
+def test_pomcp_decides_an_allowed_configuration_reproducibly():
+    sc = SHORT
+    est = sc.sample(30, 4)
+    one = reconf_pomdp.PomcpPolicy(sc, 0.0, seed=7, sims=60)
+    two = reconf_pomdp.PomcpPolicy(sc, 0.0, seed=7, sims=60)
+    a, b = one(est, 1, sc.standard), two(est, 1, sc.standard)
+    assert a == b and a in [int(c) for c in sc.allowed(1)]
+    assert one.last_sims == 60
+
+
+def test_the_tool_runs_every_method_and_prints_the_table(tmp_path):
+    scen = tmp_path / "short.ini"
+    scen.write_text(SHORT.dump())
+    out = tmp_path / "rows.csv"
+    proc = subprocess.run([sys.executable, str(ROOT / "tools" / "benchmark"), "--scenario", str(scen),
+                           "--vehicles", "2", "--budget-ms", "20", "--particles", "30",
+                           "--csv", str(out)], capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    rows = {line.split()[0]: line.split() for line in proc.stdout.splitlines()[2:]}
+    assert list(rows) == list(bench.METHODS)
+    for m, cols in rows.items():
+        success = float(cols[1])
+        lo, hi = (float(x) for x in cols[2].split("-"))
+        assert lo <= success <= hi and 0.0 <= float(cols[3]) <= 4.0
+    lines = out.read_text().splitlines()
+    assert lines[0].startswith("method,seed,success") and len(lines) == 1 + 2 * len(bench.METHODS)
+
+
+@pytest.mark.parametrize("args,message", [
+    (["--methods", "mctsup,pomdp"], "pomdp"),
+    (["--methods", "mctsup,mctsup"], "a method twice"),
+    (["--vehicles", "0"], "--vehicles must be"),
+    (["--budget-ms", "0"], "--budget-ms must be"),
+    (["--particles", "0"], "--particles must be"),
+    (["--pomcp-bins", "-1"], "--pomcp-bins must be"),
+])
+def test_bad_input_is_refused(args, message):
+    proc = subprocess.run([sys.executable, str(ROOT / "tools" / "benchmark")] + args,
+                          capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 2 and message in proc.stderr
+
+
+def test_a_bad_scenario_is_refused_with_its_error(tmp_path):
+    bad = tmp_path / "bad.ini"
+    bad.write_text("[mission]\nspeeds_mps = fast\n")
+    proc = subprocess.run([sys.executable, str(ROOT / "tools" / "benchmark"), "--scenario", str(bad)],
+                          capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 2 and "speeds_mps" in proc.stderr
