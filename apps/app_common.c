@@ -311,7 +311,8 @@ void app_planner_close(app_planner_t *ap) {
 }
 
 const char *const app_objective_names[RC_OBJECTIVES + 1] = {
-    "summed-risk", "mission-success", "time-to-shortfall", "success-then-time", NULL};
+    "summed-risk", "mission-success", "time-to-shortfall", "success-then-time",
+    "success-then-steps", NULL};
 
 int app_objective_names_agree(void) {
   for (int i = 0; i < RC_OBJECTIVES; i++) {

@@ -85,6 +85,9 @@ static void configure_time(rc_planner_config_t *cfg) {
 static void configure_lexicographic(rc_planner_config_t *cfg) {
   cfg->objective = RC_OBJECTIVE_SUCCESS_THEN_TIME;
 }
+static void configure_steps(rc_planner_config_t *cfg) {
+  cfg->objective = RC_OBJECTIVE_SUCCESS_THEN_STEPS;
+}
 
 
 static const method_t methods[] = {
@@ -122,8 +125,11 @@ static const method_t methods[] = {
      RC_INTEGRATOR_CVODE},
     {"time", "the defaults, objective time-to-shortfall", 1, configure_time,
      RC_INTEGRATOR_CVODE},
-    {"lex", "the defaults, objective success-then-time (the library's default)", 1,
+    {"lex", "the defaults, objective success-then-time", 1,
      configure_lexicographic, RC_INTEGRATOR_CVODE},
+    {"steps", "the defaults, objective success-then-steps (the library's default)", 1,
+     configure_steps,
+     RC_INTEGRATOR_CVODE},
 };
 #define METHODS (sizeof methods / sizeof methods[0])
 
@@ -189,7 +195,7 @@ static int parse_lists(const char *prog, const bench_suite_options_t *o, plan_t_
       fprintf(stderr,
               "%s: --methods: unknown method '%s' (standard, greedy, vanilla, previous, "
               "defaults, norestarts, kicks, nofloor, share10, share25, share50, share100, rk4, risk, "
-              "success, time, lex)\n",
+              "success, time, lex, steps)\n",
               prog, tok);
       return -1;
     }

@@ -152,7 +152,7 @@ static const app_option_t option_table[] = {
     {.name = "methods", .metavar = "LIST", .kind = APP_OPT_STRING, .offset = OPT(suite.methods),
      .help = "of standard, greedy, vanilla, previous, defaults, norestarts, kicks,\n"
              "nofloor, share10, share25, share50, share100, rk4, risk, success, time,\n"
-             "lex\n"
+             "lex, steps\n"
              "(docs/suite.md)   "
              "[standard,greedy,vanilla,previous,defaults]"},
     {.name = "budgets", .metavar = "LIST", .kind = APP_OPT_STRING, .offset = OPT(suite.budgets),

@@ -90,7 +90,7 @@ static void test_exact_alternatives_explain_the_choice(void **state) {
   for (size_t k = 0; k < count; k++) {
     assert_int_equal(alt[k].continuation_exact, 1);
     /* the plan is the best exact sequence under the objective (the default,
-     * success-then-time): no alternative's loss is less */
+     * success-then-steps): no alternative's loss is less */
     assert_true(alt[k].continuation_loss >= chosen.continuation_loss - 1e-12);
     differ |= alt[k].continuation_loss > chosen.continuation_loss + 1e-6;
   }

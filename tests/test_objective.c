@@ -101,6 +101,8 @@ static double value_of(rc_objective_t objective, shares_t s, size_t horizon, dou
     return s.lost / (double)horizon;
   case RC_OBJECTIVE_SUCCESS_THEN_TIME:
     return s.first + eps * s.lost / (double)horizon;
+  case RC_OBJECTIVE_SUCCESS_THEN_STEPS:
+    return s.first + eps * (s.lost + s.risk) / (2.0 * (double)horizon);
   default:
     return s.risk;
   }
@@ -211,6 +213,9 @@ static void test_weights_and_epsilon(void **state) {
   const rc_loss_weights_t lex = rc_objective_weights(RC_OBJECTIVE_SUCCESS_THEN_TIME, &f->root, 4);
   assert_true(lex.risk == 0.0 && lex.first == 1.0);
   assert_true(fabs(lex.lost - 1.0 / (4.0 * PARTICLES)) < 1e-15);
+  const rc_loss_weights_t steps = rc_objective_weights(RC_OBJECTIVE_SUCCESS_THEN_STEPS, &f->root, 4);
+  assert_true(steps.first == 1.0 && steps.risk == steps.lost);
+  assert_true(fabs(steps.lost - 1.0 / (8.0 * PARTICLES)) < 1e-15);
   const rc_loss_weights_t tts = rc_objective_weights(RC_OBJECTIVE_TIME_TO_SHORTFALL, &f->root, 4);
   assert_true(tts.risk == 0.0 && tts.first == 0.0 && tts.lost == 0.25);
   const rc_loss_weights_t sr = rc_objective_weights(RC_OBJECTIVE_SUMMED_RISK, &f->root, 4);
@@ -280,13 +285,17 @@ static void test_success_then_time_exact_and_optimal(void **state) {
   check_exact_and_optimal(*state, RC_OBJECTIVE_SUCCESS_THEN_TIME, 0);
 }
 
-/* The library's default objective is the lexicographic one (docs/planner.md,
+static void test_success_then_steps_exact_and_optimal(void **state) {
+  check_exact_and_optimal(*state, RC_OBJECTIVE_SUCCESS_THEN_STEPS, 0);
+}
+
+/* The library's default objective is success-then-steps (docs/planner.md,
  * "Objectives"), and the library's default search (subsampled rollouts,
  * greedy seed, local search) reaches the oracle's optimum of it. */
-static void test_default_objective_is_lexicographic_and_optimal(void **state) {
+static void test_default_objective_is_success_then_steps_and_optimal(void **state) {
   rc_planner_config_t cfg;
   rc_planner_config_default(&cfg, PARTICLES);
-  assert_int_equal(cfg.objective, RC_OBJECTIVE_SUCCESS_THEN_TIME);
+  assert_int_equal(cfg.objective, RC_OBJECTIVE_SUCCESS_THEN_STEPS);
   check_exact_and_optimal(*state, cfg.objective, 1);
 }
 
@@ -321,10 +330,17 @@ static void test_default_planner_losses_equal_replays(void **state) {
   oracle_free(o);
 }
 
-/* Over every sequence: the lexicographic minimum has the least failure
+/* What an objective ranks second, after success: the lost steps
+ * (success-then-time), or the lost steps and the steps short together
+ * (success-then-steps). */
+static double second_tier(rc_objective_t objective, shares_t s) {
+  return objective == RC_OBJECTIVE_SUCCESS_THEN_STEPS ? s.lost + s.risk : s.lost;
+}
+
+/* Over every sequence: the objective's minimum has the least failure
  * probability (equal weights), or one within epsilon of it (unequal), and
- * among those the least lost steps. */
-static void check_dominance(fixture_t *f) {
+ * among those the least second tier. */
+static void check_dominance(fixture_t *f, rc_objective_t objective) {
   const size_t start = 12, horizon = f->mission.steps - start;
   oracle_t *o = calloc(1, sizeof *o);
   assert_non_null(o);
@@ -332,18 +348,19 @@ static void check_dominance(fixture_t *f) {
   const double eps = rc_objective_epsilon(&f->root);
   const double min_first = oracle_min(o, RC_OBJECTIVE_MISSION_SUCCESS, horizon, eps);
   size_t best = 0;
-  double least_lost = INFINITY;
+  double least_second = INFINITY;
   for (size_t k = 0; k < o->count; k++) {
-    const double v = value_of(RC_OBJECTIVE_SUCCESS_THEN_TIME, o->shares[k], horizon, eps);
-    best = v < value_of(RC_OBJECTIVE_SUCCESS_THEN_TIME, o->shares[best], horizon, eps) ? k : best;
+    const double v = value_of(objective, o->shares[k], horizon, eps);
+    best = v < value_of(objective, o->shares[best], horizon, eps) ? k : best;
     if (o->shares[k].first <= min_first + 1e-12) {
-      least_lost = o->shares[k].lost < least_lost ? o->shares[k].lost : least_lost;
+      const double second = second_tier(objective, o->shares[k]);
+      least_second = second < least_second ? second : least_second;
     }
   }
   assert_true(o->shares[best].first < min_first + eps);
   if (fabs(eps - 1.0 / PARTICLES) < 1e-15) {
     assert_true(o->shares[best].first <= min_first + 1e-12);
-    assert_true(o->shares[best].lost <= least_lost + 1e-12);
+    assert_true(second_tier(objective, o->shares[best]) <= least_second + 1e-12);
   }
   oracle_free(o);
 }
@@ -351,9 +368,11 @@ static void check_dominance(fixture_t *f) {
 static void test_lexicographic_success_dominates(void **state) {
   fixture_t *f = *state;
   advance_standard(f, 12);
-  check_dominance(f);
+  check_dominance(f, RC_OBJECTIVE_SUCCESS_THEN_TIME);
+  check_dominance(f, RC_OBJECTIVE_SUCCESS_THEN_STEPS);
   unequal_weights(f);
-  check_dominance(f);
+  check_dominance(f, RC_OBJECTIVE_SUCCESS_THEN_TIME);
+  check_dominance(f, RC_OBJECTIVE_SUCCESS_THEN_STEPS);
 }
 
 /* A lost mission: after 13 standard steps, speeds 6.1, 6.1 and 5.5 m/s on
@@ -385,6 +404,46 @@ static void test_lost_mission_lasts_longer(void **state) {
   assert_true(time_plan.predicted_summed_risk > risk_plan.predicted_summed_risk);
 }
 
+/* A loss certain from the first step on (13 m/s at step 13: no plan meets
+ * it for any particle, so every plan has the same success and the same
+ * time to the first shortfall): success-then-time is indifferent to every
+ * plan, success-then-steps still ranks them, and its plan is the summed-risk
+ * optimum over every sequence (the oracle's), where the worst sequence
+ * loses more. */
+static void test_a_certain_loss_still_ranks_the_steps_after_it(void **state) {
+  fixture_t *f = *state;
+  const size_t start = 13, horizon = f->mission.steps - start;
+  advance_standard(f, start);
+  double speed[RC_MAX_STEPS];
+  memcpy(speed, f->scenario.speed_mps, sizeof speed);
+  speed[13] = 13.0;
+  speed[14] = 5.9;
+  speed[15] = 6.0;
+  assert_int_equal(rc_mission_build(&f->mission, &f->scenario.vessel, &f->scenario.system, speed,
+                                    f->mission.steps),
+                   RC_OK);
+  oracle_t *o = calloc(1, sizeof *o);
+  assert_non_null(o);
+  oracle_run(o, f, start);
+  const double eps = rc_objective_epsilon(&f->root);
+  double least_risk = INFINITY, most_risk = 0.0, lex_low = INFINITY, lex_high = -INFINITY;
+  for (size_t k = 0; k < o->count; k++) {
+    const shares_t s = o->shares[k];
+    assert_true(fabs(s.first - 1.0) < 1e-12 && fabs(s.lost - (double)horizon) < 1e-12);
+    least_risk = s.risk < least_risk ? s.risk : least_risk;
+    most_risk = s.risk > most_risk ? s.risk : most_risk;
+    const double lex = value_of(RC_OBJECTIVE_SUCCESS_THEN_TIME, s, horizon, eps);
+    lex_low = lex < lex_low ? lex : lex_low;
+    lex_high = lex > lex_high ? lex : lex_high;
+  }
+  assert_true(lex_high - lex_low < 1e-12); /* success-then-time: every plan alike */
+  assert_true(most_risk > least_risk + 0.5); /* but the plans differ */
+  static rc_plan_t plan;
+  plan_with(f, RC_OBJECTIVE_SUCCESS_THEN_STEPS, 1, 3000, start, &plan);
+  assert_true(fabs(plan.predicted_summed_risk - least_risk) < 1e-12);
+  oracle_free(o);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_names_round_trip),
@@ -394,12 +453,15 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_mission_success_exact_and_optimal, setup, teardown),
       cmocka_unit_test_setup_teardown(test_time_to_shortfall_exact_and_optimal, setup, teardown),
       cmocka_unit_test_setup_teardown(test_success_then_time_exact_and_optimal, setup, teardown),
-      cmocka_unit_test_setup_teardown(test_default_objective_is_lexicographic_and_optimal, setup,
-                                      teardown),
+      cmocka_unit_test_setup_teardown(test_success_then_steps_exact_and_optimal, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_default_objective_is_success_then_steps_and_optimal,
+                                      setup, teardown),
       cmocka_unit_test_setup_teardown(test_unequal_weights_exact_and_optimal, setup, teardown),
       cmocka_unit_test_setup_teardown(test_default_planner_losses_equal_replays, setup, teardown),
       cmocka_unit_test_setup_teardown(test_lexicographic_success_dominates, setup, teardown),
       cmocka_unit_test_setup_teardown(test_lost_mission_lasts_longer, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_a_certain_loss_still_ranks_the_steps_after_it, setup,
+                                      teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

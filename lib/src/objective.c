@@ -6,14 +6,20 @@
  *                       first shortfall] / H;
  *   success then time:  (1 - P(success)) + epsilon * (the same share),
  *                       epsilon small enough that success dominates
- *                       (the proof is in docs/planner.md). */
+ *                       (the proof is in docs/planner.md);
+ *   success then steps: (1 - P(success)) + epsilon * (sum_t lost_t +
+ *                       sum_t risk_t) / 2H: after success, the steps lost
+ *                       from the first shortfall on and the steps short
+ *                       weigh alike, so that a plan keeps meeting steps
+ *                       once a shortfall is certain (docs/planner.md). */
 #include "objective.h"
 
 #include <assert.h>
 #include <string.h>
 
 static const char *const names[RC_OBJECTIVES] = {"summed-risk", "mission-success",
-                                                 "time-to-shortfall", "success-then-time"};
+                                                 "time-to-shortfall", "success-then-time",
+                                                 "success-then-steps"};
 
 rc_status_t rc_objective_parse(const char *name, rc_objective_t *out) {
   if (name == NULL || out == NULL) {
@@ -54,6 +60,10 @@ rc_loss_weights_t rc_objective_weights(rc_objective_t objective, const rc_partic
     return (rc_loss_weights_t){.lost = per_step};
   case RC_OBJECTIVE_SUCCESS_THEN_TIME:
     return (rc_loss_weights_t){.first = 1.0, .lost = rc_objective_epsilon(root) * per_step};
+  case RC_OBJECTIVE_SUCCESS_THEN_STEPS: {
+    const double half = 0.5 * rc_objective_epsilon(root) * per_step;
+    return (rc_loss_weights_t){.first = 1.0, .lost = half, .risk = half};
+  }
   case RC_OBJECTIVE_SUMMED_RISK:
   default:
     return (rc_loss_weights_t){.risk = 1.0};

@@ -185,7 +185,7 @@ void rc_planner_config_default(rc_planner_config_t *cfg, size_t particles) {
       .deadline_ms = 0.0,
       .exploration = 0.1,
       .rollout = RC_ROLLOUT_BALANCED,
-      .objective = RC_OBJECTIVE_SUCCESS_THEN_TIME,
+      .objective = RC_OBJECTIVE_SUCCESS_THEN_STEPS,
       .change_penalty = 0.0,
       .max_stored_sets = SIZE_MAX,
       .answer = RC_ANSWER_BEST_SEQUENCE,
@@ -227,7 +227,7 @@ rc_status_t rc_planner_config_check(const rc_planner_config_t *cfg, const char *
     problem = "unknown rollout policy";
   } else if (cfg->answer > RC_ANSWER_MOST_VISITED) {
     problem = "unknown answer rule";
-  } else if (cfg->objective > RC_OBJECTIVE_SUCCESS_THEN_TIME) {
+  } else if (cfg->objective >= RC_OBJECTIVES) {
     problem = "unknown objective";
   } else if (cfg->improve > RC_IMPROVE_LOCAL) {
     problem = "unknown improvement";

@@ -31,7 +31,8 @@ typedef struct {
 /* The enums' names, in their order (reconf-sim's spellings). */
 static const char *const rollout_names[] = {"uniform", "feasible", "standard", "balanced", NULL};
 static const char *const objective_names[] = {"summed-risk", "mission-success",
-                                              "time-to-shortfall", "success-then-time", NULL};
+                                              "time-to-shortfall", "success-then-time",
+                                              "success-then-steps", NULL};
 static const char *const answer_names[] = {"best-sequence", "most-visited", NULL};
 static const char *const improve_names[] = {"none", "local", NULL};
 static const char *const integrator_names[] = {"cvode", "rk4", NULL};

@@ -61,7 +61,7 @@ def test_the_defaults_are_the_librarys():
     assert d["rollout_particles"] == 20 and reconf.planner_defaults(10)["rollout_particles"] == 10
     assert d["max_stored_sets"] is None and d["answer"] == "best-sequence"
     assert d["improve_kicks"] == 100000 and d["improve_kick_share"] == 0.25
-    assert d["improve_min_kicks"] == 8
+    assert d["improve_min_kicks"] == 8 and d["objective"] == "success-then-steps"
     assert d["deadline_ms"] == 5000  # not the library's none: reconfd's and reconf-sim's
     sc = reconf.Scenario()
     root = sc.sample(30, 1)
@@ -144,7 +144,8 @@ def test_plans_in_threads_at_once_are_the_plans_made_one_by_one():
         np.testing.assert_array_equal(a, b)
 
 
-@pytest.mark.parametrize("objective", ["time-to-shortfall", "success-then-time"])
+@pytest.mark.parametrize("objective", ["time-to-shortfall", "success-then-time",
+                                       "success-then-steps"])
 def test_the_lost_mission_objectives_plan_as_reconf_sim(sim_run, objective):
     run = sim_run("--policy", "mctsup", "--monitor", "none", "--seed", 2, "--iterations", 300,
                   "--deadline-ms", 0, "--objective", objective)
@@ -157,7 +158,10 @@ def test_the_lost_mission_objectives_plan_as_reconf_sim(sim_run, objective):
     lost = (sc.steps - plan.predicted_steps_met) / sc.steps
     assert 0 <= plan.predicted_steps_met <= sc.steps
     failure = 1 - plan.predicted_success
-    expected = lost if objective == "time-to-shortfall" else failure + lost / 100
+    # success-then-steps: the steps lost and the steps short alike (summed risk)
+    kept = (lost + plan.predicted_summed_risk / sc.steps) / 2
+    expected = {"time-to-shortfall": lost, "success-then-time": failure + lost / 100,
+                "success-then-steps": failure + kept / 100}[objective]
     assert plan.predicted_loss == pytest.approx(expected, abs=1e-12)
     with pytest.raises(reconf.InputError, match="objective: must be one of 'summed-risk'"):
         reconf.plan(sc, sc.sample(30, 1), objective="lexicographic")

@@ -72,7 +72,7 @@ expect_bad "--policy unknown" "--policy" "'nosuch'" "unknown policy" -- --policy
 expect_bad "--monitor unknown" "--monitor" "'nosuch'" "unknown monitor" -- --monitor nosuch
 expect_bad "--rollout unknown" "--rollout" "'nosuch'" "known: uniform, feasible, standard, balanced" \
   -- --rollout nosuch
-expect_bad "--objective unknown" "--objective" "'best'" "summed-risk, mission-success, time-to-shortfall, success-then-time" \
+expect_bad "--objective unknown" "--objective" "'best'" "summed-risk, mission-success, time-to-shortfall, success-then-time, success-then-steps" \
   -- --objective best
 expect_bad "--rk4-substeps 0" "--rk4-substeps" "'0'" "1..1000" -- --rk4-substeps 0
 expect_bad "--leak-integrator unknown" "--leak-integrator" "'rk45'" "known: default, cvode, dp54" \

@@ -10,9 +10,9 @@ set -euo pipefail
 source "$(dirname "$0")/common.bash" "$@"
 daemon="$(dirname "$sim")/reconfd"
 [ -x "$daemon" ] || fail "no executable reconfd next to reconf-sim"
-names="summed-risk mission-success time-to-shortfall success-then-time"
+names="summed-risk mission-success time-to-shortfall success-then-time success-then-steps"
 
-grep -qF -- "--objective NAME   what the search maximises: ${names// /, }   [success-then-time]" \
+grep -qF -- "--objective NAME   what the search maximises: ${names// /, }   [success-then-steps]" \
   <("$sim" --help) || fail "reconf-sim --help does not list the objectives and the default"
 for o in $names; do
   echo "check: reconf-sim --objective $o"

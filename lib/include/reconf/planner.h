@@ -77,8 +77,11 @@ typedef enum {
   RC_OBJECTIVE_TIME_TO_SHORTFALL, /* expected steps met before the first shortfall */
   RC_OBJECTIVE_SUCCESS_THEN_TIME, /* lexicographic: mission success, then time to the
                                      first shortfall (docs/planner.md, "Objectives") */
+  RC_OBJECTIVE_SUCCESS_THEN_STEPS, /* mission success, then the steps kept after the
+                                      first shortfall too: time to it and steps met,
+                                      equally (docs/planner.md, "Objectives") */
 } rc_objective_t;
-#define RC_OBJECTIVES 4
+#define RC_OBJECTIVES 5
 
 /* The objective of that name ("summed-risk", "mission-success",
  * "time-to-shortfall", "success-then-time", in the enum's order);
