@@ -42,11 +42,25 @@ class BridgeError(Exception):
     """A failure while running: no answer, or an answer that fails a check."""
 
 
+def _reconf_modules():
+    return [k for k in sys.modules if k == "reconf" or k.startswith("reconf.")]
+
+
 def load_types(types_dir):
-    """The Python message types lcm-gen --python wrote into types_dir."""
+    """The Python message types lcm-gen --python wrote into types_dir. The
+    generated package is named reconf, as reconf's Python package is: the
+    package's modules (if imported) are set aside while the generated one is
+    imported and put back after, so that both can be used in one process."""
+    saved = {k: sys.modules.pop(k) for k in _reconf_modules()}
     sys.path.insert(0, types_dir)
-    import reconf  # noqa: E402  (generated package)
-    return reconf
+    try:
+        import reconf as types  # noqa: E402  (generated package)
+    finally:
+        sys.path.remove(types_dir)
+        for k in _reconf_modules():
+            del sys.modules[k]
+        sys.modules.update(saved)
+    return types
 
 
 def signed64(value):
