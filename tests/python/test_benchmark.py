@@ -129,3 +129,50 @@ def test_a_bad_scenario_is_refused_with_its_error(tmp_path):
     proc = subprocess.run([sys.executable, str(ROOT / "tools" / "benchmark"), "--scenario", str(bad)],
                           capture_output=True, text=True, timeout=60)
     assert proc.returncode == 2 and "speeds_mps" in proc.stderr
+
+
+def run_tool(*args):
+    return subprocess.run([sys.executable, str(ROOT / "tools" / "benchmark")] + [str(a) for a in args],
+                          capture_output=True, text=True, timeout=600)
+
+
+def test_shards_merge_to_the_whole_run(tmp_path):
+    scen = tmp_path / "short.ini"
+    scen.write_text(SHORT.dump())
+    common = ["--scenario", scen, "--methods", "standard,greedy,mctsup", "--particles", "30",
+              "--budget-ms", "20"]
+    whole = run_tool(*common, "--vehicles", "3", "--seed", "5", "--csv", tmp_path / "all.csv")
+    one = run_tool(*common, "--vehicles", "2", "--seed", "5", "--csv", tmp_path / "a.csv")
+    two = run_tool(*common, "--vehicles", "1", "--seed", "7", "--csv", tmp_path / "b.csv")
+    assert whole.returncode == one.returncode == two.returncode == 0
+    merged = run_tool("--merge", tmp_path / "a.csv", tmp_path / "b.csv")
+    assert merged.returncode == 0, merged.stderr
+    again = run_tool("--merge", tmp_path / "all.csv")
+
+    def table(text):  # the decision-time column varies from run to run
+        return [line.split()[:4] + line.split()[5:] for line in text.splitlines()[2:]]
+    assert table(merged.stdout) == table(again.stdout) and len(table(merged.stdout)) == 3
+    # standard and greedy are deterministic: the same whole table as the run itself
+    assert table(merged.stdout)[:2] == table(whole.stdout)[:2]
+
+
+def test_a_bad_merge_is_refused(tmp_path):
+    good = tmp_path / "good.csv"
+    good.write_text("method,seed,success,steps_met,mean_decision_s,max_decision_s\n"
+                    "standard,1,1,4,0.0,0.0\ngreedy,1,0,3,0.0,0.0\n")
+    twice = tmp_path / "twice.csv"
+    twice.write_text(good.read_text() + "greedy,1,1,4,0.0,0.0\n")
+    uneven = tmp_path / "uneven.csv"
+    uneven.write_text(good.read_text() + "greedy,2,1,4,0.0,0.0\n")
+    bad_value = tmp_path / "bad.csv"
+    bad_value.write_text(good.read_text() + "standard,2,7,4,0.0,0.0\n")
+    words = tmp_path / "words.csv"
+    words.write_text(good.read_text() + "standard,two,1,4,0.0,0.0\n")
+    other = tmp_path / "other.csv"
+    other.write_text("a,b\n1,2\n")
+    for path, message in [(twice, "greedy seed 1 twice"), (uneven, "same seeds"),
+                          (bad_value, "out of range"), (words, "not a number"),
+                          (other, "not a benchmark CSV"), (tmp_path / "none.csv", "No such file")]:
+        proc = run_tool("--merge", path)
+        assert proc.returncode == 2 and message in proc.stderr, (path, proc.stderr)
+    assert run_tool("--merge", good).returncode == 0
