@@ -73,6 +73,7 @@ typedef struct {
   double phase_s[5];  /* the last repeat's: first plan, exact, tree, descent, restarts */
   int exact;          /* the last repeat was solved exactly */
   uint64_t work;      /* the last repeat's particle group steps, restarts included */
+  rc_planner_stats_t stats; /* the last repeat's planner stats (--cost-model's search line) */
 } result_t;
 
 /* "10,100,1000": 1..MAX_CASES particle counts. */
@@ -348,6 +349,7 @@ static void fill_stats(result_t *r, const char *kind, size_t n, const rc_plan_t 
   memcpy(r->phase_s, phases, sizeof phases);
   r->exact = ps->exact;
   r->work = ps->work_before_kicks + ps->kick_work;
+  r->stats = *ps;
   memcpy(r->steps_of_group, plan->stats.steps_of_group, sizeof r->steps_of_group);
   r->group_sets = plan->stats.group_sets;
   r->stored_sets = plan->stats.stored_sets;
@@ -930,6 +932,16 @@ static int run_cost_model(const options_t *o, const rc_scenario_t *s, const rc_m
          "(%.2f x)\n",
          1e6 * per_step, 1e6 * mean_step, mean_step > 0.0 ? per_step / mean_step : 0.0);
   printf("floor: %.5f s; decision / floor = %.0f\n", floor_s, r.median_s / floor_s);
+  const rc_planner_stats_t *ps = &r.stats;
+  printf("search: %llu iterations (last better at %llu, %llu exact replays), %llu particle group "
+         "steps before the restarts, %llu in them; %llu restarts (%llu better); %llu local-search "
+         "trials (%llu better); plan summed risk %.4f\n",
+         (unsigned long long)ps->iterations, (unsigned long long)ps->tree_improved_at,
+         (unsigned long long)ps->exact_replays,
+         (unsigned long long)ps->work_before_kicks, (unsigned long long)ps->kick_work,
+         (unsigned long long)ps->improve_kicks, (unsigned long long)ps->kick_wins,
+         (unsigned long long)ps->improve_trials, (unsigned long long)ps->improvements,
+         r.summed_risk);
   return 0;
 }
 
