@@ -24,6 +24,12 @@
 /* Beyond e^700 a double overflows; a friction grown by that much has
  * overheated its bearing long before, so the growth is capped there. */
 #define MAX_GROWTH_EXPONENT 700.0
+/* A load whose speed now is below this fraction of the speed limit is
+ * within the pump's capacity whatever the rounding (pump_step): the flow at
+ * the limit is then above the load by at least half the speed's margin
+ * (the flow's elasticity in w is at least 1/2), 1e-7 relative, and the
+ * roots round at about 1e-16. */
+#define HOLD_MARGIN (1.0 - 2e-7)
 
 enum { S_AREA, S_RADIAL, S_THRUST, S_THRUST_K, S_RADIAL_K, S_OIL_K, S_SPEED, S_FLOW };
 enum { P_WA, P_WRADIAL, P_WTHRUST };
@@ -274,16 +280,22 @@ static inline void temperatures(const thermal_t *th, double rr, double rt, doubl
 }
 
 /* The fastest the pump may turn with frictions rr, rt: its speed limit, or
- * the speed at which a temperature reaches its limit (each rises as w^2). */
+ * the speed at which a temperature reaches its limit (each rises as w^2).
+ * When no temperature binds, the root of wmax^2 is wmax itself: in binary
+ * floating point the correctly rounded square root of a rounded square is
+ * the number squared (no overflow or underflow: max_speed_rad_s is within
+ * 1e-3..1e4), so the square root is not taken. */
 static inline double speed_limit(const pump_t *p, double rr, double rt) {
   double w2 = p->max_w2;
+  int bound = 0;
   for (int j = 0; j < 3; j++) {
     const double per_w2 = p->th.k[j][0] * rt + p->th.k[j][1] * rr;
     if (per_w2 > 0.0 && p->th.rise[j] < w2 * per_w2) {
       w2 = p->th.rise[j] / per_w2;
+      bound = 1;
     }
   }
-  return sqrt(w2 > 0.0 ? w2 : 0.0);
+  return bound ? sqrt(w2 > 0.0 ? w2 : 0.0) : p->max_speed;
 }
 
 /* ProgPy's four limits on A and the temperatures (Tt, Tr, To); | not ||,
@@ -321,18 +333,18 @@ typedef struct {
 
 /* The flow held through the step: at Q constant, dA/dt = -wA Q^2 is linear
  * in time, and w follows A (speed_at); the integral of w^2 is the
- * trapezoid between the two ends. The caller has the speed w_end at A =
- * end_area (its test whether the flow can be held), which is the end's
- * speed whenever the step ends there: then it is not taken again. */
+ * trapezoid between the two ends. The caller has the speed w0 at the start
+ * and the speed w_end at A = end_area (its test whether the flow can be
+ * held), which is the end's speed whenever the step ends there: then it is
+ * not taken again. */
 static inline run_t held_flow(const pump_t *p, double area0, double q, double out, double wa,
-                              const flow_terms_t *f, double end_area, double w_end) {
+                              const flow_terms_t *f, double w0, double end_area, double w_end) {
   const double seconds = p->step_s, fall = wa * q * q, margin = area0 - p->area_limit;
   run_t r = {.seconds = seconds, .area = area0 - fall * seconds, .out = out};
   if (fall * seconds >= margin) { /* then fall > 0: margin > 0 for a pump that runs */
     r.seconds = margin / fall;
     r.area = p->area_limit;
   }
-  const double w0 = speed_at(f, area0);
   r.speed = r.area == end_area ? w_end : speed_at(f, r.area);
   r.w2_dt = 0.5 * (w0 * w0 + r.speed * r.speed) * r.seconds;
   return r;
@@ -376,21 +388,40 @@ static inline void pump_step(const pump_t *p, double *x, const double *theta, do
     return;
   }
   const double wlim = speed_limit(p, x[S_RADIAL], x[S_THRUST]);
-  const double cap = flow_at_limit(p, x[S_AREA], wlim);
-  out = out < cap ? out : cap;
-  if (!(out > 0.0)) {
-    x[S_SPEED] = 0.0;
-    x[S_FLOW] = 0.0;
-    return;
-  }
   const double area0 = x[S_AREA];
-  const double q = out + p->leak_m3s > 0.0 ? out + p->leak_m3s : 0.0; /* Q = Qout + QLeak */
+  /* Most running pumps carry less than their capacity. The speed at which
+   * the load's flow passes now, w0, is needed anyway when it is held; when
+   * it is below the limit by far more than rounding (and its root is taken
+   * without cancellation), the flow at the limit exceeds the load, so
+   * min(load, capacity) is the load and the capacity, a square root, is not
+   * worked out: the same values as through it. */
+  double q = out + p->leak_m3s > 0.0 ? out + p->leak_m3s : 0.0; /* Q = Qout + QLeak */
+  flow_terms_t f = flow_terms(p, q);
+  double w0 = speed_at(&f, area0);
+  if (!(w0 < wlim * HOLD_MARGIN && f.bq2 <= 4.0 * area0 * f.head)) {
+    const double cap = flow_at_limit(p, area0, wlim);
+    if (!(out < cap)) {
+      out = cap;
+      if (!(out > 0.0)) {
+        x[S_SPEED] = 0.0;
+        x[S_FLOW] = 0.0;
+        return;
+      }
+      q = out + p->leak_m3s > 0.0 ? out + p->leak_m3s : 0.0;
+      f = flow_terms(p, q);
+      w0 = NAN; /* the capacity's flow: its start speed only if it is held */
+    }
+  }
   const double end = area0 - theta[P_WA] * q * q * p->step_s;
   const double end_area = end > p->area_limit ? end : p->area_limit;
-  const flow_terms_t f = flow_terms(p, q);
   const double w_end = speed_at(&f, end_area);
-  const run_t r = w_end <= wlim ? held_flow(p, area0, q, out, theta[P_WA], &f, end_area, w_end)
-                                : flat_out(p, area0, wlim, theta[P_WA]);
+  run_t r;
+  if (w_end <= wlim) {
+    w0 = isnan(w0) ? speed_at(&f, area0) : w0;
+    r = held_flow(p, area0, q, out, theta[P_WA], &f, w0, end_area, w_end);
+  } else {
+    r = flat_out(p, area0, wlim, theta[P_WA]);
+  }
   const double gr = theta[P_WRADIAL] * r.w2_dt, gt = theta[P_WTHRUST] * r.w2_dt;
   x[S_AREA] = r.area;
   x[S_RADIAL] *= exp(gr < MAX_GROWTH_EXPONENT ? gr : MAX_GROWTH_EXPONENT);
