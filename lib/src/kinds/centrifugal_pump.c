@@ -379,13 +379,10 @@ static inline run_t flat_out(const pump_t *p, double area0, double w, double wa)
  * speed reaches the limit). An off unit or a load of at most 0 needs no
  * capacity (the delivered flow, at most the load, is not positive): it is
  * not worked out for them. */
-static inline void pump_step(const pump_t *p, double *x, const double *theta, double load,
-                             int running) {
+static inline int pump_run(const pump_t *p, const double *x, double wa, double load, run_t *r) {
   double out = load / SECONDS_PER_HOUR;
-  if (!running || out <= 0.0 || failed_of(p, x)) { /* a failed pump's capacity is 0 */
-    x[S_SPEED] = 0.0;
-    x[S_FLOW] = 0.0;
-    return;
+  if (out <= 0.0 || failed_of(p, x)) { /* a failed pump's capacity is 0 */
+    return 0;
   }
   const double wlim = speed_limit(p, x[S_RADIAL], x[S_THRUST]);
   const double area0 = x[S_AREA];
@@ -403,32 +400,47 @@ static inline void pump_step(const pump_t *p, double *x, const double *theta, do
     if (!(out < cap)) {
       out = cap;
       if (!(out > 0.0)) {
-        x[S_SPEED] = 0.0;
-        x[S_FLOW] = 0.0;
-        return;
+        return 0;
       }
       q = out + p->leak_m3s > 0.0 ? out + p->leak_m3s : 0.0;
       f = flow_terms(p, q);
       w0 = NAN; /* the capacity's flow: its start speed only if it is held */
     }
   }
-  const double end = area0 - theta[P_WA] * q * q * p->step_s;
+  const double end = area0 - wa * q * q * p->step_s;
   const double end_area = end > p->area_limit ? end : p->area_limit;
   const double w_end = speed_at(&f, end_area);
-  run_t r;
   if (w_end <= wlim) {
     w0 = isnan(w0) ? speed_at(&f, area0) : w0;
-    r = held_flow(p, area0, q, out, theta[P_WA], &f, w0, end_area, w_end);
+    *r = held_flow(p, area0, q, out, wa, &f, w0, end_area, w_end);
   } else {
-    r = flat_out(p, area0, wlim, theta[P_WA]);
+    *r = flat_out(p, area0, wlim, wa);
   }
-  const double gr = theta[P_WRADIAL] * r.w2_dt, gt = theta[P_WTHRUST] * r.w2_dt;
-  x[S_AREA] = r.area;
+  return 1;
+}
+
+/* The end of a running pump's step r: A, the bearings' frictions grown by
+ * the integral of w^2, the steady temperatures at the end's speed. */
+static inline void pump_wear(const pump_t *p, const run_t *r, double w_radial, double w_thrust,
+                             double *x) {
+  const double gr = w_radial * r->w2_dt, gt = w_thrust * r->w2_dt;
+  x[S_AREA] = r->area;
   x[S_RADIAL] *= exp(gr < MAX_GROWTH_EXPONENT ? gr : MAX_GROWTH_EXPONENT);
   x[S_THRUST] *= exp(gt < MAX_GROWTH_EXPONENT ? gt : MAX_GROWTH_EXPONENT);
-  temperatures(&p->th, x[S_RADIAL], x[S_THRUST], r.speed, x + S_THRUST_K);
-  x[S_SPEED] = r.speed;
-  x[S_FLOW] = r.out * SECONDS_PER_HOUR;
+  temperatures(&p->th, x[S_RADIAL], x[S_THRUST], r->speed, x + S_THRUST_K);
+  x[S_SPEED] = r->speed;
+  x[S_FLOW] = r->out * SECONDS_PER_HOUR;
+}
+
+static inline void pump_step(const pump_t *p, double *x, const double *theta, double load,
+                             int running) {
+  run_t r;
+  if (!running || !pump_run(p, x, theta[P_WA], load, &r)) {
+    x[S_SPEED] = 0.0;
+    x[S_FLOW] = 0.0;
+    return;
+  }
+  pump_wear(p, &r, theta[P_WRADIAL], theta[P_WTHRUST], x);
 }
 
 /* A new pump: the block's state at step 0. */
@@ -594,29 +606,46 @@ static int wear_range(const rc_kind_block_t *b, size_t d, double *new_value,
 /* One unit over every particle: the unit's constants once; an off unit
  * only stands still (its speed and flow rows 0), as do the particles with
  * no load; the others go through the point arithmetic, their states read
- * from and written to the rows. */
+ * from and written to the rows. In blocks of CHUNK particles, two passes:
+ * first every particle's run (its square roots and divisions, no call, so
+ * the processor overlaps one particle's with the next's), then the wear
+ * (two calls of exp each) of those that ran: the same operations on the
+ * same values as pump_step. */
+#define CHUNK 32
+
 static void step_unit(const pump_t *p, double *const *state, const double *const *param,
                       const double *load, size_t n, int running) {
   double *speed = state[S_SPEED], *flow = state[S_FLOW];
-  for (size_t i = 0; running && i < n; i++) {
-    if (!(load[i] <= 0.0)) {
-      double x[RC_KIND_MAX_STATES];
-      for (size_t d = 0; d < RC_KIND_MAX_STATES; d++) {
-        x[d] = state[d][i];
-      }
-      const double theta[3] = {param[P_WA][i], param[P_WRADIAL][i], param[P_WTHRUST][i]};
-      pump_step(p, x, theta, load[i], 1);
-      for (size_t d = 0; d < RC_KIND_MAX_STATES; d++) {
-        state[d][i] = x[d];
-      }
-    } else {
-      speed[i] = 0.0;
-      flow[i] = 0.0;
-    }
-  }
   for (size_t i = 0; !running && i < n; i++) {
     speed[i] = 0.0;
     flow[i] = 0.0;
+  }
+  for (size_t c = 0; running && c < n; c += CHUNK) {
+    const size_t end = n - c < CHUNK ? n : c + CHUNK;
+    run_t r[CHUNK];
+    unsigned char ran[CHUNK];
+    for (size_t i = c; i < end; i++) {
+      double x[RC_KIND_MAX_STATES];
+      for (size_t d = 0; d <= S_OIL_K; d++) {
+        x[d] = state[d][i];
+      }
+      ran[i - c] = (unsigned char)(!(load[i] <= 0.0) &&
+                                   pump_run(p, x, param[P_WA][i], load[i], &r[i - c]));
+    }
+    for (size_t i = c; i < end; i++) {
+      if (!ran[i - c]) {
+        speed[i] = 0.0;
+        flow[i] = 0.0;
+        continue;
+      }
+      double x[RC_KIND_MAX_STATES];
+      x[S_RADIAL] = state[S_RADIAL][i];
+      x[S_THRUST] = state[S_THRUST][i];
+      pump_wear(p, &r[i - c], param[P_WRADIAL][i], param[P_WTHRUST][i], x);
+      for (size_t d = 0; d < RC_KIND_MAX_STATES; d++) {
+        state[d][i] = x[d];
+      }
+    }
   }
 }
 
