@@ -485,6 +485,79 @@ static void the_fast_paths_are_the_equations_over_a_block(void **state) {
                 values, SAME_REL);
 }
 
+/* The step skips a running pump's capacity when the load's speed now is
+ * below (1 - 2e-7) of the speed limit (docs/kind_centrifugal_pump.md,
+ * "Speed"): loads on either side of that margin and of the capacity itself
+ * (1e-9 apart, a thousand times the tolerance of same()) give the
+ * equations' values, point by point and over a block, and never more than
+ * the capacity. */
+enum { EDGE_FACTORS = 9 };
+
+static void loads_at_the_capacitys_edge_are_the_equations(void **state) {
+  (void)state;
+  static const double factor[EDGE_FACTORS] = {1.0 - 1e-6, 1.0 - 4e-7, 1.0 - 2e-7, 1.0 - 1e-7,
+                                              1.0 - 1e-9, 1.0,        1.0 + 1e-9, 1.0 + 1e-7,
+                                              1.0 + 1e-6};
+  rc_kind_block_t b[BLOCK_UNITS];
+  block_units(b);
+  size_t exact = 0, ran = 0;
+  for (size_t k = 0; k < BLOCK_UNITS; k++) {
+    static double rows[RC_KIND_MAX_STATES][BLOCK_N], th[3][BLOCK_N], load[BLOCK_N];
+    block_particles(&b[k], rows, th, load);
+    const ref_pump_t p = ref_pump(&b[k]);
+    for (size_t i = 0; i < BLOCK_N; i++) {
+      double x0[RC_KIND_MAX_STATES];
+      for (size_t d = 0; d < RC_KIND_MAX_STATES; d++) {
+        x0[d] = rows[d][i];
+      }
+      const double cap = ref_capacity(&p, x0) * 3600.0;
+      if (!(cap > 0.0)) {
+        continue;
+      }
+      const double theta[3] = {th[0][i], th[1][i], th[2][i]};
+      double rows_k[RC_KIND_MAX_STATES][EDGE_FACTORS], th_k[3][EDGE_FACTORS];
+      double load_k[EDGE_FACTORS], frac[EDGE_FACTORS] = {0};
+      double want[EDGE_FACTORS][RC_KIND_MAX_STATES];
+      for (size_t e = 0; e < EDGE_FACTORS; e++) {
+        load_k[e] = cap * factor[e];
+        memcpy(want[e], x0, sizeof x0);
+        ref_step(&p, want[e], theta, load_k[e], 1);
+        double x[RC_KIND_MAX_STATES];
+        memcpy(x, x0, sizeof x);
+        K->point_step(&b[k], x, theta, load_k[e], 1.0, 1);
+        for (size_t d = 0; d < RC_KIND_MAX_STATES; d++) {
+          same(x[d], want[e][d], k, i, d, &exact);
+          rows_k[d][e] = x0[d];
+        }
+        for (size_t d = 0; d < 3; d++) {
+          th_k[d][e] = theta[d];
+        }
+        assert_true(want[e][7] <= cap * (1.0 + 1e-12)); /* never more than the capacity */
+        ran += want[e][6] > 0.0;
+      }
+      rc_kind_step_t s = {.count = EDGE_FACTORS, .units = 1};
+      const rc_kind_block_t *blocks[1] = {&b[k]};
+      for (size_t d = 0; d < RC_KIND_MAX_STATES; d++) {
+        s.state[0][d] = rows_k[d];
+      }
+      for (size_t d = 0; d < 3; d++) {
+        s.param[0][d] = th_k[d];
+      }
+      s.load[0] = load_k;
+      s.fraction[0] = frac;
+      s.running[0] = 1;
+      assert_int_equal(K->step(NULL, blocks, &s), RC_OK);
+      for (size_t e = 0; e < EDGE_FACTORS; e++) {
+        for (size_t d = 0; d < RC_KIND_MAX_STATES; d++) {
+          same(rows_k[d][e], want[e][d], k, i, d, &exact);
+        }
+      }
+    }
+  }
+  print_message("%zu values bit for bit the equations'; %zu steps ran\n", exact, ran);
+  assert_true(ran > 500);
+}
+
 static void keys_out_of_range_are_refused_by_name(void **state) {
   (void)state;
   static const char *const bad[][2] = {
@@ -542,6 +615,7 @@ int main(void) {
       cmocka_unit_test(each_limit_fails_the_pump),
       cmocka_unit_test(the_vectorised_forms_are_the_point_forms),
       cmocka_unit_test(the_fast_paths_are_the_equations_over_a_block),
+      cmocka_unit_test(loads_at_the_capacitys_edge_are_the_equations),
       cmocka_unit_test(keys_out_of_range_are_refused_by_name),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
