@@ -24,6 +24,12 @@
 /* Beyond e^700 a double overflows; a friction grown by that much has
  * overheated its bearing long before, so the growth is capped there. */
 #define MAX_GROWTH_EXPONENT 700.0
+/* A load whose speed now is below this fraction of the speed limit is
+ * within the pump's capacity whatever the rounding (pump_step): the flow at
+ * the limit is then above the load by at least half the speed's margin
+ * (the flow's elasticity in w is at least 1/2), 1e-7 relative, and the
+ * roots round at about 1e-16. */
+#define HOLD_MARGIN (1.0 - 2e-7)
 
 enum { S_AREA, S_RADIAL, S_THRUST, S_THRUST_K, S_RADIAL_K, S_OIL_K, S_SPEED, S_FLOW };
 enum { P_WA, P_WRADIAL, P_WTHRUST };
@@ -274,16 +280,22 @@ static inline void temperatures(const thermal_t *th, double rr, double rt, doubl
 }
 
 /* The fastest the pump may turn with frictions rr, rt: its speed limit, or
- * the speed at which a temperature reaches its limit (each rises as w^2). */
+ * the speed at which a temperature reaches its limit (each rises as w^2).
+ * When no temperature binds, the root of wmax^2 is wmax itself: in binary
+ * floating point the correctly rounded square root of a rounded square is
+ * the number squared (no overflow or underflow: max_speed_rad_s is within
+ * 1e-3..1e4), so the square root is not taken. */
 static inline double speed_limit(const pump_t *p, double rr, double rt) {
   double w2 = p->max_w2;
+  int bound = 0;
   for (int j = 0; j < 3; j++) {
     const double per_w2 = p->th.k[j][0] * rt + p->th.k[j][1] * rr;
     if (per_w2 > 0.0 && p->th.rise[j] < w2 * per_w2) {
       w2 = p->th.rise[j] / per_w2;
+      bound = 1;
     }
   }
-  return sqrt(w2 > 0.0 ? w2 : 0.0);
+  return bound ? sqrt(w2 > 0.0 ? w2 : 0.0) : p->max_speed;
 }
 
 /* ProgPy's four limits on A and the temperatures (Tt, Tr, To); | not ||,
@@ -321,18 +333,18 @@ typedef struct {
 
 /* The flow held through the step: at Q constant, dA/dt = -wA Q^2 is linear
  * in time, and w follows A (speed_at); the integral of w^2 is the
- * trapezoid between the two ends. The caller has the speed w_end at A =
- * end_area (its test whether the flow can be held), which is the end's
- * speed whenever the step ends there: then it is not taken again. */
+ * trapezoid between the two ends. The caller has the speed w0 at the start
+ * and the speed w_end at A = end_area (its test whether the flow can be
+ * held), which is the end's speed whenever the step ends there: then it is
+ * not taken again. */
 static inline run_t held_flow(const pump_t *p, double area0, double q, double out, double wa,
-                              const flow_terms_t *f, double end_area, double w_end) {
+                              const flow_terms_t *f, double w0, double end_area, double w_end) {
   const double seconds = p->step_s, fall = wa * q * q, margin = area0 - p->area_limit;
   run_t r = {.seconds = seconds, .area = area0 - fall * seconds, .out = out};
   if (fall * seconds >= margin) { /* then fall > 0: margin > 0 for a pump that runs */
     r.seconds = margin / fall;
     r.area = p->area_limit;
   }
-  const double w0 = speed_at(f, area0);
   r.speed = r.area == end_area ? w_end : speed_at(f, r.area);
   r.w2_dt = 0.5 * (w0 * w0 + r.speed * r.speed) * r.seconds;
   return r;
@@ -367,37 +379,68 @@ static inline run_t flat_out(const pump_t *p, double area0, double w, double wa)
  * speed reaches the limit). An off unit or a load of at most 0 needs no
  * capacity (the delivered flow, at most the load, is not positive): it is
  * not worked out for them. */
-static inline void pump_step(const pump_t *p, double *x, const double *theta, double load,
-                             int running) {
+static inline int pump_run(const pump_t *p, const double *x, double wa, double load, run_t *r) {
   double out = load / SECONDS_PER_HOUR;
-  if (!running || out <= 0.0 || failed_of(p, x)) { /* a failed pump's capacity is 0 */
-    x[S_SPEED] = 0.0;
-    x[S_FLOW] = 0.0;
-    return;
+  if (out <= 0.0 || failed_of(p, x)) { /* a failed pump's capacity is 0 */
+    return 0;
   }
   const double wlim = speed_limit(p, x[S_RADIAL], x[S_THRUST]);
-  const double cap = flow_at_limit(p, x[S_AREA], wlim);
-  out = out < cap ? out : cap;
-  if (!(out > 0.0)) {
+  const double area0 = x[S_AREA];
+  /* Most running pumps carry less than their capacity. The speed at which
+   * the load's flow passes now, w0, is needed anyway when it is held; when
+   * it is below the limit by far more than rounding (and its root is taken
+   * without cancellation), the flow at the limit exceeds the load, so
+   * min(load, capacity) is the load and the capacity, a square root, is not
+   * worked out: the same values as through it. */
+  double q = out + p->leak_m3s > 0.0 ? out + p->leak_m3s : 0.0; /* Q = Qout + QLeak */
+  flow_terms_t f = flow_terms(p, q);
+  double w0 = speed_at(&f, area0);
+  if (!(w0 < wlim * HOLD_MARGIN && f.bq2 <= 4.0 * area0 * f.head)) {
+    const double cap = flow_at_limit(p, area0, wlim);
+    if (!(out < cap)) {
+      out = cap;
+      if (!(out > 0.0)) {
+        return 0;
+      }
+      q = out + p->leak_m3s > 0.0 ? out + p->leak_m3s : 0.0;
+      f = flow_terms(p, q);
+      w0 = NAN; /* the capacity's flow: its start speed only if it is held */
+    }
+  }
+  const double end = area0 - wa * q * q * p->step_s;
+  const double end_area = end > p->area_limit ? end : p->area_limit;
+  const double w_end = speed_at(&f, end_area);
+  if (w_end <= wlim) {
+    w0 = isnan(w0) ? speed_at(&f, area0) : w0;
+    *r = held_flow(p, area0, q, out, wa, &f, w0, end_area, w_end);
+  } else {
+    *r = flat_out(p, area0, wlim, wa);
+  }
+  return 1;
+}
+
+/* The end of a running pump's step r: A, the bearings' frictions grown by
+ * the integral of w^2, the steady temperatures at the end's speed. */
+static inline void pump_wear(const pump_t *p, const run_t *r, double w_radial, double w_thrust,
+                             double *x) {
+  const double gr = w_radial * r->w2_dt, gt = w_thrust * r->w2_dt;
+  x[S_AREA] = r->area;
+  x[S_RADIAL] *= exp(gr < MAX_GROWTH_EXPONENT ? gr : MAX_GROWTH_EXPONENT);
+  x[S_THRUST] *= exp(gt < MAX_GROWTH_EXPONENT ? gt : MAX_GROWTH_EXPONENT);
+  temperatures(&p->th, x[S_RADIAL], x[S_THRUST], r->speed, x + S_THRUST_K);
+  x[S_SPEED] = r->speed;
+  x[S_FLOW] = r->out * SECONDS_PER_HOUR;
+}
+
+static inline void pump_step(const pump_t *p, double *x, const double *theta, double load,
+                             int running) {
+  run_t r;
+  if (!running || !pump_run(p, x, theta[P_WA], load, &r)) {
     x[S_SPEED] = 0.0;
     x[S_FLOW] = 0.0;
     return;
   }
-  const double area0 = x[S_AREA];
-  const double q = out + p->leak_m3s > 0.0 ? out + p->leak_m3s : 0.0; /* Q = Qout + QLeak */
-  const double end = area0 - theta[P_WA] * q * q * p->step_s;
-  const double end_area = end > p->area_limit ? end : p->area_limit;
-  const flow_terms_t f = flow_terms(p, q);
-  const double w_end = speed_at(&f, end_area);
-  const run_t r = w_end <= wlim ? held_flow(p, area0, q, out, theta[P_WA], &f, end_area, w_end)
-                                : flat_out(p, area0, wlim, theta[P_WA]);
-  const double gr = theta[P_WRADIAL] * r.w2_dt, gt = theta[P_WTHRUST] * r.w2_dt;
-  x[S_AREA] = r.area;
-  x[S_RADIAL] *= exp(gr < MAX_GROWTH_EXPONENT ? gr : MAX_GROWTH_EXPONENT);
-  x[S_THRUST] *= exp(gt < MAX_GROWTH_EXPONENT ? gt : MAX_GROWTH_EXPONENT);
-  temperatures(&p->th, x[S_RADIAL], x[S_THRUST], r.speed, x + S_THRUST_K);
-  x[S_SPEED] = r.speed;
-  x[S_FLOW] = r.out * SECONDS_PER_HOUR;
+  pump_wear(p, &r, theta[P_WRADIAL], theta[P_WTHRUST], x);
 }
 
 /* A new pump: the block's state at step 0. */
@@ -563,29 +606,46 @@ static int wear_range(const rc_kind_block_t *b, size_t d, double *new_value,
 /* One unit over every particle: the unit's constants once; an off unit
  * only stands still (its speed and flow rows 0), as do the particles with
  * no load; the others go through the point arithmetic, their states read
- * from and written to the rows. */
+ * from and written to the rows. In blocks of CHUNK particles, two passes:
+ * first every particle's run (its square roots and divisions, no call, so
+ * the processor overlaps one particle's with the next's), then the wear
+ * (two calls of exp each) of those that ran: the same operations on the
+ * same values as pump_step. */
+#define CHUNK 32
+
 static void step_unit(const pump_t *p, double *const *state, const double *const *param,
                       const double *load, size_t n, int running) {
   double *speed = state[S_SPEED], *flow = state[S_FLOW];
-  for (size_t i = 0; running && i < n; i++) {
-    if (!(load[i] <= 0.0)) {
-      double x[RC_KIND_MAX_STATES];
-      for (size_t d = 0; d < RC_KIND_MAX_STATES; d++) {
-        x[d] = state[d][i];
-      }
-      const double theta[3] = {param[P_WA][i], param[P_WRADIAL][i], param[P_WTHRUST][i]};
-      pump_step(p, x, theta, load[i], 1);
-      for (size_t d = 0; d < RC_KIND_MAX_STATES; d++) {
-        state[d][i] = x[d];
-      }
-    } else {
-      speed[i] = 0.0;
-      flow[i] = 0.0;
-    }
-  }
   for (size_t i = 0; !running && i < n; i++) {
     speed[i] = 0.0;
     flow[i] = 0.0;
+  }
+  for (size_t c = 0; running && c < n; c += CHUNK) {
+    const size_t end = n - c < CHUNK ? n : c + CHUNK;
+    run_t r[CHUNK];
+    unsigned char ran[CHUNK];
+    for (size_t i = c; i < end; i++) {
+      double x[RC_KIND_MAX_STATES];
+      for (size_t d = 0; d <= S_OIL_K; d++) {
+        x[d] = state[d][i];
+      }
+      ran[i - c] = (unsigned char)(!(load[i] <= 0.0) &&
+                                   pump_run(p, x, param[P_WA][i], load[i], &r[i - c]));
+    }
+    for (size_t i = c; i < end; i++) {
+      if (!ran[i - c]) {
+        speed[i] = 0.0;
+        flow[i] = 0.0;
+        continue;
+      }
+      double x[RC_KIND_MAX_STATES];
+      x[S_RADIAL] = state[S_RADIAL][i];
+      x[S_THRUST] = state[S_THRUST][i];
+      pump_wear(p, &r[i - c], param[P_WRADIAL][i], param[P_WTHRUST][i], x);
+      for (size_t d = 0; d < RC_KIND_MAX_STATES; d++) {
+        state[d][i] = x[d];
+      }
+    }
   }
 }
 
