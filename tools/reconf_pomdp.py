@@ -66,12 +66,14 @@ class Reading(pomdp_py.Observation):
 
 def bin_reading(values, width):
     """Each reading on a logarithmic grid of relative width `width` (0.1:
-    bins 10% wide); readings at or below 0 share bin None. width 0 or
+    bins 10% wide); readings at or below 0, and the NaN of a state the
+    monitor does not read (a pump's flow, say), share bin None. width 0 or
     less: one bin for every reading (the tree ignores observations)."""
     if width <= 0.0:
         return ()
     scale = math.log1p(width)
-    return tuple(None if v <= 0.0 else math.floor(math.log(v) / scale) for v in values)
+    return tuple(math.floor(math.log(v) / scale) if v > 0.0 and math.isfinite(v) else None
+                 for v in values)
 
 
 class Transition(pomdp_py.TransitionModel):

@@ -77,7 +77,7 @@ def test_the_pomdp_is_reconfs_models():
 def test_readings_are_binned_on_a_log_grid():
     b = reconf_pomdp.bin_reading
     assert b([1.0, 1.05, 1.2], 0.1) == (0, 0, 1)
-    assert b([0.0, -1.0], 0.1) == (None, None)
+    assert b([0.0, -1.0, float("nan"), float("inf")], 0.1) == (None, None, None, None)
     assert b([1.0, 5.0], 0.0) == ()  # one bin: the tree ignores readings
 
 
