@@ -176,3 +176,26 @@ def test_a_bad_merge_is_refused(tmp_path):
         proc = run_tool("--merge", path)
         assert proc.returncode == 2 and message in proc.stderr, (path, proc.stderr)
     assert run_tool("--merge", good).returncode == 0
+
+
+def test_a_dask_run_is_the_run_in_turn(tmp_path):
+    """--workers: each vehicle a task on a LocalCluster (127.0.0.1); the
+    deterministic methods' rows are those of the run in turn."""
+    scen = tmp_path / "short.ini"
+    scen.write_text(SHORT.dump())
+    common = ["--scenario", scen, "--methods", "standard,greedy", "--particles", "30",
+              "--vehicles", "3", "--seed", "2"]
+    alone = run_tool(*common, "--csv", tmp_path / "alone.csv")
+    dask = run_tool(*common, "--workers", "2", "--csv", tmp_path / "dask.csv")
+    assert alone.returncode == 0 and dask.returncode == 0, dask.stderr
+    assert (tmp_path / "alone.csv").read_text() == (tmp_path / "dask.csv").read_text()
+
+
+@pytest.mark.parametrize("args,message", [
+    (["--workers", "0"], "--workers must be 1..256"),
+    (["--workers", "2", "--scheduler", "tcp://127.0.0.1:1"], "a --scheduler's cluster"),
+    (["--scheduler", "127.0.0.1:8786"], "tcp://HOST:PORT"),
+])
+def test_bad_dask_flags_are_refused(args, message):
+    proc = run_tool(*args)
+    assert proc.returncode == 2 and message in proc.stderr, proc.stderr
