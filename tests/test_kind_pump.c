@@ -129,6 +129,21 @@ static void each_limit_fails_the_pump(void **state) {
   assert_true(K->failed(&b, y) && y[3] == before);
 }
 
+/* Unit k's slot of a block step: its n particles' state rows and parameter
+ * rows, loads and load fractions, and whether it runs. */
+static void set_unit(rc_kind_step_t *s, size_t k, size_t n, double rows[][n], double th[][n],
+                     double *load, double *frac, unsigned char running) {
+  for (size_t d = 0; d < RC_KIND_MAX_STATES; d++) {
+    s->state[k][d] = rows[d];
+  }
+  for (size_t d = 0; d < 3; d++) {
+    s->param[k][d] = th[d];
+  }
+  s->load[k] = load;
+  s->fraction[k] = frac;
+  s->running[k] = running;
+}
+
 enum { N = 7 };
 
 static void the_vectorised_forms_are_the_point_forms(void **state) {
@@ -177,15 +192,7 @@ static void the_vectorised_forms_are_the_point_forms(void **state) {
     assert_int_equal(mask[i], K->failed(&b, xi) ? 0u : 4u);
   }
   rc_kind_step_t s = {.count = N, .units = 1};
-  for (size_t d = 0; d < RC_KIND_MAX_STATES; d++) {
-    s.state[0][d] = rows[d];
-  }
-  for (size_t d = 0; d < 3; d++) {
-    s.param[0][d] = th[d];
-  }
-  s.load[0] = load;
-  s.fraction[0] = frac;
-  s.running[0] = 1;
+  set_unit(&s, 0, N, rows, th, load, frac, 1);
   assert_int_equal(K->step(NULL, blocks, &s), RC_OK);
   for (size_t i = 0; i < N; i++) {
     for (size_t d = 0; d < RC_KIND_MAX_STATES; d++) {
@@ -425,15 +432,7 @@ static void the_fast_paths_are_the_equations_over_a_block(void **state) {
       }
     }
     blocks[k] = &b[k];
-    for (size_t d = 0; d < RC_KIND_MAX_STATES; d++) {
-      s.state[k][d] = rows[k][d];
-    }
-    for (size_t d = 0; d < 3; d++) {
-      s.param[k][d] = th[k][d];
-    }
-    s.load[k] = load[k];
-    s.fraction[k] = frac;
-    s.running[k] = (unsigned char)on;
+    set_unit(&s, k, BLOCK_N, rows[k], th[k], load[k], frac, (unsigned char)on);
   }
   /* The block spans the branches: held and flat out, ended at the impeller
    * limit, a temperature below the drive's limit, no lift. */
@@ -537,15 +536,7 @@ static void loads_at_the_capacitys_edge_are_the_equations(void **state) {
       }
       rc_kind_step_t s = {.count = EDGE_FACTORS, .units = 1};
       const rc_kind_block_t *blocks[1] = {&b[k]};
-      for (size_t d = 0; d < RC_KIND_MAX_STATES; d++) {
-        s.state[0][d] = rows_k[d];
-      }
-      for (size_t d = 0; d < 3; d++) {
-        s.param[0][d] = th_k[d];
-      }
-      s.load[0] = load_k;
-      s.fraction[0] = frac;
-      s.running[0] = 1;
+      set_unit(&s, 0, EDGE_FACTORS, rows_k, th_k, load_k, frac, 1);
       assert_int_equal(K->step(NULL, blocks, &s), RC_OK);
       for (size_t e = 0; e < EDGE_FACTORS; e++) {
         for (size_t d = 0; d < RC_KIND_MAX_STATES; d++) {

@@ -375,6 +375,18 @@ static void test_lexicographic_success_dominates(void **state) {
   check_dominance(f, RC_OBJECTIVE_SUCCESS_THEN_STEPS);
 }
 
+/* The mission with its last three speeds (steps 13 to 15) replaced. */
+static void last_three_speeds(fixture_t *f, double s13, double s14, double s15) {
+  double speed[RC_MAX_STEPS];
+  memcpy(speed, f->scenario.speed_mps, sizeof speed);
+  speed[13] = s13;
+  speed[14] = s14;
+  speed[15] = s15;
+  assert_int_equal(rc_mission_build(&f->mission, &f->scenario.vessel, &f->scenario.system, speed,
+                                    f->mission.steps),
+                   RC_OK);
+}
+
 /* A lost mission: after 13 standard steps, speeds 6.1, 6.1 and 5.5 m/s on
  * the last three, so that every sequence loses every particle. The
  * summed-risk optimum (risk 1.375) meets 1.0 step before the first
@@ -384,14 +396,7 @@ static void test_lost_mission_lasts_longer(void **state) {
   fixture_t *f = *state;
   const size_t start = 13;
   advance_standard(f, start);
-  double speed[RC_MAX_STEPS];
-  memcpy(speed, f->scenario.speed_mps, sizeof speed);
-  speed[13] = 6.1;
-  speed[14] = 6.1;
-  speed[15] = 5.5;
-  assert_int_equal(rc_mission_build(&f->mission, &f->scenario.vessel, &f->scenario.system, speed,
-                                    f->mission.steps),
-                   RC_OK);
+  last_three_speeds(f, 6.1, 6.1, 5.5);
   static rc_plan_t risk_plan, time_plan, lex_plan;
   plan_with(f, RC_OBJECTIVE_SUMMED_RISK, 0, 3000, start, &risk_plan);
   plan_with(f, RC_OBJECTIVE_TIME_TO_SHORTFALL, 0, 3000, start, &time_plan);
@@ -414,14 +419,7 @@ static void test_a_certain_loss_still_ranks_the_steps_after_it(void **state) {
   fixture_t *f = *state;
   const size_t start = 13, horizon = f->mission.steps - start;
   advance_standard(f, start);
-  double speed[RC_MAX_STEPS];
-  memcpy(speed, f->scenario.speed_mps, sizeof speed);
-  speed[13] = 13.0;
-  speed[14] = 5.9;
-  speed[15] = 6.0;
-  assert_int_equal(rc_mission_build(&f->mission, &f->scenario.vessel, &f->scenario.system, speed,
-                                    f->mission.steps),
-                   RC_OK);
+  last_three_speeds(f, 13.0, 5.9, 6.0);
   oracle_t *o = calloc(1, sizeof *o);
   assert_non_null(o);
   oracle_run(o, f, start);
