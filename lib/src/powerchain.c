@@ -735,23 +735,12 @@ static void mark_group_short(rc_powerchain_t *pc, const rc_particles_t *set, siz
   }
 }
 
-/* mark_short at an uncertain step: each particle against its own drawn
- * demand, by the same test as rc_powerchain_is_short_drawn (a set larger
- * than the workspace's draws each particle's demand here). */
-static void mark_short_drawn(rc_powerchain_t *pc, const rc_particles_t *set, size_t config,
-                             const rc_mission_t *mission, size_t step, unsigned group_mask,
-                             unsigned char *is_short) {
-  const rc_system_t *sys = &pc->sys;
-  if (set->count <= pc->count) {
-    const draw_slot_t *drawn = fill_drawn(pc, mission, step);
-    for (size_t g = 0; g < sys->groups; g++) {
-      if ((group_mask >> g) & 1u) {
-        mark_group_short(pc, set, g, sys->configuration[config].subset[g], 0.0,
-                         drawn_of(pc, drawn, g), is_short);
-      }
-    }
-    return;
-  }
+/* mark_short for a set larger than the workspace at an uncertain step: each
+ * particle's demand drawn here, by the same test as
+ * rc_powerchain_is_short_drawn. */
+static void mark_short_each_drawn(const rc_system_t *sys, const rc_particles_t *set,
+                                  size_t config, const rc_mission_t *mission, size_t step,
+                                  unsigned group_mask, unsigned char *is_short) {
   for (size_t i = 0; i < set->count; i++) {
     const rc_demand_t d = rc_demand_draw(mission, i, step);
     for (size_t g = 0; g < sys->groups && !is_short[i]; g++) {
@@ -763,6 +752,8 @@ static void mark_short_drawn(rc_powerchain_t *pc, const rc_particles_t *set, siz
   }
 }
 
+/* Each group of the mask against the step's demand, or at an uncertain step
+ * each particle against its own drawn demand (kept under the step's key). */
 static void m_mark_short(const void *self, const rc_particles_t *set, size_t config,
                          const rc_mission_t *mission, size_t step, unsigned group_mask,
                          unsigned char *is_short) {
@@ -771,14 +762,16 @@ static void m_mark_short(const void *self, const rc_particles_t *set, size_t con
   /* The memo of the draws is scratch too (its values are a function of
    * their key), so this path casts the const away as mark_group_short's. */
   rc_powerchain_t *pc = (rc_powerchain_t *)self;
-  if (rc_mission_step_uncertain(mission, step)) {
-    mark_short_drawn(pc, set, config, mission, step, group_mask, is_short);
+  if (rc_mission_step_uncertain(mission, step) && set->count > pc->count) {
+    mark_short_each_drawn(sys, set, config, mission, step, group_mask, is_short);
     return;
   }
+  const draw_slot_t *drawn = fill_drawn(pc, mission, step); /* NULL: the demand is known */
   for (size_t g = 0; g < sys->groups; g++) {
     if ((group_mask >> g) & 1u) {
-      mark_group_short(pc, set, g, sys->configuration[config].subset[g],
-                       rc_powerchain_group_demand(sys, g, demand), NULL, is_short);
+      const double need_kw = drawn != NULL ? 0.0 : rc_powerchain_group_demand(sys, g, demand);
+      mark_group_short(pc, set, g, sys->configuration[config].subset[g], need_kw,
+                       drawn_of(pc, drawn, g), is_short);
     }
   }
 }
