@@ -25,9 +25,12 @@ class VehicleState(pomdp_py.State):
     and parameters as tuples of floats (hashable, as pomdp-py's particle
     beliefs need)."""
 
-    def __init__(self, t, states, params):
+    def __init__(self, t, states, params, particles=None):
         self.t, self.states, self.params = t, states, params
         self._hash = hash((t, states, params))
+        # The one-particle set of these values, made once: a simulated step
+        # reads it three times (transition, reading, reward).
+        self._particles = particles
 
     def __hash__(self):
         return self._hash
@@ -37,7 +40,10 @@ class VehicleState(pomdp_py.State):
                 self.states == other.states and self.params == other.params)
 
     def particles(self):
-        return reconf.Particles(np.array(self.states)[:, None], np.array(self.params)[:, None])
+        if self._particles is None:
+            self._particles = reconf.Particles(np.array(self.states)[:, None],
+                                               np.array(self.params)[:, None])
+        return self._particles
 
 
 class Configuration(pomdp_py.Action):
@@ -84,7 +90,8 @@ class Transition(pomdp_py.TransitionModel):
         if state.t >= self.sc.steps:
             return state
         nxt = self.sc.propagate(state.particles(), action.index, state.t)
-        return VehicleState(state.t + 1, tuple(float(v) for v in nxt.states[:, 0]), state.params)
+        return VehicleState(state.t + 1, tuple(float(v) for v in nxt.states[:, 0]), state.params,
+                            nxt)
 
 
 class Observations(pomdp_py.ObservationModel):
