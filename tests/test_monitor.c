@@ -2,7 +2,8 @@
  * the noise model says, one per unit in unit order, on any system; the
  * particle filter's 5-95% interval contains the true state in at least 80%
  * of (step, unit) cases over 100 true reference vessels; its moves keep the
- * parameter particles from collapsing; it works on a three-genset system
+ * parameter particles from collapsing; the reading model weighs readings
+ * as the noise model says; it works on a three-genset system
  * with per-unit priors; the reference gives today's numbers bit for bit;
  * bad input is refused. */
 #include "unit.h"
@@ -63,6 +64,57 @@ static void check_noise_model(rc_system_t *sys, const double *truth_state) {
     assert_true(fabs(sd - want) < 0.03 * want);
   }
   fixture_set_free(&truth);
+}
+
+/* The reading model weighs a reading as the noise model says: minus half
+ * of z^2 summed over the dimensions read (normal in the leak's, log-normal
+ * in the eccentricity's); a dimension not read counts for nothing, and a
+ * reading the model cannot give is refused. */
+static void the_reading_model_weighs_a_reading_by_the_noise_model(void **state) {
+  (void)state;
+  rc_system_t sys;
+  rc_system_reference(&sys); /* E1 E2 (boost leak) M1 M2 (eccentricity) */
+  rc_reading_model_t model;
+  rc_monitor_reading_model(&sys, &model);
+  assert_int_equal(model.dims, 4);
+  assert_int_equal(model.kind[0], RC_READING_NORMAL);
+  assert_int_equal(model.kind[3], RC_READING_LOG_NORMAL);
+  assert_true(model.noise[0] == BOOST(sys.unit[0]).reading_sd_m2);
+  assert_true(model.noise[2] == ECC(sys.unit[2]).reading_log_sd);
+  fixture_set_t set;
+  fixture_set(&set, &sys, 2, 1);
+  const double x[4] = {3e-3, 1e-3, 0.5, 2e-4};
+  for (size_t d = 0; d < 4; d++) {
+    set.set.state[d][0] = x[d];
+    set.set.state[d][1] = 2.0 * x[d];
+  }
+  const double r[4] = {3.1e-3, 0.9e-3, 0.55, 1.8e-4};
+  double want = 0.0;
+  for (size_t d = 0; d < 4; d++) {
+    const double z = d < 2 ? (r[d] - x[d]) / model.noise[d] : log(r[d] / x[d]) / model.noise[d];
+    want -= 0.5 * z * z;
+  }
+  assert_true(rc_monitor_reading_ok(&model, r));
+  assert_true(fabs(rc_monitor_reading_loglik(&model, &set.set, 0, r) - want) <=
+              1e-9 * fabs(want));
+  /* the particle nearer the reading is the likelier */
+  assert_true(rc_monitor_reading_loglik(&model, &set.set, 0, r) >
+              rc_monitor_reading_loglik(&model, &set.set, 1, r));
+  /* a reading at the particle's state has log-likelihood 0 */
+  assert_true(rc_monitor_reading_loglik(&model, &set.set, 0, x) == 0.0);
+  /* not read: ignored, and anything may stand there */
+  rc_reading_model_t partial = model;
+  partial.kind[0] = RC_READING_NONE;
+  const double unread[4] = {NAN, x[1], x[2], x[3]};
+  assert_true(rc_monitor_reading_ok(&partial, unread));
+  assert_true(rc_monitor_reading_loglik(&partial, &set.set, 0, unread) == 0.0);
+  /* refused: not finite where read, not positive where log-normal */
+  assert_false(rc_monitor_reading_ok(&model, unread));
+  const double negative[4] = {x[0], x[1], x[2], -1e-4};
+  assert_false(rc_monitor_reading_ok(&model, negative));
+  const double negative_leak[4] = {-1e-4, x[1], x[2], x[3]}; /* normal: any finite value */
+  assert_true(rc_monitor_reading_ok(&model, negative_leak));
+  fixture_set_free(&set);
 }
 
 static void readings_follow_the_noise_model(void **state) {
@@ -543,6 +595,7 @@ static void fixed_parameters_stay_and_zero_eccentricities_are_weighted(void **st
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(readings_follow_the_noise_model),
+      cmocka_unit_test(the_reading_model_weighs_a_reading_by_the_noise_model),
       cmocka_unit_test(readings_draw_once_per_unit_in_unit_order),
       cmocka_unit_test(interval_contains_the_truth_in_80_percent_over_100_vehicles),
       cmocka_unit_test(moves_keep_the_parameter_particles_apart),

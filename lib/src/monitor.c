@@ -61,15 +61,13 @@ struct rc_filter {
   size_t state_dim;
   size_t param_dim;
   size_t configurations;
-  /* Per state dimension: how it is read and the reading's noise. */
-  rc_reading_t reading_kind[RC_MAX_STATE_DIM];
-  double noise[RC_MAX_STATE_DIM];
+  rc_reading_model_t reading; /* how each state dimension is read */
   /* Per parameter dimension: its unit's prior (Eq. 21). */
   rc_normal_prior_t prior[RC_MAX_PARAM_DIM];
   size_t steps;
   size_t config[RC_MAX_STEPS];
   rc_demand_t demand[RC_MAX_STEPS];
-  double reading[RC_MAX_STEPS][RC_MAX_STATE_DIM];
+  double readings[RC_MAX_STEPS][RC_MAX_STATE_DIM]; /* every step's, for re-simulations */
   double *loglik;   /* per particle: log-likelihood of all readings so far */
   double *recent;   /* per particle: the same since the last resampling (its weight) */
   double *proposal_loglik;
@@ -81,16 +79,38 @@ struct rc_filter {
   size_t resamplings, accepted, proposed;
 };
 
-static double reading_loglik(const rc_filter_t *f, const rc_particles_t *set, size_t i,
-                             const double *reading) {
+void rc_monitor_reading_model(const rc_system_t *sys, rc_reading_model_t *model) {
+  assert(sys != NULL && model != NULL && sys->state_dim <= RC_MAX_STATE_DIM);
+  model->dims = sys->state_dim;
+  for (size_t d = 0; d < sys->state_dim; d++) {
+    model->kind[d] = dim_reading(sys, d, &model->noise[d]);
+  }
+}
+
+int rc_monitor_reading_ok(const rc_reading_model_t *model, const double *reading) {
+  assert(model != NULL && reading != NULL);
+  for (size_t d = 0; d < model->dims; d++) {
+    if (model->kind[d] != RC_READING_NONE &&
+        (!isfinite(reading[d]) ||
+         (model->kind[d] == RC_READING_LOG_NORMAL && !(reading[d] > 0.0)))) {
+      return 0;
+    }
+  }
+  return 1;
+}
+
+double rc_monitor_reading_loglik(const rc_reading_model_t *model, const rc_particles_t *set,
+                                 size_t i, const double *reading) {
+  assert(model != NULL && set != NULL && reading != NULL && i < set->count &&
+         set->state_dim == model->dims);
   double ll = 0.0;
-  for (size_t d = 0; d < f->state_dim; d++) {
+  for (size_t d = 0; d < model->dims; d++) {
     const double x = set->state[d][i];
     double z = 0.0;
-    if (f->reading_kind[d] == RC_READING_NORMAL) {
-      z = (reading[d] - x) / f->noise[d];
-    } else if (f->reading_kind[d] == RC_READING_LOG_NORMAL) {
-      z = (log(reading[d]) - log(x > LOG_FLOOR ? x : LOG_FLOOR)) / f->noise[d];
+    if (model->kind[d] == RC_READING_NORMAL) {
+      z = (reading[d] - x) / model->noise[d];
+    } else if (model->kind[d] == RC_READING_LOG_NORMAL) {
+      z = (log(reading[d]) - log(x > LOG_FLOOR ? x : LOG_FLOOR)) / model->noise[d];
     }
     ll -= 0.5 * z * z;
   }
@@ -146,9 +166,7 @@ rc_filter_t *rc_filter_create(const rc_monitor_params_t *params, const rc_system
   f->state_dim = sys->state_dim;
   f->param_dim = sys->param_dim;
   f->configurations = sys->configurations;
-  for (size_t d = 0; d < sys->state_dim; d++) {
-    f->reading_kind[d] = dim_reading(sys, d, &f->noise[d]);
-  }
+  rc_monitor_reading_model(sys, &f->reading);
   for (size_t u = 0; u < sys->units; u++) {
     for (size_t k = 0; k < rc_system_unit_kind(sys, u)->params; k++) {
       f->prior[sys->unit[u].param_dim + k] = rc_system_prior(sys, u, k);
@@ -231,7 +249,8 @@ static rc_status_t simulate_proposals(rc_filter_t *f) {
       return st;
     }
     for (size_t i = 0; i < f->n; i++) {
-      f->proposal_loglik[i] += reading_loglik(f, &f->proposal, i, f->reading[t]);
+      f->proposal_loglik[i] +=
+          rc_monitor_reading_loglik(&f->reading, &f->proposal, i, f->readings[t]);
     }
   }
   return RC_OK;
@@ -318,12 +337,8 @@ rc_status_t rc_filter_step(rc_filter_t *f, rc_particles_t *set, int config,
   if (set->state_dim != f->state_dim || set->param_dim != f->param_dim) {
     return RC_E_SIZE_MISMATCH;
   }
-  for (size_t d = 0; d < f->state_dim; d++) {
-    if (f->reading_kind[d] != RC_READING_NONE &&
-        (!isfinite(reading[d]) ||
-         (f->reading_kind[d] == RC_READING_LOG_NORMAL && !(reading[d] > 0.0)))) {
-      return RC_E_INVALID_ARG;
-    }
+  if (!rc_monitor_reading_ok(&f->reading, reading)) {
+    return RC_E_INVALID_ARG;
   }
   if (f->steps >= RC_MAX_STEPS) {
     return RC_E_CAPACITY;
@@ -334,10 +349,10 @@ rc_status_t rc_filter_step(rc_filter_t *f, rc_particles_t *set, int config,
   }
   f->config[f->steps] = (size_t)config;
   f->demand[f->steps] = *demand;
-  memcpy(f->reading[f->steps], reading, f->state_dim * sizeof(double));
+  memcpy(f->readings[f->steps], reading, f->state_dim * sizeof(double));
   f->steps++;
   for (size_t i = 0; i < f->n; i++) {
-    const double ll = reading_loglik(f, set, i, reading);
+    const double ll = rc_monitor_reading_loglik(&f->reading, set, i, reading);
     f->loglik[i] += ll;
     f->recent[i] += ll;
   }

@@ -107,6 +107,10 @@ int ext_configuration_arg(const rc_system_t *sys, PyObject *arg, int allow_none,
 /* A mission step argument: 0 .. steps - 1. */
 int ext_step_arg(const rc_mission_t *mission, PyObject *arg, size_t *out);
 
+/* A reading: state_dim numbers into `reading` (their range is the caller's
+ * to check); -1 with reconf.Error set otherwise. */
+int ext_reading_arg(const rc_system_t *sys, PyObject *arg, double *reading);
+
 /* --- Particle sets (particles.c) --- */
 
 typedef struct {

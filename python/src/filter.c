@@ -96,8 +96,7 @@ static ext_filter_t *started(PyObject *self) {
   return f;
 }
 
-/* A reading: state_dim finite numbers (the filter checks their range). */
-static int reading_arg(const rc_system_t *sys, PyObject *arg, double *reading) {
+int ext_reading_arg(const rc_system_t *sys, PyObject *arg, double *reading) {
   PyArrayObject *a = (PyArrayObject *)PyArray_FROMANY(arg, NPY_FLOAT64, 1, 1,
                                                       NPY_ARRAY_C_CONTIGUOUS);
   if (a == NULL || (size_t)PyArray_DIM(a, 0) != sys->state_dim) {
@@ -128,7 +127,7 @@ static PyObject *filter_step(PyObject *self, PyObject *args, PyObject *kwargs) {
   int c;
   size_t step;
   if (ext_configuration_arg(sys, config_obj, 0, &c) != 0 ||
-      ext_step_arg(&sc->mission, step_obj, &step) != 0 || reading_arg(sys, reading_obj, reading)) {
+      ext_step_arg(&sc->mission, step_obj, &step) != 0 || ext_reading_arg(sys, reading_obj, reading)) {
     return NULL;
   }
   /* As in plan(): the draws come from a copy of the generator while the GIL

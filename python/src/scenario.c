@@ -522,6 +522,38 @@ done:
   return out;
 }
 
+static PyObject *scenario_reading_loglik(PyObject *self, PyObject *args, PyObject *kwargs) {
+  static char *keywords[] = {"particles", "reading", NULL};
+  PyObject *particles, *reading_obj;
+  if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OO:reading_loglik", keywords, &particles,
+                                   &reading_obj)) {
+    return NULL;
+  }
+  double reading[RC_MAX_STATE_DIM];
+  if (ext_reading_arg(SYSTEM(self), reading_obj, reading) != 0) {
+    return NULL;
+  }
+  rc_reading_model_t model;
+  rc_monitor_reading_model(SYSTEM(self), &model);
+  if (!rc_monitor_reading_ok(&model, reading)) {
+    return ext_raise(RC_E_INVALID_ARG, "reading",
+                     "not finite where a unit is read, or not above 0 where the reading is "
+                     "log-normal");
+  }
+  ext_set_t set;
+  if (ext_set_from_arg(SYSTEM(self), particles, &set) != 0) {
+    return NULL;
+  }
+  npy_intp dims[1] = {(npy_intp)set.set.count};
+  PyObject *a = PyArray_SimpleNew(1, dims, NPY_FLOAT64);
+  for (size_t i = 0; a != NULL && i < set.set.count; i++) {
+    ((double *)PyArray_DATA((PyArrayObject *)a))[i] =
+        rc_monitor_reading_loglik(&model, &set.set, i, reading);
+  }
+  ext_set_free(&set);
+  return a;
+}
+
 static PyObject *scenario_repr(PyObject *self) {
   return PyUnicode_FromFormat("<reconf.Scenario %U: %zu units, %zu configurations, %zu steps>",
                               ((ext_scenario_t *)self)->path, SYSTEM(self)->units,
@@ -555,6 +587,9 @@ static PyMethodDef scenario_methods[] = {
     {"read", KW(scenario_read),
      "read(truth, rng=1, **monitor): one noisy reading of every unit of a one-particle set\n"
      "(rc_monitor_read; monitor settings as in monitor_defaults())."},
+    {"reading_loglik", KW(scenario_reading_loglik),
+     "reading_loglik(particles, reading): per particle, the log-likelihood of the reading (as\n"
+     "read returns it) up to a constant of the scenario alone (rc_monitor_reading_loglik)."},
     {NULL, NULL, 0, NULL},
 };
 

@@ -66,3 +66,28 @@ def test_a_bad_reading_is_refused_and_changes_nothing():
         reconf.Filter(sc, before, move_scale=-1)
     with pytest.raises(reconf.InputError, match="reading_log_sd"):
         reconf.Scenario("[motor]\nreading_log_sd = -1\n")
+
+
+def test_reading_loglik_is_the_filters_weighing():
+    # One filter step from equal weights: the estimate is resampled from
+    # weights exp(loglik) (docs/monitor.md); without the resampling one
+    # cannot watch them, so the check is the formula itself, per particle.
+    sc = reconf.Scenario()
+    p = sc.sample(8, 3)
+    truth = sc.sample(1, 9)
+    r = sc.read(truth, reconf.Rng(4))
+    ll = sc.reading_loglik(p, r)
+    assert ll.shape == (8,) and np.all(ll <= 0.0)
+    sd_leak = reconf.Scenario().dump()  # the keys' defaults, as the docs give them
+    assert "reading_sd_m2 = 0.0001" in sd_leak and "reading_log_sd = 0.05" in sd_leak
+    z_leak = (r[:2, None] - p.states[:2]) / 1e-4
+    z_ecc = (np.log(r[2:, None]) - np.log(p.states[2:])) / 0.05
+    want = -0.5 * ((z_leak ** 2).sum(axis=0) + (z_ecc ** 2).sum(axis=0))
+    np.testing.assert_allclose(ll, want, rtol=1e-9)
+    # at its own state a particle's reading is the likeliest: 0
+    own = p.states[:, 0].copy()
+    assert sc.reading_loglik(p, own)[0] == 0.0
+    with pytest.raises(reconf.Error, match="log-normal"):
+        sc.reading_loglik(p, np.array([r[0], r[1], r[2], -1.0]))
+    with pytest.raises(reconf.Error, match="one per state dimension"):
+        sc.reading_loglik(p, r[:3])

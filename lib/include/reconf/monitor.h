@@ -35,6 +35,33 @@ void rc_monitor_read(const rc_monitor_params_t *params, const rc_system_t *sys,
                      const rc_particles_t *truth, size_t i, rc_rng_t *rng,
                      double reading[RC_MAX_STATE_DIM]);
 
+/* How every state dimension of a system is read: its kind (normal,
+ * log-normal or none) and noise s, by dimension. What the filter weighs
+ * readings with, and what a planner that weighs simulated readings (a
+ * continuous-observation POMDP solver, docs/benchmark.md) needs. */
+typedef struct {
+  size_t dims;
+  rc_reading_t kind[RC_MAX_STATE_DIM];
+  double noise[RC_MAX_STATE_DIM];
+} rc_reading_model_t;
+
+/* The reading model of `sys` (its units' kinds and noise keys). */
+void rc_monitor_reading_model(const rc_system_t *sys, rc_reading_model_t *model);
+
+/* Non-zero when `reading` (model->dims values) is one the model can give: a
+ * finite value for every dimension that is read, a positive one where it is
+ * log-normal (a dimension not read may hold anything, NAN by
+ * rc_monitor_read). */
+int rc_monitor_reading_ok(const rc_reading_model_t *model, const double *reading);
+
+/* The log-likelihood of `reading` for particle `i` of `set`, up to a
+ * constant that depends on the model alone: minus half the sum of z^2 over
+ * the dimensions that are read, z = (r - x) / s for a normal reading and
+ * (ln r - ln max(x, 1e-300)) / s for a log-normal one (docs/monitor.md).
+ * The reading must pass rc_monitor_reading_ok. */
+double rc_monitor_reading_loglik(const rc_reading_model_t *model, const rc_particles_t *set,
+                                 size_t i, const double *reading);
+
 /* The filter: every particle is a hypothesis of the system's parameters
  * whose states follow deterministically from the initial states and the
  * applied configurations (the models have no process noise), weighted by
