@@ -1,7 +1,7 @@
 /* reconf-sim: closed-loop mission simulator. Each step it asks a policy for
  * a configuration of the scenario's system, applies it, advances the
  * vehicle and reports the risk. */
-#define _POSIX_C_SOURCE 200809L /* strtok_r */
+#define _POSIX_C_SOURCE 200809L /* strtok_r, nanosleep */
 
 #include <assert.h>
 #include <errno.h>
@@ -9,6 +9,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "app_advice.h"
 #include "app_common.h"
@@ -55,6 +56,7 @@ typedef struct {
   int demand_model;            /* rc_demand_model_t */
   const char *lcm_url;
   double daemon_timeout_ms;
+  double pace_ms;              /* --pace-ms: a pause before each step's estimate */
   policy_t policies[POLICY_COUNT]; /* --policy a,b,...: the evaluation's policies */
   size_t policy_count;
   uint64_t runs;               /* --runs N: a Monte Carlo evaluation; 0 = one mission */
@@ -332,6 +334,10 @@ static const app_option_t option_table[] = {
              "plans, and MS past its last such word (at most 30 min),\n"
              "then fall back to the standard configuration with a\n"
              "warning (status daemon: ...)"},
+    {.name = "pace-ms", .metavar = "MS", .kind = APP_OPT_DOUBLE, .offset = OPT(pace_ms),
+     .dmin = 0.0, .dmax = 60000.0, .def = "0",
+     .help = "wait MS before sending each step's estimate, %R, so that\n"
+             "a person (or the live page's test) can follow the mission"},
 };
 
 static const app_options_spec_t options_spec = {
@@ -597,6 +603,7 @@ typedef struct {
   double *scratch;       /* quantiles */
   app_planner_t planner; /* only for --policy mctsup */
   daemon_link_t *link;   /* only for --policy daemon */
+  double pace_ms;        /* --pace-ms */
   char mission_id[40];
   FILE *csv;
   /* --explain: the alternatives of that step's decision */
@@ -668,6 +675,7 @@ static int reserve(const options_t *o, const rc_scenario_t *scenario, resources_
     snprintf(r->mission_id, sizeof r->mission_id, "reconf-sim-%llu",
              (unsigned long long)o->shared.seed);
     r->link = link_open(o, sys, why, sizeof why);
+    r->pace_ms = o->pace_ms;
     double sd[RC_MAX_STEPS]; /* uncertain demand: reconfd gets the distribution */
     rc_scenario_speed_sd(scenario, scenario->speed_mps, scenario->steps, sd);
     if (r->link != NULL) {
@@ -710,6 +718,15 @@ static int reserve(const options_t *o, const rc_scenario_t *scenario, resources_
 
 /* ---- One step ---- */
 
+/* --pace-ms: a pause that only slows the mission down for whoever watches
+ * it; the decisions do not depend on it. */
+static void pace(double ms) {
+  struct timespec ts = {.tv_sec = (time_t)(ms / 1000.0),
+                        .tv_nsec = (long)(fmod(ms, 1000.0) * 1e6)};
+  while (ms > 0.0 && nanosleep(&ts, &ts) != 0 && errno == EINTR) {
+  }
+}
+
 /* reconfd's choice for step t over LCM, or the fallback with a warning; the
  * row's status says which. */
 static void choose_daemon(const rc_system_t *sys, resources_t *r, const rc_mission_t *mission,
@@ -717,6 +734,7 @@ static void choose_daemon(const rc_system_t *sys, resources_t *r, const rc_missi
   char why[256] = "", name[RC_CONFIGURATION_NAME_MAX];
   int code = 0, c = -1;
   *d = (rc_sim_decision_t){.configuration = -1, .status = "planned"};
+  pace(r->pace_ms);
   if (daemon_link_decide(r->link, r->mission_id, rc_sim_estimate(r->sim), t, &c, &code,
                          &d->decision_s, why, sizeof why) != 0) {
     /* the standard policy's choice: the fallback, kept to the constraints */

@@ -321,6 +321,34 @@ static PyObject *get_param_labels(PyObject *self, void *unused) {
   return name_tuple(SYSTEM(self), SYSTEM(self)->param_dim, param_label);
 }
 
+/* Per state dimension, None or (new, failed): the kind's wear range
+ * (kind.h), e.g. a motor's initial and failure eccentricity; None for a
+ * dimension that is not a measure of wear. A live view draws the failure
+ * level from it. */
+static PyObject *get_wear_ranges(PyObject *self, void *unused) {
+  (void)unused;
+  const rc_system_t *sys = SYSTEM(self);
+  PyObject *t = PyTuple_New((Py_ssize_t)sys->state_dim);
+  for (size_t u = 0; t != NULL && u < sys->units; u++) {
+    const rc_kind_t *kind = rc_system_unit_kind(sys, u);
+    for (size_t k = 0; k < kind->states; k++) {
+      double fresh = 0.0, failed = 1.0;
+      const int wears = kind->wear_range != NULL &&
+                        kind->wear_range(&sys->unit[u].model, k, &fresh, &failed);
+      PyObject *entry = wears ? Py_BuildValue("(dd)", fresh, failed) : Py_NewRef(Py_None);
+      if (entry == NULL) {
+        Py_CLEAR(t);
+        break;
+      }
+      PyTuple_SET_ITEM(t, (Py_ssize_t)(sys->unit[u].state_dim + k), entry);
+    }
+  }
+  if (t != NULL && PyErr_Occurred()) {
+    Py_CLEAR(t); /* a kind written in Python failed in wear_range */
+  }
+  return t;
+}
+
 static PyObject *get_fingerprint(PyObject *self, void *unused) {
   (void)unused;
   return PyLong_FromUnsignedLongLong(rc_system_fingerprint(SYSTEM(self)));
@@ -338,6 +366,7 @@ static PyGetSetDef scenario_getset[] = {
     {"groups", get_groups, NULL, "(name, kind, unit names) per group", NULL},
     {"state_labels", get_state_labels, NULL, "what each state dimension holds", NULL},
     {"param_labels", get_param_labels, NULL, "what each parameter dimension holds", NULL},
+    {"wear_ranges", get_wear_ranges, NULL, "None or (new, failed) per state dimension", NULL},
     {"fingerprint", get_fingerprint, NULL, "rc_system_fingerprint (64-bit)", NULL},
     {NULL, NULL, NULL, NULL, NULL},
 };

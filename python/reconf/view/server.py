@@ -1,0 +1,94 @@
+"""The live page's HTTP server: the standard library's, bound to
+127.0.0.1 only, serving four fixed paths (the page, its script, its style,
+the state as JSON) and nothing else. Requests are bounded: GET and HEAD
+only, no body read, a socket timeout, a cap on requests served at once, and
+a Host header that must name the loopback address (a page of another site
+cannot read the state through DNS rebinding)."""
+from __future__ import annotations
+
+import http.server
+import json
+import threading
+from importlib import resources
+from typing import Dict, Tuple
+
+from .state import ViewState
+
+MAX_CONCURRENT = 8       # requests served at once; more get 503
+REQUEST_TIMEOUT_S = 10.0  # a client that stalls longer is dropped
+STATIC = {
+    "/": ("index.html", "text/html; charset=utf-8"),
+    "/view.js": ("view.js", "text/javascript; charset=utf-8"),
+    "/view.css": ("view.css", "text/css; charset=utf-8"),
+}
+# Only the page's own files, nothing inline, nothing from elsewhere.
+CSP = ("default-src 'none'; script-src 'self'; style-src 'self'; img-src 'self'; "
+       "connect-src 'self'; base-uri 'none'; form-action 'none'; frame-ancestors 'none'")
+
+
+def _static_files() -> Dict[str, Tuple[bytes, str]]:
+    root = resources.files(__package__) / "static"
+    return {path: (root.joinpath(name).read_bytes(), ctype)
+            for path, (name, ctype) in STATIC.items()}
+
+
+def make_server(state: ViewState, port: int) -> http.server.ThreadingHTTPServer:
+    """A server on 127.0.0.1:port (not started); serve_forever() runs it."""
+    files = _static_files()
+    slots = threading.BoundedSemaphore(MAX_CONCURRENT)
+    hosts = {f"127.0.0.1:{port}", f"localhost:{port}"}
+
+    class Handler(http.server.BaseHTTPRequestHandler):
+        timeout = REQUEST_TIMEOUT_S
+        server_version = "reconf.view"
+        sys_version = ""
+
+        def log_message(self, format, *args):  # noqa: A002 (the base's name)
+            pass  # a page polled twice a second would fill the terminal
+
+        def _send(self, code: int, body: bytes, ctype: str, head: bool = False) -> None:
+            self.send_response(code)
+            self.send_header("Content-Type", ctype)
+            self.send_header("Content-Length", str(len(body)))
+            self.send_header("Cache-Control", "no-store")
+            self.send_header("Content-Security-Policy", CSP)
+            self.send_header("X-Content-Type-Options", "nosniff")
+            self.send_header("Referrer-Policy", "no-referrer")
+            self.send_header("X-Frame-Options", "DENY")
+            self.end_headers()
+            if not head:
+                self.wfile.write(body)
+
+        def _answer(self, head: bool) -> None:
+            if self.headers.get("Host", "") not in hosts:
+                self._send(421, b"wrong Host\n", "text/plain; charset=utf-8", head)
+                return
+            path = self.path.split("?", 1)[0]
+            if path == "/state.json":
+                body = json.dumps(state.snapshot(), allow_nan=False).encode()
+                self._send(200, body, "application/json", head)
+            elif path in files:
+                self._send(200, files[path][0], files[path][1], head)
+            else:
+                self._send(404, b"not found\n", "text/plain; charset=utf-8", head)
+
+        def _bounded(self, head: bool) -> None:
+            if not slots.acquire(blocking=False):
+                self._send(503, b"busy\n", "text/plain; charset=utf-8", head)
+                return
+            try:
+                self._answer(head)
+            finally:
+                slots.release()
+
+        def do_GET(self):  # noqa: N802 (http.server's name)
+            self._bounded(False)
+
+        def do_HEAD(self):  # noqa: N802
+            self._bounded(True)
+
+    class Server(http.server.ThreadingHTTPServer):
+        daemon_threads = True
+        allow_reuse_address = True
+
+    return Server(("127.0.0.1", port), Handler)
