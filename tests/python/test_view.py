@@ -140,6 +140,37 @@ def test_the_heartbeat_goes_silent_after_three_seconds():
     assert state.snapshot()["no_heartbeat"] and state.snapshot()["silent"]
 
 
+def test_a_view_started_after_the_mission_takes_it_from_the_heartbeat():
+    state = ViewState({}, clock=lambda: 0.0)
+    st = lcmtypes.status_t()
+    st.alive, st.mission_known, st.mission_id, st.mission_steps = True, True, "late", 6
+    st.last_error = ""
+    state.receive("RECONF_STATUS", st.encode())
+    d = filled_decision()
+    d.mission_id = "late"
+    state.receive("RECONF_DECISION", d.encode())
+    rows = state.snapshot()["timeline"]
+    assert [r["kind"] for r in rows] == ["unknown"] * 2 + ["applied", "planned"] + \
+        ["unknown"] * 2
+    assert rows[2]["name"] == "E1+E2/M2" and rows[3]["configuration"] == 3
+
+
+def test_the_view_serves_on_an_inherited_socket():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        s.listen(4)
+        port = s.getsockname()[1]
+        proc = subprocess.Popen([sys.executable, "-m", "reconf.view", "--listen-fd",
+                                 str(s.fileno())], pass_fds=(s.fileno(),),
+                                stdout=subprocess.PIPE, text=True)
+    try:
+        assert proc.stdout.readline().startswith(f"reconf.view: http://127.0.0.1:{port}/")
+        assert get(port, "/")[0] == 200
+    finally:
+        proc.send_signal(signal.SIGTERM)
+        assert proc.wait(timeout=60) == 0
+
+
 @pytest.mark.parametrize("flags, says", [
     (["--port", "0"], "--port: '0' is not a port from 1 to 65535"),
     (["--port", "65536"], "--port: '65536' is not a port"),
@@ -147,6 +178,9 @@ def test_the_heartbeat_goes_silent_after_three_seconds():
     (["--lcm-url", "http://example.com"], "--lcm-url: 'http://example.com' is not an LCM URL"),
     (["--scenario", "/nonexistent.ini"], "--scenario: /nonexistent.ini"),
     (["--bogus"], "unrecognized arguments: --bogus"),
+    (["--listen-fd", "2"], "--listen-fd: '2' is not a file descriptor from 3 to 1023"),
+    (["--listen-fd", "900"], "--listen-fd: 900 is not a socket"),
+    (["--listen-fd", "900", "--port", "8000"], "--listen-fd and --port exclude each other"),
 ])
 def test_a_bad_flag_exits_2_naming_it(flags, says):
     proc = subprocess.run([sys.executable, "-m", "reconf.view"] + flags,

@@ -1,4 +1,4 @@
-"""python -m reconf.view --lcm-url URL [--port PORT] [--scenario FILE]:
+"""python -m reconf.view [--lcm-url URL] [--port PORT | --listen-fd FD] [--scenario FILE]:
 the live page of a running reconfd on http://127.0.0.1:PORT/ (docs/deployment.md,
 "The live page"). Exit 2 on a bad flag, naming it; 1 when LCM or the port
 cannot be opened."""
@@ -7,6 +7,7 @@ from __future__ import annotations
 import argparse
 import re
 import signal
+import socket
 import sys
 import threading
 from typing import Any, Dict, List, Optional
@@ -34,6 +35,30 @@ def _url(text: str) -> str:
     return text
 
 
+def _fd(text: str) -> int:
+    if not re.fullmatch(r"[0-9]{1,4}", text) or not 3 <= int(text) <= 1023:
+        raise argparse.ArgumentTypeError(f"'{text}' is not a file descriptor from 3 to 1023")
+    return int(text)
+
+
+def listening_socket(fd: int) -> socket.socket:
+    """The inherited socket `fd`, checked: TCP, listening, on 127.0.0.1."""
+    try:
+        sock = socket.socket(fileno=fd)
+    except OSError as err:
+        raise ValueError(f"{fd} is not a socket ({err.strerror})") from None
+    try:
+        listening = sock.getsockopt(socket.SOL_SOCKET, socket.SO_ACCEPTCONN)
+        ok = (sock.family == socket.AF_INET and sock.type == socket.SOCK_STREAM and
+              listening and sock.getsockname()[0] == "127.0.0.1")
+    except OSError:
+        ok = False
+    if not ok:
+        sock.detach()
+        raise ValueError(f"{fd} is not a TCP socket listening on 127.0.0.1")
+    return sock
+
+
 def parse(argv: Optional[List[str]]) -> argparse.Namespace:
     p = argparse.ArgumentParser(
         prog="python -m reconf.view", allow_abbrev=False,
@@ -43,12 +68,22 @@ def parse(argv: Optional[List[str]]) -> argparse.Namespace:
     p.add_argument("--lcm-url", type=_url, default="udpm://239.255.76.67:7667?ttl=0",
                    help="LCM URL of reconfd's channels [udpm://239.255.76.67:7667?ttl=0, "
                         "LCM's default]")
-    p.add_argument("--port", type=_port, default=DEFAULT_PORT,
+    p.add_argument("--port", type=_port, default=None,
                    help=f"port on 127.0.0.1 [{DEFAULT_PORT}]")
+    p.add_argument("--listen-fd", type=_fd, metavar="FD",
+                   help="serve on this inherited socket, listening on 127.0.0.1, instead "
+                        "of opening --port (tools/run --daemon --view: the page answers "
+                        "outside the loop's network namespace)")
     p.add_argument("--scenario", metavar="FILE",
                    help="the scenario reconfd plans for: names of units, configurations and "
                         "failure levels [the built-in reference]")
-    return p.parse_args(argv)
+    args = p.parse_args(argv)
+    args.port_given = args.port is not None
+    if not args.port_given:
+        args.port = DEFAULT_PORT
+    if args.listen_fd is not None and args.port_given:
+        p.error("--listen-fd and --port exclude each other")
+    return args
 
 
 def names_of(path: Optional[str]) -> Dict[str, Any]:
@@ -89,15 +124,21 @@ def main(argv: Optional[List[str]] = None) -> int:
         print(f"reconf.view: --lcm-url {args.lcm_url}: {err}", file=sys.stderr)
         return 1
     try:
-        server = make_server(state, args.port)
+        sock = None if args.listen_fd is None else listening_socket(args.listen_fd)
+    except ValueError as err:
+        print(f"reconf.view: --listen-fd: {err}", file=sys.stderr)
+        return 2
+    try:
+        server = make_server(state, args.port, sock)
     except OSError as err:
         print(f"reconf.view: --port {args.port}: {err}", file=sys.stderr)
         return 1
+    port = server.socket.getsockname()[1]
     stop = threading.Event()
     listener = threading.Thread(target=_listen, args=(lc, state, stop), daemon=True)
     listener.start()
     signal.signal(signal.SIGTERM, lambda *_: threading.Thread(target=server.shutdown).start())
-    print(f"reconf.view: http://127.0.0.1:{args.port}/ (LCM {args.lcm_url})", flush=True)
+    print(f"reconf.view: http://127.0.0.1:{port}/ (LCM {args.lcm_url})", flush=True)
     try:
         server.serve_forever(poll_interval=0.2)
     except KeyboardInterrupt:

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import http.server
 import json
+import socket
 import threading
 from importlib import resources
 from typing import Dict, Tuple
@@ -32,8 +33,13 @@ def _static_files() -> Dict[str, Tuple[bytes, str]]:
             for path, (name, ctype) in STATIC.items()}
 
 
-def make_server(state: ViewState, port: int) -> http.server.ThreadingHTTPServer:
-    """A server on 127.0.0.1:port (not started); serve_forever() runs it."""
+def make_server(state: ViewState, port: int,
+                sock: "socket.socket | None" = None) -> http.server.ThreadingHTTPServer:
+    """A server on 127.0.0.1:port (not started); serve_forever() runs it.
+    With `sock`, a listening socket already bound to 127.0.0.1 (by a
+    parent, e.g. in another network namespace), it serves on that one."""
+    if sock is not None:
+        port = sock.getsockname()[1]
     files = _static_files()
     slots = threading.BoundedSemaphore(MAX_CONCURRENT)
     hosts = {f"127.0.0.1:{port}", f"localhost:{port}"}
@@ -91,4 +97,9 @@ def make_server(state: ViewState, port: int) -> http.server.ThreadingHTTPServer:
         daemon_threads = True
         allow_reuse_address = True
 
-    return Server(("127.0.0.1", port), Handler)
+    if sock is None:
+        return Server(("127.0.0.1", port), Handler)
+    server = Server(("127.0.0.1", port), Handler, bind_and_activate=False)
+    server.socket.close()
+    server.socket = sock
+    return server

@@ -101,15 +101,19 @@ class ViewState:
             self._packets[type_name] += 1
             getattr(self, "_on_" + type_name)(msg)
 
+    def _start_mission(self, mission_id: str) -> None:
+        self._applied.clear()
+        self._quartiles.clear()
+        self._decisions.clear()
+        self._estimate = None
+        self._mission = {"id": mission_id, "speed": [], "sd": [], "total_steps": 0}
+
     def _on_mission_t(self, m) -> None:
         first = m.first_step
-        if (self._mission is None or m.mission_id != self._mission["id"] or first == 0):
-            if self._mission is None or m.mission_id != self._mission["id"]:
-                self._applied.clear()
-                self._quartiles.clear()
-                self._decisions.clear()
-                self._estimate = None
-            self._mission = {"id": m.mission_id, "speed": [], "sd": []}
+        if self._mission is None or m.mission_id != self._mission["id"]:
+            self._start_mission(m.mission_id)
+        elif first == 0:
+            self._mission.update(speed=[], sd=[])
         mission = self._mission
         total = max(0, min(m.total_steps, bounded.MAX_STEPS))
         speed = (mission["speed"] + [None] * total)[:total]
@@ -171,6 +175,13 @@ class ViewState:
 
     def _on_status_t(self, s) -> None:
         self._status_at = self._clock()
+        if s.mission_known and (self._mission is None or self._mission["id"] != s.mission_id):
+            # started after the mission message: its id and length from the
+            # heartbeat, the speeds unknown until an update says them
+            self._start_mission(s.mission_id)
+            total = max(0, min(s.mission_steps, bounded.MAX_STEPS))
+            self._mission.update(total_steps=total, speed=[None] * total, sd=[None] * total,
+                                 sea_states=0, updated_from=None)
         self._status = {
             "alive": bool(s.alive), "instance": s.instance, "accepted": s.accepted,
             "rejected": s.rejected, "mission_known": bool(s.mission_known),

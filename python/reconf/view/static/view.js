@@ -59,18 +59,19 @@
     box.dataset.steps = String(n);
     box.dataset.applied = String(rows.filter(r => r.kind === "applied").length);
     if (n === 0) { box.appendChild(el("p", "no mission heard yet")); return; }
-    const W = 1200, left = 120, colW = (W - left - 10) / n;
+    const W = 1200, left = 104, colW = (W - left - 6) / n;
     const hDemand = 60, hConf = 34, hRisk = 54, top = 8;
     const yConf = top + hDemand + 10, yRisk = yConf + hConf + 10, yStep = yRisk + hRisk + 14;
     const H = yStep + 8;
     const g = svg("svg", { viewBox: "0 0 " + W + " " + H, width: "100%", role: "img" });
     const maxSpeed = Math.max(1e-9, ...rows.map(r => (r.speed || 0) + (r.sd || 0)));
-    const maxRisk = Math.max(1e-6, ...rows.map(r => r.risk || 0));
+    const topRisk = Math.max(0, ...rows.map(r => r.risk || 0));
+    const maxRisk = Math.max(1e-12, topRisk);
     g.appendChild(svg("text", { x: 0, y: top + 14 }, "demand (m/s)"));
     g.appendChild(svg("text", { x: 0, y: top + 28, class: "axis" }, "max " + fmt(maxSpeed, 2)));
     g.appendChild(svg("text", { x: 0, y: yConf + 21 }, "configuration"));
     g.appendChild(svg("text", { x: 0, y: yRisk + 14 }, "predicted risk"));
-    g.appendChild(svg("text", { x: 0, y: yRisk + 28, class: "axis" }, "max " + fmt(maxRisk, 4)));
+    g.appendChild(svg("text", { x: 0, y: yRisk + 28, class: "axis" }, topRisk > 0 ? "max " + fmt(topRisk, 4) : "all 0"));
     g.appendChild(svg("text", { x: 0, y: yStep }, "step"));
     const current = s.decision ? s.decision.step : -1;
     rows.forEach((r, i) => {
@@ -97,10 +98,14 @@
         (known ? configName(sys, r.configuration, r.name) : "") +
         (r.risk !== null ? ", risk " + fmt(r.risk, 5) : "")));
       g.appendChild(cell);
-      if (known && colW >= 44) {
+      if (known && colW >= 30) {
+        // the name when it fits the cell (10 px type, about 6.5 px a
+        // character; 8 px type for a longer one), else the index
         const label = configName(sys, r.configuration, r.name);
-        g.appendChild(svg("text", { x: x + colW / 2, y: yConf + 21, "text-anchor": "middle" },
-                          label.length * 6.2 > colW - 4 ? "#" + r.configuration : label));
+        const fits = label.length * 6.5 <= colW - 4, small = label.length * 5.3 <= colW - 4;
+        g.appendChild(svg("text", { x: x + colW / 2, y: yConf + 21, "text-anchor": "middle",
+                                    class: fits ? "cell" : "cell small" },
+                          fits || small ? label : "#" + r.configuration));
       }
       if (r.risk !== null && r.risk > 0) {
         const h = Math.max(1, hRisk * r.risk / maxRisk);
