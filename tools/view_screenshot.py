@@ -9,7 +9,9 @@ import time
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 APPS = ROOT / "build" / "apps"
-SEED = "2"  # a vehicle whose engines wear: risk on the timeline (docs/deployment.md)
+# uncertain demand (docs/scenario.md) and a vehicle whose plan carries risk
+SCENARIO = str(ROOT / "scenarios" / "reference_uncertain.ini")
+SEED = "3"
 
 
 def main(out, at):
@@ -20,16 +22,17 @@ def main(out, at):
         port = s.getsockname()[1]
     procs = []
     try:
-        view = subprocess.Popen([sys.executable, "-m", "reconf.view", "--port", str(port)],
+        view = subprocess.Popen([sys.executable, "-m", "reconf.view", "--port", str(port),
+                                 "--scenario", SCENARIO],
                                 stdout=subprocess.PIPE, text=True)
         procs.append(view)
         url = view.stdout.readline().split()[1]
         procs.append(subprocess.Popen([str(APPS / "reconfd"), "--particles", "100",
                                        "--iterations", "2000", "--seed", SEED,
-                                       "--run-seconds", "600"], stderr=subprocess.DEVNULL))
+                                       "--scenario", SCENARIO, "--run-seconds", "600"], stderr=subprocess.DEVNULL))
         sim = subprocess.Popen([str(APPS / "reconf-sim"), "--policy", "daemon", "--particles",
                                 "100", "--iterations", "2000", "--seed", SEED,
-                                "--pace-ms", "500"], stdout=subprocess.DEVNULL)
+                                "--scenario", SCENARIO, "--pace-ms", "500"], stdout=subprocess.DEVNULL)
         procs.append(sim)
         options = webdriver.ChromeOptions()
         options.binary_location = "/usr/bin/chromium"

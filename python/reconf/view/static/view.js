@@ -107,14 +107,14 @@
                                     class: fits ? "cell" : "cell small" },
                           fits || small ? label : "#" + r.configuration));
       }
-      if (r.risk !== null && r.risk > 0) {
-        const h = Math.max(1, hRisk * r.risk / maxRisk);
-        g.appendChild(svg("rect", { x: x + 4, y: yRisk + hRisk - h, width: colW - 8, height: h,
+      const hr = r.risk !== null && r.risk > 0 ? Math.max(1, (hRisk - 12) * r.risk / maxRisk) : 0;
+      if (hr > 0) {
+        g.appendChild(svg("rect", { x: x + 4, y: yRisk + hRisk - hr, width: colW - 8, height: hr,
                                     fill: "#d9534f", "fill-opacity": planned ? 0.4 : 0.9 }));
       }
-      if (r.risk !== null && colW >= 44) {
-        g.appendChild(svg("text", { x: x + colW / 2, y: yRisk + hRisk - 2, "text-anchor": "middle",
-                                    class: "axis" }, fmt(r.risk, 4)));
+      if (r.risk !== null && colW >= 44) {  // the value above its bar
+        g.appendChild(svg("text", { x: x + colW / 2, y: yRisk + hRisk - hr - 3,
+                                    "text-anchor": "middle", class: "axis" }, fmt(r.risk, 4)));
       }
       g.appendChild(svg("text", { x: x + colW / 2, y: yStep, "text-anchor": "middle",
                                   class: i === current ? "" : "axis" }, r.step));
