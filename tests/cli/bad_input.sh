@@ -80,6 +80,7 @@ expect_bad "--leak-integrator unknown" "--leak-integrator" "'rk45'" "known: defa
 expect_bad "a value given with '='" "--particles" "'0'" "1..100000" -- --particles=0
 expect_bad "--shard malformed" "--shard" "'3'" "K/M" -- --shard 3
 expect_bad "--daemon-timeout-ms 0" "--daemon-timeout-ms" "'0'" -- --daemon-timeout-ms 0
+expect_bad "--pace-ms above a minute" "--pace-ms" "'60001'" "0..60000" -- --pace-ms 60001
 expect_bad "--csv into a missing directory" "--csv" "no_such_dir/out.csv" \
   -- --particles 5 --csv no_such_dir/out.csv
 [ ! -e no_such_dir ] || fail "--csv into a missing directory: the directory was created"

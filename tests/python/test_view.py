@@ -131,6 +131,23 @@ def test_the_state_names_configurations_from_the_scenario_only_for_its_system():
     assert state.snapshot()["refused"] == 1
 
 
+def test_an_estimate_with_odd_values_is_drawn_without_them():
+    state = ViewState({}, clock=lambda: 0.0)
+    m = lcmtypes.mission_t()
+    m.mission_id, m.total_steps, m.speed_count, m.speed_mps = "m", 2, 2, [4.0, float("nan")]
+    state.receive("RECONF_MISSION", m.encode())
+    h = lcmtypes.health_estimate_t()
+    h.mission_id, h.step, h.particle_count, h.state_dim = "m", 1, 3, 1
+    h.states, h.params = [[1.0, float("nan"), 3.0]], []
+    h.weight_count, h.weights = 2, [0.5, 0.5]  # not one per particle: ignored
+    state.receive("RECONF_HEALTH", h.encode())
+    snap = state.snapshot()
+    assert snap["quartiles"] == {"1": [[1.5, 2.0, 2.5]]}  # the NaN particle left out
+    assert snap["mission"]["speed"] == [4.0, None] and snap["refused"] == 0
+    import json
+    json.dumps(snap, allow_nan=False)  # what the server sends
+
+
 def test_the_heartbeat_goes_silent_after_three_seconds():
     now = [0.0]
     state = ViewState({}, clock=lambda: now[0])
@@ -290,6 +307,15 @@ def attr(driver, element_id, name):
     return driver.find_element(By.ID, element_id).get_attribute(name)
 
 
+def shown_step(driver):
+    """(applied steps, step, configuration) as the page shows them, read in
+    one script: the page's redraw cannot come between the three."""
+    return tuple(driver.execute_script(
+        "const t = id => document.getElementById(id);"
+        "return [Number(t('timeline').dataset.applied), t('step').textContent,"
+        " t('configuration').textContent];"))
+
+
 def test_the_page_follows_a_mission_and_sees_reconfd_stop(view, browser, tmp_path):
     driver = browser
     decisions = Decisions()
@@ -315,8 +341,7 @@ def test_the_page_follows_a_mission_and_sees_reconfd_stop(view, browser, tmp_pat
         seen = []  # (applied steps, step shown, configuration shown), as they change
         end = time.monotonic() + SAFETY_S
         while time.monotonic() < end:
-            now = (int(attr(driver, "timeline", "data-applied")), text(driver, "step"),
-                   text(driver, "configuration"))
+            now = shown_step(driver)
             if not seen or now != seen[-1]:
                 seen.append(now)
             if now[0] == len(SPEEDS) and sim.poll() is not None:

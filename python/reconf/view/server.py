@@ -71,7 +71,11 @@ def make_server(state: ViewState, port: int,
                 return
             path = self.path.split("?", 1)[0]
             if path == "/state.json":
-                body = json.dumps(state.snapshot(), allow_nan=False).encode()
+                try:
+                    body = json.dumps(state.snapshot(), allow_nan=False).encode()
+                except ValueError as err:  # a value JSON cannot carry: say so
+                    self._send(500, f"{err}\n".encode(), "text/plain; charset=utf-8", head)
+                    return
                 self._send(200, body, "application/json", head)
             elif path in files:
                 self._send(200, files[path][0], files[path][1], head)

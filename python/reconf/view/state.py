@@ -99,7 +99,13 @@ class ViewState:
         with self._lock:
             self._heard_at = self._clock()
             self._packets[type_name] += 1
-            getattr(self, "_on_" + type_name)(msg)
+            try:
+                getattr(self, "_on_" + type_name)(msg)
+            except (TypeError, ValueError, IndexError, OverflowError) as err:
+                # a message well-formed in its bytes but not in its values
+                # (say a NaN weight sum): counted, and the listener goes on
+                self._refused += 1
+                self._last_refusal = f"{type_name}: {err}"[:200]
 
     def _start_mission(self, mission_id: str) -> None:
         self._applied.clear()
@@ -157,7 +163,8 @@ class ViewState:
 
     def _on_health_estimate_t(self, h) -> None:
         self._fingerprint = h.system_fingerprint % (1 << 64)
-        weights = np.asarray(h.weights, dtype=float) if h.weight_count else None
+        weights = np.asarray(h.weights, dtype=float) \
+            if h.weight_count and h.weight_count == h.particle_count else None
         if weights is not None and not (np.all(np.isfinite(weights)) and
                                         np.all(weights >= 0) and weights.sum() > 0):
             weights = None  # reconfd refuses such an estimate; show it unweighted
