@@ -21,6 +21,14 @@ def test_the_reference_has_two_engines_two_motors_and_nine_configurations():
     assert sc.steps == 16 and sc.speed_mps.shape == (16,)
 
 
+def test_wear_ranges_are_the_kinds_failure_levels_as_the_scenario_sets_them():
+    # the engines' leak stops at max_leak_area_m2, the motors fail at
+    # failure_eccentricity (docs/scenario.md)
+    assert reconf.Scenario().wear_ranges == ((0.0, 0.01), (0.0, 0.01), (0.0, 10.0), (0.0, 10.0))
+    sc = reconf.Scenario("[motor]\nfailure_eccentricity = 7.5\n[engine]\nmax_leak_area_m2 = 0.02\n")
+    assert sc.wear_ranges == ((0.0, 0.02), (0.0, 0.02), (0.0, 7.5), (0.0, 7.5))
+
+
 def test_the_mission_is_reconf_sims(sim_run):
     sc = reconf.Scenario()
     run = sim_run("--policy", "standard", "--monitor", "none", "--particles", 5)
