@@ -260,6 +260,27 @@ def test_the_server_serves_its_files_and_refuses_the_rest(view):
     assert get(port, "/", host="attacker.example:80")[0] == 421  # DNS rebinding
 
 
+def test_idle_connections_beyond_the_cap_are_closed_and_the_page_still_answers(view):
+    from reconf.view.server import MAX_CONCURRENT
+    port = view["port"]
+    idle = [socket.create_connection(("127.0.0.1", port), timeout=60)
+            for _ in range(MAX_CONCURRENT)]
+    try:
+        extra = socket.create_connection(("127.0.0.1", port), timeout=60)
+        assert extra.recv(1) == b""  # closed by the server without an answer
+        extra.close()
+    finally:
+        for s in idle:
+            s.close()
+
+    def answers():
+        try:
+            return get(port, "/")[0] == 200
+        except OSError:  # a slot not yet given back: closed again
+            return False
+    until("the page answering again", answers)
+
+
 @pytest.fixture(scope="module")
 def browser():
     assert os.access(CHROMIUM, os.X_OK), f"{CHROMIUM} missing: run tools/setup"

@@ -1,7 +1,7 @@
 """The live page's HTTP server: the standard library's, bound to
 127.0.0.1 only, serving four fixed paths (the page, its script, its style,
 the state as JSON) and nothing else. Requests are bounded: GET and HEAD
-only, no body read, a socket timeout, a cap on requests served at once, and
+only, no body read, a socket timeout, a cap on connections served at once, and
 a Host header that must name the loopback address (a page of another site
 cannot read the state through DNS rebinding)."""
 from __future__ import annotations
@@ -15,7 +15,7 @@ from typing import Dict, Tuple
 
 from .state import ViewState
 
-MAX_CONCURRENT = 8       # requests served at once; more get 503
+MAX_CONCURRENT = 16      # connections served at once; more are closed
 REQUEST_TIMEOUT_S = 10.0  # a client that stalls longer is dropped
 STATIC = {
     "/": ("index.html", "text/html; charset=utf-8"),
@@ -82,24 +82,33 @@ def make_server(state: ViewState, port: int,
             else:
                 self._send(404, b"not found\n", "text/plain; charset=utf-8", head)
 
-        def _bounded(self, head: bool) -> None:
-            if not slots.acquire(blocking=False):
-                self._send(503, b"busy\n", "text/plain; charset=utf-8", head)
-                return
-            try:
-                self._answer(head)
-            finally:
-                slots.release()
-
         def do_GET(self):  # noqa: N802 (http.server's name)
-            self._bounded(False)
+            self._answer(False)
 
         def do_HEAD(self):  # noqa: N802
-            self._bounded(True)
+            self._answer(True)
 
     class Server(http.server.ThreadingHTTPServer):
         daemon_threads = True
         allow_reuse_address = True
+
+        # At most MAX_CONCURRENT connections have a thread; one more is
+        # closed at once, so idle or slow clients cannot pile threads up.
+        def process_request(self, request, client_address):
+            if not slots.acquire(blocking=False):
+                self.shutdown_request(request)
+                return
+            try:
+                super().process_request(request, client_address)
+            except Exception:
+                slots.release()
+                raise
+
+        def process_request_thread(self, request, client_address):
+            try:
+                super().process_request_thread(request, client_address)
+            finally:
+                slots.release()
 
     if sock is None:
         return Server(("127.0.0.1", port), Handler)

@@ -233,8 +233,10 @@
         lo = 0; hi = 1.1;
         y = v => (v - wr[0]) / (wr[1] - wr[0]);
       } else {
-        const vals = pts.flatMap(p => [p[1][0], p[1][2]]);
-        lo = Math.min(...vals); hi = Math.max(...vals); if (hi <= lo) hi = lo + 1;
+        const vals = pts.flatMap(p => [p[1][0], p[1][2]]).filter(v => v !== null);
+        lo = vals.length ? Math.min(...vals) : 0;
+        hi = vals.length ? Math.max(...vals) : 1;
+        if (hi <= lo) hi = lo + 1;
         y = v => v;
       }
       const X = k => l + (W - l - r) * (k + 0.5) / total;
