@@ -18,7 +18,14 @@
  *    channel), to compare the order of two logs.
  * 3. The columns: what identifies and decides first, wall-clock figures
  *    last (decision_s, timestamp_us), so `cut -d, -f1-13` is the part that
- *    is the same for the same inputs and seed. */
+ *    is the same for the same inputs and seed.
+ * 4. With --mcap OUT, every record of a reconf channel (mission, health,
+ *    decision, status, advice: topics_json.h) is decoded by its bounded
+ *    decoder and written to OUT as an MCAP file (mcap_writer.h), one JSON
+ *    topic per channel present in the log, each message at its record's
+ *    log time (the LCM time stamp, us, times 1000: ns); decisions are
+ *    checked as for the CSV. Other channels are skipped and counted.
+ *    docs/deployment.md, "Watching a run in Foxglove". */
 #define _POSIX_C_SOURCE 200809L /* fdopen */
 
 #include <errno.h>
@@ -33,7 +40,10 @@
 
 #include "app_common.h"
 #include "app_options.h"
+#include "mcap_writer.h"
 #include "reconf/messages.h"
+#include "reconf/version.h"
+#include "topics_json.h"
 
 static const char *prog = "reconf-decisions";
 
@@ -43,6 +53,9 @@ static const char *prog = "reconf-decisions";
  * decision (about 2 KiB for 64 steps), but an estimate of 100,000 particles
  * of a large system is near 10 MB; 64 MiB leaves room and bounds memory. */
 #define RECORD_DATA_MAX (64u << 20)
+/* Longest JSON message: a health estimate's quartiles take about 100 bytes
+ * a dimension, a decision's alternatives about 100 bytes each. */
+#define JSON_MAX (1u << 20)
 
 typedef struct {
   app_shared_options_t shared; /* first: --scenario */
@@ -50,6 +63,8 @@ typedef struct {
   const char *channel;
   uint64_t max_events;
   int list; /* --list: every record's channel instead of the decisions */
+  const char *mcap_path; /* --mcap: every reconf channel to this MCAP file */
+  uint64_t max_particles;
 } options_t;
 
 #define OPT(field) offsetof(options_t, field)
@@ -64,14 +79,21 @@ static const app_option_t option_table[] = {
      .umin = 1, .umax = 100000000, .def = "10000000", .help = "most records read, %R"},
     {.name = "list", .kind = APP_OPT_FLAG, .offset = OPT(list),
      .help = "list every record (event,timestamp_us,channel) instead"},
+    {.name = "mcap", .metavar = "OUT", .kind = APP_OPT_STRING, .offset = OPT(mcap_path),
+     .help = "write every reconf channel to OUT as an MCAP file (JSON topics) instead"},
+    {.name = "max-particles", .metavar = "N", .kind = APP_OPT_U64, .offset = OPT(max_particles),
+     .umin = 1, .umax = RC_MAX_PARTICLES, .def = "100000",
+     .help = "most particles of a health estimate with --mcap, %R"},
 };
 #define OPTION_COUNT (sizeof option_table / sizeof option_table[0])
 
 static const app_options_spec_t options_spec = {
     .prog = "reconf-decisions",
-    .synopsis = "--log FILE [--channel NAME] [--scenario FILE] [--max-events N] [--list]",
+    .synopsis = "--log FILE [--channel NAME] [--scenario FILE] [--max-events N]\n"
+                "                [--list | --mcap OUT [--max-particles N]]",
     .description = "Print every decision recorded in an LCM log as CSV (docs/deployment.md).\n"
-                   "With --scenario each is also checked against that system.",
+                   "With --scenario each is also checked against that system.\n"
+                   "With --mcap, write every reconf channel to an MCAP file for Foxglove.",
     .table = option_table,
     .count = OPTION_COUNT,
     .options_size = sizeof(options_t),
@@ -186,8 +208,9 @@ static FILE *open_regular(const char *path, const char **why) {
   return NULL;
 }
 
-/* Decode, check and print one decision record. 0, or -1 with `why`. */
-static int handle_decision(const log_reader_t *r, const rc_system_t *sys, char *why,
+/* Decode, check and (print non-zero) print one decision record. 0, or -1
+ * with `why`. */
+static int handle_decision(const log_reader_t *r, const rc_system_t *sys, int print, char *why,
                            size_t why_size) {
   reconf_decision_t d;
   if (rc_message_decision_decode(r->data, r->size, &d, why, why_size) != RC_OK) {
@@ -207,15 +230,67 @@ static int handle_decision(const log_reader_t *r, const rc_system_t *sys, char *
     }
     rc = -1;
   }
-  if (rc == 0) {
+  if (rc == 0 && print) {
     print_decision(&d);
   }
   reconf_decision_t_decode_cleanup(&d);
   return rc;
 }
 
-/* Read the whole log. 0 done, APP_EXIT_USAGE on a bad log. */
-static int read_log(log_reader_t *r, const options_t *o, const rc_system_t *sys) {
+/* The MCAP output: the writer, each topic's channel id once created (-1
+ * before its first message), the JSON room, the records skipped. */
+typedef struct {
+  mcap_writer_t w;
+  int channel[TOPIC_COUNT];
+  topics_scratch_t scratch;
+  uint64_t skipped;
+} mcap_out_t;
+
+/* One record to the MCAP file: its topic's Schema and Channel first when
+ * it is the topic's first message. 0; -1 with `why` on bad data, with
+ * *write_failed set when the write failed (errno). */
+static int mcap_record(mcap_out_t *m, const log_reader_t *r, const options_t *o,
+                       const rc_system_t *sys, int *write_failed, char *why, size_t why_size) {
+  const int t = topics_of_channel(r->channel, o->channel);
+  if (t < 0) {
+    m->skipped++;
+    return 0;
+  }
+  if (r->timestamp_us < 0 || (uint64_t)r->timestamp_us > UINT64_MAX / 1000) {
+    snprintf(why, why_size, "time stamp %" PRId64 " us out of range", r->timestamp_us);
+    return -1;
+  }
+  if (t == TOPIC_DECISION && handle_decision(r, sys, 0, why, why_size) != 0) {
+    return -1;
+  }
+  if (topics_to_json((topic_t)t, r->data, r->size, sys, &m->scratch, why, why_size) != 0) {
+    return -1;
+  }
+  *write_failed = 1;
+  if (m->channel[t] < 0) {
+    size_t size = 0;
+    const char *schema = topics_schema((topic_t)t, &size);
+    char name[64];
+    snprintf(name, sizeof name, "reconf.%s", topics_name((topic_t)t));
+    uint16_t schema_id = 0, channel_id = 0;
+    if (mcap_writer_schema(&m->w, name, schema, size, &schema_id) != 0 ||
+        mcap_writer_channel(&m->w, topics_topic((topic_t)t), schema_id, &channel_id) != 0) {
+      return -1;
+    }
+    m->channel[t] = channel_id;
+  }
+  if (mcap_writer_message(&m->w, (uint16_t)m->channel[t], (uint64_t)r->timestamp_us * 1000u,
+                          m->scratch.json.b, m->scratch.json.n) != 0) {
+    return -1;
+  }
+  *write_failed = 0;
+  return 0;
+}
+
+/* Read the whole log. 0 done, APP_EXIT_USAGE on a bad log, APP_EXIT_FAILURE
+ * when the MCAP file could not be written. */
+static int read_log(log_reader_t *r, const options_t *o, const rc_system_t *sys,
+                    mcap_out_t *mcap) {
   char why[256];
   for (uint64_t events = 0;; events++) {
     const int got = log_next(r, why, sizeof why);
@@ -238,14 +313,76 @@ static int read_log(log_reader_t *r, const options_t *o, const rc_system_t *sys)
       printf("%" PRIu64 ",%" PRId64 ",%s\n", events, r->timestamp_us, r->channel);
       continue;
     }
+    if (mcap != NULL) {
+      int write_failed = 0;
+      if (mcap_record(mcap, r, o, sys, &write_failed, why, sizeof why) != 0) {
+        if (write_failed) {
+          fprintf(stderr, "%s: --mcap %s: %s (the file is incomplete)\n", prog, o->mcap_path,
+                  strerror(errno));
+          return APP_EXIT_FAILURE;
+        }
+        fprintf(stderr, "%s: %s: %s at byte %ld: %s\n", prog, o->log_path, r->channel,
+                r->offset, why);
+        return APP_EXIT_USAGE;
+      }
+      continue;
+    }
     if (strcmp(r->channel, o->channel) != 0) {
       continue;
     }
-    if (handle_decision(r, sys, why, sizeof why) != 0) {
+    if (handle_decision(r, sys, 1, why, sizeof why) != 0) {
       fprintf(stderr, "%s: %s: decision at byte %ld: %s\n", prog, o->log_path, r->offset, why);
       return APP_EXIT_USAGE;
     }
   }
+}
+
+/* Open the MCAP output and its room. 0, or an exit status with the
+ * message written. */
+static int mcap_open(mcap_out_t *m, FILE **f, const options_t *o) {
+  *f = fopen(o->mcap_path, "wb");
+  if (*f == NULL) {
+    fprintf(stderr, "%s: --mcap %s: %s\n", prog, o->mcap_path, strerror(errno));
+    return APP_EXIT_USAGE;
+  }
+  for (int t = 0; t < TOPIC_COUNT; t++) {
+    m->channel[t] = -1;
+  }
+  m->scratch.json = (json_t){.b = malloc(JSON_MAX), .cap = JSON_MAX};
+  m->scratch.pairs_cap = (size_t)o->max_particles;
+  m->scratch.pairs = malloc(2 * sizeof(double) * m->scratch.pairs_cap);
+  if (m->scratch.json.b == NULL || m->scratch.pairs == NULL) {
+    fprintf(stderr, "%s: out of memory\n", prog);
+    return APP_EXIT_FAILURE;
+  }
+  char library[64];
+  snprintf(library, sizeof library, "reconf-decisions %s", rc_version_string());
+  if (mcap_writer_start(&m->w, *f, library) != 0) {
+    fprintf(stderr, "%s: --mcap %s: %s\n", prog, o->mcap_path, strerror(errno));
+    return APP_EXIT_FAILURE;
+  }
+  return 0;
+}
+
+/* Finish and close the MCAP file after the log was read with status rc. */
+static int mcap_close(mcap_out_t *m, FILE *f, const options_t *o, int rc) {
+  if (rc == 0 && mcap_writer_finish(&m->w) != 0) {
+    fprintf(stderr, "%s: --mcap %s: %s (the file is incomplete)\n", prog, o->mcap_path,
+            strerror(errno));
+    rc = APP_EXIT_FAILURE;
+  }
+  if (f != NULL && fclose(f) != 0 && rc == 0) {
+    fprintf(stderr, "%s: --mcap %s: %s\n", prog, o->mcap_path, strerror(errno));
+    rc = APP_EXIT_FAILURE;
+  }
+  if (rc == 0) {
+    fprintf(stderr, "%s: %s: %" PRIu64 " messages on %zu topics (%" PRIu64
+                    " records of other channels skipped)\n",
+            prog, o->mcap_path, m->w.messages, m->w.channels, m->skipped);
+  }
+  free(m->scratch.json.b);
+  free(m->scratch.pairs);
+  return rc;
 }
 
 int main(int argc, char **argv) {
@@ -257,6 +394,9 @@ int main(int argc, char **argv) {
   if (o.log_path == NULL) {
     return app_options_fail(&options_spec, "--log FILE is required");
   }
+  if (o.mcap_path != NULL && o.list) {
+    return app_options_fail(&options_spec, "--mcap and --list exclude each other");
+  }
   static rc_scenario_t scenario;
   if (o.shared.scenario_path != NULL &&
       app_load_scenario(prog, o.shared.scenario_path, &scenario) != 0) {
@@ -264,20 +404,28 @@ int main(int argc, char **argv) {
   }
   const char *why = "out of memory";
   log_reader_t r = {.f = open_regular(o.log_path, &why), .data = malloc(RECORD_DATA_MAX)};
+  static mcap_out_t mcap;
+  FILE *mcap_file = NULL;
   if (r.f == NULL || r.data == NULL) {
     fprintf(stderr, "%s: %s: %s\n", prog, o.log_path, why);
     rc = r.f == NULL ? APP_EXIT_USAGE : APP_EXIT_FAILURE;
+  } else if (o.mcap_path != NULL && (rc = mcap_open(&mcap, &mcap_file, &o)) != 0) {
+    /* said */
   } else {
     if (o.list) {
       printf("event,timestamp_us,channel\n");
-    } else {
+    } else if (o.mcap_path == NULL) {
       print_header();
     }
-    rc = read_log(&r, &o, o.shared.scenario_path != NULL ? &scenario.system : NULL);
+    rc = read_log(&r, &o, o.shared.scenario_path != NULL ? &scenario.system : NULL,
+                  o.mcap_path != NULL ? &mcap : NULL);
     if (rc == 0 && ferror(r.f)) {
       fprintf(stderr, "%s: %s: read error\n", prog, o.log_path);
       rc = APP_EXIT_FAILURE;
     }
+  }
+  if (o.mcap_path != NULL && r.f != NULL && r.data != NULL) {
+    rc = mcap_close(&mcap, mcap_file, &o, rc);
   }
   if (r.f != NULL) {
     fclose(r.f);

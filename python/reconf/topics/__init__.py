@@ -1,0 +1,122 @@
+"""The reconf channels as JSON topics, for Foxglove (docs/deployment.md,
+"Watching a run in Foxglove").
+
+One topic per channel the daemon uses: "/reconf/<name>" on the LCM channel
+"RECONF_<NAME>", with the JSON Schema <name>.json of this directory. The
+schemas are written once, here: reconf-decisions --mcap embeds the same
+files (apps/topics_json.c), and message_dict below is driven by them, so the
+live bridge (reconf.foxglove_bridge) publishes what the MCAP file holds.
+
+A message's JSON object has the schema's properties, each the LCM field of
+that name: numbers as they are (NaN and infinities as null), the system
+fingerprint as 16 hex digits (a JSON number loses bits above 2^53); a
+health estimate carries, instead of its particles, "state_quartiles": for
+every state dimension the weighted 25th, 50th and 75th percentiles
+(weighted_quartiles).
+"""
+from __future__ import annotations
+
+import json
+import math
+from importlib import resources
+from typing import Any, Dict, List, Optional, Sequence
+
+NAMES = ("mission", "health", "decision", "status", "advice")
+# the generated LCM type of each topic (reconf.lcmtypes)
+LCM_TYPES = {"mission": "mission_t", "health": "health_estimate_t", "decision": "decision_t",
+             "status": "status_t", "advice": "advice_t"}
+QUARTILES = (0.25, 0.5, 0.75)
+HEX64 = "^[0-9a-f]{16}$"
+
+
+def topic(name: str) -> str:
+    return "/reconf/" + name
+
+
+def default_channel(name: str) -> str:
+    return "RECONF_" + name.upper()
+
+
+def schema_text(name: str) -> str:
+    """The JSON Schema of a topic, as the file holds it."""
+    if name not in NAMES:
+        raise ValueError(f"no topic {name!r} (one of {', '.join(NAMES)})")
+    return resources.files(__name__).joinpath(name + ".json").read_text(encoding="utf-8")
+
+
+def schema(name: str) -> Dict[str, Any]:
+    return json.loads(schema_text(name))
+
+
+def weighted_quartiles(values: Sequence[float], weights: Sequence[float]) -> List[Optional[float]]:
+    """apps/topics_json.c's topics_weighted_quartiles: the (value, weight)
+    pairs sorted by value then weight; for q in QUARTILES the first value at
+    which the running sum of weights reaches q times their total (summed in
+    that order, one addition at a time, as the C code: Python's sum() of
+    floats is compensated and would differ in the last bit). None for all
+    three when a value or weight is not finite, a weight is negative or the
+    total is not positive."""
+    pairs = list(zip(values, weights))
+    if not pairs or any(not (math.isfinite(v) and math.isfinite(w) and w >= 0.0)
+                        for v, w in pairs):
+        return [None, None, None]
+    pairs.sort()
+    total = 0.0
+    for _, w in pairs:
+        total += w
+    if not (total > 0.0 and math.isfinite(total)):
+        return [None, None, None]
+    out: List[Optional[float]] = []
+    running = 0.0
+    for v, w in pairs:
+        running += w
+        while len(out) < len(QUARTILES) and running >= QUARTILES[len(out)] * total:
+            out.append(v)
+    while len(out) < len(QUARTILES):
+        out.append(pairs[-1][0])
+    return out
+
+
+def _state_quartiles(msg) -> List[Dict[str, Any]]:
+    n = msg.particle_count
+    weights = list(msg.weights) if msg.weight_count > 0 else [1.0] * n
+    rows = []
+    for d in range(msg.state_dim):
+        q25, median, q75 = weighted_quartiles(list(msg.states[d])[:n], weights)
+        rows.append({"dim": d, "q25": q25, "median": median, "q75": q75})
+    return rows
+
+
+def _value(prop: Dict[str, Any], v: Any) -> Any:
+    kind = prop["type"]
+    if kind == "array":
+        return [_value(prop["items"], x) for x in v]
+    if prop.get("pattern") == HEX64:
+        return format(int(v) % (1 << 64), "016x")
+    if kind == "boolean":
+        return bool(v)
+    if kind == "integer":
+        return int(v)
+    if kind == "string":
+        return v.decode("utf-8", "replace") if isinstance(v, bytes) else str(v)
+    v = float(v)
+    return v if math.isfinite(v) else None
+
+
+def message_dict(name: str, msg, schemas: Optional[Dict[str, Dict[str, Any]]] = None
+                 ) -> Dict[str, Any]:
+    """The JSON object of a decoded LCM message (reconf.lcmtypes) of topic
+    `name`, as reconf-decisions --mcap writes it."""
+    props = (schemas[name] if schemas else schema(name))["properties"]
+    out: Dict[str, Any] = {}
+    for key, prop in props.items():
+        if key == "state_quartiles":
+            out[key] = _state_quartiles(msg)
+        else:
+            out[key] = _value(prop, getattr(msg, key))
+    return out
+
+
+def message_json(name: str, msg, schemas: Optional[Dict[str, Dict[str, Any]]] = None) -> bytes:
+    return json.dumps(message_dict(name, msg, schemas), allow_nan=False,
+                      separators=(",", ":")).encode("utf-8")
