@@ -23,7 +23,7 @@ target_compile_options(_reconf PRIVATE -Wall -Wextra -Werror -Wno-missing-field-
 install(TARGETS _reconf LIBRARY DESTINATION reconf)
 
 find_program(LCM_GEN lcm-gen REQUIRED)
-set(RECONF_PY_LCM_TYPES health_estimate_t mission_t decision_t status_t)
+set(RECONF_PY_LCM_TYPES health_estimate_t mission_t decision_t status_t advice_t)
 set(py_gen_dir ${CMAKE_CURRENT_BINARY_DIR}/lcm_python)
 set(py_lcm_files)
 set(py_gen_files ${py_gen_dir}/reconf/__init__.py)

@@ -27,7 +27,7 @@ def test_a_health_estimate_of_a_sample_encodes_and_decodes():
 
 
 def test_every_type_is_there_with_its_fingerprint():
-    for name in ("decision_t", "health_estimate_t", "mission_t", "status_t"):
+    for name in ("advice_t", "decision_t", "health_estimate_t", "mission_t", "status_t"):
         cls = getattr(lcmtypes, name)
         raw = cls().encode()
         assert raw[:8] == cls._get_packed_fingerprint()
