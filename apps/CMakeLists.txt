@@ -44,11 +44,18 @@ if(RECONF_WITH_LCM)
   endforeach()
   file(GENERATE OUTPUT ${topic_schemas_h} CONTENT "${topic_schemas_text}")
 
+  # The messages as JSON topics and the MCAP writer, a library of their own
+  # so that tests/fuzz's fuzz_messages takes untrusted bytes through them.
+  add_library(reconf_topics STATIC topics_json.c mcap_writer.c)
+  target_include_directories(reconf_topics PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated
+                             PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(reconf_topics PUBLIC reconf_lcm m)
+  reconf_strict(reconf_topics)
+
   # The decisions recorded in an LCM log, as CSV (tests/cli/lcm_replay.sh),
   # or every reconf channel of it as an MCAP file (--mcap).
-  add_executable(reconf-decisions reconf_decisions.c mcap_writer.c topics_json.c)
-  target_include_directories(reconf-decisions PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
-  target_link_libraries(reconf-decisions PRIVATE reconf_app_common reconf_lcm m)
+  add_executable(reconf-decisions reconf_decisions.c)
+  target_link_libraries(reconf-decisions PRIVATE reconf_app_common reconf_topics)
   reconf_strict(reconf-decisions)
 else()
   # No LCM, no reconfd: reconf-sim's --policy daemon says so (daemon_link_none.c).

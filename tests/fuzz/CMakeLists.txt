@@ -4,7 +4,8 @@
 #   fuzz_scenario  rc_scenario_parse (lib/src/scenario.c)
 #   fuzz_config    reconfd's --config file (apps/reconfd.c's parse_args)
 #   fuzz_messages  every message type through the adapter's checked decoders
-#                  and their reads (reconf/messages.h, reconf/wire.h)
+#                  and their reads (reconf/messages.h, reconf/wire.h), and
+#                  through reconf-decisions --mcap's JSON (apps/topics_json.h)
 #   fuzz_daemon    health estimates and missions through reconfd's core
 #                  (apps/daemon.c) on LCM's in-process memq://
 # fuzz_seeds writes the committed seed corpus (tests/fuzz/corpus/).
@@ -19,6 +20,8 @@ foreach(harness scenario config messages daemon)
   add_executable(fuzz_${harness} fuzz_${harness}.c)
   if(harness STREQUAL "config" OR harness STREQUAL "daemon")
     target_link_libraries(fuzz_${harness} PRIVATE reconf_daemon)
+  elseif(harness STREQUAL "messages")
+    target_link_libraries(fuzz_${harness} PRIVATE reconf_topics)
   else()
     target_link_libraries(fuzz_${harness} PRIVATE reconf_lcm)
   endif()

@@ -2,7 +2,10 @@
  * (reconf/messages.h) and, when one accepts them, through what uses the
  * decoded message: a health estimate read for the known mission "m1" of the
  * default scenario (16 steps), a mission applied on top of it, a decision
- * read for its step, an advice read for its step. A crash, a leak or a read outside the bytes fails. */
+ * read for its step, an advice read for its step; and through every topic
+ * of reconf-decisions --mcap (topics_to_json: decoding again, the JSON text
+ * in a small buffer so that its bound is met, an estimate's quartiles). A
+ * crash, a leak or a read outside the bytes fails. */
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -10,6 +13,7 @@
 
 #include "reconf/messages.h"
 #include "reconf/reconf.h"
+#include "topics_json.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
@@ -73,6 +77,14 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   reconf_status_t s;
   if (rc_message_status_decode(data, size, &s, why, sizeof why) == RC_OK) {
     reconf_status_t_decode_cleanup(&s);
+  }
+  /* 4 KiB of JSON: long messages meet the overflow path */
+  static char json[4096];
+  static double pairs[2 * CAPACITY];
+  topics_scratch_t scratch = {.json = {.b = json, .cap = sizeof json}, .pairs = pairs,
+                              .pairs_cap = CAPACITY};
+  for (int t = 0; t < TOPIC_COUNT; t++) {
+    (void)topics_to_json((topic_t)t, data, size, &scenario.system, &scratch, why, sizeof why);
   }
   return 0;
 }
