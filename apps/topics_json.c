@@ -86,15 +86,54 @@ static void json_sep(json_t *j) {
   }
 }
 
+/* The length of the well-formed UTF-8 sequence at p (1..4), or minus the
+ * length of its maximal ill-formed prefix (at least 1 byte): the Unicode
+ * Standard's ranges for each lead byte (Table 3-7), as Python's
+ * bytes.decode("utf-8", "replace") reads them, which lcm-gen's Python
+ * decoders use, so that C and the bridge agree on any bytes. */
+static int utf8_sequence(const unsigned char *p) {
+  int need;
+  unsigned char lo = 0x80, hi = 0xBF; /* the second byte's range */
+  if (p[0] < 0x80) {
+    return 1;
+  } else if (p[0] >= 0xC2 && p[0] <= 0xDF) {
+    need = 1;
+  } else if (p[0] >= 0xE0 && p[0] <= 0xEF) {
+    need = 2;
+    lo = p[0] == 0xE0 ? 0xA0 : 0x80;
+    hi = p[0] == 0xED ? 0x9F : 0xBF;
+  } else if (p[0] >= 0xF0 && p[0] <= 0xF4) {
+    need = 3;
+    lo = p[0] == 0xF0 ? 0x90 : 0x80;
+    hi = p[0] == 0xF4 ? 0x8F : 0xBF;
+  } else {
+    return -1;
+  }
+  for (int k = 1; k <= need; k++) {
+    const unsigned char min = k == 1 ? lo : 0x80, max = k == 1 ? hi : 0xBF;
+    if (p[k] < min || p[k] > max) { /* the NUL at the end stops here too */
+      return -k;
+    }
+  }
+  return need + 1;
+}
+
+/* A JSON string: quote, backslash and control characters escaped, an
+ * ill-formed UTF-8 subsequence replaced by U+FFFD. */
 static void json_string(json_t *j, const char *s) {
   json_raw(j, "\"");
-  for (const unsigned char *p = (const unsigned char *)s; *p != '\0'; p++) {
-    if (*p == '"' || *p == '\\') {
-      json_raw(j, "\\%c", *p);
+  for (const unsigned char *p = (const unsigned char *)s; *p != '\0';) {
+    const int n = utf8_sequence(p);
+    if (n < 0) {
+      json_raw(j, "\\ufffd");
+      p += -n;
+    } else if (*p == '"' || *p == '\\') {
+      json_raw(j, "\\%c", *p++);
     } else if (*p < 0x20) {
-      json_raw(j, "\\u%04x", *p);
+      json_raw(j, "\\u%04x", *p++);
     } else {
-      json_raw(j, "%c", *p);
+      json_raw(j, "%.*s", n, (const char *)p);
+      p += n;
     }
   }
   json_raw(j, "\"");

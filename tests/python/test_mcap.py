@@ -247,3 +247,25 @@ def test_bad_input_is_refused_with_one_line(run, tmp_path):
     assert proc.returncode == 0 and "1 messages on 1 topics (1 records" in proc.stderr
     summary, messages = read_mcap(tmp_path / "o.mcap")
     assert [t for t, *_ in messages] == ["/reconf/status"]
+
+
+def test_strings_are_escaped_and_ill_formed_utf8_replaced_as_python_does(tmp_path):
+    """A status whose last_error holds quote, backslash, a control
+    character, valid UTF-8 and ill-formed sequences: the JSON parses
+    (strict UTF-8) and is what lcm-gen's Python decoder (errors="replace")
+    makes of the same bytes."""
+    marker = "Q" * 16
+    msg = lcmtypes.status_t()
+    msg.mission_id, msg.last_error = "m1", marker
+    tricky = b"\xe0\x80A\xf0\x9f\x98\xed\xa0\x80\xc3\xff\"\\\x01\xc3\xa9"
+    assert len(tricky) == len(marker)
+    data = msg.encode().replace(marker.encode(), tricky)
+    log = tmp_path / "tricky.lcmlog"
+    log.write_bytes(lcm_record("RECONF_STATUS", data))
+    out = tmp_path / "tricky.mcap"
+    subprocess.run([DECISIONS, "--log", str(log), "--mcap", str(out)], check=True,
+                   capture_output=True)
+    (_, _, _, _, j), = read_mcap(out)[1]
+    want = tricky.decode("utf-8", "replace")
+    assert j["last_error"] == want and want.count("\ufffd") == 8
+    assert j == topics.message_dict("status", lcmtypes.status_t.decode(data))
