@@ -192,107 +192,116 @@ KEY_ARRAY(key_i64s, int64_t, json_raw(j, "%" PRId64, v[i]))
 
 /* ---- the messages ---- */
 
+/* A key named after its field of the message `m`, so that each name is
+ * written once. */
+#define INT(field) key_int(j, #field, m->field)
+#define NUM(field) key_num(j, #field, m->field)
+#define STR(field) key_str(j, #field, m->field)
+#define BOOL(field) key_bool(j, #field, m->field)
+#define FINGERPRINT(field) key_fingerprint(j, #field, m->field)
+#define ARRAY(fn, field, count) fn(j, #field, m->field, count)
+
 static void mission_json(json_t *j, const reconf_mission_t *m) {
-  key_int(j, "timestamp_us", m->timestamp_us);
-  key_str(j, "mission_id", m->mission_id);
-  key_int(j, "total_steps", m->total_steps);
-  key_int(j, "first_step", m->first_step);
-  key_int(j, "speed_count", m->speed_count);
-  key_nums(j, "speed_mps", m->speed_mps, m->speed_count);
-  key_int(j, "speed_sd_count", m->speed_sd_count);
-  key_nums(j, "speed_sd_mps", m->speed_sd_mps, m->speed_sd_count);
-  key_int(j, "sea_state_count", m->sea_state_count);
-  key_nums(j, "sea_state_weight", m->sea_state_weight, m->sea_state_count);
-  key_nums(j, "sea_state_speed_factor", m->sea_state_speed_factor, m->sea_state_count);
+  INT(timestamp_us);
+  STR(mission_id);
+  INT(total_steps);
+  INT(first_step);
+  INT(speed_count);
+  ARRAY(key_nums, speed_mps, m->speed_count);
+  INT(speed_sd_count);
+  ARRAY(key_nums, speed_sd_mps, m->speed_sd_count);
+  INT(sea_state_count);
+  ARRAY(key_nums, sea_state_weight, m->sea_state_count);
+  ARRAY(key_nums, sea_state_speed_factor, m->sea_state_count);
 }
 
-static void decision_json(json_t *j, const reconf_decision_t *d) {
-  key_int(j, "timestamp_us", d->timestamp_us);
-  key_str(j, "mission_id", d->mission_id);
-  key_int(j, "step", d->step);
-  key_int(j, "health_sequence", d->health_sequence);
-  key_fingerprint(j, "system_fingerprint", d->system_fingerprint);
-  key_int(j, "configuration", d->configuration);
-  key_str(j, "configuration_name", d->configuration_name);
-  key_int(j, "unit_count", d->unit_count);
-  key_i8s(j, "unit_on", d->unit_on, d->unit_count);
-  key_num(j, "predicted_risk", d->predicted_risk);
-  key_int(j, "plan_steps", d->plan_steps);
-  key_i16s(j, "plan_configuration", d->plan_configuration, d->plan_steps);
-  key_nums(j, "plan_risk", d->plan_risk, d->plan_steps);
-  key_int(j, "iterations", d->iterations);
-  key_int(j, "nodes", d->nodes);
-  key_int(j, "arena_bytes", d->arena_bytes);
-  key_num(j, "decision_s", d->decision_s);
-  const int64_t n = d->alternative_count;
-  key_int(j, "alternative_count", n);
-  key_i16s(j, "alternative_configuration", d->alternative_configuration, n);
-  key_i64s(j, "alternative_visits", d->alternative_visits, n);
-  key_nums(j, "alternative_value", d->alternative_value, n);
-  key_nums(j, "alternative_continuation_risk", d->alternative_continuation_risk, n);
-  key_nums(j, "alternative_continuation_success", d->alternative_continuation_success, n);
-  key_i16s(j, "alternative_exact", d->alternative_exact, n);
-  key_int(j, "status_code", d->status_code);
-  key_str(j, "status_text", d->status_text);
+static void decision_json(json_t *j, const reconf_decision_t *m) {
+  INT(timestamp_us);
+  STR(mission_id);
+  INT(step);
+  INT(health_sequence);
+  FINGERPRINT(system_fingerprint);
+  INT(configuration);
+  STR(configuration_name);
+  INT(unit_count);
+  ARRAY(key_i8s, unit_on, m->unit_count);
+  NUM(predicted_risk);
+  INT(plan_steps);
+  ARRAY(key_i16s, plan_configuration, m->plan_steps);
+  ARRAY(key_nums, plan_risk, m->plan_steps);
+  INT(iterations);
+  INT(nodes);
+  INT(arena_bytes);
+  NUM(decision_s);
+  const int64_t n = m->alternative_count;
+  INT(alternative_count);
+  ARRAY(key_i16s, alternative_configuration, n);
+  ARRAY(key_i64s, alternative_visits, n);
+  ARRAY(key_nums, alternative_value, n);
+  ARRAY(key_nums, alternative_continuation_risk, n);
+  ARRAY(key_nums, alternative_continuation_success, n);
+  ARRAY(key_i16s, alternative_exact, n);
+  INT(status_code);
+  STR(status_text);
 }
 
-static void status_json(json_t *j, const reconf_status_t *s) {
-  key_int(j, "timestamp_us", s->timestamp_us);
-  key_bool(j, "alive", s->alive);
-  key_int(j, "instance", s->instance);
-  key_int(j, "accepted", s->accepted);
-  key_int(j, "rejected", s->rejected);
-  key_bool(j, "mission_known", s->mission_known);
-  key_str(j, "mission_id", s->mission_id);
-  key_int(j, "mission_session", s->mission_session);
-  key_int(j, "mission_steps", s->mission_steps);
-  key_int(j, "last_sequence", s->last_sequence);
-  key_bool(j, "restored", s->restored);
-  key_int(j, "health_received", s->health_received);
-  key_int(j, "rejected_malformed", s->rejected_malformed);
-  key_int(j, "rejected_no_mission", s->rejected_no_mission);
-  key_int(j, "rejected_wrong_mission", s->rejected_wrong_mission);
-  key_int(j, "rejected_old_sequence", s->rejected_old_sequence);
-  key_int(j, "rejected_step_backwards", s->rejected_step_backwards);
-  key_int(j, "rejected_other_system", s->rejected_other_system);
-  key_int(j, "rejected_invalid", s->rejected_invalid);
-  key_int(j, "stale", s->stale);
-  key_int(j, "superseded", s->superseded);
-  key_int(j, "missing", s->missing);
-  key_int(j, "queued", s->queued);
-  key_bool(j, "planning", s->planning);
-  key_int(j, "missions_received", s->missions_received);
-  key_int(j, "rejected_mission_unauthorized", s->rejected_mission_unauthorized);
-  key_int(j, "rejected_mission_invalid", s->rejected_mission_invalid);
-  key_int(j, "decisions", s->decisions);
-  key_int(j, "planned", s->planned);
-  key_int(j, "fallbacks", s->fallbacks);
-  key_int(j, "deadline_overruns", s->deadline_overruns);
-  key_num(j, "last_latency_ms", s->last_latency_ms);
-  key_num(j, "max_latency_ms", s->max_latency_ms);
-  key_num(j, "last_estimate_age_ms", s->last_estimate_age_ms);
-  key_num(j, "max_estimate_age_ms", s->max_estimate_age_ms);
-  key_str(j, "last_error", s->last_error);
+static void status_json(json_t *j, const reconf_status_t *m) {
+  INT(timestamp_us);
+  BOOL(alive);
+  INT(instance);
+  INT(accepted);
+  INT(rejected);
+  BOOL(mission_known);
+  STR(mission_id);
+  INT(mission_session);
+  INT(mission_steps);
+  INT(last_sequence);
+  BOOL(restored);
+  INT(health_received);
+  INT(rejected_malformed);
+  INT(rejected_no_mission);
+  INT(rejected_wrong_mission);
+  INT(rejected_old_sequence);
+  INT(rejected_step_backwards);
+  INT(rejected_other_system);
+  INT(rejected_invalid);
+  INT(stale);
+  INT(superseded);
+  INT(missing);
+  INT(queued);
+  BOOL(planning);
+  INT(missions_received);
+  INT(rejected_mission_unauthorized);
+  INT(rejected_mission_invalid);
+  INT(decisions);
+  INT(planned);
+  INT(fallbacks);
+  INT(deadline_overruns);
+  NUM(last_latency_ms);
+  NUM(max_latency_ms);
+  NUM(last_estimate_age_ms);
+  NUM(max_estimate_age_ms);
+  STR(last_error);
 }
 
-static void advice_json(json_t *j, const reconf_advice_t *a) {
-  key_int(j, "timestamp_us", a->timestamp_us);
-  key_str(j, "mission_id", a->mission_id);
-  key_int(j, "step", a->step);
-  key_int(j, "health_sequence", a->health_sequence);
-  key_fingerprint(j, "system_fingerprint", a->system_fingerprint);
-  key_bool(j, "reached", a->reached);
-  key_num(j, "success_before", a->success_before);
-  key_num(j, "success", a->success);
-  key_num(j, "lowered_m", a->lowered_m);
-  key_num(j, "given_up_m", a->given_up_m);
-  key_int(j, "added_steps", a->added_steps);
-  key_int(j, "changed_steps", a->changed_steps);
-  key_int(j, "speed_count", a->speed_count);
-  key_nums(j, "speed_mps", a->speed_mps, a->speed_count);
-  key_i16s(j, "plan_configuration", a->plan_configuration, a->speed_count);
-  key_nums(j, "plan_risk", a->plan_risk, a->speed_count);
-  key_num(j, "advice_s", a->advice_s);
+static void advice_json(json_t *j, const reconf_advice_t *m) {
+  INT(timestamp_us);
+  STR(mission_id);
+  INT(step);
+  INT(health_sequence);
+  FINGERPRINT(system_fingerprint);
+  BOOL(reached);
+  NUM(success_before);
+  NUM(success);
+  NUM(lowered_m);
+  NUM(given_up_m);
+  INT(added_steps);
+  INT(changed_steps);
+  INT(speed_count);
+  ARRAY(key_nums, speed_mps, m->speed_count);
+  ARRAY(key_i16s, plan_configuration, m->speed_count);
+  ARRAY(key_nums, plan_risk, m->speed_count);
+  NUM(advice_s);
 }
 
 /* By value, then by weight: a total order, so that the running sums are
@@ -338,26 +347,27 @@ void topics_weighted_quartiles(double *pairs, size_t n, double out[3]) {
   }
 }
 
-static void health_json(json_t *j, const reconf_health_estimate_t *h, const rc_system_t *sys,
+static void health_json(json_t *j, const reconf_health_estimate_t *m, const rc_system_t *sys,
                         double *pairs) {
-  key_int(j, "timestamp_us", h->timestamp_us);
-  key_int(j, "sequence", h->sequence);
-  key_str(j, "mission_id", h->mission_id);
-  key_int(j, "step", h->step);
-  key_fingerprint(j, "system_fingerprint", h->system_fingerprint);
-  key_int(j, "particle_count", h->particle_count);
-  key_int(j, "state_dim", h->state_dim);
-  key_int(j, "param_dim", h->param_dim);
-  key_int(j, "weight_count", h->weight_count);
-  const int labelled = sys != NULL && (uint64_t)h->system_fingerprint == rc_system_fingerprint(sys) &&
-                       (size_t)h->state_dim == sys->state_dim;
+  INT(timestamp_us);
+  INT(sequence);
+  STR(mission_id);
+  INT(step);
+  FINGERPRINT(system_fingerprint);
+  INT(particle_count);
+  INT(state_dim);
+  INT(param_dim);
+  INT(weight_count);
+  const int labelled = sys != NULL &&
+                       (uint64_t)m->system_fingerprint == rc_system_fingerprint(sys) &&
+                       (size_t)m->state_dim == sys->state_dim;
   json_key(j, "state_quartiles");
   json_raw(j, "[");
-  const size_t n = (size_t)h->particle_count;
-  for (int32_t d = 0; d < h->state_dim; d++) {
+  const size_t n = (size_t)m->particle_count;
+  for (int32_t d = 0; d < m->state_dim; d++) {
     for (size_t i = 0; i < n; i++) {
-      pairs[2 * i] = h->states[d][i];
-      pairs[2 * i + 1] = h->weight_count > 0 ? h->weights[i] : 1.0;
+      pairs[2 * i] = m->states[d][i];
+      pairs[2 * i + 1] = m->weight_count > 0 ? m->weights[i] : 1.0;
     }
     double out[3];
     topics_weighted_quartiles(pairs, n, out);

@@ -32,7 +32,8 @@ def run(tmp_path_factory):
     subprocess.run([str(APPS / "reconf-decisions"), "--log", str(log), "--mcap", str(out)],
                    check=True, capture_output=True)
     with open(out, "rb") as f:
-        mcap = [(c.topic, json.loads(m.data)) for _, c, m in make_reader(f).iter_messages(log_time_order=False)]
+        mcap = [(c.topic, json.loads(m.data))
+                for _, c, m in make_reader(f).iter_messages(log_time_order=False)]
     return log, mcap
 
 
@@ -65,7 +66,8 @@ def test_the_bridge_drops_what_it_cannot_read(run, capsys):
     bridge.handle("MY_DECISIONS", decision)
     assert bridge.dropped == 3 and [m[0] for m in published] == ["decision"]
     err = capsys.readouterr().err
-    assert "particle_count" in err and "does not decode as status_t" in err and "--max-bytes" in err
+    assert "particle_count" in err and "does not decode as status_t" in err
+    assert "--max-bytes" in err
 
 
 @pytest.mark.parametrize("flags, pattern", [
@@ -98,7 +100,8 @@ def test_live_bridge_over_websocket(run):
     if os.environ.get("RECONF_IN_NETNS") != "1":
         # udpm:// needs the private namespace: this test, again, inside one
         proc = subprocess.run(in_netns([sys.executable, "-m", "pytest", "-q", "-p",
-                                        "no:cacheprovider", f"{__file__}::test_live_bridge_over_websocket"]),
+                                        "no:cacheprovider",
+                                        f"{__file__}::test_live_bridge_over_websocket"]),
                               capture_output=True, text=True, timeout=600)
         assert proc.returncode == 0, proc.stdout + proc.stderr
         return
