@@ -121,8 +121,9 @@ def live(run):
         assert line.startswith("foxglove_bridge: ws://127.0.0.1:"), line
         port = int(line.split("ws://127.0.0.1:")[1].split()[0])
         assert listening_on(port) == ["127.0.0.1"]
-        with connect(f"ws://127.0.0.1:{port}", subprotocols=["foxglove.sdk.v1", "foxglove.websocket.v1"],
-                     open_timeout=30) as ws:
+        # foxglove-sdk 0.30 speaks foxglove.sdk.v1; earlier releases foxglove.websocket.v1
+        with connect(f"ws://127.0.0.1:{port}", open_timeout=30,
+                     subprotocols=["foxglove.sdk.v1", "foxglove.websocket.v1"]) as ws:
             assert json.loads(ws.recv(timeout=30))["op"] == "serverInfo"
             advertise = json.loads(ws.recv(timeout=30))
             assert advertise["op"] == "advertise"
