@@ -78,6 +78,7 @@ def test_the_bridge_drops_what_it_cannot_read(run, capsys):
     (["--max-bytes", "-1"], "--max-bytes"),
     (["--decision-channel", ""], "--decision-channel"),
     (["--verbose"], "unrecognized"),
+    (["--lcm-url", "bogus://x"], "--lcm-url"),
 ])
 def test_bad_flags_are_refused(flags, pattern):
     proc = subprocess.run(BRIDGE + flags, capture_output=True, text=True, timeout=60)
@@ -121,6 +122,9 @@ def live(run):
         assert line.startswith("foxglove_bridge: ws://127.0.0.1:"), line
         port = int(line.split("ws://127.0.0.1:")[1].split()[0])
         assert listening_on(port) == ["127.0.0.1"]
+        taken = subprocess.run(BRIDGE + ["--lcm-url", URL, "--port", str(port)],
+                               capture_output=True, text=True, timeout=60)
+        assert taken.returncode == 2 and f"cannot listen on 127.0.0.1:{port}" in taken.stderr
         # foxglove-sdk 0.30 speaks foxglove.sdk.v1; earlier releases foxglove.websocket.v1
         with connect(f"ws://127.0.0.1:{port}", open_timeout=30,
                      subprotocols=["foxglove.sdk.v1", "foxglove.websocket.v1"]) as ws:
