@@ -364,16 +364,23 @@ static int mcap_open(mcap_out_t *m, FILE **f, const options_t *o) {
   return 0;
 }
 
-/* Finish and close the MCAP file after the log was read with status rc. */
+/* Finish and close the MCAP file after the log was read with status rc.
+ * On any failure a regular file is removed, so that a partial file is never
+ * taken for a whole run (a device such as /dev/full is left alone). */
 static int mcap_close(mcap_out_t *m, FILE *f, const options_t *o, int rc) {
   if (rc == 0 && mcap_writer_finish(&m->w) != 0) {
     fprintf(stderr, "%s: --mcap %s: %s (the file is incomplete)\n", prog, o->mcap_path,
             strerror(errno));
     rc = APP_EXIT_FAILURE;
   }
+  struct stat st;
+  const int regular = f != NULL && fstat(fileno(f), &st) == 0 && S_ISREG(st.st_mode);
   if (f != NULL && fclose(f) != 0 && rc == 0) {
     fprintf(stderr, "%s: --mcap %s: %s\n", prog, o->mcap_path, strerror(errno));
     rc = APP_EXIT_FAILURE;
+  }
+  if (rc != 0 && regular) {
+    (void)unlink(o->mcap_path);
   }
   if (rc == 0) {
     fprintf(stderr, "%s: %s: %" PRIu64 " messages on %zu topics (%" PRIu64

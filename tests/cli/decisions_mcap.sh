@@ -65,6 +65,7 @@ refuses "a text log" 2 "sync word" --log text.lcmlog --mcap a.mcap
 { record SOMEONE_ELSE "hello"; record RECONF_HEALTH "0123456789abcdef0123456789"; } >bad.lcmlog
 refuses "an estimate that does not decode" 2 "RECONF_HEALTH at byte 45:" --log bad.lcmlog \
   --mcap a.mcap
+[ ! -e a.mcap ] || fail "a partial MCAP file was left after bad input"
 record RECONF_DECISION "x" >decision.lcmlog
 refuses "a decision that does not decode" 2 "RECONF_DECISION at byte 0:" --log decision.lcmlog \
   --mcap a.mcap
