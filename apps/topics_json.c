@@ -12,6 +12,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "reconf/kind.h"
 #include "reconf/messages.h"
 #include "topic_schemas.h" /* generated: topic_schema_<name>[], NUL-terminated */
 
@@ -347,6 +348,21 @@ void topics_weighted_quartiles(double *pairs, size_t n, double out[3]) {
   }
 }
 
+/* Where state dimension `dim` of `sys` measures wear, its new and failed
+ * values (kind.h's wear_range); 0 when it does not. */
+static int dim_wear_range(const rc_system_t *sys, size_t dim, double *new_value,
+                          double *failed_value) {
+  for (size_t u = 0; u < sys->units; u++) {
+    const rc_kind_t *kind = rc_system_unit_kind(sys, u);
+    const size_t first = sys->unit[u].state_dim;
+    if (dim >= first && dim < first + kind->states) {
+      return kind->wear_range != NULL &&
+             kind->wear_range(&sys->unit[u].model, dim - first, new_value, failed_value);
+    }
+  }
+  return 0;
+}
+
 static void health_json(json_t *j, const reconf_health_estimate_t *m, const rc_system_t *sys,
                         double *pairs) {
   INT(timestamp_us);
@@ -374,9 +390,14 @@ static void health_json(json_t *j, const reconf_health_estimate_t *m, const rc_s
     json_sep(j);
     json_raw(j, "{");
     key_int(j, "dim", d);
+    double new_value = 0.0, failed_value = 0.0;
     if (labelled) {
       char label[64];
       key_str(j, "label", rc_system_dim_label(sys, 1, (size_t)d, label, sizeof label));
+      if (dim_wear_range(sys, (size_t)d, &new_value, &failed_value)) {
+        key_num(j, "new_value", new_value);
+        key_num(j, "failed_value", failed_value);
+      }
     }
     key_num(j, "q25", out[0]);
     key_num(j, "median", out[1]);

@@ -179,7 +179,7 @@ def test_weighted_quartiles_by_hand():
     assert topics.weighted_quartiles([1.0, 2.0], [1.0, -1.0]) == [None] * 3
 
 
-def test_with_the_scenario_the_dimensions_are_named(run):
+def test_with_the_scenario_the_dimensions_are_named_with_their_wear_range(run):
     d, log, _ = run
     (d / "mission.ini").write_text(MISSION_ONLY)
     out = d / "named.mcap"
@@ -196,6 +196,10 @@ def test_with_the_scenario_the_dimensions_are_named(run):
     labels = {r["dim"]: r["label"] for r in rows}
     assert len(set(labels.values())) == len(labels)  # one name a dimension
     assert {label.split(" ")[0] for label in labels.values()} <= units and units
+    # the reference kinds measure wear in every state dimension: where a
+    # unit starts and where it has failed, the particles from the one on
+    for r in rows:
+        assert r["new_value"] < r["failed_value"] and r["new_value"] <= r["q25"], r
 
 
 # ---- bad input ----
