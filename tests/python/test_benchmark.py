@@ -100,13 +100,13 @@ def test_the_tool_runs_every_method_and_prints_the_table(tmp_path):
                            "--csv", str(out)], capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stderr
     rows = {line.split()[0]: line.split() for line in proc.stdout.splitlines()[2:]}
-    assert list(rows) == list(bench.METHODS)
+    assert list(rows) == list(bench.DEFAULT_METHODS)
     for m, cols in rows.items():
         success = float(cols[1])
         lo, hi = (float(x) for x in cols[2].split("-"))
         assert lo <= success <= hi and 0.0 <= float(cols[3]) <= 4.0
     lines = out.read_text().splitlines()
-    assert lines[0].startswith("method,seed,success") and len(lines) == 1 + 2 * len(bench.METHODS)
+    assert lines[0].startswith("method,seed,success") and len(lines) == 1 + 2 * len(bench.DEFAULT_METHODS)
 
 
 @pytest.mark.parametrize("args,message", [
@@ -116,6 +116,7 @@ def test_the_tool_runs_every_method_and_prints_the_table(tmp_path):
     (["--budget-ms", "0"], "--budget-ms must be"),
     (["--particles", "0"], "--particles must be"),
     (["--pomcp-bins", "-1"], "--pomcp-bins must be"),
+    (["--methods", "pomcpow"], "tools/pyvenv --pomdpplanners"),  # not in build/pyvenv
 ])
 def test_bad_input_is_refused(args, message):
     proc = subprocess.run([sys.executable, str(ROOT / "tools" / "benchmark")] + args,
