@@ -317,6 +317,35 @@ static int compare_pairs(const void *a, const void *b) {
   return 0;
 }
 
+/* The quartiles of sorted pairs whose weights sum to `total` (> 0), by
+ * linear interpolation between the particles' positions p_i (topics_json.h);
+ * the Python converter (reconf.topics) does the same operations in the same
+ * order, so that both give the same bits. */
+static void interpolate_quartiles(const double *pairs, size_t n, double total, const double q[3],
+                                  double out[3]) {
+  const double x_last = pairs[2 * (n - 1)];
+  const double w0 = pairs[1] / total;
+  const double span = 1.0 - w0 / 2.0 - pairs[2 * (n - 1) + 1] / total / 2.0;
+  int k = 0;
+  if (n > 1 && span > 0.0) {
+    double cum = 0.0, p_prev = 0.0, x_prev = pairs[0];
+    for (size_t i = 0; i < n && k < 3; i++) {
+      const double wi = pairs[2 * i + 1] / total, x = pairs[2 * i];
+      cum += wi;
+      const double p = (cum - wi / 2.0 - w0 / 2.0) / span;
+      /* q > p_prev here (smaller ones were placed before), so p > p_prev */
+      for (; k < 3 && q[k] <= p; k++) {
+        out[k] = i == 0 ? x : x_prev + (q[k] - p_prev) * (x - x_prev) / (p - p_prev);
+      }
+      p_prev = p;
+      x_prev = x;
+    }
+  }
+  for (; k < 3; k++) { /* one particle, no span, or rounding left p below q */
+    out[k] = x_last;
+  }
+}
+
 void topics_weighted_quartiles(double *pairs, size_t n, double out[3]) {
   static const double q[3] = {0.25, 0.5, 0.75};
   for (int k = 0; k < 3; k++) {
@@ -335,17 +364,7 @@ void topics_weighted_quartiles(double *pairs, size_t n, double out[3]) {
   if (!(total > 0.0) || !isfinite(total)) {
     return;
   }
-  double sum = 0.0;
-  int k = 0;
-  for (size_t i = 0; i < n && k < 3; i++) {
-    sum += pairs[2 * i + 1];
-    while (k < 3 && sum >= q[k] * total) {
-      out[k++] = pairs[2 * i];
-    }
-  }
-  for (; k < 3; k++) { /* rounding left the running sum below the total */
-    out[k] = pairs[2 * (n - 1)];
-  }
+  interpolate_quartiles(pairs, n, total, q, out);
 }
 
 /* Where state dimension `dim` of `sys` measures wear, its new and failed

@@ -63,11 +63,15 @@ int topics_to_json(topic_t t, const void *data, size_t size, const rc_system_t *
                    topics_scratch_t *scratch, char *why, size_t why_size);
 
 /* The weighted quartiles of n >= 1 (value, weight) pairs (pairs[2i],
- * pairs[2i+1]), sorted in place by value then weight: out[k] is the first
- * value at which the running sum of the weights, in that order, reaches q
- * times their total, for q = 0.25, 0.5, 0.75. Every out[k] is NAN (the
- * JSON's null) when a value or a weight is not finite, a weight is
- * negative, or the total is not positive. */
+ * pairs[2i+1]), sorted in place by value then weight: with w_i the weights
+ * over their total and S_i their running sum in that order, particle i
+ * stands at p_i = (S_i - w_i/2 - w_0/2) / (1 - w_0/2 - w_last/2), and
+ * out[k] interpolates linearly between the two particles around q = 0.25,
+ * 0.5, 0.75 (equal weights: p_i = i/(n-1), rc_particles_state_quantile's
+ * quartiles, reconf-sim's columns; one particle, or all weight at the two
+ * ends: the last value). Every out[k] is NAN (the JSON's null) when a value
+ * or a weight is not finite, a weight is negative, or the total is not
+ * positive. */
 void topics_weighted_quartiles(double *pairs, size_t n, double out[3]);
 
 #endif

@@ -13,6 +13,7 @@ import math
 import struct
 import subprocess
 
+import numpy as np
 import pytest
 from mcap.reader import make_reader
 
@@ -147,6 +148,17 @@ def test_the_bridge_makes_the_same_json(run):
         assert topics.message_dict(name, msg) == j, channel
 
 
+def interpolated(values, weights, q):
+    """The documented rule by numpy, independently of the converter: the
+    particles at p_i = (S_i - w_i/2 - w_0/2) / (1 - w_0/2 - w_last/2), a
+    quantile interpolated between them."""
+    order = np.lexsort((weights, values))
+    x, w = np.asarray(values, float)[order], np.asarray(weights, float)[order]
+    w = w / w.sum()
+    p = (np.cumsum(w) - w / 2 - w[0] / 2) / (1 - w[0] / 2 - w[-1] / 2)
+    return float(np.interp(q, p, x))
+
+
 def test_the_quartiles_are_weighted_percentiles_of_the_particles(run):
     _, log, out = run
     health = [j for t, _, _, _, j in read_mcap(out)[1] if t == "/reconf/health"]
@@ -157,23 +169,24 @@ def test_the_quartiles_are_weighted_percentiles_of_the_particles(run):
     for h, msg in zip(health, raw):
         assert len(h["state_quartiles"]) == msg.state_dim > 0
         w = list(msg.weights) if msg.weight_count else [1.0] * msg.particle_count
-        total = sum(w)
         for row, values in zip(h["state_quartiles"], msg.states):
             for key, q in (("q25", 0.25), ("median", 0.5), ("q75", 0.75)):
-                v = row[key]
-                assert v in values
-                below = sum(wi for x, wi in zip(values, w) if x < v) / total
-                at_or_below = sum(wi for x, wi in zip(values, w) if x <= v) / total
-                assert below < q + 1e-12 and at_or_below >= q - 1e-12, (key, v)
+                assert row[key] == pytest.approx(interpolated(values, w, q), rel=1e-12, abs=1e-300)
+                if len(set(w)) == 1:  # equal weights: numpy's linear percentile
+                    assert row[key] == pytest.approx(np.percentile(values, 100 * q), rel=1e-12)
             assert row["q25"] <= row["median"] <= row["q75"]
             spread += row["q75"] > row["q25"]
     assert spread > 0, "every estimate was a point: the check above proved little"
 
 
 def test_weighted_quartiles_by_hand():
-    assert topics.weighted_quartiles([3.0, 1.0, 2.0, 4.0], [1, 1, 1, 1]) == [1.0, 2.0, 3.0]
-    # a heavy particle holds the median and the upper quartile
-    assert topics.weighted_quartiles([1.0, 2.0, 3.0], [0.3, 0.6, 0.1]) == [1.0, 2.0, 2.0]
+    # equal weights: p = 0, 1/3, 2/3, 1
+    assert topics.weighted_quartiles([3.0, 1.0, 2.0, 4.0], [1, 1, 1, 1]) == \
+        pytest.approx([1.75, 2.5, 3.25], rel=1e-15)
+    # a heavy middle particle: p = 0, 0.5625, 1
+    assert topics.weighted_quartiles([1.0, 2.0, 3.0], [0.3, 0.6, 0.1]) == \
+        pytest.approx([1 + 0.25 / 0.5625, 1 + 0.5 / 0.5625, 2 + 0.1875 / 0.4375], rel=1e-12)
+    assert topics.weighted_quartiles([5.0], [2.0]) == [5.0, 5.0, 5.0]
     assert topics.weighted_quartiles([1.0, math.nan], [1, 1]) == [None] * 3
     assert topics.weighted_quartiles([1.0, 2.0], [0.0, 0.0]) == [None] * 3
     assert topics.weighted_quartiles([1.0, 2.0], [1.0, -1.0]) == [None] * 3

@@ -50,12 +50,15 @@ def schema(name: str) -> Dict[str, Any]:
 
 def weighted_quartiles(values: Sequence[float], weights: Sequence[float]) -> List[Optional[float]]:
     """apps/topics_json.c's topics_weighted_quartiles: the (value, weight)
-    pairs sorted by value then weight; for q in QUARTILES the first value at
-    which the running sum of weights reaches q times their total (summed in
-    that order, one addition at a time, as the C code: Python's sum() of
-    floats is compensated and would differ in the last bit). None for all
-    three when a value or weight is not finite, a weight is negative or the
-    total is not positive."""
+    pairs sorted by value then weight; with w_i the weights over their
+    total and S_i their running sum, particle i stands at
+    p_i = (S_i - w_i/2 - w_0/2) / (1 - w_0/2 - w_last/2), and each quartile
+    interpolates linearly between the particles around it (equal weights:
+    p_i = i/(n-1), the library's rc_particles_state_quantile). The same
+    operations in the same order as the C code, one addition at a time
+    (Python's sum() of floats is compensated and would differ in the last
+    bit). None for all three when a value or weight is not finite, a weight
+    is negative or the total is not positive."""
     pairs = list(zip(values, weights))
     if not pairs or any(not (math.isfinite(v) and math.isfinite(w) and w >= 0.0)
                         for v, w in pairs):
@@ -66,14 +69,24 @@ def weighted_quartiles(values: Sequence[float], weights: Sequence[float]) -> Lis
         total += w
     if not (total > 0.0 and math.isfinite(total)):
         return [None, None, None]
+    x_last = pairs[-1][0]
+    w0 = pairs[0][1] / total
+    span = 1.0 - w0 / 2.0 - pairs[-1][1] / total / 2.0
     out: List[Optional[float]] = []
-    running = 0.0
-    for v, w in pairs:
-        running += w
-        while len(out) < len(QUARTILES) and running >= QUARTILES[len(out)] * total:
-            out.append(v)
+    if len(pairs) > 1 and span > 0.0:
+        cum, p_prev, x_prev = 0.0, 0.0, pairs[0][0]
+        for i, (x, w) in enumerate(pairs):
+            wi = w / total
+            cum += wi
+            p = (cum - wi / 2.0 - w0 / 2.0) / span
+            while len(out) < len(QUARTILES) and QUARTILES[len(out)] <= p:
+                q = QUARTILES[len(out)]
+                out.append(x if i == 0 else x_prev + (q - p_prev) * (x - x_prev) / (p - p_prev))
+            if len(out) == len(QUARTILES):
+                break
+            p_prev, x_prev = p, x
     while len(out) < len(QUARTILES):
-        out.append(pairs[-1][0])
+        out.append(x_last)
     return out
 
 

@@ -14,6 +14,7 @@ from typing import Any, Callable, Dict, List, Optional
 import numpy as np
 
 from . import bounded
+from .. import topics
 
 # A heartbeat older than this is "no heartbeat" (reconfd beats at 1 Hz).
 SILENCE_S = 3.0
@@ -34,23 +35,17 @@ STATUS_COUNTERS = (
 
 def weighted_quartiles(x: np.ndarray, w: Optional[np.ndarray]) -> List[float]:
     """The 25th, 50th and 75th percentiles of `x` under weights `w` (None:
-    equal). Sorted, particle i stands at the middle of its weight,
-    p_i = (S_i - w_i / 2 - w_0 / 2) / (1 - w_0 / 2 - w_last / 2) with S_i
-    its cumulative weight (normalised so that the first is at 0 and the
-    last at 1), and a quantile interpolates linearly between them. With
-    equal weights p_i = i / (n - 1): exactly the library's
-    rc_particles_state_quantile, reconf-sim's quartile columns."""
-    n = x.size
-    if n == 0:
+    equal): reconf.topics' rule, the Foxglove topics' own (sorted, particle
+    i stands at p_i = (S_i - w_i/2 - w_0/2) / (1 - w_0/2 - w_last/2), S_i its
+    running normalised weight, and a quantile interpolates linearly between
+    them; equal weights: the library's rc_particles_state_quantile,
+    reconf-sim's quartile columns), so the page and a recording show the
+    same numbers. NaN where there is none."""
+    if x.size == 0:
         return [math.nan] * 3
-    order = np.argsort(x, kind="stable")
-    xs = x[order]
-    ws = np.full(n, 1.0 / n) if w is None else w[order] / w.sum()
-    span = 1.0 - ws[0] / 2 - ws[-1] / 2
-    if n == 1 or span <= 0.0:
-        return [float(xs[-1])] * 3
-    p = (np.cumsum(ws) - ws / 2 - ws[0] / 2) / span
-    return [float(np.interp(q, p, xs)) for q in (0.25, 0.5, 0.75)]
+    weights = [1.0] * x.size if w is None else [float(v) for v in w]
+    return [math.nan if v is None else v
+            for v in topics.weighted_quartiles([float(v) for v in x], weights)]
 
 
 def _finite(v: float) -> Optional[float]:
