@@ -157,6 +157,20 @@ def test_shards_merge_to_the_whole_run(tmp_path):
     assert table(merged.stdout)[:2] == table(whole.stdout)[:2]
 
 
+def test_the_figure_is_drawn_from_the_rows(tmp_path):
+    rows = tmp_path / "rows.csv"
+    rows.write_text("method,seed,success,steps_met,mean_decision_s,max_decision_s\n"
+                    "standard,1,0,3,0.0,0.0\nstandard,2,1,4,0.0,0.0\n"
+                    "oracle,1,1,4,0.01,0.01\noracle,2,1,4,0.01,0.01\n")
+    png = tmp_path / "fig.png"
+    proc = run_tool("--merge", rows, "--figure", png, "--title", "two vehicles")
+    assert proc.returncode == 0, proc.stderr
+    data = png.read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n"
+    width, height = int.from_bytes(data[16:20], "big"), int.from_bytes(data[20:24], "big")
+    assert width > 300 and height > 300
+
+
 def test_a_bad_merge_is_refused(tmp_path):
     good = tmp_path / "good.csv"
     good.write_text("method,seed,success,steps_met,mean_decision_s,max_decision_s\n"
