@@ -86,6 +86,9 @@ def parse_args(argv: Optional[List[str]]) -> argparse.Namespace:
                    help=f"most particles of an estimate, 1..{MAX_PARTICLES}")
     p.add_argument("--max-bytes", type=_bounded("bytes", 1, MAX_BYTES), default=MAX_BYTES,
                    metavar="N", help=f"longest message, 1..{MAX_BYTES}")
+    p.add_argument("--scenario", metavar="FILE",
+                   help="label the estimates' dimensions with this system's units and wear "
+                        "ranges when their fingerprint is its own (as reconf-decisions)")
     return p.parse_args(argv)
 
 
@@ -94,9 +97,11 @@ class Bridge:
     every message that passed, `drop(channel, why)` for every other."""
 
     def __init__(self, publish: Callable[[str, bytes], None], decision_channel: str,
-                 max_particles: int = MAX_PARTICLES, max_bytes: int = MAX_BYTES):
+                 max_particles: int = MAX_PARTICLES, max_bytes: int = MAX_BYTES,
+                 names: Optional[Dict[str, object]] = None):
         from . import lcmtypes
         self.publish = publish
+        self.names = names  # topics.system_names of --scenario, or None
         self.max_particles = max_particles
         self.max_bytes = max_bytes
         self.schemas = {n: topics.schema(n) for n in topics.NAMES}
@@ -132,7 +137,7 @@ class Bridge:
                 self.drop(channel, why)
                 return
         try:
-            payload = topics.message_json(name, msg, self.schemas)
+            payload = topics.message_json(name, msg, self.schemas, self.names)
         except (TypeError, ValueError, AttributeError) as e:
             self.drop(channel, f"cannot be written as JSON: {e}")
             return
@@ -160,6 +165,14 @@ def foxglove_channels(context=None) -> Dict[str, object]:
 
 def main(argv: Optional[List[str]] = None) -> int:
     args = parse_args(argv)
+    names = None
+    if args.scenario is not None:
+        from . import load, Error
+        try:
+            names = topics.system_names(load(args.scenario))
+        except (Error, OSError) as e:
+            print(f"foxglove_bridge: --scenario: {e}", file=sys.stderr)
+            return 2
     import foxglove
     import lcm
     try:
@@ -174,7 +187,7 @@ def main(argv: Optional[List[str]] = None) -> int:
         return 2
     channels = foxglove_channels()
     bridge = Bridge(lambda name, payload: channels[name].log(payload, log_time=time.time_ns()),
-                    args.decision_channel, args.max_particles, args.max_bytes)
+                    args.decision_channel, args.max_particles, args.max_bytes, names)
     for channel in bridge.channels:
         bus.subscribe(_exact(channel), bridge.handle)
     stop = []

@@ -19,7 +19,8 @@ import pytest
 from mcap.reader import make_reader
 
 from reconf import foxglove_bridge, lcmtypes, topics
-from lcm_recording import APPS, URL, in_netns, log_records, record
+import reconf
+from lcm_recording import APPS, MISSION_ONLY, URL, in_netns, log_records, record
 
 BRIDGE = [sys.executable, "-m", "reconf.foxglove_bridge"]
 
@@ -48,6 +49,28 @@ def test_the_bridge_publishes_what_the_mcap_file_holds(run):
     assert bridge.dropped == 0 and bridge.published == len(mcap)
     assert [(topics.topic(n), json.loads(p)) for n, p in published] == mcap
     assert {n for n, _ in published} == set(topics.NAMES)
+
+
+def test_with_a_scenario_the_bridge_labels_as_reconf_decisions_does(run, tmp_path):
+    log, _ = run
+    scenario = tmp_path / "mission.ini"
+    scenario.write_text(MISSION_ONLY)
+    out = tmp_path / "named.mcap"
+    subprocess.run([str(APPS / "reconf-decisions"), "--log", str(log), "--scenario", str(scenario),
+                    "--mcap", str(out)], check=True, capture_output=True)
+    with open(out, "rb") as f:
+        mcap = [(c.topic, json.loads(m.data))
+                for _, c, m in make_reader(f).iter_messages(log_time_order=False)]
+    published = []
+    bridge = foxglove_bridge.Bridge(lambda name, payload: published.append((name, payload)),
+                                    "RECONF_DECISION",
+                                    names=topics.system_names(reconf.load(str(scenario))))
+    for channel, _, data in log_records(log):
+        bridge.handle(channel, data)
+    assert [(topics.topic(n), json.loads(p)) for n, p in published] == mcap
+    health = [j for t, j in mcap if t == "/reconf/health"]
+    assert health and all("label" in r and "failed_value" in r
+                          for j in health for r in j["state_quartiles"])
 
 
 def test_the_bridge_drops_what_it_cannot_read(run, capsys):
@@ -79,6 +102,7 @@ def test_the_bridge_drops_what_it_cannot_read(run, capsys):
     (["--decision-channel", ""], "--decision-channel"),
     (["--verbose"], "unrecognized"),
     (["--lcm-url", "bogus://x"], "--lcm-url"),
+    (["--scenario", "/no/such/file.ini"], "--scenario"),
 ])
 def test_bad_flags_are_refused(flags, pattern):
     proc = subprocess.run(BRIDGE + flags, capture_output=True, text=True, timeout=60)

@@ -90,13 +90,31 @@ def weighted_quartiles(values: Sequence[float], weights: Sequence[float]) -> Lis
     return out
 
 
-def _state_quartiles(msg) -> List[Dict[str, Any]]:
+def system_names(scenario) -> Dict[str, Any]:
+    """What labels an estimate's dimensions, from a reconf.Scenario: its
+    fingerprint, each state dimension's label ("E1 leak_area_m2") and wear
+    range ((new, failed) or None), as reconf-decisions --scenario does."""
+    return {"fingerprint": scenario.fingerprint, "state_labels": list(scenario.state_labels),
+            "wear_ranges": list(scenario.wear_ranges)}
+
+
+def _state_quartiles(msg, names: Optional[Dict[str, Any]] = None) -> List[Dict[str, Any]]:
     n = msg.particle_count
     weights = list(msg.weights) if msg.weight_count > 0 else [1.0] * n
+    labelled = names is not None and \
+        msg.system_fingerprint % (1 << 64) == names["fingerprint"] and \
+        msg.state_dim == len(names["state_labels"])
     rows = []
     for d in range(msg.state_dim):
         q25, median, q75 = weighted_quartiles(list(msg.states[d])[:n], weights)
-        rows.append({"dim": d, "q25": q25, "median": median, "q75": q75})
+        row: Dict[str, Any] = {"dim": d}
+        if labelled:
+            row["label"] = names["state_labels"][d]
+            wear = names["wear_ranges"][d]
+            if wear is not None:
+                row["new_value"], row["failed_value"] = float(wear[0]), float(wear[1])
+        row.update({"q25": q25, "median": median, "q75": q75})
+        rows.append(row)
     return rows
 
 
@@ -116,20 +134,22 @@ def _value(prop: Dict[str, Any], v: Any) -> Any:
     return v if math.isfinite(v) else None
 
 
-def message_dict(name: str, msg, schemas: Optional[Dict[str, Dict[str, Any]]] = None
-                 ) -> Dict[str, Any]:
+def message_dict(name: str, msg, schemas: Optional[Dict[str, Dict[str, Any]]] = None,
+                 names: Optional[Dict[str, Any]] = None) -> Dict[str, Any]:
     """The JSON object of a decoded LCM message (reconf.lcmtypes) of topic
-    `name`, as reconf-decisions --mcap writes it."""
+    `name`, as reconf-decisions --mcap writes it (with `names`, from
+    system_names, as it writes it with --scenario)."""
     props = (schemas[name] if schemas else schema(name))["properties"]
     out: Dict[str, Any] = {}
     for key, prop in props.items():
         if key == "state_quartiles":
-            out[key] = _state_quartiles(msg)
+            out[key] = _state_quartiles(msg, names)
         else:
             out[key] = _value(prop, getattr(msg, key))
     return out
 
 
-def message_json(name: str, msg, schemas: Optional[Dict[str, Dict[str, Any]]] = None) -> bytes:
-    return json.dumps(message_dict(name, msg, schemas), allow_nan=False,
+def message_json(name: str, msg, schemas: Optional[Dict[str, Dict[str, Any]]] = None,
+                 names: Optional[Dict[str, Any]] = None) -> bytes:
+    return json.dumps(message_dict(name, msg, schemas, names), allow_nan=False,
                       separators=(",", ":")).encode("utf-8")
