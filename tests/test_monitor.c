@@ -82,7 +82,7 @@ static void the_reading_model_weighs_a_reading_by_the_noise_model(void **state) 
   assert_true(model.noise[0] == BOOST(sys.unit[0]).reading_sd_m2);
   assert_true(model.noise[2] == ECC(sys.unit[2]).reading_log_sd);
   fixture_set_t set;
-  fixture_set(&set, &sys, 2, 1);
+  fixture_set(&set, &sys, 2, 2);
   const double x[4] = {3e-3, 1e-3, 0.5, 2e-4};
   for (size_t d = 0; d < 4; d++) {
     set.set.state[d][0] = x[d];
