@@ -105,11 +105,14 @@ def test_every_reconf_channel_of_the_log_is_a_topic_at_the_log_times(run):
 
 def conforms(value, schema, where):
     """The subset of JSON Schema the topics use: type (one or a list),
-    properties with required ones and no others, items, pattern."""
+    properties with required ones and no others, items, pattern; and the
+    topics' one convention, that a "number" is null where the double is not
+    finite (their schemas say "number" alone: Foxglove and Lichtblick read
+    one type a field and refuse a list such as ["number", "null"])."""
     kinds = schema["type"] if isinstance(schema["type"], list) else [schema["type"]]
     py = {"object": dict, "array": list, "string": str, "boolean": bool, "null": type(None)}
     ok = any((k == "integer" and isinstance(value, int) and not isinstance(value, bool))
-             or (k == "number" and isinstance(value, (int, float))
+             or (k == "number" and (value is None or isinstance(value, (int, float)))
                  and not isinstance(value, bool))
              or (k in py and isinstance(value, py[k])) for k in kinds)
     assert ok, f"{where}: {value!r} is not {kinds}"
@@ -127,6 +130,8 @@ def conforms(value, schema, where):
 
 def test_messages_follow_the_schemas_of_python_reconf_topics(run):
     summary, messages = read_mcap(run[2])
+    for name in topics.NAMES:  # one type a field: what Foxglove's schema reader takes
+        assert '"type": [' not in topics.schema_text(name), name
     for s in summary.schemas.values():
         name = s.name[len("reconf."):]
         assert s.encoding == "jsonschema" and s.data.decode() == topics.schema_text(name)
