@@ -27,6 +27,7 @@ import time
 from typing import Callable, Dict, List, Optional
 
 from . import topics
+from .view import bounded
 
 MAX_BYTES = 64 << 20     # as reconf-decisions' largest record
 MAX_PARTICLES = 100000   # RC_MAX_PARTICLES
@@ -99,13 +100,11 @@ class Bridge:
     def __init__(self, publish: Callable[[str, bytes], None], decision_channel: str,
                  max_particles: int = MAX_PARTICLES, max_bytes: int = MAX_BYTES,
                  names: Optional[Dict[str, object]] = None):
-        from . import lcmtypes
         self.publish = publish
         self.names = names  # topics.system_names of --scenario, or None
         self.max_particles = max_particles
         self.max_bytes = max_bytes
         self.schemas = {n: topics.schema(n) for n in topics.NAMES}
-        self.types = {n: getattr(lcmtypes, topics.LCM_TYPES[n]) for n in topics.NAMES}
         self.channels: Dict[str, str] = {topics.default_channel(n): n for n in topics.NAMES
                                          if n != "decision"}
         self.channels[decision_channel] = "decision"
@@ -126,9 +125,9 @@ class Bridge:
         if len(data) > self.max_bytes:
             self.drop(channel, f"{len(data)} bytes, above --max-bytes {self.max_bytes}")
             return
-        try:
-            msg = self.types[name].decode(data)
-        except Exception as e:  # lcm-gen's decoders raise ValueError, struct.error, ...
+        try:  # walked within its bounds first: lcm-gen's decoder trusts the counts
+            msg = bounded.decode(topics.LCM_TYPES[name], data)
+        except Exception as e:  # bounded.Rejected, or the decoder's ValueError, struct.error
             self.drop(channel, f"does not decode as {topics.LCM_TYPES[name]}: {e}")
             return
         if name == "health":

@@ -86,10 +86,12 @@ def test_the_bridge_drops_what_it_cannot_read(run, capsys):
     bridge.handle("RECONF_MISSION", b"\x00" * (len(est) + 1))  # too long
     decision = next(d for c, _, d in records if c == "RECONF_DECISION")
     bridge.handle("RECONF_DECISION", decision)                 # not the decision channel now
+    bridge.handle("MY_DECISIONS", decision + b"\0")            # walked within bounds first
     bridge.handle("MY_DECISIONS", decision)
-    assert bridge.dropped == 3 and [m[0] for m in published] == ["decision"]
+    assert bridge.dropped == 4 and [m[0] for m in published] == ["decision"]
     err = capsys.readouterr().err
     assert "particle_count" in err and "does not decode as status_t" in err
+    assert "trailing bytes" in err
     assert "--max-bytes" in err
 
 

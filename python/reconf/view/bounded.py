@@ -1,4 +1,5 @@
-"""Bounded decoding of reconf's LCM messages for the live page.
+"""Bounded decoding of reconf's LCM messages, for the live page and the
+Foxglove bridge.
 
 lcm-gen's Python decoders trust the counts in a packet: a status with a
 huge array count makes them loop or allocate without end. Every packet the
@@ -70,6 +71,16 @@ SCHEMAS: Dict[str, List[Field]] = {
         ("alternative_continuation_success", "d", ("alternative_count",)),
         ("alternative_exact", "h", ("alternative_count",)),
         ("status_code", "i", None), ("status_text", "s", None),
+    ],
+    "advice_t": [
+        ("timestamp_us", "q", None), ("mission_id", "s", None), ("step", "i", None),
+        ("health_sequence", "q", None), ("system_fingerprint", "q", None),
+        ("reached", "b", None), ("success_before", "d", None), ("success", "d", None),
+        ("lowered_m", "d", None), ("given_up_m", "d", None),
+        ("added_steps", "i", None), ("changed_steps", "i", None),
+        ("speed_count", "i", MAX_STEPS), ("speed_mps", "d", ("speed_count",)),
+        ("plan_configuration", "h", ("speed_count",)), ("plan_risk", "d", ("speed_count",)),
+        ("advice_s", "d", None),
     ],
     "status_t": [
         ("timestamp_us", "q", None), ("alive", "b", None), ("instance", "q", None),
